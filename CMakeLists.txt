@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(octane VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "A C++ research framework for optimal control")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(OCTANE_BUILD_TESTS "Build the test suite" ON)
+option(OCTANE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(OCTANE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+include(GNUInstallDirs)
+include(cmake/OctaneTargets.cmake)
+include(cmake/OctaneDependencies.cmake)
+
+add_subdirectory(core)
+add_subdirectory(models)
+add_subdirectory(solvers)
+add_subdirectory(formulations)
+add_subdirectory(experiments)
+
+# Umbrella target: everything a driver needs.
+add_library(octane INTERFACE)
+add_library(octane::octane ALIAS octane)
+target_link_libraries(octane INTERFACE
+  octane_core octane_models octane_solvers octane_formulations octane_experiments)
+set_target_properties(octane PROPERTIES EXPORT_NAME octane)
+
+if(OCTANE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(OCTANE_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+include(cmake/OctaneInstall.cmake)

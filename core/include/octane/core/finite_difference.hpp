@@ -1,0 +1,43 @@
+#pragma once
+/// @file
+/// The one finite-difference derivative checker of octane. Every model, cost and constraint runs
+/// through it (tests/conformance). Central differences with a relative step; the comparison is
+/// mixed absolute/relative: |analytic - numeric| <= tol * max(1, |numeric|).
+
+#include <string>
+
+#include "octane/core/constraint.hpp"
+#include "octane/core/cost.hpp"
+#include "octane/core/dynamics.hpp"
+
+namespace octane {
+
+struct FiniteDifferenceSettings {
+  double relative_step = 1e-6;  ///< h_i = relative_step * max(1, |z_i|)
+  double tolerance = 1e-5;      ///< mixed absolute/relative tolerance
+  void validate() const;
+};
+
+struct DerivativeCheck {
+  bool passed = true;
+  double max_error = 0.0;  ///< largest |analytic - numeric| / max(1, |numeric|)
+  std::string worst;       ///< which entry, e.g. "fx(2,3): analytic 1.0, numeric 0.5"
+};
+
+/// Checks fx, fu (and fp when np > 0) against central differences of calc().
+DerivativeCheck checkDerivatives(const ContinuousDynamics& model, const VectorCRef& x,
+                                 const VectorCRef& u, const VectorCRef& p,
+                                 const FiniteDifferenceSettings& settings = {});
+DerivativeCheck checkDerivatives(const DiscreteDynamics& model, const VectorCRef& x,
+                                 const VectorCRef& u, const VectorCRef& p,
+                                 const FiniteDifferenceSettings& settings = {});
+/// Checks lx, lu against differences of the value and lxx, luu, lux against differences of the
+/// gradient.
+DerivativeCheck checkDerivatives(const CostTerm& cost, const VectorCRef& x, const VectorCRef& u,
+                                 const VectorCRef& x_ref, const VectorCRef& u_ref,
+                                 const FiniteDifferenceSettings& settings = {});
+/// Checks gx, gu against central differences of calc().
+DerivativeCheck checkDerivatives(const ConstraintTerm& constraint, const VectorCRef& x,
+                                 const VectorCRef& u, const FiniteDifferenceSettings& settings = {});
+
+}  // namespace octane

@@ -1,0 +1,27 @@
+#pragma once
+/// @file
+/// The ODE right-hand side that integrators see: x' = f(t, x, p). Integrators (solvers/sundials,
+/// the RK4 integrator in core) never see models; adapters such as the plant simulator wrap a model
+/// and a held input into an OdeSystem, with p = (u, model parameters) when sensitivities are
+/// wanted.
+
+#include "octane/core/types.hpp"
+
+namespace octane {
+
+class OdeSystem {
+ public:
+  virtual ~OdeSystem() = default;
+  virtual int nx() const = 0;
+  /// Number of parameters p that sensitivities may be taken with respect to (0 if none).
+  virtual int np() const { return 0; }
+  /// x' = f(t, x, p). Must not allocate.
+  virtual void rhs(double t, const VectorCRef& x, const VectorCRef& p, VectorRef xdot) = 0;
+  /// Whether jacobians() is implemented (otherwise integrators use their own approximations).
+  virtual bool hasJacobians() const { return false; }
+  /// J_x = df/dx (nx x nx) and J_p = df/dp (nx x np). Must not allocate.
+  virtual void jacobians(double t, const VectorCRef& x, const VectorCRef& p, MatrixRef J_x,
+                         MatrixRef J_p);
+};
+
+}  // namespace octane

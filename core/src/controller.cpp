@@ -1,0 +1,48 @@
+#include "octane/core/controller.hpp"
+
+#include <utility>
+
+#include "octane/core/error.hpp"
+
+namespace octane {
+
+std::string_view toString(SolveStatus status) noexcept {
+  switch (status) {
+    case SolveStatus::Success: return "success";
+    case SolveStatus::MaxIterations: return "max_iterations";
+    case SolveStatus::Infeasible: return "infeasible";
+    case SolveStatus::NumericalError: return "numerical_error";
+    case SolveStatus::InvalidInput: return "invalid_input";
+    case SolveStatus::Fallback: return "fallback";
+  }
+  return "unknown";
+}
+
+Controller::Controller(std::string name, int nx, int nu) : name_(std::move(name)), nx_(nx), nu_(nu) {
+  if (nx < 1 || nu < 1) throw Error("controller '" + name_ + "': expected nx >= 1 and nu >= 1");
+}
+
+void Controller::reset(double t0, const VectorCRef& x0) {
+  requireSize("controller '" + name_ + "' initial state", x0.size(), nx_);
+  requireFinite("controller '" + name_ + "' initial state", x0);
+  doReset(t0, x0);
+}
+
+void Controller::computeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
+                              VectorRef u, ControllerStats& stats) {
+  if (x.size() != nx_) requireSize("controller '" + name_ + "' state x", x.size(), nx_);
+  if (u.size() != nu_) requireSize("controller '" + name_ + "' input u", u.size(), nu_);
+  if (reference.nx() != nx_ || reference.nu() != nu_) {
+    throw Error("controller '" + name_ + "': reference has nx=" + std::to_string(reference.nx()) +
+                ", nu=" + std::to_string(reference.nu()) + " but the controller has nx=" +
+                std::to_string(nx_) + ", nu=" + std::to_string(nu_));
+  }
+  if (!x.allFinite()) requireFinite("controller '" + name_ + "' state x at t=" + std::to_string(t), x);
+  stats = ControllerStats{};
+  doComputeInput(t, x, reference, u, stats);
+  if (!u.allFinite()) {
+    requireFinite("controller '" + name_ + "' produced input u at t=" + std::to_string(t), u);
+  }
+}
+
+}  // namespace octane

@@ -1,0 +1,200 @@
+#include "octane/core/finite_difference.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "octane/core/error.hpp"
+
+namespace octane {
+
+void FiniteDifferenceSettings::validate() const {
+  requirePositive("finite-difference settings: relative_step", relative_step);
+  requirePositive("finite-difference settings: tolerance", tolerance);
+}
+
+namespace {
+
+/// Central-difference Jacobian of a vector function of z, column by column.
+template <class Fn>
+Matrix centralDifference(const VectorCRef& z0, Eigen::Index rows, double rel_step, Fn&& fn) {
+  Matrix J(rows, z0.size());
+  Vector z = z0;
+  Vector fp(rows);
+  Vector fm(rows);
+  for (Eigen::Index i = 0; i < z0.size(); ++i) {
+    const double h = rel_step * std::max(1.0, std::abs(z0[i]));
+    z[i] = z0[i] + h;
+    fn(z, fp);
+    z[i] = z0[i] - h;
+    fn(z, fm);
+    z[i] = z0[i];
+    J.col(i) = (fp - fm) / (2.0 * h);
+  }
+  return J;
+}
+
+void compare(const std::string& label, const MatrixCRef& analytic, const MatrixCRef& numeric,
+             double tol, DerivativeCheck& result) {
+  if (analytic.rows() != numeric.rows() || analytic.cols() != numeric.cols()) {
+    result.passed = false;
+    result.worst = label + ": shape " + std::to_string(analytic.rows()) + "x" +
+                   std::to_string(analytic.cols()) + " expected " +
+                   std::to_string(numeric.rows()) + "x" + std::to_string(numeric.cols());
+    result.max_error = INFINITY;
+    return;
+  }
+  for (Eigen::Index j = 0; j < analytic.cols(); ++j) {
+    for (Eigen::Index i = 0; i < analytic.rows(); ++i) {
+      const double a = analytic(i, j);
+      const double n = numeric(i, j);
+      const double err = std::isfinite(a) ? std::abs(a - n) / std::max(1.0, std::abs(n)) : INFINITY;
+      if (err > result.max_error || !std::isfinite(err)) {
+        result.max_error = err;
+        std::ostringstream os;
+        os.precision(10);
+        os << label << "(" << i << "," << j << "): analytic " << a << ", numeric " << n;
+        result.worst = os.str();
+      }
+    }
+  }
+  if (!(result.max_error <= tol)) result.passed = false;
+}
+
+template <class Model>
+DerivativeCheck checkModel(const Model& model, const VectorCRef& x, const VectorCRef& u,
+                           const VectorCRef& p, const FiniteDifferenceSettings& s) {
+  s.validate();
+  auto d = model.makeWorkspace();
+  model.calcDiff(x, u, p, *d);
+  DerivativeCheck result;
+  auto probe = model.makeWorkspace();
+  const Eigen::Index nx = model.nx();
+  compare("fx", d->fx,
+          centralDifference(x, nx, s.relative_step,
+                            [&](const Vector& z, Vector& out) {
+                              model.calc(z, u, p, *probe);
+                              out = probe->f;
+                            }),
+          s.tolerance, result);
+  if (model.nu() > 0) {
+    compare("fu", d->fu,
+            centralDifference(u, nx, s.relative_step,
+                              [&](const Vector& z, Vector& out) {
+                                model.calc(x, z, p, *probe);
+                                out = probe->f;
+                              }),
+            s.tolerance, result);
+  }
+  if (model.np() > 0) {
+    compare("fp", d->fp,
+            centralDifference(p, nx, s.relative_step,
+                              [&](const Vector& z, Vector& out) {
+                                model.calc(x, u, z, *probe);
+                                out = probe->f;
+                              }),
+            s.tolerance, result);
+  }
+  // calcDiff must report the same value as calc.
+  model.calc(x, u, p, *probe);
+  compare("f (calc vs calcDiff)", d->f, probe->f, s.tolerance, result);
+  return result;
+}
+
+}  // namespace
+
+DerivativeCheck checkDerivatives(const ContinuousDynamics& model, const VectorCRef& x,
+                                 const VectorCRef& u, const VectorCRef& p,
+                                 const FiniteDifferenceSettings& settings) {
+  return checkModel(model, x, u, p, settings);
+}
+
+DerivativeCheck checkDerivatives(const DiscreteDynamics& model, const VectorCRef& x,
+                                 const VectorCRef& u, const VectorCRef& p,
+                                 const FiniteDifferenceSettings& settings) {
+  return checkModel(model, x, u, p, settings);
+}
+
+DerivativeCheck checkDerivatives(const CostTerm& cost, const VectorCRef& x, const VectorCRef& u,
+                                 const VectorCRef& x_ref, const VectorCRef& u_ref,
+                                 const FiniteDifferenceSettings& s) {
+  s.validate();
+  auto d = cost.makeWorkspace();
+  cost.calcDiff(x, u, x_ref, u_ref, *d);
+  auto probe = cost.makeWorkspace();
+  DerivativeCheck result;
+  auto value_x = [&](const Vector& z, Vector& out) {
+    cost.calc(z, u, x_ref, u_ref, *probe);
+    out.resize(1);
+    out[0] = probe->value;
+  };
+  auto value_u = [&](const Vector& z, Vector& out) {
+    cost.calc(x, z, x_ref, u_ref, *probe);
+    out.resize(1);
+    out[0] = probe->value;
+  };
+  compare("lx", d->lx.transpose(), centralDifference(x, 1, s.relative_step, value_x), s.tolerance,
+          result);
+  if (cost.nu() > 0) {
+    compare("lu", d->lu.transpose(), centralDifference(u, 1, s.relative_step, value_u),
+            s.tolerance, result);
+  }
+  // Hessians from differences of the analytic gradient.
+  auto grad_x_of_x = [&](const Vector& z, Vector& out) {
+    cost.calcDiff(z, u, x_ref, u_ref, *probe);
+    out = probe->lx;
+  };
+  compare("lxx", d->lxx, centralDifference(x, cost.nx(), s.relative_step, grad_x_of_x),
+          s.tolerance, result);
+  if (cost.nu() > 0) {
+    auto grad_u_of_u = [&](const Vector& z, Vector& out) {
+      cost.calcDiff(x, z, x_ref, u_ref, *probe);
+      out = probe->lu;
+    };
+    auto grad_u_of_x = [&](const Vector& z, Vector& out) {
+      cost.calcDiff(z, u, x_ref, u_ref, *probe);
+      out = probe->lu;
+    };
+    compare("luu", d->luu, centralDifference(u, cost.nu(), s.relative_step, grad_u_of_u),
+            s.tolerance, result);
+    compare("lux", d->lux, centralDifference(x, cost.nu(), s.relative_step, grad_u_of_x),
+            s.tolerance, result);
+  }
+  cost.calc(x, u, x_ref, u_ref, *probe);
+  Vector v1(1), v2(1);
+  v1[0] = d->value;
+  v2[0] = probe->value;
+  compare("value (calc vs calcDiff)", v1, v2, s.tolerance, result);
+  return result;
+}
+
+DerivativeCheck checkDerivatives(const ConstraintTerm& c, const VectorCRef& x,
+                                 const VectorCRef& u, const FiniteDifferenceSettings& s) {
+  s.validate();
+  auto d = c.makeWorkspace();
+  c.calcDiff(x, u, *d);
+  auto probe = c.makeWorkspace();
+  DerivativeCheck result;
+  compare("gx", d->gx,
+          centralDifference(x, c.ng(), s.relative_step,
+                            [&](const Vector& z, Vector& out) {
+                              c.calc(z, u, *probe);
+                              out = probe->g;
+                            }),
+          s.tolerance, result);
+  if (c.nu() > 0) {
+    compare("gu", d->gu,
+            centralDifference(u, c.ng(), s.relative_step,
+                              [&](const Vector& z, Vector& out) {
+                                c.calc(x, z, *probe);
+                                out = probe->g;
+                              }),
+            s.tolerance, result);
+  }
+  c.calc(x, u, *probe);
+  compare("g (calc vs calcDiff)", d->g, probe->g, s.tolerance, result);
+  return result;
+}
+
+}  // namespace octane

@@ -1,0 +1,7 @@
+# octane::experiments — the closed-loop harness (plant simulator, runner, recorder, metrics,
+# comparison tables, TOML experiment files) and the `octane` command-line program.
+#   harness/    the library part
+octane_add_library(experiments)
+target_link_libraries(octane_experiments PUBLIC octane_core octane_models octane_solvers
+                      octane_formulations)
+add_subdirectory(harness)

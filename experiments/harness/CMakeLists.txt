@@ -1,0 +1,3 @@
+octane_add_sources(octane_experiments SOURCES
+  src/metrics.cpp
+)

@@ -1,0 +1,49 @@
+#pragma once
+/// @file
+/// Linear-quadratic regulator around the problem's reference: the dynamics are linearised at
+/// (x_ref(0), u_ref(0)), discretised exactly by zero-order hold over the problem's dt, and the
+/// stage cost's Hessian at the reference gives (Q, R, S). The control law is
+/// u = u_ref(t) - K (x - x_ref(t)).
+
+#include "octane/core/controller.hpp"
+#include "octane/core/problem.hpp"
+#include "octane/solvers/riccati.hpp"
+
+namespace octane::formulations {
+
+struct LqrSettings {
+  /// true: gain from the infinite-horizon DARE; false: K_0 of the finite-horizon recursion over
+  /// the problem's N stages with the terminal cost's Hessian as P_N (receding horizon).
+  bool infinite_horizon = true;
+  solvers::DareSettings dare;
+  void validate() const { dare.validate(); }
+};
+
+class LqrController final : public Controller {
+ public:
+  /// Throws octane::Error when the problem is invalid or the Riccati solve fails.
+  explicit LqrController(const OptimalControlProblem& problem, LqrSettings settings = {},
+                         std::string name = "LQR");
+
+  const Matrix& gain() const noexcept { return K_; }
+  const Matrix& costToGo() const noexcept { return P_; }
+  /// The discrete-time model the gain was computed for.
+  const Matrix& Ad() const noexcept { return Ad_; }
+  const Matrix& Bd() const noexcept { return Bd_; }
+
+ protected:
+  void doReset(double t0, const VectorCRef& x0) override;
+  void doComputeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
+                      VectorRef u, ControllerStats& stats) override;
+
+ private:
+  Matrix Ad_;
+  Matrix Bd_;
+  Matrix K_;
+  Matrix P_;
+  Vector x_ref_;
+  Vector u_ref_;
+  Vector dx_;
+};
+
+}  // namespace octane::formulations

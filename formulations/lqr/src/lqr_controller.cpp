@@ -1,0 +1,68 @@
+#include "octane/formulations/lqr_controller.hpp"
+
+#include <string>
+#include <utility>
+
+#include "octane/core/error.hpp"
+#include "octane/core/linear_system.hpp"
+
+namespace octane::formulations {
+
+LqrController::LqrController(const OptimalControlProblem& problem, LqrSettings settings,
+                             std::string name)
+    : Controller(std::move(name), problem.nx(), problem.nu()),
+      x_ref_(Vector::Zero(problem.nx())),
+      u_ref_(Vector::Zero(problem.nu())),
+      dx_(Vector::Zero(problem.nx())) {
+  settings.validate();
+  problem.validate();
+  const auto& model = problem.dynamics();
+  const Vector xr = problem.stateReference(0);
+  const Vector ur = problem.inputReference(0);
+
+  auto dyn = model.makeWorkspace();
+  model.calcDiff(xr, ur, problem.parameters(), *dyn);
+  Ad_.resize(model.nx(), model.nx());
+  Bd_.resize(model.nx(), model.nu());
+  zeroOrderHold(dyn->fx, dyn->fu, problem.dt(), Ad_, Bd_);
+
+  auto cost = problem.stageCost().makeWorkspace();
+  problem.stageCost().calcDiff(xr, ur, xr, ur, *cost);
+
+  if (settings.infinite_horizon) {
+    const auto dare = solvers::solveDare(Ad_, Bd_, cost->lxx, cost->luu, cost->lux, settings.dare);
+    if (dare.status != SolveStatus::Success) {
+      throw Error("LQR '" + this->name() + "': DARE solve failed with status " +
+                  std::string(toString(dare.status)) + " after " +
+                  std::to_string(dare.iterations) + " iterations (is (A, B) stabilisable?)");
+    }
+    K_ = dare.K;
+    P_ = dare.P;
+  } else {
+    Matrix P_N = Matrix::Zero(model.nx(), model.nx());
+    if (problem.terminalCost().size() > 0) {
+      auto term = problem.terminalCost().makeWorkspace();
+      problem.terminalCost().calcDiff(xr, ur, xr, ur, *term);
+      P_N = term->lxx;
+    }
+    auto fh = solvers::solveFiniteHorizonLqr(Ad_, Bd_, cost->lxx, cost->luu, cost->lux, P_N,
+                                             problem.horizon());
+    K_ = std::move(fh.K.front());
+    P_ = std::move(fh.P.front());
+  }
+}
+
+void LqrController::doReset(double, const VectorCRef&) {}
+
+void LqrController::doComputeInput(double t, const VectorCRef& x,
+                                   const ReferenceTrajectory& reference, VectorRef u,
+                                   ControllerStats& stats) {
+  reference.evaluate(t, x_ref_, u_ref_);
+  dx_.noalias() = x - x_ref_;
+  u = u_ref_;
+  u.noalias() -= K_ * dx_;
+  stats.status = SolveStatus::Success;
+  stats.iterations = 0;
+}
+
+}  // namespace octane::formulations

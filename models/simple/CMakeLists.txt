@@ -1,0 +1,3 @@
+octane_add_sources(octane_models SOURCES
+  src/double_integrator.cpp
+)

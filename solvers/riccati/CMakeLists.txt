@@ -1,0 +1,3 @@
+octane_add_sources(octane_solvers SOURCES
+  src/riccati.cpp
+)

@@ -1,0 +1,11 @@
+# Tests mirror the source tree: tests/core, tests/models, tests/solvers, tests/formulations,
+# tests/experiments; tests/support holds the shared test helpers.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(octane_test_support STATIC support/allocation_counter.cpp)
+target_include_directories(octane_test_support PUBLIC support/include)
+target_compile_features(octane_test_support PUBLIC cxx_std_20)
+octane_set_warnings(octane_test_support)
+
+add_subdirectory(core)

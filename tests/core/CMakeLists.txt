@@ -1,0 +1,8 @@
+octane_add_test(test_core
+  SOURCES
+    allocation_counter_test.cpp
+    cost_test.cpp
+    constraint_test.cpp
+    problem_test.cpp
+    finite_difference_test.cpp
+  LIBS octane_core octane_models)
