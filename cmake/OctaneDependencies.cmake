@@ -1,9 +1,22 @@
 # Every third-party dependency of octane, found once. Each one is used behind a single adapter
 # folder (see README "Layout"); scripts/install-deps.sh installs the matching Debian packages.
-# Keep this list, scripts/install-deps.sh and cmake/octaneConfig.cmake.in in step.
+# Keep this list, scripts/debian-packages.txt and cmake/octaneConfig.cmake.in in step.
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)        # everywhere: linear algebra
 find_package(SUNDIALS 6 REQUIRED)                  # solvers/sundials: CVODE(S)
-find_package(toml11 REQUIRED)                      # experiments/config: TOML experiment files
-find_package(nlohmann_json 3 REQUIRED)             # experiments/recorder: run metadata (JSON)
+find_package(toml11 REQUIRED)                      # experiments: TOML experiment files
+find_package(nlohmann_json 3 REQUIRED)             # experiments: run metadata (JSON)
 find_package(CLI11 REQUIRED)                       # experiments/cli: the `octane` program
+find_package(NLopt REQUIRED)                       # solvers/nlopt
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)   # solvers/ipopt (Ipopt with MUMPS)
+# SuiteSparse 5 (Debian 12) ships no CMake package: solvers/sparse finds CHOLMOD/UMFPACK/AMD.
+find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(UMFPACK_LIBRARY umfpack REQUIRED)
+find_library(AMD_LIBRARY amd REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+# MuJoCo is an independent engine used only by tests and benchmarks (validation of the models).
+if(OCTANE_BUILD_TESTS OR OCTANE_BUILD_BENCHMARKS)
+  find_package(mujoco REQUIRED)
+endif()

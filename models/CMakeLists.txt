@@ -1,5 +1,7 @@
 # octane::models — dynamics models. One sub-folder per family:
-#   simple/     small textbook models (double integrator, cart-pole)
+#   simple/      small textbook models (double integrator, cart-pole)
+#   multibody/   spatial algebra, rigid-body algorithms, builders, the two-rover dual-arm system
 octane_add_library(models)
 target_link_libraries(octane_models PUBLIC octane_core)
 add_subdirectory(simple)
+add_subdirectory(multibody)

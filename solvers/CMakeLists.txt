@@ -1,6 +1,16 @@
 # octane::solvers — solver backends. They see problems in octane's own types, never models.
 # One sub-folder per backend; each third-party library sits behind exactly one of them:
 #   riccati/    discrete algebraic and finite-horizon Riccati equations (own code)
+#   sundials/   SUNDIALS CVODE(S): integration with forward sensitivities
+#   qp/         structured QP interface and the Riccati interior-point solver (own code)
+#   sparse/     sparse linear algebra over SuiteSparse (sparse-KKT QP backend)
+#   ipopt/      Ipopt adapter for the NLP interface
+#   nlopt/      NLopt adapter for the NLP interface
 octane_add_library(solvers)
 target_link_libraries(octane_solvers PUBLIC octane_core)
 add_subdirectory(riccati)
+add_subdirectory(sundials)
+add_subdirectory(qp)
+add_subdirectory(sparse)
+add_subdirectory(ipopt)
+add_subdirectory(nlopt)

@@ -1,5 +1,7 @@
 # Tests mirror the source tree: tests/core, tests/models, tests/solvers, tests/formulations,
-# tests/experiments; tests/support holds the shared test helpers.
+# tests/experiments; tests/conformance runs every model, cost and constraint through the shared
+# derivative and allocation checks; tests/install builds an external driver against the
+# installed package; tests/support holds the shared test helpers.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -9,3 +11,8 @@ target_compile_features(octane_test_support PUBLIC cxx_std_20)
 octane_set_warnings(octane_test_support)
 
 add_subdirectory(core)
+add_subdirectory(models)
+add_subdirectory(solvers)
+add_subdirectory(formulations)
+add_subdirectory(experiments)
+add_subdirectory(conformance)
