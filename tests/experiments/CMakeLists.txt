@@ -1,1 +1,2 @@
-# (no sources yet)
+add_subdirectory(harness)
+add_subdirectory(cli)

@@ -1,1 +1,1 @@
-# (no sources yet)
+add_subdirectory(lqr)

@@ -1,1 +1,2 @@
-# (no sources yet)
+add_subdirectory(simple)
+add_subdirectory(multibody)

@@ -1,1 +1,6 @@
-# (no sources yet)
+add_subdirectory(riccati)
+add_subdirectory(sundials)
+add_subdirectory(qp)
+add_subdirectory(sparse)
+add_subdirectory(ipopt)
+add_subdirectory(nlopt)
