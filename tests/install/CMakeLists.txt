@@ -1,0 +1,4 @@
+# The installed CMake package works for a driver outside the tree (find_package(octane)).
+add_test(NAME install.external_driver
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install.external_driver PROPERTIES TIMEOUT 600 LABELS install RUN_SERIAL TRUE)
