@@ -8,6 +8,7 @@ octane_add_library(core SOURCES
   src/error.cpp
   src/finite_difference.cpp
   src/linear_system.cpp
+  src/nlp.cpp
   src/ode.cpp
   src/problem.cpp
   src/reference.cpp
