@@ -1,0 +1,228 @@
+// The conformance registry: one entry per model, cost and constraint of octane.
+//
+// To add a case, append one entry to the list in conformanceCases() below (about five lines):
+//
+//   {.name = "MyModel",                  // letters, digits, '_' (the GoogleTest name)
+//    .tolerance = kSmoothTolerance,      // or kPolynomialTolerance; justify anything else here
+//    .make = [] { return withRandomSamples(std::make_unique<models::MyModel>()); }},
+//
+// and link the library that defines it to test_conformance in CMakeLists.txt (once per library).
+// A factory may append hand-picked points to `samples` (equilibria, singular configurations),
+// or build the Instance entirely by hand when random points are not admissible (for example a
+// state holding a unit quaternion). Every case then runs through every check in
+// conformance_test.cpp; nothing else needs to change.
+
+#include "registry.hpp"
+
+#include <cmath>
+#include <random>
+#include <type_traits>
+#include <utility>
+
+#include "octane/models/cart_pole.hpp"
+#include "octane/models/double_integrator.hpp"
+
+namespace octane::conformance {
+
+namespace {
+
+// Finite-difference tolerances (octane::checkDerivatives: central differences with step
+// h = 1e-6 max(1, |z|), error measured relative to max(1, |numeric|)).
+//
+// Polynomials of degree <= 2 (linear and quadratic terms, and the gradients of quadratics):
+// central differences are exact apart from rounding, about eps |value| / h ~ 2e-10 |value|,
+// which is below 1e-8 for the values (< 50) met at the sample points; 1e-7 keeps a margin of ten
+// while a wrong entry (an error of order one) is still caught.
+constexpr double kPolynomialTolerance = 1e-7;
+// Smooth nonlinear functions: truncation h^2 |f'''| / 6 ~ 1e-12 |f'''| plus the rounding above;
+// for the cart-pole at |theta'| <= 2 both stay below 1e-8, so 1e-6 keeps a margin of 100.
+constexpr double kSmoothTolerance = 1e-6;
+
+Matrix stateWeight() {
+  // Symmetric and diagonally dominant, hence positive definite, with coupling terms so that an
+  // implementation reading only the diagonal is caught.
+  Matrix Q(4, 4);
+  Q << 2.0, 0.5, 0.0, -0.3,
+       0.5, 1.0, 0.2, 0.0,
+       0.0, 0.2, 3.0, 0.1,
+      -0.3, 0.0, 0.1, 0.5;
+  return Q;
+}
+
+Matrix inputWeight() {
+  Matrix R(2, 2);
+  R << 0.7, 0.2,
+       0.2, 0.4;
+  return R;
+}
+
+std::unique_ptr<CostTerm> costSum() {
+  // Nested on purpose: a sum is itself a term, and a sum inside a sum must behave the same.
+  auto inner = std::make_unique<CostSum>("inner sum", 4, 2);
+  inner->add(std::make_unique<QuadraticInputCost>("effort", 4, inputWeight()), 0.5);
+  auto sum = std::make_unique<CostSum>("cost sum", 4, 2);
+  sum->add(std::make_unique<QuadraticStateCost>("tracking", stateWeight(), 2), 2.0);
+  sum->add(std::move(inner), 3.0);
+  sum->add(std::make_unique<QuadraticStateCost>("terminal-like", Matrix::Identity(4, 4), 2), 0.0);
+  return sum;
+}
+
+std::unique_ptr<ConstraintTerm> linearConstraint() {
+  Matrix C(3, 4);
+  C << 1.0, -2.0, 0.0, 0.5,
+       0.0, 1.0, 1.0, 0.0,
+       0.3, 0.0, 0.0, -1.0;
+  Matrix D(3, 2);
+  D << 0.0, 1.0,
+       2.0, 0.0,
+      -1.0, 0.5;
+  Vector lower(3), upper(3);
+  lower << -1.0, -INFINITY, 0.0;
+  upper << 1.0, 2.0, 0.0;
+  return std::make_unique<LinearConstraint>("linear", C, D, lower, upper);
+}
+
+std::unique_ptr<ConstraintTerm> nonlinearConstraint() {
+  // g = (x0^2 + x1 x2,  sin(x1) u0,  exp(0.3 u1) x3): products, a trigonometric and an
+  // exponential term, each with state and input Jacobians. The callables write in place.
+  auto value = [](const VectorCRef& x, const VectorCRef& u, VectorRef g) {
+    g[0] = x[0] * x[0] + x[1] * x[2];
+    g[1] = std::sin(x[1]) * u[0];
+    g[2] = std::exp(0.3 * u[1]) * x[3];
+  };
+  auto jacobian = [value](const VectorCRef& x, const VectorCRef& u, VectorRef g, MatrixRef gx,
+                          MatrixRef gu) {
+    value(x, u, g);
+    gx.setZero();
+    gu.setZero();
+    gx(0, 0) = 2.0 * x[0];
+    gx(0, 1) = x[2];
+    gx(0, 2) = x[1];
+    gx(1, 1) = std::cos(x[1]) * u[0];
+    gu(1, 0) = std::sin(x[1]);
+    gx(2, 3) = std::exp(0.3 * u[1]);
+    gu(2, 1) = 0.3 * std::exp(0.3 * u[1]) * x[3];
+  };
+  return std::make_unique<NonlinearConstraint>("nonlinear", 4, 2, Vector::Constant(3, -1.0),
+                                               Vector::Constant(3, 1.0), value, jacobian);
+}
+
+Instance cartPole() {
+  auto instance = withRandomSamples(std::make_unique<models::CartPole>());
+  // The upright equilibrium (where the LQR linearises) and the hanging one.
+  instance.samples.push_back({Vector::Zero(4), Vector::Zero(1), {}, {}, {}});
+  Vector hanging(4);
+  hanging << 0.0, M_PI, 0.0, 0.0;
+  instance.samples.push_back({hanging, Vector::Constant(1, 0.5), {}, {}, {}});
+  return instance;
+}
+
+}  // namespace
+
+const std::vector<ConformanceCase>& conformanceCases() {
+  // The core cost and constraint checks do not test finiteness yet (reported to the core owner);
+  // known_gap_non_finite marks exactly those cases and turns into a failure once fixed.
+  static const std::vector<ConformanceCase> cases{
+      {.name = "DoubleIntegrator",
+       .tolerance = kPolynomialTolerance,
+       .make = [] { return withRandomSamples(std::make_unique<models::DoubleIntegrator>(2.5)); }},
+      {.name = "CartPole", .tolerance = kSmoothTolerance, .make = cartPole},
+      {.name = "QuadraticStateCost",
+       .tolerance = kPolynomialTolerance,
+       .make = [] {
+         return withRandomSamples(std::make_unique<QuadraticStateCost>("state", stateWeight(), 2));
+       },
+       .known_gap_non_finite = true},
+      {.name = "QuadraticInputCost",
+       .tolerance = kPolynomialTolerance,
+       .make = [] {
+         return withRandomSamples(std::make_unique<QuadraticInputCost>("input", 4, inputWeight()));
+       },
+       .known_gap_non_finite = true},
+      {.name = "CostSum",
+       .tolerance = kPolynomialTolerance,
+       .make = [] { return withRandomSamples(costSum()); },
+       .known_gap_non_finite = true},
+      {.name = "StateBounds",
+       .tolerance = kPolynomialTolerance,
+       .make = [] {
+         return withRandomSamples(std::make_unique<StateBounds>(
+             "state bounds", Vector::Constant(4, -1.0), Vector::Constant(4, 1.0), 2));
+       },
+       .known_gap_non_finite = true},
+      {.name = "InputBounds",
+       .tolerance = kPolynomialTolerance,
+       .make = [] {
+         return withRandomSamples(std::make_unique<InputBounds>(
+             "input bounds", 4, Vector::Constant(2, -3.0), Vector::Constant(2, 3.0)));
+       },
+       .known_gap_non_finite = true},
+      {.name = "LinearConstraint",
+       .tolerance = kPolynomialTolerance,
+       .make = [] { return withRandomSamples(linearConstraint()); },
+       .known_gap_non_finite = true},
+      {.name = "NonlinearConstraint",
+       .tolerance = kSmoothTolerance,
+       .make = [] { return withRandomSamples(nonlinearConstraint()); },
+       .known_gap_non_finite = true},
+  };
+  return cases;
+}
+
+// ---- helpers ------------------------------------------------------------------------------
+
+Dimensions dimensionsOf(const Subject& object) {
+  return std::visit(
+      [](const auto& ptr) {
+        using T = std::decay_t<decltype(*ptr)>;
+        Dimensions d{ptr->nx(), ptr->nu(), 0};
+        if constexpr (std::is_base_of_v<DynamicsBase, T>) d.np = ptr->np();
+        return d;
+      },
+      object);
+}
+
+std::string kindOf(const Subject& object) {
+  switch (object.index()) {
+    case 0: return "continuous dynamics";
+    case 1: return "discrete dynamics";
+    case 2: return "cost";
+    default: return "constraint";
+  }
+}
+
+Instance withRandomSamples(Subject object, int count, double scale, unsigned seed) {
+  const Dimensions dims = dimensionsOf(object);
+  Vector p0;
+  if (const auto* c = std::get_if<std::unique_ptr<ContinuousDynamics>>(&object)) {
+    p0 = (*c)->defaultParameters();
+  } else if (const auto* d = std::get_if<std::unique_ptr<DiscreteDynamics>>(&object)) {
+    p0 = (*d)->defaultParameters();
+  }
+  const bool is_cost = object.index() == 2;
+  // mt19937's output sequence is fixed by the standard, so the points are the same everywhere
+  // (the standard distributions are not; hence the explicit mapping to [-1, 1]).
+  std::mt19937 rng(seed);
+  auto uniform = [&rng](Eigen::Index n, double s) {
+    Vector v(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      v[i] = s * (2.0 * static_cast<double>(rng()) / 4294967295.0 - 1.0);
+    }
+    return v;
+  };
+  Instance instance{std::move(object), {}};
+  for (int k = 0; k < count; ++k) {
+    SamplePoint s;
+    s.x = uniform(dims.nx, scale);
+    s.u = uniform(dims.nu, scale);
+    if (dims.np > 0) s.p = p0.cwiseProduct(Vector::Ones(dims.np) + uniform(dims.np, 0.2));
+    if (is_cost) {
+      s.x_ref = uniform(dims.nx, scale);
+      s.u_ref = uniform(dims.nu, scale);
+    }
+    instance.samples.push_back(std::move(s));
+  }
+  return instance;
+}
+
+}  // namespace octane::conformance
