@@ -12,5 +12,6 @@ octane_add_library(core SOURCES
   src/ode.cpp
   src/problem.cpp
   src/reference.cpp
+  src/rk4.cpp
 )
 target_link_libraries(octane_core PUBLIC Eigen3::Eigen)
