@@ -1,1 +1,10 @@
-# (no sources yet)
+# Spatial algebra, rigid-body algorithms on kinematic trees, builders, and the paper's two-rover
+# dual-arm system (docs/multibody.md).
+octane_add_sources(octane_models SOURCES
+  src/kinematic_tree.cpp
+  src/tree_algorithms.cpp
+  src/builders.cpp
+  src/mecanum.cpp
+  src/rover_system_parameters.cpp
+  src/rover_arm.cpp
+)

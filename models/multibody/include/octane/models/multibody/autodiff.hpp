@@ -1,0 +1,20 @@
+#pragma once
+/// @file
+/// The autodiff scalar of the multibody code: forward mode with a fixed-size derivative vector
+/// (Eigen's AutoDiffScalar), so differentiated evaluations never allocate.
+
+#include <Eigen/Core>
+#include <unsupported/Eigen/AutoDiff>
+
+namespace octane::models::multibody {
+
+/// Number of directions one autodiff pass carries: the 40 states of the rover system.
+inline constexpr int kAutoDiffDirections = 40;
+using AutoDiffDerivative = Eigen::Matrix<double, kAutoDiffDirections, 1>;
+using AutoDiff = Eigen::AutoDiffScalar<AutoDiffDerivative>;
+
+/// Value part of a scalar (identity for double).
+inline double valueOf(double x) { return x; }
+inline double valueOf(const AutoDiff& x) { return x.value(); }
+
+}  // namespace octane::models::multibody

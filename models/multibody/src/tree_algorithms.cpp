@@ -1,0 +1,215 @@
+#include "octane/models/multibody/kinematic_tree.hpp"
+
+namespace octane::models::multibody {
+namespace {
+
+template <typename S>
+Vec6<S> motionSubspace(const Body& b) {
+  Vec6<S> s = Vec6<S>::Zero();
+  if (b.joint == JointType::kRevolute) {
+    s.template head<3>() = b.axis.cast<S>();
+  } else {
+    s.template tail<3>() = b.axis.cast<S>();
+  }
+  return s;
+}
+
+template <typename S>
+Transform<S> jointTransform(const Body& b, const S& q) {
+  Transform<S> t;
+  if (b.joint == JointType::kRevolute) {
+    t.R = axisRotation<S>(b.axis, q);
+  } else {
+    t.p = b.axis.cast<S>() * q;
+  }
+  return t;
+}
+
+template <typename S>
+void computePoses(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX<S>>& q) {
+  const auto& bodies = tree.bodies();
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const Body& b = bodies[i];
+    d.liMi[i] = b.placement.template cast<S>() * jointTransform<S>(b, q(static_cast<Eigen::Index>(i)));
+    d.oMi[i] = b.parent < 0 ? d.liMi[i] : d.oMi[static_cast<std::size_t>(b.parent)] * d.liMi[i];
+  }
+}
+
+template <typename S>
+S dot6(const Vec6<S>& a, const Vec6<S>& b) {
+  return a.dot(b);
+}
+
+}  // namespace
+
+template <typename S>
+TreeData<S>::TreeData(const KinematicTree& tree)
+    : liMi(static_cast<std::size_t>(tree.nq())),
+      oMi(static_cast<std::size_t>(tree.nq())),
+      v(static_cast<std::size_t>(tree.nq()), Vec6<S>::Zero()),
+      a_bias(static_cast<std::size_t>(tree.nq()), Vec6<S>::Zero()),
+      a(static_cast<std::size_t>(tree.nq()), Vec6<S>::Zero()),
+      f(static_cast<std::size_t>(tree.nq()), Vec6<S>::Zero()),
+      Ic(static_cast<std::size_t>(tree.nq())),
+      M(MatX<S>::Zero(tree.nv(), tree.nv())),
+      tau(VecX<S>::Zero(tree.nv())) {}
+
+template <typename S>
+void forwardKinematics(const KinematicTree& tree, TreeData<S>& d,
+                       const Eigen::Ref<const VecX<S>>& q) {
+  computePoses(tree, d, q);
+}
+
+template <typename S>
+void forwardKinematics(const KinematicTree& tree, TreeData<S>& d,
+                       const Eigen::Ref<const VecX<S>>& q, const Eigen::Ref<const VecX<S>>& v) {
+  computePoses(tree, d, q);
+  const auto& bodies = tree.bodies();
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const Body& b = bodies[i];
+    const Vec6<S> s = motionSubspace<S>(b);
+    const Vec6<S> vj = s * v(static_cast<Eigen::Index>(i));
+    if (b.parent < 0) {
+      d.v[i] = vj;
+      d.a_bias[i].setZero();
+    } else {
+      const auto p = static_cast<std::size_t>(b.parent);
+      d.v[i] = motionToChild(d.liMi[i], d.v[p]) + vj;
+      d.a_bias[i] = motionToChild(d.liMi[i], d.a_bias[p]) + crossMotion(d.v[i], vj);
+    }
+  }
+}
+
+template <typename S>
+Transform<S> framePose(const KinematicTree& tree, const TreeData<S>& d, int frame) {
+  const Frame& fr = tree.frames()[static_cast<std::size_t>(frame)];
+  return d.oMi[static_cast<std::size_t>(fr.body)] * fr.placement.template cast<S>();
+}
+
+template <typename S>
+void frameJacobian(const KinematicTree& tree, const TreeData<S>& d, int frame,
+                   Eigen::Ref<Eigen::Matrix<S, 6, Eigen::Dynamic>> J) {
+  const Frame& fr = tree.frames()[static_cast<std::size_t>(frame)];
+  const Vec3<S> pf = framePose(tree, d, frame).p;
+  J.setZero();
+  for (int j = fr.body; j >= 0; j = tree.bodies()[static_cast<std::size_t>(j)].parent) {
+    const Body& b = tree.bodies()[static_cast<std::size_t>(j)];
+    const Transform<S>& X = d.oMi[static_cast<std::size_t>(j)];
+    if (b.joint == JointType::kRevolute) {
+      const Vec3<S> w = X.R * b.axis.cast<S>();
+      J.col(j).template head<3>() = w;
+      J.col(j).template tail<3>() = w.cross(Vec3<S>(pf - X.p));
+    } else {
+      J.col(j).template tail<3>() = X.R * b.axis.cast<S>();
+    }
+  }
+}
+
+template <typename S>
+Vec6<S> frameVelocity(const KinematicTree& tree, const TreeData<S>& d, int frame) {
+  const Frame& fr = tree.frames()[static_cast<std::size_t>(frame)];
+  const auto bi = static_cast<std::size_t>(fr.body);
+  const Vec6<S>& vb = d.v[bi];
+  const Vec3<S> w = vb.template head<3>();
+  const Vec3<S> pl = fr.placement.p.template cast<S>();
+  const Vec3<S> vp = vb.template tail<3>() + w.cross(pl);
+  Vec6<S> out;
+  out.template head<3>() = d.oMi[bi].R * w;
+  out.template tail<3>() = d.oMi[bi].R * vp;
+  return out;
+}
+
+template <typename S>
+Vec6<S> frameJdotQdot(const KinematicTree& tree, const TreeData<S>& d, int frame) {
+  const Frame& fr = tree.frames()[static_cast<std::size_t>(frame)];
+  const auto bi = static_cast<std::size_t>(fr.body);
+  const Vec6<S>& vb = d.v[bi];
+  const Vec6<S>& ab = d.a_bias[bi];
+  const Vec3<S> w = vb.template head<3>();
+  const Vec3<S> alpha = ab.template head<3>();
+  const Vec3<S> pl = fr.placement.p.template cast<S>();
+  const Vec3<S> vp = vb.template tail<3>() + w.cross(pl);
+  // Spatial acceleration moved to the frame point, plus w x v: the classical acceleration.
+  const Vec3<S> acc = ab.template tail<3>() + alpha.cross(pl) + w.cross(vp);
+  Vec6<S> out;
+  out.template head<3>() = d.oMi[bi].R * alpha;
+  out.template tail<3>() = d.oMi[bi].R * acc;
+  return out;
+}
+
+template <typename S>
+void rnea(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX<S>>& q,
+          const Eigen::Ref<const VecX<S>>& v, const Eigen::Ref<const VecX<S>>& a) {
+  computePoses(tree, d, q);
+  const auto& bodies = tree.bodies();
+  Vec6<S> a_root = Vec6<S>::Zero();
+  // The world accelerates upwards at -g: gravity enters every body through its acceleration.
+  a_root.template tail<3>() = -tree.gravity().cast<S>();
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const Body& b = bodies[i];
+    const auto ii = static_cast<Eigen::Index>(i);
+    const Vec6<S> s = motionSubspace<S>(b);
+    const Vec6<S> vj = s * v(ii);
+    if (b.parent < 0) {
+      d.v[i] = vj;
+      d.a[i] = motionToChild(d.liMi[i], a_root) + s * a(ii);
+    } else {
+      const auto p = static_cast<std::size_t>(b.parent);
+      d.v[i] = motionToChild(d.liMi[i], d.v[p]) + vj;
+      d.a[i] = motionToChild(d.liMi[i], d.a[p]) + s * a(ii) + crossMotion(d.v[i], vj);
+    }
+    const Inertia<S> I = b.inertia.template cast<S>();
+    d.f[i] = I.apply(d.a[i]) + crossForce(d.v[i], I.apply(d.v[i]));
+  }
+  for (std::size_t k = bodies.size(); k-- > 0;) {
+    const Body& b = bodies[k];
+    d.tau(static_cast<Eigen::Index>(k)) = dot6(motionSubspace<S>(b), d.f[k]);
+    if (b.parent >= 0) d.f[static_cast<std::size_t>(b.parent)] += forceToParent(d.liMi[k], d.f[k]);
+  }
+}
+
+template <typename S>
+void crba(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX<S>>& q) {
+  computePoses(tree, d, q);
+  const auto& bodies = tree.bodies();
+  for (std::size_t i = 0; i < bodies.size(); ++i) d.Ic[i] = bodies[i].inertia.template cast<S>();
+  d.M.setZero();  // entries between bodies on different branches stay zero
+  for (std::size_t k = bodies.size(); k-- > 0;) {
+    const auto kk = static_cast<Eigen::Index>(k);
+    Vec6<S> F = d.Ic[k].apply(motionSubspace<S>(bodies[k]));
+    d.M(kk, kk) = dot6(motionSubspace<S>(bodies[k]), F);
+    std::size_t j = k;
+    while (bodies[j].parent >= 0) {
+      F = forceToParent(d.liMi[j], F);
+      j = static_cast<std::size_t>(bodies[j].parent);
+      const auto jj = static_cast<Eigen::Index>(j);
+      d.M(jj, kk) = dot6(motionSubspace<S>(bodies[j]), F);
+      d.M(kk, jj) = d.M(jj, kk);
+    }
+    if (bodies[k].parent >= 0) {
+      d.Ic[static_cast<std::size_t>(bodies[k].parent)] += d.Ic[k].toParent(d.liMi[k]);
+    }
+  }
+}
+
+#define OCTANE_INSTANTIATE_TREE(S)                                                              \
+  template struct TreeData<S>;                                                                  \
+  template void forwardKinematics<S>(const KinematicTree&, TreeData<S>&,                        \
+                                     const Eigen::Ref<const VecX<S>>&);                         \
+  template void forwardKinematics<S>(const KinematicTree&, TreeData<S>&,                        \
+                                     const Eigen::Ref<const VecX<S>>&,                          \
+                                     const Eigen::Ref<const VecX<S>>&);                         \
+  template Transform<S> framePose<S>(const KinematicTree&, const TreeData<S>&, int);            \
+  template void frameJacobian<S>(const KinematicTree&, const TreeData<S>&, int,                 \
+                                 Eigen::Ref<Eigen::Matrix<S, 6, Eigen::Dynamic>>);              \
+  template Vec6<S> frameVelocity<S>(const KinematicTree&, const TreeData<S>&, int);             \
+  template Vec6<S> frameJdotQdot<S>(const KinematicTree&, const TreeData<S>&, int);             \
+  template void rnea<S>(const KinematicTree&, TreeData<S>&, const Eigen::Ref<const VecX<S>>&,   \
+                        const Eigen::Ref<const VecX<S>>&, const Eigen::Ref<const VecX<S>>&);    \
+  template void crba<S>(const KinematicTree&, TreeData<S>&, const Eigen::Ref<const VecX<S>>&);
+
+OCTANE_INSTANTIATE_TREE(double)
+OCTANE_INSTANTIATE_TREE(AutoDiff)
+#undef OCTANE_INSTANTIATE_TREE
+
+}  // namespace octane::models::multibody

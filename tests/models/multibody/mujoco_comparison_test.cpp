@@ -1,0 +1,119 @@
+// The rigid-body algorithms against MuJoCo as an independent engine: the paper's two rover-arm
+// trees (planar base as slide-slide-hinge, links as boxes with the same inertias) written as MJCF,
+// compared at 200 random states: mass matrices, bias forces (gravity + Coriolis/centrifugal),
+// end-effector positions, orientations and Jacobians, to 1e-9 relative.
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <random>
+#include <string>
+
+#include "mjcf_writer.hpp"
+#include "octane/models/multibody/rover_system.hpp"
+
+namespace mb = octane::models::multibody;
+using octane::testing::mjName;
+
+namespace {
+
+double relErr(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+
+class MujocoTwin : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string xml =
+        "<mujoco model=\"rover_system\">\n"
+        "<compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
+        "<option gravity=\"0 0 -9.81\"><flag contact=\"disable\"/></option>\n"
+        "<worldbody>\n" +
+        octane::testing::treeBodies(arm_L_.tree()) + octane::testing::treeBodies(arm_R_.tree()) +
+        "</worldbody>\n</mujoco>\n";
+    m_ = octane::testing::loadMjcf(xml, "trees");
+    d_ = mj_makeData(m_);
+  }
+  void TearDown() override {
+    mj_deleteData(d_);
+    mj_deleteModel(m_);
+  }
+
+  mb::RoverSystemParameters params_;
+  mb::RoverArm arm_L_{params_, "L"};
+  mb::RoverArm arm_R_{params_, "R"};
+  mjModel* m_ = nullptr;
+  mjData* d_ = nullptr;
+};
+
+TEST_F(MujocoTwin, TreeTermsAgreeAt200RandomStates) {
+  ASSERT_EQ(m_->nv, 20);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> pos(-3.0, 3.0);
+  std::uniform_real_distribution<double> ang(-3.14, 3.14);
+  std::uniform_real_distribution<double> rate(-2.0, 2.0);
+  Eigen::MatrixXd M_mj(m_->nv, m_->nv);
+  Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jacp(3, m_->nv), jacr(3, m_->nv);
+  double worst_M = 0, worst_c = 0, worst_p = 0, worst_R = 0, worst_J = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Matrix<double, 10, 1> q[2], v[2];
+    for (int i = 0; i < 2; ++i) {
+      q[i] << pos(rng), pos(rng), ang(rng), ang(rng), ang(rng), ang(rng), ang(rng), ang(rng),
+          ang(rng), ang(rng);
+      for (int k = 0; k < 10; ++k) v[i](k) = rate(rng);
+      const mb::RoverArm& arm = i == 0 ? arm_L_ : arm_R_;
+      for (int k = 0; k < 10; ++k) {
+        const int j = mj_name2id(m_, mjOBJ_JOINT,
+                                 mjName(arm.tree().bodies()[static_cast<std::size_t>(k)].name).c_str());
+        ASSERT_GE(j, 0);
+        d_->qpos[m_->jnt_qposadr[j]] = q[i](k);
+        d_->qvel[m_->jnt_dofadr[j]] = v[i](k);
+      }
+    }
+    mj_forward(m_, d_);
+    mj_fullM(m_, M_mj.data(), d_->qM);  // symmetric, so row/column-major does not matter
+    for (int i = 0; i < 2; ++i) {
+      const mb::RoverArm& arm = i == 0 ? arm_L_ : arm_R_;
+      const int off = 10 * i;
+      // The trees are listed in the MJCF in the order of their joints, so dofs are contiguous.
+      const int j0 = mj_name2id(m_, mjOBJ_JOINT, mjName(arm.tree().bodies()[0].name).c_str());
+      ASSERT_EQ(m_->jnt_dofadr[j0], off);
+      mb::TreeData<double> td(arm.tree());
+      mb::crba<double>(arm.tree(), td, q[i]);
+      worst_M = std::max(worst_M, relErr(td.M, M_mj.block(off, off, 10, 10)));
+      const Eigen::Matrix<double, 10, 1> zero = Eigen::Matrix<double, 10, 1>::Zero();
+      mb::rnea<double>(arm.tree(), td, q[i], v[i], zero);
+      worst_c = std::max(worst_c,
+                         relErr(td.tau, Eigen::Map<const Eigen::VectorXd>(d_->qfrc_bias + off, 10)));
+      mb::forwardKinematics<double>(arm.tree(), td, q[i], v[i]);
+      const int ee = arm.endEffectorFrame();
+      const mb::Transform<double> X = mb::framePose<double>(arm.tree(), td, ee);
+      const int site = mj_name2id(m_, mjOBJ_SITE,
+                                  mjName(arm.tree().frames()[static_cast<std::size_t>(ee)].name).c_str());
+      ASSERT_GE(site, 0);
+      const Eigen::Map<const Eigen::Vector3d> p_mj(d_->site_xpos + 3 * site);
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_mj(d_->site_xmat +
+                                                                              9 * site);
+      worst_p = std::max(worst_p, relErr(X.p, p_mj));
+      worst_R = std::max(worst_R, relErr(X.R, R_mj));
+      Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 10);
+      mb::frameJacobian<double>(arm.tree(), td, ee, J);
+      mj_jacSite(m_, d_, jacp.data(), jacr.data(), site);
+      Eigen::Matrix<double, 6, 10> J_mj;
+      J_mj.topRows<3>() = jacr.middleCols(off, 10);
+      J_mj.bottomRows<3>() = jacp.middleCols(off, 10);
+      worst_J = std::max(worst_J, relErr(J, J_mj));
+    }
+  }
+  RecordProperty("worst_mass_matrix", std::to_string(worst_M));
+  std::printf("worst relative errors vs MuJoCo: M %.2e, bias %.2e, ee position %.2e, "
+              "ee orientation %.2e, Jacobian %.2e\n",
+              worst_M, worst_c, worst_p, worst_R, worst_J);
+  EXPECT_LT(worst_M, 1e-9);
+  EXPECT_LT(worst_c, 1e-9);
+  EXPECT_LT(worst_p, 1e-9);
+  EXPECT_LT(worst_R, 1e-9);
+  EXPECT_LT(worst_J, 1e-9);
+}
+
+}  // namespace
