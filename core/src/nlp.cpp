@@ -29,17 +29,6 @@ void checkBounds(const std::string& what, const VectorCRef& lower, const VectorC
   }
 }
 
-SparsityPattern fromEntries(const std::vector<std::pair<int, int>>& entries) {
-  SparsityPattern p;
-  p.rows.reserve(entries.size());
-  p.cols.reserve(entries.size());
-  for (const auto& [r, c] : entries) {
-    p.rows.push_back(r);
-    p.cols.push_back(c);
-  }
-  return p;
-}
-
 void checkPattern(const std::string& what, const SparsityPattern& p, int rows, int cols,
                   bool lower_triangle) {
   if (p.rows.size() != p.cols.size()) {
@@ -71,6 +60,12 @@ void checkPattern(const std::string& what, const SparsityPattern& p, int rows, i
 }
 
 }  // namespace
+
+SparsityPattern::SparsityPattern(const std::vector<std::pair<int, int>>& entries) {
+  rows.reserve(entries.size());
+  cols.reserve(entries.size());
+  for (const auto& [r, c] : entries) add(r, c);
+}
 
 NlpProblem::NlpProblem(std::string name, int n, int m) : name_(std::move(name)), n_(n), m_(m) {
   if (n < 1 || m < 0) {
@@ -137,18 +132,10 @@ void NlpProblem::setJacobianPattern(SparsityPattern pattern) {
   jacobian_pattern_ = std::move(pattern);
 }
 
-void NlpProblem::setJacobianPattern(const std::vector<std::pair<int, int>>& entries) {
-  setJacobianPattern(fromEntries(entries));
-}
-
 void NlpProblem::setHessianPattern(SparsityPattern pattern) {
   checkPattern("NLP '" + name_ + "' Hessian pattern", pattern, n_, n_, true);
   hessian_pattern_ = std::move(pattern);
   has_hessian_ = true;
-}
-
-void NlpProblem::setHessianPattern(const std::vector<std::pair<int, int>>& entries) {
-  setHessianPattern(fromEntries(entries));
 }
 
 std::string NlpProblem::variableName(int i) const {
@@ -301,6 +288,7 @@ double constraintViolation(const NlpProblem& problem, const VectorCRef& x, const
     worst->clear();
     if (worst_index >= 0) {
       std::ostringstream os;
+      os.precision(10);  // violations are small: the default 6 digits would print "25 below 25"
       const double value = worst_is_variable ? x[worst_index] : g[worst_index];
       if (worst_is_variable) {
         os << "variable " << worst_index << " '" << problem.variableName(worst_index) << "' = "

@@ -1,1 +1,1 @@
-# (no tests yet)
+octane_add_test(test_solvers_ipopt SOURCES ipopt_solver_test.cpp LIBS octane_solvers)

@@ -32,6 +32,7 @@
 ///   grad f(x) + J(x)^T lambda - z_lower + z_upper = 0,   z_lower >= 0,  z_upper >= 0,
 /// so lambda_i > 0 means the upper bound of row i pushes back, lambda_i < 0 the lower one.
 
+#include <initializer_list>
 #include <string>
 #include <utility>
 #include <vector>
@@ -45,9 +46,19 @@ namespace octane {
 /// Structurally non-zero entries of a sparse matrix, as (row, col) pairs in a fixed order; value
 /// arrays are written in this same order.
 struct SparsityPattern {
+  SparsityPattern() = default;
+  /// From (row, col) pairs: setJacobianPattern({{0, 0}, {1, 0}, {1, 1}}).
+  SparsityPattern(std::initializer_list<std::pair<int, int>> entries)  // NOLINT: implicit on purpose
+      : SparsityPattern(std::vector<std::pair<int, int>>(entries)) {}
+  SparsityPattern(const std::vector<std::pair<int, int>>& entries);  // NOLINT: implicit on purpose
+  void add(int row, int col) {
+    rows.push_back(row);
+    cols.push_back(col);
+  }
+  int nnz() const noexcept { return static_cast<int>(rows.size()); }
+
   std::vector<int> rows;
   std::vector<int> cols;
-  int nnz() const noexcept { return static_cast<int>(rows.size()); }
 };
 
 /// Counts and times of the evaluations a solver asked for, accumulated since resetStats().
@@ -129,10 +140,8 @@ class NlpProblem {
   void setConstraintBounds(int start, const VectorCRef& lower, const VectorCRef& upper);
   /// Entries must lie in [0, m) x [0, n); duplicates are rejected.
   void setJacobianPattern(SparsityPattern pattern);
-  void setJacobianPattern(const std::vector<std::pair<int, int>>& entries);
   /// Entries must lie in the lower triangle of n x n; duplicates are rejected.
   void setHessianPattern(SparsityPattern pattern);
-  void setHessianPattern(const std::vector<std::pair<int, int>>& entries);
   /// Lets a problem that integrates ODEs report that part of its evaluation time.
   void addIntegrationTime(double seconds) noexcept { stats_.integration_time += seconds; }
 

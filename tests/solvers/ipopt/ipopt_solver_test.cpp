@@ -1,0 +1,148 @@
+#include "octane/solvers/ipopt/ipopt_solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <string>
+
+#include "nlp_test_problems.hpp"
+#include "octane/core/error.hpp"
+
+namespace {
+
+using octane::SolveStatus;
+using octane::Vector;
+using octane::solvers::IpoptHessian;
+using octane::solvers::IpoptSettings;
+using octane::solvers::IpoptSolver;
+
+std::string messageOf(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const octane::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(IpoptSolver, SolvesHs071ToThePublishedOptimum) {
+  octane::testing::Hs071 problem;
+  IpoptSolver solver;
+  const octane::NlpResult r = solver.solve(problem);
+  EXPECT_EQ(r.status, SolveStatus::Success) << r.solver_status;
+  EXPECT_EQ(r.solver_status, "Solve_Succeeded");
+  EXPECT_NEAR(r.objective, octane::testing::Hs071::kOptimum, 1e-6);
+  EXPECT_LT((r.x - octane::testing::Hs071::solution()).norm(), 1e-6);
+  // Ipopt relaxes bounds by bound_relax_factor = 1e-8 (relative): 25 * 1e-8 is what remains.
+  EXPECT_LT(r.constraint_violation, 1e-6) << r.worst_violation;
+  EXPECT_TRUE(r.has_multipliers);
+  EXPECT_GT(r.iterations, 0);
+  EXPECT_GT(r.evaluations.hessian_evaluations, 0);  // Automatic: the exact Hessian was used
+  // KKT stationarity with the returned multipliers (Ipopt's sign convention, nlp.hpp).
+  Vector grad(4), jac(8);
+  problem.gradient(r.x, grad);
+  problem.jacobianValues(r.x, jac);
+  Vector stationarity = grad - r.z_lower + r.z_upper;
+  for (int k = 0; k < 8; ++k) {
+    stationarity[problem.jacobianPattern().cols[k]] +=
+        jac[k] * r.lambda[problem.jacobianPattern().rows[k]];
+  }
+  EXPECT_LT(stationarity.norm(), 1e-6);
+  EXPECT_NEAR(r.timing.total,
+              r.timing.function_evaluations + r.timing.derivatives + r.timing.solver, 1e-9);
+}
+
+TEST(IpoptSolver, ExactAndLimitedMemoryHessiansReachTheSameOptimum) {
+  octane::testing::Hs071 exact_problem(true);
+  octane::testing::Hs071 no_hessian(false);
+  IpoptSolver exact;
+  IpoptSettings lm_settings;
+  lm_settings.hessian = IpoptHessian::LimitedMemory;
+  IpoptSolver lm(lm_settings);
+  IpoptSolver automatic;  // falls back to limited memory for a problem without a Hessian
+  const auto a = exact.solve(exact_problem);
+  const auto b = lm.solve(exact_problem);
+  const auto c = automatic.solve(no_hessian);
+  ASSERT_EQ(a.status, SolveStatus::Success);
+  ASSERT_EQ(b.status, SolveStatus::Success) << b.solver_status;
+  ASSERT_EQ(c.status, SolveStatus::Success) << c.solver_status;
+  EXPECT_EQ(b.evaluations.hessian_evaluations, 0);
+  EXPECT_EQ(c.evaluations.hessian_evaluations, 0);
+  EXPECT_NEAR(a.objective, b.objective, 1e-6);
+  EXPECT_LT((a.x - b.x).norm(), 1e-5);
+  EXPECT_LT((a.x - c.x).norm(), 1e-5);
+  IpoptSettings require_exact;
+  require_exact.hessian = IpoptHessian::Exact;
+  IpoptSolver strict(require_exact);
+  EXPECT_NE(messageOf([&] { strict.solve(no_hessian); }).find("declares no Hessian"),
+            std::string::npos);
+}
+
+TEST(IpoptSolver, FindsTheAnalyticOptimumWithActiveBoundAndMultipliers) {
+  octane::testing::ActiveBoundProblem problem;
+  IpoptSolver solver;
+  const auto r = solver.solve(problem);
+  ASSERT_EQ(r.status, SolveStatus::Success) << r.solver_status;
+  EXPECT_NEAR(r.x[0], 1.0, 1e-7);
+  EXPECT_NEAR(r.x[1], 1.5, 1e-7);
+  EXPECT_NEAR(r.objective, 4.25, 1e-7);
+  EXPECT_NEAR(r.lambda[0], 1.0, 1e-6);
+  EXPECT_NEAR(r.z_upper[0], 3.0, 1e-6);
+  EXPECT_NEAR(r.z_lower[1], 0.0, 1e-6);
+}
+
+TEST(IpoptSolver, ReportsIterationLimitAndInfeasibility) {
+  octane::testing::Hs071 hs071;
+  IpoptSettings one_iteration;
+  one_iteration.max_iterations = 1;
+  IpoptSolver limited(one_iteration);
+  const auto r = limited.solve(hs071);
+  EXPECT_EQ(r.status, SolveStatus::MaxIterations);
+  EXPECT_EQ(r.solver_status, "Maximum_Iterations_Exceeded");
+  EXPECT_EQ(r.iterations, 1);
+
+  octane::testing::InfeasibleProblem infeasible;
+  IpoptSolver solver;
+  const auto s = solver.solve(infeasible);
+  EXPECT_EQ(s.status, SolveStatus::Infeasible) << s.solver_status;
+  EXPECT_EQ(s.solver_status, "Infeasible_Problem_Detected");
+  EXPECT_GT(s.constraint_violation, 0.1);
+  EXPECT_FALSE(s.worst_violation.empty());
+}
+
+TEST(IpoptSolver, WarmStartFromASolutionConvergesInFewIterations) {
+  octane::testing::Hs071 problem;
+  IpoptSolver cold;
+  octane::NlpResult previous = cold.solve(problem);
+  ASSERT_EQ(previous.status, SolveStatus::Success);
+  IpoptSettings warm_settings;
+  warm_settings.warm_start = true;
+  warm_settings.mu_init = 1e-6;
+  IpoptSolver warm(warm_settings);
+  problem.setInitialGuess(previous.x);
+  octane::NlpResult r = previous;
+  warm.solve(problem, r);
+  ASSERT_EQ(r.status, SolveStatus::Success) << r.solver_status;
+  EXPECT_LT(r.iterations, previous.iterations / 2);
+  EXPECT_NEAR(r.objective, octane::testing::Hs071::kOptimum, 1e-6);
+}
+
+TEST(IpoptSolver, RejectsBadSettingsAndHandsBackProblemExceptions) {
+  IpoptSettings bad;
+  bad.tolerance = -1.0;
+  EXPECT_NE(messageOf([&] { IpoptSolver s(bad); }).find("IpoptSettings.tolerance"),
+            std::string::npos);
+  bad = IpoptSettings{};
+  bad.linear_solver = "ma57";
+  EXPECT_NE(messageOf([&] { IpoptSolver s(bad); }).find("\"mumps\""), std::string::npos);
+  bad = IpoptSettings{};
+  bad.max_iterations = -3;
+  EXPECT_NE(messageOf([&] { bad.validate(); }).find("max_iterations"), std::string::npos);
+
+  octane::testing::ThrowingProblem throwing;
+  IpoptSolver solver;
+  EXPECT_NE(messageOf([&] { solver.solve(throwing); }).find("failed on purpose"),
+            std::string::npos);
+}
+
+}  // namespace
