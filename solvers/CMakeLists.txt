@@ -6,6 +6,7 @@
 #   sparse/     sparse linear algebra over SuiteSparse (sparse-KKT QP backend)
 #   ipopt/      Ipopt adapter for the NLP interface
 #   nlopt/      NLopt adapter for the NLP interface
+#   dense_qp/   small dense equality- and bound-constrained QPs, exact active set (own code)
 octane_add_library(solvers)
 target_link_libraries(octane_solvers PUBLIC octane_core)
 add_subdirectory(riccati)
@@ -14,3 +15,4 @@ add_subdirectory(qp)
 add_subdirectory(sparse)
 add_subdirectory(ipopt)
 add_subdirectory(nlopt)
+add_subdirectory(dense_qp)

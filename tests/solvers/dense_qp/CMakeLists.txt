@@ -1,0 +1,3 @@
+octane_add_test(test_dense_qp
+  SOURCES dense_qp_solver_test.cpp
+  LIBS octane_solvers)
