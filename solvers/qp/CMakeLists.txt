@@ -1,1 +1,8 @@
-# (no sources yet)
+# Structured LTV-MPC QP: problem type, the QP interface, the shared interior-point method and its
+# Riccati backend (own code, Eigen only). The sparse-KKT backend lives in solvers/sparse.
+octane_add_sources(octane_solvers SOURCES
+  src/ltv_qp.cpp
+  src/qp_solver.cpp
+  src/interior_point.cpp
+  src/riccati_ipm.cpp
+)

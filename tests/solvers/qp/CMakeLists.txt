@@ -1,1 +1,1 @@
-# (no tests yet)
+octane_add_test(qp_riccati_ipm_test SOURCES riccati_ipm_test.cpp LIBS octane_solvers)

@@ -1,0 +1,93 @@
+#pragma once
+/// @file
+/// The one interface of every LTV-MPC QP backend: settings, result and LtvQpSolver.
+
+#include <string_view>
+
+#include "octane/core/controller.hpp"
+#include "octane/core/types.hpp"
+#include "octane/solvers/qp/ltv_qp.hpp"
+
+namespace octane::solvers {
+
+/// Settings shared by the interior-point backends. Tolerances are absolute, in the units of the
+/// problem data (scale the problem so that its entries are of order one).
+struct QpSettings {
+  int max_iterations = 50;
+  double tol_stationarity = 1e-9;     ///< max-norm of the Lagrangian gradient
+  double tol_primal = 1e-9;           ///< max-norm of dynamics, equality and bound residuals
+  double tol_complementarity = 1e-9;  ///< largest product s_i lambda_i of a bound row
+  /// Relative tolerance of the Farkas certificate of infeasibility (see docs/qp.md): the problem
+  /// is reported infeasible when the dual iterate proves that no feasible point has a 1-norm
+  /// below 1 / tol_infeasibility.
+  double tol_infeasibility = 1e-9;
+  bool warm_start = false;     ///< start from the previous solution of this solver
+  double warm_start_push = 1e-2;  ///< slacks and bound multipliers are lifted to at least this
+  double initial_slack = 1.0;  ///< cold start: minimum slack and bound multiplier
+  double step_fraction = 0.995;   ///< fraction of the step to the boundary taken
+  /// Sparse-KKT backend only: quasi-definite regularisation (+delta on the primal block, -delta
+  /// on the dual block); iterative refinement against the unregularised matrix removes its effect.
+  double kkt_regularization = 1e-9;
+  int refinement_steps = 3;
+  /// Throws octane::Error naming the first field out of range.
+  void validate() const;
+};
+
+/// Outcome of one QP solve. Sized by the solver on its first use; reusing it does not allocate.
+struct QpResult {
+  SolveStatus status = SolveStatus::InvalidInput;
+  int iterations = 0;
+  double stationarity_residual = 0.0;  ///< max-norm of the Lagrangian gradient
+  double primal_residual = 0.0;        ///< max-norm of equality and bound residuals
+  double duality_gap = 0.0;            ///< s^T lambda (the primal-dual gap of a QP)
+  double objective = 0.0;              ///< cost including the constant of the output term
+  Matrix x;          ///< states, column k = x_k (nx x N+1)
+  Matrix u;          ///< inputs, column k = u_k (nu x N)
+  Matrix costate;    ///< dynamics multipliers, column k for x_{k+1} = ... (nx x N)
+  Matrix eq_multiplier;  ///< stage equality multipliers (ne x N)
+  /// Bound multipliers, signed: > 0 when the upper side is active, < 0 for the lower side.
+  Matrix input_multiplier;     ///< nu x N
+  Matrix state_multiplier;     ///< nx x N+1 (zero when there are no state bounds)
+  Matrix row_multiplier;       ///< ng x N
+  Vector terminal_row_multiplier;  ///< ng_terminal
+  /// When status is Infeasible: the row carrying the largest certificate multiplier (a
+  /// constraint in the contradiction); name it with LtvQp::rowName.
+  QpRowId infeasible_row;
+};
+
+/// One QP backend. Sized for fixed dimensions at construction; solve() validates the problem,
+/// then runs the backend. After the first call on a result, solve() does not allocate.
+class LtvQpSolver {
+ public:
+  virtual ~LtvQpSolver() = default;
+  LtvQpSolver(const LtvQpSolver&) = delete;
+  LtvQpSolver& operator=(const LtvQpSolver&) = delete;
+
+  const LtvQpDimensions& dims() const noexcept { return dims_; }
+  const QpSettings& settings() const noexcept { return settings_; }
+  /// Validates and replaces the settings.
+  void setSettings(const QpSettings& settings);
+  /// Backend name for logs and tables ("riccati_ipm", "sparse_kkt_ipm").
+  virtual std::string_view name() const noexcept = 0;
+
+  /// Solves qp into result. Throws octane::Error if qp's dimensions differ from this solver's or
+  /// its data is malformed; every other outcome is reported through result.status.
+  void solve(const LtvQp& qp, QpResult& result);
+  /// Forgets the stored iterate: the next solve starts cold even with warm_start on.
+  void resetWarmStart() { doResetWarmStart(); }
+  /// Shifts the stored iterate one stage forward (the MPC warm start: stage k takes stage k+1,
+  /// the last stage is repeated).
+  void shiftWarmStart() { doShiftWarmStart(); }
+
+ protected:
+  LtvQpSolver(const LtvQpDimensions& dims, const QpSettings& settings);
+  virtual void doSolve(const LtvQp& qp, QpResult& result) = 0;
+  virtual void doResetWarmStart() = 0;
+  virtual void doShiftWarmStart() = 0;
+
+ private:
+  LtvQpDimensions dims_;
+  QpSettings settings_;
+};
+
+}  // namespace octane::solvers

@@ -1,0 +1,582 @@
+#include "octane/solvers/qp/interior_point.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace octane::solvers {
+namespace {
+
+using Index = Eigen::Index;
+
+std::size_t idx(int k) { return static_cast<std::size_t>(k); }
+
+double maxAbs(const Eigen::Ref<const Matrix>& m) {
+  return m.size() == 0 ? 0.0 : m.cwiseAbs().maxCoeff();
+}
+
+}  // namespace
+
+NewtonSystem::NewtonSystem(const LtvQpDimensions& d)
+    : Hxx(idx(d.N) + 1, Matrix::Zero(d.nx, d.nx)),
+      Hux(idx(d.N), Matrix::Zero(d.nu, d.nx)),
+      Huu(idx(d.N), Matrix::Zero(d.nu, d.nu)),
+      gx(Matrix::Zero(d.nx, d.N + 1)),
+      gu(Matrix::Zero(d.nu, d.N)),
+      c(Matrix::Zero(d.nx, d.N)),
+      f(Matrix::Zero(d.ne, d.N)) {}
+
+NewtonStep::NewtonStep(const LtvQpDimensions& d)
+    : dx(Matrix::Zero(d.nx, d.N + 1)),
+      du(Matrix::Zero(d.nu, d.N)),
+      dpi(Matrix::Zero(d.nx, d.N)),
+      dnu(Matrix::Zero(d.ne, d.N)) {}
+
+InteriorPointEngine::InteriorPointEngine(const LtvQpDimensions& dims)
+    : d_(dims), sys_(dims), step_(dims) {
+  d_.validate();
+  const int N = d_.N, nx = d_.nx, nu = d_.nu;
+  nxb_ = d_.state_bounds ? nx : 0;
+  m_stage_ = nu + nxb_ + d_.ng;
+  m_total_ = N * m_stage_ + nxb_ + d_.ng_terminal;
+  Q_.assign(idx(N) + 1, Matrix::Zero(nx, nx));
+  S_.assign(idx(N), Matrix::Zero(nu, nx));
+  R_.assign(idx(N), Matrix::Zero(nu, nu));
+  qx_ = Matrix::Zero(nx, N + 1);
+  ru_ = Matrix::Zero(nu, N);
+  x_ = Matrix::Zero(nx, N + 1);
+  u_ = Matrix::Zero(nu, N);
+  pi_ = Matrix::Zero(nx, N);
+  nu_ = Matrix::Zero(d_.ne, N);
+  const Index m = m_total_;
+  for (Vector* v : {&s_l_, &s_u_, &lam_l_, &lam_u_, &lo_, &hi_, &mask_l_, &mask_u_, &v_, &rsl_,
+                    &rsu_, &dv_, &ds_l_, &ds_u_, &dlam_l_, &dlam_u_, &ds_l_aff_, &ds_u_aff_,
+                    &dlam_l_aff_, &dlam_u_aff_, &beta_, &diag_, &rcl_, &rcu_}) {
+    *v = Vector::Zero(m);
+  }
+  rLx_ = Matrix::Zero(nx, N + 1);
+  rLu_ = Matrix::Zero(nu, N);
+  rdyn_ = Matrix::Zero(nx, N);
+  req_ = Matrix::Zero(d_.ne, N);
+  dualx_ = Matrix::Zero(nx, N + 1);
+  dualu_ = Matrix::Zero(nu, N);
+  tmp_nx_ = Vector::Zero(nx);
+  tmp_nu_ = Vector::Zero(nu);
+  WC_ = Matrix::Zero(d_.nz, nx);
+  WD_ = Matrix::Zero(d_.nz, nu);
+  ze_ = Vector::Zero(d_.nz);
+  wz_ = Vector::Zero(d_.nz);
+  DG_ = Matrix::Zero(d_.ng, nx);
+  DH_ = Matrix::Zero(d_.ng, nu);
+  DGN_ = Matrix::Zero(d_.ng_terminal, nx);
+}
+
+// Row layout: stage k < N holds [u_k (nu) | x_k (nxb) | G x_k + H u_k (ng)], the terminal block
+// [x_N (nxb) | G_N x_N (ng_terminal)].
+QpRowId InteriorPointEngine::rowId(int flat, bool upper) const {
+  QpRowId id;
+  id.upper = upper;
+  if (flat < d_.N * m_stage_) {
+    id.stage = flat / m_stage_;
+    const int j = flat % m_stage_;
+    if (j < d_.nu) {
+      id.kind = QpRowId::Kind::InputBound;
+      id.index = j;
+    } else if (j < d_.nu + nxb_) {
+      id.kind = QpRowId::Kind::StateBound;
+      id.index = j - d_.nu;
+    } else {
+      id.kind = QpRowId::Kind::General;
+      id.index = j - d_.nu - nxb_;
+    }
+  } else {
+    id.stage = d_.N;
+    const int j = flat - d_.N * m_stage_;
+    if (j < nxb_) {
+      id.kind = QpRowId::Kind::StateBound;
+      id.index = j;
+    } else {
+      id.kind = QpRowId::Kind::General;
+      id.index = j - nxb_;
+    }
+  }
+  return id;
+}
+
+void InteriorPointEngine::foldCost(const LtvQp& qp) {
+  cost_constant_ = 0.0;
+  for (int k = 0; k < d_.N; ++k) {
+    const LtvQpStage& s = qp.stage(k);
+    Q_[idx(k)] = s.Q;
+    S_[idx(k)] = s.S;
+    R_[idx(k)] = s.R;
+    qx_.col(k) = s.q;
+    ru_.col(k) = s.r;
+    if (d_.nz > 0) {
+      WC_.noalias() = s.W * s.Cz;
+      WD_.noalias() = s.W * s.Dz;
+      ze_ = s.ez - s.z_ref;
+      Q_[idx(k)].noalias() += s.Cz.transpose() * WC_;
+      S_[idx(k)].noalias() += s.Dz.transpose() * WC_;
+      R_[idx(k)].noalias() += s.Dz.transpose() * WD_;
+      qx_.col(k).noalias() += WC_.transpose() * ze_;
+      ru_.col(k).noalias() += WD_.transpose() * ze_;
+      wz_.noalias() = s.W * ze_;
+      cost_constant_ += 0.5 * ze_.dot(wz_);
+    }
+  }
+  Q_[idx(d_.N)] = qp.terminal().Q;
+  qx_.col(d_.N) = qp.terminal().q;
+}
+
+bool InteriorPointEngine::setBounds(const LtvQp& qp, QpResult& result) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  const int nu = d_.nu, ng = d_.ng;
+  for (int k = 0; k < d_.N; ++k) {
+    const LtvQpStage& s = qp.stage(k);
+    const Index o = static_cast<Index>(k) * m_stage_;
+    lo_.segment(o, nu) = s.u_lb;
+    hi_.segment(o, nu) = s.u_ub;
+    if (k == 0) {
+      // x_0 is fixed: its bounds are not decision constraints.
+      lo_.segment(o + nu, nxb_).setConstant(-inf);
+      hi_.segment(o + nu, nxb_).setConstant(inf);
+    } else {
+      lo_.segment(o + nu, nxb_) = s.x_lb;
+      hi_.segment(o + nu, nxb_) = s.x_ub;
+    }
+    lo_.segment(o + nu + nxb_, ng) = s.d_lo;
+    hi_.segment(o + nu + nxb_, ng) = s.d_hi;
+  }
+  const Index o = static_cast<Index>(d_.N) * m_stage_;
+  lo_.segment(o, nxb_) = qp.terminal().x_lb;
+  hi_.segment(o, nxb_) = qp.terminal().x_ub;
+  lo_.segment(o + nxb_, d_.ng_terminal) = qp.terminal().d_lo;
+  hi_.segment(o + nxb_, d_.ng_terminal) = qp.terminal().d_hi;
+  m_active_ = 0;
+  for (Index i = 0; i < m_total_; ++i) {
+    mask_l_[i] = std::isfinite(lo_[i]) ? 1.0 : 0.0;
+    mask_u_[i] = std::isfinite(hi_[i]) ? 1.0 : 0.0;
+    m_active_ += static_cast<int>(mask_l_[i] + mask_u_[i]);
+    if (lo_[i] > hi_[i] || lo_[i] == inf || hi_[i] == -inf) {
+      result.infeasible_row = rowId(static_cast<int>(i), false);
+      return false;
+    }
+  }
+  return true;
+}
+
+void InteriorPointEngine::computeRowValues(const LtvQp& qp) {
+  const int nu = d_.nu, ng = d_.ng;
+  for (int k = 0; k < d_.N; ++k) {
+    const Index o = static_cast<Index>(k) * m_stage_;
+    v_.segment(o, nu) = u_.col(k);
+    v_.segment(o + nu, nxb_) = x_.col(k).head(nxb_);
+    if (ng > 0) {
+      const LtvQpStage& s = qp.stage(k);
+      auto g = v_.segment(o + nu + nxb_, ng);
+      g.noalias() = s.G * x_.col(k);
+      g.noalias() += s.H * u_.col(k);
+    }
+  }
+  const Index o = static_cast<Index>(d_.N) * m_stage_;
+  v_.segment(o, nxb_) = x_.col(d_.N).head(nxb_);
+  if (d_.ng_terminal > 0) {
+    v_.segment(o + nxb_, d_.ng_terminal).noalias() = qp.terminal().G * x_.col(d_.N);
+  }
+}
+
+void InteriorPointEngine::coldStart(const LtvQp& qp, const QpSettings& settings) {
+  x_.setZero();
+  x_.col(0) = qp.x0();
+  u_.setZero();
+  // Inputs start at the point of their box nearest to zero.
+  for (int k = 0; k < d_.N; ++k) {
+    const Index o = static_cast<Index>(k) * m_stage_;
+    for (int i = 0; i < d_.nu; ++i) {
+      const double lo = lo_[o + i], hi = hi_[o + i];
+      if (lo > 0.0) u_(i, k) = std::isfinite(hi) ? 0.5 * (lo + hi) : lo + 1.0;
+      if (hi < 0.0) u_(i, k) = std::isfinite(lo) ? 0.5 * (lo + hi) : hi - 1.0;
+    }
+  }
+  pi_.setZero();
+  nu_.setZero();
+  computeRowValues(qp);
+  const double s0 = settings.initial_slack;
+  for (Index i = 0; i < m_total_; ++i) {
+    s_l_[i] = mask_l_[i] > 0.0 ? std::max(v_[i] - lo_[i], s0) : 1.0;
+    s_u_[i] = mask_u_[i] > 0.0 ? std::max(hi_[i] - v_[i], s0) : 1.0;
+    lam_l_[i] = mask_l_[i] > 0.0 ? s0 : 0.0;
+    lam_u_[i] = mask_u_[i] > 0.0 ? s0 : 0.0;
+  }
+}
+
+void InteriorPointEngine::warmStart(const LtvQp& qp, const QpSettings& settings) {
+  x_.col(0) = qp.x0();
+  const double push = settings.warm_start_push;
+  for (Index i = 0; i < m_total_; ++i) {
+    s_l_[i] = mask_l_[i] > 0.0 ? std::max(s_l_[i], push) : 1.0;
+    s_u_[i] = mask_u_[i] > 0.0 ? std::max(s_u_[i], push) : 1.0;
+    lam_l_[i] = mask_l_[i] > 0.0 ? std::max(lam_l_[i], push) : 0.0;
+    lam_u_[i] = mask_u_[i] > 0.0 ? std::max(lam_u_[i], push) : 0.0;
+  }
+}
+
+void InteriorPointEngine::shiftWarmStart() {
+  if (!have_iterate_) return;
+  const int N = d_.N;
+  for (int k = 0; k < N; ++k) x_.col(k) = x_.col(k + 1);
+  for (int k = 0; k + 1 < N; ++k) {
+    u_.col(k) = u_.col(k + 1);
+    pi_.col(k) = pi_.col(k + 1);
+    nu_.col(k) = nu_.col(k + 1);
+    const Index o = static_cast<Index>(k) * m_stage_;
+    for (Vector* v : {&s_l_, &s_u_, &lam_l_, &lam_u_}) {
+      v->segment(o, m_stage_) = v->segment(o + m_stage_, m_stage_);
+    }
+  }
+}
+
+void InteriorPointEngine::computeResiduals(const LtvQp& qp) {
+  const int N = d_.N, nu = d_.nu, ng = d_.ng;
+  for (Index i = 0; i < m_total_; ++i) {
+    rsl_[i] = mask_l_[i] > 0.0 ? v_[i] - lo_[i] - s_l_[i] : 0.0;
+    rsu_[i] = mask_u_[i] > 0.0 ? hi_[i] - v_[i] - s_u_[i] : 0.0;
+    beta_[i] = lam_l_[i] - lam_u_[i];  // net bound multiplier, reused below as C^T beta
+  }
+  // Multiplier part of the Lagrangian gradient: A^T pi_k - pi_{k-1} + E^T nu - C^T (lam_l - lam_u).
+  for (int k = 0; k < N; ++k) {
+    const LtvQpStage& s = qp.stage(k);
+    const Index o = static_cast<Index>(k) * m_stage_;
+    auto dx = dualx_.col(k);
+    auto du = dualu_.col(k);
+    dx.noalias() = s.A.transpose() * pi_.col(k);
+    if (k > 0) dx -= pi_.col(k - 1);
+    du.noalias() = s.B.transpose() * pi_.col(k);
+    if (d_.ne > 0) {
+      dx.noalias() += s.E.transpose() * nu_.col(k);
+      du.noalias() += s.F.transpose() * nu_.col(k);
+    }
+    du -= beta_.segment(o, nu);
+    dx.head(nxb_) -= beta_.segment(o + nu, nxb_);
+    if (ng > 0) {
+      dx.noalias() -= s.G.transpose() * beta_.segment(o + nu + nxb_, ng);
+      du.noalias() -= s.H.transpose() * beta_.segment(o + nu + nxb_, ng);
+    }
+    rdyn_.col(k).noalias() = s.A * x_.col(k);
+    rdyn_.col(k).noalias() += s.B * u_.col(k);
+    rdyn_.col(k) += s.c - x_.col(k + 1);
+    if (d_.ne > 0) {
+      req_.col(k).noalias() = s.E * x_.col(k);
+      req_.col(k).noalias() += s.F * u_.col(k);
+      req_.col(k) -= s.f;
+    }
+  }
+  {
+    const Index o = static_cast<Index>(N) * m_stage_;
+    auto dx = dualx_.col(N);
+    dx = -pi_.col(N - 1);
+    dx.head(nxb_) -= beta_.segment(o, nxb_);
+    if (d_.ng_terminal > 0) {
+      dx.noalias() -= qp.terminal().G.transpose() * beta_.segment(o + nxb_, d_.ng_terminal);
+    }
+  }
+  // Cost part: H w + g.
+  for (int k = 0; k <= N; ++k) {
+    auto rx = rLx_.col(k);
+    rx = dualx_.col(k) + qx_.col(k);
+    rx.noalias() += Q_[idx(k)] * x_.col(k);
+    if (k < N) {
+      rx.noalias() += S_[idx(k)].transpose() * u_.col(k);
+      auto ru = rLu_.col(k);
+      ru = dualu_.col(k) + ru_.col(k);
+      ru.noalias() += S_[idx(k)] * x_.col(k);
+      ru.noalias() += R_[idx(k)] * u_.col(k);
+    }
+  }
+}
+
+// Farkas value t of the dual iterate (see docs/qp.md): for any feasible point w,
+// t + rho^T w <= 0 where rho is the multiplier part of the Lagrangian gradient.
+double InteriorPointEngine::certificateValue(const LtvQp& qp) const {
+  double t = qp.x0().dot(dualx_.col(0));
+  for (int k = 0; k < d_.N; ++k) {
+    t += qp.stage(k).c.dot(pi_.col(k));
+    if (d_.ne > 0) t -= qp.stage(k).f.dot(nu_.col(k));
+  }
+  for (Index i = 0; i < m_total_; ++i) {
+    if (mask_l_[i] > 0.0) t += lo_[i] * lam_l_[i];
+    if (mask_u_[i] > 0.0) t -= hi_[i] * lam_u_[i];
+  }
+  return t;
+}
+
+void InteriorPointEngine::buildHessian(const LtvQp& qp) {
+  const int N = d_.N, nu = d_.nu, ng = d_.ng;
+  for (Index i = 0; i < m_total_; ++i) {
+    diag_[i] = mask_l_[i] * lam_l_[i] / s_l_[i] + mask_u_[i] * lam_u_[i] / s_u_[i];
+  }
+  for (int k = 0; k < N; ++k) {
+    const Index o = static_cast<Index>(k) * m_stage_;
+    Matrix& Hxx = sys_.Hxx[idx(k)];
+    Matrix& Hux = sys_.Hux[idx(k)];
+    Matrix& Huu = sys_.Huu[idx(k)];
+    Hxx = Q_[idx(k)];
+    Hux = S_[idx(k)];
+    Huu = R_[idx(k)];
+    Huu.diagonal() += diag_.segment(o, nu);
+    Hxx.diagonal().head(nxb_) += diag_.segment(o + nu, nxb_);
+    if (ng > 0) {
+      const LtvQpStage& s = qp.stage(k);
+      const auto dg = diag_.segment(o + nu + nxb_, ng);
+      DG_.noalias() = dg.asDiagonal() * s.G;
+      DH_.noalias() = dg.asDiagonal() * s.H;
+      Hxx.noalias() += s.G.transpose() * DG_;
+      Hux.noalias() += s.H.transpose() * DG_;
+      Huu.noalias() += s.H.transpose() * DH_;
+    }
+  }
+  const Index o = static_cast<Index>(N) * m_stage_;
+  Matrix& HxxN = sys_.Hxx[idx(N)];
+  HxxN = Q_[idx(N)];
+  HxxN.diagonal().head(nxb_) += diag_.segment(o, nxb_);
+  if (d_.ng_terminal > 0) {
+    DGN_.noalias() = diag_.segment(o + nxb_, d_.ng_terminal).asDiagonal() * qp.terminal().G;
+    HxxN.noalias() += qp.terminal().G.transpose() * DGN_;
+  }
+  sys_.c = rdyn_;
+  sys_.f = -req_;
+}
+
+// Eliminating ds and dlam from the Newton equations leaves the LQ problem of NewtonSystem with
+// gradient r_L - C^T beta, beta = (rc_l - lam_l rs_l) / s_l - (rc_u - lam_u rs_u) / s_u.
+void InteriorPointEngine::buildGradient(const LtvQp& qp, bool corrector, double sigma_mu) {
+  const int N = d_.N, nu = d_.nu, ng = d_.ng;
+  for (Index i = 0; i < m_total_; ++i) {
+    double tl = 0.0, tu = 0.0;
+    if (corrector) {
+      tl = sigma_mu - ds_l_aff_[i] * dlam_l_aff_[i];
+      tu = sigma_mu - ds_u_aff_[i] * dlam_u_aff_[i];
+    }
+    rcl_[i] = mask_l_[i] * (tl - s_l_[i] * lam_l_[i]);
+    rcu_[i] = mask_u_[i] * (tu - s_u_[i] * lam_u_[i]);
+    beta_[i] = (rcl_[i] - lam_l_[i] * rsl_[i]) / s_l_[i] - (rcu_[i] - lam_u_[i] * rsu_[i]) / s_u_[i];
+  }
+  for (int k = 0; k < N; ++k) {
+    const Index o = static_cast<Index>(k) * m_stage_;
+    auto gx = sys_.gx.col(k);
+    auto gu = sys_.gu.col(k);
+    gx = rLx_.col(k);
+    gu = rLu_.col(k) - beta_.segment(o, nu);
+    gx.head(nxb_) -= beta_.segment(o + nu, nxb_);
+    if (ng > 0) {
+      const LtvQpStage& s = qp.stage(k);
+      gx.noalias() -= s.G.transpose() * beta_.segment(o + nu + nxb_, ng);
+      gu.noalias() -= s.H.transpose() * beta_.segment(o + nu + nxb_, ng);
+    }
+  }
+  const Index o = static_cast<Index>(N) * m_stage_;
+  auto gx = sys_.gx.col(N);
+  gx = rLx_.col(N);
+  gx.head(nxb_) -= beta_.segment(o, nxb_);
+  if (d_.ng_terminal > 0) {
+    gx.noalias() -= qp.terminal().G.transpose() * beta_.segment(o + nxb_, d_.ng_terminal);
+  }
+}
+
+void InteriorPointEngine::recoverBoundSteps(const LtvQp& qp) {
+  const int nu = d_.nu, ng = d_.ng;
+  for (int k = 0; k < d_.N; ++k) {
+    const Index o = static_cast<Index>(k) * m_stage_;
+    dv_.segment(o, nu) = step_.du.col(k);
+    dv_.segment(o + nu, nxb_) = step_.dx.col(k).head(nxb_);
+    if (ng > 0) {
+      const LtvQpStage& s = qp.stage(k);
+      auto g = dv_.segment(o + nu + nxb_, ng);
+      g.noalias() = s.G * step_.dx.col(k);
+      g.noalias() += s.H * step_.du.col(k);
+    }
+  }
+  const Index o = static_cast<Index>(d_.N) * m_stage_;
+  dv_.segment(o, nxb_) = step_.dx.col(d_.N).head(nxb_);
+  if (d_.ng_terminal > 0) {
+    dv_.segment(o + nxb_, d_.ng_terminal).noalias() = qp.terminal().G * step_.dx.col(d_.N);
+  }
+  for (Index i = 0; i < m_total_; ++i) {
+    ds_l_[i] = mask_l_[i] * (dv_[i] + rsl_[i]);
+    ds_u_[i] = mask_u_[i] * (rsu_[i] - dv_[i]);
+    dlam_l_[i] = mask_l_[i] * (rcl_[i] - lam_l_[i] * ds_l_[i]) / s_l_[i];
+    dlam_u_[i] = mask_u_[i] * (rcu_[i] - lam_u_[i] * ds_u_[i]) / s_u_[i];
+  }
+}
+
+double InteriorPointEngine::maxStep() const {
+  double alpha = 1.0;
+  for (Index i = 0; i < m_total_; ++i) {
+    if (ds_l_[i] < 0.0) alpha = std::min(alpha, -s_l_[i] / ds_l_[i]);
+    if (ds_u_[i] < 0.0) alpha = std::min(alpha, -s_u_[i] / ds_u_[i]);
+    if (dlam_l_[i] < 0.0) alpha = std::min(alpha, -lam_l_[i] / dlam_l_[i]);
+    if (dlam_u_[i] < 0.0) alpha = std::min(alpha, -lam_u_[i] / dlam_u_[i]);
+  }
+  return alpha;
+}
+
+double InteriorPointEngine::objective(const LtvQp&) {
+  double J = cost_constant_;
+  for (int k = 0; k <= d_.N; ++k) {
+    const auto x = x_.col(k);
+    tmp_nx_.noalias() = Q_[idx(k)] * x;
+    J += 0.5 * x.dot(tmp_nx_) + qx_.col(k).dot(x);
+    if (k < d_.N) {
+      const auto u = u_.col(k);
+      tmp_nu_.noalias() = S_[idx(k)] * x;
+      tmp_nu_.noalias() += 0.5 * R_[idx(k)] * u;
+      J += u.dot(tmp_nu_) + ru_.col(k).dot(u);
+    }
+  }
+  return J;
+}
+
+void InteriorPointEngine::fillResult(const LtvQp& qp, QpResult& r) {
+  const int N = d_.N, nx = d_.nx, nu = d_.nu, ng = d_.ng;
+  r.x = x_;
+  r.u = u_;
+  r.costate = pi_;
+  r.eq_multiplier = nu_;
+  r.input_multiplier.resize(nu, N);
+  r.state_multiplier.resize(nx, N + 1);
+  r.row_multiplier.resize(ng, N);
+  r.terminal_row_multiplier.resize(d_.ng_terminal);
+  r.state_multiplier.setZero();
+  for (int k = 0; k < N; ++k) {
+    const Index o = static_cast<Index>(k) * m_stage_;
+    r.input_multiplier.col(k) = lam_u_.segment(o, nu) - lam_l_.segment(o, nu);
+    r.state_multiplier.col(k).head(nxb_) =
+        lam_u_.segment(o + nu, nxb_) - lam_l_.segment(o + nu, nxb_);
+    r.row_multiplier.col(k) =
+        lam_u_.segment(o + nu + nxb_, ng) - lam_l_.segment(o + nu + nxb_, ng);
+  }
+  const Index o = static_cast<Index>(N) * m_stage_;
+  r.state_multiplier.col(N).head(nxb_) = lam_u_.segment(o, nxb_) - lam_l_.segment(o, nxb_);
+  r.terminal_row_multiplier =
+      lam_u_.segment(o + nxb_, d_.ng_terminal) - lam_l_.segment(o + nxb_, d_.ng_terminal);
+  r.objective = objective(qp);
+}
+
+void InteriorPointEngine::locateInfeasibleRow(QpResult& result) const {
+  double best = -1.0;
+  for (Index i = 0; i < m_total_; ++i) {
+    for (bool upper : {false, true}) {
+      const double lam = upper ? lam_u_[i] : lam_l_[i];
+      if (lam > best) {
+        best = lam;
+        result.infeasible_row = rowId(static_cast<int>(i), upper);
+      }
+    }
+  }
+}
+
+void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
+                                NewtonStepSolver& backend, QpResult& result) {
+  result.infeasible_row = QpRowId{};
+  result.iterations = 0;
+  foldCost(qp);
+  if (!setBounds(qp, result)) {
+    result.status = SolveStatus::Infeasible;
+    fillResult(qp, result);
+    return;
+  }
+  if (settings.warm_start && have_iterate_) {
+    warmStart(qp, settings);
+  } else {
+    coldStart(qp, settings);
+  }
+  have_iterate_ = true;
+  const int N = d_.N;
+  const double tau = settings.step_fraction;
+  result.status = SolveStatus::MaxIterations;
+  for (int it = 0;; ++it) {
+    computeRowValues(qp);
+    computeResiduals(qp);
+    const double stat =
+        std::max(maxAbs(rLx_.rightCols(N)), maxAbs(rLu_));
+    const double prim = std::max({maxAbs(rdyn_), maxAbs(req_), maxAbs(rsl_), maxAbs(rsu_)});
+    double gap = 0.0, worst_pair = 0.0;
+    for (Index i = 0; i < m_total_; ++i) {
+      const double pl = mask_l_[i] * s_l_[i] * lam_l_[i], pu = mask_u_[i] * s_u_[i] * lam_u_[i];
+      gap += pl + pu;
+      worst_pair = std::max({worst_pair, pl, pu});
+    }
+    const double mu = m_active_ > 0 ? gap / m_active_ : 0.0;
+    result.iterations = it;
+    result.stationarity_residual = stat;
+    result.primal_residual = prim;
+    result.duality_gap = gap;
+    if (!std::isfinite(stat) || !std::isfinite(prim) || !std::isfinite(mu)) {
+      result.status = SolveStatus::NumericalError;
+      break;
+    }
+    if (stat <= settings.tol_stationarity && prim <= settings.tol_primal &&
+        worst_pair <= settings.tol_complementarity) {
+      result.status = SolveStatus::Success;
+      break;
+    }
+    const double t = certificateValue(qp);
+    if (t > 0.0) {
+      const double rho = std::max(maxAbs(dualx_.rightCols(N)), maxAbs(dualu_));
+      if (rho <= settings.tol_infeasibility * t) {
+        result.status = SolveStatus::Infeasible;
+        locateInfeasibleRow(result);
+        break;
+      }
+    }
+    if (it == settings.max_iterations) break;
+
+    buildHessian(qp);
+    if (!backend.factor(qp, sys_)) {
+      result.status = SolveStatus::NumericalError;
+      break;
+    }
+    // Predictor (affine-scaling) direction.
+    buildGradient(qp, false, 0.0);
+    if (!backend.solve(qp, sys_, step_)) {
+      result.status = SolveStatus::NumericalError;
+      break;
+    }
+    recoverBoundSteps(qp);
+    if (m_active_ > 0) {
+      const double alpha_aff = maxStep();
+      double gap_aff = 0.0;
+      for (Index i = 0; i < m_total_; ++i) {
+        gap_aff += mask_l_[i] * (s_l_[i] + alpha_aff * ds_l_[i]) *
+                       (lam_l_[i] + alpha_aff * dlam_l_[i]) +
+                   mask_u_[i] * (s_u_[i] + alpha_aff * ds_u_[i]) *
+                       (lam_u_[i] + alpha_aff * dlam_u_[i]);
+      }
+      const double sigma = std::pow(std::clamp(gap_aff / gap, 0.0, 1.0), 3);
+      ds_l_aff_ = ds_l_;
+      ds_u_aff_ = ds_u_;
+      dlam_l_aff_ = dlam_l_;
+      dlam_u_aff_ = dlam_u_;
+      // Corrector: centring plus the second-order term of the complementarity.
+      buildGradient(qp, true, sigma * mu);
+      if (!backend.solve(qp, sys_, step_)) {
+        result.status = SolveStatus::NumericalError;
+        break;
+      }
+      recoverBoundSteps(qp);
+    }
+    const double alpha = m_active_ > 0 ? std::min(1.0, tau * maxStep()) : 1.0;
+    x_.rightCols(N) += alpha * step_.dx.rightCols(N);
+    u_ += alpha * step_.du;
+    pi_ += alpha * step_.dpi;
+    nu_ += alpha * step_.dnu;
+    s_l_ += alpha * ds_l_;
+    s_u_ += alpha * ds_u_;
+    lam_l_ += alpha * dlam_l_;
+    lam_u_ += alpha * dlam_u_;
+  }
+  fillResult(qp, result);
+}
+
+}  // namespace octane::solvers

@@ -1,0 +1,215 @@
+#include "octane/solvers/qp/ltv_qp.hpp"
+
+#include <limits>
+#include <string>
+
+#include "octane/core/error.hpp"
+
+namespace octane::solvers {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string where(int stage, const char* field) {
+  return stage < 0 ? std::string("LtvQp terminal ") + field
+                   : "LtvQp stage " + std::to_string(stage) + " " + field;
+}
+
+// Checks run on every solve: only the failure path formats a message (no allocation otherwise).
+template <typename Derived>
+void checkMatrix(const Eigen::MatrixBase<Derived>& m, Eigen::Index rows, Eigen::Index cols, int stage,
+                 const char* field, bool may_be_infinite) {
+  if (m.rows() != rows || m.cols() != cols) {
+    throw Error(where(stage, field) + ": expected " + std::to_string(rows) + "x" +
+                std::to_string(cols) + ", got " + std::to_string(m.rows()) + "x" +
+                std::to_string(m.cols()));
+  }
+  const bool bad = may_be_infinite ? m.hasNaN() : !m.allFinite();
+  if (bad) {
+    for (Eigen::Index j = 0; j < m.cols(); ++j) {
+      for (Eigen::Index i = 0; i < m.rows(); ++i) {
+        const double value = m(i, j);
+        if (std::isnan(value) || (!may_be_infinite && !std::isfinite(value))) {
+          throw Error(where(stage, field) + ": entry (" + std::to_string(i) + "," +
+                      std::to_string(j) + ") is " + std::to_string(value) + ", expected " +
+                      (may_be_infinite ? "a number or +-inf" : "a finite number"));
+        }
+      }
+    }
+  }
+}
+
+void checkVector(const Vector& v, Eigen::Index n, int stage, const char* field,
+                 bool may_be_infinite) {
+  if (v.size() != n) {
+    throw Error(where(stage, field) + ": expected size " + std::to_string(n) + ", got " +
+                std::to_string(v.size()));
+  }
+  checkMatrix(v, n, 1, stage, field, may_be_infinite);
+}
+
+std::string numbered(const std::vector<std::string>& names, const char* kind, int index) {
+  if (index >= 0 && static_cast<std::size_t>(index) < names.size() &&
+      !names[static_cast<std::size_t>(index)].empty()) {
+    return std::string(kind) + " '" + names[static_cast<std::size_t>(index)] + "'";
+  }
+  return std::string(kind) + " " + std::to_string(index);
+}
+
+}  // namespace
+
+void LtvQpDimensions::validate() const {
+  auto require = [](bool ok, const char* field, const char* expected, int value) {
+    if (!ok) {
+      throw Error(std::string("LtvQpDimensions ") + field + ": expected " + expected + ", got " +
+                  std::to_string(value));
+    }
+  };
+  require(N >= 1, "N", ">= 1", N);
+  require(nx >= 1, "nx", ">= 1", nx);
+  require(nu >= 1, "nu", ">= 1", nu);
+  require(nz >= 0, "nz", ">= 0", nz);
+  require(ng >= 0, "ng", ">= 0", ng);
+  require(ne >= 0 && ne <= nu, "ne", "0 <= ne <= nu (F of full row rank)", ne);
+  require(ng_terminal >= 0, "ng_terminal", ">= 0", ng_terminal);
+}
+
+LtvQp::LtvQp(const LtvQpDimensions& dims) : dims_(dims) {
+  dims_.validate();
+  const int nx = dims.nx, nu = dims.nu, nz = dims.nz, ng = dims.ng, ne = dims.ne;
+  const int nxb = dims.state_bounds ? nx : 0;
+  stages_.resize(static_cast<std::size_t>(dims.N));
+  for (LtvQpStage& s : stages_) {
+    s.A = Matrix::Zero(nx, nx);
+    s.B = Matrix::Zero(nx, nu);
+    s.c = Vector::Zero(nx);
+    s.Q = Matrix::Zero(nx, nx);
+    s.S = Matrix::Zero(nu, nx);
+    s.R = Matrix::Zero(nu, nu);
+    s.q = Vector::Zero(nx);
+    s.r = Vector::Zero(nu);
+    s.Cz = Matrix::Zero(nz, nx);
+    s.Dz = Matrix::Zero(nz, nu);
+    s.ez = Vector::Zero(nz);
+    s.z_ref = Vector::Zero(nz);
+    s.W = Matrix::Zero(nz, nz);
+    s.u_lb = Vector::Constant(nu, -kInf);
+    s.u_ub = Vector::Constant(nu, kInf);
+    s.x_lb = Vector::Constant(nxb, -kInf);
+    s.x_ub = Vector::Constant(nxb, kInf);
+    s.G = Matrix::Zero(ng, nx);
+    s.H = Matrix::Zero(ng, nu);
+    s.d_lo = Vector::Constant(ng, -kInf);
+    s.d_hi = Vector::Constant(ng, kInf);
+    s.E = Matrix::Zero(ne, nx);
+    s.F = Matrix::Zero(ne, nu);
+    s.f = Vector::Zero(ne);
+  }
+  terminal_.Q = Matrix::Zero(nx, nx);
+  terminal_.q = Vector::Zero(nx);
+  terminal_.x_lb = Vector::Constant(nxb, -kInf);
+  terminal_.x_ub = Vector::Constant(nxb, kInf);
+  terminal_.G = Matrix::Zero(dims.ng_terminal, nx);
+  terminal_.d_lo = Vector::Constant(dims.ng_terminal, -kInf);
+  terminal_.d_hi = Vector::Constant(dims.ng_terminal, kInf);
+  x0_ = Vector::Zero(nx);
+}
+
+LtvQpStage& LtvQp::stage(int k) {
+  if (k < 0 || k >= dims_.N) {
+    throw Error("LtvQp::stage: index " + std::to_string(k) + " outside 0.." +
+                std::to_string(dims_.N - 1));
+  }
+  return stages_[static_cast<std::size_t>(k)];
+}
+
+const LtvQpStage& LtvQp::stage(int k) const {
+  return const_cast<LtvQp*>(this)->stage(k);
+}
+
+void LtvQp::setDynamics(const MatrixCRef& A, const MatrixCRef& B, const VectorCRef& c) {
+  for (LtvQpStage& s : stages_) {
+    s.A = A;
+    s.B = B;
+    s.c = c;
+  }
+}
+
+void LtvQp::setStageCost(const MatrixCRef& Q, const MatrixCRef& S, const MatrixCRef& R) {
+  for (LtvQpStage& s : stages_) {
+    s.Q = Q;
+    s.S = S;
+    s.R = R;
+  }
+}
+
+void LtvQp::setInputBounds(const VectorCRef& u_lb, const VectorCRef& u_ub) {
+  for (LtvQpStage& s : stages_) {
+    s.u_lb = u_lb;
+    s.u_ub = u_ub;
+  }
+}
+
+void LtvQp::validate() const {
+  const int nx = dims_.nx, nu = dims_.nu, nz = dims_.nz, ng = dims_.ng, ne = dims_.ne;
+  const int nxb = dims_.state_bounds ? nx : 0;
+  checkVector(x0_, nx, 0, "x0", false);
+  for (int k = 0; k < dims_.N; ++k) {
+    const LtvQpStage& s = stages_[static_cast<std::size_t>(k)];
+    checkMatrix(s.A, nx, nx, k, "A", false);
+    checkMatrix(s.B, nx, nu, k, "B", false);
+    checkVector(s.c, nx, k, "c", false);
+    checkMatrix(s.Q, nx, nx, k, "Q", false);
+    checkMatrix(s.S, nu, nx, k, "S", false);
+    checkMatrix(s.R, nu, nu, k, "R", false);
+    checkVector(s.q, nx, k, "q", false);
+    checkVector(s.r, nu, k, "r", false);
+    checkMatrix(s.Cz, nz, nx, k, "Cz", false);
+    checkMatrix(s.Dz, nz, nu, k, "Dz", false);
+    checkVector(s.ez, nz, k, "ez", false);
+    checkVector(s.z_ref, nz, k, "z_ref", false);
+    checkMatrix(s.W, nz, nz, k, "W", false);
+    checkVector(s.u_lb, nu, k, "u_lb", true);
+    checkVector(s.u_ub, nu, k, "u_ub", true);
+    checkVector(s.x_lb, nxb, k, "x_lb", true);
+    checkVector(s.x_ub, nxb, k, "x_ub", true);
+    checkMatrix(s.G, ng, nx, k, "G", false);
+    checkMatrix(s.H, ng, nu, k, "H", false);
+    checkVector(s.d_lo, ng, k, "d_lo", true);
+    checkVector(s.d_hi, ng, k, "d_hi", true);
+    checkMatrix(s.E, ne, nx, k, "E", false);
+    checkMatrix(s.F, ne, nu, k, "F", false);
+    checkVector(s.f, ne, k, "f", false);
+  }
+  checkMatrix(terminal_.Q, nx, nx, -1, "Q", false);
+  checkVector(terminal_.q, nx, -1, "q", false);
+  checkVector(terminal_.x_lb, nxb, -1, "x_lb", true);
+  checkVector(terminal_.x_ub, nxb, -1, "x_ub", true);
+  checkMatrix(terminal_.G, dims_.ng_terminal, nx, -1, "G", false);
+  checkVector(terminal_.d_lo, dims_.ng_terminal, -1, "d_lo", true);
+  checkVector(terminal_.d_hi, dims_.ng_terminal, -1, "d_hi", true);
+}
+
+std::string LtvQp::rowName(const QpRowId& row) const {
+  const char* side = row.upper ? " upper bound" : " lower bound";
+  const std::string at = row.stage >= dims_.N ? ", terminal stage " + std::to_string(row.stage)
+                                              : ", stage " + std::to_string(row.stage);
+  switch (row.kind) {
+    case QpRowId::Kind::InputBound:
+      return numbered(input_names, "input", row.index) + side + at;
+    case QpRowId::Kind::StateBound:
+      return numbered(state_names, "state", row.index) + side + at;
+    case QpRowId::Kind::General:
+      return numbered(row.stage >= dims_.N ? terminal_row_names : row_names, "row", row.index) +
+             side + at;
+    case QpRowId::Kind::Equality:
+      return numbered(equality_names, "equality", row.index) + at;
+    case QpRowId::Kind::Dynamics:
+      return numbered(state_names, "dynamics of state", row.index) + at;
+    case QpRowId::Kind::None:
+      break;
+  }
+  return "no row";
+}
+
+}  // namespace octane::solvers

@@ -1,0 +1,60 @@
+#include "octane/solvers/qp/qp_solver.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "octane/core/error.hpp"
+
+namespace octane::solvers {
+
+void QpSettings::validate() const {
+  auto positive = [](const char* field, double value) {
+    if (!(value > 0.0) || !std::isfinite(value)) {
+      throw Error(std::string("QpSettings ") + field + ": expected a finite value > 0, got " +
+                  std::to_string(value));
+    }
+  };
+  if (max_iterations < 1) {
+    throw Error("QpSettings max_iterations: expected >= 1, got " + std::to_string(max_iterations));
+  }
+  positive("tol_stationarity", tol_stationarity);
+  positive("tol_primal", tol_primal);
+  positive("tol_complementarity", tol_complementarity);
+  positive("tol_infeasibility", tol_infeasibility);
+  positive("warm_start_push", warm_start_push);
+  positive("initial_slack", initial_slack);
+  if (!(step_fraction > 0.0 && step_fraction < 1.0)) {
+    throw Error("QpSettings step_fraction: expected a value in (0, 1), got " +
+                std::to_string(step_fraction));
+  }
+  if (!(kkt_regularization >= 0.0) || !std::isfinite(kkt_regularization)) {
+    throw Error("QpSettings kkt_regularization: expected a finite value >= 0, got " +
+                std::to_string(kkt_regularization));
+  }
+  if (refinement_steps < 0) {
+    throw Error("QpSettings refinement_steps: expected >= 0, got " +
+                std::to_string(refinement_steps));
+  }
+}
+
+LtvQpSolver::LtvQpSolver(const LtvQpDimensions& dims, const QpSettings& settings)
+    : dims_(dims), settings_(settings) {
+  dims_.validate();
+  settings_.validate();
+}
+
+void LtvQpSolver::setSettings(const QpSettings& settings) {
+  settings.validate();
+  settings_ = settings;
+}
+
+void LtvQpSolver::solve(const LtvQp& qp, QpResult& result) {
+  if (!(qp.dims() == dims_)) {
+    throw Error(std::string("LtvQpSolver '") + std::string(name()) +
+                "': the QP's dimensions differ from those the solver was built for");
+  }
+  qp.validate();
+  doSolve(qp, result);
+}
+
+}  // namespace octane::solvers

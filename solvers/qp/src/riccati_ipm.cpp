@@ -1,0 +1,165 @@
+#include "octane/solvers/qp/riccati_ipm.hpp"
+
+#include <cmath>
+
+namespace octane::solvers {
+namespace {
+
+std::size_t idx(int k) { return static_cast<std::size_t>(k); }
+
+}  // namespace
+
+RiccatiNewtonSolver::RiccatiNewtonSolver(const LtvQpDimensions& dims) : d_(dims) {
+  d_.validate();
+  const int N = d_.N, nx = d_.nx, nu = d_.nu, ne = d_.ne;
+  P_.assign(idx(N) + 1, Matrix::Zero(nx, nx));
+  K_.assign(idx(N), Matrix::Zero(nu, nx));
+  if (ne > 0) {
+    Knu_.assign(idx(N), Matrix::Zero(ne, nx));
+    UX_.assign(idx(N), Matrix::Zero(nu, nx));
+    // Factorising an identity once sizes every factor's storage (no allocation in solves).
+    lu_ = std::vector<Eigen::PartialPivLU<Matrix>>(idx(N));
+    for (auto& lu : lu_) lu.compute(Matrix::Identity(nu + ne, nu + ne));
+    kkt_ = Matrix::Zero(nu + ne, nu + ne);
+    kkt_rhs_ = Matrix::Zero(nu + ne, nx);
+    kkt_sol_ = Matrix::Zero(nu + ne, nx);
+    rhs_e_ = Vector::Zero(nu + ne);
+    sol_e_ = Vector::Zero(nu + ne);
+  } else {
+    llt_ = std::vector<Eigen::LLT<Matrix>>(idx(N));
+    for (auto& llt : llt_) llt.compute(Matrix::Identity(nu, nu));
+  }
+  PA_ = Matrix::Zero(nx, nx);
+  PB_ = Matrix::Zero(nx, nu);
+  Hxx_ = Matrix::Zero(nx, nx);
+  Hux_ = Matrix::Zero(nu, nx);
+  Huu_ = Matrix::Zero(nu, nu);
+  p_ = Matrix::Zero(nx, N + 1);
+  k_ = Matrix::Zero(nu, N);
+  knu_ = Matrix::Zero(ne, N);
+  tx_ = Vector::Zero(nx);
+  hx_ = Vector::Zero(nx);
+  hu_ = Vector::Zero(nu);
+  tu_ = Vector::Zero(nu);
+}
+
+double RiccatiNewtonSolver::factorFlops(const LtvQpDimensions& d) {
+  const double nx = d.nx, nu = d.nu;
+  // Per stage: P A and A^T (P A): 4 nx^3; P B, B^T (P A) and the update Hux^T K: 6 nx^2 nu;
+  // B^T (P B) and the two triangular solves for K: 4 nx nu^2; Cholesky of Huu: nu^3 / 3.
+  const double per_stage = 4 * nx * nx * nx + 6 * nx * nx * nu + 4 * nx * nu * nu + nu * nu * nu / 3;
+  return d.N * per_stage;
+}
+
+bool RiccatiNewtonSolver::factor(const LtvQp& qp, const NewtonSystem& sys) {
+  const int N = d_.N, nu = d_.nu, ne = d_.ne;
+  P_[idx(N)] = sys.Hxx[idx(N)];
+  for (int k = N - 1; k >= 0; --k) {
+    const LtvQpStage& s = qp.stage(k);
+    const Matrix& Pn = P_[idx(k) + 1];
+    PA_.noalias() = Pn * s.A;
+    PB_.noalias() = Pn * s.B;
+    Hxx_ = sys.Hxx[idx(k)];
+    Hxx_.noalias() += s.A.transpose() * PA_;
+    Hux_ = sys.Hux[idx(k)];
+    Hux_.noalias() += s.B.transpose() * PA_;
+    Huu_ = sys.Huu[idx(k)];
+    Huu_.noalias() += s.B.transpose() * PB_;
+    Matrix& K = K_[idx(k)];
+    Matrix& P = P_[idx(k)];
+    if (ne == 0) {
+      Eigen::LLT<Matrix>& llt = llt_[idx(k)];
+      llt.compute(Huu_);
+      if (llt.info() != Eigen::Success) return false;
+      K = Hux_;
+      llt.solveInPlace(K);
+      K = -K;
+      // P = Hxx - Hux^T Huu^-1 Hux = Hxx + Hux^T K
+      Hxx_.noalias() += Hux_.transpose() * K;
+    } else {
+      // Stage KKT [Huu F^T; F 0][du; dnu] = [-Hux dx - hu; f - E dx].
+      kkt_.topLeftCorner(nu, nu) = Huu_;
+      kkt_.topRightCorner(nu, ne) = s.F.transpose();
+      kkt_.bottomLeftCorner(ne, nu) = s.F;
+      kkt_.bottomRightCorner(ne, ne).setZero();
+      Eigen::PartialPivLU<Matrix>& lu = lu_[idx(k)];
+      lu.compute(kkt_);
+      const auto pivots = lu.matrixLU().diagonal().cwiseAbs();
+      if (!(pivots.minCoeff() > 1e-13 * pivots.maxCoeff())) return false;
+      kkt_rhs_.topRows(nu) = -Hux_;
+      kkt_rhs_.bottomRows(ne) = -s.E;
+      kkt_sol_.noalias() = lu.solve(kkt_rhs_);
+      K = kkt_sol_.topRows(nu);
+      Knu_[idx(k)] = kkt_sol_.bottomRows(ne);
+      // With u = K x + k the cost-to-go is [I; K]^T H [I; K]; UX = Hux + Huu K is kept for the
+      // gradient pass.
+      Matrix& UX = UX_[idx(k)];
+      UX = Hux_;
+      UX.noalias() += Huu_ * K;
+      Hxx_.noalias() += Hux_.transpose() * K;
+      Hxx_.noalias() += K.transpose() * UX;
+    }
+    P = 0.5 * (Hxx_ + Hxx_.transpose());
+    if (!P.allFinite()) return false;
+  }
+  return true;
+}
+
+bool RiccatiNewtonSolver::solve(const LtvQp& qp, const NewtonSystem& sys, NewtonStep& step) {
+  const int N = d_.N, nu = d_.nu, ne = d_.ne;
+  p_.col(N) = sys.gx.col(N);
+  for (int k = N - 1; k >= 0; --k) {
+    const LtvQpStage& s = qp.stage(k);
+    tx_ = p_.col(k + 1);
+    tx_.noalias() += P_[idx(k) + 1] * sys.c.col(k);
+    hx_ = sys.gx.col(k);
+    hx_.noalias() += s.A.transpose() * tx_;
+    hu_ = sys.gu.col(k);
+    hu_.noalias() += s.B.transpose() * tx_;
+    auto p = p_.col(k);
+    if (ne == 0) {
+      tu_ = hu_;
+      llt_[idx(k)].solveInPlace(tu_);
+      k_.col(k) = -tu_;
+      p = hx_;
+    } else {
+      rhs_e_.head(nu) = -hu_;
+      rhs_e_.tail(ne) = sys.f.col(k);
+      sol_e_.noalias() = lu_[idx(k)].solve(rhs_e_);
+      k_.col(k) = sol_e_.head(nu);
+      knu_.col(k) = sol_e_.tail(ne);
+      p = hx_;
+      p.noalias() += UX_[idx(k)].transpose() * k_.col(k);
+    }
+    p.noalias() += K_[idx(k)].transpose() * hu_;
+  }
+  step.dx.col(0).setZero();
+  for (int k = 0; k < N; ++k) {
+    const LtvQpStage& s = qp.stage(k);
+    auto du = step.du.col(k);
+    du = k_.col(k);
+    du.noalias() += K_[idx(k)] * step.dx.col(k);
+    if (ne > 0) {
+      auto dnu = step.dnu.col(k);
+      dnu = knu_.col(k);
+      dnu.noalias() += Knu_[idx(k)] * step.dx.col(k);
+    }
+    auto dxn = step.dx.col(k + 1);
+    dxn = sys.c.col(k);
+    dxn.noalias() += s.A * step.dx.col(k);
+    dxn.noalias() += s.B * du;
+    auto dpi = step.dpi.col(k);
+    dpi = p_.col(k + 1);
+    dpi.noalias() += P_[idx(k) + 1] * dxn;
+  }
+  return step.dx.allFinite() && step.du.allFinite() && step.dpi.allFinite();
+}
+
+RiccatiIpmSolver::RiccatiIpmSolver(const LtvQpDimensions& dims, const QpSettings& settings)
+    : LtvQpSolver(dims, settings), engine_(dims), riccati_(dims) {}
+
+void RiccatiIpmSolver::doSolve(const LtvQp& qp, QpResult& result) {
+  engine_.solve(qp, settings(), riccati_, result);
+}
+
+}  // namespace octane::solvers
