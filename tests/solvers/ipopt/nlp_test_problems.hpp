@@ -135,25 +135,29 @@ class InfeasibleProblem final : public NlpProblem {
   }
 };
 
-/// Unconstrained Rosenbrock function in 2D with bounds, minimum 0 at (1, 1); for derivative-free
-/// solvers (no constraints) and for Hessian-free runs.
-class Rosenbrock final : public NlpProblem {
+/// min sum_i w_i (x_i - c_i)^2 over the box [0, 1]^3 with c = (-0.5, 0.25, 2): the optimum is the
+/// projection of c, (0, 0.25, 1), two bounds active. Stands in for weight tuning (bounds only).
+class BoxQuadratic final : public NlpProblem {
  public:
-  Rosenbrock() : NlpProblem("rosenbrock", 2, 0) {
-    setVariableBounds(Vector::Constant(2, -2.0), Vector::Constant(2, 2.0));
-    setInitialGuess(Eigen::Vector2d(-1.2, 1.0));
+  BoxQuadratic() : NlpProblem("box quadratic", 3, 0) {
+    setVariableBounds(Vector::Zero(3), Vector::Ones(3));
+    setInitialGuess(Eigen::Vector3d(0.5, 0.5, 0.5));
   }
+  static Eigen::Vector3d solution() { return {0.0, 0.25, 1.0}; }
 
  protected:
   double doObjective(const VectorCRef& x) override {
-    return 100.0 * std::pow(x[1] - x[0] * x[0], 2) + std::pow(1.0 - x[0], 2);
+    return (w_.array() * (x - c_).array().square()).sum();
   }
   void doGradient(const VectorCRef& x, VectorRef grad) override {
-    grad[0] = -400.0 * x[0] * (x[1] - x[0] * x[0]) - 2.0 * (1.0 - x[0]);
-    grad[1] = 200.0 * (x[1] - x[0] * x[0]);
+    grad = 2.0 * (w_.array() * (x - c_).array()).matrix();
   }
   void doConstraints(const VectorCRef&, VectorRef) override {}
   void doJacobianValues(const VectorCRef&, VectorRef) override {}
+
+ private:
+  Eigen::Vector3d c_{-0.5, 0.25, 2.0};
+  Eigen::Vector3d w_{1.0, 3.0, 0.5};
 };
 
 /// A problem whose objective throws, to check that solvers hand the exception back.

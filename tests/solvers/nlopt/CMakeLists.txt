@@ -1,1 +1,1 @@
-# (no tests yet)
+octane_add_test(test_solvers_nlopt SOURCES nlopt_solver_test.cpp LIBS octane_solvers)
