@@ -1,3 +1,41 @@
+# The closed-loop harness: plant interface, runner, metrics, recorder, comparison tables and the
+# TOML experiment files.
 octane_add_sources(octane_experiments SOURCES
   src/metrics.cpp
+  src/plant.cpp
+  src/runner.cpp
+  src/run_metrics.cpp
+  src/comparison_table.cpp
+  src/recorder.cpp
+  src/build_info.cpp
 )
+target_link_libraries(octane_experiments PUBLIC nlohmann_json::nlohmann_json)
+
+# Build metadata recorded in every run: the git revision is taken at configure time ("unknown"
+# outside a checkout; re-run CMake to refresh it).
+set(OCTANE_GIT_REVISION "unknown")
+find_package(Git QUIET)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    OUTPUT_VARIABLE _octane_rev OUTPUT_STRIP_TRAILING_WHITESPACE
+    RESULT_VARIABLE _octane_rev_rc ERROR_QUIET)
+  if(_octane_rev_rc EQUAL 0 AND _octane_rev)
+    set(OCTANE_GIT_REVISION ${_octane_rev})
+    execute_process(COMMAND ${GIT_EXECUTABLE} diff --quiet HEAD --
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} RESULT_VARIABLE _octane_dirty ERROR_QUIET)
+    if(NOT _octane_dirty EQUAL 0)
+      string(APPEND OCTANE_GIT_REVISION "-dirty")
+    endif()
+  endif()
+endif()
+if(CMAKE_BUILD_TYPE)
+  set(OCTANE_BUILD_TYPE_NAME ${CMAKE_BUILD_TYPE})
+else()
+  set(OCTANE_BUILD_TYPE_NAME "multi-config")
+endif()
+configure_file(src/build_info_config.hpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/octane/experiments/build_info_config.hpp @ONLY)
+target_include_directories(octane_experiments PRIVATE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+  $<BUILD_INTERFACE:$<TARGET_PROPERTY:SUNDIALS::generic_shared,INTERFACE_INCLUDE_DIRECTORIES>>)

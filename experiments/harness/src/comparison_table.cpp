@@ -1,0 +1,195 @@
+#include "octane/experiments/comparison_table.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+#include "octane/core/error.hpp"
+#include "octane/experiments/recorder.hpp"
+
+namespace octane::experiments {
+
+namespace {
+
+std::string formatNumber(double v, const char* format, int digits) {
+  if (std::isnan(v)) return "n/a";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, digits, v);
+  return buffer;
+}
+
+std::string headerText(const TableColumn& c) {
+  std::string text = c.header;
+  if (!c.unit.empty()) {
+    text += " [";
+    text += c.unit;
+    text += ']';
+  }
+  return text;
+}
+
+std::string escapeMarkdown(const std::string& text) {
+  std::string out;
+  for (char ch : text) {
+    if (ch == '|') out += '\\';
+    out += ch;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string escapeLatex(const std::string& text) {
+  std::string out;
+  for (char ch : text) {
+    switch (ch) {
+      case '\\': out += "\\textbackslash{}"; break;
+      case '&': case '%': case '$': case '#': case '_': case '{': case '}':
+        out += '\\';
+        out += ch;
+        break;
+      case '~': out += "\\textasciitilde{}"; break;
+      case '^': out += "\\textasciicircum{}"; break;
+      default: out += ch;
+    }
+  }
+  return out;
+}
+
+ComparisonTable::ComparisonTable(std::vector<TableColumn> columns, std::string row_header)
+    : columns_(std::move(columns)), row_header_(std::move(row_header)) {}
+
+void ComparisonTable::addRow(std::string name, std::vector<double> values) {
+  if (values.size() != columns_.size()) {
+    throw Error("comparison table row '" + name + "': expected " +
+                std::to_string(columns_.size()) + " values, got " +
+                std::to_string(values.size()));
+  }
+  names_.push_back(std::move(name));
+  values_.push_back(std::move(values));
+}
+
+std::string ComparisonTable::markdown(int significant_digits) const {
+  // Built by appending: GCC 12 reports a false -Wrestrict on `"literal" + std::string&&`.
+  std::string out = "| ";
+  out += escapeMarkdown(row_header_);
+  out += " |";
+  for (const auto& c : columns_) {
+    out += ' ';
+    out += escapeMarkdown(headerText(c));
+    out += " |";
+  }
+  out += "\n|---|";
+  for (std::size_t j = 0; j < columns_.size(); ++j) out += "---:|";
+  out += '\n';
+  for (std::size_t i = 0; i < names_.size(); ++i) {
+    out += "| ";
+    out += escapeMarkdown(names_[i]);
+    out += " |";
+    for (double v : values_[i]) {
+      out += ' ';
+      out += formatNumber(v, "%.*g", significant_digits);
+      out += " |";
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+std::string ComparisonTable::csv() const {
+  std::string out = csvField(row_header_);
+  for (const auto& c : columns_) {
+    out += ',';
+    out += csvField(c.key);
+  }
+  out += '\n';
+  for (std::size_t i = 0; i < names_.size(); ++i) {
+    out += csvField(names_[i]);
+    for (double v : values_[i]) {
+      out += ',';
+      out += formatNumber(v, "%.*g", 17);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+std::string ComparisonTable::latex(int significant_digits) const {
+  std::string out = "\\begin{tabular}{l";
+  out.append(columns_.size(), 'r');
+  out += "}\n\\toprule\n";
+  out += escapeLatex(row_header_);
+  for (const auto& c : columns_) {
+    out += " & ";
+    out += escapeLatex(headerText(c));
+  }
+  out += " \\\\\n\\midrule\n";
+  for (std::size_t i = 0; i < names_.size(); ++i) {
+    out += escapeLatex(names_[i]);
+    for (double v : values_[i]) {
+      out += " & ";
+      if (std::isnan(v)) {
+        out += "n/a";
+      } else {
+        out += '$';
+        out += formatNumber(v, "%.*g", significant_digits);
+        out += '$';
+      }
+    }
+    out += " \\\\\n";
+  }
+  out += "\\bottomrule\n\\end{tabular}\n";
+  return out;
+}
+
+ComparisonTable makeComparisonTable(const std::vector<RunMetrics>& runs,
+                                    const std::vector<std::string>& keys) {
+  std::vector<std::vector<NamedValue>> named;
+  named.reserve(runs.size());
+  for (const auto& r : runs) named.push_back(r.named());
+
+  std::vector<TableColumn> columns;
+  for (const auto& key : keys) {
+    const NamedValue* found = nullptr;
+    for (const auto& values : named) {
+      for (const auto& v : values) {
+        if (v.key == key) {
+          found = &v;
+          break;
+        }
+      }
+      if (found != nullptr) break;
+    }
+    if (found == nullptr) {
+      std::string available;
+      if (!named.empty()) {
+        for (const auto& v : named.front()) {
+          if (!available.empty()) available += ", ";
+          available += v.key;
+        }
+      }
+      throw Error("comparison table: unknown metric key '" + key + "' (available: " + available +
+                  ")");
+    }
+    columns.push_back({key, found->label, found->unit});
+  }
+
+  ComparisonTable table(std::move(columns));
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    std::vector<double> row;
+    for (const auto& key : keys) {
+      double value = std::nan("");
+      for (const auto& v : named[r]) {
+        if (v.key == key) {
+          value = v.value;
+          break;
+        }
+      }
+      row.push_back(value);
+    }
+    table.addRow(runs[r].name, std::move(row));
+  }
+  return table;
+}
+
+}  // namespace octane::experiments

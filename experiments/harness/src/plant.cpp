@@ -1,0 +1,48 @@
+#include "octane/experiments/plant.hpp"
+
+#include <utility>
+
+#include "octane/core/error.hpp"
+
+namespace octane::experiments {
+
+namespace {
+
+std::vector<std::string> namesOrDefault(std::vector<std::string> names, int n, const char* prefix,
+                                        const std::string& what) {
+  if (names.empty()) {
+    names.reserve(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) names.push_back(std::string(prefix) + "[" + std::to_string(i) + "]");
+  }
+  requireSize(what, static_cast<Eigen::Index>(names.size()), n);
+  return names;
+}
+
+}  // namespace
+
+Plant::Plant(std::string name, int nx, int nu, std::vector<std::string> state_names,
+             std::vector<std::string> input_names)
+    : name_(std::move(name)), nx_(nx), nu_(nu) {
+  if (nx < 1 || nu < 1) throw Error("plant '" + name_ + "': expected nx >= 1 and nu >= 1");
+  state_names_ = namesOrDefault(std::move(state_names), nx, "x", "plant '" + name_ + "' state names");
+  input_names_ = namesOrDefault(std::move(input_names), nu, "u", "plant '" + name_ + "' input names");
+}
+
+void Plant::reset(double t0, const VectorCRef& x0) {
+  requireSize("plant '" + name_ + "' initial state", x0.size(), nx_);
+  requireFinite("plant '" + name_ + "' initial state", x0);
+  doReset(t0, x0);
+}
+
+void Plant::step(double t, double dt, VectorRef x, const VectorCRef& u) {
+  // Messages are built only on the error path: step() runs inside the control loop.
+  if (x.size() != nx_) requireSize("plant '" + name_ + "' state x", x.size(), nx_);
+  if (u.size() != nu_) requireSize("plant '" + name_ + "' input u", u.size(), nu_);
+  if (!(dt > 0.0)) requirePositive("plant '" + name_ + "' step dt", dt);
+  doStep(t, dt, x, u);
+  if (!x.allFinite()) {
+    requireFinite("plant '" + name_ + "' state after the step from t=" + std::to_string(t), x);
+  }
+}
+
+}  // namespace octane::experiments

@@ -1,0 +1,106 @@
+#include "octane/experiments/runner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "octane/core/error.hpp"
+
+namespace octane::experiments {
+
+void RunSettings::validate() const {
+  requirePositive("run settings duration", duration);
+  requirePositive("run settings dt", dt);
+  if (dt > duration) {
+    throw Error("run settings dt: expected dt <= duration (" + std::to_string(duration) +
+                " s), got " + std::to_string(dt));
+  }
+  const double n = std::round(duration / dt);
+  if (std::abs(n * dt - duration) > 1e-9 * duration) {
+    throw Error("run settings duration: expected a whole multiple of dt = " + std::to_string(dt) +
+                " s, got " + std::to_string(duration) + " s");
+  }
+  if (n > 1e8) throw Error("run settings: duration / dt is too large (" + std::to_string(n) + ")");
+  requireFinite("run settings x0", x0);
+}
+
+int RunSettings::steps() const { return static_cast<int>(std::lround(duration / dt)); }
+
+ClosedLoopRunner::ClosedLoopRunner(Plant& plant, Controller& controller,
+                                   const ReferenceTrajectory& reference, RunSettings settings)
+    : plant_(&plant), controller_(&controller), reference_(&reference),
+      settings_(std::move(settings)) {
+  settings_.validate();
+  const int nx = plant.nx();
+  const int nu = plant.nu();
+  requireSize("run settings x0 (plant '" + plant.name() + "' state)", settings_.x0.size(), nx);
+  if (controller.nx() != nx || controller.nu() != nu) {
+    throw Error("closed loop: controller '" + controller.name() + "' has nx=" +
+                std::to_string(controller.nx()) + ", nu=" + std::to_string(controller.nu()) +
+                " but plant '" + plant.name() + "' has nx=" + std::to_string(nx) +
+                ", nu=" + std::to_string(nu));
+  }
+  if (reference.nx() != nx || reference.nu() != nu) {
+    throw Error("closed loop: reference has nx=" + std::to_string(reference.nx()) + ", nu=" +
+                std::to_string(reference.nu()) + " but plant '" + plant.name() + "' has nx=" +
+                std::to_string(nx) + ", nu=" + std::to_string(nu));
+  }
+  const int n = settings_.steps();
+  record_.controller = controller.name();
+  record_.state_names = plant.stateNames();
+  record_.input_names = plant.inputNames();
+  record_.dt = settings_.dt;
+  record_.t.resize(n + 1);
+  // t_k = k dt exactly (not accumulated), so sample times do not drift over long runs.
+  for (int k = 0; k <= n; ++k) record_.t[k] = static_cast<double>(k) * settings_.dt;
+  record_.x = Matrix::Zero(nx, n + 1);
+  record_.x_ref = Matrix::Zero(nx, n + 1);
+  record_.u = Matrix::Zero(nu, n);
+  record_.u_ref = Matrix::Zero(nu, n);
+  record_.stats.assign(static_cast<std::size_t>(n), ControllerStats{});
+  record_.compute_time = Vector::Zero(n);
+  u_ref_final_ = Vector::Zero(nu);
+}
+
+const RunRecord& ClosedLoopRunner::run(RunObserver* observer) {
+  using Clock = std::chrono::steady_clock;
+  RunRecord& r = record_;
+  const int n = r.steps();
+  const double dt = settings_.dt;
+  r.x.setZero();
+  r.x_ref.setZero();
+  r.u.setZero();
+  r.u_ref.setZero();
+  r.compute_time.setZero();
+  for (auto& s : r.stats) s = ControllerStats{};
+
+  r.x.col(0) = settings_.x0;
+  plant_->reset(0.0, settings_.x0);
+  controller_->reset(0.0, settings_.x0);
+  if (observer != nullptr) observer->onStart(r.controller, n);
+  for (int k = 0; k < n; ++k) {
+    const double t = r.t[k];
+    reference_->evaluate(t, r.x_ref.col(k), r.u_ref.col(k));
+    const auto start = Clock::now();
+    controller_->computeInput(t, r.x.col(k), *reference_, r.u.col(k),
+                              r.stats[static_cast<std::size_t>(k)]);
+    const auto stop = Clock::now();
+    r.compute_time[k] = std::chrono::duration<double>(stop - start).count();
+    r.x.col(k + 1) = r.x.col(k);
+    plant_->step(t, dt, r.x.col(k + 1), r.u.col(k));
+    if (observer != nullptr) observer->onStep(k + 1, n);
+  }
+  reference_->evaluate(r.t[n], r.x_ref.col(n), u_ref_final_);
+  if (observer != nullptr) observer->onFinish(r);
+  return r;
+}
+
+RunRecord runClosedLoop(Plant& plant, Controller& controller, const ReferenceTrajectory& reference,
+                        const RunSettings& settings, RunObserver* observer) {
+  ClosedLoopRunner runner(plant, controller, reference, settings);
+  runner.run(observer);
+  return runner.record();
+}
+
+}  // namespace octane::experiments
