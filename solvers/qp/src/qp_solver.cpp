@@ -27,10 +27,7 @@ void QpSettings::validate() const {
     throw Error("QpSettings step_fraction: expected a value in (0, 1), got " +
                 std::to_string(step_fraction));
   }
-  if (!(kkt_regularization >= 0.0) || !std::isfinite(kkt_regularization)) {
-    throw Error("QpSettings kkt_regularization: expected a finite value >= 0, got " +
-                std::to_string(kkt_regularization));
-  }
+  positive("kkt_regularization", kkt_regularization);
   if (refinement_steps < 0) {
     throw Error("QpSettings refinement_steps: expected >= 0, got " +
                 std::to_string(refinement_steps));

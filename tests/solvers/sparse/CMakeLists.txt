@@ -1,1 +1,1 @@
-# (no tests yet)
+octane_add_test(qp_sparse_kkt_ipm_test SOURCES sparse_kkt_ipm_test.cpp LIBS octane_solvers)

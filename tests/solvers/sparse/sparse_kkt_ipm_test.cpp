@@ -1,0 +1,98 @@
+#include "octane/solvers/sparse/sparse_kkt_ipm.hpp"
+
+#include <gtest/gtest.h>
+
+#include "../qp/random_qp.hpp"
+#include "octane/core/error.hpp"
+#include "octane/solvers/qp/riccati_ipm.hpp"
+#include "octane/testing/allocation_counter.hpp"
+
+namespace octane::solvers {
+namespace {
+
+using testing::kktError;
+using testing::RandomQpOptions;
+using testing::randomQp;
+
+double maxDiff(const Matrix& a, const Matrix& b) {
+  return a.size() == 0 ? 0.0 : (a - b).cwiseAbs().maxCoeff();
+}
+
+TEST(SparseKktIpm, AgreesWithRiccatiIpmOnRandomConstrainedQps) {
+  for (int ne : {0, 1}) {
+    for (unsigned seed = 1; seed <= 8; ++seed) {
+      RandomQpOptions o;
+      o.seed = seed;
+      o.nu = 3;
+      o.ne = ne;
+      o.u_bound = 0.5;
+      const LtvQp qp = randomQp(o);
+      RiccatiIpmSolver riccati(qp.dims());
+      SparseKktIpmSolver sparse(qp.dims());
+      QpResult a, b;
+      riccati.solve(qp, a);
+      sparse.solve(qp, b);
+      ASSERT_EQ(a.status, SolveStatus::Success) << "seed " << seed << " ne " << ne;
+      ASSERT_EQ(b.status, SolveStatus::Success) << "seed " << seed << " ne " << ne;
+      const auto e = kktError(qp, b);
+      EXPECT_LE(std::max({e.stationarity, e.primal, e.complementarity}), 1e-8) << "seed " << seed;
+      EXPECT_LE(maxDiff(a.x, b.x), 1e-6) << "seed " << seed << " ne " << ne;
+      EXPECT_LE(maxDiff(a.u, b.u), 1e-6) << "seed " << seed << " ne " << ne;
+      EXPECT_LE(maxDiff(a.costate, b.costate), 1e-6) << "seed " << seed << " ne " << ne;
+      EXPECT_LE(maxDiff(a.input_multiplier, b.input_multiplier), 1e-6) << "seed " << seed;
+      EXPECT_LE(maxDiff(a.eq_multiplier, b.eq_multiplier), 1e-6) << "seed " << seed;
+      EXPECT_NEAR(a.objective, b.objective, 1e-6 * (1 + std::abs(a.objective)));
+      // Same algorithm, same iterates up to rounding: the iteration counts match.
+      EXPECT_NEAR(a.iterations, b.iterations, 1) << "seed " << seed;
+    }
+  }
+}
+
+TEST(SparseKktIpm, ReportsInfeasibility) {
+  RandomQpOptions o;
+  LtvQp qp = randomQp(o);
+  // x_N must leave the box [-1, 1] that bounds it: contradictory through the terminal rows.
+  qp.terminal().G.setZero();
+  qp.terminal().G(0, 0) = 1.0;
+  qp.terminal().d_lo[0] = 5.0;
+  qp.terminal().d_hi[0] = 6.0;
+  SparseKktIpmSolver solver(qp.dims());
+  QpResult r;
+  solver.solve(qp, r);
+  EXPECT_EQ(r.status, SolveStatus::Infeasible);
+  RiccatiIpmSolver riccati(qp.dims());
+  riccati.solve(qp, r);
+  EXPECT_EQ(r.status, SolveStatus::Infeasible);
+}
+
+TEST(SparseKktIpm, PatternIsBuiltOnce) {
+  RandomQpOptions o;
+  LtvQp qp = randomQp(o);
+  SparseKktIpmSolver solver(qp.dims());
+  const long n = solver.kkt().dimension();
+  EXPECT_EQ(n, o.N * (o.nu + o.ne + 2 * o.nx));
+  QpResult r;
+  solver.solve(qp, r);
+  const long fill = solver.kkt().factorNonzeros();
+  qp.x0() *= 0.5;
+  solver.solve(qp, r);
+  EXPECT_EQ(solver.kkt().factorNonzeros(), fill);
+  // Banded structure: the factor grows linearly in N, far below a dense factor.
+  EXPECT_LT(fill, n * n / 4);
+  ASSERT_TRUE(octane::testing::allocationCountingWorks());
+  octane::testing::AllocationCounter count;
+  solver.solve(qp, r);
+  std::cout << "[ measured ] allocations in a sparse-KKT solve after the first: "
+            << count.allocations() << "\n";
+  EXPECT_EQ(r.status, SolveStatus::Success);
+}
+
+TEST(SparseKktIpm, RejectsNonPositiveRegularization) {
+  RandomQpOptions o;
+  QpSettings s;
+  s.kkt_regularization = 0.0;
+  EXPECT_THROW(SparseKktIpmSolver(randomDims(o), s), Error);
+}
+
+}  // namespace
+}  // namespace octane::solvers
