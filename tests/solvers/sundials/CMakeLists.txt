@@ -1,1 +1,1 @@
-# (no tests yet)
+octane_add_test(test_cvode_integrator SOURCES cvode_integrator_test.cpp LIBS octane_solvers)

@@ -1,0 +1,123 @@
+#pragma once
+/// @file
+/// SUNDIALS CVODES behind octane's own types: variable-order, variable-step integration of an
+/// octane::OdeSystem, x' = f(t, x, p), from t0 to t1, optionally with the forward sensitivities
+/// S_x = dx(t1)/dx(t0) and S_p = dx(t1)/dp, all nx + np directions in one CVODES solve.
+///
+/// All SUNDIALS memory is allocated in the constructor; integrate() and
+/// integrateWithSensitivities() re-initialise it (CVodeReInit) and do not allocate:
+/// @code
+///   octane::solvers::CvodeIntegrator cvode(system);   // system: an octane::OdeSystem
+///   cvode.integrate(0.0, 0.01, x, p);                   // x: x(0) in, x(0.01) out
+///   cvode.integrateWithSensitivities(0.0, 0.01, x, p, S_x, S_p);
+/// @endcode
+/// Failures (too many steps, repeated error-test or convergence failures, a right-hand side that
+/// returns NaN) throw octane::Error naming CVODE's flag (e.g. CV_TOO_MUCH_WORK) and the time
+/// reached. CVODE never prints to stderr: its messages are kept and put into the exception.
+
+#include <memory>
+#include <string>
+
+#include "octane/core/ode.hpp"
+#include "octane/core/types.hpp"
+
+namespace octane::solvers {
+
+/// Linear multistep family used by CVODE.
+enum class CvodeMethod {
+  Bdf,    ///< backward differentiation formulas, orders 1..5: stiff systems (default)
+  Adams,  ///< Adams-Moulton, orders 1..12: smooth non-stiff systems
+};
+
+/// How the sensitivity equations are corrected together with the state (CVODES ism).
+enum class SensitivityMethod {
+  Staggered,     ///< CV_STAGGERED: the state corrector converges first, then all sensitivities
+  Simultaneous,  ///< CV_SIMULTANEOUS: state and sensitivities in one nonlinear system
+};
+
+/// Which tolerances the sensitivity variables are measured with (when error control is on).
+enum class SensitivityTolerances {
+  Estimated,  ///< CVodeSensEEtolerances: rtol and atol of the state (unit parameter scales)
+  Scalar,     ///< CVodeSensSStolerances with sensitivity_rtol and sensitivity_atol
+};
+
+/// Settings of CvodeIntegrator. validate() throws octane::Error naming the offending field.
+struct CvodeSettings {
+  CvodeMethod method = CvodeMethod::Bdf;
+  double rtol = 1e-10;           ///< relative tolerance (> 0)
+  double atol = 1e-12;           ///< absolute tolerance (> 0), the same for every state
+  long max_steps = 100000;       ///< internal steps allowed per call (>= 1); bounds the work
+  double max_step_size = 0.0;    ///< largest internal step (0 = no limit)
+  int max_order = 0;             ///< 0 = the method's maximum (5 BDF, 12 Adams)
+  /// Non-finite outputs of the system (NaN/Inf in x', J_x, J_p) per call that CVODE may answer by
+  /// retrying a smaller step (>= 0); one more and the call fails with CV_RHSFUNC_FAIL.
+  int max_nonfinite_retries = 20;
+  /// Newton iterations use the system's analytic Jacobian (SUNDenseMatrix + SUNLinSol_Dense)
+  /// when it has one; false, or a system without one, uses CVODE's difference quotients.
+  bool use_jacobian = true;
+  SensitivityMethod sensitivity_method = SensitivityMethod::Staggered;
+  bool sensitivity_error_control = true;  ///< include sensitivities in the local error test
+  SensitivityTolerances sensitivity_tolerances = SensitivityTolerances::Estimated;
+  double sensitivity_rtol = 1e-10;  ///< only with SensitivityTolerances::Scalar (> 0)
+  double sensitivity_atol = 1e-12;  ///< only with SensitivityTolerances::Scalar (> 0)
+
+  /// Throws octane::Error naming the setting ("CvodeSettings.rtol: ...") if any is out of range.
+  void validate() const;
+};
+
+/// Counters of the integrator. CvodeIntegrator::stats() accumulates them over all calls since
+/// construction (or resetStats()); lastCallStats() holds those of the most recent call.
+struct IntegratorStats {
+  long calls = 0;                            ///< integrate*/integrateWithSensitivities calls
+  long steps = 0;                            ///< internal steps taken
+  long rhs_evaluations = 0;                  ///< calls of OdeSystem::rhs (incl. difference quotients)
+  long jacobian_evaluations = 0;             ///< calls of OdeSystem::jacobians
+  long sensitivity_rhs_evaluations = 0;      ///< calls of the (all-directions) sensitivity rhs
+  long linear_solver_setups = 0;             ///< Newton matrix factorizations
+  long error_test_failures = 0;              ///< rejected steps (local error too large)
+  long nonlinear_iterations = 0;             ///< Newton iterations
+  long nonlinear_convergence_failures = 0;   ///< Newton failures (step retried smaller)
+  double last_step_size = 0.0;               ///< size of the last internal step
+  int last_order = 0;                        ///< method order of the last internal step
+
+  /// Adds the counters of other (last_step_size and last_order are taken from other).
+  void accumulate(const IntegratorStats& other);
+};
+
+/// CVODE(S) integrator for one OdeSystem of fixed size (nx, np).
+class CvodeIntegrator {
+ public:
+  /// Borrows system (it must outlive the integrator) and allocates all SUNDIALS memory.
+  /// Throws octane::Error on bad settings or if SUNDIALS cannot be set up.
+  explicit CvodeIntegrator(OdeSystem& system, const CvodeSettings& settings = {});
+  ~CvodeIntegrator();
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  int nx() const noexcept;
+  int np() const noexcept;
+  const CvodeSettings& settings() const noexcept;
+  /// Whether integrateWithSensitivities() is available (the system has analytic Jacobians).
+  bool supportsSensitivities() const noexcept;
+
+  /// Integrates from t0 to t1 >= t0; x holds x(t0) on entry and x(t1) on return; p has size np.
+  /// Does not allocate. Throws octane::Error for wrong sizes, non-finite input, t1 < t0, and on
+  /// integration failure (CVODE's flag name and the time reached).
+  void integrate(double t0, double t1, VectorRef x, const VectorCRef& p);
+
+  /// As integrate(), and also S_x = dx(t1)/dx(t0) (nx x nx) and S_p = dx(t1)/dp (nx x np), all
+  /// nx + np sensitivity directions in one CVODES solve with the analytic sensitivity right-hand
+  /// side s_i' = J_x s_i + J_p e_i. Requires supportsSensitivities(). Does not allocate.
+  void integrateWithSensitivities(double t0, double t1, VectorRef x, const VectorCRef& p,
+                                  MatrixRef S_x, MatrixRef S_p);
+
+  const IntegratorStats& stats() const noexcept;
+  const IntegratorStats& lastCallStats() const noexcept;
+  void resetStats() noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace octane::solvers
