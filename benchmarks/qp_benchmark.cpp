@@ -1,0 +1,133 @@
+// LTV-MPC QP benchmarks at the size of the paper's qLPV-NMPC (nx = 40, nu = 20, 12 outputs,
+// box bounds on u): Riccati IPM solve time against N, its flop rate against Eigen's dense GEMM
+// measured in the same binary, and the sparse-KKT backend beside it.
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "octane/solvers/qp/riccati_ipm.hpp"
+#include "octane/solvers/sparse/sparse_kkt_ipm.hpp"
+
+namespace {
+
+using octane::Matrix;
+using octane::Vector;
+using namespace octane::solvers;
+
+constexpr int kNx = 40, kNu = 20, kNz = 12;
+
+LtvQp paperSizedQp(int N) {
+  LtvQpDimensions d;
+  d.N = N;
+  d.nx = kNx;
+  d.nu = kNu;
+  d.nz = kNz;
+  LtvQp qp(d);
+  std::mt19937 gen(42);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  auto rnd = [&](int r, int c) { return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); })); };
+  // Marginally stable like a discretised mechanical system (identity plus a small skew part and
+  // light damping): the horizon can grow without the problem becoming ill-conditioned.
+  const Matrix M = rnd(kNx, kNx);
+  const Matrix A0 = 0.99 * Matrix::Identity(kNx, kNx) + 0.01 * (M - M.transpose());
+  const Matrix B0 = 0.1 * rnd(kNx, kNu);
+  for (int k = 0; k < N; ++k) {
+    LtvQpStage& s = qp.stage(k);
+    // Time-varying: the qLPV model is re-linearised along the predicted trajectory.
+    s.A = A0 + 0.005 * rnd(kNx, kNx);
+    s.B = B0 + 0.01 * rnd(kNx, kNu);
+    s.c = 0.01 * rnd(kNx, 1);
+    s.Q = Matrix::Identity(kNx, kNx);
+    s.R = 0.1 * Matrix::Identity(kNu, kNu);
+    s.Cz = 0.2 * rnd(kNz, kNx);
+    s.Dz = rnd(kNz, kNu);
+    s.W = 0.1 * Matrix::Identity(kNz, kNz);
+    s.z_ref = 0.5 * rnd(kNz, 1);
+    s.u_lb.setConstant(-0.5);
+    s.u_ub.setConstant(0.5);
+  }
+  qp.terminal().Q = 10.0 * Matrix::Identity(kNx, kNx);
+  qp.x0() = 2.0 * rnd(kNx, 1);
+  return qp;
+}
+
+// Eigen's dense matrix product at the block size of the recursion (nx + nu = 60).
+void BM_DenseGemm(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Matrix A = Matrix::Random(n, n), B = Matrix::Random(n, n);
+  Matrix C = Matrix::Zero(n, n);
+  for (auto _ : state) {
+    C.noalias() += A * B;
+    benchmark::DoNotOptimize(C.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["flops"] = benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_DenseGemm)->Arg(40)->Arg(60);
+
+template <typename Solver>
+void solveBenchmark(benchmark::State& state, bool warm) {
+  const int N = static_cast<int>(state.range(0));
+  LtvQp qp = paperSizedQp(N);
+  QpSettings settings;
+  settings.warm_start = warm;
+  Solver solver(qp.dims(), settings);
+  QpResult r;
+  solver.solve(qp, r);
+  const Vector x0 = qp.x0();
+  std::mt19937 gen(1);
+  std::normal_distribution<double> n01;
+  long iterations = 0, solves = 0;
+  bool ok = true;
+  for (auto _ : state) {
+    if (warm) {
+      state.PauseTiming();
+      for (int i = 0; i < kNx; ++i) qp.x0()[i] = x0[i] + 0.02 * n01(gen);
+      state.ResumeTiming();
+    }
+    solver.solve(qp, r);
+    iterations += r.iterations;
+    ++solves;
+    ok = ok && r.status == octane::SolveStatus::Success;
+  }
+  if (!ok) state.SkipWithError("QP solve did not succeed");
+  const double it_per_solve = static_cast<double>(iterations) / static_cast<double>(solves);
+  state.counters["ipm_iters"] = it_per_solve;
+  // Flops counted: the Riccati factorisations only (one per IPM iteration), a lower bound.
+  state.counters["flops"] = benchmark::Counter(
+      it_per_solve * RiccatiNewtonSolver::factorFlops(qp.dims()),
+      benchmark::Counter::kIsIterationInvariantRate);
+  // Seconds per IPM iteration (CPU time of the benchmark / IPM iterations).
+  state.counters["s_per_ipm_iter"] = benchmark::Counter(
+      it_per_solve, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void BM_RiccatiIpmSolve(benchmark::State& state) { solveBenchmark<RiccatiIpmSolver>(state, false); }
+BENCHMARK(BM_RiccatiIpmSolve)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Unit(benchmark::kMicrosecond);
+
+void BM_RiccatiIpmSolveWarm(benchmark::State& state) { solveBenchmark<RiccatiIpmSolver>(state, true); }
+BENCHMARK(BM_RiccatiIpmSolveWarm)->Arg(20)->Unit(benchmark::kMicrosecond);
+
+void BM_SparseKktIpmSolve(benchmark::State& state) { solveBenchmark<SparseKktIpmSolver>(state, false); }
+BENCHMARK(BM_SparseKktIpmSolve)->Arg(5)->Arg(20)->Unit(benchmark::kMicrosecond);
+
+// One Riccati factorisation alone at N = 20 (the counted kernel).
+void BM_RiccatiFactor(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  LtvQp qp = paperSizedQp(N);
+  NewtonSystem sys(qp.dims());
+  for (int k = 0; k <= N; ++k) sys.Hxx[static_cast<std::size_t>(k)] = Matrix::Identity(kNx, kNx);
+  for (int k = 0; k < N; ++k) sys.Huu[static_cast<std::size_t>(k)] = Matrix::Identity(kNu, kNu);
+  RiccatiNewtonSolver riccati(qp.dims());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(riccati.factor(qp, sys));
+  }
+  state.counters["flops"] = benchmark::Counter(RiccatiNewtonSolver::factorFlops(qp.dims()),
+                                               benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_RiccatiFactor)->Arg(20)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
