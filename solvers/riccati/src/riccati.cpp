@@ -1,6 +1,7 @@
 #include "octane/solvers/riccati.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <string>
@@ -19,10 +20,31 @@ void DareSettings::validate() const {
 
 namespace {
 
+// Symmetric to rounding, relative to the largest entry. Non-symmetric weights are refused rather
+// than silently read through one triangle (Cholesky and LDLT only look at the lower one).
+void requireSymmetric(const std::string& what, const MatrixCRef& W) {
+  const double scale = std::max(1.0, W.cwiseAbs().maxCoeff());
+  if ((W - W.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale) {
+    throw Error(what + ": expected a symmetric matrix");
+  }
+}
+
+void requirePositiveSemiDefinite(const std::string& what, const MatrixCRef& W) {
+  requireSymmetric(what, W);
+  const Matrix sym = 0.5 * (W + W.transpose());
+  Eigen::SelfAdjointEigenSolver<Matrix> eig(sym, Eigen::EigenvaluesOnly);
+  const double scale = std::max(1.0, W.cwiseAbs().maxCoeff());
+  if (eig.eigenvalues().minCoeff() < -1e-12 * scale) {
+    throw Error(what + ": expected a positive semi-definite matrix (smallest eigenvalue " +
+                std::to_string(eig.eigenvalues().minCoeff()) + ")");
+  }
+}
+
 void checkLqrData(const MatrixCRef& A, const MatrixCRef& B, const MatrixCRef& Q,
                   const MatrixCRef& R, const MatrixCRef& S) {
   const Eigen::Index nx = A.rows();
   const Eigen::Index nu = B.cols();
+  if (nx < 1) throw Error("LQR: A must have at least one row (nx >= 1)");
   requireShape("LQR: A", A, nx, nx);
   requireShape("LQR: B", B, nx, nu);
   requireShape("LQR: Q", Q, nx, nx);
@@ -33,6 +55,8 @@ void checkLqrData(const MatrixCRef& A, const MatrixCRef& B, const MatrixCRef& Q,
   requireFinite("LQR: Q", Q);
   requireFinite("LQR: R", R);
   requireFinite("LQR: S", S);
+  requirePositiveSemiDefinite("LQR: Q", Q);
+  requireSymmetric("LQR: R", R);
   Eigen::LLT<Matrix> llt(R);
   if (llt.info() != Eigen::Success) throw Error("LQR: R must be symmetric positive definite");
 }
@@ -88,6 +112,16 @@ DareResult solveDare(const MatrixCRef& A, const MatrixCRef& B, const MatrixCRef&
   const Matrix Rbar = R + B.transpose() * Hk * B;
   result.K = Rbar.ldlt().solve(B.transpose() * Hk * A + S);
   result.residual = Hk.allFinite() ? dareResidual(A, B, Q, R, S, Hk) : INFINITY;
+  if (Hk.allFinite() && result.K.allFinite()) {
+    const Matrix closed_loop = A - B * result.K;
+    result.closed_loop_spectral_radius =
+        Eigen::EigenSolver<Matrix>(closed_loop, false).eigenvalues().cwiseAbs().maxCoeff();
+    // A converged doubling iteration can still land on a non-stabilising solution when (Q, A) has
+    // an unobservable mode on the unit circle; such a P must not be reported as a success.
+    if (result.status == SolveStatus::Success && !(result.closed_loop_spectral_radius < 1.0)) {
+      result.status = SolveStatus::Infeasible;
+    }
+  }
   return result;
 }
 
@@ -102,6 +136,9 @@ FiniteHorizonLqr solveFiniteHorizonLqr(const MatrixCRef& A, const MatrixCRef& B,
   checkLqrData(A, B, Q, R, S);
   requireShape("LQR: terminal weight P_N", P_N, A.rows(), A.rows());
   requireFinite("LQR: terminal weight P_N", P_N);
+  // With Q and P_N positive semi-definite and R positive definite every R + B' P B below is
+  // positive definite, so the recursion cannot break down.
+  requirePositiveSemiDefinite("LQR: terminal weight P_N", P_N);
   if (N < 1) throw Error("LQR: horizon N must be >= 1, got " + std::to_string(N));
   FiniteHorizonLqr out;
   out.P.resize(static_cast<std::size_t>(N) + 1);
