@@ -28,6 +28,12 @@ RiccatiNewtonSolver::RiccatiNewtonSolver(const LtvQpDimensions& dims) : d_(dims)
   } else {
     llt_ = std::vector<Eigen::LLT<Matrix>>(idx(N));
     for (auto& llt : llt_) llt.compute(Matrix::Identity(nu, nu));
+    lltW_ = std::vector<Eigen::LLT<Matrix>>(idx(N));
+    for (auto& llt : lltW_) llt.compute(Matrix::Identity(nu + nx, nu + nx));
+    lltN_.compute(Matrix::Identity(nx, nx));
+    W_ = Matrix::Zero(nu + nx, nu + nx);
+    M_ = Matrix::Zero(nx, nu + nx);
+    l_ = Matrix::Zero(nu, N);
   }
   PA_ = Matrix::Zero(nx, nx);
   PB_ = Matrix::Zero(nx, nu);
@@ -45,6 +51,12 @@ RiccatiNewtonSolver::RiccatiNewtonSolver(const LtvQpDimensions& dims) : d_(dims)
 
 double RiccatiNewtonSolver::factorFlops(const LtvQpDimensions& d) {
   const double nx = d.nx, nu = d.nu;
+  if (d.ne == 0) {
+    // Per stage: L^T [B A] (triangular times dense): nx^2 (nx + nu); the symmetric rank update
+    // with (L^T [B A])^T: (nx + nu)^2 nx; Cholesky of the (nx + nu) stage matrix: (nx + nu)^3 / 3.
+    const double n = nx + nu;
+    return d.N * (nx * nx * n + n * n * nx + n * n * n / 3) + nx * nx * nx / 3;
+  }
   // Per stage: P A and A^T (P A): 4 nx^3; P B, B^T (P A) and the update Hux^T K: 6 nx^2 nu;
   // B^T (P B) and the two triangular solves for K: 4 nx nu^2; Cholesky of Huu: nu^3 / 3.
   const double per_stage = 4 * nx * nx * nx + 6 * nx * nx * nu + 4 * nx * nu * nu + nu * nu * nu / 3;
@@ -52,6 +64,94 @@ double RiccatiNewtonSolver::factorFlops(const LtvQpDimensions& d) {
 }
 
 bool RiccatiNewtonSolver::factor(const LtvQp& qp, const NewtonSystem& sys) {
+  square_root_ = d_.ne == 0 && factorSquareRoot(qp, sys);
+  return square_root_ || factorClassic(qp, sys);
+}
+
+bool RiccatiNewtonSolver::solve(const LtvQp& qp, const NewtonSystem& sys, NewtonStep& step) {
+  return square_root_ ? solveSquareRoot(qp, sys, step) : solveClassic(qp, sys, step);
+}
+
+bool RiccatiNewtonSolver::factorSquareRoot(const LtvQp& qp, const NewtonSystem& sys) {
+  const int N = d_.N, nx = d_.nx, nu = d_.nu;
+  lltN_.compute(sys.Hxx[idx(N)]);
+  if (lltN_.info() != Eigen::Success) return false;
+  for (int k = N - 1; k >= 0; --k) {
+    const LtvQpStage& s = qp.stage(k);
+    // L = Cholesky factor of P_{k+1}.
+    const Matrix& Pf = k == N - 1 ? lltN_.matrixLLT() : lltW_[idx(k) + 1].matrixLLT();
+    const auto L = Pf.bottomRightCorner(nx, nx).template triangularView<Eigen::Lower>();
+    M_.leftCols(nu).noalias() = L.transpose() * s.B;
+    M_.rightCols(nx).noalias() = L.transpose() * s.A;
+    // Lower triangle of [Huu Hux; Hux^T Hxx] + M^T M.
+    W_.topLeftCorner(nu, nu).template triangularView<Eigen::Lower>() = sys.Huu[idx(k)];
+    W_.bottomLeftCorner(nx, nu) = sys.Hux[idx(k)].transpose();
+    W_.bottomRightCorner(nx, nx).template triangularView<Eigen::Lower>() = sys.Hxx[idx(k)];
+    W_.template selfadjointView<Eigen::Lower>().rankUpdate(M_.transpose());
+    Eigen::LLT<Matrix>& llt = lltW_[idx(k)];
+    llt.compute(W_);
+    // At k = 0 only the Huu block matters (dx_0 = 0): a singular P_0 is harmless.
+    if (llt.info() != Eigen::Success) {
+      if (k > 0) return false;
+      const auto Luu = llt.matrixLLT().topLeftCorner(nu, nu);
+      if (!(Luu.diagonal().array() > 0.0).all() || !Luu.allFinite()) return false;
+    }
+  }
+  return true;
+}
+
+bool RiccatiNewtonSolver::solveSquareRoot(const LtvQp& qp, const NewtonSystem& sys,
+                                          NewtonStep& step) {
+  const int N = d_.N, nx = d_.nx, nu = d_.nu;
+  auto factorOfP = [&](int k) {  // Cholesky factor of P_k, k >= 1
+    const Matrix& Pf = k == N ? lltN_.matrixLLT() : lltW_[idx(k)].matrixLLT();
+    return Pf.bottomRightCorner(nx, nx).template triangularView<Eigen::Lower>();
+  };
+  p_.col(N) = sys.gx.col(N);
+  for (int k = N - 1; k >= 0; --k) {
+    const LtvQpStage& s = qp.stage(k);
+    const auto L = factorOfP(k + 1);
+    // tx = P_{k+1} c_k + p_{k+1} = L (L^T c) + p
+    hx_.noalias() = L.transpose() * sys.c.col(k);
+    tx_ = p_.col(k + 1);
+    tx_.noalias() += L * hx_;
+    hx_ = sys.gx.col(k);
+    hx_.noalias() += s.A.transpose() * tx_;
+    hu_ = sys.gu.col(k);
+    hu_.noalias() += s.B.transpose() * tx_;
+    const Matrix& W = lltW_[idx(k)].matrixLLT();
+    tu_ = hu_;
+    W.topLeftCorner(nu, nu).template triangularView<Eigen::Lower>().solveInPlace(tu_);
+    l_.col(k) = tu_;
+    // p_k = hx - Lxu Luu^-1 hu
+    auto p = p_.col(k);
+    p = hx_;
+    p.noalias() -= W.bottomLeftCorner(nx, nu) * tu_;
+  }
+  step.dx.col(0).setZero();
+  for (int k = 0; k < N; ++k) {
+    const LtvQpStage& s = qp.stage(k);
+    const Matrix& W = lltW_[idx(k)].matrixLLT();
+    // du = -Luu^-T (Lxu^T dx + l)
+    tu_ = l_.col(k);
+    tu_.noalias() += W.bottomLeftCorner(nx, nu).transpose() * step.dx.col(k);
+    W.topLeftCorner(nu, nu).template triangularView<Eigen::Lower>().transpose().solveInPlace(tu_);
+    auto du = step.du.col(k);
+    du = -tu_;
+    auto dxn = step.dx.col(k + 1);
+    dxn = sys.c.col(k);
+    dxn.noalias() += s.A * step.dx.col(k);
+    dxn.noalias() += s.B * du;
+    const auto L = factorOfP(k + 1);
+    hx_.noalias() = L.transpose() * dxn;
+    auto dpi = step.dpi.col(k);
+    dpi = p_.col(k + 1);
+    dpi.noalias() += L * hx_;
+  }
+  return step.dx.allFinite() && step.du.allFinite() && step.dpi.allFinite();
+}
+
+bool RiccatiNewtonSolver::factorClassic(const LtvQp& qp, const NewtonSystem& sys) {
   const int N = d_.N, nu = d_.nu, ne = d_.ne;
   P_[idx(N)] = sys.Hxx[idx(N)];
   for (int k = N - 1; k >= 0; --k) {
@@ -105,7 +205,8 @@ bool RiccatiNewtonSolver::factor(const LtvQp& qp, const NewtonSystem& sys) {
   return true;
 }
 
-bool RiccatiNewtonSolver::solve(const LtvQp& qp, const NewtonSystem& sys, NewtonStep& step) {
+bool RiccatiNewtonSolver::solveClassic(const LtvQp& qp, const NewtonSystem& sys,
+                                       NewtonStep& step) {
   const int N = d_.N, nu = d_.nu, ne = d_.ne;
   p_.col(N) = sys.gx.col(N);
   for (int k = N - 1; k >= 0; --k) {

@@ -65,6 +65,52 @@ TEST(RiccatiIpm, UnconstrainedEqualsFiniteHorizonLqr) {
   }
 }
 
+// Unpenalised states and no terminal weight make P_k singular: the square-root recursion cannot
+// factorise it and the classic form takes over, with the same exact answer.
+TEST(RiccatiIpm, SingularCostToGoFallsBackToClassicRecursion) {
+  const int N = 6, nx = 3, nu = 2;
+  Matrix A(nx, nx);
+  A << 1, 0.1, 0, 0, 1, 0.1, 0, 0, 1;
+  Matrix B(nx, nu);
+  B << 0, 0, 0.1, 0, 0, 0.1;
+  Matrix Q = Matrix::Zero(nx, nx);
+  Q(0, 0) = 1.0;
+  const Matrix R = 0.5 * Matrix::Identity(nu, nu), S = Matrix::Zero(nu, nx);
+  const Matrix PN = Matrix::Zero(nx, nx);
+  LtvQpDimensions d;
+  d.N = N;
+  d.nx = nx;
+  d.nu = nu;
+  LtvQp qp(d);
+  qp.setDynamics(A, B, Vector::Zero(nx));
+  qp.setStageCost(Q, S, R);
+  qp.x0() << 1.0, -0.5, 0.25;
+  RiccatiNewtonSolver riccati(d);
+  NewtonSystem sys(d);
+  for (int k = 0; k < N; ++k) {
+    sys.Hxx[static_cast<std::size_t>(k)] = Q;
+    sys.Huu[static_cast<std::size_t>(k)] = R;
+  }
+  ASSERT_TRUE(riccati.factor(qp, sys));
+  EXPECT_FALSE(riccati.usedSquareRoot());
+  RiccatiIpmSolver solver(d);
+  QpResult r;
+  solver.solve(qp, r);
+  ASSERT_EQ(r.status, SolveStatus::Success);
+  const FiniteHorizonLqr lqr = solveFiniteHorizonLqr(A, B, Q, R, S, PN, N);
+  Vector x = qp.x0();
+  for (int k = 0; k < N; ++k) {
+    const Vector u = -lqr.K[static_cast<std::size_t>(k)] * x;
+    EXPECT_LE((r.u.col(k) - u).cwiseAbs().maxCoeff(), 1e-9) << "stage " << k;
+    x = A * x + B * u;
+  }
+  // With a positive definite terminal weight the square-root form is used.
+  sys.Hxx[static_cast<std::size_t>(N)] = Matrix::Identity(nx, nx);
+  for (int k = 0; k < N; ++k) sys.Hxx[static_cast<std::size_t>(k)] = Matrix::Identity(nx, nx);
+  ASSERT_TRUE(riccati.factor(qp, sys));
+  EXPECT_TRUE(riccati.usedSquareRoot());
+}
+
 TEST(RiccatiIpm, RandomConstrainedQpsSatisfyKkt) {
   int active_rows = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {

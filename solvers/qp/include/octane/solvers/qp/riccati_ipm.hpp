@@ -15,18 +15,39 @@
 
 namespace octane::solvers {
 
-/// Riccati recursion for NewtonSystem. Stages with equalities solve the stage KKT system
-/// [Huu F^T; F 0] by LU (F must have full row rank); other stages use a Cholesky of Huu.
+/// Riccati recursion for NewtonSystem.
+///
+/// Without stage equalities it runs in square-root form: with P_{k+1} = L L^T, one Cholesky of
+/// the stage matrix [Huu Hux; Hux^T Hxx] + (L^T [B A])^T (L^T [B A]) yields the Cholesky factor
+/// of Huu, the gain and the Cholesky factor of P_k at once (as HPIPM does). This needs every P_k
+/// positive definite; when a factorisation meets a singular P_k (e.g. a zero terminal weight on
+/// some states) the recursion falls back to the classic form P_k = Hxx - Hux^T Huu^-1 Hux.
+/// Stages with equalities solve the stage KKT system [Huu F^T; F 0] by LU (F must have full row
+/// rank), in the classic form.
 class RiccatiNewtonSolver final : public NewtonStepSolver {
  public:
   explicit RiccatiNewtonSolver(const LtvQpDimensions& dims);
   bool factor(const LtvQp& qp, const NewtonSystem& system) override;
   bool solve(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step) override;
 
-  /// Flops of one factor() call for these dimensions (the count documented in docs/qp.md).
+  /// Flops of one factor() call for these dimensions (the count documented in docs/qp.md):
+  /// the square-root form when ne == 0, the classic form otherwise.
   static double factorFlops(const LtvQpDimensions& dims);
+  /// Whether the last factor() used the square-root form.
+  bool usedSquareRoot() const noexcept { return square_root_; }
 
  private:
+  bool factorSquareRoot(const LtvQp& qp, const NewtonSystem& system);
+  bool factorClassic(const LtvQp& qp, const NewtonSystem& system);
+  bool solveSquareRoot(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step);
+  bool solveClassic(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step);
+
+  bool square_root_ = false;
+  Eigen::LLT<Matrix> lltN_;               // Cholesky of P_N (square-root form)
+  std::vector<Eigen::LLT<Matrix>> lltW_;  // Cholesky of the stage matrices, u first
+  Matrix W_, M_;
+  Matrix l_;  // Luu^-1 hu per stage, nu x N
+
   LtvQpDimensions d_;
   std::vector<Matrix> P_;   // cost-to-go Hessians P_0..P_N
   std::vector<Matrix> K_;   // feedback gains, du = K dx + k
