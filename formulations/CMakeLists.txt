@@ -1,6 +1,8 @@
 # octane::formulations — transcriptions that turn an optimal control problem into solver input
 # and act as controllers in the closed loop. One sub-folder per formulation:
 #   lqr/        linearisation + zero-order hold + Riccati (infinite or finite horizon)
+#   allocation/ weighted minimum-norm control allocation (OCA) and its bound-constrained twin
 octane_add_library(formulations)
 target_link_libraries(octane_formulations PUBLIC octane_core octane_solvers)
 add_subdirectory(lqr)
+add_subdirectory(allocation)
