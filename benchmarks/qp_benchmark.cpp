@@ -67,11 +67,14 @@ void BM_DenseGemm(benchmark::State& state) {
 BENCHMARK(BM_DenseGemm)->Arg(40)->Arg(60);
 
 template <typename Solver>
-void solveBenchmark(benchmark::State& state, bool warm) {
+void solveBenchmark(benchmark::State& state, bool warm, double tolerance = 1e-9) {
   const int N = static_cast<int>(state.range(0));
   LtvQp qp = paperSizedQp(N);
   QpSettings settings;
   settings.warm_start = warm;
+  settings.tol_stationarity = tolerance;
+  settings.tol_primal = tolerance;
+  settings.tol_complementarity = tolerance;
   Solver solver(qp.dims(), settings);
   QpResult r;
   solver.solve(qp, r);
@@ -108,6 +111,16 @@ BENCHMARK(BM_RiccatiIpmSolve)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Unit(
 
 void BM_RiccatiIpmSolveWarm(benchmark::State& state) { solveBenchmark<RiccatiIpmSolver>(state, true); }
 BENCHMARK(BM_RiccatiIpmSolveWarm)->Arg(20)->Unit(benchmark::kMicrosecond);
+
+// Tolerances of 1e-6 (typical for MPC) instead of the default 1e-9.
+void BM_RiccatiIpmSolveTol6(benchmark::State& state) {
+  solveBenchmark<RiccatiIpmSolver>(state, false, 1e-6);
+}
+BENCHMARK(BM_RiccatiIpmSolveTol6)->Arg(20)->Unit(benchmark::kMicrosecond);
+void BM_RiccatiIpmSolveWarmTol6(benchmark::State& state) {
+  solveBenchmark<RiccatiIpmSolver>(state, true, 1e-6);
+}
+BENCHMARK(BM_RiccatiIpmSolveWarmTol6)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 void BM_SparseKktIpmSolve(benchmark::State& state) { solveBenchmark<SparseKktIpmSolver>(state, false); }
 BENCHMARK(BM_SparseKktIpmSolve)->Arg(5)->Arg(20)->Unit(benchmark::kMicrosecond);
