@@ -576,6 +576,9 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
     lam_l_ += alpha * dlam_l_;
     lam_u_ += alpha * dlam_u_;
   }
+  // Only a usable iterate seeds the next warm start (not one that diverged or failed).
+  have_iterate_ = result.status == SolveStatus::Success ||
+                  result.status == SolveStatus::MaxIterations;
   fillResult(qp, result);
 }
 

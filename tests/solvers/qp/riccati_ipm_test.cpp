@@ -236,6 +236,53 @@ TEST(RiccatiIpm, WarmStartCutsIterations) {
   EXPECT_LT(warm, cold);
 }
 
+// Receding horizon: apply u_0, shift the stored solution one stage, solve at the new state.
+TEST(RiccatiIpm, ShiftedWarmStartCutsIterationsInClosedLoop) {
+  RandomQpOptions o;
+  o.N = 15;
+  o.seed = 5;
+  LtvQp qp = randomQp(o);
+  // Time-invariant data so that the shifted problem is the same problem one step later.
+  for (int k = 1; k < o.N; ++k) qp.stage(k) = qp.stage(0);
+  QpSettings settings;
+  settings.warm_start = true;
+  RiccatiIpmSolver warm(qp.dims(), settings);
+  RiccatiIpmSolver cold(qp.dims());
+  QpResult rw, rc;
+  warm.solve(qp, rw);
+  ASSERT_EQ(rw.status, SolveStatus::Success);
+  int warm_iterations = 0, cold_iterations = 0;
+  for (int step = 0; step < 6; ++step) {
+    const LtvQpStage& s = qp.stage(0);
+    qp.x0() = s.A * qp.x0() + s.B * rw.u.col(0) + s.c;
+    warm.shiftWarmStart();
+    warm.solve(qp, rw);
+    cold.solve(qp, rc);
+    ASSERT_EQ(rw.status, SolveStatus::Success) << "step " << step;
+    ASSERT_EQ(rc.status, SolveStatus::Success) << "step " << step;
+    EXPECT_LE((rw.u - rc.u).cwiseAbs().maxCoeff(), 1e-7);
+    warm_iterations += rw.iterations;
+    cold_iterations += rc.iterations;
+  }
+  std::cout << "[ measured ] closed loop, 6 steps: cold " << cold_iterations << ", shifted warm "
+            << warm_iterations << " iterations\n";
+  EXPECT_LT(warm_iterations, cold_iterations);
+}
+
+TEST(RiccatiIpm, FailedSolveDoesNotSeedTheWarmStart) {
+  QpSettings settings;
+  settings.warm_start = true;
+  LtvQp bad = unreachableTarget();
+  RiccatiIpmSolver solver(bad.dims(), settings);
+  QpResult r;
+  solver.solve(bad, r);
+  ASSERT_EQ(r.status, SolveStatus::Infeasible);
+  LtvQp ok = unreachableTarget();
+  ok.terminal().x_lb[0] = 0.01;
+  solver.solve(ok, r);
+  EXPECT_EQ(r.status, SolveStatus::Success);
+}
+
 TEST(RiccatiIpm, SolveDoesNotAllocate) {
   for (int ne : {0, 1}) {
     RandomQpOptions o;
