@@ -192,3 +192,47 @@ TEST(QpIpoptAgreement, RiccatiSparseKktAndIpoptAgreeOnRandomConstrainedQps) {
 
 }  // namespace
 }  // namespace octane::solvers
+
+namespace octane::solvers {
+namespace {
+
+// Pure state equalities x_k[0] - 0.5 x_k[1] = 0.05 with inputs bounded by 3: the IPM's Farkas
+// certificate and Ipopt must agree on whether that is feasible.
+TEST(QpIpoptAgreement, InfeasibilityVerdictMatchesIpopt) {
+  IpoptSettings ipopt_settings;
+  ipopt_settings.hessian = IpoptHessian::Exact;
+  IpoptSolver ipopt(ipopt_settings);
+  for (double u_bound : {3.0, 50.0}) {
+    testing::RandomQpOptions o;
+    o.ne = 1;
+    o.state_bounds = false;
+    o.ng = 0;
+    o.ng_terminal = 0;
+    o.u_bound = u_bound;
+    LtvQp qp = testing::randomQp(o);
+    for (int k = 0; k < o.N; ++k) {
+      LtvQpStage& s = qp.stage(k);
+      s.F.setZero();
+      s.E.setZero();
+      s.f.setZero();
+      if (k > 0) {
+        s.E(0, 0) = 1.0;
+        s.E(0, 1) = -0.5;
+        s.f[0] = 0.05;
+      }
+    }
+    SparseKktIpmSolver sparse(qp.dims());
+    QpResult r;
+    sparse.solve(qp, r);
+    LtvQpAsNlp nlp(qp);
+    const NlpResult c = ipopt.solve(nlp);
+    std::cout << "[ verdict ] |u| <= " << u_bound << ": sparse-KKT IPM " << toString(r.status)
+              << ", Ipopt " << c.solver_status << "\n";
+    const SolveStatus expected = u_bound < 10 ? SolveStatus::Infeasible : SolveStatus::Success;
+    EXPECT_EQ(r.status, expected) << "u_bound " << u_bound;
+    EXPECT_EQ(c.status, expected) << "u_bound " << u_bound;
+  }
+}
+
+}  // namespace
+}  // namespace octane::solvers

@@ -48,6 +48,43 @@ TEST(SparseKktIpm, AgreesWithRiccatiIpmOnRandomConstrainedQps) {
   }
 }
 
+// Pure state equalities (F = 0) on stages k >= 1: the sparse KKT handles them; the Riccati
+// backend's stage KKT is singular and it says so with NumericalError.
+TEST(SparseKktIpm, SolvesPureStateEqualitiesTheRiccatiBackendCannot) {
+  RandomQpOptions o;
+  o.ne = 1;
+  o.state_bounds = false;
+  o.ng = 0;
+  o.ng_terminal = 0;
+  o.u_bound = 50.0;  // loose enough that the equalities can be met from x0
+  LtvQp qp = randomQp(o);
+  for (int k = 0; k < o.N; ++k) {
+    LtvQpStage& s = qp.stage(k);
+    s.F.setZero();
+    if (k == 0) {
+      s.E.setZero();
+      s.f.setZero();
+    } else {
+      s.E.setZero();
+      s.E(0, 0) = 1.0;
+      s.E(0, 1) = -0.5;
+      s.f[0] = 0.05;
+    }
+  }
+  SparseKktIpmSolver sparse(qp.dims());
+  QpResult r;
+  sparse.solve(qp, r);
+  ASSERT_EQ(r.status, SolveStatus::Success)
+      << r.iterations << " " << r.stationarity_residual << " " << r.primal_residual << " "
+      << r.duality_gap;
+  const auto e = kktError(qp, r);
+  EXPECT_LE(std::max({e.stationarity, e.primal, e.complementarity}), 1e-7);
+  RiccatiIpmSolver riccati(qp.dims());
+  QpResult rr;
+  riccati.solve(qp, rr);
+  EXPECT_EQ(rr.status, SolveStatus::NumericalError);
+}
+
 TEST(SparseKktIpm, ReportsInfeasibility) {
   RandomQpOptions o;
   LtvQp qp = randomQp(o);
