@@ -2,7 +2,9 @@
 # and act as controllers in the closed loop. One sub-folder per formulation:
 #   lqr/        linearisation + zero-order hold + Riccati (infinite or finite horizon)
 #   allocation/ weighted minimum-norm control allocation (OCA) and its bound-constrained twin
+#   stage1/     reference motion of the two-stage controller: load reference, impedance, weighted IK
 octane_add_library(formulations)
 target_link_libraries(octane_formulations PUBLIC octane_core octane_solvers)
 add_subdirectory(lqr)
 add_subdirectory(allocation)
+add_subdirectory(stage1)

@@ -1,2 +1,3 @@
 add_subdirectory(lqr)
 add_subdirectory(allocation)
+add_subdirectory(stage1)
