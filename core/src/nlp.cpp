@@ -328,7 +328,8 @@ void NlpSolver::solve(NlpProblem& problem, NlpResult& result) {
   result.evaluations = problem.stats();
   result.timing.function_evaluations = result.evaluations.function_time;
   result.timing.derivatives = result.evaluations.derivative_time;
-  result.timing.integration = result.evaluations.integration_time;
+  result.timing.integration = result.evaluations.value_integration_time +
+                              result.evaluations.sensitivity_integration_time;
   result.timing.solver = std::max(
       0.0, result.timing.total - result.timing.function_evaluations - result.timing.derivatives);
   result.constraint_violation =

@@ -72,7 +72,9 @@ struct NlpEvaluationStats {
   int hessian_evaluations = 0;
   double function_time = 0.0;    ///< seconds in objective and constraint values
   double derivative_time = 0.0;  ///< seconds in gradient, Jacobian and Hessian values
-  double integration_time = 0.0; ///< part of the two above spent integrating (problem-reported)
+  /// Parts of function_time and derivative_time spent integrating ODEs (problem-reported).
+  double value_integration_time = 0.0;
+  double sensitivity_integration_time = 0.0;
 };
 
 /// An NLP: dimensions, bounds, sparsity and initial guess held here; values from the derived class.
@@ -143,7 +145,10 @@ class NlpProblem {
   /// Entries must lie in the lower triangle of n x n; duplicates are rejected.
   void setHessianPattern(SparsityPattern pattern);
   /// Lets a problem that integrates ODEs report that part of its evaluation time.
-  void addIntegrationTime(double seconds) noexcept { stats_.integration_time += seconds; }
+  /// sensitivities: whether the integration also computed sensitivities (a derivative call).
+  void addIntegrationTime(double seconds, bool sensitivities) noexcept {
+    (sensitivities ? stats_.sensitivity_integration_time : stats_.value_integration_time) += seconds;
+  }
 
   /// Called before any evaluation at a point different from the previous one, so that a problem
   /// can invalidate what it cached (work itself belongs in the do*() that needs it, so that the

@@ -1,0 +1,198 @@
+#pragma once
+/// @file
+/// Direct multiple shooting: an OptimalControlProblem becomes an NlpProblem over
+///
+///   z = (x_0, u_0, x_1, u_1, ..., x_{N-1}, u_{N-1}, x_N [, T]),
+///
+/// with the input held over each interval and each interval integrated by RK4 with exact
+/// sensitivities of the discrete map (octane/core/rk4.hpp). Constraints, per node k < N:
+/// the OCP's general stage constraints at (x_k, u_k), then continuity
+/// x_{k+1} - Phi(x_k, u_k [, T]) = 0; after the last node, the general terminal constraints at x_N.
+/// StateBounds and InputBounds terms become hard variable bounds (state bounds on x_1..x_N, since
+/// x_0 is fixed to the measured or given initial state; input bounds on u_0..u_{N-1}); terminal
+/// StateBounds bound x_N.
+///
+/// Objective: sum_{k<N} l(x_k, u_k; r_k) + l_N(x_N; r_N) as in the OCP, plus
+/// final_time_weight * T when the final time is free. A free final time is handled by time
+/// scaling: dx/dtau = T f(x, u) on tau in [0, 1] with N equal intervals, so T is one more variable
+/// and its sensitivity comes from the same RK4 recursion. With a fixed final time each interval
+/// is ocp.dt() long.
+///
+/// The Jacobian pattern is declared once (dense blocks S_x, S_u, S_T, identity, g_x, g_u). The
+/// Hessian of the Lagrangian is block diagonal per node (plus the T row): cost blocks are exact
+/// (lxx, luu, lux); the integrator's and nonlinear constraints' second derivatives are central
+/// differences of their exact first derivatives (finite_difference_hessian, on by default; off,
+/// no Hessian is declared and Ipopt uses its limited-memory approximation). Integration time is
+/// reported to the NLP statistics.
+///
+/// For MPC: setInitialState() changes the bounds fixing x_0, shift() turns the previous solution
+/// (and its multipliers) into the warm start of the next sample.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "octane/core/controller.hpp"
+#include "octane/core/cost.hpp"
+#include "octane/core/nlp.hpp"
+#include "octane/core/problem.hpp"
+#include "octane/core/rk4.hpp"
+
+namespace octane::formulations {
+
+struct MultipleShootingSettings {
+  int substeps = 1;                  ///< RK4 steps per shooting interval (>= 1)
+  bool free_final_time = false;      ///< make T a variable (time scaling)
+  double final_time_weight = 1.0;    ///< objective weight of T when free (>= 0)
+  double min_final_time = 1e-3;      ///< bounds of T when free (0 < min <= max)
+  double max_final_time = 1e3;
+  double initial_final_time = 1.0;   ///< initial guess of T when free, within the bounds
+  /// Declare a Hessian: exact cost blocks, central differences of exact sensitivities for the
+  /// dynamics and nonlinear constraints (step hessian_step * max(1, |w|)).
+  bool finite_difference_hessian = true;
+  double hessian_step = 1e-5;
+  /// Throws octane::Error naming the field and what was expected.
+  void validate() const;
+};
+
+class MultipleShootingNlp final : public NlpProblem {
+ public:
+  /// Borrows ocp (it must outlive this object, and its references may change between solves).
+  /// Throws octane::Error for invalid settings or an invalid OCP (ocp.validate()).
+  MultipleShootingNlp(const OptimalControlProblem& ocp, const MultipleShootingSettings& settings = {});
+  ~MultipleShootingNlp() override;
+
+  int horizon() const noexcept { return N_; }
+  int nx() const noexcept { return nx_; }
+  int nu() const noexcept { return nu_; }
+  bool freeFinalTime() const noexcept { return settings_.free_final_time; }
+  const MultipleShootingSettings& settings() const noexcept { return settings_; }
+
+  /// Position of x_k (k = 0..N), u_k (k = 0..N-1) and T in z.
+  int stateIndex(int k) const;
+  int inputIndex(int k) const;
+  int finalTimeIndex() const;
+
+  /// Fixes x_0 = x0 through its variable bounds (size nx, finite) and puts it in the guess.
+  void setInitialState(const VectorCRef& x0);
+  /// Initial guess from a state trajectory X (nx x (N+1)), inputs U (nu x N) and, when the final
+  /// time is free, T. Checks sizes and finiteness.
+  void setInitialTrajectory(const MatrixCRef& X, const MatrixCRef& U, double T = 0.0);
+  /// Initial guess by simulating the held inputs U from x_0 (the current x_0 bound).
+  void setInitialGuessBySimulation(const MatrixCRef& U, double T = 0.0);
+
+  /// States (nx x (N+1)), inputs (nu x N) and final time of a solution vector z.
+  Matrix states(const VectorCRef& z) const;
+  Matrix inputs(const VectorCRef& z) const;
+  /// T when free, N * ocp.dt() otherwise.
+  double finalTime(const VectorCRef& z) const;
+
+  /// Shifts result (x and multipliers) one interval forward in place, repeating the last node,
+  /// and makes the shifted x the initial guess: the warm start of the next MPC sample.
+  void shift(NlpResult& result);
+
+ protected:
+  void doNewPoint(const VectorCRef& z) override;
+  double doObjective(const VectorCRef& z) override;
+  void doGradient(const VectorCRef& z, VectorRef grad) override;
+  void doConstraints(const VectorCRef& z, VectorRef g) override;
+  void doJacobianValues(const VectorCRef& z, VectorRef values) override;
+  void doHessianValues(const VectorCRef& z, double sigma, const VectorCRef& lambda,
+                       VectorRef values) override;
+  std::string doVariableName(int i) const override;
+  std::string doConstraintName(int i) const override;
+
+ private:
+  class ShootingOde;
+  struct PathTerm {
+    const ConstraintTerm* term;
+    bool terminal;
+    int row;        // first row of this term at node 0 (stage) or the terminal block
+    int jac_offset; // offset of its g_x block at node 0 (stage) or the terminal block
+  };
+
+  static int countVariables(const OptimalControlProblem& ocp, const MultipleShootingSettings& s);
+  static int countConstraints(const OptimalControlProblem& ocp);
+  void buildBoundsAndPattern();
+  void integrateValues(const VectorCRef& z);
+  void integrateSensitivities(const VectorCRef& z);
+  double intervalEnd() const;
+  /// G(w) = [S_x^T mu; S_p^T mu] of interval k's map at w = (x, u [, T]).
+  void intervalAdjoint(const VectorCRef& w, const VectorCRef& mu, VectorRef G);
+  /// G(w) = [g_x^T mu; g_u^T mu] of a path term at w = (x, u).
+  void termAdjoint(std::size_t c, const VectorCRef& w, const VectorCRef& mu, VectorRef G);
+
+  const OptimalControlProblem* ocp_;
+  MultipleShootingSettings settings_;
+  int N_;
+  int nx_;
+  int nu_;
+  int np_;        // integrator parameters: u (and T)
+  int node_vars_; // nx + nu
+  int node_rows_; // general stage constraint rows + nx continuity rows
+  int path_rows_; // general stage constraint rows per node
+  int jac_node_;  // Jacobian entries per node block
+  std::vector<PathTerm> path_terms_;
+  std::unique_ptr<ShootingOde> ode_;
+  std::unique_ptr<Rk4Integrator> rk4_;
+  std::unique_ptr<CostData> stage_data_;
+  std::unique_ptr<CostData> terminal_data_;
+  std::vector<std::unique_ptr<ConstraintData>> constraint_data_;
+  Vector zero_u_;
+  Vector x_work_;
+  Vector p_work_;
+  Matrix phi_;  // nx x N: end states of the intervals
+  Matrix S_x_;  // nx x (nx N)
+  Matrix S_p_;  // nx x (np N)
+  Matrix S_x_work_;
+  Matrix S_p_work_;
+  Vector w_work_;
+  Vector G_plus_;
+  Vector G_minus_;
+  Matrix H_block_;   // (nx + np) square
+  Matrix H_term_;    // (nx + nu) square
+  bool values_valid_ = false;
+  bool sensitivities_valid_ = false;
+};
+
+/// Nonlinear MPC by multiple shooting with Ipopt: each sample fixes x_0 to the measurement,
+/// warm-starts from the shifted previous solution (and multipliers) and applies u_0. The OCP's
+/// references are refreshed from the harness reference at t + k dt. Fixed final time only.
+struct MultipleShootingMpcSettings {
+  MultipleShootingSettings shooting;
+  double tolerance = 1e-6;        ///< Ipopt "tol"
+  int max_iterations = 200;       ///< per sample
+  bool warm_start = true;         ///< shift and warm-start (otherwise every sample is cold)
+  double warm_start_mu = 1e-6;    ///< Ipopt "mu_init" for warm samples
+  void validate() const;
+};
+
+class MultipleShootingController final : public Controller {
+ public:
+  /// Borrows ocp, whose references this controller overwrites each sample.
+  MultipleShootingController(OptimalControlProblem& ocp, const MultipleShootingMpcSettings& settings = {});
+  ~MultipleShootingController() override;
+
+  /// The NLP (for setting an initial trajectory before the first sample, or inspection).
+  MultipleShootingNlp& nlp() noexcept { return *nlp_; }
+  /// The last solve's full result.
+  const NlpResult& lastResult() const noexcept { return result_; }
+
+ protected:
+  void doReset(double t0, const VectorCRef& x0) override;
+  void doComputeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
+                      VectorRef u, ControllerStats& stats) override;
+
+ private:
+  OptimalControlProblem* ocp_;
+  MultipleShootingMpcSettings settings_;
+  std::unique_ptr<MultipleShootingNlp> nlp_;
+  std::unique_ptr<NlpSolver> cold_;
+  std::unique_ptr<NlpSolver> warm_;
+  NlpResult result_;
+  bool have_previous_ = false;
+  Matrix x_ref_;
+  Matrix u_ref_;
+};
+
+}  // namespace octane::formulations

@@ -1,0 +1,2 @@
+octane_add_test(test_formulations_multiple_shooting SOURCES multiple_shooting_test.cpp
+  LIBS octane_formulations octane_models)
