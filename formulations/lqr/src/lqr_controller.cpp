@@ -34,7 +34,9 @@ LqrController::LqrController(const OptimalControlProblem& problem, LqrSettings s
     if (dare.status != SolveStatus::Success) {
       throw Error("LQR '" + this->name() + "': DARE solve failed with status " +
                   std::string(toString(dare.status)) + " after " +
-                  std::to_string(dare.iterations) + " iterations (is (A, B) stabilisable?)");
+                  std::to_string(dare.iterations) +
+                  " iterations (is (A, B) stabilisable, and does the stage cost see every "
+                  "mode of A on the unit circle?)");
     }
     K_ = dare.K;
     P_ = dare.P;
