@@ -36,6 +36,28 @@ void AllocationNames::setEquationNames(std::vector<std::string> names) {
   equations_ = std::move(names);
 }
 
+std::vector<std::string> paperAllocationVariableNames(int joints_per_arm) {
+  if (joints_per_arm < 1) {
+    throw Error("paperAllocationVariableNames joints_per_arm: expected >= 1, got " +
+                std::to_string(joints_per_arm));
+  }
+  std::vector<std::string> names;
+  for (const char* arm : {"L", "R"}) {
+    for (const char* c : {"N_x", "N_y", "N_z", "F_x", "F_y", "F_z"}) {
+      names.push_back(std::string("Q_") + arm + " " + c);
+    }
+  }
+  for (const char* arm : {"L", "R"}) {
+    for (const char* c : {"F_x", "F_y", "M_z"}) names.push_back(std::string("M_") + arm + " " + c);
+  }
+  for (const char* arm : {"L", "R"}) {
+    for (int j = 1; j <= joints_per_arm; ++j) {
+      names.push_back(std::string("tau_") + arm + " joint " + std::to_string(j));
+    }
+  }
+  return names;
+}
+
 void MinimumNormSettings::validate() const {
   requirePositive("MinimumNormSettings.rank_tolerance", rank_tolerance);
 }

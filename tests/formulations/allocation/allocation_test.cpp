@@ -57,20 +57,17 @@ Vector kktSolution(const Problem& p, bool with_g, Vector* lambda = nullptr) {
   return sol.head(kN);
 }
 
-std::vector<std::string> paperNames() {
-  std::vector<std::string> names;
-  for (const char* arm : {"L", "R"}) {
-    for (const char* c : {"N_x", "N_y", "N_z", "F_x", "F_y", "F_z"}) {
-      names.push_back(std::string("Q_") + arm + " " + c);
-    }
-  }
-  for (const char* arm : {"L", "R"}) {
-    for (const char* c : {"F_x", "F_y", "M_z"}) names.push_back(std::string("M_") + arm + " " + c);
-  }
-  for (const char* arm : {"L", "R"}) {
-    for (int j = 1; j <= 7; ++j) names.push_back(std::string("tau_") + arm + " joint " + std::to_string(j));
-  }
-  return names;
+std::vector<std::string> paperNames() { return octane::formulations::paperAllocationVariableNames(); }
+
+TEST(AllocationNames, PaperOrderOfS) {
+  const auto names = paperNames();
+  ASSERT_EQ(names.size(), 32u);
+  EXPECT_EQ(names[0], "Q_L N_x");
+  EXPECT_EQ(names[11], "Q_R F_z");
+  EXPECT_EQ(names[14], "M_L M_z");
+  EXPECT_EQ(names[18], "tau_L joint 1");
+  EXPECT_EQ(names[27], "tau_R joint 3");
+  EXPECT_THROW(octane::formulations::paperAllocationVariableNames(0), octane::Error);
 }
 
 TEST(WeightedMinimumNormAllocation, SolvesTheKktSystem) {

@@ -51,6 +51,11 @@ class AllocationNames {
   std::vector<std::string> equations_;
 };
 
+/// Names of the 32 entries of the paper's S = (Q_L, Q_R, M_L, M_R, tau_L, tau_R) (eq 25), for
+/// AllocationNames::setVariableNames: "Q_L N_x" .. "Q_R F_z", "M_L F_x", "M_L F_y", "M_L M_z", ..,
+/// "tau_L joint 1" .. "tau_R joint 7" (joints_per_arm = 7 gives 32 entries).
+std::vector<std::string> paperAllocationVariableNames(int joints_per_arm = 7);
+
 /// Settings of WeightedMinimumNormAllocation.
 struct MinimumNormSettings {
   /// A pivot of the QR of L^-1 E^T below this fraction of the largest counts as zero (E rank
