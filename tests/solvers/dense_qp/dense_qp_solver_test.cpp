@@ -220,7 +220,8 @@ TEST(DenseQpSolver, WarmStartGivesTheSameSolutionInFewerIterations) {
   }
   EXPECT_GT(cold_total, 0);
   EXPECT_LT(warm_total, cold_total);
-  std::printf("iterations over 29 re-solves: warm %d, cold %d\n", warm_total, cold_total);
+  std::printf("iterations over 29 re-solves: warm %d, cold %d (%zu bounds active at the end)\n",
+              warm_total, cold_total, warm.activeBounds().size());
 }
 
 TEST(DenseQpSolver, HessianPositiveDefiniteOnlyOnTheNullSpace) {
