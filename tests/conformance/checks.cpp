@@ -213,7 +213,8 @@ template <class T>
   });
 }
 
-::testing::AssertionResult valuesAgree(const Subject& object, const SamplePoint& sample) {
+::testing::AssertionResult valuesAgree(const Subject& object, const SamplePoint& sample,
+                                       const SamplePoint& other) {
   return visitSubject(object, [&](const auto& obj) -> ::testing::AssertionResult {
     using T = std::decay_t<decltype(obj)>;
     const Args a = resolve(obj, sample);
@@ -232,10 +233,9 @@ template <class T>
                                            << from_diff;
     }
     // Evaluate elsewhere on the same workspace, then here again: a term that accumulates into
-    // its workspace, or reads a stale entry, gives a different answer the second time.
-    Args elsewhere = a;
-    elsewhere.x = a.x.array() * 0.5 + 0.25;
-    elsewhere.u = a.u.array() * -0.5 + 0.125;
+    // its workspace, or reads a stale entry, gives a different answer the second time. The other
+    // point is a registered sample, so it is admissible for models with a restricted state set.
+    const Args elsewhere = resolve(obj, other);
     evaluate(obj, elsewhere, *d, true);
     evaluate(obj, elsewhere, *d, false);
     evaluate(obj, a, *d, true);

@@ -20,7 +20,9 @@ namespace octane::conformance {
 /// (c) NaN or infinity in any argument raises octane::Error, from calc() and calcDiff().
 ::testing::AssertionResult rejectsNonFinite(const Subject& object, const SamplePoint& sample);
 /// (d) calc() and calcDiff() give the same value (to rounding), and evaluating again, in either
-/// order and on a workspace used for another point, reproduces it exactly.
-::testing::AssertionResult valuesAgree(const Subject& object, const SamplePoint& sample);
+/// order and after the workspace was used at `other` (another admissible sample), reproduces it
+/// exactly.
+::testing::AssertionResult valuesAgree(const Subject& object, const SamplePoint& sample,
+                                       const SamplePoint& other);
 
 }  // namespace octane::conformance

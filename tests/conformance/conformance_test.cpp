@@ -66,8 +66,10 @@ TEST_P(Conformance, NonFiniteInputRaisesError) {
 }
 
 TEST_P(Conformance, CalcAndCalcDiffAgree) {
-  for (std::size_t i = 0; i < instance_.samples.size(); ++i) {
-    EXPECT_TRUE(valuesAgree(instance_.object, instance_.samples[i])) << "sample " << i;
+  const std::size_t n = instance_.samples.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_TRUE(valuesAgree(instance_.object, instance_.samples[i], instance_.samples[(i + 1) % n]))
+        << "sample " << i;
   }
 }
 
@@ -196,7 +198,7 @@ TEST(ConformanceChecks, AcceptTheCorrectModel) {
   for (const auto& s : ok.samples) {
     EXPECT_TRUE(derivativesMatch(ok.object, s, 1e-6));
     EXPECT_TRUE(evaluationDoesNotAllocate(ok.object, s));
-    EXPECT_TRUE(valuesAgree(ok.object, s));
+    EXPECT_TRUE(valuesAgree(ok.object, s, ok.samples.back()));
   }
   EXPECT_TRUE(rejectsWrongSizes(ok.object, ok.samples.front()));
   EXPECT_TRUE(rejectsNonFinite(ok.object, ok.samples.front()));
@@ -216,12 +218,12 @@ TEST(ConformanceChecks, CatchAnAllocation) {
 
 TEST(ConformanceChecks, CatchCalcDiffDisagreeingWithCalc) {
   const Instance bad = faulty(Faulty::Defect::CalcDiffValueDiffers);
-  EXPECT_FALSE(valuesAgree(bad.object, bad.samples.front()));
+  EXPECT_FALSE(valuesAgree(bad.object, bad.samples.front(), bad.samples.back()));
 }
 
 TEST(ConformanceChecks, CatchAWorkspaceThatAccumulates) {
   const Instance bad = withRandomSamples(std::make_unique<AccumulatingCost>());
-  EXPECT_FALSE(valuesAgree(bad.object, bad.samples.front()));
+  EXPECT_FALSE(valuesAgree(bad.object, bad.samples.front(), bad.samples.back()));
 }
 
 TEST(ConformanceChecks, CoverDiscreteDynamics) {
@@ -232,7 +234,7 @@ TEST(ConformanceChecks, CoverDiscreteDynamics) {
   EXPECT_TRUE(evaluationDoesNotAllocate(ok.object, ok.samples.front()));
   EXPECT_TRUE(rejectsWrongSizes(ok.object, ok.samples.front()));
   EXPECT_TRUE(rejectsNonFinite(ok.object, ok.samples.front()));
-  EXPECT_TRUE(valuesAgree(ok.object, ok.samples.front()));
+  EXPECT_TRUE(valuesAgree(ok.object, ok.samples.front(), ok.samples.back()));
   EXPECT_FALSE(derivativesMatch(bad.object, bad.samples.front(), 1e-7));
 }
 
