@@ -278,6 +278,43 @@ TEST(BoxAllocation, ReportsLimitsThatNoAllocationCanMeet) {
   EXPECT_NE(box.describe().find("'load torque z'"), std::string::npos) << box.describe();
 }
 
+TEST(BoxAllocation, FeasibilityVerdictAgreesWithIpopt) {
+  // Uniform limits scanned across the feasibility threshold of one random problem: every
+  // verdict (and every solution) must agree with Ipopt's.
+  std::mt19937 rng(20);
+  const Problem p = randomProblem(rng, 10.0);
+  octane::solvers::IpoptSettings settings;
+  settings.tolerance = 1e-12;
+  settings.constraint_tolerance = 1e-12;
+  octane::solvers::IpoptSolver ipopt(settings);
+  BoxAllocation box(kN, kM);
+  int feasible = 0;
+  int infeasible = 0;
+  for (double limit : {0.5, 1.0, 2.0, 4.0, 8.0}) {
+    const Vector ub = Vector::Constant(kN, limit);
+    AllocationNlp nlp(p, -ub, ub, false);
+    const octane::NlpResult result = ipopt.solve(nlp);
+    const AllocationStatus status = box.solve(p.E, p.e, p.H, -ub, ub);
+    if (result.status == octane::SolveStatus::Success) {
+      ++feasible;
+      ASSERT_EQ(status, AllocationStatus::Success) << "limit " << limit << ": " << box.describe();
+      // Ours is an exact KKT point; Ipopt relaxes each bound by 1e-8 max(1, |bound|)
+      // (bound_relax_factor), which moves its solution by about that times the sensitivity.
+      const Vector stationarity =
+          p.H * box.solution() - p.E.transpose() * box.multipliers() - box.boundMultipliers();
+      EXPECT_LT(stationarity.cwiseAbs().maxCoeff(), 1e-9) << "limit " << limit;
+      EXPECT_LT((box.solution() - result.x).cwiseAbs().maxCoeff(), 1e-7 * (1.0 + limit))
+          << "limit " << limit;
+    } else {
+      ++infeasible;
+      EXPECT_EQ(result.solver_status, "Infeasible_Problem_Detected");
+      EXPECT_EQ(status, AllocationStatus::Infeasible) << "limit " << limit;
+    }
+  }
+  EXPECT_GT(feasible, 0);
+  EXPECT_GT(infeasible, 0);
+}
+
 TEST(BoxAllocation, SolveDoesNotAllocate) {
   std::mt19937 rng(19);
   Problem p = randomProblem(rng, 10.0);
