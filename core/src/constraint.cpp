@@ -54,6 +54,8 @@ void checkConstraintArguments(const ConstraintTerm& c, const VectorCRef& x, cons
     throw Error("constraint '" + c.name() +
                 "': workspace was not made by a term of these dimensions");
   }
+  if (!x.allFinite()) requireFinite("constraint '" + c.name() + "' state x", x);
+  if (!u.allFinite()) requireFinite("constraint '" + c.name() + "' input u", u);
 }
 }  // namespace
 

@@ -55,6 +55,11 @@ void checkCostArguments(const CostTerm& c, const VectorCRef& x, const VectorCRef
   if (d.lx.size() != c.nx() || d.lu.size() != c.nu()) {
     throw Error("cost '" + c.name() + "': workspace was not made by a term of these dimensions");
   }
+  // Finiteness last: cheap on the good path, and the message is built only on failure.
+  if (!x.allFinite()) requireFinite("cost '" + c.name() + "' state x", x);
+  if (!u.allFinite()) requireFinite("cost '" + c.name() + "' input u", u);
+  if (!x_ref.allFinite()) requireFinite("cost '" + c.name() + "' state reference", x_ref);
+  if (!u_ref.allFinite()) requireFinite("cost '" + c.name() + "' input reference", u_ref);
 }
 }  // namespace
 

@@ -51,17 +51,6 @@ TEST_P(Conformance, WrongSizesRaiseError) {
 
 TEST_P(Conformance, NonFiniteInputRaisesError) {
   const auto result = rejectsNonFinite(instance_.object, instance_.samples.front());
-  if (GetParam().known_gap_non_finite) {
-    EXPECT_FALSE(result) << "non-finite input is now rejected: remove known_gap_non_finite from "
-                            "case '"
-                         << GetParam().name << "' in registry.cpp";
-    const std::string accepted = result.message();
-    GTEST_SKIP() << "known gap (" << kindOf(instance_.object)
-                 << "): the core argument checks do not test finiteness; "
-                 << std::count(accepted.begin(), accepted.end(), '\n')
-                 << " non-finite calls accepted, e.g."
-                 << accepted.substr(0, accepted.find('\n', 1));
-  }
   EXPECT_TRUE(result);
 }
 

@@ -120,8 +120,6 @@ Instance cartPole() {
 }  // namespace
 
 const std::vector<ConformanceCase>& conformanceCases() {
-  // The core cost and constraint checks do not test finiteness yet (reported to the core owner);
-  // known_gap_non_finite marks exactly those cases and turns into a failure once fixed.
   static const std::vector<ConformanceCase> cases{
       {.name = "DoubleIntegrator",
        .tolerance = kPolynomialTolerance,
@@ -131,40 +129,33 @@ const std::vector<ConformanceCase>& conformanceCases() {
        .tolerance = kPolynomialTolerance,
        .make = [] {
          return withRandomSamples(std::make_unique<QuadraticStateCost>("state", stateWeight(), 2));
-       },
-       .known_gap_non_finite = true},
+       }},
       {.name = "QuadraticInputCost",
        .tolerance = kPolynomialTolerance,
        .make = [] {
          return withRandomSamples(std::make_unique<QuadraticInputCost>("input", 4, inputWeight()));
-       },
-       .known_gap_non_finite = true},
+       }},
       {.name = "CostSum",
        .tolerance = kPolynomialTolerance,
-       .make = [] { return withRandomSamples(costSum()); },
-       .known_gap_non_finite = true},
+       .make = [] { return withRandomSamples(costSum()); }},
       {.name = "StateBounds",
        .tolerance = kPolynomialTolerance,
        .make = [] {
          return withRandomSamples(std::make_unique<StateBounds>(
              "state bounds", Vector::Constant(4, -1.0), Vector::Constant(4, 1.0), 2));
-       },
-       .known_gap_non_finite = true},
+       }},
       {.name = "InputBounds",
        .tolerance = kPolynomialTolerance,
        .make = [] {
          return withRandomSamples(std::make_unique<InputBounds>(
              "input bounds", 4, Vector::Constant(2, -3.0), Vector::Constant(2, 3.0)));
-       },
-       .known_gap_non_finite = true},
+       }},
       {.name = "LinearConstraint",
        .tolerance = kPolynomialTolerance,
-       .make = [] { return withRandomSamples(linearConstraint()); },
-       .known_gap_non_finite = true},
+       .make = [] { return withRandomSamples(linearConstraint()); }},
       {.name = "NonlinearConstraint",
        .tolerance = kSmoothTolerance,
-       .make = [] { return withRandomSamples(nonlinearConstraint()); },
-       .known_gap_non_finite = true},
+       .make = [] { return withRandomSamples(nonlinearConstraint()); }},
   };
   return cases;
 }

@@ -45,10 +45,6 @@ struct ConformanceCase {
   /// Tolerance of the finite-difference comparison, justified where the case is registered.
   double tolerance = 1e-6;
   std::function<Instance()> make;
-  /// Set only where the core argument checks of this kind are known not to test finiteness yet;
-  /// the suite then expects non-finite input NOT to be rejected and fails as soon as it is, so
-  /// the flag cannot outlive the gap.
-  bool known_gap_non_finite = false;
 };
 
 /// Every registered case, in registration order.
