@@ -1,1 +1,2 @@
-# (no tests yet)
+octane_add_test(test_plant_simulator SOURCES plant_simulator_test.cpp
+  LIBS octane_experiments octane_models)
