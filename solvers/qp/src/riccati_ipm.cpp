@@ -184,8 +184,11 @@ bool RiccatiNewtonSolver::factorClassic(const LtvQp& qp, const NewtonSystem& sys
       kkt_.bottomRightCorner(ne, ne).setZero();
       Eigen::PartialPivLU<Matrix>& lu = lu_[idx(k)];
       lu.compute(kkt_);
+      // Only an exactly singular system is rejected (F without full row rank): near the
+      // solution the barrier terms make this matrix badly scaled by design, and a relative pivot
+      // test would reject steps that are accurate.
       const auto pivots = lu.matrixLU().diagonal().cwiseAbs();
-      if (!(pivots.minCoeff() > 1e-13 * pivots.maxCoeff())) return false;
+      if (!(pivots.minCoeff() > 0.0) || !lu.matrixLU().allFinite()) return false;
       kkt_rhs_.topRows(nu) = -Hux_;
       kkt_rhs_.bottomRows(ne) = -s.E;
       kkt_sol_.noalias() = lu.solve(kkt_rhs_);

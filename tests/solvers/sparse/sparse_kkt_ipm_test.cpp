@@ -133,3 +133,46 @@ TEST(SparseKktIpm, RejectsNonPositiveRegularization) {
 
 }  // namespace
 }  // namespace octane::solvers
+
+namespace octane::solvers {
+namespace {
+
+// 300 random QPs of varied sizes: the Riccati IPM ends every one with a definite verdict
+// (solved, or proven infeasible), and where both backends solve they agree.
+TEST(SparseKktIpm, RandomSweepGivesDefiniteVerdictsAndAgreement) {
+  int solved = 0, infeasible = 0;
+  double worst = 0.0;
+  for (unsigned seed = 1; seed <= 300; ++seed) {
+    RandomQpOptions o;
+    o.seed = seed;
+    o.N = 5 + static_cast<int>(seed % 20);
+    o.nx = 2 + static_cast<int>(seed % 6);
+    o.nu = 1 + static_cast<int>(seed % 4);
+    o.ne = seed % 3 == 0 ? 1 : 0;
+    o.u_bound = 0.2 + 0.1 * (seed % 5);
+    const LtvQp qp = randomQp(o);
+    RiccatiIpmSolver riccati(qp.dims());
+    SparseKktIpmSolver sparse(qp.dims());
+    QpResult a, b;
+    riccati.solve(qp, a);
+    sparse.solve(qp, b);
+    ASSERT_TRUE(a.status == SolveStatus::Success || a.status == SolveStatus::Infeasible)
+        << "seed " << seed << ": " << toString(a.status);
+    if (a.status == SolveStatus::Success) {
+      ++solved;
+      EXPECT_EQ(b.status, SolveStatus::Success) << "seed " << seed;
+      if (b.status == SolveStatus::Success) worst = std::max(worst, maxDiff(a.u, b.u));
+    } else {
+      ++infeasible;
+      // The sparse backend never claims a solution of a problem proven infeasible.
+      EXPECT_NE(b.status, SolveStatus::Success) << "seed " << seed;
+    }
+  }
+  std::cout << "[ measured ] solved " << solved << ", proven infeasible " << infeasible
+            << ", worst input difference " << worst << "\n";
+  EXPECT_GT(solved, 200);
+  EXPECT_LE(worst, 1e-6);
+}
+
+}  // namespace
+}  // namespace octane::solvers
