@@ -9,6 +9,8 @@ octane_add_benchmark(qp_benchmark SOURCES qp_benchmark.cpp LIBS octane_solvers
 # Model-independent parts of an OCA step: stage 1, OCA and OCA-box (formulations/allocation, stage1).
 octane_add_benchmark(allocation_benchmark SOURCES allocation_bench.cpp LIBS octane_formulations
   SMOKE_FILTER "BM_Oca$")
+octane_add_benchmark(multibody_benchmark SOURCES multibody_benchmark.cpp
+  LIBS octane_models mujoco::mujoco SMOKE_FILTER BM_OctaneAllTerms)
 
 # NLP by multiple shooting + Ipopt: time split of a solve, warm-started MPC vs cold (nlp_benchmark.cpp).
 octane_add_benchmark(nlp_benchmark SOURCES nlp_benchmark.cpp

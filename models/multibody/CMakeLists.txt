@@ -7,4 +7,5 @@ octane_add_sources(octane_models SOURCES
   src/mecanum.cpp
   src/rover_system_parameters.cpp
   src/rover_arm.cpp
+  src/rover_system.cpp
 )

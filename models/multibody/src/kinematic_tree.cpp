@@ -26,6 +26,18 @@ void KinematicTree::checkInertia(const std::string& what, const Inertia<double>&
   if (es.eigenvalues().minCoeff() < -1e-9 * (1.0 + in.m + in.Ibar.norm())) {
     throw Error(what + ": spatial inertia is not positive semi-definite (not a physical body)");
   }
+  if (in.m > 0.0) {
+    // A real mass distribution has principal moments obeying the triangle inequality.
+    const Eigen::Vector3d c = in.h / in.m;
+    const Eigen::Matrix3d cx = skew<double>(c);
+    const Eigen::Matrix3d I_com = in.Ibar + in.m * cx * cx;
+    const Eigen::Vector3d l = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I_com).eigenvalues();
+    const double tol = 1e-9 * (1.0 + l.cwiseAbs().maxCoeff());
+    if (l(0) < -tol || l(0) + l(1) < l(2) - tol) {
+      throw Error(what + ": principal moments of inertia violate the triangle inequality "
+                         "(no real body has them)");
+    }
+  }
 }
 
 int KinematicTree::addBody(const Body& body) {
@@ -47,6 +59,11 @@ int KinematicTree::addBody(const Body& body) {
   }
   checkInertia(what + " inertia", body.inertia);
   bodies_.push_back(body);
+  Body& added = bodies_.back();
+  added.axis_index = -1;
+  for (int k = 0; k < 3; ++k) {
+    if (added.axis == Eigen::Vector3d::Unit(k)) added.axis_index = k;
+  }
   return nq() - 1;
 }
 

@@ -70,11 +70,9 @@ void computeRoverArmTerms(const RoverArm& arm, RoverArmTerms<S>& t,
                           const Eigen::Ref<const Eigen::Matrix<S, 10, 1>>& v) {
   const KinematicTree& tree = arm.tree();
   const int ee = arm.endEffectorFrame();
-  crba<S>(tree, t.tree, q);
+  computeAllTerms<S>(tree, t.tree, q, v);
   t.G = t.tree.M;
-  rnea<S>(tree, t.tree, q, v, t.zero);
   t.c = t.tree.tau;
-  forwardKinematics<S>(tree, t.tree, q, v);
   frameJacobian<S>(tree, t.tree, ee, t.J);
   t.Jdot_qdot = frameJdotQdot<S>(tree, t.tree, ee);
   t.ee = framePose<S>(tree, t.tree, ee);

@@ -26,10 +26,15 @@ RoverSystemParameters::RoverSystemParameters() {
   links = {LinkBox{1.0, 0.1, 0.1, 0.1}, LinkBox{1.0, 0.1, 0.1, 0.1}, LinkBox{3.0, 1.0, 0.1, 0.1},
            LinkBox{5.0, 1.0, 0.1, 0.1}, LinkBox{3.0, 0.1, 0.1, 0.1}, LinkBox{1.0, 0.1, 0.1, 0.1},
            LinkBox{3.0, 1.0, 0.1, 0.1}};
-  // G_L: grasp x = +z_load, y = -x_load, z = +y_load, at (0, -0.5, 0); G_R = Rot_z(180 deg) G_L.
-  grasp_L.R.col(0) = Eigen::Vector3d::UnitZ();
-  grasp_L.R.col(1) = -Eigen::Vector3d::UnitX();
-  grasp_L.R.col(2) = Eigen::Vector3d::UnitY();
+  // G_L at (0, -0.5, 0) in the load frame. system.md's printed rotation [x: +z_load, y: -x_load,
+  // z: +y_load] has determinant -1 (not a rotation), and no right-handed reading of it has a
+  // grasp-IK solution near the seed theta0. The seed reaches the grasp point exactly, and every
+  // nominal number system.md prints (smallest singular value 0.45, condition 6.3, holding
+  // torques) is that of the seed; so the grasp orientation is the seed's end-effector orientation,
+  // given here as a rotation vector (docs/multibody.md, decisions).
+  const Eigen::Vector3d grasp_rotation_vector(-0.261916, 0.013176, 1.400693);
+  grasp_L.R = Eigen::AngleAxisd(grasp_rotation_vector.norm(), grasp_rotation_vector.normalized())
+                  .toRotationMatrix();
   grasp_L.p = Eigen::Vector3d(0.0, -0.5, 0.0);
   Transform<double> half_turn;
   half_turn.R = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ()).toRotationMatrix();

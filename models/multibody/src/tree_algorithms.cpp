@@ -14,15 +14,35 @@ Vec6<S> motionSubspace(const Body& b) {
   return s;
 }
 
+// Pose of body i in its parent: placement * joint(q). Joints about or along a coordinate axis
+// (every joint of a DH chain or planar base) take a short path.
 template <typename S>
-Transform<S> jointTransform(const Body& b, const S& q) {
-  Transform<S> t;
-  if (b.joint == JointType::kRevolute) {
-    t.R = axisRotation<S>(b.axis, q);
-  } else {
-    t.p = b.axis.cast<S>() * q;
+void placedJoint(const Body& b, const Transform<S>& P, const S& q, Transform<S>& out) {
+  using std::cos;
+  using std::sin;
+  if (b.joint == JointType::kPrismatic) {
+    out.R = P.R;
+    if (b.axis_index >= 0) {
+      out.p = P.p + P.R.col(b.axis_index) * q;
+    } else {
+      out.p = P.p + P.R * (b.axis.cast<S>() * q);
+    }
+    return;
   }
-  return t;
+  out.p = P.p;
+  if (b.axis_index >= 0) {
+    // Rotation about axis k mixes the other two columns of P.R.
+    const int k = b.axis_index;
+    const int i = (k + 1) % 3;
+    const int j = (k + 2) % 3;
+    const S c = cos(q);
+    const S s = sin(q);
+    out.R.col(k) = P.R.col(k);
+    out.R.col(i) = c * P.R.col(i) + s * P.R.col(j);
+    out.R.col(j) = c * P.R.col(j) - s * P.R.col(i);
+  } else {
+    out.R.noalias() = P.R * axisRotation<S>(b.axis, q);
+  }
 }
 
 template <typename S>
@@ -30,14 +50,21 @@ void computePoses(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<co
   const auto& bodies = tree.bodies();
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const Body& b = bodies[i];
-    d.liMi[i] = b.placement.template cast<S>() * jointTransform<S>(b, q(static_cast<Eigen::Index>(i)));
-    d.oMi[i] = b.parent < 0 ? d.liMi[i] : d.oMi[static_cast<std::size_t>(b.parent)] * d.liMi[i];
+    placedJoint<S>(b, d.placement[i], q(static_cast<Eigen::Index>(i)), d.liMi[i]);
+    if (b.parent < 0) {
+      d.oMi[i] = d.liMi[i];
+    } else {
+      d.oMi[i] = d.oMi[static_cast<std::size_t>(b.parent)] * d.liMi[i];
+    }
   }
 }
 
+// S^T f for the joint's unit axis.
 template <typename S>
-S dot6(const Vec6<S>& a, const Vec6<S>& b) {
-  return a.dot(b);
+S projectOnJoint(const Body& b, const Vec6<S>& f) {
+  const int off = b.joint == JointType::kRevolute ? 0 : 3;
+  if (b.axis_index >= 0) return f(off + b.axis_index);
+  return b.axis(0) * f(off) + b.axis(1) * f(off + 1) + b.axis(2) * f(off + 2);
 }
 
 }  // namespace
@@ -51,8 +78,16 @@ TreeData<S>::TreeData(const KinematicTree& tree)
       a(static_cast<std::size_t>(tree.nq()), Vec6<S>::Zero()),
       f(static_cast<std::size_t>(tree.nq()), Vec6<S>::Zero()),
       Ic(static_cast<std::size_t>(tree.nq())),
+      placement(static_cast<std::size_t>(tree.nq())),
+      inertia(static_cast<std::size_t>(tree.nq())),
+      S_world(static_cast<std::size_t>(tree.nq()), Vec6<S>::Zero()),
       M(MatX<S>::Zero(tree.nv(), tree.nv())),
-      tau(VecX<S>::Zero(tree.nv())) {}
+      tau(VecX<S>::Zero(tree.nv())) {
+  for (std::size_t i = 0; i < tree.bodies().size(); ++i) {
+    placement[i] = tree.bodies()[i].placement.template cast<S>();
+    inertia[i] = tree.bodies()[i].inertia.template cast<S>();
+  }
+}
 
 template <typename S>
 void forwardKinematics(const KinematicTree& tree, TreeData<S>& d,
@@ -158,38 +193,86 @@ void rnea(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX
       d.v[i] = motionToChild(d.liMi[i], d.v[p]) + vj;
       d.a[i] = motionToChild(d.liMi[i], d.a[p]) + s * a(ii) + crossMotion(d.v[i], vj);
     }
-    const Inertia<S> I = b.inertia.template cast<S>();
+    const Inertia<S>& I = d.inertia[i];
     d.f[i] = I.apply(d.a[i]) + crossForce(d.v[i], I.apply(d.v[i]));
   }
   for (std::size_t k = bodies.size(); k-- > 0;) {
     const Body& b = bodies[k];
-    d.tau(static_cast<Eigen::Index>(k)) = dot6(motionSubspace<S>(b), d.f[k]);
+    d.tau(static_cast<Eigen::Index>(k)) = projectOnJoint<S>(b, d.f[k]);
     if (b.parent >= 0) d.f[static_cast<std::size_t>(b.parent)] += forceToParent(d.liMi[k], d.f[k]);
+  }
+}
+
+// CRBA in world coordinates: each body's inertia is moved to the world once, composite inertias
+// are then plain sums and M(j, k) = S_j . (Ic_k S_k) needs no transform along the chain.
+template <typename S>
+void massMatrixFromPoses(const KinematicTree& tree, TreeData<S>& d) {
+  const auto& bodies = tree.bodies();
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const Body& b = bodies[i];
+    const Transform<S>& X = d.oMi[i];
+    d.Ic[i] = d.inertia[i].toParent(X);
+    Vec6<S>& s = d.S_world[i];
+    const Vec3<S> axis = b.axis_index >= 0 ? Vec3<S>(X.R.col(b.axis_index))
+                                           : Vec3<S>(X.R * b.axis.cast<S>());
+    if (b.joint == JointType::kRevolute) {
+      s.template head<3>() = axis;
+      s.template tail<3>() = X.p.cross(axis);  // velocity of the point at the world origin
+    } else {
+      s.template head<3>().setZero();
+      s.template tail<3>() = axis;
+    }
+  }
+  d.M.setZero();  // entries between bodies on different branches stay zero
+  for (std::size_t k = bodies.size(); k-- > 0;) {
+    const auto kk = static_cast<Eigen::Index>(k);
+    const Vec6<S> F = d.Ic[k].apply(d.S_world[k]);
+    d.M(kk, kk) = d.S_world[k].dot(F);
+    for (int j = bodies[k].parent; j >= 0; j = bodies[static_cast<std::size_t>(j)].parent) {
+      const auto jj = static_cast<Eigen::Index>(j);
+      d.M(jj, kk) = d.S_world[static_cast<std::size_t>(j)].dot(F);
+      d.M(kk, jj) = d.M(jj, kk);
+    }
+    if (bodies[k].parent >= 0) d.Ic[static_cast<std::size_t>(bodies[k].parent)] += d.Ic[k];
   }
 }
 
 template <typename S>
 void crba(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX<S>>& q) {
   computePoses(tree, d, q);
+  massMatrixFromPoses(tree, d);
+}
+
+template <typename S>
+void computeAllTerms(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX<S>>& q,
+                     const Eigen::Ref<const VecX<S>>& v) {
+  computePoses(tree, d, q);
   const auto& bodies = tree.bodies();
-  for (std::size_t i = 0; i < bodies.size(); ++i) d.Ic[i] = bodies[i].inertia.template cast<S>();
-  d.M.setZero();  // entries between bodies on different branches stay zero
-  for (std::size_t k = bodies.size(); k-- > 0;) {
-    const auto kk = static_cast<Eigen::Index>(k);
-    Vec6<S> F = d.Ic[k].apply(motionSubspace<S>(bodies[k]));
-    d.M(kk, kk) = dot6(motionSubspace<S>(bodies[k]), F);
-    std::size_t j = k;
-    while (bodies[j].parent >= 0) {
-      F = forceToParent(d.liMi[j], F);
-      j = static_cast<std::size_t>(bodies[j].parent);
-      const auto jj = static_cast<Eigen::Index>(j);
-      d.M(jj, kk) = dot6(motionSubspace<S>(bodies[j]), F);
-      d.M(kk, jj) = d.M(jj, kk);
+  const Vec3<S> up = -tree.gravity().cast<S>();
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    const Body& b = bodies[i];
+    const Vec6<S> vj = motionSubspace<S>(b) * v(static_cast<Eigen::Index>(i));
+    if (b.parent < 0) {
+      d.v[i] = vj;
+      d.a_bias[i].setZero();
+    } else {
+      const auto p = static_cast<std::size_t>(b.parent);
+      d.v[i] = motionToChild(d.liMi[i], d.v[p]) + vj;
+      d.a_bias[i] = motionToChild(d.liMi[i], d.a_bias[p]) + crossMotion(d.v[i], vj);
     }
-    if (bodies[k].parent >= 0) {
-      d.Ic[static_cast<std::size_t>(bodies[k].parent)] += d.Ic[k].toParent(d.liMi[k]);
-    }
+    // The world's upward acceleration -g is a pure linear spatial acceleration, the same at every
+    // point: in body i it is just rotated.
+    d.a[i] = d.a_bias[i];
+    d.a[i].template tail<3>().noalias() += d.oMi[i].R.transpose() * up;
+    const Inertia<S>& I = d.inertia[i];
+    d.f[i] = I.apply(d.a[i]) + crossForce(d.v[i], I.apply(d.v[i]));
   }
+  for (std::size_t k = bodies.size(); k-- > 0;) {
+    const Body& b = bodies[k];
+    d.tau(static_cast<Eigen::Index>(k)) = projectOnJoint<S>(b, d.f[k]);
+    if (b.parent >= 0) d.f[static_cast<std::size_t>(b.parent)] += forceToParent(d.liMi[k], d.f[k]);
+  }
+  massMatrixFromPoses(tree, d);
 }
 
 #define OCTANE_INSTANTIATE_TREE(S)                                                              \
@@ -206,7 +289,10 @@ void crba(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX
   template Vec6<S> frameJdotQdot<S>(const KinematicTree&, const TreeData<S>&, int);             \
   template void rnea<S>(const KinematicTree&, TreeData<S>&, const Eigen::Ref<const VecX<S>>&,   \
                         const Eigen::Ref<const VecX<S>>&, const Eigen::Ref<const VecX<S>>&);    \
-  template void crba<S>(const KinematicTree&, TreeData<S>&, const Eigen::Ref<const VecX<S>>&);
+  template void crba<S>(const KinematicTree&, TreeData<S>&, const Eigen::Ref<const VecX<S>>&);  \
+  template void computeAllTerms<S>(const KinematicTree&, TreeData<S>&,                          \
+                                   const Eigen::Ref<const VecX<S>>&,                            \
+                                   const Eigen::Ref<const VecX<S>>&);
 
 OCTANE_INSTANTIATE_TREE(double)
 OCTANE_INSTANTIATE_TREE(AutoDiff)

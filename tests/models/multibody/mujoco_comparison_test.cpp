@@ -116,4 +116,75 @@ TEST_F(MujocoTwin, TreeTermsAgreeAt200RandomStates) {
   EXPECT_LT(worst_J, 1e-9);
 }
 
+// A branching tree with skewed axes, prismatic joints, offsets and full inertias exercises the
+// general paths (the rover trees only have coordinate axes).
+TEST(MujocoGeneralTree, BranchingTreeWithGeneralAxesAgrees) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  mb::KinematicTree tree;
+  const int parents[] = {-1, 0, 1, 1, 3, 0, 5, -1};
+  for (int k = 0; k < 8; ++k) {
+    mb::Body b;
+    b.name = "b" + std::to_string(k);
+    b.parent = parents[k];
+    b.placement.p = Eigen::Vector3d(U(rng), U(rng), U(rng));
+    b.placement.R = Eigen::AngleAxisd(2 * U(rng), Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized())
+                        .toRotationMatrix();
+    b.joint = (k % 3 == 1) ? mb::JointType::kPrismatic : mb::JointType::kRevolute;
+    b.axis = k == 0 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized();
+    const Eigen::Matrix3d Rb = Eigen::AngleAxisd(U(rng), Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const Eigen::Matrix3d Ic =
+        Rb * mb::boxInertia(1.0 + k, Eigen::Vector3d(0.3 + 0.1 * k, 0.2, 0.5)) * Rb.transpose();
+    b.inertia = mb::Inertia<double>::fromCom(1.0 + k, Eigen::Vector3d(U(rng), U(rng), U(rng)), Ic);
+    tree.addBody(b);
+  }
+  mb::Frame f;
+  f.name = "tip";
+  f.body = 4;
+  f.placement.p = Eigen::Vector3d(0.3, -0.2, 0.1);
+  f.placement.R = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const int tip = tree.addFrame(f);
+  const std::string xml =
+      "<mujoco><compiler angle=\"radian\" inertiafromgeom=\"false\"/>"
+      "<option gravity=\"0 0 -9.81\"><flag contact=\"disable\"/></option><worldbody>\n" +
+      octane::testing::treeBodies(tree) + "</worldbody></mujoco>\n";
+  mjModel* m = octane::testing::loadMjcf(xml, "general");
+  mjData* d = mj_makeData(m);
+  ASSERT_EQ(m->nv, 8);
+  mb::TreeData<double> td(tree);
+  Eigen::MatrixXd M_mj(8, 8);
+  Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jacp(3, 8), jacr(3, 8);
+  double worst = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    Eigen::VectorXd q(8), v(8);
+    for (int k = 0; k < 8; ++k) {
+      q(k) = 2 * U(rng);
+      v(k) = 2 * U(rng);
+      const int j = mj_name2id(m, mjOBJ_JOINT, ("b" + std::to_string(k)).c_str());
+      d->qpos[m->jnt_qposadr[j]] = q(k);
+      d->qvel[m->jnt_dofadr[j]] = v(k);
+      ASSERT_EQ(m->jnt_dofadr[j], k);
+    }
+    mj_forward(m, d);
+    mj_fullM(m, M_mj.data(), d->qM);
+    mb::computeAllTerms<double>(tree, td, q, v);
+    worst = std::max(worst, relErr(td.M, M_mj));
+    worst = std::max(worst, relErr(td.tau, Eigen::Map<const Eigen::VectorXd>(d->qfrc_bias, 8)));
+    const int site = mj_name2id(m, mjOBJ_SITE, "tip");
+    const mb::Transform<double> X = mb::framePose<double>(tree, td, tip);
+    worst = std::max(worst, relErr(X.p, Eigen::Map<const Eigen::Vector3d>(d->site_xpos + 3 * site)));
+    worst = std::max(worst, relErr(X.R, Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+                                            d->site_xmat + 9 * site)));
+    Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 8);
+    mb::frameJacobian<double>(tree, td, tip, J);
+    mj_jacSite(m, d, jacp.data(), jacr.data(), site);
+    worst = std::max(worst, relErr(J.topRows<3>(), jacr));
+    worst = std::max(worst, relErr(J.bottomRows<3>(), jacp));
+  }
+  mj_deleteData(d);
+  mj_deleteModel(m);
+  std::printf("general tree: worst relative error vs MuJoCo %.2e\n", worst);
+  EXPECT_LT(worst, 1e-9);
+}
+
 }  // namespace

@@ -33,6 +33,7 @@ struct Body {
   JointType joint = JointType::kRevolute;
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit joint axis in the body frame
   Inertia<double> inertia;                    ///< in the body frame
+  int axis_index = -1;  ///< 0, 1, 2 when axis is exactly X, Y or Z (set by addBody), else -1
 };
 
 /// A frame fixed on a body (an end-effector, a grasp, a sensor).
@@ -84,7 +85,10 @@ struct TreeData {
   std::vector<Vec6<S>> a_bias;     ///< body accelerations at qddot = 0, no gravity (body frame)
   std::vector<Vec6<S>> a;          ///< RNEA accelerations (body frame, gravity included)
   std::vector<Vec6<S>> f;          ///< RNEA body forces (body frame)
-  std::vector<Inertia<S>> Ic;      ///< composite inertias (body frame)
+  std::vector<Inertia<S>> Ic;      ///< composite inertias (world frame, after crba)
+  std::vector<Transform<S>> placement;  ///< the tree's placements and inertias in scalar S,
+  std::vector<Inertia<S>> inertia;      ///< converted once here rather than on every call
+  std::vector<Vec6<S>> S_world;         ///< joint axes as spatial motions at the world origin
   MatX<S> M;                       ///< joint-space mass matrix (crba)
   VecX<S> tau;                     ///< joint forces (rnea)
 };
@@ -118,9 +122,13 @@ Vec6<S> frameJdotQdot(const KinematicTree& tree, const TreeData<S>& data, int fr
 template <typename S>
 void rnea(const KinematicTree& tree, TreeData<S>& data, const Eigen::Ref<const VecX<S>>& q,
           const Eigen::Ref<const VecX<S>>& v, const Eigen::Ref<const VecX<S>>& a);
-/// Joint-space mass matrix M(q) (both triangles); result in data.M. Uses data.liMi, so call after
-/// forwardKinematics or rnea at the same q (crba recomputes them when given q).
+/// Joint-space mass matrix M(q) (both triangles); result in data.M.
 template <typename S>
 void crba(const KinematicTree& tree, TreeData<S>& data, const Eigen::Ref<const VecX<S>>& q);
+/// Everything at once, sharing one kinematics pass: what forwardKinematics(q, v) computes, the
+/// bias forces c(q, v) = rnea(q, v, 0) into data.tau and the mass matrix into data.M.
+template <typename S>
+void computeAllTerms(const KinematicTree& tree, TreeData<S>& data,
+                     const Eigen::Ref<const VecX<S>>& q, const Eigen::Ref<const VecX<S>>& v);
 
 }  // namespace octane::models::multibody

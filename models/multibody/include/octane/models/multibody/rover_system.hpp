@@ -44,7 +44,7 @@ struct RoverSystemParameters {
   // Arm (eq 10) and its link boxes.
   std::array<DhRow, 7> dh;
   std::array<LinkBox, 7> links;
-  // Load and grasps (grasp poses in the load frame).
+  // Load and grasps (grasp poses in the load frame; G_R = Rot_z(180 deg) G_L by default).
   double load_mass = 10.0;
   Eigen::Vector3d load_box{0.4, 1.0, 0.4};
   Transform<double> grasp_L;

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <unsupported/Eigen/AutoDiff>
 
 namespace octane::models::multibody {
 
@@ -158,9 +159,13 @@ struct Inertia {
     out.m = m;
     const Vec3<S> Rh = X.R * h;
     out.h = Rh + m * X.p;
-    const Mat3<S> px = skew<S>(X.p);
-    const Mat3<S> rhx = skew<S>(Rh);
-    out.Ibar = X.R * Ibar * X.R.transpose() - rhx * px - px * rhx - m * (px * px);
+    // -[a][p] - [p][a] - m [p]^2 with a = R h, using [a][p] = p a^T - (a.p) I.
+    const Vec3<S>& p = X.p;
+    const S ap = Rh.dot(p);
+    const S pp = p.dot(p);
+    out.Ibar.noalias() = X.R * Ibar * X.R.transpose();
+    out.Ibar.noalias() -= p * Rh.transpose() + Rh * p.transpose() + m * (p * p.transpose());
+    out.Ibar.diagonal().array() += S(2) * ap + m * pp;
     return out;
   }
   /// The 6x6 matrix of apply().
@@ -190,10 +195,22 @@ inline Eigen::Matrix3d boxInertia(double mass, const Eigen::Vector3d& size) {
   return (mass / 12.0) * Eigen::Vector3d(s2(1) + s2(2), s2(0) + s2(2), s2(0) + s2(1)).asDiagonal();
 }
 
+/// atan2 that keeps an autodiff scalar's derivative type (Eigen's own atan2 for AutoDiffScalar
+/// switches to a heap-allocated derivative vector).
+inline double atan2Scalar(double y, double x) { return std::atan2(y, x); }
+template <typename Der>
+Eigen::AutoDiffScalar<Der> atan2Scalar(const Eigen::AutoDiffScalar<Der>& y,
+                                       const Eigen::AutoDiffScalar<Der>& x) {
+  using Plain = typename Eigen::internal::remove_all<Der>::type;
+  const double r2 = y.value() * y.value() + x.value() * x.value();
+  return Eigen::AutoDiffScalar<Der>(
+      std::atan2(y.value(), x.value()),
+      Plain((x.value() / r2) * y.derivatives() - (y.value() / r2) * x.derivatives()));
+}
+
 /// The rotation vector (axis times angle) of a rotation matrix: log(R), valid for angles < pi.
 template <typename S>
 Vec3<S> rotationLog(const Mat3<S>& R) {
-  using std::atan2;
   using std::sin;
   using std::sqrt;
   const Vec3<S> w(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
@@ -201,7 +218,7 @@ Vec3<S> rotationLog(const Mat3<S>& R) {
   // Below this the series angle/(2 sin angle) = 1/2 + O(angle^2) is exact in double; it also keeps
   // autodiff derivatives finite at the identity.
   if (sin2 < S(1e-20)) return S(0.5) * w;
-  const S angle = atan2(S(0.5) * sqrt(sin2), (R.trace() - S(1)) / S(2));
+  const S angle = atan2Scalar(S(S(0.5) * sqrt(sin2)), S((R.trace() - S(1)) / S(2)));
   return (angle / (S(2) * sin(angle))) * w;
 }
 

@@ -1,0 +1,395 @@
+#include "octane/models/multibody/rover_system.hpp"
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "octane/core/error.hpp"
+
+namespace octane::models::multibody {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Generalised force of u_i on the tree: rover wrench rotated from rover to world axes, torques.
+template <typename S>
+Eigen::Matrix<S, 10, 1> applyB(const S& psi, const Eigen::Ref<const Eigen::Matrix<double, 10, 1>>& u) {
+  using std::cos;
+  using std::sin;
+  const S c = cos(psi);
+  const S s = sin(psi);
+  Eigen::Matrix<S, 10, 1> out;
+  out(0) = c * u(0) - s * u(1);
+  out(1) = s * u(0) + c * u(1);
+  for (int k = 2; k < 10; ++k) out(k) = S(u(k));
+  return out;
+}
+
+Eigen::Matrix<double, 10, 10> matrixB(double psi) {
+  Eigen::Matrix<double, 10, 10> B = Eigen::Matrix<double, 10, 10>::Identity();
+  B(0, 0) = std::cos(psi);
+  B(0, 1) = -std::sin(psi);
+  B(1, 0) = std::sin(psi);
+  B(1, 1) = std::cos(psi);
+  return B;
+}
+
+// Classical acceleration of the load (dOmega; CoM acceleration) implied by grasp L's motion.
+template <typename S>
+Vec6<S> loadAccelerationFromGrasp(const RoverSystemTerms<S>& t,
+                                  const Eigen::Ref<const Eigen::Matrix<S, 10, 1>>& qdd_L) {
+  const RoverArmTerms<S>& a = t.arm[0];
+  const Vec6<S> acc = a.J * qdd_L + a.Jdot_qdot;
+  const Vec3<S> w = t.load_twist.template head<3>();
+  const Vec3<S> dw = acc.template head<3>();
+  const Vec3<S> d = a.ee.p - t.load_pose.p;  // from the CoM to grasp L
+  Vec6<S> out;
+  out.template head<3>() = dw;
+  out.template tail<3>() = Vec3<S>(acc.template tail<3>()) - dw.cross(d) - w.cross(w.cross(d));
+  return out;
+}
+
+}  // namespace
+
+RoverSystemData::RoverSystemData(const RoverSystem& system)
+    : DynamicsData(RoverSystem::kNx, RoverSystem::kNu, 0),
+      terms({&system.arm(0), &system.arm(1)}),
+      ad({&system.arm(0), &system.arm(1)}),
+      y_ad(Eigen::Matrix<AutoDiff, 40, 1>::Zero()),
+      u_buf(Eigen::Matrix<double, 20, 1>::Zero()),
+      dQ_du(Eigen::Matrix<double, 12, 20>::Zero()),
+      dQ_dy(Eigen::Matrix<double, 12, 40>::Zero()) {}
+
+RoverSystem::RoverSystem(const RoverSystemParameters& parameters)
+    : ContinuousDynamics("rover system", kNx, kNu, 0),
+      params_((parameters.validate(), parameters)),
+      arm_L_(params_, "L"),
+      arm_R_(params_, "R") {
+  load_I_com_ = boxInertia(params_.load_mass, params_.load_box);
+  load_inertia_ = Inertia<double>::fromCom(params_.load_mass, Eigen::Vector3d::Zero(), load_I_com_);
+  std::vector<std::string> xs, us;
+  for (const char* side : {"L", "R"}) {
+    const std::string s(side);
+    xs.push_back("rover " + s + " x");
+    xs.push_back("rover " + s + " y");
+    xs.push_back("rover " + s + " psi");
+    for (int k = 1; k <= 7; ++k) xs.push_back("arm " + s + " joint " + std::to_string(k));
+  }
+  const std::size_t nq = xs.size();
+  for (std::size_t k = 0; k < nq; ++k) xs.push_back(xs[k] + " rate");
+  for (const char* side : {"L", "R"}) {
+    const std::string s(side);
+    us.push_back("rover " + s + " force x");
+    us.push_back("rover " + s + " force y");
+    us.push_back("rover " + s + " moment z");
+    for (int k = 1; k <= 7; ++k) us.push_back("arm " + s + " joint " + std::to_string(k) + " torque");
+  }
+  setNames(xs, us);
+  solveNominal();
+}
+
+RoverSystemData& RoverSystem::cast(DynamicsData& d) {
+  auto* rd = dynamic_cast<RoverSystemData*>(&d);
+  if (rd == nullptr) throw Error("rover system: workspace was not made by RoverSystem::makeWorkspace");
+  return *rd;
+}
+
+std::unique_ptr<RoverSystemData> RoverSystem::makeData() const {
+  return std::make_unique<RoverSystemData>(*this);
+}
+
+std::unique_ptr<DynamicsData> RoverSystem::doMakeWorkspace() const { return makeData(); }
+
+void RoverSystem::solveNominal() {
+  nominal_ = Vector::Zero(kNx);
+  Transform<double> load;
+  load.p = params_.load_position;
+  for (int i = 0; i < 2; ++i) {
+    const RoverArm& a = arm(i);
+    const Eigen::Vector3d& pose = i == 0 ? params_.rover_L_pose : params_.rover_R_pose;
+    const Transform<double> target = load * (i == 0 ? params_.grasp_L : params_.grasp_R);
+    Eigen::Matrix<double, 10, 1> q;
+    q << pose.x(), pose.y(), pose.z() * kDeg, 0, 0, 0, 0, 0, 0, 0;
+    for (int k = 0; k < 7; ++k) q(3 + k) = params_.theta0_deg[static_cast<std::size_t>(k)] * kDeg;
+    TreeData<double> td(a.tree());
+    Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 10);
+    double err = 1.0;
+    for (int it = 0; it < 100 && err > 1e-12; ++it) {
+      forwardKinematics<double>(a.tree(), td, q);
+      const Transform<double> X = framePose<double>(a.tree(), td, a.endEffectorFrame());
+      Vec6<double> e;
+      e.head<3>() = rotationLog<double>(Mat3<double>(target.R * X.R.transpose()));
+      e.tail<3>() = target.p - X.p;
+      err = e.norm();
+      if (err <= 1e-12) break;
+      frameJacobian<double>(a.tree(), td, a.endEffectorFrame(), J);
+      const Eigen::Matrix<double, 6, 7> Ja = J.rightCols<7>();
+      q.tail<7>() += Ja.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(e);
+    }
+    if (!(err <= 1e-12)) {
+      throw Error("rover system: grasp IK of arm " + a.name() + " did not converge from theta0 (" +
+                  "pose error " + std::to_string(err) +
+                  "): the grasp is unreachable or singular for these parameters");
+    }
+    nominal_.segment<10>(10 * i) = q;
+  }
+}
+
+template <typename S>
+void RoverSystem::evaluateTerms(const Eigen::Ref<const Eigen::Matrix<S, 40, 1>>& y,
+                                RoverSystemTerms<S>& t) const {
+  for (int i = 0; i < 2; ++i) {
+    computeRoverArmTerms<S>(arm(i), t.arm[static_cast<std::size_t>(i)], y.template segment<10>(10 * i),
+                            y.template segment<10>(20 + 10 * i));
+  }
+  const RoverArmTerms<S>& L = t.arm[0];
+  t.load_pose = L.ee * params_.grasp_L.inverse().template cast<S>();
+  const Mat3<S>& R = t.load_pose.R;
+  const Vec3<S> w = L.ee_twist.template head<3>();
+  const Vec3<S> dL = L.ee.p - t.load_pose.p;
+  t.load_twist.template head<3>() = w;
+  t.load_twist.template tail<3>() = Vec3<S>(L.ee_twist.template tail<3>()) - w.cross(dL);
+  const Mat3<S> I_w = R * load_I_com_.cast<S>() * R.transpose();
+  const S m = S(params_.load_mass);
+  t.Mt.setZero();
+  t.Mt.template topLeftCorner<3, 3>() = I_w;
+  t.Mt.template bottomRightCorner<3, 3>() = m * Mat3<S>::Identity();
+  t.Mt_inv.setZero();
+  t.Mt_inv.template topLeftCorner<3, 3>() =
+      R * load_I_com_.inverse().cast<S>() * R.transpose();
+  t.Mt_inv.template bottomRightCorner<3, 3>() = (S(1) / m) * Mat3<S>::Identity();
+  t.bt.template head<3>() = w.cross(Vec3<S>(I_w * w));
+  t.bt.template tail<3>() = Vec3<S>(S(0), S(0), m * S(params_.gravity));
+  for (std::size_t i = 0; i < 2; ++i) {
+    const Transform<double>& g = i == 0 ? params_.grasp_L : params_.grasp_R;
+    const Transform<S> desired = t.load_pose * g.template cast<S>();
+    const Vec3<S> d = desired.p - t.load_pose.p;
+    t.GammaT[i].setIdentity();
+    t.GammaT[i].template bottomLeftCorner<3, 3>() = -skew<S>(d);
+    t.GammaT_dot_twist[i].template head<3>().setZero();
+    t.GammaT_dot_twist[i].template tail<3>() = w.cross(Vec3<S>(w.cross(d)));
+    const RoverArmTerms<S>& a = t.arm[i];
+    t.position_error[i].template head<3>() = rotationLog<S>(Mat3<S>(a.ee.R * desired.R.transpose()));
+    t.position_error[i].template tail<3>() = a.ee.p - desired.p;
+    t.velocity_error[i] = a.ee_twist - t.GammaT[i] * t.load_twist;
+  }
+}
+
+template <typename S>
+void RoverSystem::evaluate(const Eigen::Ref<const Eigen::Matrix<S, 40, 1>>& y,
+                           const Eigen::Ref<const Eigen::Matrix<double, 20, 1>>& u,
+                           RoverSystemTerms<S>& t) const {
+  evaluateTerms<S>(y, t);
+  const S wn = S(params_.stabilisation_frequency);
+  std::array<Eigen::Matrix<S, 10, 1>, 2> a0;
+  Eigen::Matrix<S, 12, 1> rhs;
+  const Vec6<S> a0_t = -(t.Mt_inv * t.bt);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const RoverArmTerms<S>& a = t.arm[i];
+    t.G_llt[i].compute(a.G);
+    if (t.G_llt[i].info() != Eigen::Success) {
+      throw Error("rover system: mass matrix of rover-arm " + arm(static_cast<int>(i)).name() +
+                  " is not positive definite");
+    }
+    t.Ginv_Jt[i] = t.G_llt[i].solve(a.J.transpose());
+    const auto ui = u.template segment<10>(10 * static_cast<Eigen::Index>(i));
+    a0[i] = t.G_llt[i].solve(applyB<S>(y(10 * static_cast<Eigen::Index>(i) + 2), ui) - a.c);
+    // Acceleration-level loop closure with Baumgarte terms: J qdd - GammaT dV = b_c.
+    const Vec6<S> b_c = -a.Jdot_qdot + t.GammaT_dot_twist[i] - S(2) * wn * t.velocity_error[i] -
+                        wn * wn * t.position_error[i];
+    rhs.template segment<6>(6 * static_cast<Eigen::Index>(i)) =
+        a.J * a0[i] - t.GammaT[i] * a0_t - b_c;
+  }
+  for (std::size_t i = 0; i < 2; ++i) {
+    for (std::size_t j = 0; j < 2; ++j) {
+      Mat6<S> block = t.GammaT[i] * t.Mt_inv * t.GammaT[j].transpose();
+      if (i == j) block += t.arm[i].J * t.Ginv_Jt[i];
+      t.schur.template block<6, 6>(6 * static_cast<Eigen::Index>(i),
+                                   6 * static_cast<Eigen::Index>(j)) = block;
+    }
+  }
+  t.schur_llt.compute(t.schur);
+  const auto Ld = t.schur_llt.matrixLLT().diagonal();
+  double dmin = valueOf(Ld(0)), dmax = dmin;
+  for (int k = 1; k < 12; ++k) {
+    dmin = std::min(dmin, valueOf(Ld(k)));
+    dmax = std::max(dmax, valueOf(Ld(k)));
+  }
+  if (t.schur_llt.info() != Eigen::Success || !(dmin * dmin > 1e-12 * dmax * dmax)) {
+    throw Error(
+        "rover system: singular grasp configuration (the loop-closure constraint Jacobian has "
+        "lost rank: both arms are singular along a common load direction)");
+  }
+  t.Q = t.schur_llt.solve(rhs);
+  Vec6<S> load_force = Vec6<S>::Zero();
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto Qi = t.Q.template segment<6>(6 * static_cast<Eigen::Index>(i));
+    t.qdd.template segment<10>(10 * static_cast<Eigen::Index>(i)) = a0[i] - t.Ginv_Jt[i] * Qi;
+    load_force += t.GammaT[i].transpose() * Qi;
+  }
+  t.load_acc = a0_t + t.Mt_inv * load_force;
+}
+
+void RoverSystem::computeTerms(const VectorCRef& y, RoverSystemData& d) const {
+  requireSize("rover system state y", y.size(), kNx);
+  requireFinite("rover system state y", y);
+  evaluateTerms<double>(y, d.terms);
+}
+
+void RoverSystem::forwardDynamics(const VectorCRef& y, const VectorCRef& u,
+                                  RoverSystemData& d) const {
+  requireSize("rover system state y", y.size(), kNx);
+  requireSize("rover system input u", u.size(), kNu);
+  if (!y.allFinite()) requireFinite("rover system state y", y);
+  if (!u.allFinite()) requireFinite("rover system input u", u);
+  evaluate<double>(y, u, d.terms);
+}
+
+void RoverSystem::doCalc(const VectorCRef& x, const VectorCRef& u, const VectorCRef&,
+                         DynamicsData& data) const {
+  RoverSystemData& d = cast(data);
+  evaluate<double>(x, u, d.terms);
+  d.f.head<kNq>() = x.tail<kNq>();
+  d.f.tail<kNq>() = d.terms.qdd;
+}
+
+void RoverSystem::doCalcDiff(const VectorCRef& x, const VectorCRef& u, const VectorCRef& p,
+                             DynamicsData& data) const {
+  RoverSystemData& d = cast(data);
+  doCalc(x, u, p, data);
+  // Derivatives with respect to y by forward-mode autodiff of the whole evaluation.
+  for (int k = 0; k < kNx; ++k) {
+    d.y_ad(k).value() = x(k);
+    d.y_ad(k).derivatives().setZero();
+    d.y_ad(k).derivatives()(k) = 1.0;
+  }
+  evaluate<AutoDiff>(d.y_ad, u, d.ad);
+  d.fx.setZero();
+  d.fx.topRightCorner<kNq, kNq>().setIdentity();
+  for (int k = 0; k < kNq; ++k) d.fx.row(kNq + k) = d.ad.qdd(k).derivatives().transpose();
+  for (int k = 0; k < 12; ++k) d.dQ_dy.row(k) = d.ad.Q(k).derivatives().transpose();
+  // The dynamics are affine in u: d(Q, qdd)/du follows from the same factorisations.
+  const RoverSystemTerms<double>& t = d.terms;
+  d.fu.setZero();
+  for (int i = 0; i < 2; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    const Eigen::Matrix<double, 10, 10> Y = t.G_llt[si].solve(matrixB(x(10 * i + 2)));
+    Eigen::Matrix<double, 12, 10> rhs = Eigen::Matrix<double, 12, 10>::Zero();
+    rhs.middleRows<6>(6 * i) = t.arm[si].J * Y;
+    const Eigen::Matrix<double, 12, 10> dQ = t.schur_llt.solve(rhs);
+    d.dQ_du.middleCols<10>(10 * i) = dQ;
+    for (int j = 0; j < 2; ++j) {
+      const auto sj = static_cast<std::size_t>(j);
+      auto block = d.fu.block<10, 10>(kNq + 10 * j, 10 * i);
+      block.noalias() = -t.Ginv_Jt[sj] * dQ.middleRows<6>(6 * j);
+      if (i == j) block += Y;
+    }
+  }
+}
+
+void RoverSystem::inverseDynamics(const VectorCRef& y, const VectorCRef& qdd, const VectorCRef& Q,
+                                  RoverSystemData& d, VectorRef u) const {
+  requireSize("rover system inverseDynamics qdd", qdd.size(), kNq);
+  requireSize("rover system inverseDynamics Q", Q.size(), 12);
+  requireSize("rover system inverseDynamics output u", u.size(), kNu);
+  requireFinite("rover system inverseDynamics qdd", qdd);
+  requireFinite("rover system inverseDynamics Q", Q);
+  computeTerms(y, d);
+  for (int i = 0; i < 2; ++i) {
+    const RoverArmTerms<double>& a = d.terms.arm[static_cast<std::size_t>(i)];
+    Eigen::Matrix<double, 10, 1> gen = a.G * qdd.segment<10>(10 * i) + a.c;
+    gen.noalias() += a.J.transpose() * Q.segment<6>(6 * i);
+    const double psi = y(10 * i + 2);
+    const double c = std::cos(psi), s = std::sin(psi);
+    auto ui = u.segment<10>(10 * i);
+    ui(0) = c * gen(0) + s * gen(1);
+    ui(1) = -s * gen(0) + c * gen(1);
+    ui.tail<8>() = gen.tail<8>();
+  }
+}
+
+void RoverSystem::loadWrench(const VectorCRef& y, const VectorCRef& qdd, RoverSystemData& d,
+                             VectorRef wrench) const {
+  requireSize("rover system loadWrench qdd", qdd.size(), kNq);
+  requireSize("rover system loadWrench output", wrench.size(), 6);
+  requireFinite("rover system loadWrench qdd", qdd);
+  computeTerms(y, d);
+  const Eigen::Matrix<double, 10, 1> qdd_L = qdd.head<10>();
+  const Vec6<double> acc = loadAccelerationFromGrasp<double>(d.terms, qdd_L);
+  wrench = d.terms.Mt * acc + d.terms.bt;
+}
+
+void RoverSystem::constraintResiduals(const VectorCRef& y, const VectorCRef& qdd,
+                                      RoverSystemData& d, VectorRef position, VectorRef velocity,
+                                      VectorRef acceleration) const {
+  requireSize("rover system constraintResiduals qdd", qdd.size(), kNq);
+  requireSize("rover system constraintResiduals position", position.size(), 6);
+  requireSize("rover system constraintResiduals velocity", velocity.size(), 6);
+  requireSize("rover system constraintResiduals acceleration", acceleration.size(), 6);
+  computeTerms(y, d);
+  const RoverSystemTerms<double>& t = d.terms;
+  position = t.position_error[1];
+  velocity = t.velocity_error[1];
+  const Eigen::Matrix<double, 10, 1> qdd_L = qdd.head<10>();
+  const Vec6<double> dV = loadAccelerationFromGrasp<double>(t, qdd_L);
+  acceleration = t.arm[1].J * qdd.segment<10>(10) + t.arm[1].Jdot_qdot - t.GammaT[1] * dV -
+                 t.GammaT_dot_twist[1];
+}
+
+double RoverSystem::kineticEnergy(const VectorCRef& y, RoverSystemData& d) const {
+  computeTerms(y, d);
+  double T = 0.5 * d.terms.load_twist.dot(d.terms.Mt * d.terms.load_twist);
+  for (int i = 0; i < 2; ++i) {
+    const auto v = y.segment<10>(20 + 10 * i);
+    T += 0.5 * v.dot(d.terms.arm[static_cast<std::size_t>(i)].G * v);
+  }
+  return T;
+}
+
+double RoverSystem::potentialEnergy(const VectorCRef& y, RoverSystemData& d) const {
+  computeTerms(y, d);
+  double mz = params_.load_mass * d.terms.load_pose.p.z();
+  for (int i = 0; i < 2; ++i) {
+    const RoverArm& a = arm(i);
+    const TreeData<double>& td = d.terms.arm[static_cast<std::size_t>(i)].tree;
+    for (std::size_t b = 0; b < a.tree().bodies().size(); ++b) {
+      const Inertia<double>& in = a.tree().bodies()[b].inertia;
+      mz += (td.oMi[b].R * in.h).z() + in.m * td.oMi[b].p.z();
+    }
+  }
+  return params_.gravity * mz;
+}
+
+void RoverSystem::wheelRates(const VectorCRef& y, VectorRef rates) const {
+  requireSize("rover system state y", y.size(), kNx);
+  requireSize("rover system wheel rates output", rates.size(), 8);
+  for (int i = 0; i < 2; ++i) {
+    const double psi = y(10 * i + 2);
+    const double c = std::cos(psi), s = std::sin(psi);
+    const double xd = y(20 + 10 * i), yd = y(21 + 10 * i);
+    const Eigen::Vector3d nu(c * xd + s * yd, -s * xd + c * yd, y(22 + 10 * i));
+    arm(i).drive().wheelRates(nu, rates.segment<4>(4 * i));
+  }
+}
+
+void RoverSystem::wheelTorques(const VectorCRef& u, VectorRef torques) const {
+  requireSize("rover system input u", u.size(), kNu);
+  requireSize("rover system wheel torques output", torques.size(), 8);
+  for (int i = 0; i < 2; ++i) {
+    arm(i).drive().wheelTorques(u.segment<3>(10 * i), torques.segment<4>(4 * i));
+  }
+}
+
+template void RoverSystem::evaluateTerms<double>(const Eigen::Ref<const Eigen::Matrix<double, 40, 1>>&,
+                                                 RoverSystemTerms<double>&) const;
+template void RoverSystem::evaluateTerms<AutoDiff>(
+    const Eigen::Ref<const Eigen::Matrix<AutoDiff, 40, 1>>&, RoverSystemTerms<AutoDiff>&) const;
+template void RoverSystem::evaluate<double>(const Eigen::Ref<const Eigen::Matrix<double, 40, 1>>&,
+                                            const Eigen::Ref<const Eigen::Matrix<double, 20, 1>>&,
+                                            RoverSystemTerms<double>&) const;
+template void RoverSystem::evaluate<AutoDiff>(
+    const Eigen::Ref<const Eigen::Matrix<AutoDiff, 40, 1>>&,
+    const Eigen::Ref<const Eigen::Matrix<double, 20, 1>>&, RoverSystemTerms<AutoDiff>&) const;
+
+}  // namespace octane::models::multibody

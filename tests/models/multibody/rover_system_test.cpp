@@ -1,0 +1,349 @@
+// The closed-chain rover system: nominal configuration (system.md's printed numbers), the KKT
+// solve (load Newton-Euler, robot equations, inverse dynamics), free runs (constraint drift,
+// energy), derivatives (finite differences; autodiff against double), no allocation, bad input.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "octane/core/error.hpp"
+#include "octane/core/finite_difference.hpp"
+#include "octane/models/multibody/rover_system.hpp"
+#include "octane/testing/allocation_counter.hpp"
+
+namespace mb = octane::models::multibody;
+using octane::Vector;
+
+namespace {
+
+const mb::RoverSystem& paperSystem() {
+  static const mb::RoverSystem system;
+  return system;
+}
+
+// Velocity of the loop-closure residual is linear in qdot: its matrix, column by column.
+Eigen::Matrix<double, 6, 20> velocityConstraintMatrix(const mb::RoverSystem& sys, const Vector& y,
+                                                      mb::RoverSystemData& d) {
+  Eigen::Matrix<double, 6, 20> C;
+  Vector e(6), pos(6), acc(6);
+  const Vector qdd = Vector::Zero(20);
+  for (int k = 0; k < 20; ++k) {
+    Vector yk = y;
+    yk.tail(20).setZero();
+    yk(20 + k) = 1.0;
+    sys.constraintResiduals(yk, qdd, d, pos, e, acc);
+    C.col(k) = e;
+  }
+  return C;
+}
+
+// A state on the constraint manifold: nominal pose, random velocity projected onto the
+// constraint's null space.
+Vector consistentState(const mb::RoverSystem& sys, mb::RoverSystemData& d, double speed,
+                       unsigned seed) {
+  Vector y = sys.nominalState();
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, speed);
+  Vector v(20);
+  for (int k = 0; k < 20; ++k) v(k) = n(rng);
+  const Eigen::Matrix<double, 6, 20> C = velocityConstraintMatrix(sys, y, d);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(C, Eigen::ComputeFullV);
+  const Eigen::MatrixXd N = svd.matrixV().rightCols(14);
+  y.tail(20) = N * (N.transpose() * v);
+  return y;
+}
+
+// Classical RK4 on y' = f(y) with an extra scalar integrand (the power of the inputs).
+struct Rk4Run {
+  double max_pos = 0, max_vel = 0, max_acc = 0;
+};
+
+Rk4Run integrate(const mb::RoverSystem& sys, Vector& y, const Vector& u, double T, double h,
+                 double* work) {
+  auto ws = sys.makeData();
+  auto& d = *ws;
+  Rk4Run run;
+  Vector pos(6), vel(6), acc(6);
+  auto rhs = [&](const Vector& yy, Vector& f, double& power) {
+    sys.calc(yy, u, d);
+    f = d.f;
+    Eigen::Matrix<double, 20, 1> gen;
+    for (int i = 0; i < 2; ++i) {
+      const double psi = yy(10 * i + 2);
+      gen(10 * i) = std::cos(psi) * u(10 * i) - std::sin(psi) * u(10 * i + 1);
+      gen(10 * i + 1) = std::sin(psi) * u(10 * i) + std::cos(psi) * u(10 * i + 1);
+      gen.segment<8>(10 * i + 2) = u.segment<8>(10 * i + 2);
+    }
+    power = gen.dot(yy.tail(20));
+  };
+  const int steps = static_cast<int>(std::lround(T / h));
+  Vector k1(40), k2(40), k3(40), k4(40);
+  double p1, p2, p3, p4;
+  for (int s = 0; s < steps; ++s) {
+    rhs(y, k1, p1);
+    rhs(y + 0.5 * h * k1, k2, p2);
+    rhs(y + 0.5 * h * k2, k3, p3);
+    rhs(y + h * k3, k4, p4);
+    y += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+    if (work) *work += h / 6.0 * (p1 + 2 * p2 + 2 * p3 + p4);
+    if (s % 4 != 3) continue;  // residuals every fourth step keep the test fast
+    sys.calc(y, u, d);
+    const Vector qdd = d.f.tail(20);
+    sys.constraintResiduals(y, qdd, d, pos, vel, acc);
+    run.max_pos = std::max(run.max_pos, pos.cwiseAbs().maxCoeff());
+    run.max_vel = std::max(run.max_vel, vel.cwiseAbs().maxCoeff());
+    run.max_acc = std::max(run.max_acc, acc.cwiseAbs().maxCoeff());
+  }
+  return run;
+}
+
+// Inputs that hold the nominal pose: half the load's weight on each grasp, no internal wrench.
+Vector holdingInput(const mb::RoverSystem& sys, mb::RoverSystemData& d, const Vector& y) {
+  sys.computeTerms(y, d);
+  const double w = sys.parameters().load_mass * sys.parameters().gravity;
+  Vector Q(12);
+  // The minimum-norm split: equal upward forces, no moments (the grasps' moments about the CoM
+  // cancel by symmetry).
+  for (int i = 0; i < 2; ++i) {
+    Q.segment<3>(6 * i).setZero();
+    Q.segment<3>(6 * i + 3) = Eigen::Vector3d(0, 0, w / 2);
+  }
+  Vector u(20);
+  sys.inverseDynamics(y, Vector::Zero(20), Q, d, u);
+  return u;
+}
+
+TEST(RoverSystem, NominalConfigurationMatchesSystemMd) {
+  const auto& sys = paperSystem();
+  auto d = sys.makeData();
+  const Vector& y = sys.nominalState();
+  Vector pos(6), vel(6), acc(6);
+  sys.constraintResiduals(y, Vector::Zero(20), *d, pos, vel, acc);
+  EXPECT_LT(pos.norm(), 1e-11);
+  // The load sits where system.md puts it.
+  EXPECT_LT((d->terms.load_pose.p - Eigen::Vector3d(0, 0, 1.2)).norm(), 1e-11);
+  EXPECT_LT((d->terms.load_pose.R - Eigen::Matrix3d::Identity()).norm(), 1e-11);
+  // The same angles serve both arms (the set-up is symmetric under a half turn).
+  EXPECT_LT((y.segment<7>(3) - y.segment<7>(13)).norm(), 1e-9);
+  const Eigen::Matrix<double, 6, 7> Ja = d->terms.arm[0].J.rightCols<7>();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Ja);
+  const double smin = svd.singularValues()(5);
+  EXPECT_NEAR(smin, 0.45, 0.01);
+  EXPECT_NEAR(svd.singularValues()(0) / smin, 6.3, 0.1);
+  // Holding torques, rounded to 1 N m in system.md.
+  Eigen::Matrix<double, 7, 1> own, with_load, expect_own, expect_load;
+  expect_own << 0, 8, -151, -52, -6, 3, 0;
+  expect_load << 0, 17, -225, -89, -18, 11, 0;
+  own = d->terms.arm[0].c.tail<7>();
+  const Vector u = holdingInput(sys, *d, y);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_LT((d->terms.arm[static_cast<std::size_t>(i)].c.tail<7>() - expect_own).cwiseAbs().maxCoeff(), 0.5 + 1e-9);
+    with_load = u.segment<7>(10 * i + 3);
+    EXPECT_LT((with_load - expect_load).cwiseAbs().maxCoeff(), 0.5 + 1e-9) << with_load.transpose();
+  }
+  // Held that way, the system stays at rest: the KKT solve returns zero accelerations and the
+  // half-and-half contact wrenches.
+  sys.forwardDynamics(y, u, *d);
+  EXPECT_LT(d->terms.qdd.cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_NEAR(d->terms.Q(5), 0.5 * sys.parameters().load_mass * 9.81, 1e-8);
+  EXPECT_NEAR(d->terms.Q(11), 0.5 * sys.parameters().load_mass * 9.81, 1e-8);
+}
+
+TEST(RoverSystem, KktSolutionSatisfiesLoadAndRobotEquations) {
+  const auto& sys = paperSystem();
+  auto d = sys.makeData();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-50, 50);
+  double worst_load = 0, worst_robot = 0, worst_acc = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vector y = consistentState(sys, *d, 0.5, 100 + trial);
+    Vector u(20);
+    for (int k = 0; k < 20; ++k) u(k) = U(rng);
+    sys.forwardDynamics(y, u, *d);
+    const Vector qdd = d->terms.qdd;
+    const Vector Q = d->terms.Q;
+    // Load Newton-Euler: the wrench the grasps apply equals Mt * acc + bt.
+    Vector w(6);
+    sys.loadWrench(y, qdd, *d, w);
+    Eigen::Matrix<double, 6, 1> applied = Eigen::Matrix<double, 6, 1>::Zero();
+    for (int i = 0; i < 2; ++i) {
+      applied += d->terms.GammaT[static_cast<std::size_t>(i)].transpose() * Q.segment<6>(6 * i);
+    }
+    worst_load = std::max(worst_load, (applied - w).cwiseAbs().maxCoeff() / (1 + w.norm()));
+    // Robot equations, through inverse dynamics: the same u comes back.
+    Vector u_back(20);
+    sys.inverseDynamics(y, qdd, Q, *d, u_back);
+    worst_robot = std::max(worst_robot, (u_back - u).cwiseAbs().maxCoeff() / (1 + u.norm()));
+    Vector pos(6), vel(6), acc(6);
+    sys.constraintResiduals(y, qdd, *d, pos, vel, acc);
+    worst_acc = std::max(worst_acc, acc.cwiseAbs().maxCoeff());
+  }
+  std::printf("load Newton-Euler %.2e, robot equations %.2e, acceleration residual %.2e\n",
+              worst_load, worst_robot, worst_acc);
+  EXPECT_LT(worst_load, 1e-10);
+  EXPECT_LT(worst_robot, 1e-10);
+  EXPECT_LT(worst_acc, 1e-9);
+}
+
+TEST(RoverSystem, FreeRunWithoutGravityKeepsConstraintsAndKineticEnergy) {
+  mb::RoverSystemParameters p;
+  p.gravity = 0.0;
+  const mb::RoverSystem sys(p);
+  auto d = sys.makeData();
+  Vector y = consistentState(sys, *d, 0.3, 11);
+  const double T0 = sys.kineticEnergy(y, *d);
+  const Rk4Run run = integrate(sys, y, Vector::Zero(20), 10.0, 2.5e-4, nullptr);
+  const double T1 = sys.kineticEnergy(y, *d);
+  std::printf("10 s free run: residuals pos %.2e vel %.2e acc %.2e; kinetic energy %.6e -> "
+              "relative change %.2e\n",
+              run.max_pos, run.max_vel, run.max_acc, T0, std::abs(T1 - T0) / T0);
+  EXPECT_GT(T0, 0.1);
+  EXPECT_LT(run.max_pos, 1e-8);
+  EXPECT_LT(run.max_vel, 1e-8);
+  EXPECT_LT(run.max_acc, 1e-8);
+  EXPECT_LT(std::abs(T1 - T0) / T0, 1e-8);
+}
+
+TEST(RoverSystem, WorkEnergyBalanceWithGravity) {
+  const auto& sys = paperSystem();
+  auto d = sys.makeData();
+  Vector y = consistentState(sys, *d, 0.02, 21);
+  Vector u = holdingInput(sys, *d, y);
+  // A net push, so work is done: rover wrenches of 20 N, and torques small enough for the light
+  // wrist links (about 0.005 kg m^2 about their axes) to stay slow; the held pose is unstable, so
+  // the run is short.
+  for (int k = 0; k < 20; ++k) u(k) += (k % 10 < 3 ? 20.0 : 0.5) * std::sin(1.0 + k);
+  const double E0 = sys.kineticEnergy(y, *d) + sys.potentialEnergy(y, *d);
+  double work = 0.0;
+  const Rk4Run run = integrate(sys, y, u, 0.5, 2.5e-4, &work);
+  const double E1 = sys.kineticEnergy(y, *d) + sys.potentialEnergy(y, *d);
+  const double scale = std::abs(work) + sys.kineticEnergy(y, *d);
+  std::printf("work-energy: dE %.9e, input work %.9e, mismatch %.2e relative; drift pos %.2e\n",
+              E1 - E0, work, std::abs(E1 - E0 - work) / scale, run.max_pos);
+  EXPECT_GT(std::abs(work), 1.0);
+  EXPECT_LT(std::abs(E1 - E0 - work) / scale, 1e-9);
+  EXPECT_LT(run.max_pos, 1e-8);
+}
+
+TEST(RoverSystem, DerivativesAgreeWithFiniteDifferencesAndAutodiffWithDouble) {
+  const auto& sys = paperSystem();
+  auto d = sys.makeData();
+  Vector y = consistentState(sys, *d, 0.5, 5);
+  y.head(20) += 0.01 * Vector::LinSpaced(20, -1, 1);  // off the manifold: Baumgarte terms matter
+  Vector u = holdingInput(sys, *d, sys.nominalState());
+  u += Vector::LinSpaced(20, -3, 3);
+  const octane::DerivativeCheck check = octane::checkDerivatives(sys, y, u, Vector());
+  EXPECT_TRUE(check.passed) << check.worst << " max error " << check.max_error;
+  std::printf("derivative check max error %.2e\n", check.max_error);
+  sys.calcDiff(y, u, *d);
+  double worst = 0;
+  for (int k = 0; k < 20; ++k) {
+    worst = std::max(worst, std::abs(d->ad.qdd(k).value() - d->terms.qdd(k)) /
+                                (1 + std::abs(d->terms.qdd(k))));
+  }
+  for (int k = 0; k < 12; ++k) {
+    worst = std::max(worst, std::abs(d->ad.Q(k).value() - d->terms.Q(k)) /
+                                (1 + std::abs(d->terms.Q(k))));
+  }
+  std::printf("autodiff vs double value: %.2e\n", worst);
+  // Same operations, but the double path is vectorised (different summation order); the KKT
+  // solve amplifies that rounding by its condition number (~1e3), hence 1e-12 rather than eps.
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST(RoverSystem, EvaluationDoesNotAllocate) {
+  const auto& sys = paperSystem();
+  auto d = sys.makeData();
+  const Vector y = sys.nominalState();
+  const Vector u = Vector::Constant(20, 1.0);
+  sys.calcDiff(y, u, *d);
+  octane::testing::AllocationCounter count;
+  sys.computeTerms(y, *d);
+  sys.calc(y, u, *d);
+  sys.forwardDynamics(y, u, *d);
+  sys.calcDiff(y, u, *d);
+  EXPECT_EQ(count.allocations(), 0);
+  ASSERT_TRUE(octane::testing::allocationCountingWorks());
+}
+
+TEST(RoverSystem, BadInputGivesClearErrors) {
+  const auto& sys = paperSystem();
+  auto d = sys.makeData();
+  const Vector y = sys.nominalState();
+  const Vector u = Vector::Zero(20);
+  EXPECT_THROW(sys.calc(Vector::Zero(39), u, *d), octane::Error);
+  EXPECT_THROW(sys.calc(y, Vector::Zero(21), *d), octane::Error);
+  Vector bad = y;
+  bad(7) = std::nan("");
+  EXPECT_THROW(sys.calc(bad, u, *d), octane::Error);
+  EXPECT_THROW(sys.forwardDynamics(bad, u, *d), octane::Error);
+  Vector ubad = u;
+  ubad(3) = INFINITY;
+  EXPECT_THROW(sys.calcDiff(y, ubad, *d), octane::Error);
+  // Config overrides: unknown key, negative mass.
+  mb::RoverSystemParameters p;
+  try {
+    p.set("load.mas", 3.0);
+    ADD_FAILURE() << "unknown key accepted";
+  } catch (const octane::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown key 'load.mas'"), std::string::npos) << e.what();
+  }
+  p.set("load.mass", -1.0);
+  try {
+    p.validate();
+    ADD_FAILURE() << "negative mass accepted";
+  } catch (const octane::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("load.mass"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(mb::RoverSystem{p}, octane::Error);
+  // An override that is valid changes the model.
+  mb::RoverSystemParameters heavy;
+  heavy.set("load.mass", 20.0);
+  const mb::RoverSystem sys20(heavy);
+  EXPECT_DOUBLE_EQ(sys20.loadInertia().m, 20.0);
+  // An unreachable grasp (load far out of reach) is reported, not silently mis-solved.
+  mb::RoverSystemParameters far;
+  far.set("load.z", 6.0);
+  EXPECT_THROW(mb::RoverSystem{far}, octane::Error);
+}
+
+// Two identical rover-arms on the same spot grasping the same point, both at the configuration
+// of greatest end-effector height: there neither arm can move its grasp vertically, so a vertical
+// force pair on the two grasps is invisible to both trees and the KKT system is singular.
+TEST(RoverSystem, SingularGraspConfigurationIsReported) {
+  mb::RoverSystemParameters p;
+  p.grasp_R = p.grasp_L;
+  p.rover_R_pose = p.rover_L_pose;
+  const mb::RoverSystem sys(p);
+  auto d = sys.makeData();
+  Vector y = sys.nominalState();
+  const mb::RoverArm& arm = sys.arm(0);
+  mb::TreeData<double> td(arm.tree());
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 10);
+  Eigen::Matrix<double, 10, 1> q = y.head<10>();
+  for (int it = 0; it < 20000; ++it) {  // gradient ascent on the end-effector height
+    mb::forwardKinematics<double>(arm.tree(), td, q);
+    mb::frameJacobian<double>(arm.tree(), td, arm.endEffectorFrame(), J);
+    const Eigen::Matrix<double, 7, 1> grad = J.row(5).tail<7>().transpose();
+    if (grad.norm() < 1e-9) break;
+    q.tail<7>() += 0.2 * grad;
+  }
+  ASSERT_LT(J.row(5).norm(), 1e-8);
+  y.head<10>() = q;
+  y.segment<10>(10) = q;
+  y.tail(20).setZero();
+  try {
+    sys.forwardDynamics(y, Vector::Zero(20), *d);
+    ADD_FAILURE() << "singular grasp accepted";
+  } catch (const octane::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("singular grasp"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(sys.calc(y, Vector::Zero(20), *d), octane::Error);
+  // Away from it (the nominal state of the same set-up) the solve goes through.
+  EXPECT_NO_THROW(sys.forwardDynamics(sys.nominalState(), Vector::Zero(20), *d));
+}
+
+}  // namespace
