@@ -15,3 +15,7 @@ octane_add_benchmark(multibody_benchmark SOURCES multibody_benchmark.cpp
 # NLP by multiple shooting + Ipopt: time split of a solve, warm-started MPC vs cold (nlp_benchmark.cpp).
 octane_add_benchmark(nlp_benchmark SOURCES nlp_benchmark.cpp
   LIBS octane_formulations octane_models SMOKE_FILTER "BM_MpcWarm/20$")
+
+# One plant step, CVODE vs RK4, with and without sensitivities (solvers/sundials, core/rk4).
+octane_add_benchmark(sundials_integrator_benchmark SOURCES sundials_integrator.cpp
+  LIBS octane_solvers SMOKE_FILTER "Oscillator/Rk4$")
