@@ -9,8 +9,12 @@ octane_add_sources(octane_experiments SOURCES
   src/comparison_table.cpp
   src/recorder.cpp
   src/build_info.cpp
+  src/config.cpp
+  src/registry.cpp
+  src/experiment.cpp
+  src/simulated_plant.cpp
 )
-target_link_libraries(octane_experiments PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(octane_experiments PUBLIC nlohmann_json::nlohmann_json toml11::toml11)
 
 # Build metadata recorded in every run: the git revision is taken at configure time ("unknown"
 # outside a checkout; re-run CMake to refresh it).

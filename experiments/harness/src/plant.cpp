@@ -29,8 +29,8 @@ Plant::Plant(std::string name, int nx, int nu, std::vector<std::string> state_na
 }
 
 void Plant::reset(double t0, const VectorCRef& x0) {
-  requireSize("plant '" + name_ + "' initial state", x0.size(), nx_);
-  requireFinite("plant '" + name_ + "' initial state", x0);
+  if (x0.size() != nx_) requireSize("plant '" + name_ + "' initial state", x0.size(), nx_);
+  if (!x0.allFinite()) requireFinite("plant '" + name_ + "' initial state", x0);
   doReset(t0, x0);
 }
 

@@ -1,2 +1,14 @@
+# Tests of the closed-loop harness (runner, metrics, tables, recorder, experiment files).
+octane_add_test(test_experiments_harness
+  SOURCES
+    runner_test.cpp
+    metrics_test.cpp
+    comparison_table_test.cpp
+    config_test.cpp
+    experiment_test.cpp
+  LIBS octane_experiments)
+target_compile_definitions(test_experiments_harness PRIVATE
+  OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(test_experiments_harness PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 octane_add_test(test_plant_simulator SOURCES plant_simulator_test.cpp
   LIBS octane_experiments octane_models)

@@ -1,0 +1,133 @@
+// The `octane` command-line program: `octane run CONFIG [--output DIR] [--quiet]` runs one
+// experiment file and writes its results; see docs/experiments.md.
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "octane/core/error.hpp"
+#include "octane/experiments/build_info.hpp"
+#include "octane/experiments/experiment.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// A progress bar on stderr for long runs: drawn only when stderr is a terminal, at most ten
+/// times a second, and only once a run has taken longer than half a second. Nothing here
+/// allocates in onStep(), which runs inside the control loop.
+class ProgressBar final : public octane::experiments::RunObserver {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled && ::isatty(STDERR_FILENO) == 1) {}
+
+  void onStart(const std::string& controller, int steps) override {
+    name_ = controller;
+    steps_ = steps;
+    start_ = Clock::now();
+    last_draw_ = start_;
+    drawn_ = false;
+  }
+
+  void onStep(int k, int steps) override {
+    if (!enabled_) return;
+    const auto now = Clock::now();
+    if (now - last_draw_ < std::chrono::milliseconds(100)) return;
+    if (!drawn_ && now - start_ < std::chrono::milliseconds(500)) return;
+    last_draw_ = now;
+    drawn_ = true;
+    draw(k, steps);
+  }
+
+  void onFinish(const octane::experiments::RunRecord&) override {
+    if (drawn_) {
+      draw(steps_, steps_);
+      std::fputc('\n', stderr);
+    }
+  }
+
+ private:
+  void draw(int k, int steps) const {
+    constexpr int kWidth = 30;
+    const int filled = steps > 0 ? static_cast<int>(static_cast<long>(kWidth) * k / steps) : kWidth;
+    char bar[kWidth + 1];
+    for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
+    bar[kWidth] = '\0';
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    std::fprintf(stderr, "\r%s [%s] %3d%% %.1f s", name_.c_str(), bar,
+                 steps > 0 ? 100 * k / steps : 100, elapsed);
+    std::fflush(stderr);
+  }
+
+  bool enabled_;
+  std::string name_;
+  int steps_ = 0;
+  Clock::time_point start_;
+  Clock::time_point last_draw_;
+  bool drawn_ = false;
+};
+
+std::string versionText() {
+  const auto& b = octane::experiments::buildInfo();
+  return "octane " + b.octane_version + " (git " + b.git_revision + ", " + b.build_type + ", " +
+         b.compiler + ")";
+}
+
+int runCommand(const std::string& config, const std::string& output, bool quiet) {
+  namespace ex = octane::experiments;
+  ex::Experiment experiment = ex::loadExperiment(config);
+  const std::filesystem::path root = output.empty() ? experiment.settings.output : output;
+  if (!quiet) {
+    std::cerr << "octane: running '" << experiment.settings.name << "' ("
+              << experiment.controllers.size() << " controllers, " << experiment.settings.duration
+              << " s at dt = " << experiment.settings.dt << " s)\n";
+  }
+  ProgressBar progress(!quiet);
+  const ex::ExperimentOutput out = ex::runExperiment(experiment, root, &progress);
+  std::cout << out.table.markdown();
+  if (!quiet) {
+    std::cout << "\nResults written to " << out.directory.string() << "/:\n";
+    for (const auto& f : out.files) std::cout << "  " << f.string() << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"octane: closed-loop optimal-control experiments"};
+  app.set_version_flag("--version", versionText());
+  app.require_subcommand(1);
+
+  std::string config;
+  std::string output;
+  bool quiet = false;
+  CLI::App* run = app.add_subcommand("run", "Run an experiment file (TOML) and write its results");
+  run->add_option("CONFIG", config, "Experiment file, e.g. experiments/configs/cartpole_lqr.toml")
+      ->required();
+  run->add_option("-o,--output", output,
+                  "Results root (default: [experiment] output); results go to DIR/<name>/");
+  run->add_flag("-q,--quiet", quiet, "Print only the comparison table; no progress bar");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (run->parsed()) return runCommand(config, output, quiet);
+  } catch (const octane::Error& e) {
+    std::cerr << "octane: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "octane: unexpected error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,93 @@
+#pragma once
+/// @file
+/// Reading experiment files (TOML, parsed with toml11): a ConfigNode is one table of a file at a
+/// dotted path ("controllers[1].weights"). Its getters check types and ranges and throw
+/// octane::Error naming the file, the line, the full key and what was expected:
+/// @code
+///   cartpole_lqr.toml:4: key 'experiment.dt': expected a positive number, got -0.01
+///   cartpole_lqr.toml:14: unknown key 'controllers[1].wieght' (expected one of: type, name, ...)
+/// @endcode
+/// Each getter records the key as known; finish() then rejects every key nobody asked for, so a
+/// typo is never silently ignored. Factories of models and controllers (registry.hpp) read their
+/// own tables through the same class.
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <toml.hpp>
+
+#include "octane/core/error.hpp"
+#include "octane/core/types.hpp"
+
+namespace octane::experiments {
+
+/// toml11 value with ordered tables, so that messages and metadata are deterministic.
+using TomlValue = toml::basic_value<toml::discard_comments, std::map, std::vector>;
+
+/// Parses a TOML file. Throws octane::Error for a missing or unreadable file or a syntax error
+/// (the message starts with the file name).
+TomlValue parseTomlFile(const std::filesystem::path& path);
+
+/// The file as JSON (tables become objects, dates become strings), for run metadata.
+nlohmann::json tomlToJson(const TomlValue& value);
+
+class ConfigNode {
+ public:
+  /// A view of `table` (which must outlive the node); `path` is its dotted key ("" for the root),
+  /// `file` the name used in messages.
+  ConfigNode(const TomlValue& table, std::string file, std::string path);
+
+  const std::string& file() const noexcept { return file_; }
+  const std::string& path() const noexcept { return path_; }
+  /// The full dotted key of an entry of this table ("experiment.dt").
+  std::string keyPath(const std::string& key) const;
+  bool has(const std::string& key) const;
+
+  double number(const std::string& key);  ///< required; integers are accepted
+  double number(const std::string& key, double fallback);
+  double positiveNumber(const std::string& key);  ///< > 0 and finite
+  double positiveNumber(const std::string& key, double fallback);
+  double nonNegativeNumber(const std::string& key, double fallback);
+  long integer(const std::string& key, long fallback);
+  long positiveInteger(const std::string& key, long fallback);
+  bool boolean(const std::string& key, bool fallback);
+  std::string string(const std::string& key);  ///< required, non-empty
+  std::string string(const std::string& key, const std::string& fallback);
+  /// One of `choices`.
+  std::string choice(const std::string& key, const std::vector<std::string>& choices,
+                     const std::string& fallback);
+  /// An array of finite numbers; `size` >= 0 requires that length.
+  Vector vector(const std::string& key, int size = -1);
+  Vector vector(const std::string& key, int size, const Vector& fallback);
+  /// Strings of an array.
+  std::vector<std::string> strings(const std::string& key, const std::vector<std::string>& fallback);
+  /// A sub-table (required, or an empty table when optional and absent).
+  ConfigNode table(const std::string& key);
+  ConfigNode optionalTable(const std::string& key);
+  /// An array of tables ([[controllers]]); element i has path "key[i]". Required and non-empty.
+  std::vector<ConfigNode> tables(const std::string& key);
+
+  /// Throws octane::Error for the first key of this table that no getter asked for.
+  void finish() const;
+
+  /// An octane::Error "<file>:<line>: key '<path.key>': <message>".
+  Error error(const std::string& key, const std::string& message) const;
+
+ private:
+  const TomlValue* find(const std::string& key);
+  const TomlValue& require(const std::string& key, const char* expected);
+  [[noreturn]] void wrongType(const std::string& key, const TomlValue& v, const char* expected) const;
+  std::string where(const TomlValue* v) const;
+
+  const TomlValue* table_;
+  std::string file_;
+  std::string path_;
+  std::vector<std::string> known_;
+  static const TomlValue& emptyTable();
+};
+
+}  // namespace octane::experiments

@@ -1,0 +1,88 @@
+#pragma once
+/// @file
+/// An experiment file (TOML) mapped onto typed settings, and its execution: one closed-loop run
+/// per controller on the same plant, model, reference and initial state, each recorded to disk,
+/// and one comparison table over all of them.
+///
+/// Schema (every key except those marked required has a default; unknown keys are errors):
+/// @code
+///   [experiment]   name (required), duration = 10.0, dt = 0.01, output = "results",
+///                  x0 (required, nx numbers)
+///   [model]        type (required: a registered model) + the model's parameters
+///   [plant]        method = "bdf" | "adams", rtol, atol, max_steps, max_step_size
+///   [reference]    type = "constant" + its keys (x, u: default zeros)
+///   [metrics]      input_lower, input_upper (input bounds for the violation metrics)
+///   [table]        columns = ["u_rms.force", "e_norm_rms", ...] (metric keys)
+///   [[controllers]] type (required: a registered controller), name (required, unique)
+///                  + the controller's keys (for "lqr": [controllers.weights] q, r, q_terminal;
+///                  [controllers.settings] infinite_horizon, horizon, dare_max_iterations,
+///                  dare_tolerance)
+/// @endcode
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "octane/experiments/comparison_table.hpp"
+#include "octane/experiments/registry.hpp"
+#include "octane/experiments/run_metrics.hpp"
+#include "octane/experiments/runner.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
+
+namespace octane::experiments {
+
+/// [experiment]
+struct ExperimentSettings {
+  std::string name;                 ///< also the results sub-folder; [A-Za-z0-9_.-]+
+  double duration = 10.0;           ///< s
+  double dt = 0.01;                 ///< s
+  std::string output = "results";   ///< results root, relative to the working directory
+  Vector x0;                        ///< initial state
+  /// Throws octane::Error naming the field.
+  void validate() const;
+};
+
+/// The default comparison columns for a model's inputs: input RMS and peak, error-norm RMS and
+/// final value, compute-time median/p99/max and failed steps.
+std::vector<std::string> defaultTableColumns(const std::vector<std::string>& input_names);
+
+struct Experiment {
+  std::filesystem::path source;  ///< the file it was loaded from
+  ExperimentSettings settings;
+  solvers::CvodeSettings plant;
+  ModelInstance model;
+  std::unique_ptr<ReferenceTrajectory> reference;
+  std::vector<std::unique_ptr<Controller>> controllers;  ///< in file order, unique names
+  MetricOptions metrics;
+  std::vector<std::string> table_columns;  ///< metric keys
+  nlohmann::json config;                   ///< the file as parsed
+};
+
+/// Reads and checks an experiment file and builds everything it describes. Throws octane::Error
+/// whose message starts with the file name and names the key at fault.
+Experiment loadExperiment(const std::filesystem::path& path,
+                          const ExperimentRegistry& registry = ExperimentRegistry::withBuiltins());
+
+/// The files and numbers an experiment produced.
+struct ExperimentOutput {
+  std::filesystem::path directory;  ///< <output root>/<experiment name>
+  std::vector<RunRecord> records;
+  std::vector<RunMetrics> metrics;
+  ComparisonTable table{{}};
+  std::vector<std::filesystem::path> files;  ///< every file written, in order
+};
+
+/// Runs every controller of the experiment and writes, under <output_root>/<name>/:
+/// <run>/trajectory.csv, <run>/compute_times.csv, <run>/metadata.json per controller (<run> is
+/// the controller name made file-safe) and comparison.md, comparison.csv, comparison.tex,
+/// experiment.json. Controller and plant exceptions propagate.
+ExperimentOutput runExperiment(Experiment& experiment, const std::filesystem::path& output_root,
+                               RunObserver* observer = nullptr);
+
+/// A file-safe version of a name: letters, digits, '-', '.' kept; everything else '_'.
+std::string fileSafeName(const std::string& name);
+
+}  // namespace octane::experiments

@@ -1,0 +1,79 @@
+#pragma once
+/// @file
+/// What the experiment loader can build, by type name: models ([model] type = "cart_pole"),
+/// references ([reference] type = "constant") and controllers ([[controllers]] type = "lqr").
+/// A factory reads its own keys from its table (ConfigNode), so adding a model or a controller is
+/// one add*() call, with no change to the parser:
+/// @code
+///   auto registry = experiments::ExperimentRegistry::withBuiltins();
+///   registry.addController("my_mpc", [](experiments::ConfigNode& table,
+///                                       const experiments::ControllerContext& context) {
+///     return std::make_unique<MyMpc>(context.model, table.positiveInteger("horizon", 20));
+///   });
+/// @endcode
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "octane/core/controller.hpp"
+#include "octane/core/dynamics.hpp"
+#include "octane/core/reference.hpp"
+#include "octane/experiments/config.hpp"
+
+namespace octane::experiments {
+
+/// A model built from a config, with the units of its entries (for tables; may be empty).
+struct ModelInstance {
+  std::unique_ptr<ContinuousDynamics> model;
+  std::vector<std::string> state_units;  ///< size nx or empty
+  std::vector<std::string> input_units;  ///< size nu or empty
+};
+
+/// What a controller factory may use besides its own table.
+struct ControllerContext {
+  const ContinuousDynamics& model;
+  const ReferenceTrajectory& reference;
+  double dt;        ///< the experiment's sample time
+  double duration;  ///< the experiment's duration
+  std::string name; ///< the controller's name ([[controllers]] name)
+  Vector x_ref0;    ///< reference state at t = 0
+  Vector u_ref0;    ///< reference input at t = 0
+};
+
+using ModelFactory = std::function<ModelInstance(ConfigNode& table)>;
+using ReferenceFactory = std::function<std::unique_ptr<ReferenceTrajectory>(
+    ConfigNode& table, const ContinuousDynamics& model)>;
+using ControllerFactory = std::function<std::unique_ptr<Controller>(
+    ConfigNode& table, const ControllerContext& context)>;
+
+class ExperimentRegistry {
+ public:
+  /// An empty registry.
+  ExperimentRegistry() = default;
+  /// Models "double_integrator", "cart_pole"; reference "constant"; controller "lqr".
+  static ExperimentRegistry withBuiltins();
+
+  /// Throws octane::Error if the type is already registered.
+  void addModel(const std::string& type, ModelFactory factory);
+  void addReference(const std::string& type, ReferenceFactory factory);
+  void addController(const std::string& type, ControllerFactory factory);
+
+  /// nullptr when the type is unknown.
+  const ModelFactory* model(const std::string& type) const;
+  const ReferenceFactory* reference(const std::string& type) const;
+  const ControllerFactory* controller(const std::string& type) const;
+
+  std::vector<std::string> modelTypes() const;
+  std::vector<std::string> referenceTypes() const;
+  std::vector<std::string> controllerTypes() const;
+
+ private:
+  std::map<std::string, ModelFactory> models_;
+  std::map<std::string, ReferenceFactory> references_;
+  std::map<std::string, ControllerFactory> controllers_;
+};
+
+}  // namespace octane::experiments

@@ -1,0 +1,30 @@
+#pragma once
+/// @file
+/// The production plant of the harness: a continuous-time model integrated over each sample by
+/// the plant simulator (CVODE), with the input held.
+
+#include <memory>
+
+#include "octane/core/dynamics.hpp"
+#include "octane/experiments/plant.hpp"
+#include "octane/experiments/plant_simulator.hpp"
+
+namespace octane::experiments {
+
+class SimulatedPlant final : public Plant {
+ public:
+  /// Borrows the model (it must outlive the plant). Throws octane::Error on bad settings.
+  explicit SimulatedPlant(const ContinuousDynamics& model,
+                          const solvers::CvodeSettings& settings = {});
+
+  const PlantSimulator& simulator() const noexcept { return *simulator_; }
+
+ protected:
+  void doReset(double t0, const VectorCRef& x0) override;
+  void doStep(double t, double dt, VectorRef x, const VectorCRef& u) override;
+
+ private:
+  std::unique_ptr<PlantSimulator> simulator_;
+};
+
+}  // namespace octane::experiments

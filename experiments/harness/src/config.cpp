@@ -1,0 +1,307 @@
+#include "octane/experiments/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <utility>
+
+namespace octane::experiments {
+
+namespace {
+
+std::string typeName(const TomlValue& v) {
+  switch (v.type()) {
+    case toml::value_t::boolean: return "a boolean";
+    case toml::value_t::integer: return "an integer";
+    case toml::value_t::floating: return "a number";
+    case toml::value_t::string: return "a string";
+    case toml::value_t::array: return "an array";
+    case toml::value_t::table: return "a table";
+    case toml::value_t::empty: return "nothing";
+    default: return "a date/time";
+  }
+}
+
+std::string shortest(double x) {
+  char buffer[40];
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(buffer, sizeof buffer, "%.*g", digits, x);
+    if (std::strtod(buffer, nullptr) == x) break;
+  }
+  return buffer;
+}
+
+/// What a value is, for "expected ..., got <describe>".
+std::string describe(const TomlValue& v) {
+  if (v.is_floating()) return shortest(v.as_floating());
+  if (v.is_integer()) return std::to_string(v.as_integer());
+  if (v.is_string()) return "the string \"" + v.as_string().str + "\"";
+  if (v.is_boolean()) return v.as_boolean() ? "true" : "false";
+  return typeName(v);
+}
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) {
+    if (!out.empty()) out += ", ";
+    out += s;
+  }
+  return out;
+}
+
+}  // namespace
+
+TomlValue parseTomlFile(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw Error(path.string() + ": no such file (expected a TOML experiment file)");
+  }
+  if (std::filesystem::is_directory(path, ec)) {
+    throw Error(path.string() + ": is a folder (expected a TOML experiment file)");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string() + ": cannot be opened for reading");
+  try {
+    return toml::parse<toml::discard_comments, std::map, std::vector>(in, path.string());
+  } catch (const toml::exception& e) {
+    throw Error(path.string() + ": TOML syntax error: " + e.what());
+  }
+}
+
+nlohmann::json tomlToJson(const TomlValue& v) {
+  switch (v.type()) {
+    case toml::value_t::boolean: return v.as_boolean();
+    case toml::value_t::integer: return v.as_integer();
+    case toml::value_t::floating: return v.as_floating();
+    case toml::value_t::string: return v.as_string().str;
+    case toml::value_t::array: {
+      nlohmann::json a = nlohmann::json::array();
+      for (const auto& e : v.as_array()) a.push_back(tomlToJson(e));
+      return a;
+    }
+    case toml::value_t::table: {
+      nlohmann::json o = nlohmann::json::object();
+      for (const auto& [k, e] : v.as_table()) o[k] = tomlToJson(e);
+      return o;
+    }
+    case toml::value_t::empty: return nullptr;
+    default: {
+      std::ostringstream os;
+      os << v;
+      return os.str();
+    }
+  }
+}
+
+const TomlValue& ConfigNode::emptyTable() {
+  static const TomlValue empty = TomlValue::table_type{};
+  return empty;
+}
+
+ConfigNode::ConfigNode(const TomlValue& table, std::string file, std::string path)
+    : table_(&table), file_(std::move(file)), path_(std::move(path)) {}
+
+std::string ConfigNode::keyPath(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+std::string ConfigNode::where(const TomlValue* v) const {
+  const TomlValue* at = v != nullptr ? v : table_;
+  const auto line = at->location().line();
+  // toml11 reports line 0 (or an unknown file) for values it did not read from the file.
+  if (line == 0 || at->location().file_name() == "unknown file") return file_ + ": ";
+  return file_ + ":" + std::to_string(line) + ": ";
+}
+
+Error ConfigNode::error(const std::string& key, const std::string& message) const {
+  const TomlValue* v = nullptr;
+  if (table_->is_table()) {
+    const auto& t = table_->as_table();
+    const auto it = t.find(key);
+    if (it != t.end()) v = &it->second;
+  }
+  return Error(where(v) + "key '" + keyPath(key) + "': " + message);
+}
+
+bool ConfigNode::has(const std::string& key) const {
+  return table_->is_table() && table_->as_table().count(key) > 0;
+}
+
+const TomlValue* ConfigNode::find(const std::string& key) {
+  if (std::find(known_.begin(), known_.end(), key) == known_.end()) known_.push_back(key);
+  if (!table_->is_table()) return nullptr;
+  const auto& t = table_->as_table();
+  const auto it = t.find(key);
+  return it == t.end() ? nullptr : &it->second;
+}
+
+const TomlValue& ConfigNode::require(const std::string& key, const char* expected) {
+  const TomlValue* v = find(key);
+  if (v == nullptr) {
+    throw Error(where(nullptr) + "missing key '" + keyPath(key) + "' (expected " + expected + ")");
+  }
+  return *v;
+}
+
+void ConfigNode::wrongType(const std::string& key, const TomlValue& v, const char* expected) const {
+  throw Error(where(&v) + "key '" + keyPath(key) + "': expected " + expected + ", got " +
+              describe(v));
+}
+
+double ConfigNode::number(const std::string& key) {
+  const TomlValue& v = require(key, "a number");
+  if (v.is_integer()) return static_cast<double>(v.as_integer());
+  if (!v.is_floating()) wrongType(key, v, "a number");
+  if (!std::isfinite(v.as_floating())) wrongType(key, v, "a finite number");
+  return v.as_floating();
+}
+
+double ConfigNode::number(const std::string& key, double fallback) {
+  return find(key) == nullptr ? fallback : number(key);
+}
+
+double ConfigNode::positiveNumber(const std::string& key) {
+  const double x = number(key);
+  if (!(x > 0.0)) wrongType(key, *find(key), "a positive number");
+  return x;
+}
+
+double ConfigNode::positiveNumber(const std::string& key, double fallback) {
+  return find(key) == nullptr ? fallback : positiveNumber(key);
+}
+
+double ConfigNode::nonNegativeNumber(const std::string& key, double fallback) {
+  if (find(key) == nullptr) return fallback;
+  const double x = number(key);
+  if (!(x >= 0.0)) wrongType(key, *find(key), "a number >= 0");
+  return x;
+}
+
+long ConfigNode::integer(const std::string& key, long fallback) {
+  const TomlValue* v = find(key);
+  if (v == nullptr) return fallback;
+  if (!v->is_integer()) wrongType(key, *v, "an integer");
+  return static_cast<long>(v->as_integer());
+}
+
+long ConfigNode::positiveInteger(const std::string& key, long fallback) {
+  const long n = integer(key, fallback);
+  if (n < 1) wrongType(key, *find(key), "a positive integer");
+  return n;
+}
+
+bool ConfigNode::boolean(const std::string& key, bool fallback) {
+  const TomlValue* v = find(key);
+  if (v == nullptr) return fallback;
+  if (!v->is_boolean()) wrongType(key, *v, "a boolean (true or false)");
+  return v->as_boolean();
+}
+
+std::string ConfigNode::string(const std::string& key) {
+  const TomlValue& v = require(key, "a string");
+  if (!v.is_string()) wrongType(key, v, "a string");
+  if (v.as_string().str.empty()) wrongType(key, v, "a non-empty string");
+  return v.as_string().str;
+}
+
+std::string ConfigNode::string(const std::string& key, const std::string& fallback) {
+  return find(key) == nullptr ? fallback : string(key);
+}
+
+std::string ConfigNode::choice(const std::string& key, const std::vector<std::string>& choices,
+                               const std::string& fallback) {
+  const std::string s = string(key, fallback);
+  if (std::find(choices.begin(), choices.end(), s) == choices.end()) {
+    throw error(key, "expected one of: " + joined(choices) + "; got \"" + s + "\"");
+  }
+  return s;
+}
+
+Vector ConfigNode::vector(const std::string& key, int size) {
+  const std::string expected =
+      size >= 0 ? "an array of " + std::to_string(size) + " numbers" : std::string("an array of numbers");
+  const TomlValue& v = require(key, expected.c_str());
+  if (!v.is_array()) wrongType(key, v, expected.c_str());
+  const auto& a = v.as_array();
+  if (size >= 0 && static_cast<int>(a.size()) != size) {
+    throw error(key, "expected " + expected + ", got " + std::to_string(a.size()));
+  }
+  Vector out(static_cast<Eigen::Index>(a.size()));
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const auto& e = a[i];
+    double x = 0.0;
+    if (e.is_integer()) {
+      x = static_cast<double>(e.as_integer());
+    } else if (e.is_floating()) {
+      x = e.as_floating();
+    } else {
+      throw error(key, "expected " + expected + ", but entry " + std::to_string(i) + " is " +
+                           describe(e));
+    }
+    if (!std::isfinite(x)) {
+      throw error(key, "entry " + std::to_string(i) + " is not finite");
+    }
+    out[static_cast<Eigen::Index>(i)] = x;
+  }
+  return out;
+}
+
+Vector ConfigNode::vector(const std::string& key, int size, const Vector& fallback) {
+  return find(key) == nullptr ? fallback : vector(key, size);
+}
+
+std::vector<std::string> ConfigNode::strings(const std::string& key,
+                                             const std::vector<std::string>& fallback) {
+  const TomlValue* v = find(key);
+  if (v == nullptr) return fallback;
+  if (!v->is_array()) wrongType(key, *v, "an array of strings");
+  std::vector<std::string> out;
+  for (const auto& e : v->as_array()) {
+    if (!e.is_string()) {
+      throw error(key, "expected an array of strings, but an entry is " + describe(e));
+    }
+    out.push_back(e.as_string().str);
+  }
+  return out;
+}
+
+ConfigNode ConfigNode::table(const std::string& key) {
+  const TomlValue& v = require(key, "a table");
+  if (!v.is_table()) wrongType(key, v, "a table");
+  return ConfigNode(v, file_, keyPath(key));
+}
+
+ConfigNode ConfigNode::optionalTable(const std::string& key) {
+  if (find(key) == nullptr) return ConfigNode(emptyTable(), file_, keyPath(key));
+  return table(key);
+}
+
+std::vector<ConfigNode> ConfigNode::tables(const std::string& key) {
+  const TomlValue& v = require(key, "an array of tables");
+  if (!v.is_array() || v.as_array().empty()) wrongType(key, v, "a non-empty array of tables");
+  std::vector<ConfigNode> out;
+  const auto& a = v.as_array();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const std::string path = keyPath(key) + "[" + std::to_string(i) + "]";
+    if (!a[i].is_table()) {
+      throw Error(where(&a[i]) + "key '" + path + "': expected a table, got " + describe(a[i]));
+    }
+    out.emplace_back(a[i], file_, path);
+  }
+  return out;
+}
+
+void ConfigNode::finish() const {
+  if (!table_->is_table()) return;
+  for (const auto& [key, value] : table_->as_table()) {
+    if (std::find(known_.begin(), known_.end(), key) == known_.end()) {
+      throw Error(where(&value) + "unknown key '" + keyPath(key) + "' (expected one of: " +
+                  joined(known_) + ")");
+    }
+  }
+}
+
+}  // namespace octane::experiments

@@ -1,0 +1,271 @@
+#include "octane/experiments/experiment.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <utility>
+
+#include "octane/experiments/build_info.hpp"
+#include "octane/experiments/recorder.hpp"
+#include "octane/experiments/simulated_plant.hpp"
+
+namespace octane::experiments {
+
+namespace {
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) {
+    if (!out.empty()) out += ", ";
+    out += s;
+  }
+  return out;
+}
+
+/// Errors from factories and validate() get the file and table prefixed, unless they already
+/// carry them.
+template <class F>
+auto withContext(const std::string& file, const std::string& where, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.rfind(file, 0) == 0) throw;
+    throw Error(file + ": " + where + ": " + what);
+  }
+}
+
+}  // namespace
+
+void ExperimentSettings::validate() const {
+  if (name.empty()) throw Error("experiment.name: expected a non-empty name");
+  for (char ch : name) {
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.')) {
+      throw Error("experiment.name: expected letters, digits, '_', '-' or '.', got \"" + name +
+                  "\"");
+    }
+  }
+  if (output.empty()) throw Error("experiment.output: expected a non-empty folder name");
+  RunSettings run{duration, dt, x0};
+  run.validate();
+}
+
+std::vector<std::string> defaultTableColumns(const std::vector<std::string>& input_names) {
+  std::vector<std::string> keys;
+  for (const auto& n : input_names) keys.push_back("u_rms." + n);
+  for (const auto& n : input_names) keys.push_back("u_peak." + n);
+  for (const char* k : {"e_norm_rms", "e_norm_final", "compute_median", "compute_p99",
+                        "compute_max", "failures"}) {
+    keys.emplace_back(k);
+  }
+  return keys;
+}
+
+std::string fileSafeName(const std::string& name) {
+  std::string out;
+  for (char ch : name) {
+    const bool keep = std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '.';
+    out += keep ? ch : '_';
+  }
+  if (out.empty() || out == "." || out == "..") out = "_" + out;
+  return out;
+}
+
+Experiment loadExperiment(const std::filesystem::path& path, const ExperimentRegistry& registry) {
+  const TomlValue root_value = parseTomlFile(path);
+  const std::string file = path.filename().string();
+  Experiment e;
+  e.source = path;
+  e.config = tomlToJson(root_value);
+  ConfigNode root(root_value, file, "");
+
+  // [model] first: the sizes of x0, the reference and the weights depend on it.
+  ConfigNode model = root.table("model");
+  const std::string model_type = model.string("type");
+  const ModelFactory* make_model = registry.model(model_type);
+  if (make_model == nullptr) {
+    throw model.error("type", "unknown model type \"" + model_type +
+                                  "\" (expected one of: " + joined(registry.modelTypes()) + ")");
+  }
+  e.model = withContext(file, "model", [&] { return (*make_model)(model); });
+  model.finish();
+  const ContinuousDynamics& dynamics = *e.model.model;
+  const int nx = dynamics.nx();
+  const int nu = dynamics.nu();
+
+  ConfigNode experiment = root.table("experiment");
+  ExperimentSettings& s = e.settings;
+  s.name = experiment.string("name");
+  s.duration = experiment.positiveNumber("duration", s.duration);
+  s.dt = experiment.positiveNumber("dt", s.dt);
+  s.output = experiment.string("output", s.output);
+  s.x0 = experiment.vector("x0", nx);
+  experiment.finish();
+  withContext(file, "experiment", [&] { s.validate(); });
+
+  ConfigNode plant = root.optionalTable("plant");
+  e.plant.method = plant.choice("method", {"bdf", "adams"}, "bdf") == "bdf"
+                       ? solvers::CvodeMethod::Bdf
+                       : solvers::CvodeMethod::Adams;
+  e.plant.rtol = plant.positiveNumber("rtol", e.plant.rtol);
+  e.plant.atol = plant.positiveNumber("atol", e.plant.atol);
+  e.plant.max_steps = plant.positiveInteger("max_steps", e.plant.max_steps);
+  e.plant.max_step_size = plant.nonNegativeNumber("max_step_size", e.plant.max_step_size);
+  plant.finish();
+  withContext(file, "plant", [&] { e.plant.validate(); });
+
+  ConfigNode reference = root.optionalTable("reference");
+  const std::string reference_type = reference.string("type", "constant");
+  const ReferenceFactory* make_reference = registry.reference(reference_type);
+  if (make_reference == nullptr) {
+    throw reference.error("type", "unknown reference type \"" + reference_type +
+                                      "\" (expected one of: " +
+                                      joined(registry.referenceTypes()) + ")");
+  }
+  e.reference = withContext(file, "reference", [&] { return (*make_reference)(reference, dynamics); });
+  reference.finish();
+  if (e.reference->nx() != nx || e.reference->nu() != nu) {
+    throw Error(file + ": reference: expected nx=" + std::to_string(nx) + ", nu=" +
+                std::to_string(nu) + " (the model's), got nx=" + std::to_string(e.reference->nx()) +
+                ", nu=" + std::to_string(e.reference->nu()));
+  }
+
+  ConfigNode metrics = root.optionalTable("metrics");
+  if (metrics.has("input_lower") || metrics.has("input_upper")) {
+    e.metrics.input_lower = metrics.vector("input_lower", nu);
+    e.metrics.input_upper = metrics.vector("input_upper", nu);
+    for (int i = 0; i < nu; ++i) {
+      if ((*e.metrics.input_lower)[i] > (*e.metrics.input_upper)[i]) {
+        throw metrics.error("input_upper", "expected input_lower <= input_upper entrywise");
+      }
+    }
+  } else {
+    metrics.vector("input_lower", nu, Vector());  // registers the keys for finish()'s message
+    metrics.vector("input_upper", nu, Vector());
+  }
+  metrics.finish();
+  e.metrics.state_units = e.model.state_units;
+  e.metrics.input_units = e.model.input_units;
+
+  ConfigNode table = root.optionalTable("table");
+  e.table_columns = table.strings("columns", defaultTableColumns(dynamics.inputNames()));
+  if (e.table_columns.empty()) throw table.error("columns", "expected at least one metric key");
+  table.finish();
+
+  Vector x_ref0(nx);
+  Vector u_ref0(nu);
+  e.reference->evaluate(0.0, x_ref0, u_ref0);
+  std::vector<std::string> names;
+  std::vector<std::string> dirs;
+  for (ConfigNode& c : root.tables("controllers")) {
+    const std::string type = c.string("type");
+    const std::string name = c.string("name");
+    if (std::find(names.begin(), names.end(), name) != names.end()) {
+      throw c.error("name", "expected a unique controller name, \"" + name + "\" is used twice");
+    }
+    if (std::find(dirs.begin(), dirs.end(), fileSafeName(name)) != dirs.end()) {
+      throw c.error("name", "\"" + name + "\" gives the same results folder (" +
+                                fileSafeName(name) + ") as another controller");
+    }
+    const ControllerFactory* make = registry.controller(type);
+    if (make == nullptr) {
+      throw c.error("type", "unknown controller type \"" + type + "\" (expected one of: " +
+                                joined(registry.controllerTypes()) + ")");
+    }
+    const ControllerContext context{dynamics, *e.reference, s.dt, s.duration, name, x_ref0, u_ref0};
+    auto controller = withContext(file, c.path() + " ('" + name + "')",
+                                  [&] { return (*make)(c, context); });
+    c.finish();
+    if (!controller || controller->nx() != nx || controller->nu() != nu) {
+      throw Error(file + ": " + c.path() + ": the factory for type '" + type +
+                  "' did not build a controller of the model's size");
+    }
+    names.push_back(name);
+    dirs.push_back(fileSafeName(name));
+    e.controllers.push_back(std::move(controller));
+  }
+  root.finish();
+
+  // Fail now, before any run, if a table column does not exist.
+  RunRecord probe;
+  probe.controller = "probe";
+  probe.state_names = dynamics.stateNames();
+  probe.input_names = dynamics.inputNames();
+  probe.t = Vector::Zero(2);
+  probe.x = Matrix::Zero(nx, 2);
+  probe.x_ref = Matrix::Zero(nx, 2);
+  probe.u = Matrix::Zero(nu, 1);
+  probe.u_ref = Matrix::Zero(nu, 1);
+  probe.stats.resize(1);
+  probe.compute_time = Vector::Zero(1);
+  withContext(file, "table.columns", [&] {
+    makeComparisonTable({computeMetrics(probe, e.metrics)}, e.table_columns);
+  });
+  return e;
+}
+
+ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& output_root,
+                               RunObserver* observer) {
+  ExperimentOutput out;
+  out.directory = output_root / e.settings.name;
+  const nlohmann::json environment = environmentJson();
+  const RunSettings run{e.settings.duration, e.settings.dt, e.settings.x0};
+  nlohmann::json runs = nlohmann::json::array();
+  for (auto& controller : e.controllers) {
+    // A fresh plant per run: every controller starts from the same simulator state.
+    SimulatedPlant plant(*e.model.model, e.plant);
+    ClosedLoopRunner runner(plant, *controller, *e.reference, run);
+    const RunRecord& record = runner.run(observer);
+    RunMetrics metrics = computeMetrics(record, e.metrics);
+
+    const std::filesystem::path dir = out.directory / fileSafeName(controller->name());
+    const auto trajectory = dir / "trajectory.csv";
+    const auto times = dir / "compute_times.csv";
+    const auto meta = dir / "metadata.json";
+    writeTrajectoryCsv(record, trajectory);
+    writeComputeTimesCsv(record, times);
+    nlohmann::json m = environment;
+    m["experiment"] = e.settings.name;
+    m["config_file"] = e.source.string();
+    m["config"] = e.config;
+    m["run"] = {{"controller", controller->name()},
+                {"duration", e.settings.duration},
+                {"dt", e.settings.dt},
+                {"steps", record.steps()},
+                {"files", {{"trajectory", trajectory.filename().string()},
+                           {"compute_times", times.filename().string()}}}};
+    nlohmann::json metric_values = nlohmann::json::object();
+    for (const auto& v : metrics.named()) {
+      metric_values[v.key] = {{"value", v.value}, {"unit", v.unit}};
+    }
+    m["metrics"] = metric_values;
+    const solvers::IntegratorStats& integrator = plant.simulator().stats();
+    m["plant"] = {{"integrator", "CVODE"},
+                  {"steps", integrator.steps},
+                  {"rhs_evaluations", integrator.rhs_evaluations},
+                  {"jacobian_evaluations", integrator.jacobian_evaluations}};
+    writeJsonFile(meta, m);
+    runs.push_back(m["run"]);
+    out.files.insert(out.files.end(), {trajectory, times, meta});
+    out.records.push_back(record);
+    out.metrics.push_back(std::move(metrics));
+  }
+
+  out.table = makeComparisonTable(out.metrics, e.table_columns);
+  const auto md = out.directory / "comparison.md";
+  const auto csv = out.directory / "comparison.csv";
+  const auto tex = out.directory / "comparison.tex";
+  writeTextFile(md, out.table.markdown());
+  writeTextFile(csv, out.table.csv());
+  writeTextFile(tex, out.table.latex());
+  nlohmann::json summary = environment;
+  summary["experiment"] = e.settings.name;
+  summary["config_file"] = e.source.string();
+  summary["config"] = e.config;
+  summary["runs"] = runs;
+  const auto summary_path = out.directory / "experiment.json";
+  writeJsonFile(summary_path, summary);
+  out.files.insert(out.files.end(), {md, csv, tex, summary_path});
+  return out;
+}
+
+}  // namespace octane::experiments

@@ -1,0 +1,80 @@
+#include "octane/experiments/comparison_table.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "octane/core/error.hpp"
+
+namespace octane::experiments {
+namespace {
+
+ComparisonTable tinyTable() {
+  ComparisonTable t({{"u_rms.force", "RMS force", "N"}, {"failures", "failed_steps", ""}});
+  t.addRow("LQR a&b", {1.234567, 0.0});
+  t.addRow("LQR|c", {-0.5, std::nan("")});
+  return t;
+}
+
+TEST(ComparisonTable, Markdown) {
+  EXPECT_EQ(tinyTable().markdown(),
+            "| run | RMS force [N] | failed_steps |\n"
+            "|---|---:|---:|\n"
+            "| LQR a&b | 1.235 | 0 |\n"
+            "| LQR\\|c | -0.5 | n/a |\n");
+}
+
+TEST(ComparisonTable, Csv) {
+  ComparisonTable t({{"u_rms.force", "RMS force", "N"}, {"x,y", "xy", ""}});
+  t.addRow("LQR \"fast\"", {0.1, 2.0});
+  EXPECT_EQ(t.csv(),
+            "run,u_rms.force,\"x,y\"\n"
+            "\"LQR \"\"fast\"\"\",0.10000000000000001,2\n");
+}
+
+TEST(ComparisonTable, Latex) {
+  EXPECT_EQ(tinyTable().latex(),
+            "\\begin{tabular}{lrr}\n"
+            "\\toprule\n"
+            "run & RMS force [N] & failed\\_steps \\\\\n"
+            "\\midrule\n"
+            "LQR a\\&b & $1.235$ & $0$ \\\\\n"
+            "LQR|c & $-0.5$ & n/a \\\\\n"
+            "\\bottomrule\n"
+            "\\end{tabular}\n");
+}
+
+TEST(ComparisonTable, EscapesEveryLatexSpecial) {
+  EXPECT_EQ(escapeLatex("a\\b&c%d$e#f_g{h}i~j^k"),
+            "a\\textbackslash{}b\\&c\\%d\\$e\\#f\\_g\\{h\\}i\\textasciitilde{}j\\textasciicircum{}k");
+}
+
+TEST(ComparisonTable, FromRunMetricsSelectsColumnsByKey) {
+  RunMetrics a;
+  a.name = "A";
+  a.inputs = {{"force", "N", 1.0, 2.0}};
+  a.final_error = Vector::Zero(0);
+  RunMetrics b = a;
+  b.name = "B";
+  b.inputs[0].rms = 3.0;
+  b.extra.push_back({"wrench", "peak wrench", "N m", 9.0});
+  const ComparisonTable t = makeComparisonTable({a, b}, {"u_rms.force", "wrench"});
+  ASSERT_EQ(t.rows(), 2u);
+  EXPECT_EQ(t.columns()[0].header, "RMS force");
+  EXPECT_EQ(t.columns()[0].unit, "N");
+  EXPECT_EQ(t.columns()[1].unit, "N m");
+  EXPECT_DOUBLE_EQ(t.value(1, 0), 3.0);
+  EXPECT_TRUE(std::isnan(t.value(0, 1)));  // A has no wrench metric
+  EXPECT_DOUBLE_EQ(t.value(1, 1), 9.0);
+  try {
+    makeComparisonTable({a}, {"u_rms.forse"});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown metric key 'u_rms.forse'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("u_rms.force"), std::string::npos);
+  }
+  EXPECT_THROW(ComparisonTable({{"a", "a", ""}}).addRow("r", {1.0, 2.0}), Error);
+}
+
+}  // namespace
+}  // namespace octane::experiments

@@ -1,0 +1,74 @@
+#pragma once
+// Writes experiment files into a fresh temporary folder for the harness and CLI tests.
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <unistd.h>
+
+namespace octane::experiments::test {
+
+/// A fresh folder under the system temp dir, removed on destruction.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& tag) {
+    path_ = std::filesystem::temp_directory_path() /
+            ("octane_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter()++));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+  std::filesystem::path write(const std::string& name, const std::string& text) const {
+    const auto p = path_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+
+ private:
+  static int& counter() {
+    static int c = 0;
+    return c;
+  }
+  std::filesystem::path path_;
+};
+
+inline std::string readFile(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+/// A small double-integrator experiment with two LQR weightings (1 s at dt = 0.01).
+inline const char* kSmallConfig = R"(# small test experiment
+[experiment]
+name = "small"
+duration = 1.0
+dt = 0.01
+x0 = [1.0, 0.0]
+
+[model]
+type = "double_integrator"
+mass = 2.0
+
+[[controllers]]
+type = "lqr"
+name = "LQR soft"
+[controllers.weights]
+q = [1.0, 0.1]
+r = [1.0]
+
+[[controllers]]
+type = "lqr"
+name = "LQR stiff"
+weights = { q = [100.0, 1.0], r = [0.1] }
+settings = { infinite_horizon = false, horizon = 200 }
+)";
+
+}  // namespace octane::experiments::test

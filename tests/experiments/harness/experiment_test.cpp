@@ -1,0 +1,84 @@
+#include "octane/experiments/experiment.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "config_files.hpp"
+#include "octane/experiments/build_info.hpp"
+#include "octane/experiments/recorder.hpp"
+#include "octane/models/cart_pole.hpp"
+
+namespace octane::experiments {
+namespace {
+
+using test::kSmallConfig;
+using test::readFile;
+using test::TempDir;
+
+TEST(Experiment, WritesEveryFileAndATableRowPerController) {
+  TempDir dir("experiment");
+  Experiment e = loadExperiment(dir.write("small.toml", kSmallConfig));
+  const ExperimentOutput out = runExperiment(e, dir.path() / "results");
+  EXPECT_EQ(out.directory, dir.path() / "results" / "small");
+  ASSERT_EQ(out.files.size(), 2u * 3u + 4u);
+  for (const auto& f : out.files) EXPECT_TRUE(std::filesystem::exists(f)) << f;
+  EXPECT_TRUE(std::filesystem::exists(out.directory / "LQR_soft" / "trajectory.csv"));
+  ASSERT_EQ(out.table.rows(), 2u);
+  EXPECT_EQ(out.table.rowName(1), "LQR stiff");
+  // The stiffer weighting pushes harder and converges faster.
+  EXPECT_GT(out.metrics[1].inputs[0].peak, out.metrics[0].inputs[0].peak);
+  EXPECT_LT(out.metrics[1].tracking[0].rms, out.metrics[0].tracking[0].rms);
+
+  const std::string csv = readFile(out.directory / "LQR_soft" / "trajectory.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "t,position,velocity,position_ref,velocity_ref,force,force_ref,status,iterations,"
+            "residual");
+  EXPECT_NE(csv.find("\n0,1,0,0,0,"), std::string::npos);
+  const auto meta = nlohmann::json::parse(readFile(out.directory / "LQR_soft" / "metadata.json"));
+  EXPECT_EQ(meta["octane"]["version"], buildInfo().octane_version);
+  EXPECT_FALSE(meta["octane"]["git_revision"].get<std::string>().empty());
+  EXPECT_EQ(meta["libraries"]["SUNDIALS"].get<std::string>().substr(0, 1), "6");
+  EXPECT_FALSE(meta["build"]["compiler"].get<std::string>().empty());
+  EXPECT_GE(meta["machine"]["cores"].get<int>(), 1);
+  EXPECT_EQ(meta["config"]["experiment"]["name"], "small");
+  EXPECT_EQ(meta["run"]["steps"], 100);
+  EXPECT_TRUE(meta["metrics"].contains("u_rms.force"));
+  EXPECT_EQ(readFile(out.directory / "comparison.md"), out.table.markdown());
+  EXPECT_NE(readFile(out.directory / "comparison.tex").find("\\toprule"), std::string::npos);
+}
+
+TEST(Experiment, TrajectoryFilesAreByteIdenticalAcrossRuns) {
+  TempDir dir("determinism");
+  const auto config = dir.write("small.toml", kSmallConfig);
+  Experiment first = loadExperiment(config);
+  Experiment second = loadExperiment(config);
+  const auto a = runExperiment(first, dir.path() / "a");
+  const auto b = runExperiment(second, dir.path() / "b");
+  for (const char* run : {"LQR_soft", "LQR_stiff"}) {
+    const std::string ta = readFile(a.directory / run / "trajectory.csv");
+    const std::string tb = readFile(b.directory / run / "trajectory.csv");
+    EXPECT_GT(ta.size(), 1000u);
+    EXPECT_TRUE(ta == tb) << run;
+  }
+  EXPECT_TRUE(readFile(a.directory / "comparison.csv").find("LQR soft") != std::string::npos);
+}
+
+TEST(Experiment, CartPoleLqrStabilisesFromAnOffset) {
+  Experiment e = loadExperiment(std::filesystem::path(OCTANE_SOURCE_DIR) / "experiments" /
+                                "configs" / "cartpole_lqr.toml");
+  EXPECT_EQ(e.model.model->name(), models::CartPole().name());
+  ASSERT_EQ(e.controllers.size(), 2u);
+  TempDir dir("cartpole");
+  const auto out = runExperiment(e, dir.path());
+  for (const auto& r : out.records) {
+    const auto last = r.x.col(r.x.cols() - 1);
+    EXPECT_LT(std::abs(last[0]), 0.05) << r.controller;   // cart position [m]
+    EXPECT_LT(std::abs(last[1]), 0.01) << r.controller;   // pole angle [rad]
+    EXPECT_LT(r.x.row(1).cwiseAbs().maxCoeff(), 0.5) << r.controller;  // never falls
+  }
+  for (const auto& m : out.metrics) EXPECT_EQ(m.failures, 0);
+}
+
+}  // namespace
+}  // namespace octane::experiments
