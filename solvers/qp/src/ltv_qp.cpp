@@ -1,5 +1,6 @@
 #include "octane/solvers/qp/ltv_qp.hpp"
 
+#include <cmath>
 #include <limits>
 #include <string>
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
+
 #include "octane/core/nlp.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/qp/riccati_ipm.hpp"

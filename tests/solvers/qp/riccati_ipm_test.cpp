@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
+
 #include <limits>
 
 #include "octane/core/error.hpp"

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
+
 #include "../qp/random_qp.hpp"
 #include "octane/core/error.hpp"
 #include "octane/solvers/qp/riccati_ipm.hpp"
