@@ -1,0 +1,96 @@
+// End-to-end tests of the `octane` program: run as a child process, exit code and output checked.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "config_files.hpp"
+
+namespace {
+
+using octane::experiments::test::kSmallConfig;
+using octane::experiments::test::readFile;
+using octane::experiments::test::TempDir;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+Result runOctane(const TempDir& dir, const std::string& arguments) {
+  const auto out = dir.path() / "stdout.txt";
+  const auto err = dir.path() / "stderr.txt";
+  const std::string command = std::string("'") + OCTANE_CLI + "' " + arguments + " >'" +
+                              out.string() + "' 2>'" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  Result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = readFile(out);
+  r.err = readFile(err);
+  return r;
+}
+
+TEST(OctaneCli, VersionAndHelp) {
+  TempDir dir("cli");
+  const Result v = runOctane(dir, "--version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_EQ(v.out.rfind("octane ", 0), 0u) << v.out;
+  const Result h = runOctane(dir, "--help");
+  EXPECT_EQ(h.exit_code, 0);
+  EXPECT_NE(h.out.find("run"), std::string::npos) << h.out;
+  const Result sub = runOctane(dir, "run --help");
+  EXPECT_EQ(sub.exit_code, 0);
+  EXPECT_NE(sub.out.find("--output"), std::string::npos) << sub.out;
+}
+
+TEST(OctaneCli, RunsASmallExperimentIntoTheOutputFolder) {
+  TempDir dir("cli");
+  const auto config = dir.write("small.toml", kSmallConfig);
+  const Result r = runOctane(dir, "run '" + config.string() + "' --output '" +
+                                      (dir.path() / "out").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto results = dir.path() / "out" / "small";
+  for (const char* f : {"LQR_soft/trajectory.csv", "LQR_soft/compute_times.csv",
+                        "LQR_soft/metadata.json", "LQR_stiff/trajectory.csv", "comparison.md",
+                        "comparison.csv", "comparison.tex", "experiment.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(results / f)) << f;
+  }
+  EXPECT_NE(r.out.find("| LQR soft |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Results written to " + results.string()), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find((results / "comparison.tex").string()), std::string::npos) << r.out;
+
+  const Result quiet = runOctane(dir, "run '" + config.string() + "' -q -o '" +
+                                          (dir.path() / "quiet").string() + "'");
+  EXPECT_EQ(quiet.exit_code, 0) << quiet.err;
+  EXPECT_EQ(quiet.out, readFile(dir.path() / "quiet" / "small" / "comparison.md"));
+  EXPECT_EQ(quiet.err, "");
+}
+
+TEST(OctaneCli, BadInputGivesAMessageAndANonZeroExitCode) {
+  TempDir dir("cli");
+  std::string text = kSmallConfig;
+  text.replace(text.find("r = [1.0]"), 9, "r = [1.0]\nwieght = 3");
+  const auto bad = dir.write("bad.toml", text);
+  const Result r = runOctane(dir, "run '" + bad.string() + "' -o '" + dir.path().string() + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("octane: error: bad.toml:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("unknown key 'controllers[0].weights.wieght'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out, "");
+
+  const Result missing = runOctane(dir, "run '" + (dir.path() / "none.toml").string() + "'");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("none.toml: no such file"), std::string::npos) << missing.err;
+
+  const Result usage = runOctane(dir, "");
+  EXPECT_NE(usage.exit_code, 0);
+  EXPECT_LT(usage.exit_code, 128);  // an error exit, not a crash
+  const Result unknown = runOctane(dir, "fly");
+  EXPECT_NE(unknown.exit_code, 0);
+  EXPECT_LT(unknown.exit_code, 128);
+}
+
+}  // namespace
