@@ -152,6 +152,10 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
   G_minus_ = Vector::Zero(nx_ + np_);
   H_block_ = Matrix::Zero(nx_ + np_, nx_ + np_);
   H_term_ = Matrix::Zero(nx_ + nu_, nx_ + nu_);
+  H_node_ = Matrix::Zero(nx_ + nu_, nx_ + nu_);
+  H_final_ = Matrix::Zero(nx_, nx_);
+  w0_work_ = Vector::Zero(nx_ + np_);
+  mu_work_ = Vector::Zero(nx_);
   buildBoundsAndPattern();
 }
 
@@ -512,15 +516,18 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
       adjoint(w_work_.head(size), mu, G_minus_.head(size));
       H.col(j) = (G_plus_.head(size) - G_minus_.head(size)) / (2.0 * h);
     }
-    H = 0.5 * (H + H.transpose()).eval();
+    for (int j = 0; j < size; ++j) {
+      for (int i = j + 1; i < size; ++i) H(i, j) = H(j, i) = 0.5 * (H(i, j) + H(j, i));
+    }
   };
-  Vector w0(nw);  // per-call scratch: Hessians are a per-iteration cost, not a hot inner loop
+  Vector& w0 = w0_work_;
+  Matrix& B = H_node_;
   for (int k = 0; k < N_; ++k) {
     const int v0 = stateIndex(k);
     // Costs, exact.
     ocp_->stageCost().calcDiff(z.segment(v0, nx_), z.segment(inputIndex(k), nu_),
                                ocp_->stateReference(k), ocp_->inputReference(k), *stage_data_);
-    Matrix B = Matrix::Zero(node_vars_, node_vars_);
+    B.setZero();
     B.topLeftCorner(nx_, nx_) = sigma * stage_data_->lxx;
     B.bottomRightCorner(nu_, nu_) = sigma * stage_data_->luu;
     B.bottomLeftCorner(nu_, nx_) = sigma * stage_data_->lux;
@@ -537,9 +544,9 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
     // Continuity: g = x_{k+1} - Phi(w), so the multipliers enter with a minus sign.
     w0.head(node_vars_) = z.segment(v0, node_vars_);
     if (free) w0[nw - 1] = z[finalTimeIndex()];
-    const Vector mu = -lambda.segment(k * node_rows_ + path_rows_, nx_);
+    mu_work_ = -lambda.segment(k * node_rows_ + path_rows_, nx_);
     differentiate([&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { intervalAdjoint(w, m, G); },
-                  nw, w0, mu, H_block_);
+                  nw, w0, mu_work_, H_block_);
     B += H_block_.topLeftCorner(node_vars_, node_vars_);
     for (int j = 0; j < node_vars_; ++j) {
       for (int i = j; i < node_vars_; ++i) v[pos++] = B(i, j);
@@ -551,16 +558,16 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
   }
   ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, ocp_->stateReference(N_),
                                 zero_u_, *terminal_data_);
-  Matrix BN = sigma * terminal_data_->lxx;
+  Matrix& BN = H_final_;
+  BN = sigma * terminal_data_->lxx;
   for (std::size_t c = 0; c < path_terms_.size(); ++c) {
     const PathTerm& t = path_terms_[c];
     if (!t.terminal || t.term->kind() != ConstraintKind::Nonlinear) continue;
     const VectorCRef mu = lambda.segment(t.row, t.term->ng());
-    Vector wN(node_vars_);
-    wN.head(nx_) = z.segment(stateIndex(N_), nx_);
-    wN.tail(nu_).setZero();
+    w0.head(nx_) = z.segment(stateIndex(N_), nx_);
+    w0.segment(nx_, nu_).setZero();
     differentiate([&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { termAdjoint(c, w, m, G); },
-                  node_vars_, wN, mu, H_term_);
+                  node_vars_, w0.head(node_vars_), mu, H_term_);
     BN += H_term_.topLeftCorner(nx_, nx_);
   }
   for (int j = 0; j < nx_; ++j) {

@@ -12,6 +12,7 @@
 #include "octane/core/finite_difference.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/testing/allocation_counter.hpp"
 #include "validation_models.hpp"
 
 namespace {
@@ -81,6 +82,28 @@ TEST(MultipleShootingNlp, JacobianMatchesFiniteDifferencesFixedAndFreeTime) {
     const auto check = octane::checkDerivatives(nlp, z, lambda);
     EXPECT_TRUE(check.passed) << (free_time ? "free time: " : "fixed time: ") << check.worst;
   }
+}
+
+TEST(MultipleShootingNlp, EvaluationsDoNotAllocate) {
+  CartPoleSetup s;
+  MultipleShootingSettings settings;
+  settings.free_final_time = true;
+  MultipleShootingNlp nlp(s.ocp, settings);
+  Vector z = Vector::Random(nlp.n());
+  z[nlp.finalTimeIndex()] = 1.0;
+  Vector grad(nlp.n()), g(nlp.m()), jac(nlp.jacobianPattern().nnz());
+  Vector hess(nlp.hessianPattern().nnz()), lambda = Vector::Random(nlp.m());
+  nlp.objective(z);
+  octane::testing::AllocationCounter count;
+  for (int k = 0; k < 3; ++k) {
+    z[0] += 0.01;
+    nlp.objective(z);
+    nlp.gradient(z, grad);
+    nlp.constraints(z, g);
+    nlp.jacobianValues(z, jac);
+    nlp.hessianValues(z, 1.0, lambda, hess);
+  }
+  EXPECT_EQ(count.allocations(), 0);
 }
 
 TEST(MultipleShootingNlp, NamesBoundsAndLayout) {
@@ -171,6 +194,7 @@ TEST(MultipleShootingValidation, GoddardRocketFinalHeight) {
   EXPECT_NEAR(h200, kPublished, 1e-3 * kPublished) << "h(100) = " << h100;
   // Converges as N grows: the finer grid is closer to the published value.
   EXPECT_LE(std::abs(h200 - kPublished), std::abs(h100 - kPublished) + 1e-6);
+  std::cout.precision(8);
   std::cout << "[goddard] h_f(N=100) = " << h100 << ", h_f(N=200) = " << h200 << "\n";
 }
 
@@ -221,6 +245,7 @@ TEST(MultipleShootingValidation, RobotArmMinimumTime) {
   const double t200 = solveRobotArm(200);
   EXPECT_NEAR(t200, kPublished, 1e-3 * kPublished) << "t_f(50) = " << t50;
   EXPECT_LE(std::abs(t200 - kPublished), std::abs(t50 - kPublished) + 1e-6);
+  std::cout.precision(8);
   std::cout << "[robot arm] t_f(N=50) = " << t50 << ", t_f(N=200) = " << t200 << "\n";
 }
 

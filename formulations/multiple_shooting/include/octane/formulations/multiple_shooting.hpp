@@ -151,6 +151,10 @@ class MultipleShootingNlp final : public NlpProblem {
   Vector G_minus_;
   Matrix H_block_;   // (nx + np) square
   Matrix H_term_;    // (nx + nu) square
+  Matrix H_node_;    // (nx + nu) square: the node block being assembled
+  Matrix H_final_;   // nx square
+  Vector w0_work_;   // nx + np
+  Vector mu_work_;   // nx
   bool values_valid_ = false;
   bool sensitivities_valid_ = false;
 };
