@@ -15,6 +15,12 @@ double maxAbs(const Eigen::Ref<const Matrix>& m) {
   return m.size() == 0 ? 0.0 : m.cwiseAbs().maxCoeff();
 }
 
+// max |a - b| without forming a - b.
+template <typename A, typename B>
+double maxAbsDiff(const A& a, const B& b) {
+  return a.size() == 0 ? 0.0 : (a - b).cwiseAbs().maxCoeff();
+}
+
 }  // namespace
 
 NewtonSystem::NewtonSystem(const LtvQpDimensions& d)
@@ -410,6 +416,27 @@ void InteriorPointEngine::recoverBoundSteps(const LtvQp& qp) {
   }
 }
 
+// Near the solution the barrier terms of active rows reach 1e10 and more, and rounding can make
+// a Cholesky pivot of the (positive definite) stage matrices non-positive. Then the Hessian is
+// regularised by a small multiple of its largest diagonal entry (1e-12, 1e-10, 1e-8 in turn):
+// the step becomes an inexact Newton step, while convergence is still judged on the exact
+// residuals.
+bool InteriorPointEngine::factorWithRetry(NewtonStepSolver& backend, const LtvQp& qp) {
+  if (backend.factor(qp, sys_)) return true;
+  double scale = 1.0;
+  for (const Matrix& H : sys_.Hxx) scale = std::max(scale, H.diagonal().cwiseAbs().maxCoeff());
+  for (const Matrix& H : sys_.Huu) scale = std::max(scale, H.diagonal().cwiseAbs().maxCoeff());
+  double added = 0.0;
+  for (double relative : {1e-12, 1e-10, 1e-8}) {
+    const double delta = relative * scale - added;
+    for (std::size_t k = 1; k < sys_.Hxx.size(); ++k) sys_.Hxx[k].diagonal().array() += delta;
+    for (Matrix& H : sys_.Huu) H.diagonal().array() += delta;
+    added += delta;
+    if (backend.factor(qp, sys_)) return true;
+  }
+  return false;
+}
+
 double InteriorPointEngine::maxStep() const {
   double alpha = 1.0;
   for (Index i = 0; i < m_total_; ++i) {
@@ -516,7 +543,13 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
       result.status = SolveStatus::NumericalError;
       break;
     }
-    if (stat <= settings.tol_stationarity && prim <= settings.tol_primal &&
+    // Stationarity relative to the size of the two parts of the Lagrangian gradient (cost and
+    // multiplier terms), which cancel at the solution: an absolute 1e-9 is below rounding when
+    // they are large.
+    const double stat_scale = std::max(
+        {1.0, maxAbsDiff(rLx_.rightCols(N), dualx_.rightCols(N)), maxAbsDiff(rLu_, dualu_),
+         maxAbs(dualx_.rightCols(N)), maxAbs(dualu_)});
+    if (stat <= settings.tol_stationarity * stat_scale && prim <= settings.tol_primal &&
         worst_pair <= settings.tol_complementarity) {
       result.status = SolveStatus::Success;
       break;
@@ -533,7 +566,7 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
     if (it == settings.max_iterations) break;
 
     buildHessian(qp);
-    if (!backend.factor(qp, sys_)) {
+    if (!factorWithRetry(backend, qp)) {
       result.status = SolveStatus::NumericalError;
       break;
     }

@@ -178,3 +178,62 @@ TEST(SparseKktIpm, RandomSweepGivesDefiniteVerdictsAndAgreement) {
 
 }  // namespace
 }  // namespace octane::solvers
+
+namespace octane::solvers {
+namespace {
+
+// The paper's size with bounds on the 12 outputs (contact wrenches) as general rows: the barrier
+// terms of many active rows make the stage matrices badly scaled near the solution; both
+// backends still converge (relative stationarity test, regularised refactorisation) and agree.
+TEST(SparseKktIpm, PaperSizedQpWithOutputBoundsConverges) {
+  LtvQpDimensions d;
+  d.N = 20;
+  d.nx = 40;
+  d.nu = 20;
+  d.nz = 12;
+  d.ng = 12;
+  d.state_bounds = true;
+  LtvQp qp(d);
+  std::mt19937 gen(42);
+  std::uniform_real_distribution<double> U(-1, 1);
+  auto rnd = [&](int r, int c) { return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); })); };
+  const Matrix M = rnd(40, 40);
+  const Matrix A0 = 0.99 * Matrix::Identity(40, 40) + 0.01 * (M - M.transpose());
+  const Matrix B0 = 0.1 * rnd(40, 20);
+  for (int k = 0; k < d.N; ++k) {
+    LtvQpStage& s = qp.stage(k);
+    s.A = A0 + 0.005 * rnd(40, 40);
+    s.B = B0 + 0.01 * rnd(40, 20);
+    s.c = 0.01 * rnd(40, 1);
+    s.Q = Matrix::Identity(40, 40);
+    s.R = 0.1 * Matrix::Identity(20, 20);
+    s.Cz = 0.2 * rnd(12, 40);
+    s.Dz = rnd(12, 20);
+    s.W = 0.1 * Matrix::Identity(12, 12);
+    s.z_ref = 0.5 * rnd(12, 1);
+    s.u_lb.setConstant(-0.5);
+    s.u_ub.setConstant(0.5);
+    s.x_lb.setConstant(-2.2);
+    s.x_ub.setConstant(2.2);
+    s.G = s.Cz;  // bounds on z = Cz x + Dz u (ez = 0)
+    s.H = s.Dz;
+    s.d_lo.setConstant(-0.8);
+    s.d_hi.setConstant(0.8);
+  }
+  qp.terminal().Q = 10.0 * Matrix::Identity(40, 40);
+  qp.x0() = 2.0 * rnd(40, 1);
+  RiccatiIpmSolver riccati(d);
+  SparseKktIpmSolver sparse(d);
+  QpResult a, b;
+  riccati.solve(qp, a);
+  sparse.solve(qp, b);
+  ASSERT_EQ(a.status, SolveStatus::Success) << a.iterations << " " << a.stationarity_residual;
+  ASSERT_EQ(b.status, SolveStatus::Success) << b.iterations << " " << b.stationarity_residual;
+  EXPECT_GT((a.row_multiplier.array().abs() > 1e-6).count(), 50);
+  EXPECT_LE(maxDiff(a.u, b.u), 1e-6);
+  const auto e = kktError(qp, a);
+  EXPECT_LE(std::max({e.stationarity, e.primal, e.complementarity}), 1e-7);
+}
+
+}  // namespace
+}  // namespace octane::solvers

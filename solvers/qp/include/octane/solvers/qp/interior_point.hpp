@@ -71,6 +71,7 @@ class InteriorPointEngine {
   void buildHessian(const LtvQp& qp);
   void buildGradient(const LtvQp& qp, bool corrector, double sigma_mu);
   void recoverBoundSteps(const LtvQp& qp);
+  bool factorWithRetry(NewtonStepSolver& backend, const LtvQp& qp);
   double maxStep() const;
   double objective(const LtvQp& qp);
   void fillResult(const LtvQp& qp, QpResult& result);

@@ -10,11 +10,14 @@
 
 namespace octane::solvers {
 
-/// Settings shared by the interior-point backends. Tolerances are absolute, in the units of the
-/// problem data (scale the problem so that its entries are of order one).
+/// Settings shared by the interior-point backends. Primal and complementarity tolerances are
+/// absolute, in the units of the problem data (scale the problem so that its entries are of order
+/// one); the stationarity tolerance is relative (docs/qp.md).
 struct QpSettings {
   int max_iterations = 50;
-  double tol_stationarity = 1e-9;     ///< max-norm of the Lagrangian gradient
+  /// Max-norm of the Lagrangian gradient, relative to max(1, max-norm of its cost part, max-norm
+  /// of its multiplier part).
+  double tol_stationarity = 1e-9;
   double tol_primal = 1e-9;           ///< max-norm of dynamics, equality and bound residuals
   double tol_complementarity = 1e-9;  ///< largest product s_i lambda_i of a bound row
   /// Relative tolerance of the Farkas certificate of infeasibility (see docs/qp.md): the problem
