@@ -145,6 +145,11 @@ TEST(MultipleShootingNlp, RejectsBadInput) {
             std::string::npos);
   EXPECT_NE(messageOf([&] { nlp.setInitialState(Vector::Zero(3)); }).find("expected size 4"),
             std::string::npos);
+  octane::formulations::MultipleShootingMpcSettings mpc;
+  mpc.shooting.free_final_time = true;
+  EXPECT_NE(messageOf([&] { octane::formulations::MultipleShootingController c(s.ocp, mpc); })
+                .find("fixed horizon"),
+            std::string::npos);
 }
 
 // --- COPS Goddard rocket: maximise the final height, free final time ---------------------------
