@@ -21,6 +21,7 @@
 
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
+#include "octane/models/multibody/rover_system.hpp"
 
 namespace octane::conformance {
 
@@ -117,6 +118,19 @@ Instance cartPole() {
   return instance;
 }
 
+// Random states far from the closed chain's manifold can be singular grasps: sample around the
+// nominal consistent state instead (positions and rates +-0.05, inputs +-5).
+Instance roverSystem() {
+  auto model = std::make_unique<models::multibody::RoverSystem>();
+  const Vector y0 = model->nominalState();
+  Instance instance = withRandomSamples(std::move(model), 3, 0.05);
+  for (auto& s : instance.samples) {
+    s.x += y0;
+    s.u *= 100.0;
+  }
+  return instance;
+}
+
 }  // namespace
 
 const std::vector<ConformanceCase>& conformanceCases() {
@@ -125,6 +139,7 @@ const std::vector<ConformanceCase>& conformanceCases() {
        .tolerance = kPolynomialTolerance,
        .make = [] { return withRandomSamples(std::make_unique<models::DoubleIntegrator>(2.5)); }},
       {.name = "CartPole", .tolerance = kSmoothTolerance, .make = cartPole},
+      {.name = "RoverSystem", .tolerance = kSmoothTolerance, .make = roverSystem},
       {.name = "QuadraticStateCost",
        .tolerance = kPolynomialTolerance,
        .make = [] {

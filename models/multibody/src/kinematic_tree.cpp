@@ -64,6 +64,8 @@ int KinematicTree::addBody(const Body& body) {
   for (int k = 0; k < 3; ++k) {
     if (added.axis == Eigen::Vector3d::Unit(k)) added.axis_index = k;
   }
+  added.massless = added.inertia.m == 0.0 && added.inertia.h.isZero(0.0) &&
+                   added.inertia.Ibar.isZero(0.0);
   return nq() - 1;
 }
 
@@ -87,7 +89,9 @@ void KinematicTree::addInertia(int body, const Inertia<double>& inertia) {
   checkInertia("kinematic tree body '" + bodies_[static_cast<std::size_t>(body)].name +
                    "' added inertia",
                inertia);
-  bodies_[static_cast<std::size_t>(body)].inertia += inertia;
+  Body& b = bodies_[static_cast<std::size_t>(body)];
+  b.inertia += inertia;
+  b.massless = b.inertia.m == 0.0 && b.inertia.h.isZero(0.0) && b.inertia.Ibar.isZero(0.0);
 }
 
 int KinematicTree::bodyIndex(const std::string& name) const {

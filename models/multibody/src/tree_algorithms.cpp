@@ -81,6 +81,8 @@ TreeData<S>::TreeData(const KinematicTree& tree)
       placement(static_cast<std::size_t>(tree.nq())),
       inertia(static_cast<std::size_t>(tree.nq())),
       S_world(static_cast<std::size_t>(tree.nq()), Vec6<S>::Zero()),
+      v_world(static_cast<std::size_t>(tree.nq()), Vec6<S>::Zero()),
+      a_bias_world(static_cast<std::size_t>(tree.nq()), Vec6<S>::Zero()),
       M(MatX<S>::Zero(tree.nv(), tree.nv())),
       tau(VecX<S>::Zero(tree.nv())) {
   for (std::size_t i = 0; i < tree.bodies().size(); ++i) {
@@ -206,12 +208,16 @@ void rnea(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX
 // CRBA in world coordinates: each body's inertia is moved to the world once, composite inertias
 // are then plain sums and M(j, k) = S_j . (Ic_k S_k) needs no transform along the chain.
 template <typename S>
-void massMatrixFromPoses(const KinematicTree& tree, TreeData<S>& d) {
+void worldInertiasAndAxes(const KinematicTree& tree, TreeData<S>& d) {
   const auto& bodies = tree.bodies();
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const Body& b = bodies[i];
     const Transform<S>& X = d.oMi[i];
-    d.Ic[i] = d.inertia[i].toParent(X);
+    if (b.massless) {
+      d.Ic[i] = Inertia<S>();
+    } else {
+      d.Ic[i] = d.inertia[i].toParent(X);
+    }
     Vec6<S>& s = d.S_world[i];
     const Vec3<S> axis = b.axis_index >= 0 ? Vec3<S>(X.R.col(b.axis_index))
                                            : Vec3<S>(X.R * b.axis.cast<S>());
@@ -223,6 +229,12 @@ void massMatrixFromPoses(const KinematicTree& tree, TreeData<S>& d) {
       s.template tail<3>() = axis;
     }
   }
+}
+
+// Composite inertias (world frame, starting from the single-body ones) and M.
+template <typename S>
+void compositeMassMatrix(const KinematicTree& tree, TreeData<S>& d) {
+  const auto& bodies = tree.bodies();
   d.M.setZero();  // entries between bodies on different branches stay zero
   for (std::size_t k = bodies.size(); k-- > 0;) {
     const auto kk = static_cast<Eigen::Index>(k);
@@ -240,39 +252,49 @@ void massMatrixFromPoses(const KinematicTree& tree, TreeData<S>& d) {
 template <typename S>
 void crba(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX<S>>& q) {
   computePoses(tree, d, q);
-  massMatrixFromPoses(tree, d);
+  worldInertiasAndAxes(tree, d);
+  compositeMassMatrix(tree, d);
 }
 
 template <typename S>
 void computeAllTerms(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX<S>>& q,
                      const Eigen::Ref<const VecX<S>>& v) {
   computePoses(tree, d, q);
+  worldInertiasAndAxes(tree, d);
   const auto& bodies = tree.bodies();
-  const Vec3<S> up = -tree.gravity().cast<S>();
+  // World-frame recursion: no frame changes along the chain; the world's upward acceleration -g
+  // is the same pure linear spatial acceleration for every body.
+  Vec6<S> up = Vec6<S>::Zero();
+  up.template tail<3>() = -tree.gravity().cast<S>();
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const Body& b = bodies[i];
-    const Vec6<S> vj = motionSubspace<S>(b) * v(static_cast<Eigen::Index>(i));
+    const Vec6<S> vj = d.S_world[i] * v(static_cast<Eigen::Index>(i));
     if (b.parent < 0) {
-      d.v[i] = vj;
-      d.a_bias[i].setZero();
+      d.v_world[i] = vj;
+      d.a_bias_world[i].setZero();
     } else {
       const auto p = static_cast<std::size_t>(b.parent);
-      d.v[i] = motionToChild(d.liMi[i], d.v[p]) + vj;
-      d.a_bias[i] = motionToChild(d.liMi[i], d.a_bias[p]) + crossMotion(d.v[i], vj);
+      d.v_world[i] = d.v_world[p] + vj;
+      d.a_bias_world[i] = d.a_bias_world[p] + crossMotion(d.v_world[i], vj);
     }
-    // The world's upward acceleration -g is a pure linear spatial acceleration, the same at every
-    // point: in body i it is just rotated.
-    d.a[i] = d.a_bias[i];
-    d.a[i].template tail<3>().noalias() += d.oMi[i].R.transpose() * up;
-    const Inertia<S>& I = d.inertia[i];
-    d.f[i] = I.apply(d.a[i]) + crossForce(d.v[i], I.apply(d.v[i]));
+    if (b.massless) {
+      d.f[i].setZero();
+    } else {
+      const Inertia<S>& I = d.Ic[i];
+      d.f[i] = I.apply(Vec6<S>(d.a_bias_world[i] + up)) +
+               crossForce(d.v_world[i], I.apply(d.v_world[i]));
+    }
+    // Body-frame twist and bias acceleration, as forwardKinematics leaves them for the frame
+    // functions.
+    const Transform<S>& X = d.oMi[i];
+    d.v[i] = motionToChild(X, d.v_world[i]);
+    d.a_bias[i] = motionToChild(X, d.a_bias_world[i]);
   }
   for (std::size_t k = bodies.size(); k-- > 0;) {
-    const Body& b = bodies[k];
-    d.tau(static_cast<Eigen::Index>(k)) = projectOnJoint<S>(b, d.f[k]);
-    if (b.parent >= 0) d.f[static_cast<std::size_t>(b.parent)] += forceToParent(d.liMi[k], d.f[k]);
+    d.tau(static_cast<Eigen::Index>(k)) = d.S_world[k].dot(d.f[k]);
+    if (bodies[k].parent >= 0) d.f[static_cast<std::size_t>(bodies[k].parent)] += d.f[k];
   }
-  massMatrixFromPoses(tree, d);
+  compositeMassMatrix(tree, d);
 }
 
 #define OCTANE_INSTANTIATE_TREE(S)                                                              \

@@ -34,6 +34,7 @@ struct Body {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit joint axis in the body frame
   Inertia<double> inertia;                    ///< in the body frame
   int axis_index = -1;  ///< 0, 1, 2 when axis is exactly X, Y or Z (set by addBody), else -1
+  bool massless = false;  ///< zero inertia (set by addBody / addInertia)
 };
 
 /// A frame fixed on a body (an end-effector, a grasp, a sensor).
@@ -89,6 +90,8 @@ struct TreeData {
   std::vector<Transform<S>> placement;  ///< the tree's placements and inertias in scalar S,
   std::vector<Inertia<S>> inertia;      ///< converted once here rather than on every call
   std::vector<Vec6<S>> S_world;         ///< joint axes as spatial motions at the world origin
+  std::vector<Vec6<S>> v_world;         ///< body twists at the world origin (computeAllTerms)
+  std::vector<Vec6<S>> a_bias_world;    ///< a_bias at the world origin (computeAllTerms)
   MatX<S> M;                       ///< joint-space mass matrix (crba)
   VecX<S> tau;                     ///< joint forces (rnea)
 };
@@ -126,7 +129,9 @@ void rnea(const KinematicTree& tree, TreeData<S>& data, const Eigen::Ref<const V
 template <typename S>
 void crba(const KinematicTree& tree, TreeData<S>& data, const Eigen::Ref<const VecX<S>>& q);
 /// Everything at once, sharing one kinematics pass: what forwardKinematics(q, v) computes, the
-/// bias forces c(q, v) = rnea(q, v, 0) into data.tau and the mass matrix into data.M.
+/// bias forces c(q, v) = rnea(q, v, 0) into data.tau and the mass matrix into data.M. Runs in
+/// world coordinates (Featherstone's spatial vectors at the world origin), so data.f and data.Ic
+/// are world-frame afterwards.
 template <typename S>
 void computeAllTerms(const KinematicTree& tree, TreeData<S>& data,
                      const Eigen::Ref<const VecX<S>>& q, const Eigen::Ref<const VecX<S>>& v);
