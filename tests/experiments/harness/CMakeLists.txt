@@ -6,6 +6,7 @@ octane_add_test(test_experiments_harness
     comparison_table_test.cpp
     config_test.cpp
     experiment_test.cpp
+    recorder_test.cpp
   LIBS octane_experiments)
 target_compile_definitions(test_experiments_harness PRIVATE
   OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
