@@ -19,3 +19,7 @@ octane_add_benchmark(nlp_benchmark SOURCES nlp_benchmark.cpp
 # One plant step, CVODE vs RK4, with and without sensitivities (solvers/sundials, core/rk4).
 octane_add_benchmark(sundials_integrator_benchmark SOURCES sundials_integrator.cpp
   LIBS octane_solvers SMOKE_FILTER "Oscillator/Rk4$")
+
+# Closed-loop harness: runner overhead per 10 s run vs. a cart-pole LQR run on CVODE (experiments/harness).
+octane_add_benchmark(harness_benchmark SOURCES harness_benchmark.cpp
+  LIBS octane_experiments SMOKE_FILTER "BM_RunnerOverhead$")
