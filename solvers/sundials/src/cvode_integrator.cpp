@@ -130,6 +130,10 @@ struct CvodeIntegrator::Impl {
   [[noreturn]] void fail(int flag, double t_reached, double t0, double t1) const;
   void collectStats();
   void warmUp();
+  int ism() const {
+    return settings.sensitivity_method == SensitivityMethod::Staggered ? CV_STAGGERED
+                                                                       : CV_SIMULTANEOUS;
+  }
   /// J_x, J_p at (t, y); reuses the last evaluation when (t, y) did not change, because CVODES
   /// asks for the Newton matrix and the sensitivity right-hand side at the same point.
   void evaluateJacobians(double t, const double* y);
@@ -253,10 +257,7 @@ CvodeIntegrator::Impl::Impl(OdeSystem& sys, const CvodeSettings& s)
       yS.push_back(yS_owned.back().get());
     }
     s_data.leftCols(nx).setIdentity();
-    const int ism =
-        settings.sensitivity_method == SensitivityMethod::Staggered ? CV_STAGGERED
-                                                                    : CV_SIMULTANEOUS;
-    check(CVodeSensInit(mem, ns, ism, &Impl::sensitivityRhs, yS.data()), "CVodeSensInit");
+    check(CVodeSensInit(mem, ns, ism(), &Impl::sensitivityRhs, yS.data()), "CVodeSensInit");
     if (settings.sensitivity_tolerances == SensitivityTolerances::Estimated) {
       check(CVodeSensEEtolerances(mem), "CVodeSensEEtolerances");
     } else {
@@ -284,10 +285,7 @@ void CvodeIntegrator::Impl::warmUp() {
     if (sens && !sensitivities_ready) continue;
     check(CVodeReInit(mem, 0.0, y.get()), "CVodeReInit");
     if (sens) {
-      const int ism = settings.sensitivity_method == SensitivityMethod::Staggered
-                          ? CV_STAGGERED
-                          : CV_SIMULTANEOUS;
-      check(CVodeSensReInit(mem, ism, yS.data()), "CVodeSensReInit");
+      check(CVodeSensReInit(mem, ism(), yS.data()), "CVodeSensReInit");
     } else if (sensitivities_ready) {
       check(CVodeSensToggleOff(mem), "CVodeSensToggleOff");
     }
@@ -496,10 +494,7 @@ void CvodeIntegrator::Impl::run(double t0, double t1, VectorRef x, const VectorC
   void* mem = cvode.get();
   check(CVodeReInit(mem, t0, y.get()), "CVodeReInit");
   if (with_sensitivities) {
-    const int ism =
-        settings.sensitivity_method == SensitivityMethod::Staggered ? CV_STAGGERED
-                                                                    : CV_SIMULTANEOUS;
-    check(CVodeSensReInit(mem, ism, yS.data()), "CVodeSensReInit");
+    check(CVodeSensReInit(mem, ism(), yS.data()), "CVodeSensReInit");
   } else if (sensitivities_ready) {
     check(CVodeSensToggleOff(mem), "CVodeSensToggleOff");
   }

@@ -213,6 +213,30 @@ TEST(Cvodes, LinearSystemSensitivitiesAreMatrixExponential) {
   EXPECT_LT(mixedError(S_p, expected_p), 1e-8) << S_p << "\n" << expected_p;
 }
 
+// np = 0: only the initial-state directions. x' = -2 x gives S_x = exp(-2 T).
+class DecayOde final : public OdeSystem {
+ public:
+  int nx() const override { return 1; }
+  void rhs(double, const VectorCRef& x, const VectorCRef&, VectorRef xdot) override {
+    xdot[0] = -2.0 * x[0];
+  }
+  bool hasJacobians() const override { return true; }
+  void jacobians(double, const VectorCRef&, const VectorCRef&, MatrixRef J_x, MatrixRef) override {
+    J_x(0, 0) = -2.0;
+  }
+};
+
+TEST(Cvodes, NoParametersOnlyStateDirections) {
+  DecayOde ode;
+  CvodeIntegrator cvode(ode);
+  Vector x(1);
+  x << 3.0;
+  Matrix S_x(1, 1), S_p(1, 0);
+  cvode.integrateWithSensitivities(0.0, 1.5, x, Vector(), S_x, S_p);
+  EXPECT_NEAR(x[0], 3.0 * std::exp(-3.0), 1e-9);
+  EXPECT_NEAR(S_x(0, 0), std::exp(-3.0), 1e-9);
+}
+
 TEST(Cvodes, ZeroLengthIntervalIsIdentity) {
   DampedPendulumOde ode;
   CvodeIntegrator cvode(ode);
