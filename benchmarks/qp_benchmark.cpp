@@ -17,12 +17,13 @@ using namespace octane::solvers;
 
 constexpr int kNx = 40, kNu = 20, kNz = 12;
 
-LtvQp paperSizedQp(int N) {
+LtvQp paperSizedQp(int N, bool output_bounds = false) {
   LtvQpDimensions d;
   d.N = N;
   d.nx = kNx;
   d.nu = kNu;
   d.nz = kNz;
+  d.ng = output_bounds ? kNz : 0;
   LtvQp qp(d);
   std::mt19937 gen(42);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
@@ -46,6 +47,12 @@ LtvQp paperSizedQp(int N) {
     s.z_ref = 0.5 * rnd(kNz, 1);
     s.u_lb.setConstant(-0.5);
     s.u_ub.setConstant(0.5);
+    if (output_bounds) {  // |z| <= 0.8 as general rows (contact-wrench limits)
+      s.G = s.Cz;
+      s.H = s.Dz;
+      s.d_lo.setConstant(-0.8);
+      s.d_hi.setConstant(0.8);
+    }
   }
   qp.terminal().Q = 10.0 * Matrix::Identity(kNx, kNx);
   qp.x0() = 2.0 * rnd(kNx, 1);
@@ -67,9 +74,10 @@ void BM_DenseGemm(benchmark::State& state) {
 BENCHMARK(BM_DenseGemm)->Arg(40)->Arg(60);
 
 template <typename Solver>
-void solveBenchmark(benchmark::State& state, bool warm, double tolerance = 1e-9) {
+void solveBenchmark(benchmark::State& state, bool warm, double tolerance = 1e-9,
+                    bool output_bounds = false) {
   const int N = static_cast<int>(state.range(0));
-  LtvQp qp = paperSizedQp(N);
+  LtvQp qp = paperSizedQp(N, output_bounds);
   QpSettings settings;
   settings.warm_start = warm;
   settings.tol_stationarity = tolerance;
@@ -121,6 +129,12 @@ void BM_RiccatiIpmSolveWarmTol6(benchmark::State& state) {
   solveBenchmark<RiccatiIpmSolver>(state, true, 1e-6);
 }
 BENCHMARK(BM_RiccatiIpmSolveWarmTol6)->Arg(20)->Unit(benchmark::kMicrosecond);
+
+// The same with the 12 outputs bounded (general rows).
+void BM_RiccatiIpmSolveOutputBounds(benchmark::State& state) {
+  solveBenchmark<RiccatiIpmSolver>(state, false, 1e-9, true);
+}
+BENCHMARK(BM_RiccatiIpmSolveOutputBounds)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 void BM_SparseKktIpmSolve(benchmark::State& state) { solveBenchmark<SparseKktIpmSolver>(state, false); }
 BENCHMARK(BM_SparseKktIpmSolve)->Arg(5)->Arg(20)->Unit(benchmark::kMicrosecond);
