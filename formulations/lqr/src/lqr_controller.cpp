@@ -8,6 +8,11 @@
 
 namespace octane::formulations {
 
+void LqrSettings::validate() const {
+  dare.validate();
+  requirePositive("LQR settings: equilibrium_tolerance", equilibrium_tolerance);
+}
+
 LqrController::LqrController(const OptimalControlProblem& problem, LqrSettings settings,
                              std::string name)
     : Controller(std::move(name), problem.nx(), problem.nu()),
@@ -22,6 +27,15 @@ LqrController::LqrController(const OptimalControlProblem& problem, LqrSettings s
 
   auto dyn = model.makeWorkspace();
   model.calcDiff(xr, ur, problem.parameters(), *dyn);
+  // A regulator is only meaningful about an equilibrium: with f(x_ref, u_ref) != 0 the
+  // linearisation would silently drop a constant drift.
+  const double drift = dyn->f.lpNorm<Eigen::Infinity>();
+  if (drift > settings.equilibrium_tolerance) {
+    throw Error("LQR '" + this->name() + "': the reference (x_ref(0), u_ref(0)) is not an "
+                "equilibrium of model '" + model.name() + "' (max |f| = " +
+                std::to_string(drift) + ", tolerance " +
+                std::to_string(settings.equilibrium_tolerance) + ")");
+  }
   Ad_.resize(model.nx(), model.nx());
   Bd_.resize(model.nx(), model.nu());
   zeroOrderHold(dyn->fx, dyn->fu, problem.dt(), Ad_, Bd_);

@@ -225,3 +225,22 @@ TEST(LqrController, RefusesAnUnstabilisableProblem) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(LqrController, RefusesAReferenceThatIsNotAnEquilibrium) {
+  const CartPole model;
+  auto problem = cartPoleProblem(model);
+  // Pole tilted by 0.3 rad with no force is not an equilibrium: the pole falls.
+  Vector x_ref = Vector::Zero(4);
+  x_ref[1] = 0.3;
+  problem->setStateReference(x_ref);
+  try {
+    const LqrController lqr(*problem);
+    FAIL() << "a non-equilibrium reference was accepted";
+  } catch (const octane::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not an equilibrium"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

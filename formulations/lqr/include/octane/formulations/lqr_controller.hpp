@@ -16,7 +16,9 @@ struct LqrSettings {
   /// the problem's N stages with the terminal cost's Hessian as P_N (receding horizon).
   bool infinite_horizon = true;
   solvers::DareSettings dare;
-  void validate() const { dare.validate(); }
+  /// Largest |f(x_ref(0), u_ref(0))| accepted as an equilibrium.
+  double equilibrium_tolerance = 1e-9;
+  void validate() const;
 };
 
 class LqrController final : public Controller {
