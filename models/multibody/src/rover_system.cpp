@@ -1,5 +1,7 @@
 #include "octane/models/multibody/rover_system.hpp"
 
+#include "rover_system_impl.hpp"
+
 #include <Eigen/SVD>
 #include <cmath>
 #include <numbers>
@@ -12,20 +14,6 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// Generalised force of u_i on the tree: rover wrench rotated from rover to world axes, torques.
-template <typename S>
-Eigen::Matrix<S, 10, 1> applyB(const S& psi, const Eigen::Ref<const Eigen::Matrix<double, 10, 1>>& u) {
-  using std::cos;
-  using std::sin;
-  const S c = cos(psi);
-  const S s = sin(psi);
-  Eigen::Matrix<S, 10, 1> out;
-  out(0) = c * u(0) - s * u(1);
-  out(1) = s * u(0) + c * u(1);
-  for (int k = 2; k < 10; ++k) out(k) = S(u(k));
-  return out;
-}
-
 Eigen::Matrix<double, 10, 10> matrixB(double psi) {
   Eigen::Matrix<double, 10, 10> B = Eigen::Matrix<double, 10, 10>::Identity();
   B(0, 0) = std::cos(psi);
@@ -33,21 +21,6 @@ Eigen::Matrix<double, 10, 10> matrixB(double psi) {
   B(1, 0) = std::sin(psi);
   B(1, 1) = std::cos(psi);
   return B;
-}
-
-// Classical acceleration of the load (dOmega; CoM acceleration) implied by grasp L's motion.
-template <typename S>
-Vec6<S> loadAccelerationFromGrasp(const RoverSystemTerms<S>& t,
-                                  const Eigen::Ref<const Eigen::Matrix<S, 10, 1>>& qdd_L) {
-  const RoverArmTerms<S>& a = t.arm[0];
-  const Vec6<S> acc = a.J * qdd_L + a.Jdot_qdot;
-  const Vec3<S> w = t.load_twist.template head<3>();
-  const Vec3<S> dw = acc.template head<3>();
-  const Vec3<S> d = a.ee.p - t.load_pose.p;  // from the CoM to grasp L
-  Vec6<S> out;
-  out.template head<3>() = dw;
-  out.template tail<3>() = Vec3<S>(acc.template tail<3>()) - dw.cross(d) - w.cross(w.cross(d));
-  return out;
 }
 
 }  // namespace
@@ -136,101 +109,6 @@ void RoverSystem::solveNominal() {
   }
 }
 
-template <typename S>
-void RoverSystem::evaluateTerms(const Eigen::Ref<const Eigen::Matrix<S, 40, 1>>& y,
-                                RoverSystemTerms<S>& t) const {
-  for (int i = 0; i < 2; ++i) {
-    computeRoverArmTerms<S>(arm(i), t.arm[static_cast<std::size_t>(i)], y.template segment<10>(10 * i),
-                            y.template segment<10>(20 + 10 * i));
-  }
-  const RoverArmTerms<S>& L = t.arm[0];
-  t.load_pose = L.ee * params_.grasp_L.inverse().template cast<S>();
-  const Mat3<S>& R = t.load_pose.R;
-  const Vec3<S> w = L.ee_twist.template head<3>();
-  const Vec3<S> dL = L.ee.p - t.load_pose.p;
-  t.load_twist.template head<3>() = w;
-  t.load_twist.template tail<3>() = Vec3<S>(L.ee_twist.template tail<3>()) - w.cross(dL);
-  const Mat3<S> I_w = R * load_I_com_.cast<S>() * R.transpose();
-  const S m = S(params_.load_mass);
-  t.Mt.setZero();
-  t.Mt.template topLeftCorner<3, 3>() = I_w;
-  t.Mt.template bottomRightCorner<3, 3>() = m * Mat3<S>::Identity();
-  t.Mt_inv.setZero();
-  t.Mt_inv.template topLeftCorner<3, 3>() =
-      R * load_I_com_.inverse().cast<S>() * R.transpose();
-  t.Mt_inv.template bottomRightCorner<3, 3>() = (S(1) / m) * Mat3<S>::Identity();
-  t.bt.template head<3>() = w.cross(Vec3<S>(I_w * w));
-  t.bt.template tail<3>() = Vec3<S>(S(0), S(0), m * S(params_.gravity));
-  for (std::size_t i = 0; i < 2; ++i) {
-    const Transform<double>& g = i == 0 ? params_.grasp_L : params_.grasp_R;
-    const Transform<S> desired = t.load_pose * g.template cast<S>();
-    const Vec3<S> d = desired.p - t.load_pose.p;
-    t.GammaT[i].setIdentity();
-    t.GammaT[i].template bottomLeftCorner<3, 3>() = -skew<S>(d);
-    t.GammaT_dot_twist[i].template head<3>().setZero();
-    t.GammaT_dot_twist[i].template tail<3>() = w.cross(Vec3<S>(w.cross(d)));
-    const RoverArmTerms<S>& a = t.arm[i];
-    t.position_error[i].template head<3>() = rotationLog<S>(Mat3<S>(a.ee.R * desired.R.transpose()));
-    t.position_error[i].template tail<3>() = a.ee.p - desired.p;
-    t.velocity_error[i] = a.ee_twist - t.GammaT[i] * t.load_twist;
-  }
-}
-
-template <typename S>
-void RoverSystem::evaluate(const Eigen::Ref<const Eigen::Matrix<S, 40, 1>>& y,
-                           const Eigen::Ref<const Eigen::Matrix<double, 20, 1>>& u,
-                           RoverSystemTerms<S>& t) const {
-  evaluateTerms<S>(y, t);
-  const S wn = S(params_.stabilisation_frequency);
-  std::array<Eigen::Matrix<S, 10, 1>, 2> a0;
-  Eigen::Matrix<S, 12, 1> rhs;
-  const Vec6<S> a0_t = -(t.Mt_inv * t.bt);
-  for (std::size_t i = 0; i < 2; ++i) {
-    const RoverArmTerms<S>& a = t.arm[i];
-    t.G_llt[i].compute(a.G);
-    if (t.G_llt[i].info() != Eigen::Success) {
-      throw Error("rover system: mass matrix of rover-arm " + arm(static_cast<int>(i)).name() +
-                  " is not positive definite");
-    }
-    t.Ginv_Jt[i] = t.G_llt[i].solve(a.J.transpose());
-    const auto ui = u.template segment<10>(10 * static_cast<Eigen::Index>(i));
-    a0[i] = t.G_llt[i].solve(applyB<S>(y(10 * static_cast<Eigen::Index>(i) + 2), ui) - a.c);
-    // Acceleration-level loop closure with Baumgarte terms: J qdd - GammaT dV = b_c.
-    const Vec6<S> b_c = -a.Jdot_qdot + t.GammaT_dot_twist[i] - S(2) * wn * t.velocity_error[i] -
-                        wn * wn * t.position_error[i];
-    rhs.template segment<6>(6 * static_cast<Eigen::Index>(i)) =
-        a.J * a0[i] - t.GammaT[i] * a0_t - b_c;
-  }
-  for (std::size_t i = 0; i < 2; ++i) {
-    for (std::size_t j = 0; j < 2; ++j) {
-      Mat6<S> block = t.GammaT[i] * t.Mt_inv * t.GammaT[j].transpose();
-      if (i == j) block += t.arm[i].J * t.Ginv_Jt[i];
-      t.schur.template block<6, 6>(6 * static_cast<Eigen::Index>(i),
-                                   6 * static_cast<Eigen::Index>(j)) = block;
-    }
-  }
-  t.schur_llt.compute(t.schur);
-  const auto Ld = t.schur_llt.matrixLLT().diagonal();
-  double dmin = valueOf(Ld(0)), dmax = dmin;
-  for (int k = 1; k < 12; ++k) {
-    dmin = std::min(dmin, valueOf(Ld(k)));
-    dmax = std::max(dmax, valueOf(Ld(k)));
-  }
-  if (t.schur_llt.info() != Eigen::Success || !(dmin * dmin > 1e-12 * dmax * dmax)) {
-    throw Error(
-        "rover system: singular grasp configuration (the loop-closure constraint Jacobian has "
-        "lost rank: both arms are singular along a common load direction)");
-  }
-  t.Q = t.schur_llt.solve(rhs);
-  Vec6<S> load_force = Vec6<S>::Zero();
-  for (std::size_t i = 0; i < 2; ++i) {
-    const auto Qi = t.Q.template segment<6>(6 * static_cast<Eigen::Index>(i));
-    t.qdd.template segment<10>(10 * static_cast<Eigen::Index>(i)) = a0[i] - t.Ginv_Jt[i] * Qi;
-    load_force += t.GammaT[i].transpose() * Qi;
-  }
-  t.load_acc = a0_t + t.Mt_inv * load_force;
-}
-
 void RoverSystem::computeTerms(const VectorCRef& y, RoverSystemData& d) const {
   requireSize("rover system state y", y.size(), kNx);
   requireFinite("rover system state y", y);
@@ -316,7 +194,7 @@ void RoverSystem::loadWrench(const VectorCRef& y, const VectorCRef& qdd, RoverSy
   requireFinite("rover system loadWrench qdd", qdd);
   computeTerms(y, d);
   const Eigen::Matrix<double, 10, 1> qdd_L = qdd.head<10>();
-  const Vec6<double> acc = loadAccelerationFromGrasp<double>(d.terms, qdd_L);
+  const Vec6<double> acc = rover_detail::loadAccelerationFromGrasp<double>(d.terms, qdd_L);
   wrench = d.terms.Mt * acc + d.terms.bt;
 }
 
@@ -332,7 +210,7 @@ void RoverSystem::constraintResiduals(const VectorCRef& y, const VectorCRef& qdd
   position = t.position_error[1];
   velocity = t.velocity_error[1];
   const Eigen::Matrix<double, 10, 1> qdd_L = qdd.head<10>();
-  const Vec6<double> dV = loadAccelerationFromGrasp<double>(t, qdd_L);
+  const Vec6<double> dV = rover_detail::loadAccelerationFromGrasp<double>(t, qdd_L);
   acceleration = t.arm[1].J * qdd.segment<10>(10) + t.arm[1].Jdot_qdot - t.GammaT[1] * dV -
                  t.GammaT_dot_twist[1];
 }
@@ -381,15 +259,10 @@ void RoverSystem::wheelTorques(const VectorCRef& u, VectorRef torques) const {
   }
 }
 
-template void RoverSystem::evaluateTerms<double>(const Eigen::Ref<const Eigen::Matrix<double, 40, 1>>&,
-                                                 RoverSystemTerms<double>&) const;
-template void RoverSystem::evaluateTerms<AutoDiff>(
-    const Eigen::Ref<const Eigen::Matrix<AutoDiff, 40, 1>>&, RoverSystemTerms<AutoDiff>&) const;
+template void RoverSystem::evaluateTerms<double>(
+    const Eigen::Ref<const Eigen::Matrix<double, 40, 1>>&, RoverSystemTerms<double>&) const;
 template void RoverSystem::evaluate<double>(const Eigen::Ref<const Eigen::Matrix<double, 40, 1>>&,
                                             const Eigen::Ref<const Eigen::Matrix<double, 20, 1>>&,
                                             RoverSystemTerms<double>&) const;
-template void RoverSystem::evaluate<AutoDiff>(
-    const Eigen::Ref<const Eigen::Matrix<AutoDiff, 40, 1>>&,
-    const Eigen::Ref<const Eigen::Matrix<double, 20, 1>>&, RoverSystemTerms<AutoDiff>&) const;
 
 }  // namespace octane::models::multibody
