@@ -7,7 +7,9 @@
 #include "config_files.hpp"
 #include "octane/experiments/build_info.hpp"
 #include "octane/experiments/recorder.hpp"
+#include "octane/experiments/simulated_plant.hpp"
 #include "octane/models/cart_pole.hpp"
+#include "octane/testing/allocation_counter.hpp"
 
 namespace octane::experiments {
 namespace {
@@ -62,6 +64,28 @@ TEST(Experiment, TrajectoryFilesAreByteIdenticalAcrossRuns) {
     EXPECT_TRUE(ta == tb) << run;
   }
   EXPECT_TRUE(readFile(a.directory / "comparison.csv").find("LQR soft") != std::string::npos);
+}
+
+/// Counts allocations between onStart and onFinish: exactly the control loop.
+class LoopAllocations final : public RunObserver {
+ public:
+  void onStart(const std::string&, int) override { counter_.reset(); }
+  void onFinish(const RunRecord&) override { allocations = counter_.allocations(); }
+  long allocations = -1;
+
+ private:
+  octane::testing::AllocationCounter counter_;
+};
+
+TEST(Experiment, ProductionLoopWithCvodePlantAndLqrDoesNotAllocate) {
+  TempDir dir("alloc");
+  Experiment e = loadExperiment(dir.write("small.toml", kSmallConfig));
+  SimulatedPlant plant(*e.model.model, e.plant);
+  ClosedLoopRunner runner(plant, *e.controllers[0], *e.reference,
+                          {e.settings.duration, e.settings.dt, e.settings.x0});
+  LoopAllocations loop;
+  runner.run(&loop);
+  EXPECT_EQ(loop.allocations, 0);
 }
 
 TEST(Experiment, CartPoleLqrStabilisesFromAnOffset) {
