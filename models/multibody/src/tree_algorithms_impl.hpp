@@ -119,6 +119,8 @@ void forwardKinematics(const KinematicTree& tree, TreeData<S>& d,
       d.v[i] = motionToChild(d.liMi[i], d.v[p]) + vj;
       d.a_bias[i] = motionToChild(d.liMi[i], d.a_bias[p]) + crossMotion(d.v[i], vj);
     }
+    d.v_world[i] = motionToParent(d.oMi[i], d.v[i]);
+    d.a_bias_world[i] = motionToParent(d.oMi[i], d.a_bias[i]);
   }
 }
 
@@ -151,13 +153,12 @@ template <typename S>
 Vec6<S> frameVelocity(const KinematicTree& tree, const TreeData<S>& d, int frame) {
   const Frame& fr = tree.frames()[static_cast<std::size_t>(frame)];
   const auto bi = static_cast<std::size_t>(fr.body);
-  const Vec6<S>& vb = d.v[bi];
-  const Vec3<S> w = vb.template head<3>();
-  const Vec3<S> pl = fr.placement.p.template cast<S>();
-  const Vec3<S> vp = vb.template tail<3>() + w.cross(pl);
+  const Vec6<S>& vw = d.v_world[bi];  // at the world origin
+  const Vec3<S> pf = d.oMi[bi].apply(fr.placement.p.template cast<S>());
+  const Vec3<S> w = vw.template head<3>();
   Vec6<S> out;
-  out.template head<3>() = d.oMi[bi].R * w;
-  out.template tail<3>() = d.oMi[bi].R * vp;
+  out.template head<3>() = w;
+  out.template tail<3>() = Vec3<S>(vw.template tail<3>()) + w.cross(pf);
   return out;
 }
 
@@ -165,17 +166,16 @@ template <typename S>
 Vec6<S> frameJdotQdot(const KinematicTree& tree, const TreeData<S>& d, int frame) {
   const Frame& fr = tree.frames()[static_cast<std::size_t>(frame)];
   const auto bi = static_cast<std::size_t>(fr.body);
-  const Vec6<S>& vb = d.v[bi];
-  const Vec6<S>& ab = d.a_bias[bi];
-  const Vec3<S> w = vb.template head<3>();
-  const Vec3<S> alpha = ab.template head<3>();
-  const Vec3<S> pl = fr.placement.p.template cast<S>();
-  const Vec3<S> vp = vb.template tail<3>() + w.cross(pl);
+  const Vec6<S>& vw = d.v_world[bi];
+  const Vec6<S>& aw = d.a_bias_world[bi];
+  const Vec3<S> pf = d.oMi[bi].apply(fr.placement.p.template cast<S>());
+  const Vec3<S> w = vw.template head<3>();
+  const Vec3<S> alpha = aw.template head<3>();
+  const Vec3<S> vp = Vec3<S>(vw.template tail<3>()) + w.cross(pf);
   // Spatial acceleration moved to the frame point, plus w x v: the classical acceleration.
-  const Vec3<S> acc = ab.template tail<3>() + alpha.cross(pl) + w.cross(vp);
   Vec6<S> out;
-  out.template head<3>() = d.oMi[bi].R * alpha;
-  out.template tail<3>() = d.oMi[bi].R * acc;
+  out.template head<3>() = alpha;
+  out.template tail<3>() = Vec3<S>(aw.template tail<3>()) + alpha.cross(pf) + w.cross(vp);
   return out;
 }
 
@@ -289,11 +289,6 @@ void computeAllTerms(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref
       d.f[i] = I.apply(Vec6<S>(d.a_bias_world[i] + up)) +
                crossForce(d.v_world[i], I.apply(d.v_world[i]));
     }
-    // Body-frame twist and bias acceleration, as forwardKinematics leaves them for the frame
-    // functions.
-    const Transform<S>& X = d.oMi[i];
-    d.v[i] = motionToChild(X, d.v_world[i]);
-    d.a_bias[i] = motionToChild(X, d.a_bias_world[i]);
   }
   for (std::size_t k = bodies.size(); k-- > 0;) {
     d.tau(static_cast<Eigen::Index>(k)) = d.S_world[k].dot(d.f[k]);

@@ -82,16 +82,16 @@ struct TreeData {
 
   std::vector<Transform<S>> liMi;  ///< body i in its parent
   std::vector<Transform<S>> oMi;   ///< body i in the world
-  std::vector<Vec6<S>> v;          ///< body twists (body frame)
-  std::vector<Vec6<S>> a_bias;     ///< body accelerations at qddot = 0, no gravity (body frame)
+  std::vector<Vec6<S>> v;          ///< body twists (body frame; forwardKinematics only)
+  std::vector<Vec6<S>> a_bias;     ///< accelerations at qddot = 0, no gravity (body frame; ditto)
   std::vector<Vec6<S>> a;          ///< RNEA accelerations (body frame, gravity included)
   std::vector<Vec6<S>> f;          ///< RNEA body forces (body frame)
   std::vector<Inertia<S>> Ic;      ///< composite inertias (world frame, after crba)
   std::vector<Transform<S>> placement;  ///< the tree's placements and inertias in scalar S,
   std::vector<Inertia<S>> inertia;      ///< converted once here rather than on every call
   std::vector<Vec6<S>> S_world;         ///< joint axes as spatial motions at the world origin
-  std::vector<Vec6<S>> v_world;         ///< body twists at the world origin (computeAllTerms)
-  std::vector<Vec6<S>> a_bias_world;    ///< a_bias at the world origin (computeAllTerms)
+  std::vector<Vec6<S>> v_world;         ///< body twists at the world origin
+  std::vector<Vec6<S>> a_bias_world;    ///< a_bias at the world origin
   MatX<S> M;                       ///< joint-space mass matrix (crba)
   VecX<S> tau;                     ///< joint forces (rnea)
 };
@@ -130,8 +130,8 @@ template <typename S>
 void crba(const KinematicTree& tree, TreeData<S>& data, const Eigen::Ref<const VecX<S>>& q);
 /// Everything at once, sharing one kinematics pass: what forwardKinematics(q, v) computes, the
 /// bias forces c(q, v) = rnea(q, v, 0) into data.tau and the mass matrix into data.M. Runs in
-/// world coordinates (Featherstone's spatial vectors at the world origin), so data.f and data.Ic
-/// are world-frame afterwards.
+/// world coordinates (Featherstone's spatial vectors at the world origin): data.f, data.Ic,
+/// v_world, a_bias_world are filled, the body-frame data.v, data.a_bias are not.
 template <typename S>
 void computeAllTerms(const KinematicTree& tree, TreeData<S>& data,
                      const Eigen::Ref<const VecX<S>>& q, const Eigen::Ref<const VecX<S>>& v);
