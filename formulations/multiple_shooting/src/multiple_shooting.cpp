@@ -61,6 +61,10 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
 };
 
 void MultipleShootingSettings::validate() const {
+  if (integrator != ShootingIntegrator::Rk4 && integrator != ShootingIntegrator::Cvodes) {
+    throw Error("MultipleShootingSettings.integrator: expected Rk4 or Cvodes");
+  }
+  if (integrator == ShootingIntegrator::Cvodes) cvodes.validate();
   if (substeps < 1) {
     throw Error("MultipleShootingSettings.substeps: expected an integer >= 1, got " +
                 std::to_string(substeps));
@@ -134,9 +138,13 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
   for (const PathTerm& t : path_terms_) constraint_data_.push_back(t.term->makeWorkspace());
 
   ode_ = std::make_unique<ShootingOde>(ocp.dynamics(), ocp.parameters(), settings_.free_final_time);
-  Rk4Settings rk4_settings;
-  rk4_settings.substeps = settings_.substeps;
-  rk4_ = std::make_unique<Rk4Integrator>(*ode_, rk4_settings);
+  if (settings_.integrator == ShootingIntegrator::Cvodes) {
+    cvode_ = std::make_unique<solvers::CvodeIntegrator>(*ode_, settings_.cvodes);
+  } else {
+    Rk4Settings rk4_settings;
+    rk4_settings.substeps = settings_.substeps;
+    rk4_ = std::make_unique<Rk4Integrator>(*ode_, rk4_settings);
+  }
   stage_data_ = ocp.stageCost().makeWorkspace();
   terminal_data_ = ocp.terminalCost().makeWorkspace();
   zero_u_ = Vector::Zero(nu_);
@@ -323,7 +331,7 @@ void MultipleShootingNlp::setInitialGuessBySimulation(const MatrixCRef& U, doubl
     x_work_ = X.col(k);
     p_work_.head(nu_) = U.col(k);
     if (settings_.free_final_time) p_work_[nu_] = T;
-    rk4_->integrate(0.0, intervalEnd(), x_work_, p_work_);
+    flow(x_work_, p_work_);
     X.col(k + 1) = x_work_;
   }
   setInitialTrajectory(X, U, T);
@@ -373,13 +381,30 @@ void MultipleShootingNlp::doNewPoint(const VectorCRef&) {
   sensitivities_valid_ = false;
 }
 
+void MultipleShootingNlp::flow(VectorRef x, const VectorCRef& p) {
+  if (cvode_) {
+    cvode_->integrate(0.0, intervalEnd(), x, p);
+  } else {
+    rk4_->integrate(0.0, intervalEnd(), x, p);
+  }
+}
+
+void MultipleShootingNlp::flowWithSensitivities(VectorRef x, const VectorCRef& p, MatrixRef S_x,
+                                                MatrixRef S_p) {
+  if (cvode_) {
+    cvode_->integrateWithSensitivities(0.0, intervalEnd(), x, p, S_x, S_p);
+  } else {
+    rk4_->integrateWithSensitivities(0.0, intervalEnd(), x, p, S_x, S_p);
+  }
+}
+
 void MultipleShootingNlp::integrateValues(const VectorCRef& z) {
   const auto t0 = Clock::now();
   for (int k = 0; k < N_; ++k) {
     x_work_ = z.segment(stateIndex(k), nx_);
     p_work_.head(nu_) = z.segment(inputIndex(k), nu_);
     if (settings_.free_final_time) p_work_[nu_] = z[finalTimeIndex()];
-    rk4_->integrate(0.0, intervalEnd(), x_work_, p_work_);
+    flow(x_work_, p_work_);
     phi_.col(k) = x_work_;
   }
   values_valid_ = true;
@@ -392,8 +417,8 @@ void MultipleShootingNlp::integrateSensitivities(const VectorCRef& z) {
     x_work_ = z.segment(stateIndex(k), nx_);
     p_work_.head(nu_) = z.segment(inputIndex(k), nu_);
     if (settings_.free_final_time) p_work_[nu_] = z[finalTimeIndex()];
-    rk4_->integrateWithSensitivities(0.0, intervalEnd(), x_work_, p_work_,
-                                     S_x_.middleCols(k * nx_, nx_), S_p_.middleCols(k * np_, np_));
+    flowWithSensitivities(x_work_, p_work_, S_x_.middleCols(k * nx_, nx_),
+                          S_p_.middleCols(k * np_, np_));
     phi_.col(k) = x_work_;
   }
   values_valid_ = true;
@@ -484,7 +509,7 @@ void MultipleShootingNlp::doJacobianValues(const VectorCRef& z, VectorRef v) {
 void MultipleShootingNlp::intervalAdjoint(const VectorCRef& w, const VectorCRef& mu, VectorRef G) {
   x_work_ = w.head(nx_);
   p_work_ = w.tail(np_);
-  rk4_->integrateWithSensitivities(0.0, intervalEnd(), x_work_, p_work_, S_x_work_, S_p_work_);
+  flowWithSensitivities(x_work_, p_work_, S_x_work_, S_p_work_);
   G.head(nx_).noalias() = S_x_work_.transpose() * mu;
   G.tail(np_).noalias() = S_p_work_.transpose() * mu;
 }

@@ -13,7 +13,7 @@
 #include "octane/models/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/testing/allocation_counter.hpp"
-#include "validation_models.hpp"
+#include "octane/models/validation_problems.hpp"
 
 namespace {
 
@@ -22,8 +22,6 @@ using octane::SolveStatus;
 using octane::Vector;
 using octane::formulations::MultipleShootingNlp;
 using octane::formulations::MultipleShootingSettings;
-using octane::testing::GoddardRocket;
-using octane::testing::RobotArm;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -106,6 +104,67 @@ TEST(MultipleShootingNlp, EvaluationsDoNotAllocate) {
   EXPECT_EQ(count.allocations(), 0);
 }
 
+// CVODES at tight tolerances: its sensitivities are those of the true flow, so the NLP's values,
+// Jacobian and Hessian agree with central differences to the integrator's accuracy (a larger
+// difference step than the default keeps the integration error out of the quotient).
+MultipleShootingSettings cvodesSettings(bool free_time) {
+  MultipleShootingSettings settings;
+  settings.integrator = octane::formulations::ShootingIntegrator::Cvodes;
+  settings.free_final_time = free_time;
+  settings.initial_final_time = 0.9;
+  settings.cvodes.rtol = 1e-12;
+  settings.cvodes.atol = 1e-12;
+  settings.cvodes.method = octane::solvers::CvodeMethod::Adams;
+  return settings;
+}
+
+TEST(MultipleShootingNlp, CvodesJacobianAndHessianMatchFiniteDifferences) {
+  for (bool free_time : {false, true}) {
+    CartPoleSetup s;
+    MultipleShootingNlp nlp(s.ocp, cvodesSettings(free_time));
+    Eigen::VectorXd z = 0.5 * Vector::Random(nlp.n());
+    if (free_time) z[nlp.finalTimeIndex()] = 0.9;
+    const Vector lambda = Vector::Random(nlp.m());
+    octane::FiniteDifferenceSettings fd;
+    fd.relative_step = 1e-4;
+    fd.tolerance = 1e-4;
+    const auto check = octane::checkDerivatives(nlp, z, lambda, fd);
+    EXPECT_TRUE(check.passed) << (free_time ? "free time: " : "fixed time: ") << check.worst;
+    EXPECT_LT(check.max_error, 1e-4);
+  }
+}
+
+TEST(MultipleShootingNlp, CvodesEvaluationsDoNotAllocate) {
+  CartPoleSetup s;
+  MultipleShootingNlp nlp(s.ocp, cvodesSettings(true));
+  Vector z = 0.5 * Vector::Random(nlp.n());
+  z[nlp.finalTimeIndex()] = 1.0;
+  Vector grad(nlp.n()), g(nlp.m()), jac(nlp.jacobianPattern().nnz());
+  Vector hess(nlp.hessianPattern().nnz()), lambda = Vector::Random(nlp.m());
+  nlp.objective(z);
+  nlp.constraints(z, g);
+  nlp.jacobianValues(z, jac);
+  nlp.hessianValues(z, 1.0, lambda, hess);
+  octane::testing::AllocationCounter count;
+  for (int k = 0; k < 3; ++k) {
+    z[0] += 0.01;
+    nlp.objective(z);
+    nlp.gradient(z, grad);
+    nlp.constraints(z, g);
+    nlp.jacobianValues(z, jac);
+    nlp.hessianValues(z, 1.0, lambda, hess);
+  }
+  EXPECT_EQ(count.allocations(), 0);
+}
+
+TEST(MultipleShootingNlp, RejectsBadCvodesSettings) {
+  CartPoleSetup s;
+  MultipleShootingSettings bad = cvodesSettings(false);
+  bad.cvodes.rtol = -1.0;
+  EXPECT_NE(messageOf([&] { MultipleShootingNlp nlp(s.ocp, bad); }).find("rtol"),
+            std::string::npos);
+}
+
 TEST(MultipleShootingNlp, NamesBoundsAndLayout) {
   CartPoleSetup s;
   MultipleShootingNlp nlp(s.ocp);
@@ -152,44 +211,34 @@ TEST(MultipleShootingNlp, RejectsBadInput) {
             std::string::npos);
 }
 
-// --- COPS Goddard rocket: maximise the final height, free final time ---------------------------
-double solveGoddard(int N, int* iterations = nullptr) {
-  GoddardRocket model;
-  octane::OptimalControlProblem ocp(model, N, 1.0 / N);
-  ocp.addStageConstraint(std::make_unique<octane::InputBounds>(
-      "thrust", 3, Vector::Constant(1, 0.0), Vector::Constant(1, GoddardRocket::T_max)));
-  ocp.addStageConstraint(std::make_unique<octane::StateBounds>(
-      "state bounds", Eigen::Vector3d(GoddardRocket::h0, 0.0, GoddardRocket::m_f),
-      Eigen::Vector3d(kInf, kInf, GoddardRocket::m0), 1));
-  ocp.addTerminalConstraint(std::make_unique<octane::StateBounds>(
-      "final mass", Eigen::Vector3d(-kInf, -kInf, GoddardRocket::m_f),
-      Eigen::Vector3d(kInf, kInf, GoddardRocket::m_f), 1));
-  ocp.addTerminalCost(std::make_unique<octane::testing::LinearStateCost>(
-      "final height", Eigen::Vector3d(-1.0, 0.0, 0.0), 1));
-  MultipleShootingSettings settings;
+// --- COPS validation problems (octane/models/validation_problems.hpp) --------------------------
+// Solves a validation problem by multiple shooting with Ipopt; returns h_f or t_f.
+double solveValidation(const octane::models::ValidationProblem& problem,
+                       const MultipleShootingSettings& base = MultipleShootingSettings{},
+                       double tolerance = 1e-8) {
+  MultipleShootingSettings settings = base;
   settings.free_final_time = true;
-  settings.final_time_weight = 0.0;
-  settings.min_final_time = 0.01;
-  settings.max_final_time = 1.0;
-  settings.initial_final_time = 1.0;
-  MultipleShootingNlp nlp(ocp, settings);
-  nlp.setInitialState(Eigen::Vector3d(GoddardRocket::h0, GoddardRocket::v0, GoddardRocket::m0));
-  // COPS's initial estimate: h = 1, v = tau (1 - tau), linear mass, half thrust, t_f = 1.
-  Matrix X(3, N + 1);
-  for (int k = 0; k <= N; ++k) {
-    const double tau = static_cast<double>(k) / N;
-    X.col(k) << 1.0, tau * (1.0 - tau), (GoddardRocket::m_f - GoddardRocket::m0) * tau + GoddardRocket::m0;
-  }
-  nlp.setInitialTrajectory(X, Matrix::Constant(1, N, GoddardRocket::T_max / 2.0), 1.0);
+  settings.final_time_weight = problem.final_time_weight;
+  settings.min_final_time = problem.min_final_time;
+  settings.max_final_time = problem.max_final_time;
+  settings.initial_final_time = problem.T_guess;
+  MultipleShootingNlp nlp(*problem.ocp, settings);
+  nlp.setInitialState(problem.x0);
+  nlp.setInitialTrajectory(problem.X_guess, problem.U_guess, problem.T_guess);
   octane::solvers::IpoptSettings ipopt_settings;
-  ipopt_settings.tolerance = 1e-8;
+  ipopt_settings.tolerance = tolerance;
   octane::solvers::IpoptSolver ipopt(ipopt_settings);
   const auto r = ipopt.solve(nlp);
+  const int N = nlp.horizon();
   EXPECT_EQ(r.status, SolveStatus::Success) << "N = " << N << ": " << r.solver_status;
-  std::cout << "[" << model.name() << "] N = " << N << ": " << r.iterations << " iterations, "
-            << r.timing.total << " s (integration " << r.timing.integration << " s)\n";
-  if (iterations != nullptr) *iterations = r.iterations;
-  return -r.objective;
+  std::cout << "[" << problem.model->name() << "] N = " << N << ": " << r.iterations
+            << " iterations, " << r.timing.total << " s (integration " << r.timing.integration
+            << " s)\n";
+  return problem.reportedValue(r.objective, nlp.finalTime(r.x));
+}
+
+double solveGoddard(int N, const MultipleShootingSettings& base = MultipleShootingSettings{}) {
+  return solveValidation(octane::models::goddardRocketProblem(N), base);
 }
 
 TEST(MultipleShootingValidation, GoddardRocketFinalHeight) {
@@ -203,45 +252,26 @@ TEST(MultipleShootingValidation, GoddardRocketFinalHeight) {
   std::cout << "[goddard] h_f(N=100) = " << h100 << ", h_f(N=200) = " << h200 << "\n";
 }
 
+// The same transcription with CVODES per interval: RK4 with 4 substeps is accurate to ~1e-8 at
+// N = 50 here, CVODES to its tolerance, so both optima agree far below the discretisation error.
+TEST(MultipleShootingValidation, GoddardCvodesAgreesWithRk4) {
+  MultipleShootingSettings rk4;
+  rk4.substeps = 4;
+  MultipleShootingSettings cvodes;
+  cvodes.integrator = octane::formulations::ShootingIntegrator::Cvodes;
+  cvodes.cvodes.rtol = 1e-10;
+  cvodes.cvodes.atol = 1e-12;
+  cvodes.cvodes.method = octane::solvers::CvodeMethod::Adams;
+  const double h_rk4 = solveGoddard(50, rk4);
+  const double h_cvodes = solveGoddard(50, cvodes);
+  std::cout.precision(10);
+  std::cout << "[goddard N=50] h_f RK4x4 = " << h_rk4 << ", CVODES = " << h_cvodes << "\n";
+  EXPECT_NEAR(h_cvodes, h_rk4, 1e-6 * h_rk4);
+}
+
 // --- COPS robot arm: minimum time --------------------------------------------------------------
-double solveRobotArm(int N, int* iterations = nullptr) {
-  RobotArm model;
-  const double pi = std::numbers::pi;
-  octane::OptimalControlProblem ocp(model, N, 1.0 / N);
-  ocp.addStageConstraint(std::make_unique<octane::InputBounds>("torque", 6, Vector::Constant(3, -1.0),
-                                                               Vector::Constant(3, 1.0)));
-  Vector lo(6), hi(6);
-  lo << 0.0, -pi, 0.0, -kInf, -kInf, -kInf;
-  hi << RobotArm::L, pi, pi, kInf, kInf, kInf;
-  ocp.addStageConstraint(std::make_unique<octane::StateBounds>("arm bounds", lo, hi, 3));
-  Vector xf(6);
-  xf << 4.5, 2.0 * pi / 3.0, pi / 4.0, 0.0, 0.0, 0.0;
-  ocp.addTerminalConstraint(std::make_unique<octane::StateBounds>("final state", xf, xf, 3));
-  // Minimum time is the whole objective (final_time_weight); the OCP still wants a cost term.
-  ocp.addStageCost(std::make_unique<octane::QuadraticInputCost>("none", 6, Matrix::Zero(3, 3)));
-  MultipleShootingSettings settings;
-  settings.free_final_time = true;
-  settings.min_final_time = 0.1;
-  settings.max_final_time = 50.0;
-  settings.initial_final_time = 1.0;
-  MultipleShootingNlp nlp(ocp, settings);
-  Vector x0(6);
-  x0 << 4.5, 0.0, pi / 4.0, 0.0, 0.0, 0.0;
-  nlp.setInitialState(x0);
-  // COPS's initial estimate: theta = 2 pi / 3 tau^2, everything else at its boundary value.
-  Matrix X = x0.replicate(1, N + 1);
-  for (int k = 0; k <= N; ++k) {
-    const double tau = static_cast<double>(k) / N;
-    X(1, k) = 2.0 * pi / 3.0 * tau * tau;
-  }
-  nlp.setInitialTrajectory(X, Matrix::Zero(3, N), 1.0);
-  octane::solvers::IpoptSolver ipopt;
-  const auto r = ipopt.solve(nlp);
-  EXPECT_EQ(r.status, SolveStatus::Success) << "N = " << N << ": " << r.solver_status;
-  std::cout << "[" << model.name() << "] N = " << N << ": " << r.iterations << " iterations, "
-            << r.timing.total << " s (integration " << r.timing.integration << " s)\n";
-  if (iterations != nullptr) *iterations = r.iterations;
-  return r.objective;
+double solveRobotArm(int N) {
+  return solveValidation(octane::models::robotArmProblem(N), MultipleShootingSettings{}, 1e-8);
 }
 
 TEST(MultipleShootingValidation, RobotArmMinimumTime) {
@@ -252,18 +282,6 @@ TEST(MultipleShootingValidation, RobotArmMinimumTime) {
   EXPECT_LE(std::abs(t200 - kPublished), std::abs(t50 - kPublished) + 1e-6);
   std::cout.precision(8);
   std::cout << "[robot arm] t_f(N=50) = " << t50 << ", t_f(N=200) = " << t200 << "\n";
-}
-
-TEST(MultipleShootingValidation, ModelsPassTheDerivativeCheck) {
-  GoddardRocket goddard;
-  const auto a = octane::checkDerivatives(goddard, Eigen::Vector3d(1.01, 0.1, 0.8),
-                                          Vector::Constant(1, 2.0), Vector());
-  EXPECT_TRUE(a.passed) << a.worst;
-  RobotArm arm;
-  Vector x(6);
-  x << 4.0, 0.3, 0.9, 0.1, -0.2, 0.3;
-  const auto b = octane::checkDerivatives(arm, x, Eigen::Vector3d(0.5, -0.3, 0.8), Vector());
-  EXPECT_TRUE(b.passed) << b.worst;
 }
 
 }  // namespace

@@ -4,8 +4,10 @@
 ///
 ///   z = (x_0, u_0, x_1, u_1, ..., x_{N-1}, u_{N-1}, x_N [, T]),
 ///
-/// with the input held over each interval and each interval integrated by RK4 with exact
-/// sensitivities of the discrete map (octane/core/rk4.hpp). Constraints, per node k < N:
+/// with the input held over each interval and each interval integrated either by RK4 with exact
+/// sensitivities of the discrete map (octane/core/rk4.hpp, the default) or by SUNDIALS CVODES
+/// with forward sensitivities (octane/solvers/sundials/cvode_integrator.hpp), with the
+/// integrator parameters p = (u_k [, T]); MultipleShootingSettings::integrator chooses. Constraints, per node k < N:
 /// the OCP's general stage constraints at (x_k, u_k), then continuity
 /// x_{k+1} - Phi(x_k, u_k [, T]) = 0; after the last node, the general terminal constraints at x_N.
 /// StateBounds and InputBounds terms become hard variable bounds (state bounds on x_1..x_N, since
@@ -37,11 +39,23 @@
 #include "octane/core/nlp.hpp"
 #include "octane/core/problem.hpp"
 #include "octane/core/rk4.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace octane::formulations {
 
+/// How each shooting interval is integrated.
+enum class ShootingIntegrator {
+  Rk4,     ///< fixed-step RK4, MultipleShootingSettings::substeps steps; exact discrete sensitivities
+  Cvodes,  ///< adaptive SUNDIALS CVODES with forward sensitivities (MultipleShootingSettings::cvodes)
+};
+
 struct MultipleShootingSettings {
+  ShootingIntegrator integrator = ShootingIntegrator::Rk4;
   int substeps = 1;                  ///< RK4 steps per shooting interval (>= 1)
+  /// CVODES settings when integrator == Cvodes (tolerances rtol/atol, method, step limits).
+  /// The finite-difference Hessian differentiates these sensitivities, so keep rtol well below
+  /// hessian_step (the defaults 1e-10 vs 1e-5 do).
+  solvers::CvodeSettings cvodes;
   bool free_final_time = false;      ///< make T a variable (time scaling)
   double final_time_weight = 1.0;    ///< objective weight of T when free (>= 0)
   double min_final_time = 1e-3;      ///< bounds of T when free (0 < min <= max)
@@ -114,6 +128,10 @@ class MultipleShootingNlp final : public NlpProblem {
   static int countVariables(const OptimalControlProblem& ocp, const MultipleShootingSettings& s);
   static int countConstraints(const OptimalControlProblem& ocp);
   void buildBoundsAndPattern();
+  /// x(0) -> x(end) of one interval with parameters p, by the chosen integrator (the single
+  /// place that knows which one).
+  void flow(VectorRef x, const VectorCRef& p);
+  void flowWithSensitivities(VectorRef x, const VectorCRef& p, MatrixRef S_x, MatrixRef S_p);
   void integrateValues(const VectorCRef& z);
   void integrateSensitivities(const VectorCRef& z);
   double intervalEnd() const;
@@ -134,7 +152,8 @@ class MultipleShootingNlp final : public NlpProblem {
   int jac_node_;  // Jacobian entries per node block
   std::vector<PathTerm> path_terms_;
   std::unique_ptr<ShootingOde> ode_;
-  std::unique_ptr<Rk4Integrator> rk4_;
+  std::unique_ptr<Rk4Integrator> rk4_;               // integrator == Rk4
+  std::unique_ptr<solvers::CvodeIntegrator> cvode_;  // integrator == Cvodes
   std::unique_ptr<CostData> stage_data_;
   std::unique_ptr<CostData> terminal_data_;
   std::vector<std::unique_ptr<ConstraintData>> constraint_data_;
