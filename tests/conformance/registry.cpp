@@ -21,7 +21,9 @@
 
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
+#include "octane/models/goddard_rocket.hpp"
 #include "octane/models/multibody/rover_system.hpp"
+#include "octane/models/robot_arm.hpp"
 
 namespace octane::conformance {
 
@@ -131,6 +133,27 @@ Instance roverSystem() {
   return instance;
 }
 
+// The Goddard rocket is only defined for h > 0, m > 0, and its drag decays like exp(-500 (h - 1)):
+// sample where the validation problem lives (h in [1, 1.04], |v| <= 0.2, m in [0.6, 1]).
+Instance goddardRocket() {
+  Instance instance = withRandomSamples(std::make_unique<models::GoddardRocket>(), 4, 1.0);
+  for (auto& s : instance.samples) {
+    s.x = Vector(Eigen::Vector3d(1.02 + 0.02 * s.x[0], 0.2 * s.x[1], 0.8 + 0.2 * s.x[2]));
+    s.u = Vector::Constant(1, 1.75 + 1.75 * s.u[0]);
+  }
+  return instance;
+}
+
+// The robot arm is singular at sin(phi) = 0: keep phi in [pi/2 - 1, pi/2 + 1] and rho in [0.5, 4.5].
+Instance robotArm() {
+  Instance instance = withRandomSamples(std::make_unique<models::RobotArm>());
+  for (auto& s : instance.samples) {
+    s.x[0] = 2.5 + s.x[0];
+    s.x[2] = 1.5707963267948966 + 0.5 * s.x[2];
+  }
+  return instance;
+}
+
 }  // namespace
 
 const std::vector<ConformanceCase>& conformanceCases() {
@@ -140,6 +163,8 @@ const std::vector<ConformanceCase>& conformanceCases() {
        .make = [] { return withRandomSamples(std::make_unique<models::DoubleIntegrator>(2.5)); }},
       {.name = "CartPole", .tolerance = kSmoothTolerance, .make = cartPole},
       {.name = "RoverSystem", .tolerance = kSmoothTolerance, .make = roverSystem},
+      {.name = "GoddardRocket", .tolerance = kSmoothTolerance, .make = goddardRocket},
+      {.name = "RobotArm", .tolerance = kSmoothTolerance, .make = robotArm},
       {.name = "QuadraticStateCost",
        .tolerance = kPolynomialTolerance,
        .make = [] {

@@ -1,2 +1,3 @@
 add_subdirectory(simple)
 add_subdirectory(multibody)
+add_subdirectory(validation)

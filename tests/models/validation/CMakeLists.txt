@@ -1,0 +1,1 @@
+octane_add_test(test_models_validation SOURCES validation_models_test.cpp LIBS octane_models)
