@@ -8,6 +8,7 @@ endif()
 
 option(OCTANE_BUILD_TESTS "Build the test suite" ON)
 option(OCTANE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(OCTANE_BUILD_EXAMPLES "Build the example drivers in examples/" ON)
 option(OCTANE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 
 include(GNUInstallDirs)
@@ -19,6 +20,9 @@ add_subdirectory(models)
 add_subdirectory(solvers)
 add_subdirectory(formulations)
 add_subdirectory(experiments)
+if(OCTANE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
 
 # Umbrella target: everything a driver needs.
 add_library(octane INTERFACE)

@@ -1,0 +1,21 @@
+# Example drivers, built against the in-tree targets (examples/external_driver is not part of
+# this: tests/install builds it against the installed package). Each has a CTest smoke run at its
+# smallest setting so that it cannot rot.
+foreach(example goddard_rocket robot_arm cartpole_swingup)
+  add_executable(example_${example} ${example}/main.cpp)
+  set_target_properties(example_${example} PROPERTIES OUTPUT_NAME ${example})
+  target_link_libraries(example_${example} PRIVATE octane_formulations octane_models
+    octane_experiments CLI11::CLI11)
+  octane_set_warnings(example_${example})
+endforeach()
+
+if(OCTANE_BUILD_TESTS)
+  enable_testing()  # the top level enables testing only after this directory
+  add_test(NAME example_goddard_rocket_smoke
+           COMMAND example_goddard_rocket --intervals 20,40)
+  add_test(NAME example_robot_arm_smoke COMMAND example_robot_arm --intervals 20,40)
+  add_test(NAME example_cartpole_swingup_smoke
+           COMMAND example_cartpole_swingup --intervals 40 --mpc-horizon 20 --duration 0.5)
+  set_tests_properties(example_goddard_rocket_smoke example_robot_arm_smoke
+                       example_cartpole_swingup_smoke PROPERTIES TIMEOUT 120 LABELS example)
+endif()
