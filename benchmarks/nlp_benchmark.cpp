@@ -1,6 +1,7 @@
 // NLP solves by multiple shooting + Ipopt: time split of a solve (integration and sensitivities,
 // other function evaluations, Ipopt's own work), and warm-started MPC samples against cold ones
-// on the same sequence of measured states, in one run.
+// on the same sequence of measured states, in one run; each with the intervals integrated by RK4
+// (2 substeps, the baseline) and by CVODES with forward sensitivities (the exact-NMPC reference).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -54,7 +55,21 @@ std::vector<Vector> swingUpStates(int N, int samples) {
   return states;
 }
 
-void runMpc(benchmark::State& state, bool warm) {
+enum class Integrator { Rk4, Cvodes };
+
+octane::formulations::MultipleShootingSettings shootingSettings(Integrator integrator) {
+  octane::formulations::MultipleShootingSettings s;
+  s.substeps = 2;
+  if (integrator == Integrator::Cvodes) {
+    s.integrator = octane::formulations::ShootingIntegrator::Cvodes;
+    s.cvodes.method = octane::solvers::CvodeMethod::Adams;
+    s.cvodes.rtol = 1e-8;
+    s.cvodes.atol = 1e-10;
+  }
+  return s;
+}
+
+void runMpc(benchmark::State& state, bool warm, Integrator integrator = Integrator::Rk4) {
   const int N = static_cast<int>(state.range(0));
   const int samples = 40;
   static std::vector<Vector> states;
@@ -66,7 +81,7 @@ void runMpc(benchmark::State& state, bool warm) {
   octane::models::CartPole model;
   auto ocp = cartPoleMpcProblem(model, N);
   octane::formulations::MultipleShootingMpcSettings s;
-  s.shooting.substeps = 2;
+  s.shooting = shootingSettings(integrator);
   s.warm_start = warm;
   octane::formulations::MultipleShootingController mpc(*ocp, s);
   octane::ConstantReference ref(Vector::Zero(4), Vector::Zero(1));
@@ -101,8 +116,12 @@ void runMpc(benchmark::State& state, bool warm) {
 
 void BM_MpcCold(benchmark::State& state) { runMpc(state, false); }
 void BM_MpcWarm(benchmark::State& state) { runMpc(state, true); }
+void BM_MpcColdCvodes(benchmark::State& state) { runMpc(state, false, Integrator::Cvodes); }
+void BM_MpcWarmCvodes(benchmark::State& state) { runMpc(state, true, Integrator::Cvodes); }
 BENCHMARK(BM_MpcCold)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MpcWarm)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MpcColdCvodes)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MpcWarmCvodes)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
