@@ -23,8 +23,9 @@ Controller::Controller(std::string name, int nx, int nu) : name_(std::move(name)
 }
 
 void Controller::reset(double t0, const VectorCRef& x0) {
-  requireSize("controller '" + name_ + "' initial state", x0.size(), nx_);
-  requireFinite("controller '" + name_ + "' initial state", x0);
+  // Messages are built only on failure, so a reset between runs does not allocate.
+  if (x0.size() != nx_) requireSize("controller '" + name_ + "' initial state", x0.size(), nx_);
+  if (!x0.allFinite()) requireFinite("controller '" + name_ + "' initial state", x0);
   doReset(t0, x0);
 }
 
