@@ -17,8 +17,8 @@
 /// Objective: sum_{k<N} l(x_k, u_k; r_k) + l_N(x_N; r_N) as in the OCP, plus
 /// final_time_weight * T when the final time is free. A free final time is handled by time
 /// scaling: dx/dtau = T f(x, u) on tau in [0, 1] with N equal intervals, so T is one more variable
-/// and its sensitivity comes from the same RK4 recursion. With a fixed final time each interval
-/// is ocp.dt() long.
+/// and its sensitivity comes from the same integration (RK4 recursion or one more CVODES
+/// direction). With a fixed final time each interval is ocp.dt() long.
 ///
 /// The Jacobian pattern is declared once (dense blocks S_x, S_u, S_T, identity, g_x, g_u). The
 /// Hessian of the Lagrangian is block diagonal per node (plus the T row): cost blocks are exact
