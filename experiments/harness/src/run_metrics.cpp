@@ -118,9 +118,9 @@ std::vector<NamedValue> RunMetrics::named() const {
   v.push_back({"e_norm_rms", "RMS error norm", "", tracking_norm.rms});
   v.push_back({"e_norm_peak", "peak error norm", "", tracking_norm.peak});
   v.push_back({"e_norm_final", "final error norm", "", final_error.norm()});
-  v.push_back({"compute_median", "compute median", "ms", 1e3 * compute_time.median});
-  v.push_back({"compute_p99", "compute p99", "ms", 1e3 * compute_time.p99});
-  v.push_back({"compute_max", "compute max", "ms", 1e3 * compute_time.max});
+  v.push_back({"compute_median", "compute median", "us", 1e6 * compute_time.median});
+  v.push_back({"compute_p99", "compute p99", "us", 1e6 * compute_time.p99});
+  v.push_back({"compute_max", "compute max", "us", 1e6 * compute_time.max});
   v.push_back({"failures", "failed steps", "", static_cast<double>(failures)});
   for (const auto& [status, count] : status_counts) {
     const std::string s(toString(status));

@@ -94,7 +94,9 @@ TEST(RunMetrics, NamedValuesHaveStableKeysAndUnits) {
   EXPECT_EQ(find("u_rms.force")->unit, "N");
   EXPECT_DOUBLE_EQ(find("u_peak.force")->value, 3.0);
   EXPECT_EQ(find("e_peak.p")->unit, "m");
-  EXPECT_DOUBLE_EQ(find("compute_max")->value, 4.0);  // ms
+  // Tables show compute times in microseconds: allocation takes us, NMPC ms.
+  EXPECT_DOUBLE_EQ(find("compute_max")->value, 4000.0);
+  EXPECT_EQ(find("compute_max")->unit, "us");
   EXPECT_DOUBLE_EQ(find("status.max_iterations")->value, 1.0);
   EXPECT_DOUBLE_EQ(find("failures")->value, 1.0);
   EXPECT_DOUBLE_EQ(find("contact_peak")->value, 7.0);

@@ -73,7 +73,7 @@ struct RunMetrics {
 
   /// Every metric as a named value, in a stable order. Keys:
   /// u_rms.<input>, u_peak.<input>, e_rms.<state>, e_peak.<state>, e_final.<state>,
-  /// e_norm_rms, e_norm_peak, e_norm_final, compute_median, compute_p99, compute_max (ms),
+  /// e_norm_rms, e_norm_peak, e_norm_final, compute_median, compute_p99, compute_max (microseconds, "us"),
   /// failures, status.<status>, iterations_mean, iterations_max, bound_violations,
   /// bound_worst_excess (when bounds were given), then the extra values.
   std::vector<NamedValue> named() const;
