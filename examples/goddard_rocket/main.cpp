@@ -3,66 +3,11 @@
 // relative error, which shrinks as N grows.
 //
 //   goddard_rocket [--intervals 50,100,200] [--integrator rk4|cvodes] [--substeps 1] [--rtol 1e-10]
-#include <cmath>
-#include <cstdio>
-#include <exception>
-#include <string>
-#include <vector>
-
-#include <CLI/CLI.hpp>
-
-#include "octane/core/error.hpp"
-#include "octane/formulations/multiple_shooting.hpp"
-#include "octane/models/validation_problems.hpp"
-#include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "../common/convergence_study.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"COPS Goddard rocket (maximal final height h_f) by multiple shooting"};
-  std::vector<int> intervals{50, 100, 200};
-  std::string integrator = "rk4";
-  int substeps = 1;
-  double rtol = 1e-10;
-  app.add_option("--intervals", intervals, "shooting intervals N, one solve each")->delimiter(',');
-  app.add_option("--integrator", integrator, "rk4 or cvodes")
-      ->check(CLI::IsMember({"rk4", "cvodes"}));
-  app.add_option("--substeps", substeps, "RK4 steps per interval")->check(CLI::PositiveNumber);
-  app.add_option("--rtol", rtol, "CVODES relative tolerance")->check(CLI::PositiveNumber);
-  CLI11_PARSE(app, argc, argv);
-  try {
-    std::printf("%6s %14s %12s %14s %6s %10s\n", "N", "value", "published", "rel. error", "iter",
-                "time [s]");
-    bool all_solved = true;
-    for (int N : intervals) {
-      const auto problem = octane::models::goddardRocketProblem(N);
-      octane::formulations::MultipleShootingSettings settings;
-      settings.integrator = integrator == "cvodes" ? octane::formulations::ShootingIntegrator::Cvodes
-                                                   : octane::formulations::ShootingIntegrator::Rk4;
-      settings.substeps = substeps;
-      settings.cvodes.rtol = rtol;
-      settings.cvodes.method = octane::solvers::CvodeMethod::Adams;
-      settings.free_final_time = true;
-      settings.final_time_weight = problem.final_time_weight;
-      settings.min_final_time = problem.min_final_time;
-      settings.max_final_time = problem.max_final_time;
-      settings.initial_final_time = problem.T_guess;
-      octane::formulations::MultipleShootingNlp nlp(*problem.ocp, settings);
-      nlp.setInitialState(problem.x0);
-      nlp.setInitialTrajectory(problem.X_guess, problem.U_guess, problem.T_guess);
-      octane::solvers::IpoptSolver ipopt;
-      const auto r = ipopt.solve(nlp);
-      const double value = problem.reportedValue(r.objective, nlp.finalTime(r.x));
-      const double error = std::abs(value - problem.published_value) / problem.published_value;
-      std::printf("%6d %14.8f %12.5f %14.3e %6d %10.3f  %s\n", N, value, problem.published_value,
-                  error, r.iterations, r.timing.total,
-                  r.status == octane::SolveStatus::Success ? "" : r.solver_status.c_str());
-      all_solved = all_solved && r.status == octane::SolveStatus::Success;
-    }
-    std::printf("(%s published by COPS 3.0 at nh = %d)\n",
-                octane::models::goddardRocketProblem(1).quantity.c_str(),
-                octane::models::goddardRocketProblem(1).published_intervals);
-    return all_solved ? 0 : 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "goddard_rocket: %s\n", e.what());
-    return 1;
-  }
+  return examples::runConvergenceStudy(
+      argc, argv, "goddard_rocket",
+      "COPS Goddard rocket (maximal final height h_f) by multiple shooting",
+      [](int N) { return octane::models::goddardRocketProblem(N); });
 }
