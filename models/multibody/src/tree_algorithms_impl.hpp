@@ -297,4 +297,26 @@ void computeAllTerms(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref
   compositeMassMatrix(tree, d);
 }
 
+// Explicit instantiation of every tree algorithm for one scalar. Each scalar is instantiated in
+// its own translation unit (tree_algorithms.cpp, tree_algorithms_autodiff.cpp) so that the double
+// path's fixed-size operations stay inlined.
+#define OCTANE_INSTANTIATE_TREE(S)                                                              \
+  template struct TreeData<S>;                                                                  \
+  template void forwardKinematics<S>(const KinematicTree&, TreeData<S>&,                        \
+                                     const Eigen::Ref<const VecX<S>>&);                         \
+  template void forwardKinematics<S>(const KinematicTree&, TreeData<S>&,                        \
+                                     const Eigen::Ref<const VecX<S>>&,                          \
+                                     const Eigen::Ref<const VecX<S>>&);                         \
+  template Transform<S> framePose<S>(const KinematicTree&, const TreeData<S>&, int);            \
+  template void frameJacobian<S>(const KinematicTree&, const TreeData<S>&, int,                 \
+                                 Eigen::Ref<Eigen::Matrix<S, 6, Eigen::Dynamic>>);              \
+  template Vec6<S> frameVelocity<S>(const KinematicTree&, const TreeData<S>&, int);             \
+  template Vec6<S> frameJdotQdot<S>(const KinematicTree&, const TreeData<S>&, int);             \
+  template void rnea<S>(const KinematicTree&, TreeData<S>&, const Eigen::Ref<const VecX<S>>&,   \
+                        const Eigen::Ref<const VecX<S>>&, const Eigen::Ref<const VecX<S>>&);    \
+  template void crba<S>(const KinematicTree&, TreeData<S>&, const Eigen::Ref<const VecX<S>>&);  \
+  template void computeAllTerms<S>(const KinematicTree&, TreeData<S>&,                          \
+                                   const Eigen::Ref<const VecX<S>>&,                            \
+                                   const Eigen::Ref<const VecX<S>>&);
+
 }  // namespace octane::models::multibody
