@@ -9,6 +9,7 @@
 #include "../solvers/ipopt/nlp_test_problems.hpp"
 #include "octane/core/error.hpp"
 #include "octane/testing/allocation_counter.hpp"
+#include "octane/testing/error_message.hpp"
 
 namespace {
 
@@ -16,14 +17,7 @@ using octane::Vector;
 using octane::VectorCRef;
 using octane::VectorRef;
 
-std::string messageOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const octane::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using octane::testing::messageOf;
 
 // A configurable problem so that each bad declaration can be tried in isolation.
 class Configurable final : public octane::NlpProblem {

@@ -6,20 +6,14 @@
 
 #include "octane/core/error.hpp"
 #include "octane/models/double_integrator.hpp"
+#include "octane/testing/error_message.hpp"
 
 namespace {
 
 using octane::Matrix;
 using octane::Vector;
 
-std::string messageOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const octane::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using octane::testing::messageOf;
 
 TEST(OptimalControlProblem, ComposesTermsAndReferences) {
   octane::models::DoubleIntegrator model;

@@ -14,6 +14,7 @@
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/testing/allocation_counter.hpp"
 #include "octane/models/validation_problems.hpp"
+#include "octane/testing/error_message.hpp"
 
 namespace {
 
@@ -25,14 +26,7 @@ using octane::formulations::MultipleShootingSettings;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string messageOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const octane::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using octane::testing::messageOf;
 
 // Cart-pole with input bounds, a nonlinear path constraint |cart velocity * force| <= 5 and a
 // terminal cost: every block of the Jacobian is exercised.

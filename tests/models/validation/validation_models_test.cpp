@@ -9,6 +9,7 @@
 #include "octane/core/finite_difference.hpp"
 #include "octane/models/goddard_rocket.hpp"
 #include "octane/models/robot_arm.hpp"
+#include "octane/testing/error_message.hpp"
 
 namespace {
 
@@ -18,14 +19,7 @@ using octane::models::GoddardRocketParameters;
 using octane::models::RobotArm;
 using octane::models::RobotArmParameters;
 
-std::string messageOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const octane::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using octane::testing::messageOf;
 
 TEST(GoddardRocket, EquationsAtAKnownPoint) {
   GoddardRocket model;

@@ -7,6 +7,7 @@
 
 #include "nlp_test_problems.hpp"
 #include "octane/core/error.hpp"
+#include "octane/testing/error_message.hpp"
 
 namespace {
 
@@ -16,14 +17,7 @@ using octane::solvers::IpoptHessian;
 using octane::solvers::IpoptSettings;
 using octane::solvers::IpoptSolver;
 
-std::string messageOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const octane::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using octane::testing::messageOf;
 
 TEST(IpoptSolver, SolvesHs071ToThePublishedOptimum) {
   octane::testing::Hs071 problem;

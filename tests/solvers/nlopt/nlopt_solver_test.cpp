@@ -8,6 +8,7 @@
 #include "../ipopt/nlp_test_problems.hpp"
 #include "octane/core/error.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/testing/error_message.hpp"
 
 namespace {
 
@@ -17,14 +18,7 @@ using octane::solvers::NloptAlgorithm;
 using octane::solvers::NloptSettings;
 using octane::solvers::NloptSolver;
 
-std::string messageOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const octane::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using octane::testing::messageOf;
 
 TEST(NloptSolver, SlsqpAndIpoptReachTheSameHs071Optimum) {
   octane::testing::Hs071 problem;
