@@ -109,6 +109,19 @@ void BM_OctaneModelJacobians(benchmark::State& st) {
 }
 BENCHMARK(BM_OctaneModelJacobians);
 
+// The previous calcDiff, kept as RoverSystem::calcDiffByAutodiff: fx by 40-direction autodiff of
+// the whole evaluation (calcDiff above: per-tree 20 directions through the KKT factorisation).
+void BM_OctaneModelJacobiansWholeAutodiff(benchmark::State& st) {
+  auto d = system().makeData();
+  const octane::Vector y = state();
+  const octane::Vector u = octane::Vector::Constant(20, 1.0);
+  for (auto _ : st) {
+    system().calcDiffByAutodiff(y, u, *d);
+    benchmark::DoNotOptimize(d->fx);
+  }
+}
+BENCHMARK(BM_OctaneModelJacobiansWholeAutodiff);
+
 }  // namespace
 
 BENCHMARK_MAIN();

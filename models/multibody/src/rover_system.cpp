@@ -32,7 +32,20 @@ RoverSystemData::RoverSystemData(const RoverSystem& system)
       y_ad(Eigen::Matrix<AutoDiff, 40, 1>::Zero()),
       u_buf(Eigen::Matrix<double, 20, 1>::Zero()),
       dQ_du(Eigen::Matrix<double, 12, 20>::Zero()),
-      dQ_dy(Eigen::Matrix<double, 12, 40>::Zero()) {}
+      dQ_dy(Eigen::Matrix<double, 12, 40>::Zero()),
+      tree_ad({&system.arm(0), &system.arm(1)}) {
+  for (std::size_t i = 0; i < 2; ++i) {
+    q_ad[i].setZero();
+    v_ad[i].setZero();
+    qdd_ad[i].setZero();
+    dres_q[i].setZero();
+    Ginv_dres_q[i].setZero();
+  }
+  dres_load.setZero();
+  dres_loop.setZero();
+  dQ_local.setZero();
+  dqdd_local.setZero();
+}
 
 RoverSystem::RoverSystem(const RoverSystemParameters& parameters)
     : ContinuousDynamics("rover system", kNx, kNu, 0),
@@ -136,6 +149,17 @@ void RoverSystem::doCalcDiff(const VectorCRef& x, const VectorCRef& u, const Vec
                              DynamicsData& data) const {
   RoverSystemData& d = cast(data);
   doCalc(x, u, p, data);
+  stateDerivatives(x, u, d);
+  inputDerivatives(x, d);
+}
+
+void RoverSystem::calcDiffByAutodiff(const VectorCRef& x, const VectorCRef& u,
+                                     RoverSystemData& d) const {
+  requireSize("rover system state y", x.size(), kNx);
+  requireSize("rover system input u", u.size(), kNu);
+  requireFinite("rover system state y", x);
+  requireFinite("rover system input u", u);
+  doCalc(x, u, Vector(), d);
   // Derivatives with respect to y by forward-mode autodiff of the whole evaluation.
   for (int k = 0; k < kNx; ++k) {
     d.y_ad(k).value() = x(k);
@@ -147,6 +171,10 @@ void RoverSystem::doCalcDiff(const VectorCRef& x, const VectorCRef& u, const Vec
   d.fx.topRightCorner<kNq, kNq>().setIdentity();
   for (int k = 0; k < kNq; ++k) d.fx.row(kNq + k) = d.ad.qdd(k).derivatives().transpose();
   for (int k = 0; k < 12; ++k) d.dQ_dy.row(k) = d.ad.Q(k).derivatives().transpose();
+  inputDerivatives(x, d);
+}
+
+void RoverSystem::inputDerivatives(const VectorCRef& x, RoverSystemData& d) const {
   // The dynamics are affine in u: d(Q, qdd)/du follows from the same factorisations.
   const RoverSystemTerms<double>& t = d.terms;
   d.fu.setZero();

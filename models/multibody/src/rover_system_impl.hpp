@@ -50,13 +50,19 @@ void RoverSystem::evaluateTerms(const Eigen::Ref<const Eigen::Matrix<S, 40, 1>>&
     computeRoverArmTerms<S>(arm(i), t.arm[static_cast<std::size_t>(i)], y.template segment<10>(10 * i),
                             y.template segment<10>(20 + 10 * i));
   }
-  const RoverArmTerms<S>& L = t.arm[0];
-  t.load_pose = L.ee * params_.grasp_L.inverse().template cast<S>();
+  evaluateLoadTerms<S>(t.arm[0].ee, t.arm[0].ee_twist, t.arm[1].ee, t.arm[1].ee_twist, t);
+}
+
+template <typename S>
+void RoverSystem::evaluateLoadTerms(const Transform<S>& ee_L, const Vec6<S>& twist_L,
+                                    const Transform<S>& ee_R, const Vec6<S>& twist_R,
+                                    RoverSystemTerms<S>& t) const {
+  t.load_pose = ee_L * params_.grasp_L.inverse().template cast<S>();
   const Mat3<S>& R = t.load_pose.R;
-  const Vec3<S> w = L.ee_twist.template head<3>();
-  const Vec3<S> dL = L.ee.p - t.load_pose.p;
+  const Vec3<S> w = twist_L.template head<3>();
+  const Vec3<S> dL = ee_L.p - t.load_pose.p;
   t.load_twist.template head<3>() = w;
-  t.load_twist.template tail<3>() = Vec3<S>(L.ee_twist.template tail<3>()) - w.cross(dL);
+  t.load_twist.template tail<3>() = Vec3<S>(twist_L.template tail<3>()) - w.cross(dL);
   const Mat3<S> I_w = R * load_I_com_.cast<S>() * R.transpose();
   const S m = S(params_.load_mass);
   t.Mt.setZero();
@@ -76,10 +82,11 @@ void RoverSystem::evaluateTerms(const Eigen::Ref<const Eigen::Matrix<S, 40, 1>>&
     t.GammaT[i].template bottomLeftCorner<3, 3>() = -skew<S>(d);
     t.GammaT_dot_twist[i].template head<3>().setZero();
     t.GammaT_dot_twist[i].template tail<3>() = w.cross(Vec3<S>(w.cross(d)));
-    const RoverArmTerms<S>& a = t.arm[i];
-    t.position_error[i].template head<3>() = rotationLog<S>(Mat3<S>(a.ee.R * desired.R.transpose()));
-    t.position_error[i].template tail<3>() = a.ee.p - desired.p;
-    t.velocity_error[i] = a.ee_twist - t.GammaT[i] * t.load_twist;
+    const Transform<S>& ee = i == 0 ? ee_L : ee_R;
+    const Vec6<S>& twist = i == 0 ? twist_L : twist_R;
+    t.position_error[i].template head<3>() = rotationLog<S>(Mat3<S>(ee.R * desired.R.transpose()));
+    t.position_error[i].template tail<3>() = ee.p - desired.p;
+    t.velocity_error[i] = twist - t.GammaT[i] * t.load_twist;
   }
 }
 

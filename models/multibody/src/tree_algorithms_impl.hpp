@@ -298,7 +298,8 @@ void computeAllTerms(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref
 }
 
 // Explicit instantiation of every tree algorithm for one scalar. Each scalar is instantiated in
-// its own translation unit (tree_algorithms.cpp, tree_algorithms_autodiff.cpp) so that the double
+// its own translation unit (tree_algorithms.cpp, tree_algorithms_autodiff.cpp for the 40-direction
+// AutoDiff, tree_algorithms_autodiff20.cpp for the per-tree TreeAutoDiff) so that the double
 // path's fixed-size operations stay inlined.
 #define OCTANE_INSTANTIATE_TREE(S)                                                              \
   template struct TreeData<S>;                                                                  \

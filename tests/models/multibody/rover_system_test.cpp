@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <random>
@@ -238,7 +239,7 @@ TEST(RoverSystem, DerivativesAgreeWithFiniteDifferencesAndAutodiffWithDouble) {
   const octane::DerivativeCheck check = octane::checkDerivatives(sys, y, u, Vector());
   EXPECT_TRUE(check.passed) << check.worst << " max error " << check.max_error;
   std::printf("derivative check max error %.2e\n", check.max_error);
-  sys.calcDiff(y, u, *d);
+  sys.calcDiffByAutodiff(y, u, *d);  // fills d->ad, the whole-evaluation autodiff terms
   double worst = 0;
   for (int k = 0; k < 20; ++k) {
     worst = std::max(worst, std::abs(d->ad.qdd(k).value() - d->terms.qdd(k)) /
@@ -347,3 +348,53 @@ TEST(RoverSystem, SingularGraspConfigurationIsReported) {
 }
 
 }  // namespace
+
+// calcDiff (per-tree 20-direction autodiff pushed through the KKT factorisation) against the
+// whole-evaluation 40-direction autodiff, on states on and off the constraint manifold, with and
+// without gravity and Baumgarte terms.
+TEST(RoverSystem, FastDerivativesEqualWholeEvaluationAutodiff) {
+  mb::RoverSystemParameters no_gravity;
+  no_gravity.gravity = 0.0;
+  no_gravity.stabilisation_frequency = 0.0;
+  const mb::RoverSystem other(no_gravity);
+  double worst = 0;
+  int cases = 0;
+  for (const mb::RoverSystem* sys : {&paperSystem(), &other}) {
+    auto fast = sys->makeData();
+    auto ref = sys->makeData();
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> uni(-1.0, 1.0);
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+      Vector y = consistentState(*sys, *fast, 0.3 * seed, seed);
+      if (seed % 2 == 0) {
+        for (int k = 0; k < 20; ++k) y(k) += 0.03 * uni(rng);  // off the manifold
+      }
+      Vector u = holdingInput(*sys, *fast, sys->nominalState());
+      for (int k = 0; k < 20; ++k) u(k) += 20.0 * uni(rng);
+      sys->calcDiff(y, u, *fast);
+      sys->calcDiffByAutodiff(y, u, *ref);
+      auto rel = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+        return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+      };
+      const double e = std::max({rel(fast->f, ref->f), rel(fast->fx, ref->fx),
+                                 rel(fast->fu, ref->fu), rel(fast->dQ_dy, ref->dQ_dy),
+                                 rel(fast->dQ_du, ref->dQ_du)});
+      EXPECT_LT(e, 1e-10) << "seed " << seed << " gravity " << sys->parameters().gravity;
+      // Not trivially equal: the state Jacobian has entries of both arms' states in each block.
+      EXPECT_GT((fast->fx.block<20, 20>(20, 0).cwiseAbs().maxCoeff()), 1e-3);
+      EXPECT_GT(fast->dQ_dy.cwiseAbs().maxCoeff(), 1e-3);
+      worst = std::max(worst, e);
+      ++cases;
+    }
+  }
+  std::printf("calcDiff vs whole-evaluation autodiff over %d states: max relative difference %.2e\n",
+              cases, worst);
+  // The reference path allocates nothing either.
+  auto d = paperSystem().makeData();
+  const Vector y = paperSystem().nominalState();
+  const Vector u = Vector::Constant(20, 1.0);
+  paperSystem().calcDiffByAutodiff(y, u, *d);
+  octane::testing::AllocationCounter count;
+  paperSystem().calcDiffByAutodiff(y, u, *d);
+  EXPECT_EQ(count.allocations(), 0);
+}

@@ -7,7 +7,8 @@
 /// As in Pinocchio, a KinematicTree is an immutable model and TreeData<S> the workspace of one
 /// evaluation, created once with every size fixed; the algorithms are free functions that write
 /// into it and never allocate. Every algorithm is generic over the scalar S and explicitly
-/// instantiated for double and for octane::models::multibody::AutoDiff (see autodiff.hpp).
+/// instantiated for double and for the autodiff scalars octane::models::multibody::AutoDiff (40
+/// directions) and TreeAutoDiff (20 directions, one rover-arm's states; see autodiff.hpp).
 ///
 /// Body i moves with joint i (nq = nv = number of bodies): its frame is
 /// pose(parent) * placement_i * joint_i(q_i), where a revolute joint rotates by q_i about its axis

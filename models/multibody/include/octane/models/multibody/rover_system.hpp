@@ -152,11 +152,22 @@ class RoverSystem;
 struct RoverSystemData : DynamicsData {
   explicit RoverSystemData(const RoverSystem& system);
   RoverSystemTerms<double> terms;     ///< double evaluation: terms, qdd, Q
-  RoverSystemTerms<AutoDiff> ad;      ///< autodiff evaluation (calcDiff)
+  RoverSystemTerms<AutoDiff> ad;      ///< whole-evaluation autodiff (calcDiffByAutodiff only)
   Eigen::Matrix<AutoDiff, 40, 1> y_ad;
   Eigen::Matrix<double, 20, 1> u_buf;
   Eigen::Matrix<double, 12, 20> dQ_du;  ///< Jacobian of the contact wrenches w.r.t. u
   Eigen::Matrix<double, 12, 40> dQ_dy;  ///< and w.r.t. y (filled by calcDiff)
+
+  // calcDiff's workspace. Each tree's terms run in TreeAutoDiff seeded with its own 20 states;
+  // the derivative columns below are ordered (q_L, qdot_L, q_R, qdot_R), not as in y.
+  RoverSystemTerms<TreeAutoDiff> tree_ad;  ///< per-tree and load terms with 20 directions
+  std::array<Eigen::Matrix<TreeAutoDiff, 10, 1>, 2> q_ad, v_ad, qdd_ad;
+  std::array<Eigen::Matrix<double, 10, 20>, 2> dres_q;  ///< d(robot equation residual)
+  std::array<Eigen::Matrix<double, 10, 20>, 2> Ginv_dres_q;
+  Eigen::Matrix<double, 6, 20> dres_load;   ///< d(load Newton-Euler residual), arm L's states
+  Eigen::Matrix<double, 12, 40> dres_loop;  ///< d(acceleration-level loop-closure residual)
+  Eigen::Matrix<double, 12, 40> dQ_local;   ///< dQ/dy in the column order above
+  Eigen::Matrix<double, 20, 40> dqdd_local;  ///< dqdd/dy in the column order above
 };
 
 /// The closed-chain system as an octane dynamics model, y' = (qdot, qddot(y, u)).
@@ -202,6 +213,12 @@ class RoverSystem final : public ContinuousDynamics {
   /// Minimum-norm wheel torques (4 per rover) for the rover wrenches in u.
   void wheelTorques(const VectorCRef& u, VectorRef torques) const;
 
+  /// Reference implementation of calcDiff: the same outputs (f, fx, fu, dQ_dy, dQ_du) with fx
+  /// and dQ_dy from 40-direction autodiff of the whole evaluation, KKT solve included. About 10x
+  /// slower than calcDiff; kept to validate it. Throws octane::Error for bad sizes or non-finite
+  /// input, like calcDiff.
+  void calcDiffByAutodiff(const VectorCRef& x, const VectorCRef& u, RoverSystemData& d) const;
+
   /// The evaluation behind calc(), generic over the scalar (double or AutoDiff).
   template <typename S>
   void evaluate(const Eigen::Ref<const Eigen::Matrix<S, 40, 1>>& y,
@@ -221,6 +238,17 @@ class RoverSystem final : public ContinuousDynamics {
  private:
   void solveNominal();
   static RoverSystemData& cast(DynamicsData& d);
+  /// The load terms (pose, twist, Mt, bt, GammaT, residuals) of t from the end-effector poses
+  /// and twists of arm L and arm R (evaluateTerms passes t.arm[i]'s).
+  template <typename S>
+  void evaluateLoadTerms(const Transform<S>& ee_L, const Vec6<S>& twist_L,
+                         const Transform<S>& ee_R, const Vec6<S>& twist_R,
+                         RoverSystemTerms<S>& t) const;
+  /// fx and dQ_dy at the solution in d.terms (after doCalc): per-tree derivatives pushed through
+  /// the KKT factorisation (rover_system_derivatives.cpp).
+  void stateDerivatives(const VectorCRef& x, const VectorCRef& u, RoverSystemData& d) const;
+  /// fu and dQ_du from the KKT factorisation in d.terms (exact: the dynamics are affine in u).
+  void inputDerivatives(const VectorCRef& x, RoverSystemData& d) const;
 
   RoverSystemParameters params_;
   RoverArm arm_L_;

@@ -1,0 +1,166 @@
+// RoverSystem::calcDiff's state derivatives without differentiating the KKT solve.
+//
+// The KKT system K z = b, z = (qdd_L, qdd_R, load_acc, Q), has the rows
+//   G_i qdd_i + J_i^T Q_i = B_i u_i - c_i                         (robot i)
+//   Mt load_acc - sum_i GammaT_i^T Q_i = -bt                        (load)
+//   J_i qdd_i - GammaT_i load_acc = b_c_i                           (loop closure i)
+// Differentiating at the solution, K dz = db - dK z: the right-hand side is the derivative of each
+// row's residual with the solution z held fixed. Robot i's rows depend only on its own 20 states,
+// the load rows only on arm L's (the load pose is defined by grasp L), and loop closure R on both.
+// So each tree runs once in a 20-direction autodiff scalar (RNEA at qdd_i with the contact wrench,
+// which is G_i qdd_i + c_i + J_i^T Q_i without forming G_i), the load terms once per arm, and the
+// 40 right-hand sides go through the factorisation doCalc already made, in double.
+
+#include <cstddef>
+
+#include "octane/models/multibody/kinematic_tree.hpp"
+#include "octane/models/multibody/rover_system.hpp"
+#include "rover_system_impl.hpp"
+
+namespace octane::models::multibody {
+namespace {
+
+using AD = TreeAutoDiff;
+
+// Columns of the per-arm derivatives (q_i, qdot_i) in y: where local block b of 10 columns goes.
+constexpr std::array<int, 4> kStateColumn{0, 20, 10, 30};
+
+// Residual row of the loop closure (with the solution held fixed), except for -J_i qdd_i -
+// Jdot_i qdot_i, which the caller subtracts when arm i is the differentiated one.
+void loopResidualDerivative(const RoverSystemTerms<AD>& a, std::size_t i, const Vec6<double>& dV,
+                            double wn, Eigen::Matrix<AD, 6, 1>& r) {
+  for (int k = 0; k < 6; ++k) {
+    AD s = a.GammaT_dot_twist[i](k) - (2.0 * wn) * a.velocity_error[i](k) -
+           (wn * wn) * a.position_error[i](k);
+    for (int c = 0; c < 6; ++c) s += a.GammaT[i](k, c) * dV(c);
+    r(k) = s;
+  }
+}
+
+}  // namespace
+
+void RoverSystem::stateDerivatives(const VectorCRef& x, const VectorCRef& u,
+                                   RoverSystemData& d) const {
+  const RoverSystemTerms<double>& t = d.terms;
+  RoverSystemTerms<AD>& a = d.tree_ad;
+  const double wn = params_.stabilisation_frequency;
+  const Vec6<double>& dV = t.load_acc;
+  std::array<Vec6<AD>, 2> ee_acc;  // J_i qdd_i + Jdot_i qdot_i, world axes
+
+  // Robot rows: d(B_i u_i - G_i qdd_i - c_i - J_i^T Q_i) over (q_i, qdot_i).
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    const RoverArm& ra = arm(static_cast<int>(i));
+    const KinematicTree& tree = ra.tree();
+    RoverArmTerms<AD>& at = a.arm[i];
+    for (int k = 0; k < 10; ++k) {
+      d.q_ad[i](k) = AD(x(10 * ii + k), TreeAutoDiffDerivative::Unit(k));
+      d.v_ad[i](k) = AD(x(20 + 10 * ii + k), TreeAutoDiffDerivative::Unit(10 + k));
+      d.qdd_ad[i](k) = AD(t.qdd(10 * ii + k));
+    }
+    rnea<AD>(tree, at.tree, d.q_ad[i], d.v_ad[i], d.qdd_ad[i]);
+    const int ee = ra.endEffectorFrame();
+    frameJacobian<AD>(tree, at.tree, ee, at.J);
+    at.ee = framePose<AD>(tree, at.tree, ee);
+    // End-effector twist and acceleration from RNEA's body-frame recursion (frameVelocity and
+    // frameJdotQdot read world-frame quantities that only forwardKinematics/computeAllTerms fill).
+    const Frame& fr = tree.frames()[static_cast<std::size_t>(ee)];
+    const auto bi = static_cast<std::size_t>(fr.body);
+    const Mat3<AD>& R = at.tree.oMi[bi].R;
+    const Vec3<AD> pf = fr.placement.p.cast<AD>();
+    const Vec3<AD> w = at.tree.v[bi].head<3>();
+    const Vec3<AD> vp = Vec3<AD>(at.tree.v[bi].tail<3>()) + w.cross(pf);
+    const Vec3<AD> alpha = at.tree.a[bi].head<3>();
+    const Vec3<AD> acc = Vec3<AD>(at.tree.a[bi].tail<3>()) + alpha.cross(pf) + w.cross(vp);
+    at.ee_twist.head<3>() = R * w;
+    at.ee_twist.tail<3>() = R * vp;
+    ee_acc[i].head<3>() = R * alpha;
+    // RNEA accelerates the world upwards by -gravity; take that back out.
+    ee_acc[i].tail<3>() = R * acc + tree.gravity().cast<AD>();
+
+    const auto Qi = t.Q.segment<6>(6 * ii);
+    const Eigen::Matrix<AD, 10, 1> Bu = rover_detail::applyB<AD>(d.q_ad[i](2), u.segment<10>(10 * ii));
+    for (int k = 0; k < 10; ++k) {
+      AD r = Bu(k) - at.tree.tau(k);
+      for (int c = 0; c < 6; ++c) r -= at.J(c, k) * Qi(c);
+      d.dres_q[i].row(k) = r.derivatives().transpose();
+    }
+    // Wheel spin inertia on (x, y, psi): the existing 40-direction instantiation, seeded with
+    // the local directions of psi and the base rates (only the first 20 entries are used).
+    const AutoDiff psi(x(10 * ii + 2), AutoDiffDerivative::Unit(2));
+    Vec3<AutoDiff> base_rate;
+    for (int k = 0; k < 3; ++k) {
+      base_rate(k) = AutoDiff(x(20 + 10 * ii + k), AutoDiffDerivative::Unit(10 + k));
+    }
+    Eigen::Matrix<AutoDiff, 3, 3> M_w;
+    Vec3<AutoDiff> c_w;
+    wheelSpinTerms<AutoDiff>(ra.drive().spinInertiaMatrix(), psi, base_rate, M_w, c_w);
+    for (int k = 0; k < 3; ++k) {
+      AutoDiff g = c_w(k);
+      for (int c = 0; c < 3; ++c) g += M_w(k, c) * t.qdd(10 * ii + c);
+      d.dres_q[i].row(k) -= g.derivatives().head<20>().transpose();
+    }
+    d.Ginv_dres_q[i] = t.G_llt[i].solve(d.dres_q[i]);
+  }
+
+  // Load and loop-closure rows over arm L's states (arm R's end-effector held fixed).
+  const Transform<AD> ee_R = t.arm[1].ee.cast<AD>();
+  const Vec6<AD> twist_R = t.arm[1].ee_twist.cast<AD>();
+  evaluateLoadTerms<AD>(a.arm[0].ee, a.arm[0].ee_twist, ee_R, twist_R, a);
+  for (int k = 0; k < 6; ++k) {
+    AD r = -a.bt(k);
+    for (int c = 0; c < 6; ++c) r -= a.Mt(k, c) * dV(c);
+    for (std::size_t i = 0; i < 2; ++i) {
+      for (int c = 0; c < 6; ++c) {
+        r += a.GammaT[i](c, k) * t.Q(6 * static_cast<Eigen::Index>(i) + c);
+      }
+    }
+    d.dres_load.row(k) = r.derivatives().transpose();
+  }
+  Eigen::Matrix<AD, 6, 1> r6;
+  for (std::size_t i = 0; i < 2; ++i) {
+    loopResidualDerivative(a, i, dV, wn, r6);
+    if (i == 0) r6 -= ee_acc[0];
+    for (int k = 0; k < 6; ++k) {
+      d.dres_loop.block<1, 20>(6 * static_cast<Eigen::Index>(i) + k, 0) =
+          r6(k).derivatives().transpose();
+    }
+  }
+  // Loop closure R over arm R's states (arm L, hence the load, held fixed).
+  const Transform<AD> ee_L = t.arm[0].ee.cast<AD>();
+  const Vec6<AD> twist_L = t.arm[0].ee_twist.cast<AD>();
+  evaluateLoadTerms<AD>(ee_L, twist_L, a.arm[1].ee, a.arm[1].ee_twist, a);
+  loopResidualDerivative(a, 1, dV, wn, r6);
+  r6 -= ee_acc[1];
+  d.dres_loop.block<6, 20>(0, 20).setZero();
+  for (int k = 0; k < 6; ++k) d.dres_loop.block<1, 20>(6 + k, 20) = r6(k).derivatives().transpose();
+
+  // K dz = r by the Schur complement, as in evaluate():
+  //   schur dQ = J_i G_i^-1 r_q,i - GammaT_i Mt^-1 r_load - r_loop,i,
+  //   dqdd_i = G_i^-1 r_q,i - G_i^-1 J_i^T dQ_i.
+  d.dQ_local = -d.dres_loop;
+  const Eigen::Matrix<double, 6, 20> Mt_inv_r = t.Mt_inv * d.dres_load;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    d.dQ_local.block<6, 20>(6 * ii, 20 * ii).noalias() += t.arm[i].J * d.Ginv_dres_q[i];
+    d.dQ_local.block<6, 20>(6 * ii, 0).noalias() -= t.GammaT[i] * Mt_inv_r;
+  }
+  t.schur_llt.solveInPlace(d.dQ_local);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    auto rows = d.dqdd_local.middleRows<10>(10 * ii);
+    rows.noalias() = -t.Ginv_Jt[i] * d.dQ_local.middleRows<6>(6 * ii);
+    rows.middleCols<20>(20 * ii) += d.Ginv_dres_q[i];
+  }
+
+  d.fx.setZero();
+  d.fx.topRightCorner<kNq, kNq>().setIdentity();
+  for (std::size_t b = 0; b < 4; ++b) {
+    const auto col = static_cast<Eigen::Index>(kStateColumn[b]);
+    const auto local = static_cast<Eigen::Index>(10 * b);
+    d.fx.block<kNq, 10>(kNq, col) = d.dqdd_local.middleCols<10>(local);
+    d.dQ_dy.middleCols<10>(col) = d.dQ_local.middleCols<10>(local);
+  }
+}
+
+}  // namespace octane::models::multibody
