@@ -23,3 +23,8 @@ octane_add_benchmark(sundials_integrator_benchmark SOURCES sundials_integrator.c
 # Closed-loop harness: runner overhead per 10 s run vs. a cart-pole LQR run on CVODE (experiments/harness).
 octane_add_benchmark(harness_benchmark SOURCES harness_benchmark.cpp
   LIBS octane_experiments SMOKE_FILTER "BM_RunnerOverhead$")
+
+# Exact quasi-LPV realisation of the rover system: evaluate and discretise vs forwardDynamics
+# (models/multibody/rover_qlpv, docs/qlpv.md).
+octane_add_benchmark(rover_qlpv_benchmark SOURCES rover_qlpv_benchmark.cpp
+  LIBS octane_models SMOKE_FILTER "BM_QlpvDiscretise/8$")

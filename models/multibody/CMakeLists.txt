@@ -12,4 +12,5 @@ octane_add_sources(octane_models SOURCES
   src/rover_system.cpp
   src/rover_system_autodiff.cpp
   src/rover_system_derivatives.cpp
+  src/rover_qlpv.cpp
 )

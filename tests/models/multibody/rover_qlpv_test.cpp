@@ -1,0 +1,345 @@
+// The exact quasi-LPV realisation of the rover system: exactness against RoverSystem at random
+// states (dynamics and contact wrenches), the factorisation's pieces (Christoffel-consistent
+// Coriolis matrices, gravity, Jdot), the discretisation's order against the exact flow of the
+// frozen system, one-step prediction against the nonlinear model, no allocation, bad input.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+
+#include "octane/core/error.hpp"
+#include "octane/core/linear_system.hpp"
+#include "octane/models/multibody/rover_qlpv.hpp"
+#include "octane/testing/allocation_counter.hpp"
+
+namespace mb = octane::models::multibody;
+using octane::Matrix;
+using octane::Vector;
+
+namespace {
+
+const mb::RoverSystem& paperSystem() {
+  static const mb::RoverSystem system;
+  return system;
+}
+
+// Random states around the nominal one (q perturbed by ~0.1, qdot by ~0.5) and random inputs of
+// the size of the holding torques (system.md: up to ~225 N m at the shoulder).
+struct Sampler {
+  explicit Sampler(unsigned seed) : rng(seed) {}
+  Vector state() {
+    Vector y = paperSystem().nominalState();
+    std::uniform_real_distribution<double> dq(-0.1, 0.1), dv(-0.5, 0.5);
+    for (int k = 0; k < 20; ++k) y(k) += dq(rng);
+    for (int k = 20; k < 40; ++k) y(k) = dv(rng);
+    return y;
+  }
+  Vector input() {
+    static const double scale[10] = {50, 50, 20, 20, 50, 200, 100, 20, 20, 10};
+    std::normal_distribution<double> n(0.0, 1.0);
+    Vector u(20);
+    for (int k = 0; k < 20; ++k) u(k) = scale[k % 10] * n(rng);
+    return u;
+  }
+  std::mt19937 rng;
+};
+
+struct Outputs {
+  Matrix A = Matrix::Zero(40, 40), B = Matrix::Zero(40, 20), C = Matrix::Zero(12, 40),
+         D = Matrix::Zero(12, 20);
+  Vector d = Vector::Zero(40), z0 = Vector::Zero(12);
+};
+
+// Classical RK4 of y' = f(y) over T in n steps.
+template <typename F>
+Vector rk4(const F& f, Vector y, double T, int n) {
+  const double h = T / n;
+  for (int k = 0; k < n; ++k) {
+    const Vector k1 = f(y);
+    const Vector k2 = f(y + 0.5 * h * k1);
+    const Vector k3 = f(y + 0.5 * h * k2);
+    const Vector k4 = f(y + h * k3);
+    y += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  return y;
+}
+
+// The frozen affine system y' = A y + B u + d from the structured blocks.
+Vector frozenFlow(const mb::RoverQlpvData& d, const Vector& y0, const Vector& u, double dt, int n) {
+  auto f = [&](const Vector& y) {
+    Vector out(40);
+    out.head(20) = y.tail(20);
+    out.tail(20) = d.A_v * y.tail(20) + d.B_v * u + d.d_v;
+    return out;
+  };
+  return rk4(f, y0, dt, n);
+}
+
+Vector qlpvStep(const mb::RoverQlpv& qlpv, mb::RoverQlpvData& data, const Vector& rho,
+                const Vector& y, const Vector& u, double dt) {
+  Matrix Ad(40, 40), Bd(40, 20), Cd(12, 40), Dd(12, 20);
+  Vector dd(40), zd(12);
+  qlpv.discretise(rho, dt, data, Ad, Bd, dd, Cd, Dd, zd);
+  return Ad * y + Bd * u + dd;
+}
+
+}  // namespace
+
+TEST(RoverQlpv, RealisationIsExactAtRandomStates) {
+  const mb::RoverSystem& sys = paperSystem();
+  const mb::RoverQlpv qlpv(sys);
+  auto data = qlpv.makeData();
+  auto sd = sys.makeData();
+  Sampler s(7);
+  Outputs o;
+  double worst_f = 0.0, worst_z = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vector y = s.state();
+    const Vector u = s.input();
+    qlpv.evaluate(y, *data, o.A, o.B, o.d, o.C, o.D, o.z0);
+    sys.calc(y, u, *sd);
+    const Vector f = sd->f;
+    const Vector f_lpv = o.A * y + o.B * u + o.d;
+    worst_f = std::max(worst_f, (f_lpv - f).norm() / f.norm());
+    sys.forwardDynamics(y, u, *sd);
+    const Vector Q = sd->terms.Q;
+    const Vector z = o.C * y + o.D * u + o.z0;
+    worst_z = std::max(worst_z, (z - Q).norm() / Q.norm());
+    // The split: kinematic block exact, no position feedback in A, d and z0 free of qdot.
+    ASSERT_EQ(o.A.topLeftCorner(20, 20).norm(), 0.0);
+    ASSERT_EQ((o.A.topRightCorner(20, 20) - Matrix::Identity(20, 20)).norm(), 0.0);
+    ASSERT_EQ(o.A.bottomLeftCorner(20, 20).norm(), 0.0);
+    ASSERT_EQ(o.C.leftCols(20).norm(), 0.0);
+  }
+  std::printf("qLPV exactness over 200 states: max |Ay+Bu+d - f|/|f| = %.2e, "
+              "max |Cy+Du+z0 - Q|/|Q| = %.2e\n", worst_f, worst_z);
+  EXPECT_LT(worst_f, 1e-12);
+  EXPECT_LT(worst_z, 1e-12);
+}
+
+TEST(RoverQlpv, AffineTermIsTheRestStateDriftAndInputMapsAreExact) {
+  // d and z0 are qddot and Q at qdot = 0, u = 0; B and D are d(qddot, Q)/du (the model is affine
+  // in u, so a unit difference is exact to round-off).
+  const mb::RoverSystem& sys = paperSystem();
+  const mb::RoverQlpv qlpv(sys);
+  auto data = qlpv.makeData();
+  auto sd = sys.makeData();
+  Sampler s(11);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Vector y = s.state();
+    qlpv.evaluateBlocks(y, *data);
+    Vector y0 = y;
+    y0.tail(20).setZero();
+    const Vector zero = Vector::Zero(20);
+    sys.forwardDynamics(y0, zero, *sd);
+    const Vector qdd0 = sd->terms.qdd, Q0 = sd->terms.Q;
+    EXPECT_LT((data->d_v - qdd0).norm(), 1e-12 * qdd0.norm());
+    EXPECT_LT((data->z0 - Q0).norm(), 1e-12 * Q0.norm());
+    sys.forwardDynamics(y, zero, *sd);
+    const Vector qdd_free = sd->terms.qdd;
+    for (int k = 0; k < 20; ++k) {
+      Vector e = Vector::Zero(20);
+      e(k) = 100.0;
+      sys.forwardDynamics(y, e, *sd);
+      const Vector col = (sd->terms.qdd - qdd_free) / 100.0;
+      EXPECT_LT((data->B_v.col(k) - col).norm(), 1e-10 * (1.0 + col.norm())) << "input " << k;
+    }
+  }
+}
+
+TEST(RoverQlpv, CoriolisMatricesAreChristoffelConsistent) {
+  // C_i qdot_i = c_i(q, qdot) - c_i(q, 0), gravity = c_i(q, 0), dG_i/dt = C_i + C_i^T (the
+  // Christoffel property) and J_dot = dJ/dt, the last two against central differences along qdot.
+  const mb::RoverSystem& sys = paperSystem();
+  const mb::RoverQlpv qlpv(sys);
+  auto data = qlpv.makeData();
+  auto sd = sys.makeData();
+  Sampler s(3);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Vector y = s.state();
+    qlpv.evaluateBlocks(y, *data);
+    Vector y0 = y;
+    y0.tail(20).setZero();
+    sys.computeTerms(y0, *sd);
+    const mb::RoverSystemTerms<double> t0 = sd->terms;
+    sys.computeTerms(y, *sd);
+    const mb::RoverSystemTerms<double> t = sd->terms;
+    const double eps = 1e-6;
+    Vector yp = y, ym = y;
+    yp.head(20) += eps * y.tail(20);
+    ym.head(20) -= eps * y.tail(20);
+    sys.computeTerms(yp, *sd);
+    const mb::RoverSystemTerms<double> tp = sd->terms;
+    sys.computeTerms(ym, *sd);
+    const mb::RoverSystemTerms<double> tm = sd->terms;
+    for (std::size_t i = 0; i < 2; ++i) {
+      const Eigen::Matrix<double, 10, 1> v = y.segment<10>(20 + 10 * static_cast<long>(i));
+      const Eigen::Matrix<double, 10, 1> h = t.arm[i].c - t0.arm[i].c;
+      EXPECT_LT((data->coriolis[i] * v - h).norm(), 1e-12 * (1.0 + h.norm())) << "arm " << i;
+      EXPECT_LT((data->gravity[i] - t0.arm[i].c).norm(), 1e-12 * t0.arm[i].c.norm());
+      const Eigen::Matrix<double, 10, 10> Gdot = (tp.arm[i].G - tm.arm[i].G) / (2 * eps);
+      const Eigen::Matrix<double, 10, 10> CCt = data->coriolis[i] + data->coriolis[i].transpose();
+      EXPECT_LT((Gdot - CCt).norm(), 1e-6 * (1.0 + Gdot.norm())) << "arm " << i;
+      const Eigen::Matrix<double, 6, 10> Jdot = (tp.arm[i].J - tm.arm[i].J) / (2 * eps);
+      EXPECT_LT((data->J_dot[i] - Jdot).norm(), 1e-6 * (1.0 + Jdot.norm())) << "arm " << i;
+      EXPECT_LT((data->J_dot[i] * v - t.arm[i].Jdot_qdot).norm(),
+                1e-12 * (1.0 + t.arm[i].Jdot_qdot.norm()));
+    }
+  }
+}
+
+TEST(RoverQlpv, DiscretisationHasTheStatedOrder) {
+  // Local error of a series of order p against the exact flow of the frozen affine system (a
+  // very fine RK4): O(dt^(p+1)), so halving dt divides it by about 2^(p+1).
+  const mb::RoverSystem& sys = paperSystem();
+  Sampler s(5);
+  const Vector y = s.state();
+  const Vector u = s.input();
+  for (int p : {2, 3, 4}) {
+    mb::RoverQlpvSettings set;
+    set.series_order = p;
+    set.max_scaled_norm = std::numeric_limits<double>::infinity();
+    const mb::RoverQlpv qlpv(sys, set);
+    auto data = qlpv.makeData();
+    double previous = 0.0;
+    for (double dt : {0.04, 0.02, 0.01}) {
+      const Vector y_lpv = qlpvStep(qlpv, *data, y, y, u, dt);
+      const Vector y_ref = frozenFlow(*data, y, u, dt, 2000);
+      const double err = (y_lpv - y_ref).norm();
+      if (previous > 0.0) {
+        const double ratio = previous / err;
+        std::printf("series order %d: local error %.3e at dt = %.3f, ratio %.2f (expected %d)\n",
+                    p, err, dt, ratio, 1 << (p + 1));
+        EXPECT_GT(ratio, 0.75 * (1 << (p + 1)));
+        EXPECT_LT(ratio, 1.25 * (1 << (p + 1)));
+      }
+      previous = err;
+    }
+  }
+}
+
+TEST(RoverQlpv, DefaultDiscretisationMatchesTheExactZeroOrderHold) {
+  // The default (order 8, scaling and squaring) against the exact hold of the full 40-state
+  // affine system by the augmented matrix exponential, at dt = 0.01 and a long 0.2 s sample.
+  const mb::RoverSystem& sys = paperSystem();
+  const mb::RoverQlpv qlpv(sys);
+  auto data = qlpv.makeData();
+  Sampler s(9);
+  for (double dt : {0.01, 0.2}) {
+    const Vector y = s.state();
+    Outputs o;
+    qlpv.evaluate(y, *data, o.A, o.B, o.d, o.C, o.D, o.z0);
+    Matrix Bdaug(40, 21), Bext(40, 21), Ad_ref(40, 40);
+    Bext << o.B, o.d;
+    octane::zeroOrderHold(o.A, Bext, dt, Ad_ref, Bdaug);
+    Matrix Ad(40, 40), Bd(40, 20), Cd(12, 40), Dd(12, 20);
+    Vector dd(40), zd(12);
+    qlpv.discretise(y, dt, *data, Ad, Bd, dd, Cd, Dd, zd);
+    EXPECT_LT((Ad - Ad_ref).norm(), 1e-11 * Ad_ref.norm()) << "dt " << dt;
+    EXPECT_LT((Bd - Bdaug.leftCols(20)).norm(), 1e-11 * Bdaug.leftCols(20).norm()) << "dt " << dt;
+    EXPECT_LT((dd - Bdaug.col(20)).norm(), 1e-11 * Bdaug.col(20).norm()) << "dt " << dt;
+    std::printf("dt = %.2f: %d squarings, |Ad - expm|/|Ad| = %.1e\n", dt, data->squarings,
+                (Ad - Ad_ref).norm() / Ad_ref.norm());
+    // Outputs at the sample are the continuous ones.
+    EXPECT_EQ((Cd - o.C).norm(), 0.0);
+    EXPECT_EQ((Dd - o.D).norm(), 0.0);
+    EXPECT_EQ((zd - o.z0).norm(), 0.0);
+  }
+}
+
+TEST(RoverQlpv, OneStepPredictionAgainstTheNonlinearModel) {
+  // Scheduling frozen at the initial state over one sample: the prediction error against a fine
+  // RK4 of RoverSystem is second order in dt (rho drifts by O(dt) within the sample).
+  const mb::RoverSystem& sys = paperSystem();
+  const mb::RoverQlpv qlpv(sys);
+  auto data = qlpv.makeData();
+  auto sd = sys.makeData();
+  Sampler s(13);
+  double worst_rel = 0.0, worst_abs = 0.0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Vector y = s.state();
+    const Vector u = s.input();
+    auto f = [&](const Vector& x) {
+      sys.calc(x, u, *sd);
+      return Vector(sd->f);
+    };
+    double previous = 0.0;
+    for (double dt : {0.01, 0.005}) {
+      const Vector y_nl = rk4(f, y, dt, 100);
+      const Vector y_lpv = qlpvStep(qlpv, *data, y, y, u, dt);
+      const double err = (y_lpv - y_nl).norm();
+      if (dt == 0.01) {
+        worst_abs = std::max(worst_abs, err);
+        worst_rel = std::max(worst_rel, err / (y_nl - y).norm());
+      } else {
+        EXPECT_GT(previous / err, 3.0);
+        EXPECT_LT(previous / err, 5.0);
+      }
+      previous = err;
+    }
+  }
+  std::printf("one-step prediction over dt = 0.01 s, 10 random states: max |y+ - y+_nonlinear| = "
+              "%.2e, relative to the step |y+ - y| %.2e\n", worst_abs, worst_rel);
+  EXPECT_LT(worst_rel, 0.05);
+}
+
+TEST(RoverQlpv, EvaluateAndDiscretiseDoNotAllocate) {
+  ASSERT_TRUE(octane::testing::allocationCountingWorks());
+  const mb::RoverQlpv qlpv(paperSystem());
+  auto data = qlpv.makeData();
+  Sampler s(1);
+  const Vector y = s.state();
+  Outputs o;
+  Matrix Ad(40, 40), Bd(40, 20), Cd(12, 40), Dd(12, 20);
+  Vector dd(40), zd(12);
+  qlpv.discretise(y, 0.01, *data, Ad, Bd, dd, Cd, Dd, zd);
+  octane::testing::AllocationCounter count;
+  qlpv.evaluate(y, *data, o.A, o.B, o.d, o.C, o.D, o.z0);
+  qlpv.discretise(y, 0.01, *data, Ad, Bd, dd, Cd, Dd, zd);
+  qlpv.discretise(y, 0.3, *data, Ad, Bd, dd, Cd, Dd, zd);  // with squarings
+  EXPECT_EQ(count.allocations(), 0);
+}
+
+TEST(RoverQlpv, BadInputGivesErrors) {
+  const mb::RoverQlpv qlpv(paperSystem());
+  auto data = qlpv.makeData();
+  Outputs o;
+  const Vector y = paperSystem().nominalState();
+  EXPECT_THROW(qlpv.evaluate(Vector::Zero(39), *data, o.A, o.B, o.d, o.C, o.D, o.z0),
+               octane::Error);
+  Vector bad = y;
+  bad(25) = std::nan("");
+  EXPECT_THROW(qlpv.evaluate(bad, *data, o.A, o.B, o.d, o.C, o.D, o.z0), octane::Error);
+  try {
+    qlpv.evaluate(bad, *data, o.A, o.B, o.d, o.C, o.D, o.z0);
+  } catch (const octane::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("scheduling state rho"), std::string::npos) << e.what();
+  }
+  Matrix A_bad(40, 39);
+  EXPECT_THROW(qlpv.evaluate(y, *data, A_bad, o.B, o.d, o.C, o.D, o.z0), octane::Error);
+  Vector z_bad(11);
+  EXPECT_THROW(qlpv.evaluate(y, *data, o.A, o.B, o.d, o.C, o.D, z_bad), octane::Error);
+  Matrix Ad(40, 40), Bd(40, 20), Cd(12, 40), Dd(12, 20), Bd_bad(40, 21);
+  Vector dd(40), zd(12);
+  EXPECT_THROW(qlpv.discretise(y, 0.01, *data, Ad, Bd_bad, dd, Cd, Dd, zd), octane::Error);
+  for (double dt : {0.0, -0.01, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    EXPECT_THROW(qlpv.discretise(y, dt, *data, Ad, Bd, dd, Cd, Dd, zd), octane::Error) << dt;
+  }
+  EXPECT_THROW(qlpv.discretise(bad, 0.01, *data, Ad, Bd, dd, Cd, Dd, zd), octane::Error);
+  mb::RoverQlpvSettings set;
+  set.series_order = 0;
+  EXPECT_THROW(set.validate(), octane::Error);
+  EXPECT_THROW(mb::RoverQlpv(paperSystem(), set), octane::Error);
+  set.series_order = 31;
+  EXPECT_THROW(set.validate(), octane::Error);
+  set = mb::RoverQlpvSettings();
+  for (double v : {0.0, -1.0, std::nan("")}) {
+    set.max_scaled_norm = v;
+    EXPECT_THROW(set.validate(), octane::Error) << v;
+  }
+  set.max_scaled_norm = std::numeric_limits<double>::infinity();
+  EXPECT_NO_THROW(set.validate());
+}
