@@ -1,10 +1,12 @@
 # octane::experiments — the closed-loop harness (plant simulator, runner, recorder, metrics,
 # comparison tables, TOML experiment files) and the `octane` command-line program.
 #   harness/    the library part
+#   rover/      the paper's domain analysis of rover runs (signals, metrics)
 #   cli/        the `octane` program (octane run CONFIG)
 #   configs/    experiment files run by `make paper` and the examples
 octane_add_library(experiments)
 target_link_libraries(octane_experiments PUBLIC octane_core octane_models octane_solvers
                       octane_formulations)
 add_subdirectory(harness)
+add_subdirectory(rover)
 add_subdirectory(cli)

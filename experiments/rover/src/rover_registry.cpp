@@ -1,0 +1,216 @@
+#include "octane/experiments/rover_registry.hpp"
+
+#include <algorithm>
+#include <map>
+#include <numbers>
+
+#include "octane/core/error.hpp"
+#include "octane/experiments/rover_analysis.hpp"
+#include "octane/formulations/two_stage/rover_allocation.hpp"
+#include "octane/formulations/two_stage/rover_stage1.hpp"
+#include "octane/models/multibody/rover_system.hpp"
+
+namespace octane::experiments {
+
+using models::multibody::RoverSystem;
+using models::multibody::RoverSystemParameters;
+using formulations::Vector3;
+
+namespace {
+
+const RoverSystem& roverModel(const ContinuousDynamics& model, const std::string& what) {
+  const auto* rover = dynamic_cast<const RoverSystem*>(&model);
+  if (rover == nullptr) {
+    throw Error(what + " needs [model] type = \"rover_system\", got a model named '" +
+                model.name() + "'");
+  }
+  return *rover;
+}
+
+const formulations::RoverReference& roverReference(const ReferenceTrajectory& reference,
+                                                   const std::string& what) {
+  const auto* r = dynamic_cast<const formulations::RoverReference*>(&reference);
+  if (r == nullptr) throw Error(what + " needs [reference] type = \"rover_load\"");
+  return *r;
+}
+
+// Reads every RoverSystemParameters key present in [model.parameters]; dotted keys are nested
+// TOML tables, each read through one node so that finish() rejects unknown entries.
+RoverSystemParameters readParameters(ConfigNode& table) {
+  RoverSystemParameters p;
+  std::map<std::string, ConfigNode> nodes;
+  nodes.emplace("", table.optionalTable("parameters"));
+  for (const std::string& key : p.keys()) {
+    std::string prefix;
+    std::size_t start = 0;
+    for (std::size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', start)) {
+      const std::string part = key.substr(start, dot - start);
+      const std::string path = prefix.empty() ? part : prefix + "." + part;
+      if (nodes.find(path) == nodes.end()) nodes.emplace(path, nodes.at(prefix).optionalTable(part));
+      prefix = path;
+      start = dot + 1;
+    }
+    ConfigNode& node = nodes.at(prefix);
+    const std::string leaf = key.substr(start);
+    if (node.has(leaf)) p.set(key, node.number(leaf));
+  }
+  for (auto it = nodes.rbegin(); it != nodes.rend(); ++it) it->second.finish();
+  return p;
+}
+
+ModelInstance makeRoverSystem(ConfigNode& table) {
+  const RoverSystemParameters p = readParameters(table);
+  auto model = std::make_unique<RoverSystem>(p);
+  ModelInstance m;
+  for (int i = 0; i < 2; ++i) {
+    for (const char* unit : {"m", "m", "rad"}) m.state_units.emplace_back(unit);
+    for (int j = 0; j < 7; ++j) m.state_units.emplace_back("rad");
+  }
+  for (int i = 0; i < 20; ++i) m.state_units.push_back(m.state_units[static_cast<std::size_t>(i)] + "/s");
+  for (int i = 0; i < 2; ++i) {
+    for (const char* unit : {"N", "N", "N m"}) m.input_units.emplace_back(unit);
+    for (int j = 0; j < 7; ++j) m.input_units.emplace_back("N m");
+  }
+  const RoverSystem* rover = model.get();
+  Eigen::Matrix<double, 4, 3> torque_map;
+  Eigen::Vector4d column;
+  for (int k = 0; k < 3; ++k) {
+    rover->arm(0).drive().wheelTorques(Eigen::Vector3d::Unit(k), column);
+    torque_map.col(k) = column;
+  }
+  const std::array<double, 7> joint = p.joint_torque_limit;
+  const double wheel = p.wheel_torque_limit;
+  m.saturate = [torque_map, joint, wheel](VectorRef u) {
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 7; ++j) {
+        const double lim = joint[static_cast<std::size_t>(j)];
+        u(10 * i + 3 + j) = std::clamp(u(10 * i + 3 + j), -lim, lim);
+      }
+      const Eigen::Vector3d M = u.segment<3>(10 * i);
+      const double peak = (torque_map * M).cwiseAbs().maxCoeff();
+      if (peak > wheel) u.segment<3>(10 * i) *= wheel / peak;
+    }
+  };
+  m.model = std::move(model);
+  return m;
+}
+
+std::unique_ptr<ReferenceTrajectory> makeRoverLoadReference(ConfigNode& table,
+                                                            const ContinuousDynamics& model) {
+  const RoverSystem& rover = roverModel(model, "reference type \"rover_load\"");
+  formulations::RoverReferenceSettings s;
+  constexpr double deg = std::numbers::pi / 180.0;
+  const Vector3 translation = s.load.translation;
+  s.load.translation = table.vector("translation", 3, translation);
+  const Vector3 euler_deg = s.load.euler_zyx / deg;
+  s.load.euler_zyx = table.vector("rotation_zyx_deg", 3, euler_deg) * deg;
+  s.load.move_duration = table.positiveNumber("move_duration", s.load.move_duration);
+  s.load.hold_duration = table.nonNegativeNumber("hold_duration", s.load.hold_duration);
+  s.step = table.positiveNumber("step", s.step);
+  s.clik_gain = table.nonNegativeNumber("clik_gain", s.clik_gain);
+  // The load reference starts at the model's nominal load pose.
+  s.load.nominal.p = rover.parameters().load_position;
+  return std::make_unique<formulations::RoverReference>(rover, s);
+}
+
+Matrix ikWeight(ConfigNode& ik) {
+  const double rover_w = ik.positiveNumber("rover_weight", 1.0);
+  const double joint_w = ik.positiveNumber("joint_weight", 1.0);
+  Vector w(10);
+  w.head<3>().setConstant(rover_w);
+  w.tail<7>().setConstant(joint_w);
+  return w.asDiagonal();
+}
+
+std::unique_ptr<Controller> makeRoverTwoStage(ConfigNode& table, const ControllerContext& c) {
+  const RoverSystem& rover = roverModel(c.model, "controller type \"rover_two_stage\"");
+  const auto& reference = roverReference(c.reference, "controller type \"rover_two_stage\"");
+  formulations::RoverAllocationSettings s;
+  const std::string allocator = table.choice("allocator", {"ls", "oca", "oca_box"}, "oca");
+  s.allocator = allocator == "ls"    ? formulations::RoverAllocator::LeastSquares
+                : allocator == "oca" ? formulations::RoverAllocator::Oca
+                                     : formulations::RoverAllocator::OcaBox;
+  ConfigNode weights = table.optionalTable("weights");
+  s.weights.contact_moment = weights.positiveNumber("contact_moment", s.weights.contact_moment);
+  s.weights.contact_force = weights.positiveNumber("contact_force", s.weights.contact_force);
+  s.weights.rover_force = weights.positiveNumber("rover_force", s.weights.rover_force);
+  s.weights.rover_moment = weights.positiveNumber("rover_moment", s.weights.rover_moment);
+  const Vector joint = weights.vector("joint", 7, Vector::Ones(7));
+  for (int j = 0; j < 7; ++j) {
+    if (!(joint(j) > 0.0)) throw weights.error("joint", "expected 7 weights > 0");
+    s.weights.joint[static_cast<std::size_t>(j)] = joint(j);
+  }
+  weights.finish();
+  ConfigNode impedance = table.optionalTable("impedance");
+  const double inertia = impedance.positiveNumber("inertia", 1.0);
+  const double damping = impedance.positiveNumber("damping", 20.0);
+  const double stiffness = impedance.positiveNumber("stiffness", 100.0);
+  s.stage1.impedance.M = inertia * formulations::Matrix6::Identity();
+  s.stage1.impedance.B = damping * formulations::Matrix6::Identity();
+  s.stage1.impedance.K = stiffness * formulations::Matrix6::Identity();
+  s.stage1.impedance.feedforward = impedance.boolean("feedforward", true);
+  impedance.finish();
+  ConfigNode ik = table.optionalTable("ik");
+  s.stage1.ik.null_space_gain = ik.nonNegativeNumber("null_space_gain", s.stage1.ik.null_space_gain);
+  s.stage1.ik.null_space_damping = ik.boolean("null_space_damping", s.stage1.ik.null_space_damping);
+  s.stage1.ik.singular_threshold = ik.positiveNumber("singular_threshold", s.stage1.ik.singular_threshold);
+  s.stage1.ik.max_damping = ik.positiveNumber("max_damping", s.stage1.ik.max_damping);
+  s.stage1.ik.W = ikWeight(ik);
+  ik.finish();
+  const auto& p = rover.parameters();
+  Vector limits(7);
+  for (int j = 0; j < 7; ++j) limits(j) = p.joint_torque_limit[static_cast<std::size_t>(j)];
+  const Vector joint_limits = table.vector("joint_torque_limit", 7, limits);
+  for (int j = 0; j < 7; ++j) {
+    if (!(joint_limits(j) > 0.0)) throw table.error("joint_torque_limit", "expected 7 limits > 0");
+    s.joint_torque_limit[static_cast<std::size_t>(j)] = joint_limits(j);
+  }
+  s.wheel_torque_limit = table.positiveNumber("wheel_torque_limit", p.wheel_torque_limit);
+  return std::make_unique<formulations::RoverAllocationController>(c.name, rover, reference.load(), s);
+}
+
+Analysis makeRoverAnalysis(const ContinuousDynamics& model, const ReferenceTrajectory& reference) {
+  const RoverSystem& rover = roverModel(model, "the rover analysis");
+  const auto& ref = roverReference(reference, "the rover analysis");
+  const RoverLimits limits = RoverLimits::from(rover.parameters());
+  Analysis a;
+  a.run = [&rover, &ref, limits](const RunRecord& record, const std::filesystem::path& dir) {
+    AnalysisResult r;
+    const RoverSignals signals = computeRoverSignals(rover, ref.load(), record);
+    const auto path = dir / "signals.csv";
+    writeRoverSignalsCsv(signals, path);
+    r.files.push_back(path);
+    r.metrics = roverMetrics(signals, record, limits);
+    return r;
+  };
+  // The metric keys, from a one-step record at the reference's initial state.
+  RunRecord probe;
+  probe.controller = "probe";
+  probe.state_names = model.stateNames();
+  probe.input_names = model.inputNames();
+  probe.dt = 0.01;
+  probe.t = Vector::LinSpaced(2, 0.0, 0.01);
+  probe.x = Matrix::Zero(40, 2);
+  probe.x_ref = Matrix::Zero(40, 2);
+  Vector x(40), u(20);
+  ref.evaluate(0.0, x, u);
+  probe.x.col(0) = x;
+  probe.x.col(1) = x;
+  probe.u = Matrix::Zero(20, 1);
+  probe.u_ref = Matrix::Zero(20, 1);
+  probe.stats.resize(1);
+  probe.compute_time = Vector::Zero(1);
+  a.metrics = roverMetrics(computeRoverSignals(rover, ref.load(), probe), probe, limits);
+  return a;
+}
+
+}  // namespace
+
+void addRoverTypes(ExperimentRegistry& registry) {
+  registry.addModel("rover_system", makeRoverSystem);
+  registry.addReference("rover_load", makeRoverLoadReference);
+  registry.addController("rover_two_stage", makeRoverTwoStage);
+  registry.addAnalysis("rover_system", makeRoverAnalysis);
+}
+
+}  // namespace octane::experiments
