@@ -3,9 +3,12 @@
 #   lqr/        linearisation + zero-order hold + Riccati (infinite or finite horizon)
 #   allocation/ weighted minimum-norm control allocation (OCA) and its bound-constrained twin
 #   stage1/     reference motion of the two-stage controller: load reference, impedance, weighted IK
+#   two_stage/  the paper's two-stage controllers on the rover system: LS, OCA, OCA-box
+#   multiple_shooting/ direct multiple shooting (RK4 or CVODES) as an NLP and an MPC controller
 octane_add_library(formulations)
-target_link_libraries(octane_formulations PUBLIC octane_core octane_solvers)
+target_link_libraries(octane_formulations PUBLIC octane_core octane_models octane_solvers)
 add_subdirectory(lqr)
 add_subdirectory(allocation)
 add_subdirectory(stage1)
 add_subdirectory(multiple_shooting)
+add_subdirectory(two_stage)

@@ -13,6 +13,7 @@
 #include "octane/core/nlp.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/testing/allocation_counter.hpp"
+#include "octane/testing/dense_qp_nlp.hpp"
 
 namespace {
 
@@ -89,54 +90,16 @@ TEST(WeightedMinimumNormAllocation, SolvesTheKktSystem) {
   }
 }
 
-// min 1/2 S^T H S + g^T S s.t. E S = e, lb <= S <= ub as an NLP for Ipopt.
-class AllocationNlp final : public octane::NlpProblem {
- public:
-  AllocationNlp(const Problem& p, const Vector& lb, const Vector& ub, bool with_g)
-      : NlpProblem("allocation qp", kN, kM), p_(p), with_g_(with_g) {
-    setVariableBounds(lb, ub);
-    setConstraintBounds(p.e, p.e);
-    octane::SparsityPattern jac;
-    for (int i = 0; i < kM; ++i)
-      for (int j = 0; j < kN; ++j) jac.add(i, j);
-    setJacobianPattern(jac);
-    octane::SparsityPattern hess;
-    for (int i = 0; i < kN; ++i)
-      for (int j = 0; j <= i; ++j) hess.add(i, j);
-    setHessianPattern(hess);
-  }
-
- protected:
-  double doObjective(const octane::VectorCRef& x) override {
-    return 0.5 * x.dot(p_.H * x) + (with_g_ ? p_.g.dot(x) : 0.0);
-  }
-  void doGradient(const octane::VectorCRef& x, octane::VectorRef grad) override {
-    grad = p_.H * x;
-    if (with_g_) grad += p_.g;
-  }
-  void doConstraints(const octane::VectorCRef& x, octane::VectorRef g) override { g = p_.E * x; }
-  void doJacobianValues(const octane::VectorCRef&, octane::VectorRef values) override {
-    int k = 0;
-    for (int i = 0; i < kM; ++i)
-      for (int j = 0; j < kN; ++j) values(k++) = p_.E(i, j);
-  }
-  void doHessianValues(const octane::VectorCRef&, double sigma, const octane::VectorCRef&,
-                       octane::VectorRef values) override {
-    int k = 0;
-    for (int i = 0; i < kN; ++i)
-      for (int j = 0; j <= i; ++j) values(k++) = sigma * p_.H(i, j);
-  }
-
- private:
-  const Problem& p_;
-  bool with_g_;
-};
+// The allocation QP for Ipopt (reference solutions).
+octane::testing::DenseQpNlp allocationNlp(const Problem& p, const Vector& lb, const Vector& ub) {
+  return octane::testing::DenseQpNlp(p.H, Vector::Zero(kN), p.E, p.e, lb, ub);
+}
 
 TEST(WeightedMinimumNormAllocation, EqualsIpoptOnTheSameProblem) {
   std::mt19937 rng(12);
   const Problem p = randomProblem(rng, 10.0);
   const Vector inf = Vector::Constant(kN, std::numeric_limits<double>::infinity());
-  AllocationNlp nlp(p, -inf, inf, false);
+  auto nlp = allocationNlp(p, -inf, inf);
   octane::solvers::IpoptSettings settings;
   settings.tolerance = 1e-12;
   settings.constraint_tolerance = 1e-12;
@@ -228,7 +191,7 @@ TEST(BoxAllocation, RespectsEveryBoundAndEqualsIpopt) {
   WeightedMinimumNormAllocation oca(kN, kM);
   ASSERT_EQ(oca.solve(p.E, p.e, p.H), AllocationStatus::Success);
   ASSERT_GT(oca.solution().cwiseAbs().maxCoeff(), 1.0);  // OCA alone would break a limit
-  AllocationNlp nlp(p, lb, ub, false);
+  auto nlp = allocationNlp(p, lb, ub);
   octane::solvers::IpoptSettings settings;
   settings.tolerance = 1e-12;
   settings.constraint_tolerance = 1e-12;
@@ -292,7 +255,7 @@ TEST(BoxAllocation, FeasibilityVerdictAgreesWithIpopt) {
   int infeasible = 0;
   for (double limit : {0.5, 1.0, 2.0, 4.0, 8.0}) {
     const Vector ub = Vector::Constant(kN, limit);
-    AllocationNlp nlp(p, -ub, ub, false);
+    auto nlp = allocationNlp(p, -ub, ub);
     const octane::NlpResult result = ipopt.solve(nlp);
     const AllocationStatus status = box.solve(p.E, p.e, p.H, -ub, ub);
     if (result.status == octane::SolveStatus::Success) {
