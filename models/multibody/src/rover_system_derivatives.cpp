@@ -11,6 +11,7 @@
 // which is G_i qdd_i + c_i + J_i^T Q_i without forming G_i), the load terms once per arm, and the
 // 40 right-hand sides go through the factorisation doCalc already made, in double.
 
+#include <cmath>
 #include <cstddef>
 
 #include "octane/models/multibody/kinematic_tree.hpp"
@@ -35,6 +36,33 @@ void loopResidualDerivative(const RoverSystemTerms<AD>& a, std::size_t i, const 
     for (int c = 0; c < 6; ++c) s += a.GammaT[i](k, c) * dV(c);
     r(k) = s;
   }
+}
+
+// Derivatives of the wheel spin terms g = M_w(psi) a + c_w(psi, qd) on (x, y, psi) with the base
+// acceleration a held fixed (wheelSpinTerms: M_w = T^T K T, c_w = qd_2 dM qd - 1/2 e_2 qd^T dM qd,
+// dM = dM_w/dpsi, symmetric). Written out in double: these 3x3 terms are cheaper than a pass in
+// either autodiff scalar.
+void wheelSpinDerivatives(const Eigen::Matrix3d& K, double psi, const Eigen::Vector3d& qd,
+                          const Eigen::Vector3d& a, Eigen::Vector3d& dg_dpsi,
+                          Eigen::Matrix3d& dg_dqd) {
+  const double c = std::cos(psi);
+  const double s = std::sin(psi);
+  Eigen::Matrix3d T = Eigen::Matrix3d::Zero();  // and its first two derivatives in psi
+  Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d E = Eigen::Matrix3d::Zero();
+  T << c, s, 0, -s, c, 0, 0, 0, 1;
+  D << -s, c, 0, -c, -s, 0, 0, 0, 0;
+  E << -c, -s, 0, s, -c, 0, 0, 0, 0;
+  const Eigen::Matrix3d dM = D.transpose() * K * T + T.transpose() * K * D;
+  const Eigen::Matrix3d d2M =
+      E.transpose() * K * T + 2.0 * (D.transpose() * K * D) + T.transpose() * K * E;
+  const Eigen::Vector3d dMqd = dM * qd;
+  const Eigen::Vector3d d2Mqd = d2M * qd;
+  dg_dpsi = dM * a + qd(2) * d2Mqd;
+  dg_dpsi(2) -= 0.5 * qd.dot(d2Mqd);
+  dg_dqd = qd(2) * dM;
+  dg_dqd.col(2) += dMqd;
+  dg_dqd.row(2) -= dMqd.transpose();
 }
 
 }  // namespace
@@ -85,21 +113,13 @@ void RoverSystem::stateDerivatives(const VectorCRef& x, const VectorCRef& u,
       for (int c = 0; c < 6; ++c) r -= at.J(c, k) * Qi(c);
       d.dres_q[i].row(k) = r.derivatives().transpose();
     }
-    // Wheel spin inertia on (x, y, psi): the existing 40-direction instantiation, seeded with
-    // the local directions of psi and the base rates (only the first 20 entries are used).
-    const AutoDiff psi(x(10 * ii + 2), AutoDiffDerivative::Unit(2));
-    Vec3<AutoDiff> base_rate;
-    for (int k = 0; k < 3; ++k) {
-      base_rate(k) = AutoDiff(x(20 + 10 * ii + k), AutoDiffDerivative::Unit(10 + k));
-    }
-    Eigen::Matrix<AutoDiff, 3, 3> M_w;
-    Vec3<AutoDiff> c_w;
-    wheelSpinTerms<AutoDiff>(ra.drive().spinInertiaMatrix(), psi, base_rate, M_w, c_w);
-    for (int k = 0; k < 3; ++k) {
-      AutoDiff g = c_w(k);
-      for (int c = 0; c < 3; ++c) g += M_w(k, c) * t.qdd(10 * ii + c);
-      d.dres_q[i].row(k) -= g.derivatives().head<20>().transpose();
-    }
+    // Wheel spin inertia on (x, y, psi).
+    Eigen::Vector3d dg_dpsi;
+    Eigen::Matrix3d dg_dqd;
+    wheelSpinDerivatives(ra.drive().spinInertiaMatrix(), x(10 * ii + 2),
+                         x.segment<3>(20 + 10 * ii), t.qdd.segment<3>(10 * ii), dg_dpsi, dg_dqd);
+    d.dres_q[i].block<3, 1>(0, 2) -= dg_dpsi;
+    d.dres_q[i].block<3, 3>(0, 10) -= dg_dqd;
     d.Ginv_dres_q[i] = t.G_llt[i].solve(d.dres_q[i]);
   }
 
@@ -126,14 +146,25 @@ void RoverSystem::stateDerivatives(const VectorCRef& x, const VectorCRef& u,
           r6(k).derivatives().transpose();
     }
   }
-  // Loop closure R over arm R's states (arm L, hence the load, held fixed).
-  const Transform<AD> ee_L = t.arm[0].ee.cast<AD>();
-  const Vec6<AD> twist_L = t.arm[0].ee_twist.cast<AD>();
-  evaluateLoadTerms<AD>(ee_L, twist_L, a.arm[1].ee, a.arm[1].ee_twist, a);
-  loopResidualDerivative(a, 1, dV, wn, r6);
-  r6 -= ee_acc[1];
+  // Loop closure R over arm R's states. The load, hence the desired grasp pose, GammaT_R and its
+  // rate, is held fixed: only arm R's end-effector pose, twist and acceleration vary.
+  const Transform<double> desired = t.load_pose * params_.grasp_R;
+  const Eigen::Matrix3d Rd_t = desired.R.transpose();
+  const Transform<AD>& ee_R_ad = a.arm[1].ee;
+  Mat3<AD> Rerr;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      Rerr(r, c) = ee_R_ad.R(r, 0) * Rd_t(0, c) + ee_R_ad.R(r, 1) * Rd_t(1, c) +
+                   ee_R_ad.R(r, 2) * Rd_t(2, c);
+    }
+  }
+  const Vec3<AD> rot_err = rotationLog<AD>(Rerr);
+  for (int k = 0; k < 6; ++k) {
+    const AD& pos_err = k < 3 ? rot_err(k) : ee_R_ad.p(k - 3);  // constants drop out
+    const AD r = -ee_acc[1](k) - (2.0 * wn) * a.arm[1].ee_twist(k) - (wn * wn) * pos_err;
+    d.dres_loop.block<1, 20>(6 + k, 20) = r.derivatives().transpose();
+  }
   d.dres_loop.block<6, 20>(0, 20).setZero();
-  for (int k = 0; k < 6; ++k) d.dres_loop.block<1, 20>(6 + k, 20) = r6(k).derivatives().transpose();
 
   // K dz = r by the Schur complement, as in evaluate():
   //   schur dQ = J_i G_i^-1 r_q,i - GammaT_i Mt^-1 r_load - r_loop,i,

@@ -20,21 +20,23 @@ Vec6<S> motionSubspace(const Body& b) {
 }
 
 // Pose of body i in its parent: placement * joint(q). Joints about or along a coordinate axis
-// (every joint of a DH chain or planar base) take a short path.
+// (every joint of a DH chain or planar base) take a short path. The placement stays in double:
+// with an autodiff S, constant-times-variable products cost half of variable-times-variable ones.
 template <typename S>
-void placedJoint(const Body& b, const Transform<S>& P, const S& q, Transform<S>& out) {
+void placedJoint(const Body& b, const Transform<double>& P, const S& q, Transform<S>& out) {
   using std::cos;
   using std::sin;
   if (b.joint == JointType::kPrismatic) {
-    out.R = P.R;
+    out.R = P.R.cast<S>();
     if (b.axis_index >= 0) {
-      out.p = P.p + P.R.col(b.axis_index) * q;
+      for (int r = 0; r < 3; ++r) out.p(r) = q * P.R(r, b.axis_index) + P.p(r);
     } else {
-      out.p = P.p + P.R * (b.axis.cast<S>() * q);
+      const Eigen::Vector3d axis = P.R * b.axis;
+      for (int r = 0; r < 3; ++r) out.p(r) = q * axis(r) + P.p(r);
     }
     return;
   }
-  out.p = P.p;
+  out.p = P.p.cast<S>();
   if (b.axis_index >= 0) {
     // Rotation about axis k mixes the other two columns of P.R.
     const int k = b.axis_index;
@@ -42,12 +44,68 @@ void placedJoint(const Body& b, const Transform<S>& P, const S& q, Transform<S>&
     const int j = (k + 2) % 3;
     const S c = cos(q);
     const S s = sin(q);
-    out.R.col(k) = P.R.col(k);
-    out.R.col(i) = c * P.R.col(i) + s * P.R.col(j);
-    out.R.col(j) = c * P.R.col(j) - s * P.R.col(i);
+    for (int r = 0; r < 3; ++r) {
+      out.R(r, k) = S(P.R(r, k));
+      out.R(r, i) = c * P.R(r, i) + s * P.R(r, j);
+      out.R(r, j) = c * P.R(r, j) - s * P.R(r, i);
+    }
   } else {
-    out.R.noalias() = P.R * axisRotation<S>(b.axis, q);
+    out.R.noalias() = P.R.cast<S>() * axisRotation<S>(b.axis, q);
   }
+}
+
+// m += S_joint * x, the joint's motion (x a rate or an acceleration).
+template <typename S>
+void addJointMotion(const Body& b, const S& x, Vec6<S>& m) {
+  const int off = b.joint == JointType::kRevolute ? 0 : 3;
+  if (b.axis_index >= 0) {
+    m(off + b.axis_index) += x;
+  } else {
+    for (int r = 0; r < 3; ++r) m(off + r) += b.axis(r) * x;
+  }
+}
+
+// crossMotion(v, S_joint * x) without forming the joint motion.
+template <typename S>
+Vec6<S> crossJointMotion(const Body& b, const Vec6<S>& v, const S& x) {
+  if (b.axis_index < 0) {
+    Vec6<S> m = Vec6<S>::Zero();
+    addJointMotion<S>(b, x, m);
+    return crossMotion(v, m);
+  }
+  // (u x e_k) has entries u_j at i and -u_i at j, with (k, i, j) cyclic.
+  const int k = b.axis_index;
+  const int i = (k + 1) % 3;
+  const int j = (k + 2) % 3;
+  Vec6<S> out = Vec6<S>::Zero();
+  if (b.joint == JointType::kRevolute) {
+    out(i) = v(j) * x;
+    out(j) = -v(i) * x;
+    out(3 + i) = v(3 + j) * x;
+    out(3 + j) = -v(3 + i) * x;
+  } else {
+    out(3 + i) = v(j) * x;
+    out(3 + j) = -v(i) * x;
+  }
+  return out;
+}
+
+// I v for an inertia in double and a motion in S (body-frame RNEA: inertias are constant).
+template <typename S>
+Vec6<S> applyInertia(const Inertia<double>& I, const Vec6<S>& v) {
+  Vec6<S> out;
+  const Eigen::Vector3d& h = I.h;
+  // tail: m lin + w x h; head: Ibar w + h x lin.
+  out(3) = I.m * v(3) + (v(1) * h(2) - v(2) * h(1));
+  out(4) = I.m * v(4) + (v(2) * h(0) - v(0) * h(2));
+  out(5) = I.m * v(5) + (v(0) * h(1) - v(1) * h(0));
+  for (int r = 0; r < 3; ++r) {
+    out(r) = I.Ibar(r, 0) * v(0) + I.Ibar(r, 1) * v(1) + I.Ibar(r, 2) * v(2);
+  }
+  out(0) += h(1) * v(5) - h(2) * v(4);
+  out(1) += h(2) * v(3) - h(0) * v(5);
+  out(2) += h(0) * v(4) - h(1) * v(3);
+  return out;
 }
 
 template <typename S>
@@ -55,7 +113,7 @@ void computePoses(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<co
   const auto& bodies = tree.bodies();
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const Body& b = bodies[i];
-    placedJoint<S>(b, d.placement[i], q(static_cast<Eigen::Index>(i)), d.liMi[i]);
+    placedJoint<S>(b, b.placement, q(static_cast<Eigen::Index>(i)), d.liMi[i]);
     if (b.parent < 0) {
       d.oMi[i] = d.liMi[i];
     } else {
@@ -139,12 +197,13 @@ void frameJacobian(const KinematicTree& tree, const TreeData<S>& d, int frame,
   for (int j = fr.body; j >= 0; j = tree.bodies()[static_cast<std::size_t>(j)].parent) {
     const Body& b = tree.bodies()[static_cast<std::size_t>(j)];
     const Transform<S>& X = d.oMi[static_cast<std::size_t>(j)];
+    const Vec3<S> axis = b.axis_index >= 0 ? Vec3<S>(X.R.col(b.axis_index))
+                                           : Vec3<S>(X.R * b.axis.cast<S>());
     if (b.joint == JointType::kRevolute) {
-      const Vec3<S> w = X.R * b.axis.cast<S>();
-      J.col(j).template head<3>() = w;
-      J.col(j).template tail<3>() = w.cross(Vec3<S>(pf - X.p));
+      J.col(j).template head<3>() = axis;
+      J.col(j).template tail<3>() = axis.cross(Vec3<S>(pf - X.p));
     } else {
-      J.col(j).template tail<3>() = X.R * b.axis.cast<S>();
+      J.col(j).template tail<3>() = axis;
     }
   }
 }
@@ -190,18 +249,24 @@ void rnea(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const Body& b = bodies[i];
     const auto ii = static_cast<Eigen::Index>(i);
-    const Vec6<S> s = motionSubspace<S>(b);
-    const Vec6<S> vj = s * v(ii);
     if (b.parent < 0) {
-      d.v[i] = vj;
-      d.a[i] = motionToChild(d.liMi[i], a_root) + s * a(ii);
+      d.v[i].setZero();
+      d.a[i] = motionToChild(d.liMi[i], a_root);
     } else {
       const auto p = static_cast<std::size_t>(b.parent);
-      d.v[i] = motionToChild(d.liMi[i], d.v[p]) + vj;
-      d.a[i] = motionToChild(d.liMi[i], d.a[p]) + s * a(ii) + crossMotion(d.v[i], vj);
+      d.v[i] = motionToChild(d.liMi[i], d.v[p]);
+      d.a[i] = motionToChild(d.liMi[i], d.a[p]);
     }
-    const Inertia<S>& I = d.inertia[i];
-    d.f[i] = I.apply(d.a[i]) + crossForce(d.v[i], I.apply(d.v[i]));
+    addJointMotion<S>(b, v(ii), d.v[i]);
+    // v_i x (S qd_i) with the updated v_i: its own joint term crosses out.
+    d.a[i] += crossJointMotion<S>(b, d.v[i], v(ii));
+    addJointMotion<S>(b, a(ii), d.a[i]);
+    if (b.massless) {
+      d.f[i].setZero();
+    } else {
+      d.f[i] = applyInertia<S>(b.inertia, d.a[i]) +
+               crossForce(d.v[i], applyInertia<S>(b.inertia, d.v[i]));
+    }
   }
   for (std::size_t k = bodies.size(); k-- > 0;) {
     const Body& b = bodies[k];
