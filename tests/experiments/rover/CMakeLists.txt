@@ -1,2 +1,11 @@
 # Tests of the rover analysis (signals, metrics, CSV) on hand-made records of the paper's system.
 octane_add_test(test_experiments_rover SOURCES rover_analysis_test.cpp LIBS octane_experiments)
+
+# scripts/plot_paper.py on a small generated experiment folder (Debian's python3-matplotlib;
+# skipped, exit code 77, when /usr/bin/python3 lacks it).
+if(EXISTS /usr/bin/python3)
+  add_test(NAME plot_paper_script
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_paper_test.py
+            ${PROJECT_SOURCE_DIR}/scripts/plot_paper.py)
+  set_tests_properties(plot_paper_script PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
