@@ -9,6 +9,9 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <vector>
+
+#include <Eigen/SVD>
 
 #include "octane/core/error.hpp"
 #include "octane/core/linear_system.hpp"
@@ -84,6 +87,75 @@ Vector qlpvStep(const mb::RoverQlpv& qlpv, mb::RoverQlpvData& data, const Vector
   Vector dd(40), zd(12);
   qlpv.discretise(rho, dt, data, Ad, Bd, dd, Cd, Dd, zd);
   return Ad * y + Bd * u + dd;
+}
+
+// Velocity consistent with the loop closure at the nominal pose: a random qdot projected onto
+// the null space of the velocity constraint (C_v of the realisation maps qdot to nothing there,
+// so use the residual's linear map directly).
+Vector consistentState(unsigned seed, double speed) {
+  const mb::RoverSystem& sys = paperSystem();
+  auto d = sys.makeData();
+  Vector y = sys.nominalState();
+  Eigen::Matrix<double, 6, 20> Cm;
+  Vector pos(6), vel(6), acc(6);
+  const Vector qdd = Vector::Zero(20);
+  for (int k = 0; k < 20; ++k) {
+    Vector yk = y;
+    yk.tail(20).setZero();
+    yk(20 + k) = 1.0;
+    sys.constraintResiduals(yk, qdd, *d, pos, vel, acc);
+    Cm.col(k) = vel;
+  }
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0.0, speed);
+  Vector v(20);
+  for (int k = 0; k < 20; ++k) v(k) = n(rng);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Cm, Eigen::ComputeFullV);
+  const Eigen::MatrixXd N = svd.matrixV().rightCols(14);
+  y.tail(20) = N * (N.transpose() * v);
+  return y;
+}
+
+// Prediction over a horizon from y0 with the inputs held per stage and the scheduling frozen per
+// stage at rho[k]; velocity_in_A = false moves the velocity-quadratic terms into the affine term
+// (A_v(q_s, 0) keeps only the linear Baumgarte damping; d gets (A_v(q_s, v_s) - A_v(q_s, 0)) v_s).
+std::vector<Vector> predict(const mb::RoverQlpv& qlpv, mb::RoverQlpvData& d,
+                            const std::vector<Vector>& rho, const Vector& y0,
+                            const std::vector<Vector>& u, double dt, bool velocity_in_A) {
+  std::vector<Vector> y{y0};
+  for (std::size_t k = 0; k + 1 < rho.size(); ++k) {
+    Eigen::Matrix<double, 20, 1> w;
+    if (velocity_in_A) {
+      qlpv.evaluateBlocks(rho[k], d);
+      w = d.d_v;
+    } else {
+      Vector r0 = rho[k];
+      r0.tail(20).setZero();
+      qlpv.evaluateBlocks(rho[k], d);
+      const Eigen::Matrix<double, 20, 20> A_full = d.A_v;
+      qlpv.evaluateBlocks(r0, d);
+      w = d.d_v + (A_full - d.A_v) * rho[k].tail(20);
+    }
+    qlpv.discretiseBlocks(dt, d);
+    w += d.B_v * u[k];
+    Vector next(40);
+    const Vector& x = y.back();
+    next.head(20) = x.head(20) + d.Phi1 * x.tail(20) + d.Phi2 * w;
+    next.tail(20) = d.E * x.tail(20) + d.Phi1 * w;
+    y.push_back(next);
+  }
+  return y;
+}
+
+// Inputs holding the nominal configuration: half the load's weight on each end-effector.
+Vector holdingInput() {
+  const mb::RoverSystem& sys = paperSystem();
+  auto d = sys.makeData();
+  Vector Q = Vector::Zero(12);
+  Q(5) = Q(11) = 0.5 * sys.parameters().load_mass * sys.parameters().gravity;
+  Vector u(20);
+  sys.inverseDynamics(sys.nominalState(), Vector::Zero(20), Q, *d, u);
+  return u;
 }
 
 }  // namespace
@@ -284,6 +356,99 @@ TEST(RoverQlpv, OneStepPredictionAgainstTheNonlinearModel) {
   std::printf("one-step prediction over dt = 0.01 s, 10 random states: max |y+ - y+_nonlinear| = "
               "%.2e, relative to the step |y+ - y| %.2e\n", worst_abs, worst_rel);
   EXPECT_LT(worst_rel, 0.05);
+}
+
+TEST(RoverQlpv, OneStepPredictionFromConsistentStates) {
+  // On the constraint manifold (no Baumgarte correction at work), near the holding inputs.
+  const mb::RoverSystem& sys = paperSystem();
+  const mb::RoverQlpv qlpv(sys);
+  auto data = qlpv.makeData();
+  auto sd = sys.makeData();
+  Sampler s(17);
+  double worst_rel = 0.0, worst_abs = 0.0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Vector y = consistentState(100 + static_cast<unsigned>(trial), 0.5);
+    const Vector u = holdingInput() + 0.1 * s.input();
+    auto f = [&](const Vector& x) {
+      sys.calc(x, u, *sd);
+      return Vector(sd->f);
+    };
+    const Vector y_nl = rk4(f, y, 0.01, 100);
+    const Vector y_lpv = qlpvStep(qlpv, *data, y, y, u, 0.01);
+    worst_abs = std::max(worst_abs, (y_lpv - y_nl).norm());
+    worst_rel = std::max(worst_rel, (y_lpv - y_nl).norm() / (y_nl - y).norm());
+  }
+  std::printf("one-step prediction over dt = 0.01 s, 10 consistent states (|qdot| ~ 0.5, u near "
+              "holding): max "
+              "|y+ - y+_nonlinear| = %.2e, relative to the step %.2e\n", worst_abs, worst_rel);
+  EXPECT_LT(worst_rel, 0.05);
+}
+
+TEST(RoverQlpv, SchedulingIterationWithBothSplitsAndMidpointScheduling) {
+  // The qLPV-NMPC's fixed-point iteration without the QP: freeze rho along the previous
+  // prediction (rho_k = y_k at the start of each stage), predict again, repeat. Reported: the
+  // iterations to converge and how far each fixed point is from the nonlinear model.
+  const mb::RoverSystem& sys = paperSystem();
+  const mb::RoverQlpv qlpv(sys);
+  auto d = qlpv.makeData();
+  auto sd = sys.makeData();
+  const int N = 20;
+  const double dt = 0.01;
+  Sampler s(21);
+  std::vector<Vector> u;
+  const Vector u_hold = holdingInput();
+  for (int k = 0; k < N; ++k) u.push_back(u_hold + 0.1 * s.input());
+  const Vector y0 = consistentState(4, 0.5);
+  std::vector<Vector> y_nl{y0};
+  for (int k = 0; k < N; ++k) {
+    auto f = [&](const Vector& x) {
+      sys.calc(x, u[static_cast<std::size_t>(k)], *sd);
+      return Vector(sd->f);
+    };
+    y_nl.push_back(rk4(f, y_nl.back(), dt, 100));
+  }
+  // Variants: 0 velocity terms in A, 1 in d (both scheduled at the stage start), 2 velocity
+  // terms in A scheduled at the stage midpoint of the previous iterate.
+  int iterations[3] = {0, 0, 0};
+  double error_nl[3] = {0.0, 0.0, 0.0};
+  const char* names[3] = {"velocity terms in A", "velocity terms in d", "midpoint scheduling"};
+  for (int variant = 0; variant < 3; ++variant) {
+    std::vector<Vector> rho(N + 1, y0);
+    for (int it = 1; it <= 50; ++it) {
+      std::vector<Vector> sched = rho;
+      if (variant == 2) {
+        for (int k = 0; k < N; ++k) {
+          sched[static_cast<std::size_t>(k)] =
+              0.5 * (rho[static_cast<std::size_t>(k)] + rho[static_cast<std::size_t>(k + 1)]);
+        }
+      }
+      const std::vector<Vector> y = predict(qlpv, *d, sched, y0, u, dt, variant != 1);
+      double change = 0.0;
+      for (int k = 0; k <= N; ++k) {
+        change = std::max(change, (y[static_cast<std::size_t>(k)] - rho[static_cast<std::size_t>(k)])
+                                      .lpNorm<Eigen::Infinity>());
+      }
+      std::printf("  %s, iteration %d: max change %.2e\n", names[variant], it, change);
+      rho = y;
+      if (change < 1e-10) {
+        iterations[variant] = it;
+        break;
+      }
+    }
+    for (int k = 0; k <= N; ++k) {
+      error_nl[variant] = std::max(error_nl[variant],
+                                   (rho[static_cast<std::size_t>(k)] - y_nl[static_cast<std::size_t>(k)])
+                                       .lpNorm<Eigen::Infinity>());
+    }
+  }
+  for (int variant = 0; variant < 3; ++variant) {
+    std::printf("scheduling iteration, N = %d, dt = %.2f, %s: %d iterations to 1e-10, fixed point "
+                "%.2e from the nonlinear model\n", N, dt, names[variant], iterations[variant],
+                error_nl[variant]);
+    EXPECT_GT(iterations[variant], 0) << names[variant];
+  }
+  // Scheduling at the stage midpoint makes the fixed point second-order accurate in dt.
+  EXPECT_LT(error_nl[2], 0.1 * error_nl[0]);
 }
 
 TEST(RoverQlpv, EvaluateAndDiscretiseDoNotAllocate) {
