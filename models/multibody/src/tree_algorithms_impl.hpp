@@ -108,16 +108,118 @@ Vec6<S> applyInertia(const Inertia<double>& I, const Vec6<S>& v) {
   return out;
 }
 
+// The transforms of a body in its parent factor as liMi = placement * joint(q). With an
+// axis-aligned joint the joint part only mixes two coordinates (revolute, by c = cos q and
+// s = sin q) or shifts along one (prismatic), and the placement part is constant (double): both
+// are cheaper than the full product with liMi when S is an autodiff scalar.
+
+// m in the parent frame, expressed in the joint frame: motionToChild(placement, m).
+template <typename S>
+Vec6<S> motionToChildConstant(const Transform<double>& X, const Vec6<S>& m) {
+  Vec6<S> out;
+  Vec3<S> v;  // v + w x p
+  v(0) = m(3) + (m(1) * X.p(2) - m(2) * X.p(1));
+  v(1) = m(4) + (m(2) * X.p(0) - m(0) * X.p(2));
+  v(2) = m(5) + (m(0) * X.p(1) - m(1) * X.p(0));
+  for (int c = 0; c < 3; ++c) {
+    out(c) = X.R(0, c) * m(0) + X.R(1, c) * m(1) + X.R(2, c) * m(2);
+    out(3 + c) = X.R(0, c) * v(0) + X.R(1, c) * v(1) + X.R(2, c) * v(2);
+  }
+  return out;
+}
+
+// A force in the joint frame expressed in the parent frame: forceToParent(placement, f).
+template <typename S>
+Vec6<S> forceToParentConstant(const Transform<double>& X, const Vec6<S>& f) {
+  Vec6<S> out;
+  for (int r = 0; r < 3; ++r) {
+    out(3 + r) = X.R(r, 0) * f(3) + X.R(r, 1) * f(4) + X.R(r, 2) * f(5);
+    out(r) = X.R(r, 0) * f(0) + X.R(r, 1) * f(1) + X.R(r, 2) * f(2);
+  }
+  out(0) += X.p(1) * out(5) - X.p(2) * out(4);
+  out(1) += X.p(2) * out(3) - X.p(0) * out(5);
+  out(2) += X.p(0) * out(4) - X.p(1) * out(3);
+  return out;
+}
+
+// In place: m (joint frame before the joint moves) expressed in the body frame, for an
+// axis-aligned joint k with (k, i, j) cyclic.
+template <typename S>
+void jointMotionToChild(const Body& b, const S& c, const S& s, const S& q, Vec6<S>& m) {
+  const int k = b.axis_index;
+  const int i = (k + 1) % 3;
+  const int j = (k + 2) % 3;
+  if (b.joint == JointType::kRevolute) {
+    for (int off = 0; off < 6; off += 3) {
+      const S ui = m(off + i);
+      m(off + i) = c * ui + s * m(off + j);
+      m(off + j) = c * m(off + j) - s * ui;
+    }
+  } else {  // v += w x (q e_k)
+    m(3 + i) += m(j) * q;
+    m(3 + j) -= m(i) * q;
+  }
+}
+
+// In place: f in the body frame expressed in the joint frame before the joint moves.
+template <typename S>
+void jointForceToParent(const Body& b, const S& c, const S& s, const S& q, Vec6<S>& f) {
+  const int k = b.axis_index;
+  const int i = (k + 1) % 3;
+  const int j = (k + 2) % 3;
+  if (b.joint == JointType::kRevolute) {
+    for (int off = 0; off < 6; off += 3) {
+      const S ui = f(off + i);
+      f(off + i) = c * ui - s * f(off + j);
+      f(off + j) = s * ui + c * f(off + j);
+    }
+  } else {  // n += (q e_k) x force
+    f(i) -= f(3 + j) * q;
+    f(j) += f(3 + i) * q;
+  }
+}
+
 template <typename S>
 void computePoses(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX<S>>& q) {
   const auto& bodies = tree.bodies();
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const Body& b = bodies[i];
-    placedJoint<S>(b, b.placement, q(static_cast<Eigen::Index>(i)), d.liMi[i]);
+    const S& qi = q(static_cast<Eigen::Index>(i));
+    placedJoint<S>(b, b.placement, qi, d.liMi[i]);
     if (b.parent < 0) {
       d.oMi[i] = d.liMi[i];
+      continue;
+    }
+    const Transform<S>& Xp = d.oMi[static_cast<std::size_t>(b.parent)];
+    if (b.axis_index < 0) {
+      d.oMi[i] = Xp * d.liMi[i];
+      continue;
+    }
+    // oMi = (parent pose * placement) * joint(q): the first product is by a constant, the joint
+    // then mixes two columns or shifts along one.
+    Transform<S>& X = d.oMi[i];
+    const Transform<double>& P = b.placement;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        X.R(r, c) = Xp.R(r, 0) * P.R(0, c) + Xp.R(r, 1) * P.R(1, c) + Xp.R(r, 2) * P.R(2, c);
+      }
+      X.p(r) = Xp.R(r, 0) * P.p(0) + Xp.R(r, 1) * P.p(1) + Xp.R(r, 2) * P.p(2) + Xp.p(r);
+    }
+    const int k = b.axis_index;
+    if (b.joint == JointType::kRevolute) {
+      using std::cos;
+      using std::sin;
+      const int ci = (k + 1) % 3;
+      const int cj = (k + 2) % 3;
+      const S c = cos(qi);
+      const S s = sin(qi);
+      for (int r = 0; r < 3; ++r) {
+        const S xi = X.R(r, ci);
+        X.R(r, ci) = c * xi + s * X.R(r, cj);
+        X.R(r, cj) = c * X.R(r, cj) - s * xi;
+      }
     } else {
-      d.oMi[i] = d.oMi[static_cast<std::size_t>(b.parent)] * d.liMi[i];
+      for (int r = 0; r < 3; ++r) X.p(r) += X.R(r, k) * qi;
     }
   }
 }
@@ -241,21 +343,34 @@ Vec6<S> frameJdotQdot(const KinematicTree& tree, const TreeData<S>& d, int frame
 template <typename S>
 void rnea(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX<S>>& q,
           const Eigen::Ref<const VecX<S>>& v, const Eigen::Ref<const VecX<S>>& a) {
+  using std::cos;
+  using std::sin;
   computePoses(tree, d, q);
   const auto& bodies = tree.bodies();
   Vec6<S> a_root = Vec6<S>::Zero();
   // The world accelerates upwards at -g: gravity enters every body through its acceleration.
   a_root.template tail<3>() = -tree.gravity().cast<S>();
+  // Parent motions go to the child by liMi = placement * joint(q) in two steps (see
+  // motionToChildConstant); only joints off the coordinate axes take liMi as a whole.
+  auto toChild = [&](const Body& b, std::size_t i, const S& c, const S& s, const Vec6<S>& m) {
+    if (b.axis_index < 0) return motionToChild(d.liMi[i], m);
+    Vec6<S> out = motionToChildConstant<S>(b.placement, m);
+    jointMotionToChild<S>(b, c, s, q(static_cast<Eigen::Index>(i)), out);
+    return out;
+  };
   for (std::size_t i = 0; i < bodies.size(); ++i) {
     const Body& b = bodies[i];
     const auto ii = static_cast<Eigen::Index>(i);
+    const bool rotates = b.axis_index >= 0 && b.joint == JointType::kRevolute;
+    const S c = rotates ? S(cos(q(ii))) : S(1);
+    const S s = rotates ? S(sin(q(ii))) : S(0);
     if (b.parent < 0) {
       d.v[i].setZero();
-      d.a[i] = motionToChild(d.liMi[i], a_root);
+      d.a[i] = toChild(b, i, c, s, a_root);
     } else {
       const auto p = static_cast<std::size_t>(b.parent);
-      d.v[i] = motionToChild(d.liMi[i], d.v[p]);
-      d.a[i] = motionToChild(d.liMi[i], d.a[p]);
+      d.v[i] = toChild(b, i, c, s, d.v[p]);
+      d.a[i] = toChild(b, i, c, s, d.a[p]);
     }
     addJointMotion<S>(b, v(ii), d.v[i]);
     // v_i x (S qd_i) with the updated v_i: its own joint term crosses out.
@@ -270,8 +385,20 @@ void rnea(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<const VecX
   }
   for (std::size_t k = bodies.size(); k-- > 0;) {
     const Body& b = bodies[k];
-    d.tau(static_cast<Eigen::Index>(k)) = projectOnJoint<S>(b, d.f[k]);
-    if (b.parent >= 0) d.f[static_cast<std::size_t>(b.parent)] += forceToParent(d.liMi[k], d.f[k]);
+    const auto kk = static_cast<Eigen::Index>(k);
+    d.tau(kk) = projectOnJoint<S>(b, d.f[k]);
+    if (b.parent < 0) continue;
+    Vec6<S>& fp = d.f[static_cast<std::size_t>(b.parent)];
+    if (b.axis_index < 0) {
+      fp += forceToParent(d.liMi[k], d.f[k]);
+      continue;
+    }
+    const bool rotates = b.joint == JointType::kRevolute;
+    const S c = rotates ? S(cos(q(kk))) : S(1);
+    const S s = rotates ? S(sin(q(kk))) : S(0);
+    Vec6<S> f = d.f[k];
+    jointForceToParent<S>(b, c, s, q(kk), f);
+    fp += forceToParentConstant<S>(b.placement, f);
   }
 }
 
