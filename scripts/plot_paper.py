@@ -108,14 +108,15 @@ def family_rank(name):
 
 
 def styles(runs):
-    """A colour per controller family; runs of the same family differ by line style."""
+    """A colour per controller family; runs of the same family differ by line style. Earlier
+    runs are drawn wider, so a curve that another one covers exactly still shows as its rim."""
     others, used, out = {}, {}, []
-    for run in runs:
+    for i, run in enumerate(runs):
         colour = family_colour(run.name, others)
         n = used.get(colour, 0)
         used[colour] = n + 1
         out.append({"color": colour, "linestyle": LINESTYLES[n % len(LINESTYLES)],
-                    "linewidth": 1.4, "label": run.name})
+                    "linewidth": min(1.2 + 0.6 * (len(runs) - 1 - i), 3.2), "label": run.name})
     return out
 
 
@@ -147,17 +148,12 @@ def input_series(run, name):
     return t, u
 
 
-def limit_lines(ax, limit, data_peak, unit):
-    """Dashed lines at +-limit; drawn in view when the data comes within half of the limit,
-    otherwise noted in the corner so the curves keep their scale."""
-    if limit is None:
-        return
-    if data_peak >= 0.5 * limit:
+def limit_lines(ax, limit, data_peak):
+    """Dashed lines at +-limit, in view only when the data comes within half of the limit (the
+    panel title states the limit either way, so the curves keep their scale)."""
+    if limit is not None and data_peak >= 0.5 * limit:
         for sign in (1.0, -1.0):
             ax.axhline(sign * limit, color="#B22222", linestyle="--", linewidth=1.0)
-    else:
-        ax.text(0.99, 0.02, f"limit ±{limit:g} {unit} (off scale)", transform=ax.transAxes,
-                ha="right", va="bottom", fontsize=7, color="#B22222")
 
 
 def finish(fig, axes, runs_styles, title, path, note=None):
@@ -187,8 +183,9 @@ def fig_joint_torques(runs, st, limits, out):
                 t, u = input_series(run, f"arm {side} joint {joint} torque")
                 ax.plot(t, u, drawstyle="steps-post", **s)
                 peak = max(peak, np.nanmax(np.abs(u)))
-            limit_lines(ax, limits[joint - 1], peak, "N m")
-            ax.set_title(f"arm {side} joint {joint} torque")
+            limit_lines(ax, limits[joint - 1], peak)
+            ax.set_title(f"arm {side} joint {joint} torque (limit ±{limits[joint - 1]:g} N m)",
+                         fontsize=11)
             ax.set_ylabel("torque (N m)")
             if r == 1:
                 ax.set_xlabel("t (s)")
@@ -273,8 +270,8 @@ def fig_wheel_torques(runs, st, wheel_limit, out):
     for r, side in enumerate(SIDES):
         for w in range(4):
             ax = axes[r, w]
-            limit_lines(ax, wheel_limit, peak, "N m")
-            ax.set_title(f"rover {side} wheel {w + 1}")
+            limit_lines(ax, wheel_limit, peak)
+            ax.set_title(f"rover {side} wheel {w + 1} (limit ±{wheel_limit:g} N m)", fontsize=11)
             if w == 0:
                 ax.set_ylabel("torque (N m)")
             if r == 1:
