@@ -3,6 +3,8 @@
 // units keep GCC's inliner within its growth limits (the autodiff instantiations are large), so
 // the double path's small fixed-size operations stay inlined.
 
+#include <type_traits>
+
 #include "octane/models/multibody/kinematic_tree.hpp"
 
 namespace octane::models::multibody {
@@ -44,10 +46,16 @@ void placedJoint(const Body& b, const Transform<double>& P, const S& q, Transfor
     const int j = (k + 2) % 3;
     const S c = cos(q);
     const S s = sin(q);
-    for (int r = 0; r < 3; ++r) {
-      out.R(r, k) = S(P.R(r, k));
-      out.R(r, i) = c * P.R(r, i) + s * P.R(r, j);
-      out.R(r, j) = c * P.R(r, j) - s * P.R(r, i);
+    if constexpr (std::is_same_v<S, double>) {  // vectorised column operations
+      out.R.col(k) = P.R.col(k);
+      out.R.col(i) = c * P.R.col(i) + s * P.R.col(j);
+      out.R.col(j) = c * P.R.col(j) - s * P.R.col(i);
+    } else {
+      for (int r = 0; r < 3; ++r) {
+        out.R(r, k) = S(P.R(r, k));
+        out.R(r, i) = c * P.R(r, i) + s * P.R(r, j);
+        out.R(r, j) = c * P.R(r, j) - s * P.R(r, i);
+      }
     }
   } else {
     out.R.noalias() = P.R.cast<S>() * axisRotation<S>(b.axis, q);
@@ -191,7 +199,8 @@ void computePoses(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref<co
       continue;
     }
     const Transform<S>& Xp = d.oMi[static_cast<std::size_t>(b.parent)];
-    if (b.axis_index < 0) {
+    // In double, Eigen's vectorised 3x3 product is the faster way.
+    if (std::is_same_v<S, double> || b.axis_index < 0) {
       d.oMi[i] = Xp * d.liMi[i];
       continue;
     }
