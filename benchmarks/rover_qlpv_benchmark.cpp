@@ -53,6 +53,7 @@ BENCHMARK(BM_QlpvEvaluate);
 void BM_QlpvDiscretise(benchmark::State& st) {
   mb::RoverQlpvSettings set;
   set.series_order = static_cast<int>(st.range(0));
+  set.max_scaled_norm = 0.01 * static_cast<double>(st.range(1));
   const mb::RoverQlpv qlpv(system(), set);
   auto d = qlpv.makeData();
   const Vector y = state();
@@ -64,7 +65,8 @@ void BM_QlpvDiscretise(benchmark::State& st) {
   }
   st.counters["squarings"] = d->squarings;
 }
-BENCHMARK(BM_QlpvDiscretise)->Arg(8)->Arg(6)->Arg(4);
+// Arguments: series order, 100 x max_scaled_norm (the default is 16, 200).
+BENCHMARK(BM_QlpvDiscretise)->Args({16, 200})->Args({12, 100})->Args({8, 50})->Args({4, 50});
 
 void BM_AugmentedExponentialHold(benchmark::State& st) {
   const mb::RoverQlpv qlpv(system());

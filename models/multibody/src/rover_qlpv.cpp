@@ -1,5 +1,7 @@
 #include "octane/models/multibody/rover_qlpv.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -318,21 +320,39 @@ void RoverQlpv::discretiseBlocks(double dt, RoverQlpvData& data) const {
   data.X = data.A_v * h;
   const int p = settings_.series_order;
   // 1/k! for k <= p.
-  std::array<double, 32> inv_fact{};
+  std::array<double, 34> inv_fact{};
   inv_fact[0] = 1.0;
   for (int k = 1; k <= p; ++k) inv_fact[static_cast<std::size_t>(k)] =
       inv_fact[static_cast<std::size_t>(k - 1)] / k;
-  // phi2(X) = sum_{j <= p-2} X^j / (j+2)! by Horner; phi1 = I + X phi2, exp = I + X phi1: each
-  // truncated so that exp carries X^p and all three are exact to O(h^(p+1)).
-  if (p >= 2) {
-    data.P = Mat20::Identity() * inv_fact[static_cast<std::size_t>(p)];
-    for (int j = p - 3; j >= 0; --j) {
-      data.T.noalias() = data.X * data.P;
-      data.P = data.T;
-      data.P.diagonal().array() += inv_fact[static_cast<std::size_t>(j + 2)];
-    }
-  } else {
+  // phi2(X) = sum_{j <= p-2} X^j / (j+2)!, then phi1 = I + X phi2 and exp = I + X phi1: each
+  // truncated so that exp carries X^p and all three are exact to O(h^(p+1)). phi2 is evaluated by
+  // Paterson-Stockmeyer: powers X..X^b, then Horner in X^b over blocks of b terms, which takes
+  // about 2 sqrt(p) matrix products instead of p - 2.
+  const int m = p - 2;  // degree of phi2
+  if (m < 0) {
     data.P.setZero();
+  } else {
+    int b = 1;
+    while (b * b < m + 1) ++b;
+    b = std::min(b, static_cast<int>(data.powers.size()) - 1);
+    data.powers[1] = data.X;
+    for (int k = 2; k <= b; ++k) data.powers[static_cast<std::size_t>(k)].noalias() =
+        data.powers[static_cast<std::size_t>(k - 1)] * data.X;
+    const auto coeff = [&](int j) { return inv_fact[static_cast<std::size_t>(j + 2)]; };
+    // Block r: sum_{i < b, rb + i <= m} c_{rb+i} X^i.
+    const auto block = [&](int r, Mat20& out) {
+      out = Mat20::Identity() * coeff(r * b);
+      for (int i = 1; i < b && r * b + i <= m; ++i) {
+        out += coeff(r * b + i) * data.powers[static_cast<std::size_t>(i)];
+      }
+    };
+    const int R = m / b;
+    block(R, data.P);
+    for (int r = R - 1; r >= 0; --r) {
+      data.T.noalias() = data.powers[static_cast<std::size_t>(b)] * data.P;
+      block(r, data.P);
+      data.P += data.T;
+    }
   }
   data.Phi2 = (h * h) * data.P;
   data.T.noalias() = data.X * data.P;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include <Eigen/SVD>
@@ -294,7 +295,7 @@ TEST(RoverQlpv, DiscretisationHasTheStatedOrder) {
 }
 
 TEST(RoverQlpv, DefaultDiscretisationMatchesTheExactZeroOrderHold) {
-  // The default (order 8, scaling and squaring) against the exact hold of the full 40-state
+  // The default (order 16, scaling and squaring beyond norm 2) against the exact hold of the full 40-state
   // affine system by the augmented matrix exponential, at dt = 0.01 and a long 0.2 s sample.
   const mb::RoverSystem& sys = paperSystem();
   const mb::RoverQlpv qlpv(sys);
@@ -319,6 +320,37 @@ TEST(RoverQlpv, DefaultDiscretisationMatchesTheExactZeroOrderHold) {
     EXPECT_EQ((Cd - o.C).norm(), 0.0);
     EXPECT_EQ((Dd - o.D).norm(), 0.0);
     EXPECT_EQ((zd - o.z0).norm(), 0.0);
+  }
+}
+
+TEST(RoverQlpv, OtherOrdersAndThresholdsMatchTheExactHold) {
+  // Other orders and thresholds, up to the longest series (Paterson-Stockmeyer blocks of 6
+  // powers) without scaling.
+  const mb::RoverSystem& sys = paperSystem();
+  Sampler s(19);
+  const Vector y = s.state();
+  for (const auto& [p, theta] : {std::pair{8, 0.5}, std::pair{12, 1.0}, std::pair{16, 4.0},
+                                  std::pair{30, std::numeric_limits<double>::infinity()}}) {
+    mb::RoverQlpvSettings set;
+    set.series_order = p;
+    set.max_scaled_norm = theta;
+    const mb::RoverQlpv qlpv(sys, set);
+    auto data = qlpv.makeData();
+    Outputs o;
+    qlpv.evaluate(y, *data, o.A, o.B, o.d, o.C, o.D, o.z0);
+    Matrix Bdaug(40, 21), Bext(40, 21), Ad_ref(40, 40);
+    Bext << o.B, o.d;
+    octane::zeroOrderHold(o.A, Bext, 0.01, Ad_ref, Bdaug);
+    Matrix Ad(40, 40), Bd(40, 20), Cd(12, 40), Dd(12, 20);
+    Vector dd(40), zd(12);
+    qlpv.discretise(y, 0.01, *data, Ad, Bd, dd, Cd, Dd, zd);
+    std::printf("order %d, max scaled norm %.1f: %d squarings, |Ad - expm|/|Ad| = %.1e, "
+                "|Bd - expm|/|Bd| = %.1e\n", p, theta, data->squarings,
+                (Ad - Ad_ref).norm() / Ad_ref.norm(),
+                (Bd - Bdaug.leftCols(20)).norm() / Bdaug.leftCols(20).norm());
+    EXPECT_LT((Ad - Ad_ref).norm(), 1e-12 * Ad_ref.norm()) << p;
+    EXPECT_LT((Bd - Bdaug.leftCols(20)).norm(), 1e-12 * Bdaug.leftCols(20).norm()) << p;
+    EXPECT_LT((dd - Bdaug.col(20)).norm(), 1e-12 * Bdaug.col(20).norm()) << p;
   }
 }
 

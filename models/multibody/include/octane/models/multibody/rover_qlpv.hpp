@@ -25,7 +25,7 @@
 /// exponential series of order p (scaling and squaring beyond a norm threshold), exploiting the
 /// block structure [[0, I], [0, A_v]]: only 20 x 20 matrix functions are formed.
 
-#include <limits>
+#include <array>
 #include <memory>
 
 #include "octane/core/types.hpp"
@@ -38,10 +38,12 @@ struct RoverQlpvSettings {
   /// Order p of the truncated series: exp(A_v h) is summed to (A_v h)^p / p! and its integrals to
   /// the same order, so the local error over one sample is O(dt^(p+1)) and the global error of a
   /// run O(dt^p). At least 1, at most 30.
-  int series_order = 8;
+  int series_order = 16;
   /// Scaling and squaring: the sample is halved until ||A_v dt / 2^s||_1 <= max_scaled_norm and
-  /// the result squared back s times. Positive; infinity disables scaling.
-  double max_scaled_norm = 0.5;
+  /// the result squared back s times. Positive; infinity disables scaling. With the defaults the
+  /// truncation is below 2^17/17! = 4e-10 relative in the worst case (1e-16 measured at
+  /// dt = 0.01 s, where no squaring is needed).
+  double max_scaled_norm = 2.0;
 
   /// Throws octane::Error naming the first invalid field.
   void validate() const;
@@ -77,6 +79,7 @@ struct RoverQlpvData {
   // Scratch (no meaning between calls).
   Eigen::Matrix<double, 20, 1> u_zero;
   Eigen::Matrix<double, 20, 20> X, P, T;
+  std::array<Eigen::Matrix<double, 20, 20>, 7> powers;  ///< X^1..X^6 (Paterson-Stockmeyer)
   std::array<Eigen::Matrix<double, 10, 21>, 2> arm_rhs, arm_sol;
   Eigen::Matrix<double, 6, 11> load_rhs, load_sol;
   Eigen::Matrix<double, 12, 41> kkt_rhs, kkt_Q;
