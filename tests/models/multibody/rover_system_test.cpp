@@ -398,3 +398,107 @@ TEST(RoverSystem, FastDerivativesEqualWholeEvaluationAutodiff) {
   paperSystem().calcDiffByAutodiff(y, u, *d);
   EXPECT_EQ(count.allocations(), 0);
 }
+
+// calcDiff's per-tree pass runs RNEA in TreeAutoDiff, which takes shortcuts for joints on a
+// coordinate axis and for constant placements. On a branched tree that also has joints off the
+// axes: poses against their definition, RNEA against CRBA + bias forces, and the autodiff pass
+// against the double one (values) and central differences (derivatives).
+TEST(RoverSystem, TreeAutodiffRneaOnGeneralJoints) {
+  mb::KinematicTree tree;
+  const Eigen::Vector3d skew_axis = Eigen::Vector3d(1, 2, -1).normalized();
+  const Eigen::Vector3d skew_axis2 = Eigen::Vector3d(-0.3, 0.4, 1).normalized();
+  auto placement = [](double angle, const Eigen::Vector3d& axis, const Eigen::Vector3d& p) {
+    mb::Transform<double> X;
+    X.R = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+    X.p = p;
+    return X;
+  };
+  auto inertia = [](double m, double c) {
+    return mb::Inertia<double>::fromCom(m, Eigen::Vector3d(c, -0.5 * c, 0.2),
+                                        Eigen::Vector3d(0.3, 0.2, 0.4).asDiagonal());
+  };
+  using J = mb::JointType;
+  tree.addBody({"slide x", -1, placement(0.3, {0, 0, 1}, {0.1, 0, 0}), J::kPrismatic,
+                Eigen::Vector3d::UnitX(), mb::Inertia<double>()});
+  tree.addBody({"hinge skew", 0, placement(0.7, {1, 1, 0}, {0, 0.2, 0.5}), J::kRevolute, skew_axis,
+                inertia(2.0, 0.3)});
+  tree.addBody({"slide skew", 1, placement(-0.4, {0, 1, 1}, {0.3, 0, 0}), J::kPrismatic,
+                skew_axis2, inertia(1.0, 0.1)});
+  tree.addBody({"hinge y", 1, placement(1.1, {1, 0, 0}, {0, -0.4, 0.1}), J::kRevolute,
+                Eigen::Vector3d::UnitY(), inertia(1.5, -0.2)});
+  tree.addBody({"hinge z", 2, placement(0.2, {0, 1, 0}, {0.5, 0.1, 0}), J::kRevolute,
+                Eigen::Vector3d::UnitZ(), inertia(0.8, 0.4)});
+  tree.addBody({"slide z", 4, placement(-0.9, {1, 0, 1}, {0, 0, 0.3}), J::kPrismatic,
+                Eigen::Vector3d::UnitZ(), inertia(0.5, 0.2)});
+  const int n = tree.nq();
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> U(-1.5, 1.5);
+  Eigen::VectorXd q(n), v(n), a(n);
+  for (int k = 0; k < n; ++k) {
+    q(k) = U(rng);
+    v(k) = U(rng);
+    a(k) = U(rng);
+  }
+  mb::TreeData<double> td(tree), all(tree);
+  mb::rnea<double>(tree, td, q, v, a);
+  mb::computeAllTerms<double>(tree, all, q, v);
+  EXPECT_LT((td.tau - (all.M * a + all.tau)).norm(), 1e-11 * (1 + td.tau.norm()));
+  for (int k = 0; k < n; ++k) {
+    const mb::Body& b = tree.bodies()[static_cast<std::size_t>(k)];
+    mb::Transform<double> joint;
+    if (b.joint == J::kRevolute) {
+      joint.R = Eigen::AngleAxisd(q(k), b.axis).toRotationMatrix();
+    } else {
+      joint.p = b.axis * q(k);
+    }
+    const mb::Transform<double> parent =
+        b.parent < 0 ? mb::Transform<double>() : td.oMi[static_cast<std::size_t>(b.parent)];
+    const mb::Transform<double> expected = parent * b.placement * joint;
+    const auto& X = td.oMi[static_cast<std::size_t>(k)];
+    EXPECT_LT((X.R - expected.R).norm() + (X.p - expected.p).norm(), 1e-12) << "body " << k;
+  }
+  // Autodiff: directions 0..n-1 are q, n..2n-1 are v.
+  using AD = mb::TreeAutoDiff;
+  mb::TreeData<AD> ad(tree);
+  mb::VecX<AD> q_ad(n), v_ad(n), a_ad(n);
+  for (int k = 0; k < n; ++k) {
+    q_ad(k) = AD(q(k), mb::TreeAutoDiffDerivative::Unit(k));
+    v_ad(k) = AD(v(k), mb::TreeAutoDiffDerivative::Unit(n + k));
+    a_ad(k) = AD(a(k));
+  }
+  mb::rnea<AD>(tree, ad, q_ad, v_ad, a_ad);
+  const double h = 1e-6;
+  double worst_value = 0, worst_derivative = 0;
+  for (int k = 0; k < n; ++k) {
+    worst_value = std::max(worst_value, std::abs(ad.tau(k).value() - td.tau(k)));
+    const auto& R = ad.oMi[static_cast<std::size_t>(k)].R;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        worst_value = std::max(worst_value,
+                               std::abs(R(r, c).value() - td.oMi[static_cast<std::size_t>(k)].R(r, c)));
+      }
+    }
+  }
+  mb::TreeData<double> tp(tree), tm(tree);
+  for (int dir = 0; dir < 2 * n; ++dir) {
+    Eigen::VectorXd qp = q, qm = q, vp = v, vm = v;
+    if (dir < n) {
+      qp(dir) += h;
+      qm(dir) -= h;
+    } else {
+      vp(dir - n) += h;
+      vm(dir - n) -= h;
+    }
+    mb::rnea<double>(tree, tp, qp, vp, a);
+    mb::rnea<double>(tree, tm, qm, vm, a);
+    for (int k = 0; k < n; ++k) {
+      const double fd = (tp.tau(k) - tm.tau(k)) / (2 * h);
+      worst_derivative =
+          std::max(worst_derivative, std::abs(ad.tau(k).derivatives()(dir) - fd) / (1 + std::abs(fd)));
+    }
+  }
+  EXPECT_LT(worst_value, 1e-12);
+  EXPECT_LT(worst_derivative, 1e-7);
+  std::printf("general joints: autodiff RNEA value %.1e, derivative vs central differences %.1e\n",
+              worst_value, worst_derivative);
+}
