@@ -8,9 +8,11 @@
 // row's residual with the solution z held fixed. Robot i's rows depend only on its own 20 states,
 // the load rows only on arm L's (the load pose is defined by grasp L), and loop closure R on both.
 // So each tree runs once in a 20-direction autodiff scalar (RNEA at qdd_i with the contact wrench,
-// which is G_i qdd_i + c_i + J_i^T Q_i without forming G_i), the load terms once per arm, and the
+// which is G_i qdd_i + c_i + J_i^T Q_i without forming G_i), the load terms once over arm L's
+// states, loop closure R once more over arm R's (with the load fixed), and the
 // 40 right-hand sides go through the factorisation doCalc already made, in double.
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 
@@ -28,7 +30,7 @@ constexpr std::array<int, 4> kStateColumn{0, 20, 10, 30};
 
 // Residual row of the loop closure (with the solution held fixed), except for -J_i qdd_i -
 // Jdot_i qdot_i, which the caller subtracts when arm i is the differentiated one.
-void loopResidualDerivative(const RoverSystemTerms<AD>& a, std::size_t i, const Vec6<double>& dV,
+void loopResidual(const RoverSystemTerms<AD>& a, std::size_t i, const Vec6<double>& dV,
                             double wn, Eigen::Matrix<AD, 6, 1>& r) {
   for (int k = 0; k < 6; ++k) {
     AD s = a.GammaT_dot_twist[i](k) - (2.0 * wn) * a.velocity_error[i](k) -
@@ -139,7 +141,7 @@ void RoverSystem::stateDerivatives(const VectorCRef& x, const VectorCRef& u,
   }
   Eigen::Matrix<AD, 6, 1> r6;
   for (std::size_t i = 0; i < 2; ++i) {
-    loopResidualDerivative(a, i, dV, wn, r6);
+    loopResidual(a, i, dV, wn, r6);
     if (i == 0) r6 -= ee_acc[0];
     for (int k = 0; k < 6; ++k) {
       d.dres_loop.block<1, 20>(6 * static_cast<Eigen::Index>(i) + k, 0) =

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "octane/core/error.hpp"
 #include "octane/models/multibody/rover_system.hpp"
@@ -24,6 +25,36 @@ Eigen::Matrix<S, 10, 1> applyB(const S& psi, const Eigen::Ref<const Eigen::Matri
   out(1) = s * u(0) + c * u(1);
   for (int k = 2; k < 10; ++k) out(k) = S(u(k));
   return out;
+}
+
+// A * B for a constant B. With an autodiff S the product is written out so that each term is
+// variable-times-constant; in double Eigen's vectorised product is kept.
+template <typename S>
+Mat3<S> timesConstant(const Mat3<S>& A, const Eigen::Matrix3d& B) {
+  if constexpr (std::is_same_v<S, double>) {
+    return A * B;
+  } else {
+    Mat3<S> out;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) out(r, c) = A(r, 0) * B(0, c) + A(r, 1) * B(1, c) + A(r, 2) * B(2, c);
+    }
+    return out;
+  }
+}
+
+// The pose A * B for a constant B (same split as timesConstant).
+template <typename S>
+Transform<S> composeConstant(const Transform<S>& A, const Transform<double>& B) {
+  if constexpr (std::is_same_v<S, double>) {
+    return A * B;
+  } else {
+    Transform<S> out;
+    out.R = timesConstant<S>(A.R, B.R);
+    for (int r = 0; r < 3; ++r) {
+      out.p(r) = A.R(r, 0) * B.p(0) + A.R(r, 1) * B.p(1) + A.R(r, 2) * B.p(2) + A.p(r);
+    }
+    return out;
+  }
 }
 
 // Classical acceleration of the load (dOmega; CoM acceleration) implied by grasp L's motion.
@@ -57,26 +88,26 @@ template <typename S>
 void RoverSystem::evaluateLoadTerms(const Transform<S>& ee_L, const Vec6<S>& twist_L,
                                     const Transform<S>& ee_R, const Vec6<S>& twist_R,
                                     RoverSystemTerms<S>& t) const {
-  t.load_pose = ee_L * params_.grasp_L.inverse().template cast<S>();
+  t.load_pose = rover_detail::composeConstant<S>(ee_L, params_.grasp_L.inverse());
   const Mat3<S>& R = t.load_pose.R;
   const Vec3<S> w = twist_L.template head<3>();
   const Vec3<S> dL = ee_L.p - t.load_pose.p;
   t.load_twist.template head<3>() = w;
   t.load_twist.template tail<3>() = Vec3<S>(twist_L.template tail<3>()) - w.cross(dL);
-  const Mat3<S> I_w = R * load_I_com_.cast<S>() * R.transpose();
+  const Mat3<S> I_w = rover_detail::timesConstant<S>(R, load_I_com_) * R.transpose();
   const S m = S(params_.load_mass);
   t.Mt.setZero();
   t.Mt.template topLeftCorner<3, 3>() = I_w;
   t.Mt.template bottomRightCorner<3, 3>() = m * Mat3<S>::Identity();
   t.Mt_inv.setZero();
   t.Mt_inv.template topLeftCorner<3, 3>() =
-      R * load_I_com_.inverse().cast<S>() * R.transpose();
+      rover_detail::timesConstant<S>(R, load_I_com_.inverse()) * R.transpose();
   t.Mt_inv.template bottomRightCorner<3, 3>() = (S(1) / m) * Mat3<S>::Identity();
   t.bt.template head<3>() = w.cross(Vec3<S>(I_w * w));
   t.bt.template tail<3>() = Vec3<S>(S(0), S(0), m * S(params_.gravity));
   for (std::size_t i = 0; i < 2; ++i) {
     const Transform<double>& g = i == 0 ? params_.grasp_L : params_.grasp_R;
-    const Transform<S> desired = t.load_pose * g.template cast<S>();
+    const Transform<S> desired = rover_detail::composeConstant<S>(t.load_pose, g);
     const Vec3<S> d = desired.p - t.load_pose.p;
     t.GammaT[i].setIdentity();
     t.GammaT[i].template bottomLeftCorner<3, 3>() = -skew<S>(d);

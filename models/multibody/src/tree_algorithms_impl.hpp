@@ -296,7 +296,21 @@ void forwardKinematics(const KinematicTree& tree, TreeData<S>& d,
 template <typename S>
 Transform<S> framePose(const KinematicTree& tree, const TreeData<S>& d, int frame) {
   const Frame& fr = tree.frames()[static_cast<std::size_t>(frame)];
-  return d.oMi[static_cast<std::size_t>(fr.body)] * fr.placement.template cast<S>();
+  const Transform<S>& X = d.oMi[static_cast<std::size_t>(fr.body)];
+  if constexpr (std::is_same_v<S, double>) {
+    return X * fr.placement;
+  } else {  // by the constant placement term by term (see placedJoint)
+    Transform<S> out;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        out.R(r, c) = X.R(r, 0) * fr.placement.R(0, c) + X.R(r, 1) * fr.placement.R(1, c) +
+                      X.R(r, 2) * fr.placement.R(2, c);
+      }
+      out.p(r) = X.R(r, 0) * fr.placement.p(0) + X.R(r, 1) * fr.placement.p(1) +
+                 X.R(r, 2) * fr.placement.p(2) + X.p(r);
+    }
+    return out;
+  }
 }
 
 template <typename S>
