@@ -8,7 +8,9 @@ BUILD_TYPE ?= Release
 JOBS       ?= $(shell nproc)
 CMAKE_ARGS ?=
 RESULTS    ?= results
-PAPER_CONFIG ?= experiments/configs/cartpole_lqr.toml
+# The paper's comparison: system.md's scenario and its heavy-load variant (docs/paper.md).
+PAPER_CONFIGS ?= experiments/configs/paper.toml experiments/configs/heavy_load.toml
+PYTHON_PLOT   ?= /usr/bin/python3
 
 .PHONY: all deps configure build test paper install clean
 
@@ -27,7 +29,11 @@ test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
 
 paper: build
-	$(BUILD_DIR)/experiments/cli/octane run $(PAPER_CONFIG) --output $(RESULTS)
+	@for config in $(PAPER_CONFIGS); do \
+	  $(BUILD_DIR)/experiments/cli/octane run $$config --output $(RESULTS) || exit 1; \
+	  name=$$(basename $$config .toml); \
+	  $(PYTHON_PLOT) scripts/plot_paper.py $(RESULTS)/$$name $(RESULTS)/$$name/figures || exit 1; \
+	done
 
 install: build
 	cmake --install $(BUILD_DIR) $(if $(PREFIX),--prefix $(PREFIX),)

@@ -28,3 +28,8 @@ octane_add_benchmark(harness_benchmark SOURCES harness_benchmark.cpp
 # (models/multibody/rover_qlpv, docs/qlpv.md).
 octane_add_benchmark(rover_qlpv_benchmark SOURCES rover_qlpv_benchmark.cpp
   LIBS octane_models SMOKE_FILTER "BM_QlpvDiscretise/16/200$")
+
+# One two-stage control step on the rover system (stage 1 + LS/OCA/OCA-box, model terms
+# included) vs the model terms alone (formulations/two_stage, docs/two_stage.md).
+octane_add_benchmark(two_stage_benchmark SOURCES two_stage_benchmark.cpp
+  LIBS octane_formulations SMOKE_FILTER "BM_OcaStep$")

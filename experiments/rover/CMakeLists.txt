@@ -2,4 +2,5 @@
 # angles, load tracking error, actuator-limit violations (rover_analysis.hpp).
 octane_add_sources(octane_experiments SOURCES
   src/rover_analysis.cpp
+  src/rover_registry.cpp
 )

@@ -98,7 +98,9 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
   s.duration = experiment.positiveNumber("duration", s.duration);
   s.dt = experiment.positiveNumber("dt", s.dt);
   s.output = experiment.string("output", s.output);
-  s.x0 = experiment.vector("x0", nx);
+  // x0 defaults to the reference state at t = 0 (read after the reference below).
+  const bool x0_given = experiment.has("x0");
+  s.x0 = experiment.vector("x0", nx, Vector::Zero(nx));
   experiment.finish();
   withContext(file, "experiment", [&] { s.validate(); });
 
@@ -110,6 +112,11 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
   e.plant.atol = plant.positiveNumber("atol", e.plant.atol);
   e.plant.max_steps = plant.positiveInteger("max_steps", e.plant.max_steps);
   e.plant.max_step_size = plant.nonNegativeNumber("max_step_size", e.plant.max_step_size);
+  e.saturate_inputs = plant.boolean("saturate_inputs", false);
+  if (e.saturate_inputs && !e.model.saturate) {
+    throw plant.error("saturate_inputs", "model type \"" + model_type +
+                                             "\" has no actuator limits to saturate against");
+  }
   plant.finish();
   withContext(file, "plant", [&] { e.plant.validate(); });
 
@@ -154,6 +161,7 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
   Vector x_ref0(nx);
   Vector u_ref0(nu);
   e.reference->evaluate(0.0, x_ref0, u_ref0);
+  if (!x0_given) s.x0 = x_ref0;
   std::vector<std::string> names;
   std::vector<std::string> dirs;
   for (ConfigNode& c : root.tables("controllers")) {
@@ -184,6 +192,9 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
     e.controllers.push_back(std::move(controller));
   }
   root.finish();
+  if (const AnalysisFactory* make_analysis = registry.analysis(model_type)) {
+    e.analysis = withContext(file, "model", [&] { return (*make_analysis)(dynamics, *e.reference); });
+  }
 
   // Fail now, before any run, if a table column does not exist.
   RunRecord probe;
@@ -198,7 +209,9 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
   probe.stats.resize(1);
   probe.compute_time = Vector::Zero(1);
   withContext(file, "table.columns", [&] {
-    makeComparisonTable({computeMetrics(probe, e.metrics)}, e.table_columns);
+    RunMetrics probe_metrics = computeMetrics(probe, e.metrics);
+    probe_metrics.extra = e.analysis.metrics;
+    makeComparisonTable({probe_metrics}, e.table_columns);
   });
   return e;
 }
@@ -213,6 +226,7 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
   for (auto& controller : e.controllers) {
     // A fresh plant per run: every controller starts from the same simulator state.
     SimulatedPlant plant(*e.model.model, e.plant);
+    if (e.saturate_inputs) plant.setInputSaturation(e.model.saturate);
     ClosedLoopRunner runner(plant, *controller, *e.reference, run);
     const RunRecord& record = runner.run(observer);
     RunMetrics metrics = computeMetrics(record, e.metrics);
@@ -223,6 +237,12 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
     const auto meta = dir / "metadata.json";
     writeTrajectoryCsv(record, trajectory);
     writeComputeTimesCsv(record, times);
+    std::vector<std::filesystem::path> analysis_files;
+    if (e.analysis.run) {
+      AnalysisResult analysis = e.analysis.run(record, dir);
+      metrics.extra.insert(metrics.extra.end(), analysis.metrics.begin(), analysis.metrics.end());
+      analysis_files = std::move(analysis.files);
+    }
     nlohmann::json m = environment;
     m["experiment"] = e.settings.name;
     m["config_file"] = e.source.string();
@@ -246,6 +266,7 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
     writeJsonFile(meta, m);
     runs.push_back(m["run"]);
     out.files.insert(out.files.end(), {trajectory, times, meta});
+    out.files.insert(out.files.end(), analysis_files.begin(), analysis_files.end());
     out.records.push_back(record);
     out.metrics.push_back(std::move(metrics));
   }

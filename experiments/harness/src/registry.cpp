@@ -7,6 +7,7 @@
 #include "octane/formulations/lqr_controller.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
+#include "octane/experiments/rover_registry.hpp"
 
 namespace octane::experiments {
 
@@ -107,6 +108,7 @@ ExperimentRegistry ExperimentRegistry::withBuiltins() {
   r.addModel("cart_pole", makeCartPole);
   r.addReference("constant", makeConstantReference);
   r.addController("lqr", makeLqr);
+  addRoverTypes(r);
   return r;
 }
 
@@ -116,6 +118,14 @@ void ExperimentRegistry::addModel(const std::string& type, ModelFactory factory)
 void ExperimentRegistry::addReference(const std::string& type, ReferenceFactory factory) {
   addUnique(references_, "reference", type, std::move(factory));
 }
+void ExperimentRegistry::addAnalysis(const std::string& model_type, AnalysisFactory factory) {
+  addUnique(analyses_, "analysis", model_type, std::move(factory));
+}
+
+const AnalysisFactory* ExperimentRegistry::analysis(const std::string& model_type) const {
+  return lookup(analyses_, model_type);
+}
+
 void ExperimentRegistry::addController(const std::string& type, ControllerFactory factory) {
   addUnique(controllers_, "controller", type, std::move(factory));
 }

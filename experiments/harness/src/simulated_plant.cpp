@@ -5,14 +5,25 @@ namespace octane::experiments {
 SimulatedPlant::SimulatedPlant(const ContinuousDynamics& model,
                                const solvers::CvodeSettings& settings)
     : Plant(model.name(), model.nx(), model.nu(), model.stateNames(), model.inputNames()),
-      simulator_(std::make_unique<PlantSimulator>(model, settings)) {}
+      simulator_(std::make_unique<PlantSimulator>(model, settings)),
+      u_applied_(Vector::Zero(model.nu())) {}
+
+void SimulatedPlant::setInputSaturation(std::function<void(VectorRef u)> saturate) {
+  saturate_ = std::move(saturate);
+}
 
 // The simulator restarts CVODE at every step (the held input jumps between samples), so there is
 // no integrator state to clear between runs.
 void SimulatedPlant::doReset(double, const VectorCRef&) {}
 
 void SimulatedPlant::doStep(double t, double dt, VectorRef x, const VectorCRef& u) {
-  simulator_->step(t, dt, x, u);
+  if (!saturate_) {
+    simulator_->step(t, dt, x, u);
+    return;
+  }
+  u_applied_ = u;
+  saturate_(u_applied_);
+  simulator_->step(t, dt, x, u_applied_);
 }
 
 }  // namespace octane::experiments

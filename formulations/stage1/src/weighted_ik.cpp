@@ -34,17 +34,34 @@ WeightedPseudoInverseIk::WeightedPseudoInverseIk(Eigen::Index n, WeightedIkSetti
   settings_.validate(n);
   if (settings_.W.size() == 0) settings_.W = Matrix::Identity(n, n);
   W_llt_.compute(settings_.W);
+  const Matrix& W = settings_.W;
+  if ((W - Matrix(W.diagonal().asDiagonal())).cwiseAbs().maxCoeff() == 0.0) {
+    W_inv_diagonal_ = W.diagonal().cwiseInverse();
+  }
 }
 
 void WeightedPseudoInverseIk::factor(const JacobianCRef& J) {
   requireSize("WeightedPseudoInverseIk J columns", J.cols(), n_);
   requireFinite("WeightedPseudoInverseIk J", J);
-  WinvJt_ = J.transpose();
-  W_llt_.solveInPlace(WinvJt_);      // W^-1 J^T
+  if (W_inv_diagonal_.size() != 0) {
+    WinvJt_.noalias() = W_inv_diagonal_.asDiagonal() * J.transpose();  // diagonal W: a scaling
+  } else {
+    WinvJt_ = J.transpose();
+    W_llt_.solveInPlace(WinvJt_);    // W^-1 J^T
+  }
   U_.noalias() = J * WinvJt_;        // J W^-1 J^T (eq 23)
+  const double eps = settings_.singular_threshold;
+  // sigma_min >= eps exactly when U - eps^2 I is positive semi-definite: one 6 x 6 Cholesky
+  // certifies the common, well-conditioned case without an eigen-decomposition.
+  U_llt_.compute(U_ - (eps * eps) * Matrix6::Identity());
+  if (U_llt_.info() == Eigen::Success) {
+    sigma_min_ = eps;
+    damping_ = 0.0;
+    U_llt_.compute(U_);
+    return;
+  }
   eig_.compute(U_, Eigen::EigenvaluesOnly);
   sigma_min_ = std::sqrt(std::max(eig_.eigenvalues()(0), 0.0));
-  const double eps = settings_.singular_threshold;
   const double ratio = sigma_min_ / eps;
   damping_ = ratio >= 1.0 ? 0.0 : settings_.max_damping * std::sqrt(1.0 - ratio * ratio);
   U_.diagonal().array() += damping_ * damping_;

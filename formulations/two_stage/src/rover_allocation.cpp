@@ -133,6 +133,7 @@ StructuredOca::StructuredOca(const Matrix32& H) : H_(H) {
   }
   Eigen::LLT<Matrix32> llt(H);
   if (llt.info() != Eigen::Success) throw Error("StructuredOca H: expected a positive definite matrix");
+  diagonal_ = (H - Matrix32(H.diagonal().asDiagonal())).cwiseAbs().maxCoeff() == 0.0;
   T_.setZero();
   T_.topRows<12>().setIdentity();
   S0_.setZero();
@@ -143,7 +144,11 @@ StructuredOca::StructuredOca(const Matrix32& H) : H_(H) {
 void StructuredOca::solve(const RoverAllocationEquations& eq) {
   effortMap(eq, T_, S0_);
   // min 1/2 (S0 + T Q)^T H (S0 + T Q)  s.t.  G Q = w: reduced KKT by two Cholesky factors.
-  HT_.noalias() = H_ * T_;
+  if (diagonal_) {
+    HT_ = H_.diagonal().asDiagonal() * T_;
+  } else {
+    HT_.noalias() = H_ * T_;
+  }
   Hr_.noalias() = T_.transpose() * HT_;
   g_.noalias() = HT_.transpose() * S0_;
   Hr_llt_.compute(Hr_);

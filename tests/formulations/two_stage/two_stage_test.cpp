@@ -290,7 +290,7 @@ TEST(RoverAllocation, ComputeInputDoesNotAllocate) {
   ASSERT_TRUE(octane::testing::allocationCountingWorks());
   RoverAllocationSettings tight;
   tight.allocator = RoverAllocator::OcaBox;
-  tight.joint_torque_limit = {300, 300, 150, 40, 100, 100, 100};  // active at these states
+  tight.joint_torque_limit = {300, 300, 130, 12, 100, 100, 100};  // active at these states
   for (RoverAllocator a : {RoverAllocator::LeastSquares, RoverAllocator::Oca, RoverAllocator::OcaBox}) {
     RoverAllocationSettings s = a == RoverAllocator::OcaBox ? tight : RoverAllocationSettings{};
     s.allocator = a;
@@ -305,7 +305,11 @@ TEST(RoverAllocation, ComputeInputDoesNotAllocate) {
     octane::testing::AllocationCounter count;
     c.computeInput(2.5, y1, reference(), u, stats);
     EXPECT_EQ(count.allocations(), 0) << toString(a);
-    if (a == RoverAllocator::OcaBox) EXPECT_FALSE(c.boxAllocation().activeBounds().empty());
+    if (a == RoverAllocator::OcaBox) {  // the QP ran and found active bounds
+      EXPECT_EQ(stats.status, octane::SolveStatus::Success);
+      EXPECT_GT(stats.iterations, 0);
+      EXPECT_FALSE(c.boxAllocation().activeBounds().empty());
+    }
   }
 }
 

@@ -7,9 +7,10 @@
 /// Schema (every key except those marked required has a default; unknown keys are errors):
 /// @code
 ///   [experiment]   name (required), duration = 10.0, dt = 0.01, output = "results",
-///                  x0 (required, nx numbers)
+///                  x0 (nx numbers; default: the reference state at t = 0)
 ///   [model]        type (required: a registered model) + the model's parameters
-///   [plant]        method = "bdf" | "adams", rtol, atol, max_steps, max_step_size
+///   [plant]        method = "bdf" | "adams", rtol, atol, max_steps, max_step_size,
+///                  saturate_inputs = false (clip inputs to the model's actuator limits)
 ///   [reference]    type = "constant" + its keys (x, u: default zeros)
 ///   [metrics]      input_lower, input_upper (input bounds for the violation metrics)
 ///   [table]        columns = ["u_rms.force", "e_norm_rms", ...] (metric keys)
@@ -40,7 +41,7 @@ struct ExperimentSettings {
   double duration = 10.0;           ///< s
   double dt = 0.01;                 ///< s
   std::string output = "results";   ///< results root, relative to the working directory
-  Vector x0;                        ///< initial state
+  Vector x0;                        ///< initial state (default: the reference at t = 0)
   /// Throws octane::Error naming the field.
   void validate() const;
 };
@@ -53,6 +54,8 @@ struct Experiment {
   std::filesystem::path source;  ///< the file it was loaded from
   ExperimentSettings settings;
   solvers::CvodeSettings plant;
+  bool saturate_inputs = false;  ///< [plant] saturate_inputs: the model's actuator saturation
+  Analysis analysis;             ///< the model type's domain analysis (run may be empty)
   ModelInstance model;
   std::unique_ptr<ReferenceTrajectory> reference;
   std::vector<std::unique_ptr<Controller>> controllers;  ///< in file order, unique names

@@ -12,6 +12,7 @@
 ///   });
 /// @endcode
 
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -22,6 +23,8 @@
 #include "octane/core/dynamics.hpp"
 #include "octane/core/reference.hpp"
 #include "octane/experiments/config.hpp"
+#include "octane/experiments/run_metrics.hpp"
+#include "octane/experiments/runner.hpp"
 
 namespace octane::experiments {
 
@@ -30,6 +33,27 @@ struct ModelInstance {
   std::unique_ptr<ContinuousDynamics> model;
   std::vector<std::string> state_units;  ///< size nx or empty
   std::vector<std::string> input_units;  ///< size nu or empty
+  /// The actuators' saturation, applied by the plant to every input when [plant] saturate_inputs
+  /// is on (clips u in place to what the actuators can deliver; must not allocate). Empty when
+  /// the model has no limits.
+  std::function<void(VectorRef u)> saturate;
+};
+
+/// What a domain analysis adds to a finished run: metrics (appended to RunMetrics::extra) and the
+/// files it wrote into the run's folder.
+struct AnalysisResult {
+  std::vector<NamedValue> metrics;
+  std::vector<std::filesystem::path> files;
+};
+/// A domain analysis of one run (e.g. the rover system's contact wrenches), called after the run
+/// with the record and the run's results folder.
+using RunAnalysis =
+    std::function<AnalysisResult(const RunRecord& record, const std::filesystem::path& run_dir)>;
+/// A model type's analysis and the metrics it reports (keys, labels and units; the values are
+/// placeholders), so that table columns can be checked before any run.
+struct Analysis {
+  RunAnalysis run;
+  std::vector<NamedValue> metrics;
 };
 
 /// What a controller factory may use besides its own table.
@@ -48,23 +72,30 @@ using ReferenceFactory = std::function<std::unique_ptr<ReferenceTrajectory>(
     ConfigNode& table, const ContinuousDynamics& model)>;
 using ControllerFactory = std::function<std::unique_ptr<Controller>(
     ConfigNode& table, const ControllerContext& context)>;
+/// Builds the analysis of runs on a model type, once model and reference exist.
+using AnalysisFactory =
+    std::function<Analysis(const ContinuousDynamics& model, const ReferenceTrajectory& reference)>;
 
 class ExperimentRegistry {
  public:
   /// An empty registry.
   ExperimentRegistry() = default;
-  /// Models "double_integrator", "cart_pole"; reference "constant"; controller "lqr".
+  /// Models "double_integrator", "cart_pole", "rover_system"; references "constant",
+  /// "rover_load"; controllers "lqr", "rover_two_stage"; the analysis of "rover_system" runs.
   static ExperimentRegistry withBuiltins();
 
   /// Throws octane::Error if the type is already registered.
   void addModel(const std::string& type, ModelFactory factory);
   void addReference(const std::string& type, ReferenceFactory factory);
   void addController(const std::string& type, ControllerFactory factory);
+  /// The analysis run after every run on models of `model_type` (at most one per model type).
+  void addAnalysis(const std::string& model_type, AnalysisFactory factory);
 
   /// nullptr when the type is unknown.
   const ModelFactory* model(const std::string& type) const;
   const ReferenceFactory* reference(const std::string& type) const;
   const ControllerFactory* controller(const std::string& type) const;
+  const AnalysisFactory* analysis(const std::string& model_type) const;
 
   std::vector<std::string> modelTypes() const;
   std::vector<std::string> referenceTypes() const;
@@ -74,6 +105,7 @@ class ExperimentRegistry {
   std::map<std::string, ModelFactory> models_;
   std::map<std::string, ReferenceFactory> references_;
   std::map<std::string, ControllerFactory> controllers_;
+  std::map<std::string, AnalysisFactory> analyses_;
 };
 
 }  // namespace octane::experiments

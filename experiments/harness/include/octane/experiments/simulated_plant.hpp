@@ -3,6 +3,7 @@
 /// The production plant of the harness: a continuous-time model integrated over each sample by
 /// the plant simulator (CVODE), with the input held.
 
+#include <functional>
 #include <memory>
 
 #include "octane/core/dynamics.hpp"
@@ -18,6 +19,9 @@ class SimulatedPlant final : public Plant {
                           const solvers::CvodeSettings& settings = {});
 
   const PlantSimulator& simulator() const noexcept { return *simulator_; }
+  /// Actuator saturation applied to every input before it reaches the model (a copy of u is
+  /// clipped; the caller's u is unchanged). Empty (the default) passes u through.
+  void setInputSaturation(std::function<void(VectorRef u)> saturate);
 
  protected:
   void doReset(double t0, const VectorCRef& x0) override;
@@ -25,6 +29,8 @@ class SimulatedPlant final : public Plant {
 
  private:
   std::unique_ptr<PlantSimulator> simulator_;
+  std::function<void(VectorRef u)> saturate_;
+  Vector u_applied_;
 };
 
 }  // namespace octane::experiments

@@ -49,7 +49,10 @@ class WeightedPseudoInverseIk {
 
   /// lambda used in the last call (0 when J was well conditioned).
   double damping() const { return damping_; }
-  /// Smallest singular value of J W^-1/2 in the last call.
+  /// Smallest singular value sigma of J W^-1/2 in the last call: exact when it is below
+  /// singular_threshold (the damped region); otherwise singular_threshold itself, a certified
+  /// lower bound (a Cholesky factorisation of J W^-1 J^T - eps^2 I proves sigma >= eps, which
+  /// spares an eigen-decomposition per call).
   double smallestSingularValue() const { return sigma_min_; }
   Eigen::Index size() const { return n_; }
   const WeightedIkSettings& settings() const { return settings_; }
@@ -60,6 +63,7 @@ class WeightedPseudoInverseIk {
   Eigen::Index n_;
   WeightedIkSettings settings_;
   Eigen::LLT<Matrix> W_llt_;
+  Vector W_inv_diagonal_;  // set when W is diagonal (the default): W^-1 J^T is a row scaling
   Eigen::Matrix<double, Eigen::Dynamic, 6> WinvJt_;
   Matrix6 U_;
   Eigen::SelfAdjointEigenSolver<Matrix6> eig_;

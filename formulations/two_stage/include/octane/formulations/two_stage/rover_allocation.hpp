@@ -92,6 +92,7 @@ class StructuredOca {
 
  private:
   Matrix32 H_;
+  bool diagonal_ = false;             // H diagonal: H T is a row scaling
   Eigen::Matrix<double, 32, 12> T_;   // S = S0 + T Q
   Vector32 S0_;
   Eigen::Matrix<double, 32, 12> HT_;

@@ -42,7 +42,9 @@ struct RoverStage1Output {
   std::array<Vector6, 2> commanded;      ///< a_cmd per end-effector (eq 18)
   Eigen::Matrix<double, 20, 1> qdd = Eigen::Matrix<double, 20, 1>::Zero();  ///< desired qdd
   std::array<double, 2> damping{0.0, 0.0};    ///< IK damping lambda per arm (0: undamped)
-  std::array<double, 2> sigma_min{0.0, 0.0};  ///< smallest singular value of J W^-1/2 per arm
+  /// Smallest singular value of J W^-1/2 per arm (exact when damped, else the threshold: see
+  /// WeightedPseudoInverseIk::smallestSingularValue).
+  std::array<double, 2> sigma_min{0.0, 0.0};
 };
 
 class RoverStage1 {
