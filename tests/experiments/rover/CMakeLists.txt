@@ -9,3 +9,7 @@ if(EXISTS /usr/bin/python3)
             ${PROJECT_SOURCE_DIR}/scripts/plot_paper.py)
   set_tests_properties(plot_paper_script PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
+
+# The paper's scenario and its heavy-load variant from the experiment files make paper runs.
+octane_add_test(test_paper_scenario SOURCES paper_scenario_test.cpp LIBS octane_experiments)
+target_compile_definitions(test_paper_scenario PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,134 @@
+// The paper's scenario and its heavy-load variant, run from the experiment files that `make paper`
+// runs (experiments/configs/paper.toml, heavy_load.toml), checked against what issue and paper
+// claim: OCA and OCA-box track the load reference; OCA lowers the joint torques against LS; in
+// the heavy-load case LS exceeds the actuator limits while OCA-box respects them and still tracks.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include "octane/core/error.hpp"
+#include "octane/experiments/experiment.hpp"
+#include "octane/testing/error_message.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using octane::experiments::ExperimentOutput;
+
+fs::path configPath(const std::string& name) {
+  return fs::path(OCTANE_SOURCE_DIR) / "experiments" / "configs" / name;
+}
+
+// metric key -> value, per run name.
+using Metrics = std::map<std::string, std::map<std::string, double>>;
+
+Metrics run(const std::string& config, const fs::path& out_dir) {
+  auto e = octane::experiments::loadExperiment(configPath(config));
+  const ExperimentOutput out = octane::experiments::runExperiment(e, out_dir);
+  Metrics m;
+  for (const auto& r : out.metrics) {
+    for (const auto& v : r.named()) m[r.name][v.key] = v.value;
+  }
+  return m;
+}
+
+fs::path tempDir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("octane_paper_scenario_" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+// Thresholds: 1 mm and 2 mrad are 0.1% of the 1 m move and of the 0.35 rad rotation; the
+// impedance law's own transient at the start of the move is well below that (docs/paper.md).
+constexpr double kPositionRms = 1e-3;   // m
+constexpr double kPositionPeak = 2e-3;  // m
+constexpr double kAnglePeak = 2e-3;     // rad
+
+TEST(PaperScenario, OcaVariantsTrackAndLowerTheJointTorques) {
+  const fs::path dir = tempDir("paper");
+  const Metrics m = run("paper.toml", dir);
+  ASSERT_EQ(m.size(), 4u);
+  for (const char* name : {"OCA", "OCA-contact", "OCA-box"}) {
+    const auto& r = m.at(name);
+    EXPECT_LT(r.at("load_error_position_rms"), kPositionRms) << name;
+    EXPECT_LT(r.at("load_error_position_peak"), kPositionPeak) << name;
+    EXPECT_LT(r.at("load_error_angle_peak"), kAnglePeak) << name;
+    EXPECT_EQ(r.at("failures"), 0.0) << name;
+  }
+  for (const auto& [name, r] : m) {
+    EXPECT_EQ(r.at("limit_violations.joint"), 0.0) << name;
+    EXPECT_EQ(r.at("limit_violations.wheel"), 0.0) << name;
+    EXPECT_LT(r.at("closure_residual_peak"), 1e-8) << name;  // system.md: drift below 1e-8
+  }
+  const auto& ls = m.at("LS");
+  const auto& oca = m.at("OCA");
+  // The paper's ordering on joint torques holds.
+  EXPECT_LT(oca.at("tau_norm_rms.L"), 0.8 * ls.at("tau_norm_rms.L"));
+  EXPECT_LT(oca.at("tau_norm_rms.R"), 0.8 * ls.at("tau_norm_rms.R"));
+  // ... but not on contact moments: LS's split has none, OCA buys lower torques with an internal
+  // wrench (docs/paper.md explains why no allocation can undercut LS there).
+  EXPECT_GT(oca.at("contact_moment_rms.L"), ls.at("contact_moment_rms.L"));
+  EXPECT_LT(ls.at("squeeze_force_rms.L"), 1e-3);
+  // At the paper's limits no bound is active: OCA-box equals OCA.
+  EXPECT_NEAR(m.at("OCA-box").at("tau_norm_rms.L"), oca.at("tau_norm_rms.L"), 1e-6);
+  // Every run folder has the derived signals next to the trajectory.
+  for (const char* run_dir : {"LS", "OCA", "OCA-contact", "OCA-box"}) {
+    EXPECT_TRUE(fs::exists(dir / "paper" / run_dir / "signals.csv")) << run_dir;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(PaperScenario, HeavyLoadLsExceedsTheLimitsOcaBoxDoesNotAndTracks) {
+  const fs::path dir = tempDir("heavy");
+  const Metrics m = run("heavy_load.toml", dir);
+  const auto& ls = m.at("LS");
+  const auto& box = m.at("OCA-box");
+  EXPECT_GT(ls.at("limit_violations.joint"), 0.0);
+  EXPECT_GT(m.at("OCA").at("limit_violations.joint"), 0.0);  // unbounded OCA does too
+  EXPECT_EQ(box.at("limit_violations.joint"), 0.0);
+  EXPECT_EQ(box.at("limit_violations.wheel"), 0.0);
+  EXPECT_EQ(box.at("failures"), 0.0);
+  EXPECT_LT(box.at("load_error_position_rms"), kPositionRms);
+  EXPECT_LT(box.at("load_error_position_peak"), kPositionPeak);
+  EXPECT_LT(box.at("load_error_angle_peak"), kAnglePeak);
+  // Saturated, LS no longer tracks.
+  EXPECT_GT(ls.at("load_error_position_peak"), 10 * kPositionPeak);
+  fs::remove_all(dir);
+}
+
+std::string loadErrorOf(const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / "octane_rover_bad.toml";
+  std::ofstream(p) << text;
+  return octane::testing::messageOf([&] { octane::experiments::loadExperiment(p); });
+}
+
+TEST(PaperScenario, BadRoverConfigsNameTheKey) {
+  const std::string base = R"([experiment]
+name = "bad"
+duration = 0.1
+[model]
+type = "rover_system"
+[reference]
+type = "rover_load"
+[[controllers]]
+type = "rover_two_stage"
+name = "x"
+)";
+  std::string msg = loadErrorOf(base + "allocator = \"oca_boxx\"\n");
+  EXPECT_NE(msg.find("allocator"), std::string::npos) << msg;
+  msg = loadErrorOf(base + "[controllers.weights]\njoint = [1, 1, 1]\n");
+  EXPECT_NE(msg.find("joint"), std::string::npos) << msg;
+  std::string with_param = base;
+  with_param.insert(with_param.find("[reference]"), "[model.parameters]\nload.mas = 3.0\n");
+  msg = loadErrorOf(with_param);
+  EXPECT_NE(msg.find("mas"), std::string::npos) << msg;
+  std::string wrong_ref = base;
+  wrong_ref.replace(wrong_ref.find("rover_load"), 10, "constant");
+  msg = loadErrorOf(wrong_ref);
+  EXPECT_NE(msg.find("rover_load"), std::string::npos) << msg;
+}
+
+}  // namespace
