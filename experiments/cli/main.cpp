@@ -91,6 +91,7 @@ int runCommand(const std::string& config, const std::string& output, bool quiet)
   ProgressBar progress(!quiet);
   const ex::ExperimentOutput out = ex::runExperiment(experiment, root, &progress);
   std::cout << out.table.markdown();
+  if (out.relative) std::cout << "\nRelative to " << experiment.table_baseline << ":\n" << out.relative->markdown(3);
   if (!quiet) {
     std::cout << "\nResults written to " << out.directory.string() << "/:\n";
     for (const auto& f : out.files) std::cout << "  " << f.string() << "\n";

@@ -1,5 +1,7 @@
 #include "octane/experiments/comparison_table.hpp"
 
+#include <limits>
+
 #include <cmath>
 #include <cstdio>
 #include <utility>
@@ -190,6 +192,31 @@ ComparisonTable makeComparisonTable(const std::vector<RunMetrics>& runs,
     table.addRow(runs[r].name, std::move(row));
   }
   return table;
+}
+
+ComparisonTable relativeTable(const ComparisonTable& table, const std::string& baseline) {
+  std::size_t base = table.rows();
+  std::string rows;
+  for (std::size_t i = 0; i < table.rows(); ++i) {
+    if (table.rowName(i) == baseline) base = i;
+    rows += (rows.empty() ? "" : ", ") + table.rowName(i);
+  }
+  if (base == table.rows()) {
+    throw Error("comparison table: no run called '" + baseline + "' to compare against (runs: " +
+                rows + ")");
+  }
+  std::vector<TableColumn> columns = table.columns();
+  for (auto& c : columns) c.unit = "x " + baseline;
+  ComparisonTable out(columns);
+  for (std::size_t i = 0; i < table.rows(); ++i) {
+    std::vector<double> values;
+    for (std::size_t j = 0; j < columns.size(); ++j) {
+      const double v = table.value(i, j), b = table.value(base, j);
+      values.push_back(b != 0.0 ? v / b : (v == 0.0 ? 1.0 : std::numeric_limits<double>::quiet_NaN()));
+    }
+    out.addRow(table.rowName(i), std::move(values));
+  }
+  return out;
 }
 
 }  // namespace octane::experiments

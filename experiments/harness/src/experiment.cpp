@@ -156,6 +156,7 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
   ConfigNode table = root.optionalTable("table");
   e.table_columns = table.strings("columns", defaultTableColumns(dynamics.inputNames()));
   if (e.table_columns.empty()) throw table.error("columns", "expected at least one metric key");
+  e.table_baseline = table.string("baseline", "");
   table.finish();
 
   Vector x_ref0(nx);
@@ -192,6 +193,11 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
     e.controllers.push_back(std::move(controller));
   }
   root.finish();
+  if (!e.table_baseline.empty() &&
+      std::find(names.begin(), names.end(), e.table_baseline) == names.end()) {
+    throw Error(file + ": key 'table.baseline': expected the name of a controller, got \"" +
+                e.table_baseline + "\" (controllers: " + joined(names) + ")");
+  }
   if (const AnalysisFactory* make_analysis = registry.analysis(model_type)) {
     e.analysis = withContext(file, "model", [&] { return (*make_analysis)(dynamics, *e.reference); });
   }
@@ -286,6 +292,16 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
   const auto summary_path = out.directory / "experiment.json";
   writeJsonFile(summary_path, summary);
   out.files.insert(out.files.end(), {md, csv, tex, summary_path});
+  if (!e.table_baseline.empty()) {
+    out.relative = relativeTable(out.table, e.table_baseline);
+    const auto rmd = out.directory / "comparison_relative.md";
+    const auto rcsv = out.directory / "comparison_relative.csv";
+    const auto rtex = out.directory / "comparison_relative.tex";
+    writeTextFile(rmd, out.relative->markdown(3));
+    writeTextFile(rcsv, out.relative->csv());
+    writeTextFile(rtex, out.relative->latex(3));
+    out.files.insert(out.files.end(), {rmd, rcsv, rtex});
+  }
   return out;
 }
 

@@ -16,6 +16,24 @@ ComparisonTable tinyTable() {
   return t;
 }
 
+TEST(ComparisonTable, RelativeToABaselineRow) {
+  ComparisonTable t({{"a", "A", "N"}, {"b", "B", ""}, {"c", "C", ""}});
+  t.addRow("LS", {2.0, 0.0, 0.0});
+  t.addRow("OCA", {1.0, 0.0, 3.0});
+  const ComparisonTable r = relativeTable(t, "LS");
+  EXPECT_EQ(r.columns()[0].unit, "x LS");
+  EXPECT_DOUBLE_EQ(r.value(0, 0), 1.0);
+  EXPECT_DOUBLE_EQ(r.value(1, 0), 0.5);
+  EXPECT_DOUBLE_EQ(r.value(1, 1), 1.0);       // 0 / 0: equal
+  EXPECT_TRUE(std::isnan(r.value(1, 2)));     // 3 / 0: undefined
+  try {
+    relativeTable(t, "NMPC");
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("LS, OCA"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ComparisonTable, Markdown) {
   EXPECT_EQ(tinyTable().markdown(),
             "| run | RMS force [N] | failed_steps |\n"

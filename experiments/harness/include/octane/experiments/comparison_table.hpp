@@ -49,6 +49,12 @@ class ComparisonTable {
 ComparisonTable makeComparisonTable(const std::vector<RunMetrics>& runs,
                                     const std::vector<std::string>& keys);
 
+/// The same table with every value divided by the baseline row's (unit "x <baseline>"), so that
+/// a reader sees at a glance where a run is above (> 1) or below (< 1) the baseline. A zero
+/// baseline value gives NaN ("n/a") unless the value is zero too (ratio 1). Throws octane::Error
+/// if no row is called `baseline` (the message lists the rows).
+ComparisonTable relativeTable(const ComparisonTable& table, const std::string& baseline);
+
 /// Escapes LaTeX specials (\ & % $ # _ { } ~ ^) in text.
 std::string escapeLatex(const std::string& text);
 

@@ -13,7 +13,8 @@
 ///                  saturate_inputs = false (clip inputs to the model's actuator limits)
 ///   [reference]    type = "constant" + its keys (x, u: default zeros)
 ///   [metrics]      input_lower, input_upper (input bounds for the violation metrics)
-///   [table]        columns = ["u_rms.force", "e_norm_rms", ...] (metric keys)
+///   [table]        columns = ["u_rms.force", "e_norm_rms", ...] (metric keys), baseline = a
+///                  run name (adds comparison_relative.{md,csv,tex}: every value / baseline's)
 ///   [[controllers]] type (required: a registered controller), name (required, unique)
 ///                  + the controller's keys (for "lqr": [controllers.weights] q, r, q_terminal;
 ///                  [controllers.settings] infinite_horizon, horizon, dare_max_iterations,
@@ -21,6 +22,7 @@
 /// @endcode
 
 #include <filesystem>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -61,6 +63,7 @@ struct Experiment {
   std::vector<std::unique_ptr<Controller>> controllers;  ///< in file order, unique names
   MetricOptions metrics;
   std::vector<std::string> table_columns;  ///< metric keys
+  std::string table_baseline;              ///< [table] baseline: a run name, or "" for none
   nlohmann::json config;                   ///< the file as parsed
 };
 
@@ -75,6 +78,7 @@ struct ExperimentOutput {
   std::vector<RunRecord> records;
   std::vector<RunMetrics> metrics;
   ComparisonTable table{{}};
+  std::optional<ComparisonTable> relative;  ///< present when [table] baseline is set
   std::vector<std::filesystem::path> files;  ///< every file written, in order
 };
 
