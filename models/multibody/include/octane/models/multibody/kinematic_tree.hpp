@@ -89,7 +89,7 @@ struct TreeData {
   std::vector<Vec6<S>> f;          ///< RNEA body forces (body frame)
   std::vector<Inertia<S>> Ic;      ///< composite inertias (world frame, after crba)
   std::vector<Transform<S>> placement;  ///< the tree's placements and inertias in scalar S,
-  std::vector<Inertia<S>> inertia;      ///< converted once here rather than on every call
+  std::vector<Inertia<S>> inertia;      ///< converted once (poses and RNEA use the double ones)
   std::vector<Vec6<S>> S_world;         ///< joint axes as spatial motions at the world origin
   std::vector<Vec6<S>> v_world;         ///< body twists at the world origin
   std::vector<Vec6<S>> a_bias_world;    ///< a_bias at the world origin
