@@ -1,11 +1,13 @@
 #include "octane/experiments/rover_registry.hpp"
 
 #include <algorithm>
+#include <array>
 #include <map>
 #include <numbers>
 
 #include "octane/core/error.hpp"
 #include "octane/experiments/rover_analysis.hpp"
+#include "octane/formulations/qlpv_mpc/rover_qlpv_mpc.hpp"
 #include "octane/formulations/two_stage/rover_allocation.hpp"
 #include "octane/formulations/two_stage/rover_stage1.hpp"
 #include "octane/models/multibody/rover_system.hpp"
@@ -122,6 +124,59 @@ Matrix ikWeight(ConfigNode& ik) {
   return w.asDiagonal();
 }
 
+formulations::RoverAllocationWeights readEffortWeights(ConfigNode& table) {
+  formulations::RoverAllocationWeights w;
+  ConfigNode weights = table.optionalTable("weights");
+  w.contact_moment = weights.positiveNumber("contact_moment", w.contact_moment);
+  w.contact_force = weights.positiveNumber("contact_force", w.contact_force);
+  w.rover_force = weights.positiveNumber("rover_force", w.rover_force);
+  w.rover_moment = weights.positiveNumber("rover_moment", w.rover_moment);
+  const Vector joint = weights.vector("joint", 7, Vector::Ones(7));
+  for (int j = 0; j < 7; ++j) {
+    if (!(joint(j) > 0.0)) throw weights.error("joint", "expected 7 weights > 0");
+    w.joint[static_cast<std::size_t>(j)] = joint(j);
+  }
+  weights.finish();
+  return w;
+}
+
+// [controllers.impedance] and [controllers.ik]: stage 1 of the two-stage controllers (and of the
+// NMPC's OCA-box fallback).
+formulations::RoverStage1Settings readStage1(ConfigNode& table) {
+  formulations::RoverStage1Settings s;
+  ConfigNode impedance = table.optionalTable("impedance");
+  const double inertia = impedance.positiveNumber("inertia", 1.0);
+  const double damping = impedance.positiveNumber("damping", 20.0);
+  const double stiffness = impedance.positiveNumber("stiffness", 100.0);
+  s.impedance.M = inertia * formulations::Matrix6::Identity();
+  s.impedance.B = damping * formulations::Matrix6::Identity();
+  s.impedance.K = stiffness * formulations::Matrix6::Identity();
+  s.impedance.feedforward = impedance.boolean("feedforward", true);
+  impedance.finish();
+  ConfigNode ik = table.optionalTable("ik");
+  s.ik.null_space_gain = ik.nonNegativeNumber("null_space_gain", s.ik.null_space_gain);
+  s.ik.null_space_damping = ik.boolean("null_space_damping", s.ik.null_space_damping);
+  s.ik.singular_threshold = ik.positiveNumber("singular_threshold", s.ik.singular_threshold);
+  s.ik.max_damping = ik.positiveNumber("max_damping", s.ik.max_damping);
+  s.ik.W = ikWeight(ik);
+  ik.finish();
+  return s;
+}
+
+// joint_torque_limit = [7] and wheel_torque_limit, defaulting to the model's.
+void readLimits(ConfigNode& table, const RoverSystem& rover, std::array<double, 7>& joint,
+                double& wheel) {
+  const auto& p = rover.parameters();
+  Vector limits(7);
+  for (int j = 0; j < 7; ++j) limits(j) = p.joint_torque_limit[static_cast<std::size_t>(j)];
+  const Vector joint_limits = table.vector("joint_torque_limit", 7, limits);
+  for (int j = 0; j < 7; ++j) {
+    if (!(joint_limits(j) > 0.0)) throw table.error("joint_torque_limit", "expected 7 limits > 0");
+    joint[static_cast<std::size_t>(j)] = joint_limits(j);
+  }
+  wheel = table.positiveNumber("wheel_torque_limit", p.wheel_torque_limit);
+}
+
 std::unique_ptr<Controller> makeRoverTwoStage(ConfigNode& table, const ControllerContext& c) {
   const RoverSystem& rover = roverModel(c.model, "controller type \"rover_two_stage\"");
   const auto& reference = roverReference(c.reference, "controller type \"rover_two_stage\"");
@@ -130,43 +185,44 @@ std::unique_ptr<Controller> makeRoverTwoStage(ConfigNode& table, const Controlle
   s.allocator = allocator == "ls"    ? formulations::RoverAllocator::LeastSquares
                 : allocator == "oca" ? formulations::RoverAllocator::Oca
                                      : formulations::RoverAllocator::OcaBox;
-  ConfigNode weights = table.optionalTable("weights");
-  s.weights.contact_moment = weights.positiveNumber("contact_moment", s.weights.contact_moment);
-  s.weights.contact_force = weights.positiveNumber("contact_force", s.weights.contact_force);
-  s.weights.rover_force = weights.positiveNumber("rover_force", s.weights.rover_force);
-  s.weights.rover_moment = weights.positiveNumber("rover_moment", s.weights.rover_moment);
-  const Vector joint = weights.vector("joint", 7, Vector::Ones(7));
-  for (int j = 0; j < 7; ++j) {
-    if (!(joint(j) > 0.0)) throw weights.error("joint", "expected 7 weights > 0");
-    s.weights.joint[static_cast<std::size_t>(j)] = joint(j);
-  }
-  weights.finish();
-  ConfigNode impedance = table.optionalTable("impedance");
-  const double inertia = impedance.positiveNumber("inertia", 1.0);
-  const double damping = impedance.positiveNumber("damping", 20.0);
-  const double stiffness = impedance.positiveNumber("stiffness", 100.0);
-  s.stage1.impedance.M = inertia * formulations::Matrix6::Identity();
-  s.stage1.impedance.B = damping * formulations::Matrix6::Identity();
-  s.stage1.impedance.K = stiffness * formulations::Matrix6::Identity();
-  s.stage1.impedance.feedforward = impedance.boolean("feedforward", true);
-  impedance.finish();
-  ConfigNode ik = table.optionalTable("ik");
-  s.stage1.ik.null_space_gain = ik.nonNegativeNumber("null_space_gain", s.stage1.ik.null_space_gain);
-  s.stage1.ik.null_space_damping = ik.boolean("null_space_damping", s.stage1.ik.null_space_damping);
-  s.stage1.ik.singular_threshold = ik.positiveNumber("singular_threshold", s.stage1.ik.singular_threshold);
-  s.stage1.ik.max_damping = ik.positiveNumber("max_damping", s.stage1.ik.max_damping);
-  s.stage1.ik.W = ikWeight(ik);
-  ik.finish();
-  const auto& p = rover.parameters();
-  Vector limits(7);
-  for (int j = 0; j < 7; ++j) limits(j) = p.joint_torque_limit[static_cast<std::size_t>(j)];
-  const Vector joint_limits = table.vector("joint_torque_limit", 7, limits);
-  for (int j = 0; j < 7; ++j) {
-    if (!(joint_limits(j) > 0.0)) throw table.error("joint_torque_limit", "expected 7 limits > 0");
-    s.joint_torque_limit[static_cast<std::size_t>(j)] = joint_limits(j);
-  }
-  s.wheel_torque_limit = table.positiveNumber("wheel_torque_limit", p.wheel_torque_limit);
+  s.weights = readEffortWeights(table);
+  s.stage1 = readStage1(table);
+  readLimits(table, rover, s.joint_torque_limit, s.wheel_torque_limit);
   return std::make_unique<formulations::RoverAllocationController>(c.name, rover, reference.load(), s);
+}
+
+std::unique_ptr<Controller> makeRoverQlpvNmpc(ConfigNode& table, const ControllerContext& c) {
+  const RoverSystem& rover = roverModel(c.model, "controller type \"rover_qlpv_nmpc\"");
+  const auto& reference = roverReference(c.reference, "controller type \"rover_qlpv_nmpc\"");
+  formulations::RoverQlpvMpcSettings s;
+  s.horizon = static_cast<int>(table.positiveInteger("horizon", s.horizon));
+  s.dt = table.positiveNumber("dt", c.dt);
+  const std::string mode = table.choice("mode", {"converged", "rti"}, "converged");
+  s.mode = mode == "rti" ? formulations::RoverSchedulingMode::RealTimeIteration
+                         : formulations::RoverSchedulingMode::Converged;
+  s.tolerance = table.positiveNumber("tolerance", s.tolerance);
+  s.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.max_iterations));
+  const std::string point = table.choice("scheduling", {"midpoint", "start"}, "midpoint");
+  s.scheduling_point = point == "start" ? formulations::RoverSchedulingPoint::Start
+                                        : formulations::RoverSchedulingPoint::Midpoint;
+  s.terminal_scale = table.nonNegativeNumber("terminal_scale", s.terminal_scale);
+  ConfigNode k = table.optionalTable("weights_K");
+  s.tracking.rover_position = k.nonNegativeNumber("rover_position", s.tracking.rover_position);
+  s.tracking.joint_position = k.nonNegativeNumber("joint_position", s.tracking.joint_position);
+  s.tracking.rover_velocity = k.nonNegativeNumber("rover_velocity", s.tracking.rover_velocity);
+  s.tracking.joint_velocity = k.nonNegativeNumber("joint_velocity", s.tracking.joint_velocity);
+  k.finish();
+  s.effort = readEffortWeights(table);
+  readLimits(table, rover, s.joint_torque_limit, s.wheel_torque_limit);
+  ConfigNode qp = table.optionalTable("qp");
+  s.qp.max_iterations = static_cast<int>(qp.positiveInteger("max_iterations", s.qp.max_iterations));
+  s.qp.tol_stationarity = qp.positiveNumber("tol_stationarity", s.qp.tol_stationarity);
+  s.qp.tol_primal = qp.positiveNumber("tol_primal", s.qp.tol_primal);
+  s.qp.tol_complementarity = qp.positiveNumber("tol_complementarity", s.qp.tol_complementarity);
+  s.qp.warm_start = qp.boolean("warm_start", s.qp.warm_start);
+  qp.finish();
+  s.fallback_stage1 = readStage1(table);
+  return std::make_unique<formulations::RoverQlpvMpcController>(c.name, rover, reference, s);
 }
 
 Analysis makeRoverAnalysis(const ContinuousDynamics& model, const ReferenceTrajectory& reference) {
@@ -210,6 +266,7 @@ void addRoverTypes(ExperimentRegistry& registry) {
   registry.addModel("rover_system", makeRoverSystem);
   registry.addReference("rover_load", makeRoverLoadReference);
   registry.addController("rover_two_stage", makeRoverTwoStage);
+  registry.addController("rover_qlpv_nmpc", makeRoverQlpvNmpc);
   registry.addAnalysis("rover_system", makeRoverAnalysis);
 }
 

@@ -14,6 +14,17 @@
 ///                stiffness (scalars times I), feedforward; [controllers.ik] null_space_gain,
 ///                null_space_damping, singular_threshold, max_damping, rover_weight,
 ///                joint_weight; joint_torque_limit = [7], wheel_torque_limit
+///   [[controllers]] type = "rover_qlpv_nmpc" (the qLPV-NMPC, docs/qlpv_mpc.md), name,
+///                horizon = 20, mode = "converged" | "rti", tolerance = 1e-6 (max change of the
+///                predicted states between scheduling iterations), max_iterations = 10,
+///                scheduling = "midpoint" | "start", terminal_scale = 1 (terminal weight / K),
+///                dt (default: the experiment's), joint_torque_limit = [7], wheel_torque_limit;
+///                [controllers.weights_K] rover_position, joint_position, rover_velocity,
+///                joint_velocity (K, defaults 1e6, 1e6, 1e3, 1e3); [controllers.weights] H as for
+///                rover_two_stage (Q_L, Q_R as QP outputs, rover wrench and torques as inputs);
+///                [controllers.qp] max_iterations, tol_stationarity, tol_primal,
+///                tol_complementarity, warm_start; [controllers.impedance], [controllers.ik]:
+///                stage 1 of the OCA-box fallback
 /// @endcode
 ///
 /// Runs on "rover_system" are analysed by computeRoverSignals/roverMetrics (rover_analysis.hpp):
@@ -26,8 +37,8 @@
 
 namespace octane::experiments {
 
-/// Adds the model "rover_system", the reference "rover_load", the controller
-/// "rover_two_stage" and the rover analysis to a registry.
+/// Adds the model "rover_system", the reference "rover_load", the controllers
+/// "rover_two_stage" and "rover_qlpv_nmpc" and the rover analysis to a registry.
 void addRoverTypes(ExperimentRegistry& registry);
 
 }  // namespace octane::experiments
