@@ -134,21 +134,28 @@ StructuredOca::StructuredOca(const Matrix32& H) : H_(H) {
   Eigen::LLT<Matrix32> llt(H);
   if (llt.info() != Eigen::Success) throw Error("StructuredOca H: expected a positive definite matrix");
   diagonal_ = (H - Matrix32(H.diagonal().asDiagonal())).cwiseAbs().maxCoeff() == 0.0;
+  for (int i = 0; i < 2; ++i) {
+    auto& hu = hu_[static_cast<std::size_t>(i)];  // weights of u_i = (M_i, tau_i)
+    hu.head<3>() = H.diagonal().segment<3>(kM + 3 * i);
+    hu.tail<7>() = H.diagonal().segment<7>(kTau + 7 * i);
+  }
   T_.setZero();
   T_.topRows<12>().setIdentity();
   S0_.setZero();
   S_.setZero();
   Q_.setZero();
+  Hr_.setZero();
+  g_.setZero();
 }
 
 void StructuredOca::solve(const RoverAllocationEquations& eq) {
+  if (diagonal_) {
+    solveDiagonal(eq);
+    return;
+  }
   effortMap(eq, T_, S0_);
   // min 1/2 (S0 + T Q)^T H (S0 + T Q)  s.t.  G Q = w: reduced KKT by two Cholesky factors.
-  if (diagonal_) {
-    HT_ = H_.diagonal().asDiagonal() * T_;
-  } else {
-    HT_.noalias() = H_ * T_;
-  }
+  HT_.noalias() = H_ * T_;
   Hr_.noalias() = T_.transpose() * HT_;
   g_.noalias() = HT_.transpose() * S0_;
   Hr_llt_.compute(Hr_);
@@ -166,6 +173,48 @@ void StructuredOca::solve(const RoverAllocationEquations& eq) {
   Q_ -= Hinv_g;
   S_ = S0_;
   S_.noalias() += T_ * Q_;
+}
+
+// Diagonal H: Q_i only enters robot i's inputs, so T^T H T is block diagonal with one 6 x 6
+// block per arm, H_Qi + (B_i^-1 J_i^T)^T H_ui (B_i^-1 J_i^T), and everything splits per arm.
+void StructuredOca::solveDiagonal(const RoverAllocationEquations& eq) {
+  const auto& G = eq.graspMap();
+  const auto& u0 = eq.inputAtZeroWrench();
+  schur_.setZero();
+  Vector6 rhs = eq.loadWrench();
+  for (int i = 0; i < 2; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    const auto& BJ = eq.inputPerWrench()[si];
+    const Eigen::Matrix<double, 10, 1>& hu = hu_[si];
+    const Eigen::Matrix<double, 10, 6> HBJ = hu.asDiagonal() * BJ;
+    Eigen::Matrix<double, 6, 6> Hi;
+    Hi.noalias() = BJ.transpose() * HBJ;
+    Hi.diagonal() += H_.diagonal().segment<6>(6 * i);
+    block_llt_[si].compute(Hi);
+    Hr_.block<6, 6>(6 * i, 6 * i) = Hi;
+    Eigen::Matrix<double, 6, 1> gi;
+    gi.noalias() = HBJ.transpose() * u0.segment<10>(10 * i);
+    g_.segment<6>(6 * i) = gi;
+    block_llt_[si].solveInPlace(gi);  // H_i^-1 g_i
+    hinv_g_[si] = gi;
+    Eigen::Matrix<double, 6, 6>& Xi = hinv_gt_[si];
+    Xi = G.block<6, 6>(0, 6 * i).transpose();
+    block_llt_[si].solveInPlace(Xi);  // H_i^-1 G_i^T
+    schur_.noalias() += G.block<6, 6>(0, 6 * i) * Xi;
+    rhs.noalias() += G.block<6, 6>(0, 6 * i) * gi;
+  }
+  schur_llt_.compute(schur_);
+  schur_llt_.solveInPlace(rhs);  // lambda
+  for (int i = 0; i < 2; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    Q_.segment<6>(6 * i).noalias() = hinv_gt_[si] * rhs;
+    Q_.segment<6>(6 * i) -= hinv_g_[si];
+    const Eigen::Matrix<double, 10, 1> ui =
+        u0.segment<10>(10 * i) + eq.inputPerWrench()[si] * Q_.segment<6>(6 * i);
+    S_.segment<3>(kM + 3 * i) = ui.head<3>();
+    S_.segment<7>(kTau + 7 * i) = ui.tail<7>();
+  }
+  S_.head<12>() = Q_;
 }
 
 void LeastSquaresAllocation::solve(const RoverAllocationEquations& eq) {
@@ -251,12 +300,7 @@ RoverAllocationController::RoverAllocationController(std::string name, const Rov
       stage1_(model, reference, settings_.stage1),
       equations_(model),
       oca_(settings_.weights.matrix()),
-      box_(40, 34, settings_.qp),
-      E_box_(Matrix::Zero(34, 40)),
-      e_box_(Vector::Zero(34)),
-      H_box_(Matrix::Zero(40, 40)),
-      lb_(Vector::Constant(40, -std::numeric_limits<double>::infinity())),
-      ub_(Vector::Constant(40, std::numeric_limits<double>::infinity())) {
+      box_(12, 6, 22, settings_.qp) {
   const auto& p = model.parameters();
   for (std::size_t j = 0; j < 7; ++j) {
     if (std::isnan(settings_.joint_torque_limit[j])) {
@@ -270,23 +314,9 @@ RoverAllocationController::RoverAllocationController(std::string name, const Rov
     model.arm(0).drive().wheelTorques(Eigen::Vector3d::Unit(k), column);
     torque_map_.col(k) = column;
   }
-  H_box_.topLeftCorner<32, 32>() = oca_.H();
-  for (int i = 0; i < 2; ++i) {
-    E_box_.block<4, 4>(26 + 4 * i, 32 + 4 * i).setIdentity();
-    E_box_.block<4, 3>(26 + 4 * i, kM + 3 * i) = -torque_map_;
-    for (int j = 0; j < 7; ++j) {
-      const double lim = settings_.joint_torque_limit[static_cast<std::size_t>(j)];
-      lb_(kTau + 7 * i + j) = -lim;
-      ub_(kTau + 7 * i + j) = lim;
-    }
-    lb_.segment<4>(32 + 4 * i).setConstant(-settings_.wheel_torque_limit);
-    ub_.segment<4>(32 + 4 * i).setConstant(settings_.wheel_torque_limit);
-  }
-  std::vector<std::string> names = paperAllocationVariableNames(7);
-  for (const char* side : {"L", "R"}) {
-    for (int j = 1; j <= 4; ++j) names.push_back(std::string("wheel torque ") + side + std::to_string(j));
-  }
-  box_.names().setVariableNames(std::move(names));
+  C_box_.setZero();
+  free_lb_.setConstant(-std::numeric_limits<double>::infinity());
+  free_ub_.setConstant(std::numeric_limits<double>::infinity());
   S_.setZero();
 }
 
@@ -317,8 +347,61 @@ void RoverAllocationController::clipToLimits(Vector32& S) const {
   }
 }
 
+std::string RoverAllocationController::boxRowName(int r) {
+  const int arm = r / 11, k = r % 11;
+  const std::string side = arm == 0 ? "L" : "R";
+  if (k < 7) return "tau_" + side + " joint " + std::to_string(k + 1);
+  return "wheel torque " + side + std::to_string(k - 6);
+}
+
+std::string RoverAllocationController::describeBox() const {
+  std::ostringstream os;
+  os << solvers::toString(box_.status());
+  if (box_.status() == solvers::DenseQpStatus::Infeasible) {
+    os << ": " << solvers::toString(box_.infeasibleReason());
+    if (box_.infeasibleRow() >= 0) {
+      os << " (the limit of " << boxRowName(static_cast<int>(box_.infeasibleRow())) << ", "
+         << (box_.infeasibleSide() == solvers::BoundSide::Lower ? "lower" : "upper") << ")";
+    }
+  }
+  os << ", " << box_.activeRowCount() << " limits active";
+  return os.str();
+}
+
+// OCA-box over Q: the limits on tau_i = (u0_i + BJ_i Q_i)_tau and on the wheel torques
+// torque_map (u0_i + BJ_i Q_i)_M are rows of Q; the load equations are the equalities.
+void RoverAllocationController::solveBox() {
+  const auto& u0 = equations_.inputAtZeroWrench();
+  const double wheel = settings_.wheel_torque_limit;
+  for (int i = 0; i < 2; ++i) {
+    const auto& BJ = equations_.inputPerWrench()[static_cast<std::size_t>(i)];
+    const int r = 11 * i;
+    C_box_.block<7, 6>(r, 6 * i) = BJ.bottomRows<7>();
+    C_box_.block<4, 6>(r + 7, 6 * i).noalias() = torque_map_ * BJ.topRows<3>();
+    for (int j = 0; j < 7; ++j) {
+      const double lim = settings_.joint_torque_limit[static_cast<std::size_t>(j)];
+      lo_box_(r + j) = -lim - u0(10 * i + 3 + j);
+      hi_box_(r + j) = lim - u0(10 * i + 3 + j);
+    }
+    const Eigen::Vector4d w0 = torque_map_ * u0.segment<3>(10 * i);
+    lo_box_.segment<4>(r + 7) = -Eigen::Vector4d::Constant(wheel) - w0;
+    hi_box_.segment<4>(r + 7) = Eigen::Vector4d::Constant(wheel) - w0;
+  }
+  box_.solve(oca_.reducedHessian(), oca_.reducedGradient(), equations_.graspMap(),
+             equations_.loadWrench(), free_lb_, free_ub_, C_box_, lo_box_, hi_box_);
+  if (box_.status() != solvers::DenseQpStatus::Success) return;
+  const auto& Q = box_.solution();
+  S_.head<12>() = Q;
+  for (int i = 0; i < 2; ++i) {
+    const auto& BJ = equations_.inputPerWrench()[static_cast<std::size_t>(i)];
+    const Eigen::Matrix<double, 10, 1> ui = u0.segment<10>(10 * i) + BJ * Q.segment<6>(6 * i);
+    S_.segment<3>(kM + 3 * i) = ui.head<3>();
+    S_.segment<7>(kTau + 7 * i) = ui.tail<7>();
+  }
+}
+
 void RoverAllocationController::doReset(double, const VectorCRef&) {
-  box_.qp().resetWarmStart();
+  box_.resetWarmStart();
   S_.setZero();
 }
 
@@ -345,15 +428,13 @@ void RoverAllocationController::doComputeInput(double t, const VectorCRef& x,
     case RoverAllocator::OcaBox: {
       oca_.solve(equations_);
       S_ = oca_.solution();
-      if (withinLimits(S_)) break;
-      E_box_.topLeftCorner<26, 32>() = equations_.E();
-      e_box_.head<26>() = equations_.e();
-      const AllocationStatus status = box_.solve(E_box_, e_box_, H_box_, lb_, ub_);
+      box_ran_ = !withinLimits(S_);
+      if (!box_ran_) break;
+      solveBox();
       stats.iterations = box_.iterations();
-      if (status == AllocationStatus::Success) {
-        S_ = box_.solution().head<32>();
-      } else {
+      if (box_.status() != solvers::DenseQpStatus::Success) {
         // Documented fallback: OCA with every actuator clipped to its limit.
+        S_ = oca_.solution();
         clipToLimits(S_);
         stats.status = SolveStatus::Fallback;
       }

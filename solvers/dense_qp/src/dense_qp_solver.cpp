@@ -45,7 +45,19 @@ std::string_view toString(DenseQpInfeasibility reason) {
 }
 
 DenseQpSolver::DenseQpSolver(Eigen::Index n, Eigen::Index m_eq, DenseQpSettings settings)
-    : n_(n), m_(m_eq), settings_(settings) {
+    : DenseQpSolver(n, m_eq, 0, settings) {}
+
+DenseQpSolver::DenseQpSolver(Eigen::Index n, Eigen::Index m_eq, Eigen::Index m_in,
+                             DenseQpSettings settings)
+    : n_(n), m_(m_eq), m_in_(m_in), settings_(settings) {
+  if (m_in < 0) {
+    throw Error("DenseQpSolver: number of inequality rows m_in must be >= 0, got " +
+                std::to_string(m_in));
+  }
+  C_ = Matrix::Zero(m_in, n);
+  c_lo_ = Vector::Constant(m_in, -kInf);
+  c_hi_ = Vector::Constant(m_in, kInf);
+  w_rows_ = Vector::Zero(m_in);
   if (n < 1) throw Error("DenseQpSolver: number of variables n must be >= 1, got " + std::to_string(n));
   if (m_eq < 0 || m_eq > n) {
     throw Error("DenseQpSolver: number of equalities m_eq must be in [0, n = " + std::to_string(n) +
@@ -69,9 +81,9 @@ DenseQpSolver::DenseQpSolver(Eigen::Index n, Eigen::Index m_eq, DenseQpSettings 
   y_eq_ = Vector::Zero(m_eq);
   z_bound_ = Vector::Zero(n);
   AtA_.resize(n, n);
-  active_.reserve(static_cast<std::size_t>(n));
+  active_.reserve(static_cast<std::size_t>(n + 1));
   dependent_eq_.reserve(static_cast<std::size_t>(m_eq));
-  previous_.reserve(static_cast<std::size_t>(n));
+  previous_.reserve(static_cast<std::size_t>(n + 1));
   active_bounds_.reserve(static_cast<std::size_t>(n));
 }
 
@@ -152,9 +164,20 @@ void DenseQpSolver::normalTimesJ(Eigen::Index id, const MatrixCRef& A_eq) {
     d_.noalias() = J_.transpose() * A_eq.row(id).transpose();
   } else if (id < m_ + n_) {
     d_ = J_.row(id - m_).transpose();
-  } else {
+  } else if (id < m_ + 2 * n_) {
     d_ = -J_.row(id - m_ - n_).transpose();
+  } else if (id < m_ + 2 * n_ + m_in_) {
+    d_.noalias() = J_.transpose() * C_.row(id - m_ - 2 * n_).transpose();
+  } else {
+    d_.noalias() = J_.transpose() * C_.row(id - m_ - 2 * n_ - m_in_).transpose();
+    d_ = -d_;
   }
+}
+
+double DenseQpSolver::rowSlack(Eigen::Index id) const {
+  const Eigen::Index r = id - m_ - 2 * n_;
+  if (r < m_in_) return C_.row(r).dot(x_) - c_lo_(r);
+  return c_hi_(r - m_in_) - C_.row(r - m_in_).dot(x_);
 }
 
 double DenseQpSolver::constraintValue(Eigen::Index id, const MatrixCRef& A_eq,
@@ -162,7 +185,8 @@ double DenseQpSolver::constraintValue(Eigen::Index id, const MatrixCRef& A_eq,
                                       const VectorCRef& ub) const {
   if (id < m_) return A_eq.row(id).dot(x_) - b_eq(id);
   if (id < m_ + n_) return x_(id - m_) - lb(id - m_);
-  return ub(id - m_ - n_) - x_(id - m_ - n_);
+  if (id < m_ + 2 * n_) return ub(id - m_ - n_) - x_(id - m_ - n_);
+  return rowSlack(id);
 }
 
 bool DenseQpSolver::addConstraint(Eigen::Index id) {
@@ -207,8 +231,12 @@ void DenseQpSolver::activeRhs(const VectorCRef& b_eq, const VectorCRef& lb, cons
       b_active_(j) = b_eq(id);
     } else if (id < m_ + n_) {
       b_active_(j) = lb(id - m_);
-    } else {
+    } else if (id < m_ + 2 * n_) {
       b_active_(j) = -ub(id - m_ - n_);
+    } else if (id < m_ + 2 * n_ + m_in_) {
+      b_active_(j) = c_lo_(id - m_ - 2 * n_);
+    } else {
+      b_active_(j) = -c_hi_(id - m_ - 2 * n_ - m_in_);
     }
   }
 }
@@ -229,11 +257,44 @@ void DenseQpSolver::manifoldMinimiser(const VectorCRef& b_active) {
 DenseQpStatus DenseQpSolver::solve(const MatrixCRef& H, const VectorCRef& g,
                                    const MatrixCRef& A_eq, const VectorCRef& b_eq,
                                    const VectorCRef& lb, const VectorCRef& ub) {
+  c_lo_.setConstant(-kInf);
+  c_hi_.setConstant(kInf);
+  return solveCore(H, g, A_eq, b_eq, lb, ub);
+}
+
+DenseQpStatus DenseQpSolver::solve(const MatrixCRef& H, const VectorCRef& g,
+                                   const MatrixCRef& A_eq, const VectorCRef& b_eq,
+                                   const VectorCRef& lb, const VectorCRef& ub,
+                                   const MatrixCRef& C, const VectorCRef& c_lo,
+                                   const VectorCRef& c_hi) {
+  requireShape("DenseQpSolver::solve C", C, m_in_, n_);
+  requireSize("DenseQpSolver::solve c_lo", c_lo.size(), m_in_);
+  requireSize("DenseQpSolver::solve c_hi", c_hi.size(), m_in_);
+  requireFinite("DenseQpSolver::solve C", C);
+  for (Eigen::Index r = 0; r < m_in_; ++r) {
+    if (std::isnan(c_lo(r)) || std::isnan(c_hi(r)) || c_lo(r) > c_hi(r) || c_lo(r) == kInf ||
+        c_hi(r) == -kInf) {
+      std::ostringstream os;
+      os << "DenseQpSolver::solve row " << r << ": expected c_lo <= c_hi with c_lo < +inf and "
+         << "c_hi > -inf, got c_lo = " << c_lo(r) << ", c_hi = " << c_hi(r);
+      throw Error(os.str());
+    }
+  }
+  C_ = C;
+  c_lo_ = c_lo;
+  c_hi_ = c_hi;
+  return solveCore(H, g, A_eq, b_eq, lb, ub);
+}
+
+DenseQpStatus DenseQpSolver::solveCore(const MatrixCRef& H, const VectorCRef& g,
+                                       const MatrixCRef& A_eq, const VectorCRef& b_eq,
+                                       const VectorCRef& lb, const VectorCRef& ub) {
   checkInputs(H, g, A_eq, b_eq, lb, ub);
   factorHessian(H, g, A_eq, b_eq);
   status_ = DenseQpStatus::Success;
   reason_ = DenseQpInfeasibility::None;
   infeasible_index_ = -1;
+  infeasible_row_ = -1;
   iterations_ = 0;
   dependent_eq_.clear();
 
@@ -245,8 +306,14 @@ DenseQpStatus DenseQpSolver::solve(const MatrixCRef& H, const VectorCRef& g,
   const Eigen::Index q_eq = q_;
   if (settings_.warm_start) {
     for (const Eigen::Index id : previous_) {
-      const Eigen::Index var = id < m_ + n_ ? id - m_ : id - m_ - n_;
-      const double bound = id < m_ + n_ ? lb(var) : ub(var);
+      double bound = 0.0;
+      if (id < m_ + 2 * n_) {
+        const Eigen::Index var = id < m_ + n_ ? id - m_ : id - m_ - n_;
+        bound = id < m_ + n_ ? lb(var) : ub(var);
+      } else {
+        const Eigen::Index r = id - m_ - 2 * n_;
+        bound = r < m_in_ ? c_lo_(r) : c_hi_(r - m_in_);
+      }
       if (!std::isfinite(bound)) continue;
       normalTimesJ(id, A_eq);
       if (addConstraint(id)) ++iterations_;
@@ -302,6 +369,19 @@ DenseQpStatus DenseQpSolver::solve(const MatrixCRef& H, const VectorCRef& g,
         p = m_ + n_ + i;
       }
     }
+    for (Eigen::Index r = 0; r < m_in_; ++r) {
+      const double v = C_.row(r).dot(x_);
+      const double s_lo = v - c_lo_(r);
+      const double s_up = c_hi_(r) - v;
+      if (s_lo < s_p && !isActive(m_ + 2 * n_ + r)) {
+        s_p = s_lo;
+        p = m_ + 2 * n_ + r;
+      }
+      if (s_up < s_p && !isActive(m_ + 2 * n_ + m_in_ + r)) {
+        s_p = s_up;
+        p = m_ + 2 * n_ + m_in_ + r;
+      }
+    }
     if (p < 0) break;
 
     double u_p = 0.0;
@@ -337,8 +417,14 @@ DenseQpStatus DenseQpSolver::solve(const MatrixCRef& H, const VectorCRef& g,
         // bound p cannot hold together with the active constraints.
         status_ = DenseQpStatus::Infeasible;
         reason_ = DenseQpInfeasibility::BoundsAndEqualities;
-        infeasible_index_ = p < m_ + n_ ? p - m_ : p - m_ - n_;
-        infeasible_side_ = p < m_ + n_ ? BoundSide::Lower : BoundSide::Upper;
+        if (p < m_ + 2 * n_) {
+          infeasible_index_ = p < m_ + n_ ? p - m_ : p - m_ - n_;
+          infeasible_side_ = p < m_ + n_ ? BoundSide::Lower : BoundSide::Upper;
+        } else {
+          const Eigen::Index r = p - m_ - 2 * n_;
+          infeasible_row_ = r < m_in_ ? r : r - m_in_;
+          infeasible_side_ = r < m_in_ ? BoundSide::Lower : BoundSide::Upper;
+        }
         finish(H, g, A_eq, b_eq, lb, ub);
         return status_;
       }
@@ -373,6 +459,8 @@ void DenseQpSolver::finish(const MatrixCRef& H, const VectorCRef& g, const Matri
                            const VectorCRef& b_eq, const VectorCRef& lb, const VectorCRef& ub) {
   y_eq_.setZero();
   z_bound_.setZero();
+  w_rows_.setZero();
+  active_rows_ = 0;
   active_bounds_.clear();
   for (Eigen::Index j = 0; j < q_; ++j) {
     const Eigen::Index id = active_[static_cast<std::size_t>(j)];
@@ -381,9 +469,15 @@ void DenseQpSolver::finish(const MatrixCRef& H, const VectorCRef& g, const Matri
     } else if (id < m_ + n_) {
       z_bound_(id - m_) = u_(j);
       active_bounds_.push_back({id - m_, BoundSide::Lower});
-    } else {
+    } else if (id < m_ + 2 * n_) {
       z_bound_(id - m_ - n_) = -u_(j);
       active_bounds_.push_back({id - m_ - n_, BoundSide::Upper});
+    } else if (id < m_ + 2 * n_ + m_in_) {
+      w_rows_(id - m_ - 2 * n_) = u_(j);
+      ++active_rows_;
+    } else {
+      w_rows_(id - m_ - 2 * n_ - m_in_) = -u_(j);
+      ++active_rows_;
     }
   }
   y_work_.noalias() = H * x_;
@@ -395,6 +489,10 @@ void DenseQpSolver::finish(const MatrixCRef& H, const VectorCRef& g, const Matri
   bound_violation_ = 0.0;
   for (Eigen::Index i = 0; i < n_; ++i) {
     bound_violation_ = std::max({bound_violation_, lb(i) - x_(i), x_(i) - ub(i)});
+  }
+  for (Eigen::Index r = 0; r < m_in_; ++r) {
+    const double v = C_.row(r).dot(x_);
+    bound_violation_ = std::max({bound_violation_, c_lo_(r) - v, v - c_hi_(r)});
   }
 }
 

@@ -164,6 +164,36 @@ TEST(RoverAllocation, OcaEqualsIpoptOnTheSameProblem) {
   EXPECT_LT((r.x - oca.solution()).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + oca.solution().norm()));
 }
 
+TEST(RoverAllocation, DenseWeightsTakeTheGeneralPathAndAgree) {
+  // A non-diagonal H couples the arms: the structured solve's dense path must still equal the
+  // general 32 x 26 KKT solve; its diagonal path must equal the dense one for a diagonal H.
+  std::mt19937 rng(19);
+  std::normal_distribution<double> N(0.0, 1.0);
+  octane::formulations::Matrix32 A = octane::formulations::Matrix32::NullaryExpr([&] { return N(rng); });
+  const octane::formulations::Matrix32 H = A * A.transpose() / 32.0 + octane::formulations::Matrix32::Identity();
+  auto d = model().makeData();
+  RoverStage1 stage1(model(), reference().load());
+  RoverAllocationEquations eq(model());
+  RoverStage1Output out;
+  const Vector y = perturbedState(rng, 6.0, 0.01, 0.05);
+  model().computeTerms(y, *d);
+  stage1.compute(6.0, y, *d, out);
+  eq.assemble(y, out.qdd, *d);
+  StructuredOca dense(H);
+  dense.solve(eq);
+  WeightedMinimumNormAllocation general(32, 26);
+  ASSERT_EQ(general.solve(eq.E(), eq.e(), H), octane::formulations::AllocationStatus::Success);
+  EXPECT_LT((general.solution() - dense.solution()).cwiseAbs().maxCoeff(),
+            1e-9 * (1.0 + dense.solution().norm()));
+  // The diagonal of H: the per-arm path, against the general solve as well.
+  octane::formulations::Matrix32 Hd = octane::formulations::Matrix32(H.diagonal().asDiagonal());
+  StructuredOca diagonal(Hd);
+  diagonal.solve(eq);
+  ASSERT_EQ(general.solve(eq.E(), eq.e(), Hd), octane::formulations::AllocationStatus::Success);
+  EXPECT_LT((general.solution() - diagonal.solution()).cwiseAbs().maxCoeff(),
+            1e-9 * (1.0 + diagonal.solution().norm()));
+}
+
 TEST(RoverAllocation, PredictedContactWrenchesEqualThePlantsForConsistentAccelerations) {
   // Accelerations from the plant itself are consistent with the closed chain: the u that OCA
   // allocates for them must reproduce them, and the plant's contact wrenches must equal OCA's Q.
@@ -267,9 +297,56 @@ TEST(RoverAllocation, OcaBoxEqualsOcaWhenNoBoundIsActiveAndRespectsEveryBound) {
     model().wheelTorques(u, w);
     EXPECT_LE(w.cwiseAbs().maxCoeff(), model().parameters().wheel_torque_limit + 1e-7);
     EXPECT_LT(stats.residual, 1e-8);
-    active += limited.boxAllocation().activeBounds().size() > 0 ? 1 : 0;
+    active += limited.boxQpRan() && limited.boxQp().activeRowCount() > 0 ? 1 : 0;
   });
   EXPECT_GT(active, 0);
+}
+
+TEST(RoverAllocation, ReducedOcaBoxEqualsTheBoxAllocationOverTheExtendedEffort) {
+  // The controller's 12-unknown QP with rows must give the S that BoxAllocation finds over S
+  // extended by the 8 wheel torques (40 unknowns, 34 equations, bounds only).
+  RoverAllocationSettings s;
+  s.allocator = RoverAllocator::OcaBox;
+  s.joint_torque_limit = {300, 300, 130, 12, 100, 100, 100};
+  s.wheel_torque_limit = 1.5;
+  RoverAllocationController c("box", model(), reference().load(), s);
+  Eigen::Matrix<double, 4, 3> torque_map;
+  Eigen::Vector4d column;
+  for (int k = 0; k < 3; ++k) {
+    model().arm(0).drive().wheelTorques(Eigen::Vector3d::Unit(k), column);
+    torque_map.col(k) = column;
+  }
+  Matrix E = Matrix::Zero(34, 40);
+  Vector e = Vector::Zero(34);
+  Matrix H = Matrix::Zero(40, 40);
+  H.topLeftCorner(32, 32) = s.weights.matrix();
+  Vector lb = Vector::Constant(40, -std::numeric_limits<double>::infinity());
+  Vector ub = -lb;
+  for (int i = 0; i < 2; ++i) {
+    E.block(26 + 4 * i, 32 + 4 * i, 4, 4).setIdentity();
+    E.block(26 + 4 * i, 12 + 3 * i, 4, 3) = -torque_map;
+    for (int j = 0; j < 7; ++j) {
+      lb(18 + 7 * i + j) = -c.settings().joint_torque_limit[static_cast<std::size_t>(j)];
+      ub(18 + 7 * i + j) = c.settings().joint_torque_limit[static_cast<std::size_t>(j)];
+    }
+    lb.segment(32 + 4 * i, 4).setConstant(-1.5);
+    ub.segment(32 + 4 * i, 4).setConstant(1.5);
+  }
+  BoxAllocation reference_box(40, 34);
+  int compared = 0;
+  atReferenceSamples(c, [&](const Vector& u, const octane::ControllerStats& stats) {
+    if (!c.boxQpRan() || stats.status != octane::SolveStatus::Success) return;
+    E.topLeftCorner(26, 32) = c.equations().E();
+    e.head(26) = c.equations().e();
+    ASSERT_EQ(reference_box.solve(E, e, H, lb, ub), octane::formulations::AllocationStatus::Success);
+    const Vector S_ref = reference_box.solution().head(32);
+    EXPECT_LT((c.effort() - S_ref).cwiseAbs().maxCoeff(), 1e-7 * (1.0 + S_ref.norm()));
+    Vector u_ref(20);
+    RoverAllocationEquations::inputFromEffort(S_ref, u_ref);
+    EXPECT_LT((u - u_ref).cwiseAbs().maxCoeff(), 1e-7 * (1.0 + u_ref.norm()));
+    ++compared;
+  });
+  EXPECT_GE(compared, 8);  // the others are infeasible at these limits or need no QP
 }
 
 TEST(RoverAllocation, OcaBoxReportsLimitsNoAllocationCanMeetAndFallsBack) {
@@ -279,8 +356,9 @@ TEST(RoverAllocation, OcaBoxReportsLimitsNoAllocationCanMeetAndFallsBack) {
   RoverAllocationController c("impossible", model(), reference().load(), s);
   atReferenceSamples(c, [&](const Vector& u, const octane::ControllerStats& stats) {
     EXPECT_EQ(stats.status, octane::SolveStatus::Fallback);
-    EXPECT_EQ(c.boxAllocation().status(), octane::formulations::AllocationStatus::Infeasible);
-    EXPECT_NE(c.boxAllocation().describe().find("infeasible"), std::string::npos);
+    EXPECT_EQ(c.boxQp().status(), octane::solvers::DenseQpStatus::Infeasible);
+    EXPECT_NE(c.describeBox().find("infeasible"), std::string::npos) << c.describeBox();
+    EXPECT_NE(c.describeBox().find("the limit of "), std::string::npos) << c.describeBox();
     EXPECT_TRUE(u.allFinite());
     EXPECT_LE(u.segment(3, 7).cwiseAbs().maxCoeff(), 1.0 + 1e-12);
   });
@@ -308,7 +386,7 @@ TEST(RoverAllocation, ComputeInputDoesNotAllocate) {
     if (a == RoverAllocator::OcaBox) {  // the QP ran and found active bounds
       EXPECT_EQ(stats.status, octane::SolveStatus::Success);
       EXPECT_GT(stats.iterations, 0);
-      EXPECT_FALSE(c.boxAllocation().activeBounds().empty());
+      EXPECT_GT(c.boxQp().activeRowCount(), 0);
     }
   }
 }

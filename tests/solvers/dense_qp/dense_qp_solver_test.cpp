@@ -11,7 +11,9 @@
 #include <Eigen/QR>
 
 #include "octane/core/error.hpp"
+#include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/testing/allocation_counter.hpp"
+#include "octane/testing/dense_qp_nlp.hpp"
 
 namespace {
 
@@ -378,6 +380,117 @@ TEST(DenseQpSolver, SolveDoesNotAllocate) {
     EXPECT_EQ(solve(solver, bad), DenseQpStatus::Infeasible);
     EXPECT_EQ(count.allocations(), 0);
   }
+}
+
+// General rows c_lo <= C s <= c_hi: a QP with 12 unknowns, 6 equalities and 22 two-sided rows
+// (the size of the reduced OCA-box), feasible by construction around s_feasible.
+struct RowQp {
+  Qp qp;
+  Matrix C;
+  Vector c_lo, c_hi;
+};
+
+RowQp randomRowQp(std::mt19937& rng, double width) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  RowQp r;
+  const int n = 12, m = 6, mi = 22;
+  r.qp.H = randomSpd(n, rng);
+  r.qp.g = Vector::NullaryExpr(n, [&] { return 10.0 * N(rng); });
+  r.qp.A = Matrix::NullaryExpr(m, n, [&] { return N(rng); });
+  const Vector s0 = Vector::NullaryExpr(n, [&] { return 0.3 * N(rng); });
+  r.qp.b = r.qp.A * s0;
+  r.qp.lb = Vector::Constant(n, -kInf);
+  r.qp.ub = Vector::Constant(n, kInf);
+  r.C = Matrix::NullaryExpr(mi, n, [&] { return N(rng); });
+  const Vector c0 = r.C * s0;
+  r.c_lo = c0.array() - width;
+  r.c_hi = c0.array() + width;
+  r.c_lo(3) = -kInf;  // one-sided rows too
+  r.c_hi(7) = kInf;
+  return r;
+}
+
+TEST(DenseQpSolver, GeneralRowsMatchTheSlackFormulationAndIpopt) {
+  std::mt19937 rng(21);
+  int with_active_rows = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const RowQp r = randomRowQp(rng, 1.0);
+    const int n = 12, m = 6, mi = 22;
+    DenseQpSolver rows(n, m, mi, DenseQpSettings{});
+    ASSERT_EQ(rows.solve(r.qp.H, r.qp.g, r.qp.A, r.qp.b, r.qp.lb, r.qp.ub, r.C, r.c_lo, r.c_hi),
+              DenseQpStatus::Success);
+    with_active_rows += rows.activeRowCount() > 0 ? 1 : 0;
+    // Slack form: variables (s, t), t = C s, bounds on t; H is PD only on the null space.
+    Matrix H2 = Matrix::Zero(n + mi, n + mi);
+    H2.topLeftCorner(n, n) = r.qp.H;
+    Vector g2 = Vector::Zero(n + mi);
+    g2.head(n) = r.qp.g;
+    Matrix A2 = Matrix::Zero(m + mi, n + mi);
+    A2.topLeftCorner(m, n) = r.qp.A;
+    A2.bottomLeftCorner(mi, n) = r.C;
+    A2.bottomRightCorner(mi, mi) = -Matrix::Identity(mi, mi);
+    Vector b2 = Vector::Zero(m + mi);
+    b2.head(m) = r.qp.b;
+    Vector lb2(n + mi), ub2(n + mi);
+    lb2 << r.qp.lb, r.c_lo;
+    ub2 << r.qp.ub, r.c_hi;
+    DenseQpSolver slack(n + mi, m + mi);
+    ASSERT_EQ(slack.solve(H2, g2, A2, b2, lb2, ub2), DenseQpStatus::Success);
+    const Vector& x = rows.solution();
+    EXPECT_LT((x - slack.solution().head(n)).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + x.norm()));
+    EXPECT_LT(rows.boundViolation(), 1e-9);
+    // Stationarity: H s + g = A^T y + C^T w.
+    const Vector stat = r.qp.H * x + r.qp.g - r.qp.A.transpose() * rows.equalityMultipliers() -
+                        r.C.transpose() * rows.rowMultipliers();
+    EXPECT_LT(stat.cwiseAbs().maxCoeff(), 1e-8 * (1.0 + r.qp.g.norm()));
+    if (trial < 5) {
+      Matrix A3(m + mi, n);
+      A3 << r.qp.A, r.C;
+      Vector lo(m + mi), hi(m + mi);
+      lo << r.qp.b, r.c_lo;
+      hi << r.qp.b, r.c_hi;
+      octane::testing::DenseQpNlp nlp(r.qp.H, r.qp.g, A3, lo, hi, r.qp.lb, r.qp.ub);
+      octane::solvers::IpoptSettings is;
+      is.tolerance = 1e-12;
+      is.constraint_tolerance = 1e-12;
+      const octane::NlpResult res = octane::solvers::IpoptSolver(is).solve(nlp);
+      ASSERT_EQ(res.status, octane::SolveStatus::Success) << res.solver_status;
+      EXPECT_LT((res.x - x).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + x.norm()));
+    }
+  }
+  EXPECT_GT(with_active_rows, 30);
+}
+
+TEST(DenseQpSolver, ReportsRowsThatCannotHoldAndDoesNotAllocate) {
+  ASSERT_TRUE(octane::testing::allocationCountingWorks());
+  std::mt19937 rng(22);
+  RowQp r = randomRowQp(rng, 0.5);
+  DenseQpSolver solver(12, 6, 22, DenseQpSettings{});
+  ASSERT_EQ(solver.solve(r.qp.H, r.qp.g, r.qp.A, r.qp.b, r.qp.lb, r.qp.ub, r.C, r.c_lo, r.c_hi),
+            DenseQpStatus::Success);
+  {
+    octane::testing::AllocationCounter count;
+    r.qp.g(0) += 0.5;
+    EXPECT_EQ(solver.solve(r.qp.H, r.qp.g, r.qp.A, r.qp.b, r.qp.lb, r.qp.ub, r.C, r.c_lo, r.c_hi),
+              DenseQpStatus::Success);
+    EXPECT_EQ(count.allocations(), 0);
+  }
+  // Row 5 forced far from where the equalities and the other rows allow.
+  r.c_lo(5) = 1e6;
+  r.c_hi(5) = 2e6;
+  EXPECT_EQ(solver.solve(r.qp.H, r.qp.g, r.qp.A, r.qp.b, r.qp.lb, r.qp.ub, r.C, r.c_lo, r.c_hi),
+            DenseQpStatus::Infeasible);
+  EXPECT_EQ(solver.infeasibleReason(), DenseQpInfeasibility::BoundsAndEqualities);
+  EXPECT_GE(solver.infeasibleRow(), 0);
+  EXPECT_EQ(solver.infeasibleIndex(), -1);
+  // Bad rows.
+  r.c_lo(5) = 3e6;
+  EXPECT_THROW(solver.solve(r.qp.H, r.qp.g, r.qp.A, r.qp.b, r.qp.lb, r.qp.ub, r.C, r.c_lo, r.c_hi),
+               octane::Error);
+  const Matrix wrong = Matrix::Zero(21, 12);
+  EXPECT_THROW(solver.solve(r.qp.H, r.qp.g, r.qp.A, r.qp.b, r.qp.lb, r.qp.ub, wrong, r.c_lo, r.c_hi),
+               octane::Error);
+  EXPECT_THROW(DenseQpSolver(12, 6, -1, DenseQpSettings{}), octane::Error);
 }
 
 }  // namespace

@@ -1,8 +1,9 @@
 #pragma once
 /// @file
-/// Exact solver for small dense convex QPs with equalities and simple bounds:
+/// Exact solver for small dense convex QPs with equalities, simple bounds and (optionally)
+/// general two-sided inequality rows:
 ///
-///     min  1/2 s^T H s + g^T s   s.t.  A_eq s = b_eq,  lb <= s <= ub
+///     min  1/2 s^T H s + g^T s   s.t.  A_eq s = b_eq,  lb <= s <= ub,  c_lo <= C s <= c_hi
 ///
 /// H needs to be positive definite only on the null space of A_eq. The method is the dual active-set
 /// method of Goldfarb and Idnani: it starts from the minimiser on the equality manifold and adds
@@ -67,10 +68,13 @@ struct ActiveBound {
 std::string_view toString(DenseQpStatus status);
 std::string_view toString(DenseQpInfeasibility reason);
 
-/// Dense dual active-set QP solver (Goldfarb-Idnani) for n unknowns and m_eq equalities.
+/// Dense dual active-set QP solver (Goldfarb-Idnani) for n unknowns, m_eq equalities and m_in
+/// general inequality rows.
 class DenseQpSolver {
  public:
   DenseQpSolver(Eigen::Index n, Eigen::Index m_eq, DenseQpSettings settings = {});
+  /// With m_in >= 0 general two-sided rows c_lo <= C s <= c_hi (see the second solve()).
+  DenseQpSolver(Eigen::Index n, Eigen::Index m_eq, Eigen::Index m_in, DenseQpSettings settings);
 
   /// Solves the QP. Bounds may be +-infinity. Throws octane::Error for wrong sizes, non-finite
   /// H, g, A_eq, b_eq, NaN bounds, lb > ub, or an H that is not positive definite on the null
@@ -79,12 +83,18 @@ class DenseQpSolver {
   /// which typically cuts the iterations to the number of bounds that changed.
   DenseQpStatus solve(const MatrixCRef& H, const VectorCRef& g, const MatrixCRef& A_eq,
                       const VectorCRef& b_eq, const VectorCRef& lb, const VectorCRef& ub);
+  /// The same with the general rows c_lo <= C s <= c_hi (C is m_in x n; +-inf sides mean no
+  /// limit; c_lo > c_hi or NaN is an error). The first overload leaves every row free.
+  DenseQpStatus solve(const MatrixCRef& H, const VectorCRef& g, const MatrixCRef& A_eq,
+                      const VectorCRef& b_eq, const VectorCRef& lb, const VectorCRef& ub,
+                      const MatrixCRef& C, const VectorCRef& c_lo, const VectorCRef& c_hi);
 
   /// Forgets the previous active set (the next solve starts cold).
   void resetWarmStart();
 
   Eigen::Index numVariables() const { return n_; }
   Eigen::Index numEqualities() const { return m_; }
+  Eigen::Index numInequalityRows() const { return m_in_; }
   const DenseQpSettings& settings() const { return settings_; }
 
   DenseQpStatus status() const { return status_; }
@@ -92,8 +102,12 @@ class DenseQpSolver {
   /// For Infeasible: the equality row (InconsistentEqualities) or the bound (BoundsAndEqualities)
   /// that could not be added; -1 otherwise.
   Eigen::Index infeasibleIndex() const { return infeasible_index_; }
-  /// For BoundsAndEqualities: the side of the bound infeasibleIndex().
+  /// For BoundsAndEqualities: the side of the bound infeasibleIndex() (or of the row
+  /// infeasibleRow()).
   BoundSide infeasibleSide() const { return infeasible_side_; }
+  /// For BoundsAndEqualities caused by a general row: that row (infeasibleIndex() is then -1);
+  /// -1 otherwise.
+  Eigen::Index infeasibleRow() const { return infeasible_row_; }
 
   /// Solution (the last iterate unless Success).
   const Vector& solution() const { return x_; }
@@ -104,15 +118,21 @@ class DenseQpSolver {
   const Vector& boundMultipliers() const { return z_bound_; }
   /// The bounds active at the solution (capacity n, no allocation).
   const std::vector<ActiveBound>& activeBounds() const { return active_bounds_; }
+  /// Multipliers w of the general rows (H s + g = A_eq^T y + z + C^T w; w_r >= 0 at an active
+  /// lower side, <= 0 at an active upper side) and how many rows are active.
+  const Vector& rowMultipliers() const { return w_rows_; }
+  Eigen::Index activeRowCount() const { return active_rows_; }
   double objective() const { return objective_; }
   /// Active-set changes in the last solve (warm-start additions included).
   int iterations() const { return iterations_; }
-  /// Largest violation of the equalities (inf-norm) and of the bounds at solution().
+  /// Largest violation of the equalities (inf-norm) and of the bounds and general rows at
+  /// solution().
   double equalityResidual() const { return eq_residual_; }
   double boundViolation() const { return bound_violation_; }
 
  private:
-  // Constraint ids: [0, m) equality rows; m + i lower bound of s_i; m + n + i upper bound.
+  // Constraint ids: [0, m) equality rows; m + i lower bound of s_i; m + n + i upper bound;
+  // m + 2n + r lower side of general row r; m + 2n + m_in + r its upper side.
   void checkInputs(const MatrixCRef& H, const VectorCRef& g, const MatrixCRef& A_eq,
                    const VectorCRef& b_eq, const VectorCRef& lb, const VectorCRef& ub) const;
   void factorHessian(const MatrixCRef& H, const VectorCRef& g, const MatrixCRef& A_eq,
@@ -129,7 +149,17 @@ class DenseQpSolver {
 
   Eigen::Index n_;
   Eigen::Index m_;
+  Eigen::Index m_in_ = 0;
   DenseQpSettings settings_;
+  Matrix C_;      // general rows of the current solve (copied: m_in x n)
+  Vector c_lo_;
+  Vector c_hi_;
+  Vector w_rows_;
+  Eigen::Index active_rows_ = 0;
+  Eigen::Index infeasible_row_ = -1;
+  DenseQpStatus solveCore(const MatrixCRef& H, const VectorCRef& g, const MatrixCRef& A_eq,
+                          const VectorCRef& b_eq, const VectorCRef& lb, const VectorCRef& ub);
+  double rowSlack(Eigen::Index id) const;  // general-row id: n^T x - b
 
   Matrix G_;    // H + rho A^T A
   Vector a_;    // g - rho A^T b

@@ -12,9 +12,11 @@
 ///   6-equation KKT system by Cholesky factorisations (never an inverse). The general 32 x 26
 ///   solver (WeightedMinimumNormAllocation) gives the same S; tests check it.
 /// - OCA-box: the same with the actuator limits as hard bounds: |tau_j| <= limit, and the
-///   minimum-norm wheel torques (linear in M_i) within +-wheel limit, solved exactly by
-///   BoxAllocation over S extended by the 8 wheel torques (40 unknowns, 34 equations). When the
-///   OCA solution already meets every limit it is the answer (no QP is needed).
+///   minimum-norm wheel torques (linear in M_i) within +-wheel limit. In the reduced variables Q
+///   these are 22 two-sided rows, so it is solved exactly by solvers::DenseQpSolver with 12
+///   unknowns, the 6 load equations and 22 rows (the same optimum as BoxAllocation over S
+///   extended by the wheel torques; tests check it). When the OCA solution already meets every
+///   limit it is the answer (no QP runs).
 
 #include <array>
 #include <string>
@@ -25,6 +27,7 @@
 #include "octane/formulations/allocation.hpp"
 #include "octane/formulations/two_stage/rover_stage1.hpp"
 #include "octane/models/multibody/rover_system.hpp"
+#include "octane/solvers/dense_qp_solver.hpp"
 
 namespace octane::formulations {
 
@@ -89,6 +92,9 @@ class StructuredOca {
   const Vector32& solution() const noexcept { return S_; }
   const Eigen::Matrix<double, 12, 1>& contactWrenches() const noexcept { return Q_; }
   const Matrix32& H() const noexcept { return H_; }
+  /// The reduced problem of the last solve: min 1/2 Q^T Hr Q + g^T Q s.t. G Q = w.
+  const Eigen::Matrix<double, 12, 12>& reducedHessian() const noexcept { return Hr_; }
+  const Eigen::Matrix<double, 12, 1>& reducedGradient() const noexcept { return g_; }
 
  private:
   Matrix32 H_;
@@ -104,6 +110,12 @@ class StructuredOca {
   Eigen::Matrix<double, 12, 1> g_;
   Eigen::Matrix<double, 12, 1> Q_;
   Vector32 S_;
+  // Diagonal H: per-arm blocks.
+  void solveDiagonal(const RoverAllocationEquations& eq);
+  std::array<Eigen::Matrix<double, 10, 1>, 2> hu_;
+  std::array<Eigen::LLT<Eigen::Matrix<double, 6, 6>>, 2> block_llt_;
+  std::array<Eigen::Matrix<double, 6, 6>, 2> hinv_gt_;
+  std::array<Eigen::Matrix<double, 6, 1>, 2> hinv_g_;
 };
 
 /// The least-squares split (LS): Q = G^T (G G^T)^-1 w, then u from inverse dynamics.
@@ -169,10 +181,16 @@ class RoverAllocationController final : public Controller {
   const RoverAllocationEquations& equations() const noexcept { return equations_; }
   /// The allocated S (paper order) and the predicted contact wrenches of the last sample.
   const Vector32& effort() const noexcept { return S_; }
-  const BoxAllocation& boxAllocation() const noexcept { return box_; }
-  /// Lower/upper bounds of OCA-box over the extended S (32 + 8 wheel torques).
-  const Vector& lowerBounds() const noexcept { return lb_; }
-  const Vector& upperBounds() const noexcept { return ub_; }
+  /// OCA-box's QP over Q (12 unknowns, 6 equations, 22 rows: joint torques L1..L7, wheel
+  /// torques L1..L4, then R); its status, active rows and multipliers are those of the last QP.
+  const solvers::DenseQpSolver& boxQp() const noexcept { return box_; }
+  /// Whether the last step ran the QP (some limit was exceeded by OCA's solution).
+  bool boxQpRan() const noexcept { return box_ran_; }
+  /// One line for logs about the last OCA-box QP: status and, when infeasible, the limit by name
+  /// (e.g. "infeasible: no allocation meets the limit of tau_R joint 3 (upper)"; allocates).
+  std::string describeBox() const;
+  /// Name of OCA-box row r ("tau_L joint 3", "wheel torque R2").
+  static std::string boxRowName(int r);
 
  protected:
   void doReset(double t0, const VectorCRef& x0) override;
@@ -181,6 +199,7 @@ class RoverAllocationController final : public Controller {
 
  private:
   bool withinLimits(const Vector32& S) const;
+  void solveBox();
   void clipToLimits(Vector32& S) const;
 
   const models::multibody::RoverSystem* model_;
@@ -191,12 +210,12 @@ class RoverAllocationController final : public Controller {
   RoverAllocationEquations equations_;
   LeastSquaresAllocation ls_;
   StructuredOca oca_;
-  BoxAllocation box_;
   Eigen::Matrix<double, 4, 3> torque_map_;  ///< min-norm wheel torques = torque_map M_i
-  Matrix E_box_;
-  Vector e_box_;
-  Matrix H_box_;
-  Vector lb_, ub_;
+  solvers::DenseQpSolver box_;
+  bool box_ran_ = false;
+  Eigen::Matrix<double, 22, 12> C_box_;
+  Eigen::Matrix<double, 22, 1> lo_box_, hi_box_;
+  Eigen::Matrix<double, 12, 1> free_lb_, free_ub_;
   Vector32 S_;
 };
 
