@@ -20,7 +20,7 @@
 ///                scheduling = "midpoint" | "start", terminal_scale = 1 (terminal weight / K),
 ///                dt (default: the experiment's), joint_torque_limit = [7], wheel_torque_limit;
 ///                [controllers.weights_K] rover_position, joint_position, rover_velocity,
-///                joint_velocity (K, defaults 1e6, 1e6, 1e3, 1e3); [controllers.weights] H as for
+///                joint_velocity (K, defaults 1e10, 1e10, 1e6, 1e6); [controllers.weights] H as for
 ///                rover_two_stage (Q_L, Q_R as QP outputs, rover wrench and torques as inputs);
 ///                [controllers.qp] max_iterations, tol_stationarity, tol_primal,
 ///                tol_complementarity, warm_start; [controllers.impedance], [controllers.ik]:
