@@ -128,7 +128,14 @@ void BM_NmpcStep(benchmark::State& st) {
   closedLoopSteps(st, c, true);
 }
 // (horizon, mode: 0 converged, 1 rti)
-BENCHMARK(BM_NmpcStep)->Args({20, 0})->Args({20, 1})->Args({5, 1})->Unit(benchmark::kMillisecond);
+// A fixed number of samples per repetition (3 s of the move) so that p99 is taken over the same
+// stretch of the scenario in every case.
+BENCHMARK(BM_NmpcStep)
+    ->Args({20, 0})
+    ->Args({20, 1})
+    ->Args({5, 1})
+    ->Iterations(300)
+    ->Unit(benchmark::kMillisecond);
 
 // The baseline: one two-stage OCA-box step (stage 1 + allocation) in the same closed loop.
 void BM_OcaBoxStep(benchmark::State& st) {
@@ -137,7 +144,7 @@ void BM_OcaBoxStep(benchmark::State& st) {
   f::RoverAllocationController c("oca_box", model(), reference().load(), s);
   closedLoopSteps(st, c, false);
 }
-BENCHMARK(BM_OcaBoxStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OcaBoxStep)->Iterations(300)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
