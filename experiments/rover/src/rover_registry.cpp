@@ -220,6 +220,7 @@ std::unique_ptr<Controller> makeRoverQlpvNmpc(ConfigNode& table, const Controlle
   s.qp.tol_primal = qp.positiveNumber("tol_primal", s.qp.tol_primal);
   s.qp.tol_complementarity = qp.positiveNumber("tol_complementarity", s.qp.tol_complementarity);
   s.qp.warm_start = qp.boolean("warm_start", s.qp.warm_start);
+  s.qp.warm_start_push = qp.positiveNumber("warm_start_push", s.qp.warm_start_push);
   qp.finish();
   s.fallback_stage1 = readStage1(table);
   return std::make_unique<formulations::RoverQlpvMpcController>(c.name, rover, reference, s);

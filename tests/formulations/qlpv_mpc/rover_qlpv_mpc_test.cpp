@@ -103,6 +103,8 @@ TEST(RoverQlpvMpc, FixedPointPredictionIsTheQlpvRolloutOfItsInputs) {
   RoverQlpvMpcSettings s = shortHorizon(6);
   s.tolerance = 1e-11;
   s.max_iterations = 40;
+  // The QP solved far below the default 1e-6, so that its prediction meets its dynamics to 1e-11.
+  s.qp.tol_primal = s.qp.tol_stationarity = s.qp.tol_complementarity = 1e-11;
   RoverQlpvMpcController c("nmpc", model(), reference(), s);
   const Vector x = referenceState(kStart);
   c.reset(kStart, x);

@@ -83,11 +83,17 @@ struct RoverQlpvMpcSettings {
   double tolerance = 1e-6;
   int max_iterations = 10;  ///< converged mode's cap on QPs per sample (>= 1)
   RoverSchedulingPoint scheduling_point = RoverSchedulingPoint::Midpoint;
-  /// The structured QP's settings (warm start on by default: shifted between samples, kept
-  /// between scheduling iterations).
+  /// The structured QP's settings. Defaults differ from QpSettings': warm start on (shifted
+  /// between samples, kept between scheduling iterations) and lifted by only 1e-4, tolerances
+  /// 1e-6 (the scheduling tolerance's size; 9 instead of 15 IPM iterations per sample at the same
+  /// tracking, docs/qlpv_mpc.md).
   solvers::QpSettings qp = [] {
     solvers::QpSettings s;
     s.warm_start = true;
+    s.warm_start_push = 1e-4;
+    s.tol_stationarity = 1e-6;
+    s.tol_primal = 1e-6;
+    s.tol_complementarity = 1e-6;
     return s;
   }();
   models::multibody::RoverQlpvSettings qlpv;  ///< the hold's series order and scaling
