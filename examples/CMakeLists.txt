@@ -9,6 +9,13 @@ foreach(example goddard_rocket robot_arm cartpole_swingup)
   octane_set_warnings(example_${example})
 endforeach()
 
+# DMS-Ipopt on the paper's rover system (docs/dms_rover.md).
+add_executable(example_rover_dms rover_dms/main.cpp)
+set_target_properties(example_rover_dms PROPERTIES OUTPUT_NAME rover_dms)
+target_link_libraries(example_rover_dms PRIVATE octane_formulations octane_models
+  octane_experiments CLI11::CLI11)
+octane_set_warnings(example_rover_dms)
+
 if(OCTANE_BUILD_TESTS)
   enable_testing()  # the top level enables testing only after this directory
   add_test(NAME example_goddard_rocket_smoke
@@ -18,4 +25,6 @@ if(OCTANE_BUILD_TESTS)
            COMMAND example_cartpole_swingup --intervals 40 --mpc-horizon 20 --duration 0.5)
   set_tests_properties(example_goddard_rocket_smoke example_robot_arm_smoke
                        example_cartpole_swingup_smoke PROPERTIES TIMEOUT 120 LABELS example)
+  add_test(NAME example_rover_dms_smoke COMMAND example_rover_dms --intervals 2 --integrator rk4)
+  set_tests_properties(example_rover_dms_smoke PROPERTIES TIMEOUT 120 LABELS example)
 endif()

@@ -1,0 +1,235 @@
+// Direct multiple shooting (DMS-Ipopt) on the paper's rover system (docs/dms_rover.md): the
+// qLPV-NMPC's cost (system.md eq 33) solved open loop at the reference's initial state (the
+// nominal grasp configuration at rest, t = 0) for each horizon, by CVODES with forward
+// sensitivities and by RK4 as a cross-check; then the same cost evaluated on the OCA-box
+// allocation's and the qLPV-NMPC's first-sample plans, simulated on the nonlinear model; then,
+// optionally, a piece of the paper scenario in closed loop.
+//
+//   rover_dms [--intervals 10,20] [--integrator both|cvodes|rk4] [--rk4-substeps 2]
+//             [--rtol 1e-8] [--tolerance 1e-8] [--closed-loop 0]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "octane/core/error.hpp"
+#include "octane/experiments/runner.hpp"
+#include "octane/experiments/simulated_plant.hpp"
+#include "octane/formulations/qlpv_mpc/rover_qlpv_mpc.hpp"
+#include "octane/formulations/rover_dms.hpp"
+#include "octane/formulations/two_stage/rover_allocation.hpp"
+#include "octane/formulations/two_stage/rover_stage1.hpp"
+#include "octane/models/multibody/rover_system.hpp"
+#include "octane/solvers/ipopt/ipopt_solver.hpp"
+
+namespace {
+
+using octane::Matrix;
+using octane::Vector;
+namespace of = octane::formulations;
+using octane::models::multibody::RoverSystem;
+
+// The OCA-box allocation run over the horizon from x0 on the plant: its inputs (20 x N).
+Matrix ocaBoxInputs(const RoverSystem& model, const of::RoverReference& reference, const Vector& x0,
+                    int N, double dt) {
+  of::RoverAllocationSettings s;
+  s.allocator = of::RoverAllocator::OcaBox;
+  of::RoverAllocationController oca("OCA-box", model, reference.load(), s);
+  octane::experiments::SimulatedPlant plant(model);
+  Vector x = x0;
+  oca.reset(0.0, x);
+  plant.reset(0.0, x);
+  Matrix U(20, N);
+  octane::ControllerStats stats;
+  for (int k = 0; k < N; ++k) {
+    Vector u(20);
+    oca.computeInput(k * dt, x, reference, u, stats);
+    U.col(k) = u;
+    plant.step(k * dt, dt, x, u);
+  }
+  return U;
+}
+
+// The DMS objective of inputs U: the trajectory simulated by the NLP's own integrator from x0.
+double costOfInputs(of::MultipleShootingNlp& nlp, const Matrix& U) {
+  nlp.setInitialGuessBySimulation(U);
+  return nlp.objective(nlp.initialGuess());
+}
+
+struct Solve {
+  octane::NlpResult result;
+  double continuity = 0.0;
+};
+
+Solve solveOpenLoop(octane::OptimalControlProblem& ocp, const of::MultipleShootingSettings& shooting,
+                    const Vector& x0, const Matrix& U_guess, double tolerance, const char* label,
+                    double* oca_cost) {
+  of::MultipleShootingNlp nlp(ocp, shooting);
+  nlp.setInitialState(x0);
+  const double j_oca = costOfInputs(nlp, U_guess);  // also the initial guess
+  if (oca_cost != nullptr) *oca_cost = j_oca;
+  octane::solvers::IpoptSettings ipopt_settings;
+  ipopt_settings.tolerance = tolerance;
+  ipopt_settings.max_iterations = 1000;
+  octane::solvers::IpoptSolver ipopt(ipopt_settings);
+  Solve s;
+  s.result = ipopt.solve(nlp);
+  const auto& r = s.result;
+  s.continuity = r.constraint_violation;
+  const auto& e = r.evaluations;
+  std::printf("  %-24s %-26s %4d it  J = %.9e  |c| = %.1e\n", label, r.solver_status.c_str(),
+              r.iterations, r.objective, r.constraint_violation);
+  std::printf("  %-24s time %.2f s: integration %.2f (values %.2f, sensitivities %.2f), other "
+              "evaluations %.2f, Ipopt %.2f\n",
+              "", r.timing.total, r.timing.integration, e.value_integration_time,
+              e.sensitivity_integration_time,
+              std::max(0.0, r.timing.function_evaluations + r.timing.derivatives - r.timing.integration),
+              r.timing.solver);
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"DMS-Ipopt on the rover system: open loop, comparison with the qLPV-NMPC, closed loop"};
+  std::vector<int> intervals{10, 20};
+  std::string integrator = "both";
+  int substeps = 2;
+  double rtol = 1e-8;
+  double tolerance = 1e-8;
+  double closed_loop = 0.0;
+  int closed_loop_horizon = 10;
+  std::string hessian = "lbfgs";
+  app.add_option("--intervals", intervals, "horizons N (dt = 0.01 s each)")->delimiter(',');
+  app.add_option("--integrator", integrator, "both, cvodes or rk4")
+      ->check(CLI::IsMember({"both", "cvodes", "rk4"}));
+  app.add_option("--rk4-substeps", substeps, "RK4 steps per interval")->check(CLI::PositiveNumber);
+  app.add_option("--rtol", rtol, "CVODES relative tolerance (atol = rtol / 100)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--tolerance", tolerance, "Ipopt tol")->check(CLI::PositiveNumber);
+  app.add_option("--hessian", hessian,
+                 "lbfgs (Ipopt's limited-memory) or fd (exact cost blocks, central differences of "
+                 "the sensitivities)")
+      ->check(CLI::IsMember({"lbfgs", "fd"}));
+  app.add_option("--closed-loop", closed_loop, "closed-loop duration [s] of the paper scenario (0: skip)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--closed-loop-horizon", closed_loop_horizon, "closed-loop N")
+      ->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const RoverSystem model;
+    const of::RoverReference reference(model);
+    Vector x0(40), u_ref(20);
+    reference.evaluate(0.0, x0, u_ref);
+    std::printf("rover DMS: initial state = reference at t = 0 (nominal, at rest); dt = 0.01 s; "
+                "Ipopt %s Hessian, tol %.0e\n",
+                hessian == "fd" ? "finite-difference" : "limited-memory", tolerance);
+    int failures = 0;
+    for (const int N : intervals) {
+      if (N < 1) throw octane::Error("--intervals: expected horizons >= 1");
+      of::RoverQlpvMpcSettings qlpv_settings;  // the qLPV-NMPC's defaults at this horizon
+      qlpv_settings.horizon = N;
+      const auto cost = of::RoverDmsCostSettings::fromQlpv(qlpv_settings);
+      auto ocp = of::makeRoverDmsProblem(model, cost);
+      Matrix Y(40, N + 1);
+      for (int k = 0; k <= N; ++k) reference.evaluate(k * cost.dt, Y.col(k), u_ref);
+      ocp->setStateReference(Y);
+
+      const Matrix U_oca = ocaBoxInputs(model, reference, x0, N, cost.dt);
+      std::printf("N = %d\n", N);
+      double j_cvodes = 0.0, j_rk4 = 0.0, j_oca = 0.0;
+      of::MultipleShootingSettings cv;
+      cv.integrator = of::ShootingIntegrator::Cvodes;
+      cv.cvodes.rtol = rtol;
+      cv.cvodes.atol = rtol / 100.0;
+      cv.finite_difference_hessian = hessian == "fd";
+      of::MultipleShootingSettings rk;
+      rk.integrator = of::ShootingIntegrator::Rk4;
+      rk.substeps = substeps;
+      rk.finite_difference_hessian = hessian == "fd";
+      Matrix U_opt;
+      if (integrator != "rk4") {
+        const Solve s = solveOpenLoop(*ocp, cv, x0, U_oca, tolerance, "CVODES (BDF)", &j_oca);
+        if (s.result.status != octane::SolveStatus::Success) ++failures;
+        j_cvodes = s.result.objective;
+        of::MultipleShootingNlp probe(*ocp, cv);
+        U_opt = probe.inputs(s.result.x);
+      }
+      if (integrator != "cvodes") {
+        char label[64];
+        std::snprintf(label, sizeof label, "RK4 (%d substeps)", substeps);
+        const Solve s = solveOpenLoop(*ocp, rk, x0, U_oca, tolerance, label,
+                                      integrator == "rk4" ? &j_oca : nullptr);
+        if (s.result.status != octane::SolveStatus::Success) ++failures;
+        j_rk4 = s.result.objective;
+        if (U_opt.size() == 0) {
+          of::MultipleShootingNlp probe(*ocp, rk);
+          U_opt = probe.inputs(s.result.x);
+        }
+      }
+      const double j_ref = integrator == "rk4" ? j_rk4 : j_cvodes;
+      if (integrator == "both") {
+        std::printf("  RK4 vs CVODES optimum: relative difference %.2e\n",
+                    std::abs(j_rk4 - j_cvodes) / std::max(1.0, std::abs(j_cvodes)));
+      }
+      std::printf("  OCA-box inputs simulated: J = %.9e (%.4fx the DMS optimum)\n", j_oca,
+                  j_oca / j_ref);
+
+      // The qLPV-NMPC's first-sample plan, replayed on the nonlinear model.
+      of::RoverQlpvMpcController qlpv("NMPC", model, reference, qlpv_settings);
+      qlpv.reset(0.0, x0);
+      Vector u(20);
+      octane::ControllerStats stats;
+      const auto t0 = std::chrono::steady_clock::now();
+      qlpv.computeInput(0.0, x0, reference, u, stats);
+      const double t_qlpv = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const Matrix U_qlpv = qlpv.predictedInputs();
+      of::MultipleShootingNlp eval(*ocp, integrator == "rk4" ? rk : cv);
+      eval.setInitialState(x0);
+      const double j_qlpv = costOfInputs(eval, U_qlpv);
+      std::printf("  qLPV-NMPC plan (%s, %d QPs, %.3f s) simulated: J = %.9e (%.6fx the DMS "
+                  "optimum); first input differs by %.3e (inf-norm, N m / N)\n",
+                  octane::toString(stats.status).data(), qlpv.schedulingIterations(), t_qlpv, j_qlpv,
+                  j_qlpv / j_ref, (U_qlpv.col(0) - U_opt.col(0)).cwiseAbs().maxCoeff());
+    }
+
+    if (closed_loop > 0.0) {
+      of::RoverDmsSettings s;
+      s.cost.horizon = closed_loop_horizon;
+      s.mpc.shooting.cvodes.rtol = rtol;
+      s.mpc.shooting.cvodes.atol = rtol / 100.0;
+      s.mpc.tolerance = tolerance;
+      s.mpc.shooting.finite_difference_hessian = hessian == "fd";
+      of::RoverDmsController dms("DMS", model, s);
+      octane::experiments::SimulatedPlant plant(model);
+      octane::experiments::RunSettings run;
+      run.duration = closed_loop;
+      run.dt = s.cost.dt;
+      run.x0 = x0;
+      const auto record = octane::experiments::runClosedLoop(plant, dms, reference, run);
+      int failed = 0, iterations = 0;
+      for (const auto& st : record.stats) {
+        if (st.status != octane::SolveStatus::Success) ++failed;
+        iterations += st.iterations;
+      }
+      Vector times = record.compute_time;
+      std::sort(times.data(), times.data() + times.size());
+      const Vector err = (record.x.col(record.x.cols() - 1) - record.x_ref.col(record.x_ref.cols() - 1));
+      std::printf("closed loop N = %d over %.2f s: %d samples, %d not Success, cold %d iterations, "
+                  "mean %.1f; compute total %.1f s, median %.3f s, max %.3f s; final |y - y_r|_inf "
+                  "= %.2e\n",
+                  closed_loop_horizon, closed_loop, record.steps(), failed, record.stats[0].iterations,
+                  static_cast<double>(iterations) / record.steps(), record.compute_time.sum(),
+                  times[times.size() / 2], times[times.size() - 1], err.cwiseAbs().maxCoeff());
+      if (failed > 0) ++failures;
+    }
+    return failures == 0 ? 0 : 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rover_dms: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,325 @@
+// DMS-Ipopt on the rover system (octane/formulations/rover_dms.hpp): the contact-wrench cost's
+// derivatives, the problem builder, a small open-loop solve against the OCA-box allocation's
+// trajectory, the MPC controller, and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "octane/core/error.hpp"
+#include "octane/core/finite_difference.hpp"
+#include "octane/experiments/simulated_plant.hpp"
+#include "octane/formulations/rover_dms.hpp"
+#include "octane/formulations/two_stage/rover_allocation.hpp"
+#include "octane/formulations/two_stage/rover_stage1.hpp"
+#include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/testing/allocation_counter.hpp"
+
+namespace {
+
+using octane::Matrix;
+using octane::Vector;
+namespace of = octane::formulations;
+using octane::models::multibody::RoverSystem;
+
+const RoverSystem& model() {
+  static const RoverSystem m;
+  return m;
+}
+
+const of::RoverReference& reference() {
+  static const of::RoverReference r(model());
+  return r;
+}
+
+// A state off the nominal one, moving, and an input near the holding torques.
+void genericPoint(Vector& y, Vector& u) {
+  y = model().nominalState();
+  y.head(20) += 0.02 * Vector::LinSpaced(20, -1.0, 1.0);
+  y.tail(20) = 0.1 * Vector::LinSpaced(20, 1.0, -0.5);
+  u = Vector::Zero(20);
+  const double hold[7] = {0, 17, -225, -89, -18, 11, 0};
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 7; ++j) u(10 * i + 3 + j) = hold[j] + 3.0 * (j - 3);
+  }
+  u.segment<3>(0) << 5.0, -3.0, 1.0;
+  u.segment<3>(10) << -2.0, 4.0, -1.5;
+}
+
+Matrix contactWeight() {
+  Vector w(12);
+  w << 100, 100, 100, 10, 10, 10, 50, 50, 50, 1, 2, 3;
+  return w.asDiagonal();
+}
+
+TEST(RoverContactWrenchCost, ValueIsHalfTheWeightedSquareOfTheModelsContactWrenches) {
+  Vector y, u;
+  genericPoint(y, u);
+  const Matrix W = contactWeight();
+  of::RoverContactWrenchCost cost("contact", model(), W);
+  auto d = cost.makeWorkspace();
+  const Vector none = Vector::Zero(40), none_u = Vector::Zero(20);
+  cost.calc(y, u, none, none_u, *d);
+  auto md = model().makeData();
+  model().calc(y, u, *md);
+  const Vector Q = md->terms.Q;
+  EXPECT_GT(Q.norm(), 1.0);
+  EXPECT_NEAR(d->value, 0.5 * Q.dot(W * Q), 1e-9 * d->value);
+}
+
+TEST(RoverContactWrenchCost, GradientMatchesCentralDifferencesAtAGenericPoint) {
+  Vector y, u;
+  genericPoint(y, u);
+  of::RoverContactWrenchCost cost("contact", model(), contactWeight());
+  auto d = cost.makeWorkspace();
+  auto probe = cost.makeWorkspace();
+  const Vector ry = Vector::Zero(40), ru = Vector::Zero(20);
+  cost.calcDiff(y, u, ry, ru, *d);
+  auto value = [&](const Vector& yy, const Vector& uu) {
+    cost.calc(yy, uu, ry, ru, *probe);
+    return probe->value;
+  };
+  const double scale = std::max(1.0, d->lx.cwiseAbs().maxCoeff());
+  for (int i = 0; i < 40; ++i) {
+    const double h = 1e-6 * std::max(1.0, std::abs(y(i)));
+    Vector yp = y, ym = y;
+    yp(i) += h;
+    ym(i) -= h;
+    EXPECT_NEAR(d->lx(i), (value(yp, u) - value(ym, u)) / (2 * h), 1e-5 * scale) << "lx(" << i << ")";
+  }
+  for (int i = 0; i < 20; ++i) {
+    const double h = 1e-6 * std::max(1.0, std::abs(u(i)));
+    Vector up = u, um = u;
+    up(i) += h;
+    um(i) -= h;
+    EXPECT_NEAR(d->lu(i), (value(y, up) - value(y, um)) / (2 * h), 1e-5 * scale) << "lu(" << i << ")";
+  }
+  // luu is exact (Q is affine in u): compare with differences of lu.
+  for (int i = 0; i < 20; ++i) {
+    const double h = 1e-4;
+    Vector up = u, um = u;
+    up(i) += h;
+    um(i) -= h;
+    cost.calcDiff(y, up, ry, ru, *probe);
+    const Vector lp = probe->lu;
+    cost.calcDiff(y, um, ry, ru, *probe);
+    const Vector col = (lp - probe->lu) / (2 * h);
+    EXPECT_LT((d->luu.col(i) - col).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, col.norm()));
+  }
+}
+
+// Where Q(y, u) = 0 the Gauss-Newton Hessian is the exact one, so checkDerivatives (gradient and
+// Hessian blocks) must pass in full.
+TEST(RoverContactWrenchCost, CheckDerivativesPassesWhereTheWrenchesVanish) {
+  Vector y, u;
+  genericPoint(y, u);
+  auto md = model().makeData();
+  model().calcDiff(y, u, *md);
+  const Matrix dQ_du = md->dQ_du;
+  u -= dQ_du.completeOrthogonalDecomposition().solve(Vector(md->terms.Q));  // Q affine in u
+  model().calc(y, u, *md);
+  ASSERT_LT(md->terms.Q.norm(), 1e-8);
+  // checkDerivatives' tolerance is absolute below 1 and the gradient vanishes here, so the
+  // weight is scaled down (max entry 1) until the central differences' truncation error, which
+  // grows with W, is below it: at W's full scale it was 4e-5 on lx.
+  of::RoverContactWrenchCost cost("contact", model(), 1e-2 * contactWeight());
+  const auto check = octane::checkDerivatives(cost, y, u, Vector::Zero(40), Vector::Zero(20));
+  EXPECT_TRUE(check.passed) << check.worst;
+}
+
+TEST(RoverContactWrenchCost, CalcDiffDoesNotAllocate) {
+  Vector y, u;
+  genericPoint(y, u);
+  of::RoverContactWrenchCost cost("contact", model(), contactWeight());
+  auto d = cost.makeWorkspace();
+  const Vector ry = Vector::Zero(40), ru = Vector::Zero(20);
+  cost.calcDiff(y, u, ry, ru, *d);
+  octane::testing::AllocationCounter counter;
+  cost.calc(y, u, ry, ru, *d);
+  cost.calcDiff(y, u, ry, ru, *d);
+  EXPECT_EQ(counter.allocations(), 0);
+}
+
+TEST(RoverContactWrenchCost, RejectsABadWeight) {
+  EXPECT_THROW(of::RoverContactWrenchCost("c", model(), Matrix::Identity(6, 6)), octane::Error);
+  Matrix W = Matrix::Identity(12, 12);
+  W(0, 0) = -1.0;
+  EXPECT_THROW(of::RoverContactWrenchCost("c", model(), W), octane::Error);
+  W = Matrix::Identity(12, 12);
+  W(0, 1) = 0.5;
+  EXPECT_THROW(of::RoverContactWrenchCost("c", model(), W), octane::Error);
+  W = Matrix::Identity(12, 12);
+  W(3, 3) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(of::RoverContactWrenchCost("c", model(), W), octane::Error);
+}
+
+TEST(RoverDmsProblem, HasTheQlpvCostTermsAndLimits) {
+  of::RoverQlpvMpcSettings q;
+  q.horizon = 4;
+  q.terminal_scale = 3.0;
+  q.effort.rover_force = 2.0;
+  q.effort.joint[2] = 5.0;
+  q.wheel_torque_limit = 7.0;
+  const auto s = of::RoverDmsCostSettings::fromQlpv(q);
+  EXPECT_EQ(s.horizon, 4);
+  auto ocp = of::makeRoverDmsProblem(model(), s);
+  EXPECT_EQ(ocp->horizon(), 4);
+  EXPECT_DOUBLE_EQ(ocp->dt(), 0.01);
+  ASSERT_EQ(ocp->stageCost().size(), 3u);
+  const auto& tracking = dynamic_cast<const octane::QuadraticStateCost&>(ocp->stageCost().term(0));
+  EXPECT_TRUE(tracking.weight().diagonal().isApprox(q.tracking.diagonal()));
+  const auto& effort = dynamic_cast<const octane::QuadraticInputCost&>(ocp->stageCost().term(1));
+  EXPECT_DOUBLE_EQ(effort.weight()(0, 0), 2.0);    // F_x of M_L
+  EXPECT_DOUBLE_EQ(effort.weight()(2, 2), 1.0);    // M_z of M_L
+  EXPECT_DOUBLE_EQ(effort.weight()(5, 5), 5.0);    // tau_L joint 3
+  EXPECT_DOUBLE_EQ(effort.weight()(15, 15), 5.0);  // tau_R joint 3
+  EXPECT_NO_THROW((void)dynamic_cast<const of::RoverContactWrenchCost&>(ocp->stageCost().term(2)));
+  ASSERT_EQ(ocp->terminalCost().size(), 1u);
+  EXPECT_DOUBLE_EQ(ocp->terminalCost().weight(0), 3.0);
+
+  ASSERT_EQ(ocp->stageConstraints().size(), 2u);
+  const auto& bounds = *ocp->stageConstraints()[0];
+  EXPECT_EQ(bounds.kind(), octane::ConstraintKind::InputBounds);
+  EXPECT_DOUBLE_EQ(bounds.upper()(3), 300.0);   // tau_L joint 1: the model's limit
+  EXPECT_DOUBLE_EQ(bounds.lower()(19), -100.0); // tau_R joint 7
+  EXPECT_TRUE(std::isinf(bounds.upper()(0)));   // rover wrenches: bounded through the wheels
+  const auto& wheels = *ocp->stageConstraints()[1];
+  EXPECT_EQ(wheels.kind(), octane::ConstraintKind::Linear);
+  EXPECT_DOUBLE_EQ(wheels.upper()(0), 7.0);
+  Vector y, u;
+  genericPoint(y, u);
+  auto cd = wheels.makeWorkspace();
+  wheels.calc(y, u, *cd);
+  Vector torques(8);
+  model().wheelTorques(u, torques);
+  EXPECT_LT((cd->g - torques).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+// The OCA-box allocation over the horizon from x0 on the plant: its inputs.
+Matrix ocaBoxInputs(const Vector& x0, int N, double dt) {
+  of::RoverAllocationSettings s;
+  s.allocator = of::RoverAllocator::OcaBox;
+  of::RoverAllocationController oca("OCA-box", model(), reference().load(), s);
+  octane::experiments::SimulatedPlant plant(model());
+  Vector x = x0, u(20);
+  oca.reset(0.0, x);
+  plant.reset(0.0, x);
+  Matrix U(20, N);
+  octane::ControllerStats stats;
+  for (int k = 0; k < N; ++k) {
+    oca.computeInput(k * dt, x, reference(), u, stats);
+    U.col(k) = u;
+    plant.step(k * dt, dt, x, u);
+  }
+  return U;
+}
+
+// RK4 here keeps the test at a few seconds (CVODES takes about 10x longer on this loaded
+// machine); the controller test below runs CVODES.
+TEST(RoverDms, OpenLoopSolveBeatsTheOcaBoxTrajectory) {
+  constexpr int N = 3;
+  of::RoverDmsCostSettings s;
+  s.horizon = N;
+  auto ocp = of::makeRoverDmsProblem(model(), s);
+  Vector x0(40), u_ref(20);
+  Matrix Y(40, N + 1);
+  for (int k = 0; k <= N; ++k) reference().evaluate(k * s.dt, Y.col(k), u_ref);
+  x0 = Y.col(0);
+  ocp->setStateReference(Y);
+  of::MultipleShootingSettings shooting;
+  shooting.integrator = of::ShootingIntegrator::Rk4;
+  shooting.substeps = 2;
+  shooting.finite_difference_hessian = false;
+  of::MultipleShootingNlp nlp(*ocp, shooting);
+  nlp.setInitialState(x0);
+  const Matrix U_oca = ocaBoxInputs(x0, N, s.dt);
+  nlp.setInitialGuessBySimulation(U_oca);
+  const double j_oca = nlp.objective(nlp.initialGuess());
+
+  octane::solvers::IpoptSettings is;
+  is.tolerance = 1e-8;
+  octane::solvers::IpoptSolver ipopt(is);
+  const auto r = ipopt.solve(nlp);
+  ASSERT_EQ(r.status, octane::SolveStatus::Success) << r.solver_status << " " << r.worst_violation;
+  EXPECT_LT(r.constraint_violation, 1e-8);
+  // Continuity from the result itself, not only Ipopt's report.
+  Vector g(nlp.m());
+  nlp.constraints(r.x, g);
+  for (int k = 0; k < N; ++k) {
+    const int row = k * (8 + 40) + 8;  // 8 wheel rows, then 40 continuity rows per node
+    EXPECT_LT(g.segment(row, 40).cwiseAbs().maxCoeff(), 1e-8) << "node " << k;
+  }
+  EXPECT_LT(r.objective, j_oca);
+  // The limits hold at the optimum.
+  const Matrix U = nlp.inputs(r.x);
+  for (int k = 0; k < N; ++k) {
+    EXPECT_LE(U.col(k).segment<7>(3).cwiseAbs().maxCoeff(), 300.0 + 1e-6);
+    Vector torques(8);
+    model().wheelTorques(U.col(k), torques);
+    EXPECT_LE(torques.cwiseAbs().maxCoeff(), 10.0 + 1e-6);
+  }
+}
+
+TEST(RoverDms, ControllerSolvesOneSample) {
+  of::RoverDmsSettings s;
+  s.cost.horizon = 2;
+  of::RoverDmsController dms("DMS", model(), s);
+  Vector x0(40), u_ref(20), u(20);
+  reference().evaluate(0.0, x0, u_ref);
+  dms.reset(0.0, x0);
+  octane::ControllerStats stats;
+  dms.computeInput(0.0, x0, reference(), u, stats);
+  EXPECT_EQ(stats.status, octane::SolveStatus::Success);
+  EXPECT_GT(stats.iterations, 0);
+  EXPECT_GT(stats.timing.integrator, 0.0);  // CVODES, the default
+  EXPECT_EQ(dms.settings().mpc.shooting.integrator, of::ShootingIntegrator::Cvodes);
+  EXPECT_TRUE(u.allFinite());
+  EXPECT_LE(u.segment<7>(3).cwiseAbs().maxCoeff(), 300.0 + 1e-6);
+}
+
+TEST(RoverDms, BadInputIsReportedByName) {
+  auto expectError = [](const of::RoverDmsCostSettings& s, const std::string& needle) {
+    try {
+      (void)of::makeRoverDmsProblem(model(), s);
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const octane::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  of::RoverDmsCostSettings s;
+  s.horizon = 0;
+  expectError(s, "horizon");
+  s = {};
+  s.dt = -0.01;
+  expectError(s, "dt");
+  s = {};
+  s.terminal_scale = std::numeric_limits<double>::quiet_NaN();
+  expectError(s, "terminal_scale");
+  s = {};
+  s.joint_torque_limit[4] = -1.0;
+  expectError(s, "joint_torque_limit[4]");
+  s = {};
+  s.wheel_torque_limit = 0.0;
+  expectError(s, "wheel_torque_limit");
+  s = {};
+  s.tracking.joint_velocity = -1.0;
+  expectError(s, "tracking");
+  s = {};
+  s.effort.contact_force = 0.0;
+  expectError(s, "effort");
+
+  of::RoverDmsSettings bad;
+  bad.mpc.tolerance = 0.0;
+  EXPECT_THROW(of::RoverDmsController("DMS", model(), bad), octane::Error);
+
+  of::RoverDmsCostSettings ok;
+  ok.horizon = 2;
+  auto ocp = of::makeRoverDmsProblem(model(), ok);
+  of::MultipleShootingNlp nlp(*ocp, of::RoverDmsSettings{}.mpc.shooting);
+  Vector x0 = model().nominalState();
+  x0(7) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(nlp.setInitialState(x0), octane::Error);
+  EXPECT_THROW(nlp.setInitialState(Vector::Zero(39)), octane::Error);
+}
+
+}  // namespace
