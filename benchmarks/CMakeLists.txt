@@ -37,4 +37,4 @@ octane_add_benchmark(two_stage_benchmark SOURCES two_stage_benchmark.cpp
 # One qLPV-NMPC control step on the rover system at N = 20, converged and RTI, in closed loop on
 # the paper scenario, vs the OCA-box step (formulations/qlpv_mpc, docs/qlpv_mpc.md).
 octane_add_benchmark(qlpv_mpc_benchmark SOURCES qlpv_mpc_benchmark.cpp
-  LIBS octane_formulations SMOKE_FILTER "BM_NmpcStep/5/1$")
+  LIBS octane_formulations SMOKE_FILTER "BM_NmpcStep/5/1/")
