@@ -110,7 +110,8 @@ struct RoverQlpvMpcSettings {
 /// ControllerStats per sample: status Success (converged, or the RTI step), MaxIterations
 /// (converged mode hit max_iterations; u_0 of the last QP is applied), or Fallback (a QP did
 /// not return Success: the OCA-box input is applied); iterations = scheduling iterations (QPs
-/// solved), residual = the final change of the prediction; timing.model = reference, qLPV
+/// solved), residual = the final change of the prediction (infinity when the sample's first QP
+/// failed); timing.model = reference, qLPV
 /// evaluation and discretisation, timing.solver = QP solves (+ the OCA-box on a fallback).
 class RoverQlpvMpcController final : public Controller {
  public:
