@@ -308,12 +308,13 @@ RoverAllocationController::RoverAllocationController(std::string name, const Rov
     }
   }
   if (std::isnan(settings_.wheel_torque_limit)) settings_.wheel_torque_limit = p.wheel_torque_limit;
-  // Minimum-norm wheel torques are linear in the rover wrench: column k is the response to e_k.
-  Eigen::Vector4d column;
-  for (int k = 0; k < 3; ++k) {
-    model.arm(0).drive().wheelTorques(Eigen::Vector3d::Unit(k), column);
-    torque_map_.col(k) = column;
+  // Minimum-norm wheel torques are linear in the rover wrench (both rovers have the same wheels).
+  const auto& map = model.arm(0).drive().torqueMap();
+  if (map.rows() != 4) {
+    throw Error("RoverAllocationController: expected rovers with 4 mecanum wheels, got " +
+                std::to_string(map.rows()));
   }
+  torque_map_ = map;
   C_box_.setZero();
   free_lb_.setConstant(-std::numeric_limits<double>::infinity());
   free_ub_.setConstant(std::numeric_limits<double>::infinity());

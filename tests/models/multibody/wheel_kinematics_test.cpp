@@ -80,6 +80,8 @@ TEST(MecanumWheels, MinimumNormWheelTorquesProduceTheWrench) {
     other = tau + 0.3 * null;
     EXPECT_GT(other.norm(), tau.norm());
     EXPECT_NEAR(tau.dot(null), 0.0, 1e-10);
+    // The exposed map is the one wheelTorques applies.
+    EXPECT_LT((w.drive.torqueMap() * M - tau).norm(), 1e-12 * (1.0 + tau.norm()));
   }
 }
 

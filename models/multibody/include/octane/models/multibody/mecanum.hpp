@@ -37,6 +37,9 @@ class MecanumDrive {
   void wheelRates(const Eigen::Vector3d& body_twist, Eigen::Ref<Eigen::VectorXd> rates) const;
   /// Body twist from wheel rates (least squares; exact for rates W nu / s).
   Eigen::Vector3d bodyTwist(const Eigen::Ref<const Eigen::VectorXd>& rates) const;
+  /// The wheel-count x 3 map s W (W^T W)^-1 from a wrench to its minimum-norm wheel torques
+  /// (what wheelTorques() applies), for controllers that put wheel-torque limits on the wrench.
+  const Eigen::Matrix<double, Eigen::Dynamic, 3>& torqueMap() const noexcept { return torque_map_; }
   /// Minimum-norm wheel torques with (1/s) W^T tau = wrench (F_x, F_y, M_z in the base frame).
   void wheelTorques(const Eigen::Vector3d& wrench, Eigen::Ref<Eigen::VectorXd> torques) const;
 
