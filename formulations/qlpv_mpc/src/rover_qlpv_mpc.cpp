@@ -221,11 +221,17 @@ void RoverQlpvMpcController::initialGuess(double t, const VectorCRef& x,
   }
 }
 
-// The previous prediction one sample on, the measured state in front, the last state repeated.
+// The previous prediction one sample on, the measured state in front, and one more stage at the
+// end: the last stage's dynamics (still in the QP) applied to the last state with the last input
+// held. Repeating the last state instead would put a jump of about qdot dt into the tail, which
+// the first QP of the sample then has to remove (its change was 5e-2 against 1e-7 converged).
 void RoverQlpvMpcController::shiftGuess(const VectorCRef& x) {
   const int N = settings_.horizon;
   for (int k = 0; k < N; ++k) Y_.col(k) = result_.x.col(k + 1);
-  Y_.col(N) = result_.x.col(N);
+  const solvers::LtvQpStage& last = qp_.stage(N - 1);
+  Y_.col(N) = last.c;
+  Y_.col(N).noalias() += last.A * result_.x.col(N);
+  Y_.col(N).noalias() += last.B * result_.u.col(N - 1);
   Y_.col(0) = x;
 }
 

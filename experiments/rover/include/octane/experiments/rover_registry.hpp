@@ -17,7 +17,7 @@
 ///   [[controllers]] type = "rover_qlpv_nmpc" (the qLPV-NMPC, docs/qlpv_mpc.md), name,
 ///                horizon = 20, mode = "converged" | "rti", tolerance = 1e-6 (max change of the
 ///                predicted states between scheduling iterations), max_iterations = 10,
-///                scheduling = "midpoint" | "start", terminal_scale = 1 (terminal weight / K),
+///                scheduling = "midpoint" | "start", terminal_scale = 100 (terminal weight / K),
 ///                dt (default: the experiment's), joint_torque_limit = [7], wheel_torque_limit;
 ///                [controllers.weights_K] rover_position, joint_position, rover_velocity,
 ///                joint_velocity (K, defaults 1e10, 1e10, 1e6, 1e6); [controllers.weights] H as for

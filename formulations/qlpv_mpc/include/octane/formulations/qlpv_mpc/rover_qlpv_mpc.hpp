@@ -72,7 +72,10 @@ struct RoverQlpvMpcSettings {
   double dt = 0.01;    ///< s, the sample time of the prediction and of the controller (> 0)
   RoverTrackingWeights tracking;     ///< K
   RoverAllocationWeights effort;     ///< H over S = (Q_L, Q_R, M_L, M_R, tau_L, tau_R)
-  double terminal_scale = 1.0;       ///< terminal weight = terminal_scale * K (>= 0)
+  /// Terminal weight = terminal_scale * K (>= 0). 100 damps the end of the horizon: with 1 the
+  /// last stages' inputs change by 5e-2 rad/s in velocity from one sample to the next and the
+  /// scheduling iteration needs 3 QPs per sample instead of 2 (docs/qlpv_mpc.md).
+  double terminal_scale = 100.0;
   /// Joint torque limits (input bounds) and the wheel torque limit (8 general rows on the
   /// minimum-norm wheel torques of M_L, M_R); NaN takes the model's RoverSystemParameters values.
   std::array<double, 7> joint_torque_limit{NAN, NAN, NAN, NAN, NAN, NAN, NAN};
