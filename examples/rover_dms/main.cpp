@@ -6,7 +6,8 @@
 // optionally, a piece of the paper scenario in closed loop.
 //
 //   rover_dms [--intervals 10,20] [--integrator both|cvodes|rk4] [--rk4-substeps 2]
-//             [--rtol 1e-8] [--tolerance 1e-8] [--closed-loop 0]
+//             [--rtol 1e-8] [--tolerance 1e-8] [--hessian fd|lbfgs] [--closed-loop 0]
+//             [--closed-loop-horizon 10]   (the closed loop uses CVODES unless --integrator rk4)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -89,6 +90,7 @@ Solve solveOpenLoop(octane::OptimalControlProblem& ocp, const of::MultipleShooti
               e.sensitivity_integration_time,
               std::max(0.0, r.timing.function_evaluations + r.timing.derivatives - r.timing.integration),
               r.timing.solver);
+  std::fflush(stdout);
   return s;
 }
 
@@ -103,7 +105,8 @@ int main(int argc, char** argv) {
   double tolerance = 1e-8;
   double closed_loop = 0.0;
   int closed_loop_horizon = 10;
-  std::string hessian = "lbfgs";
+  std::string hessian = "fd";
+  bool open_loop = true;
   app.add_option("--intervals", intervals, "horizons N (dt = 0.01 s each)")->delimiter(',');
   app.add_option("--integrator", integrator, "both, cvodes or rk4")
       ->check(CLI::IsMember({"both", "cvodes", "rk4"}));
@@ -115,6 +118,7 @@ int main(int argc, char** argv) {
                  "lbfgs (Ipopt's limited-memory) or fd (exact cost blocks, central differences of "
                  "the sensitivities)")
       ->check(CLI::IsMember({"lbfgs", "fd"}));
+  app.add_flag("!--no-open-loop", open_loop, "skip the open-loop solves");
   app.add_option("--closed-loop", closed_loop, "closed-loop duration [s] of the paper scenario (0: skip)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--closed-loop-horizon", closed_loop_horizon, "closed-loop N")
@@ -129,7 +133,7 @@ int main(int argc, char** argv) {
                 "Ipopt %s Hessian, tol %.0e\n",
                 hessian == "fd" ? "finite-difference" : "limited-memory", tolerance);
     int failures = 0;
-    for (const int N : intervals) {
+    for (const int N : open_loop ? intervals : std::vector<int>{}) {
       if (N < 1) throw octane::Error("--intervals: expected horizons >= 1");
       of::RoverQlpvMpcSettings qlpv_settings;  // the qLPV-NMPC's defaults at this horizon
       qlpv_settings.horizon = N;
@@ -140,7 +144,11 @@ int main(int argc, char** argv) {
       ocp->setStateReference(Y);
 
       const Matrix U_oca = ocaBoxInputs(model, reference, x0, N, cost.dt);
-      std::printf("N = %d\n", N);
+      std::printf("N = %d (the qLPV-NMPC's defaults: K = %.0e positions, %.0e velocities; H = "
+                  "diag(%g...); terminal_scale %g)\n",
+                  N, cost.tracking.joint_position, cost.tracking.joint_velocity,
+                  cost.effort.contact_moment, cost.terminal_scale);
+      std::fflush(stdout);
       double j_cvodes = 0.0, j_rk4 = 0.0, j_oca = 0.0;
       of::MultipleShootingSettings cv;
       cv.integrator = of::ShootingIntegrator::Cvodes;
@@ -166,9 +174,17 @@ int main(int argc, char** argv) {
                                       integrator == "rk4" ? &j_oca : nullptr);
         if (s.result.status != octane::SolveStatus::Success) ++failures;
         j_rk4 = s.result.objective;
-        if (U_opt.size() == 0) {
-          of::MultipleShootingNlp probe(*ocp, rk);
-          U_opt = probe.inputs(s.result.x);
+        of::MultipleShootingNlp probe(*ocp, rk);
+        const Matrix U_rk4 = probe.inputs(s.result.x);
+        if (U_opt.size() == 0) U_opt = U_rk4;
+        if (integrator == "both") {
+          // RK4's own error at its optimum: its inputs re-integrated by CVODES.
+          of::MultipleShootingNlp replay(*ocp, cv);
+          replay.setInitialState(x0);
+          const double j_replay = costOfInputs(replay, U_rk4);
+          std::printf("  RK4 optimum's inputs integrated by CVODES: J = %.9e (relative change "
+                      "%.2e: RK4's discretisation error in J)\n",
+                      j_replay, std::abs(j_replay - j_rk4) / std::abs(j_rk4));
         }
       }
       const double j_ref = integrator == "rk4" ? j_rk4 : j_cvodes;
@@ -204,6 +220,10 @@ int main(int argc, char** argv) {
       s.mpc.shooting.cvodes.atol = rtol / 100.0;
       s.mpc.tolerance = tolerance;
       s.mpc.shooting.finite_difference_hessian = hessian == "fd";
+      if (integrator == "rk4") {
+        s.mpc.shooting.integrator = of::ShootingIntegrator::Rk4;
+        s.mpc.shooting.substeps = substeps;
+      }
       of::RoverDmsController dms("DMS", model, s);
       octane::experiments::SimulatedPlant plant(model);
       octane::experiments::RunSettings run;
@@ -219,10 +239,11 @@ int main(int argc, char** argv) {
       Vector times = record.compute_time;
       std::sort(times.data(), times.data() + times.size());
       const Vector err = (record.x.col(record.x.cols() - 1) - record.x_ref.col(record.x_ref.cols() - 1));
-      std::printf("closed loop N = %d over %.2f s: %d samples, %d not Success, cold %d iterations, "
+      std::printf("closed loop (%s) N = %d over %.2f s: %d samples, %d not Success, cold %d iterations, "
                   "mean %.1f; compute total %.1f s, median %.3f s, max %.3f s; final |y - y_r|_inf "
                   "= %.2e\n",
-                  closed_loop_horizon, closed_loop, record.steps(), failed, record.stats[0].iterations,
+                  integrator == "rk4" ? "RK4" : "CVODES", closed_loop_horizon, closed_loop,
+                  record.steps(), failed, record.stats[0].iterations,
                   static_cast<double>(iterations) / record.steps(), record.compute_time.sum(),
                   times[times.size() / 2], times[times.size() - 1], err.cwiseAbs().maxCoeff());
       if (failed > 0) ++failures;

@@ -214,8 +214,8 @@ Matrix ocaBoxInputs(const Vector& x0, int N, double dt) {
   return U;
 }
 
-// RK4 here keeps the test at a few seconds (CVODES takes about 10x longer on this loaded
-// machine); the controller test below runs CVODES.
+// RK4 here keeps the test at a few seconds: with CVODES the finite-difference Hessian costs 120
+// sensitivity integrations per interval and iteration (minutes); CVODES is checked on the cost.
 TEST(RoverDms, OpenLoopSolveBeatsTheOcaBoxTrajectory) {
   constexpr int N = 3;
   of::RoverDmsCostSettings s;
@@ -229,12 +229,18 @@ TEST(RoverDms, OpenLoopSolveBeatsTheOcaBoxTrajectory) {
   of::MultipleShootingSettings shooting;
   shooting.integrator = of::ShootingIntegrator::Rk4;
   shooting.substeps = 2;
-  shooting.finite_difference_hessian = false;
   of::MultipleShootingNlp nlp(*ocp, shooting);
   nlp.setInitialState(x0);
   const Matrix U_oca = ocaBoxInputs(x0, N, s.dt);
   nlp.setInitialGuessBySimulation(U_oca);
   const double j_oca = nlp.objective(nlp.initialGuess());
+
+  // The controller's default integrator (CVODES) gives the same cost for the same inputs.
+  of::MultipleShootingNlp cvodes(*ocp, of::RoverDmsSettings{}.mpc.shooting);
+  ASSERT_EQ(cvodes.settings().integrator, of::ShootingIntegrator::Cvodes);
+  cvodes.setInitialState(x0);
+  cvodes.setInitialGuessBySimulation(U_oca);
+  EXPECT_NEAR(cvodes.objective(cvodes.initialGuess()), j_oca, 1e-6 * j_oca);
 
   octane::solvers::IpoptSettings is;
   is.tolerance = 1e-8;
@@ -263,6 +269,8 @@ TEST(RoverDms, OpenLoopSolveBeatsTheOcaBoxTrajectory) {
 TEST(RoverDms, ControllerSolvesOneSample) {
   of::RoverDmsSettings s;
   s.cost.horizon = 2;
+  s.mpc.shooting.integrator = of::ShootingIntegrator::Rk4;  // seconds, not minutes (see above)
+  s.mpc.shooting.substeps = 2;
   of::RoverDmsController dms("DMS", model(), s);
   Vector x0(40), u_ref(20), u(20);
   reference().evaluate(0.0, x0, u_ref);
@@ -271,8 +279,8 @@ TEST(RoverDms, ControllerSolvesOneSample) {
   dms.computeInput(0.0, x0, reference(), u, stats);
   EXPECT_EQ(stats.status, octane::SolveStatus::Success);
   EXPECT_GT(stats.iterations, 0);
-  EXPECT_GT(stats.timing.integrator, 0.0);  // CVODES, the default
-  EXPECT_EQ(dms.settings().mpc.shooting.integrator, of::ShootingIntegrator::Cvodes);
+  EXPECT_GT(stats.timing.integrator, 0.0);
+  EXPECT_LT(dms.lastResult().constraint_violation, 1e-8);
   EXPECT_TRUE(u.allFinite());
   EXPECT_LE(u.segment<7>(3).cwiseAbs().maxCoeff(), 300.0 + 1e-6);
 }

@@ -86,7 +86,9 @@ std::unique_ptr<OptimalControlProblem> makeRoverDmsProblem(
     const models::multibody::RoverSystem& model, const RoverDmsCostSettings& settings);
 
 /// Settings of RoverDmsController. The defaults follow docs/dms_rover.md: CVODES with forward
-/// sensitivities and Ipopt's limited-memory Hessian.
+/// sensitivities (rtol 1e-8) and the finite-difference Hessian (exact cost blocks, the
+/// Gauss-Newton contact-wrench block, central differences of the sensitivities): with Ipopt's
+/// limited-memory Hessian instead, the N = 10 problem did not converge in 1000 iterations.
 struct RoverDmsSettings {
   RoverDmsCostSettings cost;
   MultipleShootingMpcSettings mpc = [] {
@@ -94,7 +96,7 @@ struct RoverDmsSettings {
     s.shooting.integrator = ShootingIntegrator::Cvodes;
     s.shooting.cvodes.rtol = 1e-8;
     s.shooting.cvodes.atol = 1e-10;
-    s.shooting.finite_difference_hessian = false;
+    s.shooting.finite_difference_hessian = true;
     return s;
   }();
   /// Throws octane::Error naming the first invalid field.
