@@ -39,7 +39,7 @@ namespace octane::formulations {
 /// The tracking weight K = diag(...) over y = (q, qdot): one weight per kind of coordinate.
 /// Rover pose coordinates are (x, y, psi) of each rover (per m^2 and per rad^2 alike). Against
 /// H ~ 1 per N^2 the tracking weights must be large: with the defaults the paper scenario's load
-/// error is 2e-6 m RMS; 1e9/1e5 gives 2e-4 m, 1e6/1e3 lets the prediction lag by 0.25 m
+/// error is 1e-6 m RMS; 1e9/1e5 gives 2e-4 m, 1e6/1e3 lets the prediction lag by 0.25 m
 /// (docs/qlpv_mpc.md).
 struct RoverTrackingWeights {
   double rover_position = 1e10;  ///< x, y, psi of both rovers
