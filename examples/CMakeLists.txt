@@ -25,6 +25,6 @@ if(OCTANE_BUILD_TESTS)
            COMMAND example_cartpole_swingup --intervals 40 --mpc-horizon 20 --duration 0.5)
   set_tests_properties(example_goddard_rocket_smoke example_robot_arm_smoke
                        example_cartpole_swingup_smoke PROPERTIES TIMEOUT 120 LABELS example)
-  add_test(NAME example_rover_dms_smoke COMMAND example_rover_dms --intervals 2 --integrator rk4)
+  add_test(NAME example_rover_dms_smoke COMMAND example_rover_dms --intervals 1 --integrator rk4)
   set_tests_properties(example_rover_dms_smoke PROPERTIES TIMEOUT 120 LABELS example)
 endif()

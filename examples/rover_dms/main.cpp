@@ -207,10 +207,10 @@ int main(int argc, char** argv) {
       of::MultipleShootingNlp eval(*ocp, integrator == "rk4" ? rk : cv);
       eval.setInitialState(x0);
       const double j_qlpv = costOfInputs(eval, U_qlpv);
-      std::printf("  qLPV-NMPC plan (%s, %d QPs, %.3f s) simulated: J = %.9e (%.6fx the DMS "
-                  "optimum); first input differs by %.3e (inf-norm, N m / N)\n",
+      std::printf("  qLPV-NMPC plan (%s, %d QPs, %.3f s) simulated: J = %.9e (the DMS optimum "
+                  "times 1 %+.2e); first input differs by %.3e (inf-norm, N m / N)\n",
                   octane::toString(stats.status).data(), qlpv.schedulingIterations(), t_qlpv, j_qlpv,
-                  j_qlpv / j_ref, (U_qlpv.col(0) - U_opt.col(0)).cwiseAbs().maxCoeff());
+                  j_qlpv / j_ref - 1.0, (U_qlpv.col(0) - U_opt.col(0)).cwiseAbs().maxCoeff());
     }
 
     if (closed_loop > 0.0) {
