@@ -9,7 +9,8 @@ JOBS       ?= $(shell nproc)
 CMAKE_ARGS ?=
 RESULTS    ?= results
 # The paper's comparison: system.md's scenario and its heavy-load variant (docs/paper.md).
-PAPER_CONFIGS ?= experiments/configs/paper.toml experiments/configs/heavy_load.toml
+PAPER_CONFIGS ?= experiments/configs/paper.toml experiments/configs/heavy_load.toml \
+                 experiments/configs/paper_horizons.toml
 PYTHON_PLOT   ?= /usr/bin/python3
 
 .PHONY: all deps configure build test paper install clean

@@ -50,8 +50,8 @@ constexpr double kAnglePeak = 2e-3;     // rad
 TEST(PaperScenario, OcaVariantsTrackAndLowerTheJointTorques) {
   const fs::path dir = tempDir("paper");
   const Metrics m = run("paper.toml", dir);
-  ASSERT_EQ(m.size(), 4u);
-  for (const char* name : {"OCA", "OCA-contact", "OCA-box"}) {
+  ASSERT_EQ(m.size(), 6u);
+  for (const char* name : {"OCA", "OCA-contact", "OCA-box", "NMPC", "NMPC-RTI"}) {
     const auto& r = m.at(name);
     EXPECT_LT(r.at("load_error_position_rms"), kPositionRms) << name;
     EXPECT_LT(r.at("load_error_position_peak"), kPositionPeak) << name;
@@ -74,8 +74,18 @@ TEST(PaperScenario, OcaVariantsTrackAndLowerTheJointTorques) {
   EXPECT_LT(ls.at("squeeze_force_rms.L"), 1e-3);
   // At the paper's limits no bound is active: OCA-box equals OCA.
   EXPECT_NEAR(m.at("OCA-box").at("tau_norm_rms.L"), oca.at("tau_norm_rms.L"), 1e-6);
+  // The qLPV-NMPC tracks at least as well as OCA and its effort is OCA's to within 1%: with the
+  // motion fixed by the tracking weight, the internal wrench is all it can choose, as OCA does
+  // (docs/qlpv_mpc.md explains why it is not lower).
+  for (const char* name : {"NMPC", "NMPC-RTI"}) {
+    const auto& r = m.at(name);
+    EXPECT_LE(r.at("load_error_position_rms"), oca.at("load_error_position_rms")) << name;
+    EXPECT_NEAR(r.at("tau_norm_rms.L"), oca.at("tau_norm_rms.L"), 0.01 * oca.at("tau_norm_rms.L"))
+        << name;
+    EXPECT_LT(r.at("tau_norm_rms.L"), 0.8 * ls.at("tau_norm_rms.L")) << name;
+  }
   // Every run folder has the derived signals next to the trajectory.
-  for (const char* run_dir : {"LS", "OCA", "OCA-contact", "OCA-box"}) {
+  for (const char* run_dir : {"LS", "OCA", "OCA-contact", "OCA-box", "NMPC", "NMPC-RTI"}) {
     EXPECT_TRUE(fs::exists(dir / "paper" / run_dir / "signals.csv")) << run_dir;
   }
   fs::remove_all(dir);
@@ -94,6 +104,14 @@ TEST(PaperScenario, HeavyLoadLsExceedsTheLimitsOcaBoxDoesNotAndTracks) {
   EXPECT_LT(box.at("load_error_position_rms"), kPositionRms);
   EXPECT_LT(box.at("load_error_position_peak"), kPositionPeak);
   EXPECT_LT(box.at("load_error_angle_peak"), kAnglePeak);
+  // The qLPV-NMPC has the limits as bounds too.
+  for (const char* name : {"NMPC", "NMPC-RTI"}) {
+    const auto& r = m.at(name);
+    EXPECT_EQ(r.at("limit_violations.joint"), 0.0) << name;
+    EXPECT_EQ(r.at("limit_violations.wheel"), 0.0) << name;
+    EXPECT_EQ(r.at("failures"), 0.0) << name;
+    EXPECT_LT(r.at("load_error_position_peak"), kPositionPeak) << name;
+  }
   // Saturated, LS no longer tracks.
   EXPECT_GT(ls.at("load_error_position_peak"), 10 * kPositionPeak);
   fs::remove_all(dir);
@@ -121,6 +139,12 @@ name = "x"
   EXPECT_NE(msg.find("allocator"), std::string::npos) << msg;
   msg = loadErrorOf(base + "[controllers.weights]\njoint = [1, 1, 1]\n");
   EXPECT_NE(msg.find("joint"), std::string::npos) << msg;
+  std::string nmpc = base;
+  nmpc.replace(nmpc.find("rover_two_stage"), 15, "rover_qlpv_nmpc");
+  msg = loadErrorOf(nmpc + "mode = \"fast\"\n");
+  EXPECT_NE(msg.find("mode"), std::string::npos) << msg;
+  msg = loadErrorOf(nmpc + "[controllers.weights_K]\nrover_position = -1.0\n");
+  EXPECT_NE(msg.find("rover_position"), std::string::npos) << msg;
   std::string with_param = base;
   with_param.insert(with_param.find("[reference]"), "[model.parameters]\nload.mas = 3.0\n");
   msg = loadErrorOf(with_param);
