@@ -74,12 +74,7 @@ ModelInstance makeRoverSystem(ConfigNode& table) {
     for (int j = 0; j < 7; ++j) m.input_units.emplace_back("N m");
   }
   const RoverSystem* rover = model.get();
-  Eigen::Matrix<double, 4, 3> torque_map;
-  Eigen::Vector4d column;
-  for (int k = 0; k < 3; ++k) {
-    rover->arm(0).drive().wheelTorques(Eigen::Vector3d::Unit(k), column);
-    torque_map.col(k) = column;
-  }
+  const Eigen::Matrix<double, 4, 3> torque_map = rover->arm(0).drive().torqueMap();
   const std::array<double, 7> joint = p.joint_torque_limit;
   const double wheel = p.wheel_torque_limit;
   m.saturate = [torque_map, joint, wheel](VectorRef u) {

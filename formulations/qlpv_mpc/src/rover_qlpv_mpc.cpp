@@ -148,11 +148,7 @@ RoverQlpvMpcController::RoverQlpvMpcController(std::string name, const RoverSyst
   // The limits: the fallback resolved NaN to the model's values; use the same numbers.
   settings_.joint_torque_limit = fallback_.settings().joint_torque_limit;
   settings_.wheel_torque_limit = fallback_.settings().wheel_torque_limit;
-  Eigen::Vector4d column;
-  for (int k = 0; k < 3; ++k) {
-    model.arm(0).drive().wheelTorques(Eigen::Vector3d::Unit(k), column);
-    torque_map_.col(k) = column;
-  }
+  torque_map_ = model.arm(0).drive().torqueMap();  // 4 wheels (checked by the fallback)
 
   // H over S in the paper's order; the wrench part weighs the outputs, the rest the inputs.
   const Vector32 h = settings_.effort.matrix().diagonal();
