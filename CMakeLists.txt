@@ -10,6 +10,10 @@ option(OCTANE_BUILD_TESTS "Build the test suite" ON)
 option(OCTANE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(OCTANE_BUILD_EXAMPLES "Build the example drivers in examples/" ON)
 option(OCTANE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+# Off by default so that binaries run on any x86-64. On, every octane target and everything that
+# links it (tests, benchmarks, an installed driver) is compiled for this machine's CPU; the
+# qLPV-NMPC step is about 1.5x faster (benchmarks/RESULTS.md).
+option(OCTANE_NATIVE_ARCH "Compile for this machine's CPU (-march=native)" OFF)
 
 include(GNUInstallDirs)
 include(cmake/OctaneTargets.cmake)

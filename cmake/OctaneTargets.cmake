@@ -5,6 +5,11 @@ function(octane_set_warnings target)
   if(OCTANE_WARNINGS_AS_ERRORS)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
+  if(OCTANE_NATIVE_ARCH)
+    # g++ 12's own AVX-512 headers trip -Wmaybe-uninitialized (a known false positive in
+    # avx512fintrin.h) through Eigen's packet code.
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
 endfunction()
 
 # octane_add_library(<folder-target> SOURCES ...)

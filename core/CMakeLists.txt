@@ -15,3 +15,8 @@ octane_add_library(core SOURCES
   src/rk4.cpp
 )
 target_link_libraries(octane_core PUBLIC Eigen3::Eigen)
+if(OCTANE_NATIVE_ARCH)
+  # PUBLIC: every target linking octane sees the same Eigen vector width (alignment and ABI of
+  # fixed-size Eigen types must agree across translation units).
+  target_compile_options(octane_core PUBLIC -march=native)
+endif()
