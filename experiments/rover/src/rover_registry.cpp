@@ -8,6 +8,7 @@
 #include "octane/core/error.hpp"
 #include "octane/experiments/rover_analysis.hpp"
 #include "octane/formulations/qlpv_mpc/rover_qlpv_mpc.hpp"
+#include "octane/formulations/rover_dms.hpp"
 #include "octane/formulations/two_stage/rover_allocation.hpp"
 #include "octane/formulations/two_stage/rover_stage1.hpp"
 #include "octane/models/multibody/rover_system.hpp"
@@ -221,6 +222,36 @@ std::unique_ptr<Controller> makeRoverQlpvNmpc(ConfigNode& table, const Controlle
   return std::make_unique<formulations::RoverQlpvMpcController>(c.name, rover, reference, s);
 }
 
+// DMS-Ipopt (docs/dms_rover.md): the qLPV-NMPC's cost and limits (same keys as
+// rover_qlpv_nmpc) on the nonlinear model by multiple shooting.
+std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerContext& c) {
+  const RoverSystem& rover = roverModel(c.model, "controller type \"rover_dms\"");
+  (void)roverReference(c.reference, "controller type \"rover_dms\"");
+  formulations::RoverDmsSettings s;
+  s.cost.horizon = static_cast<int>(table.positiveInteger("horizon", s.cost.horizon));
+  s.cost.dt = table.positiveNumber("dt", c.dt);
+  s.cost.terminal_scale = table.nonNegativeNumber("terminal_scale", s.cost.terminal_scale);
+  ConfigNode k = table.optionalTable("weights_K");
+  s.cost.tracking.rover_position = k.nonNegativeNumber("rover_position", s.cost.tracking.rover_position);
+  s.cost.tracking.joint_position = k.nonNegativeNumber("joint_position", s.cost.tracking.joint_position);
+  s.cost.tracking.rover_velocity = k.nonNegativeNumber("rover_velocity", s.cost.tracking.rover_velocity);
+  s.cost.tracking.joint_velocity = k.nonNegativeNumber("joint_velocity", s.cost.tracking.joint_velocity);
+  k.finish();
+  s.cost.effort = readEffortWeights(table);
+  readLimits(table, rover, s.cost.joint_torque_limit, s.cost.wheel_torque_limit);
+  auto& shooting = s.mpc.shooting;
+  const std::string integrator = table.choice("integrator", {"cvodes", "rk4"}, "cvodes");
+  shooting.integrator = integrator == "rk4" ? formulations::ShootingIntegrator::Rk4
+                                            : formulations::ShootingIntegrator::Cvodes;
+  shooting.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", shooting.substeps));
+  shooting.cvodes.rtol = table.positiveNumber("rtol", shooting.cvodes.rtol);
+  shooting.cvodes.atol = table.positiveNumber("atol", shooting.cvodes.atol);
+  s.mpc.tolerance = table.positiveNumber("tolerance", s.mpc.tolerance);
+  s.mpc.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.mpc.max_iterations));
+  s.mpc.warm_start = table.boolean("warm_start", s.mpc.warm_start);
+  return std::make_unique<formulations::RoverDmsController>(c.name, rover, s);
+}
+
 Analysis makeRoverAnalysis(const ContinuousDynamics& model, const ReferenceTrajectory& reference) {
   const RoverSystem& rover = roverModel(model, "the rover analysis");
   const auto& ref = roverReference(reference, "the rover analysis");
@@ -263,6 +294,7 @@ void addRoverTypes(ExperimentRegistry& registry) {
   registry.addReference("rover_load", makeRoverLoadReference);
   registry.addController("rover_two_stage", makeRoverTwoStage);
   registry.addController("rover_qlpv_nmpc", makeRoverQlpvNmpc);
+  registry.addController("rover_dms", makeRoverDms);
   registry.addAnalysis("rover_system", makeRoverAnalysis);
 }
 
