@@ -167,12 +167,7 @@ std::unique_ptr<OptimalControlProblem> makeRoverDmsProblem(const RoverSystem& mo
 
   // Wheel torques: the minimum-norm map is linear in M_i, so its columns are the torques of the
   // unit wrenches.
-  Eigen::Matrix<double, 4, 3> map;
-  Eigen::Vector4d column;
-  for (int k = 0; k < 3; ++k) {
-    model.arm(0).drive().wheelTorques(Eigen::Vector3d::Unit(k), column);
-    map.col(k) = column;
-  }
+  const Eigen::Matrix<double, 4, 3> map = model.arm(0).drive().torqueMap();
   Matrix D = Matrix::Zero(8, nu);
   D.block<4, 3>(0, 0) = map;
   D.block<4, 3>(4, 10) = map;

@@ -88,6 +88,17 @@ void RoverAllocationEquations::assemble(const VectorCRef& y, const VectorCRef& q
   e_.tail<6>() = wrench_;
 }
 
+void RoverAllocationEquations::effortFromWrenches(const Eigen::Matrix<double, 12, 1>& Q,
+                                                  Vector32& S) const {
+  S.head<12>() = Q;
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Matrix<double, 10, 1> ui =
+        u0_.segment<10>(10 * i) + BinvJt_[static_cast<std::size_t>(i)] * Q.segment<6>(6 * i);
+    S.segment<3>(kM + 3 * i) = ui.head<3>();
+    S.segment<7>(kTau + 7 * i) = ui.tail<7>();
+  }
+}
+
 void RoverAllocationEquations::inputFromEffort(const VectorCRef& S, VectorRef u) {
   requireSize("inputFromEffort S", S.size(), kNs);
   requireSize("inputFromEffort u", u.size(), 20);
@@ -209,12 +220,8 @@ void StructuredOca::solveDiagonal(const RoverAllocationEquations& eq) {
     const auto si = static_cast<std::size_t>(i);
     Q_.segment<6>(6 * i).noalias() = hinv_gt_[si] * rhs;
     Q_.segment<6>(6 * i) -= hinv_g_[si];
-    const Eigen::Matrix<double, 10, 1> ui =
-        u0.segment<10>(10 * i) + eq.inputPerWrench()[si] * Q_.segment<6>(6 * i);
-    S_.segment<3>(kM + 3 * i) = ui.head<3>();
-    S_.segment<7>(kTau + 7 * i) = ui.tail<7>();
   }
-  S_.head<12>() = Q_;
+  eq.effortFromWrenches(Q_, S_);
 }
 
 void LeastSquaresAllocation::solve(const RoverAllocationEquations& eq) {
@@ -224,14 +231,7 @@ void LeastSquaresAllocation::solve(const RoverAllocationEquations& eq) {
   Vector6 x = eq.loadWrench();
   GGt_llt_.solveInPlace(x);
   Q_.noalias() = G.transpose() * x;
-  S_.head<12>() = Q_;
-  const auto& u0 = eq.inputAtZeroWrench();
-  for (int i = 0; i < 2; ++i) {
-    const auto& BJ = eq.inputPerWrench()[static_cast<std::size_t>(i)];
-    const Eigen::Matrix<double, 10, 1> ui = u0.segment<10>(10 * i) + BJ * Q_.segment<6>(6 * i);
-    S_.segment<3>(kM + 3 * i) = ui.head<3>();
-    S_.segment<7>(kTau + 7 * i) = ui.tail<7>();
-  }
+  eq.effortFromWrenches(Q_, S_);
 }
 
 std::string_view toString(RoverAllocator allocator) {
@@ -391,14 +391,7 @@ void RoverAllocationController::solveBox() {
   box_.solve(oca_.reducedHessian(), oca_.reducedGradient(), equations_.graspMap(),
              equations_.loadWrench(), free_lb_, free_ub_, C_box_, lo_box_, hi_box_);
   if (box_.status() != solvers::DenseQpStatus::Success) return;
-  const auto& Q = box_.solution();
-  S_.head<12>() = Q;
-  for (int i = 0; i < 2; ++i) {
-    const auto& BJ = equations_.inputPerWrench()[static_cast<std::size_t>(i)];
-    const Eigen::Matrix<double, 10, 1> ui = u0.segment<10>(10 * i) + BJ * Q.segment<6>(6 * i);
-    S_.segment<3>(kM + 3 * i) = ui.head<3>();
-    S_.segment<7>(kTau + 7 * i) = ui.tail<7>();
-  }
+  equations_.effortFromWrenches(box_.solution().head<12>(), S_);
 }
 
 void RoverAllocationController::doReset(double, const VectorCRef&) {

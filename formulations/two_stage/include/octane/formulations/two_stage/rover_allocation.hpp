@@ -66,6 +66,9 @@ class RoverAllocationEquations {
   /// B_i^-1 effort_i: the input of robot i when Q_i = 0.
   const Eigen::Matrix<double, 20, 1>& inputAtZeroWrench() const noexcept { return u0_; }
 
+  /// The S whose robot rows hold exactly for the contact wrenches Q: M_i and tau_i from
+  /// u_i = B_i^-1 (G_i qdd_i + c_i + J_i^T Q_i) at the current sample. Does not allocate.
+  void effortFromWrenches(const Eigen::Matrix<double, 12, 1>& Q, Vector32& S) const;
   /// u = (M_L, tau_L, M_R, tau_R) from S = (Q_L, Q_R, M_L, M_R, tau_L, tau_R).
   static void inputFromEffort(const VectorCRef& S, VectorRef u);
   /// S from u and Q.
