@@ -317,10 +317,15 @@ double InteriorPointEngine::certificateValue(const LtvQp& qp) const {
   return t;
 }
 
-void InteriorPointEngine::buildHessian(const LtvQp& qp) {
-  const int N = d_.N, nu = d_.nu, ng = d_.ng;
-  for (Index i = 0; i < m_total_; ++i) {
-    diag_[i] = mask_l_[i] * lam_l_[i] / s_l_[i] + mask_u_[i] * lam_u_[i] / s_u_[i];
+// barrier = false leaves out the rows' terms: the Hessian of the QP without its inequalities.
+void InteriorPointEngine::buildHessian(const LtvQp& qp, bool barrier) {
+  const int N = d_.N, nu = d_.nu, ng = barrier ? d_.ng : 0;
+  if (barrier) {
+    for (Index i = 0; i < m_total_; ++i) {
+      diag_[i] = mask_l_[i] * lam_l_[i] / s_l_[i] + mask_u_[i] * lam_u_[i] / s_u_[i];
+    }
+  } else {
+    diag_.setZero();
   }
   for (int k = 0; k < N; ++k) {
     const Index o = static_cast<Index>(k) * m_stage_;
@@ -346,7 +351,7 @@ void InteriorPointEngine::buildHessian(const LtvQp& qp) {
   Matrix& HxxN = sys_.Hxx[idx(N)];
   HxxN = Q_[idx(N)];
   HxxN.diagonal().head(nxb_) += diag_.segment(o, nxb_);
-  if (d_.ng_terminal > 0) {
+  if (barrier && d_.ng_terminal > 0) {
     DGN_.noalias() = diag_.segment(o + nxb_, d_.ng_terminal).asDiagonal() * qp.terminal().G;
     HxxN.noalias() += qp.terminal().G.transpose() * DGN_;
   }
@@ -503,6 +508,109 @@ void InteriorPointEngine::locateInfeasibleRow(QpResult& result) const {
   }
 }
 
+InteriorPointEngine::Measures InteriorPointEngine::measure() const {
+  const int N = d_.N;
+  Measures m{};
+  m.stationarity = std::max(maxAbs(rLx_.rightCols(N)), maxAbs(rLu_));
+  m.primal = std::max({maxAbs(rdyn_), maxAbs(req_), maxAbs(rsl_), maxAbs(rsu_)});
+  m.gap = 0.0;
+  m.worst_pair = 0.0;
+  for (Index i = 0; i < m_total_; ++i) {
+    const double pl = mask_l_[i] * s_l_[i] * lam_l_[i], pu = mask_u_[i] * s_u_[i] * lam_u_[i];
+    m.gap += pl + pu;
+    m.worst_pair = std::max({m.worst_pair, pl, pu});
+  }
+  // Stationarity relative to the size of the two parts of the Lagrangian gradient (cost and
+  // multiplier terms), which cancel at the solution: an absolute 1e-9 is below rounding when
+  // they are large.
+  m.stationarity_scale = std::max(
+      {1.0, maxAbsDiff(rLx_.rightCols(N), dualx_.rightCols(N)), maxAbsDiff(rLu_, dualu_),
+       maxAbs(dualx_.rightCols(N)), maxAbs(dualu_)});
+  return m;
+}
+
+// A row is active when its multiplier exceeds its slack (at a solution one of the two is ~0).
+bool InteriorPointEngine::hasActiveRow() const {
+  for (Index i = 0; i < m_total_; ++i) {
+    if (mask_l_[i] > 0.0 && lam_l_[i] > s_l_[i]) return true;
+    if (mask_u_[i] > 0.0 && lam_u_[i] > s_u_[i]) return true;
+  }
+  return false;
+}
+
+// QpSettings::try_unconstrained. One Newton step from (x_0, 0, ..., 0) with all multipliers zero
+// and no barrier terms lands on the minimiser of the QP without its inequality rows (the step of
+// a QP is exact). If that point satisfies every row to tol_primal, it is a KKT point of the full
+// QP with zero bound multipliers, hence its solution (the QP is convex). Returns false and leaves
+// the iterate untouched when the factorisation fails or a row is violated.
+bool InteriorPointEngine::solveUnconstrained(const LtvQp& qp, const QpSettings& settings,
+                                             NewtonStepSolver& backend, QpResult& result) {
+  const int N = d_.N, nu = d_.nu, ng = d_.ng;
+  buildHessian(qp, false);
+  const Vector& x0 = qp.x0();
+  for (int k = 0; k < N; ++k) {
+    const LtvQpStage& s = qp.stage(k);
+    sys_.gx.col(k) = qx_.col(k);
+    sys_.gu.col(k) = ru_.col(k);
+    sys_.c.col(k) = s.c;
+    if (d_.ne > 0) sys_.f.col(k) = s.f;
+  }
+  sys_.gx.col(N) = qx_.col(N);
+  {
+    const LtvQpStage& s = qp.stage(0);
+    sys_.gx.col(0).noalias() += Q_[0] * x0;
+    sys_.gu.col(0).noalias() += S_[0] * x0;
+    sys_.c.col(0).noalias() += s.A * x0;
+    if (d_.ne > 0) sys_.f.col(0).noalias() -= s.E * x0;
+  }
+  if (!backend.factor(qp, sys_) || !backend.solve(qp, sys_, step_)) return false;
+  step_.dx.col(0) = x0;
+  // Row values of the candidate, checked against the bounds.
+  for (int k = 0; k < N; ++k) {
+    const Index o = static_cast<Index>(k) * m_stage_;
+    dv_.segment(o, nu) = step_.du.col(k);
+    dv_.segment(o + nu, nxb_) = step_.dx.col(k).head(nxb_);
+    if (ng > 0) {
+      const LtvQpStage& s = qp.stage(k);
+      auto g = dv_.segment(o + nu + nxb_, ng);
+      g.noalias() = s.G * step_.dx.col(k);
+      g.noalias() += s.H * step_.du.col(k);
+    }
+  }
+  const Index o = static_cast<Index>(N) * m_stage_;
+  dv_.segment(o, nxb_) = step_.dx.col(N).head(nxb_);
+  if (d_.ng_terminal > 0) {
+    dv_.segment(o + nxb_, d_.ng_terminal).noalias() = qp.terminal().G * step_.dx.col(N);
+  }
+  const double tol = settings.tol_primal;
+  for (Index i = 0; i < m_total_; ++i) {
+    if (!std::isfinite(dv_[i])) return false;
+    if (mask_l_[i] > 0.0 && dv_[i] < lo_[i] - tol) return false;
+    if (mask_u_[i] > 0.0 && dv_[i] > hi_[i] + tol) return false;
+  }
+  // Every row holds: the candidate becomes the iterate (slacks at their distances to the bounds,
+  // bound multipliers zero).
+  x_ = step_.dx;
+  u_ = step_.du;
+  pi_ = step_.dpi;
+  nu_ = step_.dnu;
+  computeRowValues(qp);
+  for (Index i = 0; i < m_total_; ++i) {
+    s_l_[i] = mask_l_[i] > 0.0 ? std::max(v_[i] - lo_[i], 0.0) : 1.0;
+    s_u_[i] = mask_u_[i] > 0.0 ? std::max(hi_[i] - v_[i], 0.0) : 1.0;
+  }
+  lam_l_.setZero();
+  lam_u_.setZero();
+  computeResiduals(qp);
+  const Measures m = measure();
+  result.iterations = 1;
+  result.stationarity_residual = m.stationarity;
+  result.primal_residual = m.primal;
+  result.duality_gap = m.gap;
+  return m.stationarity <= settings.tol_stationarity * m.stationarity_scale &&
+         m.primal <= settings.tol_primal;
+}
+
 void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
                                 NewtonStepSolver& backend, QpResult& result) {
   result.infeasible_row = QpRowId{};
@@ -513,6 +621,18 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
     fillResult(qp, result);
     return;
   }
+  result.unconstrained = false;
+  if (settings.try_unconstrained && try_unconstrained_next_) {
+    if (solveUnconstrained(qp, settings, backend, result)) {
+      result.status = SolveStatus::Success;
+      result.unconstrained = true;
+      have_iterate_ = true;
+      fillResult(qp, result);
+      return;
+    }
+  }
+  // The unconstrained check may have replaced the iterate by its candidate (then rejected on
+  // its residuals): it is a usable start like a previous solution.
   if (settings.warm_start && have_iterate_) {
     warmStart(qp, settings);
   } else {
@@ -525,15 +645,8 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
   for (int it = 0;; ++it) {
     computeRowValues(qp);
     computeResiduals(qp);
-    const double stat =
-        std::max(maxAbs(rLx_.rightCols(N)), maxAbs(rLu_));
-    const double prim = std::max({maxAbs(rdyn_), maxAbs(req_), maxAbs(rsl_), maxAbs(rsu_)});
-    double gap = 0.0, worst_pair = 0.0;
-    for (Index i = 0; i < m_total_; ++i) {
-      const double pl = mask_l_[i] * s_l_[i] * lam_l_[i], pu = mask_u_[i] * s_u_[i] * lam_u_[i];
-      gap += pl + pu;
-      worst_pair = std::max({worst_pair, pl, pu});
-    }
+    const Measures meas = measure();
+    const double stat = meas.stationarity, prim = meas.primal, gap = meas.gap;
     const double mu = m_active_ > 0 ? gap / m_active_ : 0.0;
     result.iterations = it;
     result.stationarity_residual = stat;
@@ -543,14 +656,8 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
       result.status = SolveStatus::NumericalError;
       break;
     }
-    // Stationarity relative to the size of the two parts of the Lagrangian gradient (cost and
-    // multiplier terms), which cancel at the solution: an absolute 1e-9 is below rounding when
-    // they are large.
-    const double stat_scale = std::max(
-        {1.0, maxAbsDiff(rLx_.rightCols(N), dualx_.rightCols(N)), maxAbsDiff(rLu_, dualu_),
-         maxAbs(dualx_.rightCols(N)), maxAbs(dualu_)});
-    if (stat <= settings.tol_stationarity * stat_scale && prim <= settings.tol_primal &&
-        worst_pair <= settings.tol_complementarity) {
+    if (stat <= settings.tol_stationarity * meas.stationarity_scale &&
+        prim <= settings.tol_primal && meas.worst_pair <= settings.tol_complementarity) {
       result.status = SolveStatus::Success;
       break;
     }
@@ -612,6 +719,7 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
   // Only a usable iterate seeds the next warm start (not one that diverged or failed).
   have_iterate_ = result.status == SolveStatus::Success ||
                   result.status == SolveStatus::MaxIterations;
+  try_unconstrained_next_ = !have_iterate_ || !hasActiveRow();
   fillResult(qp, result);
 }
 

@@ -189,6 +189,7 @@ TEST(RoverQlpvMpc, RealTimeIterationStaysCloseToTheConvergedMode) {
 TEST(RoverQlpvMpc, QpFailureFallsBackToOcaBox) {
   RoverQlpvMpcSettings s = shortHorizon(5);
   s.qp.max_iterations = 1;  // the IPM cannot converge in one iteration: MaxIterations
+  s.qp.try_unconstrained = false;  // (the limits are inactive here: the check would solve it)
   RoverQlpvMpcController c("nmpc", model(), reference(), s);
   RoverAllocationSettings box;
   box.allocator = RoverAllocator::OcaBox;
@@ -254,23 +255,32 @@ TEST(RoverQlpvMpc, ActuatorLimitsAreRespectedByThePrediction) {
 TEST(RoverQlpvMpc, ComputeInputDoesNotAllocate) {
   ASSERT_TRUE(octane::testing::allocationCountingWorks());
   for (const auto mode : {RoverSchedulingMode::Converged, RoverSchedulingMode::RealTimeIteration}) {
-    RoverQlpvMpcSettings s = shortHorizon(4);
-    s.mode = mode;
-    RoverQlpvMpcController c("nmpc", model(), reference(), s);
-    Vector x = referenceState(kStart);
-    Vector u(20);
-    ControllerStats stats;
-    c.reset(kStart, x);
-    {
-      octane::testing::AllocationCounter count;
-      for (int i = 0; i < 3; ++i) c.computeInput(kStart + 0.01 * i, x, reference(), u, stats);
-      EXPECT_EQ(count.allocations(), 0) << toString(mode);
+    for (const bool check : {true, false}) {  // QPs by the unconstrained check, or by the IPM
+      RoverQlpvMpcSettings s = shortHorizon(4);
+      s.mode = mode;
+      s.qp.try_unconstrained = check;
+      RoverQlpvMpcController c("nmpc", model(), reference(), s);
+      Vector x = referenceState(kStart);
+      Vector u(20);
+      ControllerStats stats;
+      c.reset(kStart, x);
+      bool checked = false;  // whether a last QP of a sample came from the check
+      {
+        octane::testing::AllocationCounter count;
+        for (int i = 0; i < 3; ++i) {
+          c.computeInput(kStart + 0.01 * i, x, reference(), u, stats);
+          checked = checked || c.qpResult().unconstrained;
+        }
+        EXPECT_EQ(count.allocations(), 0) << toString(mode) << ", check " << check;
+      }
+      EXPECT_EQ(stats.status, SolveStatus::Success);
+      EXPECT_EQ(checked, check);
     }
-    EXPECT_EQ(stats.status, SolveStatus::Success);
   }
   // The fallback path too.
   RoverQlpvMpcSettings s = shortHorizon(4);
   s.qp.max_iterations = 1;
+  s.qp.try_unconstrained = false;
   RoverQlpvMpcController c("nmpc", model(), reference(), s);
   Vector x = referenceState(kStart);
   Vector u(20);

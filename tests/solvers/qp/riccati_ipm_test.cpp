@@ -285,6 +285,84 @@ TEST(RiccatiIpm, FailedSolveDoesNotSeedTheWarmStart) {
   EXPECT_EQ(r.status, SolveStatus::Success);
 }
 
+// Loose bounds: the unconstrained minimiser satisfies every row, and the check returns it after
+// one factorisation; it is the interior point's solution.
+TEST(RiccatiIpm, UnconstrainedCheckReturnsTheSolutionWhenNoRowBinds) {
+  for (int ne : {0, 1}) {
+    RandomQpOptions o;
+    o.ne = ne;
+    o.nu = 3;
+    o.seed = 3;
+    LtvQp qp = randomQp(o);
+    for (int k = 0; k < o.N; ++k) {
+      qp.stage(k).u_lb *= 1e3;
+      qp.stage(k).u_ub *= 1e3;
+      qp.stage(k).x_lb *= 1e3;
+      qp.stage(k).x_ub *= 1e3;
+      qp.stage(k).d_lo *= 1e3;
+      qp.stage(k).d_hi *= 1e3;
+    }
+    qp.terminal().x_lb *= 1e3;
+    qp.terminal().x_ub *= 1e3;
+    qp.terminal().d_lo *= 1e3;
+    qp.terminal().d_hi *= 1e3;
+    QpSettings with;
+    with.try_unconstrained = true;
+    RiccatiIpmSolver checked(qp.dims(), with), plain(qp.dims());
+    QpResult rc, rp;
+    checked.solve(qp, rc);
+    plain.solve(qp, rp);
+    ASSERT_EQ(rc.status, SolveStatus::Success) << "ne = " << ne;
+    ASSERT_EQ(rp.status, SolveStatus::Success) << "ne = " << ne;
+    EXPECT_TRUE(rc.unconstrained);
+    EXPECT_FALSE(rp.unconstrained);
+    EXPECT_EQ(rc.iterations, 1);
+    EXPECT_GT(rp.iterations, 5);
+    const auto e = kktError(qp, rc);
+    EXPECT_LE(e.stationarity, 1e-10);
+    EXPECT_LE(e.primal, 1e-10);
+    EXPECT_EQ(rc.input_multiplier.cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_LE((rc.u - rp.u).cwiseAbs().maxCoeff(), 1e-7);
+    EXPECT_LE((rc.x - rp.x).cwiseAbs().maxCoeff(), 1e-7);
+    EXPECT_NEAR(rc.objective, rp.objective, 1e-8 * std::abs(rp.objective));
+  }
+}
+
+// Binding bounds: the check's candidate violates a row, the interior point runs from its usual
+// start and gives the same solution; the next (warm) solve skips the check because the last
+// solution had active rows, so it is the plain solver's solve exactly.
+TEST(RiccatiIpm, UnconstrainedCheckFallsBackToTheInteriorPointWhenRowsBind) {
+  RandomQpOptions o;
+  o.seed = 4;
+  LtvQp qp = randomQp(o);
+  QpSettings with, without;
+  with.warm_start = without.warm_start = true;
+  with.try_unconstrained = true;
+  RiccatiIpmSolver checked(qp.dims(), with), plain(qp.dims(), without);
+  QpResult rc, rp;
+  checked.solve(qp, rc);
+  plain.solve(qp, rp);
+  ASSERT_EQ(rc.status, SolveStatus::Success);
+  EXPECT_FALSE(rc.unconstrained);
+  EXPECT_GT((rc.input_multiplier.array().abs() > 1e-6).count(), 0);  // rows do bind
+  EXPECT_EQ(rc.iterations, rp.iterations);
+  EXPECT_EQ((rc.u - rp.u).cwiseAbs().maxCoeff(), 0.0);  // the same interior-point run
+  qp.x0() *= 0.95;
+  checked.solve(qp, rc);
+  plain.solve(qp, rp);
+  ASSERT_EQ(rc.status, SolveStatus::Success);
+  EXPECT_FALSE(rc.unconstrained);
+  EXPECT_EQ(rc.iterations, rp.iterations);
+  EXPECT_EQ((rc.u - rp.u).cwiseAbs().maxCoeff(), 0.0);
+  // After a reset the check is tried again (and misses again).
+  checked.resetWarmStart();
+  plain.resetWarmStart();
+  checked.solve(qp, rc);
+  plain.solve(qp, rp);
+  EXPECT_FALSE(rc.unconstrained);
+  EXPECT_EQ((rc.u - rp.u).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(RiccatiIpm, SolveDoesNotAllocate) {
   for (int ne : {0, 1}) {
     RandomQpOptions o;
@@ -292,19 +370,24 @@ TEST(RiccatiIpm, SolveDoesNotAllocate) {
     o.ne = ne;
     o.u_bound = 0.6;
     LtvQp qp = randomQp(o);
-    QpSettings settings;
-    settings.warm_start = true;
-    RiccatiIpmSolver solver(qp.dims(), settings);
-    QpResult r;
-    solver.solve(qp, r);  // sizes the result
-    qp.x0() *= 0.9;
-    ASSERT_TRUE(octane::testing::allocationCountingWorks());
-    octane::testing::AllocationCounter count;
-    solver.solve(qp, r);
-    solver.shiftWarmStart();
-    solver.solve(qp, r);
-    EXPECT_EQ(count.allocations(), 0) << "ne = " << ne;
-    EXPECT_EQ(r.status, SolveStatus::Success);
+    for (bool check : {false, true}) {
+      QpSettings settings;
+      settings.warm_start = true;
+      settings.try_unconstrained = check;
+      RiccatiIpmSolver solver(qp.dims(), settings);
+      QpResult r;
+      solver.solve(qp, r);  // sizes the result
+      qp.x0() *= 0.9;
+      ASSERT_TRUE(octane::testing::allocationCountingWorks());
+      octane::testing::AllocationCounter count;
+      solver.solve(qp, r);
+      solver.shiftWarmStart();
+      solver.solve(qp, r);
+      solver.resetWarmStart();
+      solver.solve(qp, r);  // the unconstrained check runs again (when on)
+      EXPECT_EQ(count.allocations(), 0) << "ne = " << ne << ", check " << check;
+      EXPECT_EQ(r.status, SolveStatus::Success);
+    }
   }
 }
 

@@ -50,6 +50,42 @@ TEST(SparseKktIpm, AgreesWithRiccatiIpmOnRandomConstrainedQps) {
   }
 }
 
+// QpSettings::try_unconstrained on both backends: with loose bounds both return the
+// unconstrained minimiser after one factorisation, and the two agree.
+TEST(SparseKktIpm, UnconstrainedCheckAgreesWithRiccatiIpm) {
+  RandomQpOptions o;
+  o.seed = 6;
+  o.nu = 3;
+  o.ne = 1;
+  o.u_bound = 1e3;
+  LtvQp qp = randomQp(o);
+  for (int k = 0; k < o.N; ++k) {
+    qp.stage(k).x_lb *= 1e3;
+    qp.stage(k).x_ub *= 1e3;
+    qp.stage(k).d_lo *= 1e3;
+    qp.stage(k).d_hi *= 1e3;
+  }
+  qp.terminal().x_lb *= 1e3;
+  qp.terminal().x_ub *= 1e3;
+  qp.terminal().d_lo *= 1e3;
+  qp.terminal().d_hi *= 1e3;
+  QpSettings settings;
+  settings.try_unconstrained = true;
+  RiccatiIpmSolver riccati(qp.dims(), settings);
+  SparseKktIpmSolver sparse(qp.dims(), settings);
+  QpResult a, b;
+  riccati.solve(qp, a);
+  sparse.solve(qp, b);
+  ASSERT_EQ(a.status, SolveStatus::Success);
+  ASSERT_EQ(b.status, SolveStatus::Success);
+  EXPECT_TRUE(a.unconstrained);
+  EXPECT_TRUE(b.unconstrained);
+  EXPECT_LE(maxDiff(a.x, b.x), 1e-8);
+  EXPECT_LE(maxDiff(a.u, b.u), 1e-8);
+  EXPECT_LE(maxDiff(a.costate, b.costate), 1e-8);
+  EXPECT_LE(maxDiff(a.eq_multiplier, b.eq_multiplier), 1e-8);
+}
+
 // Pure state equalities (F = 0) on stages k >= 1: the sparse KKT handles them; the Riccati
 // backend's stage KKT is singular and it says so with NumericalError.
 TEST(SparseKktIpm, SolvesPureStateEqualitiesTheRiccatiBackendCannot) {

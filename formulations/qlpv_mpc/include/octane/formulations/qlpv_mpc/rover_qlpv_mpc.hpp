@@ -89,10 +89,12 @@ struct RoverQlpvMpcSettings {
   /// The structured QP's settings. Defaults differ from QpSettings': warm start on (shifted
   /// between samples, kept between scheduling iterations) and lifted by only 1e-4, tolerances
   /// 1e-6 (the scheduling tolerance's size; 9 instead of 15 IPM iterations per sample at the same
-  /// tracking, docs/qlpv_mpc.md).
+  /// tracking, docs/qlpv_mpc.md), and the unconstrained check on (QpSettings::try_unconstrained:
+  /// away from the actuator limits each QP is one Riccati solve instead of 4-5 IPM iterations).
   solvers::QpSettings qp = [] {
     solvers::QpSettings s;
     s.warm_start = true;
+    s.try_unconstrained = true;
     s.warm_start_push = 1e-4;
     s.tol_stationarity = 1e-6;
     s.tol_primal = 1e-6;

@@ -57,7 +57,10 @@ class InteriorPointEngine {
   /// qp must have this engine's dimensions and be valid (LtvQpSolver::solve checks both).
   void solve(const LtvQp& qp, const QpSettings& settings, NewtonStepSolver& backend,
              QpResult& result);
-  void resetWarmStart() noexcept { have_iterate_ = false; }
+  void resetWarmStart() noexcept {
+    have_iterate_ = false;
+    try_unconstrained_next_ = true;
+  }
   void shiftWarmStart();
 
  private:
@@ -68,7 +71,14 @@ class InteriorPointEngine {
   void computeRowValues(const LtvQp& qp);
   void computeResiduals(const LtvQp& qp);
   double certificateValue(const LtvQp& qp) const;
-  void buildHessian(const LtvQp& qp);
+  void buildHessian(const LtvQp& qp, bool barrier = true);
+  bool solveUnconstrained(const LtvQp& qp, const QpSettings& settings, NewtonStepSolver& backend,
+                          QpResult& result);
+  struct Measures {
+    double stationarity, primal, gap, worst_pair, stationarity_scale;
+  };
+  Measures measure() const;
+  bool hasActiveRow() const;
   void buildGradient(const LtvQp& qp, bool corrector, double sigma_mu);
   void recoverBoundSteps(const LtvQp& qp);
   bool factorWithRetry(NewtonStepSolver& backend, const LtvQp& qp);
@@ -83,6 +93,7 @@ class InteriorPointEngine {
   int m_stage_ = 0;
   int m_total_ = 0;
   bool have_iterate_ = false;
+  bool try_unconstrained_next_ = true;  // the last solution had no active row
 
   // folded cost (output term added)
   std::vector<Matrix> Q_, S_, R_;

@@ -25,6 +25,13 @@ struct QpSettings {
   /// below 1 / tol_infeasibility.
   double tol_infeasibility = 1e-9;
   bool warm_start = false;     ///< start from the previous solution of this solver
+  /// Before the interior point, solve the QP without its inequality rows (one Newton system,
+  /// i.e. one factorisation). If that minimiser satisfies every row to tol_primal, it is the QP's
+  /// solution (every bound multiplier zero) and the interior point is skipped; otherwise the
+  /// interior point runs as usual, and the check is skipped on later solves until a solution
+  /// has no active row again (docs/qp.md, "Unconstrained check"). Pays off when the bounds are
+  /// mostly inactive (MPC away from its limits); costs one factorisation per miss.
+  bool try_unconstrained = false;
   double warm_start_push = 1e-2;  ///< slacks and bound multipliers are lifted to at least this
   double initial_slack = 1.0;  ///< cold start: minimum slack and bound multiplier
   double step_fraction = 0.995;   ///< fraction of the step to the boundary taken
@@ -39,7 +46,9 @@ struct QpSettings {
 /// Outcome of one QP solve. Sized by the solver on its first use; reusing it does not allocate.
 struct QpResult {
   SolveStatus status = SolveStatus::InvalidInput;
-  int iterations = 0;
+  int iterations = 0;  ///< Newton systems factorised (interior-point iterations)
+  /// Whether the solution came from QpSettings::try_unconstrained's check (iterations = 1).
+  bool unconstrained = false;
   double stationarity_residual = 0.0;  ///< max-norm of the Lagrangian gradient
   double primal_residual = 0.0;        ///< max-norm of equality and bound residuals
   double duality_gap = 0.0;            ///< s^T lambda (the primal-dual gap of a QP)
