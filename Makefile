@@ -11,6 +11,10 @@ RESULTS    ?= results
 # The paper's comparison: system.md's scenario and its heavy-load variant (docs/paper.md).
 PAPER_CONFIGS ?= experiments/configs/paper.toml experiments/configs/heavy_load.toml \
                  experiments/configs/paper_horizons.toml
+# WITH_DMS=1 adds the DMS-Ipopt "exact NMPC" closed loop (about 30 min; docs/dms_rover.md).
+ifneq ($(WITH_DMS),)
+PAPER_CONFIGS += experiments/configs/paper_dms.toml
+endif
 PYTHON_PLOT   ?= /usr/bin/python3
 
 .PHONY: all deps configure build test paper install clean

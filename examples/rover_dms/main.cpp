@@ -6,7 +6,7 @@
 // optionally, a piece of the paper scenario in closed loop.
 //
 //   rover_dms [--intervals 10,20] [--integrator both|cvodes|rk4] [--rk4-substeps 2]
-//             [--rtol 1e-8] [--tolerance 1e-8] [--hessian fd|lbfgs] [--closed-loop 0]
+//             [--rtol 1e-8] [--tolerance 1e-8] [--hessian fd|gn|lbfgs] [--closed-loop 0]
 //             [--closed-loop-horizon 10]   (the closed loop uses CVODES unless --integrator rk4)
 #include <algorithm>
 #include <chrono>
@@ -115,9 +115,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--tolerance", tolerance, "Ipopt tol")->check(CLI::PositiveNumber);
   app.add_option("--hessian", hessian,
-                 "lbfgs (Ipopt's limited-memory) or fd (exact cost blocks, central differences of "
-                 "the sensitivities)")
-      ->check(CLI::IsMember({"lbfgs", "fd"}));
+                 "lbfgs (Ipopt's limited-memory), fd (exact cost blocks, central differences of "
+                 "the sensitivities) or gn (Gauss-Newton: the cost blocks alone)")
+      ->check(CLI::IsMember({"lbfgs", "fd", "gn"}));
   app.add_flag("!--no-open-loop", open_loop, "skip the open-loop solves");
   app.add_option("--closed-loop", closed_loop, "closed-loop duration [s] of the paper scenario (0: skip)")
       ->check(CLI::NonNegativeNumber);
@@ -131,7 +131,8 @@ int main(int argc, char** argv) {
     reference.evaluate(0.0, x0, u_ref);
     std::printf("rover DMS: initial state = reference at t = 0 (nominal, at rest); dt = 0.01 s; "
                 "Ipopt %s Hessian, tol %.0e\n",
-                hessian == "fd" ? "finite-difference" : "limited-memory", tolerance);
+                hessian == "fd" ? "finite-difference" : hessian == "gn" ? "Gauss-Newton" : "limited-memory",
+                tolerance);
     int failures = 0;
     for (const int N : open_loop ? intervals : std::vector<int>{}) {
       if (N < 1) throw octane::Error("--intervals: expected horizons >= 1");
@@ -154,11 +155,13 @@ int main(int argc, char** argv) {
       cv.integrator = of::ShootingIntegrator::Cvodes;
       cv.cvodes.rtol = rtol;
       cv.cvodes.atol = rtol / 100.0;
-      cv.finite_difference_hessian = hessian == "fd";
+      cv.finite_difference_hessian = hessian != "lbfgs";
+      cv.constraint_curvature = hessian == "fd";
       of::MultipleShootingSettings rk;
       rk.integrator = of::ShootingIntegrator::Rk4;
       rk.substeps = substeps;
-      rk.finite_difference_hessian = hessian == "fd";
+      rk.finite_difference_hessian = hessian != "lbfgs";
+      rk.constraint_curvature = hessian == "fd";
       Matrix U_opt;
       if (integrator != "rk4") {
         const Solve s = solveOpenLoop(*ocp, cv, x0, U_oca, tolerance, "CVODES (BDF)", &j_oca);
@@ -219,7 +222,8 @@ int main(int argc, char** argv) {
       s.mpc.shooting.cvodes.rtol = rtol;
       s.mpc.shooting.cvodes.atol = rtol / 100.0;
       s.mpc.tolerance = tolerance;
-      s.mpc.shooting.finite_difference_hessian = hessian == "fd";
+      s.mpc.shooting.finite_difference_hessian = hessian != "lbfgs";
+      s.mpc.shooting.constraint_curvature = hessian == "fd";
       if (integrator == "rk4") {
         s.mpc.shooting.integrator = of::ShootingIntegrator::Rk4;
         s.mpc.shooting.substeps = substeps;

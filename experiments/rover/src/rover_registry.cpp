@@ -217,6 +217,7 @@ std::unique_ptr<Controller> makeRoverQlpvNmpc(ConfigNode& table, const Controlle
   s.qp.tol_complementarity = qp.positiveNumber("tol_complementarity", s.qp.tol_complementarity);
   s.qp.warm_start = qp.boolean("warm_start", s.qp.warm_start);
   s.qp.warm_start_push = qp.positiveNumber("warm_start_push", s.qp.warm_start_push);
+  s.qp.try_unconstrained = qp.boolean("try_unconstrained", s.qp.try_unconstrained);
   qp.finish();
   s.fallback_stage1 = readStage1(table);
   return std::make_unique<formulations::RoverQlpvMpcController>(c.name, rover, reference, s);
@@ -246,6 +247,11 @@ std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerCont
   shooting.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", shooting.substeps));
   shooting.cvodes.rtol = table.positiveNumber("rtol", shooting.cvodes.rtol);
   shooting.cvodes.atol = table.positiveNumber("atol", shooting.cvodes.atol);
+  const std::string hessian =
+      table.choice("hessian", {"finite_difference", "gauss_newton", "limited_memory"},
+                   shooting.constraint_curvature ? "finite_difference" : "gauss_newton");
+  shooting.finite_difference_hessian = hessian != "limited_memory";
+  shooting.constraint_curvature = hessian == "finite_difference";
   s.mpc.tolerance = table.positiveNumber("tolerance", s.mpc.tolerance);
   s.mpc.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.mpc.max_iterations));
   s.mpc.warm_start = table.boolean("warm_start", s.mpc.warm_start);

@@ -526,6 +526,7 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
                                           const VectorCRef& lambda, VectorRef v) {
   const auto t0 = Clock::now();
   const bool free = settings_.free_final_time;
+  const bool curvature = settings_.constraint_curvature;
   const int nw = nx_ + np_;
   double tt = 0.0;  // (T, T) entry, summed over intervals
   int pos = 0;
@@ -560,6 +561,7 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
     // Nonlinear path constraints.
     for (std::size_t c = 0; c < path_terms_.size(); ++c) {
       const PathTerm& t = path_terms_[c];
+      if (!curvature) break;
       if (t.terminal || t.term->kind() != ConstraintKind::Nonlinear) continue;
       const VectorCRef mu = lambda.segment(k * node_rows_ + t.row, t.term->ng());
       differentiate([&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { termAdjoint(c, w, m, G); },
@@ -567,12 +569,16 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
       B += H_term_;
     }
     // Continuity: g = x_{k+1} - Phi(w), so the multipliers enter with a minus sign.
-    w0.head(node_vars_) = z.segment(v0, node_vars_);
-    if (free) w0[nw - 1] = z[finalTimeIndex()];
-    mu_work_ = -lambda.segment(k * node_rows_ + path_rows_, nx_);
-    differentiate([&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { intervalAdjoint(w, m, G); },
-                  nw, w0, mu_work_, H_block_);
-    B += H_block_.topLeftCorner(node_vars_, node_vars_);
+    if (curvature) {
+      w0.head(node_vars_) = z.segment(v0, node_vars_);
+      if (free) w0[nw - 1] = z[finalTimeIndex()];
+      mu_work_ = -lambda.segment(k * node_rows_ + path_rows_, nx_);
+      differentiate([&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { intervalAdjoint(w, m, G); },
+                    nw, w0, mu_work_, H_block_);
+      B += H_block_.topLeftCorner(node_vars_, node_vars_);
+    } else {
+      H_block_.setZero();  // Gauss-Newton: no curvature of the interval map (nor of T)
+    }
     for (int j = 0; j < node_vars_; ++j) {
       for (int i = j; i < node_vars_; ++i) v[pos++] = B(i, j);
     }
@@ -587,6 +593,7 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
   BN = sigma * terminal_data_->lxx;
   for (std::size_t c = 0; c < path_terms_.size(); ++c) {
     const PathTerm& t = path_terms_[c];
+    if (!curvature) break;
     if (!t.terminal || t.term->kind() != ConstraintKind::Nonlinear) continue;
     const VectorCRef mu = lambda.segment(t.row, t.term->ng());
     w0.head(nx_) = z.segment(stateIndex(N_), nx_);

@@ -145,6 +145,13 @@ name = "x"
   EXPECT_NE(msg.find("mode"), std::string::npos) << msg;
   msg = loadErrorOf(nmpc + "[controllers.weights_K]\nrover_position = -1.0\n");
   EXPECT_NE(msg.find("rover_position"), std::string::npos) << msg;
+  msg = loadErrorOf(nmpc + "[controllers.qp]\ntry_unconstrained = 1\n");
+  EXPECT_NE(msg.find("try_unconstrained"), std::string::npos) << msg;
+  std::string dms = base;
+  dms.replace(dms.find("rover_two_stage"), 15, "rover_dms");
+  msg = loadErrorOf(dms + "hessian = \"newton\"\n");
+  EXPECT_NE(msg.find("hessian"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("gauss_newton"), std::string::npos) << msg;  // lists the choices
   std::string with_param = base;
   with_param.insert(with_param.find("[reference]"), "[model.parameters]\nload.mas = 3.0\n");
   msg = loadErrorOf(with_param);
@@ -153,6 +160,12 @@ name = "x"
   wrong_ref.replace(wrong_ref.find("rover_load"), 10, "constant");
   msg = loadErrorOf(wrong_ref);
   EXPECT_NE(msg.find("rover_load"), std::string::npos) << msg;
+}
+
+// The DMS file is not run here (about 30 min), but it must load.
+TEST(PaperScenario, DmsExperimentFileLoads) {
+  const auto e = octane::experiments::loadExperiment(configPath("paper_dms.toml"));
+  EXPECT_EQ(e.controllers.size(), 3u);
 }
 
 }  // namespace

@@ -128,6 +128,41 @@ TEST(MultipleShootingNlp, CvodesJacobianAndHessianMatchFiniteDifferences) {
   }
 }
 
+// constraint_curvature = false (Gauss-Newton): the declared Hessian is the cost blocks alone. It
+// ignores the multipliers and equals the full finite-difference Hessian at lambda = 0 (where the
+// constraints' curvature terms vanish), for both integrators and free final time.
+TEST(MultipleShootingNlp, GaussNewtonHessianIsTheCostBlocksAlone) {
+  for (bool free_time : {false, true}) {
+    for (bool cvodes : {false, true}) {
+      CartPoleSetup s;
+      MultipleShootingSettings full = cvodes ? cvodesSettings(free_time) : MultipleShootingSettings{};
+      full.free_final_time = free_time;
+      full.initial_final_time = 0.9;
+      MultipleShootingSettings gn = full;
+      gn.constraint_curvature = false;
+      MultipleShootingNlp a(s.ocp, full), b(s.ocp, gn);
+      ASSERT_TRUE(b.hasExactHessian());
+      ASSERT_EQ(a.hessianPattern().nnz(), b.hessianPattern().nnz());
+      Vector z = 0.5 * Vector::Random(a.n());
+      if (free_time) z[a.finalTimeIndex()] = 0.9;
+      const Vector lambda = Vector::Random(a.m());
+      const Vector zero = Vector::Zero(a.m());
+      const int nnz = a.hessianPattern().nnz();
+      Vector h_full0(nnz), h_full(nnz), h_gn(nnz), h_gn0(nnz);
+      a.hessianValues(z, 0.7, zero, h_full0);
+      a.hessianValues(z, 0.7, lambda, h_full);
+      b.hessianValues(z, 0.7, lambda, h_gn);
+      b.hessianValues(z, 0.7, zero, h_gn0);
+      const std::string what = std::string(free_time ? "free" : "fixed") + " time, " +
+                               (cvodes ? "CVODES" : "RK4");
+      EXPECT_LE((h_gn - h_gn0).cwiseAbs().maxCoeff(), 0.0) << what;
+      EXPECT_LE((h_gn - h_full0).cwiseAbs().maxCoeff(), 1e-12 * (1 + h_full0.cwiseAbs().maxCoeff()))
+          << what;
+      EXPECT_GT((h_full - h_gn).cwiseAbs().maxCoeff(), 1e-3) << what;  // the curvature is there
+    }
+  }
+}
+
 TEST(MultipleShootingNlp, CvodesEvaluationsDoNotAllocate) {
   CartPoleSetup s;
   MultipleShootingNlp nlp(s.ocp, cvodesSettings(true));

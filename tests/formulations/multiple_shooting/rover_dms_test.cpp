@@ -256,6 +256,18 @@ TEST(RoverDms, OpenLoopSolveBeatsTheOcaBoxTrajectory) {
     EXPECT_LT(g.segment(row, 40).cwiseAbs().maxCoeff(), 1e-8) << "node " << k;
   }
   EXPECT_LT(r.objective, j_oca);
+  // The Gauss-Newton Hessian (cost blocks only) reaches the same optimum.
+  {
+    of::MultipleShootingSettings gn = shooting;
+    gn.constraint_curvature = false;
+    of::MultipleShootingNlp gn_nlp(*ocp, gn);
+    gn_nlp.setInitialState(x0);
+    gn_nlp.setInitialGuessBySimulation(U_oca);
+    const auto rg = ipopt.solve(gn_nlp);
+    ASSERT_EQ(rg.status, octane::SolveStatus::Success) << rg.solver_status;
+    EXPECT_NEAR(rg.objective, r.objective, 1e-9 * r.objective);
+    EXPECT_LT((gn_nlp.inputs(rg.x) - nlp.inputs(r.x)).cwiseAbs().maxCoeff(), 1e-4);
+  }
   // The limits hold at the optimum.
   const Matrix U = nlp.inputs(r.x);
   for (int k = 0; k < N; ++k) {

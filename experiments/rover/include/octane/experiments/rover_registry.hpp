@@ -23,7 +23,8 @@
 ///                joint_velocity (K, defaults 1e10, 1e10, 1e6, 1e6); [controllers.weights] H as for
 ///                rover_two_stage (Q_L, Q_R as QP outputs, rover wrench and torques as inputs);
 ///                [controllers.qp] max_iterations, tol_stationarity, tol_primal,
-///                tol_complementarity (defaults 1e-6), warm_start, warm_start_push (1e-4);
+///                tol_complementarity (defaults 1e-6), warm_start, warm_start_push (1e-4),
+///                try_unconstrained (true);
 ///                [controllers.impedance], [controllers.ik]:
 ///                stage 1 of the OCA-box fallback
 /// @endcode

@@ -24,7 +24,8 @@
 /// Hessian of the Lagrangian is block diagonal per node (plus the T row): cost blocks are exact
 /// (lxx, luu, lux); the integrator's and nonlinear constraints' second derivatives are central
 /// differences of their exact first derivatives (finite_difference_hessian, on by default; off,
-/// no Hessian is declared and Ipopt uses its limited-memory approximation). Integration time is
+/// no Hessian is declared and Ipopt uses its limited-memory approximation), or left out
+/// (constraint_curvature = false: Gauss-Newton). Integration time is
 /// reported to the NLP statistics.
 ///
 /// For MPC: setInitialState() changes the bounds fixing x_0, shift() turns the previous solution
@@ -65,6 +66,14 @@ struct MultipleShootingSettings {
   /// dynamics and nonlinear constraints (step hessian_step * max(1, |w|)).
   bool finite_difference_hessian = true;
   double hessian_step = 1e-5;
+  /// With finite_difference_hessian: whether the Hessian includes the constraints' curvature
+  /// (the multiplier-weighted second derivatives of the interval maps and of the nonlinear path
+  /// constraints, by central differences: 2 (nx + nu) + 1 extra sensitivity integrations per
+  /// interval and evaluation). false gives the Gauss-Newton Hessian: the cost blocks alone, as
+  /// the costs provide them, and no extra integration. Exact for linear dynamics; for nonlinear
+  /// ones Ipopt converges with it, usually more slowly per iteration count but far faster per
+  /// second when the costs dominate the curvature (docs/nlp.md).
+  bool constraint_curvature = true;
   /// Throws octane::Error naming the field and what was expected.
   void validate() const;
 };

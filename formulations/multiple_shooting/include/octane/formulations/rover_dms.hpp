@@ -86,9 +86,10 @@ std::unique_ptr<OptimalControlProblem> makeRoverDmsProblem(
     const models::multibody::RoverSystem& model, const RoverDmsCostSettings& settings);
 
 /// Settings of RoverDmsController. The defaults follow docs/dms_rover.md: CVODES with forward
-/// sensitivities (rtol 1e-8) and the finite-difference Hessian (exact cost blocks, the
-/// Gauss-Newton contact-wrench block, central differences of the sensitivities): with Ipopt's
-/// limited-memory Hessian instead, the N = 10 problem did not converge in 1000 iterations.
+/// sensitivities (rtol 1e-8) and the Gauss-Newton Hessian (the exact cost blocks with the
+/// Gauss-Newton contact-wrench block, no curvature of the dynamics): it reaches the same optimum
+/// as the finite-difference Hessian in as few iterations at 1/100 of the time; with Ipopt's
+/// limited-memory Hessian the N = 10 problem did not converge in 1000 iterations.
 struct RoverDmsSettings {
   RoverDmsCostSettings cost;
   MultipleShootingMpcSettings mpc = [] {
@@ -97,6 +98,7 @@ struct RoverDmsSettings {
     s.shooting.cvodes.rtol = 1e-8;
     s.shooting.cvodes.atol = 1e-10;
     s.shooting.finite_difference_hessian = true;
+    s.shooting.constraint_curvature = false;
     return s;
   }();
   /// Throws octane::Error naming the first invalid field.
