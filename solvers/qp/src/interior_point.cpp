@@ -172,25 +172,29 @@ bool InteriorPointEngine::setBounds(const LtvQp& qp, QpResult& result) {
   return true;
 }
 
-void InteriorPointEngine::computeRowValues(const LtvQp& qp) {
+// out = C w for w = (X, U): the value of every row of the layout above.
+void InteriorPointEngine::rowValues(const LtvQp& qp, const Matrix& X, const Matrix& U,
+                                    Vector& out) const {
   const int nu = d_.nu, ng = d_.ng;
   for (int k = 0; k < d_.N; ++k) {
     const Index o = static_cast<Index>(k) * m_stage_;
-    v_.segment(o, nu) = u_.col(k);
-    v_.segment(o + nu, nxb_) = x_.col(k).head(nxb_);
+    out.segment(o, nu) = U.col(k);
+    out.segment(o + nu, nxb_) = X.col(k).head(nxb_);
     if (ng > 0) {
       const LtvQpStage& s = qp.stage(k);
-      auto g = v_.segment(o + nu + nxb_, ng);
-      g.noalias() = s.G * x_.col(k);
-      g.noalias() += s.H * u_.col(k);
+      auto g = out.segment(o + nu + nxb_, ng);
+      g.noalias() = s.G * X.col(k);
+      g.noalias() += s.H * U.col(k);
     }
   }
   const Index o = static_cast<Index>(d_.N) * m_stage_;
-  v_.segment(o, nxb_) = x_.col(d_.N).head(nxb_);
+  out.segment(o, nxb_) = X.col(d_.N).head(nxb_);
   if (d_.ng_terminal > 0) {
-    v_.segment(o + nxb_, d_.ng_terminal).noalias() = qp.terminal().G * x_.col(d_.N);
+    out.segment(o + nxb_, d_.ng_terminal).noalias() = qp.terminal().G * X.col(d_.N);
   }
 }
+
+void InteriorPointEngine::computeRowValues(const LtvQp& qp) { rowValues(qp, x_, u_, v_); }
 
 void InteriorPointEngine::coldStart(const LtvQp& qp, const QpSettings& settings) {
   x_.setZero();
@@ -396,23 +400,7 @@ void InteriorPointEngine::buildGradient(const LtvQp& qp, bool corrector, double 
 }
 
 void InteriorPointEngine::recoverBoundSteps(const LtvQp& qp) {
-  const int nu = d_.nu, ng = d_.ng;
-  for (int k = 0; k < d_.N; ++k) {
-    const Index o = static_cast<Index>(k) * m_stage_;
-    dv_.segment(o, nu) = step_.du.col(k);
-    dv_.segment(o + nu, nxb_) = step_.dx.col(k).head(nxb_);
-    if (ng > 0) {
-      const LtvQpStage& s = qp.stage(k);
-      auto g = dv_.segment(o + nu + nxb_, ng);
-      g.noalias() = s.G * step_.dx.col(k);
-      g.noalias() += s.H * step_.du.col(k);
-    }
-  }
-  const Index o = static_cast<Index>(d_.N) * m_stage_;
-  dv_.segment(o, nxb_) = step_.dx.col(d_.N).head(nxb_);
-  if (d_.ng_terminal > 0) {
-    dv_.segment(o + nxb_, d_.ng_terminal).noalias() = qp.terminal().G * step_.dx.col(d_.N);
-  }
+  rowValues(qp, step_.dx, step_.du, dv_);
   for (Index i = 0; i < m_total_; ++i) {
     ds_l_[i] = mask_l_[i] * (dv_[i] + rsl_[i]);
     ds_u_[i] = mask_u_[i] * (rsu_[i] - dv_[i]);
@@ -545,7 +533,7 @@ bool InteriorPointEngine::hasActiveRow() const {
 // the iterate untouched when the factorisation fails or a row is violated.
 bool InteriorPointEngine::solveUnconstrained(const LtvQp& qp, const QpSettings& settings,
                                              NewtonStepSolver& backend, QpResult& result) {
-  const int N = d_.N, nu = d_.nu, ng = d_.ng;
+  const int N = d_.N;
   buildHessian(qp, false);
   const Vector& x0 = qp.x0();
   for (int k = 0; k < N; ++k) {
@@ -565,23 +553,7 @@ bool InteriorPointEngine::solveUnconstrained(const LtvQp& qp, const QpSettings& 
   }
   if (!backend.factor(qp, sys_) || !backend.solve(qp, sys_, step_)) return false;
   step_.dx.col(0) = x0;
-  // Row values of the candidate, checked against the bounds.
-  for (int k = 0; k < N; ++k) {
-    const Index o = static_cast<Index>(k) * m_stage_;
-    dv_.segment(o, nu) = step_.du.col(k);
-    dv_.segment(o + nu, nxb_) = step_.dx.col(k).head(nxb_);
-    if (ng > 0) {
-      const LtvQpStage& s = qp.stage(k);
-      auto g = dv_.segment(o + nu + nxb_, ng);
-      g.noalias() = s.G * step_.dx.col(k);
-      g.noalias() += s.H * step_.du.col(k);
-    }
-  }
-  const Index o = static_cast<Index>(N) * m_stage_;
-  dv_.segment(o, nxb_) = step_.dx.col(N).head(nxb_);
-  if (d_.ng_terminal > 0) {
-    dv_.segment(o + nxb_, d_.ng_terminal).noalias() = qp.terminal().G * step_.dx.col(N);
-  }
+  rowValues(qp, step_.dx, step_.du, dv_);  // the candidate's rows, checked against the bounds
   const double tol = settings.tol_primal;
   for (Index i = 0; i < m_total_; ++i) {
     if (!std::isfinite(dv_[i])) return false;

@@ -86,6 +86,17 @@ inline solvers::LtvQp randomQp(const RandomQpOptions& o) {
   return qp;
 }
 
+// Multiplies every bound and row limit by factor (> 1 loosens them: a large factor leaves every
+// row inactive at the optimum).
+inline void scaleBounds(solvers::LtvQp& qp, double factor) {
+  for (int k = 0; k < qp.dims().N; ++k) {
+    solvers::LtvQpStage& s = qp.stage(k);
+    for (Vector* v : {&s.u_lb, &s.u_ub, &s.x_lb, &s.x_ub, &s.d_lo, &s.d_hi}) *v *= factor;
+  }
+  solvers::LtvQpTerminal& t = qp.terminal();
+  for (Vector* v : {&t.x_lb, &t.x_ub, &t.d_lo, &t.d_hi}) *v *= factor;
+}
+
 struct KktError {
   double stationarity = 0.0, primal = 0.0, complementarity = 0.0, sign = 0.0;
 };

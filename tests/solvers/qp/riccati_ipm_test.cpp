@@ -294,18 +294,7 @@ TEST(RiccatiIpm, UnconstrainedCheckReturnsTheSolutionWhenNoRowBinds) {
     o.nu = 3;
     o.seed = 3;
     LtvQp qp = randomQp(o);
-    for (int k = 0; k < o.N; ++k) {
-      qp.stage(k).u_lb *= 1e3;
-      qp.stage(k).u_ub *= 1e3;
-      qp.stage(k).x_lb *= 1e3;
-      qp.stage(k).x_ub *= 1e3;
-      qp.stage(k).d_lo *= 1e3;
-      qp.stage(k).d_hi *= 1e3;
-    }
-    qp.terminal().x_lb *= 1e3;
-    qp.terminal().x_ub *= 1e3;
-    qp.terminal().d_lo *= 1e3;
-    qp.terminal().d_hi *= 1e3;
+    octane::testing::scaleBounds(qp, 1e3);
     QpSettings with;
     with.try_unconstrained = true;
     RiccatiIpmSolver checked(qp.dims(), with), plain(qp.dims());

@@ -57,18 +57,8 @@ TEST(SparseKktIpm, UnconstrainedCheckAgreesWithRiccatiIpm) {
   o.seed = 6;
   o.nu = 3;
   o.ne = 1;
-  o.u_bound = 1e3;
   LtvQp qp = randomQp(o);
-  for (int k = 0; k < o.N; ++k) {
-    qp.stage(k).x_lb *= 1e3;
-    qp.stage(k).x_ub *= 1e3;
-    qp.stage(k).d_lo *= 1e3;
-    qp.stage(k).d_hi *= 1e3;
-  }
-  qp.terminal().x_lb *= 1e3;
-  qp.terminal().x_ub *= 1e3;
-  qp.terminal().d_lo *= 1e3;
-  qp.terminal().d_hi *= 1e3;
+  octane::testing::scaleBounds(qp, 1e3);
   QpSettings settings;
   settings.try_unconstrained = true;
   RiccatiIpmSolver riccati(qp.dims(), settings);

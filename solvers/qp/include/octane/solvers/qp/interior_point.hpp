@@ -68,6 +68,7 @@ class InteriorPointEngine {
   bool setBounds(const LtvQp& qp, QpResult& result);
   void coldStart(const LtvQp& qp, const QpSettings& settings);
   void warmStart(const LtvQp& qp, const QpSettings& settings);
+  void rowValues(const LtvQp& qp, const Matrix& X, const Matrix& U, Vector& out) const;
   void computeRowValues(const LtvQp& qp);
   void computeResiduals(const LtvQp& qp);
   double certificateValue(const LtvQp& qp) const;
