@@ -39,7 +39,7 @@ DEFAULT_WHEEL_LIMIT = 10.0
 # Colours by controller family (the paper draws NMPC in yellow); families are matched on the
 # lower-cased name, the most specific first.
 FAMILY_COLOURS = [
-    ("nmpc", "#E69F00"),
+    ("nmpc", "#F2B701"),
     ("dms", "#D62728"),
     ("oca-box", "#2CA02C"),
     ("oca_box", "#2CA02C"),
@@ -102,7 +102,7 @@ def family_colour(name, others):
 
 def family_rank(name):
     """Plot and legend order: LS, OCA, OCA-box, NMPC, DMS, then anything else."""
-    order = [LS_COLOUR, "#1F77B4", "#2CA02C", "#E69F00", "#D62728"]
+    order = [LS_COLOUR, "#1F77B4", "#2CA02C", "#F2B701", "#D62728"]
     colour = family_colour(name, {})
     return order.index(colour) if colour in order else len(order)
 
