@@ -75,11 +75,19 @@ BENCHMARK(BM_DenseGemm)->Arg(40)->Arg(60);
 
 template <typename Solver>
 void solveBenchmark(benchmark::State& state, bool warm, double tolerance = 1e-9,
-                    bool output_bounds = false) {
+                    bool output_bounds = false, bool loose_bounds = false,
+                    bool try_unconstrained = false) {
   const int N = static_cast<int>(state.range(0));
   LtvQp qp = paperSizedQp(N, output_bounds);
+  if (loose_bounds) {  // inputs bounded 100x wider: no bound is active at the optimum
+    for (int k = 0; k < N; ++k) {
+      qp.stage(k).u_lb *= 100.0;
+      qp.stage(k).u_ub *= 100.0;
+    }
+  }
   QpSettings settings;
   settings.warm_start = warm;
+  settings.try_unconstrained = try_unconstrained;
   settings.tol_stationarity = tolerance;
   settings.tol_primal = tolerance;
   settings.tol_complementarity = tolerance;
@@ -135,6 +143,17 @@ void BM_RiccatiIpmSolveOutputBounds(benchmark::State& state) {
   solveBenchmark<RiccatiIpmSolver>(state, false, 1e-9, true);
 }
 BENCHMARK(BM_RiccatiIpmSolveOutputBounds)->Arg(20)->Unit(benchmark::kMicrosecond);
+
+// Bounds that never bind (the MPC away from its limits), warm at 1e-6 like the qLPV-NMPC: the
+// interior point against QpSettings::try_unconstrained's one factorisation.
+void BM_RiccatiInactiveBoundsIpm(benchmark::State& state) {
+  solveBenchmark<RiccatiIpmSolver>(state, true, 1e-6, false, true, false);
+}
+BENCHMARK(BM_RiccatiInactiveBoundsIpm)->Arg(20)->Unit(benchmark::kMicrosecond);
+void BM_RiccatiInactiveBoundsCheck(benchmark::State& state) {
+  solveBenchmark<RiccatiIpmSolver>(state, true, 1e-6, false, true, true);
+}
+BENCHMARK(BM_RiccatiInactiveBoundsCheck)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 void BM_SparseKktIpmSolve(benchmark::State& state) { solveBenchmark<SparseKktIpmSolver>(state, false); }
 BENCHMARK(BM_SparseKktIpmSolve)->Arg(5)->Arg(20)->Unit(benchmark::kMicrosecond);
