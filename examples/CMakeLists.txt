@@ -27,4 +27,10 @@ if(OCTANE_BUILD_TESTS)
                        example_cartpole_swingup_smoke PROPERTIES TIMEOUT 120 LABELS example)
   add_test(NAME example_rover_dms_smoke COMMAND example_rover_dms --intervals 1 --integrator rk4)
   set_tests_properties(example_rover_dms_smoke PROPERTIES TIMEOUT 120 LABELS example)
+  # A missing --start-state file is a clear error, not a crash.
+  add_test(NAME example_rover_dms_bad_start_state
+           COMMAND example_rover_dms --intervals 1 --integrator rk4 --start-time 1
+                   --start-state no_such_run/trajectory.csv)
+  set_tests_properties(example_rover_dms_bad_start_state PROPERTIES TIMEOUT 60 LABELS example
+                       PASS_REGULAR_EXPRESSION "--start-state: cannot open 'no_such_run/trajectory.csv'")
 endif()

@@ -8,10 +8,15 @@
 //   rover_dms [--intervals 10,20] [--integrator both|cvodes|rk4] [--rk4-substeps 2]
 //             [--rtol 1e-8] [--tolerance 1e-8] [--hessian fd|gn|lbfgs] [--closed-loop 0]
 //             [--closed-loop-horizon 10]   (the closed loop uses CVODES unless --integrator rk4)
+//             [--start-time 0] [--start-state RUN/trajectory.csv]
+// The open-loop solves start at --start-time from the reference there, or from the state that a
+// run's trajectory.csv (octane run's output) records at that time.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -34,23 +39,62 @@ using octane::Vector;
 namespace of = octane::formulations;
 using octane::models::multibody::RoverSystem;
 
-// The OCA-box allocation run over the horizon from x0 on the plant: its inputs (20 x N).
+// The 40 states that a run's trajectory.csv (columns t, then the states) records at the row whose
+// t is nearest to `time`.
+Vector stateFromTrajectory(const std::string& path, double time) {
+  std::ifstream in(path);
+  if (!in) throw octane::Error("--start-state: cannot open '" + path + "'");
+  std::string line;
+  std::getline(in, line);  // header
+  Vector best(40);
+  double best_gap = -1.0;
+  int row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    std::stringstream ss(line);
+    std::string cell;
+    std::vector<double> v;
+    while (v.size() < 41 && std::getline(ss, cell, ',')) {
+      try {
+        v.push_back(std::stod(cell));
+      } catch (const std::exception&) {
+        throw octane::Error("--start-state: '" + path + "' line " + std::to_string(row) +
+                            ": expected numbers in the time and state columns, got '" + cell + "'");
+      }
+    }
+    if (v.size() < 41) {
+      throw octane::Error("--start-state: '" + path + "' line " + std::to_string(row) +
+                          ": expected t and 40 states");
+    }
+    const double gap = std::abs(v[0] - time);
+    if (best_gap < 0.0 || gap < best_gap) {
+      best_gap = gap;
+      for (int i = 0; i < 40; ++i) best[i] = v[static_cast<std::size_t>(i) + 1];
+    }
+  }
+  if (best_gap < 0.0 || best_gap > 1e-6) {
+    throw octane::Error("--start-state: '" + path + "' has no row at t = " + std::to_string(time));
+  }
+  return best;
+}
+
+// The OCA-box allocation run over the horizon from x0 at t0 on the plant: its inputs (20 x N).
 Matrix ocaBoxInputs(const RoverSystem& model, const of::RoverReference& reference, const Vector& x0,
-                    int N, double dt) {
+                    int N, double dt, double t0) {
   of::RoverAllocationSettings s;
   s.allocator = of::RoverAllocator::OcaBox;
   of::RoverAllocationController oca("OCA-box", model, reference.load(), s);
   octane::experiments::SimulatedPlant plant(model);
   Vector x = x0;
-  oca.reset(0.0, x);
-  plant.reset(0.0, x);
+  oca.reset(t0, x);
+  plant.reset(t0, x);
   Matrix U(20, N);
   octane::ControllerStats stats;
   for (int k = 0; k < N; ++k) {
     Vector u(20);
-    oca.computeInput(k * dt, x, reference, u, stats);
+    oca.computeInput(t0 + k * dt, x, reference, u, stats);
     U.col(k) = u;
-    plant.step(k * dt, dt, x, u);
+    plant.step(t0 + k * dt, dt, x, u);
   }
   return U;
 }
@@ -105,7 +149,7 @@ int main(int argc, char** argv) {
   double tolerance = 1e-8;
   double closed_loop = 0.0;
   int closed_loop_horizon = 10;
-  std::string hessian = "fd";
+  std::string hessian = "gn";
   bool open_loop = true;
   app.add_option("--intervals", intervals, "horizons N (dt = 0.01 s each)")->delimiter(',');
   app.add_option("--integrator", integrator, "both, cvodes or rk4")
@@ -123,13 +167,28 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--closed-loop-horizon", closed_loop_horizon, "closed-loop N")
       ->check(CLI::PositiveNumber);
+  double start_time = 0.0;
+  std::string start_state;
+  app.add_option("--start-time", start_time, "open loop: start time in the scenario [s]")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--start-state", start_state,
+                 "open loop: a run's trajectory.csv; its state at --start-time is the initial state "
+                 "(default: the reference there)");
   CLI11_PARSE(app, argc, argv);
   try {
     const RoverSystem model;
     const of::RoverReference reference(model);
     Vector x0(40), u_ref(20);
-    reference.evaluate(0.0, x0, u_ref);
-    std::printf("rover DMS: initial state = reference at t = 0 (nominal, at rest); dt = 0.01 s; "
+    reference.evaluate(start_time, x0, u_ref);
+    if (!start_state.empty()) {
+      x0 = stateFromTrajectory(start_state, start_time);
+      std::printf("rover DMS: open loop from the state of %s at t = %g s\n", start_state.c_str(),
+                  start_time);
+    } else {
+      std::printf("rover DMS: open loop from the reference at t = %g s%s\n", start_time,
+                  start_time == 0.0 ? " (nominal, at rest)" : "");
+    }
+    std::printf("dt = 0.01 s; "
                 "Ipopt %s Hessian, tol %.0e\n",
                 hessian == "fd" ? "finite-difference" : hessian == "gn" ? "Gauss-Newton" : "limited-memory",
                 tolerance);
@@ -141,10 +200,10 @@ int main(int argc, char** argv) {
       const auto cost = of::RoverDmsCostSettings::fromQlpv(qlpv_settings);
       auto ocp = of::makeRoverDmsProblem(model, cost);
       Matrix Y(40, N + 1);
-      for (int k = 0; k <= N; ++k) reference.evaluate(k * cost.dt, Y.col(k), u_ref);
+      for (int k = 0; k <= N; ++k) reference.evaluate(start_time + k * cost.dt, Y.col(k), u_ref);
       ocp->setStateReference(Y);
 
-      const Matrix U_oca = ocaBoxInputs(model, reference, x0, N, cost.dt);
+      const Matrix U_oca = ocaBoxInputs(model, reference, x0, N, cost.dt, start_time);
       std::printf("N = %d (the qLPV-NMPC's defaults: K = %.0e positions, %.0e velocities; H = "
                   "diag(%g...); terminal_scale %g)\n",
                   N, cost.tracking.joint_position, cost.tracking.joint_velocity,
@@ -200,11 +259,11 @@ int main(int argc, char** argv) {
 
       // The qLPV-NMPC's first-sample plan, replayed on the nonlinear model.
       of::RoverQlpvMpcController qlpv("NMPC", model, reference, qlpv_settings);
-      qlpv.reset(0.0, x0);
+      qlpv.reset(start_time, x0);
       Vector u(20);
       octane::ControllerStats stats;
       const auto t0 = std::chrono::steady_clock::now();
-      qlpv.computeInput(0.0, x0, reference, u, stats);
+      qlpv.computeInput(start_time, x0, reference, u, stats);
       const double t_qlpv = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const Matrix U_qlpv = qlpv.predictedInputs();
       of::MultipleShootingNlp eval(*ocp, integrator == "rk4" ? rk : cv);
