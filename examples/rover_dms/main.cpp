@@ -99,6 +99,12 @@ Matrix ocaBoxInputs(const RoverSystem& model, const of::RoverReference& referenc
   return U;
 }
 
+// --hessian: lbfgs = Ipopt's limited memory, fd = with the constraints' curvature, gn = without.
+void setHessian(of::MultipleShootingSettings& s, const std::string& hessian) {
+  s.finite_difference_hessian = hessian != "lbfgs";
+  s.constraint_curvature = hessian == "fd";
+}
+
 // The DMS objective of inputs U: the trajectory simulated by the NLP's own integrator from x0.
 double costOfInputs(of::MultipleShootingNlp& nlp, const Matrix& U) {
   nlp.setInitialGuessBySimulation(U);
@@ -214,13 +220,11 @@ int main(int argc, char** argv) {
       cv.integrator = of::ShootingIntegrator::Cvodes;
       cv.cvodes.rtol = rtol;
       cv.cvodes.atol = rtol / 100.0;
-      cv.finite_difference_hessian = hessian != "lbfgs";
-      cv.constraint_curvature = hessian == "fd";
+      setHessian(cv, hessian);
       of::MultipleShootingSettings rk;
       rk.integrator = of::ShootingIntegrator::Rk4;
       rk.substeps = substeps;
-      rk.finite_difference_hessian = hessian != "lbfgs";
-      rk.constraint_curvature = hessian == "fd";
+      setHessian(rk, hessian);
       Matrix U_opt;
       if (integrator != "rk4") {
         const Solve s = solveOpenLoop(*ocp, cv, x0, U_oca, tolerance, "CVODES (BDF)", &j_oca);
@@ -281,8 +285,7 @@ int main(int argc, char** argv) {
       s.mpc.shooting.cvodes.rtol = rtol;
       s.mpc.shooting.cvodes.atol = rtol / 100.0;
       s.mpc.tolerance = tolerance;
-      s.mpc.shooting.finite_difference_hessian = hessian != "lbfgs";
-      s.mpc.shooting.constraint_curvature = hessian == "fd";
+      setHessian(s.mpc.shooting, hessian);
       if (integrator == "rk4") {
         s.mpc.shooting.integrator = of::ShootingIntegrator::Rk4;
         s.mpc.shooting.substeps = substeps;

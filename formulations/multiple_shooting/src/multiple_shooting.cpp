@@ -527,6 +527,10 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
   const auto t0 = Clock::now();
   const bool free = settings_.free_final_time;
   const bool curvature = settings_.constraint_curvature;
+  // Gauss-Newton: no term of a constraint is differentiated, and the interval maps add nothing
+  // (the T row included).
+  const std::size_t curved_terms = curvature ? path_terms_.size() : 0;
+  if (!curvature) H_block_.setZero();
   const int nw = nx_ + np_;
   double tt = 0.0;  // (T, T) entry, summed over intervals
   int pos = 0;
@@ -559,9 +563,8 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
     B.bottomLeftCorner(nu_, nx_) = sigma * stage_data_->lux;
     B.topRightCorner(nx_, nu_) = sigma * stage_data_->lux.transpose();
     // Nonlinear path constraints.
-    for (std::size_t c = 0; c < path_terms_.size(); ++c) {
+    for (std::size_t c = 0; c < curved_terms; ++c) {
       const PathTerm& t = path_terms_[c];
-      if (!curvature) break;
       if (t.terminal || t.term->kind() != ConstraintKind::Nonlinear) continue;
       const VectorCRef mu = lambda.segment(k * node_rows_ + t.row, t.term->ng());
       differentiate([&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { termAdjoint(c, w, m, G); },
@@ -576,8 +579,6 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
       differentiate([&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { intervalAdjoint(w, m, G); },
                     nw, w0, mu_work_, H_block_);
       B += H_block_.topLeftCorner(node_vars_, node_vars_);
-    } else {
-      H_block_.setZero();  // Gauss-Newton: no curvature of the interval map (nor of T)
     }
     for (int j = 0; j < node_vars_; ++j) {
       for (int i = j; i < node_vars_; ++i) v[pos++] = B(i, j);
@@ -591,9 +592,8 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
                                 zero_u_, *terminal_data_);
   Matrix& BN = H_final_;
   BN = sigma * terminal_data_->lxx;
-  for (std::size_t c = 0; c < path_terms_.size(); ++c) {
+  for (std::size_t c = 0; c < curved_terms; ++c) {
     const PathTerm& t = path_terms_[c];
-    if (!curvature) break;
     if (!t.terminal || t.term->kind() != ConstraintKind::Nonlinear) continue;
     const VectorCRef mu = lambda.segment(t.row, t.term->ng());
     w0.head(nx_) = z.segment(stateIndex(N_), nx_);

@@ -579,8 +579,7 @@ bool InteriorPointEngine::solveUnconstrained(const LtvQp& qp, const QpSettings& 
   result.stationarity_residual = m.stationarity;
   result.primal_residual = m.primal;
   result.duality_gap = m.gap;
-  return m.stationarity <= settings.tol_stationarity * m.stationarity_scale &&
-         m.primal <= settings.tol_primal;
+  return m.converged(settings);  // the bound multipliers are zero: complementarity holds
 }
 
 void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
@@ -628,8 +627,7 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
       result.status = SolveStatus::NumericalError;
       break;
     }
-    if (stat <= settings.tol_stationarity * meas.stationarity_scale &&
-        prim <= settings.tol_primal && meas.worst_pair <= settings.tol_complementarity) {
+    if (meas.converged(settings)) {
       result.status = SolveStatus::Success;
       break;
     }

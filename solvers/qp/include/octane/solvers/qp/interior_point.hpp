@@ -77,6 +77,11 @@ class InteriorPointEngine {
                           QpResult& result);
   struct Measures {
     double stationarity, primal, gap, worst_pair, stationarity_scale;
+    /// All three tolerances of settings are met.
+    bool converged(const QpSettings& settings) const {
+      return stationarity <= settings.tol_stationarity * stationarity_scale &&
+             primal <= settings.tol_primal && worst_pair <= settings.tol_complementarity;
+    }
   };
   Measures measure() const;
   bool hasActiveRow() const;
