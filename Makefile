@@ -8,7 +8,7 @@ BUILD_TYPE ?= Release
 JOBS       ?= $(shell nproc)
 CMAKE_ARGS ?=
 RESULTS    ?= results
-# The paper's comparison: system.md's scenario and its heavy-load variant (docs/paper.md).
+# The paper's comparison: docs/system.md's scenario and its heavy-load variant (docs/paper.md).
 PAPER_CONFIGS ?= experiments/configs/paper.toml experiments/configs/heavy_load.toml \
                  experiments/configs/paper_horizons.toml
 # WITH_DMS=1 adds the DMS-Ipopt "exact NMPC" closed loop (about 30 min; docs/dms_rover.md).

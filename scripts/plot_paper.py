@@ -386,7 +386,7 @@ def main(argv=None):
     parser.add_argument("results", help="experiment results folder (holding <run>/trajectory.csv)")
     parser.add_argument("output", help="folder for the PNG files (created)")
     parser.add_argument("--joint-limits", type=float, nargs=7, default=DEFAULT_JOINT_LIMITS,
-                        metavar="N_M", help="joint torque limits 1..7 (default: system.md)")
+                        metavar="N_M", help="joint torque limits 1..7 (default: docs/system.md)")
     parser.add_argument("--wheel-limit", type=float, default=DEFAULT_WHEEL_LIMIT, metavar="N_M",
                         help="wheel torque limit (default: 10)")
     args = parser.parse_args(argv)

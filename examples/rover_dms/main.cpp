@@ -1,5 +1,5 @@
 // Direct multiple shooting (DMS-Ipopt) on the paper's rover system (docs/dms_rover.md): the
-// qLPV-NMPC's cost (system.md eq 33) solved open loop at the reference's initial state (the
+// qLPV-NMPC's cost (docs/system.md eq 33) solved open loop at the reference's initial state (the
 // nominal grasp configuration at rest, t = 0) for each horizon, by CVODES with forward
 // sensitivities and by RK4 as a cross-check; then the same cost evaluated on the OCA-box
 // allocation's and the qLPV-NMPC's first-sample plans, simulated on the nonlinear model; then,

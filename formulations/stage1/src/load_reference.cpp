@@ -58,9 +58,9 @@ void LoadReference::evaluate(double t, RigidMotion& out) const {
 }
 
 Pose paperGrasp(Arm arm) {
-  // system.md's printed G_L rotation [x: +z_load, y: -x_load, z: +y_load] has determinant -1; like
+  // docs/system.md's printed G_L rotation [x: +z_load, y: -x_load, z: +y_load] has determinant -1; like
   // the multibody model (docs/multibody.md, decisions) we use the seed theta0's end-effector
-  // orientation in the load frame, which reproduces every nominal number of system.md.
+  // orientation in the load frame, which reproduces every nominal number of docs/system.md.
   Pose left;
   left.R = rotationExp(Vector3(-0.261916, 0.013176, 1.400693));
   left.p = Vector3(0.0, -0.5, 0.0);

@@ -26,10 +26,10 @@ RoverSystemParameters::RoverSystemParameters() {
   links = {LinkBox{1.0, 0.1, 0.1, 0.1}, LinkBox{1.0, 0.1, 0.1, 0.1}, LinkBox{3.0, 1.0, 0.1, 0.1},
            LinkBox{5.0, 1.0, 0.1, 0.1}, LinkBox{3.0, 0.1, 0.1, 0.1}, LinkBox{1.0, 0.1, 0.1, 0.1},
            LinkBox{3.0, 1.0, 0.1, 0.1}};
-  // G_L at (0, -0.5, 0) in the load frame. system.md's printed rotation [x: +z_load, y: -x_load,
+  // G_L at (0, -0.5, 0) in the load frame. docs/system.md's printed rotation [x: +z_load, y: -x_load,
   // z: +y_load] has determinant -1 (not a rotation), and no right-handed reading of it has a
   // grasp-IK solution near the seed theta0. The seed reaches the grasp point exactly, and every
-  // nominal number system.md prints (smallest singular value 0.45, condition 6.3, holding
+  // nominal number docs/system.md prints (smallest singular value 0.45, condition 6.3, holding
   // torques) is that of the seed; so the grasp orientation is the seed's end-effector orientation,
   // given here as a rotation vector (docs/multibody.md, decisions).
   const Eigen::Vector3d grasp_rotation_vector(-0.261916, 0.013176, 1.400693);

@@ -61,7 +61,7 @@ TEST(PaperScenario, OcaVariantsTrackAndLowerTheJointTorques) {
   for (const auto& [name, r] : m) {
     EXPECT_EQ(r.at("limit_violations.joint"), 0.0) << name;
     EXPECT_EQ(r.at("limit_violations.wheel"), 0.0) << name;
-    EXPECT_LT(r.at("closure_residual_peak"), 1e-8) << name;  // system.md: drift below 1e-8
+    EXPECT_LT(r.at("closure_residual_peak"), 1e-8) << name;  // docs/system.md: drift below 1e-8
   }
   const auto& ls = m.at("LS");
   const auto& oca = m.at("OCA");

@@ -31,7 +31,7 @@ const mb::RoverSystem& paperSystem() {
 }
 
 // Random states around the nominal one (q perturbed by ~0.1, qdot by ~0.5) and random inputs of
-// the size of the holding torques (system.md: up to ~225 N m at the shoulder).
+// the size of the holding torques (docs/system.md: up to ~225 N m at the shoulder).
 struct Sampler {
   explicit Sampler(unsigned seed) : rng(seed) {}
   Vector state() {

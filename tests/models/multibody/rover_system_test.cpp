@@ -1,4 +1,4 @@
-// The closed-chain rover system: nominal configuration (system.md's printed numbers), the KKT
+// The closed-chain rover system: nominal configuration (docs/system.md's printed numbers), the KKT
 // solve (load Newton-Euler, robot equations, inverse dynamics), free runs (constraint drift,
 // energy), derivatives (finite differences; autodiff against double), no allocation, bad input.
 
@@ -124,7 +124,7 @@ TEST(RoverSystem, NominalConfigurationMatchesSystemMd) {
   Vector pos(6), vel(6), acc(6);
   sys.constraintResiduals(y, Vector::Zero(20), *d, pos, vel, acc);
   EXPECT_LT(pos.norm(), 1e-11);
-  // The load sits where system.md puts it.
+  // The load sits where docs/system.md puts it.
   EXPECT_LT((d->terms.load_pose.p - Eigen::Vector3d(0, 0, 1.2)).norm(), 1e-11);
   EXPECT_LT((d->terms.load_pose.R - Eigen::Matrix3d::Identity()).norm(), 1e-11);
   // The same angles serve both arms (the set-up is symmetric under a half turn).
@@ -134,7 +134,7 @@ TEST(RoverSystem, NominalConfigurationMatchesSystemMd) {
   const double smin = svd.singularValues()(5);
   EXPECT_NEAR(smin, 0.45, 0.01);
   EXPECT_NEAR(svd.singularValues()(0) / smin, 6.3, 0.1);
-  // Holding torques, rounded to 1 N m in system.md.
+  // Holding torques, rounded to 1 N m in docs/system.md.
   Eigen::Matrix<double, 7, 1> own, with_load, expect_own, expect_load;
   expect_own << 0, 8, -151, -52, -6, 3, 0;
   expect_load << 0, 17, -225, -89, -18, 11, 0;

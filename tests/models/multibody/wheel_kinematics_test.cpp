@@ -1,4 +1,4 @@
-// Mecanum wheel kinematics (system.md section 1 and erratum 1) and the wheels' spin inertia,
+// Mecanum wheel kinematics (docs/system.md section 1 and erratum 1) and the wheels' spin inertia,
 // which has no MuJoCo twin: checked against its closed form and against the wheels' energy.
 
 #include <gtest/gtest.h>

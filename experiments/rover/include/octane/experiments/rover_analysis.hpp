@@ -3,7 +3,7 @@
 /// The paper's domain signals and metrics of one closed-loop run of the rover system
 /// (models::multibody::RoverSystem, docs/experiments.md "Rover analysis"): contact wrenches and
 /// their internal (squeeze) part, wheel torques and angles, rover wrench and joint-torque norms,
-/// load pose tracking error and loop-closure drift, and the metrics of system.md section 5.
+/// load pose tracking error and loop-closure drift, and the metrics of docs/system.md section 5.
 /// Post-processing: these functions allocate and are not meant for the control loop.
 /// @code
 ///   const RunRecord& run = runner.run();
@@ -101,7 +101,7 @@ struct RoverLimits {
   void validate() const;
 };
 
-/// The metrics of system.md section 5 for one rover run, as named values in a stable order
+/// The metrics of docs/system.md section 5 for one rover run, as named values in a stable order
 /// (append them to RunMetrics::extra). RMS and peak (max |.|) are over the N steps k = 0..N-1
 /// for input-dependent signals and over the N+1 samples for state-dependent ones (load error,
 /// closure residual). Keys, A in {L, R}, j = 1..7, w = 1..4:

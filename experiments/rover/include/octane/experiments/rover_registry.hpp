@@ -30,7 +30,7 @@
 /// @endcode
 ///
 /// Runs on "rover_system" are analysed by computeRoverSignals/roverMetrics (rover_analysis.hpp):
-/// each run folder gets signals.csv and the metrics of system.md section 5 join the table's
+/// each run folder gets signals.csv and the metrics of docs/system.md section 5 join the table's
 /// columns. The model's actuator saturation (for [plant] saturate_inputs) clips each joint torque
 /// to its limit and scales each rover wrench so that its largest minimum-norm wheel torque meets
 /// the wheel limit.

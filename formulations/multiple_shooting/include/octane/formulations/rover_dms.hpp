@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Direct multiple shooting on the paper's rover system (system.md section 4, "DMS-Ipopt"; see
+/// Direct multiple shooting on the paper's rover system (docs/system.md section 4, "DMS-Ipopt"; see
 /// docs/dms_rover.md): the continuous problem of eq 33 with the same cost and limits as the
 /// qLPV-NMPC (RoverQlpvMpcController), transcribed by MultipleShootingNlp and solved by Ipopt.
 ///

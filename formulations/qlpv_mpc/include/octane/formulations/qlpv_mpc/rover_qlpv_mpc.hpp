@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The paper's qLPV-NMPC on the rover system (system.md section 4, eqs 33-35; docs/qlpv_mpc.md).
+/// The paper's qLPV-NMPC on the rover system (docs/system.md section 4, eqs 33-35; docs/qlpv_mpc.md).
 ///
 /// Per sample, with y the 40 states, u = (M_L, tau_L, M_R, tau_R) the 20 inputs and Q the 12
 /// contact wrenches, the controller solves

@@ -14,7 +14,7 @@
 
 namespace octane::formulations {
 
-/// Settings of ImpedanceLaw; defaults are system.md's (M = I, B = 20 I, K = 100 I).
+/// Settings of ImpedanceLaw; defaults are docs/system.md's (M = I, B = 20 I, K = 100 I).
 struct ImpedanceSettings {
   Matrix6 M = Matrix6::Identity();
   Matrix6 B = 20.0 * Matrix6::Identity();

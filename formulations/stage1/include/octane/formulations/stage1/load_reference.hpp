@@ -11,7 +11,7 @@
 
 namespace octane::formulations {
 
-/// Settings of LoadReference; defaults are system.md's.
+/// Settings of LoadReference; defaults are docs/system.md's.
 struct LoadReferenceSettings {
   /// Nominal load pose: CoM at (0, 0, 1.2), axes aligned with the world.
   Pose nominal{Matrix3::Identity(), Vector3(0.0, 0.0, 1.2)};
@@ -45,7 +45,7 @@ enum class Arm { Left, Right };
 
 /// Grasp frame of arm L or R in the load frame, the defaults of the multibody model
 /// (models::RoverSystemParameters): G_L at (0, -0.5, 0) with rotation vector
-/// (-0.261916, 0.013176, 1.400693) (system.md's printed rotation is not right-handed; see
+/// (-0.261916, 0.013176, 1.400693) (docs/system.md's printed rotation is not right-handed; see
 /// docs/multibody.md), G_R = Rot_z(180 deg) G_L. A controller should take the grasps from the
 /// model's parameters; this is the same default for model-free use and tests.
 Pose paperGrasp(Arm arm);

@@ -24,7 +24,7 @@ namespace octane::formulations {
 
 /// Settings of WeightedPseudoInverseIk.
 struct WeightedIkSettings {
-  /// n x n symmetric positive definite weight; empty means the identity (system.md's default).
+  /// n x n symmetric positive definite weight; empty means the identity (docs/system.md's default).
   Matrix W;
   double null_space_gain = 5.0;    ///< k_N, 1/s (>= 0)
   bool null_space_damping = true;  ///< false: the paper's literal eq 22

@@ -139,7 +139,7 @@ class LeastSquaresAllocation {
 enum class RoverAllocator { LeastSquares, Oca, OcaBox };
 std::string_view toString(RoverAllocator allocator);
 
-/// Weights of H = diag(...) over S (system.md leaves them open; the defaults give H = I, the
+/// Weights of H = diag(...) over S (docs/system.md leaves them open; the defaults give H = I, the
 /// paper's plain minimum norm). Each entry applies to every component of its kind.
 struct RoverAllocationWeights {
   double contact_moment = 1.0;  ///< N_L, N_R (per (N m)^2)

@@ -27,7 +27,7 @@ namespace octane::formulations {
 /// The grasp frame of arm i (0 = L, 1 = R) of a rover system, as a stage-1 pose.
 Pose roverGrasp(const models::multibody::RoverSystem& model, int arm);
 
-/// Settings of RoverStage1 (defaults: system.md section 3).
+/// Settings of RoverStage1 (defaults: docs/system.md section 3).
 struct RoverStage1Settings {
   ImpedanceSettings impedance;  ///< eq 18 per end-effector (M = I, B = 20 I, K = 100 I, feed-forward)
   WeightedIkSettings ik;        ///< eqs 21-23 per rover-arm (W = I over 10 rates, k_N = 5)
@@ -74,7 +74,7 @@ class RoverStage1 {
 
 /// Settings of RoverReference.
 struct RoverReferenceSettings {
-  LoadReferenceSettings load;  ///< the load's motion (system.md section 3)
+  LoadReferenceSettings load;  ///< the load's motion (docs/system.md section 3)
   /// IK weight over the 10 rates of a rover-arm (empty: identity), as in RoverStage1Settings.
   Matrix W;
   double step = 1e-3;        ///< s, RK4 step of the reference integration (> 0)

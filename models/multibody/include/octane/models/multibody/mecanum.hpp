@@ -5,7 +5,7 @@
 /// Body twist of the base nu = (v_x, v_y, w) in the base frame. Wheel j at (x_j, y_j) with roller
 /// axis at angle beta_j to the base x axis (its rolling direction) does not slip along the roller
 /// axis: s * w_j = v_x + tan(beta_j) v_y + (tan(beta_j) x_j - y_j) w, i.e. wheel rates = W nu / s.
-/// With system.md's wheels this is eqs 4-7 of the paper.
+/// With docs/system.md's wheels this is eqs 4-7 of the paper.
 
 #include <array>
 #include <vector>

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The exact quasi-LPV realisation of the rover system (docs/qlpv.md, system.md section 4):
+/// The exact quasi-LPV realisation of the rover system (docs/qlpv.md, docs/system.md section 4):
 ///
 ///   ydot = A(rho) y + B(rho) u + d(rho),   z = C(rho) y + D(rho) u + z0(rho),
 ///

@@ -24,7 +24,7 @@
 
 namespace octane::models::multibody {
 
-/// Every number of the system in one place (defaults: system.md). Angles in degrees where the
+/// Every number of the system in one place (defaults: docs/system.md). Angles in degrees where the
 /// name says _deg. Override from a config file with set(key, value), then call validate().
 struct RoverSystemParameters {
   RoverSystemParameters();
