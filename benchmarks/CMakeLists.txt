@@ -32,9 +32,9 @@ octane_add_benchmark(rover_qlpv_benchmark SOURCES rover_qlpv_benchmark.cpp
 # One two-stage control step on the rover system (stage 1 + LS/OCA/OCA-box, model terms
 # included) vs the model terms alone (formulations/two_stage, docs/two_stage.md).
 octane_add_benchmark(two_stage_benchmark SOURCES two_stage_benchmark.cpp
-  LIBS octane_formulations SMOKE_FILTER "BM_OcaStep$")
+  LIBS octane_experiments SMOKE_FILTER "BM_OcaStep$")
 
 # One qLPV-NMPC control step on the rover system at N = 20, converged and RTI, in closed loop on
 # the paper scenario, vs the OCA-box step (formulations/qlpv_mpc, docs/qlpv_mpc.md).
 octane_add_benchmark(qlpv_mpc_benchmark SOURCES qlpv_mpc_benchmark.cpp
-  LIBS octane_formulations SMOKE_FILTER "BM_NmpcStep/5/1/")
+  LIBS octane_experiments SMOKE_FILTER "BM_NmpcStep/5/1/")

@@ -17,9 +17,9 @@
 #include <memory>
 #include <vector>
 
-#include "octane/formulations/qlpv_mpc/rover_qlpv_mpc.hpp"
+#include "octane/experiments/rover_qlpv_mpc.hpp"
 
-namespace f = octane::formulations;
+namespace f = octane::experiments;
 namespace mb = octane::models::multibody;
 using octane::ControllerStats;
 using octane::Vector;

@@ -9,13 +9,13 @@
 #include <random>
 #include <vector>
 
-#include "octane/formulations/two_stage/rover_allocation.hpp"
-#include "octane/formulations/two_stage/rover_stage1.hpp"
+#include "octane/experiments/rover_allocation.hpp"
+#include "octane/experiments/rover_stage1.hpp"
 
 namespace {
 
 using octane::Vector;
-namespace of = octane::formulations;
+namespace of = octane::experiments;
 using octane::models::multibody::RoverSystem;
 
 const RoverSystem& model() {

@@ -11,6 +11,7 @@ octane_add_library(core SOURCES
   src/nlp.cpp
   src/ode.cpp
   src/problem.cpp
+  src/qlpv.cpp
   src/reference.cpp
   src/rk4.cpp
 )

@@ -46,4 +46,14 @@ void Controller::computeInput(double t, const VectorCRef& x, const ReferenceTraj
   }
 }
 
+namespace {
+const Controller& requireInner(const std::unique_ptr<Controller>& inner) {
+  if (!inner) throw Error("OwningController: expected a controller, got none");
+  return *inner;
+}
+}  // namespace
+
+OwningController::OwningController(Tag, std::unique_ptr<Controller> inner)
+    : Controller(requireInner(inner).name(), inner->nx(), inner->nu()), inner_(std::move(inner)) {}
+
 }  // namespace octane

@@ -167,6 +167,20 @@ void CostSum::add(std::unique_ptr<CostTerm> term, double weight) {
   terms_.push_back({std::move(term), weight});
 }
 
+bool CostSum::isQuadratic() const {
+  for (const auto& e : terms_) {
+    if (!e.term->isQuadratic()) return false;
+  }
+  return true;
+}
+
+bool CostSum::exactHessian() const {
+  for (const auto& e : terms_) {
+    if (!e.term->exactHessian()) return false;
+  }
+  return true;
+}
+
 bool CostSum::dependsOnInput() const {
   for (const auto& e : terms_) {
     if (e.term->dependsOnInput()) return true;
@@ -217,6 +231,70 @@ void CostSum::doCalcDiff(const VectorCRef& x, const VectorCRef& u, const VectorC
     d.luu += w * p.luu;
     d.lux += w * p.lux;
   }
+}
+
+ResidualCostData::ResidualCostData(int nx, int nu, int nr)
+    : CostData(nx, nu),
+      r(Vector::Zero(nr)),
+      r_x(Matrix::Zero(nr, nx)),
+      r_u(Matrix::Zero(nr, nu)),
+      Wr(Vector::Zero(nr)),
+      W_rx(Matrix::Zero(nr, nx)),
+      W_ru(Matrix::Zero(nr, nu)) {}
+
+ResidualCost::ResidualCost(std::string name, int nx, int nu, const MatrixCRef& W)
+    : CostTerm(std::move(name), nx, nu), W_(W) {
+  if (W.rows() < 1) throw Error("cost '" + this->name() + "' weight W: expected at least one row");
+  requireShape("cost '" + this->name() + "' weight W", W, W.rows(), W.rows());
+  requireSymmetricPsd("cost '" + this->name() + "' weight W", W);
+}
+
+std::unique_ptr<CostData> ResidualCost::doMakeWorkspace() const {
+  return std::make_unique<ResidualCostData>(nx(), nu(), nr());
+}
+
+ResidualCostData& ResidualCost::data(CostData& d) const {
+  auto* r = dynamic_cast<ResidualCostData*>(&d);
+  if (r == nullptr || r->r.size() != nr() || r->r_x.cols() != nx() || r->r_u.cols() != nu()) {
+    throw Error("cost '" + name() + "': workspace was not made by this residual term");
+  }
+  return *r;
+}
+
+void ResidualCost::residual(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                            const VectorCRef& u_ref, ResidualCostData& d) const {
+  checkCostArguments(*this, x, u, x_ref, u_ref, d);
+  doResidual(x, u, x_ref, u_ref, data(d));
+}
+
+void ResidualCost::residualDiff(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                                const VectorCRef& u_ref, ResidualCostData& d) const {
+  checkCostArguments(*this, x, u, x_ref, u_ref, d);
+  doResidualDiff(x, u, x_ref, u_ref, data(d));
+}
+
+void ResidualCost::doCalc(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                          const VectorCRef& u_ref, CostData& d) const {
+  ResidualCostData& w = data(d);
+  doResidual(x, u, x_ref, u_ref, w);
+  w.Wr.noalias() = W_ * w.r;
+  d.value = 0.5 * w.r.dot(w.Wr);
+}
+
+void ResidualCost::doCalcDiff(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                              const VectorCRef& u_ref, CostData& d) const {
+  ResidualCostData& w = data(d);
+  doResidualDiff(x, u, x_ref, u_ref, w);
+  w.Wr.noalias() = W_ * w.r;
+  d.value = 0.5 * w.r.dot(w.Wr);
+  d.lx.noalias() = w.r_x.transpose() * w.Wr;
+  d.lu.noalias() = w.r_u.transpose() * w.Wr;
+  // Gauss-Newton: the second derivatives of r (weighted by W r) are left out.
+  w.W_rx.noalias() = W_ * w.r_x;
+  w.W_ru.noalias() = W_ * w.r_u;
+  d.lxx.noalias() = w.r_x.transpose() * w.W_rx;
+  d.luu.noalias() = w.r_u.transpose() * w.W_ru;
+  d.lux.noalias() = w.r_u.transpose() * w.W_rx;
 }
 
 }  // namespace octane

@@ -131,4 +131,11 @@ void Rk4Integrator::integrateWithSensitivities(double t0, double t1, VectorRef x
   S_p = S_.rightCols(np_);
 }
 
+IntegratorFactory rk4Integrator(Rk4Settings settings) {
+  settings.validate();
+  return [settings](OdeSystem& system) -> std::unique_ptr<Integrator> {
+    return std::make_unique<Rk4Integrator>(system, settings);
+  };
+}
+
 }  // namespace octane

@@ -15,6 +15,7 @@
 #include "octane/core/error.hpp"
 #include "octane/experiments/build_info.hpp"
 #include "octane/experiments/experiment.hpp"
+#include "octane/experiments/rover_registry.hpp"
 
 namespace {
 
@@ -81,7 +82,9 @@ std::string versionText() {
 
 int runCommand(const std::string& config, const std::string& output, bool quiet) {
   namespace ex = octane::experiments;
-  ex::Experiment experiment = ex::loadExperiment(config);
+  ex::ExperimentRegistry registry = ex::ExperimentRegistry::withBuiltins();
+  ex::addRoverTypes(registry);
+  ex::Experiment experiment = ex::loadExperiment(config, registry);
   const std::filesystem::path root = output.empty() ? experiment.settings.output : output;
   if (!quiet) {
     std::cerr << "octane: running '" << experiment.settings.name << "' ("

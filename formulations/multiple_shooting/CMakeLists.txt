@@ -2,5 +2,4 @@
 # nonlinear MPC controller built on it with Ipopt.
 octane_add_sources(octane_formulations SOURCES
   src/multiple_shooting.cpp
-  src/rover_dms.cpp
 )

@@ -7,7 +7,6 @@
 #include "octane/formulations/lqr_controller.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
-#include "octane/experiments/rover_registry.hpp"
 
 namespace octane::experiments {
 
@@ -108,7 +107,6 @@ ExperimentRegistry ExperimentRegistry::withBuiltins() {
   r.addModel("cart_pole", makeCartPole);
   r.addReference("constant", makeConstantReference);
   r.addController("lqr", makeLqr);
-  addRoverTypes(r);
   return r;
 }
 

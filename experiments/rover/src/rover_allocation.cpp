@@ -1,4 +1,4 @@
-#include "octane/formulations/two_stage/rover_allocation.hpp"
+#include "octane/experiments/rover_allocation.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -7,7 +7,9 @@
 
 #include "octane/core/error.hpp"
 
-namespace octane::formulations {
+namespace octane::experiments {
+
+using namespace octane::formulations;  // stage-1 and allocation helpers (se3.hpp, ...)
 
 using models::multibody::RoverSystem;
 using models::multibody::RoverSystemData;
@@ -273,20 +275,7 @@ Matrix32 RoverAllocationWeights::matrix() const {
 void RoverAllocationSettings::validate() const {
   stage1.validate();
   weights.validate();
-  for (std::size_t j = 0; j < joint_torque_limit.size(); ++j) {
-    const double v = joint_torque_limit[j];
-    if (!std::isnan(v) && !(v > 0.0)) {
-      std::ostringstream os;
-      os << "RoverAllocationSettings.joint_torque_limit[" << j << "]: expected a limit > 0, got " << v;
-      throw Error(os.str());
-    }
-  }
-  if (!std::isnan(wheel_torque_limit) && !(wheel_torque_limit > 0.0)) {
-    std::ostringstream os;
-    os << "RoverAllocationSettings.wheel_torque_limit: expected a limit > 0, got "
-       << wheel_torque_limit;
-    throw Error(os.str());
-  }
+  validateRoverLimits("RoverAllocationSettings", joint_torque_limit, wheel_torque_limit);
   qp.validate();
 }
 
@@ -301,13 +290,7 @@ RoverAllocationController::RoverAllocationController(std::string name, const Rov
       equations_(model),
       oca_(settings_.weights.matrix()),
       box_(12, 6, 22, settings_.qp) {
-  const auto& p = model.parameters();
-  for (std::size_t j = 0; j < 7; ++j) {
-    if (std::isnan(settings_.joint_torque_limit[j])) {
-      settings_.joint_torque_limit[j] = p.joint_torque_limit[j];
-    }
-  }
-  if (std::isnan(settings_.wheel_torque_limit)) settings_.wheel_torque_limit = p.wheel_torque_limit;
+  resolveRoverLimits(model.parameters(), settings_.joint_torque_limit, settings_.wheel_torque_limit);
   // Minimum-norm wheel torques are linear in the rover wrench (both rovers have the same wheels).
   const auto& map = model.arm(0).drive().torqueMap();
   if (map.rows() != 4) {
@@ -442,4 +425,4 @@ void RoverAllocationController::doComputeInput(double t, const VectorCRef& x,
   stats.timing.solver = seconds(t2, t3);
 }
 
-}  // namespace octane::formulations
+}  // namespace octane::experiments

@@ -7,10 +7,10 @@
 
 #include "octane/core/error.hpp"
 #include "octane/experiments/rover_analysis.hpp"
-#include "octane/formulations/qlpv_mpc/rover_qlpv_mpc.hpp"
-#include "octane/formulations/rover_dms.hpp"
-#include "octane/formulations/two_stage/rover_allocation.hpp"
-#include "octane/formulations/two_stage/rover_stage1.hpp"
+#include "octane/experiments/rover_qlpv_mpc.hpp"
+#include "octane/experiments/rover_dms.hpp"
+#include "octane/experiments/rover_allocation.hpp"
+#include "octane/experiments/rover_stage1.hpp"
 #include "octane/models/multibody/rover_system.hpp"
 
 namespace octane::experiments {
@@ -30,9 +30,9 @@ const RoverSystem& roverModel(const ContinuousDynamics& model, const std::string
   return *rover;
 }
 
-const formulations::RoverReference& roverReference(const ReferenceTrajectory& reference,
+const RoverReference& roverReference(const ReferenceTrajectory& reference,
                                                    const std::string& what) {
-  const auto* r = dynamic_cast<const formulations::RoverReference*>(&reference);
+  const auto* r = dynamic_cast<const RoverReference*>(&reference);
   if (r == nullptr) throw Error(what + " needs [reference] type = \"rover_load\"");
   return *r;
 }
@@ -96,7 +96,7 @@ ModelInstance makeRoverSystem(ConfigNode& table) {
 std::unique_ptr<ReferenceTrajectory> makeRoverLoadReference(ConfigNode& table,
                                                             const ContinuousDynamics& model) {
   const RoverSystem& rover = roverModel(model, "reference type \"rover_load\"");
-  formulations::RoverReferenceSettings s;
+  RoverReferenceSettings s;
   constexpr double deg = std::numbers::pi / 180.0;
   const Vector3 translation = s.load.translation;
   s.load.translation = table.vector("translation", 3, translation);
@@ -108,7 +108,7 @@ std::unique_ptr<ReferenceTrajectory> makeRoverLoadReference(ConfigNode& table,
   s.clik_gain = table.nonNegativeNumber("clik_gain", s.clik_gain);
   // The load reference starts at the model's nominal load pose.
   s.load.nominal.p = rover.parameters().load_position;
-  return std::make_unique<formulations::RoverReference>(rover, s);
+  return std::make_unique<RoverReference>(rover, s);
 }
 
 Matrix ikWeight(ConfigNode& ik) {
@@ -120,8 +120,8 @@ Matrix ikWeight(ConfigNode& ik) {
   return w.asDiagonal();
 }
 
-formulations::RoverAllocationWeights readEffortWeights(ConfigNode& table) {
-  formulations::RoverAllocationWeights w;
+RoverAllocationWeights readEffortWeights(ConfigNode& table) {
+  RoverAllocationWeights w;
   ConfigNode weights = table.optionalTable("weights");
   w.contact_moment = weights.positiveNumber("contact_moment", w.contact_moment);
   w.contact_force = weights.positiveNumber("contact_force", w.contact_force);
@@ -138,15 +138,15 @@ formulations::RoverAllocationWeights readEffortWeights(ConfigNode& table) {
 
 // [controllers.impedance] and [controllers.ik]: stage 1 of the two-stage controllers (and of the
 // NMPC's OCA-box fallback).
-formulations::RoverStage1Settings readStage1(ConfigNode& table) {
-  formulations::RoverStage1Settings s;
+RoverStage1Settings readStage1(ConfigNode& table) {
+  RoverStage1Settings s;
   ConfigNode impedance = table.optionalTable("impedance");
   const double inertia = impedance.positiveNumber("inertia", 1.0);
   const double damping = impedance.positiveNumber("damping", 20.0);
   const double stiffness = impedance.positiveNumber("stiffness", 100.0);
-  s.impedance.M = inertia * formulations::Matrix6::Identity();
-  s.impedance.B = damping * formulations::Matrix6::Identity();
-  s.impedance.K = stiffness * formulations::Matrix6::Identity();
+  s.impedance.M = inertia * Matrix6::Identity();
+  s.impedance.B = damping * Matrix6::Identity();
+  s.impedance.K = stiffness * Matrix6::Identity();
   s.impedance.feedforward = impedance.boolean("feedforward", true);
   impedance.finish();
   ConfigNode ik = table.optionalTable("ik");
@@ -176,31 +176,31 @@ void readLimits(ConfigNode& table, const RoverSystem& rover, std::array<double, 
 std::unique_ptr<Controller> makeRoverTwoStage(ConfigNode& table, const ControllerContext& c) {
   const RoverSystem& rover = roverModel(c.model, "controller type \"rover_two_stage\"");
   const auto& reference = roverReference(c.reference, "controller type \"rover_two_stage\"");
-  formulations::RoverAllocationSettings s;
+  RoverAllocationSettings s;
   const std::string allocator = table.choice("allocator", {"ls", "oca", "oca_box"}, "oca");
-  s.allocator = allocator == "ls"    ? formulations::RoverAllocator::LeastSquares
-                : allocator == "oca" ? formulations::RoverAllocator::Oca
-                                     : formulations::RoverAllocator::OcaBox;
+  s.allocator = allocator == "ls"    ? RoverAllocator::LeastSquares
+                : allocator == "oca" ? RoverAllocator::Oca
+                                     : RoverAllocator::OcaBox;
   s.weights = readEffortWeights(table);
   s.stage1 = readStage1(table);
   readLimits(table, rover, s.joint_torque_limit, s.wheel_torque_limit);
-  return std::make_unique<formulations::RoverAllocationController>(c.name, rover, reference.load(), s);
+  return std::make_unique<RoverAllocationController>(c.name, rover, reference.load(), s);
 }
 
 std::unique_ptr<Controller> makeRoverQlpvNmpc(ConfigNode& table, const ControllerContext& c) {
   const RoverSystem& rover = roverModel(c.model, "controller type \"rover_qlpv_nmpc\"");
   const auto& reference = roverReference(c.reference, "controller type \"rover_qlpv_nmpc\"");
-  formulations::RoverQlpvMpcSettings s;
+  RoverQlpvMpcSettings s;
   s.horizon = static_cast<int>(table.positiveInteger("horizon", s.horizon));
   s.dt = table.positiveNumber("dt", c.dt);
   const std::string mode = table.choice("mode", {"converged", "rti"}, "converged");
-  s.mode = mode == "rti" ? formulations::RoverSchedulingMode::RealTimeIteration
-                         : formulations::RoverSchedulingMode::Converged;
+  s.mode = mode == "rti" ? RoverSchedulingMode::RealTimeIteration
+                         : RoverSchedulingMode::Converged;
   s.tolerance = table.positiveNumber("tolerance", s.tolerance);
   s.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.max_iterations));
   const std::string point = table.choice("scheduling", {"midpoint", "start"}, "midpoint");
-  s.scheduling_point = point == "start" ? formulations::RoverSchedulingPoint::Start
-                                        : formulations::RoverSchedulingPoint::Midpoint;
+  s.scheduling_point = point == "start" ? RoverSchedulingPoint::Start
+                                        : RoverSchedulingPoint::Midpoint;
   s.terminal_scale = table.nonNegativeNumber("terminal_scale", s.terminal_scale);
   ConfigNode k = table.optionalTable("weights_K");
   s.tracking.rover_position = k.nonNegativeNumber("rover_position", s.tracking.rover_position);
@@ -220,7 +220,7 @@ std::unique_ptr<Controller> makeRoverQlpvNmpc(ConfigNode& table, const Controlle
   s.qp.try_unconstrained = qp.boolean("try_unconstrained", s.qp.try_unconstrained);
   qp.finish();
   s.fallback_stage1 = readStage1(table);
-  return std::make_unique<formulations::RoverQlpvMpcController>(c.name, rover, reference, s);
+  return std::make_unique<RoverQlpvMpcController>(c.name, rover, reference, s);
 }
 
 // DMS-Ipopt (docs/dms_rover.md): the qLPV-NMPC's cost and limits (same keys as
@@ -228,7 +228,7 @@ std::unique_ptr<Controller> makeRoverQlpvNmpc(ConfigNode& table, const Controlle
 std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerContext& c) {
   const RoverSystem& rover = roverModel(c.model, "controller type \"rover_dms\"");
   (void)roverReference(c.reference, "controller type \"rover_dms\"");
-  formulations::RoverDmsSettings s;
+  RoverDmsSettings s;
   s.cost.horizon = static_cast<int>(table.positiveInteger("horizon", s.cost.horizon));
   s.cost.dt = table.positiveNumber("dt", c.dt);
   s.cost.terminal_scale = table.nonNegativeNumber("terminal_scale", s.cost.terminal_scale);
@@ -240,22 +240,21 @@ std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerCont
   k.finish();
   s.cost.effort = readEffortWeights(table);
   readLimits(table, rover, s.cost.joint_torque_limit, s.cost.wheel_torque_limit);
-  auto& shooting = s.mpc.shooting;
+  auto& shooting = s.shooting;
   const std::string integrator = table.choice("integrator", {"cvodes", "rk4"}, "cvodes");
-  shooting.integrator = integrator == "rk4" ? formulations::ShootingIntegrator::Rk4
-                                            : formulations::ShootingIntegrator::Cvodes;
-  shooting.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", shooting.substeps));
-  shooting.cvodes.rtol = table.positiveNumber("rtol", shooting.cvodes.rtol);
-  shooting.cvodes.atol = table.positiveNumber("atol", shooting.cvodes.atol);
+  s.integrator = integrator == "rk4" ? RoverDmsIntegrator::Rk4 : RoverDmsIntegrator::Cvodes;
+  s.rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", s.rk4.substeps));
+  s.cvodes.rtol = table.positiveNumber("rtol", s.cvodes.rtol);
+  s.cvodes.atol = table.positiveNumber("atol", s.cvodes.atol);
   const std::string hessian =
       table.choice("hessian", {"finite_difference", "gauss_newton", "limited_memory"},
                    shooting.constraint_curvature ? "finite_difference" : "gauss_newton");
   shooting.finite_difference_hessian = hessian != "limited_memory";
   shooting.constraint_curvature = hessian == "finite_difference";
-  s.mpc.tolerance = table.positiveNumber("tolerance", s.mpc.tolerance);
-  s.mpc.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.mpc.max_iterations));
-  s.mpc.warm_start = table.boolean("warm_start", s.mpc.warm_start);
-  return std::make_unique<formulations::RoverDmsController>(c.name, rover, s);
+  s.tolerance = table.positiveNumber("tolerance", s.tolerance);
+  s.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.max_iterations));
+  s.warm_start = table.boolean("warm_start", s.warm_start);
+  return std::make_unique<RoverDmsController>(c.name, rover, s);
 }
 
 Analysis makeRoverAnalysis(const ContinuousDynamics& model, const ReferenceTrajectory& reference) {

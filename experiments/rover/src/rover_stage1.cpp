@@ -1,11 +1,13 @@
-#include "octane/formulations/two_stage/rover_stage1.hpp"
+#include "octane/experiments/rover_stage1.hpp"
 
 #include <cmath>
 #include <sstream>
 
 #include "octane/core/error.hpp"
 
-namespace octane::formulations {
+namespace octane::experiments {
+
+using namespace octane::formulations;  // stage-1 and allocation helpers (se3.hpp, ...)
 
 using models::multibody::RoverSystem;
 using models::multibody::RoverSystemData;
@@ -168,4 +170,4 @@ void RoverReference::evaluate(double t, VectorRef x_ref, VectorRef u_ref) const 
                      d11 * qdot_.col(k + 1);
 }
 
-}  // namespace octane::formulations
+}  // namespace octane::experiments

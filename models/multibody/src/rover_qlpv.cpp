@@ -86,7 +86,9 @@ RoverQlpvData::RoverQlpvData(const RoverQlpv& qlpv)
       u_zero(Eigen::Matrix<double, 20, 1>::Zero()) {}
 
 RoverQlpv::RoverQlpv(const RoverSystem& system, const RoverQlpvSettings& settings)
-    : system_(system), settings_((settings.validate(), settings)) {
+    : QlpvRealisation("rover system qLPV", kNx, kNu, kNz, kNx),
+      system_(system),
+      settings_((settings.validate(), settings)) {
   for (int i = 0; i < 2; ++i) {
     if (system_.arm(i).tree().nq() != RoverArm::kNq) {
       throw Error("rover qLPV: rover-arm " + system_.arm(i).name() + " has " +
@@ -97,6 +99,20 @@ RoverQlpv::RoverQlpv(const RoverSystem& system, const RoverQlpvSettings& setting
 
 std::unique_ptr<RoverQlpvData> RoverQlpv::makeData() const {
   return std::make_unique<RoverQlpvData>(*this);
+}
+
+std::unique_ptr<QlpvData> RoverQlpv::doMakeData() const { return makeData(); }
+
+void RoverQlpv::doScheduling(const VectorCRef& x, const VectorCRef&, VectorRef rho) const {
+  rho = x;
+}
+
+void RoverQlpv::doDiscretise(const VectorCRef& rho, double dt, QlpvData& data, MatrixRef A,
+                             MatrixRef B, VectorRef c, MatrixRef C, MatrixRef D,
+                             VectorRef z0) const {
+  auto* d = dynamic_cast<RoverQlpvData*>(&data);
+  if (d == nullptr) throw Error("rover qLPV: data was not made by RoverQlpv::makeData()");
+  discretise(rho, dt, *d, A, B, c, C, D, z0);
 }
 
 // Christoffel-consistent Coriolis matrix and gravity of one tree, plus the time derivative of

@@ -1,5 +1,11 @@
 # Tests of the rover analysis (signals, metrics, CSV) on hand-made records of the paper's system.
 octane_add_test(test_experiments_rover SOURCES rover_analysis_test.cpp LIBS octane_experiments)
+# The paper's two-stage controllers (LS, OCA, OCA-box) on the rover system.
+octane_add_test(test_rover_two_stage SOURCES two_stage_test.cpp LIBS octane_experiments)
+# The qLPV-NMPC on the rover system: fixed point, convergence, RTI, fallback, limits, allocation.
+octane_add_test(test_rover_qlpv_mpc SOURCES rover_qlpv_mpc_test.cpp LIBS octane_experiments)
+# DMS-Ipopt on the rover system: contact-wrench cost derivatives, builder, a small CVODES solve.
+octane_add_test(test_rover_dms SOURCES rover_dms_test.cpp LIBS octane_experiments)
 
 # scripts/plot_paper.py on a small generated experiment folder (Debian's python3-matplotlib;
 # skipped, exit code 77, when /usr/bin/python3 lacks it).

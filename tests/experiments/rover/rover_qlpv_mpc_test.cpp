@@ -1,7 +1,7 @@
 // The qLPV-NMPC on the rover system: the scheduling fixed point, convergence on a piece of the
 // paper scenario, RTI against the converged mode, the OCA-box fallback, no allocation, settings.
 // Short horizons and a few samples keep the run time low; the full scenario runs in make paper.
-#include "octane/formulations/qlpv_mpc/rover_qlpv_mpc.hpp"
+#include "octane/experiments/rover_qlpv_mpc.hpp"
 
 #include <gtest/gtest.h>
 
@@ -20,14 +20,14 @@ using octane::ControllerStats;
 using octane::Matrix;
 using octane::SolveStatus;
 using octane::Vector;
-using octane::formulations::RoverAllocationController;
-using octane::formulations::RoverAllocationSettings;
-using octane::formulations::RoverAllocator;
-using octane::formulations::RoverQlpvMpcController;
-using octane::formulations::RoverQlpvMpcSettings;
-using octane::formulations::RoverReference;
-using octane::formulations::RoverSchedulingMode;
-using octane::formulations::RoverSchedulingPoint;
+using octane::experiments::RoverAllocationController;
+using octane::experiments::RoverAllocationSettings;
+using octane::experiments::RoverAllocator;
+using octane::experiments::RoverQlpvMpcController;
+using octane::experiments::RoverQlpvMpcSettings;
+using octane::experiments::RoverReference;
+using octane::experiments::RoverSchedulingMode;
+using octane::experiments::RoverSchedulingPoint;
 using octane::models::multibody::RoverQlpv;
 using octane::models::multibody::RoverSystem;
 

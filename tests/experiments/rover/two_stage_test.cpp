@@ -1,5 +1,5 @@
-#include "octane/formulations/two_stage/rover_allocation.hpp"
-#include "octane/formulations/two_stage/rover_stage1.hpp"
+#include "octane/experiments/rover_allocation.hpp"
+#include "octane/experiments/rover_stage1.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,17 +19,17 @@ namespace {
 using octane::Matrix;
 using octane::Vector;
 using octane::formulations::BoxAllocation;
-using octane::formulations::LeastSquaresAllocation;
+using octane::experiments::LeastSquaresAllocation;
 using octane::formulations::LoadReference;
-using octane::formulations::RoverAllocationController;
-using octane::formulations::RoverAllocationEquations;
-using octane::formulations::RoverAllocationSettings;
-using octane::formulations::RoverAllocator;
-using octane::formulations::RoverReference;
-using octane::formulations::RoverStage1;
-using octane::formulations::RoverStage1Output;
-using octane::formulations::StructuredOca;
-using octane::formulations::Vector32;
+using octane::experiments::RoverAllocationController;
+using octane::experiments::RoverAllocationEquations;
+using octane::experiments::RoverAllocationSettings;
+using octane::experiments::RoverAllocator;
+using octane::experiments::RoverReference;
+using octane::experiments::RoverStage1;
+using octane::experiments::RoverStage1Output;
+using octane::experiments::StructuredOca;
+using octane::experiments::Vector32;
 using octane::formulations::WeightedMinimumNormAllocation;
 using octane::models::multibody::RoverSystem;
 using octane::models::multibody::RoverSystemParameters;
@@ -98,7 +98,7 @@ TEST(RoverReference, FollowsTheAttachmentPointsAndStaysOnTheClosedChain) {
 }
 
 TEST(RoverReference, RejectsBadSettingsAndTimes) {
-  octane::formulations::RoverReferenceSettings s;
+  octane::experiments::RoverReferenceSettings s;
   s.step = 0.0;
   EXPECT_NE(octane::testing::messageOf([&] { RoverReference r(model(), s); }).find("step"),
             std::string::npos);

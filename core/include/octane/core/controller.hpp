@@ -3,8 +3,11 @@
 /// The controller interface of the closed-loop harness: an input from time, measured state and
 /// reference, plus the controller's own statistics for that sample.
 
+#include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "octane/core/reference.hpp"
 #include "octane/core/types.hpp"
@@ -65,6 +68,48 @@ class Controller {
   std::string name_;
   int nx_;
   int nu_;
+};
+
+/// A controller that owns what another controller borrows: its problem, realisation, model
+/// adapters. Formulations borrow their inputs (one problem may serve several controllers); a
+/// factory that must hand out one self-contained object bundles them:
+/// @code
+///   auto problem = std::make_unique<OptimalControlProblem>(model, 20, 0.01);
+///   auto qlpv = std::make_unique<LinearisedQlpv>(model);
+///   auto mpc = std::make_unique<formulations::QlpvMpcController>("NMPC", *problem, *qlpv);
+///   return std::make_unique<OwningController>(std::move(mpc), std::move(problem), std::move(qlpv));
+/// @endcode
+/// The inner controller is destroyed before what it borrows. Name, sizes, reset and
+/// computeInput are the inner controller's.
+class OwningController final : public Controller {
+ public:
+  template <class... Owned>
+  explicit OwningController(std::unique_ptr<Controller> inner, std::unique_ptr<Owned>... owned)
+      : OwningController(Tag{}, std::move(inner)) {
+    (keep(std::move(owned)), ...);
+  }
+
+  Controller& inner() noexcept { return *inner_; }
+  const Controller& inner() const noexcept { return *inner_; }
+
+ protected:
+  void doReset(double t0, const VectorCRef& x0) override { inner_->reset(t0, x0); }
+  void doComputeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
+                      VectorRef u, ControllerStats& stats) override {
+    inner_->computeInput(t, x, reference, u, stats);
+  }
+
+ private:
+  using Holder = std::unique_ptr<void, void (*)(void*)>;
+  struct Tag {};
+  OwningController(Tag, std::unique_ptr<Controller> inner);
+  template <class T>
+  void keep(std::unique_ptr<T> p) {
+    owned_.emplace_back(p.release(), [](void* q) { delete static_cast<T*>(q); });
+  }
+
+  std::vector<Holder> owned_;          // destroyed after inner_ (members go in reverse order)
+  std::unique_ptr<Controller> inner_;
 };
 
 }  // namespace octane

@@ -45,7 +45,7 @@ struct AnalysisResult {
   std::vector<NamedValue> metrics;
   std::vector<std::filesystem::path> files;
 };
-/// A domain analysis of one run (e.g. the rover system's contact wrenches), called after the run
+/// A domain analysis of one run (e.g. an application's physical signals), called after the run
 /// with the record and the run's results folder.
 using RunAnalysis =
     std::function<AnalysisResult(const RunRecord& record, const std::filesystem::path& run_dir)>;
@@ -80,8 +80,9 @@ class ExperimentRegistry {
  public:
   /// An empty registry.
   ExperimentRegistry() = default;
-  /// Models "double_integrator", "cart_pole", "rover_system"; references "constant",
-  /// "rover_load"; controllers "lqr", "rover_two_stage"; the analysis of "rover_system" runs.
+  /// The generic types: models "double_integrator", "cart_pole"; reference "constant";
+  /// controller "lqr". Applications add their own (the `octane` program adds the paper's rover
+  /// types, experiments/rover/rover_registry.hpp).
   static ExperimentRegistry withBuiltins();
 
   /// Throws octane::Error if the type is already registered.

@@ -24,12 +24,20 @@
 #include <Eigen/Cholesky>
 
 #include "octane/core/controller.hpp"
+#include "octane/experiments/rover_limits.hpp"
 #include "octane/formulations/allocation.hpp"
-#include "octane/formulations/two_stage/rover_stage1.hpp"
+#include "octane/experiments/rover_stage1.hpp"
 #include "octane/models/multibody/rover_system.hpp"
 #include "octane/solvers/dense_qp_solver.hpp"
 
-namespace octane::formulations {
+namespace octane::experiments {
+
+// The generic allocation vocabulary (octane/formulations/allocation.hpp).
+using formulations::AllocationNames;
+using formulations::AllocationStatus;
+using formulations::BoxAllocation;
+using formulations::MinimumNormSettings;
+using formulations::WeightedMinimumNormAllocation;
 
 using Vector32 = Eigen::Matrix<double, 32, 1>;
 using Matrix32 = Eigen::Matrix<double, 32, 32>;
@@ -222,4 +230,4 @@ class RoverAllocationController final : public Controller {
   Vector32 S_;
 };
 
-}  // namespace octane::formulations
+}  // namespace octane::experiments

@@ -1,89 +1,26 @@
 #pragma once
 /// @file
-/// Direct multiple shooting on the paper's rover system (docs/system.md section 4, "DMS-Ipopt"; see
-/// docs/dms_rover.md): the continuous problem of eq 33 with the same cost and limits as the
-/// qLPV-NMPC (RoverQlpvMpcController), transcribed by MultipleShootingNlp and solved by Ipopt.
-///
-/// The optimal control problem, per stage k < N and with S_k = (Q_k, M_k, tau_k):
-/// @code
-///   1/2 (y_k - y_r,k)^T K (y_k - y_r,k)            QuadraticStateCost "tracking"
-/// + 1/2 u_k^T R u_k                                QuadraticInputCost "effort" (H's M, tau part)
-/// + 1/2 Q(y_k, u_k)^T W Q(y_k, u_k)                RoverContactWrenchCost "contact wrenches"
-/// terminal: 1/2 (y_N - y_r,N)^T (terminal_scale K) (y_N - y_r,N)
-/// subject to |tau_j| <= joint limit (InputBounds), |min-norm wheel torques of M_i| <= wheel
-/// limit (LinearConstraint, 8 rows), y' = f(y, u) with u held over each interval of dt.
-/// @endcode
-/// Q(y, u) are the contact wrenches of the constrained forward dynamics at the node (the same
-/// instant at which the qLPV-NMPC's output z_k = C y_k + D u_k is taken), so both controllers
-/// minimise the same number over the same horizon; the qLPV scheme does it on its frozen-rho
-/// realisation, this one on the nonlinear model.
+/// Direct multiple shooting on the paper's rover system (docs/system.md section 4, "DMS-Ipopt";
+/// docs/dms_rover.md): the rover problem (rover_problem.hpp, the same cost and limits as the
+/// qLPV-NMPC) transcribed by the generic formulations::MultipleShootingController on the
+/// nonlinear model and solved by Ipopt, each interval integrated by CVODES (default) or RK4.
 
-#include <array>
-#include <cmath>
 #include <memory>
 #include <string>
 
 #include "octane/core/controller.hpp"
-#include "octane/core/cost.hpp"
+#include "octane/core/integrator.hpp"
 #include "octane/core/problem.hpp"
+#include "octane/core/rk4.hpp"
+#include "octane/experiments/rover_problem.hpp"
 #include "octane/formulations/multiple_shooting.hpp"
-#include "octane/formulations/qlpv_mpc/rover_qlpv_mpc.hpp"
-#include "octane/formulations/two_stage/rover_allocation.hpp"
 #include "octane/models/multibody/rover_system.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 
-namespace octane::formulations {
+namespace octane::experiments {
 
-/// 1/2 Q(y, u)^T W Q(y, u) with Q the 12 contact wrenches (Q_L, Q_R) of a RoverSystem.
-///
-/// Value and gradient are exact (the gradient uses RoverSystemData::dQ_dy and dQ_du from the
-/// model's calcDiff). The Hessian is the Gauss-Newton one, lxx = dQ_dy^T W dQ_dy,
-/// luu = dQ_du^T W dQ_du, lux = dQ_du^T W dQ_dy: it drops the terms with the second derivatives
-/// of Q weighted by W Q. luu is exact (Q is affine in u); lxx and lux are exact where Q = 0.
-/// calc costs one forward dynamics, calcDiff one model calcDiff (about 70 us). Does not allocate.
-class RoverContactWrenchCost final : public CostTerm {
- public:
-  /// Borrows model (it must outlive the term). W is 12 x 12, symmetric positive semi-definite
-  /// and finite; otherwise octane::Error naming W.
-  RoverContactWrenchCost(std::string name, const models::multibody::RoverSystem& model,
-                         const MatrixCRef& W);
-  bool dependsOnInput() const override { return true; }
-  const Matrix& weight() const noexcept { return W_; }
-
- protected:
-  std::unique_ptr<CostData> doMakeWorkspace() const override;
-  void doCalc(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
-              const VectorCRef& u_ref, CostData& d) const override;
-  void doCalcDiff(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
-                  const VectorCRef& u_ref, CostData& d) const override;
-
- private:
-  const models::multibody::RoverSystem* model_;
-  Matrix W_;
-};
-
-/// The cost, limits and horizon shared with the qLPV-NMPC (the same types as
-/// RoverQlpvMpcSettings: fromQlpv() copies them).
-struct RoverDmsCostSettings {
-  int horizon = 10;    ///< N, shooting intervals (>= 1)
-  double dt = 0.01;    ///< s, interval length = control period (> 0)
-  RoverTrackingWeights tracking;  ///< K
-  RoverAllocationWeights effort;  ///< H over S = (Q_L, Q_R, M_L, M_R, tau_L, tau_R)
-  double terminal_scale = 1.0;    ///< terminal weight = terminal_scale * K (>= 0)
-  /// Joint torque limits and the wheel torque limit; NaN takes the model's values.
-  std::array<double, 7> joint_torque_limit{NAN, NAN, NAN, NAN, NAN, NAN, NAN};
-  double wheel_torque_limit = NAN;
-
-  /// Throws octane::Error naming the first invalid field ("RoverDmsCostSettings.horizon: ...").
-  void validate() const;
-  /// horizon, dt, tracking, effort, terminal_scale and the limits of a qLPV-NMPC's settings.
-  static RoverDmsCostSettings fromQlpv(const RoverQlpvMpcSettings& s);
-};
-
-/// The optimal control problem of the file comment for model (borrowed: it must outlive the
-/// problem). Its references are zero until set (setStateReference; MultipleShootingController
-/// sets them from the harness reference each sample). Throws octane::Error on bad settings.
-std::unique_ptr<OptimalControlProblem> makeRoverDmsProblem(
-    const models::multibody::RoverSystem& model, const RoverDmsCostSettings& settings);
+/// How RoverDmsController integrates each shooting interval.
+enum class RoverDmsIntegrator { Rk4, Cvodes };
 
 /// Settings of RoverDmsController. The defaults follow docs/dms_rover.md: CVODES with forward
 /// sensitivities (rtol 1e-8) and the Gauss-Newton Hessian (the exact cost blocks with the
@@ -91,24 +28,41 @@ std::unique_ptr<OptimalControlProblem> makeRoverDmsProblem(
 /// as the finite-difference Hessian in as few iterations at 1/100 of the time; with Ipopt's
 /// limited-memory Hessian the N = 10 problem did not converge in 1000 iterations.
 struct RoverDmsSettings {
-  RoverDmsCostSettings cost;
-  MultipleShootingMpcSettings mpc = [] {
-    MultipleShootingMpcSettings s;
-    s.shooting.integrator = ShootingIntegrator::Cvodes;
-    s.shooting.cvodes.rtol = 1e-8;
-    s.shooting.cvodes.atol = 1e-10;
-    s.shooting.finite_difference_hessian = true;
-    s.shooting.constraint_curvature = false;
+  RoverProblemSettings cost = [] {
+    RoverProblemSettings c;
+    c.horizon = 10;
+    c.terminal_scale = 1.0;
+    return c;
+  }();
+  formulations::MultipleShootingSettings shooting = [] {
+    formulations::MultipleShootingSettings s;
+    s.finite_difference_hessian = true;
+    s.constraint_curvature = false;
     return s;
   }();
-  /// Throws octane::Error naming the first invalid field.
+  RoverDmsIntegrator integrator = RoverDmsIntegrator::Cvodes;
+  Rk4Settings rk4;  ///< with integrator == Rk4
+  solvers::CvodeSettings cvodes = [] {
+    solvers::CvodeSettings c;
+    c.rtol = 1e-8;
+    c.atol = 1e-10;
+    return c;
+  }();
+  double tolerance = 1e-6;      ///< Ipopt "tol" and "constr_viol_tol" (> 0)
+  int max_iterations = 200;     ///< Ipopt iterations per sample (>= 1)
+  double warm_start_mu = 1e-6;  ///< Ipopt "mu_init" of warm samples (> 0)
+  bool warm_start = true;       ///< shift and warm-start (otherwise every sample is cold)
+
+  /// Throws octane::Error naming the first invalid field ("RoverDmsSettings.tolerance: ...").
   void validate() const;
+  /// The integrator the settings choose.
+  IntegratorFactory integratorFactory() const;
 };
 
-/// Nonlinear MPC by DMS-Ipopt on the rover system: owns the problem of makeRoverDmsProblem()
-/// and a MultipleShootingController on it (warm-started from the shifted previous solution).
-/// ControllerStats are the inner controller's (Ipopt status and iterations; timing split into
-/// integration, model, derivatives and solver). Allocates (Ipopt does).
+/// Nonlinear MPC by DMS-Ipopt on the rover system: owns the rover problem and a generic
+/// MultipleShootingController on it. ControllerStats are the inner controller's (Ipopt status
+/// and iterations; timing split into integration, model, derivatives and solver). Allocates
+/// (Ipopt does).
 class RoverDmsController final : public Controller {
  public:
   /// Borrows model (it must outlive the controller). Throws octane::Error on bad settings.
@@ -118,7 +72,7 @@ class RoverDmsController final : public Controller {
 
   const RoverDmsSettings& settings() const noexcept { return settings_; }
   const OptimalControlProblem& problem() const noexcept { return *ocp_; }
-  MultipleShootingController& mpc() noexcept { return *mpc_; }
+  formulations::MultipleShootingController& mpc() noexcept { return *mpc_; }
   /// The last sample's NLP result (prediction in x; see MultipleShootingNlp::states/inputs).
   const NlpResult& lastResult() const noexcept { return mpc_->lastResult(); }
 
@@ -130,7 +84,7 @@ class RoverDmsController final : public Controller {
  private:
   RoverDmsSettings settings_;
   std::unique_ptr<OptimalControlProblem> ocp_;
-  std::unique_ptr<MultipleShootingController> mpc_;
+  std::unique_ptr<formulations::MultipleShootingController> mpc_;
 };
 
-}  // namespace octane::formulations
+}  // namespace octane::experiments

@@ -22,7 +22,21 @@
 #include "octane/formulations/stage1/weighted_ik.hpp"
 #include "octane/models/multibody/rover_system.hpp"
 
-namespace octane::formulations {
+namespace octane::experiments {
+
+// The generic stage-1 vocabulary (octane/formulations/stage1) this application is written in.
+using formulations::ImpedanceLaw;
+using formulations::ImpedanceSettings;
+using formulations::LoadReference;
+using formulations::LoadReferenceSettings;
+using formulations::Matrix3;
+using formulations::Matrix6;
+using formulations::Pose;
+using formulations::RigidMotion;
+using formulations::Vector3;
+using formulations::Vector6;
+using formulations::WeightedIkSettings;
+using formulations::WeightedPseudoInverseIk;
 
 /// The grasp frame of arm i (0 = L, 1 = R) of a rover system, as a stage-1 pose.
 Pose roverGrasp(const models::multibody::RoverSystem& model, int arm);
@@ -112,4 +126,4 @@ class RoverReference final : public ReferenceTrajectory {
   double worst_error_ = 0.0;
 };
 
-}  // namespace octane::formulations
+}  // namespace octane::experiments

@@ -28,6 +28,7 @@
 #include <array>
 #include <memory>
 
+#include "octane/core/qlpv.hpp"
 #include "octane/core/types.hpp"
 #include "octane/models/multibody/rover_system.hpp"
 
@@ -54,7 +55,7 @@ class RoverQlpv;
 /// Workspace of RoverQlpv: every intermediate with fixed sizes, made once (RoverQlpv::makeData);
 /// evaluate() and discretise() never allocate. After a call its public blocks hold the structured
 /// realisation (what the full outputs are assembled from), for users who exploit the structure.
-struct RoverQlpvData {
+struct RoverQlpvData final : QlpvData {
   explicit RoverQlpvData(const RoverQlpv& qlpv);
 
   std::unique_ptr<RoverSystemData> system;  ///< RoverSystem's workspace (KKT factorisation at rho)
@@ -87,7 +88,11 @@ struct RoverQlpvData {
 
 /// The exact quasi-LPV realisation of a RoverSystem (borrowed: it must outlive this object).
 /// Immutable after construction; all evaluation state lives in RoverQlpvData.
-class RoverQlpv {
+///
+/// As an octane::QlpvRealisation (the qLPV-NMPC's view): rho = x (nrho = 40, independent of u),
+/// nz = 12 outputs, the contact wrenches Q_L, Q_R, which realise a problem's contact-wrench
+/// ResidualCost; discretise() through the base class is the discretise() below.
+class RoverQlpv final : public QlpvRealisation {
  public:
   static constexpr int kNx = RoverSystem::kNx;
   static constexpr int kNu = RoverSystem::kNu;
@@ -100,6 +105,8 @@ class RoverQlpv {
   const RoverSystem& system() const noexcept { return system_; }
   const RoverQlpvSettings& settings() const noexcept { return settings_; }
   std::unique_ptr<RoverQlpvData> makeData() const;
+  bool schedulesOnInput() const override { return false; }
+  using QlpvRealisation::discretise;
 
   /// Continuous realisation at rho = rho_state (40): A (40x40), B (40x20), d (40), C (12x40),
   /// D (12x20), z0 (12). Exact: with rho_state = y, A y + B u + d = RoverSystem::calc(y, u) and
@@ -122,6 +129,12 @@ class RoverQlpv {
   /// The structured part of discretise(): data.E, Phi1, Phi2 over dt from data.A_v (call
   /// evaluateBlocks first). Throws octane::Error for dt not positive and finite.
   void discretiseBlocks(double dt, RoverQlpvData& data) const;
+
+ protected:
+  std::unique_ptr<QlpvData> doMakeData() const override;
+  void doScheduling(const VectorCRef& x, const VectorCRef& u, VectorRef rho) const override;
+  void doDiscretise(const VectorCRef& rho, double dt, QlpvData& data, MatrixRef A, MatrixRef B,
+                    VectorRef c, MatrixRef C, MatrixRef D, VectorRef z0) const override;
 
  private:
   void treeTerms(int arm, RoverQlpvData& data) const;

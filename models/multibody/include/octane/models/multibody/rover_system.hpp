@@ -177,6 +177,16 @@ class RoverSystem final : public ContinuousDynamics {
   static constexpr int kNx = 40;
   static constexpr int kNu = 20;
 
+  // The layout of y = (q, qdot) and u, by name. arm: 0 = L, 1 = R; c: 0 = x (F_x), 1 = y (F_y),
+  // 2 = psi (M_z); j: joint 0..6. Each rover-arm owns ten coordinates (its pose, then its joints)
+  // and ten inputs (its planar wrench M_i, then its joint torques tau_i).
+  static constexpr int roverPose(int arm, int c) { return 10 * arm + c; }
+  static constexpr int jointAngle(int arm, int j) { return 10 * arm + 3 + j; }
+  static constexpr int roverVelocity(int arm, int c) { return kNq + roverPose(arm, c); }
+  static constexpr int jointRate(int arm, int j) { return kNq + jointAngle(arm, j); }
+  static constexpr int roverWrench(int arm, int c) { return 10 * arm + c; }
+  static constexpr int jointTorque(int arm, int j) { return 10 * arm + 3 + j; }
+
   /// Validates the parameters, builds both rover-arms and solves the nominal grasp IK (throws
   /// octane::Error if it does not converge to 1e-12: unreachable or singular grasp).
   explicit RoverSystem(const RoverSystemParameters& parameters = RoverSystemParameters());

@@ -1,0 +1,4 @@
+# The generic qLPV-NMPC on the double integrator and the cart-pole: QP mapping of every term
+# kind, LinearisedQlpv, converged and RTI modes, fallbacks, no allocation.
+octane_add_test(test_formulations_qlpv_mpc SOURCES qlpv_mpc_test.cpp
+  LIBS octane_formulations octane_models)

@@ -1,0 +1,441 @@
+// The generic qLPV-NMPC (formulations/qlpv_mpc) on the double integrator and the cart-pole, with
+// the default realisation LinearisedQlpv: how each kind of problem term lands in the QP, the
+// converged plan as a trajectory of the discrete model, RTI, residual and nonlinear terms, the
+// fallbacks, errors, a problem shared by two controllers, and no allocation per sample.
+#include "octane/formulations/qlpv_mpc/qlpv_mpc.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "octane/core/qlpv.hpp"
+#include "octane/core/reference.hpp"
+#include "octane/core/rk4.hpp"
+#include "octane/models/cart_pole.hpp"
+#include "octane/models/double_integrator.hpp"
+#include "octane/testing/allocation_counter.hpp"
+#include "octane/testing/error_message.hpp"
+
+namespace {
+
+using octane::ConstantReference;
+using octane::ControllerStats;
+using octane::LinearisedQlpv;
+using octane::Matrix;
+using octane::OptimalControlProblem;
+using octane::SolveStatus;
+using octane::Vector;
+using octane::VectorCRef;
+using octane::VectorRef;
+using octane::formulations::QlpvMpcController;
+using octane::formulations::QlpvMpcSettings;
+using octane::formulations::SchedulingMode;
+using octane::testing::messageOf;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+const octane::models::CartPole& cartPole() {
+  static const octane::models::CartPole model;
+  return model;
+}
+
+/// Cart-pole about upright with a force limit and a cart-position bound.
+std::unique_ptr<OptimalControlProblem> cartPoleProblem(int N, double force_limit) {
+  auto p = std::make_unique<OptimalControlProblem>(cartPole(), N, 0.05);
+  p->addStageCost(std::make_unique<octane::QuadraticStateCost>(
+      "state", Vector(Eigen::Vector4d(10.0, 10.0, 1.0, 1.0)).asDiagonal().toDenseMatrix(), 1));
+  p->addStageCost(
+      std::make_unique<octane::QuadraticInputCost>("force", 4, Matrix::Identity(1, 1)), 0.01);
+  p->addTerminalCost(std::make_unique<octane::QuadraticStateCost>(
+                         "terminal", 100.0 * Matrix::Identity(4, 4), 1));
+  p->addStageConstraint(std::make_unique<octane::InputBounds>(
+      "force limit", 4, Vector::Constant(1, -force_limit), Vector::Constant(1, force_limit)));
+  Vector lo = Vector::Constant(4, -kInf), hi = Vector::Constant(4, kInf);
+  lo(0) = -2.0;
+  hi(0) = 2.0;
+  p->addStageConstraint(std::make_unique<octane::StateBounds>("rail", lo, hi, 1));
+  return p;
+}
+
+const ConstantReference& upright() {
+  static const ConstantReference r(Vector::Zero(4), Vector::Zero(1));
+  return r;
+}
+
+Vector tilted() { return Vector(Eigen::Vector4d(0.3, 0.25, 0.0, 0.0)); }
+
+/// x_{k+1} - Phi(x_k, u_k) over the plan, Phi the RK4 map over dt with one step.
+double dynamicsDefect(const Matrix& X, const Matrix& U, double dt) {
+  const LinearisedQlpv qlpv(cartPole());
+  auto data = qlpv.makeData();
+  Matrix A(4, 4), B(4, 1), C(0, 4), D(0, 1);
+  Vector c(4), z0(0), rho(5);
+  double worst = 0.0;
+  for (Eigen::Index k = 0; k < U.cols(); ++k) {
+    qlpv.scheduling(X.col(k), U.col(k), rho);
+    qlpv.discretise(rho, dt, *data, A, B, c, C, D, z0);
+    // Exact at the scheduling point: A x_k + B u_k + c = Phi(x_k, u_k).
+    const Vector next = A * X.col(k) + B * U.col(k) + c;
+    worst = std::max(worst, (X.col(k + 1) - next).cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+
+TEST(LinearisedQlpv, IsExactAtTheSchedulingPointAndMatchesRk4) {
+  const LinearisedQlpv qlpv(cartPole());
+  EXPECT_EQ(qlpv.nrho(), 5);
+  EXPECT_EQ(qlpv.nz(), 0);
+  EXPECT_TRUE(qlpv.schedulesOnInput());
+  auto data = qlpv.makeData();
+  Matrix A(4, 4), B(4, 1), C(0, 4), D(0, 1);
+  Vector c(4), z0(0), rho(5);
+  const Vector x = tilted();
+  const Vector u = Vector::Constant(1, 2.0);
+  qlpv.scheduling(x, u, rho);
+  qlpv.discretise(rho, 0.05, *data, A, B, c, C, D, z0);
+
+  // The RK4 step itself, through the same interface the realisation uses.
+  class Held final : public octane::OdeSystem {
+   public:
+    int nx() const override { return 4; }
+    int np() const override { return 1; }
+    void rhs(double, const VectorCRef& xs, const VectorCRef& p, VectorRef xdot) override {
+      cartPole().calc(xs, p, *ws_);
+      xdot = ws_->f;
+    }
+    std::unique_ptr<octane::DynamicsData> ws_ = cartPole().makeWorkspace();
+  } ode;
+  octane::Rk4Integrator rk4(ode);
+  Vector phi = x;
+  rk4.integrate(0.0, 0.05, phi, u);
+  EXPECT_LT((A * x + B * u + c - phi).cwiseAbs().maxCoeff(), 1e-14);
+  // A and B are the map's Jacobians: central differences of Phi.
+  const double h = 1e-6;
+  for (int j = 0; j < 4; ++j) {
+    Vector xp = x, xm = x;
+    xp(j) += h;
+    xm(j) -= h;
+    rk4.integrate(0.0, 0.05, xp, u);
+    rk4.integrate(0.0, 0.05, xm, u);
+    EXPECT_LT(((xp - xm) / (2 * h) - A.col(j)).cwiseAbs().maxCoeff(), 1e-8) << j;
+  }
+  // Wrong sizes and NaN are named.
+  Vector bad(4);
+  EXPECT_NE(messageOf([&] { qlpv.discretise(bad, 0.05, *data, A, B, c, C, D, z0); }).find("rho"),
+            std::string::npos);
+  rho(0) = NAN;
+  EXPECT_NE(messageOf([&] { qlpv.discretise(rho, 0.05, *data, A, B, c, C, D, z0); }).find("rho"),
+            std::string::npos);
+}
+
+TEST(QlpvMpc, MapsEveryTermKindIntoTheQp) {
+  auto problem = cartPoleProblem(8, 5.0);
+  auto row = std::make_unique<octane::LinearConstraint>(
+      "cart and force", Matrix(Eigen::RowVector4d(1.0, 0.0, 0.5, 0.0)), Matrix::Constant(1, 1, 0.1),
+      Vector::Constant(1, -1.5), Vector::Constant(1, 1.5));
+  row->setRowNames({"cart plus force"});
+  problem->addStageConstraint(std::move(row));
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcController c("nmpc", *problem, qlpv);
+  const auto& qp = c.qp();
+  EXPECT_EQ(qp.dims().N, 8);
+  EXPECT_EQ(qp.dims().ng, 1);
+  EXPECT_EQ(qp.dims().nz, 0);
+  EXPECT_TRUE(qp.dims().state_bounds);
+  const auto& s = qp.stage(3);
+  EXPECT_EQ(s.Q, Matrix(Vector(Eigen::Vector4d(10.0, 10.0, 1.0, 1.0)).asDiagonal()));
+  EXPECT_DOUBLE_EQ(s.R(0, 0), 0.01);
+  EXPECT_EQ(s.u_lb(0), -5.0);
+  EXPECT_EQ(s.u_ub(0), 5.0);
+  EXPECT_EQ(s.x_lb(0), -2.0);
+  EXPECT_EQ(s.x_ub(1), kInf);
+  EXPECT_EQ(s.H(0, 0), 0.1);
+  EXPECT_EQ(s.G(0, 2), 0.5);
+  EXPECT_EQ(qp.terminal().Q, 100.0 * Matrix::Identity(4, 4));
+  EXPECT_EQ(qp.terminal().x_lb(0), -2.0);  // stage state bounds hold at x_N too
+  EXPECT_EQ(qp.row_names.at(0), "cart plus force");
+
+  // References enter the gradients each sample, and the problem is left alone.
+  const ConstantReference shifted(Vector(Eigen::Vector4d(0.5, 0.0, 0.0, 0.0)), Vector::Zero(1));
+  Vector u(1);
+  ControllerStats stats;
+  c.reset(0.0, Vector::Zero(4));
+  c.computeInput(0.0, Vector::Zero(4), shifted, u, stats);
+  EXPECT_DOUBLE_EQ(c.qp().stage(2).q(0), -10.0 * 0.5);
+  EXPECT_DOUBLE_EQ(c.qp().terminal().q(0), -100.0 * 0.5);
+  EXPECT_GT(c.predictedStates()(0, 8), 0.02);  // the plan moves the cart towards it
+}
+
+TEST(QlpvMpc, ConvergedPlanIsATrajectoryOfTheDiscreteModel) {
+  auto problem = cartPoleProblem(20, 3.0);
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcSettings s;
+  s.tolerance = 1e-9;
+  s.max_iterations = 30;
+  s.qp.tol_primal = s.qp.tol_stationarity = s.qp.tol_complementarity = 1e-10;
+  QlpvMpcController c("nmpc", *problem, qlpv, s);
+  Vector u(1);
+  ControllerStats stats;
+  c.reset(0.0, tilted());
+  c.computeInput(0.0, tilted(), upright(), u, stats);
+  ASSERT_EQ(stats.status, SolveStatus::Success) << stats.iterations;
+  EXPECT_GT(c.schedulingIterations(), 1);  // nonlinear: more than one QP
+  EXPECT_LT(c.finalChange(), 1e-9);
+  EXPECT_LT(dynamicsDefect(c.predictedStates(), c.predictedInputs(), 0.05), 1e-8);
+  // The force limit binds at the start of the swing back.
+  EXPECT_NEAR(std::abs(c.predictedInputs()(0, 0)), 3.0, 1e-6);
+  EXPECT_LE(c.predictedInputs().cwiseAbs().maxCoeff(), 3.0 + 1e-8);
+}
+
+TEST(QlpvMpc, RealTimeIterationSolvesOneQpPerSampleAndStabilises) {
+  auto problem = cartPoleProblem(20, 5.0);
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcSettings s;
+  s.mode = SchedulingMode::RealTimeIteration;
+  QlpvMpcController c("rti", *problem, qlpv, s);
+  // Closed loop on the model itself (RK4 with 10 substeps per sample).
+  class Held final : public octane::OdeSystem {
+   public:
+    int nx() const override { return 4; }
+    int np() const override { return 1; }
+    void rhs(double, const VectorCRef& xs, const VectorCRef& p, VectorRef xdot) override {
+      cartPole().calc(xs, p, *ws_);
+      xdot = ws_->f;
+    }
+    std::unique_ptr<octane::DynamicsData> ws_ = cartPole().makeWorkspace();
+  } ode;
+  octane::Rk4Integrator plant(ode, {.substeps = 10});
+  Vector x = tilted();
+  Vector u(1);
+  ControllerStats stats;
+  c.reset(0.0, x);
+  for (int k = 0; k < 100; ++k) {
+    c.computeInput(0.05 * k, x, upright(), u, stats);
+    ASSERT_EQ(stats.status, SolveStatus::Success) << k;
+    EXPECT_EQ(stats.iterations, 1);
+    plant.integrate(0.0, 0.05, x, u);
+  }
+  EXPECT_LT(x.cwiseAbs().maxCoeff(), 1e-3);
+}
+
+/// r(x, u) = x: the residual form of a quadratic state cost with weight W.
+class StateResidual final : public octane::ResidualCost {
+ public:
+  explicit StateResidual(const Matrix& W) : ResidualCost("state residual", 4, 1, W) {}
+  bool dependsOnInput() const override { return false; }
+
+ protected:
+  void doResidual(const VectorCRef& x, const VectorCRef&, const VectorCRef& x_ref,
+                  const VectorCRef&, octane::ResidualCostData& d) const override {
+    d.r = x - x_ref;
+  }
+  void doResidualDiff(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                      const VectorCRef& u_ref, octane::ResidualCostData& d) const override {
+    doResidual(x, u, x_ref, u_ref, d);
+    d.r_x.setIdentity();
+    d.r_u.setZero();
+  }
+};
+
+TEST(QlpvMpc, ResidualCostsBecomeQpOutputs) {
+  const Matrix W = Vector(Eigen::Vector4d(10.0, 10.0, 1.0, 1.0)).asDiagonal();
+  auto quadratic = cartPoleProblem(10, 5.0);
+  auto residual = std::make_unique<OptimalControlProblem>(cartPole(), 10, 0.05);
+  residual->addStageCost(std::make_unique<StateResidual>(W));
+  residual->addStageCost(
+      std::make_unique<octane::QuadraticInputCost>("force", 4, Matrix::Identity(1, 1)), 0.01);
+  residual->addTerminalCost(std::make_unique<octane::QuadraticStateCost>(
+      "terminal", 100.0 * Matrix::Identity(4, 4), 1));
+  for (const auto& con : quadratic->stageConstraints()) {
+    if (con->kind() == octane::ConstraintKind::InputBounds) {
+      residual->addStageConstraint(std::make_unique<octane::InputBounds>(
+          con->name(), 4, con->lower(), con->upper()));
+    } else {
+      residual->addStageConstraint(
+          std::make_unique<octane::StateBounds>(con->name(), con->lower(), con->upper(), 1));
+    }
+  }
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcSettings s;
+  s.tolerance = 1e-10;
+  s.max_iterations = 30;
+  s.qp.tol_primal = s.qp.tol_stationarity = s.qp.tol_complementarity = 1e-11;
+  QlpvMpcController a("quadratic", *quadratic, qlpv, s);
+  QlpvMpcController b("residual", *residual, qlpv, s);
+  EXPECT_EQ(b.qp().dims().nz, 4);
+  Vector ua(1), ub(1);
+  ControllerStats sa, sb;
+  a.reset(0.0, tilted());
+  b.reset(0.0, tilted());
+  a.computeInput(0.0, tilted(), upright(), ua, sa);
+  b.computeInput(0.0, tilted(), upright(), ub, sb);
+  ASSERT_EQ(sa.status, SolveStatus::Success);
+  ASSERT_EQ(sb.status, SolveStatus::Success);
+  EXPECT_NEAR(ua(0), ub(0), 1e-7);
+  EXPECT_LT((a.predictedStates() - b.predictedStates()).cwiseAbs().maxCoeff(), 1e-7);
+}
+
+std::unique_ptr<octane::NonlinearConstraint> tiltLimit(double max_tilt) {
+  // |theta| <= max_tilt as the nonlinear row theta^2 <= max_tilt^2.
+  return std::make_unique<octane::NonlinearConstraint>(
+      "tilt", 4, 1, Vector::Constant(1, -kInf), Vector::Constant(1, max_tilt * max_tilt),
+      [](const VectorCRef& x, const VectorCRef&, VectorRef g) { g(0) = x(1) * x(1); },
+      [](const VectorCRef& x, const VectorCRef&, VectorRef g, octane::MatrixRef gx,
+         octane::MatrixRef gu) {
+        g(0) = x(1) * x(1);
+        gx.setZero();
+        gx(0, 1) = 2.0 * x(1);
+        gu.setZero();
+      },
+      false);
+}
+
+TEST(QlpvMpc, NonlinearConstraintsAreLinearisedAndHoldAtConvergence) {
+  auto free = cartPoleProblem(15, 20.0);
+  auto limited = cartPoleProblem(15, 20.0);
+  limited->addStageConstraint(tiltLimit(0.2));
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcSettings s;
+  s.tolerance = 1e-8;
+  s.max_iterations = 40;
+  QlpvMpcController a("free", *free, qlpv, s);
+  QlpvMpcController b("limited", *limited, qlpv, s);
+  Vector u(1);
+  ControllerStats stats;
+  // Near the limit and moving outward fast: the free plan overshoots it.
+  const Vector x0 = Vector(Eigen::Vector4d(0.0, 0.15, 0.0, 1.5));
+  a.reset(0.0, x0);
+  a.computeInput(0.0, x0, upright(), u, stats);
+  ASSERT_EQ(stats.status, SolveStatus::Success) << toString(a.qpStatus());
+  EXPECT_GE(a.coldRetries(), 1);  // the warm-started third QP stalls; the cold one converges
+  EXPECT_GT(a.predictedStates().row(1).tail(14).cwiseAbs().maxCoeff(), 0.2 + 1e-3);
+  b.reset(0.0, x0);
+  b.computeInput(0.0, x0, upright(), u, stats);
+  ASSERT_EQ(stats.status, SolveStatus::Success) << stats.iterations;
+  EXPECT_LE(b.predictedStates().row(1).tail(14).cwiseAbs().maxCoeff(), 0.2 + 1e-6);
+  EXPECT_LT(dynamicsDefect(b.predictedStates(), b.predictedInputs(), 0.05), 1e-6);
+}
+
+/// Always the same input: a stand-in fallback that is easy to recognise.
+class Constant final : public octane::Controller {
+ public:
+  Constant() : Controller("constant", 4, 1) {}
+
+ protected:
+  void doReset(double, const VectorCRef&) override {}
+  void doComputeInput(double, const VectorCRef&, const octane::ReferenceTrajectory&, VectorRef u,
+                      ControllerStats&) override {
+    u(0) = 0.125;
+  }
+};
+
+TEST(QlpvMpc, AFailedQpFallsBackAndTheLoopGoesOn) {
+  // The rail bound cannot hold from a state far outside it with this force limit.
+  auto problem = cartPoleProblem(5, 0.1);
+  const Vector x0 = Vector(Eigen::Vector4d(1.99, 0.0, 5.0, 0.0));
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcController with("with", *problem, qlpv, {}, std::make_unique<Constant>());
+  QlpvMpcController without("without", *problem, qlpv);
+  Vector u(1);
+  ControllerStats stats;
+  with.reset(0.0, x0);
+  with.computeInput(0.0, x0, upright(), u, stats);
+  EXPECT_EQ(stats.status, SolveStatus::Fallback);
+  EXPECT_NE(with.qpStatus(), SolveStatus::Success);
+  EXPECT_EQ(u(0), 0.125);
+  EXPECT_EQ(with.fallbacks(), 1);
+
+  without.reset(0.0, x0);
+  without.computeInput(0.0, x0, upright(), u, stats);
+  EXPECT_EQ(stats.status, SolveStatus::Fallback);
+  EXPECT_EQ(u(0), 0.0);  // the reference input, within the bounds
+}
+
+TEST(QlpvMpc, OneProblemServesTwoControllers) {
+  auto problem = cartPoleProblem(12, 5.0);
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcSettings rti;
+  rti.mode = SchedulingMode::RealTimeIteration;
+  QlpvMpcController a("a", *problem, qlpv);
+  QlpvMpcController b("b", *problem, qlpv, rti);
+  QlpvMpcController alone("alone", *problem, qlpv);
+  const ConstantReference shifted(Vector(Eigen::Vector4d(0.5, 0.0, 0.0, 0.0)), Vector::Zero(1));
+  Vector ua(1), ub(1), u_alone(1);
+  ControllerStats stats;
+  a.reset(0.0, tilted());
+  b.reset(0.0, tilted());
+  alone.reset(0.0, tilted());
+  for (int k = 0; k < 5; ++k) {
+    a.computeInput(0.05 * k, tilted(), upright(), ua, stats);
+    b.computeInput(0.05 * k, tilted(), shifted, ub, stats);
+    alone.computeInput(0.05 * k, tilted(), upright(), u_alone, stats);
+    EXPECT_EQ(ua(0), u_alone(0)) << k;
+  }
+}
+
+TEST(QlpvMpc, ComputeInputDoesNotAllocate) {
+  ASSERT_TRUE(octane::testing::allocationCountingWorks());
+  auto problem = cartPoleProblem(20, 3.0);
+  problem->addStageConstraint(tiltLimit(1.0));
+  problem->addStageCost(std::make_unique<StateResidual>(Matrix::Identity(4, 4)));
+  const LinearisedQlpv qlpv(cartPole());
+  for (const auto mode : {SchedulingMode::Converged, SchedulingMode::RealTimeIteration}) {
+    QlpvMpcSettings s;
+    s.mode = mode;
+    QlpvMpcController c("nmpc", *problem, qlpv, s, std::make_unique<Constant>());
+    Vector x = tilted();
+    Vector u(1);
+    ControllerStats stats;
+    c.reset(0.0, x);
+    c.computeInput(0.0, x, upright(), u, stats);  // first sample: sizes everything
+    octane::testing::AllocationCounter count;
+    for (int k = 1; k < 10; ++k) {
+      x(1) *= 0.9;
+      c.computeInput(0.05 * k, x, upright(), u, stats);
+    }
+    EXPECT_EQ(count.allocations(), 0) << toString(mode);
+  }
+}
+
+TEST(QlpvMpc, MismatchesAreNamedErrors) {
+  auto problem = cartPoleProblem(5, 5.0);
+  const octane::models::DoubleIntegrator other;
+  const LinearisedQlpv wrong(other);
+  EXPECT_NE(messageOf([&] { QlpvMpcController c("x", *problem, wrong); }).find("realisation"),
+            std::string::npos);
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcSettings s;
+  s.tolerance = 0.0;
+  EXPECT_NE(messageOf([&] { QlpvMpcController c("x", *problem, qlpv, s); })
+                .find("QlpvMpcSettings.tolerance"),
+            std::string::npos);
+  s = {};
+  s.qp.max_iterations = 0;
+  EXPECT_NE(messageOf([&] { QlpvMpcController c("x", *problem, qlpv, s); })
+                .find("QlpvMpcSettings.qp"),
+            std::string::npos);
+  // A fallback must have the problem's sizes; a bundled one of the right sizes is accepted.
+  class Small final : public octane::Controller {
+   public:
+    Small() : Controller("small", 2, 1) {}
+
+   protected:
+    void doReset(double, const VectorCRef&) override {}
+    void doComputeInput(double, const VectorCRef&, const octane::ReferenceTrajectory&, VectorRef,
+                        ControllerStats&) override {}
+  };
+  EXPECT_NE(messageOf([&] {
+              QlpvMpcController c("x", *problem, qlpv, {}, std::make_unique<Small>());
+            }).find("fallback 'small'"),
+            std::string::npos);
+  EXPECT_EQ(messageOf([&] {
+              QlpvMpcController c(
+                  "x", *problem, qlpv, {},
+                  std::make_unique<octane::OwningController>(std::make_unique<Constant>()));
+            }),
+            "");
+}
+
+}  // namespace
