@@ -1,5 +1,6 @@
 // The `octane` command-line program: `octane run CONFIG [--output DIR] [--quiet]` runs one
-// experiment file and writes its results; see docs/experiments.md.
+// experiment file and writes its results; `octane types` lists what files may use; see
+// docs/experiments.md.
 
 #include <unistd.h>
 
@@ -9,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -80,10 +82,46 @@ std::string versionText() {
          b.compiler + ")";
 }
 
+/// The types this program knows: the generic ones and the paper's rover application.
+octane::experiments::ExperimentRegistry programRegistry() {
+  auto registry = octane::experiments::ExperimentRegistry::withBuiltins();
+  octane::experiments::addRoverTypes(registry);
+  return registry;
+}
+
+void printTypes(const char* kind, const std::vector<std::string>& types,
+                std::string (octane::experiments::ExperimentRegistry::*help)(const std::string&) const,
+                const octane::experiments::ExperimentRegistry& registry) {
+  std::cout << kind << " types:\n";
+  for (const auto& type : types) {
+    std::cout << "  " << type << "\n";
+    std::string text = (registry.*help)(type);
+    std::size_t start = 0;
+    while (start < text.size()) {
+      const std::size_t end = text.find('\n', start);
+      const std::string line = text.substr(start, end == std::string::npos ? std::string::npos : end - start);
+      std::cout << "      " << line << "\n";
+      if (end == std::string::npos) break;
+      start = end + 1;
+    }
+  }
+  std::cout << "\n";
+}
+
+int typesCommand() {
+  const auto registry = programRegistry();
+  printTypes("model ([model] type)", registry.modelTypes(),
+             &octane::experiments::ExperimentRegistry::modelHelp, registry);
+  printTypes("reference ([reference] type)", registry.referenceTypes(),
+             &octane::experiments::ExperimentRegistry::referenceHelp, registry);
+  printTypes("controller ([[controllers]] type)", registry.controllerTypes(),
+             &octane::experiments::ExperimentRegistry::controllerHelp, registry);
+  return 0;
+}
+
 int runCommand(const std::string& config, const std::string& output, bool quiet) {
   namespace ex = octane::experiments;
-  ex::ExperimentRegistry registry = ex::ExperimentRegistry::withBuiltins();
-  ex::addRoverTypes(registry);
+  const ex::ExperimentRegistry registry = programRegistry();
   ex::Experiment experiment = ex::loadExperiment(config, registry);
   const std::filesystem::path root = output.empty() ? experiment.settings.output : output;
   if (!quiet) {
@@ -119,6 +157,9 @@ int main(int argc, char** argv) {
                   "Results root (default: [experiment] output); results go to DIR/<name>/");
   run->add_flag("-q,--quiet", quiet, "Print only the comparison table; no progress bar");
 
+  CLI::App* types =
+      app.add_subcommand("types", "List every model, reference and controller type with its keys");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -126,6 +167,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (run->parsed()) return runCommand(config, output, quiet);
+    if (types->parsed()) return typesCommand();
   } catch (const octane::Error& e) {
     std::cerr << "octane: error: " << e.what() << "\n";
     return 1;

@@ -220,7 +220,7 @@ std::string ConfigNode::choice(const std::string& key, const std::vector<std::st
   return s;
 }
 
-Vector ConfigNode::vector(const std::string& key, int size) {
+Vector ConfigNode::numbers(const std::string& key, int size, bool allow_infinite) {
   const std::string expected =
       size >= 0 ? "an array of " + std::to_string(size) + " numbers" : std::string("an array of numbers");
   const TomlValue& v = require(key, expected.c_str());
@@ -241,12 +241,20 @@ Vector ConfigNode::vector(const std::string& key, int size) {
       throw error(key, "expected " + expected + ", but entry " + std::to_string(i) + " is " +
                            describe(e));
     }
-    if (!std::isfinite(x)) {
-      throw error(key, "entry " + std::to_string(i) + " is not finite");
+    if (std::isnan(x) || (!allow_infinite && !std::isfinite(x))) {
+      throw error(key, "entry " + std::to_string(i) + (allow_infinite ? " is NaN" : " is not finite"));
     }
     out[static_cast<Eigen::Index>(i)] = x;
   }
   return out;
+}
+
+Vector ConfigNode::vector(const std::string& key, int size) { return numbers(key, size, false); }
+
+Vector ConfigNode::bounds(const std::string& key, int size) { return numbers(key, size, true); }
+
+Vector ConfigNode::bounds(const std::string& key, int size, const Vector& fallback) {
+  return find(key) == nullptr ? fallback : bounds(key, size);
 }
 
 Vector ConfigNode::vector(const std::string& key, int size, const Vector& fallback) {

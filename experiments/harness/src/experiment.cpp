@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <limits>
 #include <utility>
 
 #include "octane/experiments/build_info.hpp"
@@ -87,10 +88,33 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
                                   "\" (expected one of: " + joined(registry.modelTypes()) + ")");
   }
   e.model = withContext(file, "model", [&] { return (*make_model)(model); });
-  model.finish();
   const ContinuousDynamics& dynamics = *e.model.model;
   const int nx = dynamics.nx();
   const int nu = dynamics.nu();
+  // Actuator limits for any model: the plant's saturation, the generic controllers' input
+  // bounds and the violation metrics' default.
+  if (model.has("input_lower") || model.has("input_upper")) {
+    if (e.model.saturate || e.model.input_lower.size() > 0) {
+      throw model.error(model.has("input_lower") ? "input_lower" : "input_upper",
+                        "model type \"" + model_type +
+                            "\" declares its own actuator limits (see its parameters)");
+    }
+    const double inf = std::numeric_limits<double>::infinity();
+    const Vector lo = model.bounds("input_lower", nu, Vector::Constant(nu, -inf));
+    const Vector hi = model.bounds("input_upper", nu, Vector::Constant(nu, inf));
+    for (int i = 0; i < nu; ++i) {
+      if (lo[i] > hi[i]) {
+        throw model.error("input_upper", "expected input_lower <= input_upper entrywise");
+      }
+    }
+    e.model.input_lower = lo;
+    e.model.input_upper = hi;
+    e.model.saturate = [lo, hi](VectorRef u) { u = u.cwiseMax(lo).cwiseMin(hi); };
+  } else {
+    model.bounds("input_lower", nu, Vector());  // registers the keys for finish()'s message
+    model.bounds("input_upper", nu, Vector());
+  }
+  model.finish();
 
   ConfigNode experiment = root.table("experiment");
   ExperimentSettings& s = e.settings;
@@ -148,6 +172,10 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
   } else {
     metrics.vector("input_lower", nu, Vector());  // registers the keys for finish()'s message
     metrics.vector("input_upper", nu, Vector());
+    if (e.model.input_lower.size() == nu) {  // default: the model's actuator limits
+      e.metrics.input_lower = e.model.input_lower;
+      e.metrics.input_upper = e.model.input_upper;
+    }
   }
   metrics.finish();
   e.metrics.state_units = e.model.state_units;
@@ -180,7 +208,8 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
       throw c.error("type", "unknown controller type \"" + type + "\" (expected one of: " +
                                 joined(registry.controllerTypes()) + ")");
     }
-    const ControllerContext context{dynamics, *e.reference, s.dt, s.duration, name, x_ref0, u_ref0};
+    const ControllerContext context{dynamics, *e.reference, s.dt, s.duration, name, x_ref0, u_ref0,
+                                    e.model.input_lower, e.model.input_upper};
     auto controller = withContext(file, c.path() + " ('" + name + "')",
                                   [&] { return (*make)(c, context); });
     c.finish();

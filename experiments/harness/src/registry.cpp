@@ -1,10 +1,18 @@
 #include "octane/experiments/registry.hpp"
 
+#include <limits>
 #include <utility>
 
 #include "octane/core/cost.hpp"
 #include "octane/core/problem.hpp"
+#include "octane/core/qlpv.hpp"
+#include "octane/core/rk4.hpp"
 #include "octane/formulations/lqr_controller.hpp"
+#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/qlpv_mpc/qlpv_mpc.hpp"
+#include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/solvers/nlopt/nlopt_solver.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
 
@@ -62,22 +70,113 @@ std::unique_ptr<ReferenceTrajectory> makeConstantReference(ConfigNode& table,
   return std::make_unique<ConstantReference>(x, u);
 }
 
+/// Diagonal weights of [controllers.weights]: q (nx, >= 0), r (nu, > 0), q_terminal (nx, >= 0,
+/// default q).
+struct DiagonalWeights {
+  Vector q, r, q_terminal;
+};
+
+DiagonalWeights readWeights(ConfigNode& table, int nx, int nu) {
+  ConfigNode weights = table.table("weights");
+  DiagonalWeights w;
+  w.q = weights.vector("q", nx);
+  w.r = weights.vector("r", nu);
+  for (Eigen::Index i = 0; i < nx; ++i) {
+    if (w.q[i] < 0.0) throw weights.error("q", "expected entries >= 0 (a PSD diagonal)");
+  }
+  for (Eigen::Index i = 0; i < nu; ++i) {
+    if (!(w.r[i] > 0.0)) throw weights.error("r", "expected entries > 0 (a PD diagonal)");
+  }
+  w.q_terminal = weights.vector("q_terminal", nx, w.q);
+  for (Eigen::Index i = 0; i < nx; ++i) {
+    if (w.q_terminal[i] < 0.0) throw weights.error("q_terminal", "expected entries >= 0");
+  }
+  weights.finish();
+  return w;
+}
+
+/// The tracking problem of the generic controller types: 1/2 |x - x_r|_Q^2 + 1/2 |u - u_r|_R^2
+/// per stage, 1/2 |x_N - x_r|_{Q_N}^2 at the end, input bounds from the model's actuator limits
+/// intersected with [controllers.bounds] input_lower/input_upper, and state bounds from
+/// state_lower/state_upper (+-inf allowed).
+std::unique_ptr<OptimalControlProblem> trackingProblem(ConfigNode& table, const ControllerContext& c,
+                                                       int horizon, double dt) {
+  const int nx = c.model.nx();
+  const int nu = c.model.nu();
+  const DiagonalWeights w = readWeights(table, nx, nu);
+  auto problem = std::make_unique<OptimalControlProblem>(c.model, horizon, dt);
+  problem->addStageCost(
+      std::make_unique<QuadraticStateCost>("state", w.q.asDiagonal().toDenseMatrix(), nu));
+  problem->addStageCost(
+      std::make_unique<QuadraticInputCost>("input", nx, w.r.asDiagonal().toDenseMatrix()));
+  problem->addTerminalCost(std::make_unique<QuadraticStateCost>(
+      "terminal", w.q_terminal.asDiagonal().toDenseMatrix(), nu));
+
+  const double inf = std::numeric_limits<double>::infinity();
+  ConfigNode bounds = table.optionalTable("bounds");
+  Vector u_lo = c.input_lower.size() == nu ? c.input_lower : Vector::Constant(nu, -inf);
+  Vector u_hi = c.input_upper.size() == nu ? c.input_upper : Vector::Constant(nu, inf);
+  u_lo = u_lo.cwiseMax(bounds.bounds("input_lower", nu, Vector::Constant(nu, -inf)));
+  u_hi = u_hi.cwiseMin(bounds.bounds("input_upper", nu, Vector::Constant(nu, inf)));
+  for (int i = 0; i < nu; ++i) {
+    if (u_lo[i] > u_hi[i]) {
+      throw bounds.error("input_upper", "expected input_lower <= input_upper (after intersecting "
+                                        "with the model's limits) for input '" +
+                                            c.model.inputNames()[static_cast<std::size_t>(i)] + "'");
+    }
+  }
+  if ((u_lo.array() > -inf).any() || (u_hi.array() < inf).any()) {
+    auto term = std::make_unique<InputBounds>("input bounds", nx, u_lo, u_hi);
+    std::vector<std::string> names;
+    for (const auto& n : c.model.inputNames()) names.push_back(n + " limit");
+    term->setRowNames(std::move(names));
+    problem->addStageConstraint(std::move(term));
+  }
+  if (bounds.has("state_lower") || bounds.has("state_upper")) {
+    const Vector x_lo = bounds.bounds("state_lower", nx, Vector::Constant(nx, -inf));
+    const Vector x_hi = bounds.bounds("state_upper", nx, Vector::Constant(nx, inf));
+    for (int i = 0; i < nx; ++i) {
+      if (x_lo[i] > x_hi[i]) throw bounds.error("state_upper", "expected state_lower <= state_upper");
+    }
+    auto term = std::make_unique<StateBounds>("state bounds", x_lo, x_hi, nu);
+    std::vector<std::string> names;
+    for (const auto& n : c.model.stateNames()) names.push_back(n + " bound");
+    term->setRowNames(std::move(names));
+    problem->addStageConstraint(std::move(term));
+  }
+  bounds.finish();
+  return problem;
+}
+
+/// Clips an inner controller's input to box limits (the "clipped LQR" of a saturated actuator).
+class ClippedController final : public Controller {
+ public:
+  ClippedController(std::unique_ptr<Controller> inner, Vector lower, Vector upper)
+      : Controller(inner->name(), inner->nx(), inner->nu()),
+        inner_(std::move(inner)),
+        lower_(std::move(lower)),
+        upper_(std::move(upper)) {}
+
+ protected:
+  void doReset(double t0, const VectorCRef& x0) override { inner_->reset(t0, x0); }
+  void doComputeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
+                      VectorRef u, ControllerStats& stats) override {
+    inner_->computeInput(t, x, reference, u, stats);
+    u = u.cwiseMax(lower_).cwiseMin(upper_);
+  }
+
+ private:
+  std::unique_ptr<Controller> inner_;
+  Vector lower_;
+  Vector upper_;
+};
+
 /// LQR about the reference at t = 0 with diagonal weights: [controllers.weights] q, r
 /// (terminal q_terminal for the finite-horizon variant) and [controllers.settings].
 std::unique_ptr<Controller> makeLqr(ConfigNode& table, const ControllerContext& c) {
   const int nx = c.model.nx();
   const int nu = c.model.nu();
-  ConfigNode weights = table.table("weights");
-  const Vector q = weights.vector("q", nx);
-  const Vector r = weights.vector("r", nu);
-  for (Eigen::Index i = 0; i < nx; ++i) {
-    if (q[i] < 0.0) throw weights.error("q", "expected entries >= 0 (a PSD diagonal)");
-  }
-  for (Eigen::Index i = 0; i < nu; ++i) {
-    if (!(r[i] > 0.0)) throw weights.error("r", "expected entries > 0 (a PD diagonal)");
-  }
-  const Vector q_terminal = weights.vector("q_terminal", nx, q);
-  weights.finish();
+  const DiagonalWeights w = readWeights(table, nx, nu);
 
   ConfigNode settings = table.optionalTable("settings");
   formulations::LqrSettings lqr;
@@ -87,34 +186,164 @@ std::unique_ptr<Controller> makeLqr(ConfigNode& table, const ControllerContext& 
       static_cast<int>(settings.positiveInteger("dare_max_iterations", lqr.dare.max_iterations));
   lqr.dare.tolerance = settings.positiveNumber("dare_tolerance", lqr.dare.tolerance);
   settings.finish();
+  const bool clip = table.boolean("clip_to_limits", c.input_lower.size() == nu);
+  if (clip && c.input_lower.size() != nu) {
+    throw table.error("clip_to_limits", "expected false: the model declares no actuator limits "
+                                        "([model] input_lower, input_upper)");
+  }
 
   OptimalControlProblem problem(c.model, static_cast<int>(horizon), c.dt);
-  problem.addStageCost(std::make_unique<QuadraticStateCost>("state", q.asDiagonal().toDenseMatrix(), nu));
-  problem.addStageCost(std::make_unique<QuadraticInputCost>("input", nx, r.asDiagonal().toDenseMatrix()));
+  problem.addStageCost(std::make_unique<QuadraticStateCost>("state", w.q.asDiagonal().toDenseMatrix(), nu));
+  problem.addStageCost(std::make_unique<QuadraticInputCost>("input", nx, w.r.asDiagonal().toDenseMatrix()));
   problem.addTerminalCost(
-      std::make_unique<QuadraticStateCost>("terminal", q_terminal.asDiagonal().toDenseMatrix(), nu));
-  problem.setStateReference(c.x_ref0);
-  problem.setInputReference(c.u_ref0);
+      std::make_unique<QuadraticStateCost>("terminal", w.q_terminal.asDiagonal().toDenseMatrix(), nu));
   // The controller keeps only its gain, so the problem may end here.
-  return std::make_unique<formulations::LqrController>(problem, lqr, c.name);
+  auto controller =
+      std::make_unique<formulations::LqrController>(problem, c.x_ref0, c.u_ref0, lqr, c.name);
+  if (!clip) return controller;
+  return std::make_unique<ClippedController>(std::move(controller), c.input_lower, c.input_upper);
 }
+
+/// [controllers.qp] of the structured QP (qlpv_nmpc).
+void readQp(ConfigNode& table, solvers::QpSettings& qp) {
+  ConfigNode node = table.optionalTable("qp");
+  qp.max_iterations = static_cast<int>(node.positiveInteger("max_iterations", qp.max_iterations));
+  qp.tol_stationarity = node.positiveNumber("tol_stationarity", qp.tol_stationarity);
+  qp.tol_primal = node.positiveNumber("tol_primal", qp.tol_primal);
+  qp.tol_complementarity = node.positiveNumber("tol_complementarity", qp.tol_complementarity);
+  qp.warm_start = node.boolean("warm_start", qp.warm_start);
+  qp.warm_start_push = node.positiveNumber("warm_start_push", qp.warm_start_push);
+  qp.try_unconstrained = node.boolean("try_unconstrained", qp.try_unconstrained);
+  node.finish();
+}
+
+/// The quasi-LPV NMPC on any model, with the linearised realisation (RK4 map over dt).
+std::unique_ptr<Controller> makeQlpvNmpc(ConfigNode& table, const ControllerContext& c) {
+  const int horizon = static_cast<int>(table.positiveInteger("horizon", 20));
+  const double dt = table.positiveNumber("dt", c.dt);
+  formulations::QlpvMpcSettings s;
+  s.mode = table.choice("mode", {"converged", "rti"}, "converged") == "rti"
+               ? formulations::SchedulingMode::RealTimeIteration
+               : formulations::SchedulingMode::Converged;
+  s.tolerance = table.positiveNumber("tolerance", s.tolerance);
+  s.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.max_iterations));
+  s.scheduling_point = table.choice("scheduling", {"start", "midpoint"}, "start") == "midpoint"
+                           ? formulations::SchedulingPoint::Midpoint
+                           : formulations::SchedulingPoint::Start;
+  Rk4Settings rk4;
+  rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", rk4.substeps));
+  readQp(table, s.qp);
+  auto problem = trackingProblem(table, c, horizon, dt);
+  auto realisation = std::make_unique<LinearisedQlpv>(c.model, rk4Integrator(rk4));
+  auto mpc = std::make_unique<formulations::QlpvMpcController>(c.name, *problem, *realisation, s);
+  return std::make_unique<OwningController>(std::move(mpc), std::move(problem),
+                                            std::move(realisation));
+}
+
+/// Direct multiple shooting on any model: Ipopt or NLopt (SLSQP), RK4 or CVODES.
+std::unique_ptr<Controller> makeDms(ConfigNode& table, const ControllerContext& c) {
+  const int horizon = static_cast<int>(table.positiveInteger("horizon", 20));
+  const double dt = table.positiveNumber("dt", c.dt);
+  formulations::MultipleShootingMpcSettings mpc;
+  mpc.warm_start = table.boolean("warm_start", mpc.warm_start);
+  const std::string hessian = table.choice(
+      "hessian", {"finite_difference", "gauss_newton", "limited_memory"}, "finite_difference");
+  mpc.shooting.finite_difference_hessian = hessian != "limited_memory";
+  mpc.shooting.constraint_curvature = hessian == "finite_difference";
+
+  const std::string integrator = table.choice("integrator", {"rk4", "cvodes"}, "rk4");
+  Rk4Settings rk4;
+  rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", rk4.substeps));
+  solvers::CvodeSettings cvodes;
+  cvodes.rtol = table.positiveNumber("rtol", 1e-8);
+  cvodes.atol = table.positiveNumber("atol", 1e-10);
+  IntegratorFactory make_integrator =
+      integrator == "cvodes" ? solvers::cvodesIntegrator(cvodes) : rk4Integrator(rk4);
+
+  const std::string solver = table.choice("solver", {"ipopt", "nlopt"}, "ipopt");
+  const double tolerance = table.positiveNumber("tolerance", 1e-8);
+  const int max_iterations = static_cast<int>(table.positiveInteger("max_iterations", 200));
+  std::unique_ptr<NlpSolver> cold;
+  std::unique_ptr<NlpSolver> warm;
+  if (solver == "ipopt") {
+    solvers::IpoptSettings is;
+    is.tolerance = tolerance;
+    is.constraint_tolerance = tolerance;
+    is.max_iterations = max_iterations;
+    solvers::IpoptSettings ws = is;
+    ws.warm_start = true;
+    ws.mu_init = table.positiveNumber("warm_start_mu", 1e-6);
+    cold = std::make_unique<solvers::IpoptSolver>(is);
+    warm = std::make_unique<solvers::IpoptSolver>(ws);
+  } else {
+    solvers::NloptSettings ns;
+    ns.relative_f_tolerance = tolerance;
+    ns.relative_x_tolerance = tolerance;
+    ns.max_evaluations = max_iterations;
+    cold = std::make_unique<solvers::NloptSolver>(ns);
+  }
+  auto problem = trackingProblem(table, c, horizon, dt);
+  auto controller = std::make_unique<formulations::MultipleShootingController>(
+      c.name, *problem, std::move(cold), mpc, std::move(make_integrator), std::move(warm));
+  return std::make_unique<OwningController>(std::move(controller), std::move(problem));
+}
+
+constexpr const char* kWeightsHelp =
+    "[controllers.weights] q = [nx numbers >= 0] (required), r = [nu numbers > 0] (required),\n"
+    "                      q_terminal = [nx numbers >= 0] (default q)\n";
+constexpr const char* kBoundsHelp =
+    "[controllers.bounds]  input_lower, input_upper = [nu numbers, -inf/inf allowed] (default:\n"
+    "                      the model's actuator limits; given ones are intersected with them),\n"
+    "                      state_lower, state_upper = [nx numbers, -inf/inf allowed] (none)\n";
 
 }  // namespace
 
 ExperimentRegistry ExperimentRegistry::withBuiltins() {
   ExperimentRegistry r;
-  r.addModel("double_integrator", makeDoubleIntegrator);
-  r.addModel("cart_pole", makeCartPole);
-  r.addReference("constant", makeConstantReference);
-  r.addController("lqr", makeLqr);
+  const std::string limits =
+      "input_lower, input_upper = [nu numbers, -inf/inf allowed]  actuator limits (none)\n";
+  r.addModel("double_integrator", makeDoubleIntegrator,
+             "x = (position, velocity), u = (force)\nmass = 1.0\n" + limits);
+  r.addModel("cart_pole", makeCartPole,
+             "x = (cart position, pole angle, cart velocity, pole rate), u = (cart force)\n"
+             "cart_mass = 1.0, pole_mass = 0.1, pole_length = 0.5, gravity = 9.81\n" + limits);
+  r.addReference("constant", makeConstantReference,
+                 "x = [nx numbers] (zeros), u = [nu numbers] (zeros)\n");
+  r.addController("lqr", makeLqr,
+                  std::string("LQR about the reference at t = 0 (exact zero-order hold over dt)\n") +
+                      kWeightsHelp +
+                      "clip_to_limits = true when the model has actuator limits\n"
+                      "[controllers.settings] infinite_horizon = true, horizon = 100,\n"
+                      "                       dare_max_iterations = 100, dare_tolerance = 1e-13\n");
+  r.addController(
+      "qlpv_nmpc", makeQlpvNmpc,
+      std::string("quasi-LPV NMPC with the linearised realisation (docs/qlpv_mpc.md)\n"
+                  "horizon = 20, dt = the experiment's, mode = \"converged\" | \"rti\",\n"
+                  "tolerance = 1e-6, max_iterations = 10, scheduling = \"start\" | \"midpoint\",\n"
+                  "rk4_substeps = 1\n") +
+          kWeightsHelp + kBoundsHelp +
+          "[controllers.qp] max_iterations = 50, tol_stationarity, tol_primal, tol_complementarity\n"
+          "                 = 1e-6, warm_start = true, warm_start_push = 1e-4, try_unconstrained = true\n");
+  r.addController(
+      "dms", makeDms,
+      std::string("direct multiple shooting MPC (docs/nlp.md)\n"
+                  "horizon = 20, dt = the experiment's, solver = \"ipopt\" | \"nlopt\",\n"
+                  "integrator = \"rk4\" | \"cvodes\", rk4_substeps = 1, rtol = 1e-8, atol = 1e-10,\n"
+                  "hessian = \"finite_difference\" | \"gauss_newton\" | \"limited_memory\",\n"
+                  "tolerance = 1e-8, max_iterations = 200 (NLopt: evaluations), warm_start = true,\n"
+                  "warm_start_mu = 1e-6 (Ipopt)\n") +
+          kWeightsHelp + kBoundsHelp);
   return r;
 }
 
-void ExperimentRegistry::addModel(const std::string& type, ModelFactory factory) {
+void ExperimentRegistry::addModel(const std::string& type, ModelFactory factory, std::string help) {
   addUnique(models_, "model", type, std::move(factory));
+  model_help_[type] = std::move(help);
 }
-void ExperimentRegistry::addReference(const std::string& type, ReferenceFactory factory) {
+void ExperimentRegistry::addReference(const std::string& type, ReferenceFactory factory,
+                                      std::string help) {
   addUnique(references_, "reference", type, std::move(factory));
+  reference_help_[type] = std::move(help);
 }
 void ExperimentRegistry::addAnalysis(const std::string& model_type, AnalysisFactory factory) {
   addUnique(analyses_, "analysis", model_type, std::move(factory));
@@ -124,8 +353,27 @@ const AnalysisFactory* ExperimentRegistry::analysis(const std::string& model_typ
   return lookup(analyses_, model_type);
 }
 
-void ExperimentRegistry::addController(const std::string& type, ControllerFactory factory) {
+void ExperimentRegistry::addController(const std::string& type, ControllerFactory factory,
+                                       std::string help) {
   addUnique(controllers_, "controller", type, std::move(factory));
+  controller_help_[type] = std::move(help);
+}
+
+namespace {
+std::string helpOf(const std::map<std::string, std::string>& map, const std::string& type) {
+  const auto it = map.find(type);
+  return it == map.end() ? std::string() : it->second;
+}
+}  // namespace
+
+std::string ExperimentRegistry::modelHelp(const std::string& type) const {
+  return helpOf(model_help_, type);
+}
+std::string ExperimentRegistry::referenceHelp(const std::string& type) const {
+  return helpOf(reference_help_, type);
+}
+std::string ExperimentRegistry::controllerHelp(const std::string& type) const {
+  return helpOf(controller_help_, type);
 }
 
 const ModelFactory* ExperimentRegistry::model(const std::string& type) const {

@@ -11,12 +11,23 @@
 
 #include "octane/core/error.hpp"
 #include "octane/experiments/experiment.hpp"
+#include "octane/experiments/rover_registry.hpp"
 #include "octane/testing/error_message.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using octane::experiments::ExperimentOutput;
+
+// The registry of the `octane` program: the generic types and the paper's rover types.
+const octane::experiments::ExperimentRegistry& registry() {
+  static const octane::experiments::ExperimentRegistry r = [] {
+    auto reg = octane::experiments::ExperimentRegistry::withBuiltins();
+    octane::experiments::addRoverTypes(reg);
+    return reg;
+  }();
+  return r;
+}
 
 fs::path configPath(const std::string& name) {
   return fs::path(OCTANE_SOURCE_DIR) / "experiments" / "configs" / name;
@@ -26,7 +37,7 @@ fs::path configPath(const std::string& name) {
 using Metrics = std::map<std::string, std::map<std::string, double>>;
 
 Metrics run(const std::string& config, const fs::path& out_dir) {
-  auto e = octane::experiments::loadExperiment(configPath(config));
+  auto e = octane::experiments::loadExperiment(configPath(config), registry());
   const ExperimentOutput out = octane::experiments::runExperiment(e, out_dir);
   Metrics m;
   for (const auto& r : out.metrics) {
@@ -120,7 +131,7 @@ TEST(PaperScenario, HeavyLoadLsExceedsTheLimitsOcaBoxDoesNotAndTracks) {
 std::string loadErrorOf(const std::string& text) {
   const fs::path p = fs::temp_directory_path() / "octane_rover_bad.toml";
   std::ofstream(p) << text;
-  return octane::testing::messageOf([&] { octane::experiments::loadExperiment(p); });
+  return octane::testing::messageOf([&] { octane::experiments::loadExperiment(p, registry()); });
 }
 
 TEST(PaperScenario, BadRoverConfigsNameTheKey) {
@@ -164,7 +175,7 @@ name = "x"
 
 // The DMS file is not run here (about 30 min), but it must load.
 TEST(PaperScenario, DmsExperimentFileLoads) {
-  const auto e = octane::experiments::loadExperiment(configPath("paper_dms.toml"));
+  const auto e = octane::experiments::loadExperiment(configPath("paper_dms.toml"), registry());
   EXPECT_EQ(e.controllers.size(), 3u);
 }
 

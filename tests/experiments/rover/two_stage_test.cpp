@@ -65,7 +65,7 @@ Vector perturbedState(std::mt19937& rng, double t, double dq, double dv) {
   return y;
 }
 
-double weightedCost(const Vector32& S, const octane::formulations::Matrix32& H) {
+double weightedCost(const Vector32& S, const octane::experiments::Matrix32& H) {
   return 0.5 * S.dot(H * S);
 }
 
@@ -169,8 +169,8 @@ TEST(RoverAllocation, DenseWeightsTakeTheGeneralPathAndAgree) {
   // general 32 x 26 KKT solve; its diagonal path must equal the dense one for a diagonal H.
   std::mt19937 rng(19);
   std::normal_distribution<double> N(0.0, 1.0);
-  octane::formulations::Matrix32 A = octane::formulations::Matrix32::NullaryExpr([&] { return N(rng); });
-  const octane::formulations::Matrix32 H = A * A.transpose() / 32.0 + octane::formulations::Matrix32::Identity();
+  octane::experiments::Matrix32 A = octane::experiments::Matrix32::NullaryExpr([&] { return N(rng); });
+  const octane::experiments::Matrix32 H = A * A.transpose() / 32.0 + octane::experiments::Matrix32::Identity();
   auto d = model().makeData();
   RoverStage1 stage1(model(), reference().load());
   RoverAllocationEquations eq(model());
@@ -186,7 +186,7 @@ TEST(RoverAllocation, DenseWeightsTakeTheGeneralPathAndAgree) {
   EXPECT_LT((general.solution() - dense.solution()).cwiseAbs().maxCoeff(),
             1e-9 * (1.0 + dense.solution().norm()));
   // The diagonal of H: the per-arm path, against the general solve as well.
-  octane::formulations::Matrix32 Hd = octane::formulations::Matrix32(H.diagonal().asDiagonal());
+  octane::experiments::Matrix32 Hd = octane::experiments::Matrix32(H.diagonal().asDiagonal());
   StructuredOca diagonal(Hd);
   diagonal.solve(eq);
   ASSERT_EQ(general.solve(eq.E(), eq.e(), Hd), octane::formulations::AllocationStatus::Success);

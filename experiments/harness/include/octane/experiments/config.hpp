@@ -63,6 +63,10 @@ class ConfigNode {
   /// An array of finite numbers; `size` >= 0 requires that length.
   Vector vector(const std::string& key, int size = -1);
   Vector vector(const std::string& key, int size, const Vector& fallback);
+  /// As vector(), with -inf and +inf allowed (TOML's -inf, inf): bounds and limits, where an
+  /// infinite entry means "no bound".
+  Vector bounds(const std::string& key, int size);
+  Vector bounds(const std::string& key, int size, const Vector& fallback);
   /// Strings of an array.
   std::vector<std::string> strings(const std::string& key, const std::vector<std::string>& fallback);
   /// A sub-table (required, or an empty table when optional and absent).
@@ -79,6 +83,7 @@ class ConfigNode {
 
  private:
   const TomlValue* find(const std::string& key);
+  Vector numbers(const std::string& key, int size, bool allow_infinite);
   const TomlValue& require(const std::string& key, const char* expected);
   [[noreturn]] void wrongType(const std::string& key, const TomlValue& v, const char* expected) const;
   std::string where(const TomlValue* v) const;

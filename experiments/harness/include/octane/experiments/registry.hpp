@@ -2,6 +2,9 @@
 /// @file
 /// What the experiment loader can build, by type name: models ([model] type = "cart_pole"),
 /// references ([reference] type = "constant") and controllers ([[controllers]] type = "lqr").
+/// The built-in controller types work on every registered model: "lqr", "qlpv_nmpc" (the
+/// quasi-LPV NMPC with the linearised realisation) and "dms" (direct multiple shooting with
+/// Ipopt or NLopt, RK4 or CVODES), their costs and bounds given in the file (docs/experiments.md).
 /// A factory reads its own keys from its table (ConfigNode), so adding a model or a controller is
 /// one add*() call, with no change to the parser:
 /// @code
@@ -35,8 +38,14 @@ struct ModelInstance {
   std::vector<std::string> input_units;  ///< size nu or empty
   /// The actuators' saturation, applied by the plant to every input when [plant] saturate_inputs
   /// is on (clips u in place to what the actuators can deliver; must not allocate). Empty when
-  /// the model has no limits.
+  /// the model has no limits. The loader sets it to clipping at input_lower/input_upper when the
+  /// file declares those.
   std::function<void(VectorRef u)> saturate;
+  /// Box limits of the actuators (size nu, +-inf for "none"), from [model] input_lower and
+  /// input_upper or set by the factory; empty when the model declares none. The generic
+  /// controller types take them as input bounds and the violation metrics as their default.
+  Vector input_lower;
+  Vector input_upper;
 };
 
 /// What a domain analysis adds to a finished run: metrics (appended to RunMetrics::extra) and the
@@ -65,6 +74,9 @@ struct ControllerContext {
   std::string name; ///< the controller's name ([[controllers]] name)
   Vector x_ref0;    ///< reference state at t = 0
   Vector u_ref0;    ///< reference input at t = 0
+  /// The model's actuator limits (ModelInstance::input_lower/upper; empty when none).
+  Vector input_lower = Vector();
+  Vector input_upper = Vector();
 };
 
 using ModelFactory = std::function<ModelInstance(ConfigNode& table)>;
@@ -85,10 +97,12 @@ class ExperimentRegistry {
   /// types, experiments/rover/rover_registry.hpp).
   static ExperimentRegistry withBuiltins();
 
-  /// Throws octane::Error if the type is already registered.
-  void addModel(const std::string& type, ModelFactory factory);
-  void addReference(const std::string& type, ReferenceFactory factory);
-  void addController(const std::string& type, ControllerFactory factory);
+  /// Throws octane::Error if the type is already registered. `help` lists the type's keys with
+  /// their defaults, one per line ("horizon = 20   stages of the prediction"); `octane types`
+  /// prints it.
+  void addModel(const std::string& type, ModelFactory factory, std::string help = "");
+  void addReference(const std::string& type, ReferenceFactory factory, std::string help = "");
+  void addController(const std::string& type, ControllerFactory factory, std::string help = "");
   /// The analysis run after every run on models of `model_type` (at most one per model type).
   void addAnalysis(const std::string& model_type, AnalysisFactory factory);
 
@@ -101,12 +115,17 @@ class ExperimentRegistry {
   std::vector<std::string> modelTypes() const;
   std::vector<std::string> referenceTypes() const;
   std::vector<std::string> controllerTypes() const;
+  /// The help text a type was registered with ("" when none or unknown).
+  std::string modelHelp(const std::string& type) const;
+  std::string referenceHelp(const std::string& type) const;
+  std::string controllerHelp(const std::string& type) const;
 
  private:
   std::map<std::string, ModelFactory> models_;
   std::map<std::string, ReferenceFactory> references_;
   std::map<std::string, ControllerFactory> controllers_;
   std::map<std::string, AnalysisFactory> analyses_;
+  std::map<std::string, std::string> model_help_, reference_help_, controller_help_;
 };
 
 }  // namespace octane::experiments
