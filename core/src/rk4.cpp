@@ -1,6 +1,7 @@
 #include "octane/core/rk4.hpp"
 
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "octane/core/error.hpp"
@@ -14,7 +15,11 @@ void Rk4Settings::validate() const {
 }
 
 Rk4Integrator::Rk4Integrator(OdeSystem& system, const Rk4Settings& settings)
-    : system_(&system), settings_(settings), nx_(system.nx()), np_(system.np()) {
+    : system_(&system),
+      settings_(settings),
+      nx_(system.nx()),
+      np_(system.np()),
+      has_jacobians_(system.hasJacobians()) {
   settings_.validate();
   if (nx_ < 1) {
     throw Error("RK4 integrator: the ODE system has nx = " + std::to_string(nx_) +
@@ -90,7 +95,7 @@ void Rk4Integrator::stage(double t, const Vector& xs, const Matrix& Ss, Vector& 
 void Rk4Integrator::integrateWithSensitivities(double t0, double t1, VectorRef x,
                                                const VectorCRef& p, MatrixRef S_x,
                                                MatrixRef S_p) {
-  if (!system_->hasJacobians()) {
+  if (!has_jacobians_) {
     throw Error(
         "RK4 integrator: integrateWithSensitivities() needs an ODE system with analytic "
         "Jacobians (hasJacobians() is false)");
@@ -129,6 +134,13 @@ void Rk4Integrator::integrateWithSensitivities(double t0, double t1, VectorRef x
   }
   S_x = S_.leftCols(nx_);
   S_p = S_.rightCols(np_);
+}
+
+IntegratorFactory rk4Integrator(Rk4Settings settings) {
+  settings.validate();
+  return [settings](OdeSystem& system) -> std::unique_ptr<Integrator> {
+    return std::make_unique<Rk4Integrator>(system, settings);
+  };
 }
 
 }  // namespace octane

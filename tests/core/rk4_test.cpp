@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include <Eigen/LU>
@@ -227,6 +228,44 @@ TEST(Rk4, NoAllocation) {
   rk4_linear.integrate(0.0, 0.1, y, q);
   rk4_linear.integrateWithSensitivities(0.1, 0.2, y, q, T_x, T_p);
   EXPECT_EQ(count.allocations(), 0);
+}
+
+// Through the Integrator interface (what transcriptions see), made by rk4Integrator(): the same
+// numbers as the direct calls, bit for bit.
+TEST(Rk4, FactoryIntegratorThroughTheInterfaceMatchesDirectCalls) {
+  Pendulum ode;
+  const std::unique_ptr<Integrator> made = rk4Integrator({.substeps = 7})(ode);
+  ASSERT_NE(made, nullptr);
+  Integrator& integrator = *made;
+  EXPECT_EQ(integrator.name(), "rk4");
+  EXPECT_EQ(integrator.nx(), 2);
+  EXPECT_EQ(integrator.np(), 3);
+  EXPECT_TRUE(integrator.supportsSensitivities());
+  Rk4Integrator direct(ode, {.substeps = 7});
+  Vector p(3);
+  p << 0.8, 0.2, 0.4;
+  Vector x_i = (Vector(2) << 0.7, -0.3).finished(), x_d = x_i;
+  integrator.integrate(0.0, 0.9, x_i, p);
+  direct.integrate(0.0, 0.9, x_d, p);
+  EXPECT_EQ(x_i, x_d);
+  Matrix Sx_i(2, 2), Sp_i(2, 3), Sx_d(2, 2), Sp_d(2, 3);
+  integrator.integrateWithSensitivities(0.9, 1.4, x_i, p, Sx_i, Sp_i);
+  direct.integrateWithSensitivities(0.9, 1.4, x_d, p, Sx_d, Sp_d);
+  EXPECT_EQ(x_i, x_d);
+  EXPECT_EQ(Sx_i, Sx_d);
+  EXPECT_EQ(Sp_i, Sp_d);
+
+  Cubic no_jacobians;
+  EXPECT_FALSE(rk4Integrator()(no_jacobians)->supportsSensitivities());
+}
+
+TEST(Rk4, FactoryValidatesSettingsWhenCalled) {
+  try {
+    (void)rk4Integrator({.substeps = 0});
+    FAIL() << "expected octane::Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("Rk4Settings.substeps"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

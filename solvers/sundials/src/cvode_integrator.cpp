@@ -551,4 +551,11 @@ void CvodeIntegrator::resetStats() noexcept {
   impl_->last = IntegratorStats{};
 }
 
+octane::IntegratorFactory cvodesIntegrator(CvodeSettings settings) {
+  settings.validate();
+  return [settings](OdeSystem& system) -> std::unique_ptr<Integrator> {
+    return std::make_unique<CvodeIntegrator>(system, settings);
+  };
+}
+
 }  // namespace octane::solvers

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -276,6 +277,48 @@ TEST(CvodeSettings, BadValuesNameTheSetting) {
   adams.max_order = 12;
   EXPECT_NO_THROW(adams.validate());
   EXPECT_NO_THROW(CvodeSettings{}.validate());
+}
+
+// Through the Integrator interface (what transcriptions see), made by cvodesIntegrator(): the
+// same numbers as direct calls of an integrator with the same settings.
+TEST(Cvodes, FactoryIntegratorThroughTheInterfaceMatchesDirectCalls) {
+  DampedPendulumOde ode;
+  CvodeSettings settings;
+  settings.rtol = 1e-9;
+  settings.method = CvodeMethod::Adams;
+  const std::unique_ptr<octane::Integrator> made = cvodesIntegrator(settings)(ode);
+  ASSERT_NE(made, nullptr);
+  octane::Integrator& integrator = *made;
+  EXPECT_EQ(integrator.name(), "cvodes");
+  EXPECT_EQ(integrator.nx(), 2);
+  EXPECT_EQ(integrator.np(), 3);
+  EXPECT_TRUE(integrator.supportsSensitivities());
+  CvodeIntegrator direct(ode, settings);
+  Vector x0(2), p(3);
+  x0 << -1.1, 0.9;
+  p << 0.9, 0.4, -0.3;
+  Vector x_i = x0, x_d = x0;
+  integrator.integrate(0.0, 1.3, x_i, p);
+  direct.integrate(0.0, 1.3, x_d, p);
+  EXPECT_EQ(x_i, x_d);
+  Matrix Sx_i(2, 2), Sp_i(2, 3), Sx_d(2, 2), Sp_d(2, 3);
+  x_i = x0;
+  x_d = x0;
+  integrator.integrateWithSensitivities(0.0, 1.3, x_i, p, Sx_i, Sp_i);
+  direct.integrateWithSensitivities(0.0, 1.3, x_d, p, Sx_d, Sp_d);
+  EXPECT_EQ(x_i, x_d);
+  EXPECT_EQ(Sx_i, Sx_d);
+  EXPECT_EQ(Sp_i, Sp_d);
+}
+
+// A bad setting is an error of the cvodesIntegrator() call itself, before any integrator exists.
+TEST(Cvodes, FactoryRejectsBadSettingsEagerly) {
+  CvodeSettings s;
+  s.rtol = -1.0;
+  expectError([&] { (void)cvodesIntegrator(s); }, {"CvodeSettings.rtol"});
+  s = CvodeSettings{};
+  s.max_steps = 0;
+  expectError([&] { (void)cvodesIntegrator(s); }, {"CvodeSettings.max_steps"});
 }
 
 TEST(Cvode, BadArgumentsAreReported) {

@@ -11,7 +11,11 @@
 ///   rk4.integrateWithSensitivities(t0, t1, x, p, S_x, S_p);
 /// @endcode
 /// Global error O(h^4) with h = (t1 - t0) / substeps. No adaptivity, no error estimate.
+///
+/// It implements octane::Integrator (octane/core/integrator.hpp); transcriptions take it as an
+/// IntegratorFactory: `octane::rk4Integrator({.substeps = 4})`.
 
+#include "octane/core/integrator.hpp"
 #include "octane/core/ode.hpp"
 #include "octane/core/types.hpp"
 
@@ -23,22 +27,25 @@ struct Rk4Settings {
   void validate() const;
 };
 
-class Rk4Integrator {
+class Rk4Integrator final : public Integrator {
  public:
   /// Borrows system (it must outlive the integrator); allocates the whole workspace.
   explicit Rk4Integrator(OdeSystem& system, const Rk4Settings& settings = {});
 
-  int nx() const noexcept { return nx_; }
-  int np() const noexcept { return np_; }
+  std::string_view name() const noexcept override { return "rk4"; }
+  int nx() const noexcept override { return nx_; }
+  int np() const noexcept override { return np_; }
+  /// system.hasJacobians(): the stages are differentiated with the analytic Jacobians.
+  bool supportsSensitivities() const noexcept override { return has_jacobians_; }
   const Rk4Settings& settings() const noexcept { return settings_; }
 
   /// x(t0) -> x(t1) with t1 >= t0. Does not allocate. Throws octane::Error on wrong sizes,
   /// non-finite input, t1 < t0, or a non-finite result (naming the substep time).
-  void integrate(double t0, double t1, VectorRef x, const VectorCRef& p);
+  void integrate(double t0, double t1, VectorRef x, const VectorCRef& p) override;
   /// As integrate(), with S_x = dx(t1)/dx(t0) (nx x nx) and S_p = dx(t1)/dp (nx x np) of the RK4
   /// map, all directions at once. Requires system.hasJacobians(). Does not allocate.
   void integrateWithSensitivities(double t0, double t1, VectorRef x, const VectorCRef& p,
-                                  MatrixRef S_x, MatrixRef S_p);
+                                  MatrixRef S_x, MatrixRef S_p) override;
 
   /// OdeSystem::rhs and OdeSystem::jacobians calls since construction.
   long rhsEvaluations() const noexcept { return rhs_evaluations_; }
@@ -54,6 +61,7 @@ class Rk4Integrator {
   Rk4Settings settings_;
   int nx_;
   int np_;
+  bool has_jacobians_;
   Vector p_;
   Vector k1_, k2_, k3_, k4_, xs_;
   Matrix S_, Ss_, dk1_, dk2_, dk3_, dk4_;  // nx x (nx + np): x0 directions, then p
@@ -61,5 +69,10 @@ class Rk4Integrator {
   long rhs_evaluations_ = 0;
   long jacobian_evaluations_ = 0;
 };
+
+/// A factory of Rk4Integrator with these settings, for transcriptions that take any integrator
+/// (e.g. MultipleShootingNlp). Validates the settings now, so a bad one is an error before any
+/// integrator is made.
+IntegratorFactory rk4Integrator(Rk4Settings settings = {});
 
 }  // namespace octane

@@ -14,10 +14,15 @@
 /// Failures (too many steps, repeated error-test or convergence failures, a right-hand side that
 /// returns NaN) throw octane::Error naming CVODE's flag (e.g. CV_TOO_MUCH_WORK) and the time
 /// reached. CVODE never prints to stderr: its messages are kept and put into the exception.
+///
+/// CvodeIntegrator implements octane::Integrator (octane/core/integrator.hpp); transcriptions take
+/// it as an IntegratorFactory: `octane::solvers::cvodesIntegrator(settings)`. This header does not
+/// include SUNDIALS' headers.
 
 #include <memory>
 #include <string>
 
+#include "octane/core/integrator.hpp"
 #include "octane/core/ode.hpp"
 #include "octane/core/types.hpp"
 
@@ -85,31 +90,32 @@ struct IntegratorStats {
 };
 
 /// CVODE(S) integrator for one OdeSystem of fixed size (nx, np).
-class CvodeIntegrator {
+class CvodeIntegrator final : public Integrator {
  public:
   /// Borrows system (it must outlive the integrator) and allocates all SUNDIALS memory.
   /// Throws octane::Error on bad settings or if SUNDIALS cannot be set up.
   explicit CvodeIntegrator(OdeSystem& system, const CvodeSettings& settings = {});
-  ~CvodeIntegrator();
+  ~CvodeIntegrator() override;
   CvodeIntegrator(const CvodeIntegrator&) = delete;
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
-  int nx() const noexcept;
-  int np() const noexcept;
+  std::string_view name() const noexcept override { return "cvodes"; }
+  int nx() const noexcept override;
+  int np() const noexcept override;
   const CvodeSettings& settings() const noexcept;
   /// Whether integrateWithSensitivities() is available (the system has analytic Jacobians).
-  bool supportsSensitivities() const noexcept;
+  bool supportsSensitivities() const noexcept override;
 
   /// Integrates from t0 to t1 >= t0; x holds x(t0) on entry and x(t1) on return; p has size np.
   /// Does not allocate. Throws octane::Error for wrong sizes, non-finite input, t1 < t0, and on
   /// integration failure (CVODE's flag name and the time reached).
-  void integrate(double t0, double t1, VectorRef x, const VectorCRef& p);
+  void integrate(double t0, double t1, VectorRef x, const VectorCRef& p) override;
 
   /// As integrate(), and also S_x = dx(t1)/dx(t0) (nx x nx) and S_p = dx(t1)/dp (nx x np), all
   /// nx + np sensitivity directions in one CVODES solve with the analytic sensitivity right-hand
   /// side s_i' = J_x s_i + J_p e_i. Requires supportsSensitivities(). Does not allocate.
   void integrateWithSensitivities(double t0, double t1, VectorRef x, const VectorCRef& p,
-                                  MatrixRef S_x, MatrixRef S_p);
+                                  MatrixRef S_x, MatrixRef S_p) override;
 
   const IntegratorStats& stats() const noexcept;
   const IntegratorStats& lastCallStats() const noexcept;
@@ -119,5 +125,10 @@ class CvodeIntegrator {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// A factory of CvodeIntegrator with these settings, for transcriptions that take any integrator
+/// (e.g. MultipleShootingNlp). Validates the settings in this call, so a bad setting is an
+/// octane::Error naming it ("CvodeSettings.rtol: ...") before any integrator is made or any solve.
+octane::IntegratorFactory cvodesIntegrator(CvodeSettings settings = {});
 
 }  // namespace octane::solvers
