@@ -290,4 +290,18 @@ void IpoptSolver::doSolve(NlpProblem& problem, NlpResult& result) {
   }
 }
 
+IpoptMpcSolvers makeIpoptMpcSolvers(double tolerance, int max_iterations, double warm_start_mu) {
+  IpoptSettings cold;
+  cold.tolerance = tolerance;
+  cold.constraint_tolerance = tolerance;
+  cold.max_iterations = max_iterations;
+  IpoptSettings warm = cold;
+  warm.warm_start = true;
+  warm.mu_init = warm_start_mu;
+  IpoptMpcSolvers solvers;
+  solvers.cold = std::make_unique<IpoptSolver>(cold);
+  solvers.warm = std::make_unique<IpoptSolver>(warm);
+  return solvers;
+}
+
 }  // namespace octane::solvers

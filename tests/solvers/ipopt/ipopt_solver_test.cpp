@@ -139,4 +139,25 @@ TEST(IpoptSolver, RejectsBadSettingsAndHandsBackProblemExceptions) {
             std::string::npos);
 }
 
+// makeIpoptMpcSolvers: the cold solver with tol = constr_viol_tol = tolerance and the iteration
+// limit, the warm one the same plus warm_start and mu_init; bad values name the field.
+TEST(IpoptSolver, MpcSolversCarryTheGivenSettings) {
+  auto solvers = octane::solvers::makeIpoptMpcSolvers(1e-7, 50, 1e-5);
+  const auto* cold = dynamic_cast<const IpoptSolver*>(solvers.cold.get());
+  const auto* warm = dynamic_cast<const IpoptSolver*>(solvers.warm.get());
+  ASSERT_NE(cold, nullptr);
+  ASSERT_NE(warm, nullptr);
+  EXPECT_EQ(cold->settings().tolerance, 1e-7);
+  EXPECT_EQ(cold->settings().constraint_tolerance, 1e-7);
+  EXPECT_EQ(cold->settings().max_iterations, 50);
+  EXPECT_FALSE(cold->settings().warm_start);
+  EXPECT_EQ(warm->settings().tolerance, 1e-7);
+  EXPECT_EQ(warm->settings().max_iterations, 50);
+  EXPECT_TRUE(warm->settings().warm_start);
+  EXPECT_EQ(warm->settings().mu_init, 1e-5);
+  EXPECT_NE(messageOf([] { (void)octane::solvers::makeIpoptMpcSolvers(1e-6, 200, -1.0); })
+                .find("IpoptSettings.mu_init"),
+            std::string::npos);
+}
+
 }  // namespace

@@ -76,4 +76,22 @@ class IpoptSolver final : public NlpSolver {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The two Ipopt solvers of a warm-started MPC (e.g. formulations::MultipleShootingController):
+/// `cold` for the first sample (and after a failure), `warm` for the samples that start from the
+/// shifted previous solution and its multipliers.
+struct IpoptMpcSolvers {
+  std::unique_ptr<NlpSolver> cold;
+  std::unique_ptr<NlpSolver> warm;
+};
+
+/// cold: IpoptSettings{} with tol = constr_viol_tol = tolerance and max_iter = max_iterations;
+/// warm: the same with warm_start = true and mu_init = warm_start_mu. Throws octane::Error
+/// naming the IpoptSettings field for a bad value.
+/// @code
+///   auto ipopt = octane::solvers::makeIpoptMpcSolvers(1e-6, 200, 1e-6);
+///   MultipleShootingController mpc("DMS", ocp, std::move(ipopt.cold), {}, {}, std::move(ipopt.warm));
+/// @endcode
+IpoptMpcSolvers makeIpoptMpcSolvers(double tolerance = 1e-6, int max_iterations = 200,
+                                    double warm_start_mu = 1e-6);
+
 }  // namespace octane::solvers
