@@ -7,12 +7,14 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include "octane/core/rk4.hpp"
 #include "octane/formulations/multiple_shooting.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace {
 
@@ -37,9 +39,10 @@ std::unique_ptr<octane::OptimalControlProblem> cartPoleMpcProblem(const octane::
 std::vector<Vector> swingUpStates(int N, int samples) {
   octane::models::CartPole model;
   auto ocp = cartPoleMpcProblem(model, N);
-  octane::formulations::MultipleShootingMpcSettings s;
-  s.shooting.substeps = 2;
-  octane::formulations::MultipleShootingController mpc(*ocp, s);
+  auto ipopt = octane::solvers::makeIpoptMpcSolvers();
+  octane::formulations::MultipleShootingController mpc("mpc", *ocp, std::move(ipopt.cold), {},
+                                                       octane::rk4Integrator({.substeps = 2}),
+                                                       std::move(ipopt.warm));
   octane::ConstantReference ref(Vector::Zero(4), Vector::Zero(1));
   Vector x(4);
   x << 0.0, std::numbers::pi, 0.0, 0.0;
@@ -57,16 +60,15 @@ std::vector<Vector> swingUpStates(int N, int samples) {
 
 enum class Integrator { Rk4, Cvodes };
 
-octane::formulations::MultipleShootingSettings shootingSettings(Integrator integrator) {
-  octane::formulations::MultipleShootingSettings s;
-  s.substeps = 2;
+octane::IntegratorFactory shootingIntegrator(Integrator integrator) {
   if (integrator == Integrator::Cvodes) {
-    s.integrator = octane::formulations::ShootingIntegrator::Cvodes;
-    s.cvodes.method = octane::solvers::CvodeMethod::Adams;
-    s.cvodes.rtol = 1e-8;
-    s.cvodes.atol = 1e-10;
+    octane::solvers::CvodeSettings cvodes;
+    cvodes.method = octane::solvers::CvodeMethod::Adams;
+    cvodes.rtol = 1e-8;
+    cvodes.atol = 1e-10;
+    return octane::solvers::cvodesIntegrator(cvodes);
   }
-  return s;
+  return octane::rk4Integrator({.substeps = 2});
 }
 
 void runMpc(benchmark::State& state, bool warm, Integrator integrator = Integrator::Rk4) {
@@ -81,9 +83,11 @@ void runMpc(benchmark::State& state, bool warm, Integrator integrator = Integrat
   octane::models::CartPole model;
   auto ocp = cartPoleMpcProblem(model, N);
   octane::formulations::MultipleShootingMpcSettings s;
-  s.shooting = shootingSettings(integrator);
   s.warm_start = warm;
-  octane::formulations::MultipleShootingController mpc(*ocp, s);
+  auto ipopt = octane::solvers::makeIpoptMpcSolvers();
+  octane::formulations::MultipleShootingController mpc("mpc", *ocp, std::move(ipopt.cold), s,
+                                                       shootingIntegrator(integrator),
+                                                       std::move(ipopt.warm));
   octane::ConstantReference ref(Vector::Zero(4), Vector::Zero(1));
   Vector u(1);
   octane::ControllerStats stats;

@@ -8,15 +8,18 @@
 #include <exception>
 #include <numbers>
 #include <string>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 
 #include "octane/core/reference.hpp"
 #include "octane/experiments/runner.hpp"
 #include "octane/experiments/simulated_plant.hpp"
+#include "octane/core/rk4.hpp"
 #include "octane/formulations/multiple_shooting.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace {
 
@@ -51,18 +54,19 @@ int main(int argc, char** argv) {
     const Eigen::Vector4d hanging(0.0, std::numbers::pi, 0.0, 0.0);
     octane::models::CartPole model;
     octane::formulations::MultipleShootingSettings shooting;
-    shooting.integrator = integrator == "cvodes" ? octane::formulations::ShootingIntegrator::Cvodes
-                                                 : octane::formulations::ShootingIntegrator::Rk4;
-    shooting.substeps = 2;
-    shooting.cvodes.rtol = 1e-8;
-    shooting.cvodes.atol = 1e-10;
+    octane::solvers::CvodeSettings cvodes;
+    cvodes.rtol = 1e-8;
+    cvodes.atol = 1e-10;
+    const octane::IntegratorFactory shooting_integrator =
+        integrator == "cvodes" ? octane::solvers::cvodesIntegrator(cvodes)
+                               : octane::rk4Integrator({.substeps = 2});
 
     // Open loop: reach upright at the end of the horizon.
     octane::OptimalControlProblem ocp(model, intervals, kDt);
     addSwingUpTerms(ocp);
     ocp.addTerminalConstraint(std::make_unique<octane::StateBounds>(
         "upright", octane::Vector::Zero(4), octane::Vector::Zero(4), 1));
-    octane::formulations::MultipleShootingNlp nlp(ocp, shooting);
+    octane::formulations::MultipleShootingNlp nlp(ocp, shooting, shooting_integrator);
     nlp.setInitialState(hanging);
     nlp.setInitialGuessBySimulation(octane::Matrix::Zero(1, intervals));
     octane::solvers::IpoptSolver ipopt;
@@ -87,7 +91,10 @@ int main(int argc, char** argv) {
         "terminal", 100.0 * octane::Matrix::Identity(4, 4), 1));
     octane::formulations::MultipleShootingMpcSettings mpc_settings;
     mpc_settings.shooting = shooting;
-    octane::formulations::MultipleShootingController mpc(mpc_ocp, mpc_settings);
+    auto ipopt_mpc = octane::solvers::makeIpoptMpcSolvers();  // tol 1e-6, 200 iterations, warm mu 1e-6
+    octane::formulations::MultipleShootingController mpc(
+        "multiple-shooting MPC (" + model.name() + ")", mpc_ocp, std::move(ipopt_mpc.cold),
+        mpc_settings, shooting_integrator, std::move(ipopt_mpc.warm));
     octane::ConstantReference reference(octane::Vector::Zero(4), octane::Vector::Zero(1));
     octane::experiments::RunSettings run;
     run.duration = duration;

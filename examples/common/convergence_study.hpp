@@ -13,9 +13,11 @@
 #include <CLI/CLI.hpp>
 
 #include "octane/core/error.hpp"
+#include "octane/core/rk4.hpp"
 #include "octane/formulations/multiple_shooting.hpp"
 #include "octane/models/validation_problems.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace examples {
 
@@ -42,17 +44,18 @@ int runConvergenceStudy(int argc, char** argv, const char* program, const char* 
     for (int N : intervals) {
       const auto problem = make_problem(N);
       octane::formulations::MultipleShootingSettings settings;
-      settings.integrator = integrator == "cvodes" ? octane::formulations::ShootingIntegrator::Cvodes
-                                                   : octane::formulations::ShootingIntegrator::Rk4;
-      settings.substeps = substeps;
-      settings.cvodes.rtol = rtol;
-      settings.cvodes.method = octane::solvers::CvodeMethod::Adams;
+      octane::solvers::CvodeSettings cvodes;
+      cvodes.rtol = rtol;
+      cvodes.method = octane::solvers::CvodeMethod::Adams;
       settings.free_final_time = true;
       settings.final_time_weight = problem.final_time_weight;
       settings.min_final_time = problem.min_final_time;
       settings.max_final_time = problem.max_final_time;
       settings.initial_final_time = problem.T_guess;
-      octane::formulations::MultipleShootingNlp nlp(*problem.ocp, settings);
+      octane::formulations::MultipleShootingNlp nlp(
+          *problem.ocp, settings,
+          integrator == "cvodes" ? octane::solvers::cvodesIntegrator(cvodes)
+                                 : octane::rk4Integrator({.substeps = substeps}));
       nlp.setInitialState(problem.x0);
       nlp.setInitialTrajectory(problem.X_guess, problem.U_guess, problem.T_guess);
       octane::solvers::IpoptSolver ipopt;

@@ -23,6 +23,7 @@
 #include <CLI/CLI.hpp>
 
 #include "octane/core/error.hpp"
+#include "octane/core/rk4.hpp"
 #include "octane/experiments/runner.hpp"
 #include "octane/experiments/simulated_plant.hpp"
 #include "octane/formulations/qlpv_mpc/rover_qlpv_mpc.hpp"
@@ -31,6 +32,7 @@
 #include "octane/formulations/two_stage/rover_stage1.hpp"
 #include "octane/models/multibody/rover_system.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace {
 
@@ -117,9 +119,11 @@ struct Solve {
 };
 
 Solve solveOpenLoop(octane::OptimalControlProblem& ocp, const of::MultipleShootingSettings& shooting,
+                    const octane::IntegratorFactory& integrator, const Matrix& Y_ref,
                     const Vector& x0, const Matrix& U_guess, double tolerance, const char* label,
                     double* oca_cost) {
-  of::MultipleShootingNlp nlp(ocp, shooting);
+  of::MultipleShootingNlp nlp(ocp, shooting, integrator);
+  nlp.setReferences(Y_ref, Matrix::Zero(ocp.nu(), 1));
   nlp.setInitialState(x0);
   const double j_oca = costOfInputs(nlp, U_guess);  // also the initial guess
   if (oca_cost != nullptr) *oca_cost = j_oca;
@@ -207,7 +211,7 @@ int main(int argc, char** argv) {
       auto ocp = of::makeRoverDmsProblem(model, cost);
       Matrix Y(40, N + 1);
       for (int k = 0; k <= N; ++k) reference.evaluate(start_time + k * cost.dt, Y.col(k), u_ref);
-      ocp->setStateReference(Y);
+      const Matrix U_zero = Matrix::Zero(20, 1);  // the input reference
 
       const Matrix U_oca = ocaBoxInputs(model, reference, x0, N, cost.dt, start_time);
       std::printf("N = %d (the qLPV-NMPC's defaults: K = %.0e positions, %.0e velocities; H = "
@@ -217,35 +221,37 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
       double j_cvodes = 0.0, j_rk4 = 0.0, j_oca = 0.0;
       of::MultipleShootingSettings cv;
-      cv.integrator = of::ShootingIntegrator::Cvodes;
-      cv.cvodes.rtol = rtol;
-      cv.cvodes.atol = rtol / 100.0;
+      octane::solvers::CvodeSettings cvodes;
+      cvodes.rtol = rtol;
+      cvodes.atol = rtol / 100.0;
+      const octane::IntegratorFactory cv_integrator = octane::solvers::cvodesIntegrator(cvodes);
       setHessian(cv, hessian);
       of::MultipleShootingSettings rk;
-      rk.integrator = of::ShootingIntegrator::Rk4;
-      rk.substeps = substeps;
+      const octane::IntegratorFactory rk_integrator = octane::rk4Integrator({.substeps = substeps});
       setHessian(rk, hessian);
       Matrix U_opt;
       if (integrator != "rk4") {
-        const Solve s = solveOpenLoop(*ocp, cv, x0, U_oca, tolerance, "CVODES (BDF)", &j_oca);
+        const Solve s =
+            solveOpenLoop(*ocp, cv, cv_integrator, Y, x0, U_oca, tolerance, "CVODES (BDF)", &j_oca);
         if (s.result.status != octane::SolveStatus::Success) ++failures;
         j_cvodes = s.result.objective;
-        of::MultipleShootingNlp probe(*ocp, cv);
+        of::MultipleShootingNlp probe(*ocp, cv, cv_integrator);
         U_opt = probe.inputs(s.result.x);
       }
       if (integrator != "cvodes") {
         char label[64];
         std::snprintf(label, sizeof label, "RK4 (%d substeps)", substeps);
-        const Solve s = solveOpenLoop(*ocp, rk, x0, U_oca, tolerance, label,
+        const Solve s = solveOpenLoop(*ocp, rk, rk_integrator, Y, x0, U_oca, tolerance, label,
                                       integrator == "rk4" ? &j_oca : nullptr);
         if (s.result.status != octane::SolveStatus::Success) ++failures;
         j_rk4 = s.result.objective;
-        of::MultipleShootingNlp probe(*ocp, rk);
+        of::MultipleShootingNlp probe(*ocp, rk, rk_integrator);
         const Matrix U_rk4 = probe.inputs(s.result.x);
         if (U_opt.size() == 0) U_opt = U_rk4;
         if (integrator == "both") {
           // RK4's own error at its optimum: its inputs re-integrated by CVODES.
-          of::MultipleShootingNlp replay(*ocp, cv);
+          of::MultipleShootingNlp replay(*ocp, cv, cv_integrator);
+          replay.setReferences(Y, U_zero);
           replay.setInitialState(x0);
           const double j_replay = costOfInputs(replay, U_rk4);
           std::printf("  RK4 optimum's inputs integrated by CVODES: J = %.9e (relative change "
@@ -270,7 +276,9 @@ int main(int argc, char** argv) {
       qlpv.computeInput(start_time, x0, reference, u, stats);
       const double t_qlpv = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const Matrix U_qlpv = qlpv.predictedInputs();
-      of::MultipleShootingNlp eval(*ocp, integrator == "rk4" ? rk : cv);
+      of::MultipleShootingNlp eval(*ocp, integrator == "rk4" ? rk : cv,
+                                   integrator == "rk4" ? rk_integrator : cv_integrator);
+      eval.setReferences(Y, U_zero);
       eval.setInitialState(x0);
       const double j_qlpv = costOfInputs(eval, U_qlpv);
       std::printf("  qLPV-NMPC plan (%s, %d QPs, %.3f s) simulated: J = %.9e (the DMS optimum "
@@ -282,14 +290,13 @@ int main(int argc, char** argv) {
     if (closed_loop > 0.0) {
       of::RoverDmsSettings s;
       s.cost.horizon = closed_loop_horizon;
-      s.mpc.shooting.cvodes.rtol = rtol;
-      s.mpc.shooting.cvodes.atol = rtol / 100.0;
-      s.mpc.tolerance = tolerance;
+      octane::solvers::CvodeSettings cvodes;
+      cvodes.rtol = rtol;
+      cvodes.atol = rtol / 100.0;
+      s.integrator = octane::solvers::cvodesIntegrator(cvodes);
+      s.tolerance = tolerance;
       setHessian(s.mpc.shooting, hessian);
-      if (integrator == "rk4") {
-        s.mpc.shooting.integrator = of::ShootingIntegrator::Rk4;
-        s.mpc.shooting.substeps = substeps;
-      }
+      if (integrator == "rk4") s.integrator = octane::rk4Integrator({.substeps = substeps});
       of::RoverDmsController dms("DMS", model, s);
       octane::experiments::SimulatedPlant plant(model);
       octane::experiments::RunSettings run;

@@ -6,12 +6,14 @@
 #include <numbers>
 
 #include "octane/core/error.hpp"
+#include "octane/core/rk4.hpp"
 #include "octane/experiments/rover_analysis.hpp"
 #include "octane/formulations/qlpv_mpc/rover_qlpv_mpc.hpp"
 #include "octane/formulations/rover_dms.hpp"
 #include "octane/formulations/two_stage/rover_allocation.hpp"
 #include "octane/formulations/two_stage/rover_stage1.hpp"
 #include "octane/models/multibody/rover_system.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace octane::experiments {
 
@@ -242,18 +244,19 @@ std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerCont
   readLimits(table, rover, s.cost.joint_torque_limit, s.cost.wheel_torque_limit);
   auto& shooting = s.mpc.shooting;
   const std::string integrator = table.choice("integrator", {"cvodes", "rk4"}, "cvodes");
-  shooting.integrator = integrator == "rk4" ? formulations::ShootingIntegrator::Rk4
-                                            : formulations::ShootingIntegrator::Cvodes;
-  shooting.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", shooting.substeps));
-  shooting.cvodes.rtol = table.positiveNumber("rtol", shooting.cvodes.rtol);
-  shooting.cvodes.atol = table.positiveNumber("atol", shooting.cvodes.atol);
+  Rk4Settings rk4;
+  rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", rk4.substeps));
+  solvers::CvodeSettings cvodes;
+  cvodes.rtol = table.positiveNumber("rtol", 1e-8);   // RoverDmsSettings::defaultIntegrator()'s
+  cvodes.atol = table.positiveNumber("atol", 1e-10);
+  s.integrator = integrator == "rk4" ? rk4Integrator(rk4) : solvers::cvodesIntegrator(cvodes);
   const std::string hessian =
       table.choice("hessian", {"finite_difference", "gauss_newton", "limited_memory"},
                    shooting.constraint_curvature ? "finite_difference" : "gauss_newton");
   shooting.finite_difference_hessian = hessian != "limited_memory";
   shooting.constraint_curvature = hessian == "finite_difference";
-  s.mpc.tolerance = table.positiveNumber("tolerance", s.mpc.tolerance);
-  s.mpc.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.mpc.max_iterations));
+  s.tolerance = table.positiveNumber("tolerance", s.tolerance);
+  s.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.max_iterations));
   s.mpc.warm_start = table.boolean("warm_start", s.mpc.warm_start);
   return std::make_unique<formulations::RoverDmsController>(c.name, rover, s);
 }

@@ -5,9 +5,11 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include "octane/core/error.hpp"
-#include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/core/rk4.hpp"
 
 namespace octane::formulations {
 namespace {
@@ -61,14 +63,6 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
 };
 
 void MultipleShootingSettings::validate() const {
-  if (integrator != ShootingIntegrator::Rk4 && integrator != ShootingIntegrator::Cvodes) {
-    throw Error("MultipleShootingSettings.integrator: expected Rk4 or Cvodes");
-  }
-  if (integrator == ShootingIntegrator::Cvodes) cvodes.validate();
-  if (substeps < 1) {
-    throw Error("MultipleShootingSettings.substeps: expected an integer >= 1, got " +
-                std::to_string(substeps));
-  }
   if (!(final_time_weight >= 0.0) || !std::isfinite(final_time_weight)) {
     throw Error("MultipleShootingSettings.final_time_weight: expected a finite number >= 0, got " +
                 std::to_string(final_time_weight));
@@ -107,7 +101,8 @@ int MultipleShootingNlp::countConstraints(const OptimalControlProblem& ocp) {
 }
 
 MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
-                                         const MultipleShootingSettings& settings)
+                                         const MultipleShootingSettings& settings,
+                                         IntegratorFactory integrator)
     : NlpProblem("multiple shooting (" + ocp.dynamics().name() + ")",
                  countVariables(ocp, settings), countConstraints(ocp)),
       ocp_(&ocp),
@@ -138,13 +133,21 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
   for (const PathTerm& t : path_terms_) constraint_data_.push_back(t.term->makeWorkspace());
 
   ode_ = std::make_unique<ShootingOde>(ocp.dynamics(), ocp.parameters(), settings_.free_final_time);
-  if (settings_.integrator == ShootingIntegrator::Cvodes) {
-    cvode_ = std::make_unique<solvers::CvodeIntegrator>(*ode_, settings_.cvodes);
-  } else {
-    Rk4Settings rk4_settings;
-    rk4_settings.substeps = settings_.substeps;
-    rk4_ = std::make_unique<Rk4Integrator>(*ode_, rk4_settings);
+  if (!integrator) integrator = rk4Integrator();
+  integrator_ = integrator(*ode_);
+  if (!integrator_) throw Error("multiple shooting: the integrator factory returned no integrator");
+  if (integrator_->nx() != nx_ || integrator_->np() != np_) {
+    throw Error("multiple shooting: integrator '" + std::string(integrator_->name()) +
+                "' was made for (nx, np) = (" + std::to_string(integrator_->nx()) + ", " +
+                std::to_string(integrator_->np()) + "), expected (" + std::to_string(nx_) + ", " +
+                std::to_string(np_) + ")");
   }
+  if (!integrator_->supportsSensitivities()) {
+    throw Error("multiple shooting: integrator '" + std::string(integrator_->name()) +
+                "' does not support forward sensitivities (the continuity Jacobian needs them)");
+  }
+  x_ref_ = Matrix::Zero(nx_, N_ + 1);
+  u_ref_ = Matrix::Zero(nu_, N_);
   stage_data_ = ocp.stageCost().makeWorkspace();
   terminal_data_ = ocp.terminalCost().makeWorkspace();
   zero_u_ = Vector::Zero(nu_);
@@ -301,6 +304,31 @@ void MultipleShootingNlp::setInitialState(const VectorCRef& x0) {
   setInitialGuess(guess);
 }
 
+void MultipleShootingNlp::setReferences(const MatrixCRef& X_ref, const MatrixCRef& U_ref) {
+  // Check both before changing either, so a failed call keeps the previous references.
+  auto check = [](const char* what, const MatrixCRef& R, int rows, int nodes) {
+    if (R.rows() != rows || (R.cols() != nodes && R.cols() != 1)) {
+      throw Error(std::string("multiple shooting: setReferences: ") + what + " is " +
+                  std::to_string(R.rows()) + " x " + std::to_string(R.cols()) + ", expected " +
+                  std::to_string(rows) + " x " + std::to_string(nodes) + " or " +
+                  std::to_string(rows) + " x 1 (held)");
+    }
+    requireFinite(std::string("multiple shooting: setReferences: ") + what, R);
+  };
+  check("X_ref", X_ref, nx_, N_ + 1);
+  check("U_ref", U_ref, nu_, N_);
+  if (X_ref.cols() == 1) {
+    x_ref_.colwise() = X_ref.col(0);
+  } else {
+    x_ref_ = X_ref;
+  }
+  if (U_ref.cols() == 1) {
+    u_ref_.colwise() = U_ref.col(0);
+  } else {
+    u_ref_ = U_ref;
+  }
+}
+
 void MultipleShootingNlp::setInitialTrajectory(const MatrixCRef& X, const MatrixCRef& U, double T) {
   requireShape("multiple shooting: initial state trajectory X", X, nx_, N_ + 1);
   requireShape("multiple shooting: initial input trajectory U", U, nu_, N_);
@@ -382,20 +410,12 @@ void MultipleShootingNlp::doNewPoint(const VectorCRef&) {
 }
 
 void MultipleShootingNlp::flow(VectorRef x, const VectorCRef& p) {
-  if (cvode_) {
-    cvode_->integrate(0.0, intervalEnd(), x, p);
-  } else {
-    rk4_->integrate(0.0, intervalEnd(), x, p);
-  }
+  integrator_->integrate(0.0, intervalEnd(), x, p);
 }
 
 void MultipleShootingNlp::flowWithSensitivities(VectorRef x, const VectorCRef& p, MatrixRef S_x,
                                                 MatrixRef S_p) {
-  if (cvode_) {
-    cvode_->integrateWithSensitivities(0.0, intervalEnd(), x, p, S_x, S_p);
-  } else {
-    rk4_->integrateWithSensitivities(0.0, intervalEnd(), x, p, S_x, S_p);
-  }
+  integrator_->integrateWithSensitivities(0.0, intervalEnd(), x, p, S_x, S_p);
 }
 
 void MultipleShootingNlp::integrateValues(const VectorCRef& z) {
@@ -430,10 +450,10 @@ double MultipleShootingNlp::doObjective(const VectorCRef& z) {
   double f = 0.0;
   for (int k = 0; k < N_; ++k) {
     ocp_->stageCost().calc(z.segment(stateIndex(k), nx_), z.segment(inputIndex(k), nu_),
-                           ocp_->stateReference(k), ocp_->inputReference(k), *stage_data_);
+                           x_ref_.col(k), u_ref_.col(k), *stage_data_);
     f += stage_data_->value;
   }
-  ocp_->terminalCost().calc(z.segment(stateIndex(N_), nx_), zero_u_, ocp_->stateReference(N_),
+  ocp_->terminalCost().calc(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_),
                             zero_u_, *terminal_data_);
   f += terminal_data_->value;
   if (settings_.free_final_time) f += settings_.final_time_weight * z[finalTimeIndex()];
@@ -444,11 +464,11 @@ void MultipleShootingNlp::doGradient(const VectorCRef& z, VectorRef grad) {
   grad.setZero();
   for (int k = 0; k < N_; ++k) {
     ocp_->stageCost().calcDiff(z.segment(stateIndex(k), nx_), z.segment(inputIndex(k), nu_),
-                               ocp_->stateReference(k), ocp_->inputReference(k), *stage_data_);
+                               x_ref_.col(k), u_ref_.col(k), *stage_data_);
     grad.segment(stateIndex(k), nx_) = stage_data_->lx;
     grad.segment(inputIndex(k), nu_) = stage_data_->lu;
   }
-  ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, ocp_->stateReference(N_),
+  ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_),
                                 zero_u_, *terminal_data_);
   grad.segment(stateIndex(N_), nx_) = terminal_data_->lx;
   if (settings_.free_final_time) grad[finalTimeIndex()] = settings_.final_time_weight;
@@ -556,7 +576,7 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
     const int v0 = stateIndex(k);
     // Costs, exact.
     ocp_->stageCost().calcDiff(z.segment(v0, nx_), z.segment(inputIndex(k), nu_),
-                               ocp_->stateReference(k), ocp_->inputReference(k), *stage_data_);
+                               x_ref_.col(k), u_ref_.col(k), *stage_data_);
     B.setZero();
     B.topLeftCorner(nx_, nx_) = sigma * stage_data_->lxx;
     B.bottomRightCorner(nu_, nu_) = sigma * stage_data_->luu;
@@ -588,7 +608,7 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
       tt += H_block_(nw - 1, nw - 1);
     }
   }
-  ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, ocp_->stateReference(N_),
+  ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_),
                                 zero_u_, *terminal_data_);
   Matrix& BN = H_final_;
   BN = sigma * terminal_data_->lxx;
@@ -646,32 +666,28 @@ void MultipleShootingMpcSettings::validate() const {
     throw Error("MultipleShootingMpcSettings.shooting.free_final_time: expected false (MPC runs "
                 "over a fixed horizon)");
   }
-  requirePositive("MultipleShootingMpcSettings.tolerance", tolerance);
-  requirePositive("MultipleShootingMpcSettings.warm_start_mu", warm_start_mu);
-  if (max_iterations < 1) {
-    throw Error("MultipleShootingMpcSettings.max_iterations: expected an integer >= 1, got " +
-                std::to_string(max_iterations));
-  }
 }
 
-MultipleShootingController::MultipleShootingController(OptimalControlProblem& ocp,
-                                                       const MultipleShootingMpcSettings& settings)
-    : Controller("multiple-shooting MPC (" + ocp.dynamics().name() + ")", ocp.nx(), ocp.nu()),
+MultipleShootingController::MultipleShootingController(std::string name,
+                                                       const OptimalControlProblem& ocp,
+                                                       std::unique_ptr<NlpSolver> solver,
+                                                       const MultipleShootingMpcSettings& settings,
+                                                       IntegratorFactory integrator,
+                                                       std::unique_ptr<NlpSolver> warm_solver)
+    : Controller(std::move(name), ocp.nx(), ocp.nu()),
       ocp_(&ocp),
-      settings_(settings) {
+      settings_(settings),
+      cold_(std::move(solver)),
+      warm_(std::move(warm_solver)) {
+  if (!cold_) {
+    throw Error("MultipleShootingController '" + this->name() +
+                "': solver is null (expected an NlpSolver, e.g. IpoptSolver or NloptSolver)");
+  }
   settings_.validate();
-  nlp_ = std::make_unique<MultipleShootingNlp>(ocp, settings_.shooting);
-  solvers::IpoptSettings cold;
-  cold.tolerance = settings_.tolerance;
-  cold.constraint_tolerance = settings_.tolerance;
-  cold.max_iterations = settings_.max_iterations;
-  solvers::IpoptSettings warm = cold;
-  warm.warm_start = true;
-  warm.mu_init = settings_.warm_start_mu;
-  cold_ = std::make_unique<solvers::IpoptSolver>(cold);
-  warm_ = std::make_unique<solvers::IpoptSolver>(warm);
+  nlp_ = std::make_unique<MultipleShootingNlp>(ocp, settings_.shooting, std::move(integrator));
   x_ref_ = Matrix::Zero(ocp.nx(), ocp.horizon() + 1);
   u_ref_ = Matrix::Zero(ocp.nu(), ocp.horizon());
+  u_unused_ = Vector::Zero(ocp.nu());
 }
 
 MultipleShootingController::~MultipleShootingController() = default;
@@ -691,12 +707,11 @@ void MultipleShootingController::doComputeInput(double t, const VectorCRef& x,
   }
   const double dt = ocp_->dt();
   const int N = ocp_->horizon();
-  Vector u_dummy(nu());
   for (int k = 0; k <= N; ++k) {
-    reference.evaluate(t + k * dt, x_ref_.col(k), k < N ? VectorRef(u_ref_.col(k)) : VectorRef(u_dummy));
+    reference.evaluate(t + k * dt, x_ref_.col(k),
+                       k < N ? VectorRef(u_ref_.col(k)) : VectorRef(u_unused_));
   }
-  ocp_->setStateReference(x_ref_);
-  ocp_->setInputReference(u_ref_);
+  nlp_->setReferences(x_ref_, u_ref_);
 
   const bool warm = settings_.warm_start && have_previous_;
   if (warm) {
@@ -707,9 +722,9 @@ void MultipleShootingController::doComputeInput(double t, const VectorCRef& x,
     nlp_->setInitialTrajectory(X, u_ref_);
   }
   nlp_->setInitialState(x);
-  (warm ? warm_ : cold_)->solve(*nlp_, result_);
+  NlpSolver& solver = warm && warm_ ? *warm_ : *cold_;
+  solver.solve(*nlp_, result_);
   have_previous_ = result_.status == SolveStatus::Success || result_.status == SolveStatus::MaxIterations;
-
   u = result_.x.segment(nlp_->inputIndex(0), nu());
   stats.status = result_.status;
   stats.iterations = result_.iterations;

@@ -7,6 +7,8 @@
 #include <Eigen/Eigenvalues>
 
 #include "octane/core/error.hpp"
+#include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace octane::formulations {
 
@@ -189,14 +191,39 @@ std::unique_ptr<OptimalControlProblem> makeRoverDmsProblem(const RoverSystem& mo
 void RoverDmsSettings::validate() const {
   cost.validate();
   nested("RoverDmsSettings.mpc", [&] { mpc.validate(); });
+  requirePositive("RoverDmsSettings.tolerance", tolerance);
+  requirePositive("RoverDmsSettings.warm_start_mu", warm_start_mu);
+  if (max_iterations < 1) {
+    throw Error("RoverDmsSettings.max_iterations: expected an integer >= 1, got " +
+                std::to_string(max_iterations));
+  }
 }
+
+IntegratorFactory RoverDmsSettings::defaultIntegrator() {
+  solvers::CvodeSettings cvodes;
+  cvodes.rtol = 1e-8;
+  cvodes.atol = 1e-10;
+  return solvers::cvodesIntegrator(cvodes);
+}
+
+namespace {
+
+std::unique_ptr<MultipleShootingController> makeRoverMpc(const OptimalControlProblem& ocp,
+                                                         const RoverDmsSettings& s) {
+  auto ipopt = solvers::makeIpoptMpcSolvers(s.tolerance, s.max_iterations, s.warm_start_mu);
+  return std::make_unique<MultipleShootingController>(
+      "multiple-shooting MPC (" + ocp.dynamics().name() + ")", ocp, std::move(ipopt.cold), s.mpc,
+      s.integrator ? s.integrator : RoverDmsSettings::defaultIntegrator(), std::move(ipopt.warm));
+}
+
+}  // namespace
 
 RoverDmsController::RoverDmsController(std::string name, const RoverSystem& model,
                                        RoverDmsSettings settings)
     : Controller(std::move(name), RoverSystem::kNx, RoverSystem::kNu),
       settings_((settings.validate(), std::move(settings))),
       ocp_(makeRoverDmsProblem(model, settings_.cost)),
-      mpc_(std::make_unique<MultipleShootingController>(*ocp_, settings_.mpc)) {}
+      mpc_(makeRoverMpc(*ocp_, settings_)) {}
 
 RoverDmsController::~RoverDmsController() = default;
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "octane/core/rk4.hpp"
 #include "octane/experiments/runner.hpp"
@@ -69,9 +70,7 @@ TEST(CartPoleSwingUp, OpenLoopReachesUprightWithinTheForceLimit) {
   addSwingUpTerms(ocp);
   ocp.addTerminalConstraint(std::make_unique<octane::StateBounds>("upright", Vector::Zero(4),
                                                                   Vector::Zero(4), 1));
-  octane::formulations::MultipleShootingSettings settings;
-  settings.substeps = 2;
-  octane::formulations::MultipleShootingNlp nlp(ocp, settings);
+  octane::formulations::MultipleShootingNlp nlp(ocp, {}, octane::rk4Integrator({.substeps = 2}));
   nlp.setInitialState(kHanging);
   nlp.setInitialGuessBySimulation(Matrix::Zero(1, 50));
   octane::solvers::IpoptSolver ipopt;
@@ -97,9 +96,10 @@ TEST(CartPoleSwingUp, MpcSwingsUpAndWarmStartsAreCheaper) {
   addSwingUpTerms(ocp);
   ocp.addTerminalCost(
       std::make_unique<octane::QuadraticStateCost>("terminal", 100.0 * Matrix::Identity(4, 4), 1));
-  octane::formulations::MultipleShootingMpcSettings settings;
-  settings.shooting.substeps = 2;
-  octane::formulations::MultipleShootingController mpc(ocp, settings);
+  auto ipopt = octane::solvers::makeIpoptMpcSolvers();  // tol 1e-6, 200 iterations, warm mu 1e-6
+  octane::formulations::MultipleShootingController mpc("mpc", ocp, std::move(ipopt.cold), {},
+                                                       octane::rk4Integrator({.substeps = 2}),
+                                                       std::move(ipopt.warm));
   Rk4Plant plant(model);
   octane::ConstantReference reference(Vector::Zero(4), Vector::Zero(1));
   octane::experiments::RunSettings run;

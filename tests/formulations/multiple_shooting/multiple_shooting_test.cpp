@@ -7,11 +7,18 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "octane/core/error.hpp"
 #include "octane/core/finite_difference.hpp"
+#include "octane/core/reference.hpp"
 #include "octane/models/cart_pole.hpp"
+#include "octane/models/double_integrator.hpp"
+#include "octane/core/rk4.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/solvers/nlopt/nlopt_solver.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 #include "octane/testing/allocation_counter.hpp"
 #include "octane/models/validation_problems.hpp"
 #include "octane/testing/error_message.hpp"
@@ -27,6 +34,26 @@ using octane::formulations::MultipleShootingSettings;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 using octane::testing::messageOf;
+
+/// Integrates (by RK4) but claims no sensitivities: the NLP must refuse it.
+class NoSensitivities final : public octane::Integrator {
+ public:
+  explicit NoSensitivities(octane::OdeSystem& ode) : rk4_(ode) {}
+  std::string_view name() const noexcept override { return "no-sensitivities"; }
+  int nx() const noexcept override { return rk4_.nx(); }
+  int np() const noexcept override { return rk4_.np(); }
+  bool supportsSensitivities() const noexcept override { return false; }
+  void integrate(double t0, double t1, octane::VectorRef x, const octane::VectorCRef& p) override {
+    rk4_.integrate(t0, t1, x, p);
+  }
+  void integrateWithSensitivities(double, double, octane::VectorRef, const octane::VectorCRef&,
+                                  octane::MatrixRef, octane::MatrixRef) override {
+    throw octane::Error("no-sensitivities: not available");
+  }
+
+ private:
+  octane::Rk4Integrator rk4_;
+};
 
 // Cart-pole with input bounds, a nonlinear path constraint |cart velocity * force| <= 5 and a
 // terminal cost: every block of the Jacobian is exercised.
@@ -63,9 +90,9 @@ TEST(MultipleShootingNlp, JacobianMatchesFiniteDifferencesFixedAndFreeTime) {
     CartPoleSetup s;
     MultipleShootingSettings settings;
     settings.free_final_time = free_time;
-    settings.substeps = 2;
     settings.initial_final_time = 0.9;
-    MultipleShootingNlp nlp(s.ocp, settings);
+    MultipleShootingNlp nlp(s.ocp, settings, octane::rk4Integrator({.substeps = 2}));
+    nlp.setReferences(0.3 * Matrix::Random(4, 9), 0.3 * Matrix::Random(1, 8));
     EXPECT_EQ(nlp.n(), 8 * 5 + 4 + (free_time ? 1 : 0));
     EXPECT_EQ(nlp.m(), 8 * (1 + 4) + 1);
     Eigen::VectorXd z = Vector::Random(nlp.n());
@@ -103,19 +130,24 @@ TEST(MultipleShootingNlp, EvaluationsDoNotAllocate) {
 // difference step than the default keeps the integration error out of the quotient).
 MultipleShootingSettings cvodesSettings(bool free_time) {
   MultipleShootingSettings settings;
-  settings.integrator = octane::formulations::ShootingIntegrator::Cvodes;
   settings.free_final_time = free_time;
   settings.initial_final_time = 0.9;
-  settings.cvodes.rtol = 1e-12;
-  settings.cvodes.atol = 1e-12;
-  settings.cvodes.method = octane::solvers::CvodeMethod::Adams;
   return settings;
+}
+
+octane::IntegratorFactory tightCvodes() {
+  octane::solvers::CvodeSettings cvodes;
+  cvodes.rtol = 1e-12;
+  cvodes.atol = 1e-12;
+  cvodes.method = octane::solvers::CvodeMethod::Adams;
+  return octane::solvers::cvodesIntegrator(cvodes);
 }
 
 TEST(MultipleShootingNlp, CvodesJacobianAndHessianMatchFiniteDifferences) {
   for (bool free_time : {false, true}) {
     CartPoleSetup s;
-    MultipleShootingNlp nlp(s.ocp, cvodesSettings(free_time));
+    MultipleShootingNlp nlp(s.ocp, cvodesSettings(free_time), tightCvodes());
+    EXPECT_EQ(nlp.integrator().name(), "cvodes");
     Eigen::VectorXd z = 0.5 * Vector::Random(nlp.n());
     if (free_time) z[nlp.finalTimeIndex()] = 0.9;
     const Vector lambda = Vector::Random(nlp.m());
@@ -140,7 +172,8 @@ TEST(MultipleShootingNlp, GaussNewtonHessianIsTheCostBlocksAlone) {
       full.initial_final_time = 0.9;
       MultipleShootingSettings gn = full;
       gn.constraint_curvature = false;
-      MultipleShootingNlp a(s.ocp, full), b(s.ocp, gn);
+      const octane::IntegratorFactory integrator = cvodes ? tightCvodes() : octane::IntegratorFactory{};
+      MultipleShootingNlp a(s.ocp, full, integrator), b(s.ocp, gn, integrator);
       ASSERT_TRUE(b.hasExactHessian());
       ASSERT_EQ(a.hessianPattern().nnz(), b.hessianPattern().nnz());
       Vector z = 0.5 * Vector::Random(a.n());
@@ -165,7 +198,7 @@ TEST(MultipleShootingNlp, GaussNewtonHessianIsTheCostBlocksAlone) {
 
 TEST(MultipleShootingNlp, CvodesEvaluationsDoNotAllocate) {
   CartPoleSetup s;
-  MultipleShootingNlp nlp(s.ocp, cvodesSettings(true));
+  MultipleShootingNlp nlp(s.ocp, cvodesSettings(true), tightCvodes());
   Vector z = 0.5 * Vector::Random(nlp.n());
   z[nlp.finalTimeIndex()] = 1.0;
   Vector grad(nlp.n()), g(nlp.m()), jac(nlp.jacobianPattern().nnz());
@@ -186,12 +219,21 @@ TEST(MultipleShootingNlp, CvodesEvaluationsDoNotAllocate) {
   EXPECT_EQ(count.allocations(), 0);
 }
 
-TEST(MultipleShootingNlp, RejectsBadCvodesSettings) {
-  CartPoleSetup s;
-  MultipleShootingSettings bad = cvodesSettings(false);
-  bad.cvodes.rtol = -1.0;
-  EXPECT_NE(messageOf([&] { MultipleShootingNlp nlp(s.ocp, bad); }).find("rtol"),
+// A bad CVODES setting is an error of cvodesIntegrator() itself, before the NLP exists; an
+// integrator without sensitivities is rejected by the NLP, naming it.
+TEST(MultipleShootingNlp, RejectsBadCvodesSettingsAndIntegratorsWithoutSensitivities) {
+  octane::solvers::CvodeSettings bad;
+  bad.rtol = -1.0;
+  EXPECT_NE(messageOf([&] { (void)octane::solvers::cvodesIntegrator(bad); }).find("CvodeSettings.rtol"),
             std::string::npos);
+  CartPoleSetup s;
+  const std::string message = messageOf([&] {
+    MultipleShootingNlp nlp(s.ocp, {}, [](octane::OdeSystem& ode) -> std::unique_ptr<octane::Integrator> {
+      return std::make_unique<NoSensitivities>(ode);
+    });
+  });
+  EXPECT_NE(message.find("'no-sensitivities'"), std::string::npos) << message;
+  EXPECT_NE(message.find("sensitivities"), std::string::npos) << message;
 }
 
 TEST(MultipleShootingNlp, NamesBoundsAndLayout) {
@@ -214,11 +256,9 @@ TEST(MultipleShootingNlp, RejectsBadInput) {
   EXPECT_NE(messageOf([&] { octane::OptimalControlProblem ocp(model, 10, -0.1); }).find("dt"),
             std::string::npos);
   CartPoleSetup s;
-  MultipleShootingSettings bad;
-  bad.substeps = 0;
-  EXPECT_NE(messageOf([&] { MultipleShootingNlp nlp(s.ocp, bad); }).find("substeps"),
+  EXPECT_NE(messageOf([&] { (void)octane::rk4Integrator({.substeps = 0}); }).find("substeps"),
             std::string::npos);
-  bad = MultipleShootingSettings{};
+  MultipleShootingSettings bad;
   bad.free_final_time = true;
   bad.min_final_time = -1.0;
   EXPECT_NE(messageOf([&] { MultipleShootingNlp nlp(s.ocp, bad); }).find("min_final_time"),
@@ -235,23 +275,185 @@ TEST(MultipleShootingNlp, RejectsBadInput) {
             std::string::npos);
   octane::formulations::MultipleShootingMpcSettings mpc;
   mpc.shooting.free_final_time = true;
-  EXPECT_NE(messageOf([&] { octane::formulations::MultipleShootingController c(s.ocp, mpc); })
-                .find("fixed horizon"),
+  EXPECT_NE(messageOf([&] {
+              octane::formulations::MultipleShootingController c(
+                  "mpc", s.ocp, std::make_unique<octane::solvers::IpoptSolver>(), mpc);
+            }).find("fixed horizon"),
             std::string::npos);
+  EXPECT_NE(messageOf([&] { octane::formulations::MultipleShootingController c("mpc", s.ocp, nullptr); })
+                .find("solver is null"),
+            std::string::npos);
+}
+
+// --- References per solve ----------------------------------------------------------------------
+TEST(MultipleShootingNlp, SetReferencesChecksSizesAndFiniteness) {
+  CartPoleSetup s;  // nx = 4, nu = 1, N = 8
+  MultipleShootingNlp nlp(s.ocp);
+  EXPECT_EQ(nlp.stateReferences(), Matrix::Zero(4, 9));  // never set: zero
+  EXPECT_EQ(nlp.inputReferences(), Matrix::Zero(1, 8));
+  const std::string wrong_x = messageOf([&] { nlp.setReferences(Matrix::Zero(4, 8), Matrix::Zero(1, 8)); });
+  EXPECT_NE(wrong_x.find("X_ref is 4 x 8"), std::string::npos) << wrong_x;
+  EXPECT_NE(wrong_x.find("4 x 9 or 4 x 1"), std::string::npos) << wrong_x;
+  const std::string wrong_u = messageOf([&] { nlp.setReferences(Matrix::Zero(4, 9), Matrix::Zero(2, 8)); });
+  EXPECT_NE(wrong_u.find("U_ref is 2 x 8"), std::string::npos) << wrong_u;
+  Matrix X = Matrix::Ones(4, 9);
+  X(2, 5) = std::numeric_limits<double>::quiet_NaN();
+  const std::string nan_x = messageOf([&] { nlp.setReferences(X, Matrix::Zero(1, 1)); });
+  EXPECT_NE(nan_x.find("X_ref"), std::string::npos) << nan_x;
+  EXPECT_NE(nan_x.find("nan"), std::string::npos) << nan_x;
+  const std::string inf_u = messageOf([&] { nlp.setReferences(Matrix::Zero(4, 1), Matrix::Constant(1, 1, kInf)); });
+  EXPECT_NE(inf_u.find("U_ref"), std::string::npos) << inf_u;
+  // A failed call keeps the previous references.
+  EXPECT_EQ(nlp.stateReferences(), Matrix::Zero(4, 9));
+  // One column is held over the horizon.
+  nlp.setReferences(Eigen::Vector4d(1, 2, 3, 4), Matrix::Constant(1, 1, -2.0));
+  EXPECT_EQ(nlp.stateReferences(), Eigen::Vector4d(1, 2, 3, 4).replicate(1, 9));
+  EXPECT_EQ(nlp.inputReferences(), Matrix::Constant(1, 8, -2.0));
+}
+
+// The costs see the references: with the references equal to z's own trajectory every
+// (quadratic tracking) cost vanishes, and with zero references it does not; the gradient moves
+// with them too.
+TEST(MultipleShootingNlp, ObjectiveUsesTheReferences) {
+  CartPoleSetup s;
+  MultipleShootingNlp nlp(s.ocp);
+  const Vector z = Vector::Random(nlp.n());
+  const double at_zero = nlp.objective(z);
+  EXPECT_GT(at_zero, 1e-3);
+  nlp.setReferences(nlp.states(z), nlp.inputs(z));
+  EXPECT_NEAR(nlp.objective(z), 0.0, 1e-14);
+  Vector grad(nlp.n());
+  nlp.gradient(z, grad);
+  EXPECT_LT(grad.cwiseAbs().maxCoeff(), 1e-14);
+  // Held references equal the same references spelt out per node.
+  MultipleShootingNlp held(s.ocp);
+  held.setReferences(Eigen::Vector4d(0.1, -0.2, 0.3, 0.4), Matrix::Constant(1, 1, 0.5));
+  nlp.setReferences(Eigen::Vector4d(0.1, -0.2, 0.3, 0.4).replicate(1, 9), Matrix::Constant(1, 8, 0.5));
+  EXPECT_DOUBLE_EQ(held.objective(z), nlp.objective(z));
+  EXPECT_NE(held.objective(z), at_zero);
+}
+
+// --- The MPC with any solver --------------------------------------------------------------------
+// Double integrator, |F| <= 1, tracking a moving position reference: a small convex NLP that
+// SLSQP and Ipopt both solve to high accuracy.
+struct DoubleIntegratorMpc {
+  octane::models::DoubleIntegrator model{1.0};
+  octane::OptimalControlProblem ocp{model, 12, 0.1};
+  DoubleIntegratorMpc() {
+    ocp.addStageCost(std::make_unique<octane::QuadraticStateCost>(
+        "x", Eigen::Vector2d(10.0, 1.0).asDiagonal().toDenseMatrix(), 1));
+    ocp.addStageCost(std::make_unique<octane::QuadraticInputCost>("u", 2, Matrix::Identity(1, 1)), 0.1);
+    ocp.addTerminalCost(std::make_unique<octane::QuadraticStateCost>("xN", 20.0 * Matrix::Identity(2, 2), 1));
+    ocp.addStageConstraint(std::make_unique<octane::InputBounds>("force", 2, Vector::Constant(1, -1.0),
+                                                                 Vector::Constant(1, 1.0)));
+  }
+};
+
+/// Position reference a + b sin(t): the NLP sees it at t + k dt.
+class SineReference final : public octane::ReferenceTrajectory {
+ public:
+  SineReference(double a, double b) : a_(a), b_(b) {}
+  int nx() const override { return 2; }
+  int nu() const override { return 1; }
+  void evaluate(double t, octane::VectorRef x, octane::VectorRef u) const override {
+    x << a_ + b_ * std::sin(t), b_ * std::cos(t);
+    u.setZero();
+  }
+
+ private:
+  double a_, b_;
+};
+
+std::unique_ptr<octane::NlpSolver> tightIpopt() {
+  octane::solvers::IpoptSettings s;
+  s.tolerance = 1e-10;
+  s.constraint_tolerance = 1e-10;
+  return std::make_unique<octane::solvers::IpoptSolver>(s);
+}
+
+std::unique_ptr<octane::NlpSolver> slsqp() {
+  octane::solvers::NloptSettings s;
+  s.algorithm = octane::solvers::NloptAlgorithm::Slsqp;
+  s.relative_x_tolerance = 1e-12;
+  s.relative_f_tolerance = 1e-14;
+  s.max_evaluations = 5000;
+  return std::make_unique<octane::solvers::NloptSolver>(s);
+}
+
+/// One closed-loop step: the input for (t, x), then x advanced by the NLP's own prediction.
+Vector step(octane::formulations::MultipleShootingController& mpc, double t, Vector& x,
+            const octane::ReferenceTrajectory& reference) {
+  Vector u(1);
+  octane::ControllerStats stats;
+  mpc.computeInput(t, x, reference, u, stats);
+  EXPECT_EQ(stats.status, SolveStatus::Success) << mpc.name() << " at t = " << t << ": "
+                                                << mpc.lastResult().solver_status;
+  x = mpc.nlp().states(mpc.lastResult().x).col(1);
+  return u;
+}
+
+// NLopt's SLSQP drives the same controller (equality continuity rows, input bounds, a shifted
+// warm start of x): the inputs agree with Ipopt's to 1e-6 over cold and warm samples.
+TEST(MultipleShootingController, NloptSlsqpGivesTheSameInputsAsIpopt) {
+  DoubleIntegratorMpc p;
+  using octane::formulations::MultipleShootingController;
+  MultipleShootingController ipopt("ipopt", p.ocp, tightIpopt());
+  MultipleShootingController nlopt("nlopt", p.ocp, slsqp());
+  const SineReference reference(0.5, 0.3);
+  Vector x_i = Eigen::Vector2d(-1.0, 0.0), x_n = x_i;
+  ipopt.reset(0.0, x_i);
+  nlopt.reset(0.0, x_n);
+  for (int k = 0; k < 4; ++k) {
+    const double t = 0.1 * k;
+    const Vector u_i = step(ipopt, t, x_i, reference);
+    const Vector u_n = step(nlopt, t, x_n, reference);
+    EXPECT_NEAR(u_n[0], u_i[0], 1e-6) << "sample " << k;
+  }
+}
+
+// One problem, two controllers with different solvers and references, used in alternation: the
+// problem is only read, so each gives exactly the inputs it gives alone.
+TEST(MultipleShootingController, OneProblemServesTwoControllersIndependently) {
+  DoubleIntegratorMpc p;
+  using octane::formulations::MultipleShootingController;
+  const SineReference ref_a(0.5, 0.3), ref_b(-0.4, 0.1);
+  const Eigen::Vector2d x0_a(-1.0, 0.0), x0_b(0.8, 0.2);
+  constexpr int kSamples = 3;
+  auto alone = [&](std::unique_ptr<octane::NlpSolver> solver, const octane::ReferenceTrajectory& r,
+                   const Vector& x0) {
+    MultipleShootingController c("alone", p.ocp, std::move(solver));
+    Vector x = x0;
+    c.reset(0.0, x);
+    std::vector<Vector> u;
+    for (int k = 0; k < kSamples; ++k) u.push_back(step(c, 0.1 * k, x, r));
+    return u;
+  };
+  const auto u_a = alone(tightIpopt(), ref_a, x0_a);
+  const auto u_b = alone(slsqp(), ref_b, x0_b);
+  MultipleShootingController a("a", p.ocp, tightIpopt());
+  MultipleShootingController b("b", p.ocp, slsqp());
+  Vector x_a = x0_a, x_b = x0_b;
+  a.reset(0.0, x_a);
+  b.reset(0.0, x_b);
+  for (int k = 0; k < kSamples; ++k) {
+    EXPECT_EQ(step(a, 0.1 * k, x_a, ref_a), u_a[k]) << "sample " << k;
+    EXPECT_EQ(step(b, 0.1 * k, x_b, ref_b), u_b[k]) << "sample " << k;
+  }
+  EXPECT_GT((u_a[0] - u_b[0]).cwiseAbs().maxCoeff(), 1e-3);  // they do differ
 }
 
 // --- COPS validation problems (octane/models/validation_problems.hpp) --------------------------
 // Solves a validation problem by multiple shooting with Ipopt; returns h_f or t_f.
 double solveValidation(const octane::models::ValidationProblem& problem,
-                       const MultipleShootingSettings& base = MultipleShootingSettings{},
-                       double tolerance = 1e-8) {
+                       const octane::IntegratorFactory& integrator = {}, double tolerance = 1e-8) {
+  const MultipleShootingSettings base;
   MultipleShootingSettings settings = base;
   settings.free_final_time = true;
   settings.final_time_weight = problem.final_time_weight;
   settings.min_final_time = problem.min_final_time;
   settings.max_final_time = problem.max_final_time;
   settings.initial_final_time = problem.T_guess;
-  MultipleShootingNlp nlp(*problem.ocp, settings);
+  MultipleShootingNlp nlp(*problem.ocp, settings, integrator);
   nlp.setInitialState(problem.x0);
   nlp.setInitialTrajectory(problem.X_guess, problem.U_guess, problem.T_guess);
   octane::solvers::IpoptSettings ipopt_settings;
@@ -266,8 +468,8 @@ double solveValidation(const octane::models::ValidationProblem& problem,
   return problem.reportedValue(r.objective, nlp.finalTime(r.x));
 }
 
-double solveGoddard(int N, const MultipleShootingSettings& base = MultipleShootingSettings{}) {
-  return solveValidation(octane::models::goddardRocketProblem(N), base);
+double solveGoddard(int N, const octane::IntegratorFactory& integrator = {}) {
+  return solveValidation(octane::models::goddardRocketProblem(N), integrator);
 }
 
 TEST(MultipleShootingValidation, GoddardRocketFinalHeight) {
@@ -281,26 +483,24 @@ TEST(MultipleShootingValidation, GoddardRocketFinalHeight) {
   std::cout << "[goddard] h_f(N=100) = " << h100 << ", h_f(N=200) = " << h200 << "\n";
 }
 
-// The same transcription with CVODES per interval: RK4 with 4 substeps is accurate to ~1e-8 at
+// The same transcription with CVODES per interval: RK4 with 8 substeps is accurate to ~1e-9 at
 // N = 50 here, CVODES to its tolerance, so both optima agree far below the discretisation error.
+// Only the factory differs: MultipleShootingNlp does not know which integrator it runs.
 TEST(MultipleShootingValidation, GoddardCvodesAgreesWithRk4) {
-  MultipleShootingSettings rk4;
-  rk4.substeps = 4;
-  MultipleShootingSettings cvodes;
-  cvodes.integrator = octane::formulations::ShootingIntegrator::Cvodes;
-  cvodes.cvodes.rtol = 1e-10;
-  cvodes.cvodes.atol = 1e-12;
-  cvodes.cvodes.method = octane::solvers::CvodeMethod::Adams;
-  const double h_rk4 = solveGoddard(50, rk4);
-  const double h_cvodes = solveGoddard(50, cvodes);
+  octane::solvers::CvodeSettings cvodes;
+  cvodes.rtol = 1e-10;
+  cvodes.atol = 1e-12;
+  cvodes.method = octane::solvers::CvodeMethod::Adams;
+  const double h_rk4 = solveGoddard(50, octane::rk4Integrator({8}));
+  const double h_cvodes = solveGoddard(50, octane::solvers::cvodesIntegrator(cvodes));
   std::cout.precision(10);
-  std::cout << "[goddard N=50] h_f RK4x4 = " << h_rk4 << ", CVODES = " << h_cvodes << "\n";
+  std::cout << "[goddard N=50] h_f RK4x8 = " << h_rk4 << ", CVODES = " << h_cvodes << "\n";
   EXPECT_NEAR(h_cvodes, h_rk4, 1e-6 * h_rk4);
 }
 
 // --- COPS robot arm: minimum time --------------------------------------------------------------
 double solveRobotArm(int N) {
-  return solveValidation(octane::models::robotArmProblem(N), MultipleShootingSettings{}, 1e-8);
+  return solveValidation(octane::models::robotArmProblem(N), {}, 1e-8);
 }
 
 TEST(MultipleShootingValidation, RobotArmMinimumTime) {

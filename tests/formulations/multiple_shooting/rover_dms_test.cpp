@@ -8,6 +8,7 @@
 
 #include "octane/core/error.hpp"
 #include "octane/core/finite_difference.hpp"
+#include "octane/core/rk4.hpp"
 #include "octane/experiments/simulated_plant.hpp"
 #include "octane/formulations/rover_dms.hpp"
 #include "octane/formulations/two_stage/rover_allocation.hpp"
@@ -225,19 +226,21 @@ TEST(RoverDms, OpenLoopSolveBeatsTheOcaBoxTrajectory) {
   Matrix Y(40, N + 1);
   for (int k = 0; k <= N; ++k) reference().evaluate(k * s.dt, Y.col(k), u_ref);
   x0 = Y.col(0);
-  ocp->setStateReference(Y);
+  const Matrix U_zero = Matrix::Zero(20, 1);
   of::MultipleShootingSettings shooting;
-  shooting.integrator = of::ShootingIntegrator::Rk4;
-  shooting.substeps = 2;
-  of::MultipleShootingNlp nlp(*ocp, shooting);
+  const octane::IntegratorFactory rk4 = octane::rk4Integrator({.substeps = 2});
+  of::MultipleShootingNlp nlp(*ocp, shooting, rk4);
+  nlp.setReferences(Y, U_zero);
   nlp.setInitialState(x0);
   const Matrix U_oca = ocaBoxInputs(x0, N, s.dt);
   nlp.setInitialGuessBySimulation(U_oca);
   const double j_oca = nlp.objective(nlp.initialGuess());
 
   // The controller's default integrator (CVODES) gives the same cost for the same inputs.
-  of::MultipleShootingNlp cvodes(*ocp, of::RoverDmsSettings{}.mpc.shooting);
-  ASSERT_EQ(cvodes.settings().integrator, of::ShootingIntegrator::Cvodes);
+  of::MultipleShootingNlp cvodes(*ocp, of::RoverDmsSettings{}.mpc.shooting,
+                                 of::RoverDmsSettings::defaultIntegrator());
+  ASSERT_EQ(cvodes.integrator().name(), "cvodes");
+  cvodes.setReferences(Y, U_zero);
   cvodes.setInitialState(x0);
   cvodes.setInitialGuessBySimulation(U_oca);
   EXPECT_NEAR(cvodes.objective(cvodes.initialGuess()), j_oca, 1e-6 * j_oca);
@@ -260,7 +263,8 @@ TEST(RoverDms, OpenLoopSolveBeatsTheOcaBoxTrajectory) {
   {
     of::MultipleShootingSettings gn = shooting;
     gn.constraint_curvature = false;
-    of::MultipleShootingNlp gn_nlp(*ocp, gn);
+    of::MultipleShootingNlp gn_nlp(*ocp, gn, rk4);
+    gn_nlp.setReferences(Y, U_zero);
     gn_nlp.setInitialState(x0);
     gn_nlp.setInitialGuessBySimulation(U_oca);
     const auto rg = ipopt.solve(gn_nlp);
@@ -281,8 +285,7 @@ TEST(RoverDms, OpenLoopSolveBeatsTheOcaBoxTrajectory) {
 TEST(RoverDms, ControllerSolvesOneSample) {
   of::RoverDmsSettings s;
   s.cost.horizon = 2;
-  s.mpc.shooting.integrator = of::ShootingIntegrator::Rk4;  // seconds, not minutes (see above)
-  s.mpc.shooting.substeps = 2;
+  s.integrator = octane::rk4Integrator({.substeps = 2});  // seconds, not minutes (see above)
   of::RoverDmsController dms("DMS", model(), s);
   Vector x0(40), u_ref(20), u(20);
   reference().evaluate(0.0, x0, u_ref);
@@ -329,13 +332,14 @@ TEST(RoverDms, BadInputIsReportedByName) {
   expectError(s, "effort");
 
   of::RoverDmsSettings bad;
-  bad.mpc.tolerance = 0.0;
+  bad.tolerance = 0.0;
   EXPECT_THROW(of::RoverDmsController("DMS", model(), bad), octane::Error);
 
   of::RoverDmsCostSettings ok;
   ok.horizon = 2;
   auto ocp = of::makeRoverDmsProblem(model(), ok);
-  of::MultipleShootingNlp nlp(*ocp, of::RoverDmsSettings{}.mpc.shooting);
+  of::MultipleShootingNlp nlp(*ocp, of::RoverDmsSettings{}.mpc.shooting,
+                              of::RoverDmsSettings::defaultIntegrator());
   Vector x0 = model().nominalState();
   x0(7) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(nlp.setInitialState(x0), octane::Error);

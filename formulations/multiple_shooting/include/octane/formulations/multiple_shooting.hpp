@@ -4,21 +4,24 @@
 ///
 ///   z = (x_0, u_0, x_1, u_1, ..., x_{N-1}, u_{N-1}, x_N [, T]),
 ///
-/// with the input held over each interval and each interval integrated either by RK4 with exact
-/// sensitivities of the discrete map (octane/core/rk4.hpp, the default) or by SUNDIALS CVODES
-/// with forward sensitivities (octane/solvers/sundials/cvode_integrator.hpp), with the
-/// integrator parameters p = (u_k [, T]); MultipleShootingSettings::integrator chooses. Constraints, per node k < N:
+/// with the input held over each interval and each interval integrated by any octane::Integrator
+/// with forward sensitivities (octane/core/integrator.hpp), made once by the IntegratorFactory
+/// passed to the constructor for the shooting ODE with parameters p = (u_k [, T]): RK4 with
+/// exact sensitivities of the discrete map (octane::rk4Integrator(), the default, one substep) or
+/// SUNDIALS CVODES (octane::solvers::cvodesIntegrator(), octane/solvers/sundials/cvode_integrator.hpp),
+/// for instance. Constraints, per node k < N:
 /// the OCP's general stage constraints at (x_k, u_k), then continuity
 /// x_{k+1} - Phi(x_k, u_k [, T]) = 0; after the last node, the general terminal constraints at x_N.
 /// StateBounds and InputBounds terms become hard variable bounds (state bounds on x_1..x_N, since
 /// x_0 is fixed to the measured or given initial state; input bounds on u_0..u_{N-1}); terminal
 /// StateBounds bound x_N.
 ///
-/// Objective: sum_{k<N} l(x_k, u_k; r_k) + l_N(x_N; r_N) as in the OCP, plus
-/// final_time_weight * T when the final time is free. A free final time is handled by time
+/// Objective: sum_{k<N} l(x_k, u_k; r_k) + l_N(x_N; r_N) as in the OCP, with the references r_k
+/// of setReferences() (zero until set), plus final_time_weight * T when the final time is free.
+/// A free final time is handled by time
 /// scaling: dx/dtau = T f(x, u) on tau in [0, 1] with N equal intervals, so T is one more variable
-/// and its sensitivity comes from the same integration (RK4 recursion or one more CVODES
-/// direction). With a fixed final time each interval is ocp.dt() long.
+/// and its sensitivity comes from the same integration (one more sensitivity direction). With a
+/// fixed final time each interval is ocp.dt() long.
 ///
 /// The Jacobian pattern is declared once (dense blocks S_x, S_u, S_T, identity, g_x, g_u). The
 /// Hessian of the Lagrangian is block diagonal per node (plus the T row): cost blocks are exact
@@ -28,8 +31,10 @@
 /// (constraint_curvature = false: Gauss-Newton). Integration time is
 /// reported to the NLP statistics.
 ///
-/// For MPC: setInitialState() changes the bounds fixing x_0, shift() turns the previous solution
-/// (and its multipliers) into the warm start of the next sample.
+/// For MPC: setInitialState() changes the bounds fixing x_0, setReferences() the tracked
+/// trajectory, shift() turns the previous solution (and its multipliers) into the warm start of
+/// the next sample. The problem is only read: one OptimalControlProblem may serve several NLPs
+/// and controllers at once.
 
 #include <memory>
 #include <string>
@@ -37,26 +42,17 @@
 
 #include "octane/core/controller.hpp"
 #include "octane/core/cost.hpp"
+#include "octane/core/integrator.hpp"
 #include "octane/core/nlp.hpp"
 #include "octane/core/problem.hpp"
-#include "octane/core/rk4.hpp"
-#include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace octane::formulations {
 
-/// How each shooting interval is integrated.
-enum class ShootingIntegrator {
-  Rk4,     ///< fixed-step RK4, MultipleShootingSettings::substeps steps; exact discrete sensitivities
-  Cvodes,  ///< adaptive SUNDIALS CVODES with forward sensitivities (MultipleShootingSettings::cvodes)
-};
-
+/// How the shooting intervals are integrated is not a setting: it is the IntegratorFactory given
+/// to MultipleShootingNlp. The finite-difference Hessian differentiates the integrator's
+/// sensitivities, so with an adaptive integrator keep its tolerance well below hessian_step
+/// (CVODES' default rtol 1e-10 vs 1e-5 is).
 struct MultipleShootingSettings {
-  ShootingIntegrator integrator = ShootingIntegrator::Rk4;
-  int substeps = 1;                  ///< RK4 steps per shooting interval (>= 1)
-  /// CVODES settings when integrator == Cvodes (tolerances rtol/atol, method, step limits).
-  /// The finite-difference Hessian differentiates these sensitivities, so keep rtol well below
-  /// hessian_step (the defaults 1e-10 vs 1e-5 do).
-  solvers::CvodeSettings cvodes;
   bool free_final_time = false;      ///< make T a variable (time scaling)
   double final_time_weight = 1.0;    ///< objective weight of T when free (>= 0)
   double min_final_time = 1e-3;      ///< bounds of T when free (0 < min <= max)
@@ -80,9 +76,12 @@ struct MultipleShootingSettings {
 
 class MultipleShootingNlp final : public NlpProblem {
  public:
-  /// Borrows ocp (it must outlive this object, and its references may change between solves).
-  /// Throws octane::Error for invalid settings or an invalid OCP (ocp.validate()).
-  MultipleShootingNlp(const OptimalControlProblem& ocp, const MultipleShootingSettings& settings = {});
+  /// Borrows ocp (it must outlive this object; it is never modified). integrator makes the one
+  /// integrator of the shooting intervals; empty means octane::rk4Integrator() (one RK4 step per
+  /// interval). Throws octane::Error for invalid settings, an invalid OCP (ocp.validate()), or
+  /// an integrator without sensitivities (naming it).
+  MultipleShootingNlp(const OptimalControlProblem& ocp, const MultipleShootingSettings& settings = {},
+                      IntegratorFactory integrator = {});
   ~MultipleShootingNlp() override;
 
   int horizon() const noexcept { return N_; }
@@ -96,8 +95,19 @@ class MultipleShootingNlp final : public NlpProblem {
   int inputIndex(int k) const;
   int finalTimeIndex() const;
 
+  /// The integrator of the shooting intervals (made by the factory given to the constructor).
+  const Integrator& integrator() const noexcept { return *integrator_; }
+
   /// Fixes x_0 = x0 through its variable bounds (size nx, finite) and puts it in the guess.
   void setInitialState(const VectorCRef& x0);
+  /// The references r_k the stage and terminal costs are evaluated with, until set again:
+  /// X_ref is nx x (N+1) (node k in column k) or nx x 1 (held over the horizon), U_ref is nu x N
+  /// or nu x 1. Throws octane::Error naming X_ref or U_ref for a wrong size or a non-finite
+  /// entry (and then keeps the previous references). Never set: zero. Does not allocate.
+  void setReferences(const MatrixCRef& X_ref, const MatrixCRef& U_ref);
+  /// The references in use: nx x (N+1) and nu x N.
+  const Matrix& stateReferences() const noexcept { return x_ref_; }
+  const Matrix& inputReferences() const noexcept { return u_ref_; }
   /// Initial guess from a state trajectory X (nx x (N+1)), inputs U (nu x N) and, when the final
   /// time is free, T. Checks sizes and finiteness.
   void setInitialTrajectory(const MatrixCRef& X, const MatrixCRef& U, double T = 0.0);
@@ -137,8 +147,7 @@ class MultipleShootingNlp final : public NlpProblem {
   static int countVariables(const OptimalControlProblem& ocp, const MultipleShootingSettings& s);
   static int countConstraints(const OptimalControlProblem& ocp);
   void buildBoundsAndPattern();
-  /// x(0) -> x(end) of one interval with parameters p, by the chosen integrator (the single
-  /// place that knows which one).
+  /// x(0) -> x(end) of one interval with parameters p, by the integrator.
   void flow(VectorRef x, const VectorCRef& p);
   void flowWithSensitivities(VectorRef x, const VectorCRef& p, MatrixRef S_x, MatrixRef S_p);
   void integrateValues(const VectorCRef& z);
@@ -161,8 +170,9 @@ class MultipleShootingNlp final : public NlpProblem {
   int jac_node_;  // Jacobian entries per node block
   std::vector<PathTerm> path_terms_;
   std::unique_ptr<ShootingOde> ode_;
-  std::unique_ptr<Rk4Integrator> rk4_;               // integrator == Rk4
-  std::unique_ptr<solvers::CvodeIntegrator> cvode_;  // integrator == Cvodes
+  std::unique_ptr<Integrator> integrator_;
+  Matrix x_ref_;  // nx x (N+1)
+  Matrix u_ref_;  // nu x N
   std::unique_ptr<CostData> stage_data_;
   std::unique_ptr<CostData> terminal_data_;
   std::vector<std::unique_ptr<ConstraintData>> constraint_data_;
@@ -187,22 +197,30 @@ class MultipleShootingNlp final : public NlpProblem {
   bool sensitivities_valid_ = false;
 };
 
-/// Nonlinear MPC by multiple shooting with Ipopt: each sample fixes x_0 to the measurement,
-/// warm-starts from the shifted previous solution (and multipliers) and applies u_0. The OCP's
-/// references are refreshed from the harness reference at t + k dt. Fixed final time only.
+/// Nonlinear MPC by multiple shooting with any NlpSolver: each sample fixes x_0 to the
+/// measurement, sets the NLP's references from the harness reference at t + k dt, warm-starts
+/// from the shifted previous solution (and multipliers) and applies u_0. Fixed final time only.
+/// Solver settings (tolerances, iteration limits, the warm solver's barrier start) are the
+/// solvers' own: e.g. octane::solvers::makeIpoptMpcSolvers() for the Ipopt pair.
 struct MultipleShootingMpcSettings {
   MultipleShootingSettings shooting;
-  double tolerance = 1e-6;        ///< Ipopt "tol"
-  int max_iterations = 200;       ///< per sample
-  bool warm_start = true;         ///< shift and warm-start (otherwise every sample is cold)
-  double warm_start_mu = 1e-6;    ///< Ipopt "mu_init" for warm samples
+  bool warm_start = true;  ///< shift and warm-start (otherwise every sample is cold)
+  /// Throws octane::Error naming the field (free_final_time must be false).
   void validate() const;
 };
 
 class MultipleShootingController final : public Controller {
  public:
-  /// Borrows ocp, whose references this controller overwrites each sample.
-  MultipleShootingController(OptimalControlProblem& ocp, const MultipleShootingMpcSettings& settings = {});
+  /// Borrows ocp (it must outlive the controller) and never modifies it, so one problem may
+  /// serve several controllers. Owns the solvers: solver solves the cold samples (the first,
+  /// and any after a failed one) and, when warm_solver is null, the warm ones too; warm_solver,
+  /// when given, solves the warm-started samples. integrator as for MultipleShootingNlp (empty:
+  /// RK4, one step per interval). Throws octane::Error for a null solver or bad settings.
+  MultipleShootingController(std::string name, const OptimalControlProblem& ocp,
+                             std::unique_ptr<NlpSolver> solver,
+                             const MultipleShootingMpcSettings& settings = {},
+                             IntegratorFactory integrator = {},
+                             std::unique_ptr<NlpSolver> warm_solver = nullptr);
   ~MultipleShootingController() override;
 
   /// The NLP (for setting an initial trajectory before the first sample, or inspection).
@@ -216,15 +234,16 @@ class MultipleShootingController final : public Controller {
                       VectorRef u, ControllerStats& stats) override;
 
  private:
-  OptimalControlProblem* ocp_;
+  const OptimalControlProblem* ocp_;
   MultipleShootingMpcSettings settings_;
   std::unique_ptr<MultipleShootingNlp> nlp_;
   std::unique_ptr<NlpSolver> cold_;
-  std::unique_ptr<NlpSolver> warm_;
+  std::unique_ptr<NlpSolver> warm_;  // null: cold_ solves the warm samples too
   NlpResult result_;
   bool have_previous_ = false;
   Matrix x_ref_;
   Matrix u_ref_;
+  Vector u_unused_;  // the reference's input at t + N dt (not a node of the NLP)
 };
 
 }  // namespace octane::formulations

@@ -80,8 +80,8 @@ struct RoverDmsCostSettings {
 };
 
 /// The optimal control problem of the file comment for model (borrowed: it must outlive the
-/// problem). Its references are zero until set (setStateReference; MultipleShootingController
-/// sets them from the harness reference each sample). Throws octane::Error on bad settings.
+/// problem). It holds no references: MultipleShootingNlp::setReferences() gives them per solve
+/// (MultipleShootingController sets them from the harness reference each sample). Throws octane::Error on bad settings.
 std::unique_ptr<OptimalControlProblem> makeRoverDmsProblem(
     const models::multibody::RoverSystem& model, const RoverDmsCostSettings& settings);
 
@@ -94,13 +94,19 @@ struct RoverDmsSettings {
   RoverDmsCostSettings cost;
   MultipleShootingMpcSettings mpc = [] {
     MultipleShootingMpcSettings s;
-    s.shooting.integrator = ShootingIntegrator::Cvodes;
-    s.shooting.cvodes.rtol = 1e-8;
-    s.shooting.cvodes.atol = 1e-10;
     s.shooting.finite_difference_hessian = true;
     s.shooting.constraint_curvature = false;
     return s;
   }();
+  /// The shooting intervals' integrator; empty: CVODES with rtol 1e-8, atol 1e-10
+  /// (defaultIntegrator()).
+  IntegratorFactory integrator;
+  /// Ipopt per sample (octane::solvers::makeIpoptMpcSolvers): tol, max_iter, warm mu_init.
+  double tolerance = 1e-6;
+  int max_iterations = 200;
+  double warm_start_mu = 1e-6;
+  /// CVODES with rtol 1e-8 and atol 1e-10, with forward sensitivities.
+  static IntegratorFactory defaultIntegrator();
   /// Throws octane::Error naming the first invalid field.
   void validate() const;
 };
