@@ -55,9 +55,7 @@ void BM_CartPoleLqrCvode(benchmark::State& state) {
   problem.addStageCost(std::make_unique<QuadraticStateCost>(
       "state", Vector::Constant(4, 1.0).asDiagonal().toDenseMatrix(), 1));
   problem.addStageCost(std::make_unique<QuadraticInputCost>("input", 4, Matrix::Identity(1, 1)));
-  problem.setStateReference(Vector::Zero(4));
-  problem.setInputReference(Vector::Zero(1));
-  formulations::LqrController controller(problem);
+  formulations::LqrController controller(problem, Vector::Zero(4), Vector::Zero(1));
   SimulatedPlant plant(model);
   ConstantReference reference(Vector::Zero(4), Vector::Zero(1));
   Vector x0(4);

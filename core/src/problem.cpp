@@ -14,8 +14,6 @@ OptimalControlProblem::OptimalControlProblem(const ContinuousDynamics& dynamics,
       dt_(dt),
       stage_cost_("stage cost", dynamics.nx(), dynamics.nu()),
       terminal_cost_("terminal cost", dynamics.nx(), dynamics.nu()),
-      x_ref_(Matrix::Zero(dynamics.nx(), 1)),
-      u_ref_(Matrix::Zero(dynamics.nu(), 1)),
       parameters_(dynamics.defaultParameters()) {
   if (horizon < 1) {
     throw Error("optimal control problem: horizon N must be >= 1, got " + std::to_string(horizon));
@@ -58,46 +56,10 @@ void OptimalControlProblem::addTerminalConstraint(std::unique_ptr<ConstraintTerm
   terminal_constraints_.push_back(std::move(term));
 }
 
-void OptimalControlProblem::setStateReference(const MatrixCRef& x_ref) {
-  if (x_ref.rows() != nx() || (x_ref.cols() != 1 && x_ref.cols() != horizon_ + 1)) {
-    throw Error("optimal control problem: state reference must be " + std::to_string(nx()) +
-                " x 1 or " + std::to_string(nx()) + " x " + std::to_string(horizon_ + 1) +
-                ", got " + std::to_string(x_ref.rows()) + " x " + std::to_string(x_ref.cols()));
-  }
-  requireFinite("optimal control problem: state reference", x_ref);
-  x_ref_ = x_ref;
-}
-
-void OptimalControlProblem::setInputReference(const MatrixCRef& u_ref) {
-  if (u_ref.rows() != nu() || (u_ref.cols() != 1 && u_ref.cols() != horizon_)) {
-    throw Error("optimal control problem: input reference must be " + std::to_string(nu()) +
-                " x 1 or " + std::to_string(nu()) + " x " + std::to_string(horizon_) + ", got " +
-                std::to_string(u_ref.rows()) + " x " + std::to_string(u_ref.cols()));
-  }
-  requireFinite("optimal control problem: input reference", u_ref);
-  u_ref_ = u_ref;
-}
-
 void OptimalControlProblem::setParameters(const VectorCRef& p) {
   requireSize("optimal control problem: parameters p", p.size(), dynamics_->np());
   requireFinite("optimal control problem: parameters p", p);
   parameters_ = p;
-}
-
-Eigen::Ref<const Vector> OptimalControlProblem::stateReference(int k) const {
-  if (k < 0 || k > horizon_) {
-    throw Error("optimal control problem: state reference node " + std::to_string(k) +
-                " out of range 0.." + std::to_string(horizon_));
-  }
-  return x_ref_.col(x_ref_.cols() == 1 ? 0 : k);
-}
-
-Eigen::Ref<const Vector> OptimalControlProblem::inputReference(int k) const {
-  if (k < 0 || k >= horizon_) {
-    throw Error("optimal control problem: input reference node " + std::to_string(k) +
-                " out of range 0.." + std::to_string(horizon_ - 1));
-  }
-  return u_ref_.col(u_ref_.cols() == 1 ? 0 : k);
 }
 
 void OptimalControlProblem::validate() const {

@@ -15,7 +15,7 @@ using octane::Vector;
 
 using octane::testing::messageOf;
 
-TEST(OptimalControlProblem, ComposesTermsAndReferences) {
+TEST(OptimalControlProblem, ComposesTerms) {
   octane::models::DoubleIntegrator model;
   octane::OptimalControlProblem ocp(model, 10, 0.1);
   ocp.addStageCost(std::make_unique<octane::QuadraticStateCost>("x", Matrix::Identity(2, 2), 1));
@@ -23,12 +23,10 @@ TEST(OptimalControlProblem, ComposesTermsAndReferences) {
   ocp.addTerminalCost(std::make_unique<octane::QuadraticStateCost>("xN", Matrix::Identity(2, 2), 1));
   ocp.addStageConstraint(
       std::make_unique<octane::InputBounds>("force", 2, Vector::Constant(1, -1), Vector::Constant(1, 1)));
-  Matrix xr = Matrix::Zero(2, 11);
-  xr.row(0).setLinSpaced(0.0, 1.0);
-  ocp.setStateReference(xr);
   EXPECT_NO_THROW(ocp.validate());
-  EXPECT_DOUBLE_EQ(ocp.stateReference(10)[0], 1.0);
-  EXPECT_DOUBLE_EQ(ocp.inputReference(3)[0], 0.0);
+  EXPECT_EQ(ocp.stageCost().size(), 2u);
+  EXPECT_EQ(ocp.terminalCost().size(), 1u);
+  EXPECT_EQ(ocp.stageConstraints().size(), 1u);
 }
 
 TEST(OptimalControlProblem, BadInputNamesTheOffender) {
@@ -49,7 +47,6 @@ TEST(OptimalControlProblem, BadInputNamesTheOffender) {
     ocp.addTerminalCost(std::make_unique<octane::QuadraticInputCost>("effort", 2, Matrix::Identity(1, 1)));
   });
   EXPECT_NE(msg2.find("terminal cost 'effort' depends on the input"), std::string::npos) << msg2;
-  EXPECT_THROW(ocp.setStateReference(Matrix::Zero(2, 4)), octane::Error);
   EXPECT_NE(messageOf([&] { ocp.validate(); }).find("no cost terms"), std::string::npos);
 }
 

@@ -94,10 +94,9 @@ std::unique_ptr<Controller> makeLqr(ConfigNode& table, const ControllerContext& 
   problem.addStageCost(std::make_unique<QuadraticInputCost>("input", nx, r.asDiagonal().toDenseMatrix()));
   problem.addTerminalCost(
       std::make_unique<QuadraticStateCost>("terminal", q_terminal.asDiagonal().toDenseMatrix(), nu));
-  problem.setStateReference(c.x_ref0);
-  problem.setInputReference(c.u_ref0);
-  // The controller keeps only its gain, so the problem may end here.
-  return std::make_unique<formulations::LqrController>(problem, lqr, c.name);
+  // Linearised at the reference's initial point; the controller keeps only its gain, so the
+  // problem may end here.
+  return std::make_unique<formulations::LqrController>(problem, c.x_ref0, c.u_ref0, lqr, c.name);
 }
 
 }  // namespace

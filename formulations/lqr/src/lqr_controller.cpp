@@ -13,8 +13,8 @@ void LqrSettings::validate() const {
   requirePositive("LQR settings: equilibrium_tolerance", equilibrium_tolerance);
 }
 
-LqrController::LqrController(const OptimalControlProblem& problem, LqrSettings settings,
-                             std::string name)
+LqrController::LqrController(const OptimalControlProblem& problem, const VectorCRef& x_op,
+                             const VectorCRef& u_op, LqrSettings settings, std::string name)
     : Controller(std::move(name), problem.nx(), problem.nu()),
       x_ref_(Vector::Zero(problem.nx())),
       u_ref_(Vector::Zero(problem.nu())),
@@ -22,8 +22,12 @@ LqrController::LqrController(const OptimalControlProblem& problem, LqrSettings s
   settings.validate();
   problem.validate();
   const auto& model = problem.dynamics();
-  const Vector xr = problem.stateReference(0);
-  const Vector ur = problem.inputReference(0);
+  requireSize("LQR '" + this->name() + "': operating point x_op", x_op.size(), problem.nx());
+  requireSize("LQR '" + this->name() + "': operating point u_op", u_op.size(), problem.nu());
+  requireFinite("LQR '" + this->name() + "': operating point x_op", x_op);
+  requireFinite("LQR '" + this->name() + "': operating point u_op", u_op);
+  const Vector xr = x_op;
+  const Vector ur = u_op;
 
   auto dyn = model.makeWorkspace();
   model.calcDiff(xr, ur, problem.parameters(), *dyn);
@@ -31,7 +35,7 @@ LqrController::LqrController(const OptimalControlProblem& problem, LqrSettings s
   // linearisation would silently drop a constant drift.
   const double drift = dyn->f.lpNorm<Eigen::Infinity>();
   if (drift > settings.equilibrium_tolerance) {
-    throw Error("LQR '" + this->name() + "': the reference (x_ref(0), u_ref(0)) is not an "
+    throw Error("LQR '" + this->name() + "': the operating point (x_op, u_op) is not an "
                 "equilibrium of model '" + model.name() + "' (max |f| = " +
                 std::to_string(drift) + ", tolerance " +
                 std::to_string(settings.equilibrium_tolerance) + ")");

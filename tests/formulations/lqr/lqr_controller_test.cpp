@@ -26,6 +26,8 @@ using octane::formulations::LqrSettings;
 using octane::models::CartPole;
 
 constexpr double kDt = 0.02;
+const Vector kUpright = Vector::Zero(4);  // the operating point: upright, at rest, no force
+const Vector kNoForce = Vector::Zero(1);
 
 Matrix stateWeight() { return Eigen::Vector4d(10.0, 50.0, 1.0, 1.0).asDiagonal(); }
 Matrix inputWeight() { return Matrix::Constant(1, 1, 0.1); }
@@ -88,7 +90,7 @@ double spectralRadius(const Matrix& M) {
 TEST(LqrController, DiscreteModelIsTheZeroOrderHoldOfTheUprightLinearisation) {
   const CartPole model;
   const auto problem = cartPoleProblem(model);
-  const LqrController lqr(*problem);
+  const LqrController lqr(*problem, kUpright, kNoForce);
   Matrix A, B;
   fdJacobians(model, Vector::Zero(4), Vector::Zero(1), A, B);
   Matrix Ad(4, 4), Bd(4, 1);
@@ -102,7 +104,7 @@ TEST(LqrController, DiscreteModelIsTheZeroOrderHoldOfTheUprightLinearisation) {
 TEST(LqrController, GainIsTheDareGainAndStabilises) {
   const CartPole model;
   const auto problem = cartPoleProblem(model);
-  const LqrController lqr(*problem);
+  const LqrController lqr(*problem, kUpright, kNoForce);
   const auto dare =
       octane::solvers::solveDare(lqr.Ad(), lqr.Bd(), stateWeight(), inputWeight());
   ASSERT_EQ(dare.status, octane::SolveStatus::Success);
@@ -116,7 +118,7 @@ TEST(LqrController, GainIsTheDareGainAndStabilises) {
 TEST(LqrController, ClosedLoopOnTheNonlinearCartPoleConverges) {
   const CartPole model;
   const auto problem = cartPoleProblem(model);
-  LqrController lqr(*problem);
+  LqrController lqr(*problem, kUpright, kNoForce);
   const ConstantReference upright(Vector::Zero(4), Vector::Zero(1));
   Vector x(4);
   x << 0.3, 0.25, 0.0, -0.2;  // 14 degrees off upright, cart displaced
@@ -143,7 +145,7 @@ TEST(LqrController, TracksAShiftedEquilibrium) {
   // Any cart position with the pole upright is an equilibrium; u = u_ref - K (x - x_ref).
   const CartPole model;
   const auto problem = cartPoleProblem(model);
-  LqrController lqr(*problem);
+  LqrController lqr(*problem, kUpright, kNoForce);
   Vector target = Vector::Zero(4);
   target[0] = 1.0;
   const ConstantReference shifted(target, Vector::Zero(1));
@@ -160,13 +162,13 @@ TEST(LqrController, TracksAShiftedEquilibrium) {
 TEST(LqrController, FiniteHorizonGainTendsToTheDareGain) {
   const CartPole model;
   const auto infinite_problem = cartPoleProblem(model);
-  const LqrController infinite(*infinite_problem);
+  const LqrController infinite(*infinite_problem, kUpright, kNoForce);
   LqrSettings finite;
   finite.infinite_horizon = false;
   double previous = INFINITY;
   for (int N : {10, 40, 160, 640}) {
     const auto problem = cartPoleProblem(model, N);
-    const LqrController lqr(*problem, finite);
+    const LqrController lqr(*problem, kUpright, kNoForce, finite);
     const double gap = (lqr.gain() - infinite.gain()).cwiseAbs().maxCoeff() /
                        infinite.gain().cwiseAbs().maxCoeff();
     EXPECT_LT(gap, previous) << "N=" << N;
@@ -179,7 +181,7 @@ TEST(LqrController, ComputeInputDoesNotAllocate) {
   ASSERT_TRUE(octane::testing::allocationCountingWorks());
   const CartPole model;
   const auto problem = cartPoleProblem(model);
-  LqrController lqr(*problem);
+  LqrController lqr(*problem, kUpright, kNoForce);
   const ConstantReference upright(Vector::Zero(4), Vector::Zero(1));
   Vector x(4);
   x << 0.1, 0.05, 0.0, 0.0;
@@ -217,7 +219,7 @@ TEST(LqrController, RefusesAnUnstabilisableProblem) {
       std::make_unique<octane::QuadraticStateCost>("state", Matrix::Identity(2, 2), 1));
   problem.addStageCost(std::make_unique<octane::QuadraticInputCost>("input", 2, inputWeight()));
   try {
-    const LqrController lqr(problem);
+    const LqrController lqr(problem, Vector::Zero(problem.nx()), Vector::Zero(problem.nu()));
     FAIL() << "an unstabilisable problem was accepted";
   } catch (const octane::Error& e) {
     EXPECT_NE(std::string(e.what()).find("DARE"), std::string::npos) << e.what();
@@ -234,9 +236,8 @@ TEST(LqrController, RefusesAReferenceThatIsNotAnEquilibrium) {
   // Pole tilted by 0.3 rad with no force is not an equilibrium: the pole falls.
   Vector x_ref = Vector::Zero(4);
   x_ref[1] = 0.3;
-  problem->setStateReference(x_ref);
   try {
-    const LqrController lqr(*problem);
+    const LqrController lqr(*problem, x_ref, kNoForce);
     FAIL() << "a non-equilibrium reference was accepted";
   } catch (const octane::Error& e) {
     EXPECT_NE(std::string(e.what()).find("not an equilibrium"), std::string::npos) << e.what();

@@ -6,6 +6,9 @@
 ///   min  sum_{k<N} l(x_k, u_k; r_k) + l_N(x_N; r_N)
 ///   s.t. x' = f(x, u, p) sampled every dt, stage and terminal constraints.
 ///
+/// The references r_k are not part of the description: a transcription takes them per solve
+/// (e.g. MultipleShootingNlp::setReferences), so one problem may serve several controllers.
+///
 /// The problem borrows its dynamics model (which must outlive it) and owns its terms. Every
 /// add*() checks the term's dimensions against the model and throws octane::Error naming the
 /// term; validate() checks the whole description again.
@@ -37,10 +40,6 @@ class OptimalControlProblem {
   /// Terminal constraints must not depend on the input.
   void addTerminalConstraint(std::unique_ptr<ConstraintTerm> term);
 
-  /// State reference: nx x (N+1) columns, or one column held over the horizon.
-  void setStateReference(const MatrixCRef& x_ref);
-  /// Input reference: nu x N columns, or one column held over the horizon.
-  void setInputReference(const MatrixCRef& u_ref);
   void setParameters(const VectorCRef& p);
 
   const CostSum& stageCost() const noexcept { return stage_cost_; }
@@ -51,9 +50,6 @@ class OptimalControlProblem {
   const std::vector<std::unique_ptr<ConstraintTerm>>& terminalConstraints() const noexcept {
     return terminal_constraints_;
   }
-  /// Reference at node k (k = 0..N for states, 0..N-1 for inputs).
-  Eigen::Ref<const Vector> stateReference(int k) const;
-  Eigen::Ref<const Vector> inputReference(int k) const;
   const Vector& parameters() const noexcept { return parameters_; }
 
   /// Re-checks every dimension and value; throws octane::Error naming the first offender.
@@ -67,8 +63,6 @@ class OptimalControlProblem {
   CostSum terminal_cost_;
   std::vector<std::unique_ptr<ConstraintTerm>> stage_constraints_;
   std::vector<std::unique_ptr<ConstraintTerm>> terminal_constraints_;
-  Matrix x_ref_;
-  Matrix u_ref_;
   Vector parameters_;
 };
 

@@ -1,9 +1,9 @@
 #pragma once
 /// @file
-/// Linear-quadratic regulator around the problem's reference: the dynamics are linearised at
-/// (x_ref(0), u_ref(0)), discretised exactly by zero-order hold over the problem's dt, and the
-/// stage cost's Hessian at the reference gives (Q, R, S). The control law is
-/// u = u_ref(t) - K (x - x_ref(t)).
+/// Linear-quadratic regulator around an operating point: the dynamics are linearised at
+/// (x_op, u_op), discretised exactly by zero-order hold over the problem's dt, and the
+/// stage cost's Hessian there (with the references at the operating point) gives (Q, R, S). The
+/// control law is u = u_ref(t) - K (x - x_ref(t)).
 
 #include "octane/core/controller.hpp"
 #include "octane/core/problem.hpp"
@@ -23,9 +23,10 @@ struct LqrSettings {
 
 class LqrController final : public Controller {
  public:
-  /// Throws octane::Error when the problem is invalid or the Riccati solve fails.
-  explicit LqrController(const OptimalControlProblem& problem, LqrSettings settings = {},
-                         std::string name = "LQR");
+  /// x_op (size nx) and u_op (size nu) must be an equilibrium of the problem's model. Throws
+  /// octane::Error when the problem or the operating point is invalid or the Riccati solve fails.
+  LqrController(const OptimalControlProblem& problem, const VectorCRef& x_op, const VectorCRef& u_op,
+                LqrSettings settings = {}, std::string name = "LQR");
 
   const Matrix& gain() const noexcept { return K_; }
   const Matrix& costToGo() const noexcept { return P_; }
