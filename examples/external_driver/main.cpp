@@ -18,7 +18,8 @@ int main() {
   problem.addStageCost(std::make_unique<octane::QuadraticInputCost>(
       "effort", model.nx(), 0.1 * octane::Matrix::Identity(1, 1)));
 
-  octane::formulations::LqrController lqr(problem);
+  // Linearised at the upright equilibrium (x, u) = (0, 0).
+  octane::formulations::LqrController lqr(problem, octane::Vector::Zero(2), octane::Vector::Zero(1));
   octane::ConstantReference origin(octane::Vector::Zero(2), octane::Vector::Zero(1));
 
   octane::Vector x(2);

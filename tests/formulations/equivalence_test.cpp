@@ -66,8 +66,8 @@ std::unique_ptr<octane::NlpSolver> tightIpopt() {
 
 std::unique_ptr<octane::NlpSolver> tightNlopt() {
   os::NloptSettings s;
-  s.relative_f_tolerance = 1e-15;
-  s.relative_x_tolerance = 1e-13;
+  s.relative_f_tolerance = 0.0;  // stop on the step alone
+  s.relative_x_tolerance = 1e-14;
   s.constraint_tolerance = 1e-12;
   s.max_evaluations = 5000;
   return std::make_unique<os::NloptSolver>(s);
@@ -154,14 +154,23 @@ TEST(Equivalence, CartPoleConvergedQlpvPlanHasTheDmsOptimalCost) {
   const Vector x0 = Eigen::Vector4d(0.4, 0.3, 0.0, 0.0);
 
   const octane::LinearisedQlpv qlpv(model);  // one RK4 step per interval
-  of::QlpvMpcController nmpc("qLPV-NMPC", problem, qlpv, tightQlpv());
+  // The QP's Hessian holds the costs' curvature but not the dynamics' (weighted by the costates),
+  // so the scheduling iteration converges linearly here: give it the iterations to reach 1e-11.
+  of::QlpvMpcSettings settings = tightQlpv();
+  settings.max_iterations = 300;
+  of::QlpvMpcController nmpc("qLPV-NMPC", problem, qlpv, settings);
   SolveStatus status;
   (void)firstInput(nmpc, x0, upright, &status);
-  ASSERT_EQ(status, SolveStatus::Success) << nmpc.schedulingIterations();
+  ASSERT_EQ(status, SolveStatus::Success) << nmpc.schedulingIterations() << " QPs, change "
+                                          << nmpc.finalChange();
+
 
   of::MultipleShootingController ipopt("DMS-Ipopt", problem, tightIpopt());  // RK4, 1 step
   (void)firstInput(ipopt, x0, upright, &status);
   ASSERT_EQ(status, SolveStatus::Success);
+  // The same trajectory, not only the same cost.
+  EXPECT_LT((nmpc.predictedStates() - ipopt.nlp().states(ipopt.lastResult().x)).cwiseAbs().maxCoeff(),
+            1e-6);
 
   // The qLPV plan, evaluated by the NLP: its cost and its continuity defects.
   of::MultipleShootingNlp& nlp = ipopt.nlp();

@@ -5,6 +5,7 @@
 
 #include "octane/core/error.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace octane::experiments {
 
@@ -12,22 +13,10 @@ using models::multibody::RoverSystem;
 
 void RoverDmsSettings::validate() const {
   cost.validate("RoverDmsSettings.cost");
-  auto nested = [](const std::string& field, auto&& check) {
-    try {
-      check();
-    } catch (const Error& e) {
-      throw Error("RoverDmsSettings." + field + ": " + e.what());
-    }
-  };
-  nested("shooting", [&] { shooting.validate(); });
-  if (shooting.free_final_time) {
-    throw Error("RoverDmsSettings.shooting.free_final_time: expected false (MPC runs over a fixed "
-                "horizon)");
-  }
-  if (integrator == RoverDmsIntegrator::Rk4) {
-    nested("rk4", [&] { rk4.validate(); });
-  } else {
-    nested("cvodes", [&] { cvodes.validate(); });
+  try {
+    mpc.validate();
+  } catch (const Error& e) {
+    throw Error(std::string("RoverDmsSettings.mpc: ") + e.what());
   }
   if (!(tolerance > 0.0) || !std::isfinite(tolerance)) {
     std::ostringstream os;
@@ -46,9 +35,11 @@ void RoverDmsSettings::validate() const {
   }
 }
 
-IntegratorFactory RoverDmsSettings::integratorFactory() const {
-  return integrator == RoverDmsIntegrator::Rk4 ? rk4Integrator(rk4)
-                                               : solvers::cvodesIntegrator(cvodes);
+IntegratorFactory RoverDmsSettings::defaultIntegrator() {
+  solvers::CvodeSettings cvodes;
+  cvodes.rtol = 1e-8;
+  cvodes.atol = 1e-10;
+  return solvers::cvodesIntegrator(cvodes);
 }
 
 RoverDmsController::RoverDmsController(std::string name, const RoverSystem& model,
@@ -56,19 +47,12 @@ RoverDmsController::RoverDmsController(std::string name, const RoverSystem& mode
     : Controller(std::move(name), RoverSystem::kNx, RoverSystem::kNu),
       settings_((settings.validate(), std::move(settings))),
       ocp_(makeRoverProblem(model, settings_.cost)) {
-  solvers::IpoptSettings cold;
-  cold.tolerance = settings_.tolerance;
-  cold.constraint_tolerance = settings_.tolerance;
-  cold.max_iterations = settings_.max_iterations;
-  solvers::IpoptSettings warm = cold;
-  warm.warm_start = true;
-  warm.mu_init = settings_.warm_start_mu;
-  formulations::MultipleShootingMpcSettings mpc;
-  mpc.shooting = settings_.shooting;
-  mpc.warm_start = settings_.warm_start;
+  auto ipopt = solvers::makeIpoptMpcSolvers(settings_.tolerance, settings_.max_iterations,
+                                            settings_.warm_start_mu);
   mpc_ = std::make_unique<formulations::MultipleShootingController>(
-      this->name(), *ocp_, std::make_unique<solvers::IpoptSolver>(cold), mpc,
-      settings_.integratorFactory(), std::make_unique<solvers::IpoptSolver>(warm));
+      this->name(), *ocp_, std::move(ipopt.cold), settings_.mpc,
+      settings_.integrator ? settings_.integrator : RoverDmsSettings::defaultIntegrator(),
+      std::move(ipopt.warm));
 }
 
 RoverDmsController::~RoverDmsController() = default;

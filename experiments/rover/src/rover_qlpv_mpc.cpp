@@ -74,6 +74,9 @@ formulations::QlpvMpcSettings RoverQlpvMpcSettings::mpc() const {
   m.max_iterations = max_iterations;
   m.scheduling_point = scheduling_point;
   m.qp = qp;
+  // The exact realisation's rollout is a trajectory of the model: the first QP is built along
+  // it (docs/qlpv_mpc.md, "The scheduling iteration").
+  m.cold_start = formulations::ColdStart::Rollout;
   return m;
 }
 

@@ -6,12 +6,14 @@
 #include <numbers>
 
 #include "octane/core/error.hpp"
+#include "octane/core/rk4.hpp"
 #include "octane/experiments/rover_analysis.hpp"
 #include "octane/experiments/rover_qlpv_mpc.hpp"
 #include "octane/experiments/rover_dms.hpp"
 #include "octane/experiments/rover_allocation.hpp"
 #include "octane/experiments/rover_stage1.hpp"
 #include "octane/models/multibody/rover_system.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace octane::experiments {
 
@@ -240,12 +242,14 @@ std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerCont
   k.finish();
   s.cost.effort = readEffortWeights(table);
   readLimits(table, rover, s.cost.joint_torque_limit, s.cost.wheel_torque_limit);
-  auto& shooting = s.shooting;
+  auto& shooting = s.mpc.shooting;
   const std::string integrator = table.choice("integrator", {"cvodes", "rk4"}, "cvodes");
-  s.integrator = integrator == "rk4" ? RoverDmsIntegrator::Rk4 : RoverDmsIntegrator::Cvodes;
-  s.rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", s.rk4.substeps));
-  s.cvodes.rtol = table.positiveNumber("rtol", s.cvodes.rtol);
-  s.cvodes.atol = table.positiveNumber("atol", s.cvodes.atol);
+  Rk4Settings rk4;
+  rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", rk4.substeps));
+  solvers::CvodeSettings cvodes;
+  cvodes.rtol = table.positiveNumber("rtol", 1e-8);   // RoverDmsSettings::defaultIntegrator()'s
+  cvodes.atol = table.positiveNumber("atol", 1e-10);
+  s.integrator = integrator == "rk4" ? rk4Integrator(rk4) : solvers::cvodesIntegrator(cvodes);
   const std::string hessian =
       table.choice("hessian", {"finite_difference", "gauss_newton", "limited_memory"},
                    shooting.constraint_curvature ? "finite_difference" : "gauss_newton");
@@ -253,7 +257,7 @@ std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerCont
   shooting.constraint_curvature = hessian == "finite_difference";
   s.tolerance = table.positiveNumber("tolerance", s.tolerance);
   s.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.max_iterations));
-  s.warm_start = table.boolean("warm_start", s.warm_start);
+  s.mpc.warm_start = table.boolean("warm_start", s.mpc.warm_start);
   return std::make_unique<RoverDmsController>(c.name, rover, s);
 }
 

@@ -55,6 +55,10 @@ std::string_view toString(SchedulingMode mode) {
   return mode == SchedulingMode::Converged ? "converged" : "rti";
 }
 
+std::string_view toString(ColdStart start) {
+  return start == ColdStart::Frozen ? "frozen" : "rollout";
+}
+
 std::string_view toString(SchedulingPoint point) {
   return point == SchedulingPoint::Midpoint ? "midpoint" : "start";
 }
@@ -62,6 +66,9 @@ std::string_view toString(SchedulingPoint point) {
 void QlpvMpcSettings::validate() const {
   if (mode != SchedulingMode::Converged && mode != SchedulingMode::RealTimeIteration) {
     throw Error("QlpvMpcSettings.mode: expected Converged or RealTimeIteration");
+  }
+  if (cold_start != ColdStart::Frozen && cold_start != ColdStart::Rollout) {
+    throw Error("QlpvMpcSettings.cold_start: expected Frozen or Rollout");
   }
   if (scheduling_point != SchedulingPoint::Start && scheduling_point != SchedulingPoint::Midpoint) {
     throw Error("QlpvMpcSettings.scheduling_point: expected Start or Midpoint");
@@ -318,6 +325,7 @@ void QlpvMpcController::doReset(double t0, const VectorCRef& x0) {
   fallbacks_ = 0;
   cap_hits_ = 0;
   cold_retries_ = 0;
+  damped_steps_ = 0;
 }
 
 // The gradients of the quadratic terms at the references: a quadratic term's gradient at 0 is
@@ -368,6 +376,7 @@ void QlpvMpcController::initialGuess(double t, const VectorCRef& x,
     Y_.col(k + 1) += s.c;
     U_.col(k) = u_guess_;
   }
+  frozen_build_ = settings_.cold_start == ColdStart::Frozen;
 }
 
 // The previous prediction one sample on, the measured state in front, and one more stage at the
@@ -390,16 +399,32 @@ void QlpvMpcController::shiftGuess(const VectorCRef& x) {
 void QlpvMpcController::buildStages() {
   const bool midpoint = settings_.scheduling_point == SchedulingPoint::Midpoint;
   const int nz_real = realisation_->nz();
+  const bool frozen = frozen_build_;
+  frozen_build_ = false;
   for (int k = 0; k < N_; ++k) {
-    if (midpoint) {
-      x_sched_ = 0.5 * (Y_.col(k) + Y_.col(k + 1));
-    } else {
-      x_sched_ = Y_.col(k);
-    }
-    realisation_->scheduling(x_sched_, U_.col(k), rho_.col(k));
     solvers::LtvQpStage& s = qp_.stage(k);
-    realisation_->discretise(rho_.col(k), dt_, *qlpv_data_, s.A, s.B, s.c, s.Cz.topRows(nz_real),
-                             s.Dz.topRows(nz_real), s.ez.head(nz_real));
+    if (frozen) {
+      // Cold start: stage 0 holds the discretisation at rho(x, u_guess) (initialGuess).
+      if (k > 0) {
+        const solvers::LtvQpStage& s0 = qp_.stage(0);
+        rho_.col(k) = rho_.col(0);
+        s.A = s0.A;
+        s.B = s0.B;
+        s.c = s0.c;
+        s.Cz.topRows(nz_real) = s0.Cz.topRows(nz_real);
+        s.Dz.topRows(nz_real) = s0.Dz.topRows(nz_real);
+        s.ez.head(nz_real) = s0.ez.head(nz_real);
+      }
+    } else {
+      if (midpoint) {
+        x_sched_ = 0.5 * (Y_.col(k) + Y_.col(k + 1));
+      } else {
+        x_sched_ = Y_.col(k);
+      }
+      realisation_->scheduling(x_sched_, U_.col(k), rho_.col(k));
+      realisation_->discretise(rho_.col(k), dt_, *qlpv_data_, s.A, s.B, s.c,
+                               s.Cz.topRows(nz_real), s.Dz.topRows(nz_real), s.ez.head(nz_real));
+    }
     if (!expand_at_nodes_) continue;
 
     const auto xk = Y_.col(k);
@@ -566,10 +591,19 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
       failed = true;
       break;
     }
+    const double previous = change;
     change = (result_.x - Y_).cwiseAbs().maxCoeff();
     if (watch_inputs_) change = std::max(change, (result_.u - U_).cwiseAbs().maxCoeff());
-    Y_ = result_.x;
-    U_ = result_.u;
+    if (iterations > 1 && change >= previous) {
+      // The full step did not shrink the change (a cycle between two schedules, as a full-step
+      // Newton-type iteration can show far from its fixed point): move halfway instead.
+      Y_ = 0.5 * (Y_ + result_.x);
+      U_ = 0.5 * (U_ + result_.u);
+      ++damped_steps_;
+    } else {
+      Y_ = result_.x;
+      U_ = result_.u;
+    }
     if (change < settings_.tolerance) {
       converged = true;
       break;

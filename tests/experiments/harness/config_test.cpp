@@ -62,7 +62,7 @@ TEST(ExperimentConfig, UnknownKeyNamesTheFullPathAndTheExpectedKeys) {
       "cartpole_lqr.toml");
   EXPECT_NE(typo.find("cartpole_lqr.toml:"), std::string::npos) << typo;
   EXPECT_NE(typo.find("unknown key 'controllers[1].wieght' (expected one of: type, name, weights, "
-                      "settings)"),
+                      "settings, clip_to_limits)"),
             std::string::npos)
       << typo;
   const std::string nested = loadError(replaced(kSmallConfig, "r = [1.0]", "r = [1.0]\nrr = 2"));
@@ -103,7 +103,7 @@ TEST(ExperimentConfig, NegativeDtAndOtherBadValues) {
   EXPECT_NE(r.find("key 'controllers[0].weights.r': expected entries > 0"), std::string::npos) << r;
   const std::string model = loadError(replaced(kSmallConfig, "double_integrator", "tripple"));
   EXPECT_NE(model.find("key 'model.type': unknown model type \"tripple\" (expected one of: "
-                       "cart_pole, double_integrator, rover_system)"),
+                       "cart_pole, double_integrator)"),
             std::string::npos)
       << model;
   const std::string ctrl = loadError(replaced(kSmallConfig, "type = \"lqr\"", "type = \"lqg\""));

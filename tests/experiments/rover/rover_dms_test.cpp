@@ -1,4 +1,4 @@
-// DMS-Ipopt on the rover system (octane/formulations/rover_dms.hpp): the contact-wrench cost's
+// DMS-Ipopt on the rover system (octane/experiments/rover_dms.hpp): the contact-wrench cost's
 // derivatives, the problem builder, a small open-loop solve against the OCA-box allocation's
 // trajectory, the MPC controller, and bad input.
 #include <gtest/gtest.h>
@@ -8,10 +8,12 @@
 
 #include "octane/core/error.hpp"
 #include "octane/core/finite_difference.hpp"
+#include "octane/core/rk4.hpp"
 #include "octane/experiments/simulated_plant.hpp"
-#include "octane/formulations/rover_dms.hpp"
-#include "octane/formulations/two_stage/rover_allocation.hpp"
-#include "octane/formulations/two_stage/rover_stage1.hpp"
+#include "octane/experiments/rover_dms.hpp"
+#include "octane/experiments/rover_qlpv_mpc.hpp"
+#include "octane/experiments/rover_allocation.hpp"
+#include "octane/experiments/rover_stage1.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
@@ -20,6 +22,7 @@ namespace {
 using octane::Matrix;
 using octane::Vector;
 namespace of = octane::formulations;
+namespace ox = octane::experiments;
 using octane::models::multibody::RoverSystem;
 
 const RoverSystem& model() {
@@ -27,8 +30,8 @@ const RoverSystem& model() {
   return m;
 }
 
-const of::RoverReference& reference() {
-  static const of::RoverReference r(model());
+const ox::RoverReference& reference() {
+  static const ox::RoverReference r(model());
   return r;
 }
 
@@ -56,7 +59,7 @@ TEST(RoverContactWrenchCost, ValueIsHalfTheWeightedSquareOfTheModelsContactWrenc
   Vector y, u;
   genericPoint(y, u);
   const Matrix W = contactWeight();
-  of::RoverContactWrenchCost cost("contact", model(), W);
+  ox::RoverContactWrenchCost cost("contact", model(), W);
   auto d = cost.makeWorkspace();
   const Vector none = Vector::Zero(40), none_u = Vector::Zero(20);
   cost.calc(y, u, none, none_u, *d);
@@ -70,7 +73,7 @@ TEST(RoverContactWrenchCost, ValueIsHalfTheWeightedSquareOfTheModelsContactWrenc
 TEST(RoverContactWrenchCost, GradientMatchesCentralDifferencesAtAGenericPoint) {
   Vector y, u;
   genericPoint(y, u);
-  of::RoverContactWrenchCost cost("contact", model(), contactWeight());
+  ox::RoverContactWrenchCost cost("contact", model(), contactWeight());
   auto d = cost.makeWorkspace();
   auto probe = cost.makeWorkspace();
   const Vector ry = Vector::Zero(40), ru = Vector::Zero(20);
@@ -122,7 +125,7 @@ TEST(RoverContactWrenchCost, CheckDerivativesPassesWhereTheWrenchesVanish) {
   // checkDerivatives' tolerance is absolute below 1 and the gradient vanishes here, so the
   // weight is scaled down (max entry 1) until the central differences' truncation error, which
   // grows with W, is below it: at W's full scale it was 4e-5 on lx.
-  of::RoverContactWrenchCost cost("contact", model(), 1e-2 * contactWeight());
+  ox::RoverContactWrenchCost cost("contact", model(), 1e-2 * contactWeight());
   const auto check = octane::checkDerivatives(cost, y, u, Vector::Zero(40), Vector::Zero(20));
   EXPECT_TRUE(check.passed) << check.worst;
 }
@@ -130,7 +133,7 @@ TEST(RoverContactWrenchCost, CheckDerivativesPassesWhereTheWrenchesVanish) {
 TEST(RoverContactWrenchCost, CalcDiffDoesNotAllocate) {
   Vector y, u;
   genericPoint(y, u);
-  of::RoverContactWrenchCost cost("contact", model(), contactWeight());
+  ox::RoverContactWrenchCost cost("contact", model(), contactWeight());
   auto d = cost.makeWorkspace();
   const Vector ry = Vector::Zero(40), ru = Vector::Zero(20);
   cost.calcDiff(y, u, ry, ru, *d);
@@ -141,28 +144,28 @@ TEST(RoverContactWrenchCost, CalcDiffDoesNotAllocate) {
 }
 
 TEST(RoverContactWrenchCost, RejectsABadWeight) {
-  EXPECT_THROW(of::RoverContactWrenchCost("c", model(), Matrix::Identity(6, 6)), octane::Error);
+  EXPECT_THROW(ox::RoverContactWrenchCost("c", model(), Matrix::Identity(6, 6)), octane::Error);
   Matrix W = Matrix::Identity(12, 12);
   W(0, 0) = -1.0;
-  EXPECT_THROW(of::RoverContactWrenchCost("c", model(), W), octane::Error);
+  EXPECT_THROW(ox::RoverContactWrenchCost("c", model(), W), octane::Error);
   W = Matrix::Identity(12, 12);
   W(0, 1) = 0.5;
-  EXPECT_THROW(of::RoverContactWrenchCost("c", model(), W), octane::Error);
+  EXPECT_THROW(ox::RoverContactWrenchCost("c", model(), W), octane::Error);
   W = Matrix::Identity(12, 12);
   W(3, 3) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(of::RoverContactWrenchCost("c", model(), W), octane::Error);
+  EXPECT_THROW(ox::RoverContactWrenchCost("c", model(), W), octane::Error);
 }
 
 TEST(RoverDmsProblem, HasTheQlpvCostTermsAndLimits) {
-  of::RoverQlpvMpcSettings q;
+  ox::RoverQlpvMpcSettings q;
   q.horizon = 4;
   q.terminal_scale = 3.0;
   q.effort.rover_force = 2.0;
   q.effort.joint[2] = 5.0;
   q.wheel_torque_limit = 7.0;
-  const auto s = of::RoverDmsCostSettings::fromQlpv(q);
+  const auto s = q.problem();
   EXPECT_EQ(s.horizon, 4);
-  auto ocp = of::makeRoverDmsProblem(model(), s);
+  auto ocp = ox::makeRoverProblem(model(), s);
   EXPECT_EQ(ocp->horizon(), 4);
   EXPECT_DOUBLE_EQ(ocp->dt(), 0.01);
   ASSERT_EQ(ocp->stageCost().size(), 3u);
@@ -173,7 +176,7 @@ TEST(RoverDmsProblem, HasTheQlpvCostTermsAndLimits) {
   EXPECT_DOUBLE_EQ(effort.weight()(2, 2), 1.0);    // M_z of M_L
   EXPECT_DOUBLE_EQ(effort.weight()(5, 5), 5.0);    // tau_L joint 3
   EXPECT_DOUBLE_EQ(effort.weight()(15, 15), 5.0);  // tau_R joint 3
-  EXPECT_NO_THROW((void)dynamic_cast<const of::RoverContactWrenchCost&>(ocp->stageCost().term(2)));
+  EXPECT_NO_THROW((void)dynamic_cast<const ox::RoverContactWrenchCost&>(ocp->stageCost().term(2)));
   ASSERT_EQ(ocp->terminalCost().size(), 1u);
   EXPECT_DOUBLE_EQ(ocp->terminalCost().weight(0), 3.0);
 
@@ -197,9 +200,9 @@ TEST(RoverDmsProblem, HasTheQlpvCostTermsAndLimits) {
 
 // The OCA-box allocation over the horizon from x0 on the plant: its inputs.
 Matrix ocaBoxInputs(const Vector& x0, int N, double dt) {
-  of::RoverAllocationSettings s;
-  s.allocator = of::RoverAllocator::OcaBox;
-  of::RoverAllocationController oca("OCA-box", model(), reference().load(), s);
+  ox::RoverAllocationSettings s;
+  s.allocator = ox::RoverAllocator::OcaBox;
+  ox::RoverAllocationController oca("OCA-box", model(), reference().load(), s);
   octane::experiments::SimulatedPlant plant(model());
   Vector x = x0, u(20);
   oca.reset(0.0, x);
@@ -218,26 +221,28 @@ Matrix ocaBoxInputs(const Vector& x0, int N, double dt) {
 // sensitivity integrations per interval and iteration (minutes); CVODES is checked on the cost.
 TEST(RoverDms, OpenLoopSolveBeatsTheOcaBoxTrajectory) {
   constexpr int N = 3;
-  of::RoverDmsCostSettings s;
+  ox::RoverProblemSettings s = ox::RoverDmsSettings{}.cost;
   s.horizon = N;
-  auto ocp = of::makeRoverDmsProblem(model(), s);
+  auto ocp = ox::makeRoverProblem(model(), s);
   Vector x0(40), u_ref(20);
   Matrix Y(40, N + 1);
   for (int k = 0; k <= N; ++k) reference().evaluate(k * s.dt, Y.col(k), u_ref);
   x0 = Y.col(0);
-  ocp->setStateReference(Y);
+  const Matrix U_zero = Matrix::Zero(20, 1);
   of::MultipleShootingSettings shooting;
-  shooting.integrator = of::ShootingIntegrator::Rk4;
-  shooting.substeps = 2;
-  of::MultipleShootingNlp nlp(*ocp, shooting);
+  const octane::IntegratorFactory rk4 = octane::rk4Integrator({.substeps = 2});
+  of::MultipleShootingNlp nlp(*ocp, shooting, rk4);
+  nlp.setReferences(Y, U_zero);
   nlp.setInitialState(x0);
   const Matrix U_oca = ocaBoxInputs(x0, N, s.dt);
   nlp.setInitialGuessBySimulation(U_oca);
   const double j_oca = nlp.objective(nlp.initialGuess());
 
   // The controller's default integrator (CVODES) gives the same cost for the same inputs.
-  of::MultipleShootingNlp cvodes(*ocp, of::RoverDmsSettings{}.mpc.shooting);
-  ASSERT_EQ(cvodes.settings().integrator, of::ShootingIntegrator::Cvodes);
+  of::MultipleShootingNlp cvodes(*ocp, ox::RoverDmsSettings{}.mpc.shooting,
+                                 ox::RoverDmsSettings::defaultIntegrator());
+  ASSERT_EQ(cvodes.integrator().name(), "cvodes");
+  cvodes.setReferences(Y, U_zero);
   cvodes.setInitialState(x0);
   cvodes.setInitialGuessBySimulation(U_oca);
   EXPECT_NEAR(cvodes.objective(cvodes.initialGuess()), j_oca, 1e-6 * j_oca);
@@ -260,7 +265,8 @@ TEST(RoverDms, OpenLoopSolveBeatsTheOcaBoxTrajectory) {
   {
     of::MultipleShootingSettings gn = shooting;
     gn.constraint_curvature = false;
-    of::MultipleShootingNlp gn_nlp(*ocp, gn);
+    of::MultipleShootingNlp gn_nlp(*ocp, gn, rk4);
+    gn_nlp.setReferences(Y, U_zero);
     gn_nlp.setInitialState(x0);
     gn_nlp.setInitialGuessBySimulation(U_oca);
     const auto rg = ipopt.solve(gn_nlp);
@@ -279,11 +285,10 @@ TEST(RoverDms, OpenLoopSolveBeatsTheOcaBoxTrajectory) {
 }
 
 TEST(RoverDms, ControllerSolvesOneSample) {
-  of::RoverDmsSettings s;
+  ox::RoverDmsSettings s;
   s.cost.horizon = 2;
-  s.mpc.shooting.integrator = of::ShootingIntegrator::Rk4;  // seconds, not minutes (see above)
-  s.mpc.shooting.substeps = 2;
-  of::RoverDmsController dms("DMS", model(), s);
+  s.integrator = octane::rk4Integrator({.substeps = 2});  // seconds, not minutes (see above)
+  ox::RoverDmsController dms("DMS", model(), s);
   Vector x0(40), u_ref(20), u(20);
   reference().evaluate(0.0, x0, u_ref);
   dms.reset(0.0, x0);
@@ -298,15 +303,15 @@ TEST(RoverDms, ControllerSolvesOneSample) {
 }
 
 TEST(RoverDms, BadInputIsReportedByName) {
-  auto expectError = [](const of::RoverDmsCostSettings& s, const std::string& needle) {
+  auto expectError = [](const ox::RoverProblemSettings& s, const std::string& needle) {
     try {
-      (void)of::makeRoverDmsProblem(model(), s);
+      (void)ox::makeRoverProblem(model(), s);
       ADD_FAILURE() << "no error for " << needle;
     } catch (const octane::Error& e) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
-  of::RoverDmsCostSettings s;
+  ox::RoverProblemSettings s = ox::RoverDmsSettings{}.cost;
   s.horizon = 0;
   expectError(s, "horizon");
   s = {};
@@ -328,14 +333,15 @@ TEST(RoverDms, BadInputIsReportedByName) {
   s.effort.contact_force = 0.0;
   expectError(s, "effort");
 
-  of::RoverDmsSettings bad;
-  bad.mpc.tolerance = 0.0;
-  EXPECT_THROW(of::RoverDmsController("DMS", model(), bad), octane::Error);
+  ox::RoverDmsSettings bad;
+  bad.tolerance = 0.0;
+  EXPECT_THROW(ox::RoverDmsController("DMS", model(), bad), octane::Error);
 
-  of::RoverDmsCostSettings ok;
+  ox::RoverProblemSettings ok = ox::RoverDmsSettings{}.cost;
   ok.horizon = 2;
-  auto ocp = of::makeRoverDmsProblem(model(), ok);
-  of::MultipleShootingNlp nlp(*ocp, of::RoverDmsSettings{}.mpc.shooting);
+  auto ocp = ox::makeRoverProblem(model(), ok);
+  of::MultipleShootingNlp nlp(*ocp, ox::RoverDmsSettings{}.mpc.shooting,
+                              ox::RoverDmsSettings::defaultIntegrator());
   Vector x0 = model().nominalState();
   x0(7) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(nlp.setInitialState(x0), octane::Error);

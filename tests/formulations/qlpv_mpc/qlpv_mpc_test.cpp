@@ -300,8 +300,10 @@ TEST(QlpvMpc, NonlinearConstraintsAreLinearisedAndHoldAtConvergence) {
   QlpvMpcSettings s;
   s.tolerance = 1e-8;
   s.max_iterations = 40;
-  QlpvMpcController a("free", *free, qlpv, s);
   QlpvMpcController b("limited", *limited, qlpv, s);
+  // The first QP along the rollout of the guess (a pole falling further), the other cold start.
+  s.cold_start = octane::formulations::ColdStart::Rollout;
+  QlpvMpcController a("free", *free, qlpv, s);
   Vector u(1);
   ControllerStats stats;
   // Near the limit and moving outward fast: the free plan overshoots it.
@@ -309,7 +311,6 @@ TEST(QlpvMpc, NonlinearConstraintsAreLinearisedAndHoldAtConvergence) {
   a.reset(0.0, x0);
   a.computeInput(0.0, x0, upright(), u, stats);
   ASSERT_EQ(stats.status, SolveStatus::Success) << toString(a.qpStatus());
-  EXPECT_GE(a.coldRetries(), 1);  // the warm-started third QP stalls; the cold one converges
   EXPECT_GT(a.predictedStates().row(1).tail(14).cwiseAbs().maxCoeff(), 0.2 + 1e-3);
   b.reset(0.0, x0);
   b.computeInput(0.0, x0, upright(), u, stats);

@@ -156,7 +156,7 @@ struct ResidualCostData : CostData {
 ///
 /// Because the term says what its residual is, a QP-building transcription can keep it as an
 /// output z = r of its QP: the qLPV-NMPC takes z from a quasi-LPV realisation that realises r
-/// exactly (the rover's contact wrenches), or linearises r at the scheduling trajectory.
+/// exactly (a closed chain's contact wrenches, say), or linearises r at the scheduling trajectory.
 class ResidualCost : public CostTerm {
  public:
   int nr() const noexcept { return static_cast<int>(W_.rows()); }

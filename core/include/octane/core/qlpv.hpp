@@ -10,11 +10,11 @@
 ///
 /// The outputs z are optional (nz() may be 0). When a realisation has them, they realise the
 /// residuals of the problem's ResidualCost stage terms, stacked in the order the terms were added
-/// (for the rover system: the 12 contact wrenches of its effort cost).
+/// (for a closed-chain system, say: the contact wrenches of its effort cost).
 ///
 /// Two kinds exist:
-/// - a model's exact realisation (models/multibody: RoverQlpv), where A(rho) x + B(rho) u + c(rho)
-///   equals the model at x = rho's state for every u;
+/// - a model's exact realisation (supplied with the model, in models/), where
+///   A(rho) x + B(rho) u + c(rho) equals the model at x = rho's state for every u;
 /// - LinearisedQlpv below, the default for any model with calcDiff: rho = (x, u) and the stage is
 ///   the first-order expansion of the integrator's discrete map about rho, exact at rho. With it
 ///   the qLPV-NMPC is an LTV-MPC whose converged scheduling iteration is a Newton-type (SQP,

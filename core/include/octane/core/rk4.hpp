@@ -11,6 +11,9 @@
 ///   rk4.integrateWithSensitivities(t0, t1, x, p, S_x, S_p);
 /// @endcode
 /// Global error O(h^4) with h = (t1 - t0) / substeps. No adaptivity, no error estimate.
+///
+/// It implements octane::Integrator (octane/core/integrator.hpp); transcriptions take it as an
+/// IntegratorFactory: `octane::rk4Integrator({.substeps = 4})`.
 
 #include "octane/core/integrator.hpp"
 #include "octane/core/ode.hpp"
@@ -32,7 +35,8 @@ class Rk4Integrator final : public Integrator {
   std::string_view name() const noexcept override { return "rk4"; }
   int nx() const noexcept override { return nx_; }
   int np() const noexcept override { return np_; }
-  bool supportsSensitivities() const noexcept override { return system_->hasJacobians(); }
+  /// system.hasJacobians(): the stages are differentiated with the analytic Jacobians.
+  bool supportsSensitivities() const noexcept override { return has_jacobians_; }
   const Rk4Settings& settings() const noexcept { return settings_; }
 
   /// x(t0) -> x(t1) with t1 >= t0. Does not allocate. Throws octane::Error on wrong sizes,
@@ -57,6 +61,7 @@ class Rk4Integrator final : public Integrator {
   Rk4Settings settings_;
   int nx_;
   int np_;
+  bool has_jacobians_;
   Vector p_;
   Vector k1_, k2_, k3_, k4_, xs_;
   Matrix S_, Ss_, dk1_, dk2_, dk3_, dk4_;  // nx x (nx + np): x0 directions, then p
@@ -65,7 +70,9 @@ class Rk4Integrator final : public Integrator {
   long jacobian_evaluations_ = 0;
 };
 
-/// A factory of RK4 integrators with these settings (validated now).
+/// A factory of Rk4Integrator with these settings, for transcriptions that take any integrator
+/// (e.g. MultipleShootingNlp). Validates the settings now, so a bad one is an error before any
+/// integrator is made.
 IntegratorFactory rk4Integrator(Rk4Settings settings = {});
 
 }  // namespace octane

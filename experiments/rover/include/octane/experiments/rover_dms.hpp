@@ -11,16 +11,11 @@
 #include "octane/core/controller.hpp"
 #include "octane/core/integrator.hpp"
 #include "octane/core/problem.hpp"
-#include "octane/core/rk4.hpp"
 #include "octane/experiments/rover_problem.hpp"
 #include "octane/formulations/multiple_shooting.hpp"
 #include "octane/models/multibody/rover_system.hpp"
-#include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace octane::experiments {
-
-/// How RoverDmsController integrates each shooting interval.
-enum class RoverDmsIntegrator { Rk4, Cvodes };
 
 /// Settings of RoverDmsController. The defaults follow docs/dms_rover.md: CVODES with forward
 /// sensitivities (rtol 1e-8) and the Gauss-Newton Hessian (the exact cost blocks with the
@@ -34,29 +29,24 @@ struct RoverDmsSettings {
     c.terminal_scale = 1.0;
     return c;
   }();
-  formulations::MultipleShootingSettings shooting = [] {
-    formulations::MultipleShootingSettings s;
-    s.finite_difference_hessian = true;
-    s.constraint_curvature = false;
+  formulations::MultipleShootingMpcSettings mpc = [] {
+    formulations::MultipleShootingMpcSettings s;
+    s.shooting.finite_difference_hessian = true;
+    s.shooting.constraint_curvature = false;
     return s;
   }();
-  RoverDmsIntegrator integrator = RoverDmsIntegrator::Cvodes;
-  Rk4Settings rk4;  ///< with integrator == Rk4
-  solvers::CvodeSettings cvodes = [] {
-    solvers::CvodeSettings c;
-    c.rtol = 1e-8;
-    c.atol = 1e-10;
-    return c;
-  }();
-  double tolerance = 1e-6;      ///< Ipopt "tol" and "constr_viol_tol" (> 0)
-  int max_iterations = 200;     ///< Ipopt iterations per sample (>= 1)
-  double warm_start_mu = 1e-6;  ///< Ipopt "mu_init" of warm samples (> 0)
-  bool warm_start = true;       ///< shift and warm-start (otherwise every sample is cold)
+  /// The shooting intervals' integrator; empty: defaultIntegrator().
+  IntegratorFactory integrator;
+  /// Ipopt per sample (octane::solvers::makeIpoptMpcSolvers): tol and constr_viol_tol (> 0),
+  /// max_iter (>= 1), mu_init of warm samples (> 0).
+  double tolerance = 1e-6;
+  int max_iterations = 200;
+  double warm_start_mu = 1e-6;
 
+  /// CVODES with rtol 1e-8 and atol 1e-10, with forward sensitivities.
+  static IntegratorFactory defaultIntegrator();
   /// Throws octane::Error naming the first invalid field ("RoverDmsSettings.tolerance: ...").
   void validate() const;
-  /// The integrator the settings choose.
-  IntegratorFactory integratorFactory() const;
 };
 
 /// Nonlinear MPC by DMS-Ipopt on the rover system: owns the rover problem and a generic

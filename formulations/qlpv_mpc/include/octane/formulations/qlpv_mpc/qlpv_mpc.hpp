@@ -19,7 +19,7 @@
 /// scheduling trajectory (Y, U) is the previous prediction shifted by one sample (its last state
 /// extended by the last stage's dynamics), or, without one, the guess input (the fallback's, else
 /// the reference input clipped to the bounds) held and rolled out through the realisation frozen
-/// at the measured state. Then "build the QP at rho_k = rho(scheduling point of stage k), solve,
+/// at the measured state (the first QP then built as QlpvMpcSettings::cold_start says). Then "build the QP at rho_k = rho(scheduling point of stage k), solve,
 /// replace (Y, U) by the prediction" until the prediction changes by less than the tolerance
 /// (converged mode) or once (real-time iteration).
 ///
@@ -56,8 +56,19 @@ enum class SchedulingPoint {
 };
 std::string_view toString(SchedulingPoint point);
 
+/// What the first QP of a cold sample (the first after a reset or a fallback) is built at.
+enum class ColdStart {
+  Frozen,   ///< every stage at rho(x, u_guess) of the measured state: an LTI MPC about x
+  Rollout,  ///< each stage at its scheduling point on the guess input's rollout
+};
+std::string_view toString(ColdStart start);
+
 struct QlpvMpcSettings {
   SchedulingMode mode = SchedulingMode::Converged;
+  /// Frozen is the robust choice for linearised realisations (a rollout of an unstable
+  /// linearisation can leave the region where it holds and lead the iteration to another fixed
+  /// point); an exact realisation may prefer Rollout (a trajectory its model agrees with).
+  ColdStart cold_start = ColdStart::Frozen;
   /// Converged mode: stop when the prediction (states, and inputs when the realisation schedules
   /// on them or terms are expanded at the nodes) changes by less than this in the max-norm (> 0).
   double tolerance = 1e-6;
@@ -85,7 +96,10 @@ struct QlpvMpcSettings {
 /// Sized at construction; computeInput does not allocate (as long as the fallback does not).
 ///
 /// A warm-started QP that does not return Success is solved once more from a cold start before
-/// the sample counts as failed (coldRetries()).
+/// the sample counts as failed (coldRetries()). A scheduling iteration whose change is not
+/// smaller than the previous one moves the schedule halfway to the new prediction instead of all
+/// the way (dampedSteps()), which breaks the two-cycles a full-step iteration can fall into far
+/// from its fixed point; converged iterations shrink the change and are never damped.
 ///
 /// ControllerStats per sample: status Success (converged, or the RTI step), MaxIterations
 /// (converged mode hit max_iterations; u_0 of the last QP is applied) or Fallback (a QP did not
@@ -125,6 +139,8 @@ class QlpvMpcController final : public Controller {
   int iterationCapHits() const noexcept { return cap_hits_; }
   /// Warm-started QPs that failed and were solved again from a cold start.
   int coldRetries() const noexcept { return cold_retries_; }
+  /// Scheduling iterations whose change did not shrink and that moved halfway instead.
+  int dampedSteps() const noexcept { return damped_steps_; }
 
   /// The prediction of the sample's last QP: states (nx x N+1, column 0 = the measured state)
   /// and inputs (nu x N). After a fallback, the failed QP's last iterate.
@@ -212,6 +228,7 @@ class QlpvMpcController final : public Controller {
   Vector tmp_x_, tmp_u_, tmp_g_;
   bool have_prediction_ = false;
   bool have_last_input_ = false;
+  bool frozen_build_ = false;  // the next buildStages() schedules every stage at rho_.col(0)
 
   int last_iterations_ = 0;
   double last_change_ = 0.0;
@@ -224,6 +241,7 @@ class QlpvMpcController final : public Controller {
   int fallbacks_ = 0;
   int cap_hits_ = 0;
   int cold_retries_ = 0;
+  int damped_steps_ = 0;
 };
 
 }  // namespace octane::formulations

@@ -43,11 +43,11 @@ class LoadReference {
 /// Which end-effector.
 enum class Arm { Left, Right };
 
-/// Grasp frame of arm L or R in the load frame, the defaults of the multibody model
-/// (models::RoverSystemParameters): G_L at (0, -0.5, 0) with rotation vector
-/// (-0.261916, 0.013176, 1.400693) (docs/system.md's printed rotation is not right-handed; see
-/// docs/multibody.md), G_R = Rot_z(180 deg) G_L. A controller should take the grasps from the
-/// model's parameters; this is the same default for model-free use and tests.
+/// Grasp frame of arm L or R in the load frame of the paper's two-arm scenario (docs/system.md
+/// section 1): G_L at (0, -0.5, 0) with rotation vector (-0.261916, 0.013176, 1.400693)
+/// (docs/system.md's printed rotation is not right-handed; see docs/multibody.md),
+/// G_R = Rot_z(180 deg) G_L. A controller should take the grasps from its model's parameters; this
+/// is the same default for model-free use and tests.
 Pose paperGrasp(Arm arm);
 
 }  // namespace octane::formulations

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// W-weighted pseudo-inverse inverse kinematics of stage 1 (paper eqs 21-23) for one rover-arm
-/// with a 6 x n Jacobian J (n = 10: rover planar rates and 7 joint rates):
+/// W-weighted pseudo-inverse inverse kinematics of stage 1 (paper eqs 21-23) for one mobile
+/// manipulator with a 6 x n Jacobian J (for example n = 10: planar base rates and 7 joint rates):
 ///
 ///   J_W^+ = W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1                      (eq 23, damped)
 ///   qdot  = J_W^+ xdot                                                  (eq 21)
