@@ -6,7 +6,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <cstdio>
 #include <map>
+#include <sstream>
+#include <vector>
 #include <string>
 
 #include "octane/core/error.hpp"
@@ -46,6 +49,47 @@ Metrics run(const std::string& config, const fs::path& out_dir) {
   return m;
 }
 
+// The table's printed precision (ComparisonTable prints 4 significant digits).
+std::string printed(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+// Every non-timing metric of every run against tests/experiments/rover/baselines/<name>.csv, the
+// values before the rover's controllers moved onto the generic formulations: the redesign must
+// not move a printed number.
+void expectMatchesBaseline(const Metrics& m, const std::string& name) {
+  const fs::path path = fs::path(OCTANE_SOURCE_DIR) / "tests" / "experiments" / "rover" /
+                        "baselines" / (name + ".csv");
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::vector<std::string> header;
+  std::string line;
+  int rows = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    if (header.empty()) {
+      header = cells;
+      continue;
+    }
+    ASSERT_EQ(cells.size(), header.size()) << line;
+    const std::string& run = cells[0];
+    ASSERT_TRUE(m.count(run)) << name << ": run " << run << " is missing";
+    for (std::size_t i = 1; i < cells.size(); ++i) {
+      const double before = std::stod(cells[i]);
+      const double after = m.at(run).at(header[i]);
+      EXPECT_EQ(printed(after), printed(before))
+          << name << ", " << run << ", " << header[i] << ": " << after << " vs " << before;
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, static_cast<int>(m.size())) << name;
+}
+
 fs::path tempDir(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / ("octane_paper_scenario_" + name);
   fs::remove_all(p);
@@ -62,6 +106,7 @@ TEST(PaperScenario, OcaVariantsTrackAndLowerTheJointTorques) {
   const fs::path dir = tempDir("paper");
   const Metrics m = run("paper.toml", dir);
   ASSERT_EQ(m.size(), 6u);
+  expectMatchesBaseline(m, "paper");
   for (const char* name : {"OCA", "OCA-contact", "OCA-box", "NMPC", "NMPC-RTI"}) {
     const auto& r = m.at(name);
     EXPECT_LT(r.at("load_error_position_rms"), kPositionRms) << name;
@@ -105,6 +150,7 @@ TEST(PaperScenario, OcaVariantsTrackAndLowerTheJointTorques) {
 TEST(PaperScenario, HeavyLoadLsExceedsTheLimitsOcaBoxDoesNotAndTracks) {
   const fs::path dir = tempDir("heavy");
   const Metrics m = run("heavy_load.toml", dir);
+  expectMatchesBaseline(m, "heavy_load");
   const auto& ls = m.at("LS");
   const auto& box = m.at("OCA-box");
   EXPECT_GT(ls.at("limit_violations.joint"), 0.0);
