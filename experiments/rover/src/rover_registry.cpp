@@ -299,11 +299,48 @@ Analysis makeRoverAnalysis(const ContinuousDynamics& model, const ReferenceTraje
 }  // namespace
 
 void addRoverTypes(ExperimentRegistry& registry) {
-  registry.addModel("rover_system", makeRoverSystem);
-  registry.addReference("rover_load", makeRoverLoadReference);
-  registry.addController("rover_two_stage", makeRoverTwoStage);
-  registry.addController("rover_qlpv_nmpc", makeRoverQlpvNmpc);
-  registry.addController("rover_dms", makeRoverDms);
+  const std::string weights =
+      "[controllers.weights] contact_moment, contact_force, rover_force, rover_moment = 1.0,\n"
+      "                      joint = [7 numbers] (ones): H over S = (Q, M, tau)\n";
+  const std::string limits =
+      "joint_torque_limit = [7 numbers], wheel_torque_limit (default: the model's)\n";
+  const std::string stage1 =
+      "[controllers.impedance] inertia = 1, damping = 20, stiffness = 100, feedforward = true\n"
+      "[controllers.ik] null_space_gain, null_space_damping, singular_threshold, max_damping,\n"
+      "                 rover_weight = 1, joint_weight = 1\n";
+  const std::string nmpc_cost =
+      "horizon, dt = the experiment's, terminal_scale (terminal weight / K)\n"
+      "[controllers.weights_K] rover_position = 1e10, joint_position = 1e10,\n"
+      "                        rover_velocity = 1e6, joint_velocity = 1e6\n";
+  registry.addModel("rover_system", makeRoverSystem,
+                    "the paper's two rovers with 7-DOF arms holding one load (docs/system.md);\n"
+                    "nx = 40, nu = 20; its actuator limits come from its parameters\n"
+                    "[model.parameters] any RoverSystemParameters key as a dotted key,\n"
+                    "                   e.g. load.mass = 25.0, limits.joint3_torque = 300.0\n");
+  registry.addReference("rover_load", makeRoverLoadReference,
+                        "stage 1's load reference and reference states (docs/stage1.md)\n"
+                        "translation = [1.0, 0.5, 0.2], rotation_zyx_deg = [20, 0, 5],\n"
+                        "move_duration = 8.0, hold_duration = 2.0, step = 1e-3, clik_gain\n");
+  registry.addController("rover_two_stage", makeRoverTwoStage,
+                         "the paper's two-stage controller (docs/two_stage.md)\n"
+                         "allocator = \"ls\" | \"oca\" | \"oca_box\" (oca)\n" +
+                             weights + limits + stage1);
+  registry.addController("rover_qlpv_nmpc", makeRoverQlpvNmpc,
+                         "the paper's qLPV-NMPC with the exact realisation (docs/qlpv_mpc.md)\n" +
+                             nmpc_cost +
+                             "mode = \"converged\" | \"rti\", tolerance = 1e-6, max_iterations = 10,\n"
+                             "scheduling = \"midpoint\" | \"start\"\n" +
+                             weights + limits +
+                             "[controllers.qp] max_iterations, tol_stationarity, tol_primal,\n"
+                             "                 tol_complementarity, warm_start, warm_start_push,\n"
+                             "                 try_unconstrained\n" +
+                             stage1 + "(impedance and ik: stage 1 of the OCA-box fallback)\n");
+  registry.addController("rover_dms", makeRoverDms,
+                         "DMS-Ipopt on the rover problem (docs/dms_rover.md)\n" + nmpc_cost +
+                             weights + limits +
+                             "integrator = \"cvodes\" | \"rk4\", rk4_substeps = 1, rtol = 1e-8, atol = 1e-10,\n"
+                             "hessian = \"gauss_newton\" | \"finite_difference\" | \"limited_memory\",\n"
+                             "tolerance = 1e-6, max_iterations = 200, warm_start = true\n");
   registry.addAnalysis("rover_system", makeRoverAnalysis);
 }
 

@@ -94,3 +94,23 @@ TEST(OctaneCli, BadInputGivesAMessageAndANonZeroExitCode) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(OctaneCli, TypesListsEveryRegisteredTypeWithItsKeys) {
+  TempDir dir("cli_types");
+  const Result r = runOctane(dir, "types");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* type : {"cart_pole", "double_integrator", "rover_system", "constant",
+                           "rover_load", "lqr", "qlpv_nmpc", "dms", "rover_two_stage",
+                           "rover_qlpv_nmpc", "rover_dms"}) {
+    EXPECT_NE(r.out.find("  " + std::string(type) + "\n"), std::string::npos) << type;
+  }
+  // Keys with their defaults.
+  for (const char* key : {"input_lower, input_upper", "horizon = 20", "solver = \"ipopt\"",
+                          "clip_to_limits", "[controllers.bounds]"}) {
+    EXPECT_NE(r.out.find(key), std::string::npos) << key << "\n" << r.out;
+  }
+}
+
+}  // namespace

@@ -7,6 +7,7 @@ octane_add_test(test_experiments_harness
     config_test.cpp
     experiment_test.cpp
     recorder_test.cpp
+    generic_types_test.cpp
   LIBS octane_experiments)
 target_compile_definitions(test_experiments_harness PRIVATE
   OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
