@@ -3,7 +3,7 @@
 find_package(benchmark REQUIRED)
 
 # LTV-MPC QP backends (solvers/qp, solvers/sparse).
-octane_add_benchmark(qp_benchmark SOURCES qp_benchmark.cpp LIBS octane_solvers
+octane_add_benchmark(qp_benchmark SOURCES qp_benchmark.cpp LIBS octane_solvers octane_sparse
   SMOKE_FILTER "BM_RiccatiIpmSolve/5$")
 
 # Model-independent parts of an OCA step: stage 1, OCA and OCA-box (formulations/allocation, stage1).
@@ -14,11 +14,11 @@ octane_add_benchmark(multibody_benchmark SOURCES multibody_benchmark.cpp
 
 # NLP by multiple shooting + Ipopt: time split of a solve, warm-started MPC vs cold (nlp_benchmark.cpp).
 octane_add_benchmark(nlp_benchmark SOURCES nlp_benchmark.cpp
-  LIBS octane_formulations octane_models SMOKE_FILTER "BM_MpcWarm/20$")
+  LIBS octane_formulations octane_models octane_ipopt octane_sundials SMOKE_FILTER "BM_MpcWarm/20$")
 
 # One plant step, CVODE vs RK4, with and without sensitivities (solvers/sundials, core/rk4).
 octane_add_benchmark(sundials_integrator_benchmark SOURCES sundials_integrator.cpp
-  LIBS octane_solvers SMOKE_FILTER "Oscillator/Rk4$")
+  LIBS octane_sundials SMOKE_FILTER "Oscillator/Rk4$")
 
 # Closed-loop harness: runner overhead per 10 s run vs. a cart-pole LQR run on CVODE (experiments/harness).
 octane_add_benchmark(harness_benchmark SOURCES harness_benchmark.cpp

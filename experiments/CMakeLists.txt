@@ -6,7 +6,7 @@
 #   configs/    experiment files run by `make paper` and the examples
 octane_add_library(experiments)
 target_link_libraries(octane_experiments PUBLIC octane_core octane_models octane_solvers
-                      octane_formulations)
+                      octane_formulations octane_sundials octane_ipopt octane_nlopt octane_sparse)
 add_subdirectory(harness)
 add_subdirectory(rover)
 add_subdirectory(cli)

@@ -1,5 +1,7 @@
 # octane::solvers — solver backends. They see problems in octane's own types, never models.
-# One sub-folder per backend; each third-party library sits behind exactly one of them:
+# One sub-folder per backend. The own solvers form octane::solvers; each third-party library sits
+# behind exactly one adapter folder, which is its own target with the library PRIVATE
+# (octane::sundials, octane::ipopt, octane::nlopt, octane::sparse):
 #   riccati/    discrete algebraic and finite-horizon Riccati equations (own code)
 #   sundials/   SUNDIALS CVODE(S): integration with forward sensitivities
 #   qp/         structured QP interface and the Riccati interior-point solver (own code)

@@ -140,6 +140,45 @@ DerivativeCheck checkDerivatives(const CostTerm& cost, const VectorCRef& x, cons
     compare("lu", d->lu.transpose(), centralDifference(u, 1, s.relative_step, value_u),
             s.tolerance, result);
   }
+  if (!cost.exactHessian()) {
+    // A documented approximation (Gauss-Newton): check it against its own definition, not
+    // against differences of the gradient.
+    if (const auto* residual = dynamic_cast<const ResidualCost*>(&cost)) {
+      auto& rd = static_cast<ResidualCostData&>(*d);
+      residual->residualDiff(x, u, x_ref, u_ref, rd);
+      auto& rp = static_cast<ResidualCostData&>(*probe);
+      compare("r_x", rd.r_x,
+              centralDifference(x, residual->nr(), s.relative_step,
+                                [&](const Vector& z, Vector& out) {
+                                  residual->residual(z, u, x_ref, u_ref, rp);
+                                  out = rp.r;
+                                }),
+              s.tolerance, result);
+      if (cost.nu() > 0) {
+        compare("r_u", rd.r_u,
+                centralDifference(u, residual->nr(), s.relative_step,
+                                  [&](const Vector& z, Vector& out) {
+                                    residual->residual(x, z, x_ref, u_ref, rp);
+                                    out = rp.r;
+                                  }),
+                s.tolerance, result);
+      }
+      const Matrix& W = residual->weight();
+      cost.calcDiff(x, u, x_ref, u_ref, *d);
+      compare("lxx (Gauss-Newton r_x^T W r_x)", d->lxx, rd.r_x.transpose() * W * rd.r_x,
+              s.tolerance, result);
+      compare("luu (Gauss-Newton r_u^T W r_u)", d->luu, rd.r_u.transpose() * W * rd.r_u,
+              s.tolerance, result);
+      compare("lux (Gauss-Newton r_u^T W r_x)", d->lux, rd.r_u.transpose() * W * rd.r_x,
+              s.tolerance, result);
+    }
+    cost.calc(x, u, x_ref, u_ref, *probe);
+    Vector v1(1), v2(1);
+    v1[0] = d->value;
+    v2[0] = probe->value;
+    compare("value (calc vs calcDiff)", v1, v2, s.tolerance, result);
+    return result;
+  }
   // Hessians from differences of the analytic gradient.
   auto grad_x_of_x = [&](const Vector& z, Vector& out) {
     cost.calcDiff(z, u, x_ref, u_ref, *probe);

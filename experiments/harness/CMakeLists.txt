@@ -42,5 +42,4 @@ endif()
 configure_file(src/build_info_config.hpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/generated/octane/experiments/build_info_config.hpp @ONLY)
 target_include_directories(octane_experiments PRIVATE
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
-  $<BUILD_INTERFACE:$<TARGET_PROPERTY:SUNDIALS::generic_shared,INTERFACE_INCLUDE_DIRECTORIES>>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)

@@ -19,11 +19,13 @@
 #include <type_traits>
 #include <utility>
 
+#include "octane/experiments/rover_problem.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
 #include "octane/models/goddard_rocket.hpp"
 #include "octane/models/multibody/rover_system.hpp"
 #include "octane/models/robot_arm.hpp"
+#include "octane/models/validation_problems.hpp"
 
 namespace octane::conformance {
 
@@ -110,6 +112,59 @@ std::unique_ptr<ConstraintTerm> nonlinearConstraint() {
                                                Vector::Constant(3, 1.0), value, jacobian);
 }
 
+// r = (sin(x0) u0 - x_ref0,  x1 x2 - x3,  u1^2 + x0): a nonlinear residual in both arguments,
+// so its Gauss-Newton Hessian differs from the exact one and only the Gauss-Newton check holds.
+class TestResidual final : public ResidualCost {
+ public:
+  TestResidual() : ResidualCost("test residual", 4, 2, residualWeight()) {}
+  bool dependsOnInput() const override { return true; }
+
+ private:
+  static Matrix residualWeight() {
+    Matrix W(3, 3);
+    W << 2.0, 0.3, 0.0,
+         0.3, 1.0, 0.1,
+         0.0, 0.1, 0.5;
+    return W;
+  }
+  void doResidual(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                  const VectorCRef&, ResidualCostData& d) const override {
+    d.r[0] = std::sin(x[0]) * u[0] - x_ref[0];
+    d.r[1] = x[1] * x[2] - x[3];
+    d.r[2] = u[1] * u[1] + x[0];
+  }
+  void doResidualDiff(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                      const VectorCRef& u_ref, ResidualCostData& d) const override {
+    doResidual(x, u, x_ref, u_ref, d);
+    d.r_x.setZero();
+    d.r_u.setZero();
+    d.r_x(0, 0) = std::cos(x[0]) * u[0];
+    d.r_u(0, 0) = std::sin(x[0]);
+    d.r_x(1, 1) = x[2];
+    d.r_x(1, 2) = x[1];
+    d.r_x(1, 3) = -1.0;
+    d.r_u(2, 1) = 2.0 * u[1];
+    d.r_x(2, 0) = 1.0;
+  }
+};
+
+// The rover's contact-wrench cost around the rover model's nominal state. The wrenches hold the
+// load (|Q| ~ 1e2 N), so the value is ~1e3 W: central differences lose eps |value| / h to
+// rounding, which W = 1e-2 (and inputs +-10) keep below the smooth tolerance.
+Instance roverContactWrenchCost() {
+  static const models::multibody::RoverSystem model;
+  const Vector y0 = model.nominalState();
+  Matrix W = 1e-2 * Matrix::Identity(12, 12);
+  W.diagonal().head<6>().setConstant(2e-2);
+  Instance instance = withRandomSamples(
+      std::make_unique<experiments::RoverContactWrenchCost>("contact wrenches", model, W), 3, 0.05);
+  for (auto& s : instance.samples) {
+    s.x += y0;
+    s.u *= 5.0;
+  }
+  return instance;
+}
+
 Instance cartPole() {
   auto instance = withRandomSamples(std::make_unique<models::CartPole>());
   // The upright equilibrium (where the LQR linearises) and the hanging one.
@@ -178,6 +233,23 @@ const std::vector<ConformanceCase>& conformanceCases() {
       {.name = "CostSum",
        .tolerance = kPolynomialTolerance,
        .make = [] { return withRandomSamples(costSum()); }},
+      // Degree 1: differences are exact up to rounding.
+      {.name = "LinearStateCost",
+       .tolerance = kPolynomialTolerance,
+       .make =
+           [] {
+             return withRandomSamples(std::make_unique<models::LinearStateCost>(
+                 "linear", Vector(Eigen::Vector4d(1.0, -2.0, 0.5, 3.0)), 2));
+           }},
+      // Gauss-Newton Hessians (exactHessian() false): gradient by differences, the Hessian
+      // against r_x^T W r_x etc. with r_x, r_u by differences of the residual.
+      {.name = "ResidualCost",
+       .tolerance = kSmoothTolerance,
+       .make = [] { return withRandomSamples(std::make_unique<TestResidual>()); }},
+      // The rover's: the model's derivatives through its KKT solve, as for RoverSystem.
+      {.name = "RoverContactWrenchCost",
+       .tolerance = kSmoothTolerance,
+       .make = roverContactWrenchCost},
       {.name = "StateBounds",
        .tolerance = kPolynomialTolerance,
        .make = [] {

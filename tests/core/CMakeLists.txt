@@ -6,5 +6,5 @@ octane_add_test(test_core
     problem_test.cpp
     finite_difference_test.cpp
   LIBS octane_core octane_models)
-octane_add_test(test_core_nlp SOURCES nlp_test.cpp LIBS octane_core)
+octane_add_test(test_core_nlp SOURCES nlp_test.cpp LIBS octane_core octane_ipopt)
 octane_add_test(test_rk4 SOURCES rk4_test.cpp LIBS octane_core)

@@ -1,6 +1,5 @@
 #include "octane/experiments/build_info.hpp"
 
-#include <sundials/sundials_config.h>
 #include <unistd.h>
 
 #include <array>
@@ -30,7 +29,7 @@ const BuildInfo& buildInfo() {
     b.build_type = orUnknown(OCTANE_BUILD_TYPE);
     b.compiler = orUnknown(OCTANE_BUILD_COMPILER);
     b.libraries = {
-        {"SUNDIALS", orUnknown(SUNDIALS_VERSION)},
+        {"SUNDIALS", orUnknown(OCTANE_BUILD_SUNDIALS_VERSION)},
         {"Eigen", orUnknown(OCTANE_BUILD_EIGEN_VERSION)},
         {"Ipopt", orUnknown(OCTANE_BUILD_IPOPT_VERSION)},
         {"NLopt", orUnknown(OCTANE_BUILD_NLOPT_VERSION)},

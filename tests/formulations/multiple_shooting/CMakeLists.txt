@@ -1,4 +1,4 @@
 octane_add_test(test_formulations_multiple_shooting SOURCES multiple_shooting_test.cpp
-  LIBS octane_formulations octane_models)
+  LIBS octane_formulations octane_models octane_ipopt octane_nlopt octane_sundials)
 octane_add_test(test_formulations_cart_pole_mpc SOURCES cart_pole_mpc_test.cpp
   LIBS octane_formulations octane_models octane_experiments)

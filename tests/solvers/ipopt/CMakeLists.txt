@@ -1,1 +1,1 @@
-octane_add_test(test_solvers_ipopt SOURCES ipopt_solver_test.cpp LIBS octane_solvers)
+octane_add_test(test_solvers_ipopt SOURCES ipopt_solver_test.cpp LIBS octane_ipopt)

@@ -1,1 +1,1 @@
-octane_add_test(test_solvers_nlopt SOURCES nlopt_solver_test.cpp LIBS octane_solvers)
+octane_add_test(test_solvers_nlopt SOURCES nlopt_solver_test.cpp LIBS octane_nlopt octane_ipopt)

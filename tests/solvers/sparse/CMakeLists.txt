@@ -1,1 +1,1 @@
-octane_add_test(qp_sparse_kkt_ipm_test SOURCES sparse_kkt_ipm_test.cpp LIBS octane_solvers)
+octane_add_test(qp_sparse_kkt_ipm_test SOURCES sparse_kkt_ipm_test.cpp LIBS octane_sparse)

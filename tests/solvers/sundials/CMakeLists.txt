@@ -1,1 +1,1 @@
-octane_add_test(test_cvode_integrator SOURCES cvode_integrator_test.cpp LIBS octane_solvers)
+octane_add_test(test_cvode_integrator SOURCES cvode_integrator_test.cpp LIBS octane_sundials)

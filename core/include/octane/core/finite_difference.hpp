@@ -32,7 +32,10 @@ DerivativeCheck checkDerivatives(const DiscreteDynamics& model, const VectorCRef
                                  const VectorCRef& u, const VectorCRef& p,
                                  const FiniteDifferenceSettings& settings = {});
 /// Checks lx, lu against differences of the value and lxx, luu, lux against differences of the
-/// gradient.
+/// gradient. For a term whose Hessian is an approximation (CostTerm::exactHessian() false) the
+/// gradient is still checked against differences, and the Hessian against the approximation's
+/// definition: for a ResidualCost, r_x and r_u against differences of the residual and
+/// lxx, luu, lux against r_x^T W r_x, r_u^T W r_u, r_u^T W r_x.
 DerivativeCheck checkDerivatives(const CostTerm& cost, const VectorCRef& x, const VectorCRef& u,
                                  const VectorCRef& x_ref, const VectorCRef& u_ref,
                                  const FiniteDifferenceSettings& settings = {});

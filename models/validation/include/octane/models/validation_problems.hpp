@@ -23,6 +23,7 @@ class LinearStateCost final : public CostTerm {
  public:
   LinearStateCost(std::string name, const VectorCRef& c, int nu);
   bool dependsOnInput() const override { return false; }
+  bool isQuadratic() const override { return true; }  ///< degree 1: a zero Hessian
 
  protected:
   void doCalc(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
