@@ -30,11 +30,11 @@ octane_add_benchmark(rover_qlpv_benchmark SOURCES rover_qlpv_benchmark.cpp
   LIBS octane_models SMOKE_FILTER "BM_QlpvDiscretise/16/200$")
 
 # One two-stage control step on the rover system (stage 1 + LS/OCA/OCA-box, model terms
-# included) vs the model terms alone (formulations/two_stage, docs/two_stage.md).
+# included) vs the model terms alone (experiments/rover, docs/two_stage.md).
 octane_add_benchmark(two_stage_benchmark SOURCES two_stage_benchmark.cpp
   LIBS octane_experiments SMOKE_FILTER "BM_OcaStep$")
 
 # One qLPV-NMPC control step on the rover system at N = 20, converged and RTI, in closed loop on
-# the paper scenario, vs the OCA-box step (formulations/qlpv_mpc, docs/qlpv_mpc.md).
+# the paper scenario, vs the OCA-box step (formulations/qlpv_mpc through experiments/rover, docs/qlpv_mpc.md).
 octane_add_benchmark(qlpv_mpc_benchmark SOURCES qlpv_mpc_benchmark.cpp
   LIBS octane_experiments SMOKE_FILTER "BM_NmpcStep/5/1/")

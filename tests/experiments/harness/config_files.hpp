@@ -1,6 +1,8 @@
 #pragma once
 // Writes experiment files into a fresh temporary folder for the harness and CLI tests.
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -39,6 +41,14 @@ class TempDir {
   }
   std::filesystem::path path_;
 };
+
+/// text with the first occurrence of `from` replaced by `to` (a test failure if there is none).
+inline std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
 
 inline std::string readFile(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

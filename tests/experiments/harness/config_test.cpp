@@ -12,6 +12,7 @@ namespace octane::experiments {
 namespace {
 
 using test::kSmallConfig;
+using test::replaced;
 using test::TempDir;
 
 /// The message of the octane::Error thrown by loading `text` (fails the test if none is thrown).
@@ -25,12 +26,6 @@ std::string loadError(const std::string& text, const std::string& file = "bad.to
   }
   ADD_FAILURE() << "no error for:\n" << text;
   return "";
-}
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return text.replace(at, from.size(), to);
 }
 
 TEST(ExperimentConfig, LoadsTheTypedSettings) {

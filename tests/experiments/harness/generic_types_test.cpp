@@ -17,6 +17,7 @@
 namespace octane::experiments {
 namespace {
 
+using test::replaced;
 using test::TempDir;
 
 std::string shippedConfig(const std::string& name) {
@@ -24,13 +25,6 @@ std::string shippedConfig(const std::string& name) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  if (pos != std::string::npos) text.replace(pos, from.size(), to);
-  return text;
 }
 
 using Metrics = std::map<std::string, std::map<std::string, double>>;

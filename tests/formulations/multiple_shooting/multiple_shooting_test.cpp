@@ -514,3 +514,4 @@ TEST(MultipleShootingValidation, RobotArmMinimumTime) {
 }
 
 }  // namespace
+
