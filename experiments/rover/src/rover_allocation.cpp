@@ -36,7 +36,7 @@ RoverAllocationEquations::RoverAllocationEquations(const RoverSystem& model) : m
   u0_.setZero();
   for (auto& b : BinvJt_) b.setZero();
   for (int i = 0; i < 2; ++i) {
-    E_.block<7, 7>(10 * i + 3, kTau + 7 * i).setIdentity();
+    E_.block<7, 7>(RoverSystem::jointTorque(i, 0), kTau + 7 * i).setIdentity();
     E_(10 * i + 2, kM + 3 * i + 2) = 1.0;
   }
 }
@@ -105,8 +105,8 @@ void RoverAllocationEquations::inputFromEffort(const VectorCRef& S, VectorRef u)
   requireSize("inputFromEffort S", S.size(), kNs);
   requireSize("inputFromEffort u", u.size(), 20);
   for (int i = 0; i < 2; ++i) {
-    u.segment<3>(10 * i) = S.segment<3>(kM + 3 * i);
-    u.segment<7>(10 * i + 3) = S.segment<7>(kTau + 7 * i);
+    u.segment<3>(RoverSystem::roverWrench(i, 0)) = S.segment<3>(kM + 3 * i);
+    u.segment<7>(RoverSystem::jointTorque(i, 0)) = S.segment<7>(kTau + 7 * i);
   }
 }
 
@@ -117,8 +117,8 @@ void RoverAllocationEquations::effortFromInput(const VectorCRef& u, const Vector
   requireSize("effortFromInput S", S.size(), kNs);
   S.head<12>() = Q;
   for (int i = 0; i < 2; ++i) {
-    S.segment<3>(kM + 3 * i) = u.segment<3>(10 * i);
-    S.segment<7>(kTau + 7 * i) = u.segment<7>(10 * i + 3);
+    S.segment<3>(kM + 3 * i) = u.segment<3>(RoverSystem::roverWrench(i, 0));
+    S.segment<7>(kTau + 7 * i) = u.segment<7>(RoverSystem::jointTorque(i, 0));
   }
 }
 
@@ -132,8 +132,8 @@ void effortMap(const RoverAllocationEquations& eq, Eigen::Matrix<double, 32, 12>
     const auto& BJ = eq.inputPerWrench()[static_cast<std::size_t>(i)];
     T.block<3, 6>(kM + 3 * i, 6 * i) = BJ.topRows<3>();
     T.block<7, 6>(kTau + 7 * i, 6 * i) = BJ.bottomRows<7>();
-    S0.segment<3>(kM + 3 * i) = u0.segment<3>(10 * i);
-    S0.segment<7>(kTau + 7 * i) = u0.segment<7>(10 * i + 3);
+    S0.segment<3>(kM + 3 * i) = u0.segment<3>(RoverSystem::roverWrench(i, 0));
+    S0.segment<7>(kTau + 7 * i) = u0.segment<7>(RoverSystem::jointTorque(i, 0));
   }
 }
 
@@ -364,10 +364,10 @@ void RoverAllocationController::solveBox() {
     C_box_.block<4, 6>(r + 7, 6 * i).noalias() = torque_map_ * BJ.topRows<3>();
     for (int j = 0; j < 7; ++j) {
       const double lim = settings_.joint_torque_limit[static_cast<std::size_t>(j)];
-      lo_box_(r + j) = -lim - u0(10 * i + 3 + j);
-      hi_box_(r + j) = lim - u0(10 * i + 3 + j);
+      lo_box_(r + j) = -lim - u0(RoverSystem::jointTorque(i, j));
+      hi_box_(r + j) = lim - u0(RoverSystem::jointTorque(i, j));
     }
-    const Eigen::Vector4d w0 = torque_map_ * u0.segment<3>(10 * i);
+    const Eigen::Vector4d w0 = torque_map_ * u0.segment<3>(RoverSystem::roverWrench(i, 0));
     lo_box_.segment<4>(r + 7) = -Eigen::Vector4d::Constant(wheel) - w0;
     hi_box_.segment<4>(r + 7) = Eigen::Vector4d::Constant(wheel) - w0;
   }

@@ -99,9 +99,9 @@ RoverSignals computeRoverSignals(const mb::RoverSystem& system,
       s.contact_force(i, k) = Q.segment<3>(6 * i + 3).norm();
       s.squeeze_moment(i, k) = internal.segment<3>(6 * i).norm();
       s.squeeze_force(i, k) = internal.segment<3>(6 * i + 3).norm();
-      s.rover_force(i, k) = u.segment<2>(10 * i).norm();
+      s.rover_force(i, k) = u.segment<2>(mb::RoverSystem::roverWrench(i, 0)).norm();
       s.rover_moment(i, k) = std::abs(u(10 * i + 2));
-      s.joint_torque_norm(i, k) = u.segment<7>(10 * i + 3).norm();
+      s.joint_torque_norm(i, k) = u.segment<7>(mb::RoverSystem::jointTorque(i, 0)).norm();
     }
     system.wheelTorques(u, s.wheel_torque.col(k));
 
@@ -285,7 +285,7 @@ std::vector<NamedValue> roverMetrics(const RoverSignals& s, const RunRecord& rec
   for (const char* kind : {"rms", "peak"}) {
     for (int i = 0; i < 2; ++i) {
       for (int j = 0; j < 7; ++j) {
-        const Vector x = record.u.row(10 * i + 3 + j).transpose();
+        const Vector x = record.u.row(mb::RoverSystem::jointTorque(i, j)).transpose();
         const std::string name = std::string(kSide[static_cast<std::size_t>(i)]) +
                                  std::to_string(j + 1);
         const std::string label = "arm " + std::string(kSide[static_cast<std::size_t>(i)]) +
@@ -357,7 +357,7 @@ std::vector<NamedValue> roverMetrics(const RoverSignals& s, const RunRecord& rec
     for (int i = 0; i < 2; ++i) {
       const std::string side = kSide[static_cast<std::size_t>(i)];
       for (int j = 0; j < 7; ++j) {
-        consider(joints, record.u(10 * i + 3 + j, k), limits.joint[static_cast<std::size_t>(j)],
+        consider(joints, record.u(mb::RoverSystem::jointTorque(i, j), k), limits.joint[static_cast<std::size_t>(j)],
                  "arm " + side + " joint " + std::to_string(j + 1) + " torque");
       }
       for (int w = 0; w < 4; ++w) {

@@ -84,11 +84,11 @@ ModelInstance makeRoverSystem(ConfigNode& table) {
     for (int i = 0; i < 2; ++i) {
       for (int j = 0; j < 7; ++j) {
         const double lim = joint[static_cast<std::size_t>(j)];
-        u(10 * i + 3 + j) = std::clamp(u(10 * i + 3 + j), -lim, lim);
+        u(RoverSystem::jointTorque(i, j)) = std::clamp(u(RoverSystem::jointTorque(i, j)), -lim, lim);
       }
-      const Eigen::Vector3d M = u.segment<3>(10 * i);
+      const Eigen::Vector3d M = u.segment<3>(RoverSystem::roverWrench(i, 0));
       const double peak = (torque_map * M).cwiseAbs().maxCoeff();
-      if (peak > wheel) u.segment<3>(10 * i) *= wheel / peak;
+      if (peak > wheel) u.segment<3>(RoverSystem::roverWrench(i, 0)) *= wheel / peak;
     }
   };
   m.model = std::move(model);

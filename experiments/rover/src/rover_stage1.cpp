@@ -50,8 +50,8 @@ void RoverStage1::compute(double t, const VectorCRef& y, const RoverSystemData& 
     ImpedanceLaw::poseError(out.desired[si].pose, actual, out.pose_error[si]);
     impedance_.commandedAcceleration(out.desired[si], actual, velocity, out.commanded[si]);
     const Vector6 jdot_qdot = a.Jdot_qdot;
-    ik_[si].accelerations(a.J, jdot_qdot, out.commanded[si], y.segment<10>(20 + 10 * i),
-                          out.qdd.segment<10>(10 * i));
+    ik_[si].accelerations(a.J, jdot_qdot, out.commanded[si], y.segment<10>(RoverSystem::roverVelocity(i, 0)),
+                          out.qdd.segment<10>(RoverSystem::roverPose(i, 0)));
     out.damping[si] = ik_[si].damping();
     out.sigma_min[si] = ik_[si].smallestSingularValue();
   }
@@ -106,7 +106,7 @@ RoverReference::RoverReference(const RoverSystem& model, RoverReferenceSettings 
       ImpedanceLaw::poseError(desired.pose, poseOf(a.ee), e);
       error = std::max(error, e.cwiseAbs().maxCoeff());
       const Vector6 xdot = desired.velocity + settings_.clik_gain * e;
-      ik[si].velocities(a.J, xdot, qdot.segment<10>(10 * i));
+      ik[si].velocities(a.J, xdot, qdot.segment<10>(RoverSystem::roverPose(i, 0)));
       if (ik[si].damping() > 0.0) {
         std::ostringstream os;
         os << "RoverReference: the IK of arm " << (i == 0 ? "L" : "R") << " is near a singularity"
