@@ -75,6 +75,17 @@ void CostTerm::calcDiff(const VectorCRef& x, const VectorCRef& u, const VectorCR
   doCalcDiff(x, u, x_ref, u_ref, d);
 }
 
+void CostTerm::calcGradient(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                            const VectorCRef& u_ref, CostData& d) const {
+  checkCostArguments(*this, x, u, x_ref, u_ref, d);
+  doCalcGradient(x, u, x_ref, u_ref, d);
+}
+
+void CostTerm::doCalcGradient(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                              const VectorCRef& u_ref, CostData& d) const {
+  doCalcDiff(x, u, x_ref, u_ref, d);
+}
+
 // Quadratic terms keep their residual in the workspace so evaluation does not allocate.
 namespace {
 struct QuadraticData final : CostData {
@@ -114,6 +125,14 @@ void QuadraticStateCost::doCalcDiff(const VectorCRef& x, const VectorCRef& u,
   d.lux.setZero();
 }
 
+void QuadraticStateCost::doCalcGradient(const VectorCRef& x, const VectorCRef& u,
+                                        const VectorCRef& x_ref, const VectorCRef& u_ref,
+                                        CostData& d) const {
+  doCalc(x, u, x_ref, u_ref, d);
+  d.lx = static_cast<QuadraticData&>(d).Wr;
+  d.lu.setZero();
+}
+
 QuadraticInputCost::QuadraticInputCost(std::string name, int nx, const MatrixCRef& R)
     : CostTerm(std::move(name), nx, static_cast<int>(R.rows())), R_(R) {
   requireShape("cost '" + this->name() + "' weight R", R, R.rows(), R.rows());
@@ -142,6 +161,14 @@ void QuadraticInputCost::doCalcDiff(const VectorCRef& x, const VectorCRef& u,
   d.lx.setZero();
   d.lxx.setZero();
   d.lux.setZero();
+}
+
+void QuadraticInputCost::doCalcGradient(const VectorCRef& x, const VectorCRef& u,
+                                        const VectorCRef& x_ref, const VectorCRef& u_ref,
+                                        CostData& d) const {
+  doCalc(x, u, x_ref, u_ref, d);
+  d.lu = static_cast<QuadraticData&>(d).Wr;
+  d.lx.setZero();
 }
 
 namespace {

@@ -91,4 +91,32 @@ TEST(CostTerm, WrongArgumentSizesNameTheTerm) {
   }
 }
 
+TEST(CostTerm, CalcGradientAgreesWithCalcDiff) {
+  Matrix Q(2, 2);
+  Q << 2.0, 0.5, 0.5, 1.0;
+  octane::CostSum sum("sum", 2, 1);
+  sum.add(std::make_unique<octane::QuadraticStateCost>("state", Q, 1), 3.0);
+  sum.add(std::make_unique<octane::QuadraticInputCost>("input", 2, 0.7 * Matrix::Identity(1, 1)), 0.5);
+  const Vector x = Eigen::Vector2d(0.3, -1.2), u = Vector::Constant(1, 0.8);
+  const Vector xr = Eigen::Vector2d(1.0, 0.5), ur = Vector::Constant(1, -0.2);
+  for (std::size_t i = 0; i < sum.size(); ++i) {
+    const octane::CostTerm& term = sum.term(i);
+    auto full = term.makeWorkspace();
+    auto grad = term.makeWorkspace();
+    term.calcDiff(x, u, xr, ur, *full);
+    term.calcGradient(x, u, xr, ur, *grad);
+    EXPECT_EQ(grad->value, full->value) << term.name();
+    EXPECT_EQ(grad->lx, full->lx) << term.name();
+    EXPECT_EQ(grad->lu, full->lu) << term.name();
+  }
+  // A sum takes its terms' default (calcDiff) path.
+  auto full = sum.makeWorkspace();
+  auto grad = sum.makeWorkspace();
+  sum.calcDiff(x, u, xr, ur, *full);
+  sum.calcGradient(x, u, xr, ur, *grad);
+  EXPECT_EQ(grad->lx, full->lx);
+  EXPECT_EQ(grad->lu, full->lu);
+  EXPECT_THROW(sum.calcGradient(Vector::Zero(3), u, xr, ur, *grad), octane::Error);
+}
+
 }  // namespace

@@ -337,7 +337,7 @@ void QlpvMpcController::setReferenceTerms() {
     q.setZero();
     r.setZero();
     for (Term& t : stage_terms_.quadratic) {
-      t.term->calcDiff(zero_x_, zero_u_, x_ref_.col(k), u_ref_.col(k), *t.data);
+      t.term->calcGradient(zero_x_, zero_u_, x_ref_.col(k), u_ref_.col(k), *t.data);
       q += t.weight * t.data->lx;
       r += t.weight * t.data->lu;
     }
@@ -346,7 +346,7 @@ void QlpvMpcController::setReferenceTerms() {
   }
   q_N_base_.setZero();
   for (Term& t : terminal_terms_.quadratic) {
-    t.term->calcDiff(zero_x_, zero_u_, x_ref_.col(N_), zero_u_, *t.data);
+    t.term->calcGradient(zero_x_, zero_u_, x_ref_.col(N_), zero_u_, *t.data);
     q_N_base_ += t.weight * t.data->lx;
   }
   qp_.terminal().q = q_N_base_;

@@ -55,9 +55,17 @@ class CostTerm {
   /// Fills d.value, gradients and Hessians.
   void calcDiff(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
                 const VectorCRef& u_ref, CostData& d) const;
+  /// Fills d.value, d.lx and d.lu only (the Hessian fields are unspecified afterwards). For terms
+  /// whose Hessian is costly to copy or form (the QP-building transcriptions need a quadratic
+  /// term's gradient every sample, its Hessian once).
+  void calcGradient(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                    const VectorCRef& u_ref, CostData& d) const;
 
  protected:
   CostTerm(std::string name, int nx, int nu);
+  /// Default: doCalcDiff.
+  virtual void doCalcGradient(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                              const VectorCRef& u_ref, CostData& d) const;
   virtual std::unique_ptr<CostData> doMakeWorkspace() const;
   virtual void doCalc(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
                       const VectorCRef& u_ref, CostData& d) const = 0;
@@ -83,6 +91,8 @@ class QuadraticStateCost final : public CostTerm {
               const VectorCRef& u_ref, CostData& d) const override;
   void doCalcDiff(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
                   const VectorCRef& u_ref, CostData& d) const override;
+  void doCalcGradient(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                      const VectorCRef& u_ref, CostData& d) const override;
   std::unique_ptr<CostData> doMakeWorkspace() const override;
 
  private:
@@ -102,6 +112,8 @@ class QuadraticInputCost final : public CostTerm {
               const VectorCRef& u_ref, CostData& d) const override;
   void doCalcDiff(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
                   const VectorCRef& u_ref, CostData& d) const override;
+  void doCalcGradient(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
+                      const VectorCRef& u_ref, CostData& d) const override;
   std::unique_ptr<CostData> doMakeWorkspace() const override;
 
  private:
