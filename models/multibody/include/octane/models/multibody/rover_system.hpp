@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The paper's system (docs/multibody.md, ../shared/docs/system.md sections 1, 2 and errata): two
+/// The paper's system (docs/multibody.md, docs/system.md sections 1, 2 and errata): two
 /// mecanum-wheel rovers with 7-DOF DH arms whose end-effectors rigidly grasp one common load.
 ///
 /// State y = (q, qdot) in R^40 with q = (x_L, y_L, psi_L, theta_L1..7, x_R, y_R, psi_R,
