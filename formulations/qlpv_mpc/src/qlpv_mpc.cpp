@@ -177,18 +177,20 @@ QlpvMpcController::QlpvMpcController(std::string name, const OptimalControlProbl
   for (const auto& c : problem.stageConstraints()) {
     if (!isRowTerm(*c)) continue;
     const bool eq = isEquality(*c);
-    stage_rows_.push_back({c.get(), eq ? e : g, eq, c->makeWorkspace()});
+    stage_rows_.push_back(
+        {c.get(), eq ? e : g, eq, c->makeWorkspace(), dynamic_cast<const LinearConstraint*>(c.get())});
     (eq ? e : g) += c->ng();
   }
   g = 0;
   for (const auto& c : problem.terminalConstraints()) {
     if (!isRowTerm(*c)) continue;
-    terminal_rows_.push_back({c.get(), g, false, c->makeWorkspace()});
+    terminal_rows_.push_back(
+        {c.get(), g, false, c->makeWorkspace(), dynamic_cast<const LinearConstraint*>(c.get())});
     g += c->ng();
   }
   bool nonlinear_rows = false;
-  for (const Row& r : stage_rows_) nonlinear_rows |= r.term->kind() == ConstraintKind::Nonlinear;
-  for (const Row& r : terminal_rows_) nonlinear_rows |= r.term->kind() == ConstraintKind::Nonlinear;
+  for (const Row& r : stage_rows_) nonlinear_rows |= r.linear == nullptr;
+  for (const Row& r : terminal_rows_) nonlinear_rows |= r.linear == nullptr;
   expand_at_nodes_ = (!outputs_from_realisation_ && !stage_terms_.residual.empty()) ||
                      !stage_terms_.other.empty() || !terminal_terms_.residual.empty() ||
                      !terminal_terms_.other.empty() || nonlinear_rows;
@@ -274,8 +276,8 @@ void QlpvMpcController::mapConstantData() {
       s.x_ub = x_ub;
     }
     for (Row& r : stage_rows_) {
-      if (r.term->kind() != ConstraintKind::Linear) continue;
-      const auto& lin = static_cast<const LinearConstraint&>(*r.term);
+      if (r.linear == nullptr) continue;
+      const LinearConstraint& lin = *r.linear;
       const int n = lin.ng();
       if (r.equality) {
         s.E.middleRows(r.row, n) = lin.C();
@@ -296,8 +298,8 @@ void QlpvMpcController::mapConstantData() {
     T.x_ub = xN_ub;
   }
   for (Row& r : terminal_rows_) {
-    if (r.term->kind() != ConstraintKind::Linear) continue;
-    const auto& lin = static_cast<const LinearConstraint&>(*r.term);
+    if (r.linear == nullptr) continue;
+    const LinearConstraint& lin = *r.linear;
     T.G.middleRows(r.row, lin.ng()) = lin.C();
     T.d_lo.segment(r.row, lin.ng()) = lin.lower();
     T.d_hi.segment(r.row, lin.ng()) = lin.upper();
@@ -464,7 +466,7 @@ void QlpvMpcController::buildStages() {
       s.r += t.weight * tmp_u_;
     }
     for (Row& r : stage_rows_) {
-      if (r.term->kind() != ConstraintKind::Nonlinear) continue;
+      if (r.linear != nullptr) continue;
       ConstraintData& d = *r.data;
       r.term->calcDiff(xk, uk, d);
       const int n = r.term->ng();
@@ -513,7 +515,7 @@ void QlpvMpcController::buildStages() {
     T.q += t.weight * tmp_x_;
   }
   for (Row& r : terminal_rows_) {
-    if (r.term->kind() != ConstraintKind::Nonlinear) continue;
+    if (r.linear != nullptr) continue;
     ConstraintData& d = *r.data;
     r.term->calcDiff(xN, zero_u_, d);
     const int n = r.term->ng();

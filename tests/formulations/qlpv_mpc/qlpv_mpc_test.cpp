@@ -315,6 +315,59 @@ TEST(QlpvMpc, NonlinearConstraintsAreLinearisedAndHoldAtConvergence) {
   EXPECT_LT(dynamicsDefect(b.predictedStates(), b.predictedInputs(), 0.05), 1e-6);
 }
 
+/// cart position + 0.1 force in [-0.2, 0.2], declared Linear by a class of its own (not a
+/// LinearConstraint): the controller cannot read its matrices and linearises it instead.
+class OwnLinearRow final : public octane::ConstraintTerm {
+ public:
+  OwnLinearRow()
+      : ConstraintTerm("own row", 4, 1, Vector::Constant(1, -0.2), Vector::Constant(1, 0.2)) {}
+  octane::ConstraintKind kind() const override { return octane::ConstraintKind::Linear; }
+  bool dependsOnInput() const override { return true; }
+
+ protected:
+  void doCalc(const VectorCRef& x, const VectorCRef& u, octane::ConstraintData& d) const override {
+    d.g(0) = x(0) + 0.1 * u(0);
+  }
+  void doCalcDiff(const VectorCRef& x, const VectorCRef& u,
+                  octane::ConstraintData& d) const override {
+    doCalc(x, u, d);
+    d.gx.setZero();
+    d.gx(0, 0) = 1.0;
+    d.gu(0, 0) = 0.1;
+  }
+};
+
+TEST(QlpvMpc, AnyLinearTermGivesTheSamePlanAsALinearConstraint) {
+  auto own = cartPoleProblem(10, 5.0);
+  own->addStageConstraint(std::make_unique<OwnLinearRow>());
+  auto library = cartPoleProblem(10, 5.0);
+  library->addStageConstraint(std::make_unique<octane::LinearConstraint>(
+      "row", Matrix(Eigen::RowVector4d(1.0, 0.0, 0.0, 0.0)), Matrix::Constant(1, 1, 0.1),
+      Vector::Constant(1, -0.2), Vector::Constant(1, 0.2)));
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcSettings s;
+  s.tolerance = 1e-10;
+  s.max_iterations = 60;
+  QlpvMpcController a("own", *own, qlpv, s);
+  QlpvMpcController b("library", *library, qlpv, s);
+  const ConstantReference far(Vector(Eigen::Vector4d(3.0, 0.0, 0.0, 0.0)), Vector::Zero(1));
+  Vector ua(1), ub(1);
+  ControllerStats sa, sb;
+  a.reset(0.0, Vector::Zero(4));
+  b.reset(0.0, Vector::Zero(4));
+  a.computeInput(0.0, Vector::Zero(4), far, ua, sa);
+  b.computeInput(0.0, Vector::Zero(4), far, ub, sb);
+  ASSERT_EQ(sa.status, SolveStatus::Success);
+  ASSERT_EQ(sb.status, SolveStatus::Success);
+  EXPECT_LT((a.predictedInputs() - b.predictedInputs()).cwiseAbs().maxCoeff(), 1e-6);
+  // The row binds: the cart is pulled towards x = 3 but held by the row.
+  const Matrix& X = b.predictedStates();
+  const Matrix& U = b.predictedInputs();
+  double worst = 0.0;
+  for (int k = 1; k < 10; ++k) worst = std::max(worst, X(0, k) + 0.1 * U(0, k));
+  EXPECT_NEAR(worst, 0.2, 1e-6);
+}
+
 /// Always the same input: a stand-in fallback that is easy to recognise.
 class Constant final : public octane::Controller {
  public:

@@ -11,8 +11,8 @@
 /// | ResidualCost stage terms, 1/2 r^T W r | outputs z = C x + D u + z0 with weight W: the realisation's outputs when it has them (nz > 0), otherwise r linearised at the node of the previous iterate |
 /// | other costs | second-order expansion at the node of the previous iterate (each iteration) |
 /// | InputBounds / StateBounds | input and state bounds (stage state bounds hold at x_1..x_N, as in multiple shooting) |
-/// | Linear constraints | general rows G x + H u (equality terms: stage equalities E x + F u = f) |
-/// | Nonlinear constraints | linearised at the node of the previous iterate (each iteration) |
+/// | LinearConstraint terms | general rows G x + H u (equality terms: stage equalities E x + F u = f) |
+/// | other constraints (nonlinear) | linearised at the node of the previous iterate (each iteration) |
 /// | terminal costs and constraints | Q_N, q_N (residual and other terms by Gauss-Newton / second order), terminal bounds and rows |
 ///
 /// Each sample: the references x_r(t + k dt), u_r(t + k dt) come from the harness reference; the
@@ -175,6 +175,9 @@ class QlpvMpcController final : public Controller {
     int row;  // first general row, or first equality row when equality
     bool equality;
     std::unique_ptr<ConstraintData> data;
+    /// The term as a LinearConstraint (rows set once); nullptr: linearised each iteration (a
+    /// nonlinear term, or a term of another class).
+    const LinearConstraint* linear;
   };
   struct Terms {
     std::vector<Term> quadratic;
