@@ -134,6 +134,14 @@ DerivativeCheck checkDerivatives(const CostTerm& cost, const VectorCRef& x, cons
     out.resize(1);
     out[0] = probe->value;
   };
+  // calc() and calcDiff() agree on the value (d holds calcDiff's at (x, u)).
+  auto compareValue = [&] {
+    cost.calc(x, u, x_ref, u_ref, *probe);
+    Vector v1(1), v2(1);
+    v1[0] = d->value;
+    v2[0] = probe->value;
+    compare("value (calc vs calcDiff)", v1, v2, s.tolerance, result);
+  };
   compare("lx", d->lx.transpose(), centralDifference(x, 1, s.relative_step, value_x), s.tolerance,
           result);
   if (cost.nu() > 0) {
@@ -172,11 +180,7 @@ DerivativeCheck checkDerivatives(const CostTerm& cost, const VectorCRef& x, cons
       compare("lux (Gauss-Newton r_u^T W r_x)", d->lux, rd.r_u.transpose() * W * rd.r_x,
               s.tolerance, result);
     }
-    cost.calc(x, u, x_ref, u_ref, *probe);
-    Vector v1(1), v2(1);
-    v1[0] = d->value;
-    v2[0] = probe->value;
-    compare("value (calc vs calcDiff)", v1, v2, s.tolerance, result);
+    compareValue();
     return result;
   }
   // Hessians from differences of the analytic gradient.
@@ -200,11 +204,7 @@ DerivativeCheck checkDerivatives(const CostTerm& cost, const VectorCRef& x, cons
     compare("lux", d->lux, centralDifference(x, cost.nu(), s.relative_step, grad_u_of_x),
             s.tolerance, result);
   }
-  cost.calc(x, u, x_ref, u_ref, *probe);
-  Vector v1(1), v2(1);
-  v1[0] = d->value;
-  v2[0] = probe->value;
-  compare("value (calc vs calcDiff)", v1, v2, s.tolerance, result);
+  compareValue();
   return result;
 }
 

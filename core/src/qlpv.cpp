@@ -46,31 +46,6 @@ void QlpvRealisation::discretise(const VectorCRef& rho, double dt, QlpvData& dat
 
 namespace {
 
-/// x' = f(x, u) with the input as the integrator's parameters (p = u), the model's default
-/// parameters held.
-class HeldInputOde final : public OdeSystem {
- public:
-  explicit HeldInputOde(const ContinuousDynamics& model)
-      : model_(model), ws_(model.makeWorkspace()) {}
-  int nx() const override { return model_.nx(); }
-  int np() const override { return model_.nu(); }
-  bool hasJacobians() const override { return true; }
-  void rhs(double, const VectorCRef& x, const VectorCRef& p, VectorRef xdot) override {
-    model_.calc(x, p, *ws_);
-    xdot = ws_->f;
-  }
-  void jacobians(double, const VectorCRef& x, const VectorCRef& p, MatrixRef J_x,
-                 MatrixRef J_p) override {
-    model_.calcDiff(x, p, *ws_);
-    J_x = ws_->fx;
-    J_p = ws_->fu;
-  }
-
- private:
-  const ContinuousDynamics& model_;
-  std::unique_ptr<DynamicsData> ws_;
-};
-
 struct LinearisedData final : QlpvData {
   LinearisedData(const ContinuousDynamics& model, const IntegratorFactory& factory)
       : ode(model), x(Vector::Zero(model.nx())) {

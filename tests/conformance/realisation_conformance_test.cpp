@@ -47,20 +47,7 @@ struct RealisationCase {
 
 /// The model's flow over dt with u held: RK4 with many substeps, far finer than any check.
 Vector flow(const ContinuousDynamics& model, const Vector& x, const Vector& u, double dt) {
-  class Held final : public OdeSystem {
-   public:
-    explicit Held(const ContinuousDynamics& m) : m_(m), ws_(m.makeWorkspace()) {}
-    int nx() const override { return m_.nx(); }
-    int np() const override { return m_.nu(); }
-    void rhs(double, const VectorCRef& xs, const VectorCRef& p, VectorRef xdot) override {
-      m_.calc(xs, p, *ws_);
-      xdot = ws_->f;
-    }
-
-   private:
-    const ContinuousDynamics& m_;
-    std::unique_ptr<DynamicsData> ws_;
-  } ode(model);
+  HeldInputOde ode(model);
   Rk4Integrator rk4(ode, {.substeps = 64});
   Vector y = x;
   rk4.integrate(0.0, dt, y, u);

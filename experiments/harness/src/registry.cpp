@@ -95,6 +95,18 @@ DiagonalWeights readWeights(ConfigNode& table, int nx, int nu) {
   return w;
 }
 
+/// 1/2 |x - x_r|_Q^2 + 1/2 |u - u_r|_R^2 per stage and 1/2 |x_N - x_r|_{Q_N}^2 at the end.
+void addTrackingCosts(OptimalControlProblem& problem, const DiagonalWeights& w) {
+  const int nx = problem.nx();
+  const int nu = problem.nu();
+  problem.addStageCost(
+      std::make_unique<QuadraticStateCost>("state", w.q.asDiagonal().toDenseMatrix(), nu));
+  problem.addStageCost(
+      std::make_unique<QuadraticInputCost>("input", nx, w.r.asDiagonal().toDenseMatrix()));
+  problem.addTerminalCost(std::make_unique<QuadraticStateCost>(
+      "terminal", w.q_terminal.asDiagonal().toDenseMatrix(), nu));
+}
+
 /// The tracking problem of the generic controller types: 1/2 |x - x_r|_Q^2 + 1/2 |u - u_r|_R^2
 /// per stage, 1/2 |x_N - x_r|_{Q_N}^2 at the end, input bounds from the model's actuator limits
 /// intersected with [controllers.bounds] input_lower/input_upper, and state bounds from
@@ -105,12 +117,7 @@ std::unique_ptr<OptimalControlProblem> trackingProblem(ConfigNode& table, const 
   const int nu = c.model.nu();
   const DiagonalWeights w = readWeights(table, nx, nu);
   auto problem = std::make_unique<OptimalControlProblem>(c.model, horizon, dt);
-  problem->addStageCost(
-      std::make_unique<QuadraticStateCost>("state", w.q.asDiagonal().toDenseMatrix(), nu));
-  problem->addStageCost(
-      std::make_unique<QuadraticInputCost>("input", nx, w.r.asDiagonal().toDenseMatrix()));
-  problem->addTerminalCost(std::make_unique<QuadraticStateCost>(
-      "terminal", w.q_terminal.asDiagonal().toDenseMatrix(), nu));
+  addTrackingCosts(*problem, w);
 
   const double inf = std::numeric_limits<double>::infinity();
   ConfigNode bounds = table.optionalTable("bounds");
@@ -193,10 +200,7 @@ std::unique_ptr<Controller> makeLqr(ConfigNode& table, const ControllerContext& 
   }
 
   OptimalControlProblem problem(c.model, static_cast<int>(horizon), c.dt);
-  problem.addStageCost(std::make_unique<QuadraticStateCost>("state", w.q.asDiagonal().toDenseMatrix(), nu));
-  problem.addStageCost(std::make_unique<QuadraticInputCost>("input", nx, w.r.asDiagonal().toDenseMatrix()));
-  problem.addTerminalCost(
-      std::make_unique<QuadraticStateCost>("terminal", w.q_terminal.asDiagonal().toDenseMatrix(), nu));
+  addTrackingCosts(problem, w);
   // The controller keeps only its gain, so the problem may end here.
   auto controller =
       std::make_unique<formulations::LqrController>(problem, c.x_ref0, c.u_ref0, lqr, c.name);

@@ -34,22 +34,7 @@ class Rk4Plant final : public octane::experiments::Plant {
   }
 
  private:
-  class HeldInput final : public octane::OdeSystem {
-   public:
-    explicit HeldInput(const octane::ContinuousDynamics& model)
-        : model_(model), ws_(model.makeWorkspace()) {}
-    int nx() const override { return model_.nx(); }
-    int np() const override { return model_.nu(); }
-    void rhs(double, const VectorCRef& x, const VectorCRef& u, VectorRef xdot) override {
-      model_.calc(x, u, *ws_);
-      xdot = ws_->f;
-    }
-
-   private:
-    const octane::ContinuousDynamics& model_;
-    std::unique_ptr<octane::DynamicsData> ws_;
-  };
-  HeldInput ode_;
+  octane::HeldInputOde ode_;
   octane::Rk4Integrator rk4_;
 };
 

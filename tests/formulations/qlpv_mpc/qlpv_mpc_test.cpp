@@ -41,20 +41,6 @@ const octane::models::CartPole& cartPole() {
   return model;
 }
 
-/// x' = f(x, u) of the cart-pole with the input held (p = u), for RK4 references and plants.
-class HeldCartPole final : public octane::OdeSystem {
- public:
-  int nx() const override { return 4; }
-  int np() const override { return 1; }
-  void rhs(double, const VectorCRef& xs, const VectorCRef& p, VectorRef xdot) override {
-    cartPole().calc(xs, p, *ws_);
-    xdot = ws_->f;
-  }
-
- private:
-  std::unique_ptr<octane::DynamicsData> ws_ = cartPole().makeWorkspace();
-};
-
 /// Cart-pole about upright with a force limit and a cart-position bound.
 std::unique_ptr<OptimalControlProblem> cartPoleProblem(int N, double force_limit) {
   auto p = std::make_unique<OptimalControlProblem>(cartPole(), N, 0.05);
@@ -111,7 +97,7 @@ TEST(LinearisedQlpv, IsExactAtTheSchedulingPointAndMatchesRk4) {
   qlpv.discretise(rho, 0.05, *data, A, B, c, C, D, z0);
 
   // The RK4 step itself, through the same interface the realisation uses.
-  HeldCartPole ode;
+  octane::HeldInputOde ode(cartPole());
   octane::Rk4Integrator rk4(ode);
   Vector phi = x;
   rk4.integrate(0.0, 0.05, phi, u);
@@ -201,7 +187,7 @@ TEST(QlpvMpc, RealTimeIterationSolvesOneQpPerSampleAndStabilises) {
   s.mode = SchedulingMode::RealTimeIteration;
   QlpvMpcController c("rti", *problem, qlpv, s);
   // Closed loop on the model itself (RK4 with 10 substeps per sample).
-  HeldCartPole ode;
+  octane::HeldInputOde ode(cartPole());
   octane::Rk4Integrator plant(ode, {.substeps = 10});
   Vector x = tilted();
   Vector u(1);
