@@ -41,6 +41,62 @@ std::string escapeMarkdown(const std::string& text) {
 
 }  // namespace
 
+std::string latexNumber(double v, int significant_digits) {
+  if (std::isnan(v)) return "n/a";
+  if (std::isinf(v)) return v > 0 ? "$\\infty$" : "$-\\infty$";
+  const std::string text = formatNumber(v, "%.*g", significant_digits);
+  const auto e = text.find('e');
+  if (e == std::string::npos) return "$" + text + "$";
+  // "5.6e-05" -> 5.6\times10^{-5}; "1e+06" -> 10^{6}.
+  const std::string mantissa = text.substr(0, e);
+  const int exponent = std::stoi(text.substr(e + 1));
+  std::string out = "$";
+  if (mantissa == "1") {
+  } else if (mantissa == "-1") {
+    out += '-';
+  } else {
+    out += mantissa;
+    out += "\\times";
+  }
+  out += "10^{";
+  out += std::to_string(exponent);
+  out += "}$";
+  return out;
+}
+
+std::string latexUnit(const std::string& unit) {
+  // Words of the unit, separated by spaces (e.g. "N m", "m/s^2", "us", "x LS"); each known
+  // SI word is typeset upright, "us" as a microsecond, "^n" as a superscript.
+  std::string out;
+  std::size_t i = 0;
+  while (i < unit.size()) {
+    if (unit[i] == ' ') {
+      out += "\\,";
+      ++i;
+      continue;
+    }
+    std::size_t j = unit.find(' ', i);
+    if (j == std::string::npos) j = unit.size();
+    std::string word = unit.substr(i, j - i);
+    std::string power;
+    const auto caret = word.find('^');
+    if (caret != std::string::npos) {
+      power = word.substr(caret + 1);
+      word = word.substr(0, caret);
+    }
+    if (word == "us") {
+      out += "$\\mu$s";
+    } else if (word == "deg") {
+      out += "$^\\circ$";
+    } else {
+      out += escapeLatex(word);
+    }
+    if (!power.empty()) out += "$^{" + escapeLatex(power) + "}$";
+    i = j;
+  }
+  return out;
+}
+
 std::string escapeLatex(const std::string& text) {
   std::string out;
   for (char ch : text) {
@@ -123,20 +179,19 @@ std::string ComparisonTable::latex(int significant_digits) const {
   out += escapeLatex(row_header_);
   for (const auto& c : columns_) {
     out += " & ";
-    out += escapeLatex(headerText(c));
+    out += escapeLatex(c.header);
+    if (!c.unit.empty()) {
+      out += " [";
+      out += latexUnit(c.unit);
+      out += ']';
+    }
   }
   out += " \\\\\n\\midrule\n";
   for (std::size_t i = 0; i < names_.size(); ++i) {
     out += escapeLatex(names_[i]);
     for (double v : values_[i]) {
       out += " & ";
-      if (std::isnan(v)) {
-        out += "n/a";
-      } else {
-        out += '$';
-        out += formatNumber(v, "%.*g", significant_digits);
-        out += '$';
-      }
+      out += latexNumber(v, significant_digits);
     }
     out += " \\\\\n";
   }

@@ -45,4 +45,12 @@ void Plant::step(double t, double dt, VectorRef x, const VectorCRef& u) {
   }
 }
 
+void Plant::appliedInput(double t, const VectorCRef& u, VectorRef applied) const {
+  if (u.size() != nu_) requireSize("plant '" + name_ + "' input u", u.size(), nu_);
+  if (applied.size() != nu_) requireSize("plant '" + name_ + "' applied input", applied.size(), nu_);
+  doAppliedInput(t, u, applied);
+}
+
+void Plant::doAppliedInput(double, const VectorCRef& u, VectorRef applied) const { applied = u; }
+
 }  // namespace octane::experiments

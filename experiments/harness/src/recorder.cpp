@@ -63,6 +63,10 @@ void writeTrajectoryCsv(const RunRecord& r, const std::filesystem::path& path) {
   for (const auto& s : r.state_names) column(s, "_ref");
   for (const auto& s : r.input_names) column(s, "");
   for (const auto& s : r.input_names) column(s, "_ref");
+  const bool applied = r.u_applied.rows() == nu && r.u_applied.cols() == n;
+  if (applied) {
+    for (const auto& s : r.input_names) column(s, "_applied");
+  }
   out += ",status,iterations,residual\n";
   for (int k = 0; k <= n; ++k) {
     appendNumber(out, r.t[k]);
@@ -83,6 +87,10 @@ void writeTrajectoryCsv(const RunRecord& r, const std::filesystem::path& path) {
         out += ',';
         appendNumber(out, r.u_ref(i, k));
       }
+      for (int i = 0; applied && i < nu; ++i) {
+        out += ',';
+        appendNumber(out, r.u_applied(i, k));
+      }
       const auto& s = r.stats[static_cast<std::size_t>(k)];
       out += ',';
       out += toString(s.status);
@@ -92,7 +100,7 @@ void writeTrajectoryCsv(const RunRecord& r, const std::filesystem::path& path) {
       appendNumber(out, s.residual);
     } else {
       // No input is applied at the final sample.
-      out += std::string(static_cast<std::size_t>(2 * nu + 3), ',');
+      out += std::string(static_cast<std::size_t>((applied ? 3 : 2) * nu + 3), ',');
     }
     out += '\n';
   }

@@ -108,7 +108,7 @@ std::vector<NamedValue> RunMetrics::named() const {
     v.push_back({"e_rms." + s.name, "RMS error " + s.name, s.unit, s.rms});
   }
   for (const auto& s : tracking) {
-    v.push_back({"e_peak." + s.name, "peak error " + s.name, s.unit, s.peak});
+    v.push_back({"e_peak." + s.name, "peak error " + s.name + " (incl. t=0)", s.unit, s.peak});
   }
   for (std::size_t i = 0; i < tracking.size() && static_cast<Eigen::Index>(i) < final_error.size();
        ++i) {
@@ -116,7 +116,7 @@ std::vector<NamedValue> RunMetrics::named() const {
                  tracking[i].unit, final_error[static_cast<Eigen::Index>(i)]});
   }
   v.push_back({"e_norm_rms", "RMS error norm", "", tracking_norm.rms});
-  v.push_back({"e_norm_peak", "peak error norm", "", tracking_norm.peak});
+  v.push_back({"e_norm_peak", "peak error norm (incl. t=0)", "", tracking_norm.peak});
   v.push_back({"e_norm_final", "final error norm", "", final_error.norm()});
   v.push_back({"compute_median", "compute median", "us", 1e6 * compute_time.median});
   v.push_back({"compute_p99", "compute p99", "us", 1e6 * compute_time.p99});
@@ -129,8 +129,8 @@ std::vector<NamedValue> RunMetrics::named() const {
   v.push_back({"iterations_mean", "mean iterations", "", iterations.mean});
   v.push_back({"iterations_max", "max iterations", "", static_cast<double>(iterations.max)});
   if (bounds) {
-    v.push_back({"bound_violations", "bound violations", "", static_cast<double>(bounds->count)});
-    v.push_back({"bound_worst_excess", "worst bound excess", "", bounds->worst_excess});
+    v.push_back({"bound_violations", "commanded bound violations", "", static_cast<double>(bounds->count)});
+    v.push_back({"bound_worst_excess", "worst commanded bound excess", "", bounds->worst_excess});
   }
   v.insert(v.end(), extra.begin(), extra.end());
   return v;

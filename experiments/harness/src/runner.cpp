@@ -57,6 +57,7 @@ ClosedLoopRunner::ClosedLoopRunner(Plant& plant, Controller& controller,
   record_.x = Matrix::Zero(nx, n + 1);
   record_.x_ref = Matrix::Zero(nx, n + 1);
   record_.u = Matrix::Zero(nu, n);
+  record_.u_applied = Matrix::Zero(nu, n);
   record_.u_ref = Matrix::Zero(nu, n);
   record_.stats.assign(static_cast<std::size_t>(n), ControllerStats{});
   record_.compute_time = Vector::Zero(n);
@@ -71,6 +72,7 @@ const RunRecord& ClosedLoopRunner::run(RunObserver* observer) {
   r.x.setZero();
   r.x_ref.setZero();
   r.u.setZero();
+  r.u_applied.setZero();
   r.u_ref.setZero();
   r.compute_time.setZero();
   for (auto& s : r.stats) s = ControllerStats{};
@@ -88,6 +90,7 @@ const RunRecord& ClosedLoopRunner::run(RunObserver* observer) {
     const auto stop = Clock::now();
     r.compute_time[k] = std::chrono::duration<double>(stop - start).count();
     r.x.col(k + 1) = r.x.col(k);
+    plant_->appliedInput(t, r.u.col(k), r.u_applied.col(k));
     plant_->step(t, dt, r.x.col(k + 1), r.u.col(k));
     if (observer != nullptr) observer->onStep(k + 1, n);
   }

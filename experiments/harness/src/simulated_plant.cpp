@@ -21,9 +21,13 @@ void SimulatedPlant::doStep(double t, double dt, VectorRef x, const VectorCRef& 
     simulator_->step(t, dt, x, u);
     return;
   }
-  u_applied_ = u;
-  saturate_(u_applied_);
+  doAppliedInput(t, u, u_applied_);
   simulator_->step(t, dt, x, u_applied_);
+}
+
+void SimulatedPlant::doAppliedInput(double, const VectorCRef& u, VectorRef applied) const {
+  applied = u;
+  if (saturate_) saturate_(applied);
 }
 
 }  // namespace octane::experiments

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "octane/core/error.hpp"
 
@@ -60,6 +61,29 @@ TEST(ComparisonTable, Latex) {
             "LQR|c & $-0.5$ & n/a \\\\\n"
             "\\bottomrule\n"
             "\\end{tabular}\n");
+}
+
+TEST(ComparisonTable, LatexTypesetsNumbersAsNumbers) {
+  EXPECT_EQ(latexNumber(5.6e-5, 2), "$5.6\\times10^{-5}$");
+  EXPECT_EQ(latexNumber(-2.5e12, 3), "$-2.5\\times10^{12}$");
+  EXPECT_EQ(latexNumber(1e6, 4), "$10^{6}$");
+  EXPECT_EQ(latexNumber(-1e-7, 4), "$-10^{-7}$");
+  EXPECT_EQ(latexNumber(1234.5, 4), "$1234$");
+  EXPECT_EQ(latexNumber(0.0, 4), "$0$");
+  EXPECT_EQ(latexNumber(std::nan(""), 4), "n/a");
+  EXPECT_EQ(latexNumber(std::numeric_limits<double>::infinity(), 4), "$\\infty$");
+}
+
+TEST(ComparisonTable, LatexTypesetsUnitsAsUnits) {
+  EXPECT_EQ(latexUnit("us"), "$\\mu$s");
+  EXPECT_EQ(latexUnit("N m"), "N\\,m");
+  EXPECT_EQ(latexUnit("m/s^2"), "m/s$^{2}$");
+  EXPECT_EQ(latexUnit("deg"), "$^\\circ$");
+  EXPECT_EQ(latexUnit("x LS_1"), "x\\,LS\\_1");
+  ComparisonTable t({{"compute_median", "compute median", "us"}});
+  t.addRow("NMPC", {5.6e-5});
+  EXPECT_NE(t.latex(2).find("compute median [$\\mu$s]"), std::string::npos) << t.latex(2);
+  EXPECT_NE(t.latex(2).find("$5.6\\times10^{-5}$"), std::string::npos) << t.latex(2);
 }
 
 TEST(ComparisonTable, EscapesEveryLatexSpecial) {

@@ -128,6 +128,25 @@ TEST(GenericTypes, ModelLimitsReachPlantControllersAndMetrics) {
   }
 }
 
+TEST(GenericTypes, TheAppliedInputIsRecordedBesideTheCommandedOne) {
+  TempDir dir("generic_applied");
+  // An LQR that does not clip commands far beyond the limit; the plant saturates.
+  Experiment e = loadExperiment(dir.write(
+      "applied.toml", replaced(kLimited, "name = \"LQR\"", "name = \"LQR\"\nclip_to_limits = false")));
+  const ExperimentOutput out = runExperiment(e, dir.path() / "results");
+  const RunRecord& lqr = out.records.front();
+  ASSERT_EQ(lqr.u_applied.cols(), lqr.u.cols());
+  EXPECT_LT(lqr.u(0, 0), -1.0);                 // commanded
+  EXPECT_DOUBLE_EQ(lqr.u_applied(0, 0), -0.5);  // applied
+  for (Eigen::Index k = 0; k < lqr.u.cols(); ++k) {
+    EXPECT_DOUBLE_EQ(lqr.u_applied(0, k), std::max(lqr.u(0, k), -0.5)) << k;
+  }
+  const std::string csv = test::readFile(out.directory / "LQR" / "trajectory.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "t,position,velocity,position_ref,velocity_ref,force,force_ref,force_applied,status,"
+            "iterations,residual");
+}
+
 TEST(GenericTypes, BadLimitsAndKeysAreNamed) {
   TempDir dir("generic_errors");
   auto error = [&](const std::string& text) {

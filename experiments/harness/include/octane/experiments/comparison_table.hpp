@@ -58,4 +58,13 @@ ComparisonTable relativeTable(const ComparisonTable& table, const std::string& b
 /// Escapes LaTeX specials (\ & % $ # _ { } ~ ^) in text.
 std::string escapeLatex(const std::string& text);
 
+/// A number in LaTeX math: "$1.235$", "$5.6\\times10^{-5}$", "$10^{6}$", "$\\infty$"; NaN is
+/// "n/a" (text). Plain LaTeX, no package needed.
+std::string latexNumber(double value, int significant_digits = 4);
+
+/// A unit in LaTeX text: words kept upright and separated by thin spaces ("N m" -> "N\\,m"),
+/// "us" as a microsecond ("$\\mu$s"), "deg" as a degree sign, "^n" as a superscript; other
+/// characters escaped.
+std::string latexUnit(const std::string& unit);
+
 }  // namespace octane::experiments

@@ -30,6 +30,10 @@ class Plant {
   /// Advances x from t to t + dt with u held (x is overwritten). Checks sizes and that the result
   /// is finite (octane::Error naming the plant and the time otherwise). Does not allocate.
   void step(double t, double dt, VectorRef x, const VectorCRef& u);
+  /// The input the actuators apply when u is commanded at time t: u itself unless the plant
+  /// saturates it (SimulatedPlant::setInputSaturation). The closed loop records it beside the
+  /// commanded input. Does not allocate.
+  void appliedInput(double t, const VectorCRef& u, VectorRef applied) const;
 
  protected:
   /// Names default to "x[i]" / "u[i]" when empty; otherwise their sizes must be nx / nu.
@@ -37,6 +41,8 @@ class Plant {
         std::vector<std::string> input_names = {});
   virtual void doReset(double t0, const VectorCRef& x0) = 0;
   virtual void doStep(double t, double dt, VectorRef x, const VectorCRef& u) = 0;
+  /// Default: applied = u.
+  virtual void doAppliedInput(double t, const VectorCRef& u, VectorRef applied) const;
 
  private:
   std::string name_;

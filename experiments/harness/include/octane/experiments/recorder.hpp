@@ -16,9 +16,10 @@
 
 namespace octane::experiments {
 
-/// One row per sample k = 0..N: t, the states, the state references, the inputs, the input
-/// references, status, iterations, residual. Headers are the model's names, references suffixed
-/// "_ref". The last sample (t = duration) has no input: its input, status and iteration fields
+/// One row per sample k = 0..N: t, the states, the state references, the inputs commanded by
+/// the controller, the input references, the inputs the plant applied (after saturation, when
+/// the record has them), status, iterations, residual. Headers are the model's names,
+/// references suffixed "_ref", applied inputs "_applied". The last sample (t = duration) has no input: its input, status and iteration fields
 /// are empty. Throws octane::Error if the file cannot be written.
 void writeTrajectoryCsv(const RunRecord& record, const std::filesystem::path& path);
 

@@ -42,7 +42,8 @@ struct RunRecord {
   Vector t;                            ///< N+1
   Matrix x;                            ///< nx x (N+1)
   Matrix x_ref;                        ///< nx x (N+1)
-  Matrix u;                            ///< nu x N
+  Matrix u;                            ///< nu x N, commanded by the controller
+  Matrix u_applied;                    ///< nu x N, applied by the plant (after saturation)
   Matrix u_ref;                        ///< nu x N
   std::vector<ControllerStats> stats;  ///< N
   Vector compute_time;                 ///< N, seconds

@@ -26,6 +26,7 @@ class SimulatedPlant final : public Plant {
  protected:
   void doReset(double t0, const VectorCRef& x0) override;
   void doStep(double t, double dt, VectorRef x, const VectorCRef& u) override;
+  void doAppliedInput(double t, const VectorCRef& u, VectorRef applied) const override;
 
  private:
   std::unique_ptr<PlantSimulator> simulator_;
