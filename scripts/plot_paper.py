@@ -3,10 +3,15 @@
 
 Usage: /usr/bin/python3 scripts/plot_paper.py RESULTS/EXPERIMENT OUTPUT_DIR
            [--joint-limits 300 300 300 300 100 100 100] [--wheel-limit 10]
+           [--formats png,pdf] [--no-generic]
 
-RESULTS/EXPERIMENT holds one folder per run with trajectory.csv (written by the harness) and
-signals.csv (written by the rover analysis); every run found is drawn, controllers on shared axes,
-one colour per controller. Writes PNG files (dpi 150) into OUTPUT_DIR:
+The rover's extension of scripts/plot_experiment.py: RESULTS/EXPERIMENT is the folder `octane run`
+writes, each run with trajectory.csv (the harness) and signals.csv (the rover analysis); the runs
+drawn are the ones its experiment.json lists. Controllers share axes, one colour per controller
+family (LS black, OCA blue, OCA-box green, NMPC yellow as in the paper, DMS red), runs of one
+family in distinct shades and line styles, legends in numeric order within a family. Writes into
+OUTPUT_DIR, each as PNG (dpi 150) and PDF (--formats), the generic figures of plot_experiment.py
+(states, inputs, errors; --no-generic leaves them out) and:
   fig4_joint_torques.png  joints 3-5 of both arms (Figure 4a-f)
   fig4_contact.png        contact force and moment norms per arm and the squeeze part (4g-i)
   fig4_rover.png          rover F_x, F_y, M_z per rover (4j-m)
@@ -15,23 +20,22 @@ one colour per controller. Writes PNG files (dpi 150) into OUTPUT_DIR:
   fig7_rover.png          rover x, y, psi (Figure 7)
   fig8_wheels.png         wheel angles (Figure 8)
   tracking.png            load position and orientation error
-Actuator limits are dashed lines. Needs Debian's python3-matplotlib (and numpy).
+Torques and forces drawn are the commanded ones (the controllers' outputs; the generic inputs
+figure shows the applied ones). Actuator limits are dashed lines. Needs Debian's
+python3-matplotlib (and numpy).
 """
 
 import argparse
-import csv
-import json
 import math
 import os
 import sys
 
-import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import octane_plots as op  # noqa: E402
+import plot_experiment  # noqa: E402
+from octane_plots import np, plt  # noqa: E402
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-DPI = 150
+WHAT = "plot_paper"
 SIDES = ("L", "R")
 DEFAULT_JOINT_LIMITS = [300.0, 300.0, 300.0, 300.0, 100.0, 100.0, 100.0]
 DEFAULT_WHEEL_LIMIT = 10.0
@@ -48,43 +52,6 @@ FAMILY_COLOURS = [
 ]
 LS_COLOUR = "#333333"
 OTHER_COLOURS = ["#9467BD", "#8C564B", "#E377C2", "#17BECF", "#BCBD22", "#7F7F7F"]
-LINESTYLES = ["-", "--", "-.", ":"]
-
-
-class Run:
-    """One run folder: its controller name and its columns (numpy arrays; NaN where empty)."""
-
-    def __init__(self, folder):
-        self.folder = folder
-        self.name = os.path.basename(folder)
-        meta = os.path.join(folder, "metadata.json")
-        if os.path.exists(meta):
-            try:
-                with open(meta) as f:
-                    self.name = json.load(f)["run"]["controller"]
-            except (KeyError, TypeError, ValueError):
-                pass
-        self.trajectory = read_csv(os.path.join(folder, "trajectory.csv"))
-        signals = os.path.join(folder, "signals.csv")
-        self.signals = read_csv(signals) if os.path.exists(signals) else None
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows:
-        raise SystemExit(f"plot_paper: {path} is empty")
-    header, body = rows[0], rows[1:]
-    columns = {}
-    for i, name in enumerate(header):
-        values = []
-        for row in body:
-            try:
-                values.append(float(row[i]) if i < len(row) and row[i] != "" else math.nan)
-            except ValueError:  # text columns (status)
-                values.append(math.nan)
-        columns[name] = np.array(values)
-    return columns
 
 
 def family_colour(name, others):
@@ -107,35 +74,20 @@ def family_rank(name):
     return order.index(colour) if colour in order else len(order)
 
 
+def paper_family(name):
+    """The family of a run: its colour class, so NMPC N5 and NMPC N10 plain are one family."""
+    colour = family_colour(name, {})
+    return colour if colour in (LS_COLOUR, "#1F77B4", "#2CA02C", "#F2B701", "#D62728") else \
+        op.family_of(name)
+
+
 def styles(runs):
-    """A colour per controller family; runs of the same family differ by line style. Earlier
-    runs are drawn wider, so a curve that another one covers exactly still shows as its rim."""
-    others, used, out = {}, {}, []
-    for i, run in enumerate(runs):
-        colour = family_colour(run.name, others)
-        n = used.get(colour, 0)
-        used[colour] = n + 1
-        out.append({"color": colour, "linestyle": LINESTYLES[n % len(LINESTYLES)],
-                    "linewidth": min(1.2 + 0.6 * (len(runs) - 1 - i), 3.2), "label": run.name})
-    return out
-
-
-def find_runs(folder):
-    if not os.path.isdir(folder):
-        raise SystemExit(f"plot_paper: results folder '{folder}' does not exist")
-    runs = []
-    for entry in sorted(os.listdir(folder)):
-        sub = os.path.join(folder, entry)
-        if os.path.isfile(os.path.join(sub, "trajectory.csv")):
-            runs.append(Run(sub))
-    if not runs:
-        raise SystemExit(f"plot_paper: no <run>/trajectory.csv under '{folder}'")
-    return sorted(runs, key=lambda r: (family_rank(r.name), r.name))
+    return op.styles(runs, colour_of=lambda n: family_colour(n, {}), family=paper_family)
 
 
 def column(table, name, what):
     if name not in table:
-        raise SystemExit(f"plot_paper: column '{name}' missing from {what}")
+        raise op.PlotError(f"plot_paper: column '{name}' missing from {what}")
     return table[name]
 
 
@@ -156,21 +108,14 @@ def limit_lines(ax, limit, data_peak):
             ax.axhline(sign * limit, color="#B22222", linestyle="--", linewidth=1.0)
 
 
-def finish(fig, axes, runs_styles, title, path, note=None):
-    for ax in np.ravel(axes):
-        ax.grid(True, alpha=0.35)
-    handles = [plt.Line2D([], [], **s) for s in runs_styles]
-    if note:
-        handles.append(plt.Line2D([], [], color="#B22222", linestyle="--", label=note))
-    # Title and legend in a fixed band of inches at the top, whatever the figure's height.
-    height = fig.get_figheight()
-    fig.suptitle(title, y=1.0 - 0.12 / height, va="top", fontsize=12)
-    fig.legend(handles=handles, loc="upper center", ncol=min(len(handles), 7),
-               bbox_to_anchor=(0.5, 1.0 - 0.42 / height), frameon=False, fontsize=9)
-    fig.tight_layout(rect=(0, 0, 1, 1.0 - 0.62 / height))
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return path
+FORMATS = op.DEFAULT_FORMATS
+
+
+def finish(fig, axes, runs_styles, title, stem, note=None):
+    """Legend in the runs' order (families as in the paper, numbers in numeric order)."""
+    extra = [{"color": op.LIMIT_COLOUR, "linestyle": "--", "label": note}] if note else []
+    return op.finish(fig, axes, runs_styles, title, stem, FORMATS, extra=extra,
+                     sort_legend=False)
 
 
 def fig_joint_torques(runs, st, limits, out):
@@ -190,7 +135,7 @@ def fig_joint_torques(runs, st, limits, out):
             if r == 1:
                 ax.set_xlabel("t (s)")
     return finish(fig, axes, st, "Joint torques (Figure 4a-f)",
-                  os.path.join(out, "fig4_joint_torques.png"), "actuator limit")
+                  os.path.join(out, "fig4_joint_torques"), "actuator limit")
 
 
 def with_signals(runs, st):
@@ -234,7 +179,7 @@ def fig_contact(runs, st, out):
         ax.set_xlabel("t (s)")
     return finish(fig, axes, [s for _, s in pairs],
                   "Contact wrenches on the load and their internal part (Figure 4g-i)",
-                  os.path.join(out, "fig4_contact.png"))
+                  os.path.join(out, "fig4_contact"))
 
 
 def fig_rover(runs, st, out):
@@ -252,7 +197,7 @@ def fig_rover(runs, st, out):
             if r == 1:
                 ax.set_xlabel("t (s)")
     return finish(fig, axes, st, "Rover control forces and moments (Figure 4j-m)",
-                  os.path.join(out, "fig4_rover.png"))
+                  os.path.join(out, "fig4_rover"))
 
 
 def fig_wheel_torques(runs, st, wheel_limit, out):
@@ -277,7 +222,7 @@ def fig_wheel_torques(runs, st, wheel_limit, out):
             if r == 1:
                 ax.set_xlabel("t (s)")
     return finish(fig, axes, [s for _, s in pairs], "Minimum-norm wheel torques",
-                  os.path.join(out, "fig4_wheel_torques.png"), "actuator limit")
+                  os.path.join(out, "fig4_wheel_torques"), "actuator limit")
 
 
 def reference_style():
@@ -311,7 +256,7 @@ def fig_joints(runs, st, out):
         axes[6, c].set_xlabel("t (s)")
     legend = st + ([reference_style()] if has_reference(runs, names) else [])
     return finish(fig, axes, legend, "Joint angles of both arms (Figure 6)",
-                  os.path.join(out, "fig6_joints.png"))
+                  os.path.join(out, "fig6_joints"))
 
 
 def fig_rover_pose(runs, st, out):
@@ -331,7 +276,7 @@ def fig_rover_pose(runs, st, out):
                 ax.set_xlabel("t (s)")
     legend = st + ([reference_style()] if has_reference(runs, names) else [])
     return finish(fig, axes, legend, "Rover positions and orientations (Figure 7)",
-                  os.path.join(out, "fig7_rover.png"))
+                  os.path.join(out, "fig7_rover"))
 
 
 def fig_wheels(runs, st, out):
@@ -350,7 +295,7 @@ def fig_wheels(runs, st, out):
             if r == 1:
                 axes[r, w].set_xlabel("t (s)")
     return finish(fig, axes, [s for _, s in pairs], "Wheel angles of both rovers (Figure 8)",
-                  os.path.join(out, "fig8_wheels.png"))
+                  os.path.join(out, "fig8_wheels"))
 
 
 def fig_tracking(runs, st, out):
@@ -378,23 +323,32 @@ def fig_tracking(runs, st, out):
     for ax in axes:
         ax.set_xlabel("t (s)")
     return finish(fig, axes, [s for _, s in pairs], "Load pose tracking error",
-                  os.path.join(out, "tracking.png"))
+                  os.path.join(out, "tracking"))
 
 
 def main(argv=None):
+    global FORMATS
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("results", help="experiment results folder (holding <run>/trajectory.csv)")
-    parser.add_argument("output", help="folder for the PNG files (created)")
+    parser.add_argument("results", help="experiment results folder (holding experiment.json)")
+    parser.add_argument("output", help="folder for the figures (created)")
     parser.add_argument("--joint-limits", type=float, nargs=7, default=DEFAULT_JOINT_LIMITS,
                         metavar="N_M", help="joint torque limits 1..7 (default: docs/system.md)")
     parser.add_argument("--wheel-limit", type=float, default=DEFAULT_WHEEL_LIMIT, metavar="N_M",
                         help="wheel torque limit (default: 10)")
+    parser.add_argument("--formats", default="png,pdf", help="comma-separated: png, pdf, svg")
+    parser.add_argument("--no-generic", action="store_true",
+                        help="leave out the generic states/inputs/errors figures")
     args = parser.parse_args(argv)
+    FORMATS = op.parse_formats(args.formats)
 
-    runs = find_runs(args.results)
+    experiment = op.Experiment(args.results, WHAT)
+    runs = sorted(experiment.runs, key=lambda r: (family_rank(r.name), op.natural_key(r.name)))
     os.makedirs(args.output, exist_ok=True)
     st = styles(runs)
-    written = [
+    written = []
+    if not args.no_generic:
+        written += plot_experiment.make_figures(experiment, args.output, FORMATS, runs, st)
+    for paths in (
         fig_joint_torques(runs, st, args.joint_limits, args.output),
         fig_contact(runs, st, args.output),
         fig_rover(runs, st, args.output),
@@ -403,7 +357,8 @@ def main(argv=None):
         fig_rover_pose(runs, st, args.output),
         fig_wheels(runs, st, args.output),
         fig_tracking(runs, st, args.output),
-    ]
+    ):
+        written += paths
     for path in written:
         print(path)
     return 0

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <limits>
 #include <utility>
 
@@ -251,6 +252,32 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
   return e;
 }
 
+namespace {
+
+/// What a plot or table of any experiment needs to know of its model: names, units and actuator
+/// limits (null where a bound is infinite or the model declares none).
+nlohmann::json modelJson(const ModelInstance& model) {
+  const auto bound = [](const Vector& v, Eigen::Index i) -> nlohmann::json {
+    if (v.size() <= i || !std::isfinite(v[i])) return nullptr;
+    return v[i];
+  };
+  nlohmann::json lower = nlohmann::json::array();
+  nlohmann::json upper = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < model.model->nu(); ++i) {
+    lower.push_back(bound(model.input_lower, i));
+    upper.push_back(bound(model.input_upper, i));
+  }
+  return {{"name", model.model->name()},
+          {"state_names", model.model->stateNames()},
+          {"input_names", model.model->inputNames()},
+          {"state_units", model.state_units},
+          {"input_units", model.input_units},
+          {"input_lower", lower},
+          {"input_upper", upper}};
+}
+
+}  // namespace
+
 ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& output_root,
                                RunObserver* observer) {
   ExperimentOutput out;
@@ -283,6 +310,7 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
     m["config_file"] = e.source.string();
     m["config"] = e.config;
     m["run"] = {{"controller", controller->name()},
+                {"folder", dir.filename().string()},
                 {"duration", e.settings.duration},
                 {"dt", e.settings.dt},
                 {"steps", record.steps()},
@@ -317,6 +345,7 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
   summary["experiment"] = e.settings.name;
   summary["config_file"] = e.source.string();
   summary["config"] = e.config;
+  summary["model"] = modelJson(e.model);
   summary["runs"] = runs;
   const auto summary_path = out.directory / "experiment.json";
   writeJsonFile(summary_path, summary);

@@ -2,6 +2,7 @@
 // nothing of them, with actuator limits declared in [model]: the shipped cart-pole comparison and
 // swing-up files, what the limits reach (plant, controllers, metrics) and the errors.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -141,6 +142,12 @@ TEST(GenericTypes, TheAppliedInputIsRecordedBesideTheCommandedOne) {
   for (Eigen::Index k = 0; k < lqr.u.cols(); ++k) {
     EXPECT_DOUBLE_EQ(lqr.u_applied(0, k), std::max(lqr.u(0, k), -0.5)) << k;
   }
+  // experiment.json tells a plot script which folders are this experiment's runs and the limits.
+  const auto summary = nlohmann::json::parse(test::readFile(out.directory / "experiment.json"));
+  EXPECT_EQ(summary["runs"][0]["folder"], "LQR");
+  EXPECT_EQ(summary["model"]["input_names"][0], "force");
+  EXPECT_EQ(summary["model"]["input_lower"][0], -0.5);
+  EXPECT_TRUE(summary["model"]["input_upper"][0].is_null());  // +inf
   const std::string csv = test::readFile(out.directory / "LQR" / "trajectory.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "t,position,velocity,position_ref,velocity_ref,force,force_ref,force_applied,status,"

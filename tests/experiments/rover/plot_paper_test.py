@@ -142,7 +142,8 @@ def main():
         spec = importlib.util.spec_from_file_location("plot_paper", script)
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
-        if module.main([results, out]) != 0:
+        # The paper's own figures; the generic ones have their own test (tests/scripts).
+        if module.main([results, out, "--formats", "png", "--no-generic"]) != 0:
             print("plot_paper returned non-zero")
             return 1
         missing = [f for f in FIGURES if not os.path.isfile(os.path.join(out, f)) or
