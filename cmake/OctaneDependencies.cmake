@@ -8,6 +8,7 @@ find_package(toml11 REQUIRED)                      # experiments: TOML experimen
 find_package(nlohmann_json 3 REQUIRED)             # experiments: run metadata (JSON)
 find_package(CLI11 REQUIRED)                       # experiments/cli: the `octane` program
 find_package(NLopt REQUIRED)                       # solvers/nlopt
+find_package(urdfdom REQUIRED)                     # models/urdf: URDF robot descriptions
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)   # solvers/ipopt (Ipopt with MUMPS)
 # SuiteSparse 5 (Debian 12) ships no CMake package: solvers/sparse finds CHOLMOD/UMFPACK/AMD.

@@ -5,7 +5,7 @@
 #   cli/        the `octane` program (octane run CONFIG)
 #   configs/    experiment files run by `make paper` and the examples
 octane_add_library(experiments)
-target_link_libraries(octane_experiments PUBLIC octane_core octane_models octane_solvers
+target_link_libraries(octane_experiments PUBLIC octane_core octane_models octane_urdf octane_solvers
                       octane_formulations octane_sundials octane_ipopt octane_nlopt octane_sparse)
 add_subdirectory(harness)
 add_subdirectory(rover)

@@ -1,3 +1,4 @@
 add_subdirectory(simple)
 add_subdirectory(multibody)
 add_subdirectory(validation)
+add_subdirectory(urdf)
