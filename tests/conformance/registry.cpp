@@ -15,6 +15,7 @@
 #include "registry.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 #include <type_traits>
 #include <utility>
@@ -25,6 +26,7 @@
 #include "octane/models/goddard_rocket.hpp"
 #include "octane/models/multibody/rover_system.hpp"
 #include "octane/models/robot_arm.hpp"
+#include "octane/models/urdf/urdf_model.hpp"
 #include "octane/models/validation_problems.hpp"
 
 namespace octane::conformance {
@@ -42,6 +44,13 @@ constexpr double kPolynomialTolerance = 1e-7;
 // Smooth nonlinear functions: truncation h^2 |f'''| / 6 ~ 1e-12 |f'''| plus the rounding above;
 // for the cart-pole at |theta'| <= 2 both stay below 1e-8, so 1e-6 keeps a margin of 100.
 constexpr double kSmoothTolerance = 1e-6;
+// A robot's mass matrix is ill-conditioned when light wrist links sit beside heavy arm links (the
+// mini-SSRMS: 0.005 kg m^2 about the wrist roll against ~10 kg m^2 about the shoulder), so calc's
+// rounding, ~eps cond(M) |qddot| ~ 1e-10, over the relative step 2e-6 reaches ~2e-5 even in
+// entries that are exactly zero (its first axis is vertical: nothing depends on q1, and the
+// analytic fx column is 0 to the last bit). tests/models/urdf checks fx, fu on a
+// well-conditioned arm to 1e-7 and that exactly-zero entries are zero.
+constexpr double kConditionedTolerance = 1e-4;
 
 Matrix stateWeight() {
   // Symmetric and diagonally dominant, hence positive definite, with coupling terms so that an
@@ -209,6 +218,26 @@ Instance robotArm() {
   return instance;
 }
 
+// A robot from its URDF at random states (angles +-2, rates +-0.5, prismatic positions +-0.4)
+// with inputs near the holding torques (+-0.5 N m about them). Light distal links under large
+// torques reach qddot ~ 1e4, where central differences lose more to rounding than any tolerance.
+Instance urdfRobot(const std::filesystem::path& file) {
+  auto model = std::make_unique<models::urdf::UrdfModel>(file);
+  const models::urdf::UrdfModel& robot = *model;
+  const int nq = robot.nq();
+  std::vector<bool> prismatic;
+  for (const auto& j : robot.robot().joints) prismatic.push_back(j.prismatic);
+  Instance instance = withRandomSamples(std::move(model), 4, 2.0);
+  for (auto& s : instance.samples) {
+    for (int i = 0; i < nq; ++i) {
+      if (prismatic[static_cast<std::size_t>(i)]) s.x[i] *= 0.2;
+    }
+    s.x.tail(nq) *= 0.25;
+    s.u = 0.25 * s.u + robot.gravityForces(s.x.head(nq));
+  }
+  return instance;
+}
+
 }  // namespace
 
 const std::vector<ConformanceCase>& conformanceCases() {
@@ -220,6 +249,18 @@ const std::vector<ConformanceCase>& conformanceCases() {
       {.name = "RoverSystem", .tolerance = kSmoothTolerance, .make = roverSystem},
       {.name = "GoddardRocket", .tolerance = kSmoothTolerance, .make = goddardRocket},
       {.name = "RobotArm", .tolerance = kSmoothTolerance, .make = robotArm},
+      {.name = "UrdfMiniSsrms",
+       .tolerance = kConditionedTolerance,
+       .make = [] {
+         return urdfRobot(std::filesystem::path(OCTANE_SOURCE_DIR) /
+                          "models/urdf/robots/mini_ssrms.urdf");
+       }},
+      {.name = "UrdfBranchedTree",
+       .tolerance = kConditionedTolerance,
+       .make = [] {
+         return urdfRobot(std::filesystem::path(OCTANE_SOURCE_DIR) /
+                          "tests/models/urdf/robots/branched.urdf");
+       }},
       {.name = "QuadraticStateCost",
        .tolerance = kPolynomialTolerance,
        .make = [] {
