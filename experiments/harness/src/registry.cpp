@@ -1,6 +1,9 @@
 #include "octane/experiments/registry.hpp"
 
+#include <algorithm>
+#include <filesystem>
 #include <limits>
+#include <set>
 #include <utility>
 
 #include "octane/core/cost.hpp"
@@ -15,6 +18,7 @@
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
+#include "octane/models/urdf/urdf_model.hpp"
 
 namespace octane::experiments {
 
@@ -60,6 +64,55 @@ ModelInstance makeCartPole(ConfigNode& table) {
   m.model = std::make_unique<models::CartPole>(p);
   m.state_units = {"m", "rad", "m/s", "rad/s"};
   m.input_units = {"N"};
+  return m;
+}
+
+/// A fixed-base robot from its URDF: file (looked up among the shipped robots when not found as
+/// given), an optional joint subset and gravity; the joints' effort limits are its actuator limits.
+ModelInstance makeUrdf(ConfigNode& table) {
+  models::urdf::UrdfOptions options;
+  const std::string file = table.string("file");
+  options.joints = table.strings("joints", {});
+  options.gravity = table.vector("gravity", 3, options.gravity);
+  options.ignore_transmissions = table.boolean("ignore_transmissions", false);
+  std::filesystem::path path;
+  try {
+    path = models::urdf::findRobotFile(file);
+  } catch (const Error& e) {
+    throw table.error("file", e.what());
+  }
+  // The TOML's joint names are checked against the file here, so the message points at the key.
+  models::urdf::UrdfOptions all = options;
+  all.joints.clear();
+  const models::urdf::UrdfRobot robot = models::urdf::loadUrdf(path, all);
+  std::set<std::string> seen;
+  for (const auto& name : options.joints) {
+    const bool known = std::any_of(robot.joints.begin(), robot.joints.end(),
+                                   [&](const auto& j) { return j.name == name; });
+    if (!known) {
+      std::string names;
+      for (const auto& j : robot.joints) names += (names.empty() ? "" : ", ") + j.name;
+      throw table.error("joints", "no moving joint '" + name + "' in " + path.string() +
+                                      " (expected one of: " + names + ")");
+    }
+    if (!seen.insert(name).second) {
+      throw table.error("joints", "joint '" + name + "' is listed twice");
+    }
+  }
+  auto model = options.joints.empty() ? std::make_unique<models::urdf::UrdfModel>(robot)
+                                      : std::make_unique<models::urdf::UrdfModel>(path, options);
+  ModelInstance m;
+  for (const auto& j : model->robot().joints) m.state_units.push_back(j.prismatic ? "m" : "rad");
+  for (const auto& j : model->robot().joints) m.state_units.push_back(j.prismatic ? "m/s" : "rad/s");
+  for (const auto& j : model->robot().joints) m.input_units.push_back(j.prismatic ? "N" : "N m");
+  const Vector lo = model->inputLower();
+  const Vector hi = model->inputUpper();
+  if ((hi.array() < std::numeric_limits<double>::infinity()).any()) {
+    m.input_lower = lo;
+    m.input_upper = hi;
+    m.saturate = [lo, hi](VectorRef u) { u = u.cwiseMax(lo).cwiseMin(hi); };
+  }
+  m.model = std::move(model);
   return m;
 }
 
@@ -311,6 +364,12 @@ ExperimentRegistry ExperimentRegistry::withBuiltins() {
   r.addModel("cart_pole", makeCartPole,
              "x = (cart position, pole angle, cart velocity, pole rate), u = (cart force)\n"
              "cart_mass = 1.0, pole_mass = 0.1, pole_length = 0.5, gravity = 9.81\n" + limits);
+  r.addModel("urdf", makeUrdf,
+             "a fixed-base robot from its URDF: x = (q, qdot) of its moving joints, u = their\n"
+             "torques (N m; N for prismatic joints); actuator limits: the joints' effort limits\n"
+             "file = \"robot.urdf\" (required; also looked up among the shipped robots:\n"
+             "       mini_ssrms.urdf, two_link_arm.urdf), joints = [names] (all moving joints),\n"
+             "gravity = [0, 0, -9.81], ignore_transmissions = false\n");
   r.addReference("constant", makeConstantReference,
                  "x = [nx numbers] (zeros), u = [nu numbers] (zeros)\n");
   r.addController("lqr", makeLqr,
