@@ -38,3 +38,9 @@ octane_add_benchmark(two_stage_benchmark SOURCES two_stage_benchmark.cpp
 # the paper scenario, vs the OCA-box step (formulations/qlpv_mpc through experiments/rover, docs/qlpv_mpc.md).
 octane_add_benchmark(qlpv_mpc_benchmark SOURCES qlpv_mpc_benchmark.cpp
   LIBS octane_experiments SMOKE_FILTER "BM_NmpcStep/5/1/")
+
+# A robot from its URDF (the mini-SSRMS): forward dynamics and full derivatives against MuJoCo's
+# mj_forward and mjd_transitionFD on the same file (models/urdf, docs/models.md).
+octane_add_benchmark(urdf_benchmark SOURCES urdf_benchmark.cpp
+  LIBS octane_urdf mujoco::mujoco SMOKE_FILTER "BM_UrdfForwardDynamics$")
+target_compile_definitions(urdf_benchmark PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
