@@ -98,7 +98,7 @@ TEST(ExperimentConfig, NegativeDtAndOtherBadValues) {
   EXPECT_NE(r.find("key 'controllers[0].weights.r': expected entries > 0"), std::string::npos) << r;
   const std::string model = loadError(replaced(kSmallConfig, "double_integrator", "tripple"));
   EXPECT_NE(model.find("key 'model.type': unknown model type \"tripple\" (expected one of: "
-                       "cart_pole, double_integrator)"),
+                       "cart_pole, double_integrator, urdf)"),
             std::string::npos)
       << model;
   const std::string ctrl = loadError(replaced(kSmallConfig, "type = \"lqr\"", "type = \"lqg\""));
