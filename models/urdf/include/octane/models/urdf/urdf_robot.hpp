@@ -21,9 +21,10 @@ namespace octane::models::urdf {
 
 /// How a URDF becomes a tree.
 struct UrdfOptions {
-  /// The joints that move, in this order (the model's q). Empty: every revolute, continuous and
-  /// prismatic joint in the file's depth-first order from the root link. A moving joint of the
-  /// file left out of a non-empty list is locked at q = 0 (it acts as a fixed joint).
+  /// The joints that move (any order). Empty: every revolute, continuous and prismatic joint.
+  /// q follows the file's depth-first order from the root link, siblings in the order the file
+  /// lists their joints. A moving joint of the file left out of a non-empty list is locked at
+  /// q = 0 (it acts as a fixed joint).
   std::vector<std::string> joints;
   /// Gravity as an acceleration in world (root link) coordinates.
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);
