@@ -19,7 +19,9 @@
 #include <type_traits>
 #include <utility>
 
+#include "octane/core/autodiff.hpp"
 #include "octane/experiments/rover_problem.hpp"
+#include "octane/models/autodiff_cart_pole.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
 #include "octane/models/goddard_rocket.hpp"
@@ -209,6 +211,42 @@ Instance robotArm() {
   return instance;
 }
 
+Instance autodiffCartPole() {
+  Instance instance = cartPole();
+  instance.object = models::makeAutoDiffCartPole();
+  return instance;
+}
+
+// Autodiff terms: a nonlinear cost with an exact forward-over-forward Hessian, a Mayer-style
+// term over (x, T) with no input, and a nonlinear constraint.
+std::unique_ptr<CostTerm> autodiffCost() {
+  return makeAutoDiffCost<4, 2>("autodiff cost", [](const auto& x, const auto& u) {
+    using std::cos;
+    using std::exp;
+    using std::sqrt;
+    return cos(x[1]) * x[2] * u[0] + exp(0.3 * x[0]) * u[1] * u[1] + sqrt(1.0 + x[3] * x[3]) +
+           x[0] * x[1] * x[2];
+  });
+}
+
+std::unique_ptr<CostTerm> autodiffMayerTerm() {
+  return makeAutoDiffCost<5, 0>("autodiff Mayer term", [](const auto& w, const auto&) {
+    using std::sin;
+    return w[4] * w[4] + sin(w[0]) * w[4] + w[1] * w[2] * w[3];
+  });
+}
+
+std::unique_ptr<ConstraintTerm> autodiffConstraint() {
+  return makeAutoDiffConstraint<4, 2, 2>(
+      "autodiff constraint",
+      [](const auto& x, const auto& u, auto& g) {
+        using std::sin;
+        g[0] = sin(x[0]) * u[0] + x[1] * x[1];
+        g[1] = x[2] * x[3] * u[1];
+      },
+      Vector::Constant(2, -1.0), Vector::Constant(2, 1.0));
+}
+
 }  // namespace
 
 const std::vector<ConformanceCase>& conformanceCases() {
@@ -217,6 +255,9 @@ const std::vector<ConformanceCase>& conformanceCases() {
        .tolerance = kPolynomialTolerance,
        .make = [] { return withRandomSamples(std::make_unique<models::DoubleIntegrator>(2.5)); }},
       {.name = "CartPole", .tolerance = kSmoothTolerance, .make = cartPole},
+      // The user model written once on a templated scalar (derivatives by autodiff), at the
+      // cart-pole's sample points.
+      {.name = "AutoDiffCartPole", .tolerance = kSmoothTolerance, .make = autodiffCartPole},
       {.name = "RoverSystem", .tolerance = kSmoothTolerance, .make = roverSystem},
       {.name = "GoddardRocket", .tolerance = kSmoothTolerance, .make = goddardRocket},
       {.name = "RobotArm", .tolerance = kSmoothTolerance, .make = robotArm},
@@ -233,6 +274,16 @@ const std::vector<ConformanceCase>& conformanceCases() {
       {.name = "CostSum",
        .tolerance = kPolynomialTolerance,
        .make = [] { return withRandomSamples(costSum()); }},
+      // Smooth (cos, exp, sqrt, products); the samples' |x|, |u| <= 2 keep exp(0.3 x) <= 2.
+      {.name = "AutoDiffCost",
+       .tolerance = kSmoothTolerance,
+       .make = [] { return withRandomSamples(autodiffCost()); }},
+      {.name = "AutoDiffMayerTerm",
+       .tolerance = kSmoothTolerance,
+       .make = [] { return withRandomSamples(autodiffMayerTerm()); }},
+      {.name = "AutoDiffConstraint",
+       .tolerance = kSmoothTolerance,
+       .make = [] { return withRandomSamples(autodiffConstraint()); }},
       // Degree 1: differences are exact up to rounding.
       {.name = "LinearStateCost",
        .tolerance = kPolynomialTolerance,
