@@ -28,28 +28,90 @@ bool isBoundTerm(const ConstraintTerm& c) {
 
 /// x' = s f(x, u, p_model) with integrator parameters (u, [T]): s = T under time scaling, 1
 /// otherwise. The model's own parameters are the OCP's and are held fixed.
+///
+/// With Lagrange terms or integral constraints the state carries quadratures after the model's
+/// nx states: q' = s L(x, u) (the weighted sum of the Lagrange terms, one entry) and
+/// q' = s h(x, u) (each integral constraint's rows). They start at zero on every interval, so the
+/// end value is the interval's integral, computed by the same integrator as the states (RK4:
+/// along its stages, fourth order).
 class MultipleShootingNlp::ShootingOde final : public OdeSystem {
  public:
-  ShootingOde(const ContinuousDynamics& model, const Vector& params, bool free_time)
-      : model_(model), params_(params), nu_(model.nu()), free_time_(free_time),
-        ws_(model.makeWorkspace()) {}
+  ShootingOde(const OptimalControlProblem& ocp, bool free_time)
+      : model_(ocp.dynamics()), params_(ocp.parameters()), nx_(model_.nx()), nu_(model_.nu()),
+        free_time_(free_time), ws_(model_.makeWorkspace()) {
+    if (ocp.lagrangeCost().size() > 0) {
+      lagrange_ = &ocp.lagrangeCost();
+      lagrange_data_ = lagrange_->makeWorkspace();
+      nq_ = 1;
+    }
+    for (const auto& c : ocp.integralConstraints()) {
+      integrals_.push_back(c.get());
+      integral_data_.push_back(c->makeWorkspace());
+      nq_ += c->ng();
+    }
+    zero_x_ = Vector::Zero(nx_);
+    zero_u_ = Vector::Zero(nu_);
+  }
 
-  int nx() const override { return model_.nx(); }
+  int nx() const override { return nx_ + nq_; }
   int np() const override { return nu_ + (free_time_ ? 1 : 0); }
   bool hasJacobians() const override { return true; }
+  int quadratures() const { return nq_; }
 
   void rhs(double, const VectorCRef& x, const VectorCRef& p, VectorRef xdot) override {
-    model_.calc(x, p.head(nu_), params_, *ws_);
-    xdot = scale(p) * ws_->f;
+    if (nq_ == 0) {
+      model_.calc(x, p.head(nu_), params_, *ws_);
+      xdot = scale(p) * ws_->f;
+      return;
+    }
+    const double s = scale(p);
+    model_.calc(x.head(nx_), p.head(nu_), params_, *ws_);
+    xdot.head(nx_) = s * ws_->f;
+    int row = nx_;
+    if (lagrange_) {
+      lagrange_->calc(x.head(nx_), p.head(nu_), zero_x_, zero_u_, *lagrange_data_);
+      xdot[row++] = s * lagrange_data_->value;
+    }
+    for (std::size_t c = 0; c < integrals_.size(); ++c) {
+      integrals_[c]->calc(x.head(nx_), p.head(nu_), *integral_data_[c]);
+      xdot.segment(row, integrals_[c]->ng()) = s * integral_data_[c]->g;
+      row += integrals_[c]->ng();
+    }
   }
 
   void jacobians(double, const VectorCRef& x, const VectorCRef& p, MatrixRef J_x,
                  MatrixRef J_p) override {
-    model_.calcDiff(x, p.head(nu_), params_, *ws_);
+    if (nq_ == 0) {
+      model_.calcDiff(x, p.head(nu_), params_, *ws_);
+      const double s = scale(p);
+      J_x = s * ws_->fx;
+      J_p.leftCols(nu_) = s * ws_->fu;
+      if (free_time_) J_p.col(nu_) = ws_->f;
+      return;
+    }
     const double s = scale(p);
-    J_x = s * ws_->fx;
-    J_p.leftCols(nu_) = s * ws_->fu;
-    if (free_time_) J_p.col(nu_) = ws_->f;
+    model_.calcDiff(x.head(nx_), p.head(nu_), params_, *ws_);
+    J_x.setZero();  // the quadratures never feed back: their columns stay zero
+    J_x.topLeftCorner(nx_, nx_) = s * ws_->fx;
+    J_p.topLeftCorner(nx_, nu_) = s * ws_->fu;
+    if (free_time_) J_p.col(nu_).head(nx_) = ws_->f;
+    int row = nx_;
+    if (lagrange_) {
+      lagrange_->calcGradient(x.head(nx_), p.head(nu_), zero_x_, zero_u_, *lagrange_data_);
+      J_x.row(row).head(nx_) = s * lagrange_data_->lx.transpose();
+      J_p.row(row).head(nu_) = s * lagrange_data_->lu.transpose();
+      if (free_time_) J_p(row, nu_) = lagrange_data_->value;
+      ++row;
+    }
+    for (std::size_t c = 0; c < integrals_.size(); ++c) {
+      ConstraintData& d = *integral_data_[c];
+      const int ng = integrals_[c]->ng();
+      integrals_[c]->calcDiff(x.head(nx_), p.head(nu_), d);
+      J_x.block(row, 0, ng, nx_) = s * d.gx;
+      J_p.block(row, 0, ng, nu_) = s * d.gu;
+      if (free_time_) J_p.col(nu_).segment(row, ng) = d.g;
+      row += ng;
+    }
   }
 
  private:
@@ -57,9 +119,17 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
 
   const ContinuousDynamics& model_;
   const Vector& params_;
+  int nx_;
   int nu_;
   bool free_time_;
   std::unique_ptr<DynamicsData> ws_;
+  int nq_ = 0;
+  const CostSum* lagrange_ = nullptr;
+  std::unique_ptr<CostData> lagrange_data_;
+  std::vector<const ConstraintTerm*> integrals_;
+  std::vector<std::unique_ptr<ConstraintData>> integral_data_;
+  Vector zero_x_;
+  Vector zero_u_;
 };
 
 void MultipleShootingSettings::validate() const {
@@ -85,7 +155,13 @@ int MultipleShootingNlp::countVariables(const OptimalControlProblem& ocp,
                                         const MultipleShootingSettings& s) {
   s.validate();
   ocp.validate();
-  return ocp.horizon() * (ocp.nx() + ocp.nu()) + ocp.nx() + (s.free_final_time ? 1 : 0);
+  if (s.free_final_time && ocp.hasFreeFinalTime()) {
+    throw Error("multiple shooting: the final time is free both in the problem (FreeFinalTime) "
+                "and in MultipleShootingSettings.free_final_time; keep the problem's and set "
+                "free_final_time = false");
+  }
+  const bool free = s.free_final_time || ocp.hasFreeFinalTime();
+  return ocp.horizon() * (ocp.nx() + ocp.nu()) + ocp.nx() + (free ? 1 : 0);
 }
 
 int MultipleShootingNlp::countConstraints(const OptimalControlProblem& ocp) {
@@ -97,7 +173,9 @@ int MultipleShootingNlp::countConstraints(const OptimalControlProblem& ocp) {
   for (const auto& c : ocp.terminalConstraints()) {
     if (!isBoundTerm(*c)) terminal += c->ng();
   }
-  return ocp.horizon() * (path + ocp.nx()) + terminal;
+  int integral = 0;
+  for (const auto& c : ocp.integralConstraints()) integral += c->ng();
+  return ocp.horizon() * (path + ocp.nx()) + terminal + integral;
 }
 
 MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
@@ -110,8 +188,22 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
       N_(ocp.horizon()),
       nx_(ocp.nx()),
       nu_(ocp.nu()),
-      np_(ocp.nu() + (settings.free_final_time ? 1 : 0)),
+      free_(settings.free_final_time || ocp.hasFreeFinalTime()),
+      np_(ocp.nu() + (free_ ? 1 : 0)),
       node_vars_(ocp.nx() + ocp.nu()) {
+  if (ocp.hasFreeFinalTime()) {
+    t_min_ = ocp.freeFinalTime().lower;
+    t_max_ = ocp.freeFinalTime().upper;
+    t_guess_ = ocp.freeFinalTime().initialGuess();
+    t_weight_ = 0.0;
+  } else {
+    t_min_ = settings.min_final_time;
+    t_max_ = settings.max_final_time;
+    t_guess_ = settings.initial_final_time;
+    t_weight_ = settings.final_time_weight;
+  }
+  has_lagrange_ = ocp.lagrangeCost().size() > 0;
+  has_mayer_ = ocp.mayerCost().size() > 0;
   path_rows_ = 0;
   int jac = 0;
   for (const auto& c : ocp.stageConstraints()) {
@@ -121,7 +213,7 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
     jac += c->ng() * (nx_ + (c->dependsOnInput() ? nu_ : 0));
   }
   node_rows_ = path_rows_ + nx_;
-  jac_node_ = jac + nx_ * nx_ + nx_ * nu_ + nx_ + (settings_.free_final_time ? nx_ : 0);
+  jac_node_ = jac + nx_ * nx_ + nx_ * nu_ + nx_ + (free_ ? nx_ : 0);
   int row = N_ * node_rows_;
   jac = N_ * jac_node_;
   for (const auto& c : ocp.terminalConstraints()) {
@@ -131,15 +223,23 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
     jac += c->ng() * nx_;
   }
   for (const PathTerm& t : path_terms_) constraint_data_.push_back(t.term->makeWorkspace());
+  integral_row0_ = row;
+  integral_rows_ = 0;
+  for (const auto& c : ocp.integralConstraints()) {
+    integral_terms_.push_back(c.get());
+    integral_rows_ += c->ng();
+  }
 
-  ode_ = std::make_unique<ShootingOde>(ocp.dynamics(), ocp.parameters(), settings_.free_final_time);
+  ode_ = std::make_unique<ShootingOde>(ocp, free_);
+  nq_ = ode_->quadratures();
+  nxa_ = nx_ + nq_;
   if (!integrator) integrator = rk4Integrator();
   integrator_ = integrator(*ode_);
   if (!integrator_) throw Error("multiple shooting: the integrator factory returned no integrator");
-  if (integrator_->nx() != nx_ || integrator_->np() != np_) {
+  if (integrator_->nx() != nxa_ || integrator_->np() != np_) {
     throw Error("multiple shooting: integrator '" + std::string(integrator_->name()) +
                 "' was made for (nx, np) = (" + std::to_string(integrator_->nx()) + ", " +
-                std::to_string(integrator_->np()) + "), expected (" + std::to_string(nx_) + ", " +
+                std::to_string(integrator_->np()) + "), expected (" + std::to_string(nxa_) + ", " +
                 std::to_string(np_) + ")");
   }
   if (!integrator_->supportsSensitivities()) {
@@ -150,14 +250,18 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
   u_ref_ = Matrix::Zero(nu_, N_);
   stage_data_ = ocp.stageCost().makeWorkspace();
   terminal_data_ = ocp.terminalCost().makeWorkspace();
+  mayer_data_ = ocp.mayerCost().makeWorkspace();
+  mayer_w_ = Vector::Zero(nx_ + 1);
+  mayer_ref_ = Vector::Zero(nx_ + 1);
   zero_u_ = Vector::Zero(nu_);
-  x_work_ = Vector::Zero(nx_);
+  zero_none_ = Vector::Zero(0);
+  x_work_ = Vector::Zero(nxa_);
   p_work_ = Vector::Zero(np_);
-  phi_ = Matrix::Zero(nx_, N_);
-  S_x_ = Matrix::Zero(nx_, nx_ * N_);
-  S_p_ = Matrix::Zero(nx_, np_ * N_);
-  S_x_work_ = Matrix::Zero(nx_, nx_);
-  S_p_work_ = Matrix::Zero(nx_, np_);
+  phi_ = Matrix::Zero(nxa_, N_);
+  S_x_ = Matrix::Zero(nxa_, nxa_ * N_);
+  S_p_ = Matrix::Zero(nxa_, np_ * N_);
+  S_x_work_ = Matrix::Zero(nxa_, nxa_);
+  S_p_work_ = Matrix::Zero(nxa_, np_);
   w_work_ = Vector::Zero(nx_ + np_);
   G_plus_ = Vector::Zero(nx_ + np_);
   G_minus_ = Vector::Zero(nx_ + np_);
@@ -166,7 +270,7 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
   H_node_ = Matrix::Zero(nx_ + nu_, nx_ + nu_);
   H_final_ = Matrix::Zero(nx_, nx_);
   w0_work_ = Vector::Zero(nx_ + np_);
-  mu_work_ = Vector::Zero(nx_);
+  mu_work_ = Vector::Zero(nxa_);
   buildBoundsAndPattern();
 }
 
@@ -183,12 +287,12 @@ int MultipleShootingNlp::inputIndex(int k) const {
 }
 
 int MultipleShootingNlp::finalTimeIndex() const {
-  if (!settings_.free_final_time) throw Error("multiple shooting: the final time is not a variable");
+  if (!free_) throw Error("multiple shooting: the final time is not a variable");
   return N_ * node_vars_ + nx_;
 }
 
 double MultipleShootingNlp::intervalEnd() const {
-  return settings_.free_final_time ? 1.0 / N_ : ocp_->dt();
+  return free_ ? 1.0 / N_ : ocp_->dt();
 }
 
 void MultipleShootingNlp::buildBoundsAndPattern() {
@@ -216,10 +320,10 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
     if (c->kind() == ConstraintKind::StateBounds) intersect(*c, stateIndex(N_), N_);
   }
   Vector guess = Vector::Zero(n());
-  if (settings_.free_final_time) {
-    lower[finalTimeIndex()] = settings_.min_final_time;
-    upper[finalTimeIndex()] = settings_.max_final_time;
-    guess[finalTimeIndex()] = settings_.initial_final_time;
+  if (free_) {
+    lower[finalTimeIndex()] = t_min_;
+    upper[finalTimeIndex()] = t_max_;
+    guess[finalTimeIndex()] = t_guess_;
   }
   // Zero lies outside some bounds (e.g. a mass in [0.6, 1]): start from its projection.
   guess = guess.cwiseMin(upper).cwiseMax(lower);
@@ -234,6 +338,14 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
     for (int k = 0; k < nodes; ++k) {
       g_lower.segment(t.row + k * node_rows_, t.term->ng()) = t.term->lower();
       g_upper.segment(t.row + k * node_rows_, t.term->ng()) = t.term->upper();
+    }
+  }
+  {
+    int r = integral_row0_;
+    for (const ConstraintTerm* c : integral_terms_) {
+      g_lower.segment(r, c->ng()) = c->lower();
+      g_upper.segment(r, c->ng()) = c->upper();
+      r += c->ng();
     }
   }
   setConstraintBounds(g_lower, g_upper);
@@ -262,7 +374,7 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
       for (int i = 0; i < nx_; ++i) p.add(rc + i, inputIndex(k) + j);
     }
     for (int i = 0; i < nx_; ++i) p.add(rc + i, stateIndex(k + 1) + i);
-    if (settings_.free_final_time) {
+    if (free_) {
       for (int i = 0; i < nx_; ++i) p.add(rc + i, finalTimeIndex());
     }
   }
@@ -271,6 +383,13 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
     for (int j = 0; j < nx_; ++j) {
       for (int i = 0; i < t.term->ng(); ++i) p.add(t.row + i, stateIndex(N_) + j);
     }
+  }
+  // Integral constraints: each row depends on every (x_k, u_k), k < N, and T.
+  for (int r = 0; r < integral_rows_; ++r) {
+    for (int k = 0; k < N_; ++k) {
+      for (int j = 0; j < node_vars_; ++j) p.add(integral_row0_ + r, stateIndex(k) + j);
+    }
+    if (free_) p.add(integral_row0_ + r, finalTimeIndex());
   }
   setJacobianPattern(std::move(p));
 
@@ -283,14 +402,18 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
       for (int j = 0; j < node_vars_; ++j) {
         for (int i = j; i < node_vars_; ++i) h.add(v0 + i, v0 + j);
       }
-      if (settings_.free_final_time) {
+      if (free_) {
         for (int j = 0; j < node_vars_; ++j) h.add(finalTimeIndex(), v0 + j);
       }
     }
     for (int j = 0; j < nx_; ++j) {
       for (int i = j; i < nx_; ++i) h.add(stateIndex(N_) + i, stateIndex(N_) + j);
     }
-    if (settings_.free_final_time) h.add(finalTimeIndex(), finalTimeIndex());
+    // A Mayer term phi(x_N, T) couples T with x_N.
+    if (free_ && has_mayer_) {
+      for (int j = 0; j < nx_; ++j) h.add(finalTimeIndex(), stateIndex(N_) + j);
+    }
+    if (free_) h.add(finalTimeIndex(), finalTimeIndex());
     setHessianPattern(std::move(h));
   }
 }
@@ -340,10 +463,11 @@ void MultipleShootingNlp::setInitialTrajectory(const MatrixCRef& X, const Matrix
     guess.segment(inputIndex(k), nu_) = U.col(k);
   }
   guess.segment(stateIndex(N_), nx_) = X.col(N_);
-  if (settings_.free_final_time) {
-    if (!(T >= settings_.min_final_time && T <= settings_.max_final_time)) {
+  if (free_) {
+    if (!(T >= t_min_ && T <= t_max_)) {
       throw Error("multiple shooting: initial final time T = " + std::to_string(T) +
-                  " outside [min_final_time, max_final_time]");
+                  " outside the bounds [" + std::to_string(t_min_) + ", " +
+                  std::to_string(t_max_) + "]");
     }
     guess[finalTimeIndex()] = T;
   }
@@ -356,11 +480,12 @@ void MultipleShootingNlp::setInitialGuessBySimulation(const MatrixCRef& U, doubl
   Matrix X(nx_, N_ + 1);
   X.col(0) = initialGuess().head(nx_);
   for (int k = 0; k < N_; ++k) {
-    x_work_ = X.col(k);
+    x_work_.head(nx_) = X.col(k);
+    x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = U.col(k);
-    if (settings_.free_final_time) p_work_[nu_] = T;
+    if (free_) p_work_[nu_] = T;
     flow(x_work_, p_work_);
-    X.col(k + 1) = x_work_;
+    X.col(k + 1) = x_work_.head(nx_);
   }
   setInitialTrajectory(X, U, T);
 }
@@ -381,7 +506,7 @@ Matrix MultipleShootingNlp::inputs(const VectorCRef& z) const {
 
 double MultipleShootingNlp::finalTime(const VectorCRef& z) const {
   requireSize("multiple shooting: z", z.size(), n());
-  return settings_.free_final_time ? z[finalTimeIndex()] : N_ * ocp_->dt();
+  return free_ ? z[finalTimeIndex()] : N_ * ocp_->dt();
 }
 
 void MultipleShootingNlp::shift(NlpResult& result) {
@@ -421,9 +546,10 @@ void MultipleShootingNlp::flowWithSensitivities(VectorRef x, const VectorCRef& p
 void MultipleShootingNlp::integrateValues(const VectorCRef& z) {
   const auto t0 = Clock::now();
   for (int k = 0; k < N_; ++k) {
-    x_work_ = z.segment(stateIndex(k), nx_);
+    x_work_.head(nx_) = z.segment(stateIndex(k), nx_);
+    x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = z.segment(inputIndex(k), nu_);
-    if (settings_.free_final_time) p_work_[nu_] = z[finalTimeIndex()];
+    if (free_) p_work_[nu_] = z[finalTimeIndex()];
     flow(x_work_, p_work_);
     phi_.col(k) = x_work_;
   }
@@ -434,10 +560,11 @@ void MultipleShootingNlp::integrateValues(const VectorCRef& z) {
 void MultipleShootingNlp::integrateSensitivities(const VectorCRef& z) {
   const auto t0 = Clock::now();
   for (int k = 0; k < N_; ++k) {
-    x_work_ = z.segment(stateIndex(k), nx_);
+    x_work_.head(nx_) = z.segment(stateIndex(k), nx_);
+    x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = z.segment(inputIndex(k), nu_);
-    if (settings_.free_final_time) p_work_[nu_] = z[finalTimeIndex()];
-    flowWithSensitivities(x_work_, p_work_, S_x_.middleCols(k * nx_, nx_),
+    if (free_) p_work_[nu_] = z[finalTimeIndex()];
+    flowWithSensitivities(x_work_, p_work_, S_x_.middleCols(k * nxa_, nxa_),
                           S_p_.middleCols(k * np_, np_));
     phi_.col(k) = x_work_;
   }
@@ -457,6 +584,15 @@ double MultipleShootingNlp::doObjective(const VectorCRef& z) {
                             zero_u_, *terminal_data_);
   f += terminal_data_->value;
   if (settings_.free_final_time) f += settings_.final_time_weight * z[finalTimeIndex()];
+  if (has_lagrange_) {
+    if (!values_valid_) integrateValues(z);
+    for (int k = 0; k < N_; ++k) f += phi_(nx_, k);
+  }
+  if (has_mayer_) {
+    mayerPoint(z);
+    ocp_->mayerCost().calc(mayer_w_, zero_none_, mayer_ref_, zero_none_, *mayer_data_);
+    f += mayer_data_->value;
+  }
   return f;
 }
 
@@ -471,8 +607,29 @@ void MultipleShootingNlp::doGradient(const VectorCRef& z, VectorRef grad) {
   ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_),
                                 zero_u_, *terminal_data_);
   grad.segment(stateIndex(N_), nx_) = terminal_data_->lx;
-  if (settings_.free_final_time) grad[finalTimeIndex()] = settings_.final_time_weight;
+  if (free_) grad[finalTimeIndex()] = t_weight_;
+  if (has_lagrange_) {
+    if (!sensitivities_valid_) integrateSensitivities(z);
+    for (int k = 0; k < N_; ++k) {
+      grad.segment(stateIndex(k), nx_) += S_x_.block(nx_, k * nxa_, 1, nx_).transpose();
+      grad.segment(inputIndex(k), nu_) += S_p_.block(nx_, k * np_, 1, nu_).transpose();
+      if (free_) grad[finalTimeIndex()] += S_p_(nx_, k * np_ + nu_);
+    }
+  }
+  if (has_mayer_) {
+    mayerPoint(z);
+    ocp_->mayerCost().calcGradient(mayer_w_, zero_none_, mayer_ref_, zero_none_, *mayer_data_);
+    grad.segment(stateIndex(N_), nx_) += mayer_data_->lx.head(nx_);
+    if (free_) grad[finalTimeIndex()] += mayer_data_->lx[nx_];
+  }
 }
+
+void MultipleShootingNlp::mayerPoint(const VectorCRef& z) {
+  mayer_w_.head(nx_) = z.segment(stateIndex(N_), nx_);
+  mayer_w_[nx_] = finalTime(z);
+}
+
+int MultipleShootingNlp::integralStateRow() const { return nx_ + (has_lagrange_ ? 1 : 0); }
 
 void MultipleShootingNlp::doConstraints(const VectorCRef& z, VectorRef g) {
   if (!values_valid_) integrateValues(z);
@@ -485,13 +642,17 @@ void MultipleShootingNlp::doConstraints(const VectorCRef& z, VectorRef g) {
                    *constraint_data_[c]);
       g.segment(r0 + t.row, t.term->ng()) = constraint_data_[c]->g;
     }
-    g.segment(r0 + path_rows_, nx_) = z.segment(stateIndex(k + 1), nx_) - phi_.col(k);
+    g.segment(r0 + path_rows_, nx_) = z.segment(stateIndex(k + 1), nx_) - phi_.col(k).head(nx_);
   }
   for (std::size_t c = 0; c < path_terms_.size(); ++c) {
     const PathTerm& t = path_terms_[c];
     if (!t.terminal) continue;
     t.term->calc(z.segment(stateIndex(N_), nx_), zero_u_, *constraint_data_[c]);
     g.segment(t.row, t.term->ng()) = constraint_data_[c]->g;
+  }
+  if (integral_rows_ > 0) {
+    g.segment(integral_row0_, integral_rows_) =
+        phi_.middleRows(integralStateRow(), integral_rows_).rowwise().sum();
   }
 }
 
@@ -512,10 +673,10 @@ void MultipleShootingNlp::doJacobianValues(const VectorCRef& z, VectorRef v) {
       put(d.gx, 1.0);
       if (t.term->dependsOnInput()) put(d.gu, 1.0);
     }
-    put(S_x_.middleCols(k * nx_, nx_), -1.0);
-    put(S_p_.middleCols(k * np_, nu_), -1.0);
+    put(S_x_.block(0, k * nxa_, nx_, nx_), -1.0);
+    put(S_p_.block(0, k * np_, nx_, nu_), -1.0);
     for (int i = 0; i < nx_; ++i) v[pos++] = 1.0;
-    if (settings_.free_final_time) put(S_p_.col(k * np_ + nu_), -1.0);
+    if (free_) put(S_p_.block(0, k * np_ + nu_, nx_, 1), -1.0);
   }
   for (std::size_t c = 0; c < path_terms_.size(); ++c) {
     const PathTerm& t = path_terms_[c];
@@ -524,13 +685,32 @@ void MultipleShootingNlp::doJacobianValues(const VectorCRef& z, VectorRef v) {
     t.term->calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, d);
     put(d.gx, 1.0);
   }
+  const int q0 = integralStateRow();
+  for (int r = 0; r < integral_rows_; ++r) {
+    double dT = 0.0;
+    for (int k = 0; k < N_; ++k) {
+      for (int j = 0; j < nx_; ++j) v[pos++] = S_x_(q0 + r, k * nxa_ + j);
+      for (int j = 0; j < nu_; ++j) v[pos++] = S_p_(q0 + r, k * np_ + j);
+      if (free_) dT += S_p_(q0 + r, k * np_ + nu_);
+    }
+    if (free_) v[pos++] = dT;
+  }
 }
 
 void MultipleShootingNlp::intervalAdjoint(const VectorCRef& w, const VectorCRef& mu, VectorRef G) {
-  x_work_ = w.head(nx_);
+  if (nq_ == 0) {
+    x_work_ = w.head(nx_);
+    p_work_ = w.tail(np_);
+    flowWithSensitivities(x_work_, p_work_, S_x_work_, S_p_work_);
+    G.head(nx_).noalias() = S_x_work_.transpose() * mu;
+    G.tail(np_).noalias() = S_p_work_.transpose() * mu;
+    return;
+  }
+  x_work_.head(nx_) = w.head(nx_);
+  x_work_.tail(nq_).setZero();
   p_work_ = w.tail(np_);
   flowWithSensitivities(x_work_, p_work_, S_x_work_, S_p_work_);
-  G.head(nx_).noalias() = S_x_work_.transpose() * mu;
+  G.head(nx_).noalias() = S_x_work_.leftCols(nx_).transpose() * mu;
   G.tail(np_).noalias() = S_p_work_.transpose() * mu;
 }
 
@@ -545,12 +725,15 @@ void MultipleShootingNlp::termAdjoint(std::size_t c, const VectorCRef& w, const 
 void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
                                           const VectorCRef& lambda, VectorRef v) {
   const auto t0 = Clock::now();
-  const bool free = settings_.free_final_time;
+  const bool free = free_;
   const bool curvature = settings_.constraint_curvature;
+  // The Lagrange terms are part of the objective: their curvature (through the quadrature of the
+  // interval maps) is kept in the Gauss-Newton Hessian too.
+  const bool interval_curvature = curvature || has_lagrange_;
   // Gauss-Newton: no term of a constraint is differentiated, and the interval maps add nothing
   // (the T row included).
   const std::size_t curved_terms = curvature ? path_terms_.size() : 0;
-  if (!curvature) H_block_.setZero();
+  if (!interval_curvature) H_block_.setZero();
   const int nw = nx_ + np_;
   double tt = 0.0;  // (T, T) entry, summed over intervals
   int pos = 0;
@@ -592,10 +775,22 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
       B += H_term_;
     }
     // Continuity: g = x_{k+1} - Phi(w), so the multipliers enter with a minus sign.
-    if (curvature) {
+    if (interval_curvature) {
       w0.head(node_vars_) = z.segment(v0, node_vars_);
       if (free) w0[nw - 1] = z[finalTimeIndex()];
-      mu_work_ = -lambda.segment(k * node_rows_ + path_rows_, nx_);
+      if (curvature) {
+        mu_work_.head(nx_) = -lambda.segment(k * node_rows_ + path_rows_, nx_);
+      } else {
+        mu_work_.head(nx_).setZero();
+      }
+      if (has_lagrange_) mu_work_[nx_] = sigma;
+      if (integral_rows_ > 0) {
+        if (curvature) {
+          mu_work_.tail(integral_rows_) = lambda.segment(integral_row0_, integral_rows_);
+        } else {
+          mu_work_.tail(integral_rows_).setZero();
+        }
+      }
       differentiate([&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { intervalAdjoint(w, m, G); },
                     nw, w0, mu_work_, H_block_);
       B += H_block_.topLeftCorner(node_vars_, node_vars_);
@@ -622,15 +817,24 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
                   node_vars_, w0.head(node_vars_), mu, H_term_);
     BN += H_term_.topLeftCorner(nx_, nx_);
   }
+  if (has_mayer_) {
+    mayerPoint(z);
+    ocp_->mayerCost().calcDiff(mayer_w_, zero_none_, mayer_ref_, zero_none_, *mayer_data_);
+    BN += sigma * mayer_data_->lxx.topLeftCorner(nx_, nx_);
+    if (free) tt += sigma * mayer_data_->lxx(nx_, nx_);
+  }
   for (int j = 0; j < nx_; ++j) {
     for (int i = j; i < nx_; ++i) v[pos++] = BN(i, j);
+  }
+  if (free && has_mayer_) {
+    for (int j = 0; j < nx_; ++j) v[pos++] = sigma * mayer_data_->lxx(nx_, j);
   }
   if (free) v[pos++] = tt;
   addIntegrationTime(secondsSince(t0), true);
 }
 
 std::string MultipleShootingNlp::doVariableName(int i) const {
-  if (settings_.free_final_time && i == finalTimeIndex()) return "T (final time)";
+  if (free_ && i == finalTimeIndex()) return "T (final time)";
   const int k = i / node_vars_;
   const int j = i % node_vars_;
   const auto& model = ocp_->dynamics();
@@ -657,7 +861,108 @@ std::string MultipleShootingNlp::doConstraintName(int i) const {
       return t.term->rowName(i - t.row) + " at the final node";
     }
   }
+  int r = integral_row0_;
+  for (const ConstraintTerm* c : integral_terms_) {
+    if (i >= r && i < r + c->ng()) return "integral of " + c->rowName(i - r);
+    r += c->ng();
+  }
   return NlpProblem::doConstraintName(i);
+}
+
+NlpResult interpolateSolution(const MultipleShootingNlp& coarse, const NlpResult& coarse_result,
+                              MultipleShootingNlp& fine) {
+  const int nx = coarse.nx();
+  const int nu = coarse.nu();
+  if (fine.nx() != nx || fine.nu() != nu || fine.freeFinalTime() != coarse.freeFinalTime() ||
+      fine.pathRows() != coarse.pathRows() || fine.integralRows() != coarse.integralRows() ||
+      fine.m() - fine.integralRows() - fine.horizon() * fine.nodeRows() !=
+          coarse.m() - coarse.integralRows() - coarse.horizon() * coarse.nodeRows()) {
+    throw Error("mesh continuation: NLPs '" + coarse.name() + "' and '" + fine.name() +
+                "' are not transcriptions of one problem on two grids (they differ in nx, nu, "
+                "the final time or the constraints)");
+  }
+  requireSize("mesh continuation: coarse result x", coarse_result.x.size(), coarse.n());
+  const int Nc = coarse.horizon();
+  const int Nf = fine.horizon();
+  const VectorCRef zc = coarse_result.x;
+  // Linear interpolation in s of node values v(j), j = 0..nodes-1 at s_j = (j + offset) / Nc.
+  auto lerp = [](double s, int Nc_, int nodes, double offset, auto&& value, VectorRef out) {
+    double pos = s * Nc_ - offset;
+    pos = std::clamp(pos, 0.0, static_cast<double>(nodes - 1));
+    const int i = std::min(static_cast<int>(std::floor(pos)), nodes - 1);
+    const int j = std::min(i + 1, nodes - 1);
+    const double a = pos - i;
+    out = (1.0 - a) * value(i) + a * value(j);
+  };
+  Matrix X(nx, Nf + 1);
+  Matrix U(nu, Nf);
+  for (int k = 0; k <= Nf; ++k) {
+    lerp(static_cast<double>(k) / Nf, Nc, Nc + 1, 0.0,
+         [&](int j) { return zc.segment(coarse.stateIndex(j), nx); }, X.col(k));
+  }
+  auto coarseInterval = [&](int k) {
+    return std::min(Nc - 1, static_cast<int>(std::floor((k + 0.5) / Nf * Nc)));
+  };
+  for (int k = 0; k < Nf; ++k) U.col(k) = zc.segment(coarse.inputIndex(coarseInterval(k)), nu);
+  const double T = coarse.freeFinalTime() ? zc[coarse.finalTimeIndex()] : 0.0;
+  const Vector& lo = coarse.variableLower();
+  const Vector& hi = coarse.variableUpper();
+  if ((lo.head(nx).array() == hi.head(nx).array()).all()) fine.setInitialState(lo.head(nx));
+  X.col(0) = fine.initialGuess().head(nx);
+  fine.setInitialTrajectory(X, U, T);
+
+  NlpResult warm;
+  warm.x = fine.initialGuess();
+  warm.has_multipliers = false;
+  if (!coarse_result.has_multipliers || coarse_result.lambda.size() != coarse.m() ||
+      coarse_result.z_lower.size() != coarse.n() || coarse_result.z_upper.size() != coarse.n()) {
+    return warm;
+  }
+  const double share = static_cast<double>(Nc) / Nf;
+  const int path = coarse.pathRows();
+  warm.lambda = Vector::Zero(fine.m());
+  warm.z_lower = Vector::Zero(fine.n());
+  warm.z_upper = Vector::Zero(fine.n());
+  for (int k = 0; k < Nf; ++k) {
+    const int kc = coarseInterval(k);
+    // Path rows: the nearest coarse node's share.
+    warm.lambda.segment(k * fine.nodeRows(), path) =
+        share * coarse_result.lambda.segment(kc * coarse.nodeRows(), path);
+    // Continuity rows: the costate at the interval's end s = (k + 1) / Nf; the coarse ones sit
+    // at s_j = (j + 1) / Nc.
+    lerp(static_cast<double>(k + 1) / Nf, Nc, Nc, 1.0,
+         [&](int j) { return coarse_result.lambda.segment(j * coarse.nodeRows() + path, nx); },
+         warm.lambda.segment(k * fine.nodeRows() + path, nx));
+  }
+  const int tail_c = coarse.horizon() * coarse.nodeRows();
+  const int tail_f = fine.horizon() * fine.nodeRows();
+  warm.lambda.segment(tail_f, fine.m() - tail_f) = coarse_result.lambda.segment(tail_c, coarse.m() - tail_c);
+  for (const auto* src : {&coarse_result.z_lower, &coarse_result.z_upper}) {
+    Vector& dst = src == &coarse_result.z_lower ? warm.z_lower : warm.z_upper;
+    for (int k = 0; k <= Nf; ++k) {
+      const int kc = k == 0 ? 0 : k == Nf ? Nc : std::clamp(static_cast<int>(std::lround(
+                                                      static_cast<double>(k) / Nf * Nc)), 1, Nc - 1);
+      const double f = (k == 0 || k == Nf) ? 1.0 : share;
+      dst.segment(fine.stateIndex(k), nx) = f * src->segment(coarse.stateIndex(kc), nx);
+    }
+    for (int k = 0; k < Nf; ++k) {
+      dst.segment(fine.inputIndex(k), nu) = share * src->segment(coarse.inputIndex(coarseInterval(k)), nu);
+    }
+    if (fine.freeFinalTime()) dst[fine.finalTimeIndex()] = (*src)[coarse.finalTimeIndex()];
+  }
+  warm.has_multipliers = true;
+  return warm;
+}
+
+MeshContinuationResult solveWithMeshContinuation(MultipleShootingNlp& coarse,
+                                                 NlpSolver& coarse_solver,
+                                                 MultipleShootingNlp& fine,
+                                                 NlpSolver& fine_solver) {
+  MeshContinuationResult r;
+  coarse_solver.solve(coarse, r.coarse);
+  r.fine = interpolateSolution(coarse, r.coarse, fine);
+  fine_solver.solve(fine, r.fine);
+  return r;
 }
 
 void MultipleShootingMpcSettings::validate() const {
@@ -684,6 +989,10 @@ MultipleShootingController::MultipleShootingController(std::string name,
                 "': solver is null (expected an NlpSolver, e.g. IpoptSolver or NloptSolver)");
   }
   settings_.validate();
+  if (ocp.hasFreeFinalTime()) {
+    throw Error("MultipleShootingController '" + this->name() +
+                "': the problem has a free final time (MPC runs over a fixed horizon)");
+  }
   nlp_ = std::make_unique<MultipleShootingNlp>(ocp, settings_.shooting, std::move(integrator));
   x_ref_ = Matrix::Zero(ocp.nx(), ocp.horizon() + 1);
   u_ref_ = Matrix::Zero(ocp.nu(), ocp.horizon());

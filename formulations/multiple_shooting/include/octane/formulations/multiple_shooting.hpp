@@ -87,13 +87,22 @@ class MultipleShootingNlp final : public NlpProblem {
   int horizon() const noexcept { return N_; }
   int nx() const noexcept { return nx_; }
   int nu() const noexcept { return nu_; }
-  bool freeFinalTime() const noexcept { return settings_.free_final_time; }
+  /// True when T is a variable: the problem's FreeFinalTime, or (older form) the settings'
+  /// free_final_time.
+  bool freeFinalTime() const noexcept { return free_; }
   const MultipleShootingSettings& settings() const noexcept { return settings_; }
 
   /// Position of x_k (k = 0..N), u_k (k = 0..N-1) and T in z.
   int stateIndex(int k) const;
   int inputIndex(int k) const;
   int finalTimeIndex() const;
+  /// Rows of g: per node k < N, nodeRows() rows from k * nodeRows() (the general stage
+  /// constraints, then the nx continuity rows); then the terminal constraints; then the
+  /// integral constraints from integralRow().
+  int nodeRows() const noexcept { return node_rows_; }
+  int pathRows() const noexcept { return path_rows_; }
+  int integralRow() const noexcept { return integral_row0_; }
+  int integralRows() const noexcept { return integral_rows_; }
 
   /// The integrator of the shooting intervals (made by the factory given to the constructor).
   const Integrator& integrator() const noexcept { return *integrator_; }
@@ -153,6 +162,10 @@ class MultipleShootingNlp final : public NlpProblem {
   void integrateValues(const VectorCRef& z);
   void integrateSensitivities(const VectorCRef& z);
   double intervalEnd() const;
+  /// mayer_w_ = (x_N, T) of z.
+  void mayerPoint(const VectorCRef& z);
+  /// Row of the first integral constraint's quadrature in the augmented state.
+  int integralStateRow() const;
   /// G(w) = [S_x^T mu; S_p^T mu] of interval k's map at w = (x, u [, T]).
   void intervalAdjoint(const VectorCRef& w, const VectorCRef& mu, VectorRef G);
   /// G(w) = [g_x^T mu; g_u^T mu] of a path term at w = (x, u).
@@ -163,7 +176,17 @@ class MultipleShootingNlp final : public NlpProblem {
   int N_;
   int nx_;
   int nu_;
+  bool free_;     // T is a variable
   int np_;        // integrator parameters: u (and T)
+  double t_min_ = 0.0, t_max_ = 0.0, t_guess_ = 0.0;  // bounds and guess of a free T
+  double t_weight_ = 0.0;  // objective weight of T (settings' free_final_time only)
+  bool has_lagrange_ = false;
+  bool has_mayer_ = false;
+  int nq_ = 0;    // quadrature states after x: the Lagrange integrand, then integral rows
+  int nxa_ = 0;   // nx + nq: the integrator's state
+  int integral_row0_ = 0;  // first integral-constraint row of g
+  int integral_rows_ = 0;
+  std::vector<const ConstraintTerm*> integral_terms_;
   int node_vars_; // nx + nu
   int node_rows_; // general stage constraint rows + nx continuity rows
   int path_rows_; // general stage constraint rows per node
@@ -175,6 +198,10 @@ class MultipleShootingNlp final : public NlpProblem {
   Matrix u_ref_;  // nu x N
   std::unique_ptr<CostData> stage_data_;
   std::unique_ptr<CostData> terminal_data_;
+  std::unique_ptr<CostData> mayer_data_;
+  Vector mayer_w_;    // (x_N, T)
+  Vector mayer_ref_;  // zero reference of the Mayer terms
+  Vector zero_none_;  // the (empty) input of the Mayer terms
   std::vector<std::unique_ptr<ConstraintData>> constraint_data_;
   Vector zero_u_;
   Vector x_work_;
@@ -196,6 +223,36 @@ class MultipleShootingNlp final : public NlpProblem {
   bool values_valid_ = false;
   bool sensitivities_valid_ = false;
 };
+
+/// Mesh continuation: the solution of `coarse` (N_c intervals) as the start of `fine` (N_f
+/// intervals) of the same problem. Time is normalised to s = t / T in [0, 1]. Primal: the
+/// states are interpolated linearly between the coarse nodes, each fine interval holds the
+/// coarse input held at its midpoint, and a free T is copied. Multipliers (when coarse_result
+/// has them): the continuity rows' (the costate at the interval's end, independent of the mesh)
+/// are interpolated linearly in s; the integral and terminal rows' are copied; the per-node
+/// path rows' and the bound multipliers of x_1..x_{N-1} and u_k (a measure over time: each
+/// node carries its interval's share) are the nearest coarse node's times N_c / N_f; x_0's and
+/// x_N's are copied. Sets fine's initial guess (and, when coarse's x_0 is fixed, fine's x_0)
+/// and returns the multiplier guess as an NlpResult for a warm-starting solver. octane::Error
+/// when the two NLPs differ in nx, nu, the kind of final time or the constraint layout per node,
+/// or coarse_result does not fit coarse.
+NlpResult interpolateSolution(const MultipleShootingNlp& coarse, const NlpResult& coarse_result,
+                              MultipleShootingNlp& fine);
+
+struct MeshContinuationResult {
+  NlpResult coarse;
+  NlpResult fine;
+};
+
+/// One call: solves `coarse` (from its own initial guess) with coarse_solver, interpolates its
+/// solution onto `fine` (interpolateSolution) and solves `fine` from there with fine_solver
+/// (which uses the multipliers when it warm-starts, e.g. IpoptSettings::warm_start). The two
+/// NLPs are transcriptions of two problems that differ in the horizon N only, e.g. made by one
+/// function of N.
+MeshContinuationResult solveWithMeshContinuation(MultipleShootingNlp& coarse,
+                                                 NlpSolver& coarse_solver,
+                                                 MultipleShootingNlp& fine,
+                                                 NlpSolver& fine_solver);
 
 /// Nonlinear MPC by multiple shooting with any NlpSolver: each sample fixes x_0 to the
 /// measurement, sets the NLP's references from the harness reference at t + k dt, warm-starts
