@@ -1,6 +1,10 @@
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <sstream>
 
 // Ipopt's headers are not warning-clean under -Wextra -Wpedantic; they are third-party code.
@@ -9,6 +13,7 @@
 #pragma GCC diagnostic ignored "-Wpedantic"
 #pragma GCC diagnostic ignored "-Woverloaded-virtual"
 #include <IpIpoptApplication.hpp>
+#include <IpRegOptions.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 #pragma GCC diagnostic pop
@@ -199,7 +204,118 @@ class TnlpAdapter final : public Ipopt::TNLP {
   bool finalized_ = false;
 };
 
+std::string formatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+/// Ipopt's registry of options, made once (an application registers all its options when it
+/// is created).
+Ipopt::SmartPtr<Ipopt::RegisteredOptions> registeredOptions() {
+  static const Ipopt::SmartPtr<Ipopt::RegisteredOptions> reg = [] {
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+    return app->RegOptions();
+  }();
+  return reg;
+}
+
+IpoptOptionType typeOf(const Ipopt::RegisteredOption& o) {
+  switch (o.Type()) {
+    case Ipopt::OT_Number: return IpoptOptionType::Number;
+    case Ipopt::OT_Integer: return IpoptOptionType::Integer;
+    default: return IpoptOptionType::String;
+  }
+}
+
+const char* typeName(IpoptOptionType t) {
+  switch (t) {
+    case IpoptOptionType::Number: return "a number";
+    case IpoptOptionType::Integer: return "an integer";
+    case IpoptOptionType::String: return "a string";
+  }
+  return "?";
+}
+
+/// Sets one option on `opts` after checking its name and type; octane::Error naming it.
+void applyOption(Ipopt::OptionsList& opts, const IpoptOption& option) {
+  const std::string where = "IpoptSettings.options: Ipopt option '" + option.name + "'";
+  const IpoptOptionType type = ipoptOptionType(option.name);
+  auto wrong = [&](const std::string& got) {
+    return Error(where + ": expected " + typeName(type) + ", got " + got);
+  };
+  bool ok = false;
+  std::string shown;
+  if (type == IpoptOptionType::String) {
+    const auto* v = std::get_if<std::string>(&option.value);
+    if (!v) {
+      throw wrong(std::holds_alternative<long>(option.value)
+                      ? std::to_string(std::get<long>(option.value))
+                      : formatNumber(std::get<double>(option.value)));
+    }
+    shown = "\"" + *v + "\"";
+    ok = opts.SetStringValue(option.name, *v);
+  } else if (type == IpoptOptionType::Integer) {
+    long value = 0;
+    if (const auto* l = std::get_if<long>(&option.value)) {
+      value = *l;
+    } else if (const auto* d = std::get_if<double>(&option.value)) {
+      if (!(std::floor(*d) == *d) || !std::isfinite(*d)) throw wrong(formatNumber(*d));
+      value = static_cast<long>(*d);
+    } else {
+      const std::string& text = std::get<std::string>(option.value);
+      std::size_t used = 0;
+      try {
+        value = std::stol(text, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != text.size()) throw wrong("\"" + text + "\"");
+    }
+    shown = std::to_string(value);
+    ok = opts.SetIntegerValue(option.name, static_cast<Index>(value));
+  } else {
+    double value = 0.0;
+    if (const auto* d = std::get_if<double>(&option.value)) {
+      value = *d;
+    } else if (const auto* l = std::get_if<long>(&option.value)) {
+      value = static_cast<double>(*l);
+    } else {
+      const std::string& text = std::get<std::string>(option.value);
+      std::size_t used = 0;
+      try {
+        value = std::stod(text, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != text.size()) throw wrong("\"" + text + "\"");
+    }
+    shown = formatNumber(value);
+    ok = opts.SetNumericValue(option.name, value);
+  }
+  if (!ok) {
+    throw Error(where + ": Ipopt rejected the value " + shown +
+                " (outside the option's range or not one of its settings)");
+  }
+}
+
 }  // namespace
+
+std::vector<std::string> ipoptOptionNames() {
+  std::vector<std::string> names;
+  for (const auto& entry : registeredOptions()->RegisteredOptionsList()) names.push_back(entry.first);
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+IpoptOptionType ipoptOptionType(const std::string& name) {
+  Ipopt::SmartPtr<const Ipopt::RegisteredOption> o = registeredOptions()->GetOption(name);
+  if (!Ipopt::IsValid(o)) {
+    throw Error("Ipopt option '" + name + "': Ipopt has no option of that name (see "
+                "octane::solvers::ipoptOptionNames() or Ipopt's option reference)");
+  }
+  return typeOf(*o);
+}
 
 void IpoptSettings::validate() const {
   auto fail = [](const std::string& field, const std::string& expected, const std::string& got) {
@@ -222,6 +338,13 @@ void IpoptSettings::validate() const {
   if (linear_solver != "mumps") {
     fail("linear_solver", "\"mumps\" (the linear solver Debian's Ipopt is built with)",
          "\"" + linear_solver + "\"");
+  }
+  for (const IpoptOption& o : options) {
+    if (o.name.empty()) fail("options", "option names (non-empty)", "an empty name");
+    ipoptOptionType(o.name);  // throws naming an unknown option
+  }
+  if (!options_file.empty() && !std::filesystem::is_regular_file(options_file)) {
+    fail("options_file", "an existing Ipopt options file", "'" + options_file + "' (not found)");
   }
 }
 
@@ -253,10 +376,14 @@ IpoptSolver::IpoptSolver(const IpoptSettings& settings)
     opts->SetNumericValue("warm_start_bound_push", settings_.warm_start_bound_push);
     opts->SetNumericValue("warm_start_mult_bound_push", settings_.warm_start_mult_bound_push);
   }
+  for (const IpoptOption& o : settings_.options) applyOption(*opts, o);
   // An empty file name: never read an ipopt.opt lying in the working directory behind our back.
-  const Ipopt::ApplicationReturnStatus init = app.Initialize("");
+  const Ipopt::ApplicationReturnStatus init = app.Initialize(settings_.options_file);
   if (init != Ipopt::Solve_Succeeded) {
-    throw Error(std::string("IpoptSolver: Ipopt failed to initialise (") + returnName(init) + ")");
+    throw Error(std::string("IpoptSolver: Ipopt failed to initialise (") + returnName(init) + ")" +
+                (settings_.options_file.empty()
+                     ? std::string()
+                     : " reading the options file '" + settings_.options_file + "'"));
   }
 }
 
@@ -269,6 +396,16 @@ void IpoptSolver::doSolve(NlpProblem& problem, NlpResult& result) {
                 "' declares no Hessian (use Automatic or LimitedMemory)");
   }
   if (settings_.hessian == IpoptHessian::LimitedMemory) exact = false;
+  // A "hessian_approximation" among the pass-through options wins over the typed field.
+  for (const IpoptOption& o : settings_.options) {
+    if (o.name != "hessian_approximation") continue;
+    const std::string& v = std::get<std::string>(o.value);  // checked by applyOption
+    if (v == "exact" && !problem.hasExactHessian()) {
+      throw Error("IpoptSolver: option hessian_approximation = exact but NLP '" + problem.name() +
+                  "' declares no Hessian");
+    }
+    exact = v == "exact";
+  }
   impl_->app->Options()->SetStringValue("hessian_approximation",
                                         exact ? "exact" : "limited-memory");
 

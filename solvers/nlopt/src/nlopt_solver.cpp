@@ -180,6 +180,38 @@ void estimateMultipliers(NlpProblem& problem, const NloptSettings& s, NlpResult&
 
 }  // namespace
 
+std::vector<std::string> nloptAlgorithmNames() {
+  std::vector<std::string> names;
+  for (int a = 0; a < NLOPT_NUM_ALGORITHMS; ++a) {
+    names.emplace_back(nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(a)));
+  }
+  return names;
+}
+
+namespace {
+
+nlopt_algorithm resolveAlgorithm(const NloptSettings& s) {
+  if (s.algorithm_name.empty()) {
+    return s.algorithm == NloptAlgorithm::Slsqp ? NLOPT_LD_SLSQP : NLOPT_LN_COBYLA;
+  }
+  const int a = static_cast<int>(nlopt_algorithm_from_string(s.algorithm_name.c_str()));
+  if (a < 0 || a >= NLOPT_NUM_ALGORITHMS) {
+    std::string list;
+    for (const auto& n : nloptAlgorithmNames()) list += (list.empty() ? "" : ", ") + n;
+    throw Error("NloptSettings.algorithm_name: NLopt has no algorithm '" + s.algorithm_name +
+                "' (expected one of: " + list + ")");
+  }
+  return static_cast<nlopt_algorithm>(a);
+}
+
+/// Gradient-based algorithms ("LD_...", "GD_...") have derivatives for a multiplier estimate.
+bool usesGradients(nlopt_algorithm a) {
+  const std::string name = nlopt_algorithm_to_string(a);
+  return name.size() > 1 && name[1] == 'D';
+}
+
+}  // namespace
+
 void NloptSettings::validate() const {
   auto fail = [](const std::string& field, const std::string& expected, double got) {
     std::ostringstream os;
@@ -196,6 +228,10 @@ void NloptSettings::validate() const {
   if (!(initial_step >= 0.0) || !std::isfinite(initial_step)) {
     fail("initial_step", "a finite number >= 0", initial_step);
   }
+  if (!(absolute_x_tolerance >= 0.0)) fail("absolute_x_tolerance", "a number >= 0", absolute_x_tolerance);
+  if (!(absolute_f_tolerance >= 0.0)) fail("absolute_f_tolerance", "a number >= 0", absolute_f_tolerance);
+  if (std::isnan(stop_value)) fail("stop_value", "a number (or -inf)", stop_value);
+  resolveAlgorithm(*this);  // names an unknown algorithm
 }
 
 NloptSolver::NloptSolver(const NloptSettings& settings) : NlpSolver("nlopt"), settings_(settings) {
@@ -205,8 +241,7 @@ NloptSolver::NloptSolver(const NloptSettings& settings) : NlpSolver("nlopt"), se
 void NloptSolver::doSolve(NlpProblem& problem, NlpResult& result) {
   const int n = problem.n();
   const int m = problem.m();
-  const nlopt_algorithm algorithm =
-      settings_.algorithm == NloptAlgorithm::Slsqp ? NLOPT_LD_SLSQP : NLOPT_LN_COBYLA;
+  const nlopt_algorithm algorithm = resolveAlgorithm(settings_);
   OptPtr opt(nlopt_create(algorithm, static_cast<unsigned>(n)));
   if (!opt) throw Error("NloptSolver: nlopt_create failed");
 
@@ -246,6 +281,15 @@ void NloptSolver::doSolve(NlpProblem& problem, NlpResult& result) {
   check(nlopt_set_xtol_rel(opt.get(), settings_.relative_x_tolerance), "setting xtol_rel");
   check(nlopt_set_ftol_rel(opt.get(), settings_.relative_f_tolerance), "setting ftol_rel");
   check(nlopt_set_maxeval(opt.get(), settings_.max_evaluations), "setting maxeval");
+  if (settings_.absolute_x_tolerance > 0.0) {
+    check(nlopt_set_xtol_abs1(opt.get(), settings_.absolute_x_tolerance), "setting xtol_abs");
+  }
+  if (settings_.absolute_f_tolerance > 0.0) {
+    check(nlopt_set_ftol_abs(opt.get(), settings_.absolute_f_tolerance), "setting ftol_abs");
+  }
+  if (std::isfinite(settings_.stop_value)) {
+    check(nlopt_set_stopval(opt.get(), settings_.stop_value), "setting stopval");
+  }
   if (settings_.max_time > 0.0) check(nlopt_set_maxtime(opt.get(), settings_.max_time), "setting maxtime");
   if (settings_.initial_step > 0.0) {
     check(nlopt_set_initial_step1(opt.get(), settings_.initial_step), "setting the initial step");
@@ -290,7 +334,7 @@ void NloptSolver::doSolve(NlpProblem& problem, NlpResult& result) {
     result.solver_status += os.str();
   }
   // Derivative-free runs may face problems without derivatives: no estimate for them.
-  if (settings_.estimate_multipliers && settings_.algorithm == NloptAlgorithm::Slsqp && feasible &&
+  if (settings_.estimate_multipliers && usesGradients(algorithm) && feasible &&
       result.status != SolveStatus::InvalidInput) {
     estimateMultipliers(problem, settings_, result);
   } else {

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 
@@ -158,6 +162,67 @@ TEST(IpoptSolver, MpcSolversCarryTheGivenSettings) {
   EXPECT_NE(messageOf([] { (void)octane::solvers::makeIpoptMpcSolvers(1e-6, 200, -1.0); })
                 .find("IpoptSettings.mu_init"),
             std::string::npos);
+}
+
+// Any Ipopt option passes through, checked by name and type against Ipopt's registry.
+TEST(IpoptSolver, PassesThroughAnyOptionAndNamesAnUnknownOne) {
+  using octane::solvers::IpoptOption;
+  octane::testing::Hs071 problem;
+  {
+    IpoptSettings s;
+    s.options = {{"max_iter", 2L}, {"nlp_scaling_method", std::string("none")},
+                 {"bound_push", 1e-3}};
+    const auto r = IpoptSolver(s).solve(problem);
+    EXPECT_EQ(r.status, SolveStatus::MaxIterations) << r.solver_status;  // max_iter overrides
+    EXPECT_EQ(r.iterations, 2);
+  }
+  {
+    IpoptSettings s;
+    s.options = {{"max_iter", std::string("3")}, {"mu_strategy", std::string("adaptive")}};
+    EXPECT_EQ(IpoptSolver(s).solve(problem).iterations, 3);  // a string parsed as the integer
+  }
+  auto message = [](IpoptOption o) {
+    IpoptSettings s;
+    s.options = {std::move(o)};
+    return messageOf([&] { IpoptSolver solver(s); });
+  };
+  const std::string unknown = message({"tol_typo", 1e-9});
+  EXPECT_NE(unknown.find("'tol_typo'"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("no option of that name"), std::string::npos) << unknown;
+  const std::string type = message({"max_iter", std::string("many")});
+  EXPECT_NE(type.find("'max_iter': expected an integer, got \"many\""), std::string::npos) << type;
+  const std::string fraction = message({"max_iter", 2.5});
+  EXPECT_NE(fraction.find("expected an integer, got 2.5"), std::string::npos) << fraction;
+  const std::string value = message({"mu_strategy", std::string("fancy")});
+  EXPECT_NE(value.find("'mu_strategy': Ipopt rejected the value \"fancy\""), std::string::npos)
+      << value;
+  const std::string range = message({"tol", -1.0});
+  EXPECT_NE(range.find("'tol'"), std::string::npos) << range;
+  EXPECT_EQ(octane::solvers::ipoptOptionType("mu_init"), octane::solvers::IpoptOptionType::Number);
+  EXPECT_EQ(octane::solvers::ipoptOptionType("max_iter"), octane::solvers::IpoptOptionType::Integer);
+  const auto names = octane::solvers::ipoptOptionNames();
+  EXPECT_GT(names.size(), 100u);
+  EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
+}
+
+// An options file is read only when named, and must exist.
+TEST(IpoptSolver, ReadsAnOptionsFileOnlyWhenNamed) {
+  octane::testing::Hs071 problem;
+  const auto file = std::filesystem::temp_directory_path() / "octane_ipopt_options_test.opt";
+  {
+    std::ofstream out(file);
+    out << "max_iter 1\n";
+  }
+  IpoptSettings s;
+  s.options_file = file.string();
+  const auto r = IpoptSolver(s).solve(problem);
+  EXPECT_EQ(r.status, SolveStatus::MaxIterations) << r.solver_status;
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_EQ(IpoptSolver().solve(problem).status, SolveStatus::Success);  // no file by default
+  std::filesystem::remove(file);
+  const std::string missing = messageOf([&] { IpoptSolver solver(s); });
+  EXPECT_NE(missing.find("IpoptSettings.options_file"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("octane_ipopt_options_test.opt"), std::string::npos) << missing;
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <functional>
+#include <limits>
 #include <string>
 
 #include "../ipopt/nlp_test_problems.hpp"
@@ -103,6 +105,33 @@ TEST(NloptSolver, RejectsBadSettingsAndHandsBackProblemExceptions) {
   NloptSolver solver;
   EXPECT_NE(messageOf([&] { solver.solve(throwing); }).find("failed on purpose"),
             std::string::npos);
+}
+
+// Any NLopt algorithm by name, and NLopt's stopping rules.
+TEST(NloptSolver, AnyAlgorithmByNameAndStoppingRules) {
+  octane::testing::Hs071 problem;
+  NloptSettings s;
+  s.algorithm_name = "LD_MMA";  // inequality constraints only: Hs071 has an equality
+  const std::string refused = messageOf([&] { NloptSolver(s).solve(problem); });
+  EXPECT_NE(refused.find("equality constraints"), std::string::npos) << refused;
+  s.algorithm_name = "LD_SLSQP";
+  s.stop_value = 18.0;  // above the optimum 17.014: stops early
+  const auto r = NloptSolver(s).solve(problem);
+  EXPECT_EQ(r.solver_status.rfind("NLOPT_STOPVAL_REACHED", 0), 0u) << r.solver_status;
+  s.stop_value = -std::numeric_limits<double>::infinity();
+  s.absolute_f_tolerance = 1e-12;
+  s.absolute_x_tolerance = 1e-12;
+  const auto full = NloptSolver(s).solve(problem);
+  EXPECT_EQ(full.status, SolveStatus::Success) << full.solver_status;
+  EXPECT_NEAR(full.objective, octane::testing::Hs071::kOptimum, 1e-6);
+  s.algorithm_name = "LD_SLSQPP";
+  const std::string unknown = messageOf([&] { NloptSolver solver(s); });
+  EXPECT_NE(unknown.find("NloptSettings.algorithm_name: NLopt has no algorithm 'LD_SLSQPP'"),
+            std::string::npos)
+      << unknown;
+  EXPECT_NE(unknown.find("LN_COBYLA"), std::string::npos) << unknown;
+  const auto names = octane::solvers::nloptAlgorithmNames();
+  EXPECT_NE(std::find(names.begin(), names.end(), "LD_CCSAQ"), names.end());
 }
 
 }  // namespace

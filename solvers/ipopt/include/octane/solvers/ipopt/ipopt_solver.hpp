@@ -18,6 +18,8 @@
 
 #include <memory>
 #include <string>
+#include <variant>
+#include <vector>
 
 #include "octane/core/nlp.hpp"
 
@@ -33,7 +35,26 @@ enum class IpoptHessian {
 /// Ipopt's barrier-parameter update ("mu_strategy").
 enum class IpoptMuStrategy { Monotone, Adaptive };
 
-/// Typed Ipopt options; each maps onto the Ipopt option named in its comment.
+/// Any Ipopt option by its Ipopt name ("nlp_scaling_method", "bound_push", "mu_oracle", ...).
+/// The value's type must match the option's registered type (string, integer or number); a
+/// string value is also accepted for an integer or number option when it parses as one (so that
+/// options read from text keep their meaning), and an integer for a number option.
+struct IpoptOption {
+  std::string name;
+  std::variant<std::string, long, double> value;
+};
+
+/// The registered type of an Ipopt option.
+enum class IpoptOptionType { String, Integer, Number };
+
+/// Every option Ipopt registers (the names IpoptOption accepts), sorted.
+std::vector<std::string> ipoptOptionNames();
+/// The type of a registered option; octane::Error naming the option when Ipopt has none of
+/// that name.
+IpoptOptionType ipoptOptionType(const std::string& name);
+
+/// Typed Ipopt options; each maps onto the Ipopt option named in its comment. Anything else
+/// goes through `options`, and an options file through `options_file`.
 struct IpoptSettings {
   double tolerance = 1e-8;              ///< "tol": relative KKT tolerance
   double constraint_tolerance = 1e-8;   ///< "constr_viol_tol": absolute constraint violation
@@ -52,6 +73,15 @@ struct IpoptSettings {
   double mu_init = 0.1;                      ///< "mu_init" (warm starts use a small one, e.g. 1e-6)
   /// "linear_solver": Debian's Ipopt is built with MUMPS only, so "mumps" is the one accepted.
   std::string linear_solver = "mumps";
+  /// Further Ipopt options, applied after the typed fields above (so they override them), in
+  /// order. The IpoptSolver constructor checks every name against Ipopt's registered options
+  /// and every value against its type and range: octane::Error naming the option otherwise.
+  std::vector<IpoptOption> options;
+  /// An Ipopt options file (the "ipopt.opt" format: one "name value" per line). Empty (the
+  /// default): no file is read, not even an ipopt.opt in the working directory. Otherwise the
+  /// file must exist (octane::Error naming it); Ipopt reads it after every option above, so
+  /// its values take precedence.
+  std::string options_file;
 
   /// Throws octane::Error naming the field and what was expected.
   void validate() const;

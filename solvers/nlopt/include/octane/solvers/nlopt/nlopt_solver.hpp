@@ -23,7 +23,9 @@
 /// the final iterate by least squares on the stationarity condition over the active set (rows
 /// and bounds within active_tolerance), in the convention of nlp.hpp.
 
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "octane/core/nlp.hpp"
 
@@ -34,10 +36,23 @@ enum class NloptAlgorithm {
   Cobyla,  ///< NLOPT_LN_COBYLA: derivative-free, linear approximations, handles constraints
 };
 
+/// Every algorithm name NLopt knows ("LD_SLSQP", "LD_MMA", "LN_COBYLA", "GN_ISRES", ...), in
+/// NLopt's order.
+std::vector<std::string> nloptAlgorithmNames();
+
 struct NloptSettings {
   NloptAlgorithm algorithm = NloptAlgorithm::Slsqp;
+  /// Any NLopt algorithm by its NLopt name without the "NLOPT_" prefix ("LD_MMA", "LD_CCSAQ",
+  /// "LN_COBYLA", "AUGLAG", ...); empty (the default): `algorithm`. validate() rejects an
+  /// unknown name, naming it; an algorithm that cannot take the problem's constraints fails at
+  /// solve() with NLopt's own refusal named in the octane::Error.
+  std::string algorithm_name;
   double relative_x_tolerance = 1e-10;    ///< nlopt_set_xtol_rel (0 disables)
   double relative_f_tolerance = 1e-12;    ///< nlopt_set_ftol_rel (0 disables)
+  double absolute_x_tolerance = 0.0;      ///< nlopt_set_xtol_abs1 (0 disables)
+  double absolute_f_tolerance = 0.0;      ///< nlopt_set_ftol_abs (0 disables)
+  /// nlopt_set_stopval: stop once the objective is <= this value (-inf disables).
+  double stop_value = -std::numeric_limits<double>::infinity();
   double constraint_tolerance = 1e-10;    ///< tolerance NLopt applies to each constraint row
   double feasibility_tolerance = 1e-6;    ///< above this final violation: Infeasible
   int max_evaluations = 2000;             ///< nlopt_set_maxeval (objective evaluations, >= 1)
