@@ -1,5 +1,6 @@
 #include "octane/experiments/registry.hpp"
 
+#include <filesystem>
 #include <limits>
 #include <utility>
 
@@ -269,22 +270,76 @@ std::unique_ptr<Controller> makeDms(ConfigNode& table, const ControllerContext& 
   const int max_iterations = static_cast<int>(table.positiveInteger("max_iterations", 200));
   std::unique_ptr<NlpSolver> cold;
   std::unique_ptr<NlpSolver> warm;
+  // [controllers.X.ipopt]: any Ipopt option under its Ipopt name, with Ipopt's type; applied
+  // after the keys above. ipopt_options_file: an Ipopt options file (relative to this file).
+  ConfigNode ipopt_table = table.optionalTable("ipopt");
+  std::vector<solvers::IpoptOption> ipopt_options;
+  for (const std::string& name : solvers::ipoptOptionNames()) {
+    if (!ipopt_table.has(name)) continue;
+    switch (solvers::ipoptOptionType(name)) {
+      case solvers::IpoptOptionType::Number:
+        ipopt_options.push_back({name, ipopt_table.number(name)});
+        break;
+      case solvers::IpoptOptionType::Integer:
+        ipopt_options.push_back({name, ipopt_table.integer(name, 0)});
+        break;
+      case solvers::IpoptOptionType::String:
+        ipopt_options.push_back({name, ipopt_table.string(name)});
+        break;
+    }
+  }
+  try {
+    ipopt_table.finish();
+  } catch (const Error& e) {
+    // The list of expected keys would be every Ipopt option: say what they are instead.
+    std::string m = e.what();
+    m = m.substr(0, m.find(" (expected one of"));
+    throw Error(m + ": Ipopt has no option of that name (the keys of this table are Ipopt's "
+                    "option names, e.g. tol, mu_strategy, nlp_scaling_method)");
+  }
+  std::string ipopt_file = table.string("ipopt_options_file", "");
+  if (!ipopt_file.empty() && std::filesystem::path(ipopt_file).is_relative()) {
+    ipopt_file = (std::filesystem::path(table.file()).parent_path() / ipopt_file).string();
+  }
+  // [controllers.X.nlopt]: the algorithm (any NLopt name) and NLopt's stopping rules.
+  ConfigNode nlopt_table = table.optionalTable("nlopt");
+  solvers::NloptSettings ns;
+  ns.relative_f_tolerance = tolerance;
+  ns.relative_x_tolerance = tolerance;
+  ns.max_evaluations = max_iterations;
+  ns.algorithm_name = nlopt_table.string("algorithm", "");
+  ns.relative_x_tolerance = nlopt_table.nonNegativeNumber("xtol_rel", ns.relative_x_tolerance);
+  ns.relative_f_tolerance = nlopt_table.nonNegativeNumber("ftol_rel", ns.relative_f_tolerance);
+  ns.absolute_x_tolerance = nlopt_table.nonNegativeNumber("xtol_abs", ns.absolute_x_tolerance);
+  ns.absolute_f_tolerance = nlopt_table.nonNegativeNumber("ftol_abs", ns.absolute_f_tolerance);
+  ns.stop_value = nlopt_table.number("stopval", ns.stop_value);
+  ns.max_evaluations = static_cast<int>(nlopt_table.positiveInteger("maxeval", ns.max_evaluations));
+  ns.max_time = nlopt_table.nonNegativeNumber("maxtime", ns.max_time);
+  ns.constraint_tolerance =
+      nlopt_table.positiveNumber("constraint_tolerance", ns.constraint_tolerance);
+  nlopt_table.finish();
   if (solver == "ipopt") {
     solvers::IpoptSettings is;
     is.tolerance = tolerance;
     is.constraint_tolerance = tolerance;
     is.max_iterations = max_iterations;
+    is.options = ipopt_options;
+    is.options_file = ipopt_file;
     solvers::IpoptSettings ws = is;
     ws.warm_start = true;
     ws.mu_init = table.positiveNumber("warm_start_mu", 1e-6);
-    cold = std::make_unique<solvers::IpoptSolver>(is);
-    warm = std::make_unique<solvers::IpoptSolver>(ws);
+    try {
+      cold = std::make_unique<solvers::IpoptSolver>(is);
+      warm = std::make_unique<solvers::IpoptSolver>(ws);
+    } catch (const Error& e) {
+      throw table.error(ipopt_options.empty() ? "ipopt_options_file" : "ipopt", e.what());
+    }
   } else {
-    solvers::NloptSettings ns;
-    ns.relative_f_tolerance = tolerance;
-    ns.relative_x_tolerance = tolerance;
-    ns.max_evaluations = max_iterations;
-    cold = std::make_unique<solvers::NloptSolver>(ns);
+    try {
+      cold = std::make_unique<solvers::NloptSolver>(ns);
+    } catch (const Error& e) {
+      throw table.error("nlopt", e.what());
+    }
   }
   auto problem = trackingProblem(table, c, horizon, dt);
   auto controller = std::make_unique<formulations::MultipleShootingController>(
@@ -335,7 +390,11 @@ ExperimentRegistry ExperimentRegistry::withBuiltins() {
                   "integrator = \"rk4\" | \"cvodes\", rk4_substeps = 1, rtol = 1e-8, atol = 1e-10,\n"
                   "hessian = \"finite_difference\" | \"gauss_newton\" | \"limited_memory\",\n"
                   "tolerance = 1e-8, max_iterations = 200 (NLopt: evaluations), warm_start = true,\n"
-                  "warm_start_mu = 1e-6 (Ipopt)\n") +
+                  "warm_start_mu = 1e-6 (Ipopt), ipopt_options_file = \"\" (an Ipopt options file)\n"
+                  "[controllers.ipopt] any Ipopt option by its name and type (tol = 1e-9,\n"
+                  "                    mu_strategy = \"adaptive\", ...), after the keys above\n"
+                  "[controllers.nlopt] algorithm = \"LD_SLSQP\" (any NLopt name), xtol_rel, ftol_rel,\n"
+                  "                    xtol_abs, ftol_abs, stopval, maxeval, maxtime, constraint_tolerance\n") +
           kWeightsHelp + kBoundsHelp);
   return r;
 }

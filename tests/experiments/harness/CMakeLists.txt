@@ -14,3 +14,5 @@ target_compile_definitions(test_experiments_harness PRIVATE
 target_include_directories(test_experiments_harness PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 octane_add_test(test_plant_simulator SOURCES plant_simulator_test.cpp
   LIBS octane_experiments octane_models)
+octane_add_test(test_dms_solver_options SOURCES dms_solver_options_test.cpp LIBS octane_experiments)
+target_include_directories(test_dms_solver_options PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
