@@ -38,3 +38,8 @@ octane_add_benchmark(two_stage_benchmark SOURCES two_stage_benchmark.cpp
 # the paper scenario, vs the OCA-box step (formulations/qlpv_mpc through experiments/rover, docs/qlpv_mpc.md).
 octane_add_benchmark(qlpv_mpc_benchmark SOURCES qlpv_mpc_benchmark.cpp
   LIBS octane_experiments SMOKE_FILTER "BM_NmpcStep/5/1/")
+
+# Automatic derivatives vs hand-written ones: the cart-pole written once on a templated scalar
+# against models/simple's CartPole (calc, calcDiff, a DMS-Ipopt solve) and an autodiff cost.
+octane_add_benchmark(autodiff_benchmark SOURCES autodiff_benchmark.cpp
+  LIBS octane_formulations octane_models octane_ipopt SMOKE_FILTER "BM_CartPoleCalcDiffAutoDiff$")
