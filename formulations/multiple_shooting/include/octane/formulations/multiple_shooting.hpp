@@ -17,8 +17,13 @@
 /// StateBounds bound x_N.
 ///
 /// Objective: sum_{k<N} l(x_k, u_k; r_k) + l_N(x_N; r_N) as in the OCP, with the references r_k
-/// of setReferences() (zero until set), plus final_time_weight * T when the final time is free.
-/// A free final time is handled by time
+/// of setReferences() (zero until set), plus final_time_weight * T when the settings make the
+/// final time free; plus the OCP's continuous-time terms: the Lagrange terms' integral and the
+/// Mayer terms at (x_N, T). The Lagrange terms and the integral constraints are quadrature
+/// states of the shooting ODE, restarted at zero on every interval and integrated with the states
+/// by the same integrator (RK4: along its stages), so they are scaled by the interval length
+/// (T / N when T is free); the integral constraints' rows follow the terminal constraints. A free
+/// final time (the OCP's FreeFinalTime, or the settings' free_final_time) is handled by time
 /// scaling: dx/dtau = T f(x, u) on tau in [0, 1] with N equal intervals, so T is one more variable
 /// and its sensitivity comes from the same integration (one more sensitivity direction). With a
 /// fixed final time each interval is ocp.dt() long.
