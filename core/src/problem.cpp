@@ -1,5 +1,6 @@
 #include "octane/core/problem.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -187,6 +188,28 @@ void OptimalControlProblem::setParameters(const VectorCRef& p) {
   requireSize("optimal control problem: parameters p", p.size(), dynamics_->np());
   requireFinite("optimal control problem: parameters p", p);
   parameters_ = p;
+}
+
+void OptimalControlProblem::addFreeParameter(int index, double lower, double upper, double guess) {
+  const std::string what = "optimal control problem: free parameter p[" + std::to_string(index) + "]";
+  if (index < 0 || index >= dynamics_->np()) {
+    throw Error(what + ": model '" + dynamics_->name() + "' has " +
+                std::to_string(dynamics_->np()) + " parameters (indices 0.." +
+                std::to_string(dynamics_->np() - 1) + ")");
+  }
+  for (const FreeParameter& f : free_parameters_) {
+    if (f.index == index) throw Error(what + " is free already");
+  }
+  if (std::isnan(lower) || std::isnan(upper) || lower > upper) {
+    throw Error(what + ": expected bounds lower <= upper, got [" + number(lower) + ", " +
+                number(upper) + "]");
+  }
+  if (std::isnan(guess)) guess = std::min(std::max(parameters_[index], lower), upper);
+  if (!(guess >= lower && guess <= upper) || !std::isfinite(guess)) {
+    throw Error(what + ": the guess " + number(guess) + " lies outside [" + number(lower) + ", " +
+                number(upper) + "]");
+  }
+  free_parameters_.push_back({index, lower, upper, guess});
 }
 
 void OptimalControlProblem::validate() const {

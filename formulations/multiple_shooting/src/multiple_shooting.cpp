@@ -39,6 +39,9 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
   ShootingOde(const OptimalControlProblem& ocp, bool free_time)
       : model_(ocp.dynamics()), params_(ocp.parameters()), nx_(model_.nx()), nu_(model_.nu()),
         free_time_(free_time), ws_(model_.makeWorkspace()) {
+    for (const FreeParameter& f : ocp.freeParameters()) free_index_.push_back(f.index);
+    npf_ = static_cast<int>(free_index_.size());
+    pw_ = params_;
     if (ocp.lagrangeCost().size() > 0) {
       lagrange_ = &ocp.lagrangeCost();
       lagrange_data_ = lagrange_->makeWorkspace();
@@ -54,18 +57,18 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
   }
 
   int nx() const override { return nx_ + nq_; }
-  int np() const override { return nu_ + (free_time_ ? 1 : 0); }
+  int np() const override { return nu_ + (free_time_ ? 1 : 0) + npf_; }
   bool hasJacobians() const override { return true; }
   int quadratures() const { return nq_; }
 
   void rhs(double, const VectorCRef& x, const VectorCRef& p, VectorRef xdot) override {
     if (nq_ == 0) {
-      model_.calc(x, p.head(nu_), params_, *ws_);
+      model_.calc(x, p.head(nu_), modelParameters(p), *ws_);
       xdot = scale(p) * ws_->f;
       return;
     }
     const double s = scale(p);
-    model_.calc(x.head(nx_), p.head(nu_), params_, *ws_);
+    model_.calc(x.head(nx_), p.head(nu_), modelParameters(p), *ws_);
     xdot.head(nx_) = s * ws_->f;
     int row = nx_;
     if (lagrange_) {
@@ -82,19 +85,25 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
   void jacobians(double, const VectorCRef& x, const VectorCRef& p, MatrixRef J_x,
                  MatrixRef J_p) override {
     if (nq_ == 0) {
-      model_.calcDiff(x, p.head(nu_), params_, *ws_);
+      model_.calcDiff(x, p.head(nu_), modelParameters(p), *ws_);
       const double s = scale(p);
       J_x = s * ws_->fx;
       J_p.leftCols(nu_) = s * ws_->fu;
       if (free_time_) J_p.col(nu_) = ws_->f;
+      for (int i = 0; i < npf_; ++i) J_p.col(parameterColumn(i)) = s * ws_->fp.col(free_index_[i]);
       return;
     }
     const double s = scale(p);
-    model_.calcDiff(x.head(nx_), p.head(nu_), params_, *ws_);
+    model_.calcDiff(x.head(nx_), p.head(nu_), modelParameters(p), *ws_);
     J_x.setZero();  // the quadratures never feed back: their columns stay zero
     J_x.topLeftCorner(nx_, nx_) = s * ws_->fx;
     J_p.topLeftCorner(nx_, nu_) = s * ws_->fu;
     if (free_time_) J_p.col(nu_).head(nx_) = ws_->f;
+    for (int i = 0; i < npf_; ++i) {
+      // The quadratures do not read the model's parameters.
+      J_p.col(parameterColumn(i)).head(nx_) = s * ws_->fp.col(free_index_[i]);
+      J_p.col(parameterColumn(i)).tail(nq_).setZero();
+    }
     int row = nx_;
     if (lagrange_) {
       lagrange_->calcGradient(x.head(nx_), p.head(nu_), zero_x_, zero_u_, *lagrange_data_);
@@ -116,9 +125,20 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
 
  private:
   double scale(const VectorCRef& p) const { return free_time_ ? p[nu_] : 1.0; }
+  int parameterColumn(int i) const { return nu_ + (free_time_ ? 1 : 0) + i; }
+  /// The OCP's parameters with the free ones taken from the integrator parameters.
+  const Vector& modelParameters(const VectorCRef& p) {
+    if (npf_ == 0) return params_;
+    pw_ = params_;
+    for (int i = 0; i < npf_; ++i) pw_[free_index_[i]] = p[parameterColumn(i)];
+    return pw_;
+  }
 
   const ContinuousDynamics& model_;
   const Vector& params_;
+  std::vector<int> free_index_;
+  int npf_ = 0;
+  Vector pw_;
   int nx_;
   int nu_;
   bool free_time_;
@@ -161,7 +181,8 @@ int MultipleShootingNlp::countVariables(const OptimalControlProblem& ocp,
                 "free_final_time = false");
   }
   const bool free = s.free_final_time || ocp.hasFreeFinalTime();
-  return ocp.horizon() * (ocp.nx() + ocp.nu()) + ocp.nx() + (free ? 1 : 0);
+  return ocp.horizon() * (ocp.nx() + ocp.nu()) + ocp.nx() + (free ? 1 : 0) +
+         static_cast<int>(ocp.freeParameters().size());
 }
 
 int MultipleShootingNlp::countConstraints(const OptimalControlProblem& ocp) {
@@ -189,7 +210,8 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
       nx_(ocp.nx()),
       nu_(ocp.nu()),
       free_(settings.free_final_time || ocp.hasFreeFinalTime()),
-      np_(ocp.nu() + (free_ ? 1 : 0)),
+      npf_(static_cast<int>(ocp.freeParameters().size())),
+      np_(ocp.nu() + (free_ ? 1 : 0) + npf_),
       node_vars_(ocp.nx() + ocp.nu()) {
   if (ocp.hasFreeFinalTime()) {
     t_min_ = ocp.freeFinalTime().lower;
@@ -213,7 +235,7 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
     jac += c->ng() * (nx_ + (c->dependsOnInput() ? nu_ : 0));
   }
   node_rows_ = path_rows_ + nx_;
-  jac_node_ = jac + nx_ * nx_ + nx_ * nu_ + nx_ + (free_ ? nx_ : 0);
+  jac_node_ = jac + nx_ * nx_ + nx_ * nu_ + nx_ + (free_ ? nx_ : 0) + npf_ * nx_;
   int row = N_ * node_rows_;
   jac = N_ * jac_node_;
   for (const auto& c : ocp.terminalConstraints()) {
@@ -271,6 +293,7 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
   H_final_ = Matrix::Zero(nx_, nx_);
   w0_work_ = Vector::Zero(nx_ + np_);
   mu_work_ = Vector::Zero(nxa_);
+  H_globals_ = Matrix::Zero(np_ - nu_, np_ - nu_);
   buildBoundsAndPattern();
 }
 
@@ -284,6 +307,38 @@ int MultipleShootingNlp::stateIndex(int k) const {
 int MultipleShootingNlp::inputIndex(int k) const {
   if (k < 0 || k >= N_) throw Error("multiple shooting: input node " + std::to_string(k) + " outside [0, N)");
   return k * node_vars_ + nx_;
+}
+
+int MultipleShootingNlp::parameterIndex(int i) const {
+  if (i < 0 || i >= npf_) {
+    throw Error("multiple shooting: free parameter " + std::to_string(i) + " outside [0, " +
+                std::to_string(npf_) + ")");
+  }
+  return N_ * node_vars_ + nx_ + (free_ ? 1 : 0) + i;
+}
+
+int MultipleShootingNlp::parameterColumn(int i) const { return nu_ + (free_ ? 1 : 0) + i; }
+
+void MultipleShootingNlp::setParameterGuess(const VectorCRef& p) {
+  requireSize("multiple shooting: free parameter guess", p.size(), npf_);
+  requireFinite("multiple shooting: free parameter guess", p);
+  Vector guess = initialGuess();
+  for (int i = 0; i < npf_; ++i) {
+    const auto& f = ocp_->freeParameters()[static_cast<std::size_t>(i)];
+    if (!(p[i] >= f.lower && p[i] <= f.upper)) {
+      throw Error("multiple shooting: guess of free parameter p[" + std::to_string(f.index) +
+                  "] = " + std::to_string(p[i]) + " outside its bounds");
+    }
+    guess[parameterIndex(i)] = p[i];
+  }
+  setInitialGuess(guess);
+}
+
+Vector MultipleShootingNlp::freeParameters(const VectorCRef& z) const {
+  requireSize("multiple shooting: z", z.size(), n());
+  Vector p(npf_);
+  for (int i = 0; i < npf_; ++i) p[i] = z[parameterIndex(i)];
+  return p;
 }
 
 int MultipleShootingNlp::finalTimeIndex() const {
@@ -324,6 +379,12 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
     lower[finalTimeIndex()] = t_min_;
     upper[finalTimeIndex()] = t_max_;
     guess[finalTimeIndex()] = t_guess_;
+  }
+  for (int i = 0; i < npf_; ++i) {
+    const FreeParameter& f = ocp_->freeParameters()[static_cast<std::size_t>(i)];
+    lower[parameterIndex(i)] = f.lower;
+    upper[parameterIndex(i)] = f.upper;
+    guess[parameterIndex(i)] = f.guess;
   }
   // Zero lies outside some bounds (e.g. a mass in [0.6, 1]): start from its projection.
   guess = guess.cwiseMin(upper).cwiseMax(lower);
@@ -377,6 +438,9 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
     if (free_) {
       for (int i = 0; i < nx_; ++i) p.add(rc + i, finalTimeIndex());
     }
+    for (int q = 0; q < npf_; ++q) {
+      for (int i = 0; i < nx_; ++i) p.add(rc + i, parameterIndex(q));
+    }
   }
   for (const PathTerm& t : path_terms_) {
     if (!t.terminal) continue;
@@ -390,6 +454,7 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
       for (int j = 0; j < node_vars_; ++j) p.add(integral_row0_ + r, stateIndex(k) + j);
     }
     if (free_) p.add(integral_row0_ + r, finalTimeIndex());
+    for (int q = 0; q < npf_; ++q) p.add(integral_row0_ + r, parameterIndex(q));
   }
   setJacobianPattern(std::move(p));
 
@@ -405,6 +470,9 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
       if (free_) {
         for (int j = 0; j < node_vars_; ++j) h.add(finalTimeIndex(), v0 + j);
       }
+      for (int q = 0; q < npf_; ++q) {
+        for (int j = 0; j < node_vars_; ++j) h.add(parameterIndex(q), v0 + j);
+      }
     }
     for (int j = 0; j < nx_; ++j) {
       for (int i = j; i < nx_; ++i) h.add(stateIndex(N_) + i, stateIndex(N_) + j);
@@ -414,6 +482,11 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
       for (int j = 0; j < nx_; ++j) h.add(finalTimeIndex(), stateIndex(N_) + j);
     }
     if (free_) h.add(finalTimeIndex(), finalTimeIndex());
+    // The free parameters' rows: with T, then among themselves (lower triangle).
+    for (int q = 0; q < npf_; ++q) {
+      if (free_) h.add(parameterIndex(q), finalTimeIndex());
+      for (int r = 0; r <= q; ++r) h.add(parameterIndex(q), parameterIndex(r));
+    }
     setHessianPattern(std::move(h));
   }
 }
@@ -463,6 +536,7 @@ void MultipleShootingNlp::setInitialTrajectory(const MatrixCRef& X, const Matrix
     guess.segment(inputIndex(k), nu_) = U.col(k);
   }
   guess.segment(stateIndex(N_), nx_) = X.col(N_);
+  for (int i = 0; i < npf_; ++i) guess[parameterIndex(i)] = initialGuess()[parameterIndex(i)];
   if (free_) {
     if (!(T >= t_min_ && T <= t_max_)) {
       throw Error("multiple shooting: initial final time T = " + std::to_string(T) +
@@ -484,6 +558,7 @@ void MultipleShootingNlp::setInitialGuessBySimulation(const MatrixCRef& U, doubl
     x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = U.col(k);
     if (free_) p_work_[nu_] = T;
+    for (int i = 0; i < npf_; ++i) p_work_[parameterColumn(i)] = initialGuess()[parameterIndex(i)];
     flow(x_work_, p_work_);
     X.col(k + 1) = x_work_.head(nx_);
   }
@@ -550,6 +625,7 @@ void MultipleShootingNlp::integrateValues(const VectorCRef& z) {
     x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = z.segment(inputIndex(k), nu_);
     if (free_) p_work_[nu_] = z[finalTimeIndex()];
+    for (int i = 0; i < npf_; ++i) p_work_[parameterColumn(i)] = z[parameterIndex(i)];
     flow(x_work_, p_work_);
     phi_.col(k) = x_work_;
   }
@@ -564,6 +640,7 @@ void MultipleShootingNlp::integrateSensitivities(const VectorCRef& z) {
     x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = z.segment(inputIndex(k), nu_);
     if (free_) p_work_[nu_] = z[finalTimeIndex()];
+    for (int i = 0; i < npf_; ++i) p_work_[parameterColumn(i)] = z[parameterIndex(i)];
     flowWithSensitivities(x_work_, p_work_, S_x_.middleCols(k * nxa_, nxa_),
                           S_p_.middleCols(k * np_, np_));
     phi_.col(k) = x_work_;
@@ -614,6 +691,7 @@ void MultipleShootingNlp::doGradient(const VectorCRef& z, VectorRef grad) {
       grad.segment(stateIndex(k), nx_) += S_x_.block(nx_, k * nxa_, 1, nx_).transpose();
       grad.segment(inputIndex(k), nu_) += S_p_.block(nx_, k * np_, 1, nu_).transpose();
       if (free_) grad[finalTimeIndex()] += S_p_(nx_, k * np_ + nu_);
+      for (int i = 0; i < npf_; ++i) grad[parameterIndex(i)] += S_p_(nx_, k * np_ + parameterColumn(i));
     }
   }
   if (has_mayer_) {
@@ -677,6 +755,7 @@ void MultipleShootingNlp::doJacobianValues(const VectorCRef& z, VectorRef v) {
     put(S_p_.block(0, k * np_, nx_, nu_), -1.0);
     for (int i = 0; i < nx_; ++i) v[pos++] = 1.0;
     if (free_) put(S_p_.block(0, k * np_ + nu_, nx_, 1), -1.0);
+    for (int i = 0; i < npf_; ++i) put(S_p_.block(0, k * np_ + parameterColumn(i), nx_, 1), -1.0);
   }
   for (std::size_t c = 0; c < path_terms_.size(); ++c) {
     const PathTerm& t = path_terms_[c];
@@ -694,6 +773,11 @@ void MultipleShootingNlp::doJacobianValues(const VectorCRef& z, VectorRef v) {
       if (free_) dT += S_p_(q0 + r, k * np_ + nu_);
     }
     if (free_) v[pos++] = dT;
+    for (int i = 0; i < npf_; ++i) {
+      double dp = 0.0;
+      for (int k = 0; k < N_; ++k) dp += S_p_(q0 + r, k * np_ + parameterColumn(i));
+      v[pos++] = dp;
+    }
   }
 }
 
@@ -736,6 +820,7 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
   if (!interval_curvature) H_block_.setZero();
   const int nw = nx_ + np_;
   double tt = 0.0;  // (T, T) entry, summed over intervals
+  if (npf_ > 0) H_globals_.setZero();  // ([T,] p) block, summed over intervals
   int pos = 0;
   // Central differences of w -> G(w), symmetrised: the Hessian of mu^T Phi (or mu^T g).
   auto differentiate = [&](auto&& adjoint, int size, const VectorCRef& w0, const VectorCRef& mu,
@@ -777,7 +862,8 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
     // Continuity: g = x_{k+1} - Phi(w), so the multipliers enter with a minus sign.
     if (interval_curvature) {
       w0.head(node_vars_) = z.segment(v0, node_vars_);
-      if (free) w0[nw - 1] = z[finalTimeIndex()];
+      if (free) w0[node_vars_] = z[finalTimeIndex()];
+      for (int i = 0; i < npf_; ++i) w0[node_vars_ + (free ? 1 : 0) + i] = z[parameterIndex(i)];
       if (curvature) {
         mu_work_.head(nx_) = -lambda.segment(k * node_rows_ + path_rows_, nx_);
       } else {
@@ -799,9 +885,14 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
       for (int i = j; i < node_vars_; ++i) v[pos++] = B(i, j);
     }
     if (free) {
-      for (int j = 0; j < node_vars_; ++j) v[pos++] = H_block_(nw - 1, j);
-      tt += H_block_(nw - 1, nw - 1);
+      for (int j = 0; j < node_vars_; ++j) v[pos++] = H_block_(node_vars_, j);
+      tt += H_block_(node_vars_, node_vars_);
     }
+    const int p0 = node_vars_ + (free ? 1 : 0);
+    for (int i = 0; i < npf_; ++i) {
+      for (int j = 0; j < node_vars_; ++j) v[pos++] = H_block_(p0 + i, j);
+    }
+    if (npf_ > 0) H_globals_ += H_block_.bottomRightCorner(nw - node_vars_, nw - node_vars_);
   }
   ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_),
                                 zero_u_, *terminal_data_);
@@ -830,11 +921,22 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
     for (int j = 0; j < nx_; ++j) v[pos++] = sigma * mayer_data_->lxx(nx_, j);
   }
   if (free) v[pos++] = tt;
+  {
+    const int p0 = free ? 1 : 0;
+    for (int i = 0; i < npf_; ++i) {
+      if (free) v[pos++] = H_globals_(p0 + i, 0);
+      for (int r = 0; r <= i; ++r) v[pos++] = H_globals_(p0 + i, p0 + r);
+    }
+  }
   addIntegrationTime(secondsSince(t0), true);
 }
 
 std::string MultipleShootingNlp::doVariableName(int i) const {
   if (free_ && i == finalTimeIndex()) return "T (final time)";
+  if (npf_ > 0 && i >= parameterIndex(0)) {
+    return "p[" + std::to_string(ocp_->freeParameters()[static_cast<std::size_t>(i - parameterIndex(0))].index) +
+           "] (free parameter)";
+  }
   const int k = i / node_vars_;
   const int j = i % node_vars_;
   const auto& model = ocp_->dynamics();
@@ -874,6 +976,7 @@ NlpResult interpolateSolution(const MultipleShootingNlp& coarse, const NlpResult
   const int nx = coarse.nx();
   const int nu = coarse.nu();
   if (fine.nx() != nx || fine.nu() != nu || fine.freeFinalTime() != coarse.freeFinalTime() ||
+      fine.freeParameterCount() != coarse.freeParameterCount() ||
       fine.pathRows() != coarse.pathRows() || fine.integralRows() != coarse.integralRows() ||
       fine.m() - fine.integralRows() - fine.horizon() * fine.nodeRows() !=
           coarse.m() - coarse.integralRows() - coarse.horizon() * coarse.nodeRows()) {
@@ -910,6 +1013,7 @@ NlpResult interpolateSolution(const MultipleShootingNlp& coarse, const NlpResult
   if ((lo.head(nx).array() == hi.head(nx).array()).all()) fine.setInitialState(lo.head(nx));
   X.col(0) = fine.initialGuess().head(nx);
   fine.setInitialTrajectory(X, U, T);
+  if (coarse.freeParameterCount() > 0) fine.setParameterGuess(coarse.freeParameters(zc));
 
   NlpResult warm;
   warm.x = fine.initialGuess();
@@ -949,6 +1053,9 @@ NlpResult interpolateSolution(const MultipleShootingNlp& coarse, const NlpResult
       dst.segment(fine.inputIndex(k), nu) = share * src->segment(coarse.inputIndex(coarseInterval(k)), nu);
     }
     if (fine.freeFinalTime()) dst[fine.finalTimeIndex()] = (*src)[coarse.finalTimeIndex()];
+    for (int i = 0; i < fine.freeParameterCount(); ++i) {
+      dst[fine.parameterIndex(i)] = (*src)[coarse.parameterIndex(i)];
+    }
   }
   warm.has_multipliers = true;
   return warm;

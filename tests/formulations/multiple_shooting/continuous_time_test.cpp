@@ -219,3 +219,65 @@ TEST(ContinuousTime, MeshContinuationReachesTheColdOptimumFaster) {
 }
 
 }  // namespace
+
+namespace {
+
+// A free model parameter: x'' = b u with the gain b in [0.5, 2] a decision variable. In minimum
+// time from rest to rest over a unit distance with |u| <= 1, T = 2 / sqrt(b): the optimum takes
+// the largest gain, b* = 2, T* = sqrt(2).
+auto gainModel() {
+  return octane::makeAutoDiffDynamics<2, 1, 1>(
+      "gain",
+      [](const auto& x, const auto& u, const auto& p, auto& xdot) {
+        xdot[0] = x[1];
+        xdot[1] = p[0] * u[0];
+      },
+      {"position", "velocity"}, {"command"}, Vector::Constant(1, 1.0));
+}
+
+TEST(ContinuousTime, FreeParameterDerivativesAndOptimum) {
+  auto model = gainModel();
+  OptimalControlProblem ocp(*model, 20, FreeFinalTime{.lower = 0.5, .upper = 10.0, .guess = 3.0});
+  ocp.addMayerTerm(octane::makeAutoDiffCost<3, 0>("T", [](const auto& w, const auto&) { return w[2]; }));
+  ocp.addLagrangeTerm(std::make_unique<octane::QuadraticInputCost>("u", 2, 1e-3 * Matrix::Identity(1, 1)));
+  ocp.addIntegralConstraint(octane::makeAutoDiffConstraint<2, 1, 1>(
+      "travel", [](const auto& x, const auto&, auto& g) { g[0] = x[1]; },
+      Vector::Constant(1, -kInf), Vector::Constant(1, kInf)));
+  ocp.addInputBound("command", -1.0, 1.0);
+  ocp.addFreeParameter(0, 0.5, 2.0);
+  ocp.addTerminalConstraint(
+      std::make_unique<octane::StateBounds>("target", Vector::Unit(2, 0), Vector::Unit(2, 0), 1));
+  MultipleShootingNlp nlp(ocp);
+  EXPECT_EQ(nlp.n(), 20 * 3 + 2 + 1 + 1);
+  EXPECT_EQ(nlp.variableName(nlp.parameterIndex(0)), "p[0] (free parameter)");
+  Vector z = 0.5 * Vector::Random(nlp.n());
+  z[nlp.finalTimeIndex()] = 2.0;
+  z[nlp.parameterIndex(0)] = 1.2;
+  const auto check = octane::checkDerivatives(nlp, z, Vector::Random(nlp.m()));
+  EXPECT_TRUE(check.passed) << check.worst;
+
+  nlp.setInitialState(Vector::Zero(2));
+  nlp.setInitialGuessBySimulation(Matrix::Zero(1, 20), 3.0);
+  octane::solvers::IpoptSolver ipopt;
+  const auto r = ipopt.solve(nlp);
+  ASSERT_EQ(r.status, SolveStatus::Success) << r.solver_status;
+  EXPECT_NEAR(nlp.freeParameters(r.x)[0], 2.0, 1e-6);
+  EXPECT_NEAR(nlp.finalTime(r.x), std::sqrt(2.0), 1e-3);  // the small effort term shifts it
+
+  // Without quadratures and with a fixed final time (the other branch of the shooting ODE).
+  OptimalControlProblem plain(*model, 5, 0.2);
+  plain.addStageCost(std::make_unique<octane::QuadraticStateCost>("x", Matrix::Identity(2, 2), 1));
+  plain.addFreeParameter(0, 0.5, 2.0, 1.5);
+  MultipleShootingNlp plain_nlp(plain);
+  Vector zp = 0.5 * Vector::Random(plain_nlp.n());
+  zp[plain_nlp.parameterIndex(0)] = 0.9;
+  const auto plain_check = octane::checkDerivatives(plain_nlp, zp, Vector::Random(plain_nlp.m()));
+  EXPECT_TRUE(plain_check.passed) << plain_check.worst;
+
+  const std::string bad = messageOf([&] { ocp.addFreeParameter(3, 0.0, 1.0); });
+  EXPECT_NE(bad.find("free parameter p[3]: model 'gain' has 1 parameters"), std::string::npos) << bad;
+  EXPECT_NE(messageOf([&] { ocp.addFreeParameter(0, 0.0, 1.0); }).find("free already"),
+            std::string::npos);
+}
+
+}  // namespace

@@ -48,6 +48,15 @@ struct FreeFinalTime {
   double initialGuess() const;
 };
 
+/// A model parameter made a decision variable of the problem: p[index] in [lower, upper]
+/// (infinite bounds allowed), one value over the whole horizon, started from guess.
+struct FreeParameter {
+  int index = 0;
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
+  double guess = 0.0;
+};
+
 class OptimalControlProblem {
  public:
   /// Fixed final time T = horizon * dt. Throws octane::Error for horizon < 1 or a non-positive
@@ -89,6 +98,13 @@ class OptimalControlProblem {
   void addInputBound(const std::string& input, double lower, double upper);
 
   void setParameters(const VectorCRef& p);
+  /// Makes the model parameter p[index] a decision variable in [lower, upper] (a static
+  /// parameter: one value over the horizon), started from guess (NaN: the problem's parameter
+  /// value, projected onto the bounds). octane::Error naming the index when the model has no
+  /// such parameter, it is free already, or the bounds are empty or NaN.
+  void addFreeParameter(int index, double lower, double upper,
+                        double guess = std::numeric_limits<double>::quiet_NaN());
+  const std::vector<FreeParameter>& freeParameters() const noexcept { return free_parameters_; }
 
   bool hasFreeFinalTime() const noexcept { return free_final_time_.has_value(); }
   /// The free final time's bounds; octane::Error when the final time is fixed.
@@ -125,6 +141,7 @@ class OptimalControlProblem {
   CostSum lagrange_cost_;
   CostSum mayer_cost_;
   std::vector<std::unique_ptr<ConstraintTerm>> integral_constraints_;
+  std::vector<FreeParameter> free_parameters_;
 };
 
 }  // namespace octane

@@ -2,11 +2,11 @@
 /// @file
 /// Direct multiple shooting: an OptimalControlProblem becomes an NlpProblem over
 ///
-///   z = (x_0, u_0, x_1, u_1, ..., x_{N-1}, u_{N-1}, x_N [, T]),
+///   z = (x_0, u_0, x_1, u_1, ..., x_{N-1}, u_{N-1}, x_N [, T] [, p_free]),
 ///
 /// with the input held over each interval and each interval integrated by any octane::Integrator
 /// with forward sensitivities (octane/core/integrator.hpp), made once by the IntegratorFactory
-/// passed to the constructor for the shooting ODE with parameters p = (u_k [, T]): RK4 with
+/// passed to the constructor for the shooting ODE with parameters p = (u_k [, T] [, p_free]): RK4 with
 /// exact sensitivities of the discrete map (octane::rk4Integrator(), the default, one substep) or
 /// SUNDIALS CVODES (octane::solvers::cvodesIntegrator(), octane/solvers/sundials/cvode_integrator.hpp),
 /// for instance. Constraints, per node k < N:
@@ -101,6 +101,14 @@ class MultipleShootingNlp final : public NlpProblem {
   int stateIndex(int k) const;
   int inputIndex(int k) const;
   int finalTimeIndex() const;
+  /// Position in z of the i-th free parameter (OptimalControlProblem::addFreeParameter order),
+  /// after T.
+  int parameterIndex(int i) const;
+  int freeParameterCount() const noexcept { return npf_; }
+  /// The free parameters' values in z, in their order.
+  Vector freeParameters(const VectorCRef& z) const;
+  /// Sets the free parameters' initial guess (within their bounds).
+  void setParameterGuess(const VectorCRef& p);
   /// Rows of g: per node k < N, nodeRows() rows from k * nodeRows() (the general stage
   /// constraints, then the nx continuity rows); then the terminal constraints; then the
   /// integral constraints from integralRow().
@@ -171,6 +179,8 @@ class MultipleShootingNlp final : public NlpProblem {
   void mayerPoint(const VectorCRef& z);
   /// Row of the first integral constraint's quadrature in the augmented state.
   int integralStateRow() const;
+  /// Column of the i-th free parameter among the integrator parameters (u, [T], p_free).
+  int parameterColumn(int i) const;
   /// G(w) = [S_x^T mu; S_p^T mu] of interval k's map at w = (x, u [, T]).
   void intervalAdjoint(const VectorCRef& w, const VectorCRef& mu, VectorRef G);
   /// G(w) = [g_x^T mu; g_u^T mu] of a path term at w = (x, u).
@@ -182,7 +192,8 @@ class MultipleShootingNlp final : public NlpProblem {
   int nx_;
   int nu_;
   bool free_;     // T is a variable
-  int np_;        // integrator parameters: u (and T)
+  int npf_;       // free model parameters
+  int np_;        // integrator parameters: u, [T], the free model parameters
   double t_min_ = 0.0, t_max_ = 0.0, t_guess_ = 0.0;  // bounds and guess of a free T
   double t_weight_ = 0.0;  // objective weight of T (settings' free_final_time only)
   bool has_lagrange_ = false;
@@ -223,6 +234,7 @@ class MultipleShootingNlp final : public NlpProblem {
   Matrix H_term_;    // (nx + nu) square
   Matrix H_node_;    // (nx + nu) square: the node block being assembled
   Matrix H_final_;   // nx square
+  Matrix H_globals_; // ([T,] p_free) square, summed over the intervals
   Vector w0_work_;   // nx + np
   Vector mu_work_;   // nx
   bool values_valid_ = false;
