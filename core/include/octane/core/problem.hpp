@@ -15,7 +15,8 @@
 /// integrator's stages, so with the integrator's order, and scaled by the interval length, T / N
 /// when T is free); the Mayer terms (addMayerTerm) are functions of the final state and the final
 /// time. A final time is either fixed (N dt) or free (FreeFinalTime: a decision variable with
-/// finite bounds). docs/problems.md walks through a problem written this way.
+/// finite bounds). Model parameters may be decision variables too (addFreeParameter).
+/// docs/problems.md walks through a problem written this way.
 ///
 /// The references r_k are not part of the description: a transcription takes them per solve
 /// (e.g. MultipleShootingNlp::setReferences), so one problem may serve several controllers.
