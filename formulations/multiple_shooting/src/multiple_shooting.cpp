@@ -36,9 +36,12 @@ bool isBoundTerm(const ConstraintTerm& c) {
 /// along its stages, fourth order).
 class MultipleShootingNlp::ShootingOde final : public OdeSystem {
  public:
-  ShootingOde(const OptimalControlProblem& ocp, bool free_time)
+  /// linear: inputs interpolated linearly over the interval [0, h] between the integrator
+  /// parameters u_k and u_{k+1} (piecewise-linear inputs); otherwise u_k is held.
+  ShootingOde(const OptimalControlProblem& ocp, bool free_time, bool linear, double h)
       : model_(ocp.dynamics()), params_(ocp.parameters()), nx_(model_.nx()), nu_(model_.nu()),
-        free_time_(free_time), ws_(model_.makeWorkspace()) {
+        free_time_(free_time), linear_(linear), h_(h), nuw_(linear ? 2 * nu_ : nu_),
+        ws_(model_.makeWorkspace()) {
     for (const FreeParameter& f : ocp.freeParameters()) free_index_.push_back(f.index);
     npf_ = static_cast<int>(free_index_.size());
     pw_ = params_;
@@ -54,14 +57,19 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
     }
     zero_x_ = Vector::Zero(nx_);
     zero_u_ = Vector::Zero(nu_);
+    u_work_ = Vector::Zero(nu_);
   }
 
   int nx() const override { return nx_ + nq_; }
-  int np() const override { return nu_ + (free_time_ ? 1 : 0) + npf_; }
+  int np() const override { return nuw_ + (free_time_ ? 1 : 0) + npf_; }
   bool hasJacobians() const override { return true; }
   int quadratures() const { return nq_; }
 
-  void rhs(double, const VectorCRef& x, const VectorCRef& p, VectorRef xdot) override {
+  void rhs(double t, const VectorCRef& x, const VectorCRef& p, VectorRef xdot) override {
+    if (linear_) {
+      generalRhs(t, x, p, xdot);
+      return;
+    }
     if (nq_ == 0) {
       model_.calc(x, p.head(nu_), modelParameters(p), *ws_);
       xdot = scale(p) * ws_->f;
@@ -82,8 +90,12 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
     }
   }
 
-  void jacobians(double, const VectorCRef& x, const VectorCRef& p, MatrixRef J_x,
+  void jacobians(double t, const VectorCRef& x, const VectorCRef& p, MatrixRef J_x,
                  MatrixRef J_p) override {
+    if (linear_) {
+      generalJacobians(t, x, p, J_x, J_p);
+      return;
+    }
     if (nq_ == 0) {
       model_.calcDiff(x, p.head(nu_), modelParameters(p), *ws_);
       const double s = scale(p);
@@ -124,8 +136,71 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
   }
 
  private:
-  double scale(const VectorCRef& p) const { return free_time_ ? p[nu_] : 1.0; }
-  int parameterColumn(int i) const { return nu_ + (free_time_ ? 1 : 0) + i; }
+  double scale(const VectorCRef& p) const { return free_time_ ? p[nuw_] : 1.0; }
+  int parameterColumn(int i) const { return nuw_ + (free_time_ ? 1 : 0) + i; }
+
+  /// Weight of u_{k+1} at time t of the interval (piecewise-linear inputs).
+  double weight(double t) const { return std::clamp(t / h_, 0.0, 1.0); }
+  /// u(t) = (1 - a) u_k + a u_{k+1} into u_work_.
+  void inputAt(double t, const VectorCRef& p) {
+    const double a = weight(t);
+    u_work_ = (1.0 - a) * p.head(nu_) + a * p.segment(nu_, nu_);
+  }
+
+  // Piecewise-linear inputs, with or without quadratures.
+  void generalRhs(double t, const VectorCRef& x, const VectorCRef& p, VectorRef xdot) {
+    inputAt(t, p);
+    const double s = scale(p);
+    model_.calc(x.head(nx_), u_work_, modelParameters(p), *ws_);
+    xdot.head(nx_) = s * ws_->f;
+    int row = nx_;
+    if (lagrange_) {
+      lagrange_->calc(x.head(nx_), u_work_, zero_x_, zero_u_, *lagrange_data_);
+      xdot[row++] = s * lagrange_data_->value;
+    }
+    for (std::size_t c = 0; c < integrals_.size(); ++c) {
+      integrals_[c]->calc(x.head(nx_), u_work_, *integral_data_[c]);
+      xdot.segment(row, integrals_[c]->ng()) = s * integral_data_[c]->g;
+      row += integrals_[c]->ng();
+    }
+  }
+
+  void generalJacobians(double t, const VectorCRef& x, const VectorCRef& p, MatrixRef J_x,
+                        MatrixRef J_p) {
+    inputAt(t, p);
+    const double a = weight(t);
+    const double s = scale(p);
+    const int tc = nuw_;  // column of T
+    model_.calcDiff(x.head(nx_), u_work_, modelParameters(p), *ws_);
+    J_x.setZero();
+    J_p.setZero();
+    J_x.topLeftCorner(nx_, nx_) = s * ws_->fx;
+    J_p.block(0, 0, nx_, nu_) = ((1.0 - a) * s) * ws_->fu;
+    J_p.block(0, nu_, nx_, nu_) = (a * s) * ws_->fu;
+    if (free_time_) J_p.col(tc).head(nx_) = ws_->f;
+    for (int i = 0; i < npf_; ++i) {
+      J_p.col(parameterColumn(i)).head(nx_) = s * ws_->fp.col(free_index_[i]);
+    }
+    int row = nx_;
+    if (lagrange_) {
+      lagrange_->calcGradient(x.head(nx_), u_work_, zero_x_, zero_u_, *lagrange_data_);
+      J_x.row(row).head(nx_) = s * lagrange_data_->lx.transpose();
+      J_p.row(row).head(nu_) = ((1.0 - a) * s) * lagrange_data_->lu.transpose();
+      J_p.row(row).segment(nu_, nu_) = (a * s) * lagrange_data_->lu.transpose();
+      if (free_time_) J_p(row, tc) = lagrange_data_->value;
+      ++row;
+    }
+    for (std::size_t c = 0; c < integrals_.size(); ++c) {
+      ConstraintData& d = *integral_data_[c];
+      const int ng = integrals_[c]->ng();
+      integrals_[c]->calcDiff(x.head(nx_), u_work_, d);
+      J_x.block(row, 0, ng, nx_) = s * d.gx;
+      J_p.block(row, 0, ng, nu_) = ((1.0 - a) * s) * d.gu;
+      J_p.block(row, nu_, ng, nu_) = (a * s) * d.gu;
+      if (free_time_) J_p.col(tc).segment(row, ng) = d.g;
+      row += ng;
+    }
+  }
   /// The OCP's parameters with the free ones taken from the integrator parameters.
   const Vector& modelParameters(const VectorCRef& p) {
     if (npf_ == 0) return params_;
@@ -142,7 +217,11 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
   int nx_;
   int nu_;
   bool free_time_;
+  bool linear_;
+  double h_;
+  int nuw_;  // input entries among the integrator parameters: u_k [, u_{k+1}]
   std::unique_ptr<DynamicsData> ws_;
+  Vector u_work_;
   int nq_ = 0;
   const CostSum* lagrange_ = nullptr;
   std::unique_ptr<CostData> lagrange_data_;
@@ -181,8 +260,9 @@ int MultipleShootingNlp::countVariables(const OptimalControlProblem& ocp,
                 "free_final_time = false");
   }
   const bool free = s.free_final_time || ocp.hasFreeFinalTime();
-  return ocp.horizon() * (ocp.nx() + ocp.nu()) + ocp.nx() + (free ? 1 : 0) +
-         static_cast<int>(ocp.freeParameters().size());
+  const bool linear = s.inputs == InputInterpolation::PiecewiseLinear;
+  return ocp.horizon() * (ocp.nx() + ocp.nu()) + ocp.nx() + (linear ? ocp.nu() : 0) +
+         (free ? 1 : 0) + static_cast<int>(ocp.freeParameters().size());
 }
 
 int MultipleShootingNlp::countConstraints(const OptimalControlProblem& ocp) {
@@ -211,7 +291,9 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
       nu_(ocp.nu()),
       free_(settings.free_final_time || ocp.hasFreeFinalTime()),
       npf_(static_cast<int>(ocp.freeParameters().size())),
-      np_(ocp.nu() + (free_ ? 1 : 0) + npf_),
+      linear_(settings.inputs == InputInterpolation::PiecewiseLinear),
+      nuw_(linear_ ? 2 * ocp.nu() : ocp.nu()),
+      np_(nuw_ + (free_ ? 1 : 0) + npf_),
       node_vars_(ocp.nx() + ocp.nu()) {
   if (ocp.hasFreeFinalTime()) {
     t_min_ = ocp.freeFinalTime().lower;
@@ -235,7 +317,8 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
     jac += c->ng() * (nx_ + (c->dependsOnInput() ? nu_ : 0));
   }
   node_rows_ = path_rows_ + nx_;
-  jac_node_ = jac + nx_ * nx_ + nx_ * nu_ + nx_ + (free_ ? nx_ : 0) + npf_ * nx_;
+  jac_node_ = jac + nx_ * nx_ + nx_ * nu_ + nx_ + (linear_ ? nx_ * nu_ : 0) + (free_ ? nx_ : 0) +
+              npf_ * nx_;
   int row = N_ * node_rows_;
   jac = N_ * jac_node_;
   for (const auto& c : ocp.terminalConstraints()) {
@@ -252,7 +335,7 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
     integral_rows_ += c->ng();
   }
 
-  ode_ = std::make_unique<ShootingOde>(ocp, free_);
+  ode_ = std::make_unique<ShootingOde>(ocp, free_, linear_, intervalEnd());
   nq_ = ode_->quadratures();
   nxa_ = nx_ + nq_;
   if (!integrator) integrator = rk4Integrator();
@@ -293,7 +376,9 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
   H_final_ = Matrix::Zero(nx_, nx_);
   w0_work_ = Vector::Zero(nx_ + np_);
   mu_work_ = Vector::Zero(nxa_);
-  H_globals_ = Matrix::Zero(np_ - nu_, np_ - nu_);
+  H_globals_ = Matrix::Zero(np_ - nuw_, np_ - nuw_);
+  carry_uu_ = Matrix::Zero(nu_, nu_);
+  carry_globals_ = Matrix::Zero(np_ - nuw_, nu_);
   buildBoundsAndPattern();
 }
 
@@ -305,7 +390,10 @@ int MultipleShootingNlp::stateIndex(int k) const {
 }
 
 int MultipleShootingNlp::inputIndex(int k) const {
-  if (k < 0 || k >= N_) throw Error("multiple shooting: input node " + std::to_string(k) + " outside [0, N)");
+  if (k < 0 || k >= inputColumns()) {
+    throw Error("multiple shooting: input node " + std::to_string(k) +
+                (linear_ ? " outside [0, N]" : " outside [0, N)"));
+  }
   return k * node_vars_ + nx_;
 }
 
@@ -314,10 +402,14 @@ int MultipleShootingNlp::parameterIndex(int i) const {
     throw Error("multiple shooting: free parameter " + std::to_string(i) + " outside [0, " +
                 std::to_string(npf_) + ")");
   }
-  return N_ * node_vars_ + nx_ + (free_ ? 1 : 0) + i;
+  return globalsIndex() + (free_ ? 1 : 0) + i;
 }
 
-int MultipleShootingNlp::parameterColumn(int i) const { return nu_ + (free_ ? 1 : 0) + i; }
+int MultipleShootingNlp::globalsIndex() const { return N_ * node_vars_ + nx_ + (linear_ ? nu_ : 0); }
+
+int MultipleShootingNlp::inputColumns() const { return N_ + (linear_ ? 1 : 0); }
+
+int MultipleShootingNlp::parameterColumn(int i) const { return nuw_ + (free_ ? 1 : 0) + i; }
 
 void MultipleShootingNlp::setParameterGuess(const VectorCRef& p) {
   requireSize("multiple shooting: free parameter guess", p.size(), npf_);
@@ -343,7 +435,7 @@ Vector MultipleShootingNlp::freeParameters(const VectorCRef& z) const {
 
 int MultipleShootingNlp::finalTimeIndex() const {
   if (!free_) throw Error("multiple shooting: the final time is not a variable");
-  return N_ * node_vars_ + nx_;
+  return globalsIndex();
 }
 
 double MultipleShootingNlp::intervalEnd() const {
@@ -368,7 +460,7 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
     if (c->kind() == ConstraintKind::StateBounds) {
       for (int k = 1; k <= N_; ++k) intersect(*c, stateIndex(k), k);
     } else if (c->kind() == ConstraintKind::InputBounds) {
-      for (int k = 0; k < N_; ++k) intersect(*c, inputIndex(k), k);
+      for (int k = 0; k < inputColumns(); ++k) intersect(*c, inputIndex(k), k);
     }
   }
   for (const auto& c : ocp_->terminalConstraints()) {
@@ -435,6 +527,11 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
       for (int i = 0; i < nx_; ++i) p.add(rc + i, inputIndex(k) + j);
     }
     for (int i = 0; i < nx_; ++i) p.add(rc + i, stateIndex(k + 1) + i);
+    if (linear_) {
+      for (int j = 0; j < nu_; ++j) {
+        for (int i = 0; i < nx_; ++i) p.add(rc + i, inputIndex(k + 1) + j);
+      }
+    }
     if (free_) {
       for (int i = 0; i < nx_; ++i) p.add(rc + i, finalTimeIndex());
     }
@@ -453,6 +550,9 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
     for (int k = 0; k < N_; ++k) {
       for (int j = 0; j < node_vars_; ++j) p.add(integral_row0_ + r, stateIndex(k) + j);
     }
+    if (linear_) {
+      for (int j = 0; j < nu_; ++j) p.add(integral_row0_ + r, inputIndex(N_) + j);
+    }
     if (free_) p.add(integral_row0_ + r, finalTimeIndex());
     for (int q = 0; q < npf_; ++q) p.add(integral_row0_ + r, parameterIndex(q));
   }
@@ -467,6 +567,12 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
       for (int j = 0; j < node_vars_; ++j) {
         for (int i = j; i < node_vars_; ++i) h.add(v0 + i, v0 + j);
       }
+      // Piecewise-linear inputs: interval k couples u_{k+1} with (x_k, u_k).
+      if (linear_) {
+        for (int j = 0; j < node_vars_; ++j) {
+          for (int i = 0; i < nu_; ++i) h.add(inputIndex(k + 1) + i, v0 + j);
+        }
+      }
       if (free_) {
         for (int j = 0; j < node_vars_; ++j) h.add(finalTimeIndex(), v0 + j);
       }
@@ -476,6 +582,18 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
     }
     for (int j = 0; j < nx_; ++j) {
       for (int i = j; i < nx_; ++i) h.add(stateIndex(N_) + i, stateIndex(N_) + j);
+    }
+    // u_N (piecewise-linear inputs): its own block, and its T and parameter rows.
+    if (linear_) {
+      for (int j = 0; j < nu_; ++j) {
+        for (int i = j; i < nu_; ++i) h.add(inputIndex(N_) + i, inputIndex(N_) + j);
+      }
+      if (free_) {
+        for (int j = 0; j < nu_; ++j) h.add(finalTimeIndex(), inputIndex(N_) + j);
+      }
+      for (int q = 0; q < npf_; ++q) {
+        for (int j = 0; j < nu_; ++j) h.add(parameterIndex(q), inputIndex(N_) + j);
+      }
     }
     // A Mayer term phi(x_N, T) couples T with x_N.
     if (free_ && has_mayer_) {
@@ -527,7 +645,9 @@ void MultipleShootingNlp::setReferences(const MatrixCRef& X_ref, const MatrixCRe
 
 void MultipleShootingNlp::setInitialTrajectory(const MatrixCRef& X, const MatrixCRef& U, double T) {
   requireShape("multiple shooting: initial state trajectory X", X, nx_, N_ + 1);
-  requireShape("multiple shooting: initial input trajectory U", U, nu_, N_);
+  if (!(linear_ && U.cols() == N_ + 1)) {
+    requireShape("multiple shooting: initial input trajectory U", U, nu_, N_);
+  }
   requireFinite("multiple shooting: initial state trajectory X", X);
   requireFinite("multiple shooting: initial input trajectory U", U);
   Vector guess(n());
@@ -536,6 +656,7 @@ void MultipleShootingNlp::setInitialTrajectory(const MatrixCRef& X, const Matrix
     guess.segment(inputIndex(k), nu_) = U.col(k);
   }
   guess.segment(stateIndex(N_), nx_) = X.col(N_);
+  if (linear_) guess.segment(inputIndex(N_), nu_) = U.col(U.cols() == N_ + 1 ? N_ : N_ - 1);
   for (int i = 0; i < npf_; ++i) guess[parameterIndex(i)] = initialGuess()[parameterIndex(i)];
   if (free_) {
     if (!(T >= t_min_ && T <= t_max_)) {
@@ -549,7 +670,9 @@ void MultipleShootingNlp::setInitialTrajectory(const MatrixCRef& X, const Matrix
 }
 
 void MultipleShootingNlp::setInitialGuessBySimulation(const MatrixCRef& U, double T) {
-  requireShape("multiple shooting: initial input trajectory U", U, nu_, N_);
+  if (!(linear_ && U.cols() == N_ + 1)) {
+    requireShape("multiple shooting: initial input trajectory U", U, nu_, N_);
+  }
   requireFinite("multiple shooting: initial input trajectory U", U);
   Matrix X(nx_, N_ + 1);
   X.col(0) = initialGuess().head(nx_);
@@ -557,7 +680,8 @@ void MultipleShootingNlp::setInitialGuessBySimulation(const MatrixCRef& U, doubl
     x_work_.head(nx_) = X.col(k);
     x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = U.col(k);
-    if (free_) p_work_[nu_] = T;
+    if (linear_) p_work_.segment(nu_, nu_) = U.col(std::min<int>(k + 1, static_cast<int>(U.cols()) - 1));
+    if (free_) p_work_[nuw_] = T;
     for (int i = 0; i < npf_; ++i) p_work_[parameterColumn(i)] = initialGuess()[parameterIndex(i)];
     flow(x_work_, p_work_);
     X.col(k + 1) = x_work_.head(nx_);
@@ -574,8 +698,8 @@ Matrix MultipleShootingNlp::states(const VectorCRef& z) const {
 
 Matrix MultipleShootingNlp::inputs(const VectorCRef& z) const {
   requireSize("multiple shooting: z", z.size(), n());
-  Matrix U(nu_, N_);
-  for (int k = 0; k < N_; ++k) U.col(k) = z.segment(inputIndex(k), nu_);
+  Matrix U(nu_, inputColumns());
+  for (int k = 0; k < inputColumns(); ++k) U.col(k) = z.segment(inputIndex(k), nu_);
   return U;
 }
 
@@ -624,7 +748,8 @@ void MultipleShootingNlp::integrateValues(const VectorCRef& z) {
     x_work_.head(nx_) = z.segment(stateIndex(k), nx_);
     x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = z.segment(inputIndex(k), nu_);
-    if (free_) p_work_[nu_] = z[finalTimeIndex()];
+    if (linear_) p_work_.segment(nu_, nu_) = z.segment(inputIndex(k + 1), nu_);
+    if (free_) p_work_[nuw_] = z[finalTimeIndex()];
     for (int i = 0; i < npf_; ++i) p_work_[parameterColumn(i)] = z[parameterIndex(i)];
     flow(x_work_, p_work_);
     phi_.col(k) = x_work_;
@@ -639,7 +764,8 @@ void MultipleShootingNlp::integrateSensitivities(const VectorCRef& z) {
     x_work_.head(nx_) = z.segment(stateIndex(k), nx_);
     x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = z.segment(inputIndex(k), nu_);
-    if (free_) p_work_[nu_] = z[finalTimeIndex()];
+    if (linear_) p_work_.segment(nu_, nu_) = z.segment(inputIndex(k + 1), nu_);
+    if (free_) p_work_[nuw_] = z[finalTimeIndex()];
     for (int i = 0; i < npf_; ++i) p_work_[parameterColumn(i)] = z[parameterIndex(i)];
     flowWithSensitivities(x_work_, p_work_, S_x_.middleCols(k * nxa_, nxa_),
                           S_p_.middleCols(k * np_, np_));
@@ -690,7 +816,8 @@ void MultipleShootingNlp::doGradient(const VectorCRef& z, VectorRef grad) {
     for (int k = 0; k < N_; ++k) {
       grad.segment(stateIndex(k), nx_) += S_x_.block(nx_, k * nxa_, 1, nx_).transpose();
       grad.segment(inputIndex(k), nu_) += S_p_.block(nx_, k * np_, 1, nu_).transpose();
-      if (free_) grad[finalTimeIndex()] += S_p_(nx_, k * np_ + nu_);
+      if (linear_) grad.segment(inputIndex(k + 1), nu_) += S_p_.block(nx_, k * np_ + nu_, 1, nu_).transpose();
+      if (free_) grad[finalTimeIndex()] += S_p_(nx_, k * np_ + nuw_);
       for (int i = 0; i < npf_; ++i) grad[parameterIndex(i)] += S_p_(nx_, k * np_ + parameterColumn(i));
     }
   }
@@ -754,7 +881,8 @@ void MultipleShootingNlp::doJacobianValues(const VectorCRef& z, VectorRef v) {
     put(S_x_.block(0, k * nxa_, nx_, nx_), -1.0);
     put(S_p_.block(0, k * np_, nx_, nu_), -1.0);
     for (int i = 0; i < nx_; ++i) v[pos++] = 1.0;
-    if (free_) put(S_p_.block(0, k * np_ + nu_, nx_, 1), -1.0);
+    if (linear_) put(S_p_.block(0, k * np_ + nu_, nx_, nu_), -1.0);
+    if (free_) put(S_p_.block(0, k * np_ + nuw_, nx_, 1), -1.0);
     for (int i = 0; i < npf_; ++i) put(S_p_.block(0, k * np_ + parameterColumn(i), nx_, 1), -1.0);
   }
   for (std::size_t c = 0; c < path_terms_.size(); ++c) {
@@ -769,8 +897,16 @@ void MultipleShootingNlp::doJacobianValues(const VectorCRef& z, VectorRef v) {
     double dT = 0.0;
     for (int k = 0; k < N_; ++k) {
       for (int j = 0; j < nx_; ++j) v[pos++] = S_x_(q0 + r, k * nxa_ + j);
-      for (int j = 0; j < nu_; ++j) v[pos++] = S_p_(q0 + r, k * np_ + j);
-      if (free_) dT += S_p_(q0 + r, k * np_ + nu_);
+      for (int j = 0; j < nu_; ++j) {
+        // u_k starts interval k and, with piecewise-linear inputs, ends interval k - 1.
+        double d = S_p_(q0 + r, k * np_ + j);
+        if (linear_ && k > 0) d += S_p_(q0 + r, (k - 1) * np_ + nu_ + j);
+        v[pos++] = d;
+      }
+      if (free_) dT += S_p_(q0 + r, k * np_ + nuw_);
+    }
+    if (linear_) {
+      for (int j = 0; j < nu_; ++j) v[pos++] = S_p_(q0 + r, (N_ - 1) * np_ + nu_ + j);
     }
     if (free_) v[pos++] = dT;
     for (int i = 0; i < npf_; ++i) {
@@ -840,6 +976,12 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
   };
   Vector& w0 = w0_work_;
   Matrix& B = H_node_;
+  // Position of T (or of the first free parameter) in w = (x_k, u_k [, u_{k+1}] [, T] [, p]).
+  const int wT = node_vars_ + (linear_ ? nu_ : 0);
+  if (linear_) {
+    carry_uu_.setZero();
+    carry_globals_.setZero();
+  }
   for (int k = 0; k < N_; ++k) {
     const int v0 = stateIndex(k);
     // Costs, exact.
@@ -862,8 +1004,9 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
     // Continuity: g = x_{k+1} - Phi(w), so the multipliers enter with a minus sign.
     if (interval_curvature) {
       w0.head(node_vars_) = z.segment(v0, node_vars_);
-      if (free) w0[node_vars_] = z[finalTimeIndex()];
-      for (int i = 0; i < npf_; ++i) w0[node_vars_ + (free ? 1 : 0) + i] = z[parameterIndex(i)];
+      if (linear_) w0.segment(node_vars_, nu_) = z.segment(inputIndex(k + 1), nu_);
+      if (free) w0[wT] = z[finalTimeIndex()];
+      for (int i = 0; i < npf_; ++i) w0[wT + (free ? 1 : 0) + i] = z[parameterIndex(i)];
       if (curvature) {
         mu_work_.head(nx_) = -lambda.segment(k * node_rows_ + path_rows_, nx_);
       } else {
@@ -881,18 +1024,31 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
                     nw, w0, mu_work_, H_block_);
       B += H_block_.topLeftCorner(node_vars_, node_vars_);
     }
+    // Piecewise-linear inputs: interval k - 1 ended with u_k, so its (u_k, u_k) block and its
+    // T and parameter rows at u_k belong to this node.
+    if (linear_) B.bottomRightCorner(nu_, nu_) += carry_uu_;
     for (int j = 0; j < node_vars_; ++j) {
       for (int i = j; i < node_vars_; ++i) v[pos++] = B(i, j);
     }
+    if (linear_) {
+      for (int j = 0; j < node_vars_; ++j) {
+        for (int i = 0; i < nu_; ++i) v[pos++] = H_block_(node_vars_ + i, j);
+      }
+    }
+    auto carried = [&](int g, int j) { return linear_ && j >= nx_ ? carry_globals_(g, j - nx_) : 0.0; };
     if (free) {
-      for (int j = 0; j < node_vars_; ++j) v[pos++] = H_block_(node_vars_, j);
-      tt += H_block_(node_vars_, node_vars_);
+      for (int j = 0; j < node_vars_; ++j) v[pos++] = H_block_(wT, j) + carried(0, j);
+      tt += H_block_(wT, wT);
     }
-    const int p0 = node_vars_ + (free ? 1 : 0);
+    const int p0 = wT + (free ? 1 : 0);
     for (int i = 0; i < npf_; ++i) {
-      for (int j = 0; j < node_vars_; ++j) v[pos++] = H_block_(p0 + i, j);
+      for (int j = 0; j < node_vars_; ++j) v[pos++] = H_block_(p0 + i, j) + carried((free ? 1 : 0) + i, j);
     }
-    if (npf_ > 0) H_globals_ += H_block_.bottomRightCorner(nw - node_vars_, nw - node_vars_);
+    if (npf_ > 0) H_globals_ += H_block_.bottomRightCorner(nw - wT, nw - wT);
+    if (linear_) {
+      carry_uu_ = H_block_.block(node_vars_, node_vars_, nu_, nu_);
+      carry_globals_ = H_block_.block(wT, node_vars_, nw - wT, nu_);
+    }
   }
   ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_),
                                 zero_u_, *terminal_data_);
@@ -916,6 +1072,17 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
   }
   for (int j = 0; j < nx_; ++j) {
     for (int i = j; i < nx_; ++i) v[pos++] = BN(i, j);
+  }
+  if (linear_) {
+    for (int j = 0; j < nu_; ++j) {
+      for (int i = j; i < nu_; ++i) v[pos++] = carry_uu_(i, j);
+    }
+    if (free) {
+      for (int j = 0; j < nu_; ++j) v[pos++] = carry_globals_(0, j);
+    }
+    for (int q = 0; q < npf_; ++q) {
+      for (int j = 0; j < nu_; ++j) v[pos++] = carry_globals_((free ? 1 : 0) + q, j);
+    }
   }
   if (free && has_mayer_) {
     for (int j = 0; j < nx_; ++j) v[pos++] = sigma * mayer_data_->lxx(nx_, j);
@@ -985,6 +1152,10 @@ NlpResult interpolateSolution(const MultipleShootingNlp& coarse, const NlpResult
                 "the final time or the constraints)");
   }
   requireSize("mesh continuation: coarse result x", coarse_result.x.size(), coarse.n());
+  if (coarse.settings().inputs != InputInterpolation::PiecewiseConstant ||
+      fine.settings().inputs != InputInterpolation::PiecewiseConstant) {
+    throw Error("mesh continuation: expected piecewise-constant inputs on both grids");
+  }
   const int Nc = coarse.horizon();
   const int Nf = fine.horizon();
   const VectorCRef zc = coarse_result.x;
@@ -1077,6 +1248,10 @@ void MultipleShootingMpcSettings::validate() const {
   if (shooting.free_final_time) {
     throw Error("MultipleShootingMpcSettings.shooting.free_final_time: expected false (MPC runs "
                 "over a fixed horizon)");
+  }
+  if (shooting.inputs != InputInterpolation::PiecewiseConstant) {
+    throw Error("MultipleShootingMpcSettings.shooting.inputs: expected PiecewiseConstant (the "
+                "MPC applies a held input each sample)");
   }
 }
 

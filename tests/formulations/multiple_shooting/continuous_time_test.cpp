@@ -281,3 +281,72 @@ TEST(ContinuousTime, FreeParameterDerivativesAndOptimum) {
 }
 
 }  // namespace
+
+namespace {
+
+using octane::formulations::InputInterpolation;
+using octane::formulations::MultipleShootingSettings;
+
+TEST(ContinuousTime, PiecewiseLinearInputsDerivatives) {
+  octane::models::CartPole model;
+  MultipleShootingSettings s;
+  s.inputs = InputInterpolation::PiecewiseLinear;
+  // Everything at once: quadratures, Mayer term, free T and a free parameter (the pole mass).
+  OptimalControlProblem full(model, 5, FreeFinalTime{.lower = 0.2, .upper = 3.0, .guess = 0.8});
+  addEverything(full);
+  full.addFreeParameter(octane::models::CartPole::kPoleMass, 0.05, 0.5);
+  // And without quadratures, with a fixed final time.
+  OptimalControlProblem plain(model, 5, 0.1);
+  plain.addStageCost(std::make_unique<octane::QuadraticStateCost>("x", Matrix::Identity(4, 4), 1));
+  plain.addInputBound("cart force", -20.0, 20.0);
+  for (OptimalControlProblem* ocp : {&full, &plain}) {
+    MultipleShootingNlp nlp(*ocp, s, octane::rk4Integrator({.substeps = 2}));
+    EXPECT_EQ(nlp.inputColumns(), 6);
+    EXPECT_EQ(nlp.variableName(nlp.inputIndex(5)), "u_5[cart force]");
+    EXPECT_EQ(nlp.variableUpper()[nlp.inputIndex(5)], 20.0);  // input bounds on u_N too
+    Vector z = 0.5 * Vector::Random(nlp.n());
+    if (nlp.freeFinalTime()) z[nlp.finalTimeIndex()] = 0.8;
+    if (nlp.freeParameterCount() > 0) z[nlp.parameterIndex(0)] = 0.2;
+    const auto check = octane::checkDerivatives(nlp, z, Vector::Random(nlp.m()));
+    EXPECT_TRUE(check.passed) << check.worst;
+  }
+}
+
+// The least-effort rest-to-rest move has a linear input, which piecewise-linear inputs represent
+// exactly: J_N = 12 d^2 / T^3 = 12 on any grid (RK4 integrates the cubic states and the quadratic
+// integrand exactly), where held inputs are off by O(1/N^2).
+TEST(ContinuousTime, PiecewiseLinearInputsRepresentALinearOptimumExactly) {
+  octane::models::DoubleIntegrator model(1.0);
+  for (int N : {2, 5}) {
+    OptimalControlProblem ocp(model, N, 1.0 / N);
+    ocp.addLagrangeTerm(std::make_unique<octane::QuadraticInputCost>("u", 2, 2.0 * Matrix::Identity(1, 1)));
+    ocp.addTerminalConstraint(
+        std::make_unique<octane::StateBounds>("target", Vector::Unit(2, 0), Vector::Unit(2, 0), 1));
+    double J[2];
+    for (int linear : {0, 1}) {
+      MultipleShootingSettings s;
+      s.inputs = linear ? InputInterpolation::PiecewiseLinear : InputInterpolation::PiecewiseConstant;
+      MultipleShootingNlp nlp(ocp, s);
+      nlp.setInitialState(Vector::Zero(2));
+      nlp.setInitialGuessBySimulation(Matrix::Zero(1, N));
+      octane::solvers::IpoptSettings is;
+      is.tolerance = 1e-12;
+      const auto r = octane::solvers::IpoptSolver(is).solve(nlp);
+      ASSERT_EQ(r.status, SolveStatus::Success) << r.solver_status;
+      J[linear] = r.objective;
+      if (linear) {
+        const Matrix U = nlp.inputs(r.x);
+        ASSERT_EQ(U.cols(), N + 1);
+        for (int k = 0; k <= N; ++k) EXPECT_NEAR(U(0, k), 6.0 - 12.0 * k / N, 1e-6);  // u = 6 - 12 t
+      }
+    }
+    EXPECT_NEAR(J[1], 12.0, 1e-8) << "N = " << N;
+    EXPECT_GT(J[0] - 12.0, 0.1 / (N * N)) << "N = " << N;
+  }
+  // Not for MPC.
+  octane::formulations::MultipleShootingMpcSettings mpc;
+  mpc.shooting.inputs = InputInterpolation::PiecewiseLinear;
+  EXPECT_NE(messageOf([&] { mpc.validate(); }).find("shooting.inputs"), std::string::npos);
+}
+
+}  // namespace

@@ -57,7 +57,17 @@ namespace octane::formulations {
 /// to MultipleShootingNlp. The finite-difference Hessian differentiates the integrator's
 /// sensitivities, so with an adaptive integrator keep its tolerance well below hessian_step
 /// (CVODES' default rtol 1e-10 vs 1e-5 is).
+/// How the inputs vary over a shooting interval.
+enum class InputInterpolation {
+  PiecewiseConstant,  ///< u_k held over interval k (z holds u_0..u_{N-1})
+  /// u linear from u_k to u_{k+1} over interval k, continuous (z holds u_0..u_N, u_N after x_N);
+  /// input bounds hold at every u_k, so between them too. Open loop only (not for MPC or mesh
+  /// continuation).
+  PiecewiseLinear,
+};
+
 struct MultipleShootingSettings {
+  InputInterpolation inputs = InputInterpolation::PiecewiseConstant;
   bool free_final_time = false;      ///< make T a variable (time scaling)
   double final_time_weight = 1.0;    ///< objective weight of T when free (>= 0)
   double min_final_time = 1e-3;      ///< bounds of T when free (0 < min <= max)
@@ -97,10 +107,12 @@ class MultipleShootingNlp final : public NlpProblem {
   bool freeFinalTime() const noexcept { return free_; }
   const MultipleShootingSettings& settings() const noexcept { return settings_; }
 
-  /// Position of x_k (k = 0..N), u_k (k = 0..N-1) and T in z.
+  /// Position of x_k (k = 0..N), u_k (k = 0..N-1; 0..N with piecewise-linear inputs) and T in z.
   int stateIndex(int k) const;
   int inputIndex(int k) const;
   int finalTimeIndex() const;
+  /// Input nodes in z: N, or N + 1 with piecewise-linear inputs.
+  int inputColumns() const;
   /// Position in z of the i-th free parameter (OptimalControlProblem::addFreeParameter order),
   /// after T.
   int parameterIndex(int i) const;
@@ -181,6 +193,8 @@ class MultipleShootingNlp final : public NlpProblem {
   int integralStateRow() const;
   /// Column of the i-th free parameter among the integrator parameters (u, [T], p_free).
   int parameterColumn(int i) const;
+  /// Position of T, or of the first free parameter, in z.
+  int globalsIndex() const;
   /// G(w) = [S_x^T mu; S_p^T mu] of interval k's map at w = (x, u [, T]).
   void intervalAdjoint(const VectorCRef& w, const VectorCRef& mu, VectorRef G);
   /// G(w) = [g_x^T mu; g_u^T mu] of a path term at w = (x, u).
@@ -193,6 +207,8 @@ class MultipleShootingNlp final : public NlpProblem {
   int nu_;
   bool free_;     // T is a variable
   int npf_;       // free model parameters
+  bool linear_;   // piecewise-linear inputs
+  int nuw_;       // input entries among the integrator parameters: u_k [, u_{k+1}]
   int np_;        // integrator parameters: u, [T], the free model parameters
   double t_min_ = 0.0, t_max_ = 0.0, t_guess_ = 0.0;  // bounds and guess of a free T
   double t_weight_ = 0.0;  // objective weight of T (settings' free_final_time only)
@@ -235,6 +251,8 @@ class MultipleShootingNlp final : public NlpProblem {
   Matrix H_node_;    // (nx + nu) square: the node block being assembled
   Matrix H_final_;   // nx square
   Matrix H_globals_; // ([T,] p_free) square, summed over the intervals
+  Matrix carry_uu_;      // piecewise-linear inputs: the previous interval's (u_k, u_k) block
+  Matrix carry_globals_; // and its ([T,] p_free) rows at u_k
   Vector w0_work_;   // nx + np
   Vector mu_work_;   // nx
   bool values_valid_ = false;
