@@ -142,13 +142,15 @@ class MultipleShootingNlp final : public NlpProblem {
   /// The references in use: nx x (N+1) and nu x N.
   const Matrix& stateReferences() const noexcept { return x_ref_; }
   const Matrix& inputReferences() const noexcept { return u_ref_; }
-  /// Initial guess from a state trajectory X (nx x (N+1)), inputs U (nu x N) and, when the final
-  /// time is free, T. Checks sizes and finiteness.
+  /// Initial guess from a state trajectory X (nx x (N+1)), inputs U (nu x N; with piecewise-linear
+  /// inputs also nu x (N+1), else u_N = u_{N-1}) and, when the final time is free, T. Checks sizes
+  /// and finiteness.
   void setInitialTrajectory(const MatrixCRef& X, const MatrixCRef& U, double T = 0.0);
   /// Initial guess by simulating the held inputs U from x_0 (the current x_0 bound).
   void setInitialGuessBySimulation(const MatrixCRef& U, double T = 0.0);
 
-  /// States (nx x (N+1)), inputs (nu x N) and final time of a solution vector z.
+  /// States (nx x (N+1)), inputs (nu x N, or nu x (N+1) with piecewise-linear inputs) and final
+  /// time of a solution vector z.
   Matrix states(const VectorCRef& z) const;
   Matrix inputs(const VectorCRef& z) const;
   /// T when free, N * ocp.dt() otherwise.
