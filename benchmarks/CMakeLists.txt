@@ -44,3 +44,8 @@ octane_add_benchmark(qlpv_mpc_benchmark SOURCES qlpv_mpc_benchmark.cpp
 octane_add_benchmark(urdf_benchmark SOURCES urdf_benchmark.cpp
   LIBS octane_urdf mujoco::mujoco SMOKE_FILTER "BM_UrdfForwardDynamics$")
 target_compile_definitions(urdf_benchmark PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Automatic derivatives vs hand-written ones: the cart-pole written once on a templated scalar
+# against models/simple's CartPole (calc, calcDiff, a DMS-Ipopt solve) and an autodiff cost.
+octane_add_benchmark(autodiff_benchmark SOURCES autodiff_benchmark.cpp
+  LIBS octane_formulations octane_models octane_ipopt SMOKE_FILTER "BM_CartPoleCalcDiffAutoDiff$")

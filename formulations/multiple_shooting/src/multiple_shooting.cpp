@@ -28,38 +28,207 @@ bool isBoundTerm(const ConstraintTerm& c) {
 
 /// x' = s f(x, u, p_model) with integrator parameters (u, [T]): s = T under time scaling, 1
 /// otherwise. The model's own parameters are the OCP's and are held fixed.
+///
+/// With Lagrange terms or integral constraints the state carries quadratures after the model's
+/// nx states: q' = s L(x, u) (the weighted sum of the Lagrange terms, one entry) and
+/// q' = s h(x, u) (each integral constraint's rows). They start at zero on every interval, so the
+/// end value is the interval's integral, computed by the same integrator as the states (RK4:
+/// along its stages, fourth order).
 class MultipleShootingNlp::ShootingOde final : public OdeSystem {
  public:
-  ShootingOde(const ContinuousDynamics& model, const Vector& params, bool free_time)
-      : model_(model), params_(params), nu_(model.nu()), free_time_(free_time),
-        ws_(model.makeWorkspace()) {}
-
-  int nx() const override { return model_.nx(); }
-  int np() const override { return nu_ + (free_time_ ? 1 : 0); }
-  bool hasJacobians() const override { return true; }
-
-  void rhs(double, const VectorCRef& x, const VectorCRef& p, VectorRef xdot) override {
-    model_.calc(x, p.head(nu_), params_, *ws_);
-    xdot = scale(p) * ws_->f;
+  /// linear: inputs interpolated linearly over the interval [0, h] between the integrator
+  /// parameters u_k and u_{k+1} (piecewise-linear inputs); otherwise u_k is held.
+  ShootingOde(const OptimalControlProblem& ocp, bool free_time, bool linear, double h)
+      : model_(ocp.dynamics()), params_(ocp.parameters()), nx_(model_.nx()), nu_(model_.nu()),
+        free_time_(free_time), linear_(linear), h_(h), nuw_(linear ? 2 * nu_ : nu_),
+        ws_(model_.makeWorkspace()) {
+    for (const FreeParameter& f : ocp.freeParameters()) free_index_.push_back(f.index);
+    npf_ = static_cast<int>(free_index_.size());
+    pw_ = params_;
+    if (ocp.lagrangeCost().size() > 0) {
+      lagrange_ = &ocp.lagrangeCost();
+      lagrange_data_ = lagrange_->makeWorkspace();
+      nq_ = 1;
+    }
+    for (const auto& c : ocp.integralConstraints()) {
+      integrals_.push_back(c.get());
+      integral_data_.push_back(c->makeWorkspace());
+      nq_ += c->ng();
+    }
+    zero_x_ = Vector::Zero(nx_);
+    zero_u_ = Vector::Zero(nu_);
+    u_work_ = Vector::Zero(nu_);
   }
 
-  void jacobians(double, const VectorCRef& x, const VectorCRef& p, MatrixRef J_x,
-                 MatrixRef J_p) override {
-    model_.calcDiff(x, p.head(nu_), params_, *ws_);
+  int nx() const override { return nx_ + nq_; }
+  int np() const override { return nuw_ + (free_time_ ? 1 : 0) + npf_; }
+  bool hasJacobians() const override { return true; }
+  int quadratures() const { return nq_; }
+
+  void rhs(double t, const VectorCRef& x, const VectorCRef& p, VectorRef xdot) override {
+    if (linear_) {
+      generalRhs(t, x, p, xdot);
+      return;
+    }
+    if (nq_ == 0) {
+      model_.calc(x, p.head(nu_), modelParameters(p), *ws_);
+      xdot = scale(p) * ws_->f;
+      return;
+    }
     const double s = scale(p);
-    J_x = s * ws_->fx;
-    J_p.leftCols(nu_) = s * ws_->fu;
-    if (free_time_) J_p.col(nu_) = ws_->f;
+    model_.calc(x.head(nx_), p.head(nu_), modelParameters(p), *ws_);
+    xdot.head(nx_) = s * ws_->f;
+    int row = nx_;
+    if (lagrange_) {
+      lagrange_->calc(x.head(nx_), p.head(nu_), zero_x_, zero_u_, *lagrange_data_);
+      xdot[row++] = s * lagrange_data_->value;
+    }
+    for (std::size_t c = 0; c < integrals_.size(); ++c) {
+      integrals_[c]->calc(x.head(nx_), p.head(nu_), *integral_data_[c]);
+      xdot.segment(row, integrals_[c]->ng()) = s * integral_data_[c]->g;
+      row += integrals_[c]->ng();
+    }
+  }
+
+  void jacobians(double t, const VectorCRef& x, const VectorCRef& p, MatrixRef J_x,
+                 MatrixRef J_p) override {
+    if (linear_) {
+      generalJacobians(t, x, p, J_x, J_p);
+      return;
+    }
+    if (nq_ == 0) {
+      model_.calcDiff(x, p.head(nu_), modelParameters(p), *ws_);
+      const double s = scale(p);
+      J_x = s * ws_->fx;
+      J_p.leftCols(nu_) = s * ws_->fu;
+      if (free_time_) J_p.col(nu_) = ws_->f;
+      for (int i = 0; i < npf_; ++i) J_p.col(parameterColumn(i)) = s * ws_->fp.col(free_index_[i]);
+      return;
+    }
+    const double s = scale(p);
+    model_.calcDiff(x.head(nx_), p.head(nu_), modelParameters(p), *ws_);
+    J_x.setZero();  // the quadratures never feed back: their columns stay zero
+    J_x.topLeftCorner(nx_, nx_) = s * ws_->fx;
+    J_p.topLeftCorner(nx_, nu_) = s * ws_->fu;
+    if (free_time_) J_p.col(nu_).head(nx_) = ws_->f;
+    for (int i = 0; i < npf_; ++i) {
+      // The quadratures do not read the model's parameters.
+      J_p.col(parameterColumn(i)).head(nx_) = s * ws_->fp.col(free_index_[i]);
+      J_p.col(parameterColumn(i)).tail(nq_).setZero();
+    }
+    int row = nx_;
+    if (lagrange_) {
+      lagrange_->calcGradient(x.head(nx_), p.head(nu_), zero_x_, zero_u_, *lagrange_data_);
+      J_x.row(row).head(nx_) = s * lagrange_data_->lx.transpose();
+      J_p.row(row).head(nu_) = s * lagrange_data_->lu.transpose();
+      if (free_time_) J_p(row, nu_) = lagrange_data_->value;
+      ++row;
+    }
+    for (std::size_t c = 0; c < integrals_.size(); ++c) {
+      ConstraintData& d = *integral_data_[c];
+      const int ng = integrals_[c]->ng();
+      integrals_[c]->calcDiff(x.head(nx_), p.head(nu_), d);
+      J_x.block(row, 0, ng, nx_) = s * d.gx;
+      J_p.block(row, 0, ng, nu_) = s * d.gu;
+      if (free_time_) J_p.col(nu_).segment(row, ng) = d.g;
+      row += ng;
+    }
   }
 
  private:
-  double scale(const VectorCRef& p) const { return free_time_ ? p[nu_] : 1.0; }
+  double scale(const VectorCRef& p) const { return free_time_ ? p[nuw_] : 1.0; }
+  int parameterColumn(int i) const { return nuw_ + (free_time_ ? 1 : 0) + i; }
+
+  /// Weight of u_{k+1} at time t of the interval (piecewise-linear inputs).
+  double weight(double t) const { return std::clamp(t / h_, 0.0, 1.0); }
+  /// u(t) = (1 - a) u_k + a u_{k+1} into u_work_.
+  void inputAt(double t, const VectorCRef& p) {
+    const double a = weight(t);
+    u_work_ = (1.0 - a) * p.head(nu_) + a * p.segment(nu_, nu_);
+  }
+
+  // Piecewise-linear inputs, with or without quadratures.
+  void generalRhs(double t, const VectorCRef& x, const VectorCRef& p, VectorRef xdot) {
+    inputAt(t, p);
+    const double s = scale(p);
+    model_.calc(x.head(nx_), u_work_, modelParameters(p), *ws_);
+    xdot.head(nx_) = s * ws_->f;
+    int row = nx_;
+    if (lagrange_) {
+      lagrange_->calc(x.head(nx_), u_work_, zero_x_, zero_u_, *lagrange_data_);
+      xdot[row++] = s * lagrange_data_->value;
+    }
+    for (std::size_t c = 0; c < integrals_.size(); ++c) {
+      integrals_[c]->calc(x.head(nx_), u_work_, *integral_data_[c]);
+      xdot.segment(row, integrals_[c]->ng()) = s * integral_data_[c]->g;
+      row += integrals_[c]->ng();
+    }
+  }
+
+  void generalJacobians(double t, const VectorCRef& x, const VectorCRef& p, MatrixRef J_x,
+                        MatrixRef J_p) {
+    inputAt(t, p);
+    const double a = weight(t);
+    const double s = scale(p);
+    const int tc = nuw_;  // column of T
+    model_.calcDiff(x.head(nx_), u_work_, modelParameters(p), *ws_);
+    J_x.setZero();
+    J_p.setZero();
+    J_x.topLeftCorner(nx_, nx_) = s * ws_->fx;
+    J_p.block(0, 0, nx_, nu_) = ((1.0 - a) * s) * ws_->fu;
+    J_p.block(0, nu_, nx_, nu_) = (a * s) * ws_->fu;
+    if (free_time_) J_p.col(tc).head(nx_) = ws_->f;
+    for (int i = 0; i < npf_; ++i) {
+      J_p.col(parameterColumn(i)).head(nx_) = s * ws_->fp.col(free_index_[i]);
+    }
+    int row = nx_;
+    if (lagrange_) {
+      lagrange_->calcGradient(x.head(nx_), u_work_, zero_x_, zero_u_, *lagrange_data_);
+      J_x.row(row).head(nx_) = s * lagrange_data_->lx.transpose();
+      J_p.row(row).head(nu_) = ((1.0 - a) * s) * lagrange_data_->lu.transpose();
+      J_p.row(row).segment(nu_, nu_) = (a * s) * lagrange_data_->lu.transpose();
+      if (free_time_) J_p(row, tc) = lagrange_data_->value;
+      ++row;
+    }
+    for (std::size_t c = 0; c < integrals_.size(); ++c) {
+      ConstraintData& d = *integral_data_[c];
+      const int ng = integrals_[c]->ng();
+      integrals_[c]->calcDiff(x.head(nx_), u_work_, d);
+      J_x.block(row, 0, ng, nx_) = s * d.gx;
+      J_p.block(row, 0, ng, nu_) = ((1.0 - a) * s) * d.gu;
+      J_p.block(row, nu_, ng, nu_) = (a * s) * d.gu;
+      if (free_time_) J_p.col(tc).segment(row, ng) = d.g;
+      row += ng;
+    }
+  }
+  /// The OCP's parameters with the free ones taken from the integrator parameters.
+  const Vector& modelParameters(const VectorCRef& p) {
+    if (npf_ == 0) return params_;
+    pw_ = params_;
+    for (int i = 0; i < npf_; ++i) pw_[free_index_[i]] = p[parameterColumn(i)];
+    return pw_;
+  }
 
   const ContinuousDynamics& model_;
   const Vector& params_;
+  std::vector<int> free_index_;
+  int npf_ = 0;
+  Vector pw_;
+  int nx_;
   int nu_;
   bool free_time_;
+  bool linear_;
+  double h_;
+  int nuw_;  // input entries among the integrator parameters: u_k [, u_{k+1}]
   std::unique_ptr<DynamicsData> ws_;
+  Vector u_work_;
+  int nq_ = 0;
+  const CostSum* lagrange_ = nullptr;
+  std::unique_ptr<CostData> lagrange_data_;
+  std::vector<const ConstraintTerm*> integrals_;
+  std::vector<std::unique_ptr<ConstraintData>> integral_data_;
+  Vector zero_x_;
+  Vector zero_u_;
 };
 
 void MultipleShootingSettings::validate() const {
@@ -85,7 +254,15 @@ int MultipleShootingNlp::countVariables(const OptimalControlProblem& ocp,
                                         const MultipleShootingSettings& s) {
   s.validate();
   ocp.validate();
-  return ocp.horizon() * (ocp.nx() + ocp.nu()) + ocp.nx() + (s.free_final_time ? 1 : 0);
+  if (s.free_final_time && ocp.hasFreeFinalTime()) {
+    throw Error("multiple shooting: the final time is free both in the problem (FreeFinalTime) "
+                "and in MultipleShootingSettings.free_final_time; keep the problem's and set "
+                "free_final_time = false");
+  }
+  const bool free = s.free_final_time || ocp.hasFreeFinalTime();
+  const bool linear = s.inputs == InputInterpolation::PiecewiseLinear;
+  return ocp.horizon() * (ocp.nx() + ocp.nu()) + ocp.nx() + (linear ? ocp.nu() : 0) +
+         (free ? 1 : 0) + static_cast<int>(ocp.freeParameters().size());
 }
 
 int MultipleShootingNlp::countConstraints(const OptimalControlProblem& ocp) {
@@ -97,7 +274,9 @@ int MultipleShootingNlp::countConstraints(const OptimalControlProblem& ocp) {
   for (const auto& c : ocp.terminalConstraints()) {
     if (!isBoundTerm(*c)) terminal += c->ng();
   }
-  return ocp.horizon() * (path + ocp.nx()) + terminal;
+  int integral = 0;
+  for (const auto& c : ocp.integralConstraints()) integral += c->ng();
+  return ocp.horizon() * (path + ocp.nx()) + terminal + integral;
 }
 
 MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
@@ -110,8 +289,25 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
       N_(ocp.horizon()),
       nx_(ocp.nx()),
       nu_(ocp.nu()),
-      np_(ocp.nu() + (settings.free_final_time ? 1 : 0)),
+      free_(settings.free_final_time || ocp.hasFreeFinalTime()),
+      npf_(static_cast<int>(ocp.freeParameters().size())),
+      linear_(settings.inputs == InputInterpolation::PiecewiseLinear),
+      nuw_(linear_ ? 2 * ocp.nu() : ocp.nu()),
+      np_(nuw_ + (free_ ? 1 : 0) + npf_),
       node_vars_(ocp.nx() + ocp.nu()) {
+  if (ocp.hasFreeFinalTime()) {
+    t_min_ = ocp.freeFinalTime().lower;
+    t_max_ = ocp.freeFinalTime().upper;
+    t_guess_ = ocp.freeFinalTime().initialGuess();
+    t_weight_ = 0.0;
+  } else {
+    t_min_ = settings.min_final_time;
+    t_max_ = settings.max_final_time;
+    t_guess_ = settings.initial_final_time;
+    t_weight_ = settings.final_time_weight;
+  }
+  has_lagrange_ = ocp.lagrangeCost().size() > 0;
+  has_mayer_ = ocp.mayerCost().size() > 0;
   path_rows_ = 0;
   int jac = 0;
   for (const auto& c : ocp.stageConstraints()) {
@@ -121,7 +317,8 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
     jac += c->ng() * (nx_ + (c->dependsOnInput() ? nu_ : 0));
   }
   node_rows_ = path_rows_ + nx_;
-  jac_node_ = jac + nx_ * nx_ + nx_ * nu_ + nx_ + (settings_.free_final_time ? nx_ : 0);
+  jac_node_ = jac + nx_ * nx_ + nx_ * nu_ + nx_ + (linear_ ? nx_ * nu_ : 0) + (free_ ? nx_ : 0) +
+              npf_ * nx_;
   int row = N_ * node_rows_;
   jac = N_ * jac_node_;
   for (const auto& c : ocp.terminalConstraints()) {
@@ -131,15 +328,23 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
     jac += c->ng() * nx_;
   }
   for (const PathTerm& t : path_terms_) constraint_data_.push_back(t.term->makeWorkspace());
+  integral_row0_ = row;
+  integral_rows_ = 0;
+  for (const auto& c : ocp.integralConstraints()) {
+    integral_terms_.push_back(c.get());
+    integral_rows_ += c->ng();
+  }
 
-  ode_ = std::make_unique<ShootingOde>(ocp.dynamics(), ocp.parameters(), settings_.free_final_time);
+  ode_ = std::make_unique<ShootingOde>(ocp, free_, linear_, intervalEnd());
+  nq_ = ode_->quadratures();
+  nxa_ = nx_ + nq_;
   if (!integrator) integrator = rk4Integrator();
   integrator_ = integrator(*ode_);
   if (!integrator_) throw Error("multiple shooting: the integrator factory returned no integrator");
-  if (integrator_->nx() != nx_ || integrator_->np() != np_) {
+  if (integrator_->nx() != nxa_ || integrator_->np() != np_) {
     throw Error("multiple shooting: integrator '" + std::string(integrator_->name()) +
                 "' was made for (nx, np) = (" + std::to_string(integrator_->nx()) + ", " +
-                std::to_string(integrator_->np()) + "), expected (" + std::to_string(nx_) + ", " +
+                std::to_string(integrator_->np()) + "), expected (" + std::to_string(nxa_) + ", " +
                 std::to_string(np_) + ")");
   }
   if (!integrator_->supportsSensitivities()) {
@@ -150,14 +355,18 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
   u_ref_ = Matrix::Zero(nu_, N_);
   stage_data_ = ocp.stageCost().makeWorkspace();
   terminal_data_ = ocp.terminalCost().makeWorkspace();
+  mayer_data_ = ocp.mayerCost().makeWorkspace();
+  mayer_w_ = Vector::Zero(nx_ + 1);
+  mayer_ref_ = Vector::Zero(nx_ + 1);
   zero_u_ = Vector::Zero(nu_);
-  x_work_ = Vector::Zero(nx_);
+  zero_none_ = Vector::Zero(0);
+  x_work_ = Vector::Zero(nxa_);
   p_work_ = Vector::Zero(np_);
-  phi_ = Matrix::Zero(nx_, N_);
-  S_x_ = Matrix::Zero(nx_, nx_ * N_);
-  S_p_ = Matrix::Zero(nx_, np_ * N_);
-  S_x_work_ = Matrix::Zero(nx_, nx_);
-  S_p_work_ = Matrix::Zero(nx_, np_);
+  phi_ = Matrix::Zero(nxa_, N_);
+  S_x_ = Matrix::Zero(nxa_, nxa_ * N_);
+  S_p_ = Matrix::Zero(nxa_, np_ * N_);
+  S_x_work_ = Matrix::Zero(nxa_, nxa_);
+  S_p_work_ = Matrix::Zero(nxa_, np_);
   w_work_ = Vector::Zero(nx_ + np_);
   G_plus_ = Vector::Zero(nx_ + np_);
   G_minus_ = Vector::Zero(nx_ + np_);
@@ -166,7 +375,10 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
   H_node_ = Matrix::Zero(nx_ + nu_, nx_ + nu_);
   H_final_ = Matrix::Zero(nx_, nx_);
   w0_work_ = Vector::Zero(nx_ + np_);
-  mu_work_ = Vector::Zero(nx_);
+  mu_work_ = Vector::Zero(nxa_);
+  H_globals_ = Matrix::Zero(np_ - nuw_, np_ - nuw_);
+  carry_uu_ = Matrix::Zero(nu_, nu_);
+  carry_globals_ = Matrix::Zero(np_ - nuw_, nu_);
   buildBoundsAndPattern();
 }
 
@@ -178,17 +390,56 @@ int MultipleShootingNlp::stateIndex(int k) const {
 }
 
 int MultipleShootingNlp::inputIndex(int k) const {
-  if (k < 0 || k >= N_) throw Error("multiple shooting: input node " + std::to_string(k) + " outside [0, N)");
+  if (k < 0 || k >= inputColumns()) {
+    throw Error("multiple shooting: input node " + std::to_string(k) +
+                (linear_ ? " outside [0, N]" : " outside [0, N)"));
+  }
   return k * node_vars_ + nx_;
 }
 
+int MultipleShootingNlp::parameterIndex(int i) const {
+  if (i < 0 || i >= npf_) {
+    throw Error("multiple shooting: free parameter " + std::to_string(i) + " outside [0, " +
+                std::to_string(npf_) + ")");
+  }
+  return globalsIndex() + (free_ ? 1 : 0) + i;
+}
+
+int MultipleShootingNlp::globalsIndex() const { return N_ * node_vars_ + nx_ + (linear_ ? nu_ : 0); }
+
+int MultipleShootingNlp::inputColumns() const { return N_ + (linear_ ? 1 : 0); }
+
+int MultipleShootingNlp::parameterColumn(int i) const { return nuw_ + (free_ ? 1 : 0) + i; }
+
+void MultipleShootingNlp::setParameterGuess(const VectorCRef& p) {
+  requireSize("multiple shooting: free parameter guess", p.size(), npf_);
+  requireFinite("multiple shooting: free parameter guess", p);
+  Vector guess = initialGuess();
+  for (int i = 0; i < npf_; ++i) {
+    const auto& f = ocp_->freeParameters()[static_cast<std::size_t>(i)];
+    if (!(p[i] >= f.lower && p[i] <= f.upper)) {
+      throw Error("multiple shooting: guess of free parameter p[" + std::to_string(f.index) +
+                  "] = " + std::to_string(p[i]) + " outside its bounds");
+    }
+    guess[parameterIndex(i)] = p[i];
+  }
+  setInitialGuess(guess);
+}
+
+Vector MultipleShootingNlp::freeParameters(const VectorCRef& z) const {
+  requireSize("multiple shooting: z", z.size(), n());
+  Vector p(npf_);
+  for (int i = 0; i < npf_; ++i) p[i] = z[parameterIndex(i)];
+  return p;
+}
+
 int MultipleShootingNlp::finalTimeIndex() const {
-  if (!settings_.free_final_time) throw Error("multiple shooting: the final time is not a variable");
-  return N_ * node_vars_ + nx_;
+  if (!free_) throw Error("multiple shooting: the final time is not a variable");
+  return globalsIndex();
 }
 
 double MultipleShootingNlp::intervalEnd() const {
-  return settings_.free_final_time ? 1.0 / N_ : ocp_->dt();
+  return free_ ? 1.0 / N_ : ocp_->dt();
 }
 
 void MultipleShootingNlp::buildBoundsAndPattern() {
@@ -209,17 +460,23 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
     if (c->kind() == ConstraintKind::StateBounds) {
       for (int k = 1; k <= N_; ++k) intersect(*c, stateIndex(k), k);
     } else if (c->kind() == ConstraintKind::InputBounds) {
-      for (int k = 0; k < N_; ++k) intersect(*c, inputIndex(k), k);
+      for (int k = 0; k < inputColumns(); ++k) intersect(*c, inputIndex(k), k);
     }
   }
   for (const auto& c : ocp_->terminalConstraints()) {
     if (c->kind() == ConstraintKind::StateBounds) intersect(*c, stateIndex(N_), N_);
   }
   Vector guess = Vector::Zero(n());
-  if (settings_.free_final_time) {
-    lower[finalTimeIndex()] = settings_.min_final_time;
-    upper[finalTimeIndex()] = settings_.max_final_time;
-    guess[finalTimeIndex()] = settings_.initial_final_time;
+  if (free_) {
+    lower[finalTimeIndex()] = t_min_;
+    upper[finalTimeIndex()] = t_max_;
+    guess[finalTimeIndex()] = t_guess_;
+  }
+  for (int i = 0; i < npf_; ++i) {
+    const FreeParameter& f = ocp_->freeParameters()[static_cast<std::size_t>(i)];
+    lower[parameterIndex(i)] = f.lower;
+    upper[parameterIndex(i)] = f.upper;
+    guess[parameterIndex(i)] = f.guess;
   }
   // Zero lies outside some bounds (e.g. a mass in [0.6, 1]): start from its projection.
   guess = guess.cwiseMin(upper).cwiseMax(lower);
@@ -234,6 +491,14 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
     for (int k = 0; k < nodes; ++k) {
       g_lower.segment(t.row + k * node_rows_, t.term->ng()) = t.term->lower();
       g_upper.segment(t.row + k * node_rows_, t.term->ng()) = t.term->upper();
+    }
+  }
+  {
+    int r = integral_row0_;
+    for (const ConstraintTerm* c : integral_terms_) {
+      g_lower.segment(r, c->ng()) = c->lower();
+      g_upper.segment(r, c->ng()) = c->upper();
+      r += c->ng();
     }
   }
   setConstraintBounds(g_lower, g_upper);
@@ -262,8 +527,16 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
       for (int i = 0; i < nx_; ++i) p.add(rc + i, inputIndex(k) + j);
     }
     for (int i = 0; i < nx_; ++i) p.add(rc + i, stateIndex(k + 1) + i);
-    if (settings_.free_final_time) {
+    if (linear_) {
+      for (int j = 0; j < nu_; ++j) {
+        for (int i = 0; i < nx_; ++i) p.add(rc + i, inputIndex(k + 1) + j);
+      }
+    }
+    if (free_) {
       for (int i = 0; i < nx_; ++i) p.add(rc + i, finalTimeIndex());
+    }
+    for (int q = 0; q < npf_; ++q) {
+      for (int i = 0; i < nx_; ++i) p.add(rc + i, parameterIndex(q));
     }
   }
   for (const PathTerm& t : path_terms_) {
@@ -271,6 +544,17 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
     for (int j = 0; j < nx_; ++j) {
       for (int i = 0; i < t.term->ng(); ++i) p.add(t.row + i, stateIndex(N_) + j);
     }
+  }
+  // Integral constraints: each row depends on every (x_k, u_k), k < N, and T.
+  for (int r = 0; r < integral_rows_; ++r) {
+    for (int k = 0; k < N_; ++k) {
+      for (int j = 0; j < node_vars_; ++j) p.add(integral_row0_ + r, stateIndex(k) + j);
+    }
+    if (linear_) {
+      for (int j = 0; j < nu_; ++j) p.add(integral_row0_ + r, inputIndex(N_) + j);
+    }
+    if (free_) p.add(integral_row0_ + r, finalTimeIndex());
+    for (int q = 0; q < npf_; ++q) p.add(integral_row0_ + r, parameterIndex(q));
   }
   setJacobianPattern(std::move(p));
 
@@ -283,14 +567,44 @@ void MultipleShootingNlp::buildBoundsAndPattern() {
       for (int j = 0; j < node_vars_; ++j) {
         for (int i = j; i < node_vars_; ++i) h.add(v0 + i, v0 + j);
       }
-      if (settings_.free_final_time) {
+      // Piecewise-linear inputs: interval k couples u_{k+1} with (x_k, u_k).
+      if (linear_) {
+        for (int j = 0; j < node_vars_; ++j) {
+          for (int i = 0; i < nu_; ++i) h.add(inputIndex(k + 1) + i, v0 + j);
+        }
+      }
+      if (free_) {
         for (int j = 0; j < node_vars_; ++j) h.add(finalTimeIndex(), v0 + j);
+      }
+      for (int q = 0; q < npf_; ++q) {
+        for (int j = 0; j < node_vars_; ++j) h.add(parameterIndex(q), v0 + j);
       }
     }
     for (int j = 0; j < nx_; ++j) {
       for (int i = j; i < nx_; ++i) h.add(stateIndex(N_) + i, stateIndex(N_) + j);
     }
-    if (settings_.free_final_time) h.add(finalTimeIndex(), finalTimeIndex());
+    // u_N (piecewise-linear inputs): its own block, and its T and parameter rows.
+    if (linear_) {
+      for (int j = 0; j < nu_; ++j) {
+        for (int i = j; i < nu_; ++i) h.add(inputIndex(N_) + i, inputIndex(N_) + j);
+      }
+      if (free_) {
+        for (int j = 0; j < nu_; ++j) h.add(finalTimeIndex(), inputIndex(N_) + j);
+      }
+      for (int q = 0; q < npf_; ++q) {
+        for (int j = 0; j < nu_; ++j) h.add(parameterIndex(q), inputIndex(N_) + j);
+      }
+    }
+    // A Mayer term phi(x_N, T) couples T with x_N.
+    if (free_ && has_mayer_) {
+      for (int j = 0; j < nx_; ++j) h.add(finalTimeIndex(), stateIndex(N_) + j);
+    }
+    if (free_) h.add(finalTimeIndex(), finalTimeIndex());
+    // The free parameters' rows: with T, then among themselves (lower triangle).
+    for (int q = 0; q < npf_; ++q) {
+      if (free_) h.add(parameterIndex(q), finalTimeIndex());
+      for (int r = 0; r <= q; ++r) h.add(parameterIndex(q), parameterIndex(r));
+    }
     setHessianPattern(std::move(h));
   }
 }
@@ -331,7 +645,9 @@ void MultipleShootingNlp::setReferences(const MatrixCRef& X_ref, const MatrixCRe
 
 void MultipleShootingNlp::setInitialTrajectory(const MatrixCRef& X, const MatrixCRef& U, double T) {
   requireShape("multiple shooting: initial state trajectory X", X, nx_, N_ + 1);
-  requireShape("multiple shooting: initial input trajectory U", U, nu_, N_);
+  if (!(linear_ && U.cols() == N_ + 1)) {
+    requireShape("multiple shooting: initial input trajectory U", U, nu_, N_);
+  }
   requireFinite("multiple shooting: initial state trajectory X", X);
   requireFinite("multiple shooting: initial input trajectory U", U);
   Vector guess(n());
@@ -340,10 +656,13 @@ void MultipleShootingNlp::setInitialTrajectory(const MatrixCRef& X, const Matrix
     guess.segment(inputIndex(k), nu_) = U.col(k);
   }
   guess.segment(stateIndex(N_), nx_) = X.col(N_);
-  if (settings_.free_final_time) {
-    if (!(T >= settings_.min_final_time && T <= settings_.max_final_time)) {
+  if (linear_) guess.segment(inputIndex(N_), nu_) = U.col(U.cols() == N_ + 1 ? N_ : N_ - 1);
+  for (int i = 0; i < npf_; ++i) guess[parameterIndex(i)] = initialGuess()[parameterIndex(i)];
+  if (free_) {
+    if (!(T >= t_min_ && T <= t_max_)) {
       throw Error("multiple shooting: initial final time T = " + std::to_string(T) +
-                  " outside [min_final_time, max_final_time]");
+                  " outside the bounds [" + std::to_string(t_min_) + ", " +
+                  std::to_string(t_max_) + "]");
     }
     guess[finalTimeIndex()] = T;
   }
@@ -351,16 +670,21 @@ void MultipleShootingNlp::setInitialTrajectory(const MatrixCRef& X, const Matrix
 }
 
 void MultipleShootingNlp::setInitialGuessBySimulation(const MatrixCRef& U, double T) {
-  requireShape("multiple shooting: initial input trajectory U", U, nu_, N_);
+  if (!(linear_ && U.cols() == N_ + 1)) {
+    requireShape("multiple shooting: initial input trajectory U", U, nu_, N_);
+  }
   requireFinite("multiple shooting: initial input trajectory U", U);
   Matrix X(nx_, N_ + 1);
   X.col(0) = initialGuess().head(nx_);
   for (int k = 0; k < N_; ++k) {
-    x_work_ = X.col(k);
+    x_work_.head(nx_) = X.col(k);
+    x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = U.col(k);
-    if (settings_.free_final_time) p_work_[nu_] = T;
+    if (linear_) p_work_.segment(nu_, nu_) = U.col(std::min<int>(k + 1, static_cast<int>(U.cols()) - 1));
+    if (free_) p_work_[nuw_] = T;
+    for (int i = 0; i < npf_; ++i) p_work_[parameterColumn(i)] = initialGuess()[parameterIndex(i)];
     flow(x_work_, p_work_);
-    X.col(k + 1) = x_work_;
+    X.col(k + 1) = x_work_.head(nx_);
   }
   setInitialTrajectory(X, U, T);
 }
@@ -374,14 +698,14 @@ Matrix MultipleShootingNlp::states(const VectorCRef& z) const {
 
 Matrix MultipleShootingNlp::inputs(const VectorCRef& z) const {
   requireSize("multiple shooting: z", z.size(), n());
-  Matrix U(nu_, N_);
-  for (int k = 0; k < N_; ++k) U.col(k) = z.segment(inputIndex(k), nu_);
+  Matrix U(nu_, inputColumns());
+  for (int k = 0; k < inputColumns(); ++k) U.col(k) = z.segment(inputIndex(k), nu_);
   return U;
 }
 
 double MultipleShootingNlp::finalTime(const VectorCRef& z) const {
   requireSize("multiple shooting: z", z.size(), n());
-  return settings_.free_final_time ? z[finalTimeIndex()] : N_ * ocp_->dt();
+  return free_ ? z[finalTimeIndex()] : N_ * ocp_->dt();
 }
 
 void MultipleShootingNlp::shift(NlpResult& result) {
@@ -421,9 +745,12 @@ void MultipleShootingNlp::flowWithSensitivities(VectorRef x, const VectorCRef& p
 void MultipleShootingNlp::integrateValues(const VectorCRef& z) {
   const auto t0 = Clock::now();
   for (int k = 0; k < N_; ++k) {
-    x_work_ = z.segment(stateIndex(k), nx_);
+    x_work_.head(nx_) = z.segment(stateIndex(k), nx_);
+    x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = z.segment(inputIndex(k), nu_);
-    if (settings_.free_final_time) p_work_[nu_] = z[finalTimeIndex()];
+    if (linear_) p_work_.segment(nu_, nu_) = z.segment(inputIndex(k + 1), nu_);
+    if (free_) p_work_[nuw_] = z[finalTimeIndex()];
+    for (int i = 0; i < npf_; ++i) p_work_[parameterColumn(i)] = z[parameterIndex(i)];
     flow(x_work_, p_work_);
     phi_.col(k) = x_work_;
   }
@@ -434,10 +761,13 @@ void MultipleShootingNlp::integrateValues(const VectorCRef& z) {
 void MultipleShootingNlp::integrateSensitivities(const VectorCRef& z) {
   const auto t0 = Clock::now();
   for (int k = 0; k < N_; ++k) {
-    x_work_ = z.segment(stateIndex(k), nx_);
+    x_work_.head(nx_) = z.segment(stateIndex(k), nx_);
+    x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = z.segment(inputIndex(k), nu_);
-    if (settings_.free_final_time) p_work_[nu_] = z[finalTimeIndex()];
-    flowWithSensitivities(x_work_, p_work_, S_x_.middleCols(k * nx_, nx_),
+    if (linear_) p_work_.segment(nu_, nu_) = z.segment(inputIndex(k + 1), nu_);
+    if (free_) p_work_[nuw_] = z[finalTimeIndex()];
+    for (int i = 0; i < npf_; ++i) p_work_[parameterColumn(i)] = z[parameterIndex(i)];
+    flowWithSensitivities(x_work_, p_work_, S_x_.middleCols(k * nxa_, nxa_),
                           S_p_.middleCols(k * np_, np_));
     phi_.col(k) = x_work_;
   }
@@ -457,6 +787,15 @@ double MultipleShootingNlp::doObjective(const VectorCRef& z) {
                             zero_u_, *terminal_data_);
   f += terminal_data_->value;
   if (settings_.free_final_time) f += settings_.final_time_weight * z[finalTimeIndex()];
+  if (has_lagrange_) {
+    if (!values_valid_) integrateValues(z);
+    for (int k = 0; k < N_; ++k) f += phi_(nx_, k);
+  }
+  if (has_mayer_) {
+    mayerPoint(z);
+    ocp_->mayerCost().calc(mayer_w_, zero_none_, mayer_ref_, zero_none_, *mayer_data_);
+    f += mayer_data_->value;
+  }
   return f;
 }
 
@@ -471,8 +810,31 @@ void MultipleShootingNlp::doGradient(const VectorCRef& z, VectorRef grad) {
   ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_),
                                 zero_u_, *terminal_data_);
   grad.segment(stateIndex(N_), nx_) = terminal_data_->lx;
-  if (settings_.free_final_time) grad[finalTimeIndex()] = settings_.final_time_weight;
+  if (free_) grad[finalTimeIndex()] = t_weight_;
+  if (has_lagrange_) {
+    if (!sensitivities_valid_) integrateSensitivities(z);
+    for (int k = 0; k < N_; ++k) {
+      grad.segment(stateIndex(k), nx_) += S_x_.block(nx_, k * nxa_, 1, nx_).transpose();
+      grad.segment(inputIndex(k), nu_) += S_p_.block(nx_, k * np_, 1, nu_).transpose();
+      if (linear_) grad.segment(inputIndex(k + 1), nu_) += S_p_.block(nx_, k * np_ + nu_, 1, nu_).transpose();
+      if (free_) grad[finalTimeIndex()] += S_p_(nx_, k * np_ + nuw_);
+      for (int i = 0; i < npf_; ++i) grad[parameterIndex(i)] += S_p_(nx_, k * np_ + parameterColumn(i));
+    }
+  }
+  if (has_mayer_) {
+    mayerPoint(z);
+    ocp_->mayerCost().calcGradient(mayer_w_, zero_none_, mayer_ref_, zero_none_, *mayer_data_);
+    grad.segment(stateIndex(N_), nx_) += mayer_data_->lx.head(nx_);
+    if (free_) grad[finalTimeIndex()] += mayer_data_->lx[nx_];
+  }
 }
+
+void MultipleShootingNlp::mayerPoint(const VectorCRef& z) {
+  mayer_w_.head(nx_) = z.segment(stateIndex(N_), nx_);
+  mayer_w_[nx_] = finalTime(z);
+}
+
+int MultipleShootingNlp::integralStateRow() const { return nx_ + (has_lagrange_ ? 1 : 0); }
 
 void MultipleShootingNlp::doConstraints(const VectorCRef& z, VectorRef g) {
   if (!values_valid_) integrateValues(z);
@@ -485,13 +847,17 @@ void MultipleShootingNlp::doConstraints(const VectorCRef& z, VectorRef g) {
                    *constraint_data_[c]);
       g.segment(r0 + t.row, t.term->ng()) = constraint_data_[c]->g;
     }
-    g.segment(r0 + path_rows_, nx_) = z.segment(stateIndex(k + 1), nx_) - phi_.col(k);
+    g.segment(r0 + path_rows_, nx_) = z.segment(stateIndex(k + 1), nx_) - phi_.col(k).head(nx_);
   }
   for (std::size_t c = 0; c < path_terms_.size(); ++c) {
     const PathTerm& t = path_terms_[c];
     if (!t.terminal) continue;
     t.term->calc(z.segment(stateIndex(N_), nx_), zero_u_, *constraint_data_[c]);
     g.segment(t.row, t.term->ng()) = constraint_data_[c]->g;
+  }
+  if (integral_rows_ > 0) {
+    g.segment(integral_row0_, integral_rows_) =
+        phi_.middleRows(integralStateRow(), integral_rows_).rowwise().sum();
   }
 }
 
@@ -512,10 +878,12 @@ void MultipleShootingNlp::doJacobianValues(const VectorCRef& z, VectorRef v) {
       put(d.gx, 1.0);
       if (t.term->dependsOnInput()) put(d.gu, 1.0);
     }
-    put(S_x_.middleCols(k * nx_, nx_), -1.0);
-    put(S_p_.middleCols(k * np_, nu_), -1.0);
+    put(S_x_.block(0, k * nxa_, nx_, nx_), -1.0);
+    put(S_p_.block(0, k * np_, nx_, nu_), -1.0);
     for (int i = 0; i < nx_; ++i) v[pos++] = 1.0;
-    if (settings_.free_final_time) put(S_p_.col(k * np_ + nu_), -1.0);
+    if (linear_) put(S_p_.block(0, k * np_ + nu_, nx_, nu_), -1.0);
+    if (free_) put(S_p_.block(0, k * np_ + nuw_, nx_, 1), -1.0);
+    for (int i = 0; i < npf_; ++i) put(S_p_.block(0, k * np_ + parameterColumn(i), nx_, 1), -1.0);
   }
   for (std::size_t c = 0; c < path_terms_.size(); ++c) {
     const PathTerm& t = path_terms_[c];
@@ -524,13 +892,45 @@ void MultipleShootingNlp::doJacobianValues(const VectorCRef& z, VectorRef v) {
     t.term->calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, d);
     put(d.gx, 1.0);
   }
+  const int q0 = integralStateRow();
+  for (int r = 0; r < integral_rows_; ++r) {
+    double dT = 0.0;
+    for (int k = 0; k < N_; ++k) {
+      for (int j = 0; j < nx_; ++j) v[pos++] = S_x_(q0 + r, k * nxa_ + j);
+      for (int j = 0; j < nu_; ++j) {
+        // u_k starts interval k and, with piecewise-linear inputs, ends interval k - 1.
+        double d = S_p_(q0 + r, k * np_ + j);
+        if (linear_ && k > 0) d += S_p_(q0 + r, (k - 1) * np_ + nu_ + j);
+        v[pos++] = d;
+      }
+      if (free_) dT += S_p_(q0 + r, k * np_ + nuw_);
+    }
+    if (linear_) {
+      for (int j = 0; j < nu_; ++j) v[pos++] = S_p_(q0 + r, (N_ - 1) * np_ + nu_ + j);
+    }
+    if (free_) v[pos++] = dT;
+    for (int i = 0; i < npf_; ++i) {
+      double dp = 0.0;
+      for (int k = 0; k < N_; ++k) dp += S_p_(q0 + r, k * np_ + parameterColumn(i));
+      v[pos++] = dp;
+    }
+  }
 }
 
 void MultipleShootingNlp::intervalAdjoint(const VectorCRef& w, const VectorCRef& mu, VectorRef G) {
-  x_work_ = w.head(nx_);
+  if (nq_ == 0) {
+    x_work_ = w.head(nx_);
+    p_work_ = w.tail(np_);
+    flowWithSensitivities(x_work_, p_work_, S_x_work_, S_p_work_);
+    G.head(nx_).noalias() = S_x_work_.transpose() * mu;
+    G.tail(np_).noalias() = S_p_work_.transpose() * mu;
+    return;
+  }
+  x_work_.head(nx_) = w.head(nx_);
+  x_work_.tail(nq_).setZero();
   p_work_ = w.tail(np_);
   flowWithSensitivities(x_work_, p_work_, S_x_work_, S_p_work_);
-  G.head(nx_).noalias() = S_x_work_.transpose() * mu;
+  G.head(nx_).noalias() = S_x_work_.leftCols(nx_).transpose() * mu;
   G.tail(np_).noalias() = S_p_work_.transpose() * mu;
 }
 
@@ -545,14 +945,18 @@ void MultipleShootingNlp::termAdjoint(std::size_t c, const VectorCRef& w, const 
 void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
                                           const VectorCRef& lambda, VectorRef v) {
   const auto t0 = Clock::now();
-  const bool free = settings_.free_final_time;
+  const bool free = free_;
   const bool curvature = settings_.constraint_curvature;
+  // The Lagrange terms are part of the objective: their curvature (through the quadrature of the
+  // interval maps) is kept in the Gauss-Newton Hessian too.
+  const bool interval_curvature = curvature || has_lagrange_;
   // Gauss-Newton: no term of a constraint is differentiated, and the interval maps add nothing
   // (the T row included).
   const std::size_t curved_terms = curvature ? path_terms_.size() : 0;
-  if (!curvature) H_block_.setZero();
+  if (!interval_curvature) H_block_.setZero();
   const int nw = nx_ + np_;
   double tt = 0.0;  // (T, T) entry, summed over intervals
+  if (npf_ > 0) H_globals_.setZero();  // ([T,] p) block, summed over intervals
   int pos = 0;
   // Central differences of w -> G(w), symmetrised: the Hessian of mu^T Phi (or mu^T g).
   auto differentiate = [&](auto&& adjoint, int size, const VectorCRef& w0, const VectorCRef& mu,
@@ -572,6 +976,12 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
   };
   Vector& w0 = w0_work_;
   Matrix& B = H_node_;
+  // Position of T (or of the first free parameter) in w = (x_k, u_k [, u_{k+1}] [, T] [, p]).
+  const int wT = node_vars_ + (linear_ ? nu_ : 0);
+  if (linear_) {
+    carry_uu_.setZero();
+    carry_globals_.setZero();
+  }
   for (int k = 0; k < N_; ++k) {
     const int v0 = stateIndex(k);
     // Costs, exact.
@@ -592,20 +1002,52 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
       B += H_term_;
     }
     // Continuity: g = x_{k+1} - Phi(w), so the multipliers enter with a minus sign.
-    if (curvature) {
+    if (interval_curvature) {
       w0.head(node_vars_) = z.segment(v0, node_vars_);
-      if (free) w0[nw - 1] = z[finalTimeIndex()];
-      mu_work_ = -lambda.segment(k * node_rows_ + path_rows_, nx_);
+      if (linear_) w0.segment(node_vars_, nu_) = z.segment(inputIndex(k + 1), nu_);
+      if (free) w0[wT] = z[finalTimeIndex()];
+      for (int i = 0; i < npf_; ++i) w0[wT + (free ? 1 : 0) + i] = z[parameterIndex(i)];
+      if (curvature) {
+        mu_work_.head(nx_) = -lambda.segment(k * node_rows_ + path_rows_, nx_);
+      } else {
+        mu_work_.head(nx_).setZero();
+      }
+      if (has_lagrange_) mu_work_[nx_] = sigma;
+      if (integral_rows_ > 0) {
+        if (curvature) {
+          mu_work_.tail(integral_rows_) = lambda.segment(integral_row0_, integral_rows_);
+        } else {
+          mu_work_.tail(integral_rows_).setZero();
+        }
+      }
       differentiate([&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { intervalAdjoint(w, m, G); },
                     nw, w0, mu_work_, H_block_);
       B += H_block_.topLeftCorner(node_vars_, node_vars_);
     }
+    // Piecewise-linear inputs: interval k - 1 ended with u_k, so its (u_k, u_k) block and its
+    // T and parameter rows at u_k belong to this node.
+    if (linear_) B.bottomRightCorner(nu_, nu_) += carry_uu_;
     for (int j = 0; j < node_vars_; ++j) {
       for (int i = j; i < node_vars_; ++i) v[pos++] = B(i, j);
     }
+    if (linear_) {
+      for (int j = 0; j < node_vars_; ++j) {
+        for (int i = 0; i < nu_; ++i) v[pos++] = H_block_(node_vars_ + i, j);
+      }
+    }
+    auto carried = [&](int g, int j) { return linear_ && j >= nx_ ? carry_globals_(g, j - nx_) : 0.0; };
     if (free) {
-      for (int j = 0; j < node_vars_; ++j) v[pos++] = H_block_(nw - 1, j);
-      tt += H_block_(nw - 1, nw - 1);
+      for (int j = 0; j < node_vars_; ++j) v[pos++] = H_block_(wT, j) + carried(0, j);
+      tt += H_block_(wT, wT);
+    }
+    const int p0 = wT + (free ? 1 : 0);
+    for (int i = 0; i < npf_; ++i) {
+      for (int j = 0; j < node_vars_; ++j) v[pos++] = H_block_(p0 + i, j) + carried((free ? 1 : 0) + i, j);
+    }
+    if (npf_ > 0) H_globals_ += H_block_.bottomRightCorner(nw - wT, nw - wT);
+    if (linear_) {
+      carry_uu_ = H_block_.block(node_vars_, node_vars_, nu_, nu_);
+      carry_globals_ = H_block_.block(wT, node_vars_, nw - wT, nu_);
     }
   }
   ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_),
@@ -622,15 +1064,46 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
                   node_vars_, w0.head(node_vars_), mu, H_term_);
     BN += H_term_.topLeftCorner(nx_, nx_);
   }
+  if (has_mayer_) {
+    mayerPoint(z);
+    ocp_->mayerCost().calcDiff(mayer_w_, zero_none_, mayer_ref_, zero_none_, *mayer_data_);
+    BN += sigma * mayer_data_->lxx.topLeftCorner(nx_, nx_);
+    if (free) tt += sigma * mayer_data_->lxx(nx_, nx_);
+  }
   for (int j = 0; j < nx_; ++j) {
     for (int i = j; i < nx_; ++i) v[pos++] = BN(i, j);
   }
+  if (linear_) {
+    for (int j = 0; j < nu_; ++j) {
+      for (int i = j; i < nu_; ++i) v[pos++] = carry_uu_(i, j);
+    }
+    if (free) {
+      for (int j = 0; j < nu_; ++j) v[pos++] = carry_globals_(0, j);
+    }
+    for (int q = 0; q < npf_; ++q) {
+      for (int j = 0; j < nu_; ++j) v[pos++] = carry_globals_((free ? 1 : 0) + q, j);
+    }
+  }
+  if (free && has_mayer_) {
+    for (int j = 0; j < nx_; ++j) v[pos++] = sigma * mayer_data_->lxx(nx_, j);
+  }
   if (free) v[pos++] = tt;
+  {
+    const int p0 = free ? 1 : 0;
+    for (int i = 0; i < npf_; ++i) {
+      if (free) v[pos++] = H_globals_(p0 + i, 0);
+      for (int r = 0; r <= i; ++r) v[pos++] = H_globals_(p0 + i, p0 + r);
+    }
+  }
   addIntegrationTime(secondsSince(t0), true);
 }
 
 std::string MultipleShootingNlp::doVariableName(int i) const {
-  if (settings_.free_final_time && i == finalTimeIndex()) return "T (final time)";
+  if (free_ && i == finalTimeIndex()) return "T (final time)";
+  if (npf_ > 0 && i >= parameterIndex(0)) {
+    return "p[" + std::to_string(ocp_->freeParameters()[static_cast<std::size_t>(i - parameterIndex(0))].index) +
+           "] (free parameter)";
+  }
   const int k = i / node_vars_;
   const int j = i % node_vars_;
   const auto& model = ocp_->dynamics();
@@ -657,7 +1130,117 @@ std::string MultipleShootingNlp::doConstraintName(int i) const {
       return t.term->rowName(i - t.row) + " at the final node";
     }
   }
+  int r = integral_row0_;
+  for (const ConstraintTerm* c : integral_terms_) {
+    if (i >= r && i < r + c->ng()) return "integral of " + c->rowName(i - r);
+    r += c->ng();
+  }
   return NlpProblem::doConstraintName(i);
+}
+
+NlpResult interpolateSolution(const MultipleShootingNlp& coarse, const NlpResult& coarse_result,
+                              MultipleShootingNlp& fine) {
+  const int nx = coarse.nx();
+  const int nu = coarse.nu();
+  if (fine.nx() != nx || fine.nu() != nu || fine.freeFinalTime() != coarse.freeFinalTime() ||
+      fine.freeParameterCount() != coarse.freeParameterCount() ||
+      fine.pathRows() != coarse.pathRows() || fine.integralRows() != coarse.integralRows() ||
+      fine.m() - fine.integralRows() - fine.horizon() * fine.nodeRows() !=
+          coarse.m() - coarse.integralRows() - coarse.horizon() * coarse.nodeRows()) {
+    throw Error("mesh continuation: NLPs '" + coarse.name() + "' and '" + fine.name() +
+                "' are not transcriptions of one problem on two grids (they differ in nx, nu, "
+                "the final time or the constraints)");
+  }
+  requireSize("mesh continuation: coarse result x", coarse_result.x.size(), coarse.n());
+  if (coarse.settings().inputs != InputInterpolation::PiecewiseConstant ||
+      fine.settings().inputs != InputInterpolation::PiecewiseConstant) {
+    throw Error("mesh continuation: expected piecewise-constant inputs on both grids");
+  }
+  const int Nc = coarse.horizon();
+  const int Nf = fine.horizon();
+  const VectorCRef zc = coarse_result.x;
+  // Linear interpolation in s of node values v(j), j = 0..nodes-1 at s_j = (j + offset) / Nc.
+  auto lerp = [](double s, int Nc_, int nodes, double offset, auto&& value, VectorRef out) {
+    double pos = s * Nc_ - offset;
+    pos = std::clamp(pos, 0.0, static_cast<double>(nodes - 1));
+    const int i = std::min(static_cast<int>(std::floor(pos)), nodes - 1);
+    const int j = std::min(i + 1, nodes - 1);
+    const double a = pos - i;
+    out = (1.0 - a) * value(i) + a * value(j);
+  };
+  Matrix X(nx, Nf + 1);
+  Matrix U(nu, Nf);
+  for (int k = 0; k <= Nf; ++k) {
+    lerp(static_cast<double>(k) / Nf, Nc, Nc + 1, 0.0,
+         [&](int j) { return zc.segment(coarse.stateIndex(j), nx); }, X.col(k));
+  }
+  auto coarseInterval = [&](int k) {
+    return std::min(Nc - 1, static_cast<int>(std::floor((k + 0.5) / Nf * Nc)));
+  };
+  for (int k = 0; k < Nf; ++k) U.col(k) = zc.segment(coarse.inputIndex(coarseInterval(k)), nu);
+  const double T = coarse.freeFinalTime() ? zc[coarse.finalTimeIndex()] : 0.0;
+  const Vector& lo = coarse.variableLower();
+  const Vector& hi = coarse.variableUpper();
+  if ((lo.head(nx).array() == hi.head(nx).array()).all()) fine.setInitialState(lo.head(nx));
+  X.col(0) = fine.initialGuess().head(nx);
+  fine.setInitialTrajectory(X, U, T);
+  if (coarse.freeParameterCount() > 0) fine.setParameterGuess(coarse.freeParameters(zc));
+
+  NlpResult warm;
+  warm.x = fine.initialGuess();
+  warm.has_multipliers = false;
+  if (!coarse_result.has_multipliers || coarse_result.lambda.size() != coarse.m() ||
+      coarse_result.z_lower.size() != coarse.n() || coarse_result.z_upper.size() != coarse.n()) {
+    return warm;
+  }
+  const double share = static_cast<double>(Nc) / Nf;
+  const int path = coarse.pathRows();
+  warm.lambda = Vector::Zero(fine.m());
+  warm.z_lower = Vector::Zero(fine.n());
+  warm.z_upper = Vector::Zero(fine.n());
+  for (int k = 0; k < Nf; ++k) {
+    const int kc = coarseInterval(k);
+    // Path rows: the nearest coarse node's share.
+    warm.lambda.segment(k * fine.nodeRows(), path) =
+        share * coarse_result.lambda.segment(kc * coarse.nodeRows(), path);
+    // Continuity rows: the costate at the interval's end s = (k + 1) / Nf; the coarse ones sit
+    // at s_j = (j + 1) / Nc.
+    lerp(static_cast<double>(k + 1) / Nf, Nc, Nc, 1.0,
+         [&](int j) { return coarse_result.lambda.segment(j * coarse.nodeRows() + path, nx); },
+         warm.lambda.segment(k * fine.nodeRows() + path, nx));
+  }
+  const int tail_c = coarse.horizon() * coarse.nodeRows();
+  const int tail_f = fine.horizon() * fine.nodeRows();
+  warm.lambda.segment(tail_f, fine.m() - tail_f) = coarse_result.lambda.segment(tail_c, coarse.m() - tail_c);
+  for (const auto* src : {&coarse_result.z_lower, &coarse_result.z_upper}) {
+    Vector& dst = src == &coarse_result.z_lower ? warm.z_lower : warm.z_upper;
+    for (int k = 0; k <= Nf; ++k) {
+      const int kc = k == 0 ? 0 : k == Nf ? Nc : std::clamp(static_cast<int>(std::lround(
+                                                      static_cast<double>(k) / Nf * Nc)), 1, Nc - 1);
+      const double f = (k == 0 || k == Nf) ? 1.0 : share;
+      dst.segment(fine.stateIndex(k), nx) = f * src->segment(coarse.stateIndex(kc), nx);
+    }
+    for (int k = 0; k < Nf; ++k) {
+      dst.segment(fine.inputIndex(k), nu) = share * src->segment(coarse.inputIndex(coarseInterval(k)), nu);
+    }
+    if (fine.freeFinalTime()) dst[fine.finalTimeIndex()] = (*src)[coarse.finalTimeIndex()];
+    for (int i = 0; i < fine.freeParameterCount(); ++i) {
+      dst[fine.parameterIndex(i)] = (*src)[coarse.parameterIndex(i)];
+    }
+  }
+  warm.has_multipliers = true;
+  return warm;
+}
+
+MeshContinuationResult solveWithMeshContinuation(MultipleShootingNlp& coarse,
+                                                 NlpSolver& coarse_solver,
+                                                 MultipleShootingNlp& fine,
+                                                 NlpSolver& fine_solver) {
+  MeshContinuationResult r;
+  coarse_solver.solve(coarse, r.coarse);
+  r.fine = interpolateSolution(coarse, r.coarse, fine);
+  fine_solver.solve(fine, r.fine);
+  return r;
 }
 
 void MultipleShootingMpcSettings::validate() const {
@@ -665,6 +1248,10 @@ void MultipleShootingMpcSettings::validate() const {
   if (shooting.free_final_time) {
     throw Error("MultipleShootingMpcSettings.shooting.free_final_time: expected false (MPC runs "
                 "over a fixed horizon)");
+  }
+  if (shooting.inputs != InputInterpolation::PiecewiseConstant) {
+    throw Error("MultipleShootingMpcSettings.shooting.inputs: expected PiecewiseConstant (the "
+                "MPC applies a held input each sample)");
   }
 }
 
@@ -684,6 +1271,10 @@ MultipleShootingController::MultipleShootingController(std::string name,
                 "': solver is null (expected an NlpSolver, e.g. IpoptSolver or NloptSolver)");
   }
   settings_.validate();
+  if (ocp.hasFreeFinalTime()) {
+    throw Error("MultipleShootingController '" + this->name() +
+                "': the problem has a free final time (MPC runs over a fixed horizon)");
+  }
   nlp_ = std::make_unique<MultipleShootingNlp>(ocp, settings_.shooting, std::move(integrator));
   x_ref_ = Matrix::Zero(ocp.nx(), ocp.horizon() + 1);
   u_ref_ = Matrix::Zero(ocp.nu(), ocp.horizon());

@@ -2,11 +2,11 @@
 /// @file
 /// Direct multiple shooting: an OptimalControlProblem becomes an NlpProblem over
 ///
-///   z = (x_0, u_0, x_1, u_1, ..., x_{N-1}, u_{N-1}, x_N [, T]),
+///   z = (x_0, u_0, x_1, u_1, ..., x_{N-1}, u_{N-1}, x_N [, T] [, p_free]),
 ///
 /// with the input held over each interval and each interval integrated by any octane::Integrator
 /// with forward sensitivities (octane/core/integrator.hpp), made once by the IntegratorFactory
-/// passed to the constructor for the shooting ODE with parameters p = (u_k [, T]): RK4 with
+/// passed to the constructor for the shooting ODE with parameters p = (u_k [, T] [, p_free]): RK4 with
 /// exact sensitivities of the discrete map (octane::rk4Integrator(), the default, one substep) or
 /// SUNDIALS CVODES (octane::solvers::cvodesIntegrator(), octane/solvers/sundials/cvode_integrator.hpp),
 /// for instance. Constraints, per node k < N:
@@ -17,8 +17,13 @@
 /// StateBounds bound x_N.
 ///
 /// Objective: sum_{k<N} l(x_k, u_k; r_k) + l_N(x_N; r_N) as in the OCP, with the references r_k
-/// of setReferences() (zero until set), plus final_time_weight * T when the final time is free.
-/// A free final time is handled by time
+/// of setReferences() (zero until set), plus final_time_weight * T when the settings make the
+/// final time free; plus the OCP's continuous-time terms: the Lagrange terms' integral and the
+/// Mayer terms at (x_N, T). The Lagrange terms and the integral constraints are quadrature
+/// states of the shooting ODE, restarted at zero on every interval and integrated with the states
+/// by the same integrator (RK4: along its stages), so they are scaled by the interval length
+/// (T / N when T is free); the integral constraints' rows follow the terminal constraints. A free
+/// final time (the OCP's FreeFinalTime, or the settings' free_final_time) is handled by time
 /// scaling: dx/dtau = T f(x, u) on tau in [0, 1] with N equal intervals, so T is one more variable
 /// and its sensitivity comes from the same integration (one more sensitivity direction). With a
 /// fixed final time each interval is ocp.dt() long.
@@ -52,7 +57,17 @@ namespace octane::formulations {
 /// to MultipleShootingNlp. The finite-difference Hessian differentiates the integrator's
 /// sensitivities, so with an adaptive integrator keep its tolerance well below hessian_step
 /// (CVODES' default rtol 1e-10 vs 1e-5 is).
+/// How the inputs vary over a shooting interval.
+enum class InputInterpolation {
+  PiecewiseConstant,  ///< u_k held over interval k (z holds u_0..u_{N-1})
+  /// u linear from u_k to u_{k+1} over interval k, continuous (z holds u_0..u_N, u_N after x_N);
+  /// input bounds hold at every u_k, so between them too. Open loop only (not for MPC or mesh
+  /// continuation).
+  PiecewiseLinear,
+};
+
 struct MultipleShootingSettings {
+  InputInterpolation inputs = InputInterpolation::PiecewiseConstant;
   bool free_final_time = false;      ///< make T a variable (time scaling)
   double final_time_weight = 1.0;    ///< objective weight of T when free (>= 0)
   double min_final_time = 1e-3;      ///< bounds of T when free (0 < min <= max)
@@ -87,13 +102,32 @@ class MultipleShootingNlp final : public NlpProblem {
   int horizon() const noexcept { return N_; }
   int nx() const noexcept { return nx_; }
   int nu() const noexcept { return nu_; }
-  bool freeFinalTime() const noexcept { return settings_.free_final_time; }
+  /// True when T is a variable: the problem's FreeFinalTime, or (older form) the settings'
+  /// free_final_time.
+  bool freeFinalTime() const noexcept { return free_; }
   const MultipleShootingSettings& settings() const noexcept { return settings_; }
 
-  /// Position of x_k (k = 0..N), u_k (k = 0..N-1) and T in z.
+  /// Position of x_k (k = 0..N), u_k (k = 0..N-1; 0..N with piecewise-linear inputs) and T in z.
   int stateIndex(int k) const;
   int inputIndex(int k) const;
   int finalTimeIndex() const;
+  /// Input nodes in z: N, or N + 1 with piecewise-linear inputs.
+  int inputColumns() const;
+  /// Position in z of the i-th free parameter (OptimalControlProblem::addFreeParameter order),
+  /// after T.
+  int parameterIndex(int i) const;
+  int freeParameterCount() const noexcept { return npf_; }
+  /// The free parameters' values in z, in their order.
+  Vector freeParameters(const VectorCRef& z) const;
+  /// Sets the free parameters' initial guess (within their bounds).
+  void setParameterGuess(const VectorCRef& p);
+  /// Rows of g: per node k < N, nodeRows() rows from k * nodeRows() (the general stage
+  /// constraints, then the nx continuity rows); then the terminal constraints; then the
+  /// integral constraints from integralRow().
+  int nodeRows() const noexcept { return node_rows_; }
+  int pathRows() const noexcept { return path_rows_; }
+  int integralRow() const noexcept { return integral_row0_; }
+  int integralRows() const noexcept { return integral_rows_; }
 
   /// The integrator of the shooting intervals (made by the factory given to the constructor).
   const Integrator& integrator() const noexcept { return *integrator_; }
@@ -108,13 +142,15 @@ class MultipleShootingNlp final : public NlpProblem {
   /// The references in use: nx x (N+1) and nu x N.
   const Matrix& stateReferences() const noexcept { return x_ref_; }
   const Matrix& inputReferences() const noexcept { return u_ref_; }
-  /// Initial guess from a state trajectory X (nx x (N+1)), inputs U (nu x N) and, when the final
-  /// time is free, T. Checks sizes and finiteness.
+  /// Initial guess from a state trajectory X (nx x (N+1)), inputs U (nu x N; with piecewise-linear
+  /// inputs also nu x (N+1), else u_N = u_{N-1}) and, when the final time is free, T. Checks sizes
+  /// and finiteness.
   void setInitialTrajectory(const MatrixCRef& X, const MatrixCRef& U, double T = 0.0);
   /// Initial guess by simulating the held inputs U from x_0 (the current x_0 bound).
   void setInitialGuessBySimulation(const MatrixCRef& U, double T = 0.0);
 
-  /// States (nx x (N+1)), inputs (nu x N) and final time of a solution vector z.
+  /// States (nx x (N+1)), inputs (nu x N, or nu x (N+1) with piecewise-linear inputs) and final
+  /// time of a solution vector z.
   Matrix states(const VectorCRef& z) const;
   Matrix inputs(const VectorCRef& z) const;
   /// T when free, N * ocp.dt() otherwise.
@@ -153,6 +189,14 @@ class MultipleShootingNlp final : public NlpProblem {
   void integrateValues(const VectorCRef& z);
   void integrateSensitivities(const VectorCRef& z);
   double intervalEnd() const;
+  /// mayer_w_ = (x_N, T) of z.
+  void mayerPoint(const VectorCRef& z);
+  /// Row of the first integral constraint's quadrature in the augmented state.
+  int integralStateRow() const;
+  /// Column of the i-th free parameter among the integrator parameters (u, [T], p_free).
+  int parameterColumn(int i) const;
+  /// Position of T, or of the first free parameter, in z.
+  int globalsIndex() const;
   /// G(w) = [S_x^T mu; S_p^T mu] of interval k's map at w = (x, u [, T]).
   void intervalAdjoint(const VectorCRef& w, const VectorCRef& mu, VectorRef G);
   /// G(w) = [g_x^T mu; g_u^T mu] of a path term at w = (x, u).
@@ -163,7 +207,20 @@ class MultipleShootingNlp final : public NlpProblem {
   int N_;
   int nx_;
   int nu_;
-  int np_;        // integrator parameters: u (and T)
+  bool free_;     // T is a variable
+  int npf_;       // free model parameters
+  bool linear_;   // piecewise-linear inputs
+  int nuw_;       // input entries among the integrator parameters: u_k [, u_{k+1}]
+  int np_;        // integrator parameters: u, [T], the free model parameters
+  double t_min_ = 0.0, t_max_ = 0.0, t_guess_ = 0.0;  // bounds and guess of a free T
+  double t_weight_ = 0.0;  // objective weight of T (settings' free_final_time only)
+  bool has_lagrange_ = false;
+  bool has_mayer_ = false;
+  int nq_ = 0;    // quadrature states after x: the Lagrange integrand, then integral rows
+  int nxa_ = 0;   // nx + nq: the integrator's state
+  int integral_row0_ = 0;  // first integral-constraint row of g
+  int integral_rows_ = 0;
+  std::vector<const ConstraintTerm*> integral_terms_;
   int node_vars_; // nx + nu
   int node_rows_; // general stage constraint rows + nx continuity rows
   int path_rows_; // general stage constraint rows per node
@@ -175,6 +232,10 @@ class MultipleShootingNlp final : public NlpProblem {
   Matrix u_ref_;  // nu x N
   std::unique_ptr<CostData> stage_data_;
   std::unique_ptr<CostData> terminal_data_;
+  std::unique_ptr<CostData> mayer_data_;
+  Vector mayer_w_;    // (x_N, T)
+  Vector mayer_ref_;  // zero reference of the Mayer terms
+  Vector zero_none_;  // the (empty) input of the Mayer terms
   std::vector<std::unique_ptr<ConstraintData>> constraint_data_;
   Vector zero_u_;
   Vector x_work_;
@@ -191,11 +252,44 @@ class MultipleShootingNlp final : public NlpProblem {
   Matrix H_term_;    // (nx + nu) square
   Matrix H_node_;    // (nx + nu) square: the node block being assembled
   Matrix H_final_;   // nx square
+  Matrix H_globals_; // ([T,] p_free) square, summed over the intervals
+  Matrix carry_uu_;      // piecewise-linear inputs: the previous interval's (u_k, u_k) block
+  Matrix carry_globals_; // and its ([T,] p_free) rows at u_k
   Vector w0_work_;   // nx + np
   Vector mu_work_;   // nx
   bool values_valid_ = false;
   bool sensitivities_valid_ = false;
 };
+
+/// Mesh continuation: the solution of `coarse` (N_c intervals) as the start of `fine` (N_f
+/// intervals) of the same problem. Time is normalised to s = t / T in [0, 1]. Primal: the
+/// states are interpolated linearly between the coarse nodes, each fine interval holds the
+/// coarse input held at its midpoint, and a free T is copied. Multipliers (when coarse_result
+/// has them): the continuity rows' (the costate at the interval's end, independent of the mesh)
+/// are interpolated linearly in s; the integral and terminal rows' are copied; the per-node
+/// path rows' and the bound multipliers of x_1..x_{N-1} and u_k (a measure over time: each
+/// node carries its interval's share) are the nearest coarse node's times N_c / N_f; x_0's and
+/// x_N's are copied. Sets fine's initial guess (and, when coarse's x_0 is fixed, fine's x_0)
+/// and returns the multiplier guess as an NlpResult for a warm-starting solver. octane::Error
+/// when the two NLPs differ in nx, nu, the kind of final time or the constraint layout per node,
+/// or coarse_result does not fit coarse.
+NlpResult interpolateSolution(const MultipleShootingNlp& coarse, const NlpResult& coarse_result,
+                              MultipleShootingNlp& fine);
+
+struct MeshContinuationResult {
+  NlpResult coarse;
+  NlpResult fine;
+};
+
+/// One call: solves `coarse` (from its own initial guess) with coarse_solver, interpolates its
+/// solution onto `fine` (interpolateSolution) and solves `fine` from there with fine_solver
+/// (which uses the multipliers when it warm-starts, e.g. IpoptSettings::warm_start). The two
+/// NLPs are transcriptions of two problems that differ in the horizon N only, e.g. made by one
+/// function of N.
+MeshContinuationResult solveWithMeshContinuation(MultipleShootingNlp& coarse,
+                                                 NlpSolver& coarse_solver,
+                                                 MultipleShootingNlp& fine,
+                                                 NlpSolver& fine_solver);
 
 /// Nonlinear MPC by multiple shooting with any NlpSolver: each sample fixes x_0 to the
 /// measurement, sets the NLP's references from the harness reference at t + k dt, warm-starts
