@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 DPI = 150
 DEFAULT_FORMATS = ("png", "pdf")
 LIMIT_COLOUR = "#B22222"
-PALETTE = ["#1F77B4", "#D62728", "#2CA02C", "#9467BD", "#FF7F0E", "#8C564B", "#E377C2",
+PALETTE = ["#1F77B4", "#2CA02C", "#9467BD", "#FF7F0E", "#8C564B", "#E377C2",
            "#17BECF", "#BCBD22", "#7F7F7F"]
 LINESTYLES = ["-", "--", "-.", ":"]
 
@@ -271,11 +271,11 @@ def finish(fig, axes, handles_styles, title, path_stem, formats=DEFAULT_FORMATS,
     rows = int(math.ceil(len(handles) / ncol))
     fig.legend(handles=handles, loc="upper center", ncol=ncol,
                bbox_to_anchor=(0.5, 1.0 - 0.42 / height), frameon=False, fontsize=9)
-    top = 0.32 + 0.2 * rows
+    top = 0.42 + 0.24 * rows + 0.1  # inches: title, then the legend's rows
     if note:
-        fig.text(0.5, 1.0 - (top + 0.02) / height, note, ha="center", va="top", fontsize=9,
+        fig.text(0.5, 1.0 - top / height, note, ha="center", va="top", fontsize=9,
                  style="italic", color="#444444", wrap=True)
-        top += 0.2
+        top += 0.3
     fig.tight_layout(rect=(0, 0, 1, 1.0 - top / height))
     written = []
     for fmt in formats:

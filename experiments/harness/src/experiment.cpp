@@ -210,7 +210,8 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
                                 joined(registry.controllerTypes()) + ")");
     }
     const ControllerContext context{dynamics, *e.reference, s.dt, s.duration, name, x_ref0, u_ref0,
-                                    e.model.input_lower, e.model.input_upper};
+                                    e.model.input_lower, e.model.input_upper,
+                                    e.model.state_lower, e.model.state_upper};
     auto controller = withContext(file, c.path() + " ('" + name + "')",
                                   [&] { return (*make)(c, context); });
     c.finish();

@@ -112,6 +112,13 @@ ModelInstance makeUrdf(ConfigNode& table) {
     m.input_upper = hi;
     m.saturate = [lo, hi](VectorRef u) { u = u.cwiseMax(lo).cwiseMin(hi); };
   }
+  const Vector x_lo = model->stateLower();
+  const Vector x_hi = model->stateUpper();
+  if ((x_lo.array() > -std::numeric_limits<double>::infinity()).any() ||
+      (x_hi.array() < std::numeric_limits<double>::infinity()).any()) {
+    m.state_lower = x_lo;
+    m.state_upper = x_hi;
+  }
   m.model = std::move(model);
   return m;
 }
@@ -162,8 +169,8 @@ void addTrackingCosts(OptimalControlProblem& problem, const DiagonalWeights& w) 
 
 /// The tracking problem of the generic controller types: 1/2 |x - x_r|_Q^2 + 1/2 |u - u_r|_R^2
 /// per stage, 1/2 |x_N - x_r|_{Q_N}^2 at the end, input bounds from the model's actuator limits
-/// intersected with [controllers.bounds] input_lower/input_upper, and state bounds from
-/// state_lower/state_upper (+-inf allowed).
+/// intersected with [controllers.bounds] input_lower/input_upper, and state bounds from the
+/// model's state limits intersected with state_lower/state_upper (+-inf allowed).
 std::unique_ptr<OptimalControlProblem> trackingProblem(ConfigNode& table, const ControllerContext& c,
                                                        int horizon, double dt) {
   const int nx = c.model.nx();
@@ -192,11 +199,17 @@ std::unique_ptr<OptimalControlProblem> trackingProblem(ConfigNode& table, const 
     term->setRowNames(std::move(names));
     problem->addStageConstraint(std::move(term));
   }
-  if (bounds.has("state_lower") || bounds.has("state_upper")) {
-    const Vector x_lo = bounds.bounds("state_lower", nx, Vector::Constant(nx, -inf));
-    const Vector x_hi = bounds.bounds("state_upper", nx, Vector::Constant(nx, inf));
+  Vector x_lo = c.state_lower.size() == nx ? c.state_lower : Vector::Constant(nx, -inf);
+  Vector x_hi = c.state_upper.size() == nx ? c.state_upper : Vector::Constant(nx, inf);
+  x_lo = x_lo.cwiseMax(bounds.bounds("state_lower", nx, Vector::Constant(nx, -inf)));
+  x_hi = x_hi.cwiseMin(bounds.bounds("state_upper", nx, Vector::Constant(nx, inf)));
+  if ((x_lo.array() > -inf).any() || (x_hi.array() < inf).any()) {
     for (int i = 0; i < nx; ++i) {
-      if (x_lo[i] > x_hi[i]) throw bounds.error("state_upper", "expected state_lower <= state_upper");
+      if (x_lo[i] > x_hi[i]) {
+        throw bounds.error("state_upper", "expected state_lower <= state_upper (after "
+                                          "intersecting with the model's limits) for state '" +
+                                              c.model.stateNames()[static_cast<std::size_t>(i)] + "'");
+      }
     }
     auto term = std::make_unique<StateBounds>("state bounds", x_lo, x_hi, nu);
     std::vector<std::string> names;
@@ -405,7 +418,8 @@ constexpr const char* kWeightsHelp =
 constexpr const char* kBoundsHelp =
     "[controllers.bounds]  input_lower, input_upper = [nu numbers, -inf/inf allowed] (default:\n"
     "                      the model's actuator limits; given ones are intersected with them),\n"
-    "                      state_lower, state_upper = [nx numbers, -inf/inf allowed] (none)\n";
+    "                      state_lower, state_upper = [nx numbers, -inf/inf allowed] (default:\n"
+    "                      the model's state limits, e.g. a URDF's joint limits; none otherwise)\n";
 
 }  // namespace
 

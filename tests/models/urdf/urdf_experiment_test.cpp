@@ -131,5 +131,37 @@ TEST(UrdfExperiment, ModelTableKeysAndErrors) {
   EXPECT_NE(limits.find("declares its own actuator limits"), std::string::npos) << limits;
 }
 
+TEST(UrdfExperiment, JointPositionAndVelocityLimitsBoundTheNmpcPredictions) {
+  TempDir dir("urdf_state_limits");
+  // A goal beyond the elbow's position limit (2.6 rad): the NMPC stops at the limit.
+  std::string text = replaced(kSmall, "duration = 0.1", "duration = 3.0\nx0 = [0.0, 0.0, 0.0, 0.0]");
+  text = replaced(text, "type = \"lqr\"\nname = \"LQR\"",
+                  "type = \"qlpv_nmpc\"\nname = \"NMPC\"\nhorizon = 10");
+  text = replaced(replaced(text, "q = [1.0, 1.0, 1.0, 1.0]", "q = [100.0, 100.0, 1.0, 1.0]"),
+                  "r = [1.0, 1.0]", "r = [0.01, 0.01]");
+  text += "[reference]\ntype = \"constant\"\nx = [0.0, 3.0, 0.0, 0.0]\n";
+  const Experiment loaded = loadExperiment(dir.write("limited.toml", text));
+  ASSERT_EQ(loaded.model.state_upper.size(), 4);
+  EXPECT_DOUBLE_EQ(loaded.model.state_upper[1], 2.6);   // elbow position
+  EXPECT_DOUBLE_EQ(loaded.model.state_lower[3], -3.0);  // elbow rate
+  Experiment e = loadExperiment(dir.write("limited.toml", text));
+  const ExperimentOutput out = runExperiment(e, dir.path() / "results");
+  const RunRecord& r = out.records.front();
+  // The bounds hold at the nodes of the NMPC's RK4 prediction; the plant (CVODE) differs from
+  // it by the integration error, a few 1e-3 here.
+  EXPECT_GT(r.x.row(1).maxCoeff(), 2.5);          // it goes as far as it may
+  EXPECT_LT(r.x.row(1).maxCoeff(), 2.6 + 1e-2);   // and no further
+  EXPECT_GT(r.x.row(3).cwiseAbs().maxCoeff(), 2.9);  // the rate limit (3 rad/s) binds too
+  EXPECT_LT(r.x.row(3).cwiseAbs().maxCoeff(), 3.0 + 1e-2);
+  // A bound given in the file is intersected with the model's limits.
+  const std::string tighter = replaced(text, "r = [0.01, 0.01]\n",
+                                       "r = [0.01, 0.01]\n[controllers.bounds]\n"
+                                       "state_upper = [inf, 2.0, inf, inf]\n");
+  Experiment t = loadExperiment(dir.write("tighter.toml", tighter));
+  const ExperimentOutput tight = runExperiment(t, dir.path() / "results_tight");
+  EXPECT_LT(tight.records.front().x.row(1).maxCoeff(), 2.0 + 1e-2);
+  EXPECT_GT(tight.records.front().x.row(1).maxCoeff(), 1.9);
+}
+
 }  // namespace
 }  // namespace octane::experiments

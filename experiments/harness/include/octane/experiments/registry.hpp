@@ -46,6 +46,11 @@ struct ModelInstance {
   /// controller types take them as input bounds and the violation metrics as their default.
   Vector input_lower;
   Vector input_upper;
+  /// Box limits of the states (size nx, +-inf for "none"; e.g. a URDF's joint position and
+  /// velocity limits); empty when the model declares none. The generic NMPC types take them as
+  /// state bounds on the predicted states.
+  Vector state_lower;
+  Vector state_upper;
 };
 
 /// What a domain analysis adds to a finished run: metrics (appended to RunMetrics::extra) and the
@@ -77,6 +82,9 @@ struct ControllerContext {
   /// The model's actuator limits (ModelInstance::input_lower/upper; empty when none).
   Vector input_lower = Vector();
   Vector input_upper = Vector();
+  /// The model's state limits (ModelInstance::state_lower/upper; empty when none).
+  Vector state_lower = Vector();
+  Vector state_upper = Vector();
 };
 
 using ModelFactory = std::function<ModelInstance(ConfigNode& table)>;
