@@ -6,6 +6,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)        # everywhere: linear algebra
 find_package(SUNDIALS 6 REQUIRED)                  # solvers/sundials: CVODE(S)
 find_package(toml11 REQUIRED)                      # experiments: TOML experiment files
 find_package(nlohmann_json 3 REQUIRED)             # experiments: run metadata (JSON)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)   # experiments: content hashes of sweep points
 find_package(CLI11 REQUIRED)                       # experiments/cli: the `octane` program
 find_package(NLopt REQUIRED)                       # solvers/nlopt
 find_package(PkgConfig REQUIRED)

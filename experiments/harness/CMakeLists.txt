@@ -13,8 +13,12 @@ octane_add_sources(octane_experiments SOURCES
   src/registry.cpp
   src/experiment.cpp
   src/simulated_plant.cpp
+  src/sweep.cpp
+  src/sweep_runner.cpp
 )
 target_link_libraries(octane_experiments PUBLIC nlohmann_json::nlohmann_json toml11::toml11)
+# Content hashes of sweep points (SHA-256).
+target_link_libraries(octane_experiments PRIVATE OpenSSL::Crypto)
 
 # Build metadata recorded in every run: the git revision is taken at configure time ("unknown"
 # outside a checkout; re-run CMake to refresh it).

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cctype>
+#include <fstream>
 #include <limits>
 #include <utility>
 
 #include "octane/experiments/build_info.hpp"
 #include "octane/experiments/recorder.hpp"
 #include "octane/experiments/simulated_plant.hpp"
+#include "octane/experiments/sweep_runner.hpp"
 
 namespace octane::experiments {
 
@@ -73,6 +75,17 @@ std::string fileSafeName(const std::string& name) {
 
 Experiment loadExperiment(const std::filesystem::path& path, const ExperimentRegistry& registry) {
   const TomlValue root_value = parseTomlFile(path);
+  if (root_value.is_table() && root_value.as_table().count("sweep") > 0) {
+    const auto line = root_value.as_table().at("sweep").location().line();
+    throw Error(path.filename().string() + (line > 0 ? ":" + std::to_string(line) : std::string()) +
+                ": key 'sweep': this file is a sweep; run it with `octane sweep " + path.string() +
+                " --output DIR`");
+  }
+  return loadExperiment(root_value, path, registry);
+}
+
+Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::path& path,
+                          const ExperimentRegistry& registry) {
   const std::string file = path.filename().string();
   Experiment e;
   e.source = path;
@@ -251,86 +264,156 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
   return e;
 }
 
+namespace {
+
+std::string readTextFile(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+/// Fails before any computation when the results folder cannot be written.
+void checkWritable(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) {
+    throw Error("results folder '" + dir.string() + "': cannot be created (" +
+                (ec ? ec.message() : std::string("a file is in the way")) + ")");
+  }
+  const auto probe = dir / ".octane-write-test";
+  {
+    std::ofstream f(probe);
+    if (!f || !(f << "x")) throw Error("results folder '" + dir.string() + "': not writable");
+  }
+  std::filesystem::remove(probe, ec);
+}
+
+}  // namespace
+
 ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& output_root,
                                RunObserver* observer) {
+  namespace fs = std::filesystem;
   ExperimentOutput out;
   out.directory = output_root / e.settings.name;
+  checkWritable(out.directory);
   const nlohmann::json environment = environmentJson();
   const RunSettings run{e.settings.duration, e.settings.dt, e.settings.x0};
-  nlohmann::json runs = nlohmann::json::array();
-  for (auto& controller : e.controllers) {
-    // A fresh plant per run: every controller starts from the same simulator state.
-    SimulatedPlant plant(*e.model.model, e.plant);
-    if (e.saturate_inputs) plant.setInputSaturation(e.model.saturate);
-    ClosedLoopRunner runner(plant, *controller, *e.reference, run);
-    const RunRecord& record = runner.run(observer);
-    RunMetrics metrics = computeMetrics(record, e.metrics);
 
-    const std::filesystem::path dir = out.directory / fileSafeName(controller->name());
-    const auto trajectory = dir / "trajectory.csv";
-    const auto times = dir / "compute_times.csv";
-    const auto meta = dir / "metadata.json";
-    writeTrajectoryCsv(record, trajectory);
-    writeComputeTimesCsv(record, times);
-    std::vector<std::filesystem::path> analysis_files;
-    if (e.analysis.run) {
-      AnalysisResult analysis = e.analysis.run(record, dir);
-      metrics.extra.insert(metrics.extra.end(), analysis.metrics.begin(), analysis.metrics.end());
-      analysis_files = std::move(analysis.files);
+  // The run folders this experiment owns; an earlier run of it may have owned others (a renamed
+  // controller): those are removed, so that no stale run is ever read as one of this run's.
+  std::vector<std::string> folders;
+  for (const auto& c : e.controllers) folders.push_back(fileSafeName(c->name()));
+  const auto summary_path = out.directory / "experiment.json";
+  std::error_code ec;
+  if (fs::exists(summary_path)) {
+    try {
+      const nlohmann::json old = nlohmann::json::parse(readTextFile(summary_path));
+      for (const auto& f : old.value("folders", std::vector<std::string>{})) {
+        if (f.empty() || f.find('/') != std::string::npos || f == "." || f == "..") continue;
+        if (std::find(folders.begin(), folders.end(), f) == folders.end()) fs::remove_all(out.directory / f, ec);
+      }
+    } catch (const std::exception&) {
+      // Not an experiment.json of ours: leave the folder alone.
     }
-    nlohmann::json m = environment;
-    m["experiment"] = e.settings.name;
-    m["config_file"] = e.source.string();
-    m["config"] = e.config;
-    m["run"] = {{"controller", controller->name()},
-                {"duration", e.settings.duration},
-                {"dt", e.settings.dt},
-                {"steps", record.steps()},
-                {"files", {{"trajectory", trajectory.filename().string()},
-                           {"compute_times", times.filename().string()}}}};
-    nlohmann::json metric_values = nlohmann::json::object();
-    for (const auto& v : metrics.named()) {
-      metric_values[v.key] = {{"value", v.value}, {"unit", v.unit}};
-    }
-    m["metrics"] = metric_values;
-    const solvers::IntegratorStats& integrator = plant.simulator().stats();
-    m["plant"] = {{"integrator", "CVODE"},
-                  {"steps", integrator.steps},
-                  {"rhs_evaluations", integrator.rhs_evaluations},
-                  {"jacobian_evaluations", integrator.jacobian_evaluations}};
-    writeJsonFile(meta, m);
-    runs.push_back(m["run"]);
-    out.files.insert(out.files.end(), {trajectory, times, meta});
-    out.files.insert(out.files.end(), analysis_files.begin(), analysis_files.end());
-    out.records.push_back(record);
-    out.metrics.push_back(std::move(metrics));
   }
-
-  out.table = makeComparisonTable(out.metrics, e.table_columns);
-  const auto md = out.directory / "comparison.md";
-  const auto csv = out.directory / "comparison.csv";
-  const auto tex = out.directory / "comparison.tex";
-  writeTextFile(md, out.table.markdown());
-  writeTextFile(csv, out.table.csv());
-  writeTextFile(tex, out.table.latex());
   nlohmann::json summary = environment;
   summary["experiment"] = e.settings.name;
   summary["config_file"] = e.source.string();
   summary["config"] = e.config;
-  summary["runs"] = runs;
-  const auto summary_path = out.directory / "experiment.json";
-  writeJsonFile(summary_path, summary);
-  out.files.insert(out.files.end(), {md, csv, tex, summary_path});
-  if (!e.table_baseline.empty()) {
-    out.relative = relativeTable(out.table, e.table_baseline);
-    const auto rmd = out.directory / "comparison_relative.md";
-    const auto rcsv = out.directory / "comparison_relative.csv";
-    const auto rtex = out.directory / "comparison_relative.tex";
-    writeTextFile(rmd, out.relative->markdown(3));
-    writeTextFile(rcsv, out.relative->csv());
-    writeTextFile(rtex, out.relative->latex(3));
-    out.files.insert(out.files.end(), {rmd, rcsv, rtex});
+  summary["status"] = "incomplete";
+  summary["folders"] = folders;
+  summary["runs"] = nlohmann::json::array();
+  // Until the last table is written the folder says it is incomplete (a crash, SIGINT).
+  writeFileAtomically(summary_path, summary.dump(2) + "\n");
+  for (const char* f : {"comparison.md", "comparison.csv", "comparison.tex", "comparison_relative.md",
+                        "comparison_relative.csv", "comparison_relative.tex"}) {
+    fs::remove(out.directory / f, ec);
   }
+
+  nlohmann::json runs = nlohmann::json::array();
+  try {
+    for (auto& controller : e.controllers) {
+      // A fresh plant per run: every controller starts from the same simulator state.
+      SimulatedPlant plant(*e.model.model, e.plant);
+      if (e.saturate_inputs) plant.setInputSaturation(e.model.saturate);
+      ClosedLoopRunner runner(plant, *controller, *e.reference, run);
+      const RunRecord& record = runner.run(observer);
+      RunMetrics metrics = computeMetrics(record, e.metrics);
+
+      // The run folder is written aside and renamed over the old one when it is complete.
+      const std::string folder = fileSafeName(controller->name());
+      const fs::path dir = out.directory / folder;
+      const fs::path partial = out.directory / (".partial-" + folder);
+      fs::remove_all(partial, ec);
+      const auto trajectory = partial / "trajectory.csv";
+      const auto times = partial / "compute_times.csv";
+      const auto meta = partial / "metadata.json";
+      writeTrajectoryCsv(record, trajectory);
+      writeComputeTimesCsv(record, times);
+      std::vector<fs::path> analysis_files;
+      if (e.analysis.run) {
+        AnalysisResult analysis = e.analysis.run(record, partial);
+        metrics.extra.insert(metrics.extra.end(), analysis.metrics.begin(), analysis.metrics.end());
+        for (const auto& f : analysis.files) analysis_files.push_back(dir / fs::relative(f, partial));
+      }
+      nlohmann::json m = environment;
+      m["experiment"] = e.settings.name;
+      m["config_file"] = e.source.string();
+      m["config"] = e.config;
+      m["run"] = {{"controller", controller->name()},
+                  {"duration", e.settings.duration},
+                  {"dt", e.settings.dt},
+                  {"steps", record.steps()},
+                  {"files", {{"trajectory", trajectory.filename().string()},
+                             {"compute_times", times.filename().string()}}}};
+      nlohmann::json metric_values = nlohmann::json::object();
+      for (const auto& v : metrics.named()) {
+        metric_values[v.key] = {{"value", v.value}, {"unit", v.unit}};
+      }
+      m["metrics"] = metric_values;
+      const solvers::IntegratorStats& integrator = plant.simulator().stats();
+      m["plant"] = {{"integrator", "CVODE"},
+                    {"steps", integrator.steps},
+                    {"rhs_evaluations", integrator.rhs_evaluations},
+                    {"jacobian_evaluations", integrator.jacobian_evaluations}};
+      writeJsonFile(meta, m);
+      fs::remove_all(dir, ec);
+      fs::rename(partial, dir, ec);
+      if (ec) throw Error("cannot rename '" + partial.string() + "' to '" + dir.string() + "': " + ec.message());
+      runs.push_back(m["run"]);
+      summary["runs"] = runs;
+      writeFileAtomically(summary_path, summary.dump(2) + "\n");
+      out.files.insert(out.files.end(), {dir / trajectory.filename(), dir / times.filename(), dir / meta.filename()});
+      out.files.insert(out.files.end(), analysis_files.begin(), analysis_files.end());
+      out.records.push_back(record);
+      out.metrics.push_back(std::move(metrics));
+    }
+
+    out.table = makeComparisonTable(out.metrics, e.table_columns);
+    const auto md = out.directory / "comparison.md";
+    const auto csv = out.directory / "comparison.csv";
+    const auto tex = out.directory / "comparison.tex";
+    writeFileAtomically(md, out.table.markdown());
+    writeFileAtomically(csv, out.table.csv());
+    writeFileAtomically(tex, out.table.latex());
+    out.files.insert(out.files.end(), {md, csv, tex});
+    if (!e.table_baseline.empty()) {
+      out.relative = relativeTable(out.table, e.table_baseline);
+      const auto rmd = out.directory / "comparison_relative.md";
+      const auto rcsv = out.directory / "comparison_relative.csv";
+      const auto rtex = out.directory / "comparison_relative.tex";
+      writeFileAtomically(rmd, out.relative->markdown(3));
+      writeFileAtomically(rcsv, out.relative->csv());
+      writeFileAtomically(rtex, out.relative->latex(3));
+      out.files.insert(out.files.end(), {rmd, rcsv, rtex});
+    }
+  } catch (const std::exception& failure) {
+    summary["error"] = failure.what();
+    writeFileAtomically(summary_path, summary.dump(2) + "\n");
+    throw;
+  }
+  summary["status"] = "complete";
+  writeFileAtomically(summary_path, summary.dump(2) + "\n");
+  out.files.push_back(summary_path);
   return out;
 }
 

@@ -8,6 +8,7 @@ octane_add_test(test_experiments_harness
     experiment_test.cpp
     recorder_test.cpp
     generic_types_test.cpp
+    sweep_test.cpp
   LIBS octane_experiments)
 target_compile_definitions(test_experiments_harness PRIVATE
   OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

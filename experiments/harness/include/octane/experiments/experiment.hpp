@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include "octane/experiments/comparison_table.hpp"
+#include "octane/experiments/config.hpp"
 #include "octane/experiments/registry.hpp"
 #include "octane/experiments/run_metrics.hpp"
 #include "octane/experiments/runner.hpp"
@@ -69,7 +70,11 @@ struct Experiment {
 
 /// Reads and checks an experiment file and builds everything it describes. Throws octane::Error
 /// whose message starts with the file name and names the key at fault.
+/// A file with a [sweep] table is an error here (it is run by `octane sweep`, sweep.hpp).
 Experiment loadExperiment(const std::filesystem::path& path,
+                          const ExperimentRegistry& registry = ExperimentRegistry::withBuiltins());
+/// The same from a parsed document (a sweep point); `path` names it in messages and metadata.
+Experiment loadExperiment(const TomlValue& root, const std::filesystem::path& path,
                           const ExperimentRegistry& registry = ExperimentRegistry::withBuiltins());
 
 /// The files and numbers an experiment produced.

@@ -1,0 +1,442 @@
+// End-to-end tests of `octane sweep`: worker processes, the manifest, the tables, resuming after
+// SIGKILL (on the paper's horizon sweep, shortened), failures, shards and the Slurm script.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <regex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "config_files.hpp"
+#include "octane/experiments/sweep_runner.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using octane::experiments::parseCsv;
+using octane::experiments::test::kSmallConfig;
+using octane::experiments::test::readFile;
+using octane::experiments::test::TempDir;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+Result octane(const TempDir& dir, const std::string& arguments) {
+  const auto out = dir.path() / "stdout.txt";
+  const auto err = dir.path() / "stderr.txt";
+  const std::string command = std::string("'") + OCTANE_CLI + "' " + arguments + " >'" + out.string() +
+                              "' 2>'" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  Result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = readFile(out);
+  r.err = readFile(err);
+  return r;
+}
+
+/// The path in single quotes, for the shell.
+std::string q(const fs::path& p) {
+  std::string out = "'";
+  out += p.string();
+  out += '\'';
+  return out;
+}
+
+nlohmann::json readJson(const fs::path& p) { return nlohmann::json::parse(readFile(p)); }
+
+/// The table without the columns that hold wall-clock times (not reproducible).
+std::vector<std::vector<std::string>> withoutTimes(const fs::path& csv) {
+  const auto rows = parseCsv(readFile(csv));
+  std::vector<std::vector<std::string>> out;
+  if (rows.empty()) return out;
+  std::vector<std::size_t> keep;
+  for (std::size_t c = 0; c < rows[0].size(); ++c) {
+    if (rows[0][c].rfind("compute_", 0) != 0) keep.push_back(c);
+  }
+  for (const auto& r : rows) {
+    std::vector<std::string> row;
+    for (std::size_t c : keep) row.push_back(c < r.size() ? r[c] : "");
+    out.push_back(row);
+  }
+  return out;
+}
+
+/// Complete point folders (points/<16 hex digits>).
+std::vector<fs::path> completePoints(const fs::path& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir / "points", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() == 16 && name.find_first_not_of("0123456789abcdef") == std::string::npos) out.push_back(e.path());
+  }
+  return out;
+}
+
+/// kSmallConfig swept over the mass (3 values); 2 controllers, so 6 table rows.
+std::string smallSweep(const std::string& extra = "") {
+  return std::string(kSmallConfig) + R"(
+[sweep]
+[[sweep.grid]]
+key = "model.mass"
+values = [1.0, 2.0, 4.0]
+)" + extra;
+}
+
+TEST(OctaneSweep, RunsEveryPointOnWorkerProcessesWritesTheManifestAndTablesAndResumes) {
+  TempDir dir("sweep_cli");
+  const auto config = dir.write("small.toml", smallSweep(R"(
+[[sweep.pivot]]
+metric = "e_norm_rms"
+rows = "model.mass"
+columns = "controllers[LQR stiff].weights.r"
+controller = "LQR stiff"
+)"));
+  const auto out = dir.path() / "out";
+  const Result r = octane(dir, "sweep " + q(config) + " --set 'controllers[LQR stiff].weights.r=[0.1],[1.0]' --jobs 2 -o " +
+                                   q(out) + " --progress-interval 0.001");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("sweep: 6 points, 6 complete, 0 failed, 0 pending"), std::string::npos) << r.out;
+  // stderr is not a terminal: one progress line per report, no carriage returns.
+  EXPECT_NE(r.err.find("octane: sweep 'small': 6/6 points, 0 failed"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos);
+
+  const nlohmann::json m = readJson(out / "sweep.json");
+  EXPECT_EQ(m["parameters"], nlohmann::json({"model.mass", "controllers[LQR stiff].weights.r"}));
+  EXPECT_TRUE(m["repetition"].is_null());
+  EXPECT_EQ(m["counts"]["complete"], 6);
+  ASSERT_EQ(m["points"].size(), 6u);
+  std::set<std::string> ids;
+  for (const auto& p : m["points"]) {
+    EXPECT_EQ(p["status"], "complete");
+    const std::string id = p["id"];
+    ids.insert(id);
+    EXPECT_EQ(p["folder"], "points/" + id);
+    EXPECT_GT(p["seconds"].get<double>(), 0.0);
+    for (const char* f : {"config.toml", "point.json", "small/comparison.csv", "small/LQR_soft/trajectory.csv"}) {
+      EXPECT_TRUE(fs::exists(out / "points" / id / f)) << id << " " << f;
+    }
+  }
+  EXPECT_EQ(ids.size(), 6u);
+  EXPECT_EQ(m["points"][1]["parameters"]["model.mass"], 1.0);
+  EXPECT_EQ(m["points"][1]["parameters"]["controllers[LQR stiff].weights.r"], nlohmann::json({1.0}));
+
+  // table.csv: point, the parameters, controller, the comparison table's metric columns.
+  const auto table = parseCsv(readFile(out / "table.csv"));
+  ASSERT_EQ(table.size(), 13u);
+  const auto comparison = parseCsv(readFile(out / "points" / m["points"][0]["id"].get<std::string>() / "small/comparison.csv"));
+  std::vector<std::string> head = {"point", "model.mass", "controllers[LQR stiff].weights.r", "controller"};
+  head.insert(head.end(), comparison[0].begin() + 1, comparison[0].end());
+  EXPECT_EQ(table[0], head);
+  EXPECT_EQ(table[1][0], m["points"][0]["id"]);
+  EXPECT_EQ(table[1][1], "1.0");
+  EXPECT_EQ(table[1][2], "[0.1]");
+  EXPECT_EQ(table[1][3], "LQR soft");
+  EXPECT_EQ(std::vector<std::string>(table[1].begin() + 4, table[1].end()),
+            std::vector<std::string>(comparison[1].begin() + 1, comparison[1].end()))
+      << "metric values copied at full precision";
+  // The heavier mass tracks worse with the same LQR weights: the table is not a copy of one point.
+  const auto e_col = static_cast<std::size_t>(std::find(head.begin(), head.end(), "e_norm_rms") - head.begin());
+  EXPECT_NE(table[1][e_col], table[9][e_col]);
+  for (const char* f : {"table.md", "table.tex", "pivot_e_norm_rms.md", "pivot_e_norm_rms.csv", "pivot_e_norm_rms.tex"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  const auto pivot = parseCsv(readFile(out / "pivot_e_norm_rms.csv"));
+  ASSERT_EQ(pivot.size(), 4u);
+  EXPECT_EQ(pivot[0], (std::vector<std::string>{"model.mass", "[0.1]", "[1.0]"}));
+  EXPECT_EQ(pivot[3][0], "4.0");
+  EXPECT_EQ(pivot[3][2], table[12][e_col]) << "cell (mass 4, r 1.0) of LQR stiff";
+  EXPECT_NE(readFile(out / "table.tex").find("\\toprule"), std::string::npos);
+  EXPECT_NE(readFile(out / "table.md").find("| point | model.mass |"), std::string::npos);
+
+  // The same command again: nothing runs, nothing changes.
+  const std::string point_json = readFile(out / "points" / m["points"][3]["id"].get<std::string>() / "point.json");
+  const std::string table_csv = readFile(out / "table.csv");
+  const Result again = octane(dir, "sweep " + q(config) + " --set 'controllers[LQR stiff].weights.r=[0.1],[1.0]' -o " + q(out));
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.err.find("6 points (6 complete, 0 failed), running 0"), std::string::npos) << again.err;
+  EXPECT_EQ(readFile(out / "points" / m["points"][3]["id"].get<std::string>() / "point.json"), point_json);
+  EXPECT_EQ(readFile(out / "table.csv"), table_csv);
+
+  // merge rebuilds the same table; a different sweep in the same folder is refused.
+  const Result merged = octane(dir, "sweep merge " + q(out));
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  EXPECT_EQ(readFile(out / "table.csv"), table_csv);
+  const Result other = octane(dir, "sweep " + q(config) + " --set 'controllers[LQR stiff].weights.r=[0.1],[2.0]' -o " + q(out));
+  EXPECT_EQ(other.exit_code, 1);
+  EXPECT_NE(other.err.find("holds a different sweep"), std::string::npos) << other.err;
+}
+
+TEST(OctaneSweep, AFailingPointIsRecordedWithItsMessageAndTheSweepGoesOn) {
+  TempDir dir("sweep_cli");
+  // One step of CVODE per sample cannot integrate the plant: that point fails at run time.
+  const auto config = dir.write("small.toml", std::string(kSmallConfig) + R"(
+[plant]
+rtol = 1e-12
+atol = 1e-14
+[sweep]
+[[sweep.grid]]
+key = "plant.max_steps"
+values = [100000, 1]
+)");
+  const auto out = dir.path() / "out";
+  const Result r = octane(dir, "sweep " + q(config) + " --jobs 2 -o " + q(out));
+  EXPECT_EQ(r.exit_code, 3) << r.err;  // some points failed
+  EXPECT_NE(r.out.find("sweep: 2 points, 1 complete, 1 failed, 0 pending"), std::string::npos) << r.out;
+  const nlohmann::json m = readJson(out / "sweep.json");
+  EXPECT_EQ(m["points"][0]["status"], "complete");
+  ASSERT_EQ(m["points"][1]["status"], "failed");
+  const std::string message = m["points"][1]["message"];
+  EXPECT_NE(message.find("octane: error:"), std::string::npos) << message;
+  EXPECT_NE(r.err.find("point 1 (" + m["points"][1]["id"].get<std::string>() + ") failed"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "points" / m["points"][1]["id"].get<std::string>()));
+  EXPECT_TRUE(fs::exists(out / "failed" / (m["points"][1]["id"].get<std::string>() + ".log")));
+  EXPECT_EQ(parseCsv(readFile(out / "table.csv")).size(), 3u) << "the complete point's two runs";
+
+  // A re-run leaves the failure alone; --retry-failed runs it again.
+  const auto failed = out / "failed" / (m["points"][1]["id"].get<std::string>() + ".json");
+  const std::string before = readFile(failed);
+  const Result again = octane(dir, "sweep " + q(config) + " -o " + q(out));
+  EXPECT_NE(again.err.find("running 0"), std::string::npos) << again.err;
+  EXPECT_EQ(readFile(failed), before);
+  const Result retry = octane(dir, "sweep " + q(config) + " --retry-failed -o " + q(out));
+  EXPECT_NE(retry.err.find("running 1"), std::string::npos) << retry.err;
+  EXPECT_NE(readFile(failed), before);
+}
+
+TEST(OctaneSweep, BadInputIsReportedBeforeAnyPointRuns) {
+  TempDir dir("sweep_cli");
+  const auto config = dir.write("small.toml", smallSweep());
+  const Result bad_value = octane(dir, "sweep " + q(config) + " --set model.mass=1,-1 -o " + q(dir.path() / "a"));
+  EXPECT_EQ(bad_value.exit_code, 1);
+  EXPECT_NE(bad_value.err.find("octane: error: --set model.mass=1,-1: sweep key model.mass = -1: small.toml"),
+            std::string::npos)
+      << bad_value.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "a"));
+  dir.write("file", "x");
+  const Result bad_output = octane(dir, "sweep " + q(config) + " -o " + q(dir.path() / "file" / "sub"));
+  EXPECT_EQ(bad_output.exit_code, 1);
+  EXPECT_NE(bad_output.err.find("--output " + (dir.path() / "file" / "sub").string() + ": cannot create"),
+            std::string::npos)
+      << bad_output.err;
+  const Result bad_shard = octane(dir, "sweep " + q(config) + " --shard 2/2 -o " + q(dir.path() / "b"));
+  EXPECT_EQ(bad_shard.exit_code, 1);
+  EXPECT_NE(bad_shard.err.find("--shard: expected I/K with 0 <= I < K, got 2/2"), std::string::npos) << bad_shard.err;
+  const Result no_file = octane(dir, "sweep");
+  EXPECT_NE(no_file.exit_code, 0);
+  EXPECT_LT(no_file.exit_code, 128);
+  const Result not_a_sweep = octane(dir, "sweep merge " + q(dir.path()));
+  EXPECT_EQ(not_a_sweep.exit_code, 1);
+  EXPECT_NE(not_a_sweep.err.find("no sweep.json"), std::string::npos) << not_a_sweep.err;
+  // `octane run` on a sweep file, and with a multi-value --set.
+  const Result run_sweep = octane(dir, "run " + q(config) + " -o " + q(dir.path() / "c"));
+  EXPECT_EQ(run_sweep.exit_code, 1);
+  EXPECT_NE(run_sweep.err.find("this file is a sweep; run it with `octane sweep"), std::string::npos) << run_sweep.err;
+  const auto plain = dir.write("plain.toml", kSmallConfig);
+  const Result multi = octane(dir, "run " + q(plain) + " --set model.mass=1,2 -o " + q(dir.path() / "c"));
+  EXPECT_EQ(multi.exit_code, 1);
+  EXPECT_NE(multi.err.find("several values make a sweep"), std::string::npos) << multi.err;
+}
+
+TEST(OctaneSweep, ShardsTogetherGiveTheWholeSweepAndTheLastOneMerges) {
+  TempDir dir("sweep_cli");
+  const auto config = dir.write("small.toml", smallSweep("[[sweep.grid]]\nkey = \"experiment.x0\"\nvalues = [[1.0, 0.0], [0.0, 1.0]]\n"));
+  const auto whole = dir.path() / "whole";
+  const auto sharded = dir.path() / "sharded";
+  ASSERT_EQ(octane(dir, "sweep " + q(config) + " --jobs 2 -q -o " + q(whole)).exit_code, 0);
+  const Result first = octane(dir, "sweep " + q(config) + " --shard 0/2 -q -o " + q(sharded));
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_NE(first.out.find("Other shards have points pending"), std::string::npos) << first.out;
+  EXPECT_FALSE(fs::exists(sharded / "table.csv"));
+  EXPECT_EQ(completePoints(sharded).size(), 3u);
+  const Result second = octane(dir, "sweep " + q(config) + " --shard 1/2 -q -o " + q(sharded));
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  EXPECT_NE(second.out.find("Tables: "), std::string::npos) << second.out;
+  EXPECT_EQ(withoutTimes(sharded / "table.csv"), withoutTimes(whole / "table.csv"));
+  EXPECT_EQ(withoutTimes(sharded / "table.csv").size(), 13u);
+}
+
+TEST(OctaneSweep, RepetitionsAggregateTimingToMedianAndP99) {
+  TempDir dir("sweep_cli");
+  const std::string text = std::string(kSmallConfig) +
+                           "\n[sweep]\nrepetitions = 3\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = [1.0, 2.0]\n";
+  const auto file = dir.write("rep.toml", text);
+  const auto out = dir.path() / "out";
+  const Result r = octane(dir, "sweep " + q(file) + " --jobs 2 -q -o " + q(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json m = readJson(out / "sweep.json");
+  EXPECT_EQ(m["repetition"], "repetition");
+  EXPECT_EQ(m["parameters"], nlohmann::json({"model.mass", "repetition"}));
+  const auto summary = parseCsv(readFile(out / "summary.csv"));
+  ASSERT_EQ(summary.size(), 5u);  // 2 masses x 2 controllers
+  const auto& head = summary[0];
+  EXPECT_EQ(head[0], "model.mass");
+  EXPECT_EQ(head[1], "controller");
+  EXPECT_EQ(head[2], "repetitions");
+  EXPECT_NE(std::find(head.begin(), head.end(), "compute_median.p99"), head.end());
+  EXPECT_NE(std::find(head.begin(), head.end(), "compute_median.spread"), head.end());
+  EXPECT_EQ(summary[1][2], "3");
+  // The deterministic metrics agree over the repetitions: their median is every repetition's value.
+  const auto table = parseCsv(readFile(out / "table.csv"));
+  const auto col = static_cast<std::size_t>(std::find(head.begin(), head.end(), "e_norm_rms") - head.begin());
+  const auto tcol = static_cast<std::size_t>(std::find(table[0].begin(), table[0].end(), "e_norm_rms") - table[0].begin());
+  EXPECT_DOUBLE_EQ(std::stod(summary[1][col]), std::stod(table[1][tcol]));
+}
+
+TEST(OctaneSweep, WritesASlurmArrayScript) {
+  TempDir dir("sweep_cli");
+  const auto config = dir.write("small.toml", smallSweep());
+  const auto out = dir.path() / "out";
+  const Result r = octane(dir, "sweep " + q(config) + " --set experiment.duration=0.5 --slurm --slurm-shards 2 "
+                                   "--slurm-parallel 1 --slurm-time 00:10:00 --slurm-mem 1G --slurm-option=--account=abc -o " +
+                                   q(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string script = readFile(out / "slurm" / "sweep.sbatch");
+  for (const char* line : {"#SBATCH --array=0-1%1\n", "#SBATCH --time=00:10:00\n", "#SBATCH --mem=1G\n",
+                           "#SBATCH --account=abc\n", "#SBATCH --requeue\n", " --set 'experiment.duration=0.5'",
+                           "--shard \"${SLURM_ARRAY_TASK_ID}/2\""}) {
+    EXPECT_NE(script.find(line), std::string::npos) << line << "\n" << script;
+  }
+  EXPECT_EQ(readFile(out / "slurm" / "small.toml"), readFile(config)) << "the job reads a copy";
+  EXPECT_FALSE(fs::exists(out / "points")) << "--slurm without --submit runs nothing";
+}
+
+TEST(OctaneRun, SetOverridesAKeyAndLongRunsReportProgressInLogs) {
+  TempDir dir("sweep_cli");
+  const auto plain = dir.write("plain.toml", kSmallConfig);
+  const Result r = octane(dir, "run " + q(plain) + " --set model.mass=3 --set experiment.name=heavy --progress-interval 0.0000001 -o " +
+                                   q(dir.path() / "out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto meta = readJson(dir.path() / "out" / "heavy" / "LQR_soft" / "metadata.json");
+  EXPECT_EQ(meta["config"]["model"]["mass"], 3);
+  EXPECT_TRUE(std::regex_search(r.err, std::regex("octane: LQR soft: step [0-9]+/100 \\([0-9]+%\\)"))) << r.err;
+  const Result bad = octane(dir, "run " + q(plain) + " --set model.masss=3 -o " + q(dir.path() / "out"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("unknown key 'model.masss'"), std::string::npos) << bad.err;
+}
+
+TEST(OctaneRun, AFolderHoldsOnlyThisRunsFoldersAndSaysWhetherItIsComplete) {
+  TempDir dir("run_hygiene");
+  const auto out = dir.path() / "out";
+  const auto first = dir.write("a.toml", kSmallConfig);
+  ASSERT_EQ(octane(dir, "run " + q(first) + " -q -o " + q(out)).exit_code, 0);
+  fs::create_directories(out / "small" / "notes");  // not the experiment's: left alone
+  const auto renamed = dir.write("b.toml", octane::experiments::test::replaced(kSmallConfig, "LQR soft", "LQR gentle"));
+  const Result r = octane(dir, "run " + q(renamed) + " -q -o " + q(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(out / "small" / "LQR_soft")) << "the renamed controller's old folder is gone";
+  EXPECT_TRUE(fs::exists(out / "small" / "LQR_gentle" / "trajectory.csv"));
+  EXPECT_TRUE(fs::exists(out / "small" / "notes"));
+  const auto summary = readJson(out / "small" / "experiment.json");
+  EXPECT_EQ(summary["status"], "complete");
+  EXPECT_EQ(summary["folders"], nlohmann::json({"LQR_gentle", "LQR_stiff"}));
+  EXPECT_EQ(summary["runs"].size(), 2u);
+
+  // An unusable output folder is reported before anything runs.
+  dir.write("file", "x");
+  const Result bad = octane(dir, "run " + q(first) + " -o " + q(dir.path() / "file"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("results folder '" + (dir.path() / "file" / "small").string() + "': cannot be created"),
+            std::string::npos)
+      << bad.err;
+}
+
+TEST(OctaneRun, SigintEndsWithAMessageAndAFolderMarkedIncomplete) {
+  TempDir dir("run_sigint");
+  const auto config = dir.write("long.toml", octane::experiments::test::replaced(
+                                                 octane::experiments::test::replaced(kSmallConfig, "duration = 1.0", "duration = 400.0"),
+                                                 "dt = 0.01", "dt = 0.001"));
+  const auto out = dir.path() / "out";
+  const auto err = dir.path() / "err.txt";
+  const std::string command = std::string("exec '") + OCTANE_CLI + "' run " + q(config) + " -o " + q(out) +
+                              " >/dev/null 2>" + q(err);
+  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char* const*>(argv), environ), 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(out / "small" / "experiment.json") && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const std::string message = readFile(err);
+  EXPECT_NE(message.find("octane: interrupted at step "), std::string::npos) << message;
+  EXPECT_NE(message.find("\"status\": \"incomplete\""), std::string::npos) << message;
+  const auto summary = readJson(out / "small" / "experiment.json");
+  EXPECT_EQ(summary["status"], "incomplete");
+  EXPECT_NE(summary["error"].get<std::string>().find("interrupted"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out / "small" / "comparison.csv")) << "no table of an incomplete experiment";
+}
+
+// The issue's acceptance test: the paper's horizon sweep (shortened: 0.2 s, horizons 5 and 10),
+// killed with SIGKILL midway and run again, gives the same table as one uninterrupted run.
+TEST(OctaneSweep, PaperHorizonsKilledWithSigkillResumesToTheSameTable) {
+  TempDir dir("sweep_kill");
+  const std::string config = std::string(OCTANE_SOURCE_DIR) + "/experiments/configs/paper_horizons.toml";
+  const std::string sets = " --set experiment.duration=0.2 --set 'controllers[NMPC].horizon=5,10'";
+  const auto whole = dir.path() / "whole";
+  const Result r = octane(dir, "sweep '" + config + "'" + sets + " --jobs 2 -q -o " + q(whole));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::size_t total = readJson(whole / "sweep.json")["points"].size();
+  ASSERT_EQ(total, 4u);
+
+  const auto killed = dir.path() / "killed";
+  const std::string command = std::string("exec '") + OCTANE_CLI + "' sweep '" + config + "'" + sets +
+                              " --jobs 2 -q -o " + q(killed) + " >/dev/null 2>&1";
+  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char* const*>(argv), environ), 0);
+  // Kill as soon as the first point is complete, while others are running.
+  std::size_t at_kill = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < deadline) {
+    at_kill = completePoints(killed).size();
+    if (at_kill >= 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the sweep finished before it could be killed";
+  ASSERT_GE(at_kill, 1u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the workers die with it
+  const std::size_t complete = completePoints(killed).size();
+  ASSERT_LT(complete, total) << "killed midway";
+  // Every point folder on disk is whole.
+  for (const auto& p : completePoints(killed)) {
+    EXPECT_TRUE(fs::exists(p / "point.json")) << p;
+    EXPECT_TRUE(fs::exists(p / "paper_horizons" / "comparison.csv")) << p;
+    EXPECT_TRUE(fs::exists(p / "paper_horizons" / "NMPC" / "signals.csv")) << p;
+  }
+  const Result resumed = octane(dir, "sweep '" + config + "'" + sets + " --jobs 2 -o " + q(killed));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find("running " + std::to_string(total - complete)), std::string::npos) << resumed.err;
+  EXPECT_EQ(withoutTimes(killed / "table.csv"), withoutTimes(whole / "table.csv"));
+  EXPECT_EQ(withoutTimes(killed / "table.csv").size(), total + 1);
+  for (const auto& e : fs::directory_iterator(killed / "points")) {
+    EXPECT_EQ(e.path().filename().string().rfind(".partial-", 0), std::string::npos) << "left over: " << e.path();
+  }
+  EXPECT_TRUE(fs::exists(killed / "pivot_load_error_position_rms.md"));
+  EXPECT_EQ(readFile(killed / "pivot_load_error_position_rms.csv"), readFile(whole / "pivot_load_error_position_rms.csv"));
+}
+
+}  // namespace
