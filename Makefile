@@ -33,11 +33,19 @@ build: configure
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
 
+# A file with a [sweep] table (paper_horizons.toml) runs as a sweep on $(JOBS) worker processes into
+# $(RESULTS)/<name>/ (resumable: an interrupted `make paper` continues where it stopped).
 paper: build
 	@for config in $(PAPER_CONFIGS); do \
-	  $(BUILD_DIR)/experiments/cli/octane run $$config --output $(RESULTS) || exit 1; \
 	  name=$$(basename $$config .toml); \
-	  $(PYTHON_PLOT) scripts/plot_paper.py $(RESULTS)/$$name $(RESULTS)/$$name/figures || exit 1; \
+	  if grep -q '^\[sweep\]' $$config; then \
+	    $(BUILD_DIR)/experiments/cli/octane sweep $$config --jobs $(JOBS) --output $(RESULTS)/$$name || exit 1; \
+	    cat $(RESULTS)/$$name/pivot_*.md; \
+	    $(PYTHON_PLOT) scripts/plot_sweep.py $(RESULTS)/$$name $(RESULTS)/$$name/figures || exit 1; \
+	  else \
+	    $(BUILD_DIR)/experiments/cli/octane run $$config --output $(RESULTS) || exit 1; \
+	    $(PYTHON_PLOT) scripts/plot_paper.py $(RESULTS)/$$name $(RESULTS)/$$name/figures || exit 1; \
+	  fi; \
 	done
 
 install: build
