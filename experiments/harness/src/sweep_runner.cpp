@@ -460,9 +460,25 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
     const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
     std::error_code ec;
     PointState s = scanPoint(dir, p.id);
+    // A worker stopped by SIGINT/SIGTERM/SIGHUP (Ctrl-C, scancel, a preempted Slurm task
+    // signals every process of the job), or killed while the sweep itself is being stopped, was
+    // interrupted: its point stays pending, for the next run.
+    const bool stopped =
+        WIFSIGNALED(status) && (WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM ||
+                                WTERMSIG(status) == SIGHUP || g_interrupted != 0);
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && s.status == "complete") {
       fs::remove(dir / "failed" / (p.id + ".json"), ec);
       fs::remove(dir / "failed" / (p.id + ".log"), ec);
+    } else if (s.status != "complete" && (stopped || g_interrupted != 0)) {
+      fs::remove_all(r.partial, ec);
+      if (!options.quiet) {
+        progress.finish();
+        std::fprintf(stderr, "octane: sweep '%s': point %zu (%s) interrupted; it stays pending\n", name.c_str(),
+                     p.index, p.id.c_str());
+      }
+      g_interrupted = 1;  // a worker stopped from outside stops the sweep too
+      states[r.point] = scanPoint(dir, p.id);
+      return;
     } else {
       const std::string log = readText(r.partial / "log.txt");
       std::string exit;
@@ -490,19 +506,21 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
     ++counts.ran;
   };
 
+  bool stopping = false;
   while ((next < todo.size() && !g_interrupted) || !running.empty()) {
     while (!g_interrupted && running.size() < static_cast<std::size_t>(options.jobs) && next < todo.size()) {
       launch(todo[next++]);
     }
+    if (g_interrupted && !stopping) {
+      // Stop the running workers; their points stay pending.
+      for (const auto& [child, r] : running) ::kill(child, SIGTERM);
+      stopping = true;
+    }
+    if (running.empty()) break;
     int status = 0;
     const pid_t pid = ::waitpid(-1, &status, 0);
     if (pid < 0) {
-      if (errno == EINTR) {
-        if (g_interrupted) {
-          for (const auto& [child, r] : running) ::kill(child, SIGTERM);
-        }
-        continue;
-      }
+      if (errno == EINTR) continue;
       break;
     }
     if (running.count(pid) == 0) continue;

@@ -5,3 +5,18 @@ target_compile_definitions(test_experiments_cli PRIVATE OCTANE_CLI="$<TARGET_FIL
 target_include_directories(test_experiments_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/experiments/harness)
 target_compile_definitions(test_experiments_cli PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# A sweep on a real single-node Slurm cluster (slurm-wlm and munge; needs root). The fixture
+# starts munged, slurmctld and slurmd from a generated configuration and stops them afterwards;
+# if they do not come up, the setup test fails and the Slurm test is reported as not run (a
+# failure), never skipped.
+set(OCTANE_SLURM_CLUSTER ${CMAKE_CURRENT_BINARY_DIR}/slurm_cluster)
+add_test(NAME slurm_cluster_start
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/slurm/cluster.sh start ${OCTANE_SLURM_CLUSTER})
+set_tests_properties(slurm_cluster_start PROPERTIES FIXTURES_SETUP slurm TIMEOUT 60 LABELS slurm)
+add_test(NAME slurm_cluster_stop
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/slurm/cluster.sh stop ${OCTANE_SLURM_CLUSTER})
+set_tests_properties(slurm_cluster_stop PROPERTIES FIXTURES_CLEANUP slurm TIMEOUT 60 LABELS slurm)
+add_test(NAME slurm_sweep
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_sweep_test.sh $<TARGET_FILE:octane_cli>
+          ${OCTANE_SLURM_CLUSTER} ${CMAKE_CURRENT_BINARY_DIR}/slurm_sweep)
+set_tests_properties(slurm_sweep PROPERTIES FIXTURES_REQUIRED slurm TIMEOUT 120 LABELS slurm)
