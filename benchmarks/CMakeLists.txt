@@ -38,3 +38,9 @@ octane_add_benchmark(two_stage_benchmark SOURCES two_stage_benchmark.cpp
 # the paper scenario, vs the OCA-box step (formulations/qlpv_mpc through experiments/rover, docs/qlpv_mpc.md).
 octane_add_benchmark(qlpv_mpc_benchmark SOURCES qlpv_mpc_benchmark.cpp
   LIBS octane_experiments SMOKE_FILTER "BM_NmpcStep/5/1/")
+
+# Sweeps through the `octane` program: throughput on 1 and 2 worker processes, resuming a
+# completed sweep, merging its points (experiments/harness/sweep_runner, docs/experiments.md).
+octane_add_benchmark(sweep_benchmark SOURCES sweep_benchmark.cpp SMOKE_FILTER "BM_SweepMerge/10$")
+add_dependencies(sweep_benchmark octane_cli)
+target_compile_definitions(sweep_benchmark PRIVATE OCTANE_CLI="$<TARGET_FILE:octane_cli>")
