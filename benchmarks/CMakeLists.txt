@@ -41,6 +41,6 @@ octane_add_benchmark(qlpv_mpc_benchmark SOURCES qlpv_mpc_benchmark.cpp
 
 # Sweeps through the `octane` program: throughput on 1 and 2 worker processes, resuming a
 # completed sweep, merging its points (experiments/harness/sweep_runner, docs/experiments.md).
-octane_add_benchmark(sweep_benchmark SOURCES sweep_benchmark.cpp SMOKE_FILTER "BM_SweepMerge/10$")
+octane_add_benchmark(sweep_benchmark SOURCES sweep_benchmark.cpp SMOKE_FILTER "BM_SweepMerge/10/")
 add_dependencies(sweep_benchmark octane_cli)
 target_compile_definitions(sweep_benchmark PRIVATE OCTANE_CLI="$<TARGET_FILE:octane_cli>")

@@ -387,6 +387,35 @@ TEST(OctaneRun, SigintEndsWithAMessageAndAFolderMarkedIncomplete) {
   EXPECT_FALSE(fs::exists(out / "small" / "comparison.csv")) << "no table of an incomplete experiment";
 }
 
+TEST(OctaneSweep, SigintStopsTheWorkersAndLeavesTheirPointsPending) {
+  TempDir dir("sweep_sigint");
+  const auto config = dir.write("long.toml", octane::experiments::test::replaced(
+                                                 octane::experiments::test::replaced(smallSweep(), "duration = 1.0", "duration = 30.0"),
+                                                 "dt = 0.01", "dt = 0.002"));
+  const auto out = dir.path() / "out";
+  const std::string command = std::string("exec '") + OCTANE_CLI + "' sweep " + q(config) + " --jobs 2 -q -o " + q(out) +
+                              " >/dev/null 2>&1";
+  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char* const*>(argv), environ), 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (completePoints(out).empty() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  const nlohmann::json m = readJson(out / "sweep.json");
+  ASSERT_LT(m["counts"]["complete"].get<int>(), 3) << "interrupted midway";
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_EQ(m["counts"]["failed"], 0) << "interrupted points are not failures";
+  EXPECT_GT(m["counts"]["pending"].get<int>(), 0);
+  for (const auto& e : fs::directory_iterator(out / "points")) {
+    EXPECT_EQ(e.path().filename().string().rfind(".partial-", 0), std::string::npos) << "left over: " << e.path();
+  }
+}
+
 // The acceptance test: the paper's horizon sweep (shortened: 0.2 s, horizons 5 and 10),
 // killed with SIGKILL midway and run again, gives the same table as one uninterrupted run.
 TEST(OctaneSweep, PaperHorizonsKilledWithSigkillResumesToTheSameTable) {
