@@ -518,7 +518,13 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
     }
     if (running.empty()) break;
     int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, 0);
+    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    if (pid == 0) {
+      // Nothing finished: report progress on its own timer (long points, a Slurm log).
+      progress.update(counts.complete, counts.failed, running.size(), counts.ran, todo.size() - counts.ran);
+      ::usleep(20000);
+      continue;
+    }
     if (pid < 0) {
       if (errno == EINTR) continue;
       break;
