@@ -253,6 +253,21 @@ TEST(OctaneSweep, BadInputIsReportedBeforeAnyPointRuns) {
   EXPECT_NE(multi.err.find("several values make a sweep"), std::string::npos) << multi.err;
 }
 
+TEST(OctaneSweep, LogsGetAProgressLineWhileALongPointRuns) {
+  TempDir dir("sweep_cli");
+  const auto config = dir.write("long.toml", octane::experiments::test::replaced(
+                                                 octane::experiments::test::replaced(kSmallConfig, "duration = 1.0", "duration = 60.0"),
+                                                 "dt = 0.01", "dt = 0.002"));
+  const Result r = octane(dir, "sweep " + q(config) + " --progress-interval 0.05 -o " + q(dir.path() / "out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::size_t lines = 0;
+  for (std::size_t at = r.err.find("0/1 points, 0 failed, 1 running"); at != std::string::npos;
+       at = r.err.find("0/1 points, 0 failed, 1 running", at + 1)) {
+    ++lines;
+  }
+  EXPECT_GE(lines, 2u) << r.err;
+}
+
 TEST(OctaneSweep, ShardsTogetherGiveTheWholeSweepAndTheLastOneMerges) {
   TempDir dir("sweep_cli");
   const auto config = dir.write("small.toml", smallSweep("[[sweep.grid]]\nkey = \"experiment.x0\"\nvalues = [[1.0, 0.0], [0.0, 1.0]]\n"));
@@ -264,6 +279,10 @@ TEST(OctaneSweep, ShardsTogetherGiveTheWholeSweepAndTheLastOneMerges) {
   EXPECT_NE(first.out.find("Other shards have points pending"), std::string::npos) << first.out;
   EXPECT_FALSE(fs::exists(sharded / "table.csv"));
   EXPECT_EQ(completePoints(sharded).size(), 3u);
+  EXPECT_EQ(octane(dir, "sweep merge " + q(sharded)).exit_code, 4) << "merge says points are pending";
+  fs::remove(sharded / "table.csv");
+  fs::remove(sharded / "table.md");
+  fs::remove(sharded / "table.tex");
   const Result second = octane(dir, "sweep " + q(config) + " --shard 1/2 -q -o " + q(sharded));
   ASSERT_EQ(second.exit_code, 0) << second.err;
   EXPECT_NE(second.out.find("Tables: "), std::string::npos) << second.out;
