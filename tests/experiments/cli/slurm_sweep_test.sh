@@ -15,11 +15,11 @@ sinfo -h >/dev/null || fail "the cluster in $cluster does not answer"
 rm -rf "$work"
 mkdir -p "$work"
 
-# Eight points of a double integrator long enough (about a second each) to be killed midway.
+# Eight points of a double integrator long enough (0.5 to 3 s each, by the load) to be killed midway.
 cat >"$work/sweep.toml" <<'EOF'
 [experiment]
 name = "slurm_sweep"
-duration = 30.0
+duration = 60.0
 dt = 0.002
 x0 = [1.0, 0.0]
 [model]
@@ -55,17 +55,20 @@ job=$(sed -n 's/^Submitted job //p' <<<"$out")
 [[ -n $job ]] || fail "no job id in: $out"
 echo "submitted array job $job"
 
-# Kill the first task seen running, midway through its points.
+# Kill the first task seen running: it has just started its first point, so its points are
+# midway. (A task that finished between squeue and scancel is skipped for the next one.)
 start=$SECONDS
-task=""
-while [[ -z $task ]]; do
-  (( SECONDS - start < 30 )) || { squeue; fail "no task of job $job started within 30 s"; }
+killed=""
+while [[ -z $killed ]]; do
+  (( SECONDS - start < 30 )) || { squeue; fail "no task of job $job could be killed within 30 s"; }
   task=$(squeue -h -j "$job" -t R -o %i 2>/dev/null | head -n 1)
-  [[ -n $task ]] || sleep 0.1
+  if [[ -n $task ]] && scancel --signal=KILL --full "$task" 2>/dev/null; then
+    killed=$task
+  else
+    sleep 0.05
+  fi
 done
-sleep 0.5
-echo "killing task $task"
-scancel --signal=KILL --full "$task"
+echo "killed task $killed"
 wait_for_job "$job" 60
 
 pending=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["counts"]["pending"])' \
