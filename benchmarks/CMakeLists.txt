@@ -49,3 +49,9 @@ target_compile_definitions(urdf_benchmark PRIVATE OCTANE_SOURCE_DIR="${PROJECT_S
 # against models/simple's CartPole (calc, calcDiff, a DMS-Ipopt solve) and an autodiff cost.
 octane_add_benchmark(autodiff_benchmark SOURCES autodiff_benchmark.cpp
   LIBS octane_formulations octane_models octane_ipopt SMOKE_FILTER "BM_CartPoleCalcDiffAutoDiff$")
+
+# Sweeps through the `octane` program: throughput on 1 and 2 worker processes, resuming a
+# completed sweep, merging its points (experiments/harness/sweep_runner, docs/experiments.md).
+octane_add_benchmark(sweep_benchmark SOURCES sweep_benchmark.cpp SMOKE_FILTER "BM_SweepMerge/10/")
+add_dependencies(sweep_benchmark octane_cli)
+target_compile_definitions(sweep_benchmark PRIVATE OCTANE_CLI="$<TARGET_FILE:octane_cli>")
