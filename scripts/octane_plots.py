@@ -114,6 +114,11 @@ class Experiment:
         summary = os.path.join(folder, "experiment.json")
         self.summary = read_json(summary, what) if os.path.exists(summary) else None
         self.runs = []
+        status = (self.summary or {}).get("status")
+        if status not in (None, "complete"):
+            print(f"{what}: {summary} says the experiment is {status}"
+                  f"{' (' + str(self.summary.get('error')) + ')' if self.summary.get('error') else ''}"
+                  "; plotting the runs it finished", file=sys.stderr)
         if self.summary is not None and isinstance(self.summary.get("runs"), list):
             for entry in self.summary["runs"]:
                 name = entry.get("controller")

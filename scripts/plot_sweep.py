@@ -13,7 +13,8 @@ per (point, controller). Writes into OUTPUT_DIR, each as PNG and PDF (--formats)
                      two decades; with repetitions, the median with its min-max spread
   pareto             compute time against tracking error, one marker per (point, controller),
                      the non-dominated points joined (lower-left is better)
---metrics picks the metrics (default: every metric column that varies, at most 8); --time and
+--metrics picks the metrics (default: those of the sweep's pivot tables, else every metric
+column that varies, at most 8); --time and
 --error the Pareto axes (defaults: compute_median and the first of e_norm_rms,
 load_error_position_rms, e_norm_final found). Needs Debian's python3-matplotlib (and numpy).
 """
@@ -61,6 +62,7 @@ class Sweep:
         self.metrics = [k for k in header if k not in skip]
         self.values = {k: table[k] for k in self.metrics}
         self.rows = len(self.text["point"])
+        self.units = units_of(folder, self.manifest)
         if self.rows == 0:
             raise op.PlotError(f"{WHAT}: {path} has no rows (no point completed?)")
 
@@ -113,6 +115,11 @@ def pick_metrics(sweep, wanted):
             raise op.PlotError(f"{WHAT}: --metrics: no column {', '.join(missing)} in table.csv "
                                f"(available: {', '.join(sweep.metrics)})")
         return wanted
+    # The metrics the sweep's author tabulated (its pivots) first; else every one that varies.
+    pivots = [p.get("metric") for p in sweep.manifest.get("pivots") or [] if isinstance(p, dict)]
+    pivots = [m for i, m in enumerate(pivots) if m in sweep.metrics and m not in pivots[:i]]
+    if pivots:
+        return pivots[:MAX_DEFAULT_METRICS]
     varying = []
     for m in sweep.metrics:
         v = sweep.values[m]
@@ -150,7 +157,7 @@ def fig_metrics_vs(sweep, x_key, metrics, out, formats):
             ax.set_xscale("log")
         ax.set_xticks(sorted(set(x_values)))
         ax.set_xticklabels([f"{v:g}" for v in sorted(set(x_values))])
-        ax.set_title(metric, fontsize=10)
+        ax.set_title(titled(metric, sweep.units), fontsize=10)
         ax.set_xlabel(x_key)
     title = f"Metrics against {x_key}"
     if sweep.repetition:
@@ -162,7 +169,33 @@ def fig_metrics_vs(sweep, x_key, metrics, out, formats):
 
 
 def safe(key):
+    key = key.replace("[", ".").replace("]", "")  # controllers[NMPC].horizon -> controllers.NMPC.horizon
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in key)
+
+
+def units_of(folder, manifest):
+    """Metric units from the first complete point's run metadata ({} when none is readable)."""
+    for point in manifest.get("points") or []:
+        if point.get("status") != "complete" or not point.get("folder"):
+            continue
+        results = os.path.join(folder, point["folder"], point.get("results") or "")
+        if not os.path.isdir(results):
+            continue
+        for run in sorted(os.listdir(results)):
+            meta = os.path.join(results, run, "metadata.json")
+            if os.path.isfile(meta):
+                try:
+                    metrics = op.read_json(meta, WHAT).get("metrics", {})
+                    return {k: v.get("unit", "") for k, v in metrics.items() if isinstance(v, dict)}
+                except (op.PlotError, AttributeError):
+                    return {}
+        return {}
+    return {}
+
+
+def titled(metric, units):
+    unit = units.get(metric, "")
+    return f"{metric} [{'µs' if unit == 'us' else unit}]" if unit else metric
 
 
 def pareto_front(x, y):
@@ -216,8 +249,8 @@ def fig_pareto(sweep, time_key, error_key, out, formats):
         ax.set_xscale("log")
     if op.log_axis_wanted(y):
         ax.set_yscale("log")
-    ax.set_xlabel(time_key)
-    ax.set_ylabel(error_key)
+    ax.set_xlabel(titled(time_key, sweep.units))
+    ax.set_ylabel(titled(error_key, sweep.units))
     ax.set_title("lower left is better; dashed: the non-dominated configurations", fontsize=10)
     handles = [dict(color=s["color"], linestyle="none", marker="o", label=s["label"])
                for s in st]

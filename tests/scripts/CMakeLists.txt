@@ -9,6 +9,6 @@ endif()
 if(EXISTS /usr/bin/python3)
   add_test(NAME plot_sweep_script
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_sweep_test.py
-            ${PROJECT_SOURCE_DIR}/scripts)
+            ${PROJECT_SOURCE_DIR}/scripts $<TARGET_FILE:octane_cli>)
   set_tests_properties(plot_sweep_script PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
 endif()

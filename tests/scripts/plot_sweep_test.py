@@ -5,7 +5,7 @@ figures per swept numeric key and a Pareto plot in PNG and PDF, repetitions aggr
 median, the Pareto front, and clear messages for bad input.
 Exit code 77 (CTest: skipped) when this Python has no matplotlib.
 
-Usage: plot_sweep_test.py SCRIPTS_DIR
+Usage: plot_sweep_test.py SCRIPTS_DIR [OCTANE_BINARY]
 """
 
 import csv
@@ -14,6 +14,7 @@ import json
 import math
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 
@@ -51,6 +52,57 @@ def write_sweep(folder):
         out.writerow(["point"] + params + ["controller", "e_norm_rms", "compute_median",
                                            "failures"])
         out.writerows(rows)
+
+
+REAL_SWEEP = """
+[experiment]
+name = "di_sweep"
+duration = 1.0
+dt = 0.05
+x0 = [1.0, 0.0]
+
+[model]
+type = "double_integrator"
+input_lower = [-2.0]
+input_upper = [2.0]
+
+[[controllers]]
+type = "qlpv_nmpc"
+name = "NMPC"
+horizon = 5
+[controllers.weights]
+q = [10.0, 1.0]
+r = [0.01]
+
+[sweep]
+repetitions = 2
+[[sweep.grid]]
+key = "controllers[NMPC].horizon"
+values = [5, 10, 20]
+[[sweep.grid]]
+key = "controllers[NMPC].weights.r"
+values = [[0.01], [1.0]]
+"""
+
+
+def real_sweep(plot_sweep, octane, work):
+    """A sweep the CLI ran: its layout is the one the script reads."""
+    config = os.path.join(work, "di_sweep.toml")
+    with open(config, "w") as f:
+        f.write(REAL_SWEEP)
+    out = os.path.join(work, "real")
+    subprocess.run([octane, "sweep", config, "--jobs", "2", "--output", out, "-q"], check=True,
+                   stdout=subprocess.DEVNULL)
+    sweep = plot_sweep.Sweep(out)
+    check(sweep.parameters == ["controllers[NMPC].horizon", "controllers[NMPC].weights.r"],
+          f"real parameters: {sweep.parameters}")
+    check(sweep.repetition is not None and sweep.rows == 12, f"real rows: {sweep.rows}")
+    check(sweep.units.get("compute_median") == "us", f"units: {sweep.units}")
+    figures = os.path.join(work, "real_figures")
+    check(plot_sweep.main([out, figures]) == 0, "plot_sweep failed on a real sweep")
+    for stem in ("metrics_vs_controllers.NMPC.horizon", "pareto"):
+        path = os.path.join(figures, f"{stem}.png")
+        check(os.path.isfile(path) and os.path.getsize(path) > 5000, f"missing {path}")
 
 
 def main():
@@ -99,6 +151,8 @@ def main():
                 raise AssertionError(f"expected an error for {args}")
             except SystemExit as e:
                 check(expected in str(e), f"message for {args}: {e}")
+        if len(sys.argv) > 2:
+            real_sweep(plot_sweep, sys.argv[2], work)
         print("plot_sweep: all checks passed")
         return 0
     except AssertionError as e:

@@ -619,18 +619,6 @@ std::string shortNumber(double x, int digits = 4) {
   return buffer;
 }
 
-/// A number for a LaTeX table: 5.6\times10^{-5} in math mode.
-std::string latexNumber(double x) {
-  if (std::isnan(x)) return "n/a";
-  if (std::isinf(x)) return x > 0 ? "$\\infty$" : "$-\\infty$";
-  std::string s = shortNumber(x);
-  const auto e = s.find('e');
-  if (e == std::string::npos) return "$" + s + "$";
-  const std::string mantissa = s.substr(0, e);
-  const int exponent = std::atoi(s.c_str() + e + 1);
-  return "$" + (mantissa == "1" ? std::string() : mantissa + "\\times") + "10^{" + std::to_string(exponent) + "}$";
-}
-
 struct Row {
   std::size_t point;                  // index into the manifest's points
   std::string controller;
@@ -678,13 +666,21 @@ std::string markdownTable(const std::vector<std::string>& head, const std::vecto
   return out;
 }
 
+/// "key [unit]" in LaTeX: the key escaped, the unit typeset as a unit (us as a microsecond).
+std::string latexHeader(const std::string& text) {
+  const auto open = text.rfind(" [");
+  if (open == std::string::npos || text.empty() || text.back() != ']') return escapeLatex(text);
+  return escapeLatex(text.substr(0, open)) + " [" +
+         latexUnit(text.substr(open + 2, text.size() - open - 3)) + "]";
+}
+
 std::string latexTable(const std::vector<std::string>& head, const std::vector<std::vector<std::string>>& body,
                        std::size_t text_columns) {
   std::string out = "\\begin{tabular}{" + std::string(text_columns, 'l') + std::string(head.size() - text_columns, 'r') +
                     "}\n\\toprule\n";
   for (std::size_t i = 0; i < head.size(); ++i) {
     if (i > 0) out += " & ";
-    out += escapeLatex(head[i]);
+    out += latexHeader(head[i]);
   }
   out += " \\\\\n\\midrule\n";
   for (const auto& r : body) {
