@@ -8,6 +8,7 @@
 #include <string>
 
 #include "config_files.hpp"
+#include "run_octane.hpp"
 
 namespace {
 
@@ -15,24 +16,8 @@ using octane::experiments::test::kSmallConfig;
 using octane::experiments::test::readFile;
 using octane::experiments::test::TempDir;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-Result runOctane(const TempDir& dir, const std::string& arguments) {
-  const auto out = dir.path() / "stdout.txt";
-  const auto err = dir.path() / "stderr.txt";
-  const std::string command = std::string("'") + OCTANE_CLI + "' " + arguments + " >'" +
-                              out.string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(command.c_str());
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = readFile(out);
-  r.err = readFile(err);
-  return r;
-}
+using octane::experiments::test::Result;
+using octane::experiments::test::runOctane;
 
 TEST(OctaneCli, VersionAndHelp) {
   TempDir dir("cli");

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config_files.hpp"
+#include "run_octane.hpp"
 #include "octane/experiments/sweep_runner.hpp"
 
 extern char** environ;
@@ -31,24 +32,8 @@ using octane::experiments::test::kSmallConfig;
 using octane::experiments::test::readFile;
 using octane::experiments::test::TempDir;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-Result octane(const TempDir& dir, const std::string& arguments) {
-  const auto out = dir.path() / "stdout.txt";
-  const auto err = dir.path() / "stderr.txt";
-  const std::string command = std::string("'") + OCTANE_CLI + "' " + arguments + " >'" + out.string() +
-                              "' 2>'" + err.string() + "'";
-  const int status = std::system(command.c_str());
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = readFile(out);
-  r.err = readFile(err);
-  return r;
-}
+using octane::experiments::test::Result;
+using octane::experiments::test::runOctane;
 
 /// The path in single quotes, for the shell.
 std::string q(const fs::path& p) {
@@ -108,7 +93,7 @@ columns = "controllers[LQR stiff].weights.r"
 controller = "LQR stiff"
 )"));
   const auto out = dir.path() / "out";
-  const Result r = octane(dir, "sweep " + q(config) + " --set 'controllers[LQR stiff].weights.r=[0.1],[1.0]' --jobs 2 -o " +
+  const Result r = runOctane(dir, "sweep " + q(config) + " --set 'controllers[LQR stiff].weights.r=[0.1],[1.0]' --jobs 2 -o " +
                                    q(out) + " --progress-interval 0.001");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("sweep: 6 points, 6 complete, 0 failed, 0 pending"), std::string::npos) << r.out;
@@ -167,17 +152,17 @@ controller = "LQR stiff"
   // The same command again: nothing runs, nothing changes.
   const std::string point_json = readFile(out / "points" / m["points"][3]["id"].get<std::string>() / "point.json");
   const std::string table_csv = readFile(out / "table.csv");
-  const Result again = octane(dir, "sweep " + q(config) + " --set 'controllers[LQR stiff].weights.r=[0.1],[1.0]' -o " + q(out));
+  const Result again = runOctane(dir, "sweep " + q(config) + " --set 'controllers[LQR stiff].weights.r=[0.1],[1.0]' -o " + q(out));
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_NE(again.err.find("6 points (6 complete, 0 failed), running 0"), std::string::npos) << again.err;
   EXPECT_EQ(readFile(out / "points" / m["points"][3]["id"].get<std::string>() / "point.json"), point_json);
   EXPECT_EQ(readFile(out / "table.csv"), table_csv);
 
   // merge rebuilds the same table; a different sweep in the same folder is refused.
-  const Result merged = octane(dir, "sweep merge " + q(out));
+  const Result merged = runOctane(dir, "sweep merge " + q(out));
   ASSERT_EQ(merged.exit_code, 0) << merged.err;
   EXPECT_EQ(readFile(out / "table.csv"), table_csv);
-  const Result other = octane(dir, "sweep " + q(config) + " --set 'controllers[LQR stiff].weights.r=[0.1],[2.0]' -o " + q(out));
+  const Result other = runOctane(dir, "sweep " + q(config) + " --set 'controllers[LQR stiff].weights.r=[0.1],[2.0]' -o " + q(out));
   EXPECT_EQ(other.exit_code, 1);
   EXPECT_NE(other.err.find("holds a different sweep"), std::string::npos) << other.err;
 }
@@ -195,7 +180,7 @@ key = "plant.max_steps"
 values = [100000, 1]
 )");
   const auto out = dir.path() / "out";
-  const Result r = octane(dir, "sweep " + q(config) + " --jobs 2 -o " + q(out));
+  const Result r = runOctane(dir, "sweep " + q(config) + " --jobs 2 -o " + q(out));
   EXPECT_EQ(r.exit_code, 3) << r.err;  // some points failed
   EXPECT_NE(r.out.find("sweep: 2 points, 1 complete, 1 failed, 0 pending"), std::string::npos) << r.out;
   const nlohmann::json m = readJson(out / "sweep.json");
@@ -211,10 +196,10 @@ values = [100000, 1]
   // A re-run leaves the failure alone; --retry-failed runs it again.
   const auto failed = out / "failed" / (m["points"][1]["id"].get<std::string>() + ".json");
   const std::string before = readFile(failed);
-  const Result again = octane(dir, "sweep " + q(config) + " -o " + q(out));
+  const Result again = runOctane(dir, "sweep " + q(config) + " -o " + q(out));
   EXPECT_NE(again.err.find("running 0"), std::string::npos) << again.err;
   EXPECT_EQ(readFile(failed), before);
-  const Result retry = octane(dir, "sweep " + q(config) + " --retry-failed -o " + q(out));
+  const Result retry = runOctane(dir, "sweep " + q(config) + " --retry-failed -o " + q(out));
   EXPECT_NE(retry.err.find("running 1"), std::string::npos) << retry.err;
   EXPECT_NE(readFile(failed), before);
 }
@@ -222,33 +207,33 @@ values = [100000, 1]
 TEST(OctaneSweep, BadInputIsReportedBeforeAnyPointRuns) {
   TempDir dir("sweep_cli");
   const auto config = dir.write("small.toml", smallSweep());
-  const Result bad_value = octane(dir, "sweep " + q(config) + " --set model.mass=1,-1 -o " + q(dir.path() / "a"));
+  const Result bad_value = runOctane(dir, "sweep " + q(config) + " --set model.mass=1,-1 -o " + q(dir.path() / "a"));
   EXPECT_EQ(bad_value.exit_code, 1);
   EXPECT_NE(bad_value.err.find("octane: error: --set model.mass=1,-1: sweep key model.mass = -1: small.toml"),
             std::string::npos)
       << bad_value.err;
   EXPECT_FALSE(fs::exists(dir.path() / "a"));
   dir.write("file", "x");
-  const Result bad_output = octane(dir, "sweep " + q(config) + " -o " + q(dir.path() / "file" / "sub"));
+  const Result bad_output = runOctane(dir, "sweep " + q(config) + " -o " + q(dir.path() / "file" / "sub"));
   EXPECT_EQ(bad_output.exit_code, 1);
   EXPECT_NE(bad_output.err.find("--output " + (dir.path() / "file" / "sub").string() + ": cannot create"),
             std::string::npos)
       << bad_output.err;
-  const Result bad_shard = octane(dir, "sweep " + q(config) + " --shard 2/2 -o " + q(dir.path() / "b"));
+  const Result bad_shard = runOctane(dir, "sweep " + q(config) + " --shard 2/2 -o " + q(dir.path() / "b"));
   EXPECT_EQ(bad_shard.exit_code, 1);
   EXPECT_NE(bad_shard.err.find("--shard: expected I/K with 0 <= I < K, got 2/2"), std::string::npos) << bad_shard.err;
-  const Result no_file = octane(dir, "sweep");
+  const Result no_file = runOctane(dir, "sweep");
   EXPECT_NE(no_file.exit_code, 0);
   EXPECT_LT(no_file.exit_code, 128);
-  const Result not_a_sweep = octane(dir, "sweep merge " + q(dir.path()));
+  const Result not_a_sweep = runOctane(dir, "sweep merge " + q(dir.path()));
   EXPECT_EQ(not_a_sweep.exit_code, 1);
   EXPECT_NE(not_a_sweep.err.find("no sweep.json"), std::string::npos) << not_a_sweep.err;
   // `octane run` on a sweep file, and with a multi-value --set.
-  const Result run_sweep = octane(dir, "run " + q(config) + " -o " + q(dir.path() / "c"));
+  const Result run_sweep = runOctane(dir, "run " + q(config) + " -o " + q(dir.path() / "c"));
   EXPECT_EQ(run_sweep.exit_code, 1);
   EXPECT_NE(run_sweep.err.find("this file is a sweep; run it with `octane sweep"), std::string::npos) << run_sweep.err;
   const auto plain = dir.write("plain.toml", kSmallConfig);
-  const Result multi = octane(dir, "run " + q(plain) + " --set model.mass=1,2 -o " + q(dir.path() / "c"));
+  const Result multi = runOctane(dir, "run " + q(plain) + " --set model.mass=1,2 -o " + q(dir.path() / "c"));
   EXPECT_EQ(multi.exit_code, 1);
   EXPECT_NE(multi.err.find("several values make a sweep"), std::string::npos) << multi.err;
 }
@@ -258,7 +243,7 @@ TEST(OctaneSweep, LogsGetAProgressLineWhileALongPointRuns) {
   const auto config = dir.write("long.toml", octane::experiments::test::replaced(
                                                  octane::experiments::test::replaced(kSmallConfig, "duration = 1.0", "duration = 60.0"),
                                                  "dt = 0.01", "dt = 0.002"));
-  const Result r = octane(dir, "sweep " + q(config) + " --progress-interval 0.05 -o " + q(dir.path() / "out"));
+  const Result r = runOctane(dir, "sweep " + q(config) + " --progress-interval 0.05 -o " + q(dir.path() / "out"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::size_t lines = 0;
   for (std::size_t at = r.err.find("0/1 points, 0 failed, 1 running"); at != std::string::npos;
@@ -273,17 +258,17 @@ TEST(OctaneSweep, ShardsTogetherGiveTheWholeSweepAndTheLastOneMerges) {
   const auto config = dir.write("small.toml", smallSweep("[[sweep.grid]]\nkey = \"experiment.x0\"\nvalues = [[1.0, 0.0], [0.0, 1.0]]\n"));
   const auto whole = dir.path() / "whole";
   const auto sharded = dir.path() / "sharded";
-  ASSERT_EQ(octane(dir, "sweep " + q(config) + " --jobs 2 -q -o " + q(whole)).exit_code, 0);
-  const Result first = octane(dir, "sweep " + q(config) + " --shard 0/2 -q -o " + q(sharded));
+  ASSERT_EQ(runOctane(dir, "sweep " + q(config) + " --jobs 2 -q -o " + q(whole)).exit_code, 0);
+  const Result first = runOctane(dir, "sweep " + q(config) + " --shard 0/2 -q -o " + q(sharded));
   ASSERT_EQ(first.exit_code, 0) << first.err;
   EXPECT_NE(first.out.find("Other shards have points pending"), std::string::npos) << first.out;
   EXPECT_FALSE(fs::exists(sharded / "table.csv"));
   EXPECT_EQ(completePoints(sharded).size(), 3u);
-  EXPECT_EQ(octane(dir, "sweep merge " + q(sharded)).exit_code, 4) << "merge says points are pending";
+  EXPECT_EQ(runOctane(dir, "sweep merge " + q(sharded)).exit_code, 4) << "merge says points are pending";
   fs::remove(sharded / "table.csv");
   fs::remove(sharded / "table.md");
   fs::remove(sharded / "table.tex");
-  const Result second = octane(dir, "sweep " + q(config) + " --shard 1/2 -q -o " + q(sharded));
+  const Result second = runOctane(dir, "sweep " + q(config) + " --shard 1/2 -q -o " + q(sharded));
   ASSERT_EQ(second.exit_code, 0) << second.err;
   EXPECT_NE(second.out.find("Tables: "), std::string::npos) << second.out;
   EXPECT_EQ(withoutTimes(sharded / "table.csv"), withoutTimes(whole / "table.csv"));
@@ -296,7 +281,7 @@ TEST(OctaneSweep, RepetitionsAggregateTimingToMedianAndP99) {
                            "\n[sweep]\nrepetitions = 3\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = [1.0, 2.0]\n";
   const auto file = dir.write("rep.toml", text);
   const auto out = dir.path() / "out";
-  const Result r = octane(dir, "sweep " + q(file) + " --jobs 2 -q -o " + q(out));
+  const Result r = runOctane(dir, "sweep " + q(file) + " --jobs 2 -q -o " + q(out));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json m = readJson(out / "sweep.json");
   EXPECT_EQ(m["repetition"], "repetition");
@@ -321,7 +306,7 @@ TEST(OctaneSweep, WritesASlurmArrayScript) {
   TempDir dir("sweep_cli");
   const auto config = dir.write("small.toml", smallSweep());
   const auto out = dir.path() / "out";
-  const Result r = octane(dir, "sweep " + q(config) + " --set experiment.duration=0.5 --slurm --slurm-shards 2 "
+  const Result r = runOctane(dir, "sweep " + q(config) + " --set experiment.duration=0.5 --slurm --slurm-shards 2 "
                                    "--slurm-parallel 1 --slurm-time 00:10:00 --slurm-mem 1G --slurm-option=--account=abc -o " +
                                    q(out));
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -338,13 +323,13 @@ TEST(OctaneSweep, WritesASlurmArrayScript) {
 TEST(OctaneRun, SetOverridesAKeyAndLongRunsReportProgressInLogs) {
   TempDir dir("sweep_cli");
   const auto plain = dir.write("plain.toml", kSmallConfig);
-  const Result r = octane(dir, "run " + q(plain) + " --set model.mass=3 --set experiment.name=heavy --progress-interval 0.0000001 -o " +
+  const Result r = runOctane(dir, "run " + q(plain) + " --set model.mass=3 --set experiment.name=heavy --progress-interval 0.0000001 -o " +
                                    q(dir.path() / "out"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto meta = readJson(dir.path() / "out" / "heavy" / "LQR_soft" / "metadata.json");
   EXPECT_EQ(meta["config"]["model"]["mass"], 3);
   EXPECT_TRUE(std::regex_search(r.err, std::regex("octane: LQR soft: step [0-9]+/100 \\([0-9]+%\\)"))) << r.err;
-  const Result bad = octane(dir, "run " + q(plain) + " --set model.masss=3 -o " + q(dir.path() / "out"));
+  const Result bad = runOctane(dir, "run " + q(plain) + " --set model.masss=3 -o " + q(dir.path() / "out"));
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("unknown key 'model.masss'"), std::string::npos) << bad.err;
 }
@@ -353,10 +338,10 @@ TEST(OctaneRun, AFolderHoldsOnlyThisRunsFoldersAndSaysWhetherItIsComplete) {
   TempDir dir("run_hygiene");
   const auto out = dir.path() / "out";
   const auto first = dir.write("a.toml", kSmallConfig);
-  ASSERT_EQ(octane(dir, "run " + q(first) + " -q -o " + q(out)).exit_code, 0);
+  ASSERT_EQ(runOctane(dir, "run " + q(first) + " -q -o " + q(out)).exit_code, 0);
   fs::create_directories(out / "small" / "notes");  // not the experiment's: left alone
   const auto renamed = dir.write("b.toml", octane::experiments::test::replaced(kSmallConfig, "LQR soft", "LQR gentle"));
-  const Result r = octane(dir, "run " + q(renamed) + " -q -o " + q(out));
+  const Result r = runOctane(dir, "run " + q(renamed) + " -q -o " + q(out));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(out / "small" / "LQR_soft")) << "the renamed controller's old folder is gone";
   EXPECT_TRUE(fs::exists(out / "small" / "LQR_gentle" / "trajectory.csv"));
@@ -368,7 +353,7 @@ TEST(OctaneRun, AFolderHoldsOnlyThisRunsFoldersAndSaysWhetherItIsComplete) {
 
   // An unusable output folder is reported before anything runs.
   dir.write("file", "x");
-  const Result bad = octane(dir, "run " + q(first) + " -o " + q(dir.path() / "file"));
+  const Result bad = runOctane(dir, "run " + q(first) + " -o " + q(dir.path() / "file"));
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("results folder '" + (dir.path() / "file" / "small").string() + "': cannot be created"),
             std::string::npos)
@@ -442,7 +427,7 @@ TEST(OctaneSweep, PaperHorizonsKilledWithSigkillResumesToTheSameTable) {
   const std::string config = std::string(OCTANE_SOURCE_DIR) + "/experiments/configs/paper_horizons.toml";
   const std::string sets = " --set experiment.duration=0.2 --set 'controllers[NMPC].horizon=5,10'";
   const auto whole = dir.path() / "whole";
-  const Result r = octane(dir, "sweep '" + config + "'" + sets + " --jobs 2 -q -o " + q(whole));
+  const Result r = runOctane(dir, "sweep '" + config + "'" + sets + " --jobs 2 -q -o " + q(whole));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::size_t total = readJson(whole / "sweep.json")["points"].size();
   ASSERT_EQ(total, 4u);
@@ -475,7 +460,7 @@ TEST(OctaneSweep, PaperHorizonsKilledWithSigkillResumesToTheSameTable) {
     EXPECT_TRUE(fs::exists(p / "paper_horizons" / "comparison.csv")) << p;
     EXPECT_TRUE(fs::exists(p / "paper_horizons" / "NMPC" / "signals.csv")) << p;
   }
-  const Result resumed = octane(dir, "sweep '" + config + "'" + sets + " --jobs 2 -o " + q(killed));
+  const Result resumed = runOctane(dir, "sweep '" + config + "'" + sets + " --jobs 2 -o " + q(killed));
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_NE(resumed.err.find("running " + std::to_string(total - complete)), std::string::npos) << resumed.err;
   EXPECT_EQ(withoutTimes(killed / "table.csv"), withoutTimes(whole / "table.csv"));

@@ -84,6 +84,8 @@ TEST(PublishedProblems, RunningCostIsScaledByTheIntervalLength) {
   }
 }
 
+// Disabled: not a check but the generator of docs/published_problems.md's convergence tables
+// (it prints them; run with --gtest_also_run_disabled_tests). The order is asserted above.
 TEST(PublishedProblems, DISABLED_ConvergenceTable) {
   for (const Case& c : cases()) {
     std::printf("\n%s\n%6s %20s %12s %8s %6s\n", c.name, "N", "J_N", "|J_N - J*|", "order",
