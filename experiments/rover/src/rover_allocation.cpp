@@ -46,6 +46,12 @@ void RoverAllocationEquations::assemble(const VectorCRef& y, const VectorCRef& q
   requireSize("RoverAllocationEquations::assemble y", y.size(), RoverSystem::kNx);
   requireSize("RoverAllocationEquations::assemble qdd", qdd.size(), RoverSystem::kNq);
   if (!qdd.allFinite()) requireFinite("RoverAllocationEquations::assemble qdd", qdd);
+  if (!d.termsAt(y)) {
+    throw Error(std::string("RoverAllocationEquations::assemble: the model terms in d ") +
+                (d.terms_valid ? "were computed at another state than y"
+                               : "were never computed") +
+                " (call model.computeTerms(y, d) first)");
+  }
   const auto& t = d.terms;
   for (int i = 0; i < 2; ++i) {
     const auto si = static_cast<std::size_t>(i);

@@ -79,6 +79,9 @@ WeightedMinimumNormAllocation::WeightedMinimumNormAllocation(Eigen::Index n, Eig
       llt_(n), Y_(n, m), qr_(n, m), h_(n), c_(m), w_(n), lambda_perm_(m), S_(Vector::Zero(n)),
       lambda_(Vector::Zero(m)), res_(m) {
   settings_.validate();
+  // A defined status from the start: LLT(n) leaves it unset, and copying the object would read
+  // that indeterminate value (undefined behaviour).
+  llt_.compute(Matrix::Identity(n, n));
   qr_.setThreshold(settings_.rank_tolerance);
 }
 

@@ -126,6 +126,8 @@ void RoverSystem::computeTerms(const VectorCRef& y, RoverSystemData& d) const {
   requireSize("rover system state y", y.size(), kNx);
   requireFinite("rover system state y", y);
   evaluateTerms<double>(y, d.terms);
+  d.terms_state = y;
+  d.terms_valid = true;
 }
 
 void RoverSystem::forwardDynamics(const VectorCRef& y, const VectorCRef& u,
@@ -135,12 +137,16 @@ void RoverSystem::forwardDynamics(const VectorCRef& y, const VectorCRef& u,
   if (!y.allFinite()) requireFinite("rover system state y", y);
   if (!u.allFinite()) requireFinite("rover system input u", u);
   evaluate<double>(y, u, d.terms);
+  d.terms_state = y;
+  d.terms_valid = true;
 }
 
 void RoverSystem::doCalc(const VectorCRef& x, const VectorCRef& u, const VectorCRef&,
                          DynamicsData& data) const {
   RoverSystemData& d = cast(data);
   evaluate<double>(x, u, d.terms);
+  d.terms_state = x;
+  d.terms_valid = true;
   d.f.head<kNq>() = x.tail<kNq>();
   d.f.tail<kNq>() = d.terms.qdd;
 }

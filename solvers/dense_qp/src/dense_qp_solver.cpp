@@ -66,7 +66,9 @@ DenseQpSolver::DenseQpSolver(Eigen::Index n, Eigen::Index m_eq, Eigen::Index m_i
   settings_.validate();
   G_.resize(n, n);
   a_.resize(n);
-  llt_ = Eigen::LLT<Matrix>(n);
+  // Sized and with a defined status: LLT(n) alone leaves its status unset, and copying or
+  // assigning it reads that indeterminate value (undefined behaviour).
+  llt_.compute(Matrix::Identity(n, n));
   J_.resize(n, n);
   R_.resize(n, n);
   d_.resize(n);

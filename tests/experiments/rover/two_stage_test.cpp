@@ -139,6 +139,25 @@ TEST(RoverAllocation, OcaSatisfiesTheEquationsAndNeverCostsMoreThanLs) {
   }
 }
 
+TEST(RoverAllocation, AssembleRefusesModelTermsThatWereNeverComputedOrAreOfAnotherState) {
+  // Without the check, terms never computed gave NaN and terms of another state a wrong cost.
+  std::mt19937 rng(11);
+  auto d = model().makeData();
+  RoverAllocationEquations eq(model());
+  const Vector y = perturbedState(rng, 1.0, 0.01, 0.05);
+  const Vector other = perturbedState(rng, 1.0, 0.01, 0.05);
+  const Vector qdd = Vector::Zero(20);
+  const std::string never = octane::testing::messageOf([&] { eq.assemble(y, qdd, *d); });
+  EXPECT_NE(never.find("never computed"), std::string::npos) << never;
+  EXPECT_NE(never.find("computeTerms(y, d)"), std::string::npos) << never;
+  model().computeTerms(other, *d);
+  const std::string stale = octane::testing::messageOf([&] { eq.assemble(y, qdd, *d); });
+  EXPECT_NE(stale.find("another state"), std::string::npos) << stale;
+  model().computeTerms(y, *d);
+  EXPECT_NO_THROW(eq.assemble(y, qdd, *d));
+  EXPECT_TRUE(eq.E().allFinite());
+}
+
 TEST(RoverAllocation, OcaEqualsIpoptOnTheSameProblem) {
   std::mt19937 rng(5);
   auto d = model().makeData();

@@ -55,7 +55,8 @@ class RoverAllocationEquations {
   explicit RoverAllocationEquations(const models::multibody::RoverSystem& model);
 
   /// Fills E, e and the grasp terms for state y and desired accelerations qdd (size 20).
-  /// `d.terms` must hold model.computeTerms(y, d). Does not allocate.
+  /// `d.terms` must hold model.computeTerms(y, d) (or a calc at y): otherwise octane::Error
+  /// saying which (never computed, or at another state). Does not allocate.
   void assemble(const VectorCRef& y, const VectorCRef& qdd,
                 const models::multibody::RoverSystemData& d);
 

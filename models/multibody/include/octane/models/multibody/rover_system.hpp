@@ -152,6 +152,12 @@ class RoverSystem;
 struct RoverSystemData : DynamicsData {
   explicit RoverSystemData(const RoverSystem& system);
   RoverSystemTerms<double> terms;     ///< double evaluation: terms, qdd, Q
+  /// The state `terms` were evaluated at (computeTerms, forwardDynamics, calc), and whether
+  /// they were at all: users of `terms` check it instead of trusting an earlier call.
+  Eigen::Matrix<double, 40, 1> terms_state = Eigen::Matrix<double, 40, 1>::Zero();
+  bool terms_valid = false;
+  /// True when `terms` hold the evaluation at y.
+  bool termsAt(const VectorCRef& y) const { return terms_valid && y.size() == 40 && terms_state == y; }
   RoverSystemTerms<AutoDiff> ad;      ///< whole-evaluation autodiff (calcDiffByAutodiff only)
   Eigen::Matrix<AutoDiff, 40, 1> y_ad;
   Eigen::Matrix<double, 20, 1> u_buf;
