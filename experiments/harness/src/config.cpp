@@ -43,6 +43,8 @@ std::string describe(const TomlValue& v) {
   return typeName(v);
 }
 
+}  // namespace
+
 std::string joined(const std::vector<std::string>& items) {
   std::string out;
   for (const auto& s : items) {
@@ -51,8 +53,6 @@ std::string joined(const std::vector<std::string>& items) {
   }
   return out;
 }
-
-}  // namespace
 
 TomlValue parseTomlFile(const std::filesystem::path& path) {
   std::error_code ec;

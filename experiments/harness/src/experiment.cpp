@@ -16,15 +16,6 @@ namespace octane::experiments {
 
 namespace {
 
-std::string joined(const std::vector<std::string>& items) {
-  std::string out;
-  for (const auto& s : items) {
-    if (!out.empty()) out += ", ";
-    out += s;
-  }
-  return out;
-}
-
 /// Errors from factories and validate() get the file and table prefixed, unless they already
 /// carry them.
 template <class F>

@@ -14,15 +14,6 @@ namespace octane::experiments {
 
 namespace {
 
-std::string joined(const std::vector<std::string>& items) {
-  std::string out;
-  for (const auto& s : items) {
-    if (!out.empty()) out += ", ";
-    out += s;
-  }
-  return out;
-}
-
 /// "file:line: " of a value read from the file, "file: " otherwise.
 std::string where(const std::string& file, const TomlValue& v) {
   const auto line = v.location().line();

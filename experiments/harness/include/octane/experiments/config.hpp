@@ -35,6 +35,9 @@ TomlValue parseTomlFile(const std::filesystem::path& path);
 /// The file as JSON (tables become objects, dates become strings), for run metadata.
 nlohmann::json tomlToJson(const TomlValue& value);
 
+/// The items separated by ", " (for messages listing the allowed names).
+std::string joined(const std::vector<std::string>& items);
+
 class ConfigNode {
  public:
   /// A view of `table` (which must outlive the node); `path` is its dotted key ("" for the root),
