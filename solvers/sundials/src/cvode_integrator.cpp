@@ -4,9 +4,12 @@
 #include <cvodes/cvodes_ls.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
+#include <sundials/sundials_linearsolver.h>
 #include <sunlinsol/sunlinsol_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +19,8 @@
 #include <sstream>
 #include <type_traits>
 #include <vector>
+
+#include <Eigen/LU>
 
 #include "octane/core/error.hpp"
 
@@ -36,6 +41,9 @@ struct MatrixDeleter {
 struct LinearSolverDeleter {
   void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
 };
+struct NonlinearSolverDeleter {
+  void operator()(SUNNonlinearSolver s) const { SUNNonlinSolFree(s); }
+};
 struct CvodeDeleter {
   void operator()(void* mem) const { CVodeFree(&mem); }
 };
@@ -44,6 +52,8 @@ using NVectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, NVectorDelet
 using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
 using LinearSolverPtr =
     std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
+using NonlinearSolverPtr =
+    std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearSolverDeleter>;
 using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 
 std::string flagName(long flag) {
@@ -62,6 +72,67 @@ void requireFiniteTime(const char* what, double t) {
   }
 }
 
+// A direct SUNLinearSolver on Eigen's partial-pivoting LU of CVODE's dense Newton matrix
+// I - gamma J. CVODE calls solve() once per vector: for the state and then for every sensitivity
+// direction (nx + np of them per corrector iteration), so the triangular solves are most of a
+// sensitivity integration's linear algebra; Eigen's are vectorised where SUNDIALS' reference
+// dense kernels are scalar loops. Sized at construction: setup and solve do not allocate.
+struct EigenLuContent {
+  explicit EigenLuContent(Eigen::Index n) : lu(n), x(n) {}
+  Eigen::PartialPivLU<Matrix> lu;
+  Vector x;
+  sunindextype last_flag = SUNLS_SUCCESS;
+};
+
+EigenLuContent& eigenLu(SUNLinearSolver S) { return *static_cast<EigenLuContent*>(S->content); }
+
+SUNLinearSolver_Type eigenLuType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
+SUNLinearSolver_ID eigenLuId(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+int eigenLuInitialize(SUNLinearSolver S) {
+  eigenLu(S).last_flag = SUNLS_SUCCESS;
+  return SUNLS_SUCCESS;
+}
+int eigenLuSetup(SUNLinearSolver S, SUNMatrix A) {
+  EigenLuContent& c = eigenLu(S);
+  const auto n = static_cast<Eigen::Index>(SM_ROWS_D(A));
+  c.lu.compute(Eigen::Map<const Matrix>(SM_DATA_D(A), n, n));
+  // A zero (or non-finite) pivot: recoverable, CVODE retries with a smaller step, as it does
+  // for SUNDIALS' own dense solver.
+  const auto pivots = c.lu.matrixLU().diagonal().cwiseAbs();
+  c.last_flag = pivots.minCoeff() > 0.0 && pivots.allFinite() ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;
+  return static_cast<int>(c.last_flag);
+}
+int eigenLuSolve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) {
+  EigenLuContent& c = eigenLu(S);
+  const Eigen::Index n = c.x.size();
+  c.x.noalias() = c.lu.solve(Eigen::Map<const Vector>(N_VGetArrayPointer(b), n));
+  Eigen::Map<Vector>(N_VGetArrayPointer(x), n) = c.x;
+  c.last_flag = SUNLS_SUCCESS;
+  return SUNLS_SUCCESS;
+}
+sunindextype eigenLuLastFlag(SUNLinearSolver S) { return eigenLu(S).last_flag; }
+int eigenLuFree(SUNLinearSolver S) {
+  if (S == nullptr) return SUNLS_SUCCESS;
+  delete static_cast<EigenLuContent*>(S->content);
+  S->content = nullptr;
+  SUNLinSolFreeEmpty(S);
+  return SUNLS_SUCCESS;
+}
+
+SUNLinearSolver makeEigenLuSolver(Eigen::Index n, SUNContext context) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(context);
+  if (S == nullptr) return nullptr;
+  S->ops->gettype = eigenLuType;
+  S->ops->getid = eigenLuId;
+  S->ops->initialize = eigenLuInitialize;
+  S->ops->setup = eigenLuSetup;
+  S->ops->solve = eigenLuSolve;
+  S->ops->lastflag = eigenLuLastFlag;
+  S->ops->free = eigenLuFree;
+  S->content = new EigenLuContent(n);
+  return S;
+}
+
 }  // namespace
 
 void IntegratorStats::accumulate(const IntegratorStats& other) {
@@ -70,6 +141,7 @@ void IntegratorStats::accumulate(const IntegratorStats& other) {
   rhs_evaluations += other.rhs_evaluations;
   jacobian_evaluations += other.jacobian_evaluations;
   sensitivity_rhs_evaluations += other.sensitivity_rhs_evaluations;
+  sensitivity_nonlinear_iterations += other.sensitivity_nonlinear_iterations;
   linear_solver_setups += other.linear_solver_setups;
   error_test_failures += other.error_test_failures;
   nonlinear_iterations += other.nonlinear_iterations;
@@ -86,6 +158,13 @@ void CvodeSettings::validate() const {
   };
   if (method != CvodeMethod::Bdf && method != CvodeMethod::Adams) {
     fail("method", "Bdf or Adams", static_cast<double>(method));
+  }
+  if (corrector != CvodeCorrector::Newton && corrector != CvodeCorrector::FixedPoint) {
+    fail("corrector", "Newton or FixedPoint", static_cast<double>(corrector));
+  }
+  if (linear_solver != CvodeLinearSolver::EigenLu &&
+      linear_solver != CvodeLinearSolver::SundialsDense) {
+    fail("linear_solver", "EigenLu or SundialsDense", static_cast<double>(linear_solver));
   }
   if (!(rtol > 0.0) || !std::isfinite(rtol)) fail("rtol", "a positive finite number", rtol);
   if (!(atol > 0.0) || !std::isfinite(atol)) fail("atol", "a positive finite number", atol);
@@ -117,6 +196,17 @@ void CvodeSettings::validate() const {
   }
   if (!(sensitivity_atol > 0.0) || !std::isfinite(sensitivity_atol)) {
     fail("sensitivity_atol", "a positive finite number", sensitivity_atol);
+  }
+  if (linear_solver_setup_frequency < 0) {
+    fail("linear_solver_setup_frequency", "0 (CVODE's default) or more",
+         static_cast<double>(linear_solver_setup_frequency));
+  }
+  if (jacobian_evaluation_frequency < 0) {
+    fail("jacobian_evaluation_frequency", "0 (CVODE's default) or more",
+         static_cast<double>(jacobian_evaluation_frequency));
+  }
+  if (!(initial_step >= 0.0) || !std::isfinite(initial_step)) {
+    fail("initial_step", "0 (CVODE's estimate) or a positive finite step", initial_step);
   }
 }
 
@@ -162,6 +252,7 @@ struct CvodeIntegrator::Impl {
   bool sensitivities_ready = false;
   bool use_jacobian;
   bool warming_up = false;  // callbacks return zeros: see warmUp()
+  bool sensitivities_on = false;  // whether the current call integrates the sensitivities
 
   // Eigen memory that the serial N_Vectors wrap (declared before them: destroyed after them).
   Vector y_data;
@@ -170,6 +261,8 @@ struct CvodeIntegrator::Impl {
   Matrix J_x;
   Matrix J_p;
   Vector jac_y;  // point of the cached Jacobians
+  Matrix s_work;     // the sensitivity vectors gathered (nx x ns), see sensitivityRhs
+  Matrix sdot_work;  // their derivatives (nx x ns)
   double jac_t = std::numeric_limits<double>::quiet_NaN();
   bool jac_valid = false;
 
@@ -195,6 +288,8 @@ struct CvodeIntegrator::Impl {
   std::vector<N_Vector> yS;
   MatrixPtr A;
   LinearSolverPtr linear_solver;
+  NonlinearSolverPtr corrector;            // fixed point only (Newton is CVODE's default)
+  NonlinearSolverPtr sensitivity_corrector;
   CvodePtr cvode;  // declared last: freed first, before everything it refers to
 };
 
@@ -217,6 +312,8 @@ CvodeIntegrator::Impl::Impl(OdeSystem& sys, const CvodeSettings& s)
   J_x = Matrix::Zero(nx, nx);
   J_p = Matrix::Zero(nx, np);
   jac_y = Vector::Zero(nx);
+  s_work = Matrix::Zero(nx, ns);
+  sdot_work = Matrix::Zero(nx, ns);
 
   SUNContext raw_context = nullptr;
   if (SUNContext_Create(nullptr, &raw_context) != 0 || raw_context == nullptr) {
@@ -225,6 +322,9 @@ CvodeIntegrator::Impl::Impl(OdeSystem& sys, const CvodeSettings& s)
   context.reset(raw_context);
   y.reset(N_VMake_Serial(nx, y_data.data(), context.get()));
   if (!y) throw Error("CVODE integrator: N_VMake_Serial failed");
+  // Fused vector operations: CVODES then updates all sensitivity vectors in one call per
+  // operation (N_VLinearCombinationVectorArray, ...) instead of one call per vector.
+  check(N_VEnableFusedOps_Serial(y.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
 
   cvode.reset(CVodeCreate(settings.method == CvodeMethod::Bdf ? CV_BDF : CV_ADAMS,
                           context.get()));
@@ -240,13 +340,28 @@ CvodeIntegrator::Impl::Impl(OdeSystem& sys, const CvodeSettings& s)
     check(CVodeSetMaxStep(mem, settings.max_step_size), "CVodeSetMaxStep");
   }
   if (settings.max_order > 0) check(CVodeSetMaxOrd(mem, settings.max_order), "CVodeSetMaxOrd");
+  if (settings.linear_solver_setup_frequency > 0) {
+    check(CVodeSetLSetupFrequency(mem, settings.linear_solver_setup_frequency),
+          "CVodeSetLSetupFrequency");
+  }
 
   A.reset(SUNDenseMatrix(nx, nx, context.get()));
   if (!A) throw Error("CVODE integrator: SUNDenseMatrix failed");
-  linear_solver.reset(SUNLinSol_Dense(y.get(), A.get(), context.get()));
-  if (!linear_solver) throw Error("CVODE integrator: SUNLinSol_Dense failed");
+  linear_solver.reset(settings.linear_solver == CvodeLinearSolver::EigenLu
+                          ? makeEigenLuSolver(nx, context.get())
+                          : SUNLinSol_Dense(y.get(), A.get(), context.get()));
+  if (!linear_solver) throw Error("CVODE integrator: creating the dense linear solver failed");
   check(CVodeSetLinearSolver(mem, linear_solver.get(), A.get()), "CVodeSetLinearSolver");
   if (use_jacobian) check(CVodeSetJacFn(mem, &Impl::jacobian), "CVodeSetJacFn");
+  if (settings.corrector == CvodeCorrector::FixedPoint) {
+    corrector.reset(SUNNonlinSol_FixedPoint(y.get(), 0, context.get()));
+    if (!corrector) throw Error("CVODE integrator: SUNNonlinSol_FixedPoint failed");
+    check(CVodeSetNonlinearSolver(mem, corrector.get()), "CVodeSetNonlinearSolver");
+  }
+  if (settings.jacobian_evaluation_frequency > 0) {
+    check(CVodeSetJacEvalFrequency(mem, settings.jacobian_evaluation_frequency),
+          "CVodeSetJacEvalFrequency");
+  }
 
   if (system.hasJacobians()) {
     yS_owned.reserve(static_cast<std::size_t>(ns));
@@ -254,10 +369,20 @@ CvodeIntegrator::Impl::Impl(OdeSystem& sys, const CvodeSettings& s)
     for (int i = 0; i < ns; ++i) {
       yS_owned.emplace_back(N_VMake_Serial(nx, s_data.col(i).data(), context.get()));
       if (!yS_owned.back()) throw Error("CVODE integrator: N_VMake_Serial failed");
+      check(N_VEnableFusedOps_Serial(yS_owned.back().get(), SUNTRUE), "N_VEnableFusedOps_Serial");
       yS.push_back(yS_owned.back().get());
     }
     s_data.leftCols(nx).setIdentity();
     check(CVodeSensInit(mem, ns, ism(), &Impl::sensitivityRhs, yS.data()), "CVodeSensInit");
+    if (settings.corrector == CvodeCorrector::FixedPoint) {
+      const bool staggered = settings.sensitivity_method == SensitivityMethod::Staggered;
+      sensitivity_corrector.reset(
+          SUNNonlinSol_FixedPointSens(staggered ? ns : ns + 1, y.get(), 0, context.get()));
+      if (!sensitivity_corrector) throw Error("CVODE integrator: SUNNonlinSol_FixedPointSens failed");
+      check(staggered ? CVodeSetNonlinearSolverSensStg(mem, sensitivity_corrector.get())
+                      : CVodeSetNonlinearSolverSensSim(mem, sensitivity_corrector.get()),
+            "CVodeSetNonlinearSolverSens");
+    }
     if (settings.sensitivity_tolerances == SensitivityTolerances::Estimated) {
       check(CVodeSensEEtolerances(mem), "CVodeSensEEtolerances");
     } else {
@@ -290,7 +415,8 @@ void CvodeIntegrator::Impl::warmUp() {
       check(CVodeSensToggleOff(mem), "CVodeSensToggleOff");
     }
     check(CVodeSetStopTime(mem, 1.0), "CVodeSetStopTime");
-    check(CVode(mem, 1.0, y.get(), &t_reached, CV_NORMAL), "CVode (warm-up)");
+    // One internal step is enough for CVODE's lazy set-up, whatever max_steps is.
+    check(CVode(mem, 1.0, y.get(), &t_reached, CV_ONE_STEP), "CVode (warm-up)");
   }
   warming_up = false;
 }
@@ -399,11 +525,15 @@ int CvodeIntegrator::Impl::sensitivityRhs(int ns, sunrealtype t, N_Vector y, N_V
       self.jac_valid = false;
       return self.recoverable();
     }
+    // One matrix product J_x [s_1 ... s_ns] instead of ns matrix-vector products: CVODE's
+    // vectors are separate arrays, so they are gathered into and scattered from s_work.
     for (int i = 0; i < ns; ++i) {
-      Eigen::Map<const Vector> s(N_VGetArrayPointer(yS[i]), self.nx);
-      Eigen::Map<Vector> sdot(N_VGetArrayPointer(ySdot[i]), self.nx);
-      sdot.noalias() = self.J_x * s;
-      if (i >= self.nx) sdot += self.J_p.col(i - self.nx);
+      self.s_work.col(i) = Eigen::Map<const Vector>(N_VGetArrayPointer(yS[i]), self.nx);
+    }
+    self.sdot_work.noalias() = self.J_x * self.s_work;
+    self.sdot_work.rightCols(self.np) += self.J_p;
+    for (int i = 0; i < ns; ++i) {
+      Eigen::Map<Vector>(N_VGetArrayPointer(ySdot[i]), self.nx) = self.sdot_work.col(i);
     }
     return 0;
   } catch (...) {
@@ -426,6 +556,9 @@ void CvodeIntegrator::Impl::collectStats() {
   if (CVodeGetNumNonlinSolvIters(mem, &value) == CV_SUCCESS) s.nonlinear_iterations = value;
   if (CVodeGetNumNonlinSolvConvFails(mem, &value) == CV_SUCCESS) {
     s.nonlinear_convergence_failures = value;
+  }
+  if (sensitivities_on && CVodeGetSensNumNonlinSolvIters(mem, &value) == CV_SUCCESS) {
+    s.sensitivity_nonlinear_iterations = value;
   }
   sunrealtype h = 0.0;
   if (CVodeGetLastStep(mem, &h) == CV_SUCCESS) s.last_step_size = h;
@@ -498,6 +631,9 @@ void CvodeIntegrator::Impl::run(double t0, double t1, VectorRef x, const VectorC
   } else if (sensitivities_ready) {
     check(CVodeSensToggleOff(mem), "CVodeSensToggleOff");
   }
+  sensitivities_on = with_sensitivities;
+  // 0 is CVODE's own estimate.
+  check(CVodeSetInitStep(mem, std::min(settings.initial_step, t1 - t0)), "CVodeSetInitStep");
   // The stop time keeps CVODE from stepping past t1 (the system may not be defined there, e.g.
   // a held input that changes at t1) and makes x(t1) a step end rather than an interpolant.
   check(CVodeSetStopTime(mem, t1), "CVodeSetStopTime");

@@ -123,6 +123,9 @@ struct SensitivityCase {
   const char* name;
   SensitivityMethod method;
   SensitivityTolerances tolerances;
+  CvodeMethod lmm = CvodeMethod::Bdf;
+  CvodeCorrector corrector = CvodeCorrector::Newton;
+  CvodeLinearSolver linear_solver = CvodeLinearSolver::EigenLu;
 };
 
 class AllSensitivityMethods : public ::testing::TestWithParam<SensitivityCase> {};
@@ -141,6 +144,9 @@ TEST_P(AllSensitivityMethods, PendulumAllDirectionsMatchFiniteDifferences) {
   settings.sensitivity_tolerances = GetParam().tolerances;
   settings.sensitivity_rtol = 1e-12;
   settings.sensitivity_atol = 1e-13;
+  settings.method = GetParam().lmm;
+  settings.corrector = GetParam().corrector;
+  settings.linear_solver = GetParam().linear_solver;
   CvodeIntegrator cvode(ode, settings);
   Vector x0(2), p(3);
   x0 << 0.8, -0.4;
@@ -175,7 +181,16 @@ INSTANTIATE_TEST_SUITE_P(
         SensitivityCase{"SimultaneousEstimated", SensitivityMethod::Simultaneous,
                         SensitivityTolerances::Estimated},
         SensitivityCase{"StaggeredScalar", SensitivityMethod::Staggered,
-                        SensitivityTolerances::Scalar}),
+                        SensitivityTolerances::Scalar},
+        SensitivityCase{"SundialsDenseLu", SensitivityMethod::Staggered,
+                        SensitivityTolerances::Estimated, CvodeMethod::Bdf,
+                        CvodeCorrector::Newton, CvodeLinearSolver::SundialsDense},
+        SensitivityCase{"AdamsFixedPointStaggered", SensitivityMethod::Staggered,
+                        SensitivityTolerances::Estimated, CvodeMethod::Adams,
+                        CvodeCorrector::FixedPoint},
+        SensitivityCase{"AdamsFixedPointSimultaneous", SensitivityMethod::Simultaneous,
+                        SensitivityTolerances::Estimated, CvodeMethod::Adams,
+                        CvodeCorrector::FixedPoint}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // An independent integrator (fixed-step RK4 differentiated exactly) with 4000 steps has global
@@ -272,6 +287,15 @@ TEST(CvodeSettings, BadValuesNameTheSetting) {
   bad([](CvodeSettings& s) { s.max_nonfinite_retries = -1; }, "max_nonfinite_retries");
   bad([](CvodeSettings& s) { s.sensitivity_rtol = 0.0; }, "sensitivity_rtol");
   bad([&](CvodeSettings& s) { s.sensitivity_atol = nan; }, "sensitivity_atol");
+  bad([](CvodeSettings& s) { s.linear_solver_setup_frequency = -1; },
+      "linear_solver_setup_frequency");
+  bad([](CvodeSettings& s) { s.jacobian_evaluation_frequency = -2; },
+      "jacobian_evaluation_frequency");
+  bad([](CvodeSettings& s) { s.initial_step = -1e-3; }, "initial_step");
+  bad([&](CvodeSettings& s) { s.initial_step = nan; }, "initial_step");
+  bad([](CvodeSettings& s) { s.corrector = static_cast<CvodeCorrector>(7); }, "corrector");
+  bad([](CvodeSettings& s) { s.linear_solver = static_cast<CvodeLinearSolver>(7); },
+      "linear_solver");
   CvodeSettings adams;
   adams.method = CvodeMethod::Adams;
   adams.max_order = 12;
@@ -395,10 +419,15 @@ TEST(Cvode, NoAllocationInIntegrate) {
   ASSERT_TRUE(octane::testing::allocationCountingWorks());
   for (auto method : {CvodeMethod::Bdf, CvodeMethod::Adams}) {
     for (auto ism : {SensitivityMethod::Staggered, SensitivityMethod::Simultaneous}) {
+     for (auto corrector : {CvodeCorrector::Newton, CvodeCorrector::FixedPoint}) {
+      SCOPED_TRACE(std::string(method == CvodeMethod::Bdf ? "BDF" : "Adams") +
+                   (ism == SensitivityMethod::Staggered ? " staggered" : " simultaneous") +
+                   (corrector == CvodeCorrector::Newton ? " Newton" : " fixed point"));
       DampedPendulumOde ode;
       CvodeSettings settings;
       settings.method = method;
       settings.sensitivity_method = ism;
+      settings.corrector = corrector;
       CvodeIntegrator cvode(ode, settings);
       Vector x(2), p(3);
       x << 0.4, 0.1;
@@ -419,8 +448,88 @@ TEST(Cvode, NoAllocationInIntegrate) {
         }
         EXPECT_EQ(count.allocations(), 0);
       }
+     }
     }
   }
+}
+
+// The choices that only change how CVODE works (linear solver, corrector, how often the Newton
+// matrix is set up, the first step) reach the same solution to the tolerance: the pendulum from
+// the same state, against the defaults.
+TEST(Cvodes, WorkChoicesKeepTheSolutionWithinTolerance) {
+  DampedPendulumOde ode;
+  Vector x0(2), p(3);
+  x0 << 0.8, -0.4;
+  p << 1.3, 0.25, 0.6;
+  auto solve = [&](const CvodeSettings& s, Vector& x, Matrix& S_x, Matrix& S_p) {
+    CvodeIntegrator cvode(ode, s);
+    x = x0;
+    S_x.resize(2, 2);
+    S_p.resize(2, 3);
+    cvode.integrateWithSensitivities(0.0, 1.5, x, p, S_x, S_p);
+    return cvode.lastCallStats();
+  };
+  CvodeSettings base;
+  base.rtol = 1e-10;
+  base.atol = 1e-12;
+  Vector x_ref;
+  Matrix Sx_ref, Sp_ref;
+  solve(base, x_ref, Sx_ref, Sp_ref);
+  auto expectClose = [&](const CvodeSettings& s, const char* what) {
+    SCOPED_TRACE(what);
+    Vector x;
+    Matrix S_x, S_p;
+    solve(s, x, S_x, S_p);
+    EXPECT_LT((x - x_ref).lpNorm<Eigen::Infinity>(), 1e-8);
+    EXPECT_LT(mixedError(S_x, Sx_ref), 1e-7);
+    EXPECT_LT(mixedError(S_p, Sp_ref), 1e-7);
+  };
+  CvodeSettings s = base;
+  s.linear_solver = CvodeLinearSolver::SundialsDense;
+  expectClose(s, "SUNDIALS' dense LU");
+  s = base;
+  s.linear_solver_setup_frequency = 1;
+  s.jacobian_evaluation_frequency = 1;
+  expectClose(s, "Newton matrix every step");
+  s = base;
+  s.initial_step = 1e-6;
+  expectClose(s, "initial step");
+  s = base;
+  s.method = CvodeMethod::Adams;
+  s.corrector = CvodeCorrector::FixedPoint;
+  const IntegratorStats fixed_point = [&] {
+    Vector x;
+    Matrix S_x, S_p;
+    return solve(s, x, S_x, S_p);
+  }();
+  expectClose(s, "Adams, fixed point");
+  EXPECT_EQ(fixed_point.linear_solver_setups, 0);  // no Newton matrix at all
+  EXPECT_EQ(fixed_point.jacobian_evaluations, fixed_point.sensitivity_rhs_evaluations);
+}
+
+// SUNDIALS' and Eigen's LU give the same steps (the same Newton iterates up to rounding): the
+// counters of a whole integration agree exactly on a problem without close decisions.
+TEST(Cvodes, EigenLuTakesTheStepsOfSundialsDenseLu) {
+  DampedPendulumOde ode;
+  Vector p(3);
+  p << 1.3, 0.25, 0.6;
+  IntegratorStats stats[2];
+  Vector x[2];
+  for (int i = 0; i < 2; ++i) {
+    CvodeSettings s;
+    s.rtol = 1e-8;
+    s.atol = 1e-10;
+    s.linear_solver = i == 0 ? CvodeLinearSolver::EigenLu : CvodeLinearSolver::SundialsDense;
+    CvodeIntegrator cvode(ode, s);
+    x[i] = Vector(2);
+    x[i] << 0.8, -0.4;
+    cvode.integrate(0.0, 2.0, x[i], p);
+    stats[i] = cvode.lastCallStats();
+  }
+  EXPECT_EQ(stats[0].steps, stats[1].steps);
+  EXPECT_EQ(stats[0].nonlinear_iterations, stats[1].nonlinear_iterations);
+  EXPECT_EQ(stats[0].linear_solver_setups, stats[1].linear_solver_setups);
+  EXPECT_LT((x[0] - x[1]).lpNorm<Eigen::Infinity>(), 1e-12);
 }
 
 }  // namespace

@@ -40,6 +40,21 @@ enum class SensitivityMethod {
   Simultaneous,  ///< CV_SIMULTANEOUS: state and sensitivities in one nonlinear system
 };
 
+/// How each step's implicit corrector equations are solved (CVODE's nonlinear solver).
+enum class CvodeCorrector {
+  Newton,      ///< Newton iterations with the dense Newton matrix I - gamma J (stiff systems)
+  FixedPoint,  ///< functional (fixed-point) iteration: no Jacobian, no linear solves; for
+               ///< non-stiff systems with the Adams method. The sensitivities use it too.
+};
+
+/// The linear solver of the Newton corrector (dense, nx x nx).
+enum class CvodeLinearSolver {
+  SundialsDense,  ///< SUNDIALS' reference dense LU (SUNLinSol_Dense; the default)
+  EigenLu,        ///< Eigen's partial-pivoting LU: vectorised triangular solves, 1.4x faster
+                  ///< per sensitivity integration with 60 directions (benchmarks/RESULTS.md);
+                  ///< the same steps, solutions equal to rounding
+};
+
 /// Which tolerances the sensitivity variables are measured with (when error control is on).
 enum class SensitivityTolerances {
   Estimated,  ///< CVodeSensEEtolerances: rtol and atol of the state (unit parameter scales)
@@ -49,6 +64,11 @@ enum class SensitivityTolerances {
 /// Settings of CvodeIntegrator. validate() throws octane::Error naming the offending field.
 struct CvodeSettings {
   CvodeMethod method = CvodeMethod::Bdf;
+  CvodeCorrector corrector = CvodeCorrector::Newton;
+  /// With the Newton corrector: CVODE solves with the Newton matrix once per corrector iteration
+  /// for the state and once per sensitivity direction, so with many directions this is most of
+  /// the linear algebra of a step.
+  CvodeLinearSolver linear_solver = CvodeLinearSolver::SundialsDense;
   double rtol = 1e-10;           ///< relative tolerance (> 0)
   double atol = 1e-12;           ///< absolute tolerance (> 0), the same for every state
   long max_steps = 100000;       ///< internal steps allowed per call (>= 1); bounds the work
@@ -65,6 +85,19 @@ struct CvodeSettings {
   SensitivityTolerances sensitivity_tolerances = SensitivityTolerances::Estimated;
   double sensitivity_rtol = 1e-10;  ///< only with SensitivityTolerances::Scalar (> 0)
   double sensitivity_atol = 1e-12;  ///< only with SensitivityTolerances::Scalar (> 0)
+  /// Steps between two Newton-matrix set-ups (CVodeSetLSetupFrequency, >= 0; 0 = CVODE's 20).
+  /// 1 refactors I - gamma J every step: the sensitivity corrector, whose equations are linear,
+  /// then converges in one iteration with the current Jacobian, which the sensitivity
+  /// right-hand side evaluates at that point anyway (so the set-up costs one LU, no model call).
+  long linear_solver_setup_frequency = 0;
+  /// Steps between two Jacobian evaluations for the Newton matrix (CVodeSetJacEvalFrequency,
+  /// >= 0; 0 = CVODE's 51).
+  long jacobian_evaluation_frequency = 0;
+  /// First internal step of a call (> 0), or 0 for CVODE's own estimate. Every call restarts
+  /// CVODE at order 1 (the held input, and so the right-hand side, may jump at the start of an
+  /// interval), so carrying the previous call's step here does not pay: with order 1 the larger
+  /// step fails the error test (measured: more steps, benchmarks/RESULTS.md).
+  double initial_step = 0.0;
 
   /// Throws octane::Error naming the setting ("CvodeSettings.rtol: ...") if any is out of range.
   void validate() const;
@@ -78,6 +111,7 @@ struct IntegratorStats {
   long rhs_evaluations = 0;                  ///< calls of OdeSystem::rhs (incl. difference quotients)
   long jacobian_evaluations = 0;             ///< calls of OdeSystem::jacobians
   long sensitivity_rhs_evaluations = 0;      ///< calls of the (all-directions) sensitivity rhs
+  long sensitivity_nonlinear_iterations = 0; ///< corrector iterations of the sensitivities
   long linear_solver_setups = 0;             ///< Newton matrix factorizations
   long error_test_failures = 0;              ///< rejected steps (local error too large)
   long nonlinear_iterations = 0;             ///< Newton iterations
