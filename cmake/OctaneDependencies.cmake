@@ -10,6 +10,7 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)   # experiments: content hashes
 find_package(CLI11 REQUIRED)                       # experiments/cli: the `octane` program
 find_package(NLopt REQUIRED)                       # solvers/nlopt
 find_package(urdfdom REQUIRED)                     # models/urdf: URDF robot descriptions
+find_package(OpenMP REQUIRED COMPONENTS CXX)       # formulations: intervals integrated in parallel (GCC's libgomp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)   # solvers/ipopt (Ipopt with MUMPS)
 # SuiteSparse 5 (Debian 12) ships no CMake package: solvers/sparse finds CHOLMOD/UMFPACK/AMD.

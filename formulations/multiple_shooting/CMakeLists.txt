@@ -3,3 +3,5 @@
 octane_add_sources(octane_formulations SOURCES
   src/multiple_shooting.cpp
 )
+# The intervals of one evaluation are integrated on MultipleShootingSettings::threads threads.
+target_link_libraries(octane_formulations PRIVATE OpenMP::OpenMP_CXX)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -242,6 +243,10 @@ void MultipleShootingSettings::validate() const {
     throw Error("MultipleShootingSettings: expected min_final_time <= max_final_time, got " +
                 std::to_string(min_final_time) + " > " + std::to_string(max_final_time));
   }
+  if (threads < 1) {
+    throw Error("MultipleShootingSettings.threads: expected an integer >= 1, got " +
+                std::to_string(threads));
+  }
   if (free_final_time &&
       !(initial_final_time >= min_final_time && initial_final_time <= max_final_time)) {
     throw Error("MultipleShootingSettings.initial_final_time: expected a value in [" +
@@ -351,6 +356,20 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
     throw Error("multiple shooting: integrator '" + std::string(integrator_->name()) +
                 "' does not support forward sensitivities (the continuity Jacobian needs them)");
   }
+  // More threads than intervals would idle.
+  const int threads = std::min(settings.threads, N_);
+  for (int l = 1; l < threads; ++l) {
+    Lane lane;
+    lane.ode = std::make_unique<ShootingOde>(ocp, free_, linear_, intervalEnd());
+    lane.integrator = integrator(*lane.ode);
+    if (!lane.integrator) {
+      throw Error("multiple shooting: the integrator factory returned no integrator");
+    }
+    lane.x = Vector::Zero(nxa_);
+    lane.p = Vector::Zero(np_);
+    lanes_.push_back(std::move(lane));
+  }
+  lane_errors_.assign(static_cast<std::size_t>(threads), nullptr);
   x_ref_ = Matrix::Zero(nx_, N_ + 1);
   u_ref_ = Matrix::Zero(nu_, N_);
   stage_data_ = ocp.stageCost().makeWorkspace();
@@ -742,35 +761,64 @@ void MultipleShootingNlp::flowWithSensitivities(VectorRef x, const VectorCRef& p
   integrator_->integrateWithSensitivities(0.0, intervalEnd(), x, p, S_x, S_p);
 }
 
+void MultipleShootingNlp::integrateIntervals(const VectorCRef& z, int lane, int begin, int end,
+                                             bool sensitivities) {
+  Integrator& integrator = lane == 0 ? *integrator_ : *lanes_[lane - 1].integrator;
+  Vector& x = lane == 0 ? x_work_ : lanes_[lane - 1].x;
+  Vector& p = lane == 0 ? p_work_ : lanes_[lane - 1].p;
+  const double t1 = intervalEnd();
+  for (int k = begin; k < end; ++k) {
+    x.head(nx_) = z.segment(stateIndex(k), nx_);
+    x.tail(nq_).setZero();
+    p.head(nu_) = z.segment(inputIndex(k), nu_);
+    if (linear_) p.segment(nu_, nu_) = z.segment(inputIndex(k + 1), nu_);
+    if (free_) p[nuw_] = z[finalTimeIndex()];
+    for (int i = 0; i < npf_; ++i) p[parameterColumn(i)] = z[parameterIndex(i)];
+    if (sensitivities) {
+      integrator.integrateWithSensitivities(0.0, t1, x, p, S_x_.middleCols(k * nxa_, nxa_),
+                                            S_p_.middleCols(k * np_, np_));
+    } else {
+      integrator.integrate(0.0, t1, x, p);
+    }
+    phi_.col(k) = x;
+  }
+}
+
+void MultipleShootingNlp::integrateAll(const VectorCRef& z, bool sensitivities) {
+  const int threads = static_cast<int>(lanes_.size()) + 1;
+  if (threads == 1) {
+    integrateIntervals(z, 0, 0, N_, sensitivities);
+    return;
+  }
+  // Thread l takes intervals [l N / threads, (l + 1) N / threads): a fixed assignment, so every
+  // interval is integrated by the same integrator on every call. An exception (an integrator
+  // failure) is carried out of the parallel region and the one of the earliest interval is
+  // rethrown, as the sequential loop would.
+  std::vector<std::exception_ptr>& errors = lane_errors_;
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
+  for (int l = 0; l < threads; ++l) {
+    errors[static_cast<std::size_t>(l)] = nullptr;
+    try {
+      integrateIntervals(z, l, l * N_ / threads, (l + 1) * N_ / threads, sensitivities);
+    } catch (...) {
+      errors[static_cast<std::size_t>(l)] = std::current_exception();
+    }
+  }
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+}
+
 void MultipleShootingNlp::integrateValues(const VectorCRef& z) {
   const auto t0 = Clock::now();
-  for (int k = 0; k < N_; ++k) {
-    x_work_.head(nx_) = z.segment(stateIndex(k), nx_);
-    x_work_.tail(nq_).setZero();
-    p_work_.head(nu_) = z.segment(inputIndex(k), nu_);
-    if (linear_) p_work_.segment(nu_, nu_) = z.segment(inputIndex(k + 1), nu_);
-    if (free_) p_work_[nuw_] = z[finalTimeIndex()];
-    for (int i = 0; i < npf_; ++i) p_work_[parameterColumn(i)] = z[parameterIndex(i)];
-    flow(x_work_, p_work_);
-    phi_.col(k) = x_work_;
-  }
+  integrateAll(z, false);
   values_valid_ = true;
   addIntegrationTime(secondsSince(t0), false);
 }
 
 void MultipleShootingNlp::integrateSensitivities(const VectorCRef& z) {
   const auto t0 = Clock::now();
-  for (int k = 0; k < N_; ++k) {
-    x_work_.head(nx_) = z.segment(stateIndex(k), nx_);
-    x_work_.tail(nq_).setZero();
-    p_work_.head(nu_) = z.segment(inputIndex(k), nu_);
-    if (linear_) p_work_.segment(nu_, nu_) = z.segment(inputIndex(k + 1), nu_);
-    if (free_) p_work_[nuw_] = z[finalTimeIndex()];
-    for (int i = 0; i < npf_; ++i) p_work_[parameterColumn(i)] = z[parameterIndex(i)];
-    flowWithSensitivities(x_work_, p_work_, S_x_.middleCols(k * nxa_, nxa_),
-                          S_p_.middleCols(k * np_, np_));
-    phi_.col(k) = x_work_;
-  }
+  integrateAll(z, true);
   values_valid_ = true;
   sensitivities_valid_ = true;
   addIntegrationTime(secondsSince(t0), true);

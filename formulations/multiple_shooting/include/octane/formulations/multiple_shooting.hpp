@@ -41,6 +41,7 @@
 /// the next sample. The problem is only read: one OptimalControlProblem may serve several NLPs
 /// and controllers at once.
 
+#include <exception>
 #include <memory>
 #include <string>
 #include <vector>
@@ -85,6 +86,14 @@ struct MultipleShootingSettings {
   /// ones Ipopt converges with it, usually more slowly per iteration count but far faster per
   /// second when the costs dominate the curvature (docs/nlp.md).
   bool constraint_curvature = true;
+  /// Threads that integrate the shooting intervals of one evaluation in parallel (>= 1). Each
+  /// thread has its own copy of the shooting ODE and its own integrator (the factory is called
+  /// once per thread) and always takes the same contiguous block of intervals, so the result does
+  /// not depend on timing; with an integrator that keeps nothing from one call to the next (RK4,
+  /// CVODES with its defaults) it equals the one-thread result bit for bit. Pays when one
+  /// interval's integration is expensive (CVODES with sensitivities); the finite-difference
+  /// Hessian's integrations stay on the calling thread.
+  int threads = 1;
   /// Throws octane::Error naming the field and what was expected.
   void validate() const;
 };
@@ -228,6 +237,21 @@ class MultipleShootingNlp final : public NlpProblem {
   std::vector<PathTerm> path_terms_;
   std::unique_ptr<ShootingOde> ode_;
   std::unique_ptr<Integrator> integrator_;
+  /// Threads 1..threads-1 of the parallel interval integration (thread 0 uses ode_, integrator_,
+  /// x_work_ and p_work_).
+  struct Lane {
+    std::unique_ptr<ShootingOde> ode;
+    std::unique_ptr<Integrator> integrator;
+    Vector x;
+    Vector p;
+  };
+  std::vector<Lane> lanes_;
+  std::vector<std::exception_ptr> lane_errors_;  // one per thread
+  /// Integrates intervals [begin, end) of z on thread `lane` (values, or values and
+  /// sensitivities into S_x_, S_p_), writing phi_.
+  void integrateIntervals(const VectorCRef& z, int lane, int begin, int end, bool sensitivities);
+  /// Runs integrateIntervals over all intervals on the configured threads.
+  void integrateAll(const VectorCRef& z, bool sensitivities);
   Matrix x_ref_;  // nx x (N+1)
   Matrix u_ref_;  // nu x N
   std::unique_ptr<CostData> stage_data_;
