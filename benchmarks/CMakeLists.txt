@@ -16,6 +16,11 @@ octane_add_benchmark(multibody_benchmark SOURCES multibody_benchmark.cpp
 octane_add_benchmark(nlp_benchmark SOURCES nlp_benchmark.cpp
   LIBS octane_formulations octane_models octane_ipopt octane_sundials SMOKE_FILTER "BM_MpcWarm/20$")
 
+# The exact-NMPC reference: one warm DMS-Ipopt sample on the rover system with CVODES, change by
+# change, vs RK4 in the same run; and one interval's integration with sensitivities.
+octane_add_benchmark(dms_rover_benchmark SOURCES dms_rover_benchmark.cpp
+  LIBS octane_experiments SMOKE_FILTER "BM_RoverInterval/6$")
+
 # One plant step, CVODE vs RK4, with and without sensitivities (solvers/sundials, core/rk4).
 octane_add_benchmark(sundials_integrator_benchmark SOURCES sundials_integrator.cpp
   LIBS octane_sundials SMOKE_FILTER "Oscillator/Rk4$")

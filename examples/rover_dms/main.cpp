@@ -9,6 +9,8 @@
 //             [--rtol 1e-8] [--tolerance 1e-8] [--hessian fd|gn|lbfgs] [--closed-loop 0]
 //             [--closed-loop-horizon 10]   (the closed loop uses CVODES unless --integrator rk4)
 //             [--start-time 0] [--start-state RUN/trajectory.csv]
+//             [--method adams|bdf] [--corrector fixed_point|newton] [--sensitivity-error-control]
+//             [--threads 1] [--warm-start-mu 1e-9]   (CVODES and Ipopt: RoverDmsSettings' defaults)
 // The open-loop solves start at --start-time from the reference there, or from the state that a
 // run's trajectory.csv (octane run's output) records at that time.
 #include <algorithm>
@@ -137,7 +139,7 @@ Solve solveOpenLoop(octane::OptimalControlProblem& ocp, const of::MultipleShooti
   const auto& r = s.result;
   s.continuity = r.constraint_violation;
   const auto& e = r.evaluations;
-  std::printf("  %-24s %-26s %4d it  J = %.9e  |c| = %.1e\n", label, r.solver_status.c_str(),
+  std::printf("  %-24s %-26s %4d it  J = %.12e  |c| = %.1e\n", label, r.solver_status.c_str(),
               r.iterations, r.objective, r.constraint_violation);
   std::printf("  %-24s time %.2f s: integration %.2f (values %.2f, sensitivities %.2f), other "
               "evaluations %.2f, Ipopt %.2f\n",
@@ -162,11 +164,27 @@ int main(int argc, char** argv) {
   int closed_loop_horizon = 10;
   std::string hessian = "gn";
   bool open_loop = true;
+  std::string method = "adams";
+  // CVODES: RoverDmsSettings::defaultCvodes() unless changed here.
+  bool sensitivity_error_control = false;
+  std::string corrector = "fixed_point";
+  double warm_start_mu = ox::RoverDmsSettings{}.warm_start_mu;
+  int threads = 1;
   app.add_option("--intervals", intervals, "horizons N (dt = 0.01 s each)")->delimiter(',');
   app.add_option("--integrator", integrator, "both, cvodes or rk4")
       ->check(CLI::IsMember({"both", "cvodes", "rk4"}));
   app.add_option("--rk4-substeps", substeps, "RK4 steps per interval")->check(CLI::PositiveNumber);
   app.add_option("--rtol", rtol, "CVODES relative tolerance (atol = rtol / 100)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--method", method, "CVODES method: adams (non-stiff, the default) or bdf")
+      ->check(CLI::IsMember({"adams", "bdf"}));
+  app.add_option("--corrector", corrector, "CVODES corrector: fixed_point (the default) or newton")
+      ->check(CLI::IsMember({"fixed_point", "newton"}));
+  app.add_flag("--sensitivity-error-control", sensitivity_error_control,
+               "CVODES: include the sensitivities in the local error test");
+  app.add_option("--threads", threads, "threads integrating the shooting intervals")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--warm-start-mu", warm_start_mu, "closed loop: Ipopt's mu_init on warm samples")
       ->check(CLI::PositiveNumber);
   app.add_option("--tolerance", tolerance, "Ipopt tol")->check(CLI::PositiveNumber);
   app.add_option("--hessian", hessian,
@@ -223,8 +241,14 @@ int main(int argc, char** argv) {
       double j_cvodes = 0.0, j_rk4 = 0.0, j_oca = 0.0;
       of::MultipleShootingSettings cv;
       octane::solvers::CvodeSettings cvodes;
+      cvodes = ox::RoverDmsSettings::defaultCvodes();
       cvodes.rtol = rtol;
       cvodes.atol = rtol / 100.0;
+      cvodes.method = method == "bdf" ? octane::solvers::CvodeMethod::Bdf
+                                      : octane::solvers::CvodeMethod::Adams;
+      cvodes.sensitivity_error_control = sensitivity_error_control;
+      cvodes.corrector = corrector == "newton" ? octane::solvers::CvodeCorrector::Newton
+                                               : octane::solvers::CvodeCorrector::FixedPoint;
       const octane::IntegratorFactory cv_integrator = octane::solvers::cvodesIntegrator(cvodes);
       setHessian(cv, hessian);
       of::MultipleShootingSettings rk;
@@ -233,7 +257,7 @@ int main(int argc, char** argv) {
       Matrix U_opt;
       if (integrator != "rk4") {
         const Solve s =
-            solveOpenLoop(*ocp, cv, cv_integrator, Y, x0, U_oca, tolerance, "CVODES (BDF)", &j_oca);
+            solveOpenLoop(*ocp, cv, cv_integrator, Y, x0, U_oca, tolerance, method == "bdf" ? "CVODES (BDF)" : "CVODES (Adams)", &j_oca);
         if (s.result.status != octane::SolveStatus::Success) ++failures;
         j_cvodes = s.result.objective;
         of::MultipleShootingNlp probe(*ocp, cv, cv_integrator);
@@ -292,10 +316,18 @@ int main(int argc, char** argv) {
       ox::RoverDmsSettings s;
       s.cost.horizon = closed_loop_horizon;
       octane::solvers::CvodeSettings cvodes;
+      cvodes = ox::RoverDmsSettings::defaultCvodes();
       cvodes.rtol = rtol;
       cvodes.atol = rtol / 100.0;
+      cvodes.method = method == "bdf" ? octane::solvers::CvodeMethod::Bdf
+                                      : octane::solvers::CvodeMethod::Adams;
+      cvodes.sensitivity_error_control = sensitivity_error_control;
+      cvodes.corrector = corrector == "newton" ? octane::solvers::CvodeCorrector::Newton
+                                               : octane::solvers::CvodeCorrector::FixedPoint;
       s.integrator = octane::solvers::cvodesIntegrator(cvodes);
       s.tolerance = tolerance;
+      s.warm_start_mu = warm_start_mu;
+      s.mpc.shooting.threads = threads;
       setHessian(s.mpc.shooting, hessian);
       if (integrator == "rk4") s.integrator = octane::rk4Integrator({.substeps = substeps});
       ox::RoverDmsController dms("DMS", model, s);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <limits>
 #include <set>
+#include <sstream>
 #include <utility>
 
 #include "octane/core/cost.hpp"
@@ -311,6 +312,14 @@ std::unique_ptr<Controller> makeQlpvNmpc(ConfigNode& table, const ControllerCont
 }
 
 /// Direct multiple shooting on any model: Ipopt or NLopt (SLSQP), RK4 or CVODES.
+// CVODES for the dms type: CvodeSettings' defaults (BDF, Newton) at rtol 1e-8, atol 1e-10.
+solvers::CvodeSettings dmsCvodesDefaults() {
+  solvers::CvodeSettings s;
+  s.rtol = 1e-8;
+  s.atol = 1e-10;
+  return s;
+}
+
 std::unique_ptr<Controller> makeDms(ConfigNode& table, const ControllerContext& c) {
   const int horizon = static_cast<int>(table.positiveInteger("horizon", 20));
   const double dt = table.positiveNumber("dt", c.dt);
@@ -324,9 +333,8 @@ std::unique_ptr<Controller> makeDms(ConfigNode& table, const ControllerContext& 
   const std::string integrator = table.choice("integrator", {"rk4", "cvodes"}, "rk4");
   Rk4Settings rk4;
   rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", rk4.substeps));
-  solvers::CvodeSettings cvodes;
-  cvodes.rtol = table.positiveNumber("rtol", 1e-8);
-  cvodes.atol = table.positiveNumber("atol", 1e-10);
+  const solvers::CvodeSettings cvodes = readCvodesSettings(table, dmsCvodesDefaults());
+  mpc.shooting.threads = static_cast<int>(table.positiveInteger("threads", mpc.shooting.threads));
   IntegratorFactory make_integrator =
       integrator == "cvodes" ? solvers::cvodesIntegrator(cvodes) : rk4Integrator(rk4);
 
@@ -423,6 +431,35 @@ constexpr const char* kBoundsHelp =
 
 }  // namespace
 
+solvers::CvodeSettings readCvodesSettings(ConfigNode& table, solvers::CvodeSettings s) {
+  using solvers::CvodeCorrector;
+  using solvers::CvodeMethod;
+  s.rtol = table.positiveNumber("rtol", s.rtol);
+  s.atol = table.positiveNumber("atol", s.atol);
+  const std::string method =
+      table.choice("method", {"bdf", "adams"}, s.method == CvodeMethod::Bdf ? "bdf" : "adams");
+  s.method = method == "bdf" ? CvodeMethod::Bdf : CvodeMethod::Adams;
+  const std::string corrector =
+      table.choice("corrector", {"newton", "fixed_point"},
+                   s.corrector == CvodeCorrector::Newton ? "newton" : "fixed_point");
+  s.corrector = corrector == "newton" ? CvodeCorrector::Newton : CvodeCorrector::FixedPoint;
+  s.sensitivity_error_control =
+      table.boolean("sensitivity_error_control", s.sensitivity_error_control);
+  return s;
+}
+
+std::string cvodesSettingsHelp(const solvers::CvodeSettings& d) {
+  const bool bdf = d.method == solvers::CvodeMethod::Bdf;
+  const bool newton = d.corrector == solvers::CvodeCorrector::Newton;
+  std::ostringstream os;
+  os << "CVODES: rtol = " << d.rtol << ", atol = " << d.atol << ", method = "
+     << (bdf ? "\"bdf\" | \"adams\"" : "\"adams\" | \"bdf\"") << ", corrector = "
+     << (newton ? "\"newton\" | \"fixed_point\"" : "\"fixed_point\" | \"newton\"")
+     << ",\n        sensitivity_error_control = " << (d.sensitivity_error_control ? "true" : "false")
+     << "\n";
+  return os.str();
+}
+
 ExperimentRegistry ExperimentRegistry::withBuiltins() {
   ExperimentRegistry r;
   const std::string limits =
@@ -459,7 +496,8 @@ ExperimentRegistry ExperimentRegistry::withBuiltins() {
       "dms", makeDms,
       std::string("direct multiple shooting MPC (docs/nlp.md)\n"
                   "horizon = 20, dt = the experiment's, solver = \"ipopt\" | \"nlopt\",\n"
-                  "integrator = \"rk4\" | \"cvodes\", rk4_substeps = 1, rtol = 1e-8, atol = 1e-10,\n"
+                  "integrator = \"rk4\" | \"cvodes\", rk4_substeps = 1, threads = 1 (integrating the\n"
+                  "intervals in parallel),\n"
                   "hessian = \"finite_difference\" | \"gauss_newton\" | \"limited_memory\",\n"
                   "tolerance = 1e-8, max_iterations = 200 (NLopt: evaluations), warm_start = true,\n"
                   "warm_start_mu = 1e-6 (Ipopt), ipopt_options_file = \"\" (an Ipopt options file)\n"
@@ -467,7 +505,7 @@ ExperimentRegistry ExperimentRegistry::withBuiltins() {
                   "                    mu_strategy = \"adaptive\", ...), after the keys above\n"
                   "[controllers.nlopt] algorithm = \"LD_SLSQP\" (any NLopt name), xtol_rel, ftol_rel,\n"
                   "                    xtol_abs, ftol_abs, stopval, maxeval, maxtime, constraint_tolerance\n") +
-          kWeightsHelp + kBoundsHelp);
+          cvodesSettingsHelp(dmsCvodesDefaults()) + kWeightsHelp + kBoundsHelp);
   return r;
 }
 

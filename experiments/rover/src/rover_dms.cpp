@@ -35,11 +35,18 @@ void RoverDmsSettings::validate() const {
   }
 }
 
-IntegratorFactory RoverDmsSettings::defaultIntegrator() {
+solvers::CvodeSettings RoverDmsSettings::defaultCvodes() {
   solvers::CvodeSettings cvodes;
   cvodes.rtol = 1e-8;
   cvodes.atol = 1e-10;
-  return solvers::cvodesIntegrator(cvodes);
+  cvodes.method = solvers::CvodeMethod::Adams;
+  cvodes.corrector = solvers::CvodeCorrector::FixedPoint;
+  cvodes.sensitivity_error_control = false;
+  return cvodes;
+}
+
+IntegratorFactory RoverDmsSettings::defaultIntegrator() {
+  return solvers::cvodesIntegrator(defaultCvodes());
 }
 
 RoverDmsController::RoverDmsController(std::string name, const RoverSystem& model,

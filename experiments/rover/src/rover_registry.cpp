@@ -246,10 +246,9 @@ std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerCont
   const std::string integrator = table.choice("integrator", {"cvodes", "rk4"}, "cvodes");
   Rk4Settings rk4;
   rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", rk4.substeps));
-  solvers::CvodeSettings cvodes;
-  cvodes.rtol = table.positiveNumber("rtol", 1e-8);   // RoverDmsSettings::defaultIntegrator()'s
-  cvodes.atol = table.positiveNumber("atol", 1e-10);
+  const solvers::CvodeSettings cvodes = readCvodesSettings(table, RoverDmsSettings::defaultCvodes());
   s.integrator = integrator == "rk4" ? rk4Integrator(rk4) : solvers::cvodesIntegrator(cvodes);
+  shooting.threads = static_cast<int>(table.positiveInteger("threads", shooting.threads));
   const std::string hessian =
       table.choice("hessian", {"finite_difference", "gauss_newton", "limited_memory"},
                    shooting.constraint_curvature ? "finite_difference" : "gauss_newton");
@@ -258,6 +257,7 @@ std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerCont
   s.tolerance = table.positiveNumber("tolerance", s.tolerance);
   s.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.max_iterations));
   s.mpc.warm_start = table.boolean("warm_start", s.mpc.warm_start);
+  s.warm_start_mu = table.positiveNumber("warm_start_mu", s.warm_start_mu);
   return std::make_unique<RoverDmsController>(c.name, rover, s);
 }
 
@@ -338,9 +338,10 @@ void addRoverTypes(ExperimentRegistry& registry) {
   registry.addController("rover_dms", makeRoverDms,
                          "DMS-Ipopt on the rover problem (docs/dms_rover.md)\n" + nmpc_cost +
                              weights + limits +
-                             "integrator = \"cvodes\" | \"rk4\", rk4_substeps = 1, rtol = 1e-8, atol = 1e-10,\n"
+                             "integrator = \"cvodes\" | \"rk4\", rk4_substeps = 1, threads = 1,\n"
                              "hessian = \"gauss_newton\" | \"finite_difference\" | \"limited_memory\",\n"
-                             "tolerance = 1e-6, max_iterations = 200, warm_start = true\n");
+                             "tolerance = 1e-6, max_iterations = 200, warm_start = true, warm_start_mu = 1e-9\n" +
+                             cvodesSettingsHelp(RoverDmsSettings::defaultCvodes()));
   registry.addAnalysis("rover_system", makeRoverAnalysis);
 }
 

@@ -3,6 +3,8 @@
 // trajectory, the MPC controller, and bad input.
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include <cmath>
 #include <limits>
 
@@ -282,6 +284,61 @@ TEST(RoverDms, OpenLoopSolveBeatsTheOcaBoxTrajectory) {
     model().wheelTorques(U.col(k), torques);
     EXPECT_LE(torques.cwiseAbs().maxCoeff(), 10.0 + 1e-6);
   }
+}
+
+// The controller's CVODES settings against a tightly integrated reference (BDF, Newton, the
+// sensitivities in the error test, rtol 1e-11), open loop at N = 3 in the move (t = 1 s). With the
+// K = 1e10 tracking weights the optimal cost is sensitive to the integration error: the defaults
+// (Adams, fixed-point correctors, sensitivities out of the error test, rtol 1e-8) are closer to the
+// reference than the former defaults (BDF, Newton, sensitivities in the error test, same rtol),
+// and at rtol 1e-10 the defaults reach the reference's cost to 1e-8 relative (docs/dms_rover.md,
+// "Accuracy"). On 2 threads the solve is the same bit for bit.
+TEST(RoverDms, DefaultCvodesAgainstATightlyIntegratedOptimum) {
+  constexpr int N = 3;
+  ox::RoverProblemSettings s = ox::RoverDmsSettings{}.cost;
+  s.horizon = N;
+  auto ocp = ox::makeRoverProblem(model(), s);
+  Vector u_ref(20);
+  Matrix Y(40, N + 1);
+  for (int k = 0; k <= N; ++k) reference().evaluate(1.0 + k * s.dt, Y.col(k), u_ref);
+  const Vector x0 = Y.col(0);
+  const Matrix U_oca = ocaBoxInputs(x0, N, s.dt);
+  octane::solvers::IpoptSettings is;
+  is.tolerance = 1e-8;
+  octane::solvers::IpoptSolver ipopt(is);
+  auto solve = [&](const octane::solvers::CvodeSettings& cvodes, int threads) {
+    of::MultipleShootingSettings shooting = ox::RoverDmsSettings{}.mpc.shooting;
+    shooting.threads = threads;
+    of::MultipleShootingNlp nlp(*ocp, shooting, octane::solvers::cvodesIntegrator(cvodes));
+    nlp.setReferences(Y, Matrix::Zero(20, 1));
+    nlp.setInitialState(x0);
+    nlp.setInitialGuessBySimulation(U_oca);
+    auto r = ipopt.solve(nlp);
+    EXPECT_EQ(r.status, octane::SolveStatus::Success) << r.solver_status;
+    return std::make_pair(r.objective, Matrix(nlp.inputs(r.x)));
+  };
+  octane::solvers::CvodeSettings tight;
+  tight.rtol = 1e-11;
+  tight.atol = 1e-13;
+  const auto reference_solve = solve(tight, 1);
+  const double j_ref = reference_solve.first;
+  octane::solvers::CvodeSettings former;
+  former.rtol = 1e-8;
+  former.atol = 1e-10;
+  const auto fast = solve(ox::RoverDmsSettings::defaultCvodes(), 1);
+  const double error = std::abs(fast.first - j_ref) / j_ref;
+  const double former_error = std::abs(solve(former, 1).first - j_ref) / j_ref;
+  EXPECT_LT(error, former_error);
+  EXPECT_LT(error, 1e-6);  // measured 2.4e-7 (the former settings: 1.1e-6)
+  octane::solvers::CvodeSettings accurate = ox::RoverDmsSettings::defaultCvodes();
+  accurate.rtol = 1e-10;
+  accurate.atol = 1e-12;
+  const auto exact = solve(accurate, 1);
+  EXPECT_NEAR(exact.first, j_ref, 1e-8 * j_ref);  // measured 5.5e-9
+  EXPECT_LT((exact.second.col(0) - reference_solve.second.col(0)).cwiseAbs().maxCoeff(), 1e-3);
+  const auto parallel = solve(ox::RoverDmsSettings::defaultCvodes(), 2);
+  EXPECT_EQ(parallel.first, fast.first);
+  EXPECT_EQ(parallel.second, fast.second);
 }
 
 TEST(RoverDms, ControllerSolvesOneSample) {

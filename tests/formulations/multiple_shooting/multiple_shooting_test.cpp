@@ -125,6 +125,75 @@ TEST(MultipleShootingNlp, EvaluationsDoNotAllocate) {
   EXPECT_EQ(count.allocations(), 0);
 }
 
+// The intervals integrated on 2 or 3 threads (each with its own integrator): values, Jacobian and
+// Hessian equal the one-thread evaluation bit for bit, with RK4 and with CVODES (whose every call
+// starts afresh, so which integrator takes an interval does not matter).
+TEST(MultipleShootingNlp, ThreadsGiveTheOneThreadResultBitForBit) {
+  octane::solvers::CvodeSettings cvodes;
+  cvodes.method = octane::solvers::CvodeMethod::Adams;
+  cvodes.corrector = octane::solvers::CvodeCorrector::FixedPoint;
+  for (const bool use_cvodes : {false, true}) {
+    SCOPED_TRACE(use_cvodes ? "CVODES" : "RK4");
+    auto integrator = [&] {
+      return use_cvodes ? octane::solvers::cvodesIntegrator(cvodes)
+                        : octane::rk4Integrator({.substeps = 2});
+    };
+    CartPoleSetup s;
+    MultipleShootingNlp one(s.ocp, MultipleShootingSettings{}, integrator());
+    const Vector z = 0.5 * Vector::Random(one.n());
+    const Vector lambda = Vector::Random(one.m());
+    Vector g1(one.m()), j1(one.jacobianPattern().nnz()), h1(one.hessianPattern().nnz());
+    one.constraints(z, g1);
+    one.jacobianValues(z, j1);
+    one.hessianValues(z, 1.0, lambda, h1);
+    for (const int threads : {2, 3}) {
+      SCOPED_TRACE(threads);
+      MultipleShootingSettings settings;
+      settings.threads = threads;
+      MultipleShootingNlp many(s.ocp, settings, integrator());
+      Vector g(many.m()), j(many.jacobianPattern().nnz()), h(many.hessianPattern().nnz());
+      many.constraints(z, g);
+      many.jacobianValues(z, j);
+      many.hessianValues(z, 1.0, lambda, h);
+      EXPECT_EQ(g, g1);
+      EXPECT_EQ(j, j1);
+      EXPECT_EQ(h, h1);
+      // Evaluated again at a new point: still equal, and without allocating.
+      const Vector z2 = z + 0.01 * Vector::Ones(z.size());
+      one.constraints(z2, g1);
+      one.jacobianValues(z2, j1);
+      {
+        octane::testing::AllocationCounter count;
+        many.constraints(z2, g);
+        many.jacobianValues(z2, j);
+        EXPECT_EQ(count.allocations(), 0);
+      }
+      EXPECT_EQ(g, g1);
+      EXPECT_EQ(j, j1);
+      one.constraints(z, g1);
+      one.jacobianValues(z, j1);
+    }
+  }
+}
+
+// An integrator failure on a worker thread reaches the caller as the same octane::Error as on one
+// thread; a bad thread count is refused.
+TEST(MultipleShootingNlp, ThreadsReportIntegratorFailuresAndBadCounts) {
+  CartPoleSetup s;
+  octane::solvers::CvodeSettings cvodes;
+  cvodes.max_steps = 1;
+  MultipleShootingSettings settings;
+  settings.threads = 2;
+  MultipleShootingNlp nlp(s.ocp, settings, octane::solvers::cvodesIntegrator(cvodes));
+  const Vector z = 0.5 * Vector::Random(nlp.n());
+  Vector g(nlp.m());
+  const std::string message = messageOf([&] { nlp.constraints(z, g); });
+  EXPECT_NE(message.find("CV_TOO_MUCH_WORK"), std::string::npos) << message;
+  settings.threads = 0;
+  const std::string bad = messageOf([&] { MultipleShootingNlp(s.ocp, settings); });
+  EXPECT_NE(bad.find("MultipleShootingSettings.threads"), std::string::npos) << bad;
+}
+
 // CVODES at tight tolerances: its sensitivities are those of the true flow, so the NLP's values,
 // Jacobian and Hessian agree with central differences to the integrator's accuracy (a larger
 // difference step than the default keeps the integration error out of the quotient).

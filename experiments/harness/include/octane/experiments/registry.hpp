@@ -26,6 +26,7 @@
 #include "octane/core/dynamics.hpp"
 #include "octane/core/reference.hpp"
 #include "octane/experiments/config.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 #include "octane/experiments/run_metrics.hpp"
 #include "octane/experiments/runner.hpp"
 
@@ -95,6 +96,14 @@ using ControllerFactory = std::function<std::unique_ptr<Controller>(
 /// Builds the analysis of runs on a model type, once model and reference exist.
 using AnalysisFactory =
     std::function<Analysis(const ContinuousDynamics& model, const ReferenceTrajectory& reference)>;
+
+/// The CVODES keys of a controller that integrates its model by CVODES (the types dms and
+/// rover_dms): rtol, atol, method = "bdf" | "adams", corrector = "newton" | "fixed_point",
+/// sensitivity_error_control. A key that is absent keeps its value in `defaults`.
+solvers::CvodeSettings readCvodesSettings(ConfigNode& table, solvers::CvodeSettings defaults);
+
+/// The help lines of readCvodesSettings' keys, with these defaults.
+std::string cvodesSettingsHelp(const solvers::CvodeSettings& defaults);
 
 class ExperimentRegistry {
  public:

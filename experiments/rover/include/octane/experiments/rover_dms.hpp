@@ -14,6 +14,7 @@
 #include "octane/experiments/rover_problem.hpp"
 #include "octane/formulations/multiple_shooting.hpp"
 #include "octane/models/multibody/rover_system.hpp"
+#include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace octane::experiments {
 
@@ -41,9 +42,17 @@ struct RoverDmsSettings {
   /// max_iter (>= 1), mu_init of warm samples (> 0).
   double tolerance = 1e-6;
   int max_iterations = 200;
-  double warm_start_mu = 1e-6;
+  /// Below the tolerance, so that a warm sample does not spend its last iterations only on
+  /// driving the barrier parameter down (1e-6 cost two of five iterations per sample).
+  double warm_start_mu = 1e-9;
 
-  /// CVODES with rtol 1e-8 and atol 1e-10, with forward sensitivities.
+  /// CVODES at rtol 1e-8, atol 1e-10 with forward sensitivities: the Adams method with
+  /// fixed-point correctors (a 0.01 s interval of this system is not stiff: no Newton matrix and
+  /// no linear solve per sensitivity direction), the sensitivities left out of the error test
+  /// (the step size follows the states; the optimum, defined by the states, is unchanged to
+  /// 1e-12 relative, docs/dms_rover.md "Speed").
+  static solvers::CvodeSettings defaultCvodes();
+  /// cvodesIntegrator(defaultCvodes()).
   static IntegratorFactory defaultIntegrator();
   /// Throws octane::Error naming the first invalid field ("RoverDmsSettings.tolerance: ...").
   void validate() const;
