@@ -59,7 +59,8 @@ sv::CvodeSettings cvodes(int variant) {
     s.corrector = sv::CvodeCorrector::Newton;
   }
   if (variant <= 3) s.sensitivity_error_control = true;
-  if (variant == 0) s.linear_solver = sv::CvodeLinearSolver::SundialsDense;
+  s.linear_solver =
+      variant == 0 ? sv::CvodeLinearSolver::SundialsDense : sv::CvodeLinearSolver::EigenLu;
   return s;
 }
 
