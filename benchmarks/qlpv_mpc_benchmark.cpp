@@ -93,7 +93,8 @@ void closedLoopSteps(benchmark::State& st, octane::Controller& c, bool nmpc, int
   t += kDt;
   std::vector<double> times;
   times.reserve(100000);
-  double iterations = 0.0, qp_iterations = 0.0, model_time = 0.0, solver_time = 0.0, checked = 0.0;
+  double iterations = 0.0, qp_iterations = 0.0, model_time = 0.0, solver_time = 0.0, checked = 0.0,
+         by_active_set = 0.0;
   int failures = 0;
   for (auto _ : st) {
     const auto a = std::chrono::steady_clock::now();
@@ -106,6 +107,7 @@ void closedLoopSteps(benchmark::State& st, octane::Controller& c, bool nmpc, int
       const auto& mpc = static_cast<const f::RoverQlpvMpcController&>(c);
       qp_iterations += mpc.qpIterations();
       checked += mpc.qpResult().unconstrained ? 1.0 : 0.0;
+      by_active_set += mpc.qpResult().active_set ? 1.0 : 0.0;
     }
     model_time += stats.timing.model;
     solver_time += stats.timing.solver;
@@ -133,19 +135,22 @@ void closedLoopSteps(benchmark::State& st, octane::Controller& c, bool nmpc, int
   st.counters["sched_iterations"] = iterations / n;
   st.counters["qp_iterations"] = qp_iterations / n;
   st.counters["by_check"] = checked / n;
+  st.counters["by_active_set"] = by_active_set / n;
   st.counters["model_ms"] = 1e3 * model_time / n;
   st.counters["solver_ms"] = 1e3 * solver_time / n;
   st.counters["not_success"] = failures;
 }
 
 // (horizon, mode, scenario): mode 0 converged, 1 rti, 2 converged with the QP's unconstrained
-// check off (every QP by the interior point); scenario 0 paper, 1 heavy load (active limits).
+// and active-set checks off (every QP by the interior point), 3 converged with only the
+// active-set check off; scenario 0 paper, 1 heavy load (active limits).
 void BM_NmpcStep(benchmark::State& st) {
   f::RoverQlpvMpcSettings s;
   s.horizon = static_cast<int>(st.range(0));
   s.mode = st.range(1) == 1 ? f::RoverSchedulingMode::RealTimeIteration
                             : f::RoverSchedulingMode::Converged;
   s.qp.try_unconstrained = st.range(1) != 2;
+  s.qp.try_active_set = st.range(1) != 2 && st.range(1) != 3;
   const int scenario = static_cast<int>(st.range(2));
   f::RoverQlpvMpcController c("nmpc", model(scenario), reference(scenario), s);
   closedLoopSteps(st, c, true, scenario);
@@ -159,6 +164,7 @@ BENCHMARK(BM_NmpcStep)
     ->Args({5, 1, 0})
     ->Args({20, 0, 1})
     ->Args({20, 2, 1})
+    ->Args({20, 3, 1})
     ->Iterations(300)
     ->Unit(benchmark::kMillisecond);
 

@@ -220,6 +220,7 @@ std::unique_ptr<Controller> makeRoverQlpvNmpc(ConfigNode& table, const Controlle
   s.qp.warm_start = qp.boolean("warm_start", s.qp.warm_start);
   s.qp.warm_start_push = qp.positiveNumber("warm_start_push", s.qp.warm_start_push);
   s.qp.try_unconstrained = qp.boolean("try_unconstrained", s.qp.try_unconstrained);
+  s.qp.try_active_set = qp.boolean("try_active_set", s.qp.try_active_set);
   qp.finish();
   s.fallback_stage1 = readStage1(table);
   return std::make_unique<RoverQlpvMpcController>(c.name, rover, reference, s);
@@ -333,7 +334,7 @@ void addRoverTypes(ExperimentRegistry& registry) {
                              weights + limits +
                              "[controllers.qp] max_iterations, tol_stationarity, tol_primal,\n"
                              "                 tol_complementarity, warm_start, warm_start_push,\n"
-                             "                 try_unconstrained\n" +
+                             "                 try_unconstrained, try_active_set\n" +
                              stage1 + "(impedance and ik: stage 1 of the OCA-box fallback)\n");
   registry.addController("rover_dms", makeRoverDms,
                          "DMS-Ipopt on the rover problem (docs/dms_rover.md)\n" + nmpc_cost +

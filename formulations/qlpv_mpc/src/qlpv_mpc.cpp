@@ -579,7 +579,7 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
     if (result_.status != SolveStatus::Success && settings_.qp.warm_start) {
       // A warm start from a distant iterate can stall the interior point; one cold solve of the
       // same QP before the fallback.
-      qp_iterations += result_.iterations;
+      qp_iterations += result_.iterations + result_.discarded_factorisations;
       ++cold_retries_;
       solver_.resetWarmStart();
       solver_.solve(qp_, result_);
@@ -587,7 +587,7 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
     t_mark = Clock::now();
     solver_time += seconds(t_built, t_mark);
     ++iterations;
-    qp_iterations += result_.iterations;
+    qp_iterations += result_.iterations + result_.discarded_factorisations;
     last_qp_status_ = result_.status;
     if (result_.status != SolveStatus::Success) {
       failed = true;

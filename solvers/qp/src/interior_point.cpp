@@ -54,10 +54,15 @@ InteriorPointEngine::InteriorPointEngine(const LtvQpDimensions& dims)
   u_ = Matrix::Zero(nu, N);
   pi_ = Matrix::Zero(nx, N);
   nu_ = Matrix::Zero(d_.ne, N);
+  x_keep_ = x_;
+  u_keep_ = u_;
+  pi_keep_ = pi_;
+  nu_keep_ = nu_;
   const Index m = m_total_;
   for (Vector* v : {&s_l_, &s_u_, &lam_l_, &lam_u_, &lo_, &hi_, &mask_l_, &mask_u_, &v_, &rsl_,
                     &rsu_, &dv_, &ds_l_, &ds_u_, &dlam_l_, &dlam_u_, &ds_l_aff_, &ds_u_aff_,
-                    &dlam_l_aff_, &dlam_u_aff_, &beta_, &diag_, &rcl_, &rcu_}) {
+                    &dlam_l_aff_, &dlam_u_aff_, &beta_, &diag_, &rcl_, &rcu_, &act_l_, &act_u_,
+                    &y_, &s_l_keep_, &s_u_keep_, &lam_l_keep_, &lam_u_keep_}) {
     *v = Vector::Zero(m);
   }
   rLx_ = Matrix::Zero(nx, N + 1);
@@ -321,14 +326,15 @@ double InteriorPointEngine::certificateValue(const LtvQp& qp) const {
   return t;
 }
 
-// barrier = false leaves out the rows' terms: the Hessian of the QP without its inequalities.
-void InteriorPointEngine::buildHessian(const LtvQp& qp, bool barrier) {
-  const int N = d_.N, nu = d_.nu, ng = barrier ? d_.ng : 0;
-  if (barrier) {
+// RowTerms::None leaves out the rows' terms: the Hessian of the QP without its inequalities.
+void InteriorPointEngine::buildHessian(const LtvQp& qp, RowTerms terms) {
+  const bool rows = terms != RowTerms::None;
+  const int N = d_.N, nu = d_.nu, ng = rows ? d_.ng : 0;
+  if (terms == RowTerms::Barrier) {
     for (Index i = 0; i < m_total_; ++i) {
       diag_[i] = mask_l_[i] * lam_l_[i] / s_l_[i] + mask_u_[i] * lam_u_[i] / s_u_[i];
     }
-  } else {
+  } else if (terms == RowTerms::None) {
     diag_.setZero();
   }
   for (int k = 0; k < N; ++k) {
@@ -355,7 +361,7 @@ void InteriorPointEngine::buildHessian(const LtvQp& qp, bool barrier) {
   Matrix& HxxN = sys_.Hxx[idx(N)];
   HxxN = Q_[idx(N)];
   HxxN.diagonal().head(nxb_) += diag_.segment(o, nxb_);
-  if (barrier && d_.ng_terminal > 0) {
+  if (rows && d_.ng_terminal > 0) {
     DGN_.noalias() = diag_.segment(o + nxb_, d_.ng_terminal).asDiagonal() * qp.terminal().G;
     HxxN.noalias() += qp.terminal().G.transpose() * DGN_;
   }
@@ -366,7 +372,6 @@ void InteriorPointEngine::buildHessian(const LtvQp& qp, bool barrier) {
 // Eliminating ds and dlam from the Newton equations leaves the LQ problem of NewtonSystem with
 // gradient r_L - C^T beta, beta = (rc_l - lam_l rs_l) / s_l - (rc_u - lam_u rs_u) / s_u.
 void InteriorPointEngine::buildGradient(const LtvQp& qp, bool corrector, double sigma_mu) {
-  const int N = d_.N, nu = d_.nu, ng = d_.ng;
   for (Index i = 0; i < m_total_; ++i) {
     double tl = 0.0, tu = 0.0;
     if (corrector) {
@@ -377,25 +382,30 @@ void InteriorPointEngine::buildGradient(const LtvQp& qp, bool corrector, double 
     rcu_[i] = mask_u_[i] * (tu - s_u_[i] * lam_u_[i]);
     beta_[i] = (rcl_[i] - lam_l_[i] * rsl_[i]) / s_l_[i] - (rcu_[i] - lam_u_[i] * rsu_[i]) / s_u_[i];
   }
+  sys_.gx = rLx_;
+  sys_.gu = rLu_;
+  subtractRowsTransposed(qp, beta_);
+}
+
+void InteriorPointEngine::subtractRowsTransposed(const LtvQp& qp, const Vector& w) {
+  const int N = d_.N, nu = d_.nu, ng = d_.ng;
   for (int k = 0; k < N; ++k) {
     const Index o = static_cast<Index>(k) * m_stage_;
     auto gx = sys_.gx.col(k);
     auto gu = sys_.gu.col(k);
-    gx = rLx_.col(k);
-    gu = rLu_.col(k) - beta_.segment(o, nu);
-    gx.head(nxb_) -= beta_.segment(o + nu, nxb_);
+    gu -= w.segment(o, nu);
+    gx.head(nxb_) -= w.segment(o + nu, nxb_);
     if (ng > 0) {
       const LtvQpStage& s = qp.stage(k);
-      gx.noalias() -= s.G.transpose() * beta_.segment(o + nu + nxb_, ng);
-      gu.noalias() -= s.H.transpose() * beta_.segment(o + nu + nxb_, ng);
+      gx.noalias() -= s.G.transpose() * w.segment(o + nu + nxb_, ng);
+      gu.noalias() -= s.H.transpose() * w.segment(o + nu + nxb_, ng);
     }
   }
   const Index o = static_cast<Index>(N) * m_stage_;
   auto gx = sys_.gx.col(N);
-  gx = rLx_.col(N);
-  gx.head(nxb_) -= beta_.segment(o, nxb_);
+  gx.head(nxb_) -= w.segment(o, nxb_);
   if (d_.ng_terminal > 0) {
-    gx.noalias() -= qp.terminal().G.transpose() * beta_.segment(o + nxb_, d_.ng_terminal);
+    gx.noalias() -= qp.terminal().G.transpose() * w.segment(o + nxb_, d_.ng_terminal);
   }
 }
 
@@ -526,6 +536,203 @@ bool InteriorPointEngine::hasActiveRow() const {
   return false;
 }
 
+void InteriorPointEngine::absoluteSystem(const LtvQp& qp) {
+  const int N = d_.N;
+  const Vector& x0 = qp.x0();
+  sys_.gx = qx_;
+  sys_.gu = ru_;
+  for (int k = 0; k < N; ++k) {
+    const LtvQpStage& s = qp.stage(k);
+    sys_.c.col(k) = s.c;
+    if (d_.ne > 0) sys_.f.col(k) = s.f;
+  }
+  // x_0 is data: its terms move to the right-hand side (the Hessian blocks include any row terms).
+  const LtvQpStage& s = qp.stage(0);
+  sys_.gx.col(0).noalias() += sys_.Hxx[0] * x0;
+  sys_.gu.col(0).noalias() += sys_.Hux[0] * x0;
+  sys_.c.col(0).noalias() += s.A * x0;
+  if (d_.ne > 0) sys_.f.col(0).noalias() -= s.E * x0;
+}
+
+// QpSettings::try_active_set: a primal-dual active-set method started from the rows active in the
+// stored iterate (multiplier above slack). Each pass holds its working rows at their bounds b by a
+// quadratic penalty rho/2 (C w - t)^2, t = b - y/rho, and finds the minimiser with one
+// factorisation; the method of multipliers (y += rho (C w - b)) then moves C w onto b with one
+// more solve of the same factorisation per round, the error shrinking by about the ratio of the
+// QP's curvature to rho each round. The candidate becomes an iterate with the working rows'
+// slacks zero and multipliers max(0, y) (the other rows': slacks at their distance to the bounds,
+// multipliers zero) and is accepted only if it meets the interior point's own three tolerances:
+// then it is a KKT point of the convex QP, i.e. its solution. Otherwise the rows it violates join
+// the working set and the rows whose multiplier has the wrong sign leave it, and the next pass
+// runs (at most kMaxPasses). If no pass is accepted the stored iterate is restored for the
+// interior point and false returned.
+bool InteriorPointEngine::solveActiveSet(const LtvQp& qp, const QpSettings& settings,
+                                         NewtonStepSolver& backend, QpResult& result) {
+  // rho against the largest diagonal of the cost: large enough for a fast refinement, small
+  // enough that y = rho (C w - t), formed from two nearly equal numbers, keeps its accuracy.
+  constexpr double kRelativePenalty = 1e6;
+  constexpr int kMaxRounds = 8;
+  constexpr int kMaxPasses = 3;
+  int active = 0;
+  for (Index i = 0; i < m_total_; ++i) {
+    act_l_[i] = mask_l_[i] > 0.0 && lam_l_[i] > s_l_[i] ? 1.0 : 0.0;
+    act_u_[i] = mask_u_[i] > 0.0 && lam_u_[i] > s_u_[i] ? 1.0 : 0.0;
+    if (act_l_[i] > 0.0 && act_u_[i] > 0.0) {  // both sides only for lo == hi: one target
+      if (lo_[i] != hi_[i]) return false;
+      act_u_[i] = 0.0;
+    }
+    active += static_cast<int>(act_l_[i] + act_u_[i]);
+    // y: the signed multiplier, lam_u - lam_l (> 0 on an active upper side)
+    y_[i] = act_l_[i] + act_u_[i] > 0.0 ? lam_u_[i] - lam_l_[i] : 0.0;
+  }
+  if (active == 0) return false;
+  double scale = 1.0;
+  for (const Matrix& H : Q_) scale = std::max(scale, H.diagonal().cwiseAbs().maxCoeff());
+  for (const Matrix& H : R_) scale = std::max(scale, H.diagonal().cwiseAbs().maxCoeff());
+  const double rho = kRelativePenalty * scale;
+  const Vector& x0 = qp.x0();
+  // The stored iterate is kept aside for the interior point.
+  x_keep_ = x_;
+  u_keep_ = u_;
+  pi_keep_ = pi_;
+  nu_keep_ = nu_;
+  s_l_keep_ = s_l_;
+  s_u_keep_ = s_u_;
+  lam_l_keep_ = lam_l_;
+  lam_u_keep_ = lam_u_;
+  bool accepted = false;
+  for (int pass = 1; pass <= kMaxPasses && !accepted; ++pass) {
+    for (Index i = 0; i < m_total_; ++i) diag_[i] = (act_l_[i] + act_u_[i]) * rho;
+    buildHessian(qp, RowTerms::Given);
+    if (!backend.factor(qp, sys_)) break;
+    // Aim: |C w - b| well inside tol_primal, and |C w - b| |y| inside tol_complementarity.
+    bool solved = true;
+    for (int round = 0; round < kMaxRounds; ++round) {
+      absoluteSystem(qp);
+      for (Index i = 0; i < m_total_; ++i) {
+        const double b = act_l_[i] > 0.0 ? lo_[i] : hi_[i];
+        beta_[i] = act_l_[i] + act_u_[i] > 0.0 ? rho * b - y_[i] : 0.0;  // rho t
+      }
+      subtractRowsTransposed(qp, beta_);
+      if (!backend.solve(qp, sys_, step_)) {
+        solved = false;
+        break;
+      }
+      step_.dx.col(0) = x0;
+      rowValues(qp, step_.dx, step_.du, dv_);
+      double err = 0.0, worst_pair = 0.0;
+      for (Index i = 0; i < m_total_; ++i) {
+        if (act_l_[i] + act_u_[i] == 0.0) continue;
+        const double gap = dv_[i] - (act_l_[i] > 0.0 ? lo_[i] : hi_[i]);
+        y_[i] += rho * gap;
+        err = std::max(err, std::abs(gap));
+        worst_pair = std::max(worst_pair, std::abs(gap * y_[i]));
+      }
+      if (!std::isfinite(err)) {
+        solved = false;
+        break;
+      }
+      if (err <= 1e-2 * settings.tol_primal && worst_pair <= 1e-2 * settings.tol_complementarity) {
+        break;
+      }
+    }
+    if (!solved) break;
+    x_ = step_.dx;
+    u_ = step_.du;
+    pi_ = step_.dpi;
+    nu_ = step_.dnu;
+    computeRowValues(qp);
+    for (Index i = 0; i < m_total_; ++i) {
+      s_l_[i] = mask_l_[i] > 0.0 ? std::max(v_[i] - lo_[i], 0.0) : 1.0;
+      s_u_[i] = mask_u_[i] > 0.0 ? std::max(hi_[i] - v_[i], 0.0) : 1.0;
+      lam_l_[i] = 0.0;
+      lam_u_[i] = 0.0;
+      if (act_l_[i] > 0.0) {
+        s_l_[i] = 0.0;
+        lam_l_[i] = std::max(-y_[i], 0.0);
+        if (lo_[i] == hi_[i]) {
+          s_u_[i] = 0.0;
+          lam_u_[i] = std::max(y_[i], 0.0);
+        }
+      } else if (act_u_[i] > 0.0) {
+        s_u_[i] = 0.0;
+        lam_u_[i] = std::max(y_[i], 0.0);
+      }
+    }
+    computeResiduals(qp);
+    // y = rho (C w - t) carries the rounding of C w - t, about rho eps |b|. For a box row the
+    // multiplier is one entry of the Lagrangian gradient, so it is set from that gradient
+    // exactly: the multiplier that zeroes the row's stationarity residual.
+    bool moved = false;
+    for (int k = 0; k <= d_.N; ++k) {
+      const Index o = static_cast<Index>(k) * m_stage_;
+      const int nbox = k < d_.N ? d_.nu + (k > 0 ? nxb_ : 0) : nxb_;
+      for (int j = 0; j < nbox; ++j) {
+        const Index i = o + j;
+        if (act_l_[i] + act_u_[i] == 0.0) continue;
+        const double r = k < d_.N && j < d_.nu ? rLu_(j, k) : rLx_(k < d_.N ? j - d_.nu : j, k);
+        y_[i] = lam_u_[i] - lam_l_[i] - r;  // r holds the multiplier as it entered (clamped)
+        moved = true;
+      }
+    }
+    if (moved) {
+      for (Index i = 0; i < m_total_; ++i) {
+        if (act_l_[i] > 0.0) {
+          lam_l_[i] = std::max(-y_[i], 0.0);
+          if (lo_[i] == hi_[i]) lam_u_[i] = std::max(y_[i], 0.0);
+        } else if (act_u_[i] > 0.0) {
+          lam_u_[i] = std::max(y_[i], 0.0);
+        }
+      }
+      computeResiduals(qp);
+    }
+    const Measures m = measure();
+    result.iterations = pass;
+    if (m.converged(settings)) {
+      result.stationarity_residual = m.stationarity;
+      result.primal_residual = m.primal;
+      result.duality_gap = m.gap;
+      accepted = true;
+      break;
+    }
+    // The next working set: violated rows join, rows with a wrong-signed multiplier leave.
+    bool changed = false;
+    const double tol = settings.tol_primal;
+    for (Index i = 0; i < m_total_; ++i) {
+      if (act_l_[i] > 0.0) {
+        if (y_[i] > 0.0 && lo_[i] != hi_[i]) {
+          act_l_[i] = 0.0;
+          y_[i] = 0.0;
+          changed = true;
+        }
+      } else if (act_u_[i] > 0.0) {
+        if (y_[i] < 0.0) {
+          act_u_[i] = 0.0;
+          y_[i] = 0.0;
+          changed = true;
+        }
+      } else if (mask_l_[i] > 0.0 && v_[i] < lo_[i] - tol) {
+        act_l_[i] = 1.0;
+        changed = true;
+      } else if (mask_u_[i] > 0.0 && v_[i] > hi_[i] + tol) {
+        act_u_[i] = 1.0;
+        changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  if (accepted) return true;
+  x_ = x_keep_;
+  u_ = u_keep_;
+  pi_ = pi_keep_;
+  nu_ = nu_keep_;
+  s_l_ = s_l_keep_;
+  s_u_ = s_u_keep_;
+  lam_l_ = lam_l_keep_;
+  lam_u_ = lam_u_keep_;
+  return false;
+}
+
 // QpSettings::try_unconstrained. One Newton step from (x_0, 0, ..., 0) with all multipliers zero
 // and no barrier terms lands on the minimiser of the QP without its inequality rows (the step of
 // a QP is exact). If that point satisfies every row to tol_primal, it is a KKT point of the full
@@ -533,24 +740,9 @@ bool InteriorPointEngine::hasActiveRow() const {
 // the iterate untouched when the factorisation fails or a row is violated.
 bool InteriorPointEngine::solveUnconstrained(const LtvQp& qp, const QpSettings& settings,
                                              NewtonStepSolver& backend, QpResult& result) {
-  const int N = d_.N;
-  buildHessian(qp, false);
+  buildHessian(qp, RowTerms::None);
   const Vector& x0 = qp.x0();
-  for (int k = 0; k < N; ++k) {
-    const LtvQpStage& s = qp.stage(k);
-    sys_.gx.col(k) = qx_.col(k);
-    sys_.gu.col(k) = ru_.col(k);
-    sys_.c.col(k) = s.c;
-    if (d_.ne > 0) sys_.f.col(k) = s.f;
-  }
-  sys_.gx.col(N) = qx_.col(N);
-  {
-    const LtvQpStage& s = qp.stage(0);
-    sys_.gx.col(0).noalias() += Q_[0] * x0;
-    sys_.gu.col(0).noalias() += S_[0] * x0;
-    sys_.c.col(0).noalias() += s.A * x0;
-    if (d_.ne > 0) sys_.f.col(0).noalias() -= s.E * x0;
-  }
+  absoluteSystem(qp);
   if (!backend.factor(qp, sys_) || !backend.solve(qp, sys_, step_)) return false;
   step_.dx.col(0) = x0;
   rowValues(qp, step_.dx, step_.du, dv_);  // the candidate's rows, checked against the bounds
@@ -593,6 +785,8 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
     return;
   }
   result.unconstrained = false;
+  result.active_set = false;
+  result.discarded_factorisations = 0;
   if (settings.try_unconstrained && try_unconstrained_next_) {
     if (solveUnconstrained(qp, settings, backend, result)) {
       result.status = SolveStatus::Success;
@@ -601,6 +795,17 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
       fillResult(qp, result);
       return;
     }
+    result.discarded_factorisations = 1;
+  } else if (settings.try_active_set && settings.warm_start && have_iterate_) {
+    result.iterations = 0;
+    if (solveActiveSet(qp, settings, backend, result)) {
+      result.status = SolveStatus::Success;
+      result.active_set = true;
+      try_unconstrained_next_ = !hasActiveRow();
+      fillResult(qp, result);
+      return;
+    }
+    result.discarded_factorisations = result.iterations;
   }
   // The unconstrained check may have replaced the iterate by its candidate (then rejected on
   // its residuals): it is a usable start like a previous solution.

@@ -1,2 +1,2 @@
-octane_add_test(qp_riccati_ipm_test SOURCES riccati_ipm_test.cpp LIBS octane_solvers)
+octane_add_test(qp_riccati_ipm_test SOURCES riccati_ipm_test.cpp active_set_check_test.cpp LIBS octane_solvers)
 octane_add_test(qp_ipopt_agreement_test SOURCES ipopt_agreement_test.cpp LIBS octane_solvers octane_ipopt octane_sparse)

@@ -24,7 +24,7 @@
 ///                rover_two_stage (Q_L, Q_R as QP outputs, rover wrench and torques as inputs);
 ///                [controllers.qp] max_iterations, tol_stationarity, tol_primal,
 ///                tol_complementarity (defaults 1e-6), warm_start, warm_start_push (1e-4),
-///                try_unconstrained (true);
+///                try_unconstrained (true), try_active_set (true);
 ///                [controllers.impedance], [controllers.ik]:
 ///                stage 1 of the OCA-box fallback
 /// @endcode

@@ -75,12 +75,14 @@ struct QlpvMpcSettings {
   int max_iterations = 10;  ///< converged mode's cap on QPs per sample (>= 1)
   SchedulingPoint scheduling_point = SchedulingPoint::Start;
   /// The structured QP's settings: warm start on (shifted between samples, kept between
-  /// scheduling iterations) and lifted by 1e-4, tolerances 1e-6, and the unconstrained check on
-  /// (away from the limits each QP is one Riccati solve; docs/qp.md).
+  /// scheduling iterations) and lifted by 1e-4, tolerances 1e-6, and the unconstrained and
+  /// active-set checks on (away from the limits each QP is one Riccati solve, at the limits
+  /// mostly one to three; docs/qp.md).
   solvers::QpSettings qp = [] {
     solvers::QpSettings s;
     s.warm_start = true;
     s.try_unconstrained = true;
+    s.try_active_set = true;
     s.warm_start_push = 1e-4;
     s.tol_stationarity = 1e-6;
     s.tol_primal = 1e-6;
@@ -127,7 +129,9 @@ class QlpvMpcController final : public Controller {
   // What the last computeInput did.
   int schedulingIterations() const noexcept { return last_iterations_; }
   double finalChange() const noexcept { return last_change_; }
-  int qpIterations() const noexcept { return last_qp_iterations_; }  ///< IPM iterations, summed
+  /// Factorisations of the sample's QPs, summed (interior-point iterations and the checks',
+  /// rejected ones included).
+  int qpIterations() const noexcept { return last_qp_iterations_; }
   SolveStatus qpStatus() const noexcept { return last_qp_status_; }  ///< the sample's last QP
   bool usedFallback() const noexcept { return last_fallback_; }
   double modelTime() const noexcept { return last_model_time_; }    ///< s

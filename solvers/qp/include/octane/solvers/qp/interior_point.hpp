@@ -72,7 +72,17 @@ class InteriorPointEngine {
   void computeRowValues(const LtvQp& qp);
   void computeResiduals(const LtvQp& qp);
   double certificateValue(const LtvQp& qp) const;
-  void buildHessian(const LtvQp& qp, bool barrier = true);
+  /// Row terms of the Newton Hessian: the barrier's, none (the QP without its rows), or the
+  /// diagonal already in diag_ (the active-set check's penalty).
+  enum class RowTerms { Barrier, None, Given };
+  void buildHessian(const LtvQp& qp, RowTerms terms = RowTerms::Barrier);
+  /// sys_.gx, sys_.gu -= C^T w for row weights w (one entry per row of the layout).
+  void subtractRowsTransposed(const LtvQp& qp, const Vector& w);
+  /// The gradient, dynamics and equality vectors of the Newton system whose solution is the
+  /// absolute point (x, u) rather than a step (the unconstrained and active-set checks).
+  void absoluteSystem(const LtvQp& qp);
+  bool solveActiveSet(const LtvQp& qp, const QpSettings& settings, NewtonStepSolver& backend,
+                      QpResult& result);
   bool solveUnconstrained(const LtvQp& qp, const QpSettings& settings, NewtonStepSolver& backend,
                           QpResult& result);
   struct Measures {
@@ -125,6 +135,11 @@ class InteriorPointEngine {
   Vector tmp_nx_, tmp_nu_;
   Matrix WC_, WD_, DG_, DH_, DGN_;
   Vector ze_, wz_;
+  // active-set check: the guessed active sides (1 = active), the multiplier estimates of the
+  // augmented-Lagrangian refinement, and the iterate kept aside while a candidate is judged
+  Vector act_l_, act_u_, y_;
+  Matrix x_keep_, u_keep_, pi_keep_, nu_keep_;
+  Vector s_l_keep_, s_u_keep_, lam_l_keep_, lam_u_keep_;
 };
 
 }  // namespace octane::solvers

@@ -32,6 +32,14 @@ struct QpSettings {
   /// has no active row again (docs/qp.md, "Unconstrained check"). Pays off when the bounds are
   /// mostly inactive (MPC away from its limits); costs one factorisation per miss.
   bool try_unconstrained = false;
+  /// With warm_start: when the previous solution has active rows, first solve the QP with those
+  /// rows held at their bounds (one factorisation and a few solves of an augmented-Lagrangian
+  /// refinement). If that point meets all three tolerances with the implied multipliers (signs
+  /// included), it is the QP's solution and the interior point is skipped; otherwise the interior
+  /// point runs from the previous iterate as usual (docs/qp.md, "Active-set check"). Pays off in
+  /// MPC at the limits, where the active set changes little from one solve to the next; costs
+  /// about one factorisation per miss.
+  bool try_active_set = false;
   double warm_start_push = 1e-2;  ///< slacks and bound multipliers are lifted to at least this
   double initial_slack = 1.0;  ///< cold start: minimum slack and bound multiplier
   double step_fraction = 0.995;   ///< fraction of the step to the boundary taken
@@ -46,9 +54,16 @@ struct QpSettings {
 /// Outcome of one QP solve. Sized by the solver on its first use; reusing it does not allocate.
 struct QpResult {
   SolveStatus status = SolveStatus::InvalidInput;
-  int iterations = 0;  ///< Newton systems factorised (interior-point iterations)
+  /// Newton systems factorised by the path that produced the answer (interior-point iterations,
+  /// 1 for the unconstrained check, the passes of the active-set check)
+  int iterations = 0;
   /// Whether the solution came from QpSettings::try_unconstrained's check (iterations = 1).
   bool unconstrained = false;
+  /// Whether the solution came from QpSettings::try_active_set's check (iterations = its passes).
+  bool active_set = false;
+  /// Factorisations spent by a check (unconstrained or active-set) whose candidate was rejected
+  /// before the interior point ran; not included in iterations.
+  int discarded_factorisations = 0;
   double stationarity_residual = 0.0;  ///< max-norm of the Lagrangian gradient
   double primal_residual = 0.0;        ///< max-norm of equality and bound residuals
   double duality_gap = 0.0;            ///< s^T lambda (the primal-dual gap of a QP)
