@@ -569,8 +569,9 @@ void InteriorPointEngine::absoluteSystem(const LtvQp& qp) {
 bool InteriorPointEngine::solveActiveSet(const LtvQp& qp, const QpSettings& settings,
                                          NewtonStepSolver& backend, QpResult& result) {
   // rho against the largest diagonal of the cost: large enough for a fast refinement, small
-  // enough that y = rho (C w - t), formed from two nearly equal numbers, keeps its accuracy.
-  constexpr double kRelativePenalty = 1e6;
+  // enough that the penalised factorisation stays accurate to a few digits (it only has to be a
+  // good preconditioner: the residuals it corrects are computed from the data).
+  constexpr double kRelativePenalty = 1e4;
   constexpr int kMaxRounds = 8;
   constexpr int kMaxPasses = 3;
   int active = 0;
@@ -605,42 +606,50 @@ bool InteriorPointEngine::solveActiveSet(const LtvQp& qp, const QpSettings& sett
     for (Index i = 0; i < m_total_; ++i) diag_[i] = (act_l_[i] + act_u_[i]) * rho;
     buildHessian(qp, RowTerms::Given);
     if (!backend.factor(qp, sys_)) break;
-    // Aim: |C w - b| well inside tol_primal, and |C w - b| |y| inside tol_complementarity.
-    bool solved = true;
+    // Refinement from the stored iterate (x_0 replaced): each round solves the penalised system
+    // for the correction of the residuals of the exact working-set KKT system (stationarity with
+    // y, dynamics, equalities, C_A w = b), computed from the data, so that its fixed point is
+    // that system's solution whatever the rounding of the penalised factorisation.
+    x_.col(0) = x0;
+    bool solved = false;
     for (int round = 0; round < kMaxRounds; ++round) {
-      absoluteSystem(qp);
+      computeRowValues(qp);
       for (Index i = 0; i < m_total_; ++i) {
+        lam_l_[i] = act_l_[i] > 0.0 ? -y_[i] : 0.0;  // signed while refining
+        lam_u_[i] = act_u_[i] > 0.0 ? y_[i] : 0.0;
+        s_l_[i] = 1.0;
+        s_u_[i] = 1.0;
         const double b = act_l_[i] > 0.0 ? lo_[i] : hi_[i];
-        beta_[i] = act_l_[i] + act_u_[i] > 0.0 ? rho * b - y_[i] : 0.0;  // rho t
+        dv_[i] = act_l_[i] + act_u_[i] > 0.0 ? v_[i] - b : 0.0;  // C_A w - b, kept for y
       }
+      computeResiduals(qp);  // (uses beta_ as scratch)
+      beta_ = -rho * dv_;
+      const double stat = std::max(maxAbs(rLx_.rightCols(d_.N)), maxAbs(rLu_));
+      const double prim = std::max({maxAbs(rdyn_), maxAbs(req_), maxAbs(dv_)});
+      if (!std::isfinite(stat) || !std::isfinite(prim)) break;
+      const Measures m0 = measure();
+      if (round > 0 && stat <= 1e-3 * settings.tol_stationarity * m0.stationarity_scale &&
+          prim <= 1e-3 * settings.tol_primal) {
+        solved = true;
+        break;
+      }
+      sys_.gx = rLx_;
+      sys_.gu = rLu_;
       subtractRowsTransposed(qp, beta_);
-      if (!backend.solve(qp, sys_, step_)) {
-        solved = false;
-        break;
-      }
-      step_.dx.col(0) = x0;
-      rowValues(qp, step_.dx, step_.du, dv_);
-      double err = 0.0, worst_pair = 0.0;
+      sys_.c = rdyn_;
+      sys_.f = -req_;
+      if (!backend.solve(qp, sys_, step_)) break;
+      x_.rightCols(d_.N) += step_.dx.rightCols(d_.N);
+      u_ += step_.du;
+      pi_ += step_.dpi;
+      nu_ += step_.dnu;
+      rowValues(qp, step_.dx, step_.du, rcl_);  // C dw (rcl_ is scratch here)
       for (Index i = 0; i < m_total_; ++i) {
-        if (act_l_[i] + act_u_[i] == 0.0) continue;
-        const double gap = dv_[i] - (act_l_[i] > 0.0 ? lo_[i] : hi_[i]);
-        y_[i] += rho * gap;
-        err = std::max(err, std::abs(gap));
-        worst_pair = std::max(worst_pair, std::abs(gap * y_[i]));
+        if (act_l_[i] + act_u_[i] > 0.0) y_[i] += rho * (rcl_[i] + dv_[i]);
       }
-      if (!std::isfinite(err)) {
-        solved = false;
-        break;
-      }
-      if (err <= 1e-2 * settings.tol_primal && worst_pair <= 1e-2 * settings.tol_complementarity) {
-        break;
-      }
+      solved = round + 1 == kMaxRounds;  // judged below on the tolerances in any case
     }
     if (!solved) break;
-    x_ = step_.dx;
-    u_ = step_.du;
-    pi_ = step_.dpi;
-    nu_ = step_.dnu;
     computeRowValues(qp);
     for (Index i = 0; i < m_total_; ++i) {
       s_l_[i] = mask_l_[i] > 0.0 ? std::max(v_[i] - lo_[i], 0.0) : 1.0;
@@ -660,35 +669,18 @@ bool InteriorPointEngine::solveActiveSet(const LtvQp& qp, const QpSettings& sett
       }
     }
     computeResiduals(qp);
-    // y = rho (C w - t) carries the rounding of C w - t, about rho eps |b|. For a box row the
-    // multiplier is one entry of the Lagrangian gradient, so it is set from that gradient
-    // exactly: the multiplier that zeroes the row's stationarity residual.
-    bool moved = false;
-    for (int k = 0; k <= d_.N; ++k) {
-      const Index o = static_cast<Index>(k) * m_stage_;
-      const int nbox = k < d_.N ? d_.nu + (k > 0 ? nxb_ : 0) : nxb_;
-      for (int j = 0; j < nbox; ++j) {
-        const Index i = o + j;
-        if (act_l_[i] + act_u_[i] == 0.0) continue;
-        const double r = k < d_.N && j < d_.nu ? rLu_(j, k) : rLx_(k < d_.N ? j - d_.nu : j, k);
-        y_[i] = lam_u_[i] - lam_l_[i] - r;  // r holds the multiplier as it entered (clamped)
-        moved = true;
-      }
-    }
-    if (moved) {
-      for (Index i = 0; i < m_total_; ++i) {
-        if (act_l_[i] > 0.0) {
-          lam_l_[i] = std::max(-y_[i], 0.0);
-          if (lo_[i] == hi_[i]) lam_u_[i] = std::max(y_[i], 0.0);
-        } else if (act_u_[i] > 0.0) {
-          lam_u_[i] = std::max(y_[i], 0.0);
-        }
-      }
-      computeResiduals(qp);
-    }
     const Measures m = measure();
     result.iterations = pass;
-    if (m.converged(settings)) {
+    // The interior point keeps every multiplier >= 0; here a working row whose multiplier has the
+    // wrong sign must leave the set, however small the stationarity error of clamping it looks
+    // against a large cost (the solution moves when it is released). Only rounding is forgiven.
+    const double sign_tol = 1e-3 * settings.tol_stationarity * m.stationarity_scale;
+    bool signs_ok = true;
+    for (Index i = 0; i < m_total_ && signs_ok; ++i) {
+      if (act_l_[i] > 0.0 && lo_[i] != hi_[i] && y_[i] > sign_tol) signs_ok = false;
+      if (act_u_[i] > 0.0 && y_[i] < -sign_tol) signs_ok = false;
+    }
+    if (signs_ok && m.converged(settings)) {
       result.stationarity_residual = m.stationarity;
       result.primal_residual = m.primal;
       result.duality_gap = m.gap;
@@ -700,13 +692,13 @@ bool InteriorPointEngine::solveActiveSet(const LtvQp& qp, const QpSettings& sett
     const double tol = settings.tol_primal;
     for (Index i = 0; i < m_total_; ++i) {
       if (act_l_[i] > 0.0) {
-        if (y_[i] > 0.0 && lo_[i] != hi_[i]) {
+        if (y_[i] > sign_tol && lo_[i] != hi_[i]) {
           act_l_[i] = 0.0;
           y_[i] = 0.0;
           changed = true;
         }
       } else if (act_u_[i] > 0.0) {
-        if (y_[i] < 0.0) {
+        if (y_[i] < -sign_tol) {
           act_u_[i] = 0.0;
           y_[i] = 0.0;
           changed = true;
