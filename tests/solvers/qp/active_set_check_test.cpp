@@ -238,3 +238,53 @@ TEST(ActiveSetCheck, SolveDoesNotAllocate) {
 
 }  // namespace
 }  // namespace octane::solvers
+
+namespace octane::solvers {
+namespace {
+
+// Badly scaled costs, as in MPC with large tracking weights on the states (1e8) and unit input
+// weights: the check's answers must still be the solution to the tolerances in the inputs, not
+// only in the stationarity residual relative to the large cost (which a point 1e-2 away in u can
+// meet). Compared against a cold interior point at tolerances 1e-10.
+TEST(ActiveSetCheck, LargeStateWeightsKeepTheInputsExact) {
+  int hits = 0;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    RandomQpOptions o;
+    o.seed = seed;
+    o.nz = 0;
+    o.ng = 0;
+    o.ng_terminal = 0;
+    o.state_bounds = false;
+    o.u_bound = 0.2;
+    LtvQp qp = randomQp(o);
+    for (int k = 0; k < o.N; ++k) {
+      qp.stage(k).Q *= 1e8;
+      qp.stage(k).S.setZero();
+      qp.stage(k).q *= 1e8;
+    }
+    qp.terminal().Q *= 1e8;
+    qp.terminal().q *= 1e8;
+    QpSettings s = checkedSettings();
+    s.tol_stationarity = s.tol_primal = s.tol_complementarity = 1e-6;
+    QpSettings tight;
+    tight.tol_stationarity = tight.tol_primal = tight.tol_complementarity = 1e-10;
+    RiccatiIpmSolver checked(qp.dims(), s), reference(qp.dims(), tight);
+    QpResult rc, rr;
+    checked.solve(qp, rc);
+    const Vector x0 = qp.x0();
+    for (int step = 1; step <= 3; ++step) {
+      qp.x0() = x0 * (1.0 - 1e-3 * step);
+      checked.solve(qp, rc);
+      reference.solve(qp, rr);
+      ASSERT_EQ(rc.status, SolveStatus::Success) << seed;
+      ASSERT_EQ(rr.status, SolveStatus::Success) << seed;
+      ASSERT_GT((rr.input_multiplier.array().abs() > 1e-6).count(), 0) << seed;
+      if (rc.active_set) ++hits;
+      EXPECT_LE((rc.u - rr.u).cwiseAbs().maxCoeff(), 1e-6) << "seed " << seed << " step " << step;
+    }
+  }
+  EXPECT_GE(hits, 6);
+}
+
+}  // namespace
+}  // namespace octane::solvers
