@@ -76,7 +76,7 @@ BENCHMARK(BM_DenseGemm)->Arg(40)->Arg(60);
 template <typename Solver>
 void solveBenchmark(benchmark::State& state, bool warm, double tolerance = 1e-9,
                     bool output_bounds = false, bool loose_bounds = false,
-                    bool try_unconstrained = false) {
+                    bool try_unconstrained = false, bool try_active_set = false) {
   const int N = static_cast<int>(state.range(0));
   LtvQp qp = paperSizedQp(N, output_bounds);
   if (loose_bounds) {  // inputs bounded 100x wider: no bound is active at the optimum
@@ -88,6 +88,7 @@ void solveBenchmark(benchmark::State& state, bool warm, double tolerance = 1e-9,
   QpSettings settings;
   settings.warm_start = warm;
   settings.try_unconstrained = try_unconstrained;
+  settings.try_active_set = try_active_set;
   settings.tol_stationarity = tolerance;
   settings.tol_primal = tolerance;
   settings.tol_complementarity = tolerance;
@@ -97,7 +98,7 @@ void solveBenchmark(benchmark::State& state, bool warm, double tolerance = 1e-9,
   const Vector x0 = qp.x0();
   std::mt19937 gen(1);
   std::normal_distribution<double> n01;
-  long iterations = 0, solves = 0;
+  long iterations = 0, solves = 0, by_active_set = 0;
   bool ok = true;
   for (auto _ : state) {
     if (warm) {
@@ -106,13 +107,18 @@ void solveBenchmark(benchmark::State& state, bool warm, double tolerance = 1e-9,
       state.ResumeTiming();
     }
     solver.solve(qp, r);
-    iterations += r.iterations;
+    iterations += r.iterations + r.discarded_factorisations;
+    by_active_set += r.active_set ? 1 : 0;
     ++solves;
     ok = ok && r.status == octane::SolveStatus::Success;
   }
   if (!ok) state.SkipWithError("QP solve did not succeed");
   const double it_per_solve = static_cast<double>(iterations) / static_cast<double>(solves);
-  state.counters["ipm_iters"] = it_per_solve;
+  state.counters["ipm_iters"] = it_per_solve;  // factorisations, a rejected check's included
+  if (try_active_set) {
+    state.counters["by_active_set"] =
+        static_cast<double>(by_active_set) / static_cast<double>(solves);
+  }
   // Flops counted: the Riccati factorisations only (one per IPM iteration), a lower bound.
   state.counters["flops"] = benchmark::Counter(
       it_per_solve * RiccatiNewtonSolver::factorFlops(qp.dims()),
@@ -154,6 +160,13 @@ void BM_RiccatiInactiveBoundsCheck(benchmark::State& state) {
   solveBenchmark<RiccatiIpmSolver>(state, true, 1e-6, false, true, true);
 }
 BENCHMARK(BM_RiccatiInactiveBoundsCheck)->Arg(20)->Unit(benchmark::kMicrosecond);
+
+// Binding bounds, warm at 1e-6 as WarmTol6, with QpSettings::try_active_set: the previous
+// solution's active rows held at their bounds, then the interior point only if that fails.
+void BM_RiccatiActiveSetCheck(benchmark::State& state) {
+  solveBenchmark<RiccatiIpmSolver>(state, true, 1e-6, false, false, false, true);
+}
+BENCHMARK(BM_RiccatiActiveSetCheck)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 void BM_SparseKktIpmSolve(benchmark::State& state) { solveBenchmark<SparseKktIpmSolver>(state, false); }
 BENCHMARK(BM_SparseKktIpmSolve)->Arg(5)->Arg(20)->Unit(benchmark::kMicrosecond);
