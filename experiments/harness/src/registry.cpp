@@ -284,6 +284,7 @@ void readQp(ConfigNode& table, solvers::QpSettings& qp) {
   qp.warm_start = node.boolean("warm_start", qp.warm_start);
   qp.warm_start_push = node.positiveNumber("warm_start_push", qp.warm_start_push);
   qp.try_unconstrained = node.boolean("try_unconstrained", qp.try_unconstrained);
+  qp.try_active_set = node.boolean("try_active_set", qp.try_active_set);
   node.finish();
 }
 
@@ -454,7 +455,8 @@ ExperimentRegistry ExperimentRegistry::withBuiltins() {
                   "rk4_substeps = 1\n") +
           kWeightsHelp + kBoundsHelp +
           "[controllers.qp] max_iterations = 50, tol_stationarity, tol_primal, tol_complementarity\n"
-          "                 = 1e-6, warm_start = true, warm_start_push = 1e-4, try_unconstrained = true\n");
+          "                 = 1e-6, warm_start = true, warm_start_push = 1e-4, try_unconstrained = true,\n"
+          "                 try_active_set = true\n");
   r.addController(
       "dms", makeDms,
       std::string("direct multiple shooting MPC (docs/nlp.md)\n"
