@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <memory>
 
@@ -200,6 +201,48 @@ TEST(QlpvMpc, RealTimeIterationSolvesOneQpPerSampleAndStabilises) {
     plant.integrate(0.0, 0.05, x, u);
   }
   EXPECT_LT(x.cwiseAbs().maxCoeff(), 1e-3);
+}
+
+// The QP's active-set check (on by default) on a second model: the cart-pole swinging back from
+// a tilt saturates its force limit for several samples. In closed loop the check answers the
+// QPs at the limit with fewer factorisations than the interior point, and the applied inputs
+// and the plans are those of the same controller with the check off, to the QP tolerance.
+TEST(QlpvMpc, ActiveSetCheckGivesTheInteriorPointsPlansAtTheForceLimit) {
+  auto problem = cartPoleProblem(20, 3.0);
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcSettings with, without;
+  without.qp.try_active_set = false;
+  QlpvMpcController a("checked", *problem, qlpv, with), b("ipm", *problem, qlpv, without);
+  octane::HeldInputOde ode(cartPole());
+  octane::Rk4Integrator plant(ode, {.substeps = 10});
+  Vector xa = tilted(), xb = tilted();
+  Vector ua(1), ub(1);
+  ControllerStats sa, sb;
+  a.reset(0.0, xa);
+  b.reset(0.0, xb);
+  int factorisations_a = 0, factorisations_b = 0, at_limit = 0, by_check = 0;
+  for (int k = 0; k < 40; ++k) {
+    a.computeInput(0.05 * k, xa, upright(), ua, sa);
+    b.computeInput(0.05 * k, xb, upright(), ub, sb);
+    ASSERT_EQ(sa.status, SolveStatus::Success) << k;
+    ASSERT_EQ(sb.status, SolveStatus::Success) << k;
+    EXPECT_NEAR(ua(0), ub(0), 1e-5) << k;
+    EXPECT_LE((a.predictedInputs() - b.predictedInputs()).cwiseAbs().maxCoeff(), 1e-4) << k;
+    if ((b.qpResult().input_multiplier.array().abs() > 1e-6).any()) {
+      ++at_limit;
+      factorisations_a += a.qpIterations();
+      factorisations_b += b.qpIterations();
+      by_check += a.qpResult().active_set ? 1 : 0;
+    }
+    plant.integrate(0.0, 0.05, xa, ua);
+    plant.integrate(0.0, 0.05, xb, ub);
+  }
+  std::cout << "[ measured ] cart-pole at its force limit: " << at_limit << " samples, " << by_check
+            << " last QPs by the active-set check, " << factorisations_a << " factorisations against "
+            << factorisations_b << " with the check off\n";
+  EXPECT_GE(at_limit, 5);
+  EXPECT_GE(by_check, at_limit / 2);
+  EXPECT_LT(factorisations_a, factorisations_b);
 }
 
 /// r(x, u) = x: the residual form of a quadratic state cost with weight W.
