@@ -1,17 +1,27 @@
 #include "octane/solvers/qp/qp_solver.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "octane/core/error.hpp"
 
 namespace octane::solvers {
+namespace {
+
+std::string number(double v) {  // %g: 1e-12 reads as 1e-12, not 0.000000
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
 
 void QpSettings::validate() const {
   auto positive = [](const char* field, double value) {
     if (!(value > 0.0) || !std::isfinite(value)) {
       throw Error(std::string("QpSettings ") + field + ": expected a finite value > 0, got " +
-                  std::to_string(value));
+                  number(value));
     }
   };
   if (max_iterations < 1) {
@@ -25,7 +35,7 @@ void QpSettings::validate() const {
   positive("initial_slack", initial_slack);
   if (!(step_fraction > 0.0 && step_fraction < 1.0)) {
     throw Error("QpSettings step_fraction: expected a value in (0, 1), got " +
-                std::to_string(step_fraction));
+                number(step_fraction));
   }
   positive("kkt_regularization", kkt_regularization);
   if (refinement_steps < 0) {

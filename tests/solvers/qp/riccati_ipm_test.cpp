@@ -401,6 +401,15 @@ TEST(RiccatiIpm, BadInputIsRejectedByName) {
   QpSettings bad;
   bad.step_fraction = 1.5;
   EXPECT_THROW(solver.setSettings(bad), Error);
+  QpSettings negative;
+  negative.tol_primal = -1e-12;  // named, with the value as given (%g, not 0.000000)
+  try {
+    negative.validate();
+    FAIL() << "expected octane::Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("tol_primal"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("got -1e-12"), std::string::npos) << e.what();
+  }
   LtvQpDimensions d;
   d.ne = 2;  // more equalities than inputs
   EXPECT_THROW(LtvQp{d}, Error);
