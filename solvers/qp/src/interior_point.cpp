@@ -555,17 +555,20 @@ void InteriorPointEngine::absoluteSystem(const LtvQp& qp) {
 }
 
 // QpSettings::try_active_set: a primal-dual active-set method started from the rows active in the
-// stored iterate (multiplier above slack). Each pass holds its working rows at their bounds b by a
-// quadratic penalty rho/2 (C w - t)^2, t = b - y/rho, and finds the minimiser with one
-// factorisation; the method of multipliers (y += rho (C w - b)) then moves C w onto b with one
-// more solve of the same factorisation per round, the error shrinking by about the ratio of the
-// QP's curvature to rho each round. The candidate becomes an iterate with the working rows'
-// slacks zero and multipliers max(0, y) (the other rows': slacks at their distance to the bounds,
-// multipliers zero) and is accepted only if it meets the interior point's own three tolerances:
-// then it is a KKT point of the convex QP, i.e. its solution. Otherwise the rows it violates join
-// the working set and the rows whose multiplier has the wrong sign leave it, and the next pass
-// runs (at most kMaxPasses). If no pass is accepted the stored iterate is restored for the
-// interior point and false returned.
+// stored iterate (multiplier above slack). Each pass factorises the Newton Hessian with its
+// working rows held at their bounds b by a quadratic penalty rho/2 (C w - b)^2, then refines from
+// the stored iterate: each round computes the residuals of the exact working-set KKT system
+// (stationarity with the working rows' multipliers y, dynamics, equalities, C_A w - b) from the
+// data and solves the penalised system for their correction (one more solve of the same
+// factorisation; y += rho (C dw + C w - b)). The error shrinks by about the ratio of the QP's
+// curvature to rho each round, and the fixed point is the working-set solution itself, not the
+// penalised one. The candidate becomes an iterate with the working rows' slacks zero and
+// multipliers max(0, +-y) (the other rows': slacks at their distance to the bounds, multipliers
+// zero) and is accepted only if it meets the interior point's own three tolerances with no
+// wrong-signed multiplier: then it is a KKT point of the convex QP, i.e. its solution. Otherwise
+// the rows it violates join the working set and the rows whose multiplier has the wrong sign
+// leave it, and the next pass runs (at most kMaxPasses). If no pass is accepted the stored
+// iterate is restored for the interior point and false returned.
 bool InteriorPointEngine::solveActiveSet(const LtvQp& qp, const QpSettings& settings,
                                          NewtonStepSolver& backend, QpResult& result) {
   // rho against the largest diagonal of the cost: large enough for a fast refinement, small
