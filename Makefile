@@ -17,7 +17,7 @@ PAPER_CONFIGS += experiments/configs/paper_dms.toml
 endif
 PYTHON_PLOT   ?= /usr/bin/python3
 
-.PHONY: all deps configure build test paper install clean
+.PHONY: all deps configure build test paper install clean sanitize
 
 all: build
 
@@ -47,6 +47,21 @@ paper: build
 	    $(PYTHON_PLOT) scripts/plot_paper.py $(RESULTS)/$$name $(RESULTS)/$$name/figures || exit 1; \
 	  fi; \
 	done
+
+# The whole suite under AddressSanitizer (with LeakSanitizer) and UndefinedBehaviorSanitizer, in
+# its own build tree. Any report fails the test that triggered it (halt_on_error, no recovery from
+# undefined behaviour). The allocation tests still count (tests/support uses the sanitizer's
+# allocator hooks in this build).
+SANITIZE_DIR   ?= build-sanitize
+SANITIZE_FLAGS ?= -fsanitize=address,undefined -fno-sanitize-recover=undefined \
+                  -fno-omit-frame-pointer -g1
+SANITIZE_ENV   ?= ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=0:check_initialization_order=1:strict_init_order=1 \
+                  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+sanitize: deps
+	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=Release $(CMAKE_ARGS) \
+	  "-DCMAKE_CXX_FLAGS=$(SANITIZE_FLAGS)" "-DCMAKE_C_FLAGS=$(SANITIZE_FLAGS)"
+	cmake --build $(SANITIZE_DIR) -j $(JOBS)
+	$(SANITIZE_ENV) ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j $(JOBS)
 
 install: build
 	cmake --install $(BUILD_DIR) $(if $(PREFIX),--prefix $(PREFIX),)

@@ -2,7 +2,9 @@
 /// @file
 /// Counts heap allocations made by this process while a scope is active. The test-support library
 /// interposes malloc, calloc, realloc, aligned_alloc, posix_memalign and memalign (glibc), so
-/// allocations by Eigen, the standard library and operator new are all seen.
+/// allocations by Eigen, the standard library and operator new are all seen. Under
+/// AddressSanitizer (`make sanitize`) it counts through the sanitizer allocator's malloc hook
+/// instead, which sees the same allocations.
 ///
 /// @code
 ///   octane::testing::AllocationCounter count;
@@ -26,7 +28,7 @@ class AllocationCounter {
   long start_;
 };
 
-/// True when the malloc interposition is active (it is on glibc; the tests assert it).
+/// True when counting is active (interposition on glibc, or the sanitizer's hook; the tests assert it).
 bool allocationCountingWorks();
 
 }  // namespace octane::testing
