@@ -18,15 +18,41 @@ std::string_view toString(SolveStatus status) noexcept {
   return "unknown";
 }
 
+std::string_view toString(NonFinite what) noexcept {
+  switch (what) {
+    case NonFinite::None: return "none";
+    case NonFinite::State: return "state";
+    case NonFinite::Reference: return "reference";
+    case NonFinite::Output: return "output";
+  }
+  return "unknown";
+}
+
 Controller::Controller(std::string name, int nx, int nu) : name_(std::move(name)), nx_(nx), nu_(nu) {
   if (nx < 1 || nu < 1) throw Error("controller '" + name_ + "': expected nx >= 1 and nu >= 1");
+  last_u_ = Vector::Zero(nu);
+  x_ref_ = Vector::Zero(nx);
+  u_ref_ = Vector::Zero(nu);
 }
 
 void Controller::reset(double t0, const VectorCRef& x0) {
   // Messages are built only on failure, so a reset between runs does not allocate.
   if (x0.size() != nx_) requireSize("controller '" + name_ + "' initial state", x0.size(), nx_);
   if (!x0.allFinite()) requireFinite("controller '" + name_ + "' initial state", x0);
+  has_last_u_ = false;
   doReset(t0, x0);
+}
+
+// The documented fallback: hold the last finite input, else the reference input, else zero.
+// u_ref_ holds u_ref(t) when the reference was evaluated this step (and is checked here).
+void Controller::fallbackInput(VectorRef u) const {
+  if (has_last_u_) {
+    u = last_u_;
+  } else if (u_ref_.allFinite()) {
+    u = u_ref_;
+  } else {
+    u.setZero();
+  }
 }
 
 void Controller::computeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
@@ -38,12 +64,25 @@ void Controller::computeInput(double t, const VectorCRef& x, const ReferenceTraj
                 ", nu=" + std::to_string(reference.nu()) + " but the controller has nx=" +
                 std::to_string(nx_) + ", nu=" + std::to_string(nu_));
   }
-  if (!x.allFinite()) requireFinite("controller '" + name_ + "' state x at t=" + std::to_string(t), x);
   stats = ControllerStats{};
+  // Nothing non-finite passes this boundary in either direction: the controller never sees a
+  // NaN state or reference, and the plant never gets a NaN input.
+  reference.evaluate(t, x_ref_, u_ref_);
+  if (!x.allFinite() || !x_ref_.allFinite() || !u_ref_.allFinite()) {
+    stats.status = SolveStatus::Fallback;
+    stats.non_finite = x.allFinite() ? NonFinite::Reference : NonFinite::State;
+    fallbackInput(u);
+    return;
+  }
   doComputeInput(t, x, reference, u, stats);
   if (!u.allFinite()) {
-    requireFinite("controller '" + name_ + "' produced input u at t=" + std::to_string(t), u);
+    stats.status = SolveStatus::Fallback;
+    stats.non_finite = NonFinite::Output;
+    fallbackInput(u);
+    return;
   }
+  last_u_ = u;
+  has_last_u_ = true;
 }
 
 namespace {

@@ -35,9 +35,21 @@ struct TimingBreakdown {
   double integrator = 0.0;   ///< numerical integration inside the controller
 };
 
+/// Which input of a control step was not finite (Controller::computeInput's fallback).
+enum class NonFinite : unsigned char {
+  None,       ///< everything finite
+  State,      ///< the measured state x
+  Reference,  ///< the reference x_ref(t) or u_ref(t)
+  Output,     ///< the input u the controller (its solver) produced
+};
+
+/// Short stable name ("none", "state", "reference", "output").
+std::string_view toString(NonFinite what) noexcept;
+
 /// What a controller reports for one sample. The runner measures wall-clock compute time itself.
 struct ControllerStats {
   SolveStatus status = SolveStatus::Success;
+  NonFinite non_finite = NonFinite::None;  ///< set with status Fallback by computeInput
   int iterations = 0;
   double residual = 0.0;  ///< final residual or optimality measure, controller-defined
   TimingBreakdown timing;
@@ -53,8 +65,12 @@ class Controller {
 
   /// Called once before a run (clears warm starts and internal state).
   void reset(double t0, const VectorCRef& x0);
-  /// Computes the input to hold over [t, t + dt). Checks sizes and finiteness of x, and that the
-  /// controller produced a finite u (otherwise octane::Error naming the controller).
+  /// Computes the input to hold over [t, t + dt). Wrong sizes throw octane::Error naming the
+  /// controller. A non-finite measured state x or reference (x_ref(t), u_ref(t)) is never handed
+  /// to the controller, and a non-finite u it produces is never returned: in these cases u is the
+  /// fallback input (the last finite input this controller returned since reset(), else u_ref(t)
+  /// if finite, else zero), stats.status is SolveStatus::Fallback and stats.non_finite says which
+  /// one was not finite. Allocation-free when the controller's own step is.
   void computeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
                     VectorRef u, ControllerStats& stats);
 
@@ -65,9 +81,15 @@ class Controller {
                               VectorRef u, ControllerStats& stats) = 0;
 
  private:
+  void fallbackInput(VectorRef u) const;
+
   std::string name_;
   int nx_;
   int nu_;
+  Vector last_u_;  // the last finite input returned since reset()
+  bool has_last_u_ = false;
+  Vector x_ref_;   // reference at t, checked before the controller sees it
+  Vector u_ref_;
 };
 
 /// A controller that owns what another controller borrows: its problem, realisation, model
