@@ -280,6 +280,9 @@ void CvodeIntegrator::Impl::warmUp() {
   void* mem = cvode.get();
   warming_up = true;
   y_data.setZero();
+  // The warm-up is not the user's integration: a small max_steps (a legitimate setting for short
+  // samples) must not make the constructor fail here.
+  check(CVodeSetMaxNumSteps(mem, 100000), "CVodeSetMaxNumSteps");
   sunrealtype t_reached = 0.0;
   for (bool sens : {false, true}) {
     if (sens && !sensitivities_ready) continue;
@@ -292,6 +295,7 @@ void CvodeIntegrator::Impl::warmUp() {
     check(CVodeSetStopTime(mem, 1.0), "CVodeSetStopTime");
     check(CVode(mem, 1.0, y.get(), &t_reached, CV_NORMAL), "CVode (warm-up)");
   }
+  check(CVodeSetMaxNumSteps(mem, settings.max_steps), "CVodeSetMaxNumSteps");
   warming_up = false;
 }
 

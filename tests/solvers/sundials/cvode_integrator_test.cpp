@@ -371,6 +371,22 @@ TEST(Cvode, TooManyStepsReportsFlagName) {
   expectError([&] { cvode.integrate(0.0, 10.0, x, p); }, {"CV_TOO_MUCH_WORK", "at t = "});
 }
 
+// The constructor's warm-up integration (which moves CVODE's lazy allocation out of the first call)
+// is not subject to the user's step budget: even max_steps = 1 constructs, and then fails where
+// the budget is too small.
+TEST(Cvode, TinyStepBudgetConstructsAndFailsOnlyWhereItIsTooSmall) {
+  HarmonicOscillatorOde ode;
+  CvodeSettings settings;
+  settings.max_steps = 1;
+  CvodeIntegrator cvode(ode, settings);
+  EXPECT_EQ(cvode.settings().max_steps, 1);
+  Vector x(2), p(1);
+  x << 1.0, 0.0;
+  p << 10.0;
+  expectError([&] { cvode.integrate(0.0, 10.0, x, p); }, {"CV_TOO_MUCH_WORK"});
+  EXPECT_EQ(cvode.lastCallStats().steps, 1);
+}
+
 class ThrowingOde final : public OdeSystem {
  public:
   int nx() const override { return 1; }
