@@ -72,10 +72,14 @@ class ProgressBar final : public octane::experiments::RunObserver {
     draw(k, steps);
   }
 
-  void onFinish(const octane::experiments::RunRecord&) override {
+  void onFinish(const octane::experiments::RunRecord& record) override {
     if (drawn_) {
-      draw(steps_, steps_);
+      draw(record.steps(), steps_);
       std::fputc('\n', stderr);
+    }
+    // A run cut short by its plant is recorded as such; say so even with --quiet.
+    if (record.end != octane::experiments::RunEnd::Completed) {
+      std::fprintf(stderr, "octane: warning: %s\n", record.end_message.c_str());
     }
   }
 

@@ -3,6 +3,7 @@
 octane_add_sources(octane_experiments SOURCES
   src/metrics.cpp
   src/plant.cpp
+  src/plant_faults.cpp
   src/plant_simulator.cpp
   src/runner.cpp
   src/run_metrics.cpp

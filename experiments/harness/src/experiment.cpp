@@ -5,6 +5,8 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
+#include <sstream>
 #include <utility>
 
 #include "octane/experiments/build_info.hpp"
@@ -27,6 +29,125 @@ auto withContext(const std::string& file, const std::string& where, F&& f) -> de
     if (what.rfind(file, 0) == 0) throw;
     throw Error(file + ": " + where + ": " + what);
   }
+}
+
+
+/// `base` with the keys of `overrides` set; tables present in both are merged recursively.
+void mergeTables(TomlValue& base, const TomlValue& overrides) {
+  for (const auto& [key, value] : overrides.as_table()) {
+    auto& table = base.as_table();
+    const auto it = table.find(key);
+    if (it != table.end() && it->second.is_table() && value.is_table()) {
+      mergeTables(it->second, value);
+    } else {
+      table[key] = value;
+    }
+  }
+}
+
+/// A model from its table (the factory's keys and the generic actuator limits input_lower and
+/// input_upper); finishes the table.
+ModelInstance buildModel(ConfigNode& model, const ModelFactory& make_model, const std::string& file,
+                         const std::string& model_type) {
+  (void)model.string("type");  // read by the caller; registered here for finish()
+  ModelInstance instance = withContext(file, model.path(), [&] { return make_model(model); });
+  const int nu = instance.model->nu();
+  // Actuator limits for any model: the plant's saturation, the generic controllers' input
+  // bounds and the violation metrics' default.
+  if (model.has("input_lower") || model.has("input_upper")) {
+    if (instance.saturate || instance.input_lower.size() > 0) {
+      throw model.error(model.has("input_lower") ? "input_lower" : "input_upper",
+                        "model type \"" + model_type +
+                            "\" declares its own actuator limits (see its parameters)");
+    }
+    const double inf = std::numeric_limits<double>::infinity();
+    const Vector lo = model.bounds("input_lower", nu, Vector::Constant(nu, -inf));
+    const Vector hi = model.bounds("input_upper", nu, Vector::Constant(nu, inf));
+    for (int i = 0; i < nu; ++i) {
+      if (lo[i] > hi[i]) {
+        throw model.error("input_upper", "expected input_lower <= input_upper entrywise");
+      }
+    }
+    instance.input_lower = lo;
+    instance.input_upper = hi;
+    instance.saturate = [lo, hi](VectorRef u) { u = u.cwiseMax(lo).cwiseMin(hi); };
+  } else {
+    model.bounds("input_lower", nu, Vector());  // registers the keys for finish()'s message
+    model.bounds("input_upper", nu, Vector());
+  }
+  model.finish();
+  return instance;
+}
+
+/// [plant.faults] onto PlantFaults; the keys are checked here, the rest by PlantFaults::validate.
+PlantFaults readFaults(ConfigNode& node, const ContinuousDynamics& model, const Vector& lower,
+                       const Vector& upper, double dt) {
+  PlantFaults f;
+  const int nx = model.nx();
+  f.noise_std = node.vector("noise_std", nx, Vector());
+  for (Eigen::Index i = 0; i < f.noise_std.size(); ++i) {
+    if (f.noise_std[i] < 0.0) throw node.error("noise_std", "expected standard deviations >= 0");
+  }
+  f.bias = node.vector("bias", nx, Vector());
+  const long seed = node.integer("seed", 0);
+  if (seed < 0) throw node.error("seed", "expected an integer >= 0");
+  f.seed = static_cast<std::uint64_t>(seed);
+  const bool from_compute_time =
+      node.choice("delay", {"fixed", "compute_time"}, "fixed") == "compute_time";
+  f.delay = from_compute_time ? DelayMode::ComputeTime : DelayMode::Fixed;
+  if (from_compute_time && node.has("latency")) {
+    throw node.error("latency", "expected no latency with delay = \"compute_time\" (the "
+                                "measured compute time is the latency)");
+  }
+  f.latency = node.nonNegativeNumber("latency", 0.0);
+  if (f.latency > dt * (1.0 + 1e-12)) {
+    std::ostringstream os;
+    os << "expected a latency between 0 and the sample time dt = " << dt << " s, got "
+       << f.latency << " s";
+    throw node.error("latency", os.str());
+  }
+  if (node.has("actuators")) {
+    const std::vector<std::string>& inputs = model.inputNames();
+    for (ConfigNode& a : node.tables("actuators")) {
+      ActuatorFault fault;
+      const std::string input = a.string("input");
+      const auto it = std::find(inputs.begin(), inputs.end(), input);
+      if (it == inputs.end()) {
+        throw a.error("input", "unknown input \"" + input + "\" (expected one of: " +
+                                   joined(inputs) + ")");
+      }
+      fault.input = static_cast<int>(it - inputs.begin());
+      const std::string kind = a.choice("kind", {"lost", "stuck", "limit"}, "lost");
+      fault.kind = kind == "lost"    ? ActuatorFault::Kind::Lost
+                   : kind == "stuck" ? ActuatorFault::Kind::Stuck
+                                     : ActuatorFault::Kind::Limit;
+      fault.time = a.nonNegativeNumber("time", 0.0);
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      const auto only = [&](const char* key, ActuatorFault::Kind k) {
+        if (a.has(key) && fault.kind != k) {
+          throw a.error(key, std::string("applies to kind = \"") + toString(k) +
+                                 "\" only, this fault is \"" + kind + "\"");
+        }
+      };
+      only("value", ActuatorFault::Kind::Stuck);
+      only("scale", ActuatorFault::Kind::Limit);
+      only("lower", ActuatorFault::Kind::Limit);
+      only("upper", ActuatorFault::Kind::Limit);
+      if (const double v = a.number("value", nan); !std::isnan(v)) fault.value = v;
+      fault.scale = a.positiveNumber("scale", 1.0);
+      if (const double v = a.number("lower", nan); !std::isnan(v)) fault.lower = v;
+      if (const double v = a.number("upper", nan); !std::isnan(v)) fault.upper = v;
+      if (fault.kind == ActuatorFault::Kind::Limit && !a.has("scale") && !a.has("lower") &&
+          !a.has("upper")) {
+        throw a.error("kind", "a limit fault needs scale, or lower and upper");
+      }
+      a.finish();
+      f.actuators.push_back(fault);
+    }
+  }
+  node.finish();
+  withContext(node.file(), node.path(), [&] { f.validate(nx, model.nu(), lower, upper); });
+  return f;
 }
 
 }  // namespace
@@ -92,34 +213,10 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
     throw model.error("type", "unknown model type \"" + model_type +
                                   "\" (expected one of: " + joined(registry.modelTypes()) + ")");
   }
-  e.model = withContext(file, "model", [&] { return (*make_model)(model); });
+  e.model = buildModel(model, *make_model, file, model_type);
   const ContinuousDynamics& dynamics = *e.model.model;
   const int nx = dynamics.nx();
   const int nu = dynamics.nu();
-  // Actuator limits for any model: the plant's saturation, the generic controllers' input
-  // bounds and the violation metrics' default.
-  if (model.has("input_lower") || model.has("input_upper")) {
-    if (e.model.saturate || e.model.input_lower.size() > 0) {
-      throw model.error(model.has("input_lower") ? "input_lower" : "input_upper",
-                        "model type \"" + model_type +
-                            "\" declares its own actuator limits (see its parameters)");
-    }
-    const double inf = std::numeric_limits<double>::infinity();
-    const Vector lo = model.bounds("input_lower", nu, Vector::Constant(nu, -inf));
-    const Vector hi = model.bounds("input_upper", nu, Vector::Constant(nu, inf));
-    for (int i = 0; i < nu; ++i) {
-      if (lo[i] > hi[i]) {
-        throw model.error("input_upper", "expected input_lower <= input_upper entrywise");
-      }
-    }
-    e.model.input_lower = lo;
-    e.model.input_upper = hi;
-    e.model.saturate = [lo, hi](VectorRef u) { u = u.cwiseMax(lo).cwiseMin(hi); };
-  } else {
-    model.bounds("input_lower", nu, Vector());  // registers the keys for finish()'s message
-    model.bounds("input_upper", nu, Vector());
-  }
-  model.finish();
 
   ConfigNode experiment = root.table("experiment");
   ExperimentSettings& s = e.settings;
@@ -145,6 +242,29 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
   if (e.saturate_inputs && !e.model.saturate) {
     throw plant.error("saturate_inputs", "model type \"" + model_type +
                                              "\" has no actuator limits to saturate against");
+  }
+  if (plant.has("model")) {
+    // The plant's model: [model] with [plant.model]'s keys replacing (or adding to) its own,
+    // sub-tables merged key by key (e.g. [plant.model.parameters] "load.mass" = 6.0).
+    const TomlValue& overrides = root_value.at("plant").at("model");
+    if (!overrides.is_table()) throw plant.error("model", "expected a table of [model] keys");
+    if (overrides.as_table().count("type") > 0) {
+      throw plant.error("model", "expected no type: the plant's model is [model]'s type \"" +
+                                     model_type + "\" with other parameters");
+    }
+    TomlValue merged = root_value.at("model");
+    mergeTables(merged, overrides);
+    ConfigNode plant_model(merged, file, "plant.model");
+    e.plant_model = buildModel(plant_model, *make_model, file, model_type);
+    plant.optionalTable("model");
+    if (e.plant_model.model->nx() != nx || e.plant_model.model->nu() != nu) {
+      throw plant.error("model", "the plant's model has other sizes than [model]'s");
+    }
+  }
+  if (plant.has("faults")) {
+    ConfigNode faults = plant.optionalTable("faults");
+    const ModelInstance& actual = e.plant_model.model ? e.plant_model : e.model;
+    e.faults = readFaults(faults, *actual.model, actual.input_lower, actual.input_upper, s.dt);
   }
   plant.finish();
   withContext(file, "plant", [&] { e.plant.validate(); });
@@ -349,8 +469,12 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
   try {
     for (auto& controller : e.controllers) {
       // A fresh plant per run: every controller starts from the same simulator state.
-      SimulatedPlant plant(*e.model.model, e.plant);
-      if (e.saturate_inputs) plant.setInputSaturation(e.model.saturate);
+      const ModelInstance& actual = e.plant_model.model ? e.plant_model : e.model;
+      SimulatedPlant simulated(*actual.model, e.plant);
+      if (e.saturate_inputs) simulated.setInputSaturation(actual.saturate);
+      std::optional<FaultyPlant> faulty;
+      if (e.faults.any()) faulty.emplace(simulated, e.faults, actual.input_lower, actual.input_upper);
+      Plant& plant = faulty ? static_cast<Plant&>(*faulty) : simulated;
       ClosedLoopRunner runner(plant, *controller, *e.reference, run);
       const RunRecord& record = runner.run(observer);
       RunMetrics metrics = computeMetrics(record, e.metrics);
@@ -387,7 +511,11 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
         metric_values[v.key] = {{"value", v.value}, {"unit", v.unit}};
       }
       m["metrics"] = metric_values;
-      const solvers::IntegratorStats& integrator = plant.simulator().stats();
+      m["run"]["end"] = toString(record.end);
+      m["run"]["non_finite_steps"] =
+          metrics.non_finite_state + metrics.non_finite_reference + metrics.non_finite_output;
+      if (record.end != RunEnd::Completed) m["run"]["end_message"] = record.end_message;
+      const solvers::IntegratorStats& integrator = simulated.simulator().stats();
       m["plant"] = {{"integrator", "CVODE"},
                     {"steps", integrator.steps},
                     {"rhs_evaluations", integrator.rhs_evaluations},

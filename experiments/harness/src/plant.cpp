@@ -1,5 +1,6 @@
 #include "octane/experiments/plant.hpp"
 
+#include <sstream>
 #include <utility>
 
 #include "octane/core/error.hpp"
@@ -41,7 +42,9 @@ void Plant::step(double t, double dt, VectorRef x, const VectorCRef& u) {
   if (!(dt > 0.0)) requirePositive("plant '" + name_ + "' step dt", dt);
   doStep(t, dt, x, u);
   if (!x.allFinite()) {
-    requireFinite("plant '" + name_ + "' state after the step from t=" + std::to_string(t), x);
+    std::ostringstream os;  // %g-style numbers
+    os << "plant '" << name_ << "' state after the step from t=" << t;
+    requireFinite(os.str(), x);
   }
 }
 
@@ -51,6 +54,16 @@ void Plant::appliedInput(double t, const VectorCRef& u, VectorRef applied) const
   doAppliedInput(t, u, applied);
 }
 
+void Plant::measure(double t, const VectorCRef& x, VectorRef measured) {
+  if (x.size() != nx_) requireSize("plant '" + name_ + "' state x", x.size(), nx_);
+  if (measured.size() != nx_) {
+    requireSize("plant '" + name_ + "' measured state", measured.size(), nx_);
+  }
+  doMeasure(t, x, measured);
+}
+
 void Plant::doAppliedInput(double, const VectorCRef& u, VectorRef applied) const { applied = u; }
+
+void Plant::doMeasure(double, const VectorCRef& x, VectorRef measured) { measured = x; }
 
 }  // namespace octane::experiments

@@ -75,7 +75,16 @@ void PlantSimulator::checkStep(double t, double dt, const VectorCRef& x,
 }
 
 void PlantSimulator::rethrowWithModel(const std::exception& e) const {
-  throw Error("plant simulator '" + model_->name() + "': " + e.what());
+  std::ostringstream os;
+  os << "plant simulator '" << model_->name() << "': " << e.what();
+  // The usual cure of a step budget spent within one sample is a larger budget: name the key.
+  const solvers::CvodeSettings& settings = integrator_->settings();
+  if (integrator_->lastCallStats().steps >= settings.max_steps) {
+    os << "; CVODE used its max_steps = " << settings.max_steps
+       << " internal steps within one sample: raise [plant] max_steps (or loosen [plant] rtol = "
+       << settings.rtol << ", atol = " << settings.atol << ")";
+  }
+  throw Error(os.str());
 }
 
 void PlantSimulator::step(double t, double dt, VectorRef x, const VectorCRef& u) {

@@ -73,9 +73,14 @@ RunMetrics computeMetrics(const RunRecord& record, const MetricOptions& options)
   for (const auto& s : record.stats) {
     ++m.status_counts[s.status];
     if (s.status != SolveStatus::Success) ++m.failures;
+    m.non_finite_state += s.non_finite == NonFinite::State;
+    m.non_finite_reference += s.non_finite == NonFinite::Reference;
+    m.non_finite_output += s.non_finite == NonFinite::Output;
     total_iterations += s.iterations;
     m.iterations.max = std::max(m.iterations.max, s.iterations);
   }
+  m.plant_failed = record.end != RunEnd::Completed;
+  m.completed_time = record.t.size() > 0 ? record.t[record.t.size() - 1] : 0.0;
   m.iterations.total = total_iterations;
   m.iterations.mean = n > 0 ? static_cast<double>(total_iterations) / n : 0.0;
 
@@ -122,6 +127,14 @@ std::vector<NamedValue> RunMetrics::named() const {
   v.push_back({"compute_p99", "compute p99", "us", 1e6 * compute_time.p99});
   v.push_back({"compute_max", "compute max", "us", 1e6 * compute_time.max});
   v.push_back({"failures", "failed steps", "", static_cast<double>(failures)});
+  v.push_back({"non_finite_steps", "non-finite steps", "",
+               static_cast<double>(non_finite_state + non_finite_reference + non_finite_output)});
+  v.push_back({"non_finite.state", "non-finite state", "", static_cast<double>(non_finite_state)});
+  v.push_back({"non_finite.reference", "non-finite reference", "",
+               static_cast<double>(non_finite_reference)});
+  v.push_back({"non_finite.output", "non-finite output", "", static_cast<double>(non_finite_output)});
+  v.push_back({"plant_failed", "plant failed", "", plant_failed ? 1.0 : 0.0});
+  v.push_back({"completed_time", "time reached", "s", completed_time});
   for (const auto& [status, count] : status_counts) {
     const std::string s(toString(status));
     v.push_back({"status." + s, "steps " + s, "", static_cast<double>(count)});

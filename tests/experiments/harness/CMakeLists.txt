@@ -2,6 +2,8 @@
 octane_add_test(test_experiments_harness
   SOURCES
     runner_test.cpp
+    plant_faults_test.cpp
+    experiment_faults_test.cpp
     metrics_test.cpp
     comparison_table_test.cpp
     config_test.cpp

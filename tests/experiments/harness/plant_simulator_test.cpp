@@ -196,6 +196,31 @@ TEST(PlantSimulator, ModelFailureNamesTimeAndStatus) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
 }
 
+// A step budget spent within one sample: the message names the budget, the key that raises it and
+// the tolerances (%g: "1e-10", not "0.000000"); other failures do not mention it.
+TEST(PlantSimulator, StepBudgetFailureNamesTheKeyToRaise) {
+  models::DoubleIntegrator model(1.0);
+  solvers::CvodeSettings settings;
+  settings.max_steps = 2;
+  PlantSimulator plant(model, settings);
+  Vector x(2), u(1);
+  x << 0.0, 1.0;
+  u << 1.0;
+  expectError([&] { plant.step(0.0, 10.0, x, u); },
+              {"CV_TOO_MUCH_WORK", "max_steps = 2", "raise [plant] max_steps", "rtol = 1e-10",
+               "atol = 1e-12"});
+  BreaksDownModel breaks;
+  PlantSimulator other(breaks);
+  x << 0.9, 1.0;
+  u << 0.0;
+  try {
+    other.step(2.0, 0.5, x, u);
+    ADD_FAILURE() << "expected a failure";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).find("max_steps"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PlantSimulator, StepDoesNotAllocate) {
   ASSERT_TRUE(octane::testing::allocationCountingWorks());
   PendulumModel model;

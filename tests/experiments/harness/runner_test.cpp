@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
 #include "octane/core/error.hpp"
+#include "octane/experiments/run_metrics.hpp"
 #include "octane/testing/allocation_counter.hpp"
 #include "test_plants.hpp"
 
@@ -100,6 +102,152 @@ TEST(ClosedLoopRunner, ControllerExceptionsPropagate) {
   ClosedLoopRunner runner(plant, controller, reference, settings());
   EXPECT_THROW(runner.run(), std::runtime_error);
   EXPECT_DOUBLE_EQ(runner.record().x(0, 0), 1.0);  // samples up to the failure are kept
+}
+
+/// The exact double integrator with injected failures: its measurement is NaN at step
+/// `nan_measure_at`, its state turns NaN in step `nan_state_at`.
+class BrokenPlant final : public Plant {
+ public:
+  BrokenPlant(int nan_measure_at, int nan_state_at)
+      : Plant("broken plant", 2, 1), nan_measure_at_(nan_measure_at), nan_state_at_(nan_state_at) {}
+
+ protected:
+  void doReset(double, const VectorCRef&) override { steps_ = 0; }
+  void doStep(double, double dt, VectorRef x, const VectorCRef& u) override {
+    x[0] += dt * x[1] + 0.5 * dt * dt * u[0];
+    x[1] += dt * u[0];
+    if (steps_++ == nan_state_at_) x[1] = std::numeric_limits<double>::quiet_NaN();
+  }
+  void doMeasure(double, const VectorCRef& x, VectorRef measured) override {
+    measured = x;
+    if (steps_ == nan_measure_at_) measured[0] = std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  int nan_measure_at_;
+  int nan_state_at_;
+  int steps_ = 0;
+};
+
+/// u_ref NaN-free, x_ref[0] NaN on [t_bad, t_bad + 0.1).
+class GlitchingReference final : public ReferenceTrajectory {
+ public:
+  explicit GlitchingReference(double t_bad) : t_bad_(t_bad) {}
+  int nx() const override { return 2; }
+  int nu() const override { return 1; }
+  void evaluate(double t, VectorRef x_ref, VectorRef u_ref) const override {
+    x_ref.setZero();
+    u_ref.setZero();
+    if (t >= t_bad_ - 1e-9 && t < t_bad_ + 0.1 - 1e-9) x_ref[0] = std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  double t_bad_;
+};
+
+TEST(ClosedLoopRunner, NonFiniteMeasurementGetsTheFallbackAndTheRunContinues) {
+  BrokenPlant plant(4, -1);
+  TestFeedback controller;
+  ConstantReference reference(Vector::Zero(2), Vector::Zero(1));
+  const RunRecord r = runClosedLoop(plant, controller, reference, settings());
+  EXPECT_EQ(r.end, RunEnd::Completed);
+  EXPECT_EQ(r.steps(), 10);
+  EXPECT_EQ(r.stats[4].status, SolveStatus::Fallback);
+  EXPECT_EQ(r.stats[4].non_finite, NonFinite::State);
+  EXPECT_EQ(r.u(0, 4), r.u(0, 3));  // the last finite input held
+  EXPECT_TRUE(r.x.allFinite());
+  EXPECT_TRUE(r.u.allFinite());
+  const RunMetrics m = computeMetrics(r);
+  EXPECT_EQ(m.non_finite_state, 1);
+  EXPECT_EQ(m.non_finite_reference + m.non_finite_output, 0);
+}
+
+TEST(ClosedLoopRunner, NonFiniteReferenceGetsTheFallback) {
+  ExactDoubleIntegrator plant;
+  TestFeedback controller;
+  GlitchingReference reference(0.3);
+  const RunRecord r = runClosedLoop(plant, controller, reference, settings());
+  EXPECT_EQ(r.stats[3].non_finite, NonFinite::Reference);
+  EXPECT_EQ(r.stats[3].status, SolveStatus::Fallback);
+  EXPECT_EQ(r.u(0, 3), r.u(0, 2));
+  EXPECT_EQ(r.stats[4].non_finite, NonFinite::None);
+  EXPECT_TRUE(r.u.allFinite());
+  EXPECT_EQ(computeMetrics(r).non_finite_reference, 1);
+}
+
+/// TestFeedback whose output is NaN on one call (a diverged solver).
+class NanOnce final : public Controller {
+ public:
+  explicit NanOnce(int at) : Controller("nan once", 2, 1), at_(at) {}
+
+ protected:
+  void doReset(double, const VectorCRef&) override { calls_ = 0; }
+  void doComputeInput(double, const VectorCRef& x, const ReferenceTrajectory&, VectorRef u,
+                      ControllerStats&) override {
+    u[0] = calls_++ == at_ ? std::numeric_limits<double>::quiet_NaN() : -2.0 * x[0] - 3.0 * x[1];
+  }
+
+ private:
+  int at_;
+  int calls_ = 0;
+};
+
+TEST(ClosedLoopRunner, NonFiniteControllerOutputNeverReachesThePlant) {
+  ExactDoubleIntegrator plant;
+  NanOnce controller(6);
+  ConstantReference reference(Vector::Zero(2), Vector::Zero(1));
+  const RunRecord r = runClosedLoop(plant, controller, reference, settings());
+  EXPECT_EQ(r.stats[6].non_finite, NonFinite::Output);
+  EXPECT_EQ(r.u(0, 6), r.u(0, 5));
+  EXPECT_EQ(r.u_applied(0, 6), r.u(0, 5));
+  EXPECT_TRUE(r.x.allFinite());
+  const RunMetrics m = computeMetrics(r);
+  EXPECT_EQ(m.non_finite_output, 1);
+  EXPECT_EQ(m.failures, 1);
+  bool named = false;
+  for (const auto& v : m.named()) {
+    if (v.key == "non_finite_steps") named = v.value == 1.0;
+  }
+  EXPECT_TRUE(named);
+}
+
+TEST(ClosedLoopRunner, NonFinitePlantStateEndsTheRunWithAClearStatus) {
+  BrokenPlant plant(-1, 3);
+  TestFeedback controller;
+  ConstantReference reference(Vector::Zero(2), Vector::Zero(1));
+  ClosedLoopRunner runner(plant, controller, reference, settings());
+  const RunRecord& r = runner.run();
+  EXPECT_EQ(r.end, RunEnd::PlantFailed);
+  EXPECT_EQ(r.steps(), 3);  // steps 0, 1, 2 reached valid states
+  EXPECT_EQ(r.t.size(), 4);
+  EXPECT_TRUE(r.x.allFinite());
+  EXPECT_NE(r.end_message.find("controller 'test feedback'"), std::string::npos) << r.end_message;
+  EXPECT_NE(r.end_message.find("t=0.3 s"), std::string::npos) << r.end_message;
+  EXPECT_NE(r.end_message.find("entry 1 is nan"), std::string::npos) << r.end_message;
+  const RunMetrics m = computeMetrics(r);
+  EXPECT_TRUE(m.plant_failed);
+  EXPECT_NEAR(m.completed_time, 0.3, 1e-12);
+  // The next run is whole again (a plant that no longer fails).
+  BrokenPlant good(-1, -1);
+  ClosedLoopRunner again(good, controller, reference, settings());
+  again.run();
+  EXPECT_EQ(again.record().steps(), 10);
+  EXPECT_EQ(runner.run().steps(), 3);  // and the same storage resizes
+}
+
+TEST(ClosedLoopRunner, FallbackStepsDoNotAllocate) {
+  ASSERT_TRUE(octane::testing::allocationCountingWorks());
+  BrokenPlant plant(40, -1);
+  NanOnce controller(70);
+  GlitchingReference reference(0.5);
+  ClosedLoopRunner runner(plant, controller, reference, settings(1.0, 0.01));
+  LoopAllocations loop;
+  runner.run(&loop);
+  EXPECT_EQ(loop.allocations, 0);
+  const RunMetrics m = computeMetrics(runner.record());
+  EXPECT_EQ(m.non_finite_state, 1);
+  EXPECT_EQ(m.non_finite_output, 1);
+  EXPECT_EQ(m.non_finite_reference, 10);
 }
 
 TEST(ClosedLoopRunner, ObserverSeesEveryStep) {

@@ -11,6 +11,12 @@
 ///   [model]        type (required: a registered model) + the model's parameters
 ///   [plant]        method = "bdf" | "adams", rtol, atol, max_steps, max_step_size,
 ///                  saturate_inputs = false (clip inputs to the model's actuator limits)
+///   [plant.model]  overrides of [model]'s keys for the plant only (model mismatch: the
+///                  controllers keep [model]); no type
+///   [plant.faults] noise_std, bias (nx numbers), seed = 0, delay = "fixed" | "compute_time",
+///                  latency = 0 (s, <= dt); [[plant.faults.actuators]] input (an input name),
+///                  kind = "lost" | "stuck" | "limit", time = 0 (s), value (stuck),
+///                  scale, lower, upper (limit)
 ///   [reference]    type = "constant" + its keys (x, u: default zeros)
 ///   [metrics]      input_lower, input_upper (input bounds for the violation metrics)
 ///   [table]        columns = ["u_rms.force", "e_norm_rms", ...] (metric keys), baseline = a
@@ -31,6 +37,7 @@
 
 #include "octane/experiments/comparison_table.hpp"
 #include "octane/experiments/config.hpp"
+#include "octane/experiments/plant_faults.hpp"
 #include "octane/experiments/registry.hpp"
 #include "octane/experiments/run_metrics.hpp"
 #include "octane/experiments/runner.hpp"
@@ -58,6 +65,10 @@ struct Experiment {
   ExperimentSettings settings;
   solvers::CvodeSettings plant;
   bool saturate_inputs = false;  ///< [plant] saturate_inputs: the model's actuator saturation
+  /// [plant.model]: the plant's own model when its parameters differ from the controllers' (its
+  /// `model` is null when the plant simulates `model` itself).
+  ModelInstance plant_model;
+  PlantFaults faults;            ///< [plant.faults]; empty: none
   Analysis analysis;             ///< the model type's domain analysis (run may be empty)
   ModelInstance model;
   std::unique_ptr<ReferenceTrajectory> reference;
@@ -90,7 +101,9 @@ struct ExperimentOutput {
 /// Runs every controller of the experiment and writes, under <output_root>/<name>/:
 /// <run>/trajectory.csv, <run>/compute_times.csv, <run>/metadata.json per controller (<run> is
 /// the controller name made file-safe) and comparison.md, comparison.csv, comparison.tex,
-/// experiment.json. Controller and plant exceptions propagate.
+/// experiment.json. Controller exceptions propagate. A run whose plant fails (RunRecord::end) is
+/// written as far as it got, marked in its metadata.json and experiment.json ("end",
+/// "end_message") and by the metric plant_failed, and the next controller runs.
 ExperimentOutput runExperiment(Experiment& experiment, const std::filesystem::path& output_root,
                                RunObserver* observer = nullptr);
 

@@ -34,6 +34,13 @@ class Plant {
   /// saturates it (SimulatedPlant::setInputSaturation). The closed loop records it beside the
   /// commanded input. Does not allocate.
   void appliedInput(double t, const VectorCRef& u, VectorRef applied) const;
+  /// What the controller measures at time t when the plant's true state is x: x itself unless
+  /// the plant adds sensor faults (FaultyPlant: noise, bias). Does not allocate.
+  void measure(double t, const VectorCRef& x, VectorRef measured);
+  /// Tells the plant how long (wall clock, seconds) the controller took for the input it is about
+  /// to receive; a plant that models computational delay applies the input that much later.
+  /// Ignored by default. Does not allocate.
+  void noteComputeTime(double seconds) { doNoteComputeTime(seconds); }
 
  protected:
   /// Names default to "x[i]" / "u[i]" when empty; otherwise their sizes must be nx / nu.
@@ -43,6 +50,9 @@ class Plant {
   virtual void doStep(double t, double dt, VectorRef x, const VectorCRef& u) = 0;
   /// Default: applied = u.
   virtual void doAppliedInput(double t, const VectorCRef& u, VectorRef applied) const;
+  /// Default: measured = x.
+  virtual void doMeasure(double t, const VectorCRef& x, VectorRef measured);
+  virtual void doNoteComputeTime(double /*seconds*/) {}
 
  private:
   std::string name_;

@@ -67,6 +67,13 @@ struct RunMetrics {
   OrderStatistics compute_time;         ///< seconds, wall clock of computeInput
   std::map<SolveStatus, int> status_counts;  ///< only statuses that occurred
   int failures = 0;                     ///< steps whose status was not Success
+  /// Steps where a non-finite measured state, reference or controller output was replaced by the
+  /// controller boundary's fallback (Controller::computeInput), each kind and in total.
+  int non_finite_state = 0;
+  int non_finite_reference = 0;
+  int non_finite_output = 0;
+  bool plant_failed = false;            ///< the run ended early (RunRecord::end)
+  double completed_time = 0.0;          ///< s, the time the run reached
   IterationStatistics iterations;
   std::optional<BoundViolations> bounds;     ///< present when bounds were given
   std::vector<NamedValue> extra;             ///< domain metrics added by later analyses
@@ -74,7 +81,8 @@ struct RunMetrics {
   /// Every metric as a named value, in a stable order. Keys:
   /// u_rms.<input>, u_peak.<input>, e_rms.<state>, e_peak.<state>, e_final.<state>,
   /// e_norm_rms, e_norm_peak, e_norm_final, compute_median, compute_p99, compute_max (microseconds, "us"),
-  /// failures, status.<status>, iterations_mean, iterations_max, bound_violations,
+  /// failures, non_finite_steps, non_finite.state, non_finite.reference, non_finite.output,
+  /// plant_failed (0 or 1), completed_time (s), status.<status>, iterations_mean, iterations_max, bound_violations,
   /// bound_worst_excess (when bounds were given), then the extra values.
   std::vector<NamedValue> named() const;
 };

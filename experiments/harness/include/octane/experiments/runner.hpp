@@ -31,6 +31,14 @@ struct RunSettings {
   int steps() const;
 };
 
+/// How a run ended.
+enum class RunEnd {
+  Completed,    ///< every sample was simulated
+  PlantFailed,  ///< the plant failed (CVODE error, non-finite state): the record stops before it
+};
+/// "completed", "plant_failed".
+const char* toString(RunEnd end) noexcept;
+
 /// Everything recorded during one run. Samples k = 0..N: t_k = k dt, state x_k and reference
 /// x_ref(t_k); steps k = 0..N-1: input u_k held over [t_k, t_k+1), u_ref(t_k), the controller's
 /// statistics and the wall-clock time of computeInput.
@@ -40,13 +48,18 @@ struct RunRecord {
   std::vector<std::string> input_names;  ///< size nu
   double dt = 0.0;
   Vector t;                            ///< N+1
-  Matrix x;                            ///< nx x (N+1)
+  Matrix x;                            ///< nx x (N+1), the plant's true state
+  Matrix x_measured;                   ///< nx x (N+1), what the controller saw (Plant::measure)
   Matrix x_ref;                        ///< nx x (N+1)
   Matrix u;                            ///< nu x N, commanded by the controller
   Matrix u_applied;                    ///< nu x N, applied by the plant (after saturation)
   Matrix u_ref;                        ///< nu x N
   std::vector<ControllerStats> stats;  ///< N
   Vector compute_time;                 ///< N, seconds
+  RunEnd end = RunEnd::Completed;
+  /// Why the run ended early (names the controller, the time and the plant's error); "" when
+  /// completed.
+  std::string end_message;
 
   int steps() const noexcept { return static_cast<int>(u.cols()); }
   int nx() const noexcept { return static_cast<int>(x.rows()); }
@@ -71,10 +84,17 @@ class ClosedLoopRunner {
   ClosedLoopRunner(Plant& plant, Controller& controller, const ReferenceTrajectory& reference,
                    RunSettings settings);
 
-  /// Resets plant and controller and runs from x0 over the whole duration. Exceptions from the
-  /// controller or the plant propagate (the record then holds the samples up to the failure);
-  /// a controller reporting a failure status keeps running, and the status is recorded.
-  /// Does not allocate. Repeated calls reuse the same storage.
+  /// Resets plant and controller and runs from x0 over the whole duration. Each step the
+  /// controller gets the measured state (Plant::measure), the plant its compute time
+  /// (Plant::noteComputeTime) and the input. A controller reporting a failure status keeps
+  /// running, and the status is recorded; a non-finite state, reference or controller output is
+  /// replaced by Controller::computeInput's fallback (status Fallback). Exceptions from the
+  /// controller propagate (the record then holds the samples up to the failure). When the plant
+  /// fails (octane::Error from its step, e.g. CVODE's, or a non-finite state) the run ends there:
+  /// the record is cut to the samples before the failing step, end = RunEnd::PlantFailed and
+  /// end_message names the controller, the time and the error.
+  /// Does not allocate on the success path; repeated calls reuse the same storage (a run after
+  /// one that ended early sizes it again).
   const RunRecord& run(RunObserver* observer = nullptr);
 
   const RunRecord& record() const noexcept { return record_; }
@@ -87,6 +107,8 @@ class ClosedLoopRunner {
   RunSettings settings_;
   RunRecord record_;
   Vector u_ref_final_;
+  void size();
+  void endEarly(int k, const std::exception& failure);
 };
 
 /// One closed-loop run; the record is returned by value (convenient outside hot code).
