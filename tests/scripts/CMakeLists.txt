@@ -12,3 +12,9 @@ if(EXISTS /usr/bin/python3)
             ${PROJECT_SOURCE_DIR}/scripts $<TARGET_FILE:octane_cli>)
   set_tests_properties(plot_sweep_script PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
 endif()
+if(EXISTS /usr/bin/python3)
+  add_test(NAME robustness_table_script
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/robustness_table_test.py
+            ${PROJECT_SOURCE_DIR}/scripts)
+  set_tests_properties(robustness_table_script PROPERTIES TIMEOUT 60)
+endif()
