@@ -1,11 +1,12 @@
 // Cost of the closed-loop harness itself: a 10 s run at dt = 0.01 s (1000 steps) with a trivial
 // plant and controller (pure runner overhead: timing, recording, checks), against the same run
-// length on the cart-pole with LQR and the CVODE plant simulator.
+// length on the cart-pole with LQR and the CVODE plant simulator, and the overhead of plant faults.
 
 #include <benchmark/benchmark.h>
 
 #include "octane/core/cost.hpp"
 #include "octane/core/problem.hpp"
+#include "octane/experiments/plant_faults.hpp"
 #include "octane/experiments/runner.hpp"
 #include "octane/experiments/simulated_plant.hpp"
 #include "octane/formulations/lqr_controller.hpp"
@@ -48,6 +49,28 @@ void BM_RunnerOverhead(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(runner.run().x(0, 1000));
 }
 BENCHMARK(BM_RunnerOverhead)->Unit(benchmark::kMicrosecond);
+
+// The same run through FaultyPlant with every fault on (a stuck and a limited actuator, Gaussian
+// noise and bias on both states, a latency that splits each sample in two plant steps): the cost
+// of the fault layer, against BM_RunnerOverhead as the baseline.
+void BM_RunnerWithFaults(benchmark::State& state) {
+  ExactDoubleIntegrator inner;
+  PlantFaults faults;
+  faults.actuators.push_back({ActuatorFault::Kind::Stuck, 0, 5.0});
+  ActuatorFault limit{ActuatorFault::Kind::Limit, 0, 2.0};
+  limit.scale = 0.5;
+  faults.actuators.push_back(limit);
+  faults.noise_std = Vector::Constant(2, 1e-3);
+  faults.bias = Vector::Constant(2, 1e-3);
+  faults.seed = 1;
+  faults.latency = 0.004;
+  FaultyPlant plant(inner, faults, Vector::Constant(1, -3.0), Vector::Constant(1, 3.0));
+  PdController controller;
+  ConstantReference reference(Vector::Zero(2), Vector::Zero(1));
+  ClosedLoopRunner runner(plant, controller, reference, {10.0, 0.01, Vector::Ones(2)});
+  for (auto _ : state) benchmark::DoNotOptimize(runner.run().x(0, 1000));
+}
+BENCHMARK(BM_RunnerWithFaults)->Unit(benchmark::kMicrosecond);
 
 void BM_CartPoleLqrCvode(benchmark::State& state) {
   models::CartPole model;

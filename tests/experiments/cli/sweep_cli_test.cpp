@@ -169,32 +169,35 @@ controller = "LQR stiff"
 
 TEST(OctaneSweep, AFailingPointIsRecordedWithItsMessageAndTheSweepGoesOn) {
   TempDir dir("sweep_cli");
-  // One step of CVODE per sample cannot integrate the plant: that point fails at run time.
+  // A latency longer than the sample is rejected by the loader; each value is fine with the other
+  // axis at its first value (the up-front check passes), only the last point's combination
+  // (dt = 0.005 s, latency = 0.01 s) fails, when its worker loads it. (A plant that fails inside
+  // a run does not fail the point: that run ends early and says so, docs/experiments.md.)
   const auto config = dir.write("small.toml", std::string(kSmallConfig) + R"(
-[plant]
-rtol = 1e-12
-atol = 1e-14
 [sweep]
 [[sweep.grid]]
-key = "plant.max_steps"
-values = [100000, 1]
+key = "experiment.dt"
+values = [0.01, 0.005]
+[[sweep.grid]]
+key = "plant.faults.latency"
+values = [0.0, 0.01]
 )");
   const auto out = dir.path() / "out";
   const Result r = runOctane(dir, "sweep " + q(config) + " --jobs 2 -o " + q(out));
   EXPECT_EQ(r.exit_code, 3) << r.err;  // some points failed
-  EXPECT_NE(r.out.find("sweep: 2 points, 1 complete, 1 failed, 0 pending"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sweep: 4 points, 3 complete, 1 failed, 0 pending"), std::string::npos) << r.out;
   const nlohmann::json m = readJson(out / "sweep.json");
-  EXPECT_EQ(m["points"][0]["status"], "complete");
-  ASSERT_EQ(m["points"][1]["status"], "failed");
-  const std::string message = m["points"][1]["message"];
+  for (int i : {0, 1, 2}) EXPECT_EQ(m["points"][i]["status"], "complete") << i;
+  ASSERT_EQ(m["points"][3]["status"], "failed");
+  const std::string message = m["points"][3]["message"];
   EXPECT_NE(message.find("octane: error:"), std::string::npos) << message;
-  EXPECT_NE(r.err.find("point 1 (" + m["points"][1]["id"].get<std::string>() + ") failed"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(out / "points" / m["points"][1]["id"].get<std::string>()));
-  EXPECT_TRUE(fs::exists(out / "failed" / (m["points"][1]["id"].get<std::string>() + ".log")));
-  EXPECT_EQ(parseCsv(readFile(out / "table.csv")).size(), 3u) << "the complete point's two runs";
+  EXPECT_NE(r.err.find("point 3 (" + m["points"][3]["id"].get<std::string>() + ") failed"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "points" / m["points"][3]["id"].get<std::string>()));
+  EXPECT_TRUE(fs::exists(out / "failed" / (m["points"][3]["id"].get<std::string>() + ".log")));
+  EXPECT_EQ(parseCsv(readFile(out / "table.csv")).size(), 7u) << "the complete points' two runs each";
 
   // A re-run leaves the failure alone; --retry-failed runs it again.
-  const auto failed = out / "failed" / (m["points"][1]["id"].get<std::string>() + ".json");
+  const auto failed = out / "failed" / (m["points"][3]["id"].get<std::string>() + ".json");
   const std::string before = readFile(failed);
   const Result again = runOctane(dir, "sweep " + q(config) + " -o " + q(out));
   EXPECT_NE(again.err.find("running 0"), std::string::npos) << again.err;

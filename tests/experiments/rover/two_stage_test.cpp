@@ -427,7 +427,13 @@ TEST(RoverAllocation, RejectsBadSettings) {
   Vector y = model().nominalState(), u(20);
   y(3) = std::nan("");
   octane::ControllerStats stats;
-  EXPECT_THROW(c.computeInput(0.0, y, reference(), u, stats), octane::Error);
+  // A non-finite measured state never reaches the allocation: the controller boundary answers
+  // with its fallback (here u_ref, no finite input yet) and says why.
+  c.reset(0.0, model().nominalState());
+  c.computeInput(0.0, y, reference(), u, stats);
+  EXPECT_EQ(stats.status, octane::SolveStatus::Fallback);
+  EXPECT_EQ(stats.non_finite, octane::NonFinite::State);
+  EXPECT_TRUE(u.allFinite());
 }
 
 }  // namespace
