@@ -56,8 +56,13 @@ BENCHMARK(BM_RunnerOverhead)->Unit(benchmark::kMicrosecond);
 void BM_RunnerWithFaults(benchmark::State& state) {
   ExactDoubleIntegrator inner;
   PlantFaults faults;
-  faults.actuators.push_back({ActuatorFault::Kind::Stuck, 0, 5.0});
-  ActuatorFault limit{ActuatorFault::Kind::Limit, 0, 2.0};
+  ActuatorFault stuck;
+  stuck.kind = ActuatorFault::Kind::Stuck;
+  stuck.time = 5.0;
+  faults.actuators.push_back(stuck);
+  ActuatorFault limit;
+  limit.kind = ActuatorFault::Kind::Limit;
+  limit.time = 2.0;
   limit.scale = 0.5;
   faults.actuators.push_back(limit);
   faults.noise_std = Vector::Constant(2, 1e-3);

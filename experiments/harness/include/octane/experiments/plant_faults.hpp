@@ -7,8 +7,11 @@
 /// parameters differ from the controller's model is a SimulatedPlant on another model instance
 /// (the experiment file's [plant.model], docs/experiments.md).
 /// @code
+///   experiments::ActuatorFault stuck;
+///   stuck.kind = experiments::ActuatorFault::Kind::Stuck;   // input 0, from t = 2 s
+///   stuck.time = 2.0;
 ///   experiments::PlantFaults faults;
-///   faults.actuators.push_back({experiments::ActuatorFault::Kind::Stuck, /*input=*/0, /*time=*/2.0});
+///   faults.actuators.push_back(stuck);
 ///   faults.noise_std = Vector::Constant(model.nx(), 1e-3);
 ///   faults.seed = 7;
 ///   faults.latency = 0.004;                          // s, within each 0.01 s sample
