@@ -1,5 +1,6 @@
 #include "octane/core/controller.hpp"
 
+#include <algorithm>
 #include <utility>
 
 #include "octane/core/error.hpp"
@@ -16,6 +17,18 @@ std::string_view toString(SolveStatus status) noexcept {
     case SolveStatus::Fallback: return "fallback";
   }
   return "unknown";
+}
+
+void ControllerStats::setDetail(std::string_view text) noexcept {
+  const std::size_t n = std::min(text.size(), kDetailSize - 1);
+  for (std::size_t i = 0; i < n; ++i) detail[i] = text[i];
+  detail[n] = '\0';
+}
+
+std::string_view ControllerStats::detailText() const noexcept {
+  std::size_t n = 0;
+  while (n < kDetailSize && detail[n] != '\0') ++n;
+  return {detail.data(), n};
 }
 
 Controller::Controller(std::string name, int nx, int nu) : name_(std::move(name)), nx_(nx), nu_(nu) {

@@ -3,6 +3,8 @@
 /// The controller interface of the closed-loop harness: an input from time, measured state and
 /// reference, plus the controller's own statistics for that sample.
 
+#include <array>
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "octane/core/reference.hpp"
+#include "octane/core/solve_observer.hpp"
 #include "octane/core/types.hpp"
 
 namespace octane {
@@ -41,6 +44,14 @@ struct ControllerStats {
   int iterations = 0;
   double residual = 0.0;  ///< final residual or optimality measure, controller-defined
   TimingBreakdown timing;
+  /// A short reason for a sample that did not succeed, by constraint name ("infeasible: input
+  /// 'cart force' upper bound, stage 3"); empty on success. A fixed buffer, so that copying and
+  /// resetting stats never allocates; longer text is cut at kDetailSize - 1 characters.
+  static constexpr std::size_t kDetailSize = 120;
+  std::array<char, kDetailSize> detail{};
+
+  void setDetail(std::string_view text) noexcept;
+  std::string_view detailText() const noexcept;
 };
 
 class Controller {
@@ -57,9 +68,13 @@ class Controller {
   /// controller produced a finite u (otherwise octane::Error naming the controller).
   void computeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
                     VectorRef u, ControllerStats& stats);
+  /// Hands the controller an observer of its QP/NLP solves (nullptr detaches); it must outlive
+  /// the controller's use of it. Controllers without a solver ignore it.
+  void setSolveObserver(SolveObserver* observer) { doSetSolveObserver(observer); }
 
  protected:
   Controller(std::string name, int nx, int nu);
+  virtual void doSetSolveObserver(SolveObserver* /*observer*/) {}
   virtual void doReset(double t0, const VectorCRef& x0) = 0;
   virtual void doComputeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
                               VectorRef u, ControllerStats& stats) = 0;
@@ -98,6 +113,7 @@ class OwningController final : public Controller {
                       VectorRef u, ControllerStats& stats) override {
     inner_->computeInput(t, x, reference, u, stats);
   }
+  void doSetSolveObserver(SolveObserver* observer) override { inner_->setSolveObserver(observer); }
 
  private:
   using Holder = std::unique_ptr<void, void (*)(void*)>;
