@@ -5,4 +5,5 @@ octane_add_sources(octane_solvers SOURCES
   src/qp_solver.cpp
   src/interior_point.cpp
   src/riccati_ipm.cpp
+  src/ltv_qp_nlp.cpp
 )

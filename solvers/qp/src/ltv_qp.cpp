@@ -213,4 +213,61 @@ std::string LtvQp::rowName(const QpRowId& row) const {
   return "no row";
 }
 
+QpViolation LtvQp::worstViolation(const Matrix& x, const Matrix& u) const {
+  const int N = dims_.N;
+  if (x.rows() != dims_.nx || x.cols() != N + 1 || u.rows() != dims_.nu || u.cols() != N) {
+    throw Error("LtvQp::worstViolation: expected x " + std::to_string(dims_.nx) + "x" +
+                std::to_string(N + 1) + " and u " + std::to_string(dims_.nu) + "x" +
+                std::to_string(N) + ", got " + std::to_string(x.rows()) + "x" +
+                std::to_string(x.cols()) + " and " + std::to_string(u.rows()) + "x" +
+                std::to_string(u.cols()));
+  }
+  QpViolation worst;
+  auto consider = [&worst](double amount, QpRowId::Kind kind, int stage, int index, bool upper) {
+    if (amount > worst.amount) worst = {{kind, stage, index, upper}, amount};
+  };
+  // Two-sided rows: value v against [lo, hi].
+  auto sides = [&consider](double v, double lo, double hi, QpRowId::Kind kind, int stage,
+                           int index) {
+    consider(lo - v, kind, stage, index, false);
+    consider(v - hi, kind, stage, index, true);
+  };
+  for (int i = 0; i < dims_.nx; ++i) {
+    consider(std::abs(x(i, 0) - x0_[i]), QpRowId::Kind::Dynamics, 0, i, false);
+  }
+  for (int k = 0; k < N; ++k) {
+    const LtvQpStage& s = stages_[static_cast<std::size_t>(k)];
+    for (int i = 0; i < dims_.nx; ++i) {
+      const double next = s.A.row(i).dot(x.col(k)) + s.B.row(i).dot(u.col(k)) + s.c[i];
+      consider(std::abs(x(i, k + 1) - next), QpRowId::Kind::Dynamics, k + 1, i, false);
+    }
+    for (int i = 0; i < dims_.ne; ++i) {
+      const double v = s.E.row(i).dot(x.col(k)) + s.F.row(i).dot(u.col(k)) - s.f[i];
+      consider(std::abs(v), QpRowId::Kind::Equality, k, i, false);
+    }
+    for (int i = 0; i < dims_.nu; ++i) {
+      sides(u(i, k), s.u_lb[i], s.u_ub[i], QpRowId::Kind::InputBound, k, i);
+    }
+    if (dims_.state_bounds && k > 0) {
+      for (int i = 0; i < dims_.nx; ++i) {
+        sides(x(i, k), s.x_lb[i], s.x_ub[i], QpRowId::Kind::StateBound, k, i);
+      }
+    }
+    for (int i = 0; i < dims_.ng; ++i) {
+      const double v = s.G.row(i).dot(x.col(k)) + s.H.row(i).dot(u.col(k));
+      sides(v, s.d_lo[i], s.d_hi[i], QpRowId::Kind::General, k, i);
+    }
+  }
+  if (dims_.state_bounds) {
+    for (int i = 0; i < dims_.nx; ++i) {
+      sides(x(i, N), terminal_.x_lb[i], terminal_.x_ub[i], QpRowId::Kind::StateBound, N, i);
+    }
+  }
+  for (int i = 0; i < dims_.ng_terminal; ++i) {
+    sides(terminal_.G.row(i).dot(x.col(N)), terminal_.d_lo[i], terminal_.d_hi[i],
+          QpRowId::Kind::General, N, i);
+  }
+  return worst;
+}
+
 }  // namespace octane::solvers

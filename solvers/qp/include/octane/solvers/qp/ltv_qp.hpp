@@ -77,6 +77,12 @@ struct QpRowId {
   bool upper = false;  ///< which side of a two-sided row
 };
 
+/// The row a primal point violates most (see worstViolation).
+struct QpViolation {
+  QpRowId row;           ///< Kind::None when nothing is violated
+  double amount = 0.0;   ///< by how much, in the row's units (>= 0)
+};
+
 /// The LTV-MPC QP. Dimensions are fixed at construction; values change per solve.
 class LtvQp {
  public:
@@ -107,6 +113,12 @@ class LtvQp {
   /// Throws octane::Error naming the first field whose shape is wrong or whose value is NaN
   /// (bounds may be infinite, everything else must be finite).
   void validate() const;
+
+  /// The constraint row the trajectory (x: nx x N+1, u: nu x N) violates most: dynamics (x_0 is
+  /// compared with x0() too), stage equalities, input, state and general rows, terminal rows.
+  /// Throws octane::Error on wrong sizes. For diagnostics: allocates nothing, but is not meant
+  /// for a hot path.
+  QpViolation worstViolation(const Matrix& x, const Matrix& u) const;
 
  private:
   LtvQpDimensions dims_;
