@@ -420,6 +420,7 @@ void RoverAllocationController::doComputeInput(double t, const VectorCRef& x,
         S_ = oca_.solution();
         clipToLimits(S_);
         stats.status = SolveStatus::Fallback;
+        stats.setDetail(describeBox());  // the limit at fault by name (failure path only)
       }
       break;
     }

@@ -1326,6 +1326,13 @@ void MultipleShootingController::doComputeInput(double t, const VectorCRef& x,
   stats.timing.derivatives = std::max(0.0, result_.timing.derivatives -
                                                result_.evaluations.sensitivity_integration_time);
   stats.timing.solver = result_.timing.solver;
+  if (result_.status != SolveStatus::Success) {
+    // Failure path only: the solver's status and the constraint the final iterate violates most,
+    // by name ("continuity 3->4 [pole angle]", "cart force limit at node 2").
+    std::string detail = result_.solver_status;
+    if (!result_.worst_violation.empty()) detail += "; worst " + result_.worst_violation;
+    stats.setDetail(detail);
+  }
 }
 
 }  // namespace octane::formulations

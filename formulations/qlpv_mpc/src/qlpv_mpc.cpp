@@ -213,7 +213,46 @@ QlpvMpcController::QlpvMpcController(std::string name, const OptimalControlProbl
   mapConstantData();
   qp_.state_names = problem.dynamics().stateNames();
   qp_.input_names = problem.dynamics().inputNames();
+  // Row names from the constraint terms, so that a failure names the constraint, not its index.
+  qp_.row_names.assign(static_cast<std::size_t>(qp_.dims().ng), std::string());
+  qp_.equality_names.assign(static_cast<std::size_t>(qp_.dims().ne), std::string());
+  qp_.terminal_row_names.assign(static_cast<std::size_t>(qp_.dims().ng_terminal), std::string());
+  for (const Row& r : stage_rows_) {
+    auto& names = r.equality ? qp_.equality_names : qp_.row_names;
+    for (int i = 0; i < r.term->ng(); ++i) {
+      names[static_cast<std::size_t>(r.row + i)] = r.term->rowName(i);
+    }
+  }
+  for (const Row& r : terminal_rows_) {
+    for (int i = 0; i < r.term->ng(); ++i) {
+      qp_.terminal_row_names[static_cast<std::size_t>(r.row + i)] = r.term->rowName(i);
+    }
+  }
   presize(qp_.dims(), result_);
+}
+
+void QlpvMpcController::doSetSolveObserver(SolveObserver* observer) {
+  observer_ = observer;
+  qp_observer_ = dynamic_cast<solvers::QpObserver*>(observer);
+}
+
+// Failure path only (allocates): the reason by row name, e.g. "infeasible: input 'force' upper
+// bound, stage 3", or for a QP that stopped early the row its last iterate violates most.
+std::string QlpvMpcController::failureDetail() const {
+  std::ostringstream os;
+  os << toString(result_.status);
+  if (result_.status == SolveStatus::Infeasible &&
+      result_.infeasible_row.kind != solvers::QpRowId::Kind::None) {
+    os << ": " << qp_.rowName(result_.infeasible_row);
+    return os.str();
+  }
+  if (result_.x.allFinite() && result_.u.allFinite()) {
+    const solvers::QpViolation v = qp_.worstViolation(result_.x, result_.u);
+    if (v.row.kind != solvers::QpRowId::Kind::None) {
+      os << ": worst " << qp_.rowName(v.row) << " (violated by " << v.amount << ")";
+    }
+  }
+  return os.str();
 }
 
 QlpvMpcController::~QlpvMpcController() = default;
@@ -576,6 +615,7 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
     const auto t_built = Clock::now();
     model_time += seconds(t_mark, t_built);
     solver_.solve(qp_, result_);
+    last_solve_warm_ = settings_.qp.warm_start;
     if (result_.status != SolveStatus::Success && settings_.qp.warm_start) {
       // A warm start from a distant iterate can stall the interior point; one cold solve of the
       // same QP before the fallback.
@@ -583,6 +623,7 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
       ++cold_retries_;
       solver_.resetWarmStart();
       solver_.solve(qp_, result_);
+      last_solve_warm_ = false;
     }
     t_mark = Clock::now();
     solver_time += seconds(t_built, t_mark);
@@ -612,7 +653,25 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
     }
   }
 
-  ++samples_;
+  const int sample = samples_++;
+  std::string detail;  // empty (no allocation) unless the sample failed
+  if (failed) detail = failureDetail();
+  if (qp_observer_ != nullptr && (failed || observer_->wantsSample(sample))) {
+    // The last QP of the sample is still in qp_ and its outcome in result_: hand both over
+    // before the fallback changes anything.
+    solvers::QpSolveRecord record;
+    record.controller = name();
+    record.sample = sample;
+    record.t = t;
+    record.iteration = iterations - 1;
+    record.warm_started = last_solve_warm_;
+    record.backend = solver_.name();
+    record.qp = &qp_;
+    record.settings = &solver_.settings();
+    record.result = &result_;
+    record.detail = detail;
+    qp_observer_->onQpSolve(record);
+  }
   if (failed) {
     // Documented fallback; the QP's iterate is not trusted for the next sample either: it starts
     // cold from a fresh guess.
@@ -621,6 +680,7 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
     have_prediction_ = false;
     ++fallbacks_;
     stats.status = SolveStatus::Fallback;
+    stats.setDetail(detail);
     solver_time += seconds(t_mark, Clock::now());
   } else {
     u = result_.u.col(0);

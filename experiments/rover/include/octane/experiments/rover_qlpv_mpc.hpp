@@ -113,6 +113,7 @@ class RoverQlpvMpcController final : public Controller {
   void doReset(double t0, const VectorCRef& x0) override;
   void doComputeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
                       VectorRef u, ControllerStats& stats) override;
+  void doSetSolveObserver(SolveObserver* observer) override { mpc_->setSolveObserver(observer); }
 
  private:
   RoverQlpvMpcSettings settings_;

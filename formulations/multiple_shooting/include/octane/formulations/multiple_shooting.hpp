@@ -296,6 +296,9 @@ MeshContinuationResult solveWithMeshContinuation(MultipleShootingNlp& coarse,
 /// from the shifted previous solution (and multipliers) and applies u_0. Fixed final time only.
 /// Solver settings (tolerances, iteration limits, the warm solver's barrier start) are the
 /// solvers' own: e.g. octane::solvers::makeIpoptMpcSolvers() for the Ipopt pair.
+/// ControllerStats: the NLP's status, iterations and final constraint violation (residual); a
+/// sample that does not succeed carries the solver's status and the constraint the final
+/// iterate violates most, by name, in its detail ("continuity 3->4 [pole angle] ...").
 struct MultipleShootingMpcSettings {
   MultipleShootingSettings shooting;
   bool warm_start = true;  ///< shift and warm-start (otherwise every sample is cold)

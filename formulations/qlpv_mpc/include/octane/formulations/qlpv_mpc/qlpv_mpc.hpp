@@ -37,6 +37,7 @@
 #include "octane/core/problem.hpp"
 #include "octane/core/qlpv.hpp"
 #include "octane/solvers/qp/ltv_qp.hpp"
+#include "octane/solvers/qp/qp_observer.hpp"
 #include "octane/solvers/qp/qp_solver.hpp"
 #include "octane/solvers/qp/riccati_ipm.hpp"
 
@@ -107,7 +108,13 @@ struct QlpvMpcSettings {
 /// sample's input, or on the first sample the reference input clipped to the input bounds; the
 /// next sample starts cold); iterations = QPs solved; residual = the final change of the
 /// prediction (infinity when the first QP failed); timing.model = references, realisation and
-/// term expansions, timing.solver = QP solves (and the fallback).
+/// term expansions, timing.solver = QP solves (and the fallback); detail (on a fallback) = the
+/// failed QP's status and its constraint by name: the row of the infeasibility certificate, or
+/// the row the last iterate violates most ("infeasible: input 'force' upper bound, stage 3").
+///
+/// With a solvers::QpObserver attached (setSolveObserver), the sample's last QP, its settings and
+/// its result are handed over on a fallback and on the samples the observer wants (the harness
+/// writes them to files that `octane replay` re-solves); without one, nothing is copied.
 class QlpvMpcController final : public Controller {
  public:
   /// Throws octane::Error when the problem and the realisation do not fit together (sizes, a
@@ -157,6 +164,9 @@ class QlpvMpcController final : public Controller {
   void doReset(double t0, const VectorCRef& x0) override;
   void doComputeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
                       VectorRef u, ControllerStats& stats) override;
+  /// A solvers::QpObserver receives the sample's last QP when it failed (after the cold retry)
+  /// and on the samples it wants.
+  void doSetSolveObserver(SolveObserver* observer) override;
 
  private:
   struct Term {
@@ -195,6 +205,7 @@ class QlpvMpcController final : public Controller {
   void buildStages();
   void applyFallback(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
                      VectorRef u);
+  std::string failureDetail() const;
 
   const OptimalControlProblem* problem_;
   const QlpvRealisation* realisation_;
@@ -229,6 +240,9 @@ class QlpvMpcController final : public Controller {
   Vector u_last_;     // nu: the last applied input
   Vector zero_x_, zero_u_;
   Vector tmp_x_, tmp_u_, tmp_g_;
+  SolveObserver* observer_ = nullptr;
+  solvers::QpObserver* qp_observer_ = nullptr;
+  bool last_solve_warm_ = false;
   bool have_prediction_ = false;
   bool have_last_input_ = false;
   bool frozen_build_ = false;  // the next buildStages() schedules every stage at rho_.col(0)
