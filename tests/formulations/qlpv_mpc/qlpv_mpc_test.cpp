@@ -1,7 +1,8 @@
 // The generic qLPV-NMPC (formulations/qlpv_mpc) on the double integrator and the cart-pole, with
 // the default realisation LinearisedQlpv: how each kind of problem term lands in the QP, the
 // converged plan as a trajectory of the discrete model, RTI, residual and nonlinear terms, the
-// fallbacks, errors, a problem shared by two controllers, and no allocation per sample.
+// fallbacks (with the failed constraint by name), the solve observer, errors, a problem shared by
+// two controllers, and no allocation per sample (with an observer attached too).
 #include "octane/formulations/qlpv_mpc/qlpv_mpc.hpp"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,8 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "octane/core/qlpv.hpp"
 #include "octane/core/reference.hpp"
@@ -387,6 +390,96 @@ TEST(QlpvMpc, AFailedQpFallsBackAndTheLoopGoesOn) {
   without.computeInput(0.0, x0, upright(), u, stats);
   EXPECT_EQ(stats.status, SolveStatus::Fallback);
   EXPECT_EQ(u(0), 0.0);  // the reference input, within the bounds
+}
+
+/// Records what the controller hands over; wants every `every`-th sample (0: none).
+class RecordingObserver final : public octane::solvers::QpObserver {
+ public:
+  explicit RecordingObserver(int every) : every_(every) {}
+  bool wantsSample(int sample) const noexcept override {
+    return every_ > 0 && sample % every_ == 0;
+  }
+  void onQpSolve(const octane::solvers::QpSolveRecord& r) override {
+    samples.push_back(r.sample);
+    statuses.push_back(r.result->status);
+    x0.push_back(r.qp->x0());
+    details.emplace_back(r.detail);
+    controller = std::string(r.controller);
+    backend = std::string(r.backend);
+  }
+  std::vector<int> samples;
+  std::vector<SolveStatus> statuses;
+  std::vector<Vector> x0;
+  std::vector<std::string> details;
+  std::string controller, backend;
+
+ private:
+  int every_;
+};
+
+TEST(QlpvMpc, AFailedQpIsNamedByItsConstraintAndHandedToTheObserver) {
+  // The rail (cart position <= 2) cannot hold from 1.99 m at 5 m/s with a 0.1 N force limit.
+  auto problem = cartPoleProblem(5, 0.1);
+  const Vector x0 = Vector(Eigen::Vector4d(1.99, 0.0, 5.0, 0.0));
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcController c("railed", *problem, qlpv);
+  RecordingObserver observer(0);  // failures only
+  c.setSolveObserver(&observer);
+  Vector u(1);
+  ControllerStats stats;
+  c.reset(0.0, x0);
+  c.computeInput(0.0, x0, upright(), u, stats);
+  ASSERT_EQ(stats.status, SolveStatus::Fallback);
+  const std::string detail(stats.detailText());
+  EXPECT_EQ(detail.rfind(std::string(toString(c.qpStatus())), 0), 0u) << detail;
+  // Named, not numbered: the rail's state or the force limit's input, at a stage.
+  EXPECT_TRUE(detail.find("'cart position'") != std::string::npos ||
+              detail.find("'cart force'") != std::string::npos)
+      << detail;
+  EXPECT_NE(detail.find("stage "), std::string::npos) << detail;
+  ASSERT_EQ(observer.samples.size(), 1u);
+  EXPECT_EQ(observer.samples[0], 0);
+  EXPECT_EQ(observer.statuses[0], c.qpStatus());
+  EXPECT_EQ(observer.x0[0], x0);
+  EXPECT_EQ(observer.details[0], detail);
+  EXPECT_EQ(observer.controller, "railed");
+  EXPECT_EQ(observer.backend, "riccati_ipm");
+  // Detached: nothing is handed over any more.
+  c.setSolveObserver(nullptr);
+  c.computeInput(0.05, x0, upright(), u, stats);
+  EXPECT_EQ(observer.samples.size(), 1u);
+}
+
+TEST(QlpvMpc, TheObserverGetsTheSamplesItWantsAndSuccessStaysAllocationFree) {
+  ASSERT_TRUE(octane::testing::allocationCountingWorks());
+  auto problem = cartPoleProblem(20, 3.0);
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcController c("nmpc", *problem, qlpv);
+  RecordingObserver every_third(3);
+  c.setSolveObserver(&every_third);
+  Vector x = tilted();
+  Vector u(1);
+  ControllerStats stats;
+  c.reset(0.0, x);
+  for (int k = 0; k < 7; ++k) {
+    c.computeInput(0.05 * k, x, upright(), u, stats);
+    ASSERT_EQ(stats.status, SolveStatus::Success);
+    EXPECT_TRUE(stats.detailText().empty());
+  }
+  EXPECT_EQ(every_third.samples, (std::vector<int>{0, 3, 6}));
+  EXPECT_EQ(every_third.statuses[1], SolveStatus::Success);
+  EXPECT_TRUE(every_third.details[1].empty());
+
+  // An observer that wants nothing costs nothing on the success path.
+  RecordingObserver none(0);
+  c.setSolveObserver(&none);
+  octane::testing::AllocationCounter count;
+  for (int k = 7; k < 12; ++k) {
+    x(1) *= 0.9;
+    c.computeInput(0.05 * k, x, upright(), u, stats);
+  }
+  EXPECT_EQ(count.allocations(), 0);
+  EXPECT_TRUE(none.samples.empty());
 }
 
 TEST(QlpvMpc, OneProblemServesTwoControllers) {
