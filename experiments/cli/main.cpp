@@ -1,7 +1,8 @@
 // The `octane` command-line program: `octane run CONFIG [--output DIR] [--quiet]` runs one
 // experiment file and writes its results; `octane sweep CONFIG --jobs N --output DIR` runs it at
 // every point of a sweep (`octane sweep merge DIR` builds the tables); `octane types` lists what
-// files may use; see docs/experiments.md.
+// files may use; `octane replay FILE` re-solves a dumped solver problem; see docs/experiments.md
+// and docs/reliability.md.
 
 #include <unistd.h>
 
@@ -19,6 +20,7 @@
 #include "octane/core/error.hpp"
 #include "octane/experiments/build_info.hpp"
 #include "octane/experiments/experiment.hpp"
+#include "octane/experiments/replay.hpp"
 #include "octane/experiments/rover_registry.hpp"
 #include "octane/experiments/sweep.hpp"
 #include "octane/experiments/sweep_runner.hpp"
@@ -179,6 +181,35 @@ struct RunOptions {
   double progress_interval = 60.0;
 };
 
+/// Per run with samples that did not succeed: how many, and the first one's detail (by
+/// constraint name when the controller gives one).
+void printFailures(const octane::experiments::ExperimentOutput& out) {
+  for (const auto& record : out.records) {
+    int failed = 0;
+    int first = -1;
+    for (std::size_t k = 0; k < record.stats.size(); ++k) {
+      if (record.stats[k].status == octane::SolveStatus::Success) continue;
+      if (failed++ == 0) first = static_cast<int>(k);
+    }
+    if (failed == 0) continue;
+    const auto& s = record.stats[static_cast<std::size_t>(first)];
+    std::cout << "\n" << record.controller << ": " << failed << " of " << record.stats.size()
+              << " samples did not succeed; the first at t = " << record.t[first] << " s: "
+              << octane::toString(s.status);
+    if (!s.detailText().empty()) std::cout << " (" << s.detailText() << ")";
+    std::cout << "\n";
+  }
+}
+
+int replayCommand(const std::string& file, const std::string& solver) {
+  namespace ex = octane::experiments;
+  const ex::ReplayBackend backend = ex::parseReplayBackend(solver);
+  const ex::QpDump dump = ex::readQpDumpFile(file);
+  const ex::ReplayReport report = ex::replayQp(dump, backend);
+  std::cout << report.text(dump);
+  return 0;
+}
+
 int runCommand(const RunOptions& o) {
   namespace ex = octane::experiments;
   const ex::ExperimentRegistry registry = programRegistry();
@@ -203,6 +234,7 @@ int runCommand(const RunOptions& o) {
   }
   std::cout << out.table.markdown();
   if (out.relative) std::cout << "\nRelative to " << experiment.table_baseline << ":\n" << out.relative->markdown(3);
+  printFailures(out);
   if (!o.quiet) {
     std::cout << "\nResults written to " << out.directory.string() << "/:\n";
     for (const auto& f : out.files) std::cout << "  " << f.string() << "\n";
@@ -364,6 +396,13 @@ int main(int argc, char** argv) {
   CLI::App* types =
       app.add_subcommand("types", "List every model, reference and controller type with its keys");
 
+  std::string replay_file;
+  std::string replay_solver = "riccati";
+  CLI::App* replay = app.add_subcommand(
+      "replay", "Re-solve a dumped solver problem (RESULTS/<run>/dumps/sample_<k>.json)");
+  replay->add_option("FILE", replay_file, "The dump file")->required();
+  replay->add_option("--solver", replay_solver, "riccati, sparse-kkt, ipopt or nlopt")->capture_default_str();
+
   try {
     app.parse(argc, argv);
     if (sweep->parsed() && !merge->parsed() && w.config.empty()) {
@@ -378,6 +417,7 @@ int main(int argc, char** argv) {
     if (sweep->parsed()) return sweepCommand(w);
     if (point->parsed()) return octane::experiments::runSweepPoint(partial, final, programRegistry());
     if (types->parsed()) return typesCommand();
+    if (replay->parsed()) return replayCommand(replay_file, replay_solver);
   } catch (const octane::Error& e) {
     std::cerr << "octane: error: " << e.what() << "\n";
     return 1;

@@ -15,6 +15,8 @@ octane_add_sources(octane_experiments SOURCES
   src/simulated_plant.cpp
   src/sweep.cpp
   src/sweep_runner.cpp
+  src/dump.cpp
+  src/replay.cpp
 )
 target_link_libraries(octane_experiments PUBLIC nlohmann_json::nlohmann_json toml11::toml11)
 # Content hashes of sweep points (SHA-256).

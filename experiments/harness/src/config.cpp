@@ -71,6 +71,15 @@ TomlValue parseTomlFile(const std::filesystem::path& path) {
   }
 }
 
+TomlValue parseTomlText(const std::string& text, const std::string& name) {
+  std::istringstream in(text);
+  try {
+    return toml::parse<toml::discard_comments, std::map, std::vector>(in, name);
+  } catch (const toml::exception& e) {
+    throw Error(name + ": TOML syntax error: " + e.what());
+  }
+}
+
 nlohmann::json tomlToJson(const TomlValue& v) {
   switch (v.type()) {
     case toml::value_t::boolean: return v.as_boolean();

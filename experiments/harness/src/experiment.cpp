@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <utility>
 
 #include "octane/experiments/build_info.hpp"
@@ -192,6 +193,29 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
   e.table_baseline = table.string("baseline", "");
   table.finish();
 
+  ConfigNode dump = root.optionalTable("dump");
+  e.dump.failures = dump.boolean("failures", e.dump.failures);
+  const long every = dump.integer("every", 0);
+  if (every < 0 || every > std::numeric_limits<int>::max()) {
+    throw dump.error("every", "expected an integer >= 0 (0: no periodic dumps), got " +
+                                  std::to_string(every));
+  }
+  e.dump.every = static_cast<int>(every);
+  for (double v : dump.vector("samples", -1, Vector())) {
+    if (!(v >= 0.0) || v != std::floor(v) || v > std::numeric_limits<int>::max()) {
+      std::ostringstream got;
+      got << v;
+      throw dump.error("samples", "expected sample numbers (integers >= 0), got " + got.str());
+    }
+    e.dump.samples.push_back(static_cast<int>(v));
+  }
+  const long max_files = dump.integer("max_files", e.dump.max_files);
+  if (max_files < 0 || max_files > std::numeric_limits<int>::max()) {
+    throw dump.error("max_files", "expected an integer >= 0, got " + std::to_string(max_files));
+  }
+  e.dump.max_files = static_cast<int>(max_files);
+  dump.finish();
+
   Vector x_ref0(nx);
   Vector u_ref0(nu);
   e.reference->evaluate(0.0, x_ref0, u_ref0);
@@ -352,14 +376,24 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
       SimulatedPlant plant(*e.model.model, e.plant);
       if (e.saturate_inputs) plant.setInputSaturation(e.model.saturate);
       ClosedLoopRunner runner(plant, *controller, *e.reference, run);
-      const RunRecord& record = runner.run(observer);
-      RunMetrics metrics = computeMetrics(record, e.metrics);
 
-      // The run folder is written aside and renamed over the old one when it is complete.
+      // The run folder is written aside and renamed over the old one when it is complete; the
+      // problem dumps of the run go there as they happen.
       const std::string folder = fileSafeName(controller->name());
       const fs::path dir = out.directory / folder;
       const fs::path partial = out.directory / (".partial-" + folder);
       fs::remove_all(partial, ec);
+      DumpWriter dumps(partial / "dumps", e.dump,
+                       {{"name", e.settings.name}, {"config_file", e.source.string()}});
+      const bool dumping = e.dump.failures || e.dump.every > 0 || !e.dump.samples.empty();
+      struct Detach {
+        Controller* c;
+        ~Detach() { c->setSolveObserver(nullptr); }
+      } detach{controller.get()};
+      if (dumping) controller->setSolveObserver(&dumps);
+      const RunRecord& record = runner.run(observer);
+      controller->setSolveObserver(nullptr);
+      RunMetrics metrics = computeMetrics(record, e.metrics);
       const auto trajectory = partial / "trajectory.csv";
       const auto times = partial / "compute_times.csv";
       const auto meta = partial / "metadata.json";
@@ -382,6 +416,11 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
                   {"steps", record.steps()},
                   {"files", {{"trajectory", trajectory.filename().string()},
                              {"compute_times", times.filename().string()}}}};
+      if (!dumps.files().empty() || dumps.skipped() > 0) {
+        nlohmann::json written = nlohmann::json::array();
+        for (const auto& f : dumps.files()) written.push_back("dumps/" + f.filename().string());
+        m["run"]["dumps"] = {{"files", written}, {"not_written", dumps.skipped()}};
+      }
       nlohmann::json metric_values = nlohmann::json::object();
       for (const auto& v : metrics.named()) {
         metric_values[v.key] = {{"value", v.value}, {"unit", v.unit}};
@@ -401,6 +440,7 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
       writeFileAtomically(summary_path, summary.dump(2) + "\n");
       out.files.insert(out.files.end(), {dir / trajectory.filename(), dir / times.filename(), dir / meta.filename()});
       out.files.insert(out.files.end(), analysis_files.begin(), analysis_files.end());
+      for (const auto& f : dumps.files()) out.files.push_back(dir / "dumps" / f.filename());
       out.records.push_back(record);
       out.metrics.push_back(std::move(metrics));
     }

@@ -67,7 +67,7 @@ void writeTrajectoryCsv(const RunRecord& r, const std::filesystem::path& path) {
   if (applied) {
     for (const auto& s : r.input_names) column(s, "_applied");
   }
-  out += ",status,iterations,residual\n";
+  out += ",status,iterations,residual,detail\n";
   for (int k = 0; k <= n; ++k) {
     appendNumber(out, r.t[k]);
     for (int i = 0; i < nx; ++i) {
@@ -98,9 +98,11 @@ void writeTrajectoryCsv(const RunRecord& r, const std::filesystem::path& path) {
       out += std::to_string(s.iterations);
       out += ',';
       appendNumber(out, s.residual);
+      out += ',';
+      if (!s.detailText().empty()) out += csvField(std::string(s.detailText()));
     } else {
       // No input is applied at the final sample.
-      out += std::string(static_cast<std::size_t>((applied ? 3 : 2) * nu + 3), ',');
+      out += std::string(static_cast<std::size_t>((applied ? 3 : 2) * nu + 4), ',');
     }
     out += '\n';
   }

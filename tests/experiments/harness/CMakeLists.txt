@@ -9,6 +9,8 @@ octane_add_test(test_experiments_harness
     recorder_test.cpp
     generic_types_test.cpp
     sweep_test.cpp
+    dump_test.cpp
+    replay_test.cpp
   LIBS octane_experiments)
 target_compile_definitions(test_experiments_harness PRIVATE
   OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -81,4 +81,37 @@ weights = { q = [100.0, 1.0], r = [0.1] }
 settings = { infinite_horizon = false, horizon = 200 }
 )";
 
+// A cart-pole 0.5 m off centre whose qLPV-NMPC must keep the cart within 0.1 m from the first
+// predicted state on: every QP is infeasible, the controller falls back, and each failure is
+// dumped (the first three, max_files = 3).
+inline constexpr const char* kInfeasibleCartPoleConfig = R"(
+[experiment]
+name = "infeasible_cartpole"
+duration = 0.25
+dt = 0.05
+x0 = [0.5, 0.1, 0.0, 0.0]
+
+[model]
+type = "cart_pole"
+input_lower = [-5.0]
+input_upper = [5.0]
+
+[reference]
+type = "constant"
+
+[dump]
+max_files = 3
+
+[[controllers]]
+type = "qlpv_nmpc"
+name = "NMPC bound"
+horizon = 8
+[controllers.weights]
+q = [10.0, 10.0, 1.0, 1.0]
+r = [0.1]
+[controllers.bounds]
+state_lower = [-0.1, -inf, -inf, -inf]
+state_upper = [0.1, inf, inf, inf]
+)";
+
 }  // namespace octane::experiments::test

@@ -29,6 +29,7 @@ RunRecord tinyRecord() {
   r.stats[0].iterations = 7;
   r.stats[0].residual = 1e-9;
   r.stats[0].timing.solver = 2e-6;
+  r.stats[0].setDetail("infeasible: input 'force' upper bound, stage 3");
   r.compute_time = Vector::Constant(1, 5e-6);
   return r;
 }
@@ -38,9 +39,21 @@ TEST(Recorder, TrajectoryCsvAtFullPrecisionWithQuotedHeaders) {
   writeTrajectoryCsv(tinyRecord(), dir.path() / "sub" / "trajectory.csv");
   EXPECT_EQ(readFile(dir.path() / "sub" / "trajectory.csv"),
             "t,p,\"angle, rad\",p_ref,\"angle, rad_ref\",force,force_ref,status,iterations,"
-            "residual\n"
-            "0,1,0,0,0,0.33333333333333331,0,max_iterations,7,1.0000000000000001e-09\n"
-            "0.10000000000000001,0.10000000000000001,-2.5,0,0,,,,,\n");
+            "residual,detail\n"
+            "0,1,0,0,0,0.33333333333333331,0,max_iterations,7,1.0000000000000001e-09,"
+            "\"infeasible: input 'force' upper bound, stage 3\"\n"
+            "0.10000000000000001,0.10000000000000001,-2.5,0,0,,,,,,\n");
+}
+
+TEST(Recorder, DetailIsCutToItsBufferAndEmptyByDefault) {
+  ControllerStats s;
+  EXPECT_TRUE(s.detailText().empty());
+  s.setDetail(std::string(500, 'x'));
+  EXPECT_EQ(s.detailText().size(), ControllerStats::kDetailSize - 1);
+  s.setDetail("short");
+  EXPECT_EQ(s.detailText(), "short");
+  const ControllerStats copy = s;  // a plain copy: no allocation, same text
+  EXPECT_EQ(copy.detailText(), "short");
 }
 
 TEST(Recorder, ComputeTimesCsv) {

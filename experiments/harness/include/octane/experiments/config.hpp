@@ -31,6 +31,8 @@ using TomlValue = toml::basic_value<toml::discard_comments, std::map, std::vecto
 /// Parses a TOML file. Throws octane::Error for a missing or unreadable file or a syntax error
 /// (the message starts with the file name).
 TomlValue parseTomlFile(const std::filesystem::path& path);
+/// The same from text; `name` stands for the file in messages.
+TomlValue parseTomlText(const std::string& text, const std::string& name);
 
 /// The file as JSON (tables become objects, dates become strings), for run metadata.
 nlohmann::json tomlToJson(const TomlValue& value);

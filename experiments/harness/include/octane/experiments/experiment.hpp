@@ -15,6 +15,8 @@
 ///   [metrics]      input_lower, input_upper (input bounds for the violation metrics)
 ///   [table]        columns = ["u_rms.force", "e_norm_rms", ...] (metric keys), baseline = a
 ///                  run name (adds comparison_relative.{md,csv,tex}: every value / baseline's)
+///   [dump]         failures = true, every = 0, samples = [], max_files = 20 (problem dumps
+///                  for `octane replay`, written to <run>/dumps/sample_<k>.json)
 ///   [[controllers]] type (required: a registered controller), name (required, unique)
 ///                  + the controller's keys (for "lqr": [controllers.weights] q, r, q_terminal;
 ///                  [controllers.settings] infinite_horizon, horizon, dare_max_iterations,
@@ -31,6 +33,7 @@
 
 #include "octane/experiments/comparison_table.hpp"
 #include "octane/experiments/config.hpp"
+#include "octane/experiments/dump.hpp"
 #include "octane/experiments/registry.hpp"
 #include "octane/experiments/run_metrics.hpp"
 #include "octane/experiments/runner.hpp"
@@ -65,6 +68,7 @@ struct Experiment {
   MetricOptions metrics;
   std::vector<std::string> table_columns;  ///< metric keys
   std::string table_baseline;              ///< [table] baseline: a run name, or "" for none
+  DumpSettings dump;                       ///< [dump]: which solver problems are written
   nlohmann::json config;                   ///< the file as parsed
 };
 

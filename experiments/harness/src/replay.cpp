@@ -1,0 +1,154 @@
+#include "octane/experiments/replay.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include "octane/core/error.hpp"
+#include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/solvers/nlopt/nlopt_solver.hpp"
+#include "octane/solvers/qp/ltv_qp_nlp.hpp"
+#include "octane/solvers/qp/riccati_ipm.hpp"
+#include "octane/solvers/sparse/sparse_kkt_ipm.hpp"
+
+namespace octane::experiments {
+
+ReplayBackend parseReplayBackend(std::string_view name) {
+  if (name == "riccati") return ReplayBackend::Riccati;
+  if (name == "sparse-kkt") return ReplayBackend::SparseKkt;
+  if (name == "ipopt") return ReplayBackend::Ipopt;
+  if (name == "nlopt") return ReplayBackend::Nlopt;
+  throw Error("--solver: expected riccati, sparse-kkt, ipopt or nlopt, got '" + std::string(name) +
+              "'");
+}
+
+std::string_view toString(ReplayBackend backend) noexcept {
+  switch (backend) {
+    case ReplayBackend::Riccati: return "riccati";
+    case ReplayBackend::SparseKkt: return "sparse-kkt";
+    case ReplayBackend::Ipopt: return "ipopt";
+    case ReplayBackend::Nlopt: return "nlopt";
+  }
+  return "riccati";
+}
+
+namespace {
+
+double maxDifference(const solvers::QpResult& r, const QpDump& dump) {
+  const bool comparable = r.x.rows() == dump.x.rows() && r.x.cols() == dump.x.cols() &&
+                          r.u.rows() == dump.u.rows() && r.u.cols() == dump.u.cols();
+  if (!comparable) return std::numeric_limits<double>::infinity();
+  const double dx = (r.x - dump.x).cwiseAbs().maxCoeff();
+  const double du = (r.u - dump.u).cwiseAbs().maxCoeff();
+  return std::isfinite(dx) && std::isfinite(du) ? std::max(dx, du)
+                                                : std::numeric_limits<double>::infinity();
+}
+
+// The QP as an NLP, solved by Ipopt or NLopt: x and u of the result, the NLP's measures.
+void solveAsNlp(const QpDump& dump, ReplayBackend backend, ReplayReport& report) {
+  solvers::LtvQpNlp nlp(dump.qp);
+  std::unique_ptr<NlpSolver> solver;
+  const double tol = dump.settings.tol_primal;
+  if (backend == ReplayBackend::Ipopt) {
+    solvers::IpoptSettings s;
+    s.hessian = solvers::IpoptHessian::Exact;
+    s.tolerance = std::min(1e-8, tol);
+    s.constraint_tolerance = std::min(1e-8, tol);
+    s.max_iterations = std::max(3000, dump.settings.max_iterations);
+    solver = std::make_unique<solvers::IpoptSolver>(s);
+  } else {
+    solvers::NloptSettings s;
+    s.feasibility_tolerance = std::max(1e-6, tol);
+    solver = std::make_unique<solvers::NloptSolver>(s);
+  }
+  const NlpResult r = solver->solve(nlp);
+  report.backend = solver->name();
+  report.solver_status = r.solver_status;
+  report.status = r.status;
+  report.iterations = r.iterations;
+  report.primal_residual = r.constraint_violation;
+  report.stationarity_residual = 0.0;
+  report.duality_gap = 0.0;
+  report.objective = r.objective + nlp.constant();
+  nlp.unpack(r.x, report.result.x, report.result.u);
+  report.result.status = r.status;
+  if (r.status != SolveStatus::Success && !r.worst_violation.empty()) {
+    report.worst_row = r.worst_violation;
+    report.worst_violation = r.constraint_violation;
+  }
+}
+
+}  // namespace
+
+ReplayReport replayQp(const QpDump& dump, ReplayBackend backend) {
+  ReplayReport report;
+  if (backend == ReplayBackend::Ipopt || backend == ReplayBackend::Nlopt) {
+    solveAsNlp(dump, backend, report);
+    report.max_difference = maxDifference(report.result, dump);
+    return report;
+  }
+  solvers::QpSettings settings = dump.settings;
+  settings.warm_start = false;
+  std::unique_ptr<solvers::LtvQpSolver> solver;
+  if (backend == ReplayBackend::Riccati) {
+    solver = std::make_unique<solvers::RiccatiIpmSolver>(dump.qp.dims(), settings);
+  } else {
+    solver = std::make_unique<solvers::SparseKktIpmSolver>(dump.qp.dims(), settings);
+  }
+  solver->solve(dump.qp, report.result);
+  const solvers::QpResult& r = report.result;
+  report.backend = std::string(solver->name());
+  report.status = r.status;
+  report.iterations = r.iterations;
+  report.primal_residual = r.primal_residual;
+  report.stationarity_residual = r.stationarity_residual;
+  report.duality_gap = r.duality_gap;
+  report.objective = r.objective;
+  report.max_difference = maxDifference(r, dump);
+  if (r.status == SolveStatus::Infeasible && r.infeasible_row.kind != solvers::QpRowId::Kind::None) {
+    report.worst_row = dump.qp.rowName(r.infeasible_row);
+  } else if (r.x.allFinite() && r.u.allFinite()) {
+    const solvers::QpViolation v = dump.qp.worstViolation(r.x, r.u);
+    if (v.row.kind != solvers::QpRowId::Kind::None) {
+      report.worst_row = dump.qp.rowName(v.row);
+      report.worst_violation = v.amount;
+    }
+  }
+  return report;
+}
+
+std::string ReplayReport::text(const QpDump& dump) const {
+  std::ostringstream os;
+  os.precision(6);
+  const auto& d = dump.qp.dims();
+  os << "QP of controller '" << dump.controller << "', sample " << dump.sample << " (t = " << dump.t
+     << " s, QP " << dump.qp_iteration << " of the sample" << (dump.warm_started ? ", warm-started" : "")
+     << "): N = " << d.N << ", nx = " << d.nx << ", nu = " << d.nu << ", ng = " << d.ng
+     << ", ne = " << d.ne << "\n";
+  os << "recorded (" << dump.backend << "): " << octane::toString(dump.status) << ", "
+     << dump.iterations << " iterations, primal residual " << dump.primal_residual
+     << ", stationarity " << dump.stationarity_residual << ", objective " << dump.objective << "\n";
+  if (!dump.detail.empty()) os << "  detail: " << dump.detail << "\n";
+  os << "replayed (" << backend << "): " << octane::toString(status);
+  if (!solver_status.empty()) os << " (" << solver_status << ")";
+  if (solver_status.empty()) {
+    os << ", " << iterations << " iterations, primal residual " << primal_residual
+       << ", stationarity " << stationarity_residual << ", gap " << duality_gap;
+  } else {
+    os << ", " << iterations << " iterations, constraint violation " << primal_residual;
+  }
+  os << ", objective " << objective << "\n";
+  if (!worst_row.empty()) {
+    if (status == SolveStatus::Infeasible) {
+      os << "  infeasible: " << worst_row << "\n";
+    } else {
+      os << "  worst constraint: " << worst_row << " (violated by " << worst_violation << ")\n";
+    }
+  }
+  os << "max |replayed - recorded| over x and u: " << max_difference << "\n";
+  return os.str();
+}
+
+}  // namespace octane::experiments
