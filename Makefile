@@ -17,7 +17,7 @@ PAPER_CONFIGS += experiments/configs/paper_dms.toml
 endif
 PYTHON_PLOT   ?= /usr/bin/python3
 
-.PHONY: all deps configure build test paper install clean
+.PHONY: all deps configure build test paper install clean fuzz
 
 all: build
 
@@ -50,6 +50,14 @@ paper: build
 
 install: build
 	cmake --install $(BUILD_DIR) $(if $(PREFIX),--prefix $(PREFIX),)
+
+# libFuzzer runs of the fuzz targets in tests/fuzz (docs/reliability.md): clang with libFuzzer,
+# AddressSanitizer and UndefinedBehaviorSanitizer over the harness's parsers and loaders, the rest
+# linked from $(BUILD_DIR); each target runs FUZZ_RUNS executions from its seed corpus.
+FUZZ_RUNS    ?= 1000000
+FUZZ_TARGETS ?= experiment_loader replay_reader
+fuzz: build
+	bash scripts/fuzz.sh $(BUILD_DIR) $(FUZZ_RUNS) $(FUZZ_TARGETS)
 
 clean:
 	rm -rf $(BUILD_DIR)

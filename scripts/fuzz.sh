@@ -1,0 +1,44 @@
+#!/bin/bash
+# libFuzzer runs of the fuzz targets in tests/fuzz (`make fuzz`; docs/reliability.md).
+#
+#   scripts/fuzz.sh BUILD_DIR RUNS TARGET...
+#
+# Builds tests/fuzz/fuzz_<target>.cpp with clang and libFuzzer, AddressSanitizer (with leak
+# detection) and UndefinedBehaviorSanitizer. The code under test, the harness's parsers and
+# loaders (experiments/harness/src), is compiled into the fuzz binary with the same
+# instrumentation (coverage-guided); the rest of the library (models, solvers, formulations) is
+# linked from BUILD_DIR's normal build, as `make build` made it. Then runs each target for RUNS
+# executions from its seed corpus tests/fuzz/corpus/<target> (new inputs are kept in
+# BUILD_DIR/fuzz/corpus/<target>); a crash, leak, timeout or uncaught exception stops with the
+# reproducer in BUILD_DIR/fuzz/ and a non-zero exit code.
+set -euo pipefail
+build=$(realpath "$1")
+runs=$2
+shift 2
+root=$(cd "$(dirname "$0")/.." && pwd)
+cxx=${FUZZ_CXX:-clang++-14}
+flags=${FUZZ_FLAGS:-"-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g -O1"}
+out=$build/fuzz
+mkdir -p "$out"
+
+lib_flags=$build/experiments/CMakeFiles/octane_experiments.dir/flags.make
+link_line=$build/tests/fuzz/CMakeFiles/fuzz_experiment_loader_corpus.dir/link.txt
+for f in "$lib_flags" "$link_line"; do
+  [ -f "$f" ] || { echo "fuzz.sh: $f is missing (build $build first: make build)" >&2; exit 1; }
+done
+includes=$(sed -n 's/^CXX_INCLUDES = //p' "$lib_flags")
+# The libraries of the normal build, as its own corpus driver links them (paths relative to
+# BUILD_DIR/tests/fuzz).
+libs=$(sed -e 's/.* -o fuzz_experiment_loader_corpus //' "$link_line")
+
+for target in "$@"; do
+  echo "== fuzz_$target: building"
+  (cd "$build/tests/fuzz" &&
+    # shellcheck disable=SC2086
+    $cxx -std=c++20 $flags $includes -o "$out/fuzz_$target" \
+      "$root/tests/fuzz/fuzz_$target.cpp" "$root"/experiments/harness/src/*.cpp $libs)
+  mkdir -p "$out/corpus/$target"
+  echo "== fuzz_$target: $runs runs"
+  (cd "$out" && "./fuzz_$target" -runs="$runs" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+      -print_final_stats=1 "corpus/$target" "$root/tests/fuzz/corpus/$target")
+done
