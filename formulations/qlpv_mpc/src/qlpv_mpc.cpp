@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -236,23 +237,29 @@ void QlpvMpcController::doSetSolveObserver(SolveObserver* observer) {
   qp_observer_ = dynamic_cast<solvers::QpObserver*>(observer);
 }
 
-// Failure path only (allocates): the reason by row name, e.g. "infeasible: input 'force' upper
-// bound, stage 3", or for a QP that stopped early the row its last iterate violates most.
-std::string QlpvMpcController::failureDetail() const {
-  std::ostringstream os;
-  os << toString(result_.status);
+// The reason of a failed sample by row name into detail_ ("infeasible: input 'force' upper bound,
+// stage 3", or for a QP that stopped early the row its last iterate violates most). snprintf
+// into a fixed buffer: the fallback path does not allocate either.
+void QlpvMpcController::writeFailureDetail() noexcept {
+  char* out = detail_.data();
+  const std::size_t size = detail_.size();
+  const std::string_view status = toString(result_.status);
+  int n = std::snprintf(out, size, "%.*s", static_cast<int>(status.size()), status.data());
+  auto used = [&] { return std::min(static_cast<std::size_t>(n < 0 ? 0 : n), size - 1); };
   if (result_.status == SolveStatus::Infeasible &&
       result_.infeasible_row.kind != solvers::QpRowId::Kind::None) {
-    os << ": " << qp_.rowName(result_.infeasible_row);
-    return os.str();
+    n += std::snprintf(out + used(), size - used(), ": ");
+    qp_.writeRowName(result_.infeasible_row, out + used(), size - used());
+    return;
   }
   if (result_.x.allFinite() && result_.u.allFinite()) {
     const solvers::QpViolation v = qp_.worstViolation(result_.x, result_.u);
     if (v.row.kind != solvers::QpRowId::Kind::None) {
-      os << ": worst " << qp_.rowName(v.row) << " (violated by " << v.amount << ")";
+      n += std::snprintf(out + used(), size - used(), ": worst ");
+      n += static_cast<int>(qp_.writeRowName(v.row, out + used(), size - used()));
+      std::snprintf(out + used(), size - used(), " (violated by %g)", v.amount);
     }
   }
-  return os.str();
 }
 
 QlpvMpcController::~QlpvMpcController() = default;
@@ -654,8 +661,9 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
   }
 
   const int sample = samples_++;
-  std::string detail;  // empty (no allocation) unless the sample failed
-  if (failed) detail = failureDetail();
+  detail_[0] = '\0';
+  if (failed) writeFailureDetail();
+  const std::string_view detail(detail_.data());
   if (qp_observer_ != nullptr && (failed || observer_->wantsSample(sample))) {
     // The last QP of the sample is still in qp_ and its outcome in result_: hand both over
     // before the fallback changes anything.

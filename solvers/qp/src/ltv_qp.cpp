@@ -1,6 +1,8 @@
 #include "octane/solvers/qp/ltv_qp.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -47,14 +49,6 @@ void checkVector(const Vector& v, Eigen::Index n, int stage, const char* field,
                 std::to_string(v.size()));
   }
   checkMatrix(v, n, 1, stage, field, may_be_infinite);
-}
-
-std::string numbered(const std::vector<std::string>& names, const char* kind, int index) {
-  if (index >= 0 && static_cast<std::size_t>(index) < names.size() &&
-      !names[static_cast<std::size_t>(index)].empty()) {
-    return std::string(kind) + " '" + names[static_cast<std::size_t>(index)] + "'";
-  }
-  return std::string(kind) + " " + std::to_string(index);
 }
 
 }  // namespace
@@ -191,26 +185,50 @@ void LtvQp::validate() const {
   checkVector(terminal_.d_hi, dims_.ng_terminal, -1, "d_hi", true);
 }
 
-std::string LtvQp::rowName(const QpRowId& row) const {
-  const char* side = row.upper ? " upper bound" : " lower bound";
-  const std::string at = row.stage >= dims_.N ? ", terminal stage " + std::to_string(row.stage)
-                                              : ", stage " + std::to_string(row.stage);
+std::size_t LtvQp::writeRowName(const QpRowId& row, char* out, std::size_t size) const noexcept {
+  if (out == nullptr || size == 0) return 0;
+  // snprintf with %s, %d and %.*s only: no allocation (the control loop's failure path uses it).
+  auto named = [](const std::vector<std::string>& names, int index) -> const char* {
+    return index >= 0 && static_cast<std::size_t>(index) < names.size() &&
+                   !names[static_cast<std::size_t>(index)].empty()
+               ? names[static_cast<std::size_t>(index)].c_str()
+               : nullptr;
+  };
+  const char* kind = "";
+  const char* name = nullptr;
   switch (row.kind) {
-    case QpRowId::Kind::InputBound:
-      return numbered(input_names, "input", row.index) + side + at;
-    case QpRowId::Kind::StateBound:
-      return numbered(state_names, "state", row.index) + side + at;
+    case QpRowId::Kind::InputBound: kind = "input"; name = named(input_names, row.index); break;
+    case QpRowId::Kind::StateBound: kind = "state"; name = named(state_names, row.index); break;
     case QpRowId::Kind::General:
-      return numbered(row.stage >= dims_.N ? terminal_row_names : row_names, "row", row.index) +
-             side + at;
-    case QpRowId::Kind::Equality:
-      return numbered(equality_names, "equality", row.index) + at;
-    case QpRowId::Kind::Dynamics:
-      return numbered(state_names, "dynamics of state", row.index) + at;
-    case QpRowId::Kind::None:
+      kind = "row";
+      name = named(row.stage >= dims_.N ? terminal_row_names : row_names, row.index);
       break;
+    case QpRowId::Kind::Equality: kind = "equality"; name = named(equality_names, row.index); break;
+    case QpRowId::Kind::Dynamics:
+      kind = "dynamics of state";
+      name = named(state_names, row.index);
+      break;
+    case QpRowId::Kind::None: {
+      const int n = std::snprintf(out, size, "no row");
+      return n < 0 ? 0 : std::min(static_cast<std::size_t>(n), size - 1);
+    }
   }
-  return "no row";
+  const bool two_sided = row.kind == QpRowId::Kind::InputBound ||
+                         row.kind == QpRowId::Kind::StateBound ||
+                         row.kind == QpRowId::Kind::General;
+  const char* side = !two_sided ? "" : (row.upper ? " upper bound" : " lower bound");
+  const char* at = row.stage >= dims_.N ? "terminal stage" : "stage";
+  const int n = name != nullptr
+                    ? std::snprintf(out, size, "%s '%s'%s, %s %d", kind, name, side, at, row.stage)
+                    : std::snprintf(out, size, "%s %d%s, %s %d", kind, row.index, side, at,
+                                    row.stage);
+  return n < 0 ? 0 : std::min(static_cast<std::size_t>(n), size - 1);
+}
+
+std::string LtvQp::rowName(const QpRowId& row) const {
+  char buffer[512];
+  const std::size_t n = writeRowName(row, buffer, sizeof buffer);
+  return std::string(buffer, n);
 }
 
 QpViolation LtvQp::worstViolation(const Matrix& x, const Matrix& u) const {

@@ -27,6 +27,7 @@
 /// discrete nonlinear problem (the integrator's map) that multiple shooting solves with the same
 /// integrator: the two agree to solver tolerance (tests/formulations/equivalence_test.cpp).
 
+#include <array>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -205,7 +206,7 @@ class QlpvMpcController final : public Controller {
   void buildStages();
   void applyFallback(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
                      VectorRef u);
-  std::string failureDetail() const;
+  void writeFailureDetail() noexcept;
 
   const OptimalControlProblem* problem_;
   const QlpvRealisation* realisation_;
@@ -243,6 +244,7 @@ class QlpvMpcController final : public Controller {
   SolveObserver* observer_ = nullptr;
   solvers::QpObserver* qp_observer_ = nullptr;
   bool last_solve_warm_ = false;
+  std::array<char, ControllerStats::kDetailSize> detail_{};  // the last sample's failure detail
   bool have_prediction_ = false;
   bool have_last_input_ = false;
   bool frozen_build_ = false;  // the next buildStages() schedules every stage at rho_.col(0)

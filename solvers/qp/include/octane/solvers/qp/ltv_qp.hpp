@@ -20,6 +20,7 @@
 /// z_ref), r += Dz^T W (ez - z_ref)); bounds on outputs are general rows G = Cz, H = Dz with
 /// d_lo/d_hi shifted by ez. State bounds of stage 0 are ignored since x_0 is fixed.
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -107,8 +108,12 @@ class LtvQp {
   std::vector<std::string> state_names, input_names, row_names, terminal_row_names,
       equality_names;
 
-  /// Human-readable name of a row, e.g. "input 3 upper bound, stage 14".
+  /// Human-readable name of a row, e.g. "input 'cart force' upper bound, stage 14" (numbered,
+  /// "input 3 ...", without a name).
   std::string rowName(const QpRowId& row) const;
+  /// The same text into out (cut to size - 1 characters, always terminated); returns its length.
+  /// Does not allocate, so that a controller can name a failure inside its control loop.
+  std::size_t writeRowName(const QpRowId& row, char* out, std::size_t size) const noexcept;
 
   /// Throws octane::Error naming the first field whose shape is wrong or whose value is NaN
   /// (bounds may be infinite, everything else must be finite).
