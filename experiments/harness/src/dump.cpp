@@ -478,16 +478,24 @@ void DumpWriter::onQpSolve(const solvers::QpSolveRecord& record) {
     ++skipped_;
     return;
   }
-  std::error_code ec;
-  std::filesystem::create_directories(directory_, ec);
-  if (ec) {
-    throw Error("dump folder '" + directory_.string() + "': cannot be created (" + ec.message() + ")");
+  // A dump that cannot be written must not end the run it documents: the error is kept for
+  // metadata.json and the loop goes on.
+  try {
+    std::error_code ec;
+    std::filesystem::create_directories(directory_, ec);
+    if (ec) {
+      throw Error("dump folder '" + directory_.string() + "': cannot be created (" + ec.message() +
+                  ")");
+    }
+    std::ostringstream name;
+    name << "sample_" << record.sample << ".json";
+    const std::filesystem::path path = directory_ / name.str();
+    writeFileAtomically(path, qpDumpJson(record, context_).dump() + "\n");
+    files_.push_back(path);
+  } catch (const std::exception& e) {
+    ++skipped_;
+    if (error_.empty()) error_ = e.what();
   }
-  std::ostringstream name;
-  name << "sample_" << record.sample << ".json";
-  const std::filesystem::path path = directory_ / name.str();
-  writeFileAtomically(path, qpDumpJson(record, context_).dump() + "\n");
-  files_.push_back(path);
 }
 
 }  // namespace octane::experiments

@@ -420,6 +420,7 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
         nlohmann::json written = nlohmann::json::array();
         for (const auto& f : dumps.files()) written.push_back("dumps/" + f.filename().string());
         m["run"]["dumps"] = {{"files", written}, {"not_written", dumps.skipped()}};
+        if (!dumps.error().empty()) m["run"]["dumps"]["error"] = dumps.error();
       }
       nlohmann::json metric_values = nlohmann::json::object();
       for (const auto& v : metrics.named()) {

@@ -213,6 +213,15 @@ TEST(DumpWriter, WantsTheChosenSamplesAndCapsTheFiles) {
   quiet.onQpSolve(r);  // a failure, but failures = false and the sample is not wanted
   EXPECT_TRUE(quiet.files().empty());
 
+  // A folder that cannot be created (a file is in the way): counted and kept, never thrown.
+  const auto file = dir.write("in_the_way", "x");
+  DumpWriter blocked(file / "dumps", DumpSettings{});
+  r.result = &s.result;
+  blocked.onQpSolve(r);
+  EXPECT_TRUE(blocked.files().empty());
+  EXPECT_EQ(blocked.skipped(), 1);
+  EXPECT_NE(blocked.error().find("in_the_way"), std::string::npos) << blocked.error();
+
   DumpSettings bad;
   bad.every = -1;
   EXPECT_THROW(bad.validate(), Error);

@@ -35,7 +35,7 @@ TEST(Experiment, WritesEveryFileAndATableRowPerController) {
   const std::string csv = readFile(out.directory / "LQR_soft" / "trajectory.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "t,position,velocity,position_ref,velocity_ref,force,force_ref,force_applied,status,"
-            "iterations,residual");
+            "iterations,residual,detail");
   EXPECT_NE(csv.find("\n0,1,0,0,0,"), std::string::npos);
   const auto meta = nlohmann::json::parse(readFile(out.directory / "LQR_soft" / "metadata.json"));
   EXPECT_EQ(meta["octane"]["version"], buildInfo().octane_version);

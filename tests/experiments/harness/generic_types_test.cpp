@@ -151,7 +151,7 @@ TEST(GenericTypes, TheAppliedInputIsRecordedBesideTheCommandedOne) {
   const std::string csv = test::readFile(out.directory / "LQR" / "trajectory.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "t,position,velocity,position_ref,velocity_ref,force,force_ref,force_applied,status,"
-            "iterations,residual");
+            "iterations,residual,detail");
 }
 
 TEST(GenericTypes, BadLimitsAndKeysAreNamed) {

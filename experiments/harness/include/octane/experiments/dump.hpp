@@ -82,8 +82,10 @@ class DumpWriter final : public solvers::QpObserver {
   void onQpSolve(const solvers::QpSolveRecord& record) override;
 
   const std::vector<std::filesystem::path>& files() const noexcept { return files_; }
-  /// Dumps not written because max_files was reached.
+  /// Dumps not written: max_files was reached, or writing failed.
   int skipped() const noexcept { return skipped_; }
+  /// The first write error ("" if none): a dump that cannot be written never ends the run.
+  const std::string& error() const noexcept { return error_; }
 
  private:
   std::filesystem::path directory_;
@@ -91,6 +93,7 @@ class DumpWriter final : public solvers::QpObserver {
   nlohmann::json context_;
   std::vector<std::filesystem::path> files_;
   int skipped_ = 0;
+  std::string error_;
 };
 
 }  // namespace octane::experiments
