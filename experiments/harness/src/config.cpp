@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <utility>
 
@@ -64,14 +65,49 @@ TomlValue parseTomlFile(const std::filesystem::path& path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string() + ": cannot be opened for reading");
-  try {
-    return toml::parse<toml::discard_comments, std::map, std::vector>(in, path.string());
-  } catch (const toml::exception& e) {
-    throw Error(path.string() + ": TOML syntax error: " + e.what());
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parseTomlText(text, path.string());
+}
+
+namespace {
+
+// TOML files are UTF-8. Checked before parsing: toml11 (3.7) reads out of bounds when it reports
+// invalid UTF-8 inside a literal string (found by fuzzing, tests/fuzz/corpus).
+void requireUtf8(const std::string& text, const std::string& name) {
+  int line = 1;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    std::size_t n = 0;
+    unsigned int min = 0;
+    if (c < 0x80) {
+      if (c == '\n') ++line;
+      ++i;
+      continue;
+    }
+    if ((c & 0xE0) == 0xC0) { n = 1; min = 0x80; }
+    else if ((c & 0xF0) == 0xE0) { n = 2; min = 0x800; }
+    else if ((c & 0xF8) == 0xF0) { n = 3; min = 0x10000; }
+    else n = 0;
+    bool ok = n > 0;
+    unsigned int cp = n == 1 ? (c & 0x1Fu) : n == 2 ? (c & 0x0Fu) : (c & 0x07u);
+    for (std::size_t k = 1; ok && k <= n; ++k) {
+      if (i + k >= text.size()) { ok = false; break; }
+      const auto d = static_cast<unsigned char>(text[i + k]);
+      if ((d & 0xC0) != 0x80) ok = false;
+      cp = (cp << 6) | (d & 0x3Fu);
+    }
+    if (!ok || cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) {
+      throw Error(name + ":" + std::to_string(line) + ": not valid UTF-8 (byte " +
+                  std::to_string(i + 1) + "); TOML files are UTF-8");
+    }
+    i += n + 1;
   }
 }
 
+}  // namespace
+
 TomlValue parseTomlText(const std::string& text, const std::string& name) {
+  requireUtf8(text, name);
   std::istringstream in(text);
   try {
     return toml::parse<toml::discard_comments, std::map, std::vector>(in, name);

@@ -137,3 +137,24 @@ TEST(ExperimentConfig, MissingFileAndSyntaxError) {
 
 }  // namespace
 }  // namespace octane::experiments
+
+namespace octane::experiments {
+namespace {
+
+// toml11 reads out of bounds when it reports invalid UTF-8 inside a literal string (found by
+// fuzzing): the loader rejects invalid UTF-8 before toml11 sees it, naming the line.
+TEST(ConfigUtf8, InvalidUtf8IsAnErrorNamingTheLine) {
+  try {
+    parseTomlText("[experiment]\n'na\xff\xfeme' = 1\n", "bad.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.toml:2: not valid UTF-8"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(parseTomlText("x = \"\xc3\"", "cut.toml"), Error);       // a cut sequence
+  EXPECT_THROW(parseTomlText("x = \"\xed\xa0\x80\"", "s.toml"), Error);  // a surrogate
+  EXPECT_NO_THROW(parseTomlText("x = \"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80\"", "ok.toml"));
+}
+
+}  // namespace
+}  // namespace octane::experiments
