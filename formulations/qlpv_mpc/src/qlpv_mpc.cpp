@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 
@@ -213,7 +214,52 @@ QlpvMpcController::QlpvMpcController(std::string name, const OptimalControlProbl
   mapConstantData();
   qp_.state_names = problem.dynamics().stateNames();
   qp_.input_names = problem.dynamics().inputNames();
+  // Row names from the constraint terms, so that a failure names the constraint, not its index.
+  qp_.row_names.assign(static_cast<std::size_t>(qp_.dims().ng), std::string());
+  qp_.equality_names.assign(static_cast<std::size_t>(qp_.dims().ne), std::string());
+  qp_.terminal_row_names.assign(static_cast<std::size_t>(qp_.dims().ng_terminal), std::string());
+  for (const Row& r : stage_rows_) {
+    auto& names = r.equality ? qp_.equality_names : qp_.row_names;
+    for (int i = 0; i < r.term->ng(); ++i) {
+      names[static_cast<std::size_t>(r.row + i)] = r.term->rowName(i);
+    }
+  }
+  for (const Row& r : terminal_rows_) {
+    for (int i = 0; i < r.term->ng(); ++i) {
+      qp_.terminal_row_names[static_cast<std::size_t>(r.row + i)] = r.term->rowName(i);
+    }
+  }
   presize(qp_.dims(), result_);
+}
+
+void QlpvMpcController::doSetSolveObserver(SolveObserver* observer) {
+  observer_ = observer;
+  qp_observer_ = dynamic_cast<solvers::QpObserver*>(observer);
+}
+
+// The reason of a failed sample by row name into detail_ ("infeasible: input 'force' upper bound,
+// stage 3", or for a QP that stopped early the row its last iterate violates most). snprintf
+// into a fixed buffer: the fallback path does not allocate either.
+void QlpvMpcController::writeFailureDetail() noexcept {
+  char* out = detail_.data();
+  const std::size_t size = detail_.size();
+  const std::string_view status = toString(result_.status);
+  int n = std::snprintf(out, size, "%.*s", static_cast<int>(status.size()), status.data());
+  auto used = [&] { return std::min(static_cast<std::size_t>(n < 0 ? 0 : n), size - 1); };
+  if (result_.status == SolveStatus::Infeasible &&
+      result_.infeasible_row.kind != solvers::QpRowId::Kind::None) {
+    n += std::snprintf(out + used(), size - used(), ": ");
+    qp_.writeRowName(result_.infeasible_row, out + used(), size - used());
+    return;
+  }
+  if (result_.x.allFinite() && result_.u.allFinite()) {
+    const solvers::QpViolation v = qp_.worstViolation(result_.x, result_.u);
+    if (v.row.kind != solvers::QpRowId::Kind::None) {
+      n += std::snprintf(out + used(), size - used(), ": worst ");
+      n += static_cast<int>(qp_.writeRowName(v.row, out + used(), size - used()));
+      std::snprintf(out + used(), size - used(), " (violated by %g)", v.amount);
+    }
+  }
 }
 
 QlpvMpcController::~QlpvMpcController() = default;
@@ -576,6 +622,7 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
     const auto t_built = Clock::now();
     model_time += seconds(t_mark, t_built);
     solver_.solve(qp_, result_);
+    last_solve_warm_ = settings_.qp.warm_start;
     if (result_.status != SolveStatus::Success && settings_.qp.warm_start) {
       // A warm start from a distant iterate can stall the interior point; one cold solve of the
       // same QP before the fallback.
@@ -583,6 +630,7 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
       ++cold_retries_;
       solver_.resetWarmStart();
       solver_.solve(qp_, result_);
+      last_solve_warm_ = false;
     }
     t_mark = Clock::now();
     solver_time += seconds(t_built, t_mark);
@@ -612,7 +660,26 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
     }
   }
 
-  ++samples_;
+  const int sample = samples_++;
+  detail_[0] = '\0';
+  if (failed) writeFailureDetail();
+  const std::string_view detail(detail_.data());
+  if (qp_observer_ != nullptr && (failed || observer_->wantsSample(sample))) {
+    // The last QP of the sample is still in qp_ and its outcome in result_: hand both over
+    // before the fallback changes anything.
+    solvers::QpSolveRecord record;
+    record.controller = name();
+    record.sample = sample;
+    record.t = t;
+    record.iteration = iterations - 1;
+    record.warm_started = last_solve_warm_;
+    record.backend = solver_.name();
+    record.qp = &qp_;
+    record.settings = &solver_.settings();
+    record.result = &result_;
+    record.detail = detail;
+    qp_observer_->onQpSolve(record);
+  }
   if (failed) {
     // Documented fallback; the QP's iterate is not trusted for the next sample either: it starts
     // cold from a fresh guess.
@@ -621,6 +688,7 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
     have_prediction_ = false;
     ++fallbacks_;
     stats.status = SolveStatus::Fallback;
+    stats.setDetail(detail);
     solver_time += seconds(t_mark, Clock::now());
   } else {
     u = result_.u.col(0);

@@ -1,6 +1,8 @@
 #include "octane/solvers/qp/ltv_qp.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -47,14 +49,6 @@ void checkVector(const Vector& v, Eigen::Index n, int stage, const char* field,
                 std::to_string(v.size()));
   }
   checkMatrix(v, n, 1, stage, field, may_be_infinite);
-}
-
-std::string numbered(const std::vector<std::string>& names, const char* kind, int index) {
-  if (index >= 0 && static_cast<std::size_t>(index) < names.size() &&
-      !names[static_cast<std::size_t>(index)].empty()) {
-    return std::string(kind) + " '" + names[static_cast<std::size_t>(index)] + "'";
-  }
-  return std::string(kind) + " " + std::to_string(index);
 }
 
 }  // namespace
@@ -191,26 +185,107 @@ void LtvQp::validate() const {
   checkVector(terminal_.d_hi, dims_.ng_terminal, -1, "d_hi", true);
 }
 
-std::string LtvQp::rowName(const QpRowId& row) const {
-  const char* side = row.upper ? " upper bound" : " lower bound";
-  const std::string at = row.stage >= dims_.N ? ", terminal stage " + std::to_string(row.stage)
-                                              : ", stage " + std::to_string(row.stage);
+std::size_t LtvQp::writeRowName(const QpRowId& row, char* out, std::size_t size) const noexcept {
+  if (out == nullptr || size == 0) return 0;
+  // snprintf with %s, %d and %.*s only: no allocation (the control loop's failure path uses it).
+  auto named = [](const std::vector<std::string>& names, int index) -> const char* {
+    return index >= 0 && static_cast<std::size_t>(index) < names.size() &&
+                   !names[static_cast<std::size_t>(index)].empty()
+               ? names[static_cast<std::size_t>(index)].c_str()
+               : nullptr;
+  };
+  const char* kind = "";
+  const char* name = nullptr;
   switch (row.kind) {
-    case QpRowId::Kind::InputBound:
-      return numbered(input_names, "input", row.index) + side + at;
-    case QpRowId::Kind::StateBound:
-      return numbered(state_names, "state", row.index) + side + at;
+    case QpRowId::Kind::InputBound: kind = "input"; name = named(input_names, row.index); break;
+    case QpRowId::Kind::StateBound: kind = "state"; name = named(state_names, row.index); break;
     case QpRowId::Kind::General:
-      return numbered(row.stage >= dims_.N ? terminal_row_names : row_names, "row", row.index) +
-             side + at;
-    case QpRowId::Kind::Equality:
-      return numbered(equality_names, "equality", row.index) + at;
-    case QpRowId::Kind::Dynamics:
-      return numbered(state_names, "dynamics of state", row.index) + at;
-    case QpRowId::Kind::None:
+      kind = "row";
+      name = named(row.stage >= dims_.N ? terminal_row_names : row_names, row.index);
       break;
+    case QpRowId::Kind::Equality: kind = "equality"; name = named(equality_names, row.index); break;
+    case QpRowId::Kind::Dynamics:
+      kind = "dynamics of state";
+      name = named(state_names, row.index);
+      break;
+    case QpRowId::Kind::None: {
+      const int n = std::snprintf(out, size, "no row");
+      return n < 0 ? 0 : std::min(static_cast<std::size_t>(n), size - 1);
+    }
   }
-  return "no row";
+  const bool two_sided = row.kind == QpRowId::Kind::InputBound ||
+                         row.kind == QpRowId::Kind::StateBound ||
+                         row.kind == QpRowId::Kind::General;
+  const char* side = !two_sided ? "" : (row.upper ? " upper bound" : " lower bound");
+  const char* at = row.stage >= dims_.N ? "terminal stage" : "stage";
+  const int n = name != nullptr
+                    ? std::snprintf(out, size, "%s '%s'%s, %s %d", kind, name, side, at, row.stage)
+                    : std::snprintf(out, size, "%s %d%s, %s %d", kind, row.index, side, at,
+                                    row.stage);
+  return n < 0 ? 0 : std::min(static_cast<std::size_t>(n), size - 1);
+}
+
+std::string LtvQp::rowName(const QpRowId& row) const {
+  char buffer[512];
+  const std::size_t n = writeRowName(row, buffer, sizeof buffer);
+  return std::string(buffer, n);
+}
+
+QpViolation LtvQp::worstViolation(const Matrix& x, const Matrix& u) const {
+  const int N = dims_.N;
+  if (x.rows() != dims_.nx || x.cols() != N + 1 || u.rows() != dims_.nu || u.cols() != N) {
+    throw Error("LtvQp::worstViolation: expected x " + std::to_string(dims_.nx) + "x" +
+                std::to_string(N + 1) + " and u " + std::to_string(dims_.nu) + "x" +
+                std::to_string(N) + ", got " + std::to_string(x.rows()) + "x" +
+                std::to_string(x.cols()) + " and " + std::to_string(u.rows()) + "x" +
+                std::to_string(u.cols()));
+  }
+  QpViolation worst;
+  auto consider = [&worst](double amount, QpRowId::Kind kind, int stage, int index, bool upper) {
+    if (amount > worst.amount) worst = {{kind, stage, index, upper}, amount};
+  };
+  // Two-sided rows: value v against [lo, hi].
+  auto sides = [&consider](double v, double lo, double hi, QpRowId::Kind kind, int stage,
+                           int index) {
+    consider(lo - v, kind, stage, index, false);
+    consider(v - hi, kind, stage, index, true);
+  };
+  for (int i = 0; i < dims_.nx; ++i) {
+    consider(std::abs(x(i, 0) - x0_[i]), QpRowId::Kind::Dynamics, 0, i, false);
+  }
+  for (int k = 0; k < N; ++k) {
+    const LtvQpStage& s = stages_[static_cast<std::size_t>(k)];
+    for (int i = 0; i < dims_.nx; ++i) {
+      const double next = s.A.row(i).dot(x.col(k)) + s.B.row(i).dot(u.col(k)) + s.c[i];
+      consider(std::abs(x(i, k + 1) - next), QpRowId::Kind::Dynamics, k + 1, i, false);
+    }
+    for (int i = 0; i < dims_.ne; ++i) {
+      const double v = s.E.row(i).dot(x.col(k)) + s.F.row(i).dot(u.col(k)) - s.f[i];
+      consider(std::abs(v), QpRowId::Kind::Equality, k, i, false);
+    }
+    for (int i = 0; i < dims_.nu; ++i) {
+      sides(u(i, k), s.u_lb[i], s.u_ub[i], QpRowId::Kind::InputBound, k, i);
+    }
+    if (dims_.state_bounds && k > 0) {
+      for (int i = 0; i < dims_.nx; ++i) {
+        sides(x(i, k), s.x_lb[i], s.x_ub[i], QpRowId::Kind::StateBound, k, i);
+      }
+    }
+    for (int i = 0; i < dims_.ng; ++i) {
+      const double v = s.G.row(i).dot(x.col(k)) + s.H.row(i).dot(u.col(k));
+      sides(v, s.d_lo[i], s.d_hi[i], QpRowId::Kind::General, k, i);
+    }
+  }
+  if (dims_.state_bounds) {
+    for (int i = 0; i < dims_.nx; ++i) {
+      sides(x(i, N), terminal_.x_lb[i], terminal_.x_ub[i], QpRowId::Kind::StateBound, N, i);
+    }
+  }
+  for (int i = 0; i < dims_.ng_terminal; ++i) {
+    sides(terminal_.G.row(i).dot(x.col(N)), terminal_.d_lo[i], terminal_.d_hi[i],
+          QpRowId::Kind::General, N, i);
+  }
+  return worst;
 }
 
 }  // namespace octane::solvers
