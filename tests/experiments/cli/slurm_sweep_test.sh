@@ -15,11 +15,13 @@ sinfo -h >/dev/null || fail "the cluster in $cluster does not answer"
 rm -rf "$work"
 mkdir -p "$work"
 
-# Eight points of a double integrator long enough (0.5 to 3 s each, by the load) to be killed midway.
+# Eight points of a double integrator long enough to be killed midway: about 1.7 s each on a quiet
+# machine (at 60 s of simulated time, 0.44 s each, a task could finish both its points between two
+# polls of squeue).
 cat >"$work/sweep.toml" <<'EOF'
 [experiment]
 name = "slurm_sweep"
-duration = 60.0
+duration = 240.0
 dt = 0.002
 x0 = [1.0, 0.0]
 [model]
