@@ -20,8 +20,8 @@ ConstraintTerm::ConstraintTerm(std::string name, int nx, int nu, Vector lower, V
   for (Eigen::Index i = 0; i < lower_.size(); ++i) {
     if (std::isnan(lower_[i]) || std::isnan(upper_[i]) || lower_[i] > upper_[i]) {
       throw Error("constraint '" + name_ + "' row " + std::to_string(i) +
-                  ": expected lower <= upper, got [" + std::to_string(lower_[i]) + ", " +
-                  std::to_string(upper_[i]) + "]");
+                  ": expected lower <= upper, got [" + formatNumber(lower_[i]) + ", " +
+                  formatNumber(upper_[i]) + "]");
     }
   }
 }

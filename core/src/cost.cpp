@@ -20,7 +20,7 @@ void requireSymmetricPsd(const std::string& what, const MatrixCRef& W) {
   const double scale = std::max(1.0, W.cwiseAbs().maxCoeff());
   if (eig.eigenvalues().minCoeff() < -1e-12 * scale) {
     throw Error(what + ": expected a positive semi-definite matrix (smallest eigenvalue " +
-                std::to_string(eig.eigenvalues().minCoeff()) + ")");
+                formatNumber(eig.eigenvalues().minCoeff()) + ")");
   }
 }
 
@@ -189,7 +189,7 @@ void CostSum::add(std::unique_ptr<CostTerm> term, double weight) {
   }
   if (!std::isfinite(weight) || weight < 0.0) {
     throw Error("cost '" + name() + "': term '" + term->name() +
-                "' weight must be finite and non-negative, got " + std::to_string(weight));
+                "' weight must be finite and non-negative, got " + formatNumber(weight));
   }
   terms_.push_back({std::move(term), weight});
 }

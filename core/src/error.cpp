@@ -1,9 +1,16 @@
 #include "octane/core/error.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace octane {
+
+std::string formatNumber(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", value);
+  return buffer;
+}
 
 void requireSize(std::string_view what, Eigen::Index got, Eigen::Index expected) {
   if (got != expected) {

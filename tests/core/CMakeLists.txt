@@ -1,6 +1,7 @@
 octane_add_test(test_core
   SOURCES
     allocation_counter_test.cpp
+    error_test.cpp
     controller_test.cpp
     autodiff_test.cpp
     cost_test.cpp

@@ -17,7 +17,7 @@ double peak(const VectorCRef& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().max
 
 double quantile(std::vector<double> sample, double q) {
   if (!(q >= 0.0 && q <= 1.0)) {
-    throw Error("quantile: q must lie in [0, 1], got " + std::to_string(q));
+    throw Error("quantile: q must lie in [0, 1], got " + formatNumber(q));
   }
   if (sample.empty()) return 0.0;
   std::sort(sample.begin(), sample.end());

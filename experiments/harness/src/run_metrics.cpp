@@ -26,14 +26,14 @@ void MetricOptions::validate(int nx, int nu) const {
           (*input_lower)[i] > (*input_upper)[i]) {
         throw Error("metric options: input bounds [" + std::to_string(i) +
                     "]: expected lower <= upper (no NaN), got [" +
-                    std::to_string((*input_lower)[i]) + ", " + std::to_string((*input_upper)[i]) +
+                    formatNumber((*input_lower)[i]) + ", " + formatNumber((*input_upper)[i]) +
                     "]");
       }
     }
   }
   if (!(bound_tolerance >= 0.0) || !std::isfinite(bound_tolerance)) {
     throw Error("metric options bound_tolerance: expected a finite value >= 0, got " +
-                std::to_string(bound_tolerance));
+                formatNumber(bound_tolerance));
   }
 }
 

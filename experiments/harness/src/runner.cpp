@@ -22,15 +22,15 @@ void RunSettings::validate() const {
   requirePositive("run settings duration", duration);
   requirePositive("run settings dt", dt);
   if (dt > duration) {
-    throw Error("run settings dt: expected dt <= duration (" + std::to_string(duration) +
-                " s), got " + std::to_string(dt));
+    throw Error("run settings dt: expected dt <= duration (" + formatNumber(duration) +
+                " s), got " + formatNumber(dt));
   }
   const double n = std::round(duration / dt);
   if (std::abs(n * dt - duration) > 1e-9 * duration) {
-    throw Error("run settings duration: expected a whole multiple of dt = " + std::to_string(dt) +
-                " s, got " + std::to_string(duration) + " s");
+    throw Error("run settings duration: expected a whole multiple of dt = " + formatNumber(dt) +
+                " s, got " + formatNumber(duration) + " s");
   }
-  if (n > 1e8) throw Error("run settings: duration / dt is too large (" + std::to_string(n) + ")");
+  if (n > 1e8) throw Error("run settings: duration / dt is too large (" + formatNumber(n) + ")");
   requireFinite("run settings x0", x0);
 }
 

@@ -37,8 +37,8 @@ LqrController::LqrController(const OptimalControlProblem& problem, const VectorC
   if (drift > settings.equilibrium_tolerance) {
     throw Error("LQR '" + this->name() + "': the operating point (x_op, u_op) is not an "
                 "equilibrium of model '" + model.name() + "' (max |f| = " +
-                std::to_string(drift) + ", tolerance " +
-                std::to_string(settings.equilibrium_tolerance) + ")");
+                formatNumber(drift) + ", tolerance " +
+                formatNumber(settings.equilibrium_tolerance) + ")");
   }
   Ad_.resize(model.nx(), model.nx());
   Bd_.resize(model.nx(), model.nu());

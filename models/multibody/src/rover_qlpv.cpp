@@ -65,7 +65,7 @@ void RoverQlpvSettings::validate() const {
   }
   if (std::isnan(max_scaled_norm) || !(max_scaled_norm > 0.0)) {
     throw Error("rover qLPV settings max_scaled_norm: expected a positive number (infinity "
-                "disables scaling), got " + std::to_string(max_scaled_norm));
+                "disables scaling), got " + formatNumber(max_scaled_norm));
   }
 }
 
@@ -326,7 +326,7 @@ void RoverQlpv::evaluate(const VectorCRef& rho_state, RoverQlpvData& data, Matri
 void RoverQlpv::discretiseBlocks(double dt, RoverQlpvData& data) const {
   if (!std::isfinite(dt) || !(dt > 0.0)) {
     throw Error("rover qLPV discretise dt: expected a positive finite sample time, got " +
-                std::to_string(dt));
+                formatNumber(dt));
   }
   using Mat20 = Eigen::Matrix<double, 20, 20>;
   const double norm = (data.A_v * dt).cwiseAbs().colwise().sum().maxCoeff();
@@ -400,7 +400,7 @@ void RoverQlpv::discretise(const VectorCRef& rho_state, double dt, RoverQlpvData
   requireSize("rover qLPV output zd", zd.size(), kNz);
   if (!std::isfinite(dt) || !(dt > 0.0)) {
     throw Error("rover qLPV discretise dt: expected a positive finite sample time, got " +
-                std::to_string(dt));
+                formatNumber(dt));
   }
   evaluateBlocks(rho_state, data);
   discretiseBlocks(dt, data);

@@ -115,7 +115,7 @@ void RoverSystem::solveNominal() {
     }
     if (!(err <= 1e-12)) {
       throw Error("rover system: grasp IK of arm " + a.name() + " did not converge from theta0 (" +
-                  "pose error " + std::to_string(err) +
+                  "pose error " + formatNumber(err) +
                   "): the grasp is unreachable or singular for these parameters");
     }
     nominal_.segment<10>(10 * i) = q;

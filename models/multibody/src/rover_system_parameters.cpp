@@ -110,12 +110,12 @@ void RoverSystemParameters::validate() const {
   auto positive = [](const std::string& key, double v) {
     if (!(v > 0.0) || !std::isfinite(v)) {
       throw Error("rover system parameter '" + key + "': expected a positive finite value, got " +
-                  std::to_string(v));
+                  formatNumber(v));
     }
   };
   if (!(gravity >= 0.0) || !std::isfinite(gravity)) {
     throw Error("rover system parameter 'gravity': expected a finite value >= 0, got " +
-                std::to_string(gravity));
+                formatNumber(gravity));
   }
   positive("rover.mass", rover_mass);
   positive("rover.box_x", rover_box.x());
@@ -129,7 +129,7 @@ void RoverSystemParameters::validate() const {
   positive("wheel.spin_inertia", wheel_spin_inertia);
   if (!(std::abs(roller_angle_deg) < 89.0)) {
     throw Error("rover system parameter 'wheel.roller_angle_deg': expected |angle| < 89 deg, got " +
-                std::to_string(roller_angle_deg));
+                formatNumber(roller_angle_deg));
   }
   positive("load.mass", load_mass);
   positive("load.box_x", load_box.x());

@@ -55,7 +55,7 @@ void CartPoleParameters::validate() const {
   requirePositive("cart-pole parameters: pole_length", pole_length);
   if (!std::isfinite(gravity) || gravity < 0.0) {
     throw Error("cart-pole parameters: gravity: expected a finite value >= 0, got " +
-                std::to_string(gravity));
+                formatNumber(gravity));
   }
 }
 
@@ -86,7 +86,7 @@ void CartPole::checkParameters(const VectorCRef& p) const {
     if (!(p[i] > 0.0)) {
       throw Error("model 'cart-pole' parameters p[" + std::to_string(i) + "] (" +
                   parameterNames()[static_cast<std::size_t>(i)] +
-                  "): expected > 0, got " + std::to_string(p[i]));
+                  "): expected > 0, got " + formatNumber(p[i]));
     }
   }
 }

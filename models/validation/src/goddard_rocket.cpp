@@ -39,10 +39,10 @@ GoddardRocket::GoddardRocket(const GoddardRocketParameters& parameters)
 void GoddardRocket::checkState(const VectorCRef& x) const {
   if (!(x[0] > 0.0)) {
     throw Error("goddard rocket: height x[0] must be > 0 (gravity ~ 1/h^2), got " +
-                std::to_string(x[0]));
+                formatNumber(x[0]));
   }
   if (!(x[2] > 0.0)) {
-    throw Error("goddard rocket: mass x[2] must be > 0, got " + std::to_string(x[2]));
+    throw Error("goddard rocket: mass x[2] must be > 0, got " + formatNumber(x[2]));
   }
 }
 

@@ -18,7 +18,7 @@ const RobotArmParameters& validated(const RobotArmParameters& p) {
 double sinPhi(const VectorCRef& x) {
   const double s = std::sin(x[2]);
   if (s == 0.0) {
-    throw Error("robot arm: sin(phi) = 0 at phi = x[2] = " + std::to_string(x[2]) +
+    throw Error("robot arm: sin(phi) = 0 at phi = x[2] = " + formatNumber(x[2]) +
                 " (theta'' is undefined there)");
   }
   return s;

@@ -34,7 +34,7 @@ void checkMatrix(const Eigen::MatrixBase<Derived>& m, Eigen::Index rows, Eigen::
         const double value = m(i, j);
         if (std::isnan(value) || (!may_be_infinite && !std::isfinite(value))) {
           throw Error(where(stage, field) + ": entry (" + std::to_string(i) + "," +
-                      std::to_string(j) + ") is " + std::to_string(value) + ", expected " +
+                      std::to_string(j) + ") is " + formatNumber(value) + ", expected " +
                       (may_be_infinite ? "a number or +-inf" : "a finite number"));
         }
       }

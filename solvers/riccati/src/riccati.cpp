@@ -36,7 +36,7 @@ void requirePositiveSemiDefinite(const std::string& what, const MatrixCRef& W) {
   const double scale = std::max(1.0, W.cwiseAbs().maxCoeff());
   if (eig.eigenvalues().minCoeff() < -1e-12 * scale) {
     throw Error(what + ": expected a positive semi-definite matrix (smallest eigenvalue " +
-                std::to_string(eig.eigenvalues().minCoeff()) + ")");
+                formatNumber(eig.eigenvalues().minCoeff()) + ")");
   }
 }
 

@@ -165,7 +165,7 @@ SparseKktNewtonSolver::~SparseKktNewtonSolver() {
 void SparseKktNewtonSolver::setRegularization(double regularization, int refinement_steps) {
   if (!(regularization > 0.0) || !std::isfinite(regularization)) {
     throw Error("SparseKktNewtonSolver regularization: expected a finite value > 0 (the KKT "
-                "matrix must be quasi-definite), got " + std::to_string(regularization));
+                "matrix must be quasi-definite), got " + formatNumber(regularization));
   }
   if (refinement_steps < 0) {
     throw Error("SparseKktNewtonSolver refinement_steps: expected >= 0, got " +

@@ -19,6 +19,10 @@ class Error : public std::runtime_error {
   explicit Error(const std::string& what) : std::runtime_error(what) {}
 };
 
+/// A number as every octane message prints it: printf's %g (six significant digits, so 1e-09
+/// and 0.001 rather than to_string's 0.000000), "inf", "-inf" and "nan" spelled out.
+std::string formatNumber(double value);
+
 /// Throws octane::Error unless v has size n: "<what>: expected size n, got m".
 void requireSize(std::string_view what, Eigen::Index got, Eigen::Index expected);
 /// Throws octane::Error unless m is rows x cols.
