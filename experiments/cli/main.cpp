@@ -12,6 +12,7 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -207,9 +208,20 @@ void printFailures(const octane::experiments::ExperimentOutput& out) {
 
 int replayCommand(const std::string& file, const std::string& solver) {
   namespace ex = octane::experiments;
-  const ex::ReplayBackend backend = ex::parseReplayBackend(solver);
-  const ex::QpDump dump = ex::readQpDumpFile(file);
-  const ex::ReplayReport report = ex::replayQp(dump, backend);
+  // An empty --solver: riccati for a QP, the controller's own solver for an NLP.
+  std::optional<ex::ReplayBackend> backend;
+  if (!solver.empty()) backend = ex::parseReplayBackend(solver);
+  std::string format;
+  const nlohmann::json doc = ex::readDumpDocument(file, format);
+  if (format == ex::kNlpDumpFormat) {
+    const ex::NlpDump dump = ex::readNlpDump(doc, file);
+    const ex::NlpReplayReport report =
+        ex::replayNlp(dump, programRegistry(), backend ? &*backend : nullptr);
+    std::cout << report.text(dump);
+    return 0;
+  }
+  const ex::QpDump dump = ex::readQpDump(doc, file);
+  const ex::ReplayReport report = ex::replayQp(dump, backend.value_or(ex::ReplayBackend::Riccati));
   std::cout << report.text(dump);
   return 0;
 }
@@ -401,11 +413,13 @@ int main(int argc, char** argv) {
       app.add_subcommand("types", "List every model, reference and controller type with its keys");
 
   std::string replay_file;
-  std::string replay_solver = "riccati";
+  std::string replay_solver;
   CLI::App* replay = app.add_subcommand(
       "replay", "Re-solve a dumped solver problem (RESULTS/<run>/dumps/sample_<k>.json)");
   replay->add_option("FILE", replay_file, "The dump file")->required();
-  replay->add_option("--solver", replay_solver, "riccati, sparse-kkt, ipopt or nlopt")->capture_default_str();
+  replay->add_option("--solver", replay_solver,
+                     "riccati, sparse-kkt, ipopt or nlopt (default: riccati for a QP dump, the "
+                     "controller's own solver for an NLP dump)");
 
   try {
     app.parse(argc, argv);

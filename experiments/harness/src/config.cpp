@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <sstream>
 #include <utility>
 
@@ -114,6 +115,10 @@ TomlValue parseTomlText(const std::string& text, const std::string& name) {
   } catch (const toml::exception& e) {
     throw Error(name + ": TOML syntax error: " + e.what());
   }
+}
+
+std::string tomlText(const TomlValue& value) {
+  return toml::format(value, 100, std::numeric_limits<double>::max_digits10);
 }
 
 nlohmann::json tomlToJson(const TomlValue& v) {

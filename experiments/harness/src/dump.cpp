@@ -28,7 +28,7 @@ json number(double v) {
   return v;  // nlohmann writes the shortest text that reads back to the same double
 }
 
-json matrixJson(const Matrix& m) {
+json matrixJson(const MatrixCRef& m) {
   json data = json::array();
   for (Eigen::Index j = 0; j < m.cols(); ++j) {
     for (Eigen::Index i = 0; i < m.rows(); ++i) data.push_back(number(m(i, j)));
@@ -36,7 +36,7 @@ json matrixJson(const Matrix& m) {
   return {{"rows", m.rows()}, {"cols", m.cols()}, {"data", std::move(data)}};
 }
 
-json vectorJson(const Vector& v) {
+json vectorJson(const VectorCRef& v) {
   json data = json::array();
   for (Eigen::Index i = 0; i < v.size(); ++i) data.push_back(number(v[i]));
   return data;
@@ -441,6 +441,125 @@ QpDump readQpDump(const json& doc, const std::string& source) {
   return out;
 }
 
+json nlpDumpJson(const NlpSolveRecord& record, const json& context) {
+  const NlpProblem& p = record.problem;
+  const NlpResult& r = record.result;
+  json doc;
+  doc["format"] = kNlpDumpFormat;
+  doc["version"] = kNlpDumpVersion;
+  doc["controller"] = std::string(record.controller);
+  doc["sample"] = record.sample;
+  doc["t"] = number(record.t);
+  doc["solver"] = std::string(record.solver);
+  doc["warm"] = record.warm;
+  doc["build"] = environmentJson();
+  doc["experiment"] = context;
+  doc["dimensions"] = {{"n", p.n()},
+                       {"m", p.m()},
+                       {"nx", record.state.size()},
+                       {"nu", record.u_ref.rows()},
+                       {"N", record.u_ref.cols()}};
+  doc["state"] = vectorJson(record.state);
+  doc["x_ref"] = matrixJson(record.x_ref);
+  doc["u_ref"] = matrixJson(record.u_ref);
+  doc["start"] = {{"x", vectorJson(record.initial_guess)},
+                  {"lambda", vectorJson(record.lambda0)},
+                  {"z_lower", vectorJson(record.z_lower0)},
+                  {"z_upper", vectorJson(record.z_upper0)}};
+  doc["bounds"] = {{"x_lower", vectorJson(p.variableLower())},
+                   {"x_upper", vectorJson(p.variableUpper())},
+                   {"g_lower", vectorJson(p.constraintLower())},
+                   {"g_upper", vectorJson(p.constraintUpper())}};
+  doc["result"] = {{"status", std::string(toString(r.status))},
+                   {"solver_status", r.solver_status},
+                   {"iterations", r.iterations},
+                   {"objective", number(r.objective)},
+                   {"constraint_violation", number(r.constraint_violation)},
+                   {"worst_violation", r.worst_violation},
+                   {"x", vectorJson(r.x)}};
+  return doc;
+}
+
+NlpDump readNlpDump(const json& doc, const std::string& source) {
+  const Reader in(source);
+  NlpDump out;
+  const json& format = in.member(doc, "", "format");
+  if (!format.is_string() || format.get<std::string>() != kNlpDumpFormat) {
+    in.fail("format", std::string("\"") + kNlpDumpFormat + "\"", &format);
+  }
+  in.integer(in.member(doc, "", "version"), "version", kNlpDumpVersion, kNlpDumpVersion);
+  out.controller = in.text(in.member(doc, "", "controller"), "controller");
+  out.sample = static_cast<int>(
+      in.integer(in.member(doc, "", "sample"), "sample", 0, std::numeric_limits<int>::max()));
+  out.t = in.real(in.member(doc, "", "t"), "t");
+  out.solver = in.text(in.member(doc, "", "solver"), "solver");
+  out.input.t = out.t;
+  out.input.warm = in.boolean(in.member(doc, "", "warm"), "warm");
+  out.build = doc.contains("build") ? doc["build"] : json::object();
+  out.experiment = in.member(doc, "", "experiment");
+  if (!out.experiment.is_object()) in.fail("experiment", "a JSON object", &out.experiment);
+
+  const json& dj = in.member(doc, "", "dimensions");
+  auto dim = [&](const char* key, long long lo) {
+    return static_cast<int>(
+        in.integer(in.member(dj, "dimensions", key), std::string("dimensions.") + key, lo,
+                   Reader::kMaxSize));
+  };
+  out.n = dim("n", 1);
+  out.m = dim("m", 0);
+  const int nx = dim("nx", 1), nu = dim("nu", 1), N = dim("N", 1);
+  if (static_cast<long long>(nx) * (N + 1) > Reader::kMaxSize ||
+      static_cast<long long>(nu) * N > Reader::kMaxSize) {
+    in.fail("dimensions", "nx * (N + 1) and nu * N of at most " +
+                              std::to_string(Reader::kMaxSize), &dj);
+  }
+  out.input.state = in.vector(in.member(doc, "", "state"), "state", nx);
+  out.input.x_ref = in.matrix(in.member(doc, "", "x_ref"), "x_ref", nx, N + 1);
+  out.input.u_ref = in.matrix(in.member(doc, "", "u_ref"), "u_ref", nu, N);
+  const json& sj = in.member(doc, "", "start");
+  out.input.initial_guess = in.vector(in.member(sj, "start", "x"), "start.x", out.n);
+  out.input.lambda0 = in.vector(in.member(sj, "start", "lambda"), "start.lambda", out.m);
+  out.input.z_lower0 = in.vector(in.member(sj, "start", "z_lower"), "start.z_lower", out.n);
+  out.input.z_upper0 = in.vector(in.member(sj, "start", "z_upper"), "start.z_upper", out.n);
+  const json& bj = in.member(doc, "", "bounds");
+  out.x_lower = in.vector(in.member(bj, "bounds", "x_lower"), "bounds.x_lower", out.n);
+  out.x_upper = in.vector(in.member(bj, "bounds", "x_upper"), "bounds.x_upper", out.n);
+  out.g_lower = in.vector(in.member(bj, "bounds", "g_lower"), "bounds.g_lower", out.m);
+  out.g_upper = in.vector(in.member(bj, "bounds", "g_upper"), "bounds.g_upper", out.m);
+  const json& rj = in.member(doc, "", "result");
+  out.status = statusFromName(in, in.member(rj, "result", "status"), "result.status");
+  out.solver_status = in.text(in.member(rj, "result", "solver_status"), "result.solver_status");
+  out.iterations = static_cast<int>(
+      in.integer(in.member(rj, "result", "iterations"), "result.iterations", 0, 100'000'000));
+  out.objective = in.real(in.member(rj, "result", "objective"), "result.objective");
+  out.constraint_violation =
+      in.real(in.member(rj, "result", "constraint_violation"), "result.constraint_violation");
+  out.worst_violation =
+      in.text(in.member(rj, "result", "worst_violation"), "result.worst_violation");
+  out.x = in.vector(in.member(rj, "result", "x"), "result.x", out.n);
+  return out;
+}
+
+json readDumpDocument(const std::filesystem::path& path, std::string& format) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw Error(path.string() + ": cannot be opened");
+  const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::exception& e) {
+    throw Error(path.string() + ": not a JSON document (" + e.what() + ")");
+  }
+  const Reader in(path.string());
+  const json& f = in.member(doc, "", "format");
+  if (f.is_string() && (f.get<std::string>() == kQpDumpFormat ||
+                        f.get<std::string>() == kNlpDumpFormat)) {
+    format = f.get<std::string>();
+    return doc;
+  }
+  in.fail("format", std::string("\"") + kQpDumpFormat + "\" or \"" + kNlpDumpFormat + "\"", &f);
+}
+
 QpDump readQpDump(const std::string& text, const std::string& source) {
   json doc;
   try {
@@ -473,7 +592,16 @@ bool DumpWriter::wantsSample(int sample) const noexcept {
 
 void DumpWriter::onQpSolve(const solvers::QpSolveRecord& record) {
   const bool failed = record.result != nullptr && record.result->status != SolveStatus::Success;
-  if (failed && !settings_.failures && !wantsSample(record.sample)) return;
+  write(record.sample, failed, [&] { return qpDumpJson(record, context_).dump() + "\n"; });
+}
+
+void DumpWriter::onNlpSolve(const NlpSolveRecord& record) {
+  const bool failed = record.result.status != SolveStatus::Success;
+  write(record.sample, failed, [&] { return nlpDumpJson(record, context_).dump() + "\n"; });
+}
+
+void DumpWriter::write(int sample, bool failed, const std::function<std::string()>& document) {
+  if (failed && !settings_.failures && !wantsSample(sample)) return;
   if (static_cast<int>(files_.size()) >= settings_.max_files) {
     ++skipped_;
     return;
@@ -488,9 +616,9 @@ void DumpWriter::onQpSolve(const solvers::QpSolveRecord& record) {
                   ")");
     }
     std::ostringstream name;
-    name << "sample_" << record.sample << ".json";
+    name << "sample_" << sample << ".json";
     const std::filesystem::path path = directory_ / name.str();
-    writeFileAtomically(path, qpDumpJson(record, context_).dump() + "\n");
+    writeFileAtomically(path, document());
     files_.push_back(path);
   } catch (const std::exception& e) {
     ++skipped_;

@@ -203,6 +203,7 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
   Experiment e;
   e.source = path;
   e.config = tomlToJson(root_value);
+  e.config_toml = tomlText(root_value);
   ConfigNode root(root_value, file, "");
 
   // [model] first: the sizes of x0, the reference and the weights depend on it.
@@ -507,7 +508,9 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
       const fs::path partial = out.directory / (".partial-" + folder);
       fs::remove_all(partial, ec);
       DumpWriter dumps(partial / "dumps", e.dump,
-                       {{"name", e.settings.name}, {"config_file", e.source.string()}});
+                       {{"name", e.settings.name},
+                        {"config_file", e.source.string()},
+                        {"toml", e.config_toml}});
       const bool dumping = e.dump.failures || e.dump.every > 0 || !e.dump.samples.empty();
       struct Detach {
         Controller* c;

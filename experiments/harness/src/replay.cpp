@@ -7,6 +7,9 @@
 #include <sstream>
 
 #include "octane/core/error.hpp"
+#include "octane/core/nlp_observer.hpp"
+#include "octane/experiments/config.hpp"
+#include "octane/experiments/experiment.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/nlopt/nlopt_solver.hpp"
 #include "octane/solvers/qp/ltv_qp_nlp.hpp"
@@ -148,6 +151,111 @@ std::string ReplayReport::text(const QpDump& dump) const {
     }
   }
   os << "max |replayed - recorded| over x and u: " << max_difference << "\n";
+  return os.str();
+}
+
+namespace {
+
+double maxAbsDifference(const Vector& a, const Vector& b) {
+  if (a.size() != b.size()) return std::numeric_limits<double>::infinity();
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    if (a[i] == b[i]) continue;  // also equal infinities
+    const double d = std::abs(a[i] - b[i]);
+    if (!std::isfinite(d)) return std::numeric_limits<double>::infinity();
+    worst = std::max(worst, d);
+  }
+  return worst;
+}
+
+}  // namespace
+
+NlpReplayReport replayNlp(const NlpDump& dump, const ExperimentRegistry& registry,
+                          const ReplayBackend* backend) {
+  if (backend != nullptr && (*backend == ReplayBackend::Riccati || *backend == ReplayBackend::SparseKkt)) {
+    throw Error("--solver: an NLP dump is re-solved by ipopt or nlopt (or, without --solver, by "
+                "the controller's own solver), got '" + std::string(toString(*backend)) + "'");
+  }
+  const auto toml_text = dump.experiment.find("toml");
+  if (toml_text == dump.experiment.end() || !toml_text->is_string()) {
+    throw Error("NLP dump of controller '" + dump.controller +
+                "': key 'experiment.toml': expected the experiment file as text (the replay "
+                "rebuilds the controller from it)");
+  }
+  std::string config_file = "dump/experiment.toml";
+  const auto file = dump.experiment.find("config_file");
+  if (file != dump.experiment.end() && file->is_string()) config_file = file->get<std::string>();
+  const TomlValue root = parseTomlText(toml_text->get<std::string>(), config_file);
+  Experiment experiment = loadExperiment(root, config_file, registry);
+  Controller* controller = nullptr;
+  std::string names;
+  for (auto& c : experiment.controllers) {
+    if (c->name() == dump.controller) controller = c.get();
+    names += (names.empty() ? "" : ", ") + c->name();
+  }
+  if (controller == nullptr) {
+    throw Error("NLP dump: the experiment has no controller '" + dump.controller +
+                "' (it has: " + names + ")");
+  }
+  NlpSampleReplay* replay = controller->nlpSampleReplay();
+  if (replay == nullptr) {
+    throw Error("NLP dump: controller '" + dump.controller + "' solves no NLP");
+  }
+
+  std::unique_ptr<NlpSolver> own;
+  if (backend != nullptr && *backend == ReplayBackend::Ipopt) {
+    solvers::IpoptSettings s;
+    s.max_iterations = 3000;
+    own = std::make_unique<solvers::IpoptSolver>(s);
+  } else if (backend != nullptr && *backend == ReplayBackend::Nlopt) {
+    solvers::NloptSettings s;  // SLSQP
+    s.max_evaluations = 5000;
+    own = std::make_unique<solvers::NloptSolver>(s);
+  }
+  NlpReplayReport report;
+  replay->resolveSample(dump.input, own.get(), report.result);
+  const NlpProblem& nlp = replay->sampleProblem();
+  if (nlp.n() != dump.n || nlp.m() != dump.m) {
+    throw Error("NLP dump of controller '" + dump.controller + "': the rebuilt NLP has " +
+                std::to_string(nlp.n()) + " variables and " + std::to_string(nlp.m()) +
+                " constraints, the dump " + std::to_string(dump.n) + " and " +
+                std::to_string(dump.m) + " (not the experiment that wrote it?)");
+  }
+  const NlpResult& r = report.result;
+  report.solver = own ? own->name() : dump.solver;
+  report.solver_status = r.solver_status;
+  report.status = r.status;
+  report.iterations = r.iterations;
+  report.objective = r.objective;
+  report.constraint_violation = r.constraint_violation;
+  report.worst_violation = r.worst_violation;
+  report.max_difference = maxAbsDifference(r.x, dump.x);
+  report.bounds_difference = std::max(
+      {maxAbsDifference(nlp.variableLower(), dump.x_lower), maxAbsDifference(nlp.variableUpper(), dump.x_upper),
+       maxAbsDifference(nlp.constraintLower(), dump.g_lower),
+       maxAbsDifference(nlp.constraintUpper(), dump.g_upper)});
+  return report;
+}
+
+std::string NlpReplayReport::text(const NlpDump& dump) const {
+  std::ostringstream os;
+  os.precision(6);
+  os << "NLP of controller '" << dump.controller << "', sample " << dump.sample << " (t = " << dump.t
+     << " s" << (dump.input.warm ? ", warm-started" : ", cold") << "): " << dump.n
+     << " variables, " << dump.m << " constraints\n";
+  os << "recorded (" << dump.solver << "): " << octane::toString(dump.status) << " ("
+     << dump.solver_status << "), " << dump.iterations << " iterations, constraint violation "
+     << dump.constraint_violation << ", objective " << dump.objective << "\n";
+  if (!dump.worst_violation.empty()) os << "  worst constraint: " << dump.worst_violation << "\n";
+  os << "replayed (" << solver << "): " << octane::toString(status) << " (" << solver_status
+     << "), " << iterations << " iterations, constraint violation " << constraint_violation
+     << ", objective " << objective << "\n";
+  if (!worst_violation.empty()) os << "  worst constraint: " << worst_violation << "\n";
+  os << "max |replayed - recorded| over the NLP's variables: " << max_difference << "\n";
+  if (bounds_difference != 0.0) {
+    os << "warning: the rebuilt NLP's bounds differ from the recorded ones by " << bounds_difference
+       << " (the experiment does not rebuild the recorded problem)\n";
+  }
   return os.str();
 }
 

@@ -235,13 +235,13 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
 void MultipleShootingSettings::validate() const {
   if (!(final_time_weight >= 0.0) || !std::isfinite(final_time_weight)) {
     throw Error("MultipleShootingSettings.final_time_weight: expected a finite number >= 0, got " +
-                std::to_string(final_time_weight));
+                formatNumber(final_time_weight));
   }
   requirePositive("MultipleShootingSettings.min_final_time", min_final_time);
   requirePositive("MultipleShootingSettings.max_final_time", max_final_time);
   if (min_final_time > max_final_time) {
     throw Error("MultipleShootingSettings: expected min_final_time <= max_final_time, got " +
-                std::to_string(min_final_time) + " > " + std::to_string(max_final_time));
+                formatNumber(min_final_time) + " > " + formatNumber(max_final_time));
   }
   if (threads < 1) {
     throw Error("MultipleShootingSettings.threads: expected an integer >= 1, got " +
@@ -250,8 +250,8 @@ void MultipleShootingSettings::validate() const {
   if (free_final_time &&
       !(initial_final_time >= min_final_time && initial_final_time <= max_final_time)) {
     throw Error("MultipleShootingSettings.initial_final_time: expected a value in [" +
-                std::to_string(min_final_time) + ", " + std::to_string(max_final_time) +
-                "], got " + std::to_string(initial_final_time));
+                formatNumber(min_final_time) + ", " + formatNumber(max_final_time) +
+                "], got " + formatNumber(initial_final_time));
   }
 }
 
@@ -438,7 +438,7 @@ void MultipleShootingNlp::setParameterGuess(const VectorCRef& p) {
     const auto& f = ocp_->freeParameters()[static_cast<std::size_t>(i)];
     if (!(p[i] >= f.lower && p[i] <= f.upper)) {
       throw Error("multiple shooting: guess of free parameter p[" + std::to_string(f.index) +
-                  "] = " + std::to_string(p[i]) + " outside its bounds");
+                  "] = " + formatNumber(p[i]) + " outside its bounds");
     }
     guess[parameterIndex(i)] = p[i];
   }
@@ -679,9 +679,9 @@ void MultipleShootingNlp::setInitialTrajectory(const MatrixCRef& X, const Matrix
   for (int i = 0; i < npf_; ++i) guess[parameterIndex(i)] = initialGuess()[parameterIndex(i)];
   if (free_) {
     if (!(T >= t_min_ && T <= t_max_)) {
-      throw Error("multiple shooting: initial final time T = " + std::to_string(T) +
-                  " outside the bounds [" + std::to_string(t_min_) + ", " +
-                  std::to_string(t_max_) + "]");
+      throw Error("multiple shooting: initial final time T = " + formatNumber(T) +
+                  " outside the bounds [" + formatNumber(t_min_) + ", " +
+                  formatNumber(t_max_) + "]");
     }
     guess[finalTimeIndex()] = T;
   }
@@ -1313,7 +1313,8 @@ MultipleShootingController::MultipleShootingController(std::string name,
       ocp_(&ocp),
       settings_(settings),
       cold_(std::move(solver)),
-      warm_(std::move(warm_solver)) {
+      warm_(std::move(warm_solver)),
+      integrator_(integrator) {
   if (!cold_) {
     throw Error("MultipleShootingController '" + this->name() +
                 "': solver is null (expected an NlpSolver, e.g. IpoptSolver or NloptSolver)");
@@ -1333,7 +1334,62 @@ MultipleShootingController::~MultipleShootingController() = default;
 
 void MultipleShootingController::doReset(double, const VectorCRef& x0) {
   have_previous_ = false;
+  sample_ = 0;
   nlp_->setInitialState(x0);
+}
+
+void MultipleShootingController::doSetSolveObserver(SolveObserver* observer) {
+  observer_ = observer;
+  nlp_observer_ = dynamic_cast<NlpObserver*>(observer);
+  if (nlp_observer_ != nullptr) {
+    const Eigen::Index n = nlp_->n(), m = nlp_->m();
+    guess0_ = Vector::Zero(n);
+    lambda0_ = Vector::Zero(m);
+    z_lower0_ = Vector::Zero(n);
+    z_upper0_ = Vector::Zero(n);
+  }
+}
+
+void MultipleShootingController::resolveSample(const NlpSampleInput& in, NlpSolver* solver,
+                                               NlpResult& result) {
+  const int N = ocp_->horizon();
+  const std::string what = "controller '" + name() + "': recorded sample ";
+  requireSize(what + "state", in.state.size(), nx());
+  requireShape(what + "x_ref", in.x_ref, nx(), N + 1);
+  requireShape(what + "u_ref", in.u_ref, nu(), N);
+  requireFinite(what + "state", in.state);
+  requireFinite(what + "x_ref", in.x_ref);
+  requireFinite(what + "u_ref", in.u_ref);
+  if (!replay_nlp_) {
+    replay_nlp_ = std::make_unique<MultipleShootingNlp>(*ocp_, settings_.shooting, integrator_);
+  }
+  MultipleShootingNlp& nlp = *replay_nlp_;
+  const Eigen::Index n = nlp.n(), m = nlp.m();
+  requireSize(what + "initial_guess", in.initial_guess.size(), n);
+  requireSize(what + "lambda0", in.lambda0.size(), m);
+  requireSize(what + "z_lower0", in.z_lower0.size(), n);
+  requireSize(what + "z_upper0", in.z_upper0.size(), n);
+  requireFinite(what + "lambda0", in.lambda0);
+  requireFinite(what + "z_lower0", in.z_lower0);
+  requireFinite(what + "z_upper0", in.z_upper0);
+  nlp.setReferences(in.x_ref, in.u_ref);
+  nlp.setInitialState(in.state);
+  nlp.setInitialGuess(in.initial_guess);
+  result.lambda = in.lambda0;
+  result.z_lower = in.z_lower0;
+  result.z_upper = in.z_upper0;
+  result.x = in.initial_guess;
+  result.g = Vector::Zero(m);  // sized: NlpSolver::solve keeps the multipliers of a sized result
+  result.has_multipliers = in.warm;
+  NlpSolver& s = solver != nullptr ? *solver : (in.warm && warm_ ? *warm_ : *cold_);
+  s.solve(nlp, result);
+}
+
+const NlpProblem& MultipleShootingController::sampleProblem() const {
+  if (!replay_nlp_) {
+    throw Error("controller '" + name() + "': sampleProblem() before resolveSample()");
+  }
+  return *replay_nlp_;
 }
 
 void MultipleShootingController::doComputeInput(double t, const VectorCRef& x,
@@ -1362,6 +1418,20 @@ void MultipleShootingController::doComputeInput(double t, const VectorCRef& x,
   }
   nlp_->setInitialState(x);
   NlpSolver& solver = warm && warm_ ? *warm_ : *cold_;
+  const int sample = sample_++;
+  if (nlp_observer_ != nullptr) {
+    // The start of the solve, as the record reports it (the solver overwrites result_).
+    guess0_ = nlp_->initialGuess();
+    if (warm && result_.lambda.size() == lambda0_.size()) {
+      lambda0_ = result_.lambda;
+      z_lower0_ = result_.z_lower;
+      z_upper0_ = result_.z_upper;
+    } else {
+      lambda0_.setZero();
+      z_lower0_.setZero();
+      z_upper0_.setZero();
+    }
+  }
   solver.solve(*nlp_, result_);
   have_previous_ = result_.status == SolveStatus::Success || result_.status == SolveStatus::MaxIterations;
   u = result_.x.segment(nlp_->inputIndex(0), nu());
@@ -1380,6 +1450,13 @@ void MultipleShootingController::doComputeInput(double t, const VectorCRef& x,
     std::string detail = result_.solver_status;
     if (!result_.worst_violation.empty()) detail += "; worst " + result_.worst_violation;
     stats.setDetail(detail);
+  }
+  if (nlp_observer_ != nullptr &&
+      (result_.status != SolveStatus::Success || observer_->wantsSample(sample))) {
+    const NlpSolveRecord record{name(), sample,   t,         x,         x_ref_,   u_ref_,
+                                solver.name(), warm,   *nlp_,     guess0_,  lambda0_, z_lower0_,
+                                z_upper0_,     result_};
+    nlp_observer_->onNlpSolve(record);
   }
 }
 

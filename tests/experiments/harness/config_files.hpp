@@ -114,4 +114,36 @@ state_lower = [-0.1, -inf, -inf, -inf]
 state_upper = [0.1, inf, inf, inf]
 )";
 
+// Direct multiple shooting on the cart-pole with an iteration cap Ipopt cannot converge in: every
+// sample ends in max_iterations (and is dumped); sample 2 would be dumped anyway.
+inline constexpr const char* kCappedDmsCartPoleConfig = R"(
+[experiment]
+name = "capped_dms_cartpole"
+duration = 0.2
+dt = 0.05
+x0 = [0.2, 0.3, 0.0, 0.0]
+
+[model]
+type = "cart_pole"
+input_lower = [-20.0]
+input_upper = [20.0]
+
+[reference]
+type = "constant"
+
+[dump]
+max_files = 4
+samples = [3]
+
+[[controllers]]
+type = "dms"
+name = "DMS capped"
+horizon = 10
+solver = "ipopt"
+max_iterations = 2
+[controllers.weights]
+q = [10.0, 10.0, 1.0, 1.0]
+r = [0.1]
+)";
+
 }  // namespace octane::experiments::test

@@ -6,8 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "../../solvers/qp/random_qp.hpp"
 #include "config_files.hpp"
@@ -146,6 +149,92 @@ TEST(Replay, AClosedLoopFailureIsDumpedNamedAndReplayed) {
     const ReplayReport report = replayQp(dump, b);
     EXPECT_EQ(report.status, SolveStatus::Infeasible) << toString(b);
   }
+}
+
+TEST(Replay, AClosedLoopNlpFailureIsDumpedAndReplaysToTheSameOutcome) {
+  TempDir dir("replay_nlp");
+  Experiment e = loadExperiment(dir.write("capped.toml", test::kCappedDmsCartPoleConfig));
+  const ExperimentOutput out = runExperiment(e, dir.path() / "results");
+  ASSERT_EQ(out.records.size(), 1u);
+  const RunRecord& record = out.records[0];
+  ASSERT_EQ(record.stats[0].status, SolveStatus::MaxIterations);
+  const auto dumps = out.directory / "DMS_capped" / "dumps";
+  for (int k = 0; k < 4; ++k) {
+    ASSERT_TRUE(std::filesystem::exists(dumps / ("sample_" + std::to_string(k) + ".json"))) << k;
+  }
+
+  const ExperimentRegistry registry = ExperimentRegistry::withBuiltins();
+  for (int k : {0, 1}) {  // the cold first sample and a warm-started one
+    std::string format;
+    const nlohmann::json doc =
+        readDumpDocument(dumps / ("sample_" + std::to_string(k) + ".json"), format);
+    ASSERT_EQ(format, kNlpDumpFormat);
+    const NlpDump dump = readNlpDump(doc, "sample.json");
+    EXPECT_EQ(dump.controller, "DMS capped");
+    EXPECT_EQ(dump.sample, k);
+    EXPECT_EQ(dump.input.warm, k == 1);
+    EXPECT_EQ(dump.status, SolveStatus::MaxIterations);
+    EXPECT_EQ(dump.iterations, 2);
+    EXPECT_EQ(dump.solver, "ipopt");
+    EXPECT_DOUBLE_EQ(dump.t, 0.05 * k);
+    // The final iterate's worst constraint, by name.
+    EXPECT_FALSE(dump.worst_violation.empty());
+    EXPECT_EQ(dump.input.state[0], record.x(0, k));
+
+    // The controller's own solver from the recorded start: the recorded solve, exactly.
+    const NlpReplayReport same = replayNlp(dump, registry);
+    EXPECT_EQ(same.status, SolveStatus::MaxIterations) << k;
+    EXPECT_EQ(same.iterations, 2) << k;
+    EXPECT_LE(same.max_difference, 1e-9) << k;
+    EXPECT_EQ(same.bounds_difference, 0.0) << k;
+    EXPECT_EQ(same.worst_violation, dump.worst_violation) << k;
+    const std::string text = same.text(dump);
+    EXPECT_NE(text.find("recorded (ipopt): max_iterations"), std::string::npos) << text;
+    EXPECT_NE(text.find("worst constraint: "), std::string::npos) << text;
+
+    // Ipopt with its own iteration budget converges on the same NLP; so does NLopt's SLSQP, to
+    // the same optimum.
+    const ReplayBackend ipopt = ReplayBackend::Ipopt, nlopt = ReplayBackend::Nlopt;
+    const NlpReplayReport converged = replayNlp(dump, registry, &ipopt);
+    EXPECT_EQ(converged.status, SolveStatus::Success) << k;
+    EXPECT_LE(converged.constraint_violation, 1e-7) << k;
+    const NlpReplayReport slsqp = replayNlp(dump, registry, &nlopt);
+    EXPECT_EQ(slsqp.status, SolveStatus::Success) << k << " " << slsqp.solver_status;
+    EXPECT_LE((slsqp.result.x - converged.result.x).cwiseAbs().maxCoeff(), 1e-4) << k;
+    EXPECT_NEAR(slsqp.objective, converged.objective, 1e-6 * (1.0 + std::abs(converged.objective)));
+  }
+}
+
+TEST(Replay, NlpReplayErrorsNameWhatIsWrong) {
+  TempDir dir("replay_nlp_errors");
+  Experiment e = loadExperiment(dir.write("capped.toml", test::kCappedDmsCartPoleConfig));
+  const ExperimentOutput out = runExperiment(e, dir.path() / "results");
+  std::string format;
+  const nlohmann::json doc =
+      readDumpDocument(out.directory / "DMS_capped" / "dumps" / "sample_0.json", format);
+  const ExperimentRegistry registry = ExperimentRegistry::withBuiltins();
+  auto messageOf = [&](const nlohmann::json& d, const ReplayBackend* b = nullptr) {
+    try {
+      replayNlp(readNlpDump(d, "sample_0.json"), registry, b);
+    } catch (const Error& err) {
+      return std::string(err.what());
+    }
+    return std::string("(no error)");
+  };
+  const ReplayBackend riccati = ReplayBackend::Riccati;
+  EXPECT_NE(messageOf(doc, &riccati).find("--solver"), std::string::npos);
+  nlohmann::json no_toml = doc;
+  no_toml["experiment"].erase("toml");
+  EXPECT_NE(messageOf(no_toml).find("experiment.toml"), std::string::npos);
+  nlohmann::json renamed = doc;
+  renamed["controller"] = "other";
+  EXPECT_NE(messageOf(renamed).find("no controller 'other'"), std::string::npos);
+  nlohmann::json short_state = doc;
+  short_state["state"].erase(short_state["state"].size() - 1);
+  EXPECT_NE(messageOf(short_state).find("key 'state'"), std::string::npos);
+  nlohmann::json wrong_format = doc;
+  wrong_format["format"] = "octane-qp-dump";
+  EXPECT_NE(messageOf(wrong_format).find("key 'format'"), std::string::npos);
 }
 
 TEST(Replay, DumpKeysAreValidated) {

@@ -17,6 +17,8 @@
 
 namespace octane {
 
+class NlpSampleReplay;  // octane/core/nlp_observer.hpp
+
 /// Outcome of one solve or control step, shared by controllers and solver backends.
 enum class SolveStatus {
   Success,           ///< converged to the requested tolerance
@@ -87,6 +89,9 @@ class Controller {
   /// Hands the controller an observer of its QP/NLP solves (nullptr detaches); it must outlive
   /// the controller's use of it. Controllers without a solver ignore it.
   void setSolveObserver(SolveObserver* observer) { doSetSolveObserver(observer); }
+  /// The controller's NLP re-solve of a recorded sample (`octane replay` of an NLP dump), or
+  /// null for controllers that do not solve an NLP. Wrappers return their inner controller's.
+  virtual NlpSampleReplay* nlpSampleReplay() noexcept { return nullptr; }
 
  protected:
   Controller(std::string name, int nx, int nu);
@@ -136,6 +141,9 @@ class OwningController final : public Controller {
     inner_->computeInput(t, x, reference, u, stats);
   }
   void doSetSolveObserver(SolveObserver* observer) override { inner_->setSolveObserver(observer); }
+
+ public:
+  NlpSampleReplay* nlpSampleReplay() noexcept override { return inner_->nlpSampleReplay(); }
 
  private:
   using Holder = std::unique_ptr<void, void (*)(void*)>;

@@ -36,6 +36,9 @@ TomlValue parseTomlText(const std::string& text, const std::string& name);
 
 /// The file as JSON (tables become objects, dates become strings), for run metadata.
 nlohmann::json tomlToJson(const TomlValue& value);
+/// The document written back as TOML text that parses to the same values (doubles to their
+/// last digit), e.g. to embed an experiment in a problem dump.
+std::string tomlText(const TomlValue& value);
 
 /// The items separated by ", " (for messages listing the allowed names).
 std::string joined(const std::vector<std::string>& items);

@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// Problem dumps: the exact structured QP a controller's solver was given in one sample, written
-/// to a self-describing JSON file that `octane replay` re-solves (docs/reliability.md).
+/// Problem dumps: the exact structured QP a controller's solver was given in one sample, or the
+/// NLP sample of a multiple-shooting controller, written to a self-describing JSON file that
+/// `octane replay` re-solves (docs/reliability.md).
 ///
 /// A dump holds every matrix, bound and name of the LtvQp, x0, the QpSettings, the backend, the
 /// controller, sample, time and state, the recorded outcome (status, iterations, residuals,
@@ -9,13 +10,20 @@
 /// numbers written with the shortest representation that reads back to the same double,
 /// non-finite ones the strings "inf", "-inf" and "nan". Matrices are {"rows", "cols", "data"}
 /// with data column-major.
+///
+/// An NLP dump ("octane-nlp-dump") holds what makes the sample's NLP out of the controller's
+/// transcription (state, references at the nodes), the exact start of the solve (primal guess,
+/// multipliers), the bounds as solved, the recorded outcome and, under "experiment", the
+/// experiment file as loaded (its TOML text): a replay rebuilds the controller from it.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "octane/core/nlp_observer.hpp"
 #include "octane/solvers/qp/ltv_qp.hpp"
 #include "octane/solvers/qp/qp_observer.hpp"
 #include "octane/solvers/qp/qp_solver.hpp"
@@ -70,16 +78,51 @@ QpDump readQpDump(const std::string& text, const std::string& source);
 /// The same from a file.
 QpDump readQpDumpFile(const std::filesystem::path& path);
 
+/// The "format" value of every NLP dump.
+inline constexpr const char* kNlpDumpFormat = "octane-nlp-dump";
+inline constexpr int kNlpDumpVersion = 1;
+
+/// An NLP dump read back.
+struct NlpDump {
+  std::string controller;
+  int sample = 0;
+  double t = 0.0;
+  std::string solver;   ///< the solver that ran ("ipopt")
+  int n = 0;            ///< variables
+  int m = 0;            ///< constraint rows
+  NlpSampleInput input; ///< state, references, start (the sample as the controller solved it)
+  Vector x_lower, x_upper, g_lower, g_upper;  ///< the bounds as solved
+  // The recorded outcome.
+  SolveStatus status = SolveStatus::InvalidInput;
+  std::string solver_status;
+  int iterations = 0;
+  double objective = 0.0;
+  double constraint_violation = 0.0;
+  std::string worst_violation;  ///< the constraint the final iterate violates most, by name
+  Vector x;                     ///< the recorded final iterate, size n
+  nlohmann::json build;
+  nlohmann::json experiment;    ///< name, config_file and toml (the experiment as loaded)
+};
+
+/// The dump document of one NLP solve; `context` goes in as "experiment".
+nlohmann::json nlpDumpJson(const NlpSolveRecord& record, const nlohmann::json& context);
+/// Reads an NLP dump document; errors as readQpDump.
+NlpDump readNlpDump(const nlohmann::json& doc, const std::string& source);
+/// A dump file's document and its "format" (kQpDumpFormat or kNlpDumpFormat): octane::Error
+/// naming the file for anything else.
+nlohmann::json readDumpDocument(const std::filesystem::path& path, std::string& format);
+
 /// Writes the problems a controller hands over into `directory`
 /// (sample_<k>[_qp<i>].json; each file written aside and renamed). Attach it with
 /// Controller::setSolveObserver for one run.
-class DumpWriter final : public solvers::QpObserver {
+class DumpWriter final : public solvers::QpObserver, public NlpObserver {
  public:
   /// `context` is stored in each dump as "experiment" (e.g. the config file and its name).
   DumpWriter(std::filesystem::path directory, DumpSettings settings, nlohmann::json context = {});
 
   bool wantsSample(int sample) const noexcept override;
   void onQpSolve(const solvers::QpSolveRecord& record) override;
+  void onNlpSolve(const NlpSolveRecord& record) override;
 
   const std::vector<std::filesystem::path>& files() const noexcept { return files_; }
   /// Dumps not written: max_files was reached, or writing failed.
@@ -88,6 +131,7 @@ class DumpWriter final : public solvers::QpObserver {
   const std::string& error() const noexcept { return error_; }
 
  private:
+  void write(int sample, bool failed, const std::function<std::string()>& document);
   std::filesystem::path directory_;
   DumpSettings settings_;
   nlohmann::json context_;

@@ -81,6 +81,7 @@ struct Experiment {
   std::string table_baseline;              ///< [table] baseline: a run name, or "" for none
   DumpSettings dump;                       ///< [dump]: which solver problems are written
   nlohmann::json config;                   ///< the file as parsed
+  std::string config_toml;                 ///< the same as TOML text (problem dumps embed it)
 };
 
 /// Reads and checks an experiment file and builds everything it describes. Throws octane::Error

@@ -74,8 +74,10 @@ class RoverDmsController final : public Controller {
   formulations::MultipleShootingController& mpc() noexcept { return *mpc_; }
   /// The last sample's NLP result (prediction in x; see MultipleShootingNlp::states/inputs).
   const NlpResult& lastResult() const noexcept { return mpc_->lastResult(); }
+  NlpSampleReplay* nlpSampleReplay() noexcept override { return mpc_->nlpSampleReplay(); }
 
  protected:
+  void doSetSolveObserver(SolveObserver* observer) override { mpc_->setSolveObserver(observer); }
   void doReset(double t0, const VectorCRef& x0) override;
   void doComputeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
                       VectorRef u, ControllerStats& stats) override;

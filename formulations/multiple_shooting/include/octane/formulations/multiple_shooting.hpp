@@ -50,6 +50,7 @@
 #include "octane/core/cost.hpp"
 #include "octane/core/integrator.hpp"
 #include "octane/core/nlp.hpp"
+#include "octane/core/nlp_observer.hpp"
 #include "octane/core/problem.hpp"
 
 namespace octane::formulations {
@@ -323,6 +324,8 @@ MeshContinuationResult solveWithMeshContinuation(MultipleShootingNlp& coarse,
 /// ControllerStats: the NLP's status, iterations and final constraint violation (residual); a
 /// sample that does not succeed carries the solver's status and the constraint the final
 /// iterate violates most, by name, in its detail ("continuity 3->4 [pole angle] ...").
+/// With an NlpObserver attached (setSolveObserver), a failed sample and the samples the
+/// observer wants are handed over (NlpSolveRecord); resolveSample() solves one again.
 struct MultipleShootingMpcSettings {
   MultipleShootingSettings shooting;
   bool warm_start = true;  ///< shift and warm-start (otherwise every sample is cold)
@@ -330,7 +333,7 @@ struct MultipleShootingMpcSettings {
   void validate() const;
 };
 
-class MultipleShootingController final : public Controller {
+class MultipleShootingController final : public Controller, public NlpSampleReplay {
  public:
   /// Borrows ocp (it must outlive the controller) and never modifies it, so one problem may
   /// serve several controllers. Owns the solvers: solver solves the cold samples (the first,
@@ -349,7 +352,13 @@ class MultipleShootingController final : public Controller {
   /// The last solve's full result.
   const NlpResult& lastResult() const noexcept { return result_; }
 
+  NlpSampleReplay* nlpSampleReplay() noexcept override { return this; }
+  /// Solves a recorded sample on a separate copy of the NLP (the closed loop's is untouched).
+  void resolveSample(const NlpSampleInput& in, NlpSolver* solver, NlpResult& result) override;
+  const NlpProblem& sampleProblem() const override;
+
  protected:
+  void doSetSolveObserver(SolveObserver* observer) override;
   void doReset(double t0, const VectorCRef& x0) override;
   void doComputeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
                       VectorRef u, ControllerStats& stats) override;
@@ -360,7 +369,15 @@ class MultipleShootingController final : public Controller {
   std::unique_ptr<MultipleShootingNlp> nlp_;
   std::unique_ptr<NlpSolver> cold_;
   std::unique_ptr<NlpSolver> warm_;  // null: cold_ solves the warm samples too
+  IntegratorFactory integrator_;
   NlpResult result_;
+  // Dumps: the observer, the sample count and the start of the sample (copied before each solve
+  // only while an observer is attached; sized once, no allocation).
+  SolveObserver* observer_ = nullptr;
+  NlpObserver* nlp_observer_ = nullptr;
+  int sample_ = 0;
+  Vector guess0_, lambda0_, z_lower0_, z_upper0_;
+  std::unique_ptr<MultipleShootingNlp> replay_nlp_;  // resolveSample's own NLP
   bool have_previous_ = false;
   Matrix x_ref_;
   Matrix u_ref_;
