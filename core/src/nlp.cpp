@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
-#include <set>
 #include <sstream>
+#include <vector>
 
 #include "octane/core/error.hpp"
 
@@ -37,25 +38,41 @@ void checkPattern(const std::string& what, const SparsityPattern& p, int rows, i
        << " column indices";
     throw Error(os.str());
   }
-  std::set<std::pair<int, int>> seen;
+  // Range and triangle first, then duplicates by sorting (row, column) keys: no per-entry
+  // allocation, n log n for the patterns of large transcriptions.
+  std::vector<std::int64_t> keys(p.rows.size());
   for (std::size_t k = 0; k < p.rows.size(); ++k) {
     const int r = p.rows[k];
     const int c = p.cols[k];
-    std::ostringstream os;
     if (r < 0 || r >= rows || c < 0 || c >= cols) {
+      std::ostringstream os;
       os << what << " entry " << k << " (" << r << ", " << c << "): expected row in [0, " << rows
          << ") and column in [0, " << cols << ")";
       throw Error(os.str());
     }
     if (lower_triangle && c > r) {
+      std::ostringstream os;
       os << what << " entry " << k << " (" << r << ", " << c
          << "): expected the lower triangle (row >= column)";
       throw Error(os.str());
     }
-    if (!seen.insert({r, c}).second) {
-      os << what << " entry " << k << " (" << r << ", " << c << "): duplicate entry";
-      throw Error(os.str());
+    keys[k] = static_cast<std::int64_t>(r) * cols + c;
+  }
+  std::sort(keys.begin(), keys.end());
+  const auto dup = std::adjacent_find(keys.begin(), keys.end());
+  if (dup != keys.end()) {
+    // Report the second occurrence in the given order, as a linear scan would.
+    const int r = static_cast<int>(*dup / cols), c = static_cast<int>(*dup % cols);
+    std::size_t first = p.rows.size(), k = 0;
+    for (; k < p.rows.size(); ++k) {
+      if (p.rows[k] == r && p.cols[k] == c) {
+        if (first != p.rows.size()) break;
+        first = k;
+      }
     }
+    std::ostringstream os;
+    os << what << " entry " << k << " (" << r << ", " << c << "): duplicate entry";
+    throw Error(os.str());
   }
 }
 

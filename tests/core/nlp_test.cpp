@@ -92,6 +92,10 @@ TEST(NlpProblem, RejectsInconsistentDeclarations) {
             std::string::npos);
   EXPECT_NE(messageOf([&] { p.setJacobianPattern({{0, 1}, {0, 1}}); }).find("duplicate"),
             std::string::npos);
+  // The duplicate is named where it occurs the second time, in the order given.
+  EXPECT_NE(messageOf([&] { p.setJacobianPattern({{0, 1}, {0, 0}, {0, 1}}); })
+                .find("entry 2 (0, 1): duplicate entry"),
+            std::string::npos);
   EXPECT_NE(messageOf([&] { p.setHessianPattern({{0, 1}}); }).find("lower triangle"),
             std::string::npos);
 }

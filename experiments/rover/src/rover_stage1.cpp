@@ -87,26 +87,33 @@ RoverReference::RoverReference(const RoverSystem& model, RoverReferenceSettings 
   std::array<WeightedPseudoInverseIk, 2> ik{WeightedPseudoInverseIk(10, ik_settings),
                                             WeightedPseudoInverseIk(10, ik_settings)};
   const std::array<Pose, 2> grasp{roverGrasp(model, 0), roverGrasp(model, 1)};
-  auto data = model.makeData();
-  Vector y = model.nominalState();
+  // The IK needs each arm's end-effector pose and Jacobian only: forward kinematics of the two
+  // trees, not the system's dynamics terms (the same poses and Jacobians, a fraction of the work).
+  using models::multibody::TreeData;
+  std::array<TreeData<double>, 2> trees{TreeData<double>(model.arm(0).tree()),
+                                        TreeData<double>(model.arm(1).tree())};
+  Eigen::Matrix<double, 6, 10> J;
   RigidMotion load, desired;
   // Velocity-level IK with pose feedback (closed-loop IK): qdot_i = J_W^+ (V_di + k e_i).
   auto rates = [&](double t, const Eigen::Matrix<double, 20, 1>& q,
                    Eigen::Matrix<double, 20, 1>& qdot, double& error) {
-    y.head<20>() = q;
-    y.tail<20>().setZero();
-    model.computeTerms(y, *data);
     load_.evaluate(t, load);
     error = 0.0;
     for (int i = 0; i < 2; ++i) {
       const auto si = static_cast<std::size_t>(i);
-      const auto& a = data->terms.arm[si];
+      const models::multibody::RoverArm& arm = model.arm(i);
+      const int ee = arm.endEffectorFrame();
+      models::multibody::forwardKinematics<double>(arm.tree(), trees[si],
+                                                   q.segment<10>(RoverSystem::roverPose(i, 0)));
+      models::multibody::frameJacobian<double>(arm.tree(), trees[si], ee, J);
       attachedMotion(load, grasp[si], desired);
       Vector6 e;
-      ImpedanceLaw::poseError(desired.pose, poseOf(a.ee), e);
+      ImpedanceLaw::poseError(desired.pose,
+                              poseOf(models::multibody::framePose<double>(arm.tree(), trees[si], ee)),
+                              e);
       error = std::max(error, e.cwiseAbs().maxCoeff());
       const Vector6 xdot = desired.velocity + settings_.clik_gain * e;
-      ik[si].velocities(a.J, xdot, qdot.segment<10>(RoverSystem::roverPose(i, 0)));
+      ik[si].velocities(J, xdot, qdot.segment<10>(RoverSystem::roverPose(i, 0)));
       if (ik[si].damping() > 0.0) {
         std::ostringstream os;
         os << "RoverReference: the IK of arm " << (i == 0 ? "L" : "R") << " is near a singularity"
