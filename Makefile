@@ -51,14 +51,16 @@ paper: build
 # The whole suite under AddressSanitizer (with LeakSanitizer) and UndefinedBehaviorSanitizer, in
 # its own build tree. Any report fails the test that triggered it (halt_on_error, no recovery from
 # undefined behaviour). The allocation tests still count (tests/support uses the sanitizer's
-# allocator hooks in this build).
+# allocator hooks in this build). Optimised at -O1 (quicker to build, stacks still readable);
+# the benchmarks are not built, they are not part of the suite.
 SANITIZE_DIR   ?= build-sanitize
 SANITIZE_FLAGS ?= -fsanitize=address,undefined -fno-sanitize-recover=undefined \
                   -fno-omit-frame-pointer -g1
 SANITIZE_ENV   ?= ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=0:check_initialization_order=1:strict_init_order=1 \
                   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 sanitize: deps
-	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=Release $(CMAKE_ARGS) \
+	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=Release -DOCTANE_BUILD_BENCHMARKS=OFF \
+	  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELEASE=-O1 -DNDEBUG" $(CMAKE_ARGS) \
 	  "-DCMAKE_CXX_FLAGS=$(SANITIZE_FLAGS)" "-DCMAKE_C_FLAGS=$(SANITIZE_FLAGS)"
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	$(SANITIZE_ENV) ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j $(JOBS)
