@@ -70,11 +70,13 @@ install: build
 
 # libFuzzer runs of the fuzz targets in tests/fuzz (docs/reliability.md): clang with libFuzzer,
 # AddressSanitizer and UndefinedBehaviorSanitizer over the harness's parsers and loaders, the rest
-# linked from $(BUILD_DIR); each target runs FUZZ_RUNS executions from its seed corpus.
+# linked from $(BUILD_DIR); each target runs FUZZ_RUNS executions from its seed corpus, in
+# FUZZ_JOBS parallel processes.
 FUZZ_RUNS    ?= 1000000
 FUZZ_TARGETS ?= experiment_loader replay_reader
+FUZZ_JOBS    ?= 1
 fuzz: build
-	bash scripts/fuzz.sh $(BUILD_DIR) $(FUZZ_RUNS) $(FUZZ_TARGETS)
+	FUZZ_JOBS=$(FUZZ_JOBS) bash scripts/fuzz.sh $(BUILD_DIR) $(FUZZ_RUNS) $(FUZZ_TARGETS)
 
 clean:
 	rm -rf $(BUILD_DIR)
