@@ -227,6 +227,20 @@ solvers::QpSettings readSettings(const Reader& in, const json& s) {
   return out;
 }
 
+// The head of every dump: format, version, controller, sample and time.
+void readHead(const Reader& in, const json& doc, const char* format, int version,
+              std::string& controller, int& sample, double& t) {
+  const json& f = in.member(doc, "", "format");
+  if (!f.is_string() || f.get<std::string>() != format) {
+    in.fail("format", std::string("\"") + format + "\"", &f);
+  }
+  in.integer(in.member(doc, "", "version"), "version", version, version);
+  controller = in.text(in.member(doc, "", "controller"), "controller");
+  sample = static_cast<int>(
+      in.integer(in.member(doc, "", "sample"), "sample", 0, std::numeric_limits<int>::max()));
+  t = in.real(in.member(doc, "", "t"), "t");
+}
+
 }  // namespace
 
 void DumpSettings::validate() const {
@@ -308,15 +322,7 @@ json qpDumpJson(const solvers::QpSolveRecord& record, const json& context) {
 QpDump readQpDump(const json& doc, const std::string& source) {
   const Reader in(source);
   QpDump out;
-  const json& format = in.member(doc, "", "format");
-  if (!format.is_string() || format.get<std::string>() != kQpDumpFormat) {
-    in.fail("format", std::string("\"") + kQpDumpFormat + "\"", &format);
-  }
-  in.integer(in.member(doc, "", "version"), "version", kQpDumpVersion, kQpDumpVersion);
-  out.controller = in.text(in.member(doc, "", "controller"), "controller");
-  out.sample = static_cast<int>(
-      in.integer(in.member(doc, "", "sample"), "sample", 0, std::numeric_limits<int>::max()));
-  out.t = in.real(in.member(doc, "", "t"), "t");
+  readHead(in, doc, kQpDumpFormat, kQpDumpVersion, out.controller, out.sample, out.t);
   out.qp_iteration = static_cast<int>(in.integer(in.member(doc, "", "qp_iteration"),
                                                  "qp_iteration", 0, 1'000'000));
   out.warm_started = in.boolean(in.member(doc, "", "warm_started"), "warm_started");
@@ -483,15 +489,7 @@ json nlpDumpJson(const NlpSolveRecord& record, const json& context) {
 NlpDump readNlpDump(const json& doc, const std::string& source) {
   const Reader in(source);
   NlpDump out;
-  const json& format = in.member(doc, "", "format");
-  if (!format.is_string() || format.get<std::string>() != kNlpDumpFormat) {
-    in.fail("format", std::string("\"") + kNlpDumpFormat + "\"", &format);
-  }
-  in.integer(in.member(doc, "", "version"), "version", kNlpDumpVersion, kNlpDumpVersion);
-  out.controller = in.text(in.member(doc, "", "controller"), "controller");
-  out.sample = static_cast<int>(
-      in.integer(in.member(doc, "", "sample"), "sample", 0, std::numeric_limits<int>::max()));
-  out.t = in.real(in.member(doc, "", "t"), "t");
+  readHead(in, doc, kNlpDumpFormat, kNlpDumpVersion, out.controller, out.sample, out.t);
   out.solver = in.text(in.member(doc, "", "solver"), "solver");
   out.input.t = out.t;
   out.input.warm = in.boolean(in.member(doc, "", "warm"), "warm");
