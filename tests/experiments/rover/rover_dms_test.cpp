@@ -1,12 +1,15 @@
 // DMS-Ipopt on the rover system (octane/experiments/rover_dms.hpp): the contact-wrench cost's
 // derivatives, the problem builder, a small open-loop solve against the OCA-box allocation's
-// trajectory, the MPC controller, and bad input.
+// trajectory, the MPC controller, bad input, and a dumped sample's replay.
 #include <gtest/gtest.h>
-
-#include <utility>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <string>
+#include <utility>
 
 #include "octane/core/error.hpp"
 #include "octane/core/finite_difference.hpp"
@@ -14,6 +17,9 @@
 #include "octane/experiments/simulated_plant.hpp"
 #include "octane/experiments/rover_dms.hpp"
 #include "octane/experiments/rover_qlpv_mpc.hpp"
+#include "octane/experiments/experiment.hpp"
+#include "octane/experiments/replay.hpp"
+#include "octane/experiments/rover_registry.hpp"
 #include "octane/experiments/rover_allocation.hpp"
 #include "octane/experiments/rover_stage1.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
@@ -406,3 +412,57 @@ TEST(RoverDms, BadInputIsReportedByName) {
 }
 
 }  // namespace
+
+// The rover's DMS controller hands its NLP samples to a dump writer (it wraps the generic
+// multiple-shooting controller), and `octane replay` rebuilds it from the dump's experiment text
+// and repeats the recorded solve exactly.
+TEST(RoverDms, DumpedSampleReplaysExactly) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("octane_rover_dms_dump_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const char* config = R"(
+[experiment]
+name = "rover_dms_dump"
+duration = 0.02
+dt = 0.01
+
+[model]
+type = "rover_system"
+
+[reference]
+type = "rover_load"
+
+[dump]
+samples = [1]
+
+[[controllers]]
+type = "rover_dms"
+name = "DMS-2"
+horizon = 2
+integrator = "rk4"
+rk4_substeps = 2
+)";
+  {
+    std::ofstream(dir / "dms.toml") << config;
+  }
+  auto registry = ox::ExperimentRegistry::withBuiltins();
+  ox::addRoverTypes(registry);
+  ox::Experiment e = ox::loadExperiment(dir / "dms.toml", registry);
+  const ox::ExperimentOutput out = ox::runExperiment(e, dir / "results");
+  const fs::path file = out.directory / "DMS-2" / "dumps" / "sample_1.json";
+  ASSERT_TRUE(fs::exists(file));
+  std::string format;
+  const ox::NlpDump dump = ox::readNlpDump(ox::readDumpDocument(file, format), file.string());
+  EXPECT_EQ(format, ox::kNlpDumpFormat);
+  EXPECT_EQ(dump.controller, "DMS-2");
+  EXPECT_TRUE(dump.input.warm);
+  EXPECT_EQ(dump.status, octane::SolveStatus::Success);
+  EXPECT_EQ(dump.input.state.size(), 40);
+  const ox::NlpReplayReport report = ox::replayNlp(dump, registry);
+  EXPECT_EQ(report.status, octane::SolveStatus::Success);
+  EXPECT_EQ(report.iterations, dump.iterations);
+  EXPECT_EQ(report.max_difference, 0.0);
+  EXPECT_EQ(report.bounds_difference, 0.0);
+  fs::remove_all(dir);
+}
