@@ -9,6 +9,6 @@ foreach(target IN LISTS OCTANE_FUZZ_TARGETS)
   target_link_libraries(fuzz_${target}_corpus PRIVATE octane_experiments)
   octane_set_warnings(fuzz_${target}_corpus)
   add_test(NAME fuzz_${target}_corpus
-    COMMAND fuzz_${target}_corpus --mutations=6 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
+    COMMAND fuzz_${target}_corpus --mutations=16 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
   set_tests_properties(fuzz_${target}_corpus PROPERTIES TIMEOUT 120 LABELS fuzz)
 endforeach()
