@@ -14,6 +14,7 @@ option(OCTANE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 # links it (tests, benchmarks, an installed driver) is compiled for this machine's CPU; the
 # qLPV-NMPC step is about 1.5x faster (benchmarks/RESULTS.md).
 option(OCTANE_NATIVE_ARCH "Compile for this machine's CPU (-march=native)" OFF)
+set(OCTANE_TEST_TIMEOUT_SCALE 1 CACHE STRING "Factor on every test's time limit (make sanitize: 4)")
 
 include(GNUInstallDirs)
 include(cmake/OctaneTargets.cmake)

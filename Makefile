@@ -52,7 +52,8 @@ paper: build
 # its own build tree. Any report fails the test that triggered it (halt_on_error, no recovery from
 # undefined behaviour). The allocation tests still count (tests/support uses the sanitizer's
 # allocator hooks in this build). Optimised at -O1 (quicker to build, stacks still readable);
-# the benchmarks are not built, they are not part of the suite.
+# the benchmarks are not built, they are not part of the suite; time limits are four times the
+# normal build's (the paper's heavy-load closed loops take minutes there).
 SANITIZE_DIR   ?= build-sanitize
 SANITIZE_FLAGS ?= -fsanitize=address,undefined -fno-sanitize-recover=undefined \
                   -fno-omit-frame-pointer -g1
@@ -60,6 +61,7 @@ SANITIZE_ENV   ?= ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=0:c
                   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 sanitize: deps
 	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=Release -DOCTANE_BUILD_BENCHMARKS=OFF \
+	  -DOCTANE_TEST_TIMEOUT_SCALE=4 \
 	  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELEASE=-O1 -DNDEBUG" $(CMAKE_ARGS) \
 	  "-DCMAKE_CXX_FLAGS=$(SANITIZE_FLAGS)" "-DCMAKE_C_FLAGS=$(SANITIZE_FLAGS)"
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)

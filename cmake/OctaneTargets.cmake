@@ -43,6 +43,8 @@ function(octane_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  # Slower builds (the sanitizers' -O1) scale every test's time limit.
+  math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * ${OCTANE_TEST_TIMEOUT_SCALE}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
 endfunction()
