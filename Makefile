@@ -78,6 +78,7 @@ FUZZ_RUNS    ?= 1000000
 FUZZ_TARGETS ?= experiment_loader replay_reader
 FUZZ_JOBS    ?= 1
 fuzz: build
+	bash scripts/install-deps.sh scripts/debian-packages-fuzz.txt
 	FUZZ_JOBS=$(FUZZ_JOBS) bash scripts/fuzz.sh $(BUILD_DIR) $(FUZZ_RUNS) $(FUZZ_TARGETS)
 
 clean:

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Installs the Debian packages listed in scripts/debian-packages.txt that are not yet installed.
-# Does nothing (and needs no network) when all of them are present.
+# Installs the Debian packages listed in scripts/debian-packages.txt (or in the list file given
+# as the first argument, e.g. scripts/debian-packages-fuzz.txt for `make fuzz`) that are not yet
+# installed. Does nothing (and needs no network) when all of them are present.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-list="$here/debian-packages.txt"
+list="${1:-$here/debian-packages.txt}"
 
 mapfile -t wanted < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' "$list" | grep -v '^$')
 missing=()
