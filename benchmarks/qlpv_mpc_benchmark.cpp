@@ -141,9 +141,11 @@ void closedLoopSteps(benchmark::State& st, octane::Controller& c, bool nmpc, int
   st.counters["not_success"] = failures;
 }
 
-// (horizon, mode, scenario): mode 0 converged, 1 rti, 2 converged with the QP's unconstrained
-// and active-set checks off (every QP by the interior point), 3 converged with only the
-// active-set check off; scenario 0 paper, 1 heavy load (active limits).
+// (horizon, mode, scenario, threads): mode 0 converged, 1 rti, 2 converged with the QP's
+// unconstrained and active-set checks off (every QP by the interior point), 3 converged with only
+// the active-set check off; scenario 0 paper, 1 heavy load (active limits); threads for the
+// stages' discretisation (QlpvMpcSettings::threads). With threads > 1 the CPU column is the
+// calling thread's alone: compare wall times (p50_ms).
 void BM_NmpcStep(benchmark::State& st) {
   f::RoverQlpvMpcSettings s;
   s.horizon = static_cast<int>(st.range(0));
@@ -152,19 +154,23 @@ void BM_NmpcStep(benchmark::State& st) {
   s.qp.try_unconstrained = st.range(1) != 2;
   s.qp.try_active_set = st.range(1) != 2 && st.range(1) != 3;
   const int scenario = static_cast<int>(st.range(2));
+  s.threads = static_cast<int>(st.range(3));
   f::RoverQlpvMpcController c("nmpc", model(scenario), reference(scenario), s);
   closedLoopSteps(st, c, true, scenario);
 }
 // A fixed number of samples per repetition (3 s of the move) so that p99 is taken over the same
 // stretch of the scenario in every case.
 BENCHMARK(BM_NmpcStep)
-    ->Args({20, 0, 0})
-    ->Args({20, 1, 0})
-    ->Args({20, 2, 0})
-    ->Args({5, 1, 0})
-    ->Args({20, 0, 1})
-    ->Args({20, 2, 1})
-    ->Args({20, 3, 1})
+    ->Args({20, 0, 0, 1})
+    ->Args({20, 1, 0, 1})
+    ->Args({20, 2, 0, 1})
+    ->Args({5, 1, 0, 1})
+    ->Args({20, 0, 1, 1})
+    ->Args({20, 2, 1, 1})
+    ->Args({20, 3, 1, 1})
+    ->Args({20, 0, 0, 2})
+    ->Args({20, 1, 0, 2})
+    ->Args({20, 0, 1, 2})
     ->Iterations(300)
     ->Unit(benchmark::kMillisecond);
 

@@ -302,6 +302,7 @@ std::unique_ptr<Controller> makeQlpvNmpc(ConfigNode& table, const ControllerCont
   s.scheduling_point = table.choice("scheduling", {"start", "midpoint"}, "start") == "midpoint"
                            ? formulations::SchedulingPoint::Midpoint
                            : formulations::SchedulingPoint::Start;
+  s.threads = static_cast<int>(table.positiveInteger("threads", s.threads));
   Rk4Settings rk4;
   rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", rk4.substeps));
   readQp(table, s.qp);
@@ -489,7 +490,7 @@ ExperimentRegistry ExperimentRegistry::withBuiltins() {
       std::string("quasi-LPV NMPC with the linearised realisation (docs/qlpv_mpc.md)\n"
                   "horizon = 20, dt = the experiment's, mode = \"converged\" | \"rti\",\n"
                   "tolerance = 1e-6, max_iterations = 10, scheduling = \"start\" | \"midpoint\",\n"
-                  "rk4_substeps = 1\n") +
+                  "rk4_substeps = 1, threads = 1 (stages discretised in parallel)\n") +
           kWeightsHelp + kBoundsHelp +
           "[controllers.qp] max_iterations = 50, tol_stationarity, tol_primal, tol_complementarity\n"
           "                 = 1e-6, warm_start = true, warm_start_push = 1e-4, try_unconstrained = true,\n"

@@ -50,6 +50,10 @@ void RoverQlpvMpcSettings::validate() const {
     throw Error("RoverQlpvMpcSettings.max_iterations: expected an integer >= 1, got " +
                 std::to_string(max_iterations));
   }
+  if (threads < 1) {
+    throw Error("RoverQlpvMpcSettings.threads: expected an integer >= 1, got " +
+                std::to_string(threads));
+  }
   nested("qp", [&] { qp.validate(); });
   nested("qlpv", [&] { qlpv.validate(); });
   nested("fallback_stage1", [&] { fallback_stage1.validate(); });
@@ -73,6 +77,7 @@ formulations::QlpvMpcSettings RoverQlpvMpcSettings::mpc() const {
   m.tolerance = tolerance;
   m.max_iterations = max_iterations;
   m.scheduling_point = scheduling_point;
+  m.threads = threads;
   m.qp = qp;
   // The exact realisation's rollout is a trajectory of the model: the first QP is built along
   // it (docs/qlpv_mpc.md, "The scheduling iteration").

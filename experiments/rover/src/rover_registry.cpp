@@ -204,6 +204,7 @@ std::unique_ptr<Controller> makeRoverQlpvNmpc(ConfigNode& table, const Controlle
   s.scheduling_point = point == "start" ? RoverSchedulingPoint::Start
                                         : RoverSchedulingPoint::Midpoint;
   s.terminal_scale = table.nonNegativeNumber("terminal_scale", s.terminal_scale);
+  s.threads = static_cast<int>(table.positiveInteger("threads", s.threads));
   ConfigNode k = table.optionalTable("weights_K");
   s.tracking.rover_position = k.nonNegativeNumber("rover_position", s.tracking.rover_position);
   s.tracking.joint_position = k.nonNegativeNumber("joint_position", s.tracking.joint_position);
@@ -330,7 +331,8 @@ void addRoverTypes(ExperimentRegistry& registry) {
                          "the paper's qLPV-NMPC with the exact realisation (docs/qlpv_mpc.md)\n" +
                              nmpc_cost +
                              "mode = \"converged\" | \"rti\", tolerance = 1e-6, max_iterations = 10,\n"
-                             "scheduling = \"midpoint\" | \"start\"\n" +
+                             "scheduling = \"midpoint\" | \"start\",\n"
+                             "threads = 1 (stages discretised in parallel)\n" +
                              weights + limits +
                              "[controllers.qp] max_iterations, tol_stationarity, tol_primal,\n"
                              "                 tol_complementarity, warm_start, warm_start_push,\n"

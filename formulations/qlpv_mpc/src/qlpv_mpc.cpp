@@ -78,6 +78,7 @@ void QlpvMpcSettings::validate() const {
     fail("tolerance", "a finite change > 0", tolerance);
   }
   if (max_iterations < 1) fail("max_iterations", "an integer >= 1", max_iterations);
+  if (threads < 1) fail("threads", "an integer >= 1", threads);
   try {
     qp.validate();
   } catch (const Error& e) {
@@ -205,7 +206,11 @@ QlpvMpcController::QlpvMpcController(std::string name, const OptimalControlProbl
   q_base_ = Matrix::Zero(nx, N_);
   r_base_ = Matrix::Zero(nu, N_);
   q_N_base_ = Vector::Zero(nx);
-  for (Vector* v : {&x_sched_, &zero_x_, &tmp_x_}) *v = Vector::Zero(nx);
+  for (Vector* v : {&zero_x_, &tmp_x_}) *v = Vector::Zero(nx);
+  const int lanes = std::min(settings_.threads, N_);
+  for (int l = 1; l < lanes; ++l) lane_data_.push_back(realisation.makeData());
+  lane_x_sched_ = Matrix::Zero(nx, lanes);
+  lane_errors_.assign(static_cast<std::size_t>(lanes), nullptr);
   for (Vector* v : {&u_scratch_, &u_guess_, &u_last_, &zero_u_, &tmp_u_}) *v = Vector::Zero(nu);
   int max_rows = 0;
   for (const Row& r : stage_rows_) max_rows = std::max(max_rows, r.term->ng());
@@ -444,34 +449,62 @@ void QlpvMpcController::shiftGuess(const VectorCRef& x) {
 
 // Stage k's dynamics (and outputs) at rho_k from the current iterate, and the terms that are
 // expanded at the iterate's nodes.
-void QlpvMpcController::buildStages() {
+void QlpvMpcController::discretiseStages(int lane, int begin, int end) {
   const bool midpoint = settings_.scheduling_point == SchedulingPoint::Midpoint;
+  const int nz_real = realisation_->nz();
+  QlpvData& data = lane == 0 ? *qlpv_data_ : *lane_data_[static_cast<std::size_t>(lane - 1)];
+  auto x_sched = lane_x_sched_.col(lane);
+  for (int k = begin; k < end; ++k) {
+    solvers::LtvQpStage& s = qp_.stage(k);
+    if (midpoint) {
+      x_sched = 0.5 * (Y_.col(k) + Y_.col(k + 1));
+    } else {
+      x_sched = Y_.col(k);
+    }
+    realisation_->scheduling(x_sched, U_.col(k), rho_.col(k));
+    realisation_->discretise(rho_.col(k), dt_, data, s.A, s.B, s.c, s.Cz.topRows(nz_real),
+                             s.Dz.topRows(nz_real), s.ez.head(nz_real));
+  }
+}
+
+void QlpvMpcController::buildStages() {
   const int nz_real = realisation_->nz();
   const bool frozen = frozen_build_;
   frozen_build_ = false;
+  if (!frozen) {
+    const int lanes = static_cast<int>(lane_errors_.size());
+    if (lanes == 1) {
+      discretiseStages(0, 0, N_);
+    } else {
+      // Lane l always takes stages [l N / lanes, (l + 1) N / lanes) on its own workspace. An
+      // exception (a non-finite scheduling variable, say) is carried out of the parallel region
+      // and the one of the earliest stage is rethrown, as the sequential loop would.
+#pragma omp parallel for num_threads(lanes) schedule(static, 1)
+      for (int l = 0; l < lanes; ++l) {
+        lane_errors_[static_cast<std::size_t>(l)] = nullptr;
+        try {
+          discretiseStages(l, l * N_ / lanes, (l + 1) * N_ / lanes);
+        } catch (...) {
+          lane_errors_[static_cast<std::size_t>(l)] = std::current_exception();
+        }
+      }
+      for (const std::exception_ptr& e : lane_errors_) {
+        if (e) std::rethrow_exception(e);
+      }
+    }
+  }
   for (int k = 0; k < N_; ++k) {
     solvers::LtvQpStage& s = qp_.stage(k);
-    if (frozen) {
+    if (frozen && k > 0) {
       // Cold start: stage 0 holds the discretisation at rho(x, u_guess) (initialGuess).
-      if (k > 0) {
-        const solvers::LtvQpStage& s0 = qp_.stage(0);
-        rho_.col(k) = rho_.col(0);
-        s.A = s0.A;
-        s.B = s0.B;
-        s.c = s0.c;
-        s.Cz.topRows(nz_real) = s0.Cz.topRows(nz_real);
-        s.Dz.topRows(nz_real) = s0.Dz.topRows(nz_real);
-        s.ez.head(nz_real) = s0.ez.head(nz_real);
-      }
-    } else {
-      if (midpoint) {
-        x_sched_ = 0.5 * (Y_.col(k) + Y_.col(k + 1));
-      } else {
-        x_sched_ = Y_.col(k);
-      }
-      realisation_->scheduling(x_sched_, U_.col(k), rho_.col(k));
-      realisation_->discretise(rho_.col(k), dt_, *qlpv_data_, s.A, s.B, s.c,
-                               s.Cz.topRows(nz_real), s.Dz.topRows(nz_real), s.ez.head(nz_real));
+      const solvers::LtvQpStage& s0 = qp_.stage(0);
+      rho_.col(k) = rho_.col(0);
+      s.A = s0.A;
+      s.B = s0.B;
+      s.c = s0.c;
+      s.Cz.topRows(nz_real) = s0.Cz.topRows(nz_real);
+      s.Dz.topRows(nz_real) = s0.Dz.topRows(nz_real);
+      s.ez.head(nz_real) = s0.ez.head(nz_real);
     }
     if (!expand_at_nodes_) continue;
 

@@ -293,6 +293,38 @@ TEST(RoverQlpvMpc, ComputeInputDoesNotAllocate) {
   EXPECT_EQ(stats.status, SolveStatus::Fallback);
 }
 
+// The stages discretised on two threads: every sample's input and prediction are those of one
+// thread, bit for bit, and the loop still does not allocate.
+TEST(RoverQlpvMpc, ThreadsChangeNoBit) {
+  std::vector<Matrix> predictions[2];
+  std::vector<Sample> runs[2];
+  for (const int threads : {1, 2}) {
+    RoverQlpvMpcSettings s = shortHorizon(10);
+    s.threads = threads;
+    RoverQlpvMpcController c("nmpc", model(), reference(), s);
+    auto& plans = predictions[threads - 1];
+    runs[threads - 1] = closedLoop(c, 5, [&](int) { plans.push_back(c.predictedStates()); });
+  }
+  for (std::size_t i = 0; i < runs[0].size(); ++i) {
+    EXPECT_EQ(runs[0][i].stats.status, SolveStatus::Success) << i;
+    EXPECT_EQ(runs[0][i].u, runs[1][i].u) << i;
+    EXPECT_EQ(predictions[0][i], predictions[1][i]) << i;
+    EXPECT_EQ(runs[0][i].stats.iterations, runs[1][i].stats.iterations) << i;
+  }
+  RoverQlpvMpcSettings s = shortHorizon(10);
+  s.threads = 2;
+  RoverQlpvMpcController c("nmpc", model(), reference(), s);
+  Vector x = referenceState(kStart);
+  Vector u(20);
+  ControllerStats stats;
+  c.reset(kStart, x);
+  c.computeInput(kStart, x, reference(), u, stats);
+  octane::testing::AllocationCounter count;
+  for (int i = 1; i < 3; ++i) c.computeInput(kStart + 0.01 * i, x, reference(), u, stats);
+  EXPECT_EQ(count.allocations(), 0);
+  EXPECT_EQ(stats.status, SolveStatus::Success);
+}
+
 std::string settingsError(const std::function<void(RoverQlpvMpcSettings&)>& edit) {
   RoverQlpvMpcSettings s;
   edit(s);
@@ -312,6 +344,7 @@ TEST(RoverQlpvMpc, BadSettingsNameTheField) {
       {"wheel_torque_limit", [](auto& s) { s.wheel_torque_limit = 0.0; }},
       {"tolerance", [](auto& s) { s.tolerance = 0.0; }},
       {"max_iterations", [](auto& s) { s.max_iterations = 0; }},
+      {"threads", [](auto& s) { s.threads = 0; }},
       {"qp: ", [](auto& s) { s.qp.max_iterations = 0; }},
       {"qlpv: ", [](auto& s) { s.qlpv.series_order = 0; }},
   };

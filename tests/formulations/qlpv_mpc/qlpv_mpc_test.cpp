@@ -571,6 +571,89 @@ TEST(QlpvMpc, ComputeInputDoesNotAllocate) {
   }
 }
 
+// The stages scheduled and discretised on several threads (blocks of 20 / 3 stages, and more
+// threads than stages): every sample is that of one thread, bit for bit, and allocation-free.
+TEST(QlpvMpc, ThreadsChangeNoBitAndDoNotAllocate) {
+  auto problem = cartPoleProblem(20, 3.0);
+  const LinearisedQlpv qlpv(cartPole());
+  octane::HeldInputOde ode(cartPole());
+  for (const auto point : {octane::formulations::SchedulingPoint::Start,
+                           octane::formulations::SchedulingPoint::Midpoint}) {
+    std::vector<Vector> inputs[3];
+    std::vector<Matrix> plans[3];
+    const int threads[3] = {1, 3, 32};
+    for (int t = 0; t < 3; ++t) {
+      QlpvMpcSettings s;
+      s.scheduling_point = point;
+      s.threads = threads[t];
+      QlpvMpcController c("nmpc", *problem, qlpv, s);
+      octane::Rk4Integrator plant(ode, {.substeps = 10});
+      Vector x = tilted();
+      Vector u(1);
+      ControllerStats stats;
+      c.reset(0.0, x);
+      for (int k = 0; k < 30; ++k) {
+        octane::testing::AllocationCounter count;
+        c.computeInput(0.05 * k, x, upright(), u, stats);
+        if (k > 0) {
+          EXPECT_EQ(count.allocations(), 0) << threads[t] << " threads, sample " << k;
+        }
+        ASSERT_EQ(stats.status, SolveStatus::Success) << k;
+        inputs[t].push_back(u);
+        plans[t].push_back(c.predictedStates());
+        plant.integrate(0.0, 0.05, x, u);
+      }
+    }
+    for (int t = 1; t < 3; ++t) {
+      for (std::size_t k = 0; k < inputs[0].size(); ++k) {
+        ASSERT_EQ(inputs[t][k], inputs[0][k]) << threads[t] << " threads, sample " << k;
+        ASSERT_EQ(plans[t][k], plans[0][k]) << threads[t] << " threads, sample " << k;
+      }
+    }
+  }
+}
+
+// A realisation that fails on one stage: the error leaves computeInput as it would on one thread.
+TEST(QlpvMpc, AnErrorOnAWorkerThreadReachesTheCaller) {
+  class Failing final : public octane::QlpvRealisation {
+   public:
+    explicit Failing(const LinearisedQlpv& inner)
+        : QlpvRealisation("failing", inner.nx(), inner.nu(), 0, inner.nrho()), inner_(&inner) {}
+    bool schedulesOnInput() const override { return true; }
+
+   protected:
+    std::unique_ptr<octane::QlpvData> doMakeData() const override { return inner_->makeData(); }
+    void doScheduling(const VectorCRef& x, const VectorCRef& u, VectorRef rho) const override {
+      inner_->scheduling(x, u, rho);
+    }
+    void doDiscretise(const VectorCRef& rho, double dt, octane::QlpvData& data,
+                      octane::MatrixRef A, octane::MatrixRef B, VectorRef c, octane::MatrixRef C,
+                      octane::MatrixRef D, VectorRef z0) const override {
+      // Thrown from the second build on: the plan brings the pole below 0.2 rad within the
+      // horizon (the measured state of the cold build has 0.25).
+      if (std::abs(rho(1)) < 0.2) throw octane::Error("failing: pole upright");
+      inner_->discretise(rho, dt, data, A, B, c, C, D, z0);
+    }
+
+   private:
+    const LinearisedQlpv* inner_;
+  };
+  auto problem = cartPoleProblem(20, 3.0);
+  const LinearisedQlpv qlpv(cartPole());
+  const Failing failing(qlpv);
+  for (const int threads : {1, 2}) {
+    QlpvMpcSettings s;
+    s.threads = threads;
+    QlpvMpcController c("nmpc", *problem, failing, s);
+    Vector u(1);
+    ControllerStats stats;
+    c.reset(0.0, tilted());
+    EXPECT_EQ(messageOf([&] { c.computeInput(0.0, tilted(), upright(), u, stats); }),
+              "failing: pole upright")
+        << threads;
+  }
+}
+
 TEST(QlpvMpc, MismatchesAreNamedErrors) {
   auto problem = cartPoleProblem(5, 5.0);
   const octane::models::DoubleIntegrator other;
@@ -587,6 +670,11 @@ TEST(QlpvMpc, MismatchesAreNamedErrors) {
   s.qp.max_iterations = 0;
   EXPECT_NE(messageOf([&] { QlpvMpcController c("x", *problem, qlpv, s); })
                 .find("QlpvMpcSettings.qp"),
+            std::string::npos);
+  s = {};
+  s.threads = 0;
+  EXPECT_NE(messageOf([&] { QlpvMpcController c("x", *problem, qlpv, s); })
+                .find("QlpvMpcSettings.threads: expected an integer >= 1, got 0"),
             std::string::npos);
   // A fallback must have the problem's sizes; a bundled one of the right sizes is accepted.
   class Small final : public octane::Controller {

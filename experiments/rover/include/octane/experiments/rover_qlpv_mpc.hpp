@@ -55,6 +55,9 @@ struct RoverQlpvMpcSettings {
   double tolerance = 1e-6;
   int max_iterations = 10;  ///< converged mode's cap on QPs per sample (>= 1)
   RoverSchedulingPoint scheduling_point = RoverSchedulingPoint::Midpoint;
+  /// Threads for the stages' discretisation (formulations::QlpvMpcSettings::threads, >= 1;
+  /// results identical for any value).
+  int threads = 1;
   /// The structured QP's settings (formulations::QlpvMpcSettings' defaults).
   solvers::QpSettings qp = formulations::QlpvMpcSettings{}.qp;
   models::multibody::RoverQlpvSettings qlpv;  ///< the hold's series order and scaling
@@ -65,7 +68,7 @@ struct RoverQlpvMpcSettings {
   void validate() const;
   /// The problem part (horizon, dt, weights, limits).
   RoverProblemSettings problem() const;
-  /// The controller part (mode, tolerance, iterations, scheduling point, QP).
+  /// The controller part (mode, tolerance, iterations, scheduling point, threads, QP).
   formulations::QlpvMpcSettings mpc() const;
 };
 

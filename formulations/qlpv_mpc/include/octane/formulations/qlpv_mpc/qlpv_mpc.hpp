@@ -28,6 +28,7 @@
 /// integrator: the two agree to solver tolerance (tests/formulations/equivalence_test.cpp).
 
 #include <array>
+#include <exception>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -76,6 +77,13 @@ struct QlpvMpcSettings {
   double tolerance = 1e-6;
   int max_iterations = 10;  ///< converged mode's cap on QPs per sample (>= 1)
   SchedulingPoint scheduling_point = SchedulingPoint::Start;
+  /// Threads the stages' scheduling and discretisation run on (>= 1): the horizon is cut into
+  /// this many fixed, contiguous blocks of stages, each block always on the same workspace, so
+  /// the QP and every result are bit for bit the same for any number of threads. The realisation
+  /// must allow concurrent calls on separate workspaces (octane's realisations do: they are
+  /// immutable and keep all evaluation state in their QlpvData). Pays when the discretisation is
+  /// costly (a multibody model); a thread per free core at most.
+  int threads = 1;
   /// The structured QP's settings: warm start on (shifted between samples, kept between
   /// scheduling iterations) and lifted by 1e-4, tolerances 1e-6, and the unconstrained and
   /// active-set checks on (away from the limits each QP is one Riccati solve, at the limits
@@ -208,6 +216,8 @@ class QlpvMpcController final : public Controller {
   void shiftGuess(const VectorCRef& x);
   void setReferenceTerms();
   void buildStages();
+  /// Scheduling and discretisation of stages [begin, end) on workspace `lane`.
+  void discretiseStages(int lane, int begin, int end);
   void applyFallback(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
                      VectorRef u);
   void writeFailureDetail() noexcept;
@@ -217,6 +227,9 @@ class QlpvMpcController final : public Controller {
   QlpvMpcSettings settings_;
   std::unique_ptr<Controller> fallback_;
   std::unique_ptr<QlpvData> qlpv_data_;
+  std::vector<std::unique_ptr<QlpvData>> lane_data_;  // threads - 1 more workspaces
+  Matrix lane_x_sched_;                               // nx x threads: each lane's scheduling state
+  std::vector<std::exception_ptr> lane_errors_;       // threads
   Terms stage_terms_;
   Terms terminal_terms_;
   std::vector<Row> stage_rows_;
@@ -240,7 +253,6 @@ class QlpvMpcController final : public Controller {
   Matrix x_ref_;  // nx x N+1
   Matrix u_ref_;  // nu x N
   Vector u_scratch_;  // nu
-  Vector x_sched_;    // nx
   Vector u_guess_;    // nu
   Vector u_last_;     // nu: the last applied input
   Vector zero_x_, zero_u_;
