@@ -3,7 +3,7 @@
 find_package(benchmark REQUIRED)
 
 # LTV-MPC QP backends (solvers/qp, solvers/sparse).
-octane_add_benchmark(qp_benchmark SOURCES qp_benchmark.cpp LIBS octane_solvers octane_sparse
+octane_add_benchmark(qp_benchmark SOURCES qp_benchmark.cpp LIBS octane_solvers octane_sparse octane_blas
   SMOKE_FILTER "BM_RiccatiIpmSolve/5$")
 
 # Model-independent parts of an OCA step: stage 1, OCA and OCA-box (formulations/allocation, stage1).

@@ -1,11 +1,13 @@
 // LTV-MPC QP benchmarks at the size of the paper's qLPV-NMPC (nx = 40, nu = 20, 12 outputs,
 // box bounds on u): Riccati IPM solve time against N, its flop rate against Eigen's dense GEMM
-// measured in the same binary, and the sparse-KKT backend beside it.
+// and OpenBLAS' (whose kernels the square-root recursion uses) measured in the same binary, and
+// the sparse-KKT backend beside it.
 
 #include <benchmark/benchmark.h>
 
 #include <random>
 
+#include "octane/solvers/blas/dense_kernels.hpp"
 #include "octane/solvers/qp/riccati_ipm.hpp"
 #include "octane/solvers/sparse/sparse_kkt_ipm.hpp"
 
@@ -72,6 +74,21 @@ void BM_DenseGemm(benchmark::State& state) {
   state.counters["flops"] = benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_DenseGemm)->Arg(40)->Arg(60);
+
+// The same product by OpenBLAS (dgemm), the library of the Riccati recursion's kernels.
+void BM_BlasGemm(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Matrix A = Matrix::Random(n, n), B = Matrix::Random(n, n);
+  Matrix C = Matrix::Zero(n, n);
+  for (auto _ : state) {
+    octane::solvers::blas::multiplyAdd(A, B, C);
+    benchmark::DoNotOptimize(C.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["flops"] = benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate);
+  state.SetLabel(octane::solvers::blas::kernelName());
+}
+BENCHMARK(BM_BlasGemm)->Arg(40)->Arg(60);
 
 template <typename Solver>
 void solveBenchmark(benchmark::State& state, bool warm, double tolerance = 1e-9,

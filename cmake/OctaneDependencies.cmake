@@ -19,6 +19,12 @@ find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(UMFPACK_LIBRARY umfpack REQUIRED)
 find_library(AMD_LIBRARY amd REQUIRED)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+# OpenBLAS, its serial build (Debian's libopenblas-serial-dev, in a folder of its own beside the
+# pthread and OpenMP builds): solvers/blas, the Riccati recursion's dense kernels.
+find_path(OPENBLAS_INCLUDE_DIR f77blas.h
+  PATHS /usr/include/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-serial NO_DEFAULT_PATH REQUIRED)
+find_library(OPENBLAS_LIBRARY openblas
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-serial NO_DEFAULT_PATH REQUIRED)
 # MuJoCo is an independent engine used only by tests and benchmarks (validation of the models).
 if(OCTANE_BUILD_TESTS OR OCTANE_BUILD_BENCHMARKS)
   find_package(mujoco REQUIRED)

@@ -1,3 +1,4 @@
+add_subdirectory(blas)
 add_subdirectory(riccati)
 add_subdirectory(sundials)
 add_subdirectory(qp)

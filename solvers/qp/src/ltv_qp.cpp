@@ -27,7 +27,9 @@ void checkMatrix(const Eigen::MatrixBase<Derived>& m, Eigen::Index rows, Eigen::
                 std::to_string(cols) + ", got " + std::to_string(m.rows()) + "x" +
                 std::to_string(m.cols()));
   }
-  const bool bad = may_be_infinite ? m.hasNaN() : !m.allFinite();
+  // All finite exactly when the sum of the entries times zero is zero (an infinity or a NaN
+  // makes it NaN): one vectorised reduction, where allFinite() tests entry by entry.
+  const bool bad = may_be_infinite ? m.hasNaN() : !((m.array() * 0.0).sum() == 0.0);
   if (bad) {
     for (Eigen::Index j = 0; j < m.cols(); ++j) {
       for (Eigen::Index i = 0; i < m.rows(); ++i) {

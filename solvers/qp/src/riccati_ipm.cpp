@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "octane/solvers/blas/dense_kernels.hpp"
+
 namespace octane::solvers {
 namespace {
 
@@ -28,10 +30,8 @@ RiccatiNewtonSolver::RiccatiNewtonSolver(const LtvQpDimensions& dims) : d_(dims)
   } else {
     llt_ = std::vector<Eigen::LLT<Matrix>>(idx(N));
     for (auto& llt : llt_) llt.compute(Matrix::Identity(nu, nu));
-    lltW_ = std::vector<Eigen::LLT<Matrix>>(idx(N));
-    for (auto& llt : lltW_) llt.compute(Matrix::Identity(nu + nx, nu + nx));
-    lltN_.compute(Matrix::Identity(nx, nx));
-    W_ = Matrix::Zero(nu + nx, nu + nx);
+    factor_W_.assign(idx(N), Matrix::Identity(nu + nx, nu + nx));
+    factor_N_ = Matrix::Identity(nx, nx);
     M_ = Matrix::Zero(nx, nu + nx);
     l_ = Matrix::Zero(nu, N);
   }
@@ -74,27 +74,29 @@ bool RiccatiNewtonSolver::solve(const LtvQp& qp, const NewtonSystem& sys, Newton
 
 bool RiccatiNewtonSolver::factorSquareRoot(const LtvQp& qp, const NewtonSystem& sys) {
   const int N = d_.N, nx = d_.nx, nu = d_.nu;
-  lltN_.compute(sys.Hxx[idx(N)]);
-  if (lltN_.info() != Eigen::Success) return false;
+  factor_N_.triangularView<Eigen::Lower>() = sys.Hxx[idx(N)];
+  if (blas::choleskyLower(factor_N_) != 0) return false;
   for (int k = N - 1; k >= 0; --k) {
     const LtvQpStage& s = qp.stage(k);
-    // L = Cholesky factor of P_{k+1}.
-    const Matrix& Pf = k == N - 1 ? lltN_.matrixLLT() : lltW_[idx(k) + 1].matrixLLT();
-    const auto L = Pf.bottomRightCorner(nx, nx).template triangularView<Eigen::Lower>();
-    M_.leftCols(nu).noalias() = L.transpose() * s.B;
-    M_.rightCols(nx).noalias() = L.transpose() * s.A;
-    // Lower triangle of [Huu Hux; Hux^T Hxx] + M^T M.
-    W_.topLeftCorner(nu, nu).template triangularView<Eigen::Lower>() = sys.Huu[idx(k)];
-    W_.bottomLeftCorner(nx, nu) = sys.Hux[idx(k)].transpose();
-    W_.bottomRightCorner(nx, nx).template triangularView<Eigen::Lower>() = sys.Hxx[idx(k)];
-    W_.template selfadjointView<Eigen::Lower>().rankUpdate(M_.transpose());
-    Eigen::LLT<Matrix>& llt = lltW_[idx(k)];
-    llt.compute(W_);
-    // At k = 0 only the Huu block matters (dx_0 = 0): a singular P_0 is harmless.
-    if (llt.info() != Eigen::Success) {
-      if (k > 0) return false;
-      const auto Luu = llt.matrixLLT().topLeftCorner(nu, nu);
-      if (!(Luu.diagonal().array() > 0.0).all() || !Luu.allFinite()) return false;
+    // L = Cholesky factor of P_{k+1}; M = L^T [B A].
+    const Matrix& next = k == N - 1 ? factor_N_ : factor_W_[idx(k) + 1];
+    M_.leftCols(nu) = s.B;
+    M_.rightCols(nx) = s.A;
+    blas::lowerTransposedTimes(next.bottomRightCorner(nx, nx), M_);
+    // Lower triangle of [Huu Hux; Hux^T Hxx] + M^T M, factored in place.
+    Matrix& W = factor_W_[idx(k)];
+    W.topLeftCorner(nu, nu).template triangularView<Eigen::Lower>() = sys.Huu[idx(k)];
+    W.bottomLeftCorner(nx, nu) = sys.Hux[idx(k)].transpose();
+    W.bottomRightCorner(nx, nx).template triangularView<Eigen::Lower>() = sys.Hxx[idx(k)];
+    blas::addTransposedSquareLower(M_, W);
+    const int info = blas::choleskyLower(W);
+    // At k = 0 only the Huu block matters (dx_0 = 0): a singular P_0 is harmless once the first
+    // nu columns are factored.
+    if (info != 0) {
+      if (k > 0 || info <= nu) return false;
+      for (int j = 0; j < nu; ++j) {
+        if (!W.col(j).segment(j, nu - j).allFinite()) return false;
+      }
     }
   }
   return true;
@@ -104,7 +106,7 @@ bool RiccatiNewtonSolver::solveSquareRoot(const LtvQp& qp, const NewtonSystem& s
                                           NewtonStep& step) {
   const int N = d_.N, nx = d_.nx, nu = d_.nu;
   auto factorOfP = [&](int k) {  // Cholesky factor of P_k, k >= 1
-    const Matrix& Pf = k == N ? lltN_.matrixLLT() : lltW_[idx(k)].matrixLLT();
+    const Matrix& Pf = k == N ? factor_N_ : factor_W_[idx(k)];
     return Pf.bottomRightCorner(nx, nx).template triangularView<Eigen::Lower>();
   };
   p_.col(N) = sys.gx.col(N);
@@ -119,7 +121,7 @@ bool RiccatiNewtonSolver::solveSquareRoot(const LtvQp& qp, const NewtonSystem& s
     hx_.noalias() += s.A.transpose() * tx_;
     hu_ = sys.gu.col(k);
     hu_.noalias() += s.B.transpose() * tx_;
-    const Matrix& W = lltW_[idx(k)].matrixLLT();
+    const Matrix& W = factor_W_[idx(k)];
     tu_ = hu_;
     W.topLeftCorner(nu, nu).template triangularView<Eigen::Lower>().solveInPlace(tu_);
     l_.col(k) = tu_;
@@ -131,7 +133,7 @@ bool RiccatiNewtonSolver::solveSquareRoot(const LtvQp& qp, const NewtonSystem& s
   step.dx.col(0).setZero();
   for (int k = 0; k < N; ++k) {
     const LtvQpStage& s = qp.stage(k);
-    const Matrix& W = lltW_[idx(k)].matrixLLT();
+    const Matrix& W = factor_W_[idx(k)];
     // du = -Luu^-T (Lxu^T dx + l)
     tu_ = l_.col(k);
     tu_.noalias() += W.bottomLeftCorner(nx, nu).transpose() * step.dx.col(k);

@@ -23,7 +23,9 @@ namespace octane::solvers {
 /// positive definite; when a factorisation meets a singular P_k (e.g. a zero terminal weight on
 /// some states) the recursion falls back to the classic form P_k = Hxx - Hux^T Huu^-1 Hux.
 /// Stages with equalities solve the stage KKT system [Huu F^T; F 0] by LU (F must have full row
-/// rank), in the classic form.
+/// rank), in the classic form. The square-root form's products and Cholesky factorisations run
+/// on OpenBLAS (octane/solvers/blas/dense_kernels.hpp), which uses the CPU's vector units
+/// (AVX2, AVX-512) in the portable build too.
 class RiccatiNewtonSolver final : public NewtonStepSolver {
  public:
   explicit RiccatiNewtonSolver(const LtvQpDimensions& dims);
@@ -43,9 +45,11 @@ class RiccatiNewtonSolver final : public NewtonStepSolver {
   bool solveClassic(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step);
 
   bool square_root_ = false;
-  Eigen::LLT<Matrix> lltN_;               // Cholesky of P_N (square-root form)
-  std::vector<Eigen::LLT<Matrix>> lltW_;  // Cholesky of the stage matrices, u first
-  Matrix W_, M_;
+  // Square-root form: Cholesky factors (lower triangles; the strictly upper parts are scratch)
+  // of P_N and of each stage matrix, u first. The kernels are OpenBLAS' (octane/solvers/blas).
+  Matrix factor_N_;
+  std::vector<Matrix> factor_W_;
+  Matrix M_;
   Matrix l_;  // Luu^-1 hu per stage, nu x N
 
   LtvQpDimensions d_;

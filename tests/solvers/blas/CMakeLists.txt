@@ -1,0 +1,1 @@
+octane_add_test(solvers_blas_test SOURCES dense_kernels_test.cpp LIBS octane_blas)
