@@ -16,6 +16,12 @@ ifneq ($(WITH_DMS),)
 PAPER_CONFIGS += experiments/configs/paper_dms.toml
 endif
 PYTHON_PLOT   ?= /usr/bin/python3
+# make paper builds for this machine's CPU (-DOCTANE_NATIVE_ARCH=ON: -march=native) in a tree of
+# its own, so that the compute times it reports are this machine's; the tree of make test and
+# make install stays portable. NATIVE=0 runs the paper from $(BUILD_DIR) instead.
+NATIVE    ?= 1
+PAPER_DIR ?= $(if $(filter 1,$(NATIVE)),$(BUILD_DIR)-native,$(BUILD_DIR))
+PAPER_CMAKE_ARGS = $(CMAKE_ARGS) $(if $(filter 1,$(NATIVE)),-DOCTANE_NATIVE_ARCH=ON,)
 
 .PHONY: all deps configure build test paper install clean sanitize fuzz
 
@@ -35,15 +41,16 @@ test: build
 
 # A file with a [sweep] table (paper_horizons.toml) runs as a sweep on $(JOBS) worker processes into
 # $(RESULTS)/<name>/ (resumable: an interrupted `make paper` continues where it stopped).
-paper: build
+paper:
+	$(MAKE) build BUILD_DIR=$(PAPER_DIR) CMAKE_ARGS="$(PAPER_CMAKE_ARGS)"
 	@for config in $(PAPER_CONFIGS); do \
 	  name=$$(basename $$config .toml); \
 	  if grep -q '^\[sweep\]' $$config; then \
-	    $(BUILD_DIR)/experiments/cli/octane sweep $$config --jobs $(JOBS) --output $(RESULTS)/$$name || exit 1; \
+	    $(PAPER_DIR)/experiments/cli/octane sweep $$config --jobs $(JOBS) --output $(RESULTS)/$$name || exit 1; \
 	    cat $(RESULTS)/$$name/pivot_*.md; \
 	    $(PYTHON_PLOT) scripts/plot_sweep.py $(RESULTS)/$$name $(RESULTS)/$$name/figures || exit 1; \
 	  else \
-	    $(BUILD_DIR)/experiments/cli/octane run $$config --output $(RESULTS) || exit 1; \
+	    $(PAPER_DIR)/experiments/cli/octane run $$config --output $(RESULTS) || exit 1; \
 	    $(PYTHON_PLOT) scripts/plot_paper.py $(RESULTS)/$$name $(RESULTS)/$$name/figures || exit 1; \
 	  fi; \
 	done
@@ -82,4 +89,4 @@ fuzz: build
 	FUZZ_JOBS=$(FUZZ_JOBS) bash scripts/fuzz.sh $(BUILD_DIR) $(FUZZ_RUNS) $(FUZZ_TARGETS)
 
 clean:
-	rm -rf $(BUILD_DIR)
+	rm -rf $(BUILD_DIR) $(BUILD_DIR)-native
