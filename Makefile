@@ -39,10 +39,12 @@ build: configure
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
 
-# A file with a [sweep] table (paper_horizons.toml) runs as a sweep on $(JOBS) worker processes into
+# Only the `octane` program is built for it (not the tests and benchmarks). A file with a [sweep]
+# table (paper_horizons.toml) runs as a sweep on $(JOBS) worker processes into
 # $(RESULTS)/<name>/ (resumable: an interrupted `make paper` continues where it stopped).
 paper:
-	$(MAKE) build BUILD_DIR=$(PAPER_DIR) CMAKE_ARGS="$(PAPER_CMAKE_ARGS)"
+	$(MAKE) configure BUILD_DIR=$(PAPER_DIR) CMAKE_ARGS="$(PAPER_CMAKE_ARGS)"
+	cmake --build $(PAPER_DIR) -j $(JOBS) --target octane_cli
 	@for config in $(PAPER_CONFIGS); do \
 	  name=$$(basename $$config .toml); \
 	  if grep -q '^\[sweep\]' $$config; then \

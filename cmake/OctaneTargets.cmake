@@ -6,10 +6,12 @@ function(octane_set_warnings target)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
   if(OCTANE_NATIVE_ARCH)
-    # g++ 12's own AVX-512 headers trip -Wmaybe-uninitialized and -Warray-bounds (known false
-    # positives in avx512fintrin.h: a 512-bit load seen through Eigen's packet code on a
-    # fixed-size vector it never reads past).
-    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized -Wno-array-bounds)
+    # g++ 12's own AVX-512 headers trip -Wmaybe-uninitialized, -Wuninitialized and
+    # -Warray-bounds (known false positives in avx512fintrin.h, through Eigen's packet code: an
+    # undefined vector its intrinsics start from, a 512-bit load on a fixed-size vector it never
+    # reads past).
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized
+                           -Wno-array-bounds)
   endif()
 endfunction()
 
