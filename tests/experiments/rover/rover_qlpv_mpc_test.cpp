@@ -252,6 +252,21 @@ TEST(RoverQlpvMpc, ActuatorLimitsAreRespectedByThePrediction) {
   EXPECT_GT(wheel, s.wheel_torque_limit * (1 - 1e-6));
 }
 
+// Allocations of `samples` samples at the reference state of kStart, after one sample outside
+// the count; `status` is the last sample's.
+long allocationsAfterFirstSample(const RoverQlpvMpcSettings& s, int samples, SolveStatus& status) {
+  RoverQlpvMpcController c("nmpc", model(), reference(), s);
+  const Vector x = referenceState(kStart);
+  Vector u(20);
+  ControllerStats stats;
+  c.reset(kStart, x);
+  c.computeInput(kStart, x, reference(), u, stats);
+  octane::testing::AllocationCounter count;
+  for (int i = 1; i <= samples; ++i) c.computeInput(kStart + 0.01 * i, x, reference(), u, stats);
+  status = stats.status;
+  return count.allocations();
+}
+
 TEST(RoverQlpvMpc, ComputeInputDoesNotAllocate) {
   ASSERT_TRUE(octane::testing::allocationCountingWorks());
   for (const auto mode : {RoverSchedulingMode::Converged, RoverSchedulingMode::RealTimeIteration}) {
@@ -281,16 +296,9 @@ TEST(RoverQlpvMpc, ComputeInputDoesNotAllocate) {
   RoverQlpvMpcSettings s = shortHorizon(4);
   s.qp.max_iterations = 1;
   s.qp.try_unconstrained = false;
-  RoverQlpvMpcController c("nmpc", model(), reference(), s);
-  Vector x = referenceState(kStart);
-  Vector u(20);
-  ControllerStats stats;
-  c.reset(kStart, x);
-  c.computeInput(kStart, x, reference(), u, stats);
-  octane::testing::AllocationCounter count;
-  c.computeInput(kStart + 0.01, x, reference(), u, stats);
-  EXPECT_EQ(count.allocations(), 0);
-  EXPECT_EQ(stats.status, SolveStatus::Fallback);
+  SolveStatus status = SolveStatus::Success;
+  EXPECT_EQ(allocationsAfterFirstSample(s, 1, status), 0);
+  EXPECT_EQ(status, SolveStatus::Fallback);
 }
 
 // The stages discretised on two threads: every sample's input and prediction are those of one
@@ -313,16 +321,9 @@ TEST(RoverQlpvMpc, ThreadsChangeNoBit) {
   }
   RoverQlpvMpcSettings s = shortHorizon(10);
   s.threads = 2;
-  RoverQlpvMpcController c("nmpc", model(), reference(), s);
-  Vector x = referenceState(kStart);
-  Vector u(20);
-  ControllerStats stats;
-  c.reset(kStart, x);
-  c.computeInput(kStart, x, reference(), u, stats);
-  octane::testing::AllocationCounter count;
-  for (int i = 1; i < 3; ++i) c.computeInput(kStart + 0.01 * i, x, reference(), u, stats);
-  EXPECT_EQ(count.allocations(), 0);
-  EXPECT_EQ(stats.status, SolveStatus::Success);
+  SolveStatus status = SolveStatus::Fallback;
+  EXPECT_EQ(allocationsAfterFirstSample(s, 2, status), 0);  // the first starts OpenMP's threads
+  EXPECT_EQ(status, SolveStatus::Success);
 }
 
 std::string settingsError(const std::function<void(RoverQlpvMpcSettings&)>& edit) {
