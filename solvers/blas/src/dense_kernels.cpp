@@ -1,6 +1,7 @@
 #include "octane/solvers/blas/dense_kernels.hpp"
 
 #include <algorithm>
+#include <cstddef>
 
 #include <cblas.h>
 #include <f77blas.h>
@@ -44,16 +45,46 @@ void addTransposedSquareLower(const StridedCRef& A, StridedRef C) {
               ld(A.outerStride(), A.rows()), 1.0, C.data(), ld(C.outerStride(), C.rows()));
 }
 
+namespace {
+
+// Below this order a block is factored by OpenBLAS' unblocked dpotf2.
+constexpr blasint kCholeskyLeaf = 16;
+
+// LAPACK's recursive Cholesky (dpotrf2: factor A11, A21 := A21 L11^-T by dtrsm, A22 -= A21
+// A21^T by dsyrk, factor A22), stopped at leaves of kCholeskyLeaf columns. At the orders of a
+// Riccati recursion's stage matrices (20-100) this runs its flops in the level-3 kernels, where
+// OpenBLAS' dpotrf spends most of its time in the unblocked code (docs/qp.md has the timings).
+// Returns LAPACK's info: 0, or the 1-based order of the first non-positive leading minor (the
+// columns before it are factored).
+blasint choleskyRecursive(double* a, blasint n, blasint lda) {
+  blasint info = 0;
+  if (n <= kCholeskyLeaf) {
+    char uplo = 'L';
+    BLASFUNC(dpotf2)(&uplo, &n, a, &lda, &info);
+    if (info < 0) throw Error("blas::choleskyLower: dpotf2 rejected argument " + std::to_string(-info));
+    return info;
+  }
+  // The first block's order is a multiple of 4 (the kernels' register blocking).
+  blasint n1 = (n / 2 + 3) / 4 * 4;
+  if (n1 >= n) n1 = n / 2;
+  const blasint n2 = n - n1;
+  info = choleskyRecursive(a, n1, lda);
+  if (info != 0) return info;
+  double* a21 = a + n1;
+  double* a22 = a + n1 + static_cast<std::ptrdiff_t>(n1) * lda;
+  cblas_dtrsm(CblasColMajor, CblasRight, CblasLower, CblasTrans, CblasNonUnit, n2, n1, 1.0, a, lda,
+              a21, lda);
+  cblas_dsyrk(CblasColMajor, CblasLower, CblasNoTrans, n2, n1, -1.0, a21, lda, 1.0, a22, lda);
+  info = choleskyRecursive(a22, n2, lda);
+  return info == 0 ? 0 : info + n1;
+}
+
+}  // namespace
+
 int choleskyLower(StridedRef A) {
   if (A.rows() != A.cols()) mismatch("choleskyLower A", A.rows(), A.cols(), A.rows(), A.rows());
   if (A.size() == 0) return 0;
-  char uplo = 'L';
-  blasint n = to(A.rows());
-  blasint lda = ld(A.outerStride(), A.rows());
-  blasint info = 0;
-  BLASFUNC(dpotrf)(&uplo, &n, A.data(), &lda, &info);
-  if (info < 0) throw Error("blas::choleskyLower: dpotrf rejected argument " + std::to_string(-info));
-  return static_cast<int>(info);
+  return static_cast<int>(choleskyRecursive(A.data(), to(A.rows()), ld(A.outerStride(), A.rows())));
 }
 
 void multiplyAdd(const StridedCRef& A, const StridedCRef& B, StridedRef C) {

@@ -83,6 +83,29 @@ TEST(BlasKernels, CholeskyMatchesEigenAndNamesTheFailingMinor) {
   EXPECT_EQ(blas::choleskyLower(empty), 0);
 }
 
+// The recursion splits at multiples of 4 down to blocks of 16 columns: orders around those
+// splits, and a failing minor in every kind of block (first leaf, a later leaf, a trailing block).
+TEST(BlasKernels, CholeskyOfEveryOrderAndFailingColumn) {
+  for (int n : {1, 2, 5, 15, 16, 17, 20, 31, 33, 40, 59, 60, 61, 100}) {
+    const Matrix S = spd(n, static_cast<unsigned>(n));
+    Matrix A = S;
+    ASSERT_EQ(blas::choleskyLower(A), 0) << "order " << n;
+    const Matrix L = A.triangularView<Eigen::Lower>();
+    EXPECT_LT((L - Matrix(S.llt().matrixL())).cwiseAbs().maxCoeff(), 1e-11) << "order " << n;
+  }
+  for (int j : {1, 2, 16, 17, 29, 33, 48, 60}) {
+    Matrix B = spd(60, 5);
+    B(j - 1, j - 1) = -1e4;
+    Matrix F = B;
+    EXPECT_EQ(blas::choleskyLower(F), j) << "failing column " << j;
+    if (j > 1) {
+      const Matrix Lf = F.topLeftCorner(j - 1, j - 1).triangularView<Eigen::Lower>();
+      EXPECT_LT((Lf * Lf.transpose() - B.topLeftCorner(j - 1, j - 1)).cwiseAbs().maxCoeff(), 1e-9)
+          << "failing column " << j;
+    }
+  }
+}
+
 TEST(BlasKernels, MultiplyAddIsAMatrixProduct) {
   const Matrix A = Matrix::Random(30, 20), B = Matrix::Random(20, 25);
   const Matrix C0 = Matrix::Random(30, 25);
