@@ -7,6 +7,8 @@
 #include <limits>
 #include <sstream>
 
+#include <omp.h>
+
 #include "octane/core/error.hpp"
 
 namespace octane::formulations {
@@ -211,6 +213,7 @@ QlpvMpcController::QlpvMpcController(std::string name, const OptimalControlProbl
   for (int l = 1; l < lanes; ++l) lane_data_.push_back(realisation.makeData());
   lane_x_sched_ = Matrix::Zero(nx, lanes);
   lane_errors_.assign(static_cast<std::size_t>(lanes), nullptr);
+  lane_error_stage_.assign(static_cast<std::size_t>(lanes), N_);
   for (Vector* v : {&u_scratch_, &u_guess_, &u_last_, &zero_u_, &tmp_u_}) *v = Vector::Zero(nu);
   int max_rows = 0;
   for (const Row& r : stage_rows_) max_rows = std::max(max_rows, r.term->ng());
@@ -476,21 +479,34 @@ void QlpvMpcController::buildStages() {
     if (lanes == 1) {
       discretiseStages(0, 0, N_);
     } else {
-      // Lane l always takes stages [l N / lanes, (l + 1) N / lanes) on its own workspace. An
-      // exception (a non-finite scheduling variable, say) is carried out of the parallel region
-      // and the one of the earliest stage is rethrown, as the sequential loop would.
-#pragma omp parallel for num_threads(lanes) schedule(static, 1)
-      for (int l = 0; l < lanes; ++l) {
-        lane_errors_[static_cast<std::size_t>(l)] = nullptr;
-        try {
-          discretiseStages(l, l * N_ / lanes, (l + 1) * N_ / lanes);
-        } catch (...) {
-          lane_errors_[static_cast<std::size_t>(l)] = std::current_exception();
+      // Stages are handed out one at a time to whichever lane is free (a lane that wakes late
+      // takes fewer); each lane computes on its own workspace, and a stage's discretisation
+      // depends on its inputs alone, so the result does not depend on the lanes. An exception (a
+      // non-finite scheduling variable, say) is carried out of the parallel region and the one of
+      // the earliest stage is rethrown, as the sequential loop would.
+      for (std::size_t l = 0; l < lane_errors_.size(); ++l) {
+        lane_errors_[l] = nullptr;
+        lane_error_stage_[l] = N_;
+      }
+#pragma omp parallel num_threads(lanes)
+      {
+        const auto lane = static_cast<std::size_t>(omp_get_thread_num());
+#pragma omp for schedule(dynamic, 1) nowait
+        for (int k = 0; k < N_; ++k) {
+          if (lane_errors_[lane]) continue;
+          try {
+            discretiseStages(static_cast<int>(lane), k, k + 1);
+          } catch (...) {
+            lane_errors_[lane] = std::current_exception();
+            lane_error_stage_[lane] = k;
+          }
         }
       }
-      for (const std::exception_ptr& e : lane_errors_) {
-        if (e) std::rethrow_exception(e);
+      std::size_t first = 0;
+      for (std::size_t l = 1; l < lane_errors_.size(); ++l) {
+        if (lane_error_stage_[l] < lane_error_stage_[first]) first = l;
       }
+      if (lane_errors_[first]) std::rethrow_exception(lane_errors_[first]);
     }
   }
   for (int k = 0; k < N_; ++k) {

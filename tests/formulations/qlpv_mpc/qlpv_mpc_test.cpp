@@ -613,7 +613,9 @@ TEST(QlpvMpc, ThreadsChangeNoBitAndDoNotAllocate) {
   }
 }
 
-// A realisation that fails on one stage: the error leaves computeInput as it would on one thread.
+// A realisation that fails on several stages, each with its own message: the error leaves
+// computeInput as it would on one thread, that of the earliest failing stage, whichever lane
+// computed it.
 TEST(QlpvMpc, AnErrorOnAWorkerThreadReachesTheCaller) {
   class Failing final : public octane::QlpvRealisation {
    public:
@@ -631,7 +633,9 @@ TEST(QlpvMpc, AnErrorOnAWorkerThreadReachesTheCaller) {
                       octane::MatrixRef D, VectorRef z0) const override {
       // Thrown from the second build on: the plan brings the pole below 0.2 rad within the
       // horizon (the measured state of the cold build has 0.25).
-      if (std::abs(rho(1)) < 0.2) throw octane::Error("failing: pole upright");
+      if (std::abs(rho(1)) < 0.2) {
+        throw octane::Error("failing: pole upright at " + std::to_string(rho(1)));
+      }
       inner_->discretise(rho, dt, data, A, B, c, C, D, z0);
     }
 
@@ -641,16 +645,19 @@ TEST(QlpvMpc, AnErrorOnAWorkerThreadReachesTheCaller) {
   auto problem = cartPoleProblem(20, 3.0);
   const LinearisedQlpv qlpv(cartPole());
   const Failing failing(qlpv);
-  for (const int threads : {1, 2}) {
+  std::string sequential;
+  for (const int threads : {1, 2, 3, 32}) {
     QlpvMpcSettings s;
     s.threads = threads;
     QlpvMpcController c("nmpc", *problem, failing, s);
     Vector u(1);
     ControllerStats stats;
     c.reset(0.0, tilted());
-    EXPECT_EQ(messageOf([&] { c.computeInput(0.0, tilted(), upright(), u, stats); }),
-              "failing: pole upright")
-        << threads;
+    const std::string message =
+        messageOf([&] { c.computeInput(0.0, tilted(), upright(), u, stats); });
+    EXPECT_EQ(message.rfind("failing: pole upright at ", 0), 0u) << threads << ": " << message;
+    if (threads == 1) sequential = message;
+    EXPECT_EQ(message, sequential) << threads;
   }
 }
 

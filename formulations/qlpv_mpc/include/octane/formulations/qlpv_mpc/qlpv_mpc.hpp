@@ -230,6 +230,7 @@ class QlpvMpcController final : public Controller {
   std::vector<std::unique_ptr<QlpvData>> lane_data_;  // threads - 1 more workspaces
   Matrix lane_x_sched_;                               // nx x threads: each lane's scheduling state
   std::vector<std::exception_ptr> lane_errors_;       // threads
+  std::vector<int> lane_error_stage_;                 // threads: the stage of each lane's error
   Terms stage_terms_;
   Terms terminal_terms_;
   std::vector<Row> stage_rows_;
