@@ -148,6 +148,37 @@ void solveBenchmark(benchmark::State& state, bool warm, double tolerance = 1e-9,
 void BM_RiccatiIpmSolve(benchmark::State& state) { solveBenchmark<RiccatiIpmSolver>(state, false); }
 BENCHMARK(BM_RiccatiIpmSolve)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Unit(benchmark::kMicrosecond);
 
+// The horizon sweep of one problem: the stages of BM_RiccatiIpmSolve/N (stage k the same for
+// every N) and eight initial states of their own generator, the same for every N, solved cold in
+// turn. One instance per N, as above, draws x0 after the stages, so x0 changes with N and its
+// iteration count (10-12) varies from instance to instance; the mean over eight states leaves
+// the growth with N that belongs to the horizon.
+void BM_RiccatiIpmHorizon(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  LtvQp qp = paperSizedQp(N);
+  constexpr int kStates = 8;
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const Matrix x0s = 2.0 * Matrix::NullaryExpr(kNx, kStates, [&] { return U(gen); });
+  RiccatiIpmSolver solver(qp.dims(), QpSettings{});
+  QpResult r;
+  long iterations = 0, solves = 0;
+  bool ok = true;
+  for (auto _ : state) {
+    qp.x0() = x0s.col(solves % kStates);
+    solver.solve(qp, r);
+    iterations += r.iterations;
+    ++solves;
+    ok = ok && r.status == octane::SolveStatus::Success;
+  }
+  if (!ok) state.SkipWithError("QP solve did not succeed");
+  const double it_per_solve = static_cast<double>(iterations) / static_cast<double>(solves);
+  state.counters["ipm_iters"] = it_per_solve;
+  state.counters["s_per_ipm_iter"] = benchmark::Counter(
+      it_per_solve, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_RiccatiIpmHorizon)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Iterations(64)->Unit(benchmark::kMicrosecond);
+
 void BM_RiccatiIpmSolveWarm(benchmark::State& state) { solveBenchmark<RiccatiIpmSolver>(state, true); }
 BENCHMARK(BM_RiccatiIpmSolveWarm)->Arg(20)->Unit(benchmark::kMicrosecond);
 
