@@ -97,6 +97,17 @@ void multiplyAdd(const StridedCRef& A, const StridedCRef& B, StridedRef C) {
               1.0, C.data(), ld(C.outerStride(), C.rows()));
 }
 
+void transposedTimesAdd(const StridedCRef& A, const StridedCRef& B, StridedRef C) {
+  if (A.rows() != B.rows()) mismatch("transposedTimesAdd B", B.rows(), B.cols(), A.rows(), B.cols());
+  if (C.rows() != A.cols() || C.cols() != B.cols()) {
+    mismatch("transposedTimesAdd C", C.rows(), C.cols(), A.cols(), B.cols());
+  }
+  if (C.size() == 0 || A.rows() == 0) return;
+  cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, to(C.rows()), to(C.cols()), to(A.rows()),
+              1.0, A.data(), ld(A.outerStride(), A.rows()), B.data(), ld(B.outerStride(), B.rows()),
+              1.0, C.data(), ld(C.outerStride(), C.rows()));
+}
+
 std::string kernelName() { return openblas_get_corename(); }
 
 }  // namespace octane::solvers::blas

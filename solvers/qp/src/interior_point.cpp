@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "octane/solvers/blas/dense_kernels.hpp"
+
 namespace octane::solvers {
 namespace {
 
@@ -127,9 +129,9 @@ void InteriorPointEngine::foldCost(const LtvQp& qp) {
       WC_.noalias() = s.W * s.Cz;
       WD_.noalias() = s.W * s.Dz;
       ze_ = s.ez - s.z_ref;
-      Q_[idx(k)].noalias() += s.Cz.transpose() * WC_;
-      S_[idx(k)].noalias() += s.Dz.transpose() * WC_;
-      R_[idx(k)].noalias() += s.Dz.transpose() * WD_;
+      blas::transposedTimesAdd(s.Cz, WC_, Q_[idx(k)]);
+      blas::transposedTimesAdd(s.Dz, WC_, S_[idx(k)]);
+      blas::transposedTimesAdd(s.Dz, WD_, R_[idx(k)]);
       qx_.col(k).noalias() += WC_.transpose() * ze_;
       ru_.col(k).noalias() += WD_.transpose() * ze_;
       wz_.noalias() = s.W * ze_;

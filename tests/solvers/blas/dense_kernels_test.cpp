@@ -115,6 +115,25 @@ TEST(BlasKernels, MultiplyAddIsAMatrixProduct) {
   EXPECT_FALSE(blas::kernelName().empty());
 }
 
+// The output-weight folding's shapes: Cz^T (W Cz) into a block of a larger matrix, and an empty
+// inner dimension (no outputs) leaving C as it was.
+TEST(BlasKernels, TransposedTimesAddOnABlock) {
+  const Matrix A = Matrix::Random(12, 40), B = Matrix::Random(12, 20);
+  Matrix big = Matrix::Random(60, 60);
+  const Matrix big0 = big;
+  blas::transposedTimesAdd(A, B, big.block(10, 30, 40, 20));
+  EXPECT_LT((big.block(10, 30, 40, 20) - big0.block(10, 30, 40, 20) - A.transpose() * B)
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-12);
+  big.block(10, 30, 40, 20) = big0.block(10, 30, 40, 20);
+  EXPECT_EQ(big, big0);
+  Matrix none_a(0, 40), none_b(0, 20), C = Matrix::Random(40, 20);
+  const Matrix C0 = C;
+  blas::transposedTimesAdd(none_a, none_b, C);
+  EXPECT_EQ(C, C0);
+}
+
 TEST(BlasKernels, WrongSizesAreNamedErrors) {
   Matrix L = Matrix::Identity(4, 4), B = Matrix::Zero(5, 3), C = Matrix::Zero(3, 3);
   EXPECT_EQ(messageOf([&] { blas::lowerTransposedTimes(L, B); }),
@@ -127,6 +146,10 @@ TEST(BlasKernels, WrongSizesAreNamedErrors) {
             "blas::choleskyLower A: expected 3x3, got 3x4");
   EXPECT_EQ(messageOf([&] { blas::multiplyAdd(L, B, C); }),
             "blas::multiplyAdd C: expected 4x3, got 3x3");
+  EXPECT_EQ(messageOf([&] { blas::transposedTimesAdd(L, B, C); }),
+            "blas::transposedTimesAdd B: expected 4x3, got 5x3");
+  EXPECT_EQ(messageOf([&] { blas::transposedTimesAdd(B, B, C4); }),
+            "blas::transposedTimesAdd C: expected 3x3, got 4x4");
 }
 
 TEST(BlasKernels, DoNotAllocate) {
@@ -144,6 +167,7 @@ TEST(BlasKernels, DoNotAllocate) {
     W = S;
     blas::addTransposedSquareLower(M, W);
     blas::multiplyAdd(X, X, C);
+    blas::transposedTimesAdd(M0, M0, C);
   }
   EXPECT_EQ(count.allocations(), 0);
 }

@@ -33,6 +33,9 @@ int choleskyLower(StridedRef A);
 /// C += A B: dgemm (OpenBLAS' own matrix product, the reference rate for these kernels).
 void multiplyAdd(const StridedCRef& A, const StridedCRef& B, StridedRef C);
 
+/// C += A^T B: dgemm (the folding of an output weight into a stage cost, Cz^T (W Cz)).
+void transposedTimesAdd(const StridedCRef& A, const StridedCRef& B, StridedRef C);
+
 /// The kernel set OpenBLAS chose for this CPU ("Haswell", "SkylakeX", "Zen", ...).
 std::string kernelName();
 
