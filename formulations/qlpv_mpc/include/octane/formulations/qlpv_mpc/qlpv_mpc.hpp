@@ -77,12 +77,13 @@ struct QlpvMpcSettings {
   double tolerance = 1e-6;
   int max_iterations = 10;  ///< converged mode's cap on QPs per sample (>= 1)
   SchedulingPoint scheduling_point = SchedulingPoint::Start;
-  /// Threads the stages' scheduling and discretisation run on (>= 1): the horizon is cut into
-  /// this many fixed, contiguous blocks of stages, each block always on the same workspace, so
-  /// the QP and every result are bit for bit the same for any number of threads. The realisation
-  /// must allow concurrent calls on separate workspaces (octane's realisations do: they are
-  /// immutable and keep all evaluation state in their QlpvData). Pays when the discretisation is
-  /// costly (a multibody model); a thread per free core at most.
+  /// Threads the stages' scheduling and discretisation run on (>= 1): each free thread takes the
+  /// next stage and computes it on its own workspace, so the QP and every result are bit for bit
+  /// the same for any number of threads. The realisation must allow concurrent calls on separate
+  /// workspaces and give results that depend on its arguments alone, not on what a workspace
+  /// computed before (octane's realisations do: they are immutable and their QlpvData holds
+  /// scratch only). Pays when the discretisation is costly (a multibody model); a thread per
+  /// free core at most.
   int threads = 1;
   /// The structured QP's settings: warm start on (shifted between samples, kept between
   /// scheduling iterations) and lifted by 1e-4, tolerances 1e-6, and the unconstrained and
