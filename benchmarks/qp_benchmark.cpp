@@ -90,6 +90,37 @@ void BM_BlasGemm(benchmark::State& state) {
 }
 BENCHMARK(BM_BlasGemm)->Arg(40)->Arg(60);
 
+// One Cholesky factorisation of a stage matrix of the recursion (order nx + nu = 60) and of its
+// blocks, by blas::choleskyLower, with the copy of the matrix it overwrites (BM_BlasCopy alone).
+Matrix stageMatrix(int n) {
+  const Matrix X = Matrix::Random(n + 3, n);
+  return X.transpose() * X + Matrix::Identity(n, n);
+}
+void BM_BlasCholesky(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Matrix S = stageMatrix(n);
+  Matrix F = S;
+  for (auto _ : state) {
+    F = S;
+    benchmark::DoNotOptimize(octane::solvers::blas::choleskyLower(F));
+    benchmark::ClobberMemory();
+  }
+  state.counters["flops"] =
+      benchmark::Counter(n * n * n / 3.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_BlasCholesky)->Arg(20)->Arg(40)->Arg(60);
+void BM_BlasCopy(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Matrix S = stageMatrix(n);
+  Matrix F = S;
+  for (auto _ : state) {
+    F = S;
+    benchmark::DoNotOptimize(F.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_BlasCopy)->Arg(60);
+
 template <typename Solver>
 void solveBenchmark(benchmark::State& state, bool warm, double tolerance = 1e-9,
                     bool output_bounds = false, bool loose_bounds = false,

@@ -47,8 +47,9 @@ void addTransposedSquareLower(const StridedCRef& A, StridedRef C) {
 
 namespace {
 
-// Below this order a block is factored by OpenBLAS' unblocked dpotf2.
-constexpr blasint kCholeskyLeaf = 16;
+// Up to this order a block is factored by OpenBLAS' unblocked dpotf2 (below it, the recursion's
+// calls cost more than they save).
+constexpr blasint kCholeskyLeaf = 24;
 
 // LAPACK's recursive Cholesky (dpotrf2: factor A11, A21 := A21 L11^-T by dtrsm, A22 -= A21
 // A21^T by dsyrk, factor A22), stopped at leaves of kCholeskyLeaf columns. At the orders of a
@@ -61,7 +62,9 @@ blasint choleskyRecursive(double* a, blasint n, blasint lda) {
   if (n <= kCholeskyLeaf) {
     char uplo = 'L';
     BLASFUNC(dpotf2)(&uplo, &n, a, &lda, &info);
-    if (info < 0) throw Error("blas::choleskyLower: dpotf2 rejected argument " + std::to_string(-info));
+    if (info < 0) {
+      throw Error("blas::choleskyLower: dpotf2 rejected argument " + std::to_string(-info));
+    }
     return info;
   }
   // The first block's order is a multiple of 4 (the kernels' register blocking).
@@ -98,7 +101,9 @@ void multiplyAdd(const StridedCRef& A, const StridedCRef& B, StridedRef C) {
 }
 
 void transposedTimesAdd(const StridedCRef& A, const StridedCRef& B, StridedRef C) {
-  if (A.rows() != B.rows()) mismatch("transposedTimesAdd B", B.rows(), B.cols(), A.rows(), B.cols());
+  if (A.rows() != B.rows()) {
+    mismatch("transposedTimesAdd B", B.rows(), B.cols(), A.rows(), B.cols());
+  }
   if (C.rows() != A.cols() || C.cols() != B.cols()) {
     mismatch("transposedTimesAdd C", C.rows(), C.cols(), A.cols(), B.cols());
   }

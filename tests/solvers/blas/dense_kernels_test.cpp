@@ -83,10 +83,11 @@ TEST(BlasKernels, CholeskyMatchesEigenAndNamesTheFailingMinor) {
   EXPECT_EQ(blas::choleskyLower(empty), 0);
 }
 
-// The recursion splits at multiples of 4 down to blocks of 16 columns: orders around those
-// splits, and a failing minor in every kind of block (first leaf, a later leaf, a trailing block).
+// The recursion splits at multiples of 4 down to blocks of at most 24 columns: orders around
+// those splits, and a failing minor in every kind of block (first leaf, a later leaf, a trailing
+// block).
 TEST(BlasKernels, CholeskyOfEveryOrderAndFailingColumn) {
-  for (int n : {1, 2, 5, 15, 16, 17, 20, 31, 33, 40, 59, 60, 61, 100}) {
+  for (int n : {1, 2, 5, 15, 16, 17, 20, 24, 25, 31, 33, 40, 48, 49, 59, 60, 61, 100}) {
     const Matrix S = spd(n, static_cast<unsigned>(n));
     Matrix A = S;
     ASSERT_EQ(blas::choleskyLower(A), 0) << "order " << n;

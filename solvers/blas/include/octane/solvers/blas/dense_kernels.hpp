@@ -25,7 +25,7 @@ void addTransposedSquareLower(const StridedCRef& A, StridedRef C);
 
 /// Cholesky factorisation in place of the symmetric matrix whose lower triangle A holds,
 /// A = L L^T with L in the lower triangle (the strictly upper part is left alone): LAPACK's
-/// recursive algorithm on dtrsm and dsyrk, with OpenBLAS' dpotf2 on blocks of up to 16 columns.
+/// recursive algorithm on dtrsm and dsyrk, with OpenBLAS' dpotf2 on blocks of up to 24 columns.
 /// Returns 0 on success, else j >= 1: the leading minor of order j is not positive definite
 /// (columns 0..j-2 are factored). A NaN entry may pass unnoticed and give a NaN factor.
 int choleskyLower(StridedRef A);
