@@ -96,29 +96,24 @@ Matrix stageMatrix(int n) {
   const Matrix X = Matrix::Random(n + 3, n);
   return X.transpose() * X + Matrix::Identity(n, n);
 }
-void BM_BlasCholesky(benchmark::State& state) {
+void stageCholesky(benchmark::State& state, bool factor) {
   const int n = static_cast<int>(state.range(0));
   const Matrix S = stageMatrix(n);
   Matrix F = S;
   for (auto _ : state) {
     F = S;
-    benchmark::DoNotOptimize(octane::solvers::blas::choleskyLower(F));
-    benchmark::ClobberMemory();
-  }
-  state.counters["flops"] =
-      benchmark::Counter(n * n * n / 3.0, benchmark::Counter::kIsIterationInvariantRate);
-}
-BENCHMARK(BM_BlasCholesky)->Arg(20)->Arg(40)->Arg(60);
-void BM_BlasCopy(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  const Matrix S = stageMatrix(n);
-  Matrix F = S;
-  for (auto _ : state) {
-    F = S;
+    if (factor) benchmark::DoNotOptimize(octane::solvers::blas::choleskyLower(F));
     benchmark::DoNotOptimize(F.data());
     benchmark::ClobberMemory();
   }
+  if (factor) {
+    state.counters["flops"] =
+        benchmark::Counter(n * n * n / 3.0, benchmark::Counter::kIsIterationInvariantRate);
+  }
 }
+void BM_BlasCholesky(benchmark::State& state) { stageCholesky(state, true); }
+BENCHMARK(BM_BlasCholesky)->Arg(20)->Arg(40)->Arg(60);
+void BM_BlasCopy(benchmark::State& state) { stageCholesky(state, false); }
 BENCHMARK(BM_BlasCopy)->Arg(60);
 
 template <typename Solver>
