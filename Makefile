@@ -41,14 +41,24 @@ test: build
 
 # Only the `octane` program is built for it (not the tests and benchmarks). A file with a [sweep]
 # table (paper_horizons.toml) runs as a sweep on $(JOBS) worker processes into
-# $(RESULTS)/<name>/ (resumable: an interrupted `make paper` continues where it stopped).
+# $(RESULTS)/<name>/ (resumable: an interrupted `make paper` continues where it stopped). A sweep
+# folder left by another build (another git revision: its points are not this build's) is moved
+# aside to $(RESULTS)/<name>.<revision> and the sweep runs afresh.
 paper:
 	$(MAKE) configure BUILD_DIR=$(PAPER_DIR) CMAKE_ARGS="$(PAPER_CMAKE_ARGS)"
 	cmake --build $(PAPER_DIR) -j $(JOBS) --target octane_cli
 	@for config in $(PAPER_CONFIGS); do \
 	  name=$$(basename $$config .toml); \
 	  if grep -q '^\[sweep\]' $$config; then \
-	    $(PAPER_DIR)/experiments/cli/octane sweep $$config --jobs $(JOBS) --output $(RESULTS)/$$name || exit 1; \
+	    out=$(RESULTS)/$$name; \
+	    rev=$$($(PAPER_DIR)/experiments/cli/octane --version | sed -n 's/.*(git \([^,]*\),.*/\1/p'); \
+	    if [ -f $$out/sweep.json ] && ! grep -q "\"revision\": \"$$rev\"" $$out/sweep.json; then \
+	      old=$$(sed -n 's/.*"revision": "\([^"]*\)".*/\1/p' $$out/sweep.json); \
+	      aside=$$out.$$old; [ -e $$aside ] && aside=$$aside.$$(date +%Y%m%d%H%M%S); \
+	      echo "make paper: $$out holds the sweep of build $$old; moved to $$aside"; \
+	      mv $$out $$aside || exit 1; \
+	    fi; \
+	    $(PAPER_DIR)/experiments/cli/octane sweep $$config --jobs $(JOBS) --output $$out || exit 1; \
 	    cat $(RESULTS)/$$name/pivot_*.md; \
 	    $(PYTHON_PLOT) scripts/plot_sweep.py $(RESULTS)/$$name $(RESULTS)/$$name/figures || exit 1; \
 	  else \
