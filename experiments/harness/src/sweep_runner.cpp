@@ -195,7 +195,10 @@ class SweepProgress {
       std::fprintf(stderr, "\r%s [%s] %s   ", name_.c_str(), bar.c_str(), text);
       drawn_ = true;
     } else {
-      if (text == last_text_) return;  // the final report repeats the last one
+      // One line per interval, as documented, even when it reads like the last one (a long point:
+      // the elapsed time is printed in whole seconds); only the final report is dropped when it
+      // repeats the last line.
+      if (force && text == last_text_) return;
       last_text_ = text;
       std::fprintf(stderr, "octane: sweep '%s': %s\n", name_.c_str(), text);
     }
