@@ -29,6 +29,8 @@ NewtonSystem::NewtonSystem(const LtvQpDimensions& d)
     : Hxx(idx(d.N) + 1, Matrix::Zero(d.nx, d.nx)),
       Hux(idx(d.N), Matrix::Zero(d.nu, d.nx)),
       Huu(idx(d.N), Matrix::Zero(d.nu, d.nu)),
+      dxx(Matrix::Zero(d.nx, d.N + 1)),
+      duu(Matrix::Zero(d.nu, d.N)),
       gx(Matrix::Zero(d.nx, d.N + 1)),
       gu(Matrix::Zero(d.nu, d.N)),
       c(Matrix::Zero(d.nx, d.N)),
@@ -47,9 +49,12 @@ InteriorPointEngine::InteriorPointEngine(const LtvQpDimensions& dims)
   nxb_ = d_.state_bounds ? nx : 0;
   m_stage_ = nu + nxb_ + d_.ng;
   m_total_ = N * m_stage_ + nxb_ + d_.ng_terminal;
-  Q_.assign(idx(N) + 1, Matrix::Zero(nx, nx));
-  S_.assign(idx(N), Matrix::Zero(nu, nx));
-  R_.assign(idx(N), Matrix::Zero(nu, nu));
+  dense_rows_ = d_.ng > 0 || d_.ng_terminal > 0;
+  if (dense_rows_) {
+    Q_.assign(idx(N) + 1, Matrix::Zero(nx, nx));
+    S_.assign(idx(N), Matrix::Zero(nu, nx));
+    R_.assign(idx(N), Matrix::Zero(nu, nu));
+  }
   qx_ = Matrix::Zero(nx, N + 1);
   ru_ = Matrix::Zero(nu, N);
   x_ = Matrix::Zero(nx, N + 1);
@@ -118,27 +123,30 @@ QpRowId InteriorPointEngine::rowId(int flat, bool upper) const {
 
 void InteriorPointEngine::foldCost(const LtvQp& qp) {
   cost_constant_ = 0.0;
+  std::vector<Matrix>& Q = costQ();
+  std::vector<Matrix>& S = costS();
+  std::vector<Matrix>& R = costR();
   for (int k = 0; k < d_.N; ++k) {
     const LtvQpStage& s = qp.stage(k);
-    Q_[idx(k)] = s.Q;
-    S_[idx(k)] = s.S;
-    R_[idx(k)] = s.R;
+    Q[idx(k)] = s.Q;
+    S[idx(k)] = s.S;
+    R[idx(k)] = s.R;
     qx_.col(k) = s.q;
     ru_.col(k) = s.r;
     if (d_.nz > 0) {
       WC_.noalias() = s.W * s.Cz;
       WD_.noalias() = s.W * s.Dz;
       ze_ = s.ez - s.z_ref;
-      blas::transposedTimesAdd(s.Cz, WC_, Q_[idx(k)]);
-      blas::transposedTimesAdd(s.Dz, WC_, S_[idx(k)]);
-      blas::transposedTimesAdd(s.Dz, WD_, R_[idx(k)]);
+      blas::transposedTimesAdd(s.Cz, WC_, Q[idx(k)]);
+      blas::transposedTimesAdd(s.Dz, WC_, S[idx(k)]);
+      blas::transposedTimesAdd(s.Dz, WD_, R[idx(k)]);
       qx_.col(k).noalias() += WC_.transpose() * ze_;
       ru_.col(k).noalias() += WD_.transpose() * ze_;
       wz_.noalias() = s.W * ze_;
       cost_constant_ += 0.5 * ze_.dot(wz_);
     }
   }
-  Q_[idx(d_.N)] = qp.terminal().Q;
+  Q[idx(d_.N)] = qp.terminal().Q;
   qx_.col(d_.N) = qp.terminal().q;
 }
 
@@ -299,16 +307,19 @@ void InteriorPointEngine::computeResiduals(const LtvQp& qp) {
     }
   }
   // Cost part: H w + g.
+  const std::vector<Matrix>& Q = costQ();
+  const std::vector<Matrix>& S = costS();
+  const std::vector<Matrix>& R = costR();
   for (int k = 0; k <= N; ++k) {
     auto rx = rLx_.col(k);
     rx = dualx_.col(k) + qx_.col(k);
-    rx.noalias() += Q_[idx(k)] * x_.col(k);
+    rx.noalias() += Q[idx(k)] * x_.col(k);
     if (k < N) {
-      rx.noalias() += S_[idx(k)].transpose() * u_.col(k);
+      rx.noalias() += S[idx(k)].transpose() * u_.col(k);
       auto ru = rLu_.col(k);
       ru = dualu_.col(k) + ru_.col(k);
-      ru.noalias() += S_[idx(k)] * x_.col(k);
-      ru.noalias() += R_[idx(k)] * u_.col(k);
+      ru.noalias() += S[idx(k)] * x_.col(k);
+      ru.noalias() += R[idx(k)] * u_.col(k);
     }
   }
 }
@@ -339,33 +350,41 @@ void InteriorPointEngine::buildHessian(const LtvQp& qp, RowTerms terms) {
   } else if (terms == RowTerms::None) {
     diag_.setZero();
   }
+  // The bound rows' terms are diagonal (NewtonSystem::duu, dxx); only general rows change the
+  // blocks themselves, which then start from the cost's copies.
   for (int k = 0; k < N; ++k) {
     const Index o = static_cast<Index>(k) * m_stage_;
-    Matrix& Hxx = sys_.Hxx[idx(k)];
-    Matrix& Hux = sys_.Hux[idx(k)];
-    Matrix& Huu = sys_.Huu[idx(k)];
-    Hxx = Q_[idx(k)];
-    Hux = S_[idx(k)];
-    Huu = R_[idx(k)];
-    Huu.diagonal() += diag_.segment(o, nu);
-    Hxx.diagonal().head(nxb_) += diag_.segment(o + nu, nxb_);
-    if (ng > 0) {
-      const LtvQpStage& s = qp.stage(k);
-      const auto dg = diag_.segment(o + nu + nxb_, ng);
-      DG_.noalias() = dg.asDiagonal() * s.G;
-      DH_.noalias() = dg.asDiagonal() * s.H;
-      Hxx.noalias() += s.G.transpose() * DG_;
-      Hux.noalias() += s.H.transpose() * DG_;
-      Huu.noalias() += s.H.transpose() * DH_;
+    sys_.duu.col(k) = diag_.segment(o, nu);
+    sys_.dxx.col(k).head(nxb_) = diag_.segment(o + nu, nxb_);
+    sys_.dxx.col(k).tail(d_.nx - nxb_).setZero();
+    if (dense_rows_) {
+      Matrix& Hxx = sys_.Hxx[idx(k)];
+      Matrix& Hux = sys_.Hux[idx(k)];
+      Matrix& Huu = sys_.Huu[idx(k)];
+      Hxx = Q_[idx(k)];
+      Hux = S_[idx(k)];
+      Huu = R_[idx(k)];
+      if (ng > 0) {
+        const LtvQpStage& s = qp.stage(k);
+        const auto dg = diag_.segment(o + nu + nxb_, ng);
+        DG_.noalias() = dg.asDiagonal() * s.G;
+        DH_.noalias() = dg.asDiagonal() * s.H;
+        Hxx.noalias() += s.G.transpose() * DG_;
+        Hux.noalias() += s.H.transpose() * DG_;
+        Huu.noalias() += s.H.transpose() * DH_;
+      }
     }
   }
   const Index o = static_cast<Index>(N) * m_stage_;
-  Matrix& HxxN = sys_.Hxx[idx(N)];
-  HxxN = Q_[idx(N)];
-  HxxN.diagonal().head(nxb_) += diag_.segment(o, nxb_);
-  if (rows && d_.ng_terminal > 0) {
-    DGN_.noalias() = diag_.segment(o + nxb_, d_.ng_terminal).asDiagonal() * qp.terminal().G;
-    HxxN.noalias() += qp.terminal().G.transpose() * DGN_;
+  sys_.dxx.col(N).head(nxb_) = diag_.segment(o, nxb_);
+  sys_.dxx.col(N).tail(d_.nx - nxb_).setZero();
+  if (dense_rows_) {
+    Matrix& HxxN = sys_.Hxx[idx(N)];
+    HxxN = Q_[idx(N)];
+    if (rows && d_.ng_terminal > 0) {
+      DGN_.noalias() = diag_.segment(o + nxb_, d_.ng_terminal).asDiagonal() * qp.terminal().G;
+      HxxN.noalias() += qp.terminal().G.transpose() * DGN_;
+    }
   }
   sys_.c = rdyn_;
   sys_.f = -req_;
@@ -425,19 +444,28 @@ void InteriorPointEngine::recoverBoundSteps(const LtvQp& qp) {
 // a Cholesky pivot of the (positive definite) stage matrices non-positive. Then the Hessian is
 // regularised by a small multiple of its largest diagonal entry (1e-12, 1e-10, 1e-8 in turn):
 // the step becomes an inexact Newton step, while convergence is still judged on the exact
-// residuals.
-bool InteriorPointEngine::factorWithRetry(NewtonStepSolver& backend, const LtvQp& qp) {
-  if (backend.factor(qp, sys_)) return true;
+// residuals. With step, each attempt also solves for it (NewtonStepSolver::factorAndSolve), and
+// a step that is not finite counts as a failed attempt.
+bool InteriorPointEngine::factorWithRetry(NewtonStepSolver& backend, const LtvQp& qp,
+                                          NewtonStep* step) {
+  auto attempt = [&] {
+    return step != nullptr ? backend.factorAndSolve(qp, sys_, *step) : backend.factor(qp, sys_);
+  };
+  if (attempt()) return true;
   double scale = 1.0;
-  for (const Matrix& H : sys_.Hxx) scale = std::max(scale, H.diagonal().cwiseAbs().maxCoeff());
-  for (const Matrix& H : sys_.Huu) scale = std::max(scale, H.diagonal().cwiseAbs().maxCoeff());
+  for (int k = 0; k <= d_.N; ++k) {
+    scale = std::max(scale, (sys_.Hxx[idx(k)].diagonal() + sys_.dxx.col(k)).cwiseAbs().maxCoeff());
+  }
+  for (int k = 0; k < d_.N; ++k) {
+    scale = std::max(scale, (sys_.Huu[idx(k)].diagonal() + sys_.duu.col(k)).cwiseAbs().maxCoeff());
+  }
   double added = 0.0;
   for (double relative : {1e-12, 1e-10, 1e-8}) {
     const double delta = relative * scale - added;
-    for (std::size_t k = 1; k < sys_.Hxx.size(); ++k) sys_.Hxx[k].diagonal().array() += delta;
-    for (Matrix& H : sys_.Huu) H.diagonal().array() += delta;
+    sys_.dxx.rightCols(d_.N).array() += delta;
+    sys_.duu.array() += delta;
     added += delta;
-    if (backend.factor(qp, sys_)) return true;
+    if (attempt()) return true;
   }
   return false;
 }
@@ -454,15 +482,18 @@ double InteriorPointEngine::maxStep() const {
 }
 
 double InteriorPointEngine::objective(const LtvQp&) {
+  const std::vector<Matrix>& Q = costQ();
+  const std::vector<Matrix>& S = costS();
+  const std::vector<Matrix>& R = costR();
   double J = cost_constant_;
   for (int k = 0; k <= d_.N; ++k) {
     const auto x = x_.col(k);
-    tmp_nx_.noalias() = Q_[idx(k)] * x;
+    tmp_nx_.noalias() = Q[idx(k)] * x;
     J += 0.5 * x.dot(tmp_nx_) + qx_.col(k).dot(x);
     if (k < d_.N) {
       const auto u = u_.col(k);
-      tmp_nu_.noalias() = S_[idx(k)] * x;
-      tmp_nu_.noalias() += 0.5 * R_[idx(k)] * u;
+      tmp_nu_.noalias() = S[idx(k)] * x;
+      tmp_nu_.noalias() += 0.5 * R[idx(k)] * u;
       J += u.dot(tmp_nu_) + ru_.col(k).dot(u);
     }
   }
@@ -551,6 +582,7 @@ void InteriorPointEngine::absoluteSystem(const LtvQp& qp) {
   // x_0 is data: its terms move to the right-hand side (the Hessian blocks include any row terms).
   const LtvQpStage& s = qp.stage(0);
   sys_.gx.col(0).noalias() += sys_.Hxx[0] * x0;
+  sys_.gx.col(0) += sys_.dxx.col(0).cwiseProduct(x0);
   sys_.gu.col(0).noalias() += sys_.Hux[0] * x0;
   sys_.c.col(0).noalias() += s.A * x0;
   if (d_.ne > 0) sys_.f.col(0).noalias() -= s.E * x0;
@@ -593,8 +625,8 @@ bool InteriorPointEngine::solveActiveSet(const LtvQp& qp, const QpSettings& sett
   }
   if (active == 0) return false;
   double scale = 1.0;
-  for (const Matrix& H : Q_) scale = std::max(scale, H.diagonal().cwiseAbs().maxCoeff());
-  for (const Matrix& H : R_) scale = std::max(scale, H.diagonal().cwiseAbs().maxCoeff());
+  for (const Matrix& H : costQ()) scale = std::max(scale, H.diagonal().cwiseAbs().maxCoeff());
+  for (const Matrix& H : costR()) scale = std::max(scale, H.diagonal().cwiseAbs().maxCoeff());
   const double rho = kRelativePenalty * scale;
   const Vector& x0 = qp.x0();
   // The stored iterate is kept aside for the interior point.
@@ -844,14 +876,10 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
     }
     if (it == settings.max_iterations) break;
 
+    // Predictor (affine-scaling) direction, solved with the factorisation.
     buildHessian(qp);
-    if (!factorWithRetry(backend, qp)) {
-      result.status = SolveStatus::NumericalError;
-      break;
-    }
-    // Predictor (affine-scaling) direction.
     buildGradient(qp, false, 0.0);
-    if (!backend.solve(qp, sys_, step_)) {
+    if (!factorWithRetry(backend, qp, &step_)) {
       result.status = SolveStatus::NumericalError;
       break;
     }

@@ -64,18 +64,28 @@ double RiccatiNewtonSolver::factorFlops(const LtvQpDimensions& d) {
 }
 
 bool RiccatiNewtonSolver::factor(const LtvQp& qp, const NewtonSystem& sys) {
-  square_root_ = d_.ne == 0 && factorSquareRoot(qp, sys);
+  square_root_ = d_.ne == 0 && factorSquareRoot(qp, sys, nullptr);
   return square_root_ || factorClassic(qp, sys);
+}
+
+bool RiccatiNewtonSolver::factorAndSolve(const LtvQp& qp, const NewtonSystem& sys,
+                                         NewtonStep& step) {
+  square_root_ = d_.ne == 0 && factorSquareRoot(qp, sys, &step);
+  if (square_root_) return forwardSquareRoot(qp, sys, step);
+  return factorClassic(qp, sys) && solveClassic(qp, sys, step);
 }
 
 bool RiccatiNewtonSolver::solve(const LtvQp& qp, const NewtonSystem& sys, NewtonStep& step) {
   return square_root_ ? solveSquareRoot(qp, sys, step) : solveClassic(qp, sys, step);
 }
 
-bool RiccatiNewtonSolver::factorSquareRoot(const LtvQp& qp, const NewtonSystem& sys) {
+bool RiccatiNewtonSolver::factorSquareRoot(const LtvQp& qp, const NewtonSystem& sys,
+                                           NewtonStep* step) {
   const int N = d_.N, nx = d_.nx, nu = d_.nu;
   factor_N_.triangularView<Eigen::Lower>() = sys.Hxx[idx(N)];
+  factor_N_.diagonal() += sys.dxx.col(N);
   if (blas::choleskyLower(factor_N_) != 0) return false;
+  if (step != nullptr) p_.col(N) = sys.gx.col(N);
   for (int k = N - 1; k >= 0; --k) {
     const LtvQpStage& s = qp.stage(k);
     // L = Cholesky factor of P_{k+1}; M = L^T [B A].
@@ -86,8 +96,10 @@ bool RiccatiNewtonSolver::factorSquareRoot(const LtvQp& qp, const NewtonSystem& 
     // Lower triangle of [Huu Hux; Hux^T Hxx] + M^T M, factored in place.
     Matrix& W = factor_W_[idx(k)];
     W.topLeftCorner(nu, nu).template triangularView<Eigen::Lower>() = sys.Huu[idx(k)];
+    W.topLeftCorner(nu, nu).diagonal() += sys.duu.col(k);
     W.bottomLeftCorner(nx, nu) = sys.Hux[idx(k)].transpose();
     W.bottomRightCorner(nx, nx).template triangularView<Eigen::Lower>() = sys.Hxx[idx(k)];
+    W.bottomRightCorner(nx, nx).diagonal() += sys.dxx.col(k);
     blas::addTransposedSquareLower(M_, W);
     const int info = blas::choleskyLower(W);
     // At k = 0 only the Huu block matters (dx_0 = 0): a singular P_0 is harmless once the first
@@ -98,38 +110,49 @@ bool RiccatiNewtonSolver::factorSquareRoot(const LtvQp& qp, const NewtonSystem& 
         if (!W.col(j).segment(j, nu - j).allFinite()) return false;
       }
     }
+    if (step != nullptr) backwardSquareRoot(qp, sys, k);
   }
   return true;
 }
 
 bool RiccatiNewtonSolver::solveSquareRoot(const LtvQp& qp, const NewtonSystem& sys,
                                           NewtonStep& step) {
+  p_.col(d_.N) = sys.gx.col(d_.N);
+  for (int k = d_.N - 1; k >= 0; --k) backwardSquareRoot(qp, sys, k);
+  return forwardSquareRoot(qp, sys, step);
+}
+
+// Stage k of the backward pass: p_k and l_k from p_{k+1} and the factors of stages k and k+1.
+void RiccatiNewtonSolver::backwardSquareRoot(const LtvQp& qp, const NewtonSystem& sys, int k) {
+  const int N = d_.N, nx = d_.nx, nu = d_.nu;
+  const LtvQpStage& s = qp.stage(k);
+  const Matrix& next = k == N - 1 ? factor_N_ : factor_W_[idx(k) + 1];
+  const auto L = next.bottomRightCorner(nx, nx).template triangularView<Eigen::Lower>();
+  // tx = P_{k+1} c_k + p_{k+1} = L (L^T c) + p
+  hx_.noalias() = L.transpose() * sys.c.col(k);
+  tx_ = p_.col(k + 1);
+  tx_.noalias() += L * hx_;
+  hx_ = sys.gx.col(k);
+  hx_.noalias() += s.A.transpose() * tx_;
+  hu_ = sys.gu.col(k);
+  hu_.noalias() += s.B.transpose() * tx_;
+  const Matrix& W = factor_W_[idx(k)];
+  tu_ = hu_;
+  W.topLeftCorner(nu, nu).template triangularView<Eigen::Lower>().solveInPlace(tu_);
+  l_.col(k) = tu_;
+  // p_k = hx - Lxu Luu^-1 hu
+  auto p = p_.col(k);
+  p = hx_;
+  p.noalias() -= W.bottomLeftCorner(nx, nu) * tu_;
+}
+
+bool RiccatiNewtonSolver::forwardSquareRoot(const LtvQp& qp, const NewtonSystem& sys,
+                                            NewtonStep& step) {
   const int N = d_.N, nx = d_.nx, nu = d_.nu;
   auto factorOfP = [&](int k) {  // Cholesky factor of P_k, k >= 1
     const Matrix& Pf = k == N ? factor_N_ : factor_W_[idx(k)];
     return Pf.bottomRightCorner(nx, nx).template triangularView<Eigen::Lower>();
   };
-  p_.col(N) = sys.gx.col(N);
-  for (int k = N - 1; k >= 0; --k) {
-    const LtvQpStage& s = qp.stage(k);
-    const auto L = factorOfP(k + 1);
-    // tx = P_{k+1} c_k + p_{k+1} = L (L^T c) + p
-    hx_.noalias() = L.transpose() * sys.c.col(k);
-    tx_ = p_.col(k + 1);
-    tx_.noalias() += L * hx_;
-    hx_ = sys.gx.col(k);
-    hx_.noalias() += s.A.transpose() * tx_;
-    hu_ = sys.gu.col(k);
-    hu_.noalias() += s.B.transpose() * tx_;
-    const Matrix& W = factor_W_[idx(k)];
-    tu_ = hu_;
-    W.topLeftCorner(nu, nu).template triangularView<Eigen::Lower>().solveInPlace(tu_);
-    l_.col(k) = tu_;
-    // p_k = hx - Lxu Luu^-1 hu
-    auto p = p_.col(k);
-    p = hx_;
-    p.noalias() -= W.bottomLeftCorner(nx, nu) * tu_;
-  }
   step.dx.col(0).setZero();
   for (int k = 0; k < N; ++k) {
     const LtvQpStage& s = qp.stage(k);
@@ -156,16 +179,19 @@ bool RiccatiNewtonSolver::solveSquareRoot(const LtvQp& qp, const NewtonSystem& s
 bool RiccatiNewtonSolver::factorClassic(const LtvQp& qp, const NewtonSystem& sys) {
   const int N = d_.N, nu = d_.nu, ne = d_.ne;
   P_[idx(N)] = sys.Hxx[idx(N)];
+  P_[idx(N)].diagonal() += sys.dxx.col(N);
   for (int k = N - 1; k >= 0; --k) {
     const LtvQpStage& s = qp.stage(k);
     const Matrix& Pn = P_[idx(k) + 1];
     PA_.noalias() = Pn * s.A;
     PB_.noalias() = Pn * s.B;
     Hxx_ = sys.Hxx[idx(k)];
+    Hxx_.diagonal() += sys.dxx.col(k);
     Hxx_.noalias() += s.A.transpose() * PA_;
     Hux_ = sys.Hux[idx(k)];
     Hux_.noalias() += s.B.transpose() * PA_;
     Huu_ = sys.Huu[idx(k)];
+    Huu_.diagonal() += sys.duu.col(k);
     Huu_.noalias() += s.B.transpose() * PB_;
     Matrix& K = K_[idx(k)];
     Matrix& P = P_[idx(k)];

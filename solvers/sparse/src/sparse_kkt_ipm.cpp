@@ -39,11 +39,13 @@ struct SparseKktNewtonSolver::Impl {
   // sys == nullptr emits the pattern (values 0).
   template <typename Emit>
   void visit(const LtvQp* qp, const NewtonSystem* sys, Emit&& emit) const {
+    // A diagonal block's entries (i, i) get dg[i] added when dg is given (NewtonSystem's dxx, duu).
     auto block = [&](Index r0, Index c0, const Matrix* M, Index rows, Index cols, double scale,
-                     bool diagonal) {
+                     bool diagonal, const double* dg = nullptr) {
       for (Index j = 0; j < cols; ++j) {
         for (Index i = 0; i < (diagonal ? j + 1 : rows); ++i) {
-          const double v = M != nullptr ? scale * (*M)(i, j) : 0.0;
+          double v = M != nullptr ? scale * (*M)(i, j) : 0.0;
+          if (dg != nullptr && i == j) v += dg[i];
           const Index gi = r0 + i, gj = c0 + j;
           emit(std::min(gi, gj), std::max(gi, gj), v);
         }
@@ -53,9 +55,11 @@ struct SparseKktNewtonSolver::Impl {
     for (int k = 0; k < d.N; ++k) {
       const LtvQpStage* s = values ? &qp->stage(k) : nullptr;
       const std::size_t kk = static_cast<std::size_t>(k);
-      block(offU(k), offU(k), values ? &sys->Huu[kk] : nullptr, d.nu, d.nu, 1.0, true);
+      block(offU(k), offU(k), values ? &sys->Huu[kk] : nullptr, d.nu, d.nu, 1.0, true,
+            values ? sys->duu.col(k).data() : nullptr);
       if (k > 0) {
-        block(offX(k), offX(k), values ? &sys->Hxx[kk] : nullptr, d.nx, d.nx, 1.0, true);
+        block(offX(k), offX(k), values ? &sys->Hxx[kk] : nullptr, d.nx, d.nx, 1.0, true,
+              values ? sys->dxx.col(k).data() : nullptr);
         block(offU(k), offX(k), values ? &sys->Hux[kk] : nullptr, d.nu, d.nx, 1.0, false);
         block(offPi(k), offX(k), values ? &s->A : nullptr, d.nx, d.nx, 1.0, false);
         block(offNu(k), offX(k), values ? &s->E : nullptr, d.ne, d.nx, 1.0, false);
@@ -65,7 +69,7 @@ struct SparseKktNewtonSolver::Impl {
       for (Index i = 0; i < d.nx; ++i) emit(offPi(k) + i, offX(k + 1) + i, -1.0);
     }
     block(offX(d.N), offX(d.N), values ? &sys->Hxx[static_cast<std::size_t>(d.N)] : nullptr, d.nx,
-          d.nx, 1.0, true);
+          d.nx, 1.0, true, values ? sys->dxx.col(d.N).data() : nullptr);
     for (Index i = 0; i < n; ++i) emit(i, i, delta * sign[i]);
   }
 

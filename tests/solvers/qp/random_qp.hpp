@@ -6,6 +6,7 @@
 #include <limits>
 #include <random>
 
+#include "octane/solvers/qp/interior_point.hpp"
 #include "octane/solvers/qp/ltv_qp.hpp"
 #include "octane/solvers/qp/qp_solver.hpp"
 
@@ -153,6 +154,51 @@ inline KktError kktError(const solvers::LtvQp& qp, const solvers::QpResult& r) {
     e.stationarity = std::max(e.stationarity, gx.cwiseAbs().maxCoeff());
   }
   return e;
+}
+
+// A Newton system for the stages of a QP of dimensions d: positive definite stage blocks, positive
+// diagonals dxx and duu (barrier terms), random right-hand sides. With singular_terminal the
+// terminal block and its diagonal are zero (P_N singular: the Riccati backend's classic form).
+inline solvers::NewtonSystem randomNewtonSystem(const solvers::LtvQpDimensions& d, unsigned seed,
+                                                bool singular_terminal = false) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  auto rnd = [&](int r, int c) { return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); })); };
+  solvers::NewtonSystem sys(d);
+  for (int k = 0; k <= d.N; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const Matrix L = rnd(d.nx + d.nu, d.nx + d.nu);
+    const Matrix H = L * L.transpose() + 0.1 * Matrix::Identity(d.nx + d.nu, d.nx + d.nu);
+    sys.Hxx[kk] = H.topLeftCorner(d.nx, d.nx);
+    sys.dxx.col(k) = rnd(d.nx, 1).cwiseAbs() * 10.0;
+    if (k < d.N) {
+      sys.Hux[kk] = H.bottomLeftCorner(d.nu, d.nx);
+      sys.Huu[kk] = H.bottomRightCorner(d.nu, d.nu);
+      sys.duu.col(k) = rnd(d.nu, 1).cwiseAbs() * 10.0;
+    }
+  }
+  if (singular_terminal) {
+    sys.Hxx.back().setZero();
+    sys.dxx.col(d.N).setZero();
+  }
+  sys.gx = rnd(d.nx, d.N + 1);
+  sys.gu = rnd(d.nu, d.N);
+  sys.c = rnd(d.nx, d.N);
+  sys.f = rnd(d.ne, d.N);
+  return sys;
+}
+
+// The same system with its diagonals added to the blocks (dxx, duu zero).
+inline solvers::NewtonSystem withDiagonalsFolded(solvers::NewtonSystem sys) {
+  for (std::size_t k = 0; k < sys.Hxx.size(); ++k) {
+    sys.Hxx[k].diagonal() += sys.dxx.col(static_cast<Eigen::Index>(k));
+  }
+  for (std::size_t k = 0; k < sys.Huu.size(); ++k) {
+    sys.Huu[k].diagonal() += sys.duu.col(static_cast<Eigen::Index>(k));
+  }
+  sys.dxx.setZero();
+  sys.duu.setZero();
+  return sys;
 }
 
 }  // namespace octane::testing

@@ -113,6 +113,52 @@ TEST(RiccatiIpm, SingularCostToGoFallsBackToClassicRecursion) {
   EXPECT_TRUE(riccati.usedSquareRoot());
 }
 
+// NewtonSystem's diagonals enter the factorisation as if added to the blocks, and
+// factorAndSolve (the backward solve inside the factorisation's loop) gives bit for bit the step
+// of factor() then solve(): in the square-root form, in the classic form it falls back to (a
+// singular P_N) and in the stage-equality form.
+TEST(RiccatiIpm, DiagonalsAndTheFusedSolveMatchTheSeparateCalls) {
+  struct Case {
+    const char* name;
+    int ne;
+    bool singular_terminal;
+    bool square_root;
+  };
+  for (const Case& c : {Case{"square root", 0, false, true}, Case{"classic", 0, true, false},
+                        Case{"equalities", 1, false, false}}) {
+    RandomQpOptions o;
+    o.ne = c.ne;
+    o.seed = 3;
+    const LtvQp qp = randomQp(o);
+    const NewtonSystem sys = testing::randomNewtonSystem(qp.dims(), 11, c.singular_terminal);
+    const NewtonSystem folded = testing::withDiagonalsFolded(sys);
+    RiccatiNewtonSolver riccati(qp.dims());
+    NewtonStep reference(qp.dims()), separate(qp.dims()), fused(qp.dims());
+    ASSERT_TRUE(riccati.factor(qp, folded)) << c.name;
+    ASSERT_TRUE(riccati.solve(qp, folded, reference)) << c.name;
+    ASSERT_TRUE(riccati.factor(qp, sys)) << c.name;
+    EXPECT_EQ(riccati.usedSquareRoot(), c.square_root) << c.name;
+    ASSERT_TRUE(riccati.solve(qp, sys, separate)) << c.name;
+    ASSERT_TRUE(riccati.factorAndSolve(qp, sys, fused)) << c.name;
+    EXPECT_EQ(riccati.usedSquareRoot(), c.square_root) << c.name;
+    for (const NewtonStep* step : {&separate, &fused}) {
+      EXPECT_EQ(step->dx, reference.dx) << c.name;
+      EXPECT_EQ(step->du, reference.du) << c.name;
+      EXPECT_EQ(step->dpi, reference.dpi) << c.name;
+      EXPECT_EQ(step->dnu, reference.dnu) << c.name;
+    }
+    if (c.ne > 0) continue;
+    // The step solves the system with the diagonals: stage 1's input condition, by hand
+    // (dpi_k is the gradient of the cost-to-go at dx_{k+1}).
+    const int k = 1;
+    const auto kk = static_cast<std::size_t>(k);
+    const Vector gu = sys.Huu[kk] * fused.du.col(k) +
+                      sys.duu.col(k).cwiseProduct(fused.du.col(k)) + sys.Hux[kk] * fused.dx.col(k) +
+                      sys.gu.col(k) + qp.stage(k).B.transpose() * fused.dpi.col(k);
+    EXPECT_LE(gu.cwiseAbs().maxCoeff(), 1e-9) << c.name;
+  }
+}
+
 TEST(RiccatiIpm, RandomConstrainedQpsSatisfyKkt) {
   int active_rows = 0;
   for (unsigned seed = 1; seed <= 10; ++seed) {

@@ -20,6 +20,36 @@ double maxDiff(const Matrix& a, const Matrix& b) {
   return a.size() == 0 ? 0.0 : (a - b).cwiseAbs().maxCoeff();
 }
 
+// NewtonSystem's diagonals enter the KKT matrix as if added to the blocks, and the step agrees
+// with the Riccati backend's on the same system.
+TEST(SparseKktIpm, DiagonalsEnterLikeTheBlocksAndTheStepMatchesRiccati) {
+  for (int ne : {0, 1}) {
+    RandomQpOptions o;
+    o.ne = ne;
+    o.seed = 5;
+    const LtvQp qp = randomQp(o);
+    const NewtonSystem sys = testing::randomNewtonSystem(qp.dims(), 13);
+    const NewtonSystem folded = testing::withDiagonalsFolded(sys);
+    SparseKktNewtonSolver sparse(qp.dims(), 1e-9, 3);
+    RiccatiNewtonSolver riccati(qp.dims());
+    NewtonStep a(qp.dims()), b(qp.dims()), c(qp.dims());
+    ASSERT_TRUE(sparse.factor(qp, sys) && sparse.solve(qp, sys, a)) << "ne " << ne;
+    ASSERT_TRUE(sparse.factor(qp, folded) && sparse.solve(qp, folded, b)) << "ne " << ne;
+    ASSERT_TRUE(riccati.factorAndSolve(qp, sys, c)) << "ne " << ne;
+    EXPECT_EQ(a.dx, b.dx) << "ne " << ne;
+    EXPECT_EQ(a.du, b.du) << "ne " << ne;
+    EXPECT_EQ(a.dpi, b.dpi) << "ne " << ne;
+    const double scale = 1.0 + c.du.cwiseAbs().maxCoeff() + c.dx.cwiseAbs().maxCoeff();
+    EXPECT_LE((a.du - c.du).cwiseAbs().maxCoeff(), 1e-9 * scale) << "ne " << ne;
+    EXPECT_LE((a.dx - c.dx).cwiseAbs().maxCoeff(), 1e-9 * scale) << "ne " << ne;
+    EXPECT_LE((a.dpi - c.dpi).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + c.dpi.cwiseAbs().maxCoeff()))
+        << "ne " << ne;
+    if (ne > 0) {
+      EXPECT_LE((a.dnu - c.dnu).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + c.dnu.cwiseAbs().maxCoeff()));
+    }
+  }
+}
+
 TEST(SparseKktIpm, AgreesWithRiccatiIpmOnRandomConstrainedQps) {
   for (int ne : {0, 1}) {
     for (unsigned seed = 1; seed <= 8; ++seed) {

@@ -23,6 +23,10 @@ struct NewtonSystem {
   std::vector<Matrix> Hxx;  ///< N+1 blocks nx x nx
   std::vector<Matrix> Hux;  ///< N blocks nu x nx
   std::vector<Matrix> Huu;  ///< N blocks nu x nu
+  /// Diagonals added to Hxx and Huu (the bound rows' barrier terms and any regularisation): the
+  /// system's Hessian blocks are Hxx[k] + diag(dxx.col(k)) and Huu[k] + diag(duu.col(k)).
+  Matrix dxx;  ///< nx x N+1
+  Matrix duu;  ///< nu x N
   Matrix gx;  ///< nx x N+1
   Matrix gu;  ///< nu x N
   Matrix c;   ///< nx x N
@@ -47,6 +51,13 @@ class NewtonStepSolver {
   virtual bool factor(const LtvQp& qp, const NewtonSystem& system) = 0;
   /// Returns false on numerical failure. Uses the matrices of the last factor() call.
   virtual bool solve(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step) = 0;
+  /// factor() then solve() with the same system, in one call: a backend may interleave the two
+  /// (the Riccati backend solves each stage right after factoring it, while its data is in
+  /// cache). The result equals the two calls' (the default is exactly them). Returns false when
+  /// either would.
+  virtual bool factorAndSolve(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step) {
+    return factor(qp, system) && solve(qp, system, step);
+  }
 };
 
 /// Mehrotra predictor-corrector interior-point method on an LtvQp with all workspace sized at
@@ -97,7 +108,7 @@ class InteriorPointEngine {
   bool hasActiveRow() const;
   void buildGradient(const LtvQp& qp, bool corrector, double sigma_mu);
   void recoverBoundSteps(const LtvQp& qp);
-  bool factorWithRetry(NewtonStepSolver& backend, const LtvQp& qp);
+  bool factorWithRetry(NewtonStepSolver& backend, const LtvQp& qp, NewtonStep* step = nullptr);
   double maxStep() const;
   double objective(const LtvQp& qp);
   void fillResult(const LtvQp& qp, QpResult& result);
@@ -111,8 +122,17 @@ class InteriorPointEngine {
   bool have_iterate_ = false;
   bool try_unconstrained_next_ = true;  // the last solution had no active row
 
-  // folded cost (output term added)
+  // Folded cost (output term added). Without general rows the Newton system's blocks are the
+  // cost itself (the bound rows add only diagonals): Q_, S_, R_ stay empty and costQ() etc. are
+  // sys_'s blocks, so that no iteration copies them.
+  bool dense_rows_ = false;
   std::vector<Matrix> Q_, S_, R_;
+  std::vector<Matrix>& costQ() { return dense_rows_ ? Q_ : sys_.Hxx; }
+  std::vector<Matrix>& costS() { return dense_rows_ ? S_ : sys_.Hux; }
+  std::vector<Matrix>& costR() { return dense_rows_ ? R_ : sys_.Huu; }
+  const std::vector<Matrix>& costQ() const { return dense_rows_ ? Q_ : sys_.Hxx; }
+  const std::vector<Matrix>& costS() const { return dense_rows_ ? S_ : sys_.Hux; }
+  const std::vector<Matrix>& costR() const { return dense_rows_ ? R_ : sys_.Huu; }
   Matrix qx_, ru_;
   double cost_constant_ = 0.0;
   // iterate

@@ -31,6 +31,8 @@ class RiccatiNewtonSolver final : public NewtonStepSolver {
   explicit RiccatiNewtonSolver(const LtvQpDimensions& dims);
   bool factor(const LtvQp& qp, const NewtonSystem& system) override;
   bool solve(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step) override;
+  /// The square-root form's backward solve runs inside the factorisation's loop, stage by stage.
+  bool factorAndSolve(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step) override;
 
   /// Flops of one factor() call for these dimensions (the count documented in docs/qp.md):
   /// the square-root form when ne == 0, the classic form otherwise.
@@ -39,7 +41,10 @@ class RiccatiNewtonSolver final : public NewtonStepSolver {
   bool usedSquareRoot() const noexcept { return square_root_; }
 
  private:
-  bool factorSquareRoot(const LtvQp& qp, const NewtonSystem& system);
+  /// With step, each stage's backward solve follows its factorisation, then the forward pass.
+  bool factorSquareRoot(const LtvQp& qp, const NewtonSystem& system, NewtonStep* step);
+  void backwardSquareRoot(const LtvQp& qp, const NewtonSystem& system, int k);
+  bool forwardSquareRoot(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step);
   bool factorClassic(const LtvQp& qp, const NewtonSystem& system);
   bool solveSquareRoot(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step);
   bool solveClassic(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step);
