@@ -2,8 +2,8 @@
 # (label benchmark-smoke); results with the commands that produced them: RESULTS.md.
 find_package(benchmark REQUIRED)
 
-# LTV-MPC QP backends (solvers/qp, solvers/sparse).
-octane_add_benchmark(qp_benchmark SOURCES qp_benchmark.cpp LIBS octane_solvers octane_sparse octane_blas
+# LTV-MPC QP backends (solvers/qp, solvers/sparse), and Ipopt on the same QPs for its iteration count.
+octane_add_benchmark(qp_benchmark SOURCES qp_benchmark.cpp LIBS octane_solvers octane_sparse octane_blas octane_ipopt
   SMOKE_FILTER "BM_RiccatiIpmSolve/5$")
 
 # Model-independent parts of an OCA step: stage 1, OCA and OCA-box (formulations/allocation, stage1).

@@ -1,13 +1,15 @@
 // LTV-MPC QP benchmarks at the size of the paper's qLPV-NMPC (nx = 40, nu = 20, 12 outputs,
 // box bounds on u): Riccati IPM solve time against N, its flop rate against Eigen's dense GEMM
 // and OpenBLAS' (whose kernels the square-root recursion uses) measured in the same binary, and
-// the sparse-KKT backend beside it.
+// the sparse-KKT backend beside it; Ipopt's iteration count on the same horizon sweep.
 
 #include <benchmark/benchmark.h>
 
 #include <random>
 
 #include "octane/solvers/blas/dense_kernels.hpp"
+#include "octane/solvers/ipopt/ipopt_solver.hpp"
+#include "octane/solvers/qp/ltv_qp_nlp.hpp"
 #include "octane/solvers/qp/riccati_ipm.hpp"
 #include "octane/solvers/sparse/sparse_kkt_ipm.hpp"
 
@@ -179,19 +181,23 @@ BENCHMARK(BM_RiccatiIpmSolve)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Unit(
 // turn. One instance per N, as above, draws x0 after the stages, so x0 changes with N and its
 // iteration count (10-12) varies from instance to instance; the mean over eight states leaves
 // the growth with N that belongs to the horizon.
+// The eight initial states of the horizon sweep (columns), the same for every N.
+Matrix horizonInitialStates() {
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  return 2.0 * Matrix::NullaryExpr(kNx, 8, [&] { return U(gen); });
+}
+
 void BM_RiccatiIpmHorizon(benchmark::State& state) {
   const int N = static_cast<int>(state.range(0));
   LtvQp qp = paperSizedQp(N);
-  constexpr int kStates = 8;
-  std::mt19937 gen(7);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  const Matrix x0s = 2.0 * Matrix::NullaryExpr(kNx, kStates, [&] { return U(gen); });
+  const Matrix x0s = horizonInitialStates();
   RiccatiIpmSolver solver(qp.dims(), QpSettings{});
   QpResult r;
   long iterations = 0, solves = 0;
   bool ok = true;
   for (auto _ : state) {
-    qp.x0() = x0s.col(solves % kStates);
+    qp.x0() = x0s.col(solves % x0s.cols());
     solver.solve(qp, r);
     iterations += r.iterations;
     ++solves;
@@ -204,6 +210,33 @@ void BM_RiccatiIpmHorizon(benchmark::State& state) {
       it_per_solve, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_RiccatiIpmHorizon)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Iterations(64)->Unit(benchmark::kMicrosecond);
+
+// The same eight solves per N through Ipopt (LtvQpNlp, exact Hessian, MUMPS, tolerances 1e-9):
+// an independent interior point's iteration count against the horizon, for comparison with
+// ipm_iters above. Its time is not the point (a general sparse NLP solver).
+void BM_IpoptHorizonIterations(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  LtvQp qp = paperSizedQp(N);
+  const Matrix x0s = horizonInitialStates();
+  IpoptSettings settings;
+  settings.tolerance = 1e-9;
+  settings.constraint_tolerance = 1e-9;
+  settings.hessian = IpoptHessian::Exact;
+  IpoptSolver ipopt(settings);
+  long iterations = 0, solves = 0;
+  bool ok = true;
+  for (auto _ : state) {
+    qp.x0() = x0s.col(solves % x0s.cols());
+    LtvQpNlp nlp(qp);
+    const octane::NlpResult r = ipopt.solve(nlp);
+    iterations += r.iterations;
+    ++solves;
+    ok = ok && r.status == octane::SolveStatus::Success;
+  }
+  if (!ok) state.SkipWithError("Ipopt did not succeed");
+  state.counters["ipm_iters"] = static_cast<double>(iterations) / static_cast<double>(solves);
+}
+BENCHMARK(BM_IpoptHorizonIterations)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Iterations(8)->Unit(benchmark::kMillisecond);
 
 void BM_RiccatiIpmSolveWarm(benchmark::State& state) { solveBenchmark<RiccatiIpmSolver>(state, true); }
 BENCHMARK(BM_RiccatiIpmSolveWarm)->Arg(20)->Unit(benchmark::kMicrosecond);
@@ -245,7 +278,7 @@ BENCHMARK(BM_RiccatiActiveSetCheck)->Arg(20)->Unit(benchmark::kMicrosecond);
 void BM_SparseKktIpmSolve(benchmark::State& state) { solveBenchmark<SparseKktIpmSolver>(state, false); }
 BENCHMARK(BM_SparseKktIpmSolve)->Arg(5)->Arg(20)->Unit(benchmark::kMicrosecond);
 
-// One Riccati factorisation alone at N = 20 (the counted kernel).
+// One Riccati factorisation alone (the counted kernel), at three horizons: its time per stage.
 void BM_RiccatiFactor(benchmark::State& state) {
   const int N = static_cast<int>(state.range(0));
   LtvQp qp = paperSizedQp(N);
@@ -259,7 +292,7 @@ void BM_RiccatiFactor(benchmark::State& state) {
   state.counters["flops"] = benchmark::Counter(RiccatiNewtonSolver::factorFlops(qp.dims()),
                                                benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_RiccatiFactor)->Arg(20)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RiccatiFactor)->Arg(5)->Arg(20)->Arg(80)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
