@@ -772,7 +772,7 @@ bool InteriorPointEngine::solveUnconstrained(const LtvQp& qp, const QpSettings& 
   buildHessian(qp, RowTerms::None);
   const Vector& x0 = qp.x0();
   absoluteSystem(qp);
-  if (!backend.factor(qp, sys_) || !backend.solve(qp, sys_, step_)) return false;
+  if (!backend.factorAndSolve(qp, sys_, step_)) return false;
   step_.dx.col(0) = x0;
   rowValues(qp, step_.dx, step_.du, dv_);  // the candidate's rows, checked against the bounds
   const double tol = settings.tol_primal;

@@ -42,8 +42,9 @@ struct NewtonStep {
   Matrix dnu;  ///< ne x N, multiplier of the stage equalities
 };
 
-/// The linear algebra of a backend. factor() is called once per IPM iteration with the matrices
-/// of the system, solve() one or more times with new vectors. Neither may allocate.
+/// The linear algebra of a backend. factor() (or factorAndSolve()) is called once per IPM
+/// iteration with the matrices of the system, solve() one or more times with new vectors. None
+/// may allocate.
 class NewtonStepSolver {
  public:
   virtual ~NewtonStepSolver() = default;
