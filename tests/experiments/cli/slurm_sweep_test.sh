@@ -57,14 +57,17 @@ job=$(sed -n 's/^Submitted job //p' <<<"$out")
 [[ -n $job ]] || fail "no job id in: $out"
 echo "submitted array job $job"
 
-# Kill the first task seen running: it has just started its first point, so its points are
-# midway. (A task that finished between squeue and scancel is skipped for the next one.)
+# Kill the first running task whose octane has started its points (its log has the sweep's
+# first line): its points are then midway. squeue reports a task running before its batch script
+# starts, and a task killed in that window is requeued by Slurm as a failed launch and runs all
+# its points. (A task that finished between squeue and scancel is skipped for the next one.)
 start=$SECONDS
 killed=""
 while [[ -z $killed ]]; do
   (( SECONDS - start < 30 )) || { squeue; fail "no task of job $job could be killed within 30 s"; }
   task=$(squeue -h -j "$job" -t R -o %i 2>/dev/null | head -n 1)
-  if [[ -n $task ]] && scancel --signal=KILL --full "$task" 2>/dev/null; then
+  if [[ -n $task ]] && grep -qs "(shard " "$work/slurm/slurm/logs/$task.log" &&
+     scancel --signal=KILL --full "$task" 2>/dev/null; then
     killed=$task
   else
     sleep 0.05
