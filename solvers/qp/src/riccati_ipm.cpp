@@ -63,6 +63,11 @@ double RiccatiNewtonSolver::factorFlops(const LtvQpDimensions& d) {
   return d.N * per_stage;
 }
 
+Eigen::Block<const Matrix> RiccatiNewtonSolver::factorOfP(int k) const {
+  const Matrix& F = k == d_.N ? factor_N_ : factor_W_[idx(k)];
+  return F.bottomRightCorner(d_.nx, d_.nx);
+}
+
 bool RiccatiNewtonSolver::factor(const LtvQp& qp, const NewtonSystem& sys) {
   square_root_ = d_.ne == 0 && factorSquareRoot(qp, sys, nullptr);
   return square_root_ || factorClassic(qp, sys);
@@ -89,10 +94,9 @@ bool RiccatiNewtonSolver::factorSquareRoot(const LtvQp& qp, const NewtonSystem& 
   for (int k = N - 1; k >= 0; --k) {
     const LtvQpStage& s = qp.stage(k);
     // L = Cholesky factor of P_{k+1}; M = L^T [B A].
-    const Matrix& next = k == N - 1 ? factor_N_ : factor_W_[idx(k) + 1];
     M_.leftCols(nu) = s.B;
     M_.rightCols(nx) = s.A;
-    blas::lowerTransposedTimes(next.bottomRightCorner(nx, nx), M_);
+    blas::lowerTransposedTimes(factorOfP(k + 1), M_);
     // Lower triangle of [Huu Hux; Hux^T Hxx] + M^T M, factored in place.
     Matrix& W = factor_W_[idx(k)];
     W.topLeftCorner(nu, nu).template triangularView<Eigen::Lower>() = sys.Huu[idx(k)];
@@ -124,10 +128,9 @@ bool RiccatiNewtonSolver::solveSquareRoot(const LtvQp& qp, const NewtonSystem& s
 
 // Stage k of the backward pass: p_k and l_k from p_{k+1} and the factors of stages k and k+1.
 void RiccatiNewtonSolver::backwardSquareRoot(const LtvQp& qp, const NewtonSystem& sys, int k) {
-  const int N = d_.N, nx = d_.nx, nu = d_.nu;
+  const int nx = d_.nx, nu = d_.nu;
   const LtvQpStage& s = qp.stage(k);
-  const Matrix& next = k == N - 1 ? factor_N_ : factor_W_[idx(k) + 1];
-  const auto L = next.bottomRightCorner(nx, nx).template triangularView<Eigen::Lower>();
+  const auto L = factorOfP(k + 1).triangularView<Eigen::Lower>();
   // tx = P_{k+1} c_k + p_{k+1} = L (L^T c) + p
   hx_.noalias() = L.transpose() * sys.c.col(k);
   tx_ = p_.col(k + 1);
@@ -149,10 +152,6 @@ void RiccatiNewtonSolver::backwardSquareRoot(const LtvQp& qp, const NewtonSystem
 bool RiccatiNewtonSolver::forwardSquareRoot(const LtvQp& qp, const NewtonSystem& sys,
                                             NewtonStep& step) {
   const int N = d_.N, nx = d_.nx, nu = d_.nu;
-  auto factorOfP = [&](int k) {  // Cholesky factor of P_k, k >= 1
-    const Matrix& Pf = k == N ? factor_N_ : factor_W_[idx(k)];
-    return Pf.bottomRightCorner(nx, nx).template triangularView<Eigen::Lower>();
-  };
   step.dx.col(0).setZero();
   for (int k = 0; k < N; ++k) {
     const LtvQpStage& s = qp.stage(k);
@@ -167,7 +166,7 @@ bool RiccatiNewtonSolver::forwardSquareRoot(const LtvQp& qp, const NewtonSystem&
     dxn = sys.c.col(k);
     dxn.noalias() += s.A * step.dx.col(k);
     dxn.noalias() += s.B * du;
-    const auto L = factorOfP(k + 1);
+    const auto L = factorOfP(k + 1).triangularView<Eigen::Lower>();
     hx_.noalias() = L.transpose() * dxn;
     auto dpi = step.dpi.col(k);
     dpi = p_.col(k + 1);

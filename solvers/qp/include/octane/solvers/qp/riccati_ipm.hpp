@@ -45,6 +45,9 @@ class RiccatiNewtonSolver final : public NewtonStepSolver {
   bool factorSquareRoot(const LtvQp& qp, const NewtonSystem& system, NewtonStep* step);
   void backwardSquareRoot(const LtvQp& qp, const NewtonSystem& system, int k);
   bool forwardSquareRoot(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step);
+  /// The block whose lower triangle is the Cholesky factor of P_k, k >= 1 (square-root form):
+  /// the state block of stage k's factor, or P_N's factor.
+  Eigen::Block<const Matrix> factorOfP(int k) const;
   bool factorClassic(const LtvQp& qp, const NewtonSystem& system);
   bool solveSquareRoot(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step);
   bool solveClassic(const LtvQp& qp, const NewtonSystem& system, NewtonStep& step);
