@@ -294,6 +294,29 @@ void BM_RiccatiFactor(benchmark::State& state) {
 }
 BENCHMARK(BM_RiccatiFactor)->Arg(5)->Arg(20)->Arg(80)->Unit(benchmark::kMicrosecond);
 
+// One solve (backward and forward pass) of a factorised system alone, at five horizons: the
+// passes that read every stage's factors and dynamics once each, bound by memory traffic rather
+// than flops, so their time per stage shows the working set leaving the caches.
+void BM_RiccatiSolve(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  LtvQp qp = paperSizedQp(N);
+  NewtonSystem sys(qp.dims());
+  for (int k = 0; k <= N; ++k) sys.Hxx[static_cast<std::size_t>(k)] = Matrix::Identity(kNx, kNx);
+  for (int k = 0; k < N; ++k) sys.Huu[static_cast<std::size_t>(k)] = Matrix::Identity(kNu, kNu);
+  sys.gx.setRandom();
+  sys.gu.setRandom();
+  sys.c.setRandom();
+  RiccatiNewtonSolver riccati(qp.dims());
+  if (!riccati.factor(qp, sys)) state.SkipWithError("factorisation failed");
+  NewtonStep step(qp.dims());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(riccati.solve(qp, sys, step));
+  }
+  state.counters["s_per_stage"] = benchmark::Counter(
+      N, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_RiccatiSolve)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();
