@@ -278,13 +278,18 @@ BENCHMARK(BM_RiccatiActiveSetCheck)->Arg(20)->Unit(benchmark::kMicrosecond);
 void BM_SparseKktIpmSolve(benchmark::State& state) { solveBenchmark<SparseKktIpmSolver>(state, false); }
 BENCHMARK(BM_SparseKktIpmSolve)->Arg(5)->Arg(20)->Unit(benchmark::kMicrosecond);
 
+// A Newton system on the stages of qp with identity Hessian blocks, for the backend alone.
+NewtonSystem identityNewtonSystem(const LtvQp& qp) {
+  NewtonSystem sys(qp.dims());
+  for (int k = 0; k <= qp.dims().N; ++k) sys.Hxx[static_cast<std::size_t>(k)].setIdentity();
+  for (int k = 0; k < qp.dims().N; ++k) sys.Huu[static_cast<std::size_t>(k)].setIdentity();
+  return sys;
+}
+
 // One Riccati factorisation alone (the counted kernel), at three horizons: its time per stage.
 void BM_RiccatiFactor(benchmark::State& state) {
-  const int N = static_cast<int>(state.range(0));
-  LtvQp qp = paperSizedQp(N);
-  NewtonSystem sys(qp.dims());
-  for (int k = 0; k <= N; ++k) sys.Hxx[static_cast<std::size_t>(k)] = Matrix::Identity(kNx, kNx);
-  for (int k = 0; k < N; ++k) sys.Huu[static_cast<std::size_t>(k)] = Matrix::Identity(kNu, kNu);
+  const LtvQp qp = paperSizedQp(static_cast<int>(state.range(0)));
+  const NewtonSystem sys = identityNewtonSystem(qp);
   RiccatiNewtonSolver riccati(qp.dims());
   for (auto _ : state) {
     benchmark::DoNotOptimize(riccati.factor(qp, sys));
@@ -299,10 +304,8 @@ BENCHMARK(BM_RiccatiFactor)->Arg(5)->Arg(20)->Arg(80)->Unit(benchmark::kMicrosec
 // than flops, so their time per stage shows the working set leaving the caches.
 void BM_RiccatiSolve(benchmark::State& state) {
   const int N = static_cast<int>(state.range(0));
-  LtvQp qp = paperSizedQp(N);
-  NewtonSystem sys(qp.dims());
-  for (int k = 0; k <= N; ++k) sys.Hxx[static_cast<std::size_t>(k)] = Matrix::Identity(kNx, kNx);
-  for (int k = 0; k < N; ++k) sys.Huu[static_cast<std::size_t>(k)] = Matrix::Identity(kNu, kNu);
+  const LtvQp qp = paperSizedQp(N);
+  NewtonSystem sys = identityNewtonSystem(qp);
   sys.gx.setRandom();
   sys.gu.setRandom();
   sys.c.setRandom();
