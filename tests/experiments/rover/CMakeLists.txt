@@ -6,6 +6,7 @@ octane_add_test(test_rover_two_stage SOURCES two_stage_test.cpp LIBS octane_expe
 octane_add_test(test_rover_qlpv_mpc SOURCES rover_qlpv_mpc_test.cpp LIBS octane_experiments)
 # DMS-Ipopt on the rover system: contact-wrench cost derivatives, builder, a small CVODES solve.
 octane_add_test(test_rover_dms SOURCES rover_dms_test.cpp LIBS octane_experiments)
+target_compile_definitions(test_rover_dms PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # scripts/plot_paper.py on a small generated experiment folder (Debian's python3-matplotlib;
 # skipped, exit code 77, when /usr/bin/python3 lacks it).

@@ -4,15 +4,19 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <utility>
 
 #include "octane/core/error.hpp"
 #include "octane/core/finite_difference.hpp"
+#include "octane/core/ode.hpp"
 #include "octane/core/rk4.hpp"
 #include "octane/experiments/simulated_plant.hpp"
 #include "octane/experiments/rover_dms.hpp"
@@ -204,6 +208,33 @@ TEST(RoverDmsProblem, HasTheQlpvCostTermsAndLimits) {
   Vector torques(8);
   model().wheelTorques(u, torques);
   EXPECT_LT((cd->g - torques).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+// The defaults of the two NMPCs of the paper comparison describe one problem: DMS-10's settings
+// are the qLPV-NMPC's at N = 10, field by field (the terminal weight was 1 K for DMS and 100 K for
+// the qLPV-NMPC, so paper_dms.toml's two controllers minimised different costs). The experiment
+// file's types agree too.
+TEST(RoverDmsProblem, DefaultsAreTheQlpvNmpcsAtTheSameHorizon) {
+  ox::RoverQlpvMpcSettings q;
+  q.horizon = 10;
+  const ox::RoverProblemSettings a = q.problem();
+  const ox::RoverProblemSettings b = ox::RoverDmsSettings{}.cost;
+  EXPECT_EQ(b.horizon, a.horizon);
+  EXPECT_EQ(b.dt, a.dt);
+  EXPECT_EQ(b.terminal_scale, a.terminal_scale);
+  EXPECT_EQ(b.tracking.diagonal(), a.tracking.diagonal());
+  EXPECT_EQ(b.effort.contact_moment, a.effort.contact_moment);
+  EXPECT_EQ(b.effort.contact_force, a.effort.contact_force);
+  EXPECT_EQ(b.effort.rover_force, a.effort.rover_force);
+  EXPECT_EQ(b.effort.rover_moment, a.effort.rover_moment);
+  EXPECT_EQ(b.effort.joint, a.effort.joint);
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_EQ(std::isnan(b.joint_torque_limit[j]), std::isnan(a.joint_torque_limit[j]));
+    if (!std::isnan(a.joint_torque_limit[j])) {
+      EXPECT_EQ(b.joint_torque_limit[j], a.joint_torque_limit[j]);
+    }
+  }
+  EXPECT_EQ(std::isnan(b.wheel_torque_limit), std::isnan(a.wheel_torque_limit));
 }
 
 // The OCA-box allocation over the horizon from x0 on the plant: its inputs.
@@ -465,4 +496,152 @@ rk4_substeps = 2
   EXPECT_EQ(report.max_difference, 0.0);
   EXPECT_EQ(report.bounds_difference, 0.0);
   fs::remove_all(dir);
+}
+
+namespace {
+
+// A state of the paper scenario's DMS-10 closed loop at time t (the nearest recorded row of
+// experiments/rover/data/paper_dms_states.csv: t, then the 40 states).
+Vector recordedState(double t) {
+  const std::string path = std::string(OCTANE_SOURCE_DIR) + "/experiments/rover/data/paper_dms_states.csv";
+  std::ifstream in(path);
+  if (!in) throw octane::Error("cannot open " + path);
+  std::string line;
+  double best = std::numeric_limits<double>::infinity();
+  Vector x(40);
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
+    std::stringstream ss(line);
+    std::string cell;
+    std::getline(ss, cell, ',');
+    const double time = std::stod(cell);
+    if (std::abs(time - t) >= best) continue;
+    best = std::abs(time - t);
+    for (int i = 0; i < 40; ++i) {
+      if (!std::getline(ss, cell, ',')) throw octane::Error(path + ": short row");
+      x(i) = std::stod(cell);
+    }
+  }
+  if (best > 1e-6) throw octane::Error(path + ": no row at t = " + std::to_string(t));
+  return x;
+}
+
+// Largest column-relative difference max_j max_i |S_ij - R_ij| / max(1, max_i |R_ij|).
+double columnError(const Matrix& S, const Matrix& R) {
+  double worst = 0.0;
+  for (int j = 0; j < R.cols(); ++j) {
+    const double scale = std::max(1.0, R.col(j).cwiseAbs().maxCoeff());
+    worst = std::max(worst, (S.col(j) - R.col(j)).cwiseAbs().maxCoeff() / scale);
+  }
+  return worst;
+}
+
+}  // namespace
+
+// The Jacobians DMS hands to Ipopt: the default CVODES settings' sensitivities of one interval at
+// the end of the move (recorded state at t = 7.9 s, the holding input of the qLPV-NMPC there)
+// against a tightly integrated reference (BDF, Newton, sensitivities in the error test, rtol
+// 1e-12), whose own columns are checked against central differences of its values. With the
+// sensitivities out of CVODES' error test (the setting that failed 95 of 1000 closed-loop
+// samples) S was off by 1.8e-5 here; with the defaults, 4.1e-8 (docs/dms_rover.md, "Accurate
+// Jacobians").
+TEST(RoverDms, DefaultSensitivitiesMatchATightIntegrationAtTheEndOfTheMove) {
+  const Vector x0 = recordedState(7.9);
+  ox::RoverQlpvMpcSettings q;
+  q.horizon = 10;
+  ox::RoverQlpvMpcController qlpv("NMPC-10", model(), reference(), q);
+  qlpv.reset(7.9, x0);
+  Vector u(20);
+  octane::ControllerStats stats;
+  qlpv.computeInput(7.9, x0, reference(), u, stats);
+  ASSERT_EQ(stats.status, octane::SolveStatus::Success);
+
+  octane::HeldInputOde ode(model());
+  auto test = ox::RoverDmsSettings::defaultIntegrator()(ode);
+  octane::solvers::CvodeSettings tight;
+  tight.sensitivity_error_control = true;
+  tight.rtol = 1e-12;
+  tight.atol = 1e-14;
+  octane::solvers::CvodeIntegrator ref(ode, tight);
+  constexpr double dt = 0.01;
+  Vector x = x0, xr = x0;
+  Matrix Sx(40, 40), Su(40, 20), Rx(40, 40), Ru(40, 20);
+  test->integrateWithSensitivities(0.0, dt, x, u, Sx, Su);
+  ref.integrateWithSensitivities(0.0, dt, xr, u, Rx, Ru);
+  Matrix S(40, 60), R(40, 60), F(40, 60);
+  S << Sx, Su;
+  R << Rx, Ru;
+  for (int j = 0; j < 60; ++j) {  // central differences of the tight values
+    Vector y = x0, v = u;
+    double& e = j < 40 ? y(j) : v(j - 40);
+    const double h = 1e-4 * std::max(1.0, std::abs(e));
+    const double e0 = e;
+    e = e0 + h;
+    Vector xp = y;
+    ref.integrate(0.0, dt, xp, v);
+    e = e0 - h;
+    Vector xm = y;
+    ref.integrate(0.0, dt, xm, v);
+    F.col(j) = (xp - xm) / (2.0 * h);
+  }
+  std::printf("S against the tight integration: %.3g; the tight one against its differences: "
+              "%.3g\n", columnError(S, R), columnError(F, R));
+  EXPECT_LT(columnError(F, R), 1e-7);  // the reference itself (measured 2e-8)
+  EXPECT_LT(columnError(S, R), 1e-7);  // the default (measured 4.1e-8; out of the test: 1.8e-5)
+  EXPECT_LT((x - xr).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// The closed loop where the fast settings failed: DMS-10 with the shipped defaults (CVODES, 2
+// threads, Ipopt tol 1e-6, warm-started) from the recorded state at t = 7.9 s over the end of the
+// move, 40 samples to t = 8.3 s, on the plant of paper_dms.toml (CVODE BDF 1e-10). Every sample
+// succeeds, and each sample's plan matches the qLPV-NMPC's plan from the same state (both
+// minimise the same cost, docs/dms_rover.md): the inputs over the horizon within 0.1 N m or N
+// (the joint torques are about 200 N m; measured 0.046), the predicted positions within 3e-6 m
+// or rad (measured 1.1e-6; the load tracking error is 2e-5 m). With the sensitivities out of
+// CVODES' error test 21 of the 40 samples failed (Ipopt's Restoration_Failed on a continuity
+// row, from t = 8.0 s).
+TEST(RoverDms, ClosedLoopOverTheEndOfTheMoveSucceedsAndMatchesTheQlpvPlan) {
+  constexpr double t0 = 7.9, dt = 0.01;
+  constexpr int samples = 40;
+  Vector x = recordedState(t0);
+  ox::RoverDmsSettings s;
+  s.mpc.shooting.threads = 2;
+  ox::RoverDmsController dms("DMS-10", model(), s);
+  ox::RoverQlpvMpcSettings q;
+  q.horizon = 10;
+  ox::RoverQlpvMpcController qlpv("NMPC-10", model(), reference(), q);
+  octane::solvers::CvodeSettings plant_settings;
+  plant_settings.rtol = 1e-10;
+  plant_settings.atol = 1e-10;
+  ox::SimulatedPlant plant(model(), plant_settings);
+  dms.reset(t0, x);
+  qlpv.reset(t0, x);
+  plant.reset(t0, x);
+  Vector u(20), uq(20);
+  octane::ControllerStats stats, qstats;
+  double worst_input = 0.0, worst_position = 0.0;
+  int failures = 0;
+  for (int k = 0; k < samples; ++k) {
+    const double t = t0 + k * dt;
+    dms.computeInput(t, x, reference(), u, stats);
+    if (stats.status != octane::SolveStatus::Success) {
+      ++failures;
+      ADD_FAILURE() << "sample at t = " << t << ": " << octane::toString(stats.status) << " "
+                    << stats.detailText();
+    }
+    qlpv.computeInput(t, x, reference(), uq, qstats);
+    ASSERT_EQ(qstats.status, octane::SolveStatus::Success) << "t = " << t;
+    const auto& nlp = dms.mpc().nlp();
+    const Matrix U = nlp.inputs(dms.lastResult().x);
+    const Matrix Y = nlp.states(dms.lastResult().x);
+    worst_input = std::max(worst_input, (U - qlpv.predictedInputs()).cwiseAbs().maxCoeff());
+    worst_position = std::max(
+        worst_position, (Y.topRows(20) - qlpv.predictedStates().topRows(20)).cwiseAbs().maxCoeff());
+    plant.step(t, dt, x, u);
+  }
+  EXPECT_EQ(failures, 0);
+  EXPECT_LT(worst_input, 0.1);
+  EXPECT_LT(worst_position, 3e-6);
+  std::printf("DMS-10 against NMPC-10 over t = 7.9..8.3 s: inputs within %.3g, positions within "
+              "%.3g\n", worst_input, worst_position);
 }

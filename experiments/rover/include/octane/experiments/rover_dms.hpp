@@ -24,10 +24,12 @@ namespace octane::experiments {
 /// as the finite-difference Hessian in as few iterations at 1/100 of the time; with Ipopt's
 /// limited-memory Hessian the N = 10 problem did not converge in 1000 iterations.
 struct RoverDmsSettings {
+  /// The rover problem: RoverProblemSettings' defaults, which are the qLPV-NMPC's
+  /// (RoverQlpvMpcSettings::problem(): the same K, H, terminal weight 100 K and limits), at the
+  /// paper comparison's horizon N = 10.
   RoverProblemSettings cost = [] {
     RoverProblemSettings c;
     c.horizon = 10;
-    c.terminal_scale = 1.0;
     return c;
   }();
   formulations::MultipleShootingMpcSettings mpc = [] {
@@ -48,9 +50,13 @@ struct RoverDmsSettings {
 
   /// CVODES at rtol 1e-8, atol 1e-10 with forward sensitivities: the Adams method with
   /// fixed-point correctors (a 0.01 s interval of this system is not stiff: no Newton matrix and
-  /// no linear solve per sensitivity direction), the sensitivities left out of the error test
-  /// (the step size follows the states; the optimum, defined by the states, is unchanged to
-  /// 1e-12 relative, docs/dms_rover.md "Speed").
+  /// no linear solve per sensitivity direction), the sensitivities in the error test with scalar
+  /// tolerances rtol 1e-7, atol 1e-9, a tenth of Ipopt's tolerance 1e-6 (a tighter `tolerance`
+  /// wants tighter sensitivity tolerances too). Out of the error test the steps follow the
+  /// states only and the Jacobians Ipopt gets are off by 1e-5 relative, which failed 95 of the
+  /// paper scenario's 1000 samples (Restoration_Failed near convergence); at rtol 1e-6 Ipopt
+  /// needs twice the iterations in the hold; with the state's tolerances (rtol 1e-8) a sample
+  /// takes 1.4x as long for the same iterations (docs/dms_rover.md, "Accurate Jacobians").
   static solvers::CvodeSettings defaultCvodes();
   /// cvodesIntegrator(defaultCvodes()).
   static IntegratorFactory defaultIntegrator();
