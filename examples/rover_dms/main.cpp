@@ -9,8 +9,11 @@
 //             [--rtol 1e-8] [--tolerance 1e-8] [--hessian fd|gn|lbfgs] [--closed-loop 0]
 //             [--closed-loop-horizon 10]   (the closed loop uses CVODES unless --integrator rk4)
 //             [--start-time 0] [--start-state RUN/trajectory.csv]
-//             [--method adams|bdf] [--corrector fixed_point|newton] [--sensitivity-error-control]
+//             [--method adams|bdf] [--corrector fixed_point|newton] [--no-sensitivity-error-control]
+//             [--sensitivity-rtol 1e-6]   (0: the state's tolerances)
 //             [--threads 1] [--warm-start-mu 1e-9]   (CVODES and Ipopt: RoverDmsSettings' defaults)
+//             [--check-sensitivities]   (CVODES' S at the optimum's nodes against a tight
+//                                        integration and its finite differences)
 // The open-loop solves start at --start-time from the reference there, or from the state that a
 // run's trajectory.csv (octane run's output) records at that time.
 #include <algorithm>
@@ -25,6 +28,7 @@
 #include <CLI/CLI.hpp>
 
 #include "octane/core/error.hpp"
+#include "octane/core/ode.hpp"
 #include "octane/core/rk4.hpp"
 #include "octane/experiments/runner.hpp"
 #include "octane/experiments/simulated_plant.hpp"
@@ -104,6 +108,18 @@ Matrix ocaBoxInputs(const RoverSystem& model, const ox::RoverReference& referenc
   return U;
 }
 
+// --sensitivity-rtol: scalar tolerances for the sensitivities' error test (atol = rtol / 100),
+// or 0 for the state's tolerances.
+void setSensitivityTolerances(octane::solvers::CvodeSettings& s, double rtol) {
+  if (rtol > 0.0) {
+    s.sensitivity_tolerances = octane::solvers::SensitivityTolerances::Scalar;
+    s.sensitivity_rtol = rtol;
+    s.sensitivity_atol = rtol / 100.0;
+  } else {
+    s.sensitivity_tolerances = octane::solvers::SensitivityTolerances::Estimated;
+  }
+}
+
 // --hessian: lbfgs = Ipopt's limited memory, fd = with the constraints' curvature, gn = without.
 void setHessian(of::MultipleShootingSettings& s, const std::string& hessian) {
   s.finite_difference_hessian = hessian != "lbfgs";
@@ -151,6 +167,69 @@ Solve solveOpenLoop(octane::OptimalControlProblem& ocp, const of::MultipleShooti
   return s;
 }
 
+
+// Sensitivity accuracy at a solution: for each interval k, S = d y_{k+1} / d(y_k, u_k) of the
+// integrator under test against (a) a tightly integrated reference (CVODES BDF, Newton, the
+// sensitivities in the error test, rtol 1e-12) and (b) central differences of that tight
+// integration's values (step 1e-4 scaled by max(1, |v|): truncation and rounding
+// both near 1e-8), which checks the reference itself.
+// Errors are relative per column, max_ij |S_ij - R_ij| / max(1, max_i |R_ij|).
+void checkSensitivities(const RoverSystem& model, const octane::IntegratorFactory& under_test,
+                        const Matrix& Y, const Matrix& U, double dt) {
+  octane::HeldInputOde ode(model);
+  auto test = under_test(ode);
+  octane::solvers::CvodeSettings tight;
+  tight.method = octane::solvers::CvodeMethod::Bdf;
+  tight.corrector = octane::solvers::CvodeCorrector::Newton;
+  tight.sensitivity_error_control = true;
+  tight.rtol = 1e-12;
+  tight.atol = 1e-14;
+  octane::solvers::CvodeIntegrator ref(ode, tight);
+  const int nx = 40, nu = 20;
+  auto columnError = [](const Matrix& S, const Matrix& R) {
+    double worst = 0.0;
+    for (int j = 0; j < R.cols(); ++j) {
+      const double scale = std::max(1.0, R.col(j).cwiseAbs().maxCoeff());
+      worst = std::max(worst, (S.col(j) - R.col(j)).cwiseAbs().maxCoeff() / scale);
+    }
+    return worst;
+  };
+  std::printf("  sensitivities at the solution's nodes (relative column error):\n"
+              "  %-9s %-14s %-14s %-14s %-14s %-14s\n", "interval", "S_x vs tight", "S_u vs tight",
+              "tight vs FD", "y_{k+1} diff", "steps");
+  for (int k = 0; k + 1 < Y.cols(); ++k) {
+    Vector x = Y.col(k);
+    Matrix Sx(nx, nx), Su(nx, nu), Rx(nx, nx), Ru(nx, nu);
+    test->integrateWithSensitivities(0.0, dt, x, U.col(k), Sx, Su);
+    Vector xr = Y.col(k);
+    ref.integrateWithSensitivities(0.0, dt, xr, U.col(k), Rx, Ru);
+    long steps = 0;
+    if (auto* cv = dynamic_cast<octane::solvers::CvodeIntegrator*>(test.get())) {
+      steps = cv->lastCallStats().steps;
+    }
+    Matrix F(nx, nx + nu);
+    for (int j = 0; j < nx + nu; ++j) {
+      Vector y = Y.col(k);
+      Vector u = U.col(k);
+      double& v = j < nx ? y(j) : u(j - nx);
+      const double h = 1e-4 * std::max(1.0, std::abs(v));
+      const double v0 = v;
+      v = v0 + h;
+      Vector xp = y;
+      ref.integrate(0.0, dt, xp, u);
+      v = v0 - h;
+      Vector xm = y;
+      ref.integrate(0.0, dt, xm, u);
+      F.col(j) = (xp - xm) / (2.0 * h);
+    }
+    Matrix R(nx, nx + nu);
+    R << Rx, Ru;
+    std::printf("  %-9d %-14.2e %-14.2e %-14.2e %-14.2e %-14ld\n", k, columnError(Sx, Rx),
+                columnError(Su, Ru), columnError(F, R), (x - xr).cwiseAbs().maxCoeff(), steps);
+  }
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -166,7 +245,7 @@ int main(int argc, char** argv) {
   bool open_loop = true;
   std::string method = "adams";
   // CVODES: RoverDmsSettings::defaultCvodes() unless changed here.
-  bool sensitivity_error_control = false;
+  bool sensitivity_error_control = true;
   std::string corrector = "fixed_point";
   double warm_start_mu = ox::RoverDmsSettings{}.warm_start_mu;
   int threads = 1;
@@ -180,8 +259,14 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"adams", "bdf"}));
   app.add_option("--corrector", corrector, "CVODES corrector: fixed_point (the default) or newton")
       ->check(CLI::IsMember({"fixed_point", "newton"}));
-  app.add_flag("--sensitivity-error-control", sensitivity_error_control,
-               "CVODES: include the sensitivities in the local error test");
+  app.add_flag("--sensitivity-error-control,!--no-sensitivity-error-control",
+               sensitivity_error_control,
+               "CVODES: the sensitivities in the error test (the default) or out of it");
+  double sensitivity_rtol = ox::RoverDmsSettings::defaultCvodes().sensitivity_rtol;
+  app.add_option("--sensitivity-rtol", sensitivity_rtol,
+                 "CVODES: the sensitivities' rtol in the error test (atol = rtol / 100); 0: the "
+                 "state's tolerances")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", threads, "threads integrating the shooting intervals")
       ->check(CLI::PositiveNumber);
   app.add_option("--warm-start-mu", warm_start_mu, "closed loop: Ipopt's mu_init on warm samples")
@@ -203,6 +288,10 @@ int main(int argc, char** argv) {
   app.add_option("--start-state", start_state,
                  "open loop: a run's trajectory.csv; its state at --start-time is the initial state "
                  "(default: the reference there)");
+  bool check_sensitivities = false;
+  app.add_flag("--check-sensitivities", check_sensitivities,
+               "open loop: the CVODES sensitivities at the optimum's nodes against a tight "
+               "integration and against its finite differences");
   CLI11_PARSE(app, argc, argv);
   try {
     const RoverSystem model;
@@ -247,6 +336,7 @@ int main(int argc, char** argv) {
       cvodes.method = method == "bdf" ? octane::solvers::CvodeMethod::Bdf
                                       : octane::solvers::CvodeMethod::Adams;
       cvodes.sensitivity_error_control = sensitivity_error_control;
+      setSensitivityTolerances(cvodes, sensitivity_rtol);
       cvodes.corrector = corrector == "newton" ? octane::solvers::CvodeCorrector::Newton
                                                : octane::solvers::CvodeCorrector::FixedPoint;
       const octane::IntegratorFactory cv_integrator = octane::solvers::cvodesIntegrator(cvodes);
@@ -262,6 +352,9 @@ int main(int argc, char** argv) {
         j_cvodes = s.result.objective;
         of::MultipleShootingNlp probe(*ocp, cv, cv_integrator);
         U_opt = probe.inputs(s.result.x);
+        if (check_sensitivities) {
+          checkSensitivities(model, cv_integrator, probe.states(s.result.x), U_opt, cost.dt);
+        }
       }
       if (integrator != "cvodes") {
         char label[64];
@@ -322,6 +415,7 @@ int main(int argc, char** argv) {
       cvodes.method = method == "bdf" ? octane::solvers::CvodeMethod::Bdf
                                       : octane::solvers::CvodeMethod::Adams;
       cvodes.sensitivity_error_control = sensitivity_error_control;
+      setSensitivityTolerances(cvodes, sensitivity_rtol);
       cvodes.corrector = corrector == "newton" ? octane::solvers::CvodeCorrector::Newton
                                                : octane::solvers::CvodeCorrector::FixedPoint;
       s.integrator = octane::solvers::cvodesIntegrator(cvodes);

@@ -447,6 +447,13 @@ solvers::CvodeSettings readCvodesSettings(ConfigNode& table, solvers::CvodeSetti
   s.corrector = corrector == "newton" ? CvodeCorrector::Newton : CvodeCorrector::FixedPoint;
   s.sensitivity_error_control =
       table.boolean("sensitivity_error_control", s.sensitivity_error_control);
+  // Either key selects scalar tolerances for the sensitivities' error test (the other keeps its
+  // default); without them the sensitivities are measured with the state's rtol and atol.
+  if (table.has("sensitivity_rtol") || table.has("sensitivity_atol")) {
+    s.sensitivity_tolerances = solvers::SensitivityTolerances::Scalar;
+    s.sensitivity_rtol = table.positiveNumber("sensitivity_rtol", s.sensitivity_rtol);
+    s.sensitivity_atol = table.positiveNumber("sensitivity_atol", s.sensitivity_atol);
+  }
   return s;
 }
 
@@ -458,7 +465,13 @@ std::string cvodesSettingsHelp(const solvers::CvodeSettings& d) {
      << (bdf ? "\"bdf\" | \"adams\"" : "\"adams\" | \"bdf\"") << ", corrector = "
      << (newton ? "\"newton\" | \"fixed_point\"" : "\"fixed_point\" | \"newton\"")
      << ",\n        sensitivity_error_control = " << (d.sensitivity_error_control ? "true" : "false")
-     << "\n";
+     << ",\n        sensitivity_rtol, sensitivity_atol = ";
+  if (d.sensitivity_tolerances == solvers::SensitivityTolerances::Scalar) {
+    os << d.sensitivity_rtol << ", " << d.sensitivity_atol;
+  } else {
+    os << "the state's rtol and atol";
+  }
+  os << " (the sensitivities' error test)\n";
   return os.str();
 }
 

@@ -41,7 +41,12 @@ solvers::CvodeSettings RoverDmsSettings::defaultCvodes() {
   cvodes.atol = 1e-10;
   cvodes.method = solvers::CvodeMethod::Adams;
   cvodes.corrector = solvers::CvodeCorrector::FixedPoint;
-  cvodes.sensitivity_error_control = false;
+  // The sensitivities in the error test (out of it the Jacobians are off by 1e-5 and Ipopt fails
+  // near convergence), to a tenth of Ipopt's tolerance: docs/dms_rover.md, "Accurate Jacobians".
+  cvodes.sensitivity_error_control = true;
+  cvodes.sensitivity_tolerances = solvers::SensitivityTolerances::Scalar;
+  cvodes.sensitivity_rtol = 1e-7;
+  cvodes.sensitivity_atol = 1e-9;
   return cvodes;
 }
 
