@@ -16,10 +16,12 @@ octane_add_benchmark(multibody_benchmark SOURCES multibody_benchmark.cpp
 octane_add_benchmark(nlp_benchmark SOURCES nlp_benchmark.cpp
   LIBS octane_formulations octane_models octane_ipopt octane_sundials SMOKE_FILTER "BM_MpcWarm/20$")
 
-# The exact-NMPC reference: one warm DMS-Ipopt sample on the rover system with CVODES, change by
-# change, vs RK4 in the same run; and one interval's integration with sensitivities.
+# The exact-NMPC reference: warm DMS-Ipopt samples on the rover system with CVODES over the move,
+# its end and the hold (recorded states), change by change, vs RK4 in the same run; and one
+# interval's integration with sensitivities.
 octane_add_benchmark(dms_rover_benchmark SOURCES dms_rover_benchmark.cpp
   LIBS octane_experiments SMOKE_FILTER "BM_RoverInterval/6$")
+target_compile_definitions(dms_rover_benchmark PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # One plant step, CVODE vs RK4, with and without sensitivities (solvers/sundials, core/rk4).
 octane_add_benchmark(sundials_integrator_benchmark SOURCES sundials_integrator.cpp

@@ -1,20 +1,32 @@
-// The exact-NMPC reference in closed loop: one warm-started DMS-Ipopt sample on the rover system
+// The exact-NMPC reference in closed loop: warm-started DMS-Ipopt samples on the rover system
 // (experiments/rover RoverDmsController, docs/dms_rover.md), N = 10 intervals of 0.01 s, each
-// integrated by CVODES with forward sensitivities, Gauss-Newton Hessian, Ipopt tol 1e-6. Every
-// benchmark iteration is one sample of the paper scenario's move (from t = 1 s, after one cold,
-// untimed sample); the plant step between samples (CVODE BDF, rtol 1e-10) is excluded from the
-// timing. Variants, each adding one change to the previous one (arg 0):
+// integrated by CVODES with forward sensitivities, Gauss-Newton Hessian, Ipopt tol 1e-6.
+//
+// BM_RoverDmsSample/<variant>/<phase>: the samples are taken over the whole paper scenario, not
+// one moment. Phase p starts from the state that the DMS-10 closed loop of paper_dms.toml recorded
+// at T_p (experiments/rover/data/paper_dms_states.csv): 0: 1 s and 1: 4 s (the move), 2: 7.9 s and
+// 3: 8.4 s (the end of the move, where the fast settings failed), 4: 9.5 s (the hold). From there
+// one cold sample and one warm sample run untimed, then 10 warm samples are timed in closed loop
+// (the plant step between samples, CVODE BDF rtol 1e-10, is excluded from the timing). Variants,
+// each adding one change to the previous one (arg 0):
 //   0  BDF, Newton corrector with SUNDIALS' dense LU, sensitivities in the error test, Ipopt
-//      warm-start mu 1e-6, 1 thread (the settings before the changes)
+//      warm-start mu 1e-6, 1 thread (the settings before the speed work)
 //   1  + the Newton matrix factorised and solved by Eigen's LU
 //   2  + warm-start mu 1e-9
 //   3  + Adams with fixed-point correctors
-//   4  + sensitivities out of the error test (RoverDmsSettings' defaults)
-//   5  + the intervals integrated on 2 threads
-//   6  the defaults with RK4 (2 substeps per interval) instead of CVODES: the baseline of the
-//      same run (a fixed-step integration whose optimum differs by its discretisation error)
-// Counters: Ipopt iterations per sample, and the time split of a sample (integration with
-// sensitivities, values, Ipopt's own), all means per sample.
+//   4  + sensitivities out of the error test
+//   5  + the intervals integrated on 2 threads (the defaults that failed 95 of 1000 samples)
+//   6  the defaults with RK4 (2 substeps per interval) instead of CVODES on 2 threads: the
+//      baseline of the same run (a fixed-step integration whose optimum differs by its
+//      discretisation error)
+//   7  variant 3 on 2 threads: the sensitivities back in the error test, with the state's
+//      tolerances (rtol 1e-8, atol 1e-10)
+//   8  variant 7 with scalar sensitivity tolerances rtol 1e-6, atol 1e-8
+//   9  variant 7 with scalar sensitivity tolerances rtol 1e-7, atol 1e-9 (RoverDmsSettings'
+//      defaults and paper_dms.toml's DMS-10)
+// Counters: the median and the largest wall time of the timed samples (ms), Ipopt iterations per
+// sample, samples that did not succeed, and the time split of a sample (integration with
+// sensitivities, values, Ipopt's own), means per sample.
 //
 // And one interval alone (BM_RoverInterval/<variant>, the CVODES settings of variants 0, 1, 3, 4
 // and RK4): a single integration with the 60 sensitivity directions from the nominal state.
@@ -22,8 +34,15 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <limits>
 #include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
 
+#include "octane/core/error.hpp"
 #include "octane/core/ode.hpp"
 #include "octane/core/rk4.hpp"
 #include "octane/experiments/rover_dms.hpp"
@@ -39,7 +58,35 @@ using octane::Vector;
 namespace {
 
 constexpr double kDt = 0.01;
-constexpr double kStart = 1.0;  // s: the move has started
+constexpr double kStart = 1.0;  // s: the move has started (BM_RoverInterval)
+constexpr double kPhases[] = {1.0, 4.0, 7.9, 8.4, 9.5};  // s: recorded states, see the header
+constexpr int kTimedSamples = 10;
+
+// The recorded state at t (nearest row of experiments/rover/data/paper_dms_states.csv).
+Vector recordedState(double t) {
+  const std::string path =
+      std::string(OCTANE_SOURCE_DIR) + "/experiments/rover/data/paper_dms_states.csv";
+  std::ifstream in(path);
+  if (!in) throw octane::Error("cannot open " + path);
+  std::string line;
+  double best = std::numeric_limits<double>::infinity();
+  Vector x(40);
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
+    std::stringstream row(line);
+    std::string cell;
+    std::getline(row, cell, ',');
+    const double time = std::stod(cell);
+    if (std::abs(time - t) >= best) continue;
+    best = std::abs(time - t);
+    for (int i = 0; i < 40; ++i) {
+      std::getline(row, cell, ',');
+      x(i) = std::stod(cell);
+    }
+  }
+  if (best > 1e-6) throw octane::Error(path + ": no row at t = " + std::to_string(t));
+  return x;
+}
 
 const mb::RoverSystem& model() {
   static const mb::RoverSystem m;
@@ -52,13 +99,21 @@ const f::RoverReference& reference() {
 }
 
 // The CVODES settings of a variant (0..4 as in the file's header).
-sv::CvodeSettings cvodes(int variant) {
+// sensitivity_rtol > 0: scalar tolerances for the sensitivities (atol = rtol / 100); 0: the
+// state's.
+sv::CvodeSettings cvodes(int variant, double sensitivity_rtol = 0.0) {
   sv::CvodeSettings s = f::RoverDmsSettings::defaultCvodes();
+  s.sensitivity_tolerances = sensitivity_rtol > 0.0 ? sv::SensitivityTolerances::Scalar
+                                                    : sv::SensitivityTolerances::Estimated;
+  if (sensitivity_rtol > 0.0) {
+    s.sensitivity_rtol = sensitivity_rtol;
+    s.sensitivity_atol = sensitivity_rtol / 100.0;
+  }
   if (variant <= 2) {
     s.method = sv::CvodeMethod::Bdf;
     s.corrector = sv::CvodeCorrector::Newton;
   }
-  if (variant <= 3) s.sensitivity_error_control = true;
+  s.sensitivity_error_control = variant <= 3;
   s.linear_solver =
       variant == 0 ? sv::CvodeLinearSolver::SundialsDense : sv::CvodeLinearSolver::EigenLu;
   return s;
@@ -66,33 +121,42 @@ sv::CvodeSettings cvodes(int variant) {
 
 f::RoverDmsSettings settings(int variant) {
   f::RoverDmsSettings s;
+  const int integration = variant >= 7 ? 3 : std::min(variant, 4);
   s.integrator = variant == 6 ? octane::rk4Integrator({.substeps = 2})
-                              : sv::cvodesIntegrator(cvodes(std::min(variant, 4)));
+                 : sv::cvodesIntegrator(cvodes(integration, variant == 8   ? 1e-6
+                                                            : variant == 9 ? 1e-7
+                                                                           : 0.0));
   if (variant <= 1) s.warm_start_mu = 1e-6;
-  s.mpc.shooting.threads = variant == 5 ? 2 : 1;
+  s.mpc.shooting.threads = variant >= 5 ? 2 : 1;
   return s;
 }
 
 void BM_RoverDmsSample(benchmark::State& state) {
   const int variant = static_cast<int>(state.range(0));
+  const double start = kPhases[state.range(1)];
   f::RoverDmsController dms("DMS-10", model(), settings(variant));
   octane::HeldInputOde ode(model());
   sv::CvodeSettings plant_settings;
   plant_settings.rtol = 1e-10;
   plant_settings.atol = 1e-10;
   sv::CvodeIntegrator plant(ode, plant_settings);
-  Vector x(40), u_ref(20), u(20);
-  reference().evaluate(kStart, x, u_ref);
-  double t = kStart;
+  Vector x = recordedState(start), u(20);
+  double t = start;
   octane::ControllerStats stats;
   dms.reset(t, x);
-  dms.computeInput(t, x, reference(), u, stats);  // the cold sample, not timed
-  plant.integrate(t, t + kDt, x, u);
-  t += kDt;
-  double iterations = 0.0, sensitivities = 0.0, values = 0.0, solver = 0.0;
-  int samples = 0, failures = 0;
-  for (auto _ : state) {
+  for (int k = 0; k < 2; ++k) {  // the cold sample and a first warm one, not timed
     dms.computeInput(t, x, reference(), u, stats);
+    plant.integrate(t, t + kDt, x, u);
+    t += kDt;
+  }
+  double iterations = 0.0, sensitivities = 0.0, values = 0.0, solver = 0.0;
+  int failures = 0;
+  std::vector<double> wall;
+  wall.reserve(kTimedSamples);
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    dms.computeInput(t, x, reference(), u, stats);
+    wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     state.PauseTiming();
     const octane::NlpResult& nlp = dms.lastResult();
     iterations += stats.iterations;
@@ -100,11 +164,16 @@ void BM_RoverDmsSample(benchmark::State& state) {
     values += nlp.evaluations.value_integration_time;
     solver += nlp.timing.solver;
     if (stats.status != octane::SolveStatus::Success) ++failures;
-    ++samples;
     plant.integrate(t, t + kDt, x, u);
     t += kDt;
     state.ResumeTiming();
   }
+  const double samples = static_cast<double>(wall.size());
+  std::sort(wall.begin(), wall.end());
+  state.counters["median_ms"] = 1e3 * (wall.size() % 2 == 1
+                                           ? wall[wall.size() / 2]
+                                           : 0.5 * (wall[wall.size() / 2 - 1] + wall[wall.size() / 2]));
+  state.counters["max_ms"] = 1e3 * wall.back();
   state.counters["ipopt_it"] = iterations / samples;
   state.counters["sens_ms"] = 1e3 * sensitivities / samples;
   state.counters["values_ms"] = 1e3 * values / samples;
@@ -112,8 +181,9 @@ void BM_RoverDmsSample(benchmark::State& state) {
   state.counters["not_success"] = failures;
 }
 BENCHMARK(BM_RoverDmsSample)
-    ->DenseRange(0, 6)
-    ->Iterations(8)
+    ->ArgsProduct({benchmark::CreateDenseRange(0, 9, 1), benchmark::CreateDenseRange(0, 4, 1)})
+    ->ArgNames({"variant", "phase"})
+    ->Iterations(kTimedSamples)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime();
