@@ -11,7 +11,7 @@ RESULTS    ?= results
 # The paper's comparison: docs/system.md's scenario and its heavy-load variant (docs/paper.md).
 PAPER_CONFIGS ?= experiments/configs/paper.toml experiments/configs/heavy_load.toml \
                  experiments/configs/paper_horizons.toml
-# WITH_DMS=1 adds the DMS-Ipopt "exact NMPC" closed loop (about 30 min; docs/dms_rover.md).
+# WITH_DMS=1 adds the DMS-Ipopt "exact NMPC" closed loop (about 2 min; docs/dms_rover.md).
 ifneq ($(WITH_DMS),)
 PAPER_CONFIGS += experiments/configs/paper_dms.toml
 endif
