@@ -9,7 +9,7 @@
 
 #include "octane/core/autodiff.hpp"
 #include "octane/core/cost.hpp"
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 #include "octane/models/autodiff_cart_pole.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
@@ -45,8 +45,12 @@ void calc(benchmark::State& state, const Model& model) {
 }
 
 void BM_CartPoleCalcHand(benchmark::State& state) { calc(state, octane::models::CartPole()); }
-void BM_CartPoleCalcAutoDiff(benchmark::State& state) { calc(state, *octane::models::makeAutoDiffCartPole()); }
-void BM_CartPoleCalcDiffHand(benchmark::State& state) { calcDiff(state, octane::models::CartPole()); }
+void BM_CartPoleCalcAutoDiff(benchmark::State& state) {
+  calc(state, *octane::models::makeAutoDiffCartPole());
+}
+void BM_CartPoleCalcDiffHand(benchmark::State& state) {
+  calcDiff(state, octane::models::CartPole());
+}
 void BM_CartPoleCalcDiffAutoDiff(benchmark::State& state) {
   calcDiff(state, *octane::models::makeAutoDiffCartPole());
 }
@@ -85,7 +89,8 @@ void dmsSolve(benchmark::State& state, const octane::ContinuousDynamics& model) 
   octane::OptimalControlProblem ocp(model, 20, 0.05);
   ocp.addStageCost(std::make_unique<octane::QuadraticStateCost>(
       "x", Eigen::Vector4d(1.0, 5.0, 0.1, 0.1).asDiagonal().toDenseMatrix(), 1));
-  ocp.addStageCost(std::make_unique<octane::QuadraticInputCost>("u", 4, 0.01 * Matrix::Identity(1, 1)));
+  ocp.addStageCost(
+      std::make_unique<octane::QuadraticInputCost>("u", 4, 0.01 * Matrix::Identity(1, 1)));
   ocp.addInputBound("cart force", -10.0, 10.0);
   octane::formulations::MultipleShootingNlp nlp(ocp);
   octane::solvers::IpoptSolver ipopt;

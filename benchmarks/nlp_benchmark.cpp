@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "octane/core/rk4.hpp"
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
@@ -21,13 +21,13 @@ namespace {
 using octane::Matrix;
 using octane::Vector;
 
-std::unique_ptr<octane::OptimalControlProblem> cartPoleMpcProblem(const octane::models::CartPole& model,
-                                                                  int N) {
+std::unique_ptr<octane::OptimalControlProblem> cartPoleMpcProblem(
+    const octane::models::CartPole& model, int N) {
   auto ocp = std::make_unique<octane::OptimalControlProblem>(model, N, 2.0 / N);
   ocp->addStageCost(std::make_unique<octane::QuadraticStateCost>(
       "state", Eigen::Vector4d(1.0, 5.0, 0.1, 0.1).asDiagonal().toDenseMatrix(), 1));
-  ocp->addStageCost(std::make_unique<octane::QuadraticInputCost>("force", 4, Matrix::Identity(1, 1)),
-                    0.01);
+  ocp->addStageCost(
+      std::make_unique<octane::QuadraticInputCost>("force", 4, Matrix::Identity(1, 1)), 0.01);
   ocp->addStageConstraint(std::make_unique<octane::InputBounds>(
       "force limit", 4, Vector::Constant(1, -15.0), Vector::Constant(1, 15.0)));
   ocp->addTerminalCost(
@@ -85,9 +85,8 @@ void runMpc(benchmark::State& state, bool warm, Integrator integrator = Integrat
   octane::formulations::MultipleShootingMpcSettings s;
   s.warm_start = warm;
   auto ipopt = octane::solvers::makeIpoptMpcSolvers();
-  octane::formulations::MultipleShootingController mpc("mpc", *ocp, std::move(ipopt.cold), s,
-                                                       shootingIntegrator(integrator),
-                                                       std::move(ipopt.warm));
+  octane::formulations::MultipleShootingController mpc(
+      "mpc", *ocp, std::move(ipopt.cold), s, shootingIntegrator(integrator), std::move(ipopt.warm));
   octane::ConstantReference ref(Vector::Zero(4), Vector::Zero(1));
   Vector u(1);
   octane::ControllerStats stats;

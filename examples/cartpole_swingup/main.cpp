@@ -16,21 +16,23 @@
 #include "octane/experiments/runner.hpp"
 #include "octane/experiments/simulated_plant.hpp"
 #include "octane/core/rk4.hpp"
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace {
 
-constexpr double kDt = 0.05;       // s, shooting interval and MPC sample
-constexpr double kForce = 15.0;    // N, force limit
+constexpr double kDt = 0.05;     // s, shooting interval and MPC sample
+constexpr double kForce = 15.0;  // N, force limit
 
 void addSwingUpTerms(octane::OptimalControlProblem& ocp) {
   ocp.addStageCost(std::make_unique<octane::QuadraticStateCost>(
       "state", Eigen::Vector4d(1.0, 5.0, 0.1, 0.1).asDiagonal().toDenseMatrix(), 1));
   ocp.addStageCost(
-      std::make_unique<octane::QuadraticInputCost>("force", 4, octane::Matrix::Identity(1, 1)), 0.01);
+      std::make_unique<octane::QuadraticInputCost>("force", 4, octane::Matrix::Identity(1, 1)),
+      0.01);
   ocp.addStageConstraint(std::make_unique<octane::InputBounds>(
       "force limit", 4, octane::Vector::Constant(1, -kForce), octane::Vector::Constant(1, kForce)));
 }
@@ -45,10 +47,12 @@ int main(int argc, char** argv) {
   std::string integrator = "rk4";
   app.add_option("--intervals", intervals, "open-loop shooting intervals (0.05 s each)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--mpc-horizon", mpc_horizon, "MPC horizon in samples")->check(CLI::PositiveNumber);
+  app.add_option("--mpc-horizon", mpc_horizon, "MPC horizon in samples")
+      ->check(CLI::PositiveNumber);
   app.add_option("--duration", duration, "closed-loop duration [s] (0: skip MPC)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--integrator", integrator, "rk4 or cvodes")->check(CLI::IsMember({"rk4", "cvodes"}));
+  app.add_option("--integrator", integrator, "rk4 or cvodes")
+      ->check(CLI::IsMember({"rk4", "cvodes"}));
   CLI11_PARSE(app, argc, argv);
   try {
     const Eigen::Vector4d hanging(0.0, std::numbers::pi, 0.0, 0.0);
@@ -79,8 +83,9 @@ int main(int argc, char** argv) {
     std::printf("open loop (N = %d, %s): %s, %d iterations, %.3f s, max |F| = %.2f N\n", intervals,
                 integrator.c_str(), r.solver_status.c_str(), r.iterations, r.timing.total,
                 U.cwiseAbs().maxCoeff());
-    std::printf("  plant state after replaying the inputs: p = %.4f m, theta = %.4f rad, |x| = %.4f\n",
-                x[0], x[1], x.norm());
+    std::printf(
+        "  plant state after replaying the inputs: p = %.4f m, theta = %.4f rad, |x| = %.4f\n",
+        x[0], x[1], x.norm());
     if (r.status != octane::SolveStatus::Success) return 2;
     if (duration == 0.0) return 0;
 
@@ -91,7 +96,8 @@ int main(int argc, char** argv) {
         "terminal", 100.0 * octane::Matrix::Identity(4, 4), 1));
     octane::formulations::MultipleShootingMpcSettings mpc_settings;
     mpc_settings.shooting = shooting;
-    auto ipopt_mpc = octane::solvers::makeIpoptMpcSolvers();  // tol 1e-6, 200 iterations, warm mu 1e-6
+    auto ipopt_mpc =
+        octane::solvers::makeIpoptMpcSolvers();  // tol 1e-6, 200 iterations, warm mu 1e-6
     octane::formulations::MultipleShootingController mpc(
         "multiple-shooting MPC (" + model.name() + ")", mpc_ocp, std::move(ipopt_mpc.cold),
         mpc_settings, shooting_integrator, std::move(ipopt_mpc.warm));
@@ -110,12 +116,14 @@ int main(int argc, char** argv) {
       total_time += record.compute_time[static_cast<Eigen::Index>(k)];
     }
     if (record.stats.size() > 1) warm_iterations /= static_cast<double>(record.stats.size() - 1);
-    std::printf("MPC (horizon %d, %.2f s): %zu samples, %d failed solves, cold %d iterations, warm "
-                "mean %.1f, mean solve %.4f s\n",
-                mpc_horizon, duration, record.stats.size(), failures, record.stats[0].iterations,
-                warm_iterations, total_time / static_cast<double>(record.stats.size()));
-    std::printf("  final state: p = %.4f m, theta = %.4f rad, p' = %.4f, theta' = %.4f; max |F| = %.2f N\n",
-                x_end[0], x_end[1], x_end[2], x_end[3], record.u.cwiseAbs().maxCoeff());
+    std::printf(
+        "MPC (horizon %d, %.2f s): %zu samples, %d failed solves, cold %d iterations, warm "
+        "mean %.1f, mean solve %.4f s\n",
+        mpc_horizon, duration, record.stats.size(), failures, record.stats[0].iterations,
+        warm_iterations, total_time / static_cast<double>(record.stats.size()));
+    std::printf(
+        "  final state: p = %.4f m, theta = %.4f rad, p' = %.4f, theta' = %.4f; max |F| = %.2f N\n",
+        x_end[0], x_end[1], x_end[2], x_end[3], record.u.cwiseAbs().maxCoeff());
     return failures == 0 ? 0 : 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cartpole_swingup: %s\n", e.what());

@@ -14,7 +14,7 @@
 
 #include "octane/core/error.hpp"
 #include "octane/core/rk4.hpp"
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 #include "octane/models/validation_problems.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
@@ -67,8 +67,7 @@ int runConvergenceStudy(int argc, char** argv, const char* program, const char* 
                   r.status == octane::SolveStatus::Success ? "" : r.solver_status.c_str());
       all_solved = all_solved && r.status == octane::SolveStatus::Success;
     }
-    std::printf("(%s published by COPS 3.0 at nh = %d)\n",
-                make_problem(1).quantity.c_str(),
+    std::printf("(%s published by COPS 3.0 at nh = %d)\n", make_problem(1).quantity.c_str(),
                 make_problem(1).published_intervals);
     return all_solved ? 0 : 2;
   } catch (const std::exception& e) {

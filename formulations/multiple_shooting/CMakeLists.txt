@@ -1,7 +1,10 @@
-# Direct multiple shooting (octane/formulations/multiple_shooting.hpp): OCP -> NLP, and the
-# nonlinear MPC controller built on it with Ipopt.
+# Direct multiple shooting (octane/formulations/multiple_shooting/): the transcription OCP -> NLP
+# (multiple_shooting_nlp), mesh continuation between two grids (mesh_continuation) and the
+# nonlinear MPC controller on any NlpSolver (multiple_shooting_controller).
 octane_add_sources(octane_formulations SOURCES
-  src/multiple_shooting.cpp
+  src/multiple_shooting_nlp.cpp
+  src/mesh_continuation.cpp
+  src/multiple_shooting_controller.cpp
 )
 # The intervals of one evaluation are integrated on MultipleShootingSettings::threads threads.
 target_link_libraries(octane_formulations PRIVATE OpenMP::OpenMP_CXX)

@@ -13,7 +13,8 @@
 #include "octane/core/qlpv.hpp"
 #include "octane/core/reference.hpp"
 #include "octane/formulations/lqr_controller.hpp"
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 #include "octane/formulations/qlpv_mpc/qlpv_mpc.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
@@ -36,7 +37,8 @@ std::unique_ptr<OptimalControlProblem> doubleIntegratorProblem(
   auto p = std::make_unique<OptimalControlProblem>(model, 10, 0.1);
   p->addStageCost(std::make_unique<octane::QuadraticStateCost>(
       "state", Matrix(Eigen::Vector2d(1.0, 0.5).asDiagonal()), 1));
-  p->addStageCost(std::make_unique<octane::QuadraticInputCost>("input", 2, 0.1 * Matrix::Identity(1, 1)));
+  p->addStageCost(
+      std::make_unique<octane::QuadraticInputCost>("input", 2, 0.1 * Matrix::Identity(1, 1)));
   p->addTerminalCost(std::make_unique<octane::QuadraticStateCost>(
       "terminal", Matrix(Eigen::Vector2d(5.0, 2.0).asDiagonal()), 1));
   if (std::isfinite(input_limit)) {
@@ -161,16 +163,16 @@ TEST(Equivalence, CartPoleConvergedQlpvPlanHasTheDmsOptimalCost) {
   of::QlpvMpcController nmpc("qLPV-NMPC", problem, qlpv, settings);
   SolveStatus status;
   (void)firstInput(nmpc, x0, upright, &status);
-  ASSERT_EQ(status, SolveStatus::Success) << nmpc.schedulingIterations() << " QPs, change "
-                                          << nmpc.finalChange();
-
+  ASSERT_EQ(status, SolveStatus::Success)
+      << nmpc.schedulingIterations() << " QPs, change " << nmpc.finalChange();
 
   of::MultipleShootingController ipopt("DMS-Ipopt", problem, tightIpopt());  // RK4, 1 step
   (void)firstInput(ipopt, x0, upright, &status);
   ASSERT_EQ(status, SolveStatus::Success);
   // The same trajectory, not only the same cost.
-  EXPECT_LT((nmpc.predictedStates() - ipopt.nlp().states(ipopt.lastResult().x)).cwiseAbs().maxCoeff(),
-            1e-6);
+  EXPECT_LT(
+      (nmpc.predictedStates() - ipopt.nlp().states(ipopt.lastResult().x)).cwiseAbs().maxCoeff(),
+      1e-6);
 
   // The qLPV plan, evaluated by the NLP: its cost and its continuity defects.
   of::MultipleShootingNlp& nlp = ipopt.nlp();

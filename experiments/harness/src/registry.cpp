@@ -12,7 +12,7 @@
 #include "octane/core/qlpv.hpp"
 #include "octane/core/rk4.hpp"
 #include "octane/formulations/lqr_controller.hpp"
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
 #include "octane/formulations/qlpv_mpc/qlpv_mpc.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/nlopt/nlopt_solver.hpp"

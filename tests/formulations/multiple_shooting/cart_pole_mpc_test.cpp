@@ -8,7 +8,8 @@
 
 #include "octane/core/rk4.hpp"
 #include "octane/experiments/runner.hpp"
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 
@@ -25,7 +26,8 @@ class Rk4Plant final : public octane::experiments::Plant {
  public:
   explicit Rk4Plant(const octane::ContinuousDynamics& model)
       : Plant("rk4 plant", model.nx(), model.nu(), model.stateNames(), model.inputNames()),
-        ode_(model), rk4_(ode_, {.substeps = 20}) {}
+        ode_(model),
+        rk4_(ode_, {.substeps = 20}) {}
 
  protected:
   void doReset(double, const VectorCRef&) override {}
@@ -53,8 +55,8 @@ TEST(CartPoleSwingUp, OpenLoopReachesUprightWithinTheForceLimit) {
   octane::models::CartPole model;
   octane::OptimalControlProblem ocp(model, 50, 0.05);
   addSwingUpTerms(ocp);
-  ocp.addTerminalConstraint(std::make_unique<octane::StateBounds>("upright", Vector::Zero(4),
-                                                                  Vector::Zero(4), 1));
+  ocp.addTerminalConstraint(
+      std::make_unique<octane::StateBounds>("upright", Vector::Zero(4), Vector::Zero(4), 1));
   octane::formulations::MultipleShootingNlp nlp(ocp, {}, octane::rk4Integrator({.substeps = 2}));
   nlp.setInitialState(kHanging);
   nlp.setInitialGuessBySimulation(Matrix::Zero(1, 50));

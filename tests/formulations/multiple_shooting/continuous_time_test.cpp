@@ -13,7 +13,9 @@
 #include "octane/core/error.hpp"
 #include "octane/core/finite_difference.hpp"
 #include "octane/core/rk4.hpp"
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/mesh_continuation.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
@@ -35,8 +37,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // The cart-pole with every continuous-time part at once: a quadratic and a nonlinear Lagrange
 // term, a Mayer term coupling x_N with T, an integral constraint, and a discrete stage cost.
 void addEverything(OptimalControlProblem& ocp) {
-  ocp.addStageCost(std::make_unique<octane::QuadraticStateCost>("x", Matrix::Identity(4, 4), 1), 0.5);
-  ocp.addLagrangeTerm(std::make_unique<octane::QuadraticInputCost>("u", 4, Matrix::Identity(1, 1)), 0.3);
+  ocp.addStageCost(std::make_unique<octane::QuadraticStateCost>("x", Matrix::Identity(4, 4), 1),
+                   0.5);
+  ocp.addLagrangeTerm(std::make_unique<octane::QuadraticInputCost>("u", 4, Matrix::Identity(1, 1)),
+                      0.3);
   ocp.addLagrangeTerm(octane::makeAutoDiffCost<4, 1>("nonlinear", [](const auto& x, const auto& u) {
     using std::cos;
     return cos(x[1]) * x[2] * x[2] + x[0] * u[0] * u[0];
@@ -80,7 +84,8 @@ TEST(ContinuousTime, EvaluationsDoNotAllocate) {
   MultipleShootingNlp nlp(ocp);
   Vector z = 0.5 * Vector::Random(nlp.n());
   z[nlp.finalTimeIndex()] = 0.8;
-  Vector grad(nlp.n()), g(nlp.m()), jac(nlp.jacobianPattern().nnz()), hess(nlp.hessianPattern().nnz());
+  Vector grad(nlp.n()), g(nlp.m()), jac(nlp.jacobianPattern().nnz()),
+      hess(nlp.hessianPattern().nnz());
   const Vector lambda = Vector::Random(nlp.m());
   nlp.objective(z);  // first touch
   octane::testing::AllocationCounter count;
@@ -120,7 +125,8 @@ TEST(ContinuousTime, LagrangeTermIsScaledByTheIntervalLength) {
 TEST(ContinuousTime, MinimumTimeWithAMayerTermOnly) {
   octane::models::DoubleIntegrator model(1.0);
   OptimalControlProblem ocp(model, 20, FreeFinalTime{.lower = 0.5, .upper = 10.0, .guess = 3.0});
-  ocp.addMayerTerm(octane::makeAutoDiffCost<3, 0>("T", [](const auto& w, const auto&) { return w[2]; }));
+  ocp.addMayerTerm(
+      octane::makeAutoDiffCost<3, 0>("T", [](const auto& w, const auto&) { return w[2]; }));
   ocp.addInputBound("force", -1.0, 1.0);
   ocp.addTerminalConstraint(
       std::make_unique<octane::StateBounds>("target", Vector::Unit(2, 0), Vector::Unit(2, 0), 1));
@@ -141,8 +147,8 @@ TEST(ContinuousTime, ClearErrors) {
       messageOf([&] { OptimalControlProblem ocp(model, 10, FreeFinalTime{}); });
   EXPECT_NE(no_bounds.find("free final time T"), std::string::npos) << no_bounds;
   EXPECT_NE(no_bounds.find("lower bound is required"), std::string::npos) << no_bounds;
-  const std::string no_upper =
-      messageOf([&] { OptimalControlProblem ocp(model, 10, FreeFinalTime{.lower = 1.0, .upper = kInf}); });
+  const std::string no_upper = messageOf(
+      [&] { OptimalControlProblem ocp(model, 10, FreeFinalTime{.lower = 1.0, .upper = kInf}); });
   EXPECT_NE(no_upper.find("free final time T: the upper bound"), std::string::npos) << no_upper;
   // A path constraint on a state that does not exist.
   OptimalControlProblem ocp(model, 10, 0.1);
@@ -158,7 +164,8 @@ TEST(ContinuousTime, ClearErrors) {
   EXPECT_NE(mayer.find("Mayer term 'xN'"), std::string::npos) << mayer;
   // Two free final times at once.
   OptimalControlProblem free(model, 10, FreeFinalTime{.lower = 1.0, .upper = 2.0});
-  free.addMayerTerm(octane::makeAutoDiffCost<3, 0>("T", [](const auto& w, const auto&) { return w[2]; }));
+  free.addMayerTerm(
+      octane::makeAutoDiffCost<3, 0>("T", [](const auto& w, const auto&) { return w[2]; }));
   octane::formulations::MultipleShootingSettings s;
   s.free_final_time = true;
   const std::string both = messageOf([&] { MultipleShootingNlp nlp(free, s); });
@@ -238,8 +245,10 @@ auto gainModel() {
 TEST(ContinuousTime, FreeParameterDerivativesAndOptimum) {
   auto model = gainModel();
   OptimalControlProblem ocp(*model, 20, FreeFinalTime{.lower = 0.5, .upper = 10.0, .guess = 3.0});
-  ocp.addMayerTerm(octane::makeAutoDiffCost<3, 0>("T", [](const auto& w, const auto&) { return w[2]; }));
-  ocp.addLagrangeTerm(std::make_unique<octane::QuadraticInputCost>("u", 2, 1e-3 * Matrix::Identity(1, 1)));
+  ocp.addMayerTerm(
+      octane::makeAutoDiffCost<3, 0>("T", [](const auto& w, const auto&) { return w[2]; }));
+  ocp.addLagrangeTerm(
+      std::make_unique<octane::QuadraticInputCost>("u", 2, 1e-3 * Matrix::Identity(1, 1)));
   ocp.addIntegralConstraint(octane::makeAutoDiffConstraint<2, 1, 1>(
       "travel", [](const auto& x, const auto&, auto& g) { g[0] = x[1]; },
       Vector::Constant(1, -kInf), Vector::Constant(1, kInf)));
@@ -275,7 +284,8 @@ TEST(ContinuousTime, FreeParameterDerivativesAndOptimum) {
   EXPECT_TRUE(plain_check.passed) << plain_check.worst;
 
   const std::string bad = messageOf([&] { ocp.addFreeParameter(3, 0.0, 1.0); });
-  EXPECT_NE(bad.find("free parameter p[3]: model 'gain' has 1 parameters"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("free parameter p[3]: model 'gain' has 1 parameters"), std::string::npos)
+      << bad;
   EXPECT_NE(messageOf([&] { ocp.addFreeParameter(0, 0.0, 1.0); }).find("free already"),
             std::string::npos);
 }
@@ -319,13 +329,15 @@ TEST(ContinuousTime, PiecewiseLinearInputsRepresentALinearOptimumExactly) {
   octane::models::DoubleIntegrator model(1.0);
   for (int N : {2, 5}) {
     OptimalControlProblem ocp(model, N, 1.0 / N);
-    ocp.addLagrangeTerm(std::make_unique<octane::QuadraticInputCost>("u", 2, 2.0 * Matrix::Identity(1, 1)));
+    ocp.addLagrangeTerm(
+        std::make_unique<octane::QuadraticInputCost>("u", 2, 2.0 * Matrix::Identity(1, 1)));
     ocp.addTerminalConstraint(
         std::make_unique<octane::StateBounds>("target", Vector::Unit(2, 0), Vector::Unit(2, 0), 1));
     double J[2];
     for (int linear : {0, 1}) {
       MultipleShootingSettings s;
-      s.inputs = linear ? InputInterpolation::PiecewiseLinear : InputInterpolation::PiecewiseConstant;
+      s.inputs =
+          linear ? InputInterpolation::PiecewiseLinear : InputInterpolation::PiecewiseConstant;
       MultipleShootingNlp nlp(ocp, s);
       nlp.setInitialState(Vector::Zero(2));
       nlp.setInitialGuessBySimulation(Matrix::Zero(1, N));
@@ -337,7 +349,8 @@ TEST(ContinuousTime, PiecewiseLinearInputsRepresentALinearOptimumExactly) {
       if (linear) {
         const Matrix U = nlp.inputs(r.x);
         ASSERT_EQ(U.cols(), N + 1);
-        for (int k = 0; k <= N; ++k) EXPECT_NEAR(U(0, k), 6.0 - 12.0 * k / N, 1e-6);  // u = 6 - 12 t
+        for (int k = 0; k <= N; ++k)
+          EXPECT_NEAR(U(0, k), 6.0 - 12.0 * k / N, 1e-6);  // u = 6 - 12 t
       }
     }
     EXPECT_NEAR(J[1], 12.0, 1e-8) << "N = " << N;

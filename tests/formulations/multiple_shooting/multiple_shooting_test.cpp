@@ -1,4 +1,5 @@
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 
 #include <gtest/gtest.h>
 
@@ -62,11 +63,12 @@ struct CartPoleSetup {
   octane::OptimalControlProblem ocp{model, 8, 0.1};
   CartPoleSetup() {
     ocp.addStageCost(std::make_unique<octane::QuadraticStateCost>("x", Matrix::Identity(4, 4), 1));
-    ocp.addStageCost(std::make_unique<octane::QuadraticInputCost>("u", 4, Matrix::Identity(1, 1)), 0.1);
+    ocp.addStageCost(std::make_unique<octane::QuadraticInputCost>("u", 4, Matrix::Identity(1, 1)),
+                     0.1);
     ocp.addTerminalCost(
         std::make_unique<octane::QuadraticStateCost>("xN", 10.0 * Matrix::Identity(4, 4), 1));
-    ocp.addStageConstraint(
-        std::make_unique<octane::InputBounds>("force", 4, Vector::Constant(1, -20.0), Vector::Constant(1, 20.0)));
+    ocp.addStageConstraint(std::make_unique<octane::InputBounds>(
+        "force", 4, Vector::Constant(1, -20.0), Vector::Constant(1, 20.0)));
     ocp.addStageConstraint(std::make_unique<octane::NonlinearConstraint>(
         "power", 4, 1, Vector::Constant(1, -5.0), Vector::Constant(1, 5.0),
         [](const octane::VectorCRef& x, const octane::VectorCRef& u, octane::VectorRef g) {
@@ -80,8 +82,8 @@ struct CartPoleSetup {
           gu(0, 0) = x[2];
         }));
     ocp.addTerminalConstraint(std::make_unique<octane::LinearConstraint>(
-        "final angle", (Matrix(1, 4) << 0, 1, 0, 0).finished(),
-        Matrix::Zero(1, 1), Vector::Constant(1, 0.0), Vector::Constant(1, 0.0)));
+        "final angle", (Matrix(1, 4) << 0, 1, 0, 0).finished(), Matrix::Zero(1, 1),
+        Vector::Constant(1, 0.0), Vector::Constant(1, 0.0)));
   }
 };
 
@@ -236,12 +238,14 @@ TEST(MultipleShootingNlp, GaussNewtonHessianIsTheCostBlocksAlone) {
   for (bool free_time : {false, true}) {
     for (bool cvodes : {false, true}) {
       CartPoleSetup s;
-      MultipleShootingSettings full = cvodes ? cvodesSettings(free_time) : MultipleShootingSettings{};
+      MultipleShootingSettings full =
+          cvodes ? cvodesSettings(free_time) : MultipleShootingSettings{};
       full.free_final_time = free_time;
       full.initial_final_time = 0.9;
       MultipleShootingSettings gn = full;
       gn.constraint_curvature = false;
-      const octane::IntegratorFactory integrator = cvodes ? tightCvodes() : octane::IntegratorFactory{};
+      const octane::IntegratorFactory integrator =
+          cvodes ? tightCvodes() : octane::IntegratorFactory{};
       MultipleShootingNlp a(s.ocp, full, integrator), b(s.ocp, gn, integrator);
       ASSERT_TRUE(b.hasExactHessian());
       ASSERT_EQ(a.hessianPattern().nnz(), b.hessianPattern().nnz());
@@ -255,8 +259,8 @@ TEST(MultipleShootingNlp, GaussNewtonHessianIsTheCostBlocksAlone) {
       a.hessianValues(z, 0.7, lambda, h_full);
       b.hessianValues(z, 0.7, lambda, h_gn);
       b.hessianValues(z, 0.7, zero, h_gn0);
-      const std::string what = std::string(free_time ? "free" : "fixed") + " time, " +
-                               (cvodes ? "CVODES" : "RK4");
+      const std::string what =
+          std::string(free_time ? "free" : "fixed") + " time, " + (cvodes ? "CVODES" : "RK4");
       EXPECT_LE((h_gn - h_gn0).cwiseAbs().maxCoeff(), 0.0) << what;
       EXPECT_LE((h_gn - h_full0).cwiseAbs().maxCoeff(), 1e-12 * (1 + h_full0.cwiseAbs().maxCoeff()))
           << what;
@@ -293,13 +297,15 @@ TEST(MultipleShootingNlp, CvodesEvaluationsDoNotAllocate) {
 TEST(MultipleShootingNlp, RejectsBadCvodesSettingsAndIntegratorsWithoutSensitivities) {
   octane::solvers::CvodeSettings bad;
   bad.rtol = -1.0;
-  EXPECT_NE(messageOf([&] { (void)octane::solvers::cvodesIntegrator(bad); }).find("CvodeSettings.rtol"),
-            std::string::npos);
+  EXPECT_NE(
+      messageOf([&] { (void)octane::solvers::cvodesIntegrator(bad); }).find("CvodeSettings.rtol"),
+      std::string::npos);
   CartPoleSetup s;
   const std::string message = messageOf([&] {
-    MultipleShootingNlp nlp(s.ocp, {}, [](octane::OdeSystem& ode) -> std::unique_ptr<octane::Integrator> {
-      return std::make_unique<NoSensitivities>(ode);
-    });
+    MultipleShootingNlp nlp(s.ocp, {},
+                            [](octane::OdeSystem& ode) -> std::unique_ptr<octane::Integrator> {
+                              return std::make_unique<NoSensitivities>(ode);
+                            });
   });
   EXPECT_NE(message.find("'no-sensitivities'"), std::string::npos) << message;
   EXPECT_NE(message.find("sensitivities"), std::string::npos) << message;
@@ -334,11 +340,13 @@ TEST(MultipleShootingNlp, RejectsBadInput) {
             std::string::npos);
   MultipleShootingNlp nlp(s.ocp);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(messageOf([&] { nlp.setInitialState(Eigen::Vector4d(0, nan, 0, 0)); })
-                .find("initial state: entry 1 is nan"),
+  EXPECT_NE(messageOf([&] {
+              nlp.setInitialState(Eigen::Vector4d(0, nan, 0, 0));
+            }).find("initial state: entry 1 is nan"),
             std::string::npos);
-  EXPECT_NE(messageOf([&] { nlp.setInitialTrajectory(Matrix::Zero(4, 8), Matrix::Zero(1, 8)); })
-                .find("expected a 4 x 9 matrix"),
+  EXPECT_NE(messageOf([&] {
+              nlp.setInitialTrajectory(Matrix::Zero(4, 8), Matrix::Zero(1, 8));
+            }).find("expected a 4 x 9 matrix"),
             std::string::npos);
   EXPECT_NE(messageOf([&] { nlp.setInitialState(Vector::Zero(3)); }).find("expected size 4"),
             std::string::npos);
@@ -349,8 +357,9 @@ TEST(MultipleShootingNlp, RejectsBadInput) {
                   "mpc", s.ocp, std::make_unique<octane::solvers::IpoptSolver>(), mpc);
             }).find("fixed horizon"),
             std::string::npos);
-  EXPECT_NE(messageOf([&] { octane::formulations::MultipleShootingController c("mpc", s.ocp, nullptr); })
-                .find("solver is null"),
+  EXPECT_NE(messageOf([&] {
+              octane::formulations::MultipleShootingController c("mpc", s.ocp, nullptr);
+            }).find("solver is null"),
             std::string::npos);
 }
 
@@ -360,17 +369,20 @@ TEST(MultipleShootingNlp, SetReferencesChecksSizesAndFiniteness) {
   MultipleShootingNlp nlp(s.ocp);
   EXPECT_EQ(nlp.stateReferences(), Matrix::Zero(4, 9));  // never set: zero
   EXPECT_EQ(nlp.inputReferences(), Matrix::Zero(1, 8));
-  const std::string wrong_x = messageOf([&] { nlp.setReferences(Matrix::Zero(4, 8), Matrix::Zero(1, 8)); });
+  const std::string wrong_x =
+      messageOf([&] { nlp.setReferences(Matrix::Zero(4, 8), Matrix::Zero(1, 8)); });
   EXPECT_NE(wrong_x.find("X_ref is 4 x 8"), std::string::npos) << wrong_x;
   EXPECT_NE(wrong_x.find("4 x 9 or 4 x 1"), std::string::npos) << wrong_x;
-  const std::string wrong_u = messageOf([&] { nlp.setReferences(Matrix::Zero(4, 9), Matrix::Zero(2, 8)); });
+  const std::string wrong_u =
+      messageOf([&] { nlp.setReferences(Matrix::Zero(4, 9), Matrix::Zero(2, 8)); });
   EXPECT_NE(wrong_u.find("U_ref is 2 x 8"), std::string::npos) << wrong_u;
   Matrix X = Matrix::Ones(4, 9);
   X(2, 5) = std::numeric_limits<double>::quiet_NaN();
   const std::string nan_x = messageOf([&] { nlp.setReferences(X, Matrix::Zero(1, 1)); });
   EXPECT_NE(nan_x.find("X_ref"), std::string::npos) << nan_x;
   EXPECT_NE(nan_x.find("nan"), std::string::npos) << nan_x;
-  const std::string inf_u = messageOf([&] { nlp.setReferences(Matrix::Zero(4, 1), Matrix::Constant(1, 1, kInf)); });
+  const std::string inf_u =
+      messageOf([&] { nlp.setReferences(Matrix::Zero(4, 1), Matrix::Constant(1, 1, kInf)); });
   EXPECT_NE(inf_u.find("U_ref"), std::string::npos) << inf_u;
   // A failed call keeps the previous references.
   EXPECT_EQ(nlp.stateReferences(), Matrix::Zero(4, 9));
@@ -397,7 +409,8 @@ TEST(MultipleShootingNlp, ObjectiveUsesTheReferences) {
   // Held references equal the same references spelt out per node.
   MultipleShootingNlp held(s.ocp);
   held.setReferences(Eigen::Vector4d(0.1, -0.2, 0.3, 0.4), Matrix::Constant(1, 1, 0.5));
-  nlp.setReferences(Eigen::Vector4d(0.1, -0.2, 0.3, 0.4).replicate(1, 9), Matrix::Constant(1, 8, 0.5));
+  nlp.setReferences(Eigen::Vector4d(0.1, -0.2, 0.3, 0.4).replicate(1, 9),
+                    Matrix::Constant(1, 8, 0.5));
   EXPECT_DOUBLE_EQ(held.objective(z), nlp.objective(z));
   EXPECT_NE(held.objective(z), at_zero);
 }
@@ -411,10 +424,12 @@ struct DoubleIntegratorMpc {
   DoubleIntegratorMpc() {
     ocp.addStageCost(std::make_unique<octane::QuadraticStateCost>(
         "x", Eigen::Vector2d(10.0, 1.0).asDiagonal().toDenseMatrix(), 1));
-    ocp.addStageCost(std::make_unique<octane::QuadraticInputCost>("u", 2, Matrix::Identity(1, 1)), 0.1);
-    ocp.addTerminalCost(std::make_unique<octane::QuadraticStateCost>("xN", 20.0 * Matrix::Identity(2, 2), 1));
-    ocp.addStageConstraint(std::make_unique<octane::InputBounds>("force", 2, Vector::Constant(1, -1.0),
-                                                                 Vector::Constant(1, 1.0)));
+    ocp.addStageCost(std::make_unique<octane::QuadraticInputCost>("u", 2, Matrix::Identity(1, 1)),
+                     0.1);
+    ocp.addTerminalCost(
+        std::make_unique<octane::QuadraticStateCost>("xN", 20.0 * Matrix::Identity(2, 2), 1));
+    ocp.addStageConstraint(std::make_unique<octane::InputBounds>(
+        "force", 2, Vector::Constant(1, -1.0), Vector::Constant(1, 1.0)));
   }
 };
 
@@ -455,8 +470,8 @@ Vector step(octane::formulations::MultipleShootingController& mpc, double t, Vec
   Vector u(1);
   octane::ControllerStats stats;
   mpc.computeInput(t, x, reference, u, stats);
-  EXPECT_EQ(stats.status, SolveStatus::Success) << mpc.name() << " at t = " << t << ": "
-                                                << mpc.lastResult().solver_status;
+  EXPECT_EQ(stats.status, SolveStatus::Success)
+      << mpc.name() << " at t = " << t << ": " << mpc.lastResult().solver_status;
   x = mpc.nlp().states(mpc.lastResult().x).col(1);
   return u;
 }
@@ -583,4 +598,3 @@ TEST(MultipleShootingValidation, RobotArmMinimumTime) {
 }
 
 }  // namespace
-

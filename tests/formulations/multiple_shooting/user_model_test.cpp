@@ -14,7 +14,7 @@
 #include "octane/core/qlpv.hpp"
 #include "octane/core/reference.hpp"
 #include "octane/core/rk4.hpp"
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 #include "octane/formulations/qlpv_mpc/qlpv_mpc.hpp"
 #include "octane/models/autodiff_cart_pole.hpp"
 #include "octane/models/cart_pole.hpp"
@@ -32,8 +32,8 @@ void addStabilisationTerms(octane::OptimalControlProblem& ocp) {
       "state", Eigen::Vector4d(1.0, 5.0, 0.1, 0.1).asDiagonal().toDenseMatrix(), 1));
   ocp.addStageCost(std::make_unique<octane::QuadraticInputCost>("force", 4, Matrix::Identity(1, 1)),
                    0.01);
-  ocp.addTerminalCost(std::make_unique<octane::QuadraticStateCost>(
-      "terminal", 10.0 * Matrix::Identity(4, 4), 1));
+  ocp.addTerminalCost(
+      std::make_unique<octane::QuadraticStateCost>("terminal", 10.0 * Matrix::Identity(4, 4), 1));
   ocp.addInputBound("cart force", -10.0, 10.0);
 }
 

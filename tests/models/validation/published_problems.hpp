@@ -19,7 +19,7 @@
 #include "octane/core/constraint.hpp"
 #include "octane/core/cost.hpp"
 #include "octane/core/problem.hpp"
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 #include "octane/models/double_integrator.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 
@@ -34,7 +34,7 @@ struct Problem {
   std::unique_ptr<octane::ContinuousDynamics> model;
   std::unique_ptr<octane::OptimalControlProblem> ocp;  // borrows *model
   Vector x0;
-  Matrix U_guess;      // nu x N, simulated from x0 for the state guess
+  Matrix U_guess;  // nu x N, simulated from x0 for the state guess
   double T_guess = 1.0;
   double optimum = 0.0;  // the exact optimal objective
 };
@@ -83,9 +83,9 @@ inline Problem didoIsoperimetric(int N) {
       "curve", [](const auto&, const auto& u, const auto&, auto& xdot) { xdot[0] = u[0]; },
       {"height"}, {"slope"});
   p.ocp = std::make_unique<octane::OptimalControlProblem>(*p.model, N, 1.0 / N);
-  p.ocp->addLagrangeTerm(
-      octane::makeAutoDiffCost<1, 1>("minus area", [](const auto& x, const auto&) { return -x[0]; },
-                                     /*depends_on_input=*/false));
+  p.ocp->addLagrangeTerm(octane::makeAutoDiffCost<1, 1>(
+      "minus area", [](const auto& x, const auto&) { return -x[0]; },
+      /*depends_on_input=*/false));
   const double L = std::numbers::pi / (2.0 * std::sqrt(2.0));
   p.ocp->addIntegralConstraint(octane::makeAutoDiffConstraint<1, 1, 1>(
       "length",
@@ -126,16 +126,16 @@ inline Problem brysonStateConstrained(int N) {
 inline Problem brachistochrone(int N) {
   Problem p;
   p.name = "brachistochrone";
-  p.model = octane::makeAutoDiffDynamics<3, 1>(
-      "bead",
-      [](const auto& x, const auto& u, const auto&, auto& xdot) {
-        using std::cos;
-        using std::sin;
-        xdot[0] = x[2] * sin(u[0]);
-        xdot[1] = x[2] * cos(u[0]);
-        xdot[2] = cos(u[0]);  // g = 1
-      },
-      {"x", "y", "speed"}, {"angle"});
+  p.model =
+      octane::makeAutoDiffDynamics<3, 1>("bead",
+                                         [](const auto& x, const auto& u, const auto&, auto& xdot) {
+                                           using std::cos;
+                                           using std::sin;
+                                           xdot[0] = x[2] * sin(u[0]);
+                                           xdot[1] = x[2] * cos(u[0]);
+                                           xdot[2] = cos(u[0]);  // g = 1
+                                         },
+                                         {"x", "y", "speed"}, {"angle"});
   p.ocp = std::make_unique<octane::OptimalControlProblem>(
       *p.model, N, octane::FreeFinalTime{.lower = 0.5, .upper = 10.0, .guess = 4.0});
   p.ocp->addMayerTerm(octane::makeAutoDiffCost<4, 0>(
@@ -161,8 +161,8 @@ inline Problem minimalSurface(int N) {
       "profile", [](const auto&, const auto& u, const auto&, auto& xdot) { xdot[0] = u[0]; },
       {"radius"}, {"slope"});
   p.ocp = std::make_unique<octane::OptimalControlProblem>(*p.model, N, 1.0 / N);
-  p.ocp->addLagrangeTerm(octane::makeAutoDiffCost<1, 1>(
-      "area / (2 pi)", [](const auto& x, const auto& u) {
+  p.ocp->addLagrangeTerm(
+      octane::makeAutoDiffCost<1, 1>("area / (2 pi)", [](const auto& x, const auto& u) {
         using std::sqrt;
         return x[0] * sqrt(1.0 + u[0] * u[0]);
       }));

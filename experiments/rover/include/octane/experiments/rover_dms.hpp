@@ -12,7 +12,8 @@
 #include "octane/core/integrator.hpp"
 #include "octane/core/problem.hpp"
 #include "octane/experiments/rover_problem.hpp"
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 #include "octane/models/multibody/rover_system.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 

@@ -1,4 +1,4 @@
-#include "octane/formulations/multiple_shooting.hpp"
+#include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -40,8 +40,14 @@ class MultipleShootingNlp::ShootingOde final : public OdeSystem {
   /// linear: inputs interpolated linearly over the interval [0, h] between the integrator
   /// parameters u_k and u_{k+1} (piecewise-linear inputs); otherwise u_k is held.
   ShootingOde(const OptimalControlProblem& ocp, bool free_time, bool linear, double h)
-      : model_(ocp.dynamics()), params_(ocp.parameters()), nx_(model_.nx()), nu_(model_.nu()),
-        free_time_(free_time), linear_(linear), h_(h), nuw_(linear ? 2 * nu_ : nu_),
+      : model_(ocp.dynamics()),
+        params_(ocp.parameters()),
+        nx_(model_.nx()),
+        nu_(model_.nu()),
+        free_time_(free_time),
+        linear_(linear),
+        h_(h),
+        nuw_(linear ? 2 * nu_ : nu_),
         ws_(model_.makeWorkspace()) {
     for (const FreeParameter& f : ocp.freeParameters()) free_index_.push_back(f.index);
     npf_ = static_cast<int>(free_index_.size());
@@ -250,8 +256,8 @@ void MultipleShootingSettings::validate() const {
   if (free_final_time &&
       !(initial_final_time >= min_final_time && initial_final_time <= max_final_time)) {
     throw Error("MultipleShootingSettings.initial_final_time: expected a value in [" +
-                formatNumber(min_final_time) + ", " + formatNumber(max_final_time) +
-                "], got " + formatNumber(initial_final_time));
+                formatNumber(min_final_time) + ", " + formatNumber(max_final_time) + "], got " +
+                formatNumber(initial_final_time));
   }
 }
 
@@ -260,9 +266,10 @@ int MultipleShootingNlp::countVariables(const OptimalControlProblem& ocp,
   s.validate();
   ocp.validate();
   if (s.free_final_time && ocp.hasFreeFinalTime()) {
-    throw Error("multiple shooting: the final time is free both in the problem (FreeFinalTime) "
-                "and in MultipleShootingSettings.free_final_time; keep the problem's and set "
-                "free_final_time = false");
+    throw Error(
+        "multiple shooting: the final time is free both in the problem (FreeFinalTime) "
+        "and in MultipleShootingSettings.free_final_time; keep the problem's and set "
+        "free_final_time = false");
   }
   const bool free = s.free_final_time || ocp.hasFreeFinalTime();
   const bool linear = s.inputs == InputInterpolation::PiecewiseLinear;
@@ -287,8 +294,8 @@ int MultipleShootingNlp::countConstraints(const OptimalControlProblem& ocp) {
 MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
                                          const MultipleShootingSettings& settings,
                                          IntegratorFactory integrator)
-    : NlpProblem("multiple shooting (" + ocp.dynamics().name() + ")",
-                 countVariables(ocp, settings), countConstraints(ocp)),
+    : NlpProblem("multiple shooting (" + ocp.dynamics().name() + ")", countVariables(ocp, settings),
+                 countConstraints(ocp)),
       ocp_(&ocp),
       settings_(settings),
       N_(ocp.horizon()),
@@ -404,7 +411,8 @@ MultipleShootingNlp::MultipleShootingNlp(const OptimalControlProblem& ocp,
 MultipleShootingNlp::~MultipleShootingNlp() = default;
 
 int MultipleShootingNlp::stateIndex(int k) const {
-  if (k < 0 || k > N_) throw Error("multiple shooting: state node " + std::to_string(k) + " outside [0, N]");
+  if (k < 0 || k > N_)
+    throw Error("multiple shooting: state node " + std::to_string(k) + " outside [0, N]");
   return k * node_vars_;
 }
 
@@ -424,7 +432,9 @@ int MultipleShootingNlp::parameterIndex(int i) const {
   return globalsIndex() + (free_ ? 1 : 0) + i;
 }
 
-int MultipleShootingNlp::globalsIndex() const { return N_ * node_vars_ + nx_ + (linear_ ? nu_ : 0); }
+int MultipleShootingNlp::globalsIndex() const {
+  return N_ * node_vars_ + nx_ + (linear_ ? nu_ : 0);
+}
 
 int MultipleShootingNlp::inputColumns() const { return N_ + (linear_ ? 1 : 0); }
 
@@ -457,9 +467,7 @@ int MultipleShootingNlp::finalTimeIndex() const {
   return globalsIndex();
 }
 
-double MultipleShootingNlp::intervalEnd() const {
-  return free_ ? 1.0 / N_ : ocp_->dt();
-}
+double MultipleShootingNlp::intervalEnd() const { return free_ ? 1.0 / N_ : ocp_->dt(); }
 
 void MultipleShootingNlp::buildBoundsAndPattern() {
   const double inf = std::numeric_limits<double>::infinity();
@@ -680,8 +688,8 @@ void MultipleShootingNlp::setInitialTrajectory(const MatrixCRef& X, const Matrix
   if (free_) {
     if (!(T >= t_min_ && T <= t_max_)) {
       throw Error("multiple shooting: initial final time T = " + formatNumber(T) +
-                  " outside the bounds [" + formatNumber(t_min_) + ", " +
-                  formatNumber(t_max_) + "]");
+                  " outside the bounds [" + formatNumber(t_min_) + ", " + formatNumber(t_max_) +
+                  "]");
     }
     guess[finalTimeIndex()] = T;
   }
@@ -699,7 +707,8 @@ void MultipleShootingNlp::setInitialGuessBySimulation(const MatrixCRef& U, doubl
     x_work_.head(nx_) = X.col(k);
     x_work_.tail(nq_).setZero();
     p_work_.head(nu_) = U.col(k);
-    if (linear_) p_work_.segment(nu_, nu_) = U.col(std::min<int>(k + 1, static_cast<int>(U.cols()) - 1));
+    if (linear_)
+      p_work_.segment(nu_, nu_) = U.col(std::min<int>(k + 1, static_cast<int>(U.cols()) - 1));
     if (free_) p_work_[nuw_] = T;
     for (int i = 0; i < npf_; ++i) p_work_[parameterColumn(i)] = initialGuess()[parameterIndex(i)];
     flow(x_work_, p_work_);
@@ -831,8 +840,8 @@ double MultipleShootingNlp::doObjective(const VectorCRef& z) {
                            x_ref_.col(k), u_ref_.col(k), *stage_data_);
     f += stage_data_->value;
   }
-  ocp_->terminalCost().calc(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_),
-                            zero_u_, *terminal_data_);
+  ocp_->terminalCost().calc(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_), zero_u_,
+                            *terminal_data_);
   f += terminal_data_->value;
   if (settings_.free_final_time) f += settings_.final_time_weight * z[finalTimeIndex()];
   if (has_lagrange_) {
@@ -855,8 +864,8 @@ void MultipleShootingNlp::doGradient(const VectorCRef& z, VectorRef grad) {
     grad.segment(stateIndex(k), nx_) = stage_data_->lx;
     grad.segment(inputIndex(k), nu_) = stage_data_->lu;
   }
-  ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_),
-                                zero_u_, *terminal_data_);
+  ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_), zero_u_,
+                                *terminal_data_);
   grad.segment(stateIndex(N_), nx_) = terminal_data_->lx;
   if (free_) grad[finalTimeIndex()] = t_weight_;
   if (has_lagrange_) {
@@ -864,9 +873,11 @@ void MultipleShootingNlp::doGradient(const VectorCRef& z, VectorRef grad) {
     for (int k = 0; k < N_; ++k) {
       grad.segment(stateIndex(k), nx_) += S_x_.block(nx_, k * nxa_, 1, nx_).transpose();
       grad.segment(inputIndex(k), nu_) += S_p_.block(nx_, k * np_, 1, nu_).transpose();
-      if (linear_) grad.segment(inputIndex(k + 1), nu_) += S_p_.block(nx_, k * np_ + nu_, 1, nu_).transpose();
+      if (linear_)
+        grad.segment(inputIndex(k + 1), nu_) += S_p_.block(nx_, k * np_ + nu_, 1, nu_).transpose();
       if (free_) grad[finalTimeIndex()] += S_p_(nx_, k * np_ + nuw_);
-      for (int i = 0; i < npf_; ++i) grad[parameterIndex(i)] += S_p_(nx_, k * np_ + parameterColumn(i));
+      for (int i = 0; i < npf_; ++i)
+        grad[parameterIndex(i)] += S_p_(nx_, k * np_ + parameterColumn(i));
     }
   }
   if (has_mayer_) {
@@ -1003,7 +1014,7 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
   const std::size_t curved_terms = curvature ? path_terms_.size() : 0;
   if (!interval_curvature) H_block_.setZero();
   const int nw = nx_ + np_;
-  double tt = 0.0;  // (T, T) entry, summed over intervals
+  double tt = 0.0;                     // (T, T) entry, summed over intervals
   if (npf_ > 0) H_globals_.setZero();  // ([T,] p) block, summed over intervals
   int pos = 0;
   // Central differences of w -> G(w), symmetrised: the Hessian of mu^T Phi (or mu^T g).
@@ -1033,8 +1044,8 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
   for (int k = 0; k < N_; ++k) {
     const int v0 = stateIndex(k);
     // Costs, exact.
-    ocp_->stageCost().calcDiff(z.segment(v0, nx_), z.segment(inputIndex(k), nu_),
-                               x_ref_.col(k), u_ref_.col(k), *stage_data_);
+    ocp_->stageCost().calcDiff(z.segment(v0, nx_), z.segment(inputIndex(k), nu_), x_ref_.col(k),
+                               u_ref_.col(k), *stage_data_);
     B.setZero();
     B.topLeftCorner(nx_, nx_) = sigma * stage_data_->lxx;
     B.bottomRightCorner(nu_, nu_) = sigma * stage_data_->luu;
@@ -1045,8 +1056,9 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
       const PathTerm& t = path_terms_[c];
       if (t.terminal || t.term->kind() != ConstraintKind::Nonlinear) continue;
       const VectorCRef mu = lambda.segment(k * node_rows_ + t.row, t.term->ng());
-      differentiate([&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { termAdjoint(c, w, m, G); },
-                    node_vars_, z.segment(v0, node_vars_), mu, H_term_);
+      differentiate(
+          [&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { termAdjoint(c, w, m, G); },
+          node_vars_, z.segment(v0, node_vars_), mu, H_term_);
       B += H_term_;
     }
     // Continuity: g = x_{k+1} - Phi(w), so the multipliers enter with a minus sign.
@@ -1068,8 +1080,9 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
           mu_work_.tail(integral_rows_).setZero();
         }
       }
-      differentiate([&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { intervalAdjoint(w, m, G); },
-                    nw, w0, mu_work_, H_block_);
+      differentiate(
+          [&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { intervalAdjoint(w, m, G); },
+          nw, w0, mu_work_, H_block_);
       B += H_block_.topLeftCorner(node_vars_, node_vars_);
     }
     // Piecewise-linear inputs: interval k - 1 ended with u_k, so its (u_k, u_k) block and its
@@ -1083,14 +1096,17 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
         for (int i = 0; i < nu_; ++i) v[pos++] = H_block_(node_vars_ + i, j);
       }
     }
-    auto carried = [&](int g, int j) { return linear_ && j >= nx_ ? carry_globals_(g, j - nx_) : 0.0; };
+    auto carried = [&](int g, int j) {
+      return linear_ && j >= nx_ ? carry_globals_(g, j - nx_) : 0.0;
+    };
     if (free) {
       for (int j = 0; j < node_vars_; ++j) v[pos++] = H_block_(wT, j) + carried(0, j);
       tt += H_block_(wT, wT);
     }
     const int p0 = wT + (free ? 1 : 0);
     for (int i = 0; i < npf_; ++i) {
-      for (int j = 0; j < node_vars_; ++j) v[pos++] = H_block_(p0 + i, j) + carried((free ? 1 : 0) + i, j);
+      for (int j = 0; j < node_vars_; ++j)
+        v[pos++] = H_block_(p0 + i, j) + carried((free ? 1 : 0) + i, j);
     }
     if (npf_ > 0) H_globals_ += H_block_.bottomRightCorner(nw - wT, nw - wT);
     if (linear_) {
@@ -1098,8 +1114,8 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
       carry_globals_ = H_block_.block(wT, node_vars_, nw - wT, nu_);
     }
   }
-  ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_),
-                                zero_u_, *terminal_data_);
+  ocp_->terminalCost().calcDiff(z.segment(stateIndex(N_), nx_), zero_u_, x_ref_.col(N_), zero_u_,
+                                *terminal_data_);
   Matrix& BN = H_final_;
   BN = sigma * terminal_data_->lxx;
   for (std::size_t c = 0; c < curved_terms; ++c) {
@@ -1108,8 +1124,9 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
     const VectorCRef mu = lambda.segment(t.row, t.term->ng());
     w0.head(nx_) = z.segment(stateIndex(N_), nx_);
     w0.segment(nx_, nu_).setZero();
-    differentiate([&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { termAdjoint(c, w, m, G); },
-                  node_vars_, w0.head(node_vars_), mu, H_term_);
+    differentiate(
+        [&](const VectorCRef& w, const VectorCRef& m, VectorRef G) { termAdjoint(c, w, m, G); },
+        node_vars_, w0.head(node_vars_), mu, H_term_);
     BN += H_term_.topLeftCorner(nx_, nx_);
   }
   if (has_mayer_) {
@@ -1149,7 +1166,9 @@ void MultipleShootingNlp::doHessianValues(const VectorCRef& z, double sigma,
 std::string MultipleShootingNlp::doVariableName(int i) const {
   if (free_ && i == finalTimeIndex()) return "T (final time)";
   if (npf_ > 0 && i >= parameterIndex(0)) {
-    return "p[" + std::to_string(ocp_->freeParameters()[static_cast<std::size_t>(i - parameterIndex(0))].index) +
+    return "p[" +
+           std::to_string(
+               ocp_->freeParameters()[static_cast<std::size_t>(i - parameterIndex(0))].index) +
            "] (free parameter)";
   }
   const int k = i / node_vars_;
@@ -1184,280 +1203,6 @@ std::string MultipleShootingNlp::doConstraintName(int i) const {
     r += c->ng();
   }
   return NlpProblem::doConstraintName(i);
-}
-
-NlpResult interpolateSolution(const MultipleShootingNlp& coarse, const NlpResult& coarse_result,
-                              MultipleShootingNlp& fine) {
-  const int nx = coarse.nx();
-  const int nu = coarse.nu();
-  if (fine.nx() != nx || fine.nu() != nu || fine.freeFinalTime() != coarse.freeFinalTime() ||
-      fine.freeParameterCount() != coarse.freeParameterCount() ||
-      fine.pathRows() != coarse.pathRows() || fine.integralRows() != coarse.integralRows() ||
-      fine.m() - fine.integralRows() - fine.horizon() * fine.nodeRows() !=
-          coarse.m() - coarse.integralRows() - coarse.horizon() * coarse.nodeRows()) {
-    throw Error("mesh continuation: NLPs '" + coarse.name() + "' and '" + fine.name() +
-                "' are not transcriptions of one problem on two grids (they differ in nx, nu, "
-                "the final time or the constraints)");
-  }
-  requireSize("mesh continuation: coarse result x", coarse_result.x.size(), coarse.n());
-  if (coarse.settings().inputs != InputInterpolation::PiecewiseConstant ||
-      fine.settings().inputs != InputInterpolation::PiecewiseConstant) {
-    throw Error("mesh continuation: expected piecewise-constant inputs on both grids");
-  }
-  const int Nc = coarse.horizon();
-  const int Nf = fine.horizon();
-  const VectorCRef zc = coarse_result.x;
-  // Linear interpolation in s of node values v(j), j = 0..nodes-1 at s_j = (j + offset) / Nc.
-  auto lerp = [](double s, int Nc_, int nodes, double offset, auto&& value, VectorRef out) {
-    double pos = s * Nc_ - offset;
-    pos = std::clamp(pos, 0.0, static_cast<double>(nodes - 1));
-    const int i = std::min(static_cast<int>(std::floor(pos)), nodes - 1);
-    const int j = std::min(i + 1, nodes - 1);
-    const double a = pos - i;
-    out = (1.0 - a) * value(i) + a * value(j);
-  };
-  Matrix X(nx, Nf + 1);
-  Matrix U(nu, Nf);
-  for (int k = 0; k <= Nf; ++k) {
-    lerp(static_cast<double>(k) / Nf, Nc, Nc + 1, 0.0,
-         [&](int j) { return zc.segment(coarse.stateIndex(j), nx); }, X.col(k));
-  }
-  auto coarseInterval = [&](int k) {
-    return std::min(Nc - 1, static_cast<int>(std::floor((k + 0.5) / Nf * Nc)));
-  };
-  for (int k = 0; k < Nf; ++k) U.col(k) = zc.segment(coarse.inputIndex(coarseInterval(k)), nu);
-  const double T = coarse.freeFinalTime() ? zc[coarse.finalTimeIndex()] : 0.0;
-  const Vector& lo = coarse.variableLower();
-  const Vector& hi = coarse.variableUpper();
-  if ((lo.head(nx).array() == hi.head(nx).array()).all()) fine.setInitialState(lo.head(nx));
-  X.col(0) = fine.initialGuess().head(nx);
-  fine.setInitialTrajectory(X, U, T);
-  if (coarse.freeParameterCount() > 0) fine.setParameterGuess(coarse.freeParameters(zc));
-
-  NlpResult warm;
-  warm.x = fine.initialGuess();
-  warm.has_multipliers = false;
-  if (!coarse_result.has_multipliers || coarse_result.lambda.size() != coarse.m() ||
-      coarse_result.z_lower.size() != coarse.n() || coarse_result.z_upper.size() != coarse.n()) {
-    return warm;
-  }
-  const double share = static_cast<double>(Nc) / Nf;
-  const int path = coarse.pathRows();
-  warm.lambda = Vector::Zero(fine.m());
-  warm.z_lower = Vector::Zero(fine.n());
-  warm.z_upper = Vector::Zero(fine.n());
-  for (int k = 0; k < Nf; ++k) {
-    const int kc = coarseInterval(k);
-    // Path rows: the nearest coarse node's share.
-    warm.lambda.segment(k * fine.nodeRows(), path) =
-        share * coarse_result.lambda.segment(kc * coarse.nodeRows(), path);
-    // Continuity rows: the costate at the interval's end s = (k + 1) / Nf; the coarse ones sit
-    // at s_j = (j + 1) / Nc.
-    lerp(static_cast<double>(k + 1) / Nf, Nc, Nc, 1.0,
-         [&](int j) { return coarse_result.lambda.segment(j * coarse.nodeRows() + path, nx); },
-         warm.lambda.segment(k * fine.nodeRows() + path, nx));
-  }
-  const int tail_c = coarse.horizon() * coarse.nodeRows();
-  const int tail_f = fine.horizon() * fine.nodeRows();
-  warm.lambda.segment(tail_f, fine.m() - tail_f) = coarse_result.lambda.segment(tail_c, coarse.m() - tail_c);
-  for (const auto* src : {&coarse_result.z_lower, &coarse_result.z_upper}) {
-    Vector& dst = src == &coarse_result.z_lower ? warm.z_lower : warm.z_upper;
-    for (int k = 0; k <= Nf; ++k) {
-      const int kc = k == 0 ? 0 : k == Nf ? Nc : std::clamp(static_cast<int>(std::lround(
-                                                      static_cast<double>(k) / Nf * Nc)), 1, Nc - 1);
-      const double f = (k == 0 || k == Nf) ? 1.0 : share;
-      dst.segment(fine.stateIndex(k), nx) = f * src->segment(coarse.stateIndex(kc), nx);
-    }
-    for (int k = 0; k < Nf; ++k) {
-      dst.segment(fine.inputIndex(k), nu) = share * src->segment(coarse.inputIndex(coarseInterval(k)), nu);
-    }
-    if (fine.freeFinalTime()) dst[fine.finalTimeIndex()] = (*src)[coarse.finalTimeIndex()];
-    for (int i = 0; i < fine.freeParameterCount(); ++i) {
-      dst[fine.parameterIndex(i)] = (*src)[coarse.parameterIndex(i)];
-    }
-  }
-  warm.has_multipliers = true;
-  return warm;
-}
-
-MeshContinuationResult solveWithMeshContinuation(MultipleShootingNlp& coarse,
-                                                 NlpSolver& coarse_solver,
-                                                 MultipleShootingNlp& fine,
-                                                 NlpSolver& fine_solver) {
-  MeshContinuationResult r;
-  coarse_solver.solve(coarse, r.coarse);
-  r.fine = interpolateSolution(coarse, r.coarse, fine);
-  fine_solver.solve(fine, r.fine);
-  return r;
-}
-
-void MultipleShootingMpcSettings::validate() const {
-  shooting.validate();
-  if (shooting.free_final_time) {
-    throw Error("MultipleShootingMpcSettings.shooting.free_final_time: expected false (MPC runs "
-                "over a fixed horizon)");
-  }
-  if (shooting.inputs != InputInterpolation::PiecewiseConstant) {
-    throw Error("MultipleShootingMpcSettings.shooting.inputs: expected PiecewiseConstant (the "
-                "MPC applies a held input each sample)");
-  }
-}
-
-MultipleShootingController::MultipleShootingController(std::string name,
-                                                       const OptimalControlProblem& ocp,
-                                                       std::unique_ptr<NlpSolver> solver,
-                                                       const MultipleShootingMpcSettings& settings,
-                                                       IntegratorFactory integrator,
-                                                       std::unique_ptr<NlpSolver> warm_solver)
-    : Controller(std::move(name), ocp.nx(), ocp.nu()),
-      ocp_(&ocp),
-      settings_(settings),
-      cold_(std::move(solver)),
-      warm_(std::move(warm_solver)),
-      integrator_(integrator) {
-  if (!cold_) {
-    throw Error("MultipleShootingController '" + this->name() +
-                "': solver is null (expected an NlpSolver, e.g. IpoptSolver or NloptSolver)");
-  }
-  settings_.validate();
-  if (ocp.hasFreeFinalTime()) {
-    throw Error("MultipleShootingController '" + this->name() +
-                "': the problem has a free final time (MPC runs over a fixed horizon)");
-  }
-  nlp_ = std::make_unique<MultipleShootingNlp>(ocp, settings_.shooting, std::move(integrator));
-  x_ref_ = Matrix::Zero(ocp.nx(), ocp.horizon() + 1);
-  u_ref_ = Matrix::Zero(ocp.nu(), ocp.horizon());
-  u_unused_ = Vector::Zero(ocp.nu());
-}
-
-MultipleShootingController::~MultipleShootingController() = default;
-
-void MultipleShootingController::doReset(double, const VectorCRef& x0) {
-  have_previous_ = false;
-  sample_ = 0;
-  nlp_->setInitialState(x0);
-}
-
-void MultipleShootingController::doSetSolveObserver(SolveObserver* observer) {
-  observer_ = observer;
-  nlp_observer_ = dynamic_cast<NlpObserver*>(observer);
-  if (nlp_observer_ != nullptr) {
-    const Eigen::Index n = nlp_->n(), m = nlp_->m();
-    guess0_ = Vector::Zero(n);
-    lambda0_ = Vector::Zero(m);
-    z_lower0_ = Vector::Zero(n);
-    z_upper0_ = Vector::Zero(n);
-  }
-}
-
-void MultipleShootingController::resolveSample(const NlpSampleInput& in, NlpSolver* solver,
-                                               NlpResult& result) {
-  const int N = ocp_->horizon();
-  const std::string what = "controller '" + name() + "': recorded sample ";
-  requireSize(what + "state", in.state.size(), nx());
-  requireShape(what + "x_ref", in.x_ref, nx(), N + 1);
-  requireShape(what + "u_ref", in.u_ref, nu(), N);
-  requireFinite(what + "state", in.state);
-  requireFinite(what + "x_ref", in.x_ref);
-  requireFinite(what + "u_ref", in.u_ref);
-  if (!replay_nlp_) {
-    replay_nlp_ = std::make_unique<MultipleShootingNlp>(*ocp_, settings_.shooting, integrator_);
-  }
-  MultipleShootingNlp& nlp = *replay_nlp_;
-  const Eigen::Index n = nlp.n(), m = nlp.m();
-  requireSize(what + "initial_guess", in.initial_guess.size(), n);
-  requireSize(what + "lambda0", in.lambda0.size(), m);
-  requireSize(what + "z_lower0", in.z_lower0.size(), n);
-  requireSize(what + "z_upper0", in.z_upper0.size(), n);
-  requireFinite(what + "lambda0", in.lambda0);
-  requireFinite(what + "z_lower0", in.z_lower0);
-  requireFinite(what + "z_upper0", in.z_upper0);
-  nlp.setReferences(in.x_ref, in.u_ref);
-  nlp.setInitialState(in.state);
-  nlp.setInitialGuess(in.initial_guess);
-  result.lambda = in.lambda0;
-  result.z_lower = in.z_lower0;
-  result.z_upper = in.z_upper0;
-  result.x = in.initial_guess;
-  result.g = Vector::Zero(m);  // sized: NlpSolver::solve keeps the multipliers of a sized result
-  result.has_multipliers = in.warm;
-  NlpSolver& s = solver != nullptr ? *solver : (in.warm && warm_ ? *warm_ : *cold_);
-  s.solve(nlp, result);
-}
-
-const NlpProblem& MultipleShootingController::sampleProblem() const {
-  if (!replay_nlp_) {
-    throw Error("controller '" + name() + "': sampleProblem() before resolveSample()");
-  }
-  return *replay_nlp_;
-}
-
-void MultipleShootingController::doComputeInput(double t, const VectorCRef& x,
-                                                const ReferenceTrajectory& reference, VectorRef u,
-                                                ControllerStats& stats) {
-  if (reference.nx() != nx() || reference.nu() != nu()) {
-    throw Error("controller '" + name() + "': reference of size (" + std::to_string(reference.nx()) +
-                ", " + std::to_string(reference.nu()) + "), expected (" + std::to_string(nx()) +
-                ", " + std::to_string(nu()) + ")");
-  }
-  const double dt = ocp_->dt();
-  const int N = ocp_->horizon();
-  for (int k = 0; k <= N; ++k) {
-    reference.evaluate(t + k * dt, x_ref_.col(k),
-                       k < N ? VectorRef(u_ref_.col(k)) : VectorRef(u_unused_));
-  }
-  nlp_->setReferences(x_ref_, u_ref_);
-
-  const bool warm = settings_.warm_start && have_previous_;
-  if (warm) {
-    nlp_->shift(result_);
-  } else {
-    // Cold start: every node at the measured state, inputs at their reference.
-    Matrix X = x.replicate(1, N + 1);
-    nlp_->setInitialTrajectory(X, u_ref_);
-  }
-  nlp_->setInitialState(x);
-  NlpSolver& solver = warm && warm_ ? *warm_ : *cold_;
-  const int sample = sample_++;
-  if (nlp_observer_ != nullptr) {
-    // The start of the solve, as the record reports it (the solver overwrites result_).
-    guess0_ = nlp_->initialGuess();
-    if (warm && result_.lambda.size() == lambda0_.size()) {
-      lambda0_ = result_.lambda;
-      z_lower0_ = result_.z_lower;
-      z_upper0_ = result_.z_upper;
-    } else {
-      lambda0_.setZero();
-      z_lower0_.setZero();
-      z_upper0_.setZero();
-    }
-  }
-  solver.solve(*nlp_, result_);
-  have_previous_ = result_.status == SolveStatus::Success || result_.status == SolveStatus::MaxIterations;
-  u = result_.x.segment(nlp_->inputIndex(0), nu());
-  stats.status = result_.status;
-  stats.iterations = result_.iterations;
-  stats.residual = result_.constraint_violation;
-  stats.timing.integrator = result_.timing.integration;
-  stats.timing.model = std::max(0.0, result_.timing.function_evaluations -
-                                         result_.evaluations.value_integration_time);
-  stats.timing.derivatives = std::max(0.0, result_.timing.derivatives -
-                                               result_.evaluations.sensitivity_integration_time);
-  stats.timing.solver = result_.timing.solver;
-  if (result_.status != SolveStatus::Success) {
-    // Failure path only: the solver's status and the constraint the final iterate violates most,
-    // by name ("continuity 3->4 [pole angle]", "cart force limit at node 2").
-    std::string detail = result_.solver_status;
-    if (!result_.worst_violation.empty()) detail += "; worst " + result_.worst_violation;
-    stats.setDetail(detail);
-  }
-  if (nlp_observer_ != nullptr &&
-      (result_.status != SolveStatus::Success || observer_->wantsSample(sample))) {
-    const NlpSolveRecord record{name(), sample,   t,         x,         x_ref_,   u_ref_,
-                                solver.name(), warm,   *nlp_,     guess0_,  lambda0_, z_lower0_,
-                                z_upper0_,     result_};
-    nlp_observer_->onNlpSolve(record);
-  }
 }
 
 }  // namespace octane::formulations

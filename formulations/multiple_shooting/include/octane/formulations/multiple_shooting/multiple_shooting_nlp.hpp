@@ -70,11 +70,11 @@ enum class InputInterpolation {
 
 struct MultipleShootingSettings {
   InputInterpolation inputs = InputInterpolation::PiecewiseConstant;
-  bool free_final_time = false;      ///< make T a variable (time scaling)
-  double final_time_weight = 1.0;    ///< objective weight of T when free (>= 0)
-  double min_final_time = 1e-3;      ///< bounds of T when free (0 < min <= max)
+  bool free_final_time = false;    ///< make T a variable (time scaling)
+  double final_time_weight = 1.0;  ///< objective weight of T when free (>= 0)
+  double min_final_time = 1e-3;    ///< bounds of T when free (0 < min <= max)
   double max_final_time = 1e3;
-  double initial_final_time = 1.0;   ///< initial guess of T when free, within the bounds
+  double initial_final_time = 1.0;  ///< initial guess of T when free, within the bounds
   /// Declare a Hessian: exact cost blocks, central differences of exact sensitivities for the
   /// dynamics and nonlinear constraints (step hessian_step * max(1, |w|)).
   bool finite_difference_hessian = true;
@@ -105,7 +105,8 @@ class MultipleShootingNlp final : public NlpProblem {
   /// integrator of the shooting intervals; empty means octane::rk4Integrator() (one RK4 step per
   /// interval). Throws octane::Error for invalid settings, an invalid OCP (ocp.validate()), or
   /// an integrator without sensitivities (naming it).
-  MultipleShootingNlp(const OptimalControlProblem& ocp, const MultipleShootingSettings& settings = {},
+  MultipleShootingNlp(const OptimalControlProblem& ocp,
+                      const MultipleShootingSettings& settings = {},
                       IntegratorFactory integrator = {});
   ~MultipleShootingNlp() override;
 
@@ -186,8 +187,8 @@ class MultipleShootingNlp final : public NlpProblem {
   struct PathTerm {
     const ConstraintTerm* term;
     bool terminal;
-    int row;        // first row of this term at node 0 (stage) or the terminal block
-    int jac_offset; // offset of its g_x block at node 0 (stage) or the terminal block
+    int row;         // first row of this term at node 0 (stage) or the terminal block
+    int jac_offset;  // offset of its g_x block at node 0 (stage) or the terminal block
   };
 
   static int countVariables(const OptimalControlProblem& ocp, const MultipleShootingSettings& s);
@@ -217,24 +218,24 @@ class MultipleShootingNlp final : public NlpProblem {
   int N_;
   int nx_;
   int nu_;
-  bool free_;     // T is a variable
-  int npf_;       // free model parameters
-  bool linear_;   // piecewise-linear inputs
-  int nuw_;       // input entries among the integrator parameters: u_k [, u_{k+1}]
-  int np_;        // integrator parameters: u, [T], the free model parameters
+  bool free_;    // T is a variable
+  int npf_;      // free model parameters
+  bool linear_;  // piecewise-linear inputs
+  int nuw_;      // input entries among the integrator parameters: u_k [, u_{k+1}]
+  int np_;       // integrator parameters: u, [T], the free model parameters
   double t_min_ = 0.0, t_max_ = 0.0, t_guess_ = 0.0;  // bounds and guess of a free T
   double t_weight_ = 0.0;  // objective weight of T (settings' free_final_time only)
   bool has_lagrange_ = false;
   bool has_mayer_ = false;
-  int nq_ = 0;    // quadrature states after x: the Lagrange integrand, then integral rows
-  int nxa_ = 0;   // nx + nq: the integrator's state
+  int nq_ = 0;             // quadrature states after x: the Lagrange integrand, then integral rows
+  int nxa_ = 0;            // nx + nq: the integrator's state
   int integral_row0_ = 0;  // first integral-constraint row of g
   int integral_rows_ = 0;
   std::vector<const ConstraintTerm*> integral_terms_;
-  int node_vars_; // nx + nu
-  int node_rows_; // general stage constraint rows + nx continuity rows
-  int path_rows_; // general stage constraint rows per node
-  int jac_node_;  // Jacobian entries per node block
+  int node_vars_;  // nx + nu
+  int node_rows_;  // general stage constraint rows + nx continuity rows
+  int path_rows_;  // general stage constraint rows per node
+  int jac_node_;   // Jacobian entries per node block
   std::vector<PathTerm> path_terms_;
   std::unique_ptr<ShootingOde> ode_;
   std::unique_ptr<Integrator> integrator_;
@@ -273,115 +274,17 @@ class MultipleShootingNlp final : public NlpProblem {
   Vector w_work_;
   Vector G_plus_;
   Vector G_minus_;
-  Matrix H_block_;   // (nx + np) square
-  Matrix H_term_;    // (nx + nu) square
-  Matrix H_node_;    // (nx + nu) square: the node block being assembled
-  Matrix H_final_;   // nx square
-  Matrix H_globals_; // ([T,] p_free) square, summed over the intervals
-  Matrix carry_uu_;      // piecewise-linear inputs: the previous interval's (u_k, u_k) block
-  Matrix carry_globals_; // and its ([T,] p_free) rows at u_k
-  Vector w0_work_;   // nx + np
-  Vector mu_work_;   // nx
+  Matrix H_block_;        // (nx + np) square
+  Matrix H_term_;         // (nx + nu) square
+  Matrix H_node_;         // (nx + nu) square: the node block being assembled
+  Matrix H_final_;        // nx square
+  Matrix H_globals_;      // ([T,] p_free) square, summed over the intervals
+  Matrix carry_uu_;       // piecewise-linear inputs: the previous interval's (u_k, u_k) block
+  Matrix carry_globals_;  // and its ([T,] p_free) rows at u_k
+  Vector w0_work_;        // nx + np
+  Vector mu_work_;        // nx
   bool values_valid_ = false;
   bool sensitivities_valid_ = false;
-};
-
-/// Mesh continuation: the solution of `coarse` (N_c intervals) as the start of `fine` (N_f
-/// intervals) of the same problem. Time is normalised to s = t / T in [0, 1]. Primal: the
-/// states are interpolated linearly between the coarse nodes, each fine interval holds the
-/// coarse input held at its midpoint, and a free T is copied. Multipliers (when coarse_result
-/// has them): the continuity rows' (the costate at the interval's end, independent of the mesh)
-/// are interpolated linearly in s; the integral and terminal rows' are copied; the per-node
-/// path rows' and the bound multipliers of x_1..x_{N-1} and u_k (a measure over time: each
-/// node carries its interval's share) are the nearest coarse node's times N_c / N_f; x_0's and
-/// x_N's are copied. Sets fine's initial guess (and, when coarse's x_0 is fixed, fine's x_0)
-/// and returns the multiplier guess as an NlpResult for a warm-starting solver. octane::Error
-/// when the two NLPs differ in nx, nu, the kind of final time or the constraint layout per node,
-/// or coarse_result does not fit coarse.
-NlpResult interpolateSolution(const MultipleShootingNlp& coarse, const NlpResult& coarse_result,
-                              MultipleShootingNlp& fine);
-
-struct MeshContinuationResult {
-  NlpResult coarse;
-  NlpResult fine;
-};
-
-/// One call: solves `coarse` (from its own initial guess) with coarse_solver, interpolates its
-/// solution onto `fine` (interpolateSolution) and solves `fine` from there with fine_solver
-/// (which uses the multipliers when it warm-starts, e.g. IpoptSettings::warm_start). The two
-/// NLPs are transcriptions of two problems that differ in the horizon N only, e.g. made by one
-/// function of N.
-MeshContinuationResult solveWithMeshContinuation(MultipleShootingNlp& coarse,
-                                                 NlpSolver& coarse_solver,
-                                                 MultipleShootingNlp& fine,
-                                                 NlpSolver& fine_solver);
-
-/// Nonlinear MPC by multiple shooting with any NlpSolver: each sample fixes x_0 to the
-/// measurement, sets the NLP's references from the harness reference at t + k dt, warm-starts
-/// from the shifted previous solution (and multipliers) and applies u_0. Fixed final time only.
-/// Solver settings (tolerances, iteration limits, the warm solver's barrier start) are the
-/// solvers' own: e.g. octane::solvers::makeIpoptMpcSolvers() for the Ipopt pair.
-/// ControllerStats: the NLP's status, iterations and final constraint violation (residual); a
-/// sample that does not succeed carries the solver's status and the constraint the final
-/// iterate violates most, by name, in its detail ("continuity 3->4 [pole angle] ...").
-/// With an NlpObserver attached (setSolveObserver), a failed sample and the samples the
-/// observer wants are handed over (NlpSolveRecord); resolveSample() solves one again.
-struct MultipleShootingMpcSettings {
-  MultipleShootingSettings shooting;
-  bool warm_start = true;  ///< shift and warm-start (otherwise every sample is cold)
-  /// Throws octane::Error naming the field (free_final_time must be false).
-  void validate() const;
-};
-
-class MultipleShootingController final : public Controller, public NlpSampleReplay {
- public:
-  /// Borrows ocp (it must outlive the controller) and never modifies it, so one problem may
-  /// serve several controllers. Owns the solvers: solver solves the cold samples (the first,
-  /// and any after a failed one) and, when warm_solver is null, the warm ones too; warm_solver,
-  /// when given, solves the warm-started samples. integrator as for MultipleShootingNlp (empty:
-  /// RK4, one step per interval). Throws octane::Error for a null solver or bad settings.
-  MultipleShootingController(std::string name, const OptimalControlProblem& ocp,
-                             std::unique_ptr<NlpSolver> solver,
-                             const MultipleShootingMpcSettings& settings = {},
-                             IntegratorFactory integrator = {},
-                             std::unique_ptr<NlpSolver> warm_solver = nullptr);
-  ~MultipleShootingController() override;
-
-  /// The NLP (for setting an initial trajectory before the first sample, or inspection).
-  MultipleShootingNlp& nlp() noexcept { return *nlp_; }
-  /// The last solve's full result.
-  const NlpResult& lastResult() const noexcept { return result_; }
-
-  NlpSampleReplay* nlpSampleReplay() noexcept override { return this; }
-  /// Solves a recorded sample on a separate copy of the NLP (the closed loop's is untouched).
-  void resolveSample(const NlpSampleInput& in, NlpSolver* solver, NlpResult& result) override;
-  const NlpProblem& sampleProblem() const override;
-
- protected:
-  void doSetSolveObserver(SolveObserver* observer) override;
-  void doReset(double t0, const VectorCRef& x0) override;
-  void doComputeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
-                      VectorRef u, ControllerStats& stats) override;
-
- private:
-  const OptimalControlProblem* ocp_;
-  MultipleShootingMpcSettings settings_;
-  std::unique_ptr<MultipleShootingNlp> nlp_;
-  std::unique_ptr<NlpSolver> cold_;
-  std::unique_ptr<NlpSolver> warm_;  // null: cold_ solves the warm samples too
-  IntegratorFactory integrator_;
-  NlpResult result_;
-  // Dumps: the observer, the sample count and the start of the sample (copied before each solve
-  // only while an observer is attached; sized once, no allocation).
-  SolveObserver* observer_ = nullptr;
-  NlpObserver* nlp_observer_ = nullptr;
-  int sample_ = 0;
-  Vector guess0_, lambda0_, z_lower0_, z_upper0_;
-  std::unique_ptr<MultipleShootingNlp> replay_nlp_;  // resolveSample's own NLP
-  bool have_previous_ = false;
-  Matrix x_ref_;
-  Matrix u_ref_;
-  Vector u_unused_;  // the reference's input at t + N dt (not a node of the NLP)
 };
 
 }  // namespace octane::formulations
