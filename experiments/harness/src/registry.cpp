@@ -16,6 +16,8 @@
 #include "octane/formulations/qlpv_mpc/qlpv_mpc.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/nlopt/nlopt_solver.hpp"
+#include "octane/solvers/qp/riccati_ipm.hpp"
+#include "octane/solvers/sparse/sparse_kkt_ipm.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
@@ -104,7 +106,8 @@ ModelInstance makeUrdf(ConfigNode& table) {
                                       : std::make_unique<models::urdf::UrdfModel>(path, options);
   ModelInstance m;
   for (const auto& j : model->robot().joints) m.state_units.push_back(j.prismatic ? "m" : "rad");
-  for (const auto& j : model->robot().joints) m.state_units.push_back(j.prismatic ? "m/s" : "rad/s");
+  for (const auto& j : model->robot().joints)
+    m.state_units.push_back(j.prismatic ? "m/s" : "rad/s");
   for (const auto& j : model->robot().joints) m.input_units.push_back(j.prismatic ? "N" : "N m");
   const Vector lo = model->inputLower();
   const Vector hi = model->inputUpper();
@@ -172,8 +175,9 @@ void addTrackingCosts(OptimalControlProblem& problem, const DiagonalWeights& w) 
 /// per stage, 1/2 |x_N - x_r|_{Q_N}^2 at the end, input bounds from the model's actuator limits
 /// intersected with [controllers.bounds] input_lower/input_upper, and state bounds from the
 /// model's state limits intersected with state_lower/state_upper (+-inf allowed).
-std::unique_ptr<OptimalControlProblem> trackingProblem(ConfigNode& table, const ControllerContext& c,
-                                                       int horizon, double dt) {
+std::unique_ptr<OptimalControlProblem> trackingProblem(ConfigNode& table,
+                                                       const ControllerContext& c, int horizon,
+                                                       double dt) {
   const int nx = c.model.nx();
   const int nu = c.model.nu();
   const DiagonalWeights w = readWeights(table, nx, nu);
@@ -188,9 +192,10 @@ std::unique_ptr<OptimalControlProblem> trackingProblem(ConfigNode& table, const 
   u_hi = u_hi.cwiseMin(bounds.bounds("input_upper", nu, Vector::Constant(nu, inf)));
   for (int i = 0; i < nu; ++i) {
     if (u_lo[i] > u_hi[i]) {
-      throw bounds.error("input_upper", "expected input_lower <= input_upper (after intersecting "
-                                        "with the model's limits) for input '" +
-                                            c.model.inputNames()[static_cast<std::size_t>(i)] + "'");
+      throw bounds.error("input_upper",
+                         "expected input_lower <= input_upper (after intersecting "
+                         "with the model's limits) for input '" +
+                             c.model.inputNames()[static_cast<std::size_t>(i)] + "'");
     }
   }
   if ((u_lo.array() > -inf).any() || (u_hi.array() < inf).any()) {
@@ -207,9 +212,10 @@ std::unique_ptr<OptimalControlProblem> trackingProblem(ConfigNode& table, const 
   if ((x_lo.array() > -inf).any() || (x_hi.array() < inf).any()) {
     for (int i = 0; i < nx; ++i) {
       if (x_lo[i] > x_hi[i]) {
-        throw bounds.error("state_upper", "expected state_lower <= state_upper (after "
-                                          "intersecting with the model's limits) for state '" +
-                                              c.model.stateNames()[static_cast<std::size_t>(i)] + "'");
+        throw bounds.error("state_upper",
+                           "expected state_lower <= state_upper (after "
+                           "intersecting with the model's limits) for state '" +
+                               c.model.stateNames()[static_cast<std::size_t>(i)] + "'");
       }
     }
     auto term = std::make_unique<StateBounds>("state bounds", x_lo, x_hi, nu);
@@ -262,8 +268,9 @@ std::unique_ptr<Controller> makeLqr(ConfigNode& table, const ControllerContext& 
   settings.finish();
   const bool clip = table.boolean("clip_to_limits", c.input_lower.size() == nu);
   if (clip && c.input_lower.size() != nu) {
-    throw table.error("clip_to_limits", "expected false: the model declares no actuator limits "
-                                        "([model] input_lower, input_upper)");
+    throw table.error("clip_to_limits",
+                      "expected false: the model declares no actuator limits "
+                      "([model] input_lower, input_upper)");
   }
 
   OptimalControlProblem problem(c.model, static_cast<int>(horizon), c.dt);
@@ -273,20 +280,6 @@ std::unique_ptr<Controller> makeLqr(ConfigNode& table, const ControllerContext& 
       std::make_unique<formulations::LqrController>(problem, c.x_ref0, c.u_ref0, lqr, c.name);
   if (!clip) return controller;
   return std::make_unique<ClippedController>(std::move(controller), c.input_lower, c.input_upper);
-}
-
-/// [controllers.qp] of the structured QP (qlpv_nmpc).
-void readQp(ConfigNode& table, solvers::QpSettings& qp) {
-  ConfigNode node = table.optionalTable("qp");
-  qp.max_iterations = static_cast<int>(node.positiveInteger("max_iterations", qp.max_iterations));
-  qp.tol_stationarity = node.positiveNumber("tol_stationarity", qp.tol_stationarity);
-  qp.tol_primal = node.positiveNumber("tol_primal", qp.tol_primal);
-  qp.tol_complementarity = node.positiveNumber("tol_complementarity", qp.tol_complementarity);
-  qp.warm_start = node.boolean("warm_start", qp.warm_start);
-  qp.warm_start_push = node.positiveNumber("warm_start_push", qp.warm_start_push);
-  qp.try_unconstrained = node.boolean("try_unconstrained", qp.try_unconstrained);
-  qp.try_active_set = node.boolean("try_active_set", qp.try_active_set);
-  node.finish();
 }
 
 /// The quasi-LPV NMPC on any model, with the linearised realisation (RK4 map over dt).
@@ -305,7 +298,7 @@ std::unique_ptr<Controller> makeQlpvNmpc(ConfigNode& table, const ControllerCont
   s.threads = static_cast<int>(table.positiveInteger("threads", s.threads));
   Rk4Settings rk4;
   rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", rk4.substeps));
-  readQp(table, s.qp);
+  readQpSettings(table, s.qp, s.qp_solver);
   auto problem = trackingProblem(table, c, horizon, dt);
   auto realisation = std::make_unique<LinearisedQlpv>(c.model, rk4Integrator(rk4));
   auto mpc = std::make_unique<formulations::QlpvMpcController>(c.name, *problem, *realisation, s);
@@ -369,8 +362,9 @@ std::unique_ptr<Controller> makeDms(ConfigNode& table, const ControllerContext& 
     // The list of expected keys would be every Ipopt option: say what they are instead.
     std::string m = e.what();
     m = m.substr(0, m.find(" (expected one of"));
-    throw Error(m + ": Ipopt has no option of that name (the keys of this table are Ipopt's "
-                    "option names, e.g. tol, mu_strategy, nlp_scaling_method)");
+    throw Error(m +
+                ": Ipopt has no option of that name (the keys of this table are Ipopt's "
+                "option names, e.g. tol, mu_strategy, nlp_scaling_method)");
   }
   std::string ipopt_file = table.string("ipopt_options_file", "");
   if (!ipopt_file.empty() && std::filesystem::path(ipopt_file).is_relative()) {
@@ -457,14 +451,46 @@ solvers::CvodeSettings readCvodesSettings(ConfigNode& table, solvers::CvodeSetti
   return s;
 }
 
+void readQpSettings(ConfigNode& table, solvers::QpSettings& qp,
+                    solvers::LtvQpSolverFactory& qp_solver) {
+  const std::string backend = table.choice("qp_solver", {"riccati", "sparse_kkt"}, "riccati");
+  qp_solver = backend == "sparse_kkt" ? solvers::sparseKktIpmSolverFactory()
+                                      : solvers::riccatiIpmSolverFactory();
+  ConfigNode node = table.optionalTable("qp");
+  qp.max_iterations = static_cast<int>(node.positiveInteger("max_iterations", qp.max_iterations));
+  qp.tol_stationarity = node.positiveNumber("tol_stationarity", qp.tol_stationarity);
+  qp.tol_primal = node.positiveNumber("tol_primal", qp.tol_primal);
+  qp.tol_complementarity = node.positiveNumber("tol_complementarity", qp.tol_complementarity);
+  qp.warm_start = node.boolean("warm_start", qp.warm_start);
+  qp.warm_start_push = node.positiveNumber("warm_start_push", qp.warm_start_push);
+  qp.try_unconstrained = node.boolean("try_unconstrained", qp.try_unconstrained);
+  qp.try_active_set = node.boolean("try_active_set", qp.try_active_set);
+  node.finish();
+}
+
+std::string qpSettingsHelp(const solvers::QpSettings& d) {
+  std::ostringstream os;
+  os << "qp_solver = \"riccati\" | \"sparse_kkt\" (the structured Riccati interior point, or the\n"
+     << "            sparse KKT one on SuiteSparse; the same QP)\n"
+     << "[controllers.qp] max_iterations = " << d.max_iterations
+     << ", tol_stationarity = " << d.tol_stationarity << ", tol_primal = " << d.tol_primal << ",\n"
+     << "                 tol_complementarity = " << d.tol_complementarity
+     << ", warm_start = " << (d.warm_start ? "true" : "false")
+     << ", warm_start_push = " << d.warm_start_push << ",\n"
+     << "                 try_unconstrained = " << (d.try_unconstrained ? "true" : "false")
+     << ", try_active_set = " << (d.try_active_set ? "true" : "false") << "\n";
+  return os.str();
+}
+
 std::string cvodesSettingsHelp(const solvers::CvodeSettings& d) {
   const bool bdf = d.method == solvers::CvodeMethod::Bdf;
   const bool newton = d.corrector == solvers::CvodeCorrector::Newton;
   std::ostringstream os;
-  os << "CVODES: rtol = " << d.rtol << ", atol = " << d.atol << ", method = "
-     << (bdf ? "\"bdf\" | \"adams\"" : "\"adams\" | \"bdf\"") << ", corrector = "
+  os << "CVODES: rtol = " << d.rtol << ", atol = " << d.atol
+     << ", method = " << (bdf ? "\"bdf\" | \"adams\"" : "\"adams\" | \"bdf\"") << ", corrector = "
      << (newton ? "\"newton\" | \"fixed_point\"" : "\"fixed_point\" | \"newton\"")
-     << ",\n        sensitivity_error_control = " << (d.sensitivity_error_control ? "true" : "false")
+     << ",\n        sensitivity_error_control = "
+     << (d.sensitivity_error_control ? "true" : "false")
      << ",\n        sensitivity_rtol, sensitivity_atol = ";
   if (d.sensitivity_tolerances == solvers::SensitivityTolerances::Scalar) {
     os << d.sensitivity_rtol << ", " << d.sensitivity_atol;
@@ -483,7 +509,8 @@ ExperimentRegistry ExperimentRegistry::withBuiltins() {
              "x = (position, velocity), u = (force)\nmass = 1.0\n" + limits);
   r.addModel("cart_pole", makeCartPole,
              "x = (cart position, pole angle, cart velocity, pole rate), u = (cart force)\n"
-             "cart_mass = 1.0, pole_mass = 0.1, pole_length = 0.5, gravity = 9.81\n" + limits);
+             "cart_mass = 1.0, pole_mass = 0.1, pole_length = 0.5, gravity = 9.81\n" +
+                 limits);
   r.addModel("urdf", makeUrdf,
              "a fixed-base robot from its URDF: x = (q, qdot) of its moving joints, u = their\n"
              "torques (N m; N for prismatic joints); actuator limits: the joints' effort limits\n"
@@ -492,35 +519,35 @@ ExperimentRegistry ExperimentRegistry::withBuiltins() {
              "gravity = [0, 0, -9.81], ignore_transmissions = false\n");
   r.addReference("constant", makeConstantReference,
                  "x = [nx numbers] (zeros), u = [nu numbers] (zeros)\n");
-  r.addController("lqr", makeLqr,
-                  std::string("LQR about the reference at t = 0 (exact zero-order hold over dt)\n") +
-                      kWeightsHelp +
-                      "clip_to_limits = true when the model has actuator limits\n"
-                      "[controllers.settings] infinite_horizon = true, horizon = 100,\n"
-                      "                       dare_max_iterations = 100, dare_tolerance = 1e-13\n");
+  r.addController(
+      "lqr", makeLqr,
+      std::string("LQR about the reference at t = 0 (exact zero-order hold over dt)\n") +
+          kWeightsHelp +
+          "clip_to_limits = true when the model has actuator limits\n"
+          "[controllers.settings] infinite_horizon = true, horizon = 100,\n"
+          "                       dare_max_iterations = 100, dare_tolerance = 1e-13\n");
   r.addController(
       "qlpv_nmpc", makeQlpvNmpc,
       std::string("quasi-LPV NMPC with the linearised realisation (docs/qlpv_mpc.md)\n"
                   "horizon = 20, dt = the experiment's, mode = \"converged\" | \"rti\",\n"
                   "tolerance = 1e-6, max_iterations = 10, scheduling = \"start\" | \"midpoint\",\n"
                   "rk4_substeps = 1, threads = 1 (stages discretised in parallel)\n") +
-          kWeightsHelp + kBoundsHelp +
-          "[controllers.qp] max_iterations = 50, tol_stationarity, tol_primal, tol_complementarity\n"
-          "                 = 1e-6, warm_start = true, warm_start_push = 1e-4, try_unconstrained = true,\n"
-          "                 try_active_set = true\n");
+          kWeightsHelp + kBoundsHelp + qpSettingsHelp(formulations::QlpvMpcSettings{}.qp));
   r.addController(
       "dms", makeDms,
-      std::string("direct multiple shooting MPC (docs/nlp.md)\n"
-                  "horizon = 20, dt = the experiment's, solver = \"ipopt\" | \"nlopt\",\n"
-                  "integrator = \"rk4\" | \"cvodes\", rk4_substeps = 1, threads = 1 (integrating the\n"
-                  "intervals in parallel),\n"
-                  "hessian = \"finite_difference\" | \"gauss_newton\" | \"limited_memory\",\n"
-                  "tolerance = 1e-8, max_iterations = 200 (NLopt: evaluations), warm_start = true,\n"
-                  "warm_start_mu = 1e-6 (Ipopt), ipopt_options_file = \"\" (an Ipopt options file)\n"
-                  "[controllers.ipopt] any Ipopt option by its name and type (tol = 1e-9,\n"
-                  "                    mu_strategy = \"adaptive\", ...), after the keys above\n"
-                  "[controllers.nlopt] algorithm = \"LD_SLSQP\" (any NLopt name), xtol_rel, ftol_rel,\n"
-                  "                    xtol_abs, ftol_abs, stopval, maxeval, maxtime, constraint_tolerance\n") +
+      std::string(
+          "direct multiple shooting MPC (docs/nlp.md)\n"
+          "horizon = 20, dt = the experiment's, solver = \"ipopt\" | \"nlopt\",\n"
+          "integrator = \"rk4\" | \"cvodes\", rk4_substeps = 1, threads = 1 (integrating the\n"
+          "intervals in parallel),\n"
+          "hessian = \"finite_difference\" | \"gauss_newton\" | \"limited_memory\",\n"
+          "tolerance = 1e-8, max_iterations = 200 (NLopt: evaluations), warm_start = true,\n"
+          "warm_start_mu = 1e-6 (Ipopt), ipopt_options_file = \"\" (an Ipopt options file)\n"
+          "[controllers.ipopt] any Ipopt option by its name and type (tol = 1e-9,\n"
+          "                    mu_strategy = \"adaptive\", ...), after the keys above\n"
+          "[controllers.nlopt] algorithm = \"LD_SLSQP\" (any NLopt name), xtol_rel, ftol_rel,\n"
+          "                    xtol_abs, ftol_abs, stopval, maxeval, maxtime, "
+          "constraint_tolerance\n") +
           cvodesSettingsHelp(dmsCvodesDefaults()) + kWeightsHelp + kBoundsHelp);
   return r;
 }

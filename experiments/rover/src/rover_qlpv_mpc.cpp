@@ -79,6 +79,7 @@ formulations::QlpvMpcSettings RoverQlpvMpcSettings::mpc() const {
   m.scheduling_point = scheduling_point;
   m.threads = threads;
   m.qp = qp;
+  m.qp_solver = qp_solver;
   // The exact realisation's rollout is a trajectory of the model: the first QP is built along
   // it (docs/qlpv_mpc.md, "The scheduling iteration").
   m.cold_start = formulations::ColdStart::Rollout;

@@ -17,9 +17,9 @@
 
 namespace octane::experiments {
 
+using formulations::Vector3;
 using models::multibody::RoverSystem;
 using models::multibody::RoverSystemParameters;
-using formulations::Vector3;
 
 namespace {
 
@@ -33,7 +33,7 @@ const RoverSystem& roverModel(const ContinuousDynamics& model, const std::string
 }
 
 const RoverReference& roverReference(const ReferenceTrajectory& reference,
-                                                   const std::string& what) {
+                                     const std::string& what) {
   const auto* r = dynamic_cast<const RoverReference*>(&reference);
   if (r == nullptr) throw Error(what + " needs [reference] type = \"rover_load\"");
   return *r;
@@ -51,7 +51,8 @@ RoverSystemParameters readParameters(ConfigNode& table) {
     for (std::size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', start)) {
       const std::string part = key.substr(start, dot - start);
       const std::string path = prefix.empty() ? part : prefix + "." + part;
-      if (nodes.find(path) == nodes.end()) nodes.emplace(path, nodes.at(prefix).optionalTable(part));
+      if (nodes.find(path) == nodes.end())
+        nodes.emplace(path, nodes.at(prefix).optionalTable(part));
       prefix = path;
       start = dot + 1;
     }
@@ -71,7 +72,8 @@ ModelInstance makeRoverSystem(ConfigNode& table) {
     for (const char* unit : {"m", "m", "rad"}) m.state_units.emplace_back(unit);
     for (int j = 0; j < 7; ++j) m.state_units.emplace_back("rad");
   }
-  for (int i = 0; i < 20; ++i) m.state_units.push_back(m.state_units[static_cast<std::size_t>(i)] + "/s");
+  for (int i = 0; i < 20; ++i)
+    m.state_units.push_back(m.state_units[static_cast<std::size_t>(i)] + "/s");
   for (int i = 0; i < 2; ++i) {
     for (const char* unit : {"N", "N", "N m"}) m.input_units.emplace_back(unit);
     for (int j = 0; j < 7; ++j) m.input_units.emplace_back("N m");
@@ -84,7 +86,8 @@ ModelInstance makeRoverSystem(ConfigNode& table) {
     for (int i = 0; i < 2; ++i) {
       for (int j = 0; j < 7; ++j) {
         const double lim = joint[static_cast<std::size_t>(j)];
-        u(RoverSystem::jointTorque(i, j)) = std::clamp(u(RoverSystem::jointTorque(i, j)), -lim, lim);
+        u(RoverSystem::jointTorque(i, j)) =
+            std::clamp(u(RoverSystem::jointTorque(i, j)), -lim, lim);
       }
       const Eigen::Vector3d M = u.segment<3>(RoverSystem::roverWrench(i, 0));
       const double peak = (torque_map * M).cwiseAbs().maxCoeff();
@@ -196,13 +199,12 @@ std::unique_ptr<Controller> makeRoverQlpvNmpc(ConfigNode& table, const Controlle
   s.horizon = static_cast<int>(table.positiveInteger("horizon", s.horizon));
   s.dt = table.positiveNumber("dt", c.dt);
   const std::string mode = table.choice("mode", {"converged", "rti"}, "converged");
-  s.mode = mode == "rti" ? RoverSchedulingMode::RealTimeIteration
-                         : RoverSchedulingMode::Converged;
+  s.mode = mode == "rti" ? RoverSchedulingMode::RealTimeIteration : RoverSchedulingMode::Converged;
   s.tolerance = table.positiveNumber("tolerance", s.tolerance);
   s.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.max_iterations));
   const std::string point = table.choice("scheduling", {"midpoint", "start"}, "midpoint");
-  s.scheduling_point = point == "start" ? RoverSchedulingPoint::Start
-                                        : RoverSchedulingPoint::Midpoint;
+  s.scheduling_point =
+      point == "start" ? RoverSchedulingPoint::Start : RoverSchedulingPoint::Midpoint;
   s.terminal_scale = table.nonNegativeNumber("terminal_scale", s.terminal_scale);
   s.threads = static_cast<int>(table.positiveInteger("threads", s.threads));
   ConfigNode k = table.optionalTable("weights_K");
@@ -213,16 +215,7 @@ std::unique_ptr<Controller> makeRoverQlpvNmpc(ConfigNode& table, const Controlle
   k.finish();
   s.effort = readEffortWeights(table);
   readLimits(table, rover, s.joint_torque_limit, s.wheel_torque_limit);
-  ConfigNode qp = table.optionalTable("qp");
-  s.qp.max_iterations = static_cast<int>(qp.positiveInteger("max_iterations", s.qp.max_iterations));
-  s.qp.tol_stationarity = qp.positiveNumber("tol_stationarity", s.qp.tol_stationarity);
-  s.qp.tol_primal = qp.positiveNumber("tol_primal", s.qp.tol_primal);
-  s.qp.tol_complementarity = qp.positiveNumber("tol_complementarity", s.qp.tol_complementarity);
-  s.qp.warm_start = qp.boolean("warm_start", s.qp.warm_start);
-  s.qp.warm_start_push = qp.positiveNumber("warm_start_push", s.qp.warm_start_push);
-  s.qp.try_unconstrained = qp.boolean("try_unconstrained", s.qp.try_unconstrained);
-  s.qp.try_active_set = qp.boolean("try_active_set", s.qp.try_active_set);
-  qp.finish();
+  readQpSettings(table, s.qp, s.qp_solver);
   s.fallback_stage1 = readStage1(table);
   return std::make_unique<RoverQlpvMpcController>(c.name, rover, reference, s);
 }
@@ -237,10 +230,14 @@ std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerCont
   s.cost.dt = table.positiveNumber("dt", c.dt);
   s.cost.terminal_scale = table.nonNegativeNumber("terminal_scale", s.cost.terminal_scale);
   ConfigNode k = table.optionalTable("weights_K");
-  s.cost.tracking.rover_position = k.nonNegativeNumber("rover_position", s.cost.tracking.rover_position);
-  s.cost.tracking.joint_position = k.nonNegativeNumber("joint_position", s.cost.tracking.joint_position);
-  s.cost.tracking.rover_velocity = k.nonNegativeNumber("rover_velocity", s.cost.tracking.rover_velocity);
-  s.cost.tracking.joint_velocity = k.nonNegativeNumber("joint_velocity", s.cost.tracking.joint_velocity);
+  s.cost.tracking.rover_position =
+      k.nonNegativeNumber("rover_position", s.cost.tracking.rover_position);
+  s.cost.tracking.joint_position =
+      k.nonNegativeNumber("joint_position", s.cost.tracking.joint_position);
+  s.cost.tracking.rover_velocity =
+      k.nonNegativeNumber("rover_velocity", s.cost.tracking.rover_velocity);
+  s.cost.tracking.joint_velocity =
+      k.nonNegativeNumber("joint_velocity", s.cost.tracking.joint_velocity);
   k.finish();
   s.cost.effort = readEffortWeights(table);
   readLimits(table, rover, s.cost.joint_torque_limit, s.cost.wheel_torque_limit);
@@ -248,7 +245,8 @@ std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerCont
   const std::string integrator = table.choice("integrator", {"cvodes", "rk4"}, "cvodes");
   Rk4Settings rk4;
   rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", rk4.substeps));
-  const solvers::CvodeSettings cvodes = readCvodesSettings(table, RoverDmsSettings::defaultCvodes());
+  const solvers::CvodeSettings cvodes =
+      readCvodesSettings(table, RoverDmsSettings::defaultCvodes());
   s.integrator = integrator == "rk4" ? rk4Integrator(rk4) : solvers::cvodesIntegrator(cvodes);
   shooting.threads = static_cast<int>(table.positiveInteger("threads", shooting.threads));
   const std::string hessian =
@@ -327,24 +325,21 @@ void addRoverTypes(ExperimentRegistry& registry) {
                          "the paper's two-stage controller (docs/two_stage.md)\n"
                          "allocator = \"ls\" | \"oca\" | \"oca_box\" (oca)\n" +
                              weights + limits + stage1);
-  registry.addController("rover_qlpv_nmpc", makeRoverQlpvNmpc,
-                         "the paper's qLPV-NMPC with the exact realisation (docs/qlpv_mpc.md)\n" +
-                             nmpc_cost +
-                             "mode = \"converged\" | \"rti\", tolerance = 1e-6, max_iterations = 10,\n"
-                             "scheduling = \"midpoint\" | \"start\",\n"
-                             "threads = 1 (stages discretised in parallel)\n" +
-                             weights + limits +
-                             "[controllers.qp] max_iterations, tol_stationarity, tol_primal,\n"
-                             "                 tol_complementarity, warm_start, warm_start_push,\n"
-                             "                 try_unconstrained, try_active_set\n" +
-                             stage1 + "(impedance and ik: stage 1 of the OCA-box fallback)\n");
-  registry.addController("rover_dms", makeRoverDms,
-                         "DMS-Ipopt on the rover problem (docs/dms_rover.md)\n" + nmpc_cost +
-                             weights + limits +
-                             "integrator = \"cvodes\" | \"rk4\", rk4_substeps = 1, threads = 1,\n"
-                             "hessian = \"gauss_newton\" | \"finite_difference\" | \"limited_memory\",\n"
-                             "tolerance = 1e-6, max_iterations = 200, warm_start = true, warm_start_mu = 1e-9\n" +
-                             cvodesSettingsHelp(RoverDmsSettings::defaultCvodes()));
+  registry.addController(
+      "rover_qlpv_nmpc", makeRoverQlpvNmpc,
+      "the paper's qLPV-NMPC with the exact realisation (docs/qlpv_mpc.md)\n" + nmpc_cost +
+          "mode = \"converged\" | \"rti\", tolerance = 1e-6, max_iterations = 10,\n"
+          "scheduling = \"midpoint\" | \"start\",\n"
+          "threads = 1 (stages discretised in parallel)\n" +
+          weights + limits + qpSettingsHelp(RoverQlpvMpcSettings{}.qp) + stage1 +
+          "(impedance and ik: stage 1 of the OCA-box fallback)\n");
+  registry.addController(
+      "rover_dms", makeRoverDms,
+      "DMS-Ipopt on the rover problem (docs/dms_rover.md)\n" + nmpc_cost + weights + limits +
+          "integrator = \"cvodes\" | \"rk4\", rk4_substeps = 1, threads = 1,\n"
+          "hessian = \"gauss_newton\" | \"finite_difference\" | \"limited_memory\",\n"
+          "tolerance = 1e-6, max_iterations = 200, warm_start = true, warm_start_mu = 1e-9\n" +
+          cvodesSettingsHelp(RoverDmsSettings::defaultCvodes()));
   registry.addAnalysis("rover_system", makeRoverAnalysis);
 }
 

@@ -107,7 +107,7 @@ void QlpvMpcController::collect(const CostSum& sum, double weight, Terms& terms,
 }
 
 solvers::LtvQpDimensions QlpvMpcController::dimensions(const OptimalControlProblem& problem,
-                                                        const QlpvRealisation& realisation) {
+                                                       const QlpvRealisation& realisation) {
   problem.validate();
   const std::string where = "qLPV-NMPC: ";
   if (realisation.nx() != problem.nx() || realisation.nu() != problem.nu()) {
@@ -162,13 +162,19 @@ QlpvMpcController::QlpvMpcController(std::string name, const OptimalControlProbl
       dt_(problem.dt()),
       N_(problem.horizon()),
       qp_(dimensions(problem, realisation)),
-      solver_(qp_.dims(), settings_.qp) {
+      solver_(settings_.qp_solver
+                  ? settings_.qp_solver(qp_.dims(), settings_.qp)
+                  : std::make_unique<solvers::RiccatiIpmSolver>(qp_.dims(), settings_.qp)) {
+  if (!solver_) {
+    throw Error(controllerPrefix(this->name()) + "QlpvMpcSettings.qp_solver made no solver");
+  }
   const int nx = problem.nx();
   const int nu = problem.nu();
   if (fallback_ && (fallback_->nx() != nx || fallback_->nu() != nu)) {
     std::ostringstream os;
-    os << controllerPrefix(this->name()) << "fallback '" << fallback_->name() << "' has nx = "
-       << fallback_->nx() << ", nu = " << fallback_->nu() << ", expected " << nx << ", " << nu;
+    os << controllerPrefix(this->name()) << "fallback '" << fallback_->name()
+       << "' has nx = " << fallback_->nx() << ", nu = " << fallback_->nu() << ", expected " << nx
+       << ", " << nu;
     throw Error(os.str());
   }
   int rows = 0;
@@ -181,8 +187,8 @@ QlpvMpcController::QlpvMpcController(std::string name, const OptimalControlProbl
   for (const auto& c : problem.stageConstraints()) {
     if (!isRowTerm(*c)) continue;
     const bool eq = isEquality(*c);
-    stage_rows_.push_back(
-        {c.get(), eq ? e : g, eq, c->makeWorkspace(), dynamic_cast<const LinearConstraint*>(c.get())});
+    stage_rows_.push_back({c.get(), eq ? e : g, eq, c->makeWorkspace(),
+                           dynamic_cast<const LinearConstraint*>(c.get())});
     (eq ? e : g) += c->ng();
   }
   g = 0;
@@ -362,7 +368,8 @@ void QlpvMpcController::mapConstantData() {
   qp_.equality_names.assign(static_cast<std::size_t>(dims.ne), std::string());
   for (const Row& r : stage_rows_) {
     auto& names = r.equality ? qp_.equality_names : qp_.row_names;
-    for (int i = 0; i < r.term->ng(); ++i) names[static_cast<std::size_t>(r.row + i)] = r.term->rowName(i);
+    for (int i = 0; i < r.term->ng(); ++i)
+      names[static_cast<std::size_t>(r.row + i)] = r.term->rowName(i);
   }
   qp_.terminal_row_names.assign(static_cast<std::size_t>(dims.ng_terminal), std::string());
   for (const Row& r : terminal_rows_) {
@@ -374,7 +381,7 @@ void QlpvMpcController::mapConstantData() {
 
 void QlpvMpcController::doReset(double t0, const VectorCRef& x0) {
   if (fallback_) fallback_->reset(t0, x0);
-  solver_.resetWarmStart();
+  solver_->resetWarmStart();
   have_prediction_ = false;
   have_last_input_ = false;
   samples_ = 0;
@@ -652,7 +659,7 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
 
   if (have_prediction_) {
     shiftGuess(x);
-    solver_.shiftWarmStart();
+    solver_->shiftWarmStart();
   } else {
     initialGuess(t, x, reference);
   }
@@ -670,15 +677,15 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
     buildStages();
     const auto t_built = Clock::now();
     model_time += seconds(t_mark, t_built);
-    solver_.solve(qp_, result_);
+    solver_->solve(qp_, result_);
     last_solve_warm_ = settings_.qp.warm_start;
     if (result_.status != SolveStatus::Success && settings_.qp.warm_start) {
       // A warm start from a distant iterate can stall the interior point; one cold solve of the
       // same QP before the fallback.
       qp_iterations += result_.iterations + result_.discarded_factorisations;
       ++cold_retries_;
-      solver_.resetWarmStart();
-      solver_.solve(qp_, result_);
+      solver_->resetWarmStart();
+      solver_->solve(qp_, result_);
       last_solve_warm_ = false;
     }
     t_mark = Clock::now();
@@ -722,9 +729,9 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
     record.t = t;
     record.iteration = iterations - 1;
     record.warm_started = last_solve_warm_;
-    record.backend = solver_.name();
+    record.backend = solver_->name();
     record.qp = &qp_;
-    record.settings = &solver_.settings();
+    record.settings = &solver_->settings();
     record.result = &result_;
     record.detail = detail;
     qp_observer_->onQpSolve(record);
@@ -733,7 +740,7 @@ void QlpvMpcController::doComputeInput(double t, const VectorCRef& x,
     // Documented fallback; the QP's iterate is not trusted for the next sample either: it starts
     // cold from a fresh guess.
     applyFallback(t, x, reference, u);
-    solver_.resetWarmStart();
+    solver_->resetWarmStart();
     have_prediction_ = false;
     ++fallbacks_;
     stats.status = SolveStatus::Fallback;

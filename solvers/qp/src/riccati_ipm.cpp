@@ -59,7 +59,8 @@ double RiccatiNewtonSolver::factorFlops(const LtvQpDimensions& d) {
   }
   // Per stage: P A and A^T (P A): 4 nx^3; P B, B^T (P A) and the update Hux^T K: 6 nx^2 nu;
   // B^T (P B) and the two triangular solves for K: 4 nx nu^2; Cholesky of Huu: nu^3 / 3.
-  const double per_stage = 4 * nx * nx * nx + 6 * nx * nx * nu + 4 * nx * nu * nu + nu * nu * nu / 3;
+  const double per_stage =
+      4 * nx * nx * nx + 6 * nx * nx * nu + 4 * nx * nu * nu + nu * nu * nu / 3;
   return d.N * per_stage;
 }
 
@@ -235,8 +236,7 @@ bool RiccatiNewtonSolver::factorClassic(const LtvQp& qp, const NewtonSystem& sys
   return true;
 }
 
-bool RiccatiNewtonSolver::solveClassic(const LtvQp& qp, const NewtonSystem& sys,
-                                       NewtonStep& step) {
+bool RiccatiNewtonSolver::solveClassic(const LtvQp& qp, const NewtonSystem& sys, NewtonStep& step) {
   const int N = d_.N, nu = d_.nu, ne = d_.ne;
   p_.col(N) = sys.gx.col(N);
   for (int k = N - 1; k >= 0; --k) {
@@ -291,6 +291,13 @@ RiccatiIpmSolver::RiccatiIpmSolver(const LtvQpDimensions& dims, const QpSettings
 
 void RiccatiIpmSolver::doSolve(const LtvQp& qp, QpResult& result) {
   engine_.solve(qp, settings(), riccati_, result);
+}
+
+LtvQpSolverFactory riccatiIpmSolverFactory() {
+  return
+      [](const LtvQpDimensions& dims, const QpSettings& settings) -> std::unique_ptr<LtvQpSolver> {
+        return std::make_unique<RiccatiIpmSolver>(dims, settings);
+      };
 }
 
 }  // namespace octane::solvers

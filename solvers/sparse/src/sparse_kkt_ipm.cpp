@@ -129,7 +129,8 @@ SparseKktNewtonSolver::SparseKktNewtonSolver(const LtvQpDimensions& dims, double
   m.common.print = 0;
   m.K = cholmod_allocate_sparse(static_cast<size_t>(m.n), static_cast<size_t>(m.n), unique.size(),
                                 1, 1, 1, CHOLMOD_REAL, &m.common);
-  if (m.K == nullptr) throw Error("SparseKktNewtonSolver: CHOLMOD could not allocate the KKT matrix");
+  if (m.K == nullptr)
+    throw Error("SparseKktNewtonSolver: CHOLMOD could not allocate the KKT matrix");
   auto* p = static_cast<int*>(m.K->p);
   auto* ri = static_cast<int*>(m.K->i);
   std::fill(p, p + m.n + 1, 0);
@@ -168,8 +169,10 @@ SparseKktNewtonSolver::~SparseKktNewtonSolver() {
 
 void SparseKktNewtonSolver::setRegularization(double regularization, int refinement_steps) {
   if (!(regularization > 0.0) || !std::isfinite(regularization)) {
-    throw Error("SparseKktNewtonSolver regularization: expected a finite value > 0 (the KKT "
-                "matrix must be quasi-definite), got " + formatNumber(regularization));
+    throw Error(
+        "SparseKktNewtonSolver regularization: expected a finite value > 0 (the KKT "
+        "matrix must be quasi-definite), got " +
+        formatNumber(regularization));
   }
   if (refinement_steps < 0) {
     throw Error("SparseKktNewtonSolver refinement_steps: expected >= 0, got " +
@@ -242,6 +245,13 @@ void SparseKktIpmSolver::doSolve(const LtvQp& qp, QpResult& result) {
   const QpSettings& s = settings();
   kkt_.setRegularization(s.kkt_regularization, s.refinement_steps);
   engine_.solve(qp, s, kkt_, result);
+}
+
+LtvQpSolverFactory sparseKktIpmSolverFactory() {
+  return
+      [](const LtvQpDimensions& dims, const QpSettings& settings) -> std::unique_ptr<LtvQpSolver> {
+        return std::make_unique<SparseKktIpmSolver>(dims, settings);
+      };
 }
 
 }  // namespace octane::solvers

@@ -132,8 +132,9 @@ TEST(GenericTypes, ModelLimitsReachPlantControllersAndMetrics) {
 TEST(GenericTypes, TheAppliedInputIsRecordedBesideTheCommandedOne) {
   TempDir dir("generic_applied");
   // An LQR that does not clip commands far beyond the limit; the plant saturates.
-  Experiment e = loadExperiment(dir.write(
-      "applied.toml", replaced(kLimited, "name = \"LQR\"", "name = \"LQR\"\nclip_to_limits = false")));
+  Experiment e =
+      loadExperiment(dir.write("applied.toml", replaced(kLimited, "name = \"LQR\"",
+                                                        "name = \"LQR\"\nclip_to_limits = false")));
   const ExperimentOutput out = runExperiment(e, dir.path() / "results");
   const RunRecord& lqr = out.records.front();
   ASSERT_EQ(lqr.u_applied.cols(), lqr.u.cols());
@@ -152,6 +153,34 @@ TEST(GenericTypes, TheAppliedInputIsRecordedBesideTheCommandedOne) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "t,position,velocity,position_ref,velocity_ref,force,force_ref,force_applied,status,"
             "iterations,residual,detail");
+}
+
+// qp_solver selects the qLPV-NMPC's QP backend from the file: the sparse KKT interior point
+// (SuiteSparse) gives the Riccati one's closed loop, and an unknown backend is named.
+TEST(GenericTypes, TheQlpvNmpcsQpBackendIsSelectable) {
+  TempDir dir("generic_qp_solver");
+  const std::string two = kLimited + std::string(R"(
+[[controllers]]
+type = "qlpv_nmpc"
+name = "NMPC sparse"
+horizon = 10
+qp_solver = "sparse_kkt"
+[controllers.weights]
+q = [10.0, 1.0]
+r = [0.01]
+)");
+  Experiment e = loadExperiment(dir.write("backends.toml", two));
+  const ExperimentOutput out = runExperiment(e, dir.path() / "results");
+  ASSERT_EQ(out.records.size(), 3u);
+  const RunRecord& riccati = out.records[1];
+  const RunRecord& sparse = out.records[2];
+  ASSERT_EQ(sparse.controller, "NMPC sparse");
+  EXPECT_LT((riccati.u - sparse.u).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((riccati.x - sparse.x).cwiseAbs().maxCoeff(), 1e-5);
+  const std::string message = testing::messageOf(
+      [&] { loadExperiment(dir.write("bad.toml", replaced(two, "\"sparse_kkt\"", "\"hpipm\""))); });
+  EXPECT_NE(message.find("controllers[2].qp_solver"), std::string::npos) << message;
+  EXPECT_NE(message.find("riccati, sparse_kkt"), std::string::npos) << message;
 }
 
 TEST(GenericTypes, BadLimitsAndKeysAreNamed) {
@@ -180,9 +209,10 @@ TEST(GenericTypes, BadLimitsAndKeysAreNamed) {
   EXPECT_NE(error(replaced(kLimited, "horizon = 10", "horizon = 10\nmode = \"fast\""))
                 .find("controllers[1].mode"),
             std::string::npos);
-  EXPECT_NE(error(replaced(kLimited, "horizon = 10", "horizon = 10\n[controllers.bounds]\n"
-                                                     "state_lower = [0.0, 0.0]\n"
-                                                     "state_upper = [-1.0, 1.0]"))
+  EXPECT_NE(error(replaced(kLimited, "horizon = 10",
+                           "horizon = 10\n[controllers.bounds]\n"
+                           "state_lower = [0.0, 0.0]\n"
+                           "state_upper = [-1.0, 1.0]"))
                 .find("controllers[1].bounds.state_upper"),
             std::string::npos);
   EXPECT_NE(error(replaced(kLimited, "type = \"qlpv_nmpc\"", "type = \"mpc\""))

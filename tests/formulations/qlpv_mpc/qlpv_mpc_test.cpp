@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -19,6 +20,7 @@
 #include "octane/core/rk4.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
+#include "octane/solvers/sparse/sparse_kkt_ipm.hpp"
 #include "octane/testing/allocation_counter.hpp"
 #include "octane/testing/error_message.hpp"
 
@@ -50,10 +52,10 @@ std::unique_ptr<OptimalControlProblem> cartPoleProblem(int N, double force_limit
   auto p = std::make_unique<OptimalControlProblem>(cartPole(), N, 0.05);
   p->addStageCost(std::make_unique<octane::QuadraticStateCost>(
       "state", Vector(Eigen::Vector4d(10.0, 10.0, 1.0, 1.0)).asDiagonal().toDenseMatrix(), 1));
-  p->addStageCost(
-      std::make_unique<octane::QuadraticInputCost>("force", 4, Matrix::Identity(1, 1)), 0.01);
-  p->addTerminalCost(std::make_unique<octane::QuadraticStateCost>(
-                         "terminal", 100.0 * Matrix::Identity(4, 4), 1));
+  p->addStageCost(std::make_unique<octane::QuadraticInputCost>("force", 4, Matrix::Identity(1, 1)),
+                  0.01);
+  p->addTerminalCost(
+      std::make_unique<octane::QuadraticStateCost>("terminal", 100.0 * Matrix::Identity(4, 4), 1));
   p->addStageConstraint(std::make_unique<octane::InputBounds>(
       "force limit", 4, Vector::Constant(1, -force_limit), Vector::Constant(1, force_limit)));
   Vector lo = Vector::Constant(4, -kInf), hi = Vector::Constant(4, kInf);
@@ -241,11 +243,55 @@ TEST(QlpvMpc, ActiveSetCheckGivesTheInteriorPointsPlansAtTheForceLimit) {
     plant.integrate(0.0, 0.05, xb, ub);
   }
   std::cout << "[ measured ] cart-pole at its force limit: " << at_limit << " samples, " << by_check
-            << " last QPs by the active-set check, " << factorisations_a << " factorisations against "
-            << factorisations_b << " with the check off\n";
+            << " last QPs by the active-set check, " << factorisations_a
+            << " factorisations against " << factorisations_b << " with the check off\n";
   EXPECT_GE(at_limit, 5);
   EXPECT_GE(by_check, at_limit / 2);
   EXPECT_LT(factorisations_a, factorisations_b);
+}
+
+// The QP backend is injected: the same closed loop at the force limit with the structured Riccati
+// interior point (the default) and with the sparse KKT one on SuiteSparse
+// (solvers::sparseKktIpmSolverFactory) gives the same inputs, and each controller reports its
+// backend; a factory that makes no solver is a named error.
+TEST(QlpvMpc, AnyLtvQpSolverServesAndGivesTheSamePlans) {
+  auto problem = cartPoleProblem(20, 3.0);
+  const LinearisedQlpv qlpv(cartPole());
+  QlpvMpcSettings riccati, sparse;
+  sparse.qp_solver = octane::solvers::sparseKktIpmSolverFactory();
+  QlpvMpcController a("riccati", *problem, qlpv, riccati), b("sparse", *problem, qlpv, sparse);
+  EXPECT_EQ(a.qpSolverName(), "riccati_ipm");
+  EXPECT_EQ(b.qpSolverName(), "sparse_kkt_ipm");
+  octane::HeldInputOde ode(cartPole());
+  octane::Rk4Integrator plant(ode, {.substeps = 10});
+  Vector xa = tilted(), xb = tilted();
+  Vector ua(1), ub(1);
+  ControllerStats sa, sb;
+  a.reset(0.0, xa);
+  b.reset(0.0, xb);
+  double worst = 0.0;
+  int at_limit = 0;
+  for (int k = 0; k < 40; ++k) {
+    a.computeInput(0.05 * k, xa, upright(), ua, sa);
+    b.computeInput(0.05 * k, xb, upright(), ub, sb);
+    ASSERT_EQ(sa.status, SolveStatus::Success) << k;
+    ASSERT_EQ(sb.status, SolveStatus::Success) << k;
+    worst = std::max(worst, (a.predictedInputs() - b.predictedInputs()).cwiseAbs().maxCoeff());
+    if (std::abs(std::abs(ua(0)) - 3.0) < 1e-6) ++at_limit;
+    plant.integrate(0.0, 0.05, xa, ua);
+    plant.integrate(0.0, 0.05, xb, ub);
+  }
+  std::cout << "[ measured ] Riccati against sparse KKT over 40 samples (" << at_limit
+            << " at the force limit): plans within " << worst << " N\n";
+  EXPECT_GE(at_limit, 3);
+  EXPECT_LT(worst, 1e-4);
+
+  QlpvMpcSettings none;
+  none.qp_solver = [](const octane::solvers::LtvQpDimensions&, const octane::solvers::QpSettings&) {
+    return std::unique_ptr<octane::solvers::LtvQpSolver>();
+  };
+  EXPECT_NE(messageOf([&] { QlpvMpcController("bad", *problem, qlpv, none); }).find("qp_solver"),
+            std::string::npos);
 }
 
 /// r(x, u) = x: the residual form of a quadratic state cost with weight W.
@@ -274,12 +320,12 @@ TEST(QlpvMpc, ResidualCostsBecomeQpOutputs) {
   residual->addStageCost(std::make_unique<StateResidual>(W));
   residual->addStageCost(
       std::make_unique<octane::QuadraticInputCost>("force", 4, Matrix::Identity(1, 1)), 0.01);
-  residual->addTerminalCost(std::make_unique<octane::QuadraticStateCost>(
-      "terminal", 100.0 * Matrix::Identity(4, 4), 1));
+  residual->addTerminalCost(
+      std::make_unique<octane::QuadraticStateCost>("terminal", 100.0 * Matrix::Identity(4, 4), 1));
   for (const auto& con : quadratic->stageConstraints()) {
     if (con->kind() == octane::ConstraintKind::InputBounds) {
-      residual->addStageConstraint(std::make_unique<octane::InputBounds>(
-          con->name(), 4, con->lower(), con->upper()));
+      residual->addStageConstraint(
+          std::make_unique<octane::InputBounds>(con->name(), 4, con->lower(), con->upper()));
     } else {
       residual->addStageConstraint(
           std::make_unique<octane::StateBounds>(con->name(), con->lower(), con->upper(), 1));
@@ -628,9 +674,9 @@ TEST(QlpvMpc, AnErrorOnAWorkerThreadReachesTheCaller) {
     void doScheduling(const VectorCRef& x, const VectorCRef& u, VectorRef rho) const override {
       inner_->scheduling(x, u, rho);
     }
-    void doDiscretise(const VectorCRef& rho, double dt, octane::QlpvData& data,
-                      octane::MatrixRef A, octane::MatrixRef B, VectorRef c, octane::MatrixRef C,
-                      octane::MatrixRef D, VectorRef z0) const override {
+    void doDiscretise(const VectorCRef& rho, double dt, octane::QlpvData& data, octane::MatrixRef A,
+                      octane::MatrixRef B, VectorRef c, octane::MatrixRef C, octane::MatrixRef D,
+                      VectorRef z0) const override {
       // Thrown from the second build on: the plan brings the pole below 0.2 rad within the
       // horizon (the measured state of the cold build has 0.25).
       if (std::abs(rho(1)) < 0.2) {
@@ -670,18 +716,20 @@ TEST(QlpvMpc, MismatchesAreNamedErrors) {
   const LinearisedQlpv qlpv(cartPole());
   QlpvMpcSettings s;
   s.tolerance = 0.0;
-  EXPECT_NE(messageOf([&] { QlpvMpcController c("x", *problem, qlpv, s); })
-                .find("QlpvMpcSettings.tolerance"),
+  EXPECT_NE(messageOf([&] {
+              QlpvMpcController c("x", *problem, qlpv, s);
+            }).find("QlpvMpcSettings.tolerance"),
             std::string::npos);
   s = {};
   s.qp.max_iterations = 0;
-  EXPECT_NE(messageOf([&] { QlpvMpcController c("x", *problem, qlpv, s); })
-                .find("QlpvMpcSettings.qp"),
-            std::string::npos);
+  EXPECT_NE(
+      messageOf([&] { QlpvMpcController c("x", *problem, qlpv, s); }).find("QlpvMpcSettings.qp"),
+      std::string::npos);
   s = {};
   s.threads = 0;
-  EXPECT_NE(messageOf([&] { QlpvMpcController c("x", *problem, qlpv, s); })
-                .find("QlpvMpcSettings.threads: expected an integer >= 1, got 0"),
+  EXPECT_NE(messageOf([&] {
+              QlpvMpcController c("x", *problem, qlpv, s);
+            }).find("QlpvMpcSettings.threads: expected an integer >= 1, got 0"),
             std::string::npos);
   // A fallback must have the problem's sizes; a bundled one of the right sizes is accepted.
   class Small final : public octane::Controller {

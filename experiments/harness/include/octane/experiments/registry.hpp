@@ -26,6 +26,7 @@
 #include "octane/core/dynamics.hpp"
 #include "octane/core/reference.hpp"
 #include "octane/experiments/config.hpp"
+#include "octane/solvers/qp/qp_solver.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 #include "octane/experiments/run_metrics.hpp"
 #include "octane/experiments/runner.hpp"
@@ -75,11 +76,11 @@ struct Analysis {
 struct ControllerContext {
   const ContinuousDynamics& model;
   const ReferenceTrajectory& reference;
-  double dt;        ///< the experiment's sample time
-  double duration;  ///< the experiment's duration
-  std::string name; ///< the controller's name ([[controllers]] name)
-  Vector x_ref0;    ///< reference state at t = 0
-  Vector u_ref0;    ///< reference input at t = 0
+  double dt;         ///< the experiment's sample time
+  double duration;   ///< the experiment's duration
+  std::string name;  ///< the controller's name ([[controllers]] name)
+  Vector x_ref0;     ///< reference state at t = 0
+  Vector u_ref0;     ///< reference input at t = 0
   /// The model's actuator limits (ModelInstance::input_lower/upper; empty when none).
   Vector input_lower = Vector();
   Vector input_upper = Vector();
@@ -91,8 +92,8 @@ struct ControllerContext {
 using ModelFactory = std::function<ModelInstance(ConfigNode& table)>;
 using ReferenceFactory = std::function<std::unique_ptr<ReferenceTrajectory>(
     ConfigNode& table, const ContinuousDynamics& model)>;
-using ControllerFactory = std::function<std::unique_ptr<Controller>(
-    ConfigNode& table, const ControllerContext& context)>;
+using ControllerFactory =
+    std::function<std::unique_ptr<Controller>(ConfigNode& table, const ControllerContext& context)>;
 /// Builds the analysis of runs on a model type, once model and reference exist.
 using AnalysisFactory =
     std::function<Analysis(const ContinuousDynamics& model, const ReferenceTrajectory& reference)>;
@@ -104,6 +105,17 @@ solvers::CvodeSettings readCvodesSettings(ConfigNode& table, solvers::CvodeSetti
 
 /// The help lines of readCvodesSettings' keys, with these defaults.
 std::string cvodesSettingsHelp(const solvers::CvodeSettings& defaults);
+
+/// The structured QP's keys of a qLPV-NMPC type (qlpv_nmpc, rover_qlpv_nmpc): qp_solver =
+/// "riccati" (the default) | "sparse_kkt" sets qp_solver; the table [controllers.qp]
+/// (max_iterations, tol_stationarity, tol_primal, tol_complementarity, warm_start,
+/// warm_start_push, try_unconstrained, try_active_set) sets qp, a key that is absent keeping its
+/// value.
+void readQpSettings(ConfigNode& table, solvers::QpSettings& qp,
+                    solvers::LtvQpSolverFactory& qp_solver);
+
+/// The help lines of readQpSettings' keys, with these defaults.
+std::string qpSettingsHelp(const solvers::QpSettings& defaults);
 
 class ExperimentRegistry {
  public:

@@ -38,10 +38,10 @@ using RoverSchedulingPoint = formulations::SchedulingPoint;
 
 /// Settings of RoverQlpvMpcController (docs/qlpv_mpc.md lists the defaults and why).
 struct RoverQlpvMpcSettings {
-  int horizon = 20;    ///< N, stages with an input (>= 1)
-  double dt = 0.01;    ///< s, the sample time of the prediction and of the controller (> 0)
-  RoverTrackingWeights tracking;     ///< K
-  RoverAllocationWeights effort;     ///< H over S = (Q_L, Q_R, M_L, M_R, tau_L, tau_R)
+  int horizon = 20;  ///< N, stages with an input (>= 1)
+  double dt = 0.01;  ///< s, the sample time of the prediction and of the controller (> 0)
+  RoverTrackingWeights tracking;  ///< K
+  RoverAllocationWeights effort;  ///< H over S = (Q_L, Q_R, M_L, M_R, tau_L, tau_R)
   /// Terminal weight = terminal_scale * K (>= 0). 100 damps the end of the horizon: with 1 the
   /// last stages' inputs change by 5e-2 rad/s in velocity from one sample to the next and the
   /// scheduling iteration needs 3 QPs per sample instead of 2 (docs/qlpv_mpc.md).
@@ -60,6 +60,8 @@ struct RoverQlpvMpcSettings {
   int threads = 1;
   /// The structured QP's settings (formulations::QlpvMpcSettings' defaults).
   solvers::QpSettings qp = formulations::QlpvMpcSettings{}.qp;
+  /// The QP backend (formulations::QlpvMpcSettings::qp_solver; empty: the Riccati interior point).
+  solvers::LtvQpSolverFactory qp_solver;
   models::multibody::RoverQlpvSettings qlpv;  ///< the hold's series order and scaling
   /// Stage 1 of the OCA-box fallback (and of the first sample's input guess).
   RoverStage1Settings fallback_stage1;

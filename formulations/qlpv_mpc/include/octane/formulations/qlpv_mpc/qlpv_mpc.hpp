@@ -2,7 +2,8 @@
 /// @file
 /// The quasi-LPV NMPC for any model (docs/qlpv_mpc.md): per sample, an LTV QP over the problem's
 /// horizon from a quasi-LPV realisation (octane/core/qlpv.hpp) at a scheduling trajectory,
-/// solved by the structured Riccati interior point and iterated on the scheduling.
+/// solved by an LTV-QP backend (the structured Riccati interior point unless the settings name
+/// another) and iterated on the scheduling.
 ///
 /// What the problem's terms become in the QP (mapped once at construction, values per sample):
 /// | problem term | QP |
@@ -47,7 +48,7 @@ namespace octane::formulations {
 
 /// How many scheduling iterations a sample runs.
 enum class SchedulingMode {
-  Converged,          ///< iterate until the prediction changes by less than tolerance, or max_iterations
+  Converged,  ///< iterate until the prediction changes by less than tolerance, or max_iterations
   RealTimeIteration,  ///< one QP per sample on the shifted previous prediction ("rti")
 };
 std::string_view toString(SchedulingMode mode);
@@ -100,6 +101,11 @@ struct QlpvMpcSettings {
     s.tol_complementarity = 1e-6;
     return s;
   }();
+  /// The QP backend, made once at construction with the QP's dimensions and `qp`; empty: the
+  /// structured Riccati interior point (solvers::riccatiIpmSolverFactory()). Any
+  /// solvers::LtvQpSolver serves, e.g. solvers::sparseKktIpmSolverFactory() (SuiteSparse; its
+  /// solves may allocate). The allocation-free guarantee below holds for the Riccati backend.
+  solvers::LtvQpSolverFactory qp_solver;
   /// Throws octane::Error naming the first invalid field ("QlpvMpcSettings.tolerance: ...").
   void validate() const;
 };
@@ -142,6 +148,8 @@ class QlpvMpcController final : public Controller {
   const QlpvRealisation& realisation() const noexcept { return *realisation_; }
   /// nullptr without a fallback.
   const Controller* fallback() const noexcept { return fallback_.get(); }
+  /// The QP backend's name ("riccati_ipm", "sparse_kkt_ipm", ...).
+  std::string_view qpSolverName() const noexcept { return solver_->name(); }
 
   // What the last computeInput did.
   int schedulingIterations() const noexcept { return last_iterations_; }
@@ -237,23 +245,23 @@ class QlpvMpcController final : public Controller {
   std::vector<Row> stage_rows_;
   std::vector<Row> terminal_rows_;
   bool outputs_from_realisation_ = false;
-  bool watch_inputs_ = false;  // the change measure includes the inputs
+  bool watch_inputs_ = false;     // the change measure includes the inputs
   bool expand_at_nodes_ = false;  // residual, other or nonlinear terms depend on the iterate
   double dt_;
   int N_;
 
   solvers::LtvQp qp_;
-  solvers::RiccatiIpmSolver solver_;
+  std::unique_ptr<solvers::LtvQpSolver> solver_;
   solvers::QpResult result_;
-  Matrix Q_, S_, R_, W_;  // constant stage blocks of the quadratic and residual terms
-  Matrix Q_N_;            // constant terminal block
+  Matrix Q_, S_, R_, W_;    // constant stage blocks of the quadratic and residual terms
+  Matrix Q_N_;              // constant terminal block
   Matrix q_base_, r_base_;  // per-sample gradients of the quadratic terms (nx x N, nu x N)
   Vector q_N_base_;
-  Matrix Y_;      // scheduling iterate, states (nx x N+1)
-  Matrix U_;      // scheduling iterate, inputs (nu x N)
-  Matrix rho_;    // nrho x N
-  Matrix x_ref_;  // nx x N+1
-  Matrix u_ref_;  // nu x N
+  Matrix Y_;          // scheduling iterate, states (nx x N+1)
+  Matrix U_;          // scheduling iterate, inputs (nu x N)
+  Matrix rho_;        // nrho x N
+  Matrix x_ref_;      // nx x N+1
+  Matrix u_ref_;      // nu x N
   Vector u_scratch_;  // nu
   Vector u_guess_;    // nu
   Vector u_last_;     // nu: the last applied input

@@ -2,6 +2,8 @@
 /// @file
 /// The one interface of every LTV-MPC QP backend: settings, result and LtvQpSolver.
 
+#include <functional>
+#include <memory>
 #include <string_view>
 
 #include "octane/core/controller.hpp"
@@ -24,7 +26,7 @@ struct QpSettings {
   /// is reported infeasible when the dual iterate proves that no feasible point has a 1-norm
   /// below 1 / tol_infeasibility.
   double tol_infeasibility = 1e-9;
-  bool warm_start = false;     ///< start from the previous solution of this solver
+  bool warm_start = false;  ///< start from the previous solution of this solver
   /// Before the interior point, solve the QP without its inequality rows (one Newton system,
   /// i.e. one factorisation). If that minimiser satisfies every row to tol_primal, it is the QP's
   /// solution (every bound multiplier zero) and the interior point is skipped; otherwise the
@@ -41,7 +43,7 @@ struct QpSettings {
   /// about one factorisation per miss.
   bool try_active_set = false;
   double warm_start_push = 1e-2;  ///< slacks and bound multipliers are lifted to at least this
-  double initial_slack = 1.0;  ///< cold start: minimum slack and bound multiplier
+  double initial_slack = 1.0;     ///< cold start: minimum slack and bound multiplier
   double step_fraction = 0.995;   ///< fraction of the step to the boundary taken
   /// Sparse-KKT backend only: quasi-definite regularisation (+delta on the primal block, -delta
   /// on the dual block); iterative refinement against the unregularised matrix removes its effect.
@@ -68,14 +70,14 @@ struct QpResult {
   double primal_residual = 0.0;        ///< max-norm of equality and bound residuals
   double duality_gap = 0.0;            ///< s^T lambda (the primal-dual gap of a QP)
   double objective = 0.0;              ///< cost including the constant of the output term
-  Matrix x;          ///< states, column k = x_k (nx x N+1)
-  Matrix u;          ///< inputs, column k = u_k (nu x N)
-  Matrix costate;    ///< dynamics multipliers, column k for x_{k+1} = ... (nx x N)
+  Matrix x;                            ///< states, column k = x_k (nx x N+1)
+  Matrix u;                            ///< inputs, column k = u_k (nu x N)
+  Matrix costate;        ///< dynamics multipliers, column k for x_{k+1} = ... (nx x N)
   Matrix eq_multiplier;  ///< stage equality multipliers (ne x N)
   /// Bound multipliers, signed: > 0 when the upper side is active, < 0 for the lower side.
-  Matrix input_multiplier;     ///< nu x N
-  Matrix state_multiplier;     ///< nx x N+1 (zero when there are no state bounds)
-  Matrix row_multiplier;       ///< ng x N
+  Matrix input_multiplier;         ///< nu x N
+  Matrix state_multiplier;         ///< nx x N+1 (zero when there are no state bounds)
+  Matrix row_multiplier;           ///< ng x N
   Vector terminal_row_multiplier;  ///< ng_terminal
   /// When status is Infeasible: the row carrying the largest certificate multiplier (a
   /// constraint in the contradiction); name it with LtvQp::rowName.
@@ -116,5 +118,11 @@ class LtvQpSolver {
   LtvQpDimensions dims_;
   QpSettings settings_;
 };
+
+/// Makes an LTV-QP backend of the given dimensions and settings: how a formulation that solves
+/// LTV QPs (the qLPV-NMPC) takes its solver without naming one. riccatiIpmSolverFactory()
+/// (solvers/qp) and sparseKktIpmSolverFactory() (solvers/sparse, SuiteSparse) are octane's.
+using LtvQpSolverFactory = std::function<std::unique_ptr<LtvQpSolver>(const LtvQpDimensions& dims,
+                                                                      const QpSettings& settings)>;
 
 }  // namespace octane::solvers

@@ -61,15 +61,15 @@ class RiccatiNewtonSolver final : public NewtonStepSolver {
   Matrix l_;  // Luu^-1 hu per stage, nu x N
 
   LtvQpDimensions d_;
-  std::vector<Matrix> P_;   // cost-to-go Hessians P_0..P_N
-  std::vector<Matrix> K_;   // feedback gains, du = K dx + k
+  std::vector<Matrix> P_;    // cost-to-go Hessians P_0..P_N
+  std::vector<Matrix> K_;    // feedback gains, du = K dx + k
   std::vector<Matrix> Knu_;  // equality multiplier gains (ne > 0)
   std::vector<Matrix> UX_;   // Hux + Huu K of stages with equalities
   std::vector<Eigen::LLT<Matrix>> llt_;
   std::vector<Eigen::PartialPivLU<Matrix>> lu_;
   Matrix PA_, PB_, Hxx_, Hux_, Huu_, kkt_, kkt_rhs_, kkt_sol_;
-  Matrix p_;   // cost-to-go gradients, nx x N+1
-  Matrix k_;   // feedforward, nu x N
+  Matrix p_;    // cost-to-go gradients, nx x N+1
+  Matrix k_;    // feedforward, nu x N
   Matrix knu_;  // ne x N
   Vector tx_, hx_, hu_, tu_, rhs_e_, sol_e_;
 };
@@ -88,5 +88,9 @@ class RiccatiIpmSolver final : public LtvQpSolver {
   InteriorPointEngine engine_;
   RiccatiNewtonSolver riccati_;
 };
+
+/// A factory of RiccatiIpmSolver: the default backend of the formulations that take an
+/// LtvQpSolverFactory.
+LtvQpSolverFactory riccatiIpmSolverFactory();
 
 }  // namespace octane::solvers

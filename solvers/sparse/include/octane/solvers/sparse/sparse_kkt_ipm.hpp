@@ -59,4 +59,7 @@ class SparseKktIpmSolver final : public LtvQpSolver {
   SparseKktNewtonSolver kkt_;
 };
 
+/// A factory of SparseKktIpmSolver, for the formulations that take an LtvQpSolverFactory.
+LtvQpSolverFactory sparseKktIpmSolverFactory();
+
 }  // namespace octane::solvers
