@@ -104,15 +104,12 @@ void BM_OcaBox(benchmark::State& state) {
     iterations += box.iterations();
     benchmark::DoNotOptimize(box.solution().data());
   }
-  state.counters["active"] = benchmark::Counter(static_cast<double>(active), benchmark::Counter::kAvgIterations);
-  state.counters["qp_iter"] = benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
+  state.counters["active"] =
+      benchmark::Counter(static_cast<double>(active), benchmark::Counter::kAvgIterations);
+  state.counters["qp_iter"] =
+      benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_OcaBox)
-    ->Args({1000, 1})
-    ->Args({50, 1})
-    ->Args({50, 0})
-    ->Args({48, 1})
-    ->Args({48, 0});
+BENCHMARK(BM_OcaBox)->Args({1000, 1})->Args({50, 1})->Args({50, 0})->Args({48, 1})->Args({48, 0});
 
 void BM_Stage1TwoArms(benchmark::State& state) {
   const of::LoadReference ref;

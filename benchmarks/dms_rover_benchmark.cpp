@@ -123,9 +123,9 @@ f::RoverDmsSettings settings(int variant) {
   f::RoverDmsSettings s;
   const int integration = variant >= 7 ? 3 : std::min(variant, 4);
   s.integrator = variant == 6 ? octane::rk4Integrator({.substeps = 2})
-                 : sv::cvodesIntegrator(cvodes(integration, variant == 8   ? 1e-6
-                                                            : variant == 9 ? 1e-7
-                                                                           : 0.0));
+                              : sv::cvodesIntegrator(cvodes(integration, variant == 8   ? 1e-6
+                                                                         : variant == 9 ? 1e-7
+                                                                                        : 0.0));
   if (variant <= 1) s.warm_start_mu = 1e-6;
   s.mpc.shooting.threads = variant >= 5 ? 2 : 1;
   return s;
@@ -170,9 +170,9 @@ void BM_RoverDmsSample(benchmark::State& state) {
   }
   const double samples = static_cast<double>(wall.size());
   std::sort(wall.begin(), wall.end());
-  state.counters["median_ms"] = 1e3 * (wall.size() % 2 == 1
-                                           ? wall[wall.size() / 2]
-                                           : 0.5 * (wall[wall.size() / 2 - 1] + wall[wall.size() / 2]));
+  state.counters["median_ms"] =
+      1e3 * (wall.size() % 2 == 1 ? wall[wall.size() / 2]
+                                  : 0.5 * (wall[wall.size() / 2 - 1] + wall[wall.size() / 2]));
   state.counters["max_ms"] = 1e3 * wall.back();
   state.counters["ipopt_it"] = iterations / samples;
   state.counters["sens_ms"] = 1e3 * sensitivities / samples;

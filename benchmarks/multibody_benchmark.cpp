@@ -35,8 +35,9 @@ std::string mjcf(bool welds) {
       "<body name=\"load\" pos=\"0 0 1.2\"><freejoint/>" + octane::testing::inertial(load) +
       "</body></worldbody>";
   if (welds) {
-    xml += "<equality><weld body1=\"L_arm_joint7\" body2=\"load\"/>"
-           "<weld body1=\"R_arm_joint7\" body2=\"load\"/></equality>";
+    xml +=
+        "<equality><weld body1=\"L_arm_joint7\" body2=\"load\"/>"
+        "<weld body1=\"R_arm_joint7\" body2=\"load\"/></equality>";
   }
   return xml + "</mujoco>\n";
 }

@@ -31,7 +31,9 @@ LtvQp paperSizedQp(int N, bool output_bounds = false) {
   LtvQp qp(d);
   std::mt19937 gen(42);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
-  auto rnd = [&](int r, int c) { return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); })); };
+  auto rnd = [&](int r, int c) {
+    return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); }));
+  };
   // Marginally stable like a discretised mechanical system (identity plus a small skew part and
   // light damping): the horizon can grow without the problem becoming ill-conditioned.
   const Matrix M = rnd(kNx, kNx);
@@ -73,7 +75,8 @@ void BM_DenseGemm(benchmark::State& state) {
     benchmark::DoNotOptimize(C.data());
     benchmark::ClobberMemory();
   }
-  state.counters["flops"] = benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["flops"] =
+      benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_DenseGemm)->Arg(40)->Arg(60);
 
@@ -87,7 +90,8 @@ void BM_BlasGemm(benchmark::State& state) {
     benchmark::DoNotOptimize(C.data());
     benchmark::ClobberMemory();
   }
-  state.counters["flops"] = benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["flops"] =
+      benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate);
   state.SetLabel(octane::solvers::blas::kernelName());
 }
 BENCHMARK(BM_BlasGemm)->Arg(40)->Arg(60);
@@ -165,16 +169,22 @@ void solveBenchmark(benchmark::State& state, bool warm, double tolerance = 1e-9,
         static_cast<double>(by_active_set) / static_cast<double>(solves);
   }
   // Flops counted: the Riccati factorisations only (one per IPM iteration), a lower bound.
-  state.counters["flops"] = benchmark::Counter(
-      it_per_solve * RiccatiNewtonSolver::factorFlops(qp.dims()),
-      benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["flops"] =
+      benchmark::Counter(it_per_solve * RiccatiNewtonSolver::factorFlops(qp.dims()),
+                         benchmark::Counter::kIsIterationInvariantRate);
   // Seconds per IPM iteration (CPU time of the benchmark / IPM iterations).
   state.counters["s_per_ipm_iter"] = benchmark::Counter(
       it_per_solve, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_RiccatiIpmSolve(benchmark::State& state) { solveBenchmark<RiccatiIpmSolver>(state, false); }
-BENCHMARK(BM_RiccatiIpmSolve)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RiccatiIpmSolve)
+    ->Arg(5)
+    ->Arg(10)
+    ->Arg(20)
+    ->Arg(40)
+    ->Arg(80)
+    ->Unit(benchmark::kMicrosecond);
 
 // The horizon sweep of one problem: the stages of BM_RiccatiIpmSolve/N (stage k the same for
 // every N) and eight initial states of their own generator, the same for every N, solved cold in
@@ -209,7 +219,14 @@ void BM_RiccatiIpmHorizon(benchmark::State& state) {
   state.counters["s_per_ipm_iter"] = benchmark::Counter(
       it_per_solve, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_RiccatiIpmHorizon)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Iterations(64)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RiccatiIpmHorizon)
+    ->Arg(5)
+    ->Arg(10)
+    ->Arg(20)
+    ->Arg(40)
+    ->Arg(80)
+    ->Iterations(64)
+    ->Unit(benchmark::kMicrosecond);
 
 // The same eight solves per N through Ipopt (LtvQpNlp, exact Hessian, MUMPS, tolerances 1e-9):
 // an independent interior point's iteration count against the horizon, for comparison with
@@ -236,9 +253,18 @@ void BM_IpoptHorizonIterations(benchmark::State& state) {
   if (!ok) state.SkipWithError("Ipopt did not succeed");
   state.counters["ipm_iters"] = static_cast<double>(iterations) / static_cast<double>(solves);
 }
-BENCHMARK(BM_IpoptHorizonIterations)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Iterations(8)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IpoptHorizonIterations)
+    ->Arg(5)
+    ->Arg(10)
+    ->Arg(20)
+    ->Arg(40)
+    ->Arg(80)
+    ->Iterations(8)
+    ->Unit(benchmark::kMillisecond);
 
-void BM_RiccatiIpmSolveWarm(benchmark::State& state) { solveBenchmark<RiccatiIpmSolver>(state, true); }
+void BM_RiccatiIpmSolveWarm(benchmark::State& state) {
+  solveBenchmark<RiccatiIpmSolver>(state, true);
+}
 BENCHMARK(BM_RiccatiIpmSolveWarm)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 // Tolerances of 1e-6 (typical for MPC) instead of the default 1e-9.
@@ -275,7 +301,9 @@ void BM_RiccatiActiveSetCheck(benchmark::State& state) {
 }
 BENCHMARK(BM_RiccatiActiveSetCheck)->Arg(20)->Unit(benchmark::kMicrosecond);
 
-void BM_SparseKktIpmSolve(benchmark::State& state) { solveBenchmark<SparseKktIpmSolver>(state, false); }
+void BM_SparseKktIpmSolve(benchmark::State& state) {
+  solveBenchmark<SparseKktIpmSolver>(state, false);
+}
 BENCHMARK(BM_SparseKktIpmSolve)->Arg(5)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 // A Newton system on the stages of qp with identity Hessian blocks, for the backend alone.
@@ -318,7 +346,13 @@ void BM_RiccatiSolve(benchmark::State& state) {
   state.counters["s_per_stage"] = benchmark::Counter(
       N, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_RiccatiSolve)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RiccatiSolve)
+    ->Arg(5)
+    ->Arg(10)
+    ->Arg(20)
+    ->Arg(40)
+    ->Arg(80)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

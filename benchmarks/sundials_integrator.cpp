@@ -51,8 +51,7 @@ class PendulumChain final : public octane::OdeSystem {
       const double left = i > 0 ? x[i - 1] : x[i];
       const double right = i + 1 < n ? x[i + 1] : x[i];
       xdot[i] = x[n + i];
-      xdot[n + i] =
-          -a * std::sin(x[i]) - k * (2.0 * x[i] - left - right) - c * x[n + i] + p[i];
+      xdot[n + i] = -a * std::sin(x[i]) - k * (2.0 * x[i] - left - right) - c * x[n + i] + p[i];
     }
   }
   bool hasJacobians() const override { return true; }

@@ -23,7 +23,8 @@ namespace fs = std::filesystem;
 
 fs::path scratch() {
   static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("octane_sweep_benchmark_" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("octane_sweep_benchmark_" + std::to_string(::getpid()));
     fs::create_directories(d);
     return d;
   }();
@@ -33,16 +34,20 @@ fs::path scratch() {
 void octane(const std::string& arguments) {
   const std::string command = std::string("'") + OCTANE_CLI + "' " + arguments + " >/dev/null 2>&1";
   const int status = std::system(command.c_str());
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error("failed: " + command);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error("failed: " + command);
 }
 
 /// A double-integrator LQR sweep over `points` masses; `duration` sets the work per point.
 fs::path sweepFile(int points, double duration) {
-  const fs::path file = scratch() / ("sweep_" + std::to_string(points) + "_" + std::to_string(duration) + ".toml");
+  const fs::path file =
+      scratch() / ("sweep_" + std::to_string(points) + "_" + std::to_string(duration) + ".toml");
   std::ofstream out(file);
-  out << "[experiment]\nname = \"bench\"\nduration = " << duration << "\ndt = 0.002\nx0 = [1.0, 0.0]\n"
+  out << "[experiment]\nname = \"bench\"\nduration = " << duration
+      << "\ndt = 0.002\nx0 = [1.0, 0.0]\n"
       << "[model]\ntype = \"double_integrator\"\n"
-      << "[[controllers]]\ntype = \"lqr\"\nname = \"LQR\"\n[controllers.weights]\nq = [1.0, 0.1]\nr = [1.0]\n"
+      << "[[controllers]]\ntype = \"lqr\"\nname = \"LQR\"\n[controllers.weights]\nq = [1.0, "
+         "0.1]\nr = [1.0]\n"
       << "[sweep]\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = [";
   for (int i = 0; i < points; ++i) out << (i ? ", " : "") << 1.0 + 0.001 * i;
   out << "]\n";
@@ -67,10 +72,12 @@ void BM_SweepThroughput(benchmark::State& state) {
   int run = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    const fs::path dir = scratch() / ("throughput_" + std::to_string(jobs) + "_" + std::to_string(run++));
+    const fs::path dir =
+        scratch() / ("throughput_" + std::to_string(jobs) + "_" + std::to_string(run++));
     fs::remove_all(dir);
     state.ResumeTiming();
-    octane("sweep '" + file.string() + "' --jobs " + std::to_string(jobs) + " -q -o '" + dir.string() + "'");
+    octane("sweep '" + file.string() + "' --jobs " + std::to_string(jobs) + " -q -o '" +
+           dir.string() + "'");
     state.PauseTiming();
     fs::remove_all(dir);
     state.ResumeTiming();
@@ -78,15 +85,22 @@ void BM_SweepThroughput(benchmark::State& state) {
   state.counters["points_per_s"] = benchmark::Counter(8.0 * static_cast<double>(state.iterations()),
                                                       benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_SweepThroughput)->Args({1, 1})->Args({2, 1})->Args({1, 60})->Args({2, 60})
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_SweepThroughput)
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Args({1, 60})
+    ->Args({2, 60})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 /// Resume of a completed sweep: expand, validate, find every point complete, rewrite the
 /// manifest and the tables.
 void BM_SweepResume(benchmark::State& state) {
   const int points = static_cast<int>(state.range(0));
   const fs::path dir = completedSweep(points);
-  const std::string command = "sweep '" + sweepFile(points, 0.01).string() + "' -q -o '" + dir.string() + "'";
+  const std::string command =
+      "sweep '" + sweepFile(points, 0.01).string() + "' -q -o '" + dir.string() + "'";
   for (auto _ : state) octane(command);
 }
 BENCHMARK(BM_SweepResume)->Arg(10)->Arg(1000)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -1,7 +1,8 @@
 # Tests mirror the source tree: tests/core, tests/models, tests/solvers, tests/formulations,
 # tests/experiments; tests/conformance runs every model, cost and constraint through the shared
 # derivative and allocation checks; tests/install builds an external driver against the
-# installed package; tests/support holds the shared test helpers.
+# installed package; tests/style checks the formatting and the include graph; tests/support holds
+# the shared test helpers.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -19,3 +20,4 @@ add_subdirectory(conformance)
 add_subdirectory(install)
 add_subdirectory(scripts)
 add_subdirectory(fuzz)
+add_subdirectory(style)

@@ -28,8 +28,8 @@ ConstraintTerm::ConstraintTerm(std::string name, int nx, int nu, Vector lower, V
 
 std::string ConstraintTerm::rowName(int i) const {
   if (i < 0 || i >= ng()) {
-    throw Error("constraint '" + name_ + "': row " + std::to_string(i) + " out of range (ng=" +
-                std::to_string(ng()) + ")");
+    throw Error("constraint '" + name_ + "': row " + std::to_string(i) +
+                " out of range (ng=" + std::to_string(ng()) + ")");
   }
   if (!row_names_.empty()) return row_names_[static_cast<std::size_t>(i)];
   return name_ + "[" + std::to_string(i) + "]";
@@ -95,8 +95,7 @@ void InputBounds::doCalcDiff(const VectorCRef&, const VectorCRef& u, ConstraintD
   d.gu.setIdentity();
 }
 
-LinearConstraint::LinearConstraint(std::string name, Matrix C, Matrix D, Vector lower,
-                                   Vector upper)
+LinearConstraint::LinearConstraint(std::string name, Matrix C, Matrix D, Vector lower, Vector upper)
     : ConstraintTerm(std::move(name), static_cast<int>(C.cols()), static_cast<int>(D.cols()),
                      std::move(lower), std::move(upper)),
       C_(std::move(C)),

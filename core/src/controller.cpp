@@ -9,22 +9,32 @@ namespace octane {
 
 std::string_view toString(SolveStatus status) noexcept {
   switch (status) {
-    case SolveStatus::Success: return "success";
-    case SolveStatus::MaxIterations: return "max_iterations";
-    case SolveStatus::Infeasible: return "infeasible";
-    case SolveStatus::NumericalError: return "numerical_error";
-    case SolveStatus::InvalidInput: return "invalid_input";
-    case SolveStatus::Fallback: return "fallback";
+    case SolveStatus::Success:
+      return "success";
+    case SolveStatus::MaxIterations:
+      return "max_iterations";
+    case SolveStatus::Infeasible:
+      return "infeasible";
+    case SolveStatus::NumericalError:
+      return "numerical_error";
+    case SolveStatus::InvalidInput:
+      return "invalid_input";
+    case SolveStatus::Fallback:
+      return "fallback";
   }
   return "unknown";
 }
 
 std::string_view toString(NonFinite what) noexcept {
   switch (what) {
-    case NonFinite::None: return "none";
-    case NonFinite::State: return "state";
-    case NonFinite::Reference: return "reference";
-    case NonFinite::Output: return "output";
+    case NonFinite::None:
+      return "none";
+    case NonFinite::State:
+      return "state";
+    case NonFinite::Reference:
+      return "reference";
+    case NonFinite::Output:
+      return "output";
   }
   return "unknown";
 }
@@ -41,7 +51,8 @@ std::string_view ControllerStats::detailText() const noexcept {
   return {detail.data(), n};
 }
 
-Controller::Controller(std::string name, int nx, int nu) : name_(std::move(name)), nx_(nx), nu_(nu) {
+Controller::Controller(std::string name, int nx, int nu)
+    : name_(std::move(name)), nx_(nx), nu_(nu) {
   if (nx < 1 || nu < 1) throw Error("controller '" + name_ + "': expected nx >= 1 and nu >= 1");
   last_u_ = Vector::Zero(nu);
   x_ref_ = Vector::Zero(nx);

@@ -89,7 +89,8 @@ void CostTerm::doCalcGradient(const VectorCRef& x, const VectorCRef& u, const Ve
 // Quadratic terms keep their residual in the workspace so evaluation does not allocate.
 namespace {
 struct QuadraticData final : CostData {
-  QuadraticData(int nx, int nu, int nr) : CostData(nx, nu), r(Vector::Zero(nr)), Wr(Vector::Zero(nr)) {}
+  QuadraticData(int nx, int nu, int nr)
+      : CostData(nx, nu), r(Vector::Zero(nr)), Wr(Vector::Zero(nr)) {}
   Vector r;
   Vector Wr;
 };
@@ -183,8 +184,8 @@ CostSum::CostSum(std::string name, int nx, int nu) : CostTerm(std::move(name), n
 void CostSum::add(std::unique_ptr<CostTerm> term, double weight) {
   if (!term) throw Error("cost '" + name() + "': cannot add an empty term");
   if (term->nx() != nx() || term->nu() != nu()) {
-    throw Error("cost '" + name() + "': term '" + term->name() + "' has nx=" +
-                std::to_string(term->nx()) + ", nu=" + std::to_string(term->nu()) +
+    throw Error("cost '" + name() + "': term '" + term->name() +
+                "' has nx=" + std::to_string(term->nx()) + ", nu=" + std::to_string(term->nu()) +
                 " but the sum has nx=" + std::to_string(nx()) + ", nu=" + std::to_string(nu()));
   }
   if (!std::isfinite(weight) || weight < 0.0) {

@@ -16,9 +16,9 @@ DynamicsData::DynamicsData(int nx, int nu, int np)
 DynamicsBase::DynamicsBase(std::string name, int nx, int nu, int np)
     : name_(std::move(name)), nx_(nx), nu_(nu), np_(np), default_p_(Vector::Zero(np)) {
   if (nx < 1 || nu < 0 || np < 0) {
-    throw Error("model '" + name_ + "': dimensions must satisfy nx >= 1, nu >= 0, np >= 0 (got nx=" +
-                std::to_string(nx) + ", nu=" + std::to_string(nu) + ", np=" + std::to_string(np) +
-                ")");
+    throw Error(
+        "model '" + name_ + "': dimensions must satisfy nx >= 1, nu >= 0, np >= 0 (got nx=" +
+        std::to_string(nx) + ", nu=" + std::to_string(nu) + ", np=" + std::to_string(np) + ")");
   }
   state_names_.reserve(static_cast<std::size_t>(nx));
   for (int i = 0; i < nx; ++i) state_names_.push_back("x[" + std::to_string(i) + "]");

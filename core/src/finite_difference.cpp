@@ -40,8 +40,8 @@ void compare(const std::string& label, const MatrixCRef& analytic, const MatrixC
   if (analytic.rows() != numeric.rows() || analytic.cols() != numeric.cols()) {
     result.passed = false;
     result.worst = label + ": shape " + std::to_string(analytic.rows()) + "x" +
-                   std::to_string(analytic.cols()) + " expected " +
-                   std::to_string(numeric.rows()) + "x" + std::to_string(numeric.cols());
+                   std::to_string(analytic.cols()) + " expected " + std::to_string(numeric.rows()) +
+                   "x" + std::to_string(numeric.cols());
     result.max_error = INFINITY;
     return;
   }
@@ -145,8 +145,8 @@ DerivativeCheck checkDerivatives(const CostTerm& cost, const VectorCRef& x, cons
   compare("lx", d->lx.transpose(), centralDifference(x, 1, s.relative_step, value_x), s.tolerance,
           result);
   if (cost.nu() > 0) {
-    compare("lu", d->lu.transpose(), centralDifference(u, 1, s.relative_step, value_u),
-            s.tolerance, result);
+    compare("lu", d->lu.transpose(), centralDifference(u, 1, s.relative_step, value_u), s.tolerance,
+            result);
   }
   if (!cost.exactHessian()) {
     // A documented approximation (Gauss-Newton): check it against its own definition, not
@@ -188,8 +188,8 @@ DerivativeCheck checkDerivatives(const CostTerm& cost, const VectorCRef& x, cons
     cost.calcDiff(z, u, x_ref, u_ref, *probe);
     out = probe->lx;
   };
-  compare("lxx", d->lxx, centralDifference(x, cost.nx(), s.relative_step, grad_x_of_x),
-          s.tolerance, result);
+  compare("lxx", d->lxx, centralDifference(x, cost.nx(), s.relative_step, grad_x_of_x), s.tolerance,
+          result);
   if (cost.nu() > 0) {
     auto grad_u_of_u = [&](const Vector& z, Vector& out) {
       cost.calcDiff(x, z, x_ref, u_ref, *probe);
@@ -208,8 +208,8 @@ DerivativeCheck checkDerivatives(const CostTerm& cost, const VectorCRef& x, cons
   return result;
 }
 
-DerivativeCheck checkDerivatives(const ConstraintTerm& c, const VectorCRef& x,
-                                 const VectorCRef& u, const FiniteDifferenceSettings& s) {
+DerivativeCheck checkDerivatives(const ConstraintTerm& c, const VectorCRef& x, const VectorCRef& u,
+                                 const FiniteDifferenceSettings& s) {
   s.validate();
   auto d = c.makeWorkspace();
   c.calcDiff(x, u, *d);

@@ -185,8 +185,7 @@ void NlpProblem::checkPoint(const char* what, const VectorCRef& x) const {
   // Only on failure do we build a message: these checks run inside solver iterations.
   if (x.size() != n_) {
     std::ostringstream os;
-    os << "NLP '" << name_ << "' " << what << ": expected x of size " << n_ << ", got "
-       << x.size();
+    os << "NLP '" << name_ << "' " << what << ": expected x of size " << n_ << ", got " << x.size();
     throw Error(os.str());
   }
 }
@@ -289,7 +288,8 @@ double constraintViolation(const NlpProblem& problem, const VectorCRef& x, const
   auto scan = [&](const VectorCRef& v, const Vector& lo, const Vector& hi, bool is_variable) {
     for (Eigen::Index i = 0; i < v.size(); ++i) {
       // NaN counts as infinitely violated: a NaN constraint value is never "satisfied".
-      const double below = std::isnan(v[i]) ? std::numeric_limits<double>::infinity() : lo[i] - v[i];
+      const double below =
+          std::isnan(v[i]) ? std::numeric_limits<double>::infinity() : lo[i] - v[i];
       const double above = v[i] - hi[i];
       if (below > max_violation || above > max_violation) {
         worst_is_upper = !(below > above);
@@ -308,16 +308,16 @@ double constraintViolation(const NlpProblem& problem, const VectorCRef& x, const
       os.precision(10);  // violations are small: the default 6 digits would print "25 below 25"
       const double value = worst_is_variable ? x[worst_index] : g[worst_index];
       if (worst_is_variable) {
-        os << "variable " << worst_index << " '" << problem.variableName(worst_index) << "' = "
-           << value;
+        os << "variable " << worst_index << " '" << problem.variableName(worst_index)
+           << "' = " << value;
       } else {
         os << "constraint " << worst_index << " '" << problem.constraintName(worst_index)
            << "' = " << value;
       }
-      const Vector& bound = worst_is_variable
-                                ? (worst_is_upper ? problem.variableUpper() : problem.variableLower())
-                                : (worst_is_upper ? problem.constraintUpper()
-                                                  : problem.constraintLower());
+      const Vector& bound =
+          worst_is_variable
+              ? (worst_is_upper ? problem.variableUpper() : problem.variableLower())
+              : (worst_is_upper ? problem.constraintUpper() : problem.constraintLower());
       os << (worst_is_upper ? " above upper bound " : " below lower bound ") << bound[worst_index];
       *worst = os.str();
     }
@@ -345,8 +345,8 @@ void NlpSolver::solve(NlpProblem& problem, NlpResult& result) {
   result.evaluations = problem.stats();
   result.timing.function_evaluations = result.evaluations.function_time;
   result.timing.derivatives = result.evaluations.derivative_time;
-  result.timing.integration = result.evaluations.value_integration_time +
-                              result.evaluations.sensitivity_integration_time;
+  result.timing.integration =
+      result.evaluations.value_integration_time + result.evaluations.sensitivity_integration_time;
   result.timing.solver = std::max(
       0.0, result.timing.total - result.timing.function_evaluations - result.timing.derivatives);
   result.constraint_violation =
@@ -359,8 +359,7 @@ NlpResult NlpSolver::solve(NlpProblem& problem) {
   return result;
 }
 
-DerivativeCheck checkDerivatives(NlpProblem& problem, const VectorCRef& x,
-                                 const VectorCRef& lambda,
+DerivativeCheck checkDerivatives(NlpProblem& problem, const VectorCRef& x, const VectorCRef& lambda,
                                  const FiniteDifferenceSettings& settings) {
   settings.validate();
   const int n = problem.n();

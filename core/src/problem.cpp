@@ -88,9 +88,11 @@ void OptimalControlProblem::addLagrangeTerm(std::unique_ptr<CostTerm> term, doub
 void OptimalControlProblem::addMayerTerm(std::unique_ptr<CostTerm> term, double weight) {
   if (term && (term->nx() != nx() + 1 || term->nu() != 0)) {
     throw Error("Mayer term '" + term->name() + "' has nx=" + std::to_string(term->nx()) +
-                ", nu=" + std::to_string(term->nu()) + "; a Mayer term is a function of (x_N, T): "
-                "expected nx=" + std::to_string(nx() + 1) + " (the model's " +
-                std::to_string(nx()) + " states, then T) and nu=0");
+                ", nu=" + std::to_string(term->nu()) +
+                "; a Mayer term is a function of (x_N, T): "
+                "expected nx=" +
+                std::to_string(nx() + 1) + " (the model's " + std::to_string(nx()) +
+                " states, then T) and nu=0");
   }
   mayer_cost_.add(std::move(term), weight);
 }
@@ -111,8 +113,8 @@ void checkConstraint(const std::string& where, const ConstraintTerm* term, int n
   if (!term) throw Error(where + ": cannot add an empty constraint");
   if (term->nx() != nx || term->nu() != nu) {
     throw Error(where + " '" + term->name() + "' has nx=" + std::to_string(term->nx()) +
-                ", nu=" + std::to_string(term->nu()) + " but the model has nx=" +
-                std::to_string(nx) + ", nu=" + std::to_string(nu));
+                ", nu=" + std::to_string(term->nu()) +
+                " but the model has nx=" + std::to_string(nx) + ", nu=" + std::to_string(nu));
   }
 }
 }  // namespace
@@ -151,8 +153,8 @@ int findName(const std::vector<std::string>& names, const std::string& name, con
 
 void checkBoundPair(const std::string& what, double lower, double upper) {
   if (std::isnan(lower) || std::isnan(upper) || lower > upper) {
-    throw Error("optimal control problem: path bound on " + what + ": expected lower <= upper, got [" +
-                number(lower) + ", " + number(upper) + "]");
+    throw Error("optimal control problem: path bound on " + what +
+                ": expected lower <= upper, got [" + number(lower) + ", " + number(upper) + "]");
   }
 }
 
@@ -168,7 +170,9 @@ void OptimalControlProblem::addStateBound(const std::string& state, double lower
   hi[i] = upper;
   auto term = std::make_unique<StateBounds>("path bound on " + state, lo, hi, nu());
   std::vector<std::string> rows(static_cast<std::size_t>(nx()));
-  for (int j = 0; j < nx(); ++j) rows[static_cast<std::size_t>(j)] = "path bound on " + dynamics_->stateNames()[static_cast<std::size_t>(j)];
+  for (int j = 0; j < nx(); ++j)
+    rows[static_cast<std::size_t>(j)] =
+        "path bound on " + dynamics_->stateNames()[static_cast<std::size_t>(j)];
   term->setRowNames(std::move(rows));
   addStageConstraint(std::move(term));
 }
@@ -191,7 +195,8 @@ void OptimalControlProblem::setParameters(const VectorCRef& p) {
 }
 
 void OptimalControlProblem::addFreeParameter(int index, double lower, double upper, double guess) {
-  const std::string what = "optimal control problem: free parameter p[" + std::to_string(index) + "]";
+  const std::string what =
+      "optimal control problem: free parameter p[" + std::to_string(index) + "]";
   if (index < 0 || index >= dynamics_->np()) {
     throw Error(what + ": model '" + dynamics_->name() + "' has " +
                 std::to_string(dynamics_->np()) + " parameters (indices 0.." +
@@ -215,7 +220,8 @@ void OptimalControlProblem::addFreeParameter(int index, double lower, double upp
 void OptimalControlProblem::validate() const {
   for (std::size_t i = 0; i < stage_cost_.size(); ++i) {
     const auto& t = stage_cost_.term(i);
-    if (t.nx() != nx() || t.nu() != nu()) throw Error("stage cost '" + t.name() + "': dimension mismatch");
+    if (t.nx() != nx() || t.nu() != nu())
+      throw Error("stage cost '" + t.name() + "': dimension mismatch");
   }
   for (std::size_t i = 0; i < terminal_cost_.size(); ++i) {
     const auto& t = terminal_cost_.term(i);
@@ -224,9 +230,11 @@ void OptimalControlProblem::validate() const {
   for (const auto& c : stage_constraints_) checkConstraint("stage constraint", c.get(), nx(), nu());
   for (const auto& c : terminal_constraints_) {
     checkConstraint("terminal constraint", c.get(), nx(), nu());
-    if (c->dependsOnInput()) throw Error("terminal constraint '" + c->name() + "' depends on the input u");
+    if (c->dependsOnInput())
+      throw Error("terminal constraint '" + c->name() + "' depends on the input u");
   }
-  for (const auto& c : integral_constraints_) checkConstraint("integral constraint", c.get(), nx(), nu());
+  for (const auto& c : integral_constraints_)
+    checkConstraint("integral constraint", c.get(), nx(), nu());
   if (free_final_time_) free_final_time_->validate();
   // A minimum-time problem has no cost term but its Mayer term T; a free final time alone
   // (a feasibility problem in T) needs none either.

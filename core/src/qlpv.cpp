@@ -35,11 +35,15 @@ void QlpvRealisation::discretise(const VectorCRef& rho, double dt, QlpvData& dat
   if (rho.size() != nrho_) requireSize("realisation '" + name_ + "' rho", rho.size(), nrho_);
   if (!rho.allFinite()) requireFinite("realisation '" + name_ + "' rho", rho);
   if (!(dt > 0.0) || !std::isfinite(dt)) requirePositive("realisation '" + name_ + "' dt", dt);
-  if (A.rows() != nx_ || A.cols() != nx_) requireShape("realisation '" + name_ + "' A", A, nx_, nx_);
-  if (B.rows() != nx_ || B.cols() != nu_) requireShape("realisation '" + name_ + "' B", B, nx_, nu_);
+  if (A.rows() != nx_ || A.cols() != nx_)
+    requireShape("realisation '" + name_ + "' A", A, nx_, nx_);
+  if (B.rows() != nx_ || B.cols() != nu_)
+    requireShape("realisation '" + name_ + "' B", B, nx_, nu_);
   if (c.size() != nx_) requireSize("realisation '" + name_ + "' c", c.size(), nx_);
-  if (C.rows() != nz_ || C.cols() != nx_) requireShape("realisation '" + name_ + "' C", C, nz_, nx_);
-  if (D.rows() != nz_ || D.cols() != nu_) requireShape("realisation '" + name_ + "' D", D, nz_, nu_);
+  if (C.rows() != nz_ || C.cols() != nx_)
+    requireShape("realisation '" + name_ + "' C", C, nz_, nx_);
+  if (D.rows() != nz_ || D.cols() != nu_)
+    requireShape("realisation '" + name_ + "' D", D, nz_, nu_);
   if (z0.size() != nz_) requireSize("realisation '" + name_ + "' z0", z0.size(), nz_);
   doDiscretise(rho, dt, data, A, B, c, C, D, z0);
 }
@@ -85,8 +89,7 @@ void LinearisedQlpv::doScheduling(const VectorCRef& x, const VectorCRef& u, Vect
 }
 
 void LinearisedQlpv::doDiscretise(const VectorCRef& rho, double dt, QlpvData& data, MatrixRef A,
-                                  MatrixRef B, VectorRef c, MatrixRef, MatrixRef,
-                                  VectorRef) const {
+                                  MatrixRef B, VectorRef c, MatrixRef, MatrixRef, VectorRef) const {
   auto* d = dynamic_cast<LinearisedData*>(&data);
   if (d == nullptr) throw Error("realisation '" + name() + "': data was not made by makeData()");
   const auto xs = rho.head(nx());

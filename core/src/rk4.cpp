@@ -55,8 +55,9 @@ void Rk4Integrator::checkResult(double t, const VectorCRef& x) const {
   for (Eigen::Index i = 0; i < x.size(); ++i) {
     if (!std::isfinite(x[i])) {
       std::ostringstream os;
-      os << "RK4 integrator: state entry " << i << " became " << x[i] << " in the step from t = "
-         << t << " (the ODE system returned non-finite values or the step is unstable)";
+      os << "RK4 integrator: state entry " << i << " became " << x[i]
+         << " in the step from t = " << t
+         << " (the ODE system returned non-finite values or the step is unstable)";
       throw Error(os.str());
     }
   }
@@ -93,8 +94,7 @@ void Rk4Integrator::stage(double t, const Vector& xs, const Matrix& Ss, Vector& 
 }
 
 void Rk4Integrator::integrateWithSensitivities(double t0, double t1, VectorRef x,
-                                               const VectorCRef& p, MatrixRef S_x,
-                                               MatrixRef S_p) {
+                                               const VectorCRef& p, MatrixRef S_x, MatrixRef S_p) {
   if (!has_jacobians_) {
     throw Error(
         "RK4 integrator: integrateWithSensitivities() needs an ODE system with analytic "

@@ -19,7 +19,8 @@ int main() {
       "effort", model.nx(), 0.1 * octane::Matrix::Identity(1, 1)));
 
   // Linearised at the upright equilibrium (x, u) = (0, 0).
-  octane::formulations::LqrController lqr(problem, octane::Vector::Zero(2), octane::Vector::Zero(1));
+  octane::formulations::LqrController lqr(problem, octane::Vector::Zero(2),
+                                          octane::Vector::Zero(1));
   octane::ConstantReference origin(octane::Vector::Zero(2), octane::Vector::Zero(1));
 
   octane::Vector x(2);

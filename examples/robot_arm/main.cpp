@@ -6,7 +6,7 @@
 #include "../common/convergence_study.hpp"
 
 int main(int argc, char** argv) {
-  return examples::runConvergenceStudy(
-      argc, argv, "robot_arm", "COPS robot arm (minimum time t_f) by multiple shooting",
-      [](int N) { return octane::models::robotArmProblem(N); });
+  return examples::runConvergenceStudy(argc, argv, "robot_arm",
+                                       "COPS robot arm (minimum time t_f) by multiple shooting",
+                                       [](int N) { return octane::models::robotArmProblem(N); });
 }

@@ -137,7 +137,8 @@ struct Solve {
   double continuity = 0.0;
 };
 
-Solve solveOpenLoop(octane::OptimalControlProblem& ocp, const of::MultipleShootingSettings& shooting,
+Solve solveOpenLoop(octane::OptimalControlProblem& ocp,
+                    const of::MultipleShootingSettings& shooting,
                     const octane::IntegratorFactory& integrator, const Matrix& Y_ref,
                     const Vector& x0, const Matrix& U_guess, double tolerance, const char* label,
                     double* oca_cost) {
@@ -157,16 +158,16 @@ Solve solveOpenLoop(octane::OptimalControlProblem& ocp, const of::MultipleShooti
   const auto& e = r.evaluations;
   std::printf("  %-24s %-26s %4d it  J = %.12e  |c| = %.1e\n", label, r.solver_status.c_str(),
               r.iterations, r.objective, r.constraint_violation);
-  std::printf("  %-24s time %.2f s: integration %.2f (values %.2f, sensitivities %.2f), other "
-              "evaluations %.2f, Ipopt %.2f\n",
-              "", r.timing.total, r.timing.integration, e.value_integration_time,
-              e.sensitivity_integration_time,
-              std::max(0.0, r.timing.function_evaluations + r.timing.derivatives - r.timing.integration),
-              r.timing.solver);
+  std::printf(
+      "  %-24s time %.2f s: integration %.2f (values %.2f, sensitivities %.2f), other "
+      "evaluations %.2f, Ipopt %.2f\n",
+      "", r.timing.total, r.timing.integration, e.value_integration_time,
+      e.sensitivity_integration_time,
+      std::max(0.0, r.timing.function_evaluations + r.timing.derivatives - r.timing.integration),
+      r.timing.solver);
   std::fflush(stdout);
   return s;
 }
-
 
 // Sensitivity accuracy at a solution: for each interval k, S = d y_{k+1} / d(y_k, u_k) of the
 // integrator under test against (a) a tightly integrated reference (CVODES BDF, Newton, the
@@ -194,9 +195,10 @@ void checkSensitivities(const RoverSystem& model, const octane::IntegratorFactor
     }
     return worst;
   };
-  std::printf("  sensitivities at the solution's nodes (relative column error):\n"
-              "  %-9s %-14s %-14s %-14s %-14s %-14s\n", "interval", "S_x vs tight", "S_u vs tight",
-              "tight vs FD", "y_{k+1} diff", "steps");
+  std::printf(
+      "  sensitivities at the solution's nodes (relative column error):\n"
+      "  %-9s %-14s %-14s %-14s %-14s %-14s\n",
+      "interval", "S_x vs tight", "S_u vs tight", "tight vs FD", "y_{k+1} diff", "steps");
   for (int k = 0; k + 1 < Y.cols(); ++k) {
     Vector x = Y.col(k);
     Matrix Sx(nx, nx), Su(nx, nu), Rx(nx, nx), Ru(nx, nu);
@@ -233,7 +235,8 @@ void checkSensitivities(const RoverSystem& model, const octane::IntegratorFactor
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"DMS-Ipopt on the rover system: open loop, comparison with the qLPV-NMPC, closed loop"};
+  CLI::App app{
+      "DMS-Ipopt on the rover system: open loop, comparison with the qLPV-NMPC, closed loop"};
   std::vector<int> intervals{10, 20};
   std::string integrator = "both";
   int substeps = 2;
@@ -277,7 +280,8 @@ int main(int argc, char** argv) {
                  "the sensitivities) or gn (Gauss-Newton: the cost blocks alone)")
       ->check(CLI::IsMember({"lbfgs", "fd", "gn"}));
   app.add_flag("!--no-open-loop", open_loop, "skip the open-loop solves");
-  app.add_option("--closed-loop", closed_loop, "closed-loop duration [s] of the paper scenario (0: skip)")
+  app.add_option("--closed-loop", closed_loop,
+                 "closed-loop duration [s] of the paper scenario (0: skip)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--closed-loop-horizon", closed_loop_horizon, "closed-loop N")
       ->check(CLI::PositiveNumber);
@@ -285,9 +289,10 @@ int main(int argc, char** argv) {
   std::string start_state;
   app.add_option("--start-time", start_time, "open loop: start time in the scenario [s]")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--start-state", start_state,
-                 "open loop: a run's trajectory.csv; its state at --start-time is the initial state "
-                 "(default: the reference there)");
+  app.add_option(
+      "--start-state", start_state,
+      "open loop: a run's trajectory.csv; its state at --start-time is the initial state "
+      "(default: the reference there)");
   bool check_sensitivities = false;
   app.add_flag("--check-sensitivities", check_sensitivities,
                "open loop: the CVODES sensitivities at the optimum's nodes against a tight "
@@ -306,10 +311,13 @@ int main(int argc, char** argv) {
       std::printf("rover DMS: open loop from the reference at t = %g s%s\n", start_time,
                   start_time == 0.0 ? " (nominal, at rest)" : "");
     }
-    std::printf("dt = 0.01 s; "
-                "Ipopt %s Hessian, tol %.0e\n",
-                hessian == "fd" ? "finite-difference" : hessian == "gn" ? "Gauss-Newton" : "limited-memory",
-                tolerance);
+    std::printf(
+        "dt = 0.01 s; "
+        "Ipopt %s Hessian, tol %.0e\n",
+        hessian == "fd"   ? "finite-difference"
+        : hessian == "gn" ? "Gauss-Newton"
+                          : "limited-memory",
+        tolerance);
     int failures = 0;
     for (const int N : open_loop ? intervals : std::vector<int>{}) {
       if (N < 1) throw octane::Error("--intervals: expected horizons >= 1");
@@ -322,10 +330,11 @@ int main(int argc, char** argv) {
       const Matrix U_zero = Matrix::Zero(20, 1);  // the input reference
 
       const Matrix U_oca = ocaBoxInputs(model, reference, x0, N, cost.dt, start_time);
-      std::printf("N = %d (the qLPV-NMPC's defaults: K = %.0e positions, %.0e velocities; H = "
-                  "diag(%g...); terminal_scale %g)\n",
-                  N, cost.tracking.joint_position, cost.tracking.joint_velocity,
-                  cost.effort.contact_moment, cost.terminal_scale);
+      std::printf(
+          "N = %d (the qLPV-NMPC's defaults: K = %.0e positions, %.0e velocities; H = "
+          "diag(%g...); terminal_scale %g)\n",
+          N, cost.tracking.joint_position, cost.tracking.joint_velocity, cost.effort.contact_moment,
+          cost.terminal_scale);
       std::fflush(stdout);
       double j_cvodes = 0.0, j_rk4 = 0.0, j_oca = 0.0;
       of::MultipleShootingSettings cv;
@@ -333,8 +342,8 @@ int main(int argc, char** argv) {
       cvodes = ox::RoverDmsSettings::defaultCvodes();
       cvodes.rtol = rtol;
       cvodes.atol = rtol / 100.0;
-      cvodes.method = method == "bdf" ? octane::solvers::CvodeMethod::Bdf
-                                      : octane::solvers::CvodeMethod::Adams;
+      cvodes.method =
+          method == "bdf" ? octane::solvers::CvodeMethod::Bdf : octane::solvers::CvodeMethod::Adams;
       cvodes.sensitivity_error_control = sensitivity_error_control;
       setSensitivityTolerances(cvodes, sensitivity_rtol);
       cvodes.corrector = corrector == "newton" ? octane::solvers::CvodeCorrector::Newton
@@ -346,8 +355,8 @@ int main(int argc, char** argv) {
       setHessian(rk, hessian);
       Matrix U_opt;
       if (integrator != "rk4") {
-        const Solve s =
-            solveOpenLoop(*ocp, cv, cv_integrator, Y, x0, U_oca, tolerance, method == "bdf" ? "CVODES (BDF)" : "CVODES (Adams)", &j_oca);
+        const Solve s = solveOpenLoop(*ocp, cv, cv_integrator, Y, x0, U_oca, tolerance,
+                                      method == "bdf" ? "CVODES (BDF)" : "CVODES (Adams)", &j_oca);
         if (s.result.status != octane::SolveStatus::Success) ++failures;
         j_cvodes = s.result.objective;
         of::MultipleShootingNlp probe(*ocp, cv, cv_integrator);
@@ -372,9 +381,10 @@ int main(int argc, char** argv) {
           replay.setReferences(Y, U_zero);
           replay.setInitialState(x0);
           const double j_replay = costOfInputs(replay, U_rk4);
-          std::printf("  RK4 optimum's inputs integrated by CVODES: J = %.9e (relative change "
-                      "%.2e: RK4's discretisation error in J)\n",
-                      j_replay, std::abs(j_replay - j_rk4) / std::abs(j_rk4));
+          std::printf(
+              "  RK4 optimum's inputs integrated by CVODES: J = %.9e (relative change "
+              "%.2e: RK4's discretisation error in J)\n",
+              j_replay, std::abs(j_replay - j_rk4) / std::abs(j_rk4));
         }
       }
       const double j_ref = integrator == "rk4" ? j_rk4 : j_cvodes;
@@ -392,17 +402,19 @@ int main(int argc, char** argv) {
       octane::ControllerStats stats;
       const auto t0 = std::chrono::steady_clock::now();
       qlpv.computeInput(start_time, x0, reference, u, stats);
-      const double t_qlpv = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double t_qlpv =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const Matrix U_qlpv = qlpv.predictedInputs();
       of::MultipleShootingNlp eval(*ocp, integrator == "rk4" ? rk : cv,
                                    integrator == "rk4" ? rk_integrator : cv_integrator);
       eval.setReferences(Y, U_zero);
       eval.setInitialState(x0);
       const double j_qlpv = costOfInputs(eval, U_qlpv);
-      std::printf("  qLPV-NMPC plan (%s, %d QPs, %.3f s) simulated: J = %.9e (the DMS optimum "
-                  "times 1 %+.2e); first input differs by %.3e (inf-norm, N m / N)\n",
-                  octane::toString(stats.status).data(), qlpv.schedulingIterations(), t_qlpv, j_qlpv,
-                  j_qlpv / j_ref - 1.0, (U_qlpv.col(0) - U_opt.col(0)).cwiseAbs().maxCoeff());
+      std::printf(
+          "  qLPV-NMPC plan (%s, %d QPs, %.3f s) simulated: J = %.9e (the DMS optimum "
+          "times 1 %+.2e); first input differs by %.3e (inf-norm, N m / N)\n",
+          octane::toString(stats.status).data(), qlpv.schedulingIterations(), t_qlpv, j_qlpv,
+          j_qlpv / j_ref - 1.0, (U_qlpv.col(0) - U_opt.col(0)).cwiseAbs().maxCoeff());
     }
 
     if (closed_loop > 0.0) {
@@ -412,8 +424,8 @@ int main(int argc, char** argv) {
       cvodes = ox::RoverDmsSettings::defaultCvodes();
       cvodes.rtol = rtol;
       cvodes.atol = rtol / 100.0;
-      cvodes.method = method == "bdf" ? octane::solvers::CvodeMethod::Bdf
-                                      : octane::solvers::CvodeMethod::Adams;
+      cvodes.method =
+          method == "bdf" ? octane::solvers::CvodeMethod::Bdf : octane::solvers::CvodeMethod::Adams;
       cvodes.sensitivity_error_control = sensitivity_error_control;
       setSensitivityTolerances(cvodes, sensitivity_rtol);
       cvodes.corrector = corrector == "newton" ? octane::solvers::CvodeCorrector::Newton
@@ -438,14 +450,16 @@ int main(int argc, char** argv) {
       }
       Vector times = record.compute_time;
       std::sort(times.data(), times.data() + times.size());
-      const Vector err = (record.x.col(record.x.cols() - 1) - record.x_ref.col(record.x_ref.cols() - 1));
-      std::printf("closed loop (%s) N = %d over %.2f s: %d samples, %d not Success, cold %d iterations, "
-                  "mean %.1f; compute total %.1f s, median %.3f s, max %.3f s; final |y - y_r|_inf "
-                  "= %.2e\n",
-                  integrator == "rk4" ? "RK4" : "CVODES", closed_loop_horizon, closed_loop,
-                  record.steps(), failed, record.stats[0].iterations,
-                  static_cast<double>(iterations) / record.steps(), record.compute_time.sum(),
-                  times[times.size() / 2], times[times.size() - 1], err.cwiseAbs().maxCoeff());
+      const Vector err =
+          (record.x.col(record.x.cols() - 1) - record.x_ref.col(record.x_ref.cols() - 1));
+      std::printf(
+          "closed loop (%s) N = %d over %.2f s: %d samples, %d not Success, cold %d iterations, "
+          "mean %.1f; compute total %.1f s, median %.3f s, max %.3f s; final |y - y_r|_inf "
+          "= %.2e\n",
+          integrator == "rk4" ? "RK4" : "CVODES", closed_loop_horizon, closed_loop, record.steps(),
+          failed, record.stats[0].iterations, static_cast<double>(iterations) / record.steps(),
+          record.compute_time.sum(), times[times.size() / 2], times[times.size() - 1],
+          err.cwiseAbs().maxCoeff());
       if (failed > 0) ++failures;
     }
     return failures == 0 ? 0 : 2;

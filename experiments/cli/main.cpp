@@ -53,8 +53,8 @@ class ProgressBar final : public octane::experiments::RunObserver {
   void onStep(int k, int steps) override {
     if (g_interrupted) {
       if (drawn_) std::fputc('\n', stderr);
-      throw octane::Error("interrupted at step " + std::to_string(k) + " of " + std::to_string(steps) +
-                          " of '" + name_ + "'");
+      throw octane::Error("interrupted at step " + std::to_string(k) + " of " +
+                          std::to_string(steps) + " of '" + name_ + "'");
     }
     if (!enabled_) return;
     const auto now = Clock::now();
@@ -123,7 +123,8 @@ octane::experiments::ExperimentRegistry programRegistry() {
 }
 
 void printTypes(const char* kind, const std::vector<std::string>& types,
-                std::string (octane::experiments::ExperimentRegistry::*help)(const std::string&) const,
+                std::string (octane::experiments::ExperimentRegistry::*help)(const std::string&)
+                    const,
                 const octane::experiments::ExperimentRegistry& registry) {
   std::cout << kind << " types:\n";
   for (const auto& type : types) {
@@ -132,7 +133,8 @@ void printTypes(const char* kind, const std::vector<std::string>& types,
     std::size_t start = 0;
     while (start < text.size()) {
       const std::size_t end = text.find('\n', start);
-      const std::string line = text.substr(start, end == std::string::npos ? std::string::npos : end - start);
+      const std::string line =
+          text.substr(start, end == std::string::npos ? std::string::npos : end - start);
       std::cout << "      " << line << "\n";
       if (end == std::string::npos) break;
       start = end + 1;
@@ -153,13 +155,14 @@ int typesCommand() {
 }
 
 /// The experiment file with single-value --set overrides applied.
-octane::experiments::Experiment loadWithOverrides(const std::string& config,
-                                                  const std::vector<std::string>& sets,
-                                                  const octane::experiments::ExperimentRegistry& registry) {
+octane::experiments::Experiment loadWithOverrides(
+    const std::string& config, const std::vector<std::string>& sets,
+    const octane::experiments::ExperimentRegistry& registry) {
   namespace ex = octane::experiments;
   if (sets.empty()) return ex::loadExperiment(config, registry);
   ex::TomlValue root = ex::parseTomlFile(config);
-  if (root.is_table() && root.as_table().count("sweep") > 0) return ex::loadExperiment(config, registry);
+  if (root.is_table() && root.as_table().count("sweep") > 0)
+    return ex::loadExperiment(config, registry);
   for (const auto& argument : sets) {
     const auto eq = argument.find('=');
     if (eq == std::string::npos || eq == 0) {
@@ -167,7 +170,8 @@ octane::experiments::Experiment loadWithOverrides(const std::string& config,
     }
     const auto items = ex::splitCommandLineList(argument.substr(eq + 1));
     if (items.size() != 1) {
-      throw octane::Error("--set " + argument + ": several values make a sweep; run it with `octane sweep`");
+      throw octane::Error("--set " + argument +
+                          ": several values make a sweep; run it with `octane sweep`");
     }
     try {
       ex::setConfigValue(root, argument.substr(0, eq), ex::parseCommandLineValue(items[0]));
@@ -198,9 +202,10 @@ void printFailures(const octane::experiments::ExperimentOutput& out) {
     }
     if (failed == 0) continue;
     const auto& s = record.stats[static_cast<std::size_t>(first)];
-    std::cout << "\n" << record.controller << ": " << failed << " of " << record.stats.size()
-              << " samples did not succeed; the first at t = " << record.t[first] << " s: "
-              << octane::toString(s.status);
+    std::cout << "\n"
+              << record.controller << ": " << failed << " of " << record.stats.size()
+              << " samples did not succeed; the first at t = " << record.t[first]
+              << " s: " << octane::toString(s.status);
     if (!s.detailText().empty()) std::cout << " (" << s.detailText() << ")";
     std::cout << "\n";
   }
@@ -244,12 +249,15 @@ int runCommand(const RunOptions& o) {
     out = ex::runExperiment(experiment, root, &progress);
   } catch (const octane::Error& e) {
     if (!g_interrupted) throw;
-    std::cerr << "octane: " << e.what() << "; " << (root / experiment.settings.name / "experiment.json").string()
+    std::cerr << "octane: " << e.what() << "; "
+              << (root / experiment.settings.name / "experiment.json").string()
               << " says \"status\": \"incomplete\" (the runs before it are complete)\n";
     return 130;
   }
   std::cout << out.table.markdown();
-  if (out.relative) std::cout << "\nRelative to " << experiment.table_baseline << ":\n" << out.relative->markdown(3);
+  if (out.relative)
+    std::cout << "\nRelative to " << experiment.table_baseline << ":\n"
+              << out.relative->markdown(3);
   printFailures(out);
   if (!o.quiet) {
     std::cout << "\nResults written to " << out.directory.string() << "/:\n";
@@ -301,7 +309,8 @@ int sweepCommand(const SweepOptions& o) {
     ex::SlurmOptions slurm = o.slurm_options;
     slurm.jobs = o.jobs;
     const auto script = ex::writeSlurmScript(spec, slurm, output, selfExecutable());
-    std::cout << "Slurm job-array script: " << script.string() << " (" << points.size() << " points)\n";
+    std::cout << "Slurm job-array script: " << script.string() << " (" << points.size()
+              << " points)\n";
     if (!o.submit) {
       std::cout << "Submit it with:  sbatch " << script.string() << "\n";
       return 0;
@@ -313,7 +322,9 @@ int sweepCommand(const SweepOptions& o) {
     std::string job;
     while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) job += buffer;
     const int status = ::pclose(pipe);
-    if (status != 0) throw octane::Error("sbatch failed (exit status " + std::to_string(status) + ") for " + script.string());
+    if (status != 0)
+      throw octane::Error("sbatch failed (exit status " + std::to_string(status) + ") for " +
+                          script.string());
     while (!job.empty() && (job.back() == '\n' || job.back() == ' ')) job.pop_back();
     std::cout << "Submitted job " << job << "\n";
     return 0;
@@ -341,7 +352,8 @@ int sweepCommand(const SweepOptions& o) {
   const ex::SweepCounts c = ex::runSweep(spec, points, run);
   printCounts(c, output);
   if (c.interrupted) {
-    std::cerr << "octane: sweep interrupted; completed points are kept, run the same command to resume\n";
+    std::cerr
+        << "octane: sweep interrupted; completed points are kept, run the same command to resume\n";
     return 130;
   }
   if (c.merged) {
@@ -376,35 +388,47 @@ int main(int argc, char** argv) {
   run->add_option("--set", r.sets, "KEY=VALUE: override a key of the file (e.g. model.mass=2)");
   run->add_flag("-q,--quiet", r.quiet, "Print only the comparison table; no progress bar");
   run->add_option("--progress-interval", r.progress_interval,
-                  "Seconds between progress lines when stderr is not a terminal")->capture_default_str();
+                  "Seconds between progress lines when stderr is not a terminal")
+      ->capture_default_str();
 
   SweepOptions w;
   CLI::App* sweep = app.add_subcommand(
       "sweep", "Run an experiment at every point of its [sweep] (and --set KEY=V1,V2,...)");
-  sweep->add_option("CONFIG", w.config, "Experiment file with a [sweep] table, or any file with --set");
+  sweep->add_option("CONFIG", w.config,
+                    "Experiment file with a [sweep] table, or any file with --set");
   sweep->add_option("-o,--output", w.output, "Sweep folder (default: [experiment] output/<name>)");
-  sweep->add_option("--set", w.sets, "KEY=V (override) or KEY=V1,V2,... (a sweep axis); repeatable");
-  sweep->add_option("-j,--jobs", w.jobs, "Worker processes (one point per process)")->capture_default_str();
+  sweep->add_option("--set", w.sets,
+                    "KEY=V (override) or KEY=V1,V2,... (a sweep axis); repeatable");
+  sweep->add_option("-j,--jobs", w.jobs, "Worker processes (one point per process)")
+      ->capture_default_str();
   sweep->add_option("--shard", w.shard, "I/K: run only the points with index % K == I");
   sweep->add_flag("--retry-failed", w.retry_failed, "Run the points recorded as failed again");
   sweep->add_flag("-q,--quiet", w.quiet, "No progress output");
-  sweep->add_option("--progress-interval", w.progress_interval,
-                    "Seconds between progress lines when stderr is not a terminal")->capture_default_str();
-  sweep->add_flag("--slurm", w.slurm, "Write a Slurm job-array script (DIR/slurm/sweep.sbatch) instead of running");
+  sweep
+      ->add_option("--progress-interval", w.progress_interval,
+                   "Seconds between progress lines when stderr is not a terminal")
+      ->capture_default_str();
+  sweep->add_flag("--slurm", w.slurm,
+                  "Write a Slurm job-array script (DIR/slurm/sweep.sbatch) instead of running");
   sweep->add_flag("--submit", w.submit, "With --slurm: submit the script with sbatch");
-  sweep->add_option("--slurm-shards", w.slurm_options.shards, "Array tasks (default: min(points, 100))");
-  sweep->add_option("--slurm-parallel", w.slurm_options.parallel, "At most this many tasks at once (%)");
+  sweep->add_option("--slurm-shards", w.slurm_options.shards,
+                    "Array tasks (default: min(points, 100))");
+  sweep->add_option("--slurm-parallel", w.slurm_options.parallel,
+                    "At most this many tasks at once (%)");
   sweep->add_option("--slurm-time", w.slurm_options.time, "Time limit per task (sbatch --time)");
   sweep->add_option("--slurm-mem", w.slurm_options.memory, "Memory per task (sbatch --mem)");
-  sweep->add_option("--slurm-partition", w.slurm_options.partition, "Partition (sbatch --partition)");
-  sweep->add_option("--slurm-option", w.slurm_options.extra, "Another #SBATCH line, e.g. --account=abc");
+  sweep->add_option("--slurm-partition", w.slurm_options.partition,
+                    "Partition (sbatch --partition)");
+  sweep->add_option("--slurm-option", w.slurm_options.extra,
+                    "Another #SBATCH line, e.g. --account=abc");
   std::string merge_dir;
   CLI::App* merge = sweep->add_subcommand("merge", "Rebuild a sweep folder's manifest and tables");
   merge->add_option("DIR", merge_dir, "The sweep's output folder")->required();
 
   std::string partial;
   std::string final;
-  CLI::App* point = app.add_subcommand("point", "Run one prepared sweep point (used by `octane sweep`)");
+  CLI::App* point =
+      app.add_subcommand("point", "Run one prepared sweep point (used by `octane sweep`)");
   point->group("");  // hidden: the worker of `octane sweep`
   point->add_option("PARTIAL", partial)->required();
   point->add_option("FINAL", final)->required();
@@ -433,7 +457,8 @@ int main(int argc, char** argv) {
     if (run->parsed()) return runCommand(r);
     if (merge->parsed()) return mergeCommand(merge_dir);
     if (sweep->parsed()) return sweepCommand(w);
-    if (point->parsed()) return octane::experiments::runSweepPoint(partial, final, programRegistry());
+    if (point->parsed())
+      return octane::experiments::runSweepPoint(partial, final, programRegistry());
     if (types->parsed()) return typesCommand();
     if (replay->parsed()) return replayCommand(replay_file, replay_solver);
   } catch (const octane::Error& e) {

@@ -25,22 +25,32 @@ enum class Field { X, U, P, XRef, URef };
 
 const char* fieldName(Field f) {
   switch (f) {
-    case Field::X: return "x";
-    case Field::U: return "u";
-    case Field::P: return "p";
-    case Field::XRef: return "x_ref";
-    default: return "u_ref";
+    case Field::X:
+      return "x";
+    case Field::U:
+      return "u";
+    case Field::P:
+      return "p";
+    case Field::XRef:
+      return "x_ref";
+    default:
+      return "u_ref";
   }
 }
 
 template <class A>  // Args or const Args
 auto& field(A& a, Field f) {
   switch (f) {
-    case Field::X: return a.x;
-    case Field::U: return a.u;
-    case Field::P: return a.p;
-    case Field::XRef: return a.x_ref;
-    default: return a.u_ref;
+    case Field::X:
+      return a.x;
+    case Field::U:
+      return a.u;
+    case Field::P:
+      return a.p;
+    case Field::XRef:
+      return a.x_ref;
+    default:
+      return a.u_ref;
   }
 }
 
@@ -82,9 +92,12 @@ void evaluate(const T& obj, const Args& a, Data& d, bool diff) {
 // The value that calc() computes (as a matrix so all kinds compare alike).
 template <class T, class Data>
 Matrix valueOf(const Data& d) {
-  if constexpr (kIsDynamics<T>) return d.f;
-  else if constexpr (kIsCost<T>) return Matrix::Constant(1, 1, d.value);
-  else return d.g;
+  if constexpr (kIsDynamics<T>)
+    return d.f;
+  else if constexpr (kIsCost<T>)
+    return Matrix::Constant(1, 1, d.value);
+  else
+    return d.g;
 }
 
 // Everything that calcDiff() computes.
@@ -103,9 +116,12 @@ std::vector<Matrix> outputsOf(const T& obj, const Data& d) {
 
 template <class T>
 DerivativeCheck derivativeCheck(const T& obj, const Args& a, const FiniteDifferenceSettings& s) {
-  if constexpr (kIsDynamics<T>) return checkDerivatives(obj, a.x, a.u, a.p, s);
-  else if constexpr (kIsCost<T>) return checkDerivatives(obj, a.x, a.u, a.x_ref, a.u_ref, s);
-  else return checkDerivatives(obj, a.x, a.u, s);
+  if constexpr (kIsDynamics<T>)
+    return checkDerivatives(obj, a.x, a.u, a.p, s);
+  else if constexpr (kIsCost<T>)
+    return checkDerivatives(obj, a.x, a.u, a.x_ref, a.u_ref, s);
+  else
+    return checkDerivatives(obj, a.x, a.u, s);
 }
 
 template <class Fn>
@@ -148,9 +164,8 @@ template <class T>
     s.tolerance = tolerance;
     const auto check = derivativeCheck(obj, resolve(obj, sample), s);
     if (check.passed) return ::testing::AssertionSuccess() << "max error " << check.max_error;
-    return ::testing::AssertionFailure() << "'" << obj.name() << "': max error "
-                                         << check.max_error << " > " << tolerance
-                                         << ", worst entry " << check.worst;
+    return ::testing::AssertionFailure() << "'" << obj.name() << "': max error " << check.max_error
+                                         << " > " << tolerance << ", worst entry " << check.worst;
   });
 }
 
@@ -169,9 +184,9 @@ template <class T>
     evaluate(obj, a, *d, true);
     const long after_diff = count.allocations();
     if (after_diff == 0) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure() << "'" << obj.name() << "': calc allocated "
-                                         << after_calc << " time(s), calcDiff "
-                                         << after_diff - after_calc << " time(s)";
+    return ::testing::AssertionFailure()
+           << "'" << obj.name() << "': calc allocated " << after_calc << " time(s), calcDiff "
+           << after_diff - after_calc << " time(s)";
   });
 }
 

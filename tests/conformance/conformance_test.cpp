@@ -71,9 +71,9 @@ TEST(ConformanceRegistry, NamesAreUniqueAndValid) {
   std::set<std::string> seen;
   for (const auto& c : conformanceCases()) {
     EXPECT_FALSE(c.name.empty());
-    EXPECT_TRUE(std::all_of(c.name.begin(), c.name.end(),
-                            [](unsigned char ch) { return std::isalnum(ch) || ch == '_'; }))
-        << c.name;
+    EXPECT_TRUE(std::all_of(c.name.begin(), c.name.end(), [](unsigned char ch) {
+      return std::isalnum(ch) || ch == '_';
+    })) << c.name;
     EXPECT_TRUE(seen.insert(c.name).second) << "duplicate case " << c.name;
     EXPECT_GT(c.tolerance, 0.0) << c.name;
     EXPECT_LE(c.tolerance, 1e-4) << c.name << ": a looser tolerance would hide real errors";

@@ -75,21 +75,41 @@ const std::vector<RealisationCase>& realisationCases() {
   static const std::vector<RealisationCase> cases = [] {
     std::vector<RealisationCase> c;
     // RK4 is exact on the double integrator's polynomial flow.
-    c.push_back({"LinearisedDoubleIntegrator", &double_integrator,
-                 std::make_shared<LinearisedQlpv>(double_integrator), 0.1, 1e-12, true, {},
+    c.push_back({"LinearisedDoubleIntegrator",
+                 &double_integrator,
+                 std::make_shared<LinearisedQlpv>(double_integrator),
+                 0.1,
+                 1e-12,
+                 true,
+                 {},
                  randomPoints(2, 1, 4, 2.0, Vector::Zero(2), 2.0)});
     // One RK4 step of 0.01 s against the fine flow: local error O(h^5), about 1e-10 here.
-    c.push_back({"LinearisedCartPole", &cart_pole, std::make_shared<LinearisedQlpv>(cart_pole),
-                 0.01, 1e-8, true, {}, randomPoints(4, 1, 4, 2.0, Vector::Zero(4), 5.0)});
+    c.push_back({"LinearisedCartPole",
+                 &cart_pole,
+                 std::make_shared<LinearisedQlpv>(cart_pole),
+                 0.01,
+                 1e-8,
+                 true,
+                 {},
+                 randomPoints(4, 1, 4, 2.0, Vector::Zero(4), 5.0)});
     // Four RK4 steps per 0.05 s sample (any integrator factory serves): O(h^4) ~ 3e-8.
-    c.push_back({"LinearisedCartPoleRk4x4", &cart_pole,
-                 std::make_shared<LinearisedQlpv>(cart_pole, rk4Integrator({.substeps = 4})), 0.05,
-                 1e-7, true, {}, randomPoints(4, 1, 3, 1.0, Vector::Zero(4), 5.0)});
+    c.push_back({"LinearisedCartPoleRk4x4",
+                 &cart_pole,
+                 std::make_shared<LinearisedQlpv>(cart_pole, rk4Integrator({.substeps = 4})),
+                 0.05,
+                 1e-7,
+                 true,
+                 {},
+                 randomPoints(4, 1, 3, 1.0, Vector::Zero(4), 5.0)});
     // The exact realisation: its hold is the exact affine flow at frozen rho, which equals the
     // nonlinear flow to O(dt^2) only (rho frozen over the sample), so the check is at the
     // scheduling point's derivative: x' = f(x, u) exactly, via a short sample.
-    RealisationCase r{"RoverQlpv", &rover, std::make_shared<models::multibody::RoverQlpv>(rover),
-                      1e-5, 1e-9, false,
+    RealisationCase r{"RoverQlpv",
+                      &rover,
+                      std::make_shared<models::multibody::RoverQlpv>(rover),
+                      1e-5,
+                      1e-9,
+                      false,
                       [](const Vector& x, const Vector& u, Vector& z) {
                         auto d = rover.makeData();
                         rover.calc(x, u, *d);
@@ -111,8 +131,13 @@ struct Stage {
   Matrix A, B, C, D;
   Vector c, z0, rho;
   explicit Stage(const QlpvRealisation& q)
-      : A(q.nx(), q.nx()), B(q.nx(), q.nu()), C(q.nz(), q.nx()), D(q.nz(), q.nu()), c(q.nx()),
-        z0(q.nz()), rho(q.nrho()) {}
+      : A(q.nx(), q.nx()),
+        B(q.nx(), q.nu()),
+        C(q.nz(), q.nx()),
+        D(q.nz(), q.nu()),
+        c(q.nx()),
+        z0(q.nz()),
+        rho(q.nrho()) {}
 };
 
 void discretiseAt(const QlpvRealisation& q, QlpvData& data, const Point& p, double dt, Stage& s) {
@@ -150,7 +175,8 @@ TEST_P(RealisationConformance, JacobiansMatchDifferencesOfTheFlow) {
     discretiseAt(q, *data, p, c().dt, s);
     for (int j = 0; j < q.nx() + q.nu(); ++j) {
       Point plus = p, minus = p;
-      const double h = 1e-6 * std::max(1.0, j < q.nx() ? std::abs(p.x[j]) : std::abs(p.u[j - q.nx()]));
+      const double h =
+          1e-6 * std::max(1.0, j < q.nx() ? std::abs(p.x[j]) : std::abs(p.u[j - q.nx()]));
       if (j < q.nx()) {
         plus.x[j] += h;
         minus.x[j] -= h;
@@ -167,8 +193,9 @@ TEST_P(RealisationConformance, JacobiansMatchDifferencesOfTheFlow) {
       const Vector fm = sm.A * minus.x + sm.B * minus.u + sm.c;
       const Vector column = (fp - fm) / (2.0 * h);
       const Vector analytic = j < q.nx() ? Vector(s.A.col(j)) : Vector(s.B.col(j - q.nx()));
-      EXPECT_LT((column - analytic).cwiseAbs().maxCoeff() / std::max(1.0, column.cwiseAbs().maxCoeff()),
-                1e-6)
+      EXPECT_LT(
+          (column - analytic).cwiseAbs().maxCoeff() / std::max(1.0, column.cwiseAbs().maxCoeff()),
+          1e-6)
           << c().name << " column " << j;
     }
   }

@@ -58,17 +58,13 @@ Matrix stateWeight() {
   // Symmetric and diagonally dominant, hence positive definite, with coupling terms so that an
   // implementation reading only the diagonal is caught.
   Matrix Q(4, 4);
-  Q << 2.0, 0.5, 0.0, -0.3,
-       0.5, 1.0, 0.2, 0.0,
-       0.0, 0.2, 3.0, 0.1,
-      -0.3, 0.0, 0.1, 0.5;
+  Q << 2.0, 0.5, 0.0, -0.3, 0.5, 1.0, 0.2, 0.0, 0.0, 0.2, 3.0, 0.1, -0.3, 0.0, 0.1, 0.5;
   return Q;
 }
 
 Matrix inputWeight() {
   Matrix R(2, 2);
-  R << 0.7, 0.2,
-       0.2, 0.4;
+  R << 0.7, 0.2, 0.2, 0.4;
   return R;
 }
 
@@ -85,13 +81,9 @@ std::unique_ptr<CostTerm> costSum() {
 
 std::unique_ptr<ConstraintTerm> linearConstraint() {
   Matrix C(3, 4);
-  C << 1.0, -2.0, 0.0, 0.5,
-       0.0, 1.0, 1.0, 0.0,
-       0.3, 0.0, 0.0, -1.0;
+  C << 1.0, -2.0, 0.0, 0.5, 0.0, 1.0, 1.0, 0.0, 0.3, 0.0, 0.0, -1.0;
   Matrix D(3, 2);
-  D << 0.0, 1.0,
-       2.0, 0.0,
-      -1.0, 0.5;
+  D << 0.0, 1.0, 2.0, 0.0, -1.0, 0.5;
   Vector lower(3), upper(3);
   lower << -1.0, -INFINITY, 0.0;
   upper << 1.0, 2.0, 0.0;
@@ -133,9 +125,7 @@ class TestResidual final : public ResidualCost {
  private:
   static Matrix residualWeight() {
     Matrix W(3, 3);
-    W << 2.0, 0.3, 0.0,
-         0.3, 1.0, 0.1,
-         0.0, 0.1, 0.5;
+    W << 2.0, 0.3, 0.0, 0.3, 1.0, 0.1, 0.0, 0.1, 0.5;
     return W;
   }
   void doResidual(const VectorCRef& x, const VectorCRef& u, const VectorCRef& x_ref,
@@ -292,26 +282,32 @@ const std::vector<ConformanceCase>& conformanceCases() {
       {.name = "RobotArm", .tolerance = kSmoothTolerance, .make = robotArm},
       {.name = "UrdfMiniSsrms",
        .tolerance = kConditionedTolerance,
-       .make = [] {
-         return urdfRobot(std::filesystem::path(OCTANE_SOURCE_DIR) /
-                          "models/urdf/robots/mini_ssrms.urdf");
-       }},
+       .make =
+           [] {
+             return urdfRobot(std::filesystem::path(OCTANE_SOURCE_DIR) /
+                              "models/urdf/robots/mini_ssrms.urdf");
+           }},
       {.name = "UrdfBranchedTree",
        .tolerance = kConditionedTolerance,
-       .make = [] {
-         return urdfRobot(std::filesystem::path(OCTANE_SOURCE_DIR) /
-                          "tests/models/urdf/robots/branched.urdf");
-       }},
+       .make =
+           [] {
+             return urdfRobot(std::filesystem::path(OCTANE_SOURCE_DIR) /
+                              "tests/models/urdf/robots/branched.urdf");
+           }},
       {.name = "QuadraticStateCost",
        .tolerance = kPolynomialTolerance,
-       .make = [] {
-         return withRandomSamples(std::make_unique<QuadraticStateCost>("state", stateWeight(), 2));
-       }},
+       .make =
+           [] {
+             return withRandomSamples(
+                 std::make_unique<QuadraticStateCost>("state", stateWeight(), 2));
+           }},
       {.name = "QuadraticInputCost",
        .tolerance = kPolynomialTolerance,
-       .make = [] {
-         return withRandomSamples(std::make_unique<QuadraticInputCost>("input", 4, inputWeight()));
-       }},
+       .make =
+           [] {
+             return withRandomSamples(
+                 std::make_unique<QuadraticInputCost>("input", 4, inputWeight()));
+           }},
       {.name = "CostSum",
        .tolerance = kPolynomialTolerance,
        .make = [] { return withRandomSamples(costSum()); }},
@@ -344,16 +340,18 @@ const std::vector<ConformanceCase>& conformanceCases() {
        .make = roverContactWrenchCost},
       {.name = "StateBounds",
        .tolerance = kPolynomialTolerance,
-       .make = [] {
-         return withRandomSamples(std::make_unique<StateBounds>(
-             "state bounds", Vector::Constant(4, -1.0), Vector::Constant(4, 1.0), 2));
-       }},
+       .make =
+           [] {
+             return withRandomSamples(std::make_unique<StateBounds>(
+                 "state bounds", Vector::Constant(4, -1.0), Vector::Constant(4, 1.0), 2));
+           }},
       {.name = "InputBounds",
        .tolerance = kPolynomialTolerance,
-       .make = [] {
-         return withRandomSamples(std::make_unique<InputBounds>(
-             "input bounds", 4, Vector::Constant(2, -3.0), Vector::Constant(2, 3.0)));
-       }},
+       .make =
+           [] {
+             return withRandomSamples(std::make_unique<InputBounds>(
+                 "input bounds", 4, Vector::Constant(2, -3.0), Vector::Constant(2, 3.0)));
+           }},
       {.name = "LinearConstraint",
        .tolerance = kPolynomialTolerance,
        .make = [] { return withRandomSamples(linearConstraint()); }},
@@ -379,10 +377,14 @@ Dimensions dimensionsOf(const Subject& object) {
 
 std::string kindOf(const Subject& object) {
   switch (object.index()) {
-    case 0: return "continuous dynamics";
-    case 1: return "discrete dynamics";
-    case 2: return "cost";
-    default: return "constraint";
+    case 0:
+      return "continuous dynamics";
+    case 1:
+      return "discrete dynamics";
+    case 2:
+      return "cost";
+    default:
+      return "constraint";
   }
 }
 

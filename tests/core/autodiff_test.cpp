@@ -71,7 +71,8 @@ TEST(AutoDiff, EvaluationsDoNotAllocate) {
       "c", [](const auto& x, const auto& u, auto& g) { g[0] = x[0] * u[0] + x[1]; },
       Vector::Constant(1, -1.0), Vector::Constant(1, 1.0));
   auto gd = con->makeWorkspace();
-  const Vector x = Vector::Constant(2, 0.3), u2 = Vector::Constant(2, 0.2), u1 = Vector::Constant(1, 0.2);
+  const Vector x = Vector::Constant(2, 0.3), u2 = Vector::Constant(2, 0.2),
+               u1 = Vector::Constant(1, 0.2);
   const Vector z2 = Vector::Zero(2);
   octane::testing::AllocationCounter count;
   cost->calc(x, u2, z2, z2, *cd);
@@ -95,11 +96,16 @@ TEST(AutoDiff, ChecksArgumentsLikeAnyTerm) {
   EXPECT_THROW(cost->calcDiff(Vector::Zero(3), z2, Vector::Zero(3), z2, *d), octane::Error);
   const std::string size = octane::testing::messageOf([] {
     octane::makeAutoDiffConstraint<1, 1, 2>(
-        "two rows", [](const auto& x, const auto& u, auto& g) { g[0] = x[0]; g[1] = u[0]; },
+        "two rows",
+        [](const auto& x, const auto& u, auto& g) {
+          g[0] = x[0];
+          g[1] = u[0];
+        },
         Vector::Zero(1), Vector::Zero(2));
   });
   EXPECT_NE(size.find("AutoDiffConstraint: lower"), std::string::npos) << size;
-  auto terminal = octane::makeAutoDiffCost<3, 0>("phi", [](const auto& w, const auto&) { return w[2]; });
+  auto terminal =
+      octane::makeAutoDiffCost<3, 0>("phi", [](const auto& w, const auto&) { return w[2]; });
   EXPECT_FALSE(terminal->dependsOnInput());
 }
 

@@ -53,8 +53,8 @@ TEST(Constraint, NonlinearTermDerivativesAreChecked) {
   EXPECT_TRUE(check.passed) << check.worst;
 
   // A wrong Jacobian is caught and the entry is named.
-  auto bad_jac = [&](const octane::VectorCRef& xx, const octane::VectorCRef& uu, octane::VectorRef g,
-                     octane::MatrixRef gx, octane::MatrixRef gu) {
+  auto bad_jac = [&](const octane::VectorCRef& xx, const octane::VectorCRef& uu,
+                     octane::VectorRef g, octane::MatrixRef gx, octane::MatrixRef gu) {
     jac(xx, uu, g, gx, gu);
     gx(0, 1) *= 2.0;
   };
@@ -66,8 +66,9 @@ TEST(Constraint, NonlinearTermDerivativesAreChecked) {
 }
 
 TEST(Constraint, InvertedOrNanBoundsAreRejected) {
-  EXPECT_THROW(octane::InputBounds("inverted", 2, Vector::Constant(1, 1.0), Vector::Constant(1, -1.0)),
-               octane::Error);
+  EXPECT_THROW(
+      octane::InputBounds("inverted", 2, Vector::Constant(1, 1.0), Vector::Constant(1, -1.0)),
+      octane::Error);
   EXPECT_THROW(octane::InputBounds("nan", 2, Vector::Constant(1, NAN), Vector::Constant(1, 1.0)),
                octane::Error);
   EXPECT_THROW(octane::LinearConstraint("shape", Matrix::Ones(2, 2), Matrix::Ones(1, 1),

@@ -61,9 +61,9 @@ TEST(CostSum, WeightsAddUpAndDimensionsAreChecked) {
   } catch (const octane::Error& e) {
     EXPECT_NE(std::string(e.what()).find("wrong size"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(sum.add(std::make_unique<octane::QuadraticInputCost>("neg", 2, Matrix::Identity(1, 1)),
-                       -1.0),
-               octane::Error);
+  EXPECT_THROW(
+      sum.add(std::make_unique<octane::QuadraticInputCost>("neg", 2, Matrix::Identity(1, 1)), -1.0),
+      octane::Error);
 }
 
 TEST(CostSum, EvaluationDoesNotAllocate) {
@@ -96,7 +96,8 @@ TEST(CostTerm, CalcGradientAgreesWithCalcDiff) {
   Q << 2.0, 0.5, 0.5, 1.0;
   octane::CostSum sum("sum", 2, 1);
   sum.add(std::make_unique<octane::QuadraticStateCost>("state", Q, 1), 3.0);
-  sum.add(std::make_unique<octane::QuadraticInputCost>("input", 2, 0.7 * Matrix::Identity(1, 1)), 0.5);
+  sum.add(std::make_unique<octane::QuadraticInputCost>("input", 2, 0.7 * Matrix::Identity(1, 1)),
+          0.5);
   const Vector x = Eigen::Vector2d(0.3, -1.2), u = Vector::Constant(1, 0.8);
   const Vector xr = Eigen::Vector2d(1.0, 0.5), ur = Vector::Constant(1, -0.2);
   for (std::size_t i = 0; i < sum.size(); ++i) {

@@ -74,29 +74,39 @@ TEST(NlpProblem, RejectsInconsistentDeclarations) {
   EXPECT_NE(messageOf([] { Configurable p(0, 1); }).find("expected n >= 1"), std::string::npos);
   EXPECT_NE(messageOf([] { Configurable p(2, -1); }).find("m >= 0"), std::string::npos);
   Configurable p(2, 1);
-  EXPECT_NE(messageOf([&] { p.setVariableBounds(Vector::Zero(3), Vector::Ones(3)); })
-                .find("variable lower bounds: expected size 2, got 3"),
+  EXPECT_NE(messageOf([&] {
+              p.setVariableBounds(Vector::Zero(3), Vector::Ones(3));
+            }).find("variable lower bounds: expected size 2, got 3"),
             std::string::npos);
-  EXPECT_NE(messageOf([&] { p.setVariableBounds(Vector::Ones(2), Vector::Zero(2)); })
-                .find("expected lower <= upper"),
+  EXPECT_NE(messageOf([&] {
+              p.setVariableBounds(Vector::Ones(2), Vector::Zero(2));
+            }).find("expected lower <= upper"),
             std::string::npos);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(messageOf([&] { p.setConstraintBounds(Vector::Constant(1, nan), Vector::Ones(1)); })
-                .find("constraint bounds of row 0"),
+  EXPECT_NE(messageOf([&] {
+              p.setConstraintBounds(Vector::Constant(1, nan), Vector::Ones(1));
+            }).find("constraint bounds of row 0"),
             std::string::npos);
-  EXPECT_NE(messageOf([&] { p.setVariableBounds(1, Vector::Zero(2), Vector::Ones(2)); })
-                .find("does not fit in n = 2"),
+  EXPECT_NE(messageOf([&] {
+              p.setVariableBounds(1, Vector::Zero(2), Vector::Ones(2));
+            }).find("does not fit in n = 2"),
             std::string::npos);
-  EXPECT_NE(messageOf([&] { p.setJacobianPattern({{0, 0}, {1, 0}}); })
-                .find("entry 1 (1, 0): expected row in [0, 1)"),
+  EXPECT_NE(messageOf([&] {
+              p.setJacobianPattern({{0, 0}, {1, 0}});
+            }).find("entry 1 (1, 0): expected row in [0, 1)"),
             std::string::npos);
-  EXPECT_NE(messageOf([&] { p.setJacobianPattern({{0, 1}, {0, 1}}); }).find("duplicate"),
+  EXPECT_NE(messageOf([&] {
+              p.setJacobianPattern({{0, 1}, {0, 1}});
+            }).find("duplicate"),
             std::string::npos);
   // The duplicate is named where it occurs the second time, in the order given.
-  EXPECT_NE(messageOf([&] { p.setJacobianPattern({{0, 1}, {0, 0}, {0, 1}}); })
-                .find("entry 2 (0, 1): duplicate entry"),
+  EXPECT_NE(messageOf([&] {
+              p.setJacobianPattern({{0, 1}, {0, 0}, {0, 1}});
+            }).find("entry 2 (0, 1): duplicate entry"),
             std::string::npos);
-  EXPECT_NE(messageOf([&] { p.setHessianPattern({{0, 1}}); }).find("lower triangle"),
+  EXPECT_NE(messageOf([&] {
+              p.setHessianPattern({{0, 1}});
+            }).find("lower triangle"),
             std::string::npos);
 }
 
@@ -114,8 +124,9 @@ TEST(NlpProblem, RejectsNonFiniteInitialGuessAndWrongSizes) {
   EXPECT_NE(messageOf([&] { p.constraints(Vector::Zero(3), g); }).find("output of size 2"),
             std::string::npos);
   Vector h(1);
-  EXPECT_NE(messageOf([&] { p.hessianValues(Vector::Zero(3), 1.0, Vector::Zero(1), h); })
-                .find("no exact Hessian"),
+  EXPECT_NE(messageOf([&] {
+              p.hessianValues(Vector::Zero(3), 1.0, Vector::Zero(1), h);
+            }).find("no exact Hessian"),
             std::string::npos);
   EXPECT_NO_THROW(p.validate());
 }

@@ -51,8 +51,12 @@ std::vector<std::string> mutations(const std::string& s, int count) {
   for (int i = 0; i < count && !s.empty(); ++i) {
     std::string m = s;
     switch (gen.below(4)) {
-      case 0: m[gen.below(m.size())] = specials[gen.below(sizeof specials)]; break;
-      case 1: m[gen.below(m.size())] ^= static_cast<char>(1u << gen.below(8)); break;
+      case 0:
+        m[gen.below(m.size())] = specials[gen.below(sizeof specials)];
+        break;
+      case 1:
+        m[gen.below(m.size())] ^= static_cast<char>(1u << gen.below(8));
+        break;
       case 2: {
         const std::size_t at = gen.below(m.size());
         m.erase(at, 1 + gen.below(std::min<std::size_t>(16, m.size() - at)));

@@ -31,12 +31,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (isNlpDump(text)) {
       const ex::NlpDump d = ex::readNlpDump(nlohmann::json::parse(text), "fuzz.json");
       const auto& in = d.input;
-      const bool fits = in.initial_guess.size() == d.n && d.x.size() == d.n &&
-                        in.z_lower0.size() == d.n && in.z_upper0.size() == d.n &&
-                        d.x_lower.size() == d.n && d.x_upper.size() == d.n &&
-                        in.lambda0.size() == d.m && d.g_lower.size() == d.m &&
-                        d.g_upper.size() == d.m && in.x_ref.rows() == in.state.size() &&
-                        in.x_ref.cols() == in.u_ref.cols() + 1;
+      const bool fits =
+          in.initial_guess.size() == d.n && d.x.size() == d.n && in.z_lower0.size() == d.n &&
+          in.z_upper0.size() == d.n && d.x_lower.size() == d.n && d.x_upper.size() == d.n &&
+          in.lambda0.size() == d.m && d.g_lower.size() == d.m && d.g_upper.size() == d.m &&
+          in.x_ref.rows() == in.state.size() && in.x_ref.cols() == in.u_ref.cols() + 1;
       if (!fits) std::abort();  // the reader returned parts that do not fit together
     } else {
       const ex::QpDump dump = ex::readQpDump(text, "fuzz.json");

@@ -101,14 +101,27 @@ std::string escapeLatex(const std::string& text) {
   std::string out;
   for (char ch : text) {
     switch (ch) {
-      case '\\': out += "\\textbackslash{}"; break;
-      case '&': case '%': case '$': case '#': case '_': case '{': case '}':
+      case '\\':
+        out += "\\textbackslash{}";
+        break;
+      case '&':
+      case '%':
+      case '$':
+      case '#':
+      case '_':
+      case '{':
+      case '}':
         out += '\\';
         out += ch;
         break;
-      case '~': out += "\\textasciitilde{}"; break;
-      case '^': out += "\\textasciicircum{}"; break;
-      default: out += ch;
+      case '~':
+        out += "\\textasciitilde{}";
+        break;
+      case '^':
+        out += "\\textasciicircum{}";
+        break;
+      default:
+        out += ch;
     }
   }
   return out;
@@ -119,9 +132,8 @@ ComparisonTable::ComparisonTable(std::vector<TableColumn> columns, std::string r
 
 void ComparisonTable::addRow(std::string name, std::vector<double> values) {
   if (values.size() != columns_.size()) {
-    throw Error("comparison table row '" + name + "': expected " +
-                std::to_string(columns_.size()) + " values, got " +
-                std::to_string(values.size()));
+    throw Error("comparison table row '" + name + "': expected " + std::to_string(columns_.size()) +
+                " values, got " + std::to_string(values.size()));
   }
   names_.push_back(std::move(name));
   values_.push_back(std::move(values));
@@ -257,8 +269,8 @@ ComparisonTable relativeTable(const ComparisonTable& table, const std::string& b
     rows += (rows.empty() ? "" : ", ") + table.rowName(i);
   }
   if (base == table.rows()) {
-    throw Error("comparison table: no run called '" + baseline + "' to compare against (runs: " +
-                rows + ")");
+    throw Error("comparison table: no run called '" + baseline +
+                "' to compare against (runs: " + rows + ")");
   }
   std::vector<TableColumn> columns = table.columns();
   for (auto& c : columns) c.unit = "x " + baseline;
@@ -267,7 +279,8 @@ ComparisonTable relativeTable(const ComparisonTable& table, const std::string& b
     std::vector<double> values;
     for (std::size_t j = 0; j < columns.size(); ++j) {
       const double v = table.value(i, j), b = table.value(base, j);
-      values.push_back(b != 0.0 ? v / b : (v == 0.0 ? 1.0 : std::numeric_limits<double>::quiet_NaN()));
+      values.push_back(b != 0.0 ? v / b
+                                : (v == 0.0 ? 1.0 : std::numeric_limits<double>::quiet_NaN()));
     }
     out.addRow(table.rowName(i), std::move(values));
   }

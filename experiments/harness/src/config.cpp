@@ -16,14 +16,22 @@ namespace {
 
 std::string typeName(const TomlValue& v) {
   switch (v.type()) {
-    case toml::value_t::boolean: return "a boolean";
-    case toml::value_t::integer: return "an integer";
-    case toml::value_t::floating: return "a number";
-    case toml::value_t::string: return "a string";
-    case toml::value_t::array: return "an array";
-    case toml::value_t::table: return "a table";
-    case toml::value_t::empty: return "nothing";
-    default: return "a date/time";
+    case toml::value_t::boolean:
+      return "a boolean";
+    case toml::value_t::integer:
+      return "an integer";
+    case toml::value_t::floating:
+      return "a number";
+    case toml::value_t::string:
+      return "a string";
+    case toml::value_t::array:
+      return "an array";
+    case toml::value_t::table:
+      return "a table";
+    case toml::value_t::empty:
+      return "nothing";
+    default:
+      return "a date/time";
   }
 }
 
@@ -85,14 +93,24 @@ void requireUtf8(const std::string& text, const std::string& name) {
       ++i;
       continue;
     }
-    if ((c & 0xE0) == 0xC0) { n = 1; min = 0x80; }
-    else if ((c & 0xF0) == 0xE0) { n = 2; min = 0x800; }
-    else if ((c & 0xF8) == 0xF0) { n = 3; min = 0x10000; }
-    else n = 0;
+    if ((c & 0xE0) == 0xC0) {
+      n = 1;
+      min = 0x80;
+    } else if ((c & 0xF0) == 0xE0) {
+      n = 2;
+      min = 0x800;
+    } else if ((c & 0xF8) == 0xF0) {
+      n = 3;
+      min = 0x10000;
+    } else
+      n = 0;
     bool ok = n > 0;
     unsigned int cp = n == 1 ? (c & 0x1Fu) : n == 2 ? (c & 0x0Fu) : (c & 0x07u);
     for (std::size_t k = 1; ok && k <= n; ++k) {
-      if (i + k >= text.size()) { ok = false; break; }
+      if (i + k >= text.size()) {
+        ok = false;
+        break;
+      }
       const auto d = static_cast<unsigned char>(text[i + k]);
       if ((d & 0xC0) != 0x80) ok = false;
       cp = (cp << 6) | (d & 0x3Fu);
@@ -123,10 +141,14 @@ std::string tomlText(const TomlValue& value) {
 
 nlohmann::json tomlToJson(const TomlValue& v) {
   switch (v.type()) {
-    case toml::value_t::boolean: return v.as_boolean();
-    case toml::value_t::integer: return v.as_integer();
-    case toml::value_t::floating: return v.as_floating();
-    case toml::value_t::string: return v.as_string().str;
+    case toml::value_t::boolean:
+      return v.as_boolean();
+    case toml::value_t::integer:
+      return v.as_integer();
+    case toml::value_t::floating:
+      return v.as_floating();
+    case toml::value_t::string:
+      return v.as_string().str;
     case toml::value_t::array: {
       nlohmann::json a = nlohmann::json::array();
       for (const auto& e : v.as_array()) a.push_back(tomlToJson(e));
@@ -137,7 +159,8 @@ nlohmann::json tomlToJson(const TomlValue& v) {
       for (const auto& [k, e] : v.as_table()) o[k] = tomlToJson(e);
       return o;
     }
-    case toml::value_t::empty: return nullptr;
+    case toml::value_t::empty:
+      return nullptr;
     default: {
       std::ostringstream os;
       os << v;
@@ -271,8 +294,8 @@ std::string ConfigNode::choice(const std::string& key, const std::vector<std::st
 }
 
 Vector ConfigNode::numbers(const std::string& key, int size, bool allow_infinite) {
-  const std::string expected =
-      size >= 0 ? "an array of " + std::to_string(size) + " numbers" : std::string("an array of numbers");
+  const std::string expected = size >= 0 ? "an array of " + std::to_string(size) + " numbers"
+                                         : std::string("an array of numbers");
   const TomlValue& v = require(key, expected.c_str());
   if (!v.is_array()) wrongType(key, v, expected.c_str());
   const auto& a = v.as_array();
@@ -288,11 +311,12 @@ Vector ConfigNode::numbers(const std::string& key, int size, bool allow_infinite
     } else if (e.is_floating()) {
       x = e.as_floating();
     } else {
-      throw error(key, "expected " + expected + ", but entry " + std::to_string(i) + " is " +
-                           describe(e));
+      throw error(
+          key, "expected " + expected + ", but entry " + std::to_string(i) + " is " + describe(e));
     }
     if (std::isnan(x) || (!allow_infinite && !std::isfinite(x))) {
-      throw error(key, "entry " + std::to_string(i) + (allow_infinite ? " is NaN" : " is not finite"));
+      throw error(key,
+                  "entry " + std::to_string(i) + (allow_infinite ? " is NaN" : " is not finite"));
     }
     out[static_cast<Eigen::Index>(i)] = x;
   }
@@ -356,8 +380,8 @@ void ConfigNode::finish() const {
   if (!table_->is_table()) return;
   for (const auto& [key, value] : table_->as_table()) {
     if (std::find(known_.begin(), known_.end(), key) == known_.end()) {
-      throw Error(where(&value) + "unknown key '" + keyPath(key) + "' (expected one of: " +
-                  joined(known_) + ")");
+      throw Error(where(&value) + "unknown key '" + keyPath(key) +
+                  "' (expected one of: " + joined(known_) + ")");
     }
   }
 }

@@ -44,12 +44,18 @@ json vectorJson(const VectorCRef& v) {
 
 const char* kindName(QpRowId::Kind kind) {
   switch (kind) {
-    case QpRowId::Kind::None: return "none";
-    case QpRowId::Kind::InputBound: return "input_bound";
-    case QpRowId::Kind::StateBound: return "state_bound";
-    case QpRowId::Kind::General: return "general";
-    case QpRowId::Kind::Equality: return "equality";
-    case QpRowId::Kind::Dynamics: return "dynamics";
+    case QpRowId::Kind::None:
+      return "none";
+    case QpRowId::Kind::InputBound:
+      return "input_bound";
+    case QpRowId::Kind::StateBound:
+      return "state_bound";
+    case QpRowId::Kind::General:
+      return "general";
+    case QpRowId::Kind::Equality:
+      return "equality";
+    case QpRowId::Kind::Dynamics:
+      return "dynamics";
   }
   return "none";
 }
@@ -110,11 +116,10 @@ class Reader {
 
   long long integer(const json& v, const std::string& key, long long lo, long long hi) const {
     if (!v.is_number_integer()) fail(key, "an integer", &v);
-    const long long value =
-        v.is_number_unsigned()
-            ? static_cast<long long>(std::min<std::uint64_t>(v.get<std::uint64_t>(),
-                                                             static_cast<std::uint64_t>(hi) + 1))
-            : v.get<long long>();
+    const long long value = v.is_number_unsigned()
+                                ? static_cast<long long>(std::min<std::uint64_t>(
+                                      v.get<std::uint64_t>(), static_cast<std::uint64_t>(hi) + 1))
+                                : v.get<long long>();
     if (value < lo || value > hi) {
       fail(key, "an integer in " + std::to_string(lo) + ".." + std::to_string(hi), &v);
     }
@@ -139,8 +144,10 @@ class Reader {
     }
     const json& data = member(v, key, "data");
     if (!data.is_array() || static_cast<long long>(data.size()) != static_cast<long long>(r) * c) {
-      fail(key + ".data", "an array of " + std::to_string(static_cast<long long>(r) * c) +
-                              " numbers (column-major)", &data);
+      fail(key + ".data",
+           "an array of " + std::to_string(static_cast<long long>(r) * c) +
+               " numbers (column-major)",
+           &data);
     }
     Matrix m(r, c);
     for (Eigen::Index j = 0; j < c; ++j) {
@@ -168,7 +175,8 @@ class Reader {
       fail(key, "an array of " + std::to_string(n) + " strings (or an empty one)", &v);
     }
     std::vector<std::string> out;
-    for (std::size_t i = 0; i < v.size(); ++i) out.push_back(text(v[i], key + "[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < v.size(); ++i)
+      out.push_back(text(v[i], key + "[" + std::to_string(i) + "]"));
     return out;
   }
 
@@ -182,20 +190,22 @@ class Reader {
 
 SolveStatus statusFromName(const Reader& in, const json& v, const std::string& key) {
   const std::string name = in.text(v, key);
-  for (SolveStatus s : {SolveStatus::Success, SolveStatus::MaxIterations, SolveStatus::Infeasible,
-                        SolveStatus::NumericalError, SolveStatus::InvalidInput,
-                        SolveStatus::Fallback}) {
+  for (SolveStatus s :
+       {SolveStatus::Success, SolveStatus::MaxIterations, SolveStatus::Infeasible,
+        SolveStatus::NumericalError, SolveStatus::InvalidInput, SolveStatus::Fallback}) {
     if (name == toString(s)) return s;
   }
-  in.fail(key, "a solve status (success, max_iterations, infeasible, numerical_error, "
-               "invalid_input, fallback)", &v);
+  in.fail(key,
+          "a solve status (success, max_iterations, infeasible, numerical_error, "
+          "invalid_input, fallback)",
+          &v);
 }
 
 QpRowId::Kind kindFromName(const Reader& in, const json& v, const std::string& key) {
   const std::string name = in.text(v, key);
-  for (QpRowId::Kind k : {QpRowId::Kind::None, QpRowId::Kind::InputBound,
-                          QpRowId::Kind::StateBound, QpRowId::Kind::General,
-                          QpRowId::Kind::Equality, QpRowId::Kind::Dynamics}) {
+  for (QpRowId::Kind k :
+       {QpRowId::Kind::None, QpRowId::Kind::InputBound, QpRowId::Kind::StateBound,
+        QpRowId::Kind::General, QpRowId::Kind::Equality, QpRowId::Kind::Dynamics}) {
     if (name == kindName(k)) return k;
   }
   in.fail(key, "a row kind (none, input_bound, state_bound, general, equality, dynamics)", &v);
@@ -212,7 +222,8 @@ solvers::QpSettings readSettings(const Reader& in, const json& s) {
   out.tol_complementarity = real("tol_complementarity");
   out.tol_infeasibility = real("tol_infeasibility");
   out.warm_start = in.boolean(in.member(s, p, "warm_start"), p + ".warm_start");
-  out.try_unconstrained = in.boolean(in.member(s, p, "try_unconstrained"), p + ".try_unconstrained");
+  out.try_unconstrained =
+      in.boolean(in.member(s, p, "try_unconstrained"), p + ".try_unconstrained");
   out.warm_start_push = real("warm_start_push");
   out.initial_slack = real("initial_slack");
   out.step_fraction = real("step_fraction");
@@ -263,18 +274,15 @@ json qpDumpJson(const solvers::QpSolveRecord& record, const json& context) {
   json stages = json::array();
   for (int k = 0; k < d.N; ++k) {
     const solvers::LtvQpStage& s = qp.stage(k);
-    stages.push_back({{"A", matrixJson(s.A)},     {"B", matrixJson(s.B)},
-                      {"c", vectorJson(s.c)},     {"Q", matrixJson(s.Q)},
-                      {"S", matrixJson(s.S)},     {"R", matrixJson(s.R)},
-                      {"q", vectorJson(s.q)},     {"r", vectorJson(s.r)},
-                      {"Cz", matrixJson(s.Cz)},   {"Dz", matrixJson(s.Dz)},
-                      {"ez", vectorJson(s.ez)},   {"z_ref", vectorJson(s.z_ref)},
-                      {"W", matrixJson(s.W)},     {"u_lb", vectorJson(s.u_lb)},
-                      {"u_ub", vectorJson(s.u_ub)}, {"x_lb", vectorJson(s.x_lb)},
-                      {"x_ub", vectorJson(s.x_ub)}, {"G", matrixJson(s.G)},
-                      {"H", matrixJson(s.H)},     {"d_lo", vectorJson(s.d_lo)},
-                      {"d_hi", vectorJson(s.d_hi)}, {"E", matrixJson(s.E)},
-                      {"F", matrixJson(s.F)},     {"f", vectorJson(s.f)}});
+    stages.push_back(
+        {{"A", matrixJson(s.A)},       {"B", matrixJson(s.B)},       {"c", vectorJson(s.c)},
+         {"Q", matrixJson(s.Q)},       {"S", matrixJson(s.S)},       {"R", matrixJson(s.R)},
+         {"q", vectorJson(s.q)},       {"r", vectorJson(s.r)},       {"Cz", matrixJson(s.Cz)},
+         {"Dz", matrixJson(s.Dz)},     {"ez", vectorJson(s.ez)},     {"z_ref", vectorJson(s.z_ref)},
+         {"W", matrixJson(s.W)},       {"u_lb", vectorJson(s.u_lb)}, {"u_ub", vectorJson(s.u_ub)},
+         {"x_lb", vectorJson(s.x_lb)}, {"x_ub", vectorJson(s.x_ub)}, {"G", matrixJson(s.G)},
+         {"H", matrixJson(s.H)},       {"d_lo", vectorJson(s.d_lo)}, {"d_hi", vectorJson(s.d_hi)},
+         {"E", matrixJson(s.E)},       {"F", matrixJson(s.F)},       {"f", vectorJson(s.f)}});
   }
   const solvers::LtvQpTerminal& T = qp.terminal();
   json doc;
@@ -289,8 +297,13 @@ json qpDumpJson(const solvers::QpSolveRecord& record, const json& context) {
   doc["build"] = environmentJson();
   doc["experiment"] = context;
   doc["settings"] = settingsJson(*record.settings);
-  doc["dimensions"] = {{"N", d.N},   {"nx", d.nx}, {"nu", d.nu}, {"nz", d.nz},
-                       {"ng", d.ng}, {"ne", d.ne}, {"ng_terminal", d.ng_terminal},
+  doc["dimensions"] = {{"N", d.N},
+                       {"nx", d.nx},
+                       {"nu", d.nu},
+                       {"nz", d.nz},
+                       {"ng", d.ng},
+                       {"ne", d.ne},
+                       {"ng_terminal", d.ng_terminal},
                        {"state_bounds", d.state_bounds}};
   doc["names"] = {{"states", qp.state_names},
                   {"inputs", qp.input_names},
@@ -311,10 +324,11 @@ json qpDumpJson(const solvers::QpSolveRecord& record, const json& context) {
                    {"duality_gap", number(r.duality_gap)},
                    {"x", matrixJson(r.x)},
                    {"u", matrixJson(r.u)},
-                   {"infeasible_row", {{"kind", kindName(r.infeasible_row.kind)},
-                                       {"stage", r.infeasible_row.stage},
-                                       {"index", r.infeasible_row.index},
-                                       {"upper", r.infeasible_row.upper}}},
+                   {"infeasible_row",
+                    {{"kind", kindName(r.infeasible_row.kind)},
+                     {"stage", r.infeasible_row.stage},
+                     {"index", r.infeasible_row.index},
+                     {"upper", r.infeasible_row.upper}}},
                    {"detail", std::string(record.detail)}};
   return doc;
 }
@@ -323,8 +337,8 @@ QpDump readQpDump(const json& doc, const std::string& source) {
   const Reader in(source);
   QpDump out;
   readHead(in, doc, kQpDumpFormat, kQpDumpVersion, out.controller, out.sample, out.t);
-  out.qp_iteration = static_cast<int>(in.integer(in.member(doc, "", "qp_iteration"),
-                                                 "qp_iteration", 0, 1'000'000));
+  out.qp_iteration = static_cast<int>(
+      in.integer(in.member(doc, "", "qp_iteration"), "qp_iteration", 0, 1'000'000));
   out.warm_started = in.boolean(in.member(doc, "", "warm_started"), "warm_started");
   out.backend = in.text(in.member(doc, "", "backend"), "backend");
   out.build = doc.contains("build") ? doc["build"] : json::object();
@@ -335,9 +349,8 @@ QpDump readQpDump(const json& doc, const std::string& source) {
   // QP is sized: what is allocated is bounded by what the file holds.
   const json& dj = in.member(doc, "", "dimensions");
   auto dim = [&](const char* key, long long lo) {
-    return static_cast<int>(
-        in.integer(in.member(dj, "dimensions", key), std::string("dimensions.") + key, lo,
-                   Reader::kMaxSize));
+    return static_cast<int>(in.integer(in.member(dj, "dimensions", key),
+                                       std::string("dimensions.") + key, lo, Reader::kMaxSize));
   };
   solvers::LtvQpDimensions d;
   d.N = dim("N", 1);
@@ -347,7 +360,8 @@ QpDump readQpDump(const json& doc, const std::string& source) {
   d.ng = dim("ng", 0);
   d.ne = dim("ne", 0);
   d.ng_terminal = dim("ng_terminal", 0);
-  d.state_bounds = in.boolean(in.member(dj, "dimensions", "state_bounds"), "dimensions.state_bounds");
+  d.state_bounds =
+      in.boolean(in.member(dj, "dimensions", "state_bounds"), "dimensions.state_bounds");
   try {
     d.validate();
   } catch (const Error& e) {
@@ -366,7 +380,9 @@ QpDump readQpDump(const json& doc, const std::string& source) {
     auto M = [&](const char* key, int rows, int cols) {
       return in.matrix(in.member(s, p, key), p + "." + key, rows, cols);
     };
-    auto V = [&](const char* key, int n) { return in.vector(in.member(s, p, key), p + "." + key, n); };
+    auto V = [&](const char* key, int n) {
+      return in.vector(in.member(s, p, key), p + "." + key, n);
+    };
     solvers::LtvQpStage& st = stages[static_cast<std::size_t>(k)];
     st.A = M("A", nx, nx);
     st.B = M("B", nx, nu);
@@ -406,11 +422,15 @@ QpDump readQpDump(const json& doc, const std::string& source) {
 
   const json& nj = in.member(doc, "", "names");
   out.qp = solvers::LtvQp(d);
-  out.qp.state_names = in.names(in.member(nj, "names", "states"), "names.states", static_cast<std::size_t>(nx));
-  out.qp.input_names = in.names(in.member(nj, "names", "inputs"), "names.inputs", static_cast<std::size_t>(nu));
-  out.qp.row_names = in.names(in.member(nj, "names", "rows"), "names.rows", static_cast<std::size_t>(ng));
-  out.qp.terminal_row_names = in.names(in.member(nj, "names", "terminal_rows"), "names.terminal_rows",
-                                       static_cast<std::size_t>(d.ng_terminal));
+  out.qp.state_names =
+      in.names(in.member(nj, "names", "states"), "names.states", static_cast<std::size_t>(nx));
+  out.qp.input_names =
+      in.names(in.member(nj, "names", "inputs"), "names.inputs", static_cast<std::size_t>(nu));
+  out.qp.row_names =
+      in.names(in.member(nj, "names", "rows"), "names.rows", static_cast<std::size_t>(ng));
+  out.qp.terminal_row_names =
+      in.names(in.member(nj, "names", "terminal_rows"), "names.terminal_rows",
+               static_cast<std::size_t>(d.ng_terminal));
   out.qp.equality_names = in.names(in.member(nj, "names", "equalities"), "names.equalities",
                                    static_cast<std::size_t>(ne));
   for (int k = 0; k < d.N; ++k) out.qp.stage(k) = std::move(stages[static_cast<std::size_t>(k)]);
@@ -427,7 +447,8 @@ QpDump readQpDump(const json& doc, const std::string& source) {
   out.iterations = static_cast<int>(
       in.integer(in.member(rj, "result", "iterations"), "result.iterations", 0, 100'000'000));
   out.objective = in.real(in.member(rj, "result", "objective"), "result.objective");
-  out.primal_residual = in.real(in.member(rj, "result", "primal_residual"), "result.primal_residual");
+  out.primal_residual =
+      in.real(in.member(rj, "result", "primal_residual"), "result.primal_residual");
   out.stationarity_residual =
       in.real(in.member(rj, "result", "stationarity_residual"), "result.stationarity_residual");
   out.duality_gap = in.real(in.member(rj, "result", "duality_gap"), "result.duality_gap");
@@ -438,11 +459,11 @@ QpDump readQpDump(const json& doc, const std::string& source) {
                                          "result.infeasible_row.kind");
   out.infeasible_row.stage = static_cast<int>(in.integer(
       in.member(ij, "result.infeasible_row", "stage"), "result.infeasible_row.stage", -1, d.N));
-  out.infeasible_row.index = static_cast<int>(
-      in.integer(in.member(ij, "result.infeasible_row", "index"), "result.infeasible_row.index", -1,
-                 Reader::kMaxSize));
-  out.infeasible_row.upper = in.boolean(in.member(ij, "result.infeasible_row", "upper"),
-                                        "result.infeasible_row.upper");
+  out.infeasible_row.index =
+      static_cast<int>(in.integer(in.member(ij, "result.infeasible_row", "index"),
+                                  "result.infeasible_row.index", -1, Reader::kMaxSize));
+  out.infeasible_row.upper =
+      in.boolean(in.member(ij, "result.infeasible_row", "upper"), "result.infeasible_row.upper");
   out.detail = in.text(in.member(rj, "result", "detail"), "result.detail");
   return out;
 }
@@ -499,17 +520,16 @@ NlpDump readNlpDump(const json& doc, const std::string& source) {
 
   const json& dj = in.member(doc, "", "dimensions");
   auto dim = [&](const char* key, long long lo) {
-    return static_cast<int>(
-        in.integer(in.member(dj, "dimensions", key), std::string("dimensions.") + key, lo,
-                   Reader::kMaxSize));
+    return static_cast<int>(in.integer(in.member(dj, "dimensions", key),
+                                       std::string("dimensions.") + key, lo, Reader::kMaxSize));
   };
   out.n = dim("n", 1);
   out.m = dim("m", 0);
   const int nx = dim("nx", 1), nu = dim("nu", 1), N = dim("N", 1);
   if (static_cast<long long>(nx) * (N + 1) > Reader::kMaxSize ||
       static_cast<long long>(nu) * N > Reader::kMaxSize) {
-    in.fail("dimensions", "nx * (N + 1) and nu * N of at most " +
-                              std::to_string(Reader::kMaxSize), &dj);
+    in.fail("dimensions", "nx * (N + 1) and nu * N of at most " + std::to_string(Reader::kMaxSize),
+            &dj);
   }
   out.input.state = in.vector(in.member(doc, "", "state"), "state", nx);
   out.input.x_ref = in.matrix(in.member(doc, "", "x_ref"), "x_ref", nx, N + 1);
@@ -550,8 +570,8 @@ json readDumpDocument(const std::filesystem::path& path, std::string& format) {
   }
   const Reader in(path.string());
   const json& f = in.member(doc, "", "format");
-  if (f.is_string() && (f.get<std::string>() == kQpDumpFormat ||
-                        f.get<std::string>() == kNlpDumpFormat)) {
+  if (f.is_string() &&
+      (f.get<std::string>() == kQpDumpFormat || f.get<std::string>() == kNlpDumpFormat)) {
     format = f.get<std::string>();
     return doc;
   }
@@ -576,7 +596,9 @@ QpDump readQpDumpFile(const std::filesystem::path& path) {
 }
 
 DumpWriter::DumpWriter(std::filesystem::path directory, DumpSettings settings, json context)
-    : directory_(std::move(directory)), settings_(std::move(settings)), context_(std::move(context)) {
+    : directory_(std::move(directory)),
+      settings_(std::move(settings)),
+      context_(std::move(context)) {
   settings_.validate();
 }
 

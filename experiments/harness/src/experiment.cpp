@@ -31,7 +31,6 @@ auto withContext(const std::string& file, const std::string& where, F&& f) -> de
   }
 }
 
-
 /// `base` with the keys of `overrides` set; tables present in both are merged recursively.
 void mergeTables(TomlValue& base, const TomlValue& overrides) {
   for (const auto& [key, value] : overrides.as_table()) {
@@ -96,14 +95,15 @@ PlantFaults readFaults(ConfigNode& node, const ContinuousDynamics& model, const 
       node.choice("delay", {"fixed", "compute_time"}, "fixed") == "compute_time";
   f.delay = from_compute_time ? DelayMode::ComputeTime : DelayMode::Fixed;
   if (from_compute_time && node.has("latency")) {
-    throw node.error("latency", "expected no latency with delay = \"compute_time\" (the "
-                                "measured compute time is the latency)");
+    throw node.error("latency",
+                     "expected no latency with delay = \"compute_time\" (the "
+                     "measured compute time is the latency)");
   }
   f.latency = node.nonNegativeNumber("latency", 0.0);
   if (f.latency > dt * (1.0 + 1e-12)) {
     std::ostringstream os;
-    os << "expected a latency between 0 and the sample time dt = " << dt << " s, got "
-       << f.latency << " s";
+    os << "expected a latency between 0 and the sample time dt = " << dt << " s, got " << f.latency
+       << " s";
     throw node.error("latency", os.str());
   }
   if (node.has("actuators")) {
@@ -113,8 +113,8 @@ PlantFaults readFaults(ConfigNode& node, const ContinuousDynamics& model, const 
       const std::string input = a.string("input");
       const auto it = std::find(inputs.begin(), inputs.end(), input);
       if (it == inputs.end()) {
-        throw a.error("input", "unknown input \"" + input + "\" (expected one of: " +
-                                   joined(inputs) + ")");
+        throw a.error("input",
+                      "unknown input \"" + input + "\" (expected one of: " + joined(inputs) + ")");
       }
       fault.input = static_cast<int>(it - inputs.begin());
       const std::string kind = a.choice("kind", {"lost", "stuck", "limit"}, "lost");
@@ -169,8 +169,8 @@ std::vector<std::string> defaultTableColumns(const std::vector<std::string>& inp
   std::vector<std::string> keys;
   for (const auto& n : input_names) keys.push_back("u_rms." + n);
   for (const auto& n : input_names) keys.push_back("u_peak." + n);
-  for (const char* k : {"e_norm_rms", "e_norm_final", "compute_median", "compute_p99",
-                        "compute_max", "failures"}) {
+  for (const char* k :
+       {"e_norm_rms", "e_norm_final", "compute_median", "compute_p99", "compute_max", "failures"}) {
     keys.emplace_back(k);
   }
   return keys;
@@ -275,10 +275,11 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
   const ReferenceFactory* make_reference = registry.reference(reference_type);
   if (make_reference == nullptr) {
     throw reference.error("type", "unknown reference type \"" + reference_type +
-                                      "\" (expected one of: " +
-                                      joined(registry.referenceTypes()) + ")");
+                                      "\" (expected one of: " + joined(registry.referenceTypes()) +
+                                      ")");
   }
-  e.reference = withContext(file, "reference", [&] { return (*make_reference)(reference, dynamics); });
+  e.reference =
+      withContext(file, "reference", [&] { return (*make_reference)(reference, dynamics); });
   reference.finish();
   if (e.reference->nx() != nx || e.reference->nu() != nu) {
     throw Error(file + ": reference: expected nx=" + std::to_string(nx) + ", nu=" +
@@ -317,8 +318,8 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
   e.dump.failures = dump.boolean("failures", e.dump.failures);
   const long every = dump.integer("every", 0);
   if (every < 0 || every > std::numeric_limits<int>::max()) {
-    throw dump.error("every", "expected an integer >= 0 (0: no periodic dumps), got " +
-                                  std::to_string(every));
+    throw dump.error(
+        "every", "expected an integer >= 0 (0: no periodic dumps), got " + std::to_string(every));
   }
   e.dump.every = static_cast<int>(every);
   for (double v : dump.vector("samples", -1, Vector())) {
@@ -354,14 +355,22 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
     }
     const ControllerFactory* make = registry.controller(type);
     if (make == nullptr) {
-      throw c.error("type", "unknown controller type \"" + type + "\" (expected one of: " +
-                                joined(registry.controllerTypes()) + ")");
+      throw c.error("type", "unknown controller type \"" + type +
+                                "\" (expected one of: " + joined(registry.controllerTypes()) + ")");
     }
-    const ControllerContext context{dynamics, *e.reference, s.dt, s.duration, name, x_ref0, u_ref0,
-                                    e.model.input_lower, e.model.input_upper,
-                                    e.model.state_lower, e.model.state_upper};
-    auto controller = withContext(file, c.path() + " ('" + name + "')",
-                                  [&] { return (*make)(c, context); });
+    const ControllerContext context{dynamics,
+                                    *e.reference,
+                                    s.dt,
+                                    s.duration,
+                                    name,
+                                    x_ref0,
+                                    u_ref0,
+                                    e.model.input_lower,
+                                    e.model.input_upper,
+                                    e.model.state_lower,
+                                    e.model.state_upper};
+    auto controller =
+        withContext(file, c.path() + " ('" + name + "')", [&] { return (*make)(c, context); });
     c.finish();
     if (!controller || controller->nx() != nx || controller->nu() != nu) {
       throw Error(file + ": " + c.path() + ": the factory for type '" + type +
@@ -378,7 +387,8 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
                 e.table_baseline + "\" (controllers: " + joined(names) + ")");
   }
   if (const AnalysisFactory* make_analysis = registry.analysis(model_type)) {
-    e.analysis = withContext(file, "model", [&] { return (*make_analysis)(dynamics, *e.reference); });
+    e.analysis =
+        withContext(file, "model", [&] { return (*make_analysis)(dynamics, *e.reference); });
   }
 
   // Fail now, before any run, if a table column does not exist.
@@ -468,7 +478,8 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
       const nlohmann::json old = nlohmann::json::parse(readTextFile(summary_path));
       for (const auto& f : old.value("folders", std::vector<std::string>{})) {
         if (f.empty() || f.find('/') != std::string::npos || f == "." || f == "..") continue;
-        if (std::find(folders.begin(), folders.end(), f) == folders.end()) fs::remove_all(out.directory / f, ec);
+        if (std::find(folders.begin(), folders.end(), f) == folders.end())
+          fs::remove_all(out.directory / f, ec);
       }
     } catch (const std::exception&) {
       // Not an experiment.json of ours: leave the folder alone.
@@ -484,8 +495,9 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
   summary["runs"] = nlohmann::json::array();
   // Until the last table is written the folder says it is incomplete (a crash, SIGINT).
   writeFileAtomically(summary_path, summary.dump(2) + "\n");
-  for (const char* f : {"comparison.md", "comparison.csv", "comparison.tex", "comparison_relative.md",
-                        "comparison_relative.csv", "comparison_relative.tex"}) {
+  for (const char* f :
+       {"comparison.md", "comparison.csv", "comparison.tex", "comparison_relative.md",
+        "comparison_relative.csv", "comparison_relative.tex"}) {
     fs::remove(out.directory / f, ec);
   }
 
@@ -497,7 +509,8 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
       SimulatedPlant simulated(*actual.model, e.plant);
       if (e.saturate_inputs) simulated.setInputSaturation(actual.saturate);
       std::optional<FaultyPlant> faulty;
-      if (e.faults.any()) faulty.emplace(simulated, e.faults, actual.input_lower, actual.input_upper);
+      if (e.faults.any())
+        faulty.emplace(simulated, e.faults, actual.input_lower, actual.input_upper);
       Plant& plant = faulty ? static_cast<Plant&>(*faulty) : simulated;
       ClosedLoopRunner runner(plant, *controller, *e.reference, run);
 
@@ -507,10 +520,9 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
       const fs::path dir = out.directory / folder;
       const fs::path partial = out.directory / (".partial-" + folder);
       fs::remove_all(partial, ec);
-      DumpWriter dumps(partial / "dumps", e.dump,
-                       {{"name", e.settings.name},
-                        {"config_file", e.source.string()},
-                        {"toml", e.config_toml}});
+      DumpWriter dumps(
+          partial / "dumps", e.dump,
+          {{"name", e.settings.name}, {"config_file", e.source.string()}, {"toml", e.config_toml}});
       const bool dumping = e.dump.failures || e.dump.every > 0 || !e.dump.samples.empty();
       struct Detach {
         Controller* c;
@@ -529,7 +541,8 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
       if (e.analysis.run) {
         AnalysisResult analysis = e.analysis.run(record, partial);
         metrics.extra.insert(metrics.extra.end(), analysis.metrics.begin(), analysis.metrics.end());
-        for (const auto& f : analysis.files) analysis_files.push_back(dir / fs::relative(f, partial));
+        for (const auto& f : analysis.files)
+          analysis_files.push_back(dir / fs::relative(f, partial));
       }
       nlohmann::json m = environment;
       m["experiment"] = e.settings.name;
@@ -540,8 +553,9 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
                   {"duration", e.settings.duration},
                   {"dt", e.settings.dt},
                   {"steps", record.steps()},
-                  {"files", {{"trajectory", trajectory.filename().string()},
-                             {"compute_times", times.filename().string()}}}};
+                  {"files",
+                   {{"trajectory", trajectory.filename().string()},
+                    {"compute_times", times.filename().string()}}}};
       if (!dumps.files().empty() || dumps.skipped() > 0) {
         nlohmann::json written = nlohmann::json::array();
         for (const auto& f : dumps.files()) written.push_back("dumps/" + f.filename().string());
@@ -565,11 +579,14 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
       writeJsonFile(meta, m);
       fs::remove_all(dir, ec);
       fs::rename(partial, dir, ec);
-      if (ec) throw Error("cannot rename '" + partial.string() + "' to '" + dir.string() + "': " + ec.message());
+      if (ec)
+        throw Error("cannot rename '" + partial.string() + "' to '" + dir.string() +
+                    "': " + ec.message());
       runs.push_back(m["run"]);
       summary["runs"] = runs;
       writeFileAtomically(summary_path, summary.dump(2) + "\n");
-      out.files.insert(out.files.end(), {dir / trajectory.filename(), dir / times.filename(), dir / meta.filename()});
+      out.files.insert(out.files.end(), {dir / trajectory.filename(), dir / times.filename(),
+                                         dir / meta.filename()});
       out.files.insert(out.files.end(), analysis_files.begin(), analysis_files.end());
       for (const auto& f : dumps.files()) out.files.push_back(dir / "dumps" / f.filename());
       out.records.push_back(record);

@@ -13,7 +13,8 @@ std::vector<std::string> namesOrDefault(std::vector<std::string> names, int n, c
                                         const std::string& what) {
   if (names.empty()) {
     names.reserve(static_cast<std::size_t>(n));
-    for (int i = 0; i < n; ++i) names.push_back(std::string(prefix) + "[" + std::to_string(i) + "]");
+    for (int i = 0; i < n; ++i)
+      names.push_back(std::string(prefix) + "[" + std::to_string(i) + "]");
   }
   requireSize(what, static_cast<Eigen::Index>(names.size()), n);
   return names;
@@ -25,8 +26,10 @@ Plant::Plant(std::string name, int nx, int nu, std::vector<std::string> state_na
              std::vector<std::string> input_names)
     : name_(std::move(name)), nx_(nx), nu_(nu) {
   if (nx < 1 || nu < 1) throw Error("plant '" + name_ + "': expected nx >= 1 and nu >= 1");
-  state_names_ = namesOrDefault(std::move(state_names), nx, "x", "plant '" + name_ + "' state names");
-  input_names_ = namesOrDefault(std::move(input_names), nu, "u", "plant '" + name_ + "' input names");
+  state_names_ =
+      namesOrDefault(std::move(state_names), nx, "x", "plant '" + name_ + "' state names");
+  input_names_ =
+      namesOrDefault(std::move(input_names), nu, "u", "plant '" + name_ + "' input names");
 }
 
 void Plant::reset(double t0, const VectorCRef& x0) {
@@ -50,7 +53,8 @@ void Plant::step(double t, double dt, VectorRef x, const VectorCRef& u) {
 
 void Plant::appliedInput(double t, const VectorCRef& u, VectorRef applied) const {
   if (u.size() != nu_) requireSize("plant '" + name_ + "' input u", u.size(), nu_);
-  if (applied.size() != nu_) requireSize("plant '" + name_ + "' applied input", applied.size(), nu_);
+  if (applied.size() != nu_)
+    requireSize("plant '" + name_ + "' applied input", applied.size(), nu_);
   doAppliedInput(t, u, applied);
 }
 

@@ -12,9 +12,12 @@ namespace octane::experiments {
 
 const char* toString(ActuatorFault::Kind kind) noexcept {
   switch (kind) {
-    case ActuatorFault::Kind::Lost: return "lost";
-    case ActuatorFault::Kind::Stuck: return "stuck";
-    case ActuatorFault::Kind::Limit: return "limit";
+    case ActuatorFault::Kind::Lost:
+      return "lost";
+    case ActuatorFault::Kind::Stuck:
+      return "stuck";
+    case ActuatorFault::Kind::Limit:
+      return "limit";
   }
   return "unknown";
 }
@@ -47,15 +50,18 @@ void checkStateVector(const char* field, const Vector& v, int nx, bool non_negat
 
 void PlantFaults::validate(int nx, int nu, const Vector& nominal_lower,
                            const Vector& nominal_upper) const {
-  if (nominal_lower.size() != 0) requireSize("plant faults nominal lower limits", nominal_lower.size(), nu);
-  if (nominal_upper.size() != 0) requireSize("plant faults nominal upper limits", nominal_upper.size(), nu);
+  if (nominal_lower.size() != 0)
+    requireSize("plant faults nominal lower limits", nominal_lower.size(), nu);
+  if (nominal_upper.size() != 0)
+    requireSize("plant faults nominal upper limits", nominal_upper.size(), nu);
   for (std::size_t f = 0; f < actuators.size(); ++f) {
     const ActuatorFault& a = actuators[f];
     const std::string field = "actuators[" + std::to_string(f) + "]";
     if (a.input < 0 || a.input >= nu) {
       fail(field + ".input", "an input index in 0.." + std::to_string(nu - 1), a.input);
     }
-    if (!std::isfinite(a.time) || a.time < 0.0) fail(field + ".time", "a finite time >= 0 s", a.time);
+    if (!std::isfinite(a.time) || a.time < 0.0)
+      fail(field + ".time", "a finite time >= 0 s", a.time);
     if (a.value && !std::isfinite(*a.value)) fail(field + ".value", "a finite number", *a.value);
     if (!(a.scale > 0.0) || !std::isfinite(a.scale)) {
       fail(field + ".scale", "a finite factor > 0", a.scale);
@@ -64,20 +70,25 @@ void PlantFaults::validate(int nx, int nu, const Vector& nominal_lower,
     if (a.upper && std::isnan(*a.upper)) fail(field + ".upper", "a number", *a.upper);
     if (a.kind == ActuatorFault::Kind::Limit) {
       const bool has_nominal = nominal_lower.size() == nu && nominal_upper.size() == nu;
-      if ((!a.lower || !a.upper) &&
-          (!has_nominal || !std::isfinite(nominal_lower[a.input]) ||
-           !std::isfinite(nominal_upper[a.input]))) {
-        throw Error("plant faults " + field + ": a reduced limit by scale needs finite actuator "
-                    "limits of input " + std::to_string(a.input) +
-                    " (the model declares none; give lower and upper)");
+      if ((!a.lower || !a.upper) && (!has_nominal || !std::isfinite(nominal_lower[a.input]) ||
+                                     !std::isfinite(nominal_upper[a.input]))) {
+        throw Error("plant faults " + field +
+                    ": a reduced limit by scale needs finite actuator "
+                    "limits of input " +
+                    std::to_string(a.input) + " (the model declares none; give lower and upper)");
       }
       const double lo = a.lower ? *a.lower : a.scale * nominal_lower[a.input];
       const double hi = a.upper ? *a.upper : a.scale * nominal_upper[a.input];
-      if (lo > hi) fail(field + ".upper", "upper >= lower = " + [&] {
-                          std::ostringstream os;
-                          os << lo;
-                          return os.str();
-                        }(), hi);
+      if (lo > hi)
+        fail(
+            field + ".upper",
+            "upper >= lower = " +
+                [&] {
+                  std::ostringstream os;
+                  os << lo;
+                  return os.str();
+                }(),
+            hi);
     }
   }
   checkStateVector("noise_std", noise_std, nx, true);
@@ -88,7 +99,8 @@ void PlantFaults::validate(int nx, int nu, const Vector& nominal_lower,
 FaultyPlant::FaultyPlant(Plant& inner, PlantFaults faults, Vector nominal_lower,
                          Vector nominal_upper)
     : Plant(inner.name(), inner.nx(), inner.nu(), inner.stateNames(), inner.inputNames()),
-      inner_(&inner), faults_(std::move(faults)) {
+      inner_(&inner),
+      faults_(std::move(faults)) {
   faults_.validate(nx(), nu(), nominal_lower, nominal_upper);
   const auto n = static_cast<Eigen::Index>(faults_.actuators.size());
   lower_ = Vector::Zero(n);
@@ -122,7 +134,9 @@ void FaultyPlant::applyActuatorFaults(double t, VectorRef applied) const {
     const auto fi = static_cast<Eigen::Index>(f);
     double& u = applied[a.input];
     switch (a.kind) {
-      case ActuatorFault::Kind::Lost: u = 0.0; break;
+      case ActuatorFault::Kind::Lost:
+        u = 0.0;
+        break;
       case ActuatorFault::Kind::Stuck:
         if (a.value) {
           u = *a.value;
@@ -132,7 +146,9 @@ void FaultyPlant::applyActuatorFaults(double t, VectorRef applied) const {
           u = previous_[a.input];
         }  // else: stuck from the start at the first value applied
         break;
-      case ActuatorFault::Kind::Limit: u = std::clamp(u, lower_[fi], upper_[fi]); break;
+      case ActuatorFault::Kind::Limit:
+        u = std::clamp(u, lower_[fi], upper_[fi]);
+        break;
     }
   }
 }
@@ -152,8 +168,7 @@ void FaultyPlant::doStep(double t, double dt, VectorRef x, const VectorCRef& u) 
       latched_[f] = 1;
     }
   }
-  const double latency =
-      faults_.delay == DelayMode::ComputeTime ? compute_time_ : faults_.latency;
+  const double latency = faults_.delay == DelayMode::ComputeTime ? compute_time_ : faults_.latency;
   // The inner plant saturates again; its saturation is idempotent on what already passed it.
   if (latency <= 0.0) {
     inner_->step(t, dt, x, applied_);

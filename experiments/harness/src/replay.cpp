@@ -29,10 +29,14 @@ ReplayBackend parseReplayBackend(std::string_view name) {
 
 std::string_view toString(ReplayBackend backend) noexcept {
   switch (backend) {
-    case ReplayBackend::Riccati: return "riccati";
-    case ReplayBackend::SparseKkt: return "sparse-kkt";
-    case ReplayBackend::Ipopt: return "ipopt";
-    case ReplayBackend::Nlopt: return "nlopt";
+    case ReplayBackend::Riccati:
+      return "riccati";
+    case ReplayBackend::SparseKkt:
+      return "sparse-kkt";
+    case ReplayBackend::Ipopt:
+      return "ipopt";
+    case ReplayBackend::Nlopt:
+      return "nlopt";
   }
   return "riccati";
 }
@@ -110,7 +114,8 @@ ReplayReport replayQp(const QpDump& dump, ReplayBackend backend) {
   report.duality_gap = r.duality_gap;
   report.objective = r.objective;
   report.max_difference = maxDifference(r, dump);
-  if (r.status == SolveStatus::Infeasible && r.infeasible_row.kind != solvers::QpRowId::Kind::None) {
+  if (r.status == SolveStatus::Infeasible &&
+      r.infeasible_row.kind != solvers::QpRowId::Kind::None) {
     report.worst_row = dump.qp.rowName(r.infeasible_row);
   } else if (r.x.allFinite() && r.u.allFinite()) {
     const solvers::QpViolation v = dump.qp.worstViolation(r.x, r.u);
@@ -127,9 +132,9 @@ std::string ReplayReport::text(const QpDump& dump) const {
   os.precision(6);
   const auto& d = dump.qp.dims();
   os << "QP of controller '" << dump.controller << "', sample " << dump.sample << " (t = " << dump.t
-     << " s, QP " << dump.qp_iteration << " of the sample" << (dump.warm_started ? ", warm-started" : "")
-     << "): N = " << d.N << ", nx = " << d.nx << ", nu = " << d.nu << ", ng = " << d.ng
-     << ", ne = " << d.ne << "\n";
+     << " s, QP " << dump.qp_iteration << " of the sample"
+     << (dump.warm_started ? ", warm-started" : "") << "): N = " << d.N << ", nx = " << d.nx
+     << ", nu = " << d.nu << ", ng = " << d.ng << ", ne = " << d.ne << "\n";
   os << "recorded (" << dump.backend << "): " << octane::toString(dump.status) << ", "
      << dump.iterations << " iterations, primal residual " << dump.primal_residual
      << ", stationarity " << dump.stationarity_residual << ", objective " << dump.objective << "\n";
@@ -172,9 +177,12 @@ double maxAbsDifference(const Vector& a, const Vector& b) {
 
 NlpReplayReport replayNlp(const NlpDump& dump, const ExperimentRegistry& registry,
                           const ReplayBackend* backend) {
-  if (backend != nullptr && (*backend == ReplayBackend::Riccati || *backend == ReplayBackend::SparseKkt)) {
-    throw Error("--solver: an NLP dump is re-solved by ipopt or nlopt (or, without --solver, by "
-                "the controller's own solver), got '" + std::string(toString(*backend)) + "'");
+  if (backend != nullptr &&
+      (*backend == ReplayBackend::Riccati || *backend == ReplayBackend::SparseKkt)) {
+    throw Error(
+        "--solver: an NLP dump is re-solved by ipopt or nlopt (or, without --solver, by "
+        "the controller's own solver), got '" +
+        std::string(toString(*backend)) + "'");
   }
   const auto toml_text = dump.experiment.find("toml");
   if (toml_text == dump.experiment.end() || !toml_text->is_string()) {
@@ -230,19 +238,19 @@ NlpReplayReport replayNlp(const NlpDump& dump, const ExperimentRegistry& registr
   report.constraint_violation = r.constraint_violation;
   report.worst_violation = r.worst_violation;
   report.max_difference = maxAbsDifference(r.x, dump.x);
-  report.bounds_difference = std::max(
-      {maxAbsDifference(nlp.variableLower(), dump.x_lower), maxAbsDifference(nlp.variableUpper(), dump.x_upper),
-       maxAbsDifference(nlp.constraintLower(), dump.g_lower),
-       maxAbsDifference(nlp.constraintUpper(), dump.g_upper)});
+  report.bounds_difference = std::max({maxAbsDifference(nlp.variableLower(), dump.x_lower),
+                                       maxAbsDifference(nlp.variableUpper(), dump.x_upper),
+                                       maxAbsDifference(nlp.constraintLower(), dump.g_lower),
+                                       maxAbsDifference(nlp.constraintUpper(), dump.g_upper)});
   return report;
 }
 
 std::string NlpReplayReport::text(const NlpDump& dump) const {
   std::ostringstream os;
   os.precision(6);
-  os << "NLP of controller '" << dump.controller << "', sample " << dump.sample << " (t = " << dump.t
-     << " s" << (dump.input.warm ? ", warm-started" : ", cold") << "): " << dump.n
-     << " variables, " << dump.m << " constraints\n";
+  os << "NLP of controller '" << dump.controller << "', sample " << dump.sample
+     << " (t = " << dump.t << " s" << (dump.input.warm ? ", warm-started" : ", cold")
+     << "): " << dump.n << " variables, " << dump.m << " constraints\n";
   os << "recorded (" << dump.solver << "): " << octane::toString(dump.status) << " ("
      << dump.solver_status << "), " << dump.iterations << " iterations, constraint violation "
      << dump.constraint_violation << ", objective " << dump.objective << "\n";

@@ -25,9 +25,8 @@ void MetricOptions::validate(int nx, int nu) const {
       if (std::isnan((*input_lower)[i]) || std::isnan((*input_upper)[i]) ||
           (*input_lower)[i] > (*input_upper)[i]) {
         throw Error("metric options: input bounds [" + std::to_string(i) +
-                    "]: expected lower <= upper (no NaN), got [" +
-                    formatNumber((*input_lower)[i]) + ", " + formatNumber((*input_upper)[i]) +
-                    "]");
+                    "]: expected lower <= upper (no NaN), got [" + formatNumber((*input_lower)[i]) +
+                    ", " + formatNumber((*input_upper)[i]) + "]");
       }
     }
   }
@@ -117,8 +116,8 @@ std::vector<NamedValue> RunMetrics::named() const {
   }
   for (std::size_t i = 0; i < tracking.size() && static_cast<Eigen::Index>(i) < final_error.size();
        ++i) {
-    v.push_back({"e_final." + tracking[i].name, "final error " + tracking[i].name,
-                 tracking[i].unit, final_error[static_cast<Eigen::Index>(i)]});
+    v.push_back({"e_final." + tracking[i].name, "final error " + tracking[i].name, tracking[i].unit,
+                 final_error[static_cast<Eigen::Index>(i)]});
   }
   v.push_back({"e_norm_rms", "RMS error norm", "", tracking_norm.rms});
   v.push_back({"e_norm_peak", "peak error norm (incl. t=0)", "", tracking_norm.peak});
@@ -132,7 +131,8 @@ std::vector<NamedValue> RunMetrics::named() const {
   v.push_back({"non_finite.state", "non-finite state", "", static_cast<double>(non_finite_state)});
   v.push_back({"non_finite.reference", "non-finite reference", "",
                static_cast<double>(non_finite_reference)});
-  v.push_back({"non_finite.output", "non-finite output", "", static_cast<double>(non_finite_output)});
+  v.push_back(
+      {"non_finite.output", "non-finite output", "", static_cast<double>(non_finite_output)});
   v.push_back({"plant_failed", "plant failed", "", plant_failed ? 1.0 : 0.0});
   v.push_back({"completed_time", "time reached", "s", completed_time});
   for (const auto& [status, count] : status_counts) {
@@ -142,7 +142,8 @@ std::vector<NamedValue> RunMetrics::named() const {
   v.push_back({"iterations_mean", "mean iterations", "", iterations.mean});
   v.push_back({"iterations_max", "max iterations", "", static_cast<double>(iterations.max)});
   if (bounds) {
-    v.push_back({"bound_violations", "commanded bound violations", "", static_cast<double>(bounds->count)});
+    v.push_back(
+        {"bound_violations", "commanded bound violations", "", static_cast<double>(bounds->count)});
     v.push_back({"bound_worst_excess", "worst commanded bound excess", "", bounds->worst_excess});
   }
   v.insert(v.end(), extra.begin(), extra.end());

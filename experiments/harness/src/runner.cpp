@@ -12,8 +12,10 @@ namespace octane::experiments {
 
 const char* toString(RunEnd end) noexcept {
   switch (end) {
-    case RunEnd::Completed: return "completed";
-    case RunEnd::PlantFailed: return "plant_failed";
+    case RunEnd::Completed:
+      return "completed";
+    case RunEnd::PlantFailed:
+      return "plant_failed";
   }
   return "unknown";
 }
@@ -38,22 +40,24 @@ int RunSettings::steps() const { return static_cast<int>(std::lround(duration / 
 
 ClosedLoopRunner::ClosedLoopRunner(Plant& plant, Controller& controller,
                                    const ReferenceTrajectory& reference, RunSettings settings)
-    : plant_(&plant), controller_(&controller), reference_(&reference),
+    : plant_(&plant),
+      controller_(&controller),
+      reference_(&reference),
       settings_(std::move(settings)) {
   settings_.validate();
   const int nx = plant.nx();
   const int nu = plant.nu();
   requireSize("run settings x0 (plant '" + plant.name() + "' state)", settings_.x0.size(), nx);
   if (controller.nx() != nx || controller.nu() != nu) {
-    throw Error("closed loop: controller '" + controller.name() + "' has nx=" +
-                std::to_string(controller.nx()) + ", nu=" + std::to_string(controller.nu()) +
-                " but plant '" + plant.name() + "' has nx=" + std::to_string(nx) +
-                ", nu=" + std::to_string(nu));
+    throw Error("closed loop: controller '" + controller.name() +
+                "' has nx=" + std::to_string(controller.nx()) +
+                ", nu=" + std::to_string(controller.nu()) + " but plant '" + plant.name() +
+                "' has nx=" + std::to_string(nx) + ", nu=" + std::to_string(nu));
   }
   if (reference.nx() != nx || reference.nu() != nu) {
-    throw Error("closed loop: reference has nx=" + std::to_string(reference.nx()) + ", nu=" +
-                std::to_string(reference.nu()) + " but plant '" + plant.name() + "' has nx=" +
-                std::to_string(nx) + ", nu=" + std::to_string(nu));
+    throw Error("closed loop: reference has nx=" + std::to_string(reference.nx()) +
+                ", nu=" + std::to_string(reference.nu()) + " but plant '" + plant.name() +
+                "' has nx=" + std::to_string(nx) + ", nu=" + std::to_string(nu));
   }
   record_.controller = controller.name();
   record_.state_names = plant.stateNames();
@@ -87,8 +91,9 @@ void ClosedLoopRunner::size() {
 void ClosedLoopRunner::endEarly(int k, const std::exception& failure) {
   RunRecord& r = record_;
   std::ostringstream os;
-  os << "closed loop of controller '" << r.controller << "': the plant failed in the step from t="
-     << r.t[k] << " s (step " << k + 1 << " of " << r.steps() << "): " << failure.what();
+  os << "closed loop of controller '" << r.controller
+     << "': the plant failed in the step from t=" << r.t[k] << " s (step " << k + 1 << " of "
+     << r.steps() << "): " << failure.what();
   r.end = RunEnd::PlantFailed;
   r.end_message = os.str();
   const auto samples = static_cast<Eigen::Index>(k + 1);

@@ -160,10 +160,14 @@ namespace {
 /// line of some other text.
 TomlValue withoutLocation(const TomlValue& v) {
   switch (v.type()) {
-    case toml::value_t::boolean: return TomlValue(v.as_boolean());
-    case toml::value_t::integer: return TomlValue(v.as_integer());
-    case toml::value_t::floating: return TomlValue(v.as_floating());
-    case toml::value_t::string: return TomlValue(v.as_string().str);
+    case toml::value_t::boolean:
+      return TomlValue(v.as_boolean());
+    case toml::value_t::integer:
+      return TomlValue(v.as_integer());
+    case toml::value_t::floating:
+      return TomlValue(v.as_floating());
+    case toml::value_t::string:
+      return TomlValue(v.as_string().str);
     case toml::value_t::array: {
       TomlValue::array_type a;
       for (const auto& e : v.as_array()) a.push_back(withoutLocation(e));
@@ -174,7 +178,8 @@ TomlValue withoutLocation(const TomlValue& v) {
       for (const auto& [k, e] : v.as_table()) t.emplace(k, withoutLocation(e));
       return TomlValue(std::move(t));
     }
-    default: return v;
+    default:
+      return v;
   }
 }
 
@@ -216,8 +221,8 @@ void checkKnown(const std::string& file, const TomlValue& table, const std::stri
                 const std::vector<std::string>& known) {
   for (const auto& [k, v] : table.as_table()) {
     if (std::find(known.begin(), known.end(), k) == known.end()) {
-      throw Error(where(file, v) + "unknown key '" + path + "." + k + "' (expected one of: " +
-                  joined(known) + ")");
+      throw Error(where(file, v) + "unknown key '" + path + "." + k +
+                  "' (expected one of: " + joined(known) + ")");
     }
   }
 }
@@ -271,7 +276,8 @@ SweepAxis readAxis(const std::string& file, const TomlValue& entry, const std::s
       std::vector<std::pair<std::string, TomlValue>> value;
       for (const auto& [k, v] : list[i].as_table()) {
         value.emplace_back(k, v);
-        if (std::find(axis.keys.begin(), axis.keys.end(), k) == axis.keys.end()) axis.keys.push_back(k);
+        if (std::find(axis.keys.begin(), axis.keys.end(), k) == axis.keys.end())
+          axis.keys.push_back(k);
       }
       axis.values.push_back(std::move(value));
     }
@@ -284,7 +290,8 @@ SweepAxis readAxis(const std::string& file, const TomlValue& entry, const std::s
         axis.keys.push_back(stringOf(file, list[i], path + ".keys[" + std::to_string(i) + "]"));
       }
     }
-    if (values == nullptr) throw Error(axis.where + "missing key '" + path + ".values' (expected an array)");
+    if (values == nullptr)
+      throw Error(axis.where + "missing key '" + path + ".values' (expected an array)");
     const auto& list = arrayOf(file, *values, path + ".values", "a non-empty array of values");
     for (std::size_t i = 0; i < list.size(); ++i) {
       std::vector<std::pair<std::string, TomlValue>> value;
@@ -310,11 +317,13 @@ SweepAxis readAxis(const std::string& file, const TomlValue& entry, const std::s
       throw Error(axis.where + "sweep " + e.what());
     }
   }
-  if (const TomlValue* name = member(entry, "name")) axis.name = stringOf(file, *name, path + ".name");
+  if (const TomlValue* name = member(entry, "name"))
+    axis.name = stringOf(file, *name, path + ".name");
   if (const TomlValue* labels = member(entry, "labels")) {
     const auto& list = arrayOf(file, *labels, path + ".labels", "a non-empty array of strings");
     if (axis.name.empty()) {
-      throw Error(where(file, *labels) + "key '" + path + ".labels': labels need a 'name' (the column)");
+      throw Error(where(file, *labels) + "key '" + path +
+                  ".labels': labels need a 'name' (the column)");
     }
     if (list.size() != axis.values.size()) {
       throw Error(where(file, *labels) + "key '" + path + ".labels': expected " +
@@ -330,14 +339,16 @@ SweepAxis readAxis(const std::string& file, const TomlValue& entry, const std::s
     }
   } else if (!axis.name.empty() && (axis.keys.size() > 1 || points != nullptr)) {
     // A named axis of several keys: labels "1", "2", ... unless given.
-    for (std::size_t i = 0; i < axis.values.size(); ++i) axis.labels.push_back(std::to_string(i + 1));
+    for (std::size_t i = 0; i < axis.values.size(); ++i)
+      axis.labels.push_back(std::to_string(i + 1));
   }
   return axis;
 }
 
 }  // namespace
 
-SweepSpec loadSweep(const std::filesystem::path& path, const std::vector<std::string>& set_arguments) {
+SweepSpec loadSweep(const std::filesystem::path& path,
+                    const std::vector<std::string>& set_arguments) {
   SweepSpec spec;
   spec.source = path;
   spec.file = path.filename().string();
@@ -358,22 +369,26 @@ SweepSpec loadSweep(const std::filesystem::path& path, const std::vector<std::st
       spec.repetitions = static_cast<int>(r->as_integer());
     }
     if (const TomlValue* grid = member(sweep, "grid")) {
-      const auto& list = arrayOf(spec.file, *grid, "sweep.grid", "an array of tables ([[sweep.grid]])");
+      const auto& list =
+          arrayOf(spec.file, *grid, "sweep.grid", "an array of tables ([[sweep.grid]])");
       for (std::size_t i = 0; i < list.size(); ++i) {
         spec.axes.push_back(readAxis(spec.file, list[i], "sweep.grid[" + std::to_string(i) + "]"));
       }
     }
     if (const TomlValue* pivots = member(sweep, "pivot")) {
-      const auto& list = arrayOf(spec.file, *pivots, "sweep.pivot", "an array of tables ([[sweep.pivot]])");
+      const auto& list =
+          arrayOf(spec.file, *pivots, "sweep.pivot", "an array of tables ([[sweep.pivot]])");
       for (std::size_t i = 0; i < list.size(); ++i) {
         const std::string p = "sweep.pivot[" + std::to_string(i) + "]";
-        if (!list[i].is_table()) throw Error(where(spec.file, list[i]) + "key '" + p + "': expected a table");
+        if (!list[i].is_table())
+          throw Error(where(spec.file, list[i]) + "key '" + p + "': expected a table");
         checkKnown(spec.file, list[i], p, {"metric", "rows", "columns", "controller"});
         SweepPivot pivot;
         auto required = [&](const char* k) {
           const TomlValue* v = member(list[i], k);
           if (v == nullptr) {
-            throw Error(where(spec.file, list[i]) + "missing key '" + p + "." + k + "' (expected a string)");
+            throw Error(where(spec.file, list[i]) + "missing key '" + p + "." + k +
+                        "' (expected a string)");
           }
           return stringOf(spec.file, *v, p + "." + k);
         };
@@ -408,7 +423,8 @@ SweepSpec loadSweep(const std::filesystem::path& path, const std::vector<std::st
         spec.axes.erase(swept);
       } else {
         swept->values.clear();
-        for (const auto& item : items) swept->values.push_back({{key, parseCommandLineValue(item)}});
+        for (const auto& item : items)
+          swept->values.push_back({{key, parseCommandLineValue(item)}});
         swept->where = "--set " + argument + ": ";
         continue;
       }
@@ -506,13 +522,16 @@ std::vector<SweepPoint> expandSweep(const SweepSpec& spec, const std::string& re
         }
       }
       if (!axis.name.empty()) {
-        p.parameters[axis.name] = axis.labels.empty() ? parameterJson(axis.values[choice[a]][0].second)
-                                                      : nlohmann::ordered_json(axis.labels[choice[a]]);
+        p.parameters[axis.name] = axis.labels.empty()
+                                      ? parameterJson(axis.values[choice[a]][0].second)
+                                      : nlohmann::ordered_json(axis.labels[choice[a]]);
       } else {
         for (const auto& key : axis.keys) {
           const auto& vals = axis.values[choice[a]];
-          const auto it = std::find_if(vals.begin(), vals.end(), [&](const auto& kv) { return kv.first == key; });
-          p.parameters[key] = it == vals.end() ? nlohmann::ordered_json(nullptr) : parameterJson(it->second);
+          const auto it = std::find_if(vals.begin(), vals.end(),
+                                       [&](const auto& kv) { return kv.first == key; });
+          p.parameters[key] =
+              it == vals.end() ? nlohmann::ordered_json(nullptr) : parameterJson(it->second);
         }
       }
     }
@@ -524,7 +543,9 @@ std::vector<SweepPoint> expandSweep(const SweepSpec& spec, const std::string& re
 }
 
 void validateSweep(const SweepSpec& spec, const ExperimentRegistry& registry) {
-  auto load = [&](const TomlValue& config) { return loadExperiment(config, spec.source, registry); };
+  auto load = [&](const TomlValue& config) {
+    return loadExperiment(config, spec.source, registry);
+  };
   // The base point (every axis at its first value) first, then each value of each axis.
   TomlValue first = spec.base;
   for (const auto& axis : spec.axes) {
@@ -567,23 +588,27 @@ void validateSweep(const SweepSpec& spec, const ExperimentRegistry& registry) {
     const std::string at = spec.file + ": [[sweep.pivot]] " + p.metric + ": ";
     for (const std::string* key : {&p.rows, &p.columns}) {
       if (std::find(parameters.begin(), parameters.end(), *key) == parameters.end()) {
-        throw Error(at + "'" + *key + "' is not a swept parameter (expected one of: " +
-                    joined(parameters) + ")");
+        throw Error(at + "'" + *key +
+                    "' is not a swept parameter (expected one of: " + joined(parameters) + ")");
       }
     }
     if (p.rows == p.columns) throw Error(at + "rows and columns are the same parameter");
     for (const auto& q : parameters) {
       if (q != p.rows && q != p.columns && q != kRepetitionKey) {
-        throw Error(at + "parameter '" + q + "' would vary inside a cell (expected rows and columns "
+        throw Error(at + "parameter '" + q +
+                    "' would vary inside a cell (expected rows and columns "
                     "to cover every swept parameter except the repetition)");
       }
     }
-    if (std::find(base.table_columns.begin(), base.table_columns.end(), p.metric) == base.table_columns.end()) {
-      throw Error(at + "metric '" + p.metric + "' is not a table column (expected one of [table] columns: " +
+    if (std::find(base.table_columns.begin(), base.table_columns.end(), p.metric) ==
+        base.table_columns.end()) {
+      throw Error(at + "metric '" + p.metric +
+                  "' is not a table column (expected one of [table] columns: " +
                   joined(base.table_columns) + ")");
     }
     if (p.controller.empty() ? controllers.size() != 1
-                             : std::find(controllers.begin(), controllers.end(), p.controller) == controllers.end()) {
+                             : std::find(controllers.begin(), controllers.end(), p.controller) ==
+                                   controllers.end()) {
       throw Error(at + "expected controller = one of: " + joined(controllers));
     }
   }

@@ -56,7 +56,9 @@ Json readJson(const fs::path& p) {
   }
 }
 
-void writeJsonAtomically(const fs::path& p, const Json& j) { writeFileAtomically(p, j.dump(2) + "\n"); }
+void writeJsonAtomically(const fs::path& p, const Json& j) {
+  writeFileAtomically(p, j.dump(2) + "\n");
+}
 
 std::string duration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
@@ -136,7 +138,9 @@ Json manifest(const Json& header, const Json& points, const std::vector<PointSta
     failed += states[i].status == "failed";
     entries.push_back(pointEntry(points[i], states[i]));
   }
-  m["counts"] = {{"total", states.size()}, {"complete", complete}, {"failed", failed},
+  m["counts"] = {{"total", states.size()},
+                 {"complete", complete},
+                 {"failed", failed},
                  {"pending", states.size() - complete - failed}};
   m["points"] = std::move(entries);
   return m;
@@ -146,7 +150,10 @@ Json manifest(const Json& header, const Json& points, const std::vector<PointSta
 Json sweepHeader(const SweepSpec& spec, const std::vector<SweepPoint>& points) {
   Json h = Json::object();
   h["format"] = "octane-sweep-1";
-  h["experiment"] = points.empty() ? "" : tomlToJson(points[0].config).value("experiment", nlohmann::json::object()).value("name", "");
+  h["experiment"] = points.empty() ? ""
+                                   : tomlToJson(points[0].config)
+                                         .value("experiment", nlohmann::json::object())
+                                         .value("name", "");
   h["config_file"] = spec.source.string();
   h["set"] = spec.set_arguments;
   h["revision"] = buildInfo().git_revision;
@@ -155,7 +162,10 @@ Json sweepHeader(const SweepSpec& spec, const std::vector<SweepPoint>& points) {
   h["repetitions"] = spec.repetitions;
   Json pivots = Json::array();
   for (const auto& p : spec.pivots) {
-    pivots.push_back({{"metric", p.metric}, {"rows", p.rows}, {"columns", p.columns}, {"controller", p.controller}});
+    pivots.push_back({{"metric", p.metric},
+                      {"rows", p.rows},
+                      {"columns", p.columns},
+                      {"controller", p.controller}});
   }
   h["pivots"] = pivots;
   return h;
@@ -163,16 +173,24 @@ Json sweepHeader(const SweepSpec& spec, const std::vector<SweepPoint>& points) {
 
 Json pointList(const std::vector<SweepPoint>& points) {
   Json list = Json::array();
-  for (const auto& p : points) list.push_back({{"index", p.index}, {"id", p.id}, {"parameters", p.parameters}});
+  for (const auto& p : points)
+    list.push_back({{"index", p.index}, {"id", p.id}, {"parameters", p.parameters}});
   return list;
 }
 
 /// Draws a bar on a terminal, or writes one line every `interval` seconds otherwise.
 class SweepProgress {
  public:
-  SweepProgress(std::string name, std::size_t total, std::size_t done_before, bool quiet, double interval)
-      : name_(std::move(name)), total_(total), done_(done_before), enabled_(!quiet),
-        tty_(::isatty(STDERR_FILENO) == 1), interval_(interval), start_(Clock::now()), last_(start_) {}
+  SweepProgress(std::string name, std::size_t total, std::size_t done_before, bool quiet,
+                double interval)
+      : name_(std::move(name)),
+        total_(total),
+        done_(done_before),
+        enabled_(!quiet),
+        tty_(::isatty(STDERR_FILENO) == 1),
+        interval_(interval),
+        start_(Clock::now()),
+        last_(start_) {}
 
   void update(std::size_t complete, std::size_t failed, std::size_t running, std::size_t ran,
               std::size_t remaining, bool force = false) {
@@ -182,14 +200,16 @@ class SweepProgress {
     if (!force && since < (tty_ ? 0.2 : interval_)) return;
     last_ = now;
     const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double eta = ran > 0 ? elapsed / static_cast<double>(ran) * static_cast<double>(remaining) : NAN;
+    const double eta =
+        ran > 0 ? elapsed / static_cast<double>(ran) * static_cast<double>(remaining) : NAN;
     char text[256];
     std::snprintf(text, sizeof text, "%zu/%zu points, %zu failed, %zu running, %s elapsed, ETA %s",
                   complete + failed, total_, failed, running, duration(elapsed).c_str(),
                   remaining == 0 ? "0s" : duration(eta).c_str());
     if (tty_) {
       constexpr int kWidth = 24;
-      const int filled = total_ > 0 ? static_cast<int>(kWidth * (complete + failed) / total_) : kWidth;
+      const int filled =
+          total_ > 0 ? static_cast<int>(kWidth * (complete + failed) / total_) : kWidth;
       std::string bar(static_cast<std::size_t>(kWidth), '.');
       for (int i = 0; i < filled; ++i) bar[static_cast<std::size_t>(i)] = '#';
       std::fprintf(stderr, "\r%s [%s] %s   ", name_.c_str(), bar.c_str(), text);
@@ -252,17 +272,21 @@ void checkWritableFolder(const fs::path& dir) {
 }  // namespace
 
 void SweepRunOptions::validate() const {
-  if (jobs < 1) throw Error("--jobs: expected a positive number of worker processes, got " + std::to_string(jobs));
+  if (jobs < 1)
+    throw Error("--jobs: expected a positive number of worker processes, got " +
+                std::to_string(jobs));
   if (shards < 1 || shard < 0 || shard >= shards) {
-    throw Error("--shard: expected I/K with 0 <= I < K, got " + std::to_string(shard) + "/" + std::to_string(shards));
+    throw Error("--shard: expected I/K with 0 <= I < K, got " + std::to_string(shard) + "/" +
+                std::to_string(shards));
   }
   if (output.empty()) throw Error("--output: expected a folder");
-  if (!(progress_interval > 0)) throw Error("--progress-interval: expected a positive number of seconds");
+  if (!(progress_interval > 0))
+    throw Error("--progress-interval: expected a positive number of seconds");
 }
 
 void writeFileAtomically(const fs::path& path, const std::string& text) {
-  const fs::path aside = path.parent_path() /
-                         ("." + path.filename().string() + ".tmp-" + hostName() + "-" + std::to_string(::getpid()));
+  const fs::path aside = path.parent_path() / ("." + path.filename().string() + ".tmp-" +
+                                               hostName() + "-" + std::to_string(::getpid()));
   writeTextFile(aside, text);
   std::error_code ec;
   fs::rename(aside, path, ec);
@@ -344,8 +368,10 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
       same = old_points[i].value("id", "") == points[i].id;
     }
     if (!same) {
-      throw Error("--output " + dir.string() + ": holds a different sweep (its sweep.json lists other "
-                  "points: another file, other --set values or another build); choose another folder");
+      throw Error(
+          "--output " + dir.string() +
+          ": holds a different sweep (its sweep.json lists other "
+          "points: another file, other --set values or another build); choose another folder");
     }
   }
 
@@ -395,20 +421,23 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
   SweepProgress progress(name, points.size(), counts.complete + counts.failed, options.quiet,
                          options.progress_interval);
   if (!options.quiet) {
-    std::fprintf(stderr, "octane: sweep '%s': %zu points (%zu complete, %zu failed), running %zu on %d worker%s%s\n",
-                 name.c_str(), points.size(), counts.complete, counts.failed, todo.size(), options.jobs,
-                 options.jobs == 1 ? "" : "s",
-                 options.shards > 1 ? (" (shard " + std::to_string(options.shard) + "/" +
-                                       std::to_string(options.shards) + ")").c_str()
-                                    : "");
+    std::fprintf(
+        stderr,
+        "octane: sweep '%s': %zu points (%zu complete, %zu failed), running %zu on %d worker%s%s\n",
+        name.c_str(), points.size(), counts.complete, counts.failed, todo.size(), options.jobs,
+        options.jobs == 1 ? "" : "s",
+        options.shards > 1 ? (" (shard " + std::to_string(options.shard) + "/" +
+                              std::to_string(options.shards) + ")")
+                                 .c_str()
+                           : "");
   }
 
   g_interrupted = 0;
-  struct sigaction action{};
+  struct sigaction action {};
   action.sa_handler = onSweepInterrupt;
   sigemptyset(&action.sa_mask);
-  struct sigaction old_int{};
-  struct sigaction old_term{};
+  struct sigaction old_int {};
+  struct sigaction old_term {};
   sigaction(SIGINT, &action, &old_int);
   sigaction(SIGTERM, &action, &old_term);
 
@@ -420,13 +449,17 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
 
   auto launch = [&](std::size_t i) {
     const SweepPoint& p = points[i];
-    const fs::path partial = dir / "points" / (".partial-" + p.id + "-" + host + "-" + std::to_string(self));
+    const fs::path partial =
+        dir / "points" / (".partial-" + p.id + "-" + host + "-" + std::to_string(self));
     std::error_code ec;
     fs::remove_all(partial, ec);
     fs::create_directories(partial);
     writeTextFile(partial / "config.toml", formatToml(p.config));
-    Json draft = {{"index", p.index}, {"id", p.id}, {"parameters", p.parameters},
-                  {"repetition", p.repetition}, {"revision", header["revision"]}};
+    Json draft = {{"index", p.index},
+                  {"id", p.id},
+                  {"parameters", p.parameters},
+                  {"repetition", p.repetition},
+                  {"revision", header["revision"]}};
     writeTextFile(partial / "point.json", draft.dump(2) + "\n");
     const fs::path final_dir = dir / "points" / p.id;
     const std::string log = (partial / "log.txt").string();
@@ -476,8 +509,8 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
       fs::remove_all(r.partial, ec);
       if (!options.quiet) {
         progress.finish();
-        std::fprintf(stderr, "octane: sweep '%s': point %zu (%s) interrupted; it stays pending\n", name.c_str(),
-                     p.index, p.id.c_str());
+        std::fprintf(stderr, "octane: sweep '%s': point %zu (%s) interrupted; it stays pending\n",
+                     name.c_str(), p.index, p.id.c_str());
       }
       g_interrupted = 1;  // a worker stopped from outside stops the sweep too
       states[r.point] = scanPoint(dir, p.id);
@@ -486,14 +519,21 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
       const std::string log = readText(r.partial / "log.txt");
       std::string exit;
       if (WIFSIGNALED(status)) {
-        exit = "killed by signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+        exit = "killed by signal " + std::to_string(WTERMSIG(status)) + " (" +
+               strsignal(WTERMSIG(status)) + ")";
       } else {
         exit = "exit code " + std::to_string(WEXITSTATUS(status));
       }
       std::string message = failureMessage(log);
       if (message.empty()) message = exit;
-      Json f = {{"index", p.index}, {"id", p.id}, {"parameters", p.parameters}, {"status", "failed"},
-                {"exit", exit}, {"message", message}, {"seconds", seconds}, {"finished", utcTimestamp()},
+      Json f = {{"index", p.index},
+                {"id", p.id},
+                {"parameters", p.parameters},
+                {"status", "failed"},
+                {"exit", exit},
+                {"message", message},
+                {"seconds", seconds},
+                {"finished", utcTimestamp()},
                 {"log", "failed/" + p.id + ".log"}};
       writeFileAtomically(dir / "failed" / (p.id + ".log"), log);
       writeJsonAtomically(dir / "failed" / (p.id + ".json"), f);
@@ -501,8 +541,8 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
       s = scanPoint(dir, p.id);
       if (!options.quiet) {
         progress.finish();
-        std::fprintf(stderr, "octane: sweep '%s': point %zu (%s) failed: %s\n", name.c_str(), p.index,
-                     p.id.c_str(), message.c_str());
+        std::fprintf(stderr, "octane: sweep '%s': point %zu (%s) failed: %s\n", name.c_str(),
+                     p.index, p.id.c_str(), message.c_str());
       }
     }
     states[r.point] = s;
@@ -511,7 +551,8 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
 
   bool stopping = false;
   while ((next < todo.size() && !g_interrupted) || !running.empty()) {
-    while (!g_interrupted && running.size() < static_cast<std::size_t>(options.jobs) && next < todo.size()) {
+    while (!g_interrupted && running.size() < static_cast<std::size_t>(options.jobs) &&
+           next < todo.size()) {
       launch(todo[next++]);
     }
     if (g_interrupted && !stopping) {
@@ -524,7 +565,8 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
     const pid_t pid = ::waitpid(-1, &status, WNOHANG);
     if (pid == 0) {
       // Nothing finished: report progress on its own timer (long points, a Slurm log).
-      progress.update(counts.complete, counts.failed, running.size(), counts.ran, todo.size() - counts.ran);
+      progress.update(counts.complete, counts.failed, running.size(), counts.ran,
+                      todo.size() - counts.ran);
       ::usleep(20000);
       continue;
     }
@@ -566,7 +608,8 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
   return counts;
 }
 
-int runSweepPoint(const fs::path& partial, const fs::path& final, const ExperimentRegistry& registry) {
+int runSweepPoint(const fs::path& partial, const fs::path& final,
+                  const ExperimentRegistry& registry) {
   Json point = readJson(partial / "point.json");
   const auto start = Clock::now();
   const std::string started = utcTimestamp();
@@ -592,7 +635,8 @@ int runSweepPoint(const fs::path& partial, const fs::path& final, const Experime
       fs::remove_all(partial, ec);
       return 0;
     }
-    throw Error("cannot rename '" + partial.string() + "' to '" + final.string() + "': " + ec.message());
+    throw Error("cannot rename '" + partial.string() + "' to '" + final.string() +
+                "': " + ec.message());
   }
   return 0;
 }
@@ -623,9 +667,9 @@ std::string shortNumber(double x, int digits = 4) {
 }
 
 struct Row {
-  std::size_t point;                  // index into the manifest's points
+  std::size_t point;  // index into the manifest's points
   std::string controller;
-  std::vector<std::string> cells;     // metric values as written (full precision)
+  std::vector<std::string> cells;  // metric values as written (full precision)
 };
 
 struct Tables {
@@ -639,7 +683,8 @@ std::string columnHeader(const std::string& key, const std::map<std::string, std
   return it == units.end() || it->second.empty() ? key : key + " [" + it->second + "]";
 }
 
-std::string markdownTable(const std::vector<std::string>& head, const std::vector<std::vector<std::string>>& body) {
+std::string markdownTable(const std::vector<std::string>& head,
+                          const std::vector<std::vector<std::string>>& body) {
   auto escape = [](std::string s) {
     std::string out;
     for (char c : s) {
@@ -677,10 +722,11 @@ std::string latexHeader(const std::string& text) {
          latexUnit(text.substr(open + 2, text.size() - open - 3)) + "]";
 }
 
-std::string latexTable(const std::vector<std::string>& head, const std::vector<std::vector<std::string>>& body,
+std::string latexTable(const std::vector<std::string>& head,
+                       const std::vector<std::vector<std::string>>& body,
                        std::size_t text_columns) {
-  std::string out = "\\begin{tabular}{" + std::string(text_columns, 'l') + std::string(head.size() - text_columns, 'r') +
-                    "}\n\\toprule\n";
+  std::string out = "\\begin{tabular}{" + std::string(text_columns, 'l') +
+                    std::string(head.size() - text_columns, 'r') + "}\n\\toprule\n";
   for (std::size_t i = 0; i < head.size(); ++i) {
     if (i > 0) out += " & ";
     out += latexHeader(head[i]);
@@ -717,8 +763,10 @@ SweepCounts mergeSweep(const fs::path& dir) {
     throw Error(dir.string() + ": no sweep.json (expected the output folder of `octane sweep`)");
   }
   const Json old = readJson(manifest_path);
-  if (old.value("format", "") != "octane-sweep-1" || !old.contains("points") || !old["points"].is_array()) {
-    throw Error(manifest_path.string() + ": expected an octane sweep manifest (format octane-sweep-1)");
+  if (old.value("format", "") != "octane-sweep-1" || !old.contains("points") ||
+      !old["points"].is_array()) {
+    throw Error(manifest_path.string() +
+                ": expected an octane sweep manifest (format octane-sweep-1)");
   }
   Json header = old;
   header.erase("points");
@@ -794,7 +842,8 @@ SweepCounts mergeSweep(const fs::path& dir) {
     for (const auto& row : t.rows) {
       const Json& p = points[row.point];
       std::vector<std::string> fields = {p["id"].get<std::string>()};
-      for (const auto& k : parameters) fields.push_back(p["parameters"].contains(k) ? cellText(p["parameters"][k]) : "");
+      for (const auto& k : parameters)
+        fields.push_back(p["parameters"].contains(k) ? cellText(p["parameters"][k]) : "");
       fields.push_back(row.controller);
       std::vector<std::string> m = fields;
       std::vector<std::string> l;
@@ -830,9 +879,11 @@ SweepCounts mergeSweep(const fs::path& dir) {
   for (const auto& row : t.rows) {
     const Json& p = points[row.point];
     std::vector<std::string> key;
-    for (const auto& k : grouping) key.push_back(p["parameters"].contains(k) ? cellText(p["parameters"][k]) : "");
-    auto it = std::find_if(groups.begin(), groups.end(),
-                           [&](const Group& g) { return g.key == key && g.controller == row.controller; });
+    for (const auto& k : grouping)
+      key.push_back(p["parameters"].contains(k) ? cellText(p["parameters"][k]) : "");
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) {
+      return g.key == key && g.controller == row.controller;
+    });
     if (it == groups.end()) {
       groups.push_back({key, row.controller, std::vector<std::vector<double>>(t.metrics.size())});
       it = groups.end() - 1;
@@ -874,7 +925,9 @@ SweepCounts mergeSweep(const fs::path& dir) {
         if (isTiming(t.metrics[k])) {
           const auto& v = g.values[k];
           values.push_back(v.empty() ? NAN : quantile(v, 0.99));
-          values.push_back(v.empty() ? NAN : *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end()));
+          values.push_back(v.empty() ? NAN
+                                     : *std::max_element(v.begin(), v.end()) -
+                                           *std::min_element(v.begin(), v.end()));
         }
         for (double x : values) {
           char buffer[40];
@@ -891,8 +944,10 @@ SweepCounts mergeSweep(const fs::path& dir) {
     std::vector<std::string> pretty = head;
     for (const auto& k : keys) {
       const auto dot = k.rfind('.');
-      const bool derived = isTiming(k) && dot != std::string::npos && (k.substr(dot) == ".p99" || k.substr(dot) == ".spread");
-      pretty.push_back(columnHeader(derived ? k.substr(0, dot) : k, t.units) + (derived ? " " + k.substr(dot + 1) : ""));
+      const bool derived = isTiming(k) && dot != std::string::npos &&
+                           (k.substr(dot) == ".p99" || k.substr(dot) == ".spread");
+      pretty.push_back(columnHeader(derived ? k.substr(0, dot) : k, t.units) +
+                       (derived ? " " + k.substr(dot + 1) : ""));
     }
     writeFileAtomically(dir / "summary.csv", csv);
     writeFileAtomically(dir / "summary.md", markdownTable(pretty, md));
@@ -914,15 +969,19 @@ SweepCounts mergeSweep(const fs::path& dir) {
     for (const auto& p : points) {
       const std::string r = cellText(p["parameters"].value(rows, Json(nullptr)));
       const std::string c = cellText(p["parameters"].value(cols, Json(nullptr)));
-      if (std::find(row_values.begin(), row_values.end(), r) == row_values.end()) row_values.push_back(r);
-      if (std::find(col_values.begin(), col_values.end(), c) == col_values.end()) col_values.push_back(c);
+      if (std::find(row_values.begin(), row_values.end(), r) == row_values.end())
+        row_values.push_back(r);
+      if (std::find(col_values.begin(), col_values.end(), c) == col_values.end())
+        col_values.push_back(c);
     }
     std::map<std::pair<std::string, std::string>, std::vector<double>> cells;
     for (const auto& row : t.rows) {
       if (!controller.empty() && row.controller != controller) continue;
       const Json& p = points[row.point]["parameters"];
       const double x = parseNumber(row.cells[m]);
-      if (!std::isnan(x)) cells[{cellText(p.value(rows, Json(nullptr))), cellText(p.value(cols, Json(nullptr)))}].push_back(x);
+      if (!std::isnan(x))
+        cells[{cellText(p.value(rows, Json(nullptr))), cellText(p.value(cols, Json(nullptr)))}]
+            .push_back(x);
     }
     std::vector<TableColumn> columns;
     const std::string unit = t.units.count(metric) ? t.units.at(metric) : "";
@@ -937,10 +996,11 @@ SweepCounts mergeSweep(const fs::path& dir) {
       table.addRow(r, values);
     }
     std::string base = "pivot_" + fileSafeName(metric);
-    for (int k = 2; used.count(base) > 0; ++k) base = "pivot_" + fileSafeName(metric) + "_" + std::to_string(k);
+    for (int k = 2; used.count(base) > 0; ++k)
+      base = "pivot_" + fileSafeName(metric) + "_" + std::to_string(k);
     used.insert(base);
-    const std::string title = metric + (controller.empty() ? "" : " (" + controller + ")") + " by " + rows +
-                              " (rows) and " + cols + " (columns)";
+    const std::string title = metric + (controller.empty() ? "" : " (" + controller + ")") +
+                              " by " + rows + " (rows) and " + cols + " (columns)";
     writeFileAtomically(dir / (base + ".md"), "**" + title + "**\n\n" + table.markdown());
     writeFileAtomically(dir / (base + ".csv"), table.csv());
     writeFileAtomically(dir / (base + ".tex"), "% " + title + "\n" + table.latex());
@@ -981,13 +1041,17 @@ fs::path writeSlurmScript(const SweepSpec& spec, const SlurmOptions& slurm, cons
   // The job reads a copy of the file, so that editing the original cannot change a running sweep.
   const fs::path copy = folder / spec.file;
   writeFileAtomically(copy, readText(spec.source));
-  const nlohmann::json name_json = tomlToJson(spec.base).value("experiment", nlohmann::json::object()).value("name", "sweep");
+  const nlohmann::json name_json =
+      tomlToJson(spec.base).value("experiment", nlohmann::json::object()).value("name", "sweep");
   std::string s = "#!/bin/bash\n";
-  s += "# Written by `octane sweep --slurm`: one array task per shard of the sweep's points. Points\n";
-  s += "# are content-addressed, so a requeued or resubmitted task skips what is complete. Every task\n";
+  s += "# Written by `octane sweep --slurm`: one array task per shard of the sweep's points. "
+       "Points\n";
+  s += "# are content-addressed, so a requeued or resubmitted task skips what is complete. Every "
+       "task\n";
   s += "# merges the tables when it finds no point pending (or run `octane sweep merge DIR`).\n";
   s += "#SBATCH --job-name=octane-" + name_json.get<std::string>() + "\n";
-  s += "#SBATCH --array=0-" + std::to_string(shards - 1) + (slurm.parallel > 0 ? "%" + std::to_string(slurm.parallel) : "") + "\n";
+  s += "#SBATCH --array=0-" + std::to_string(shards - 1) +
+       (slurm.parallel > 0 ? "%" + std::to_string(slurm.parallel) : "") + "\n";
   s += "#SBATCH --ntasks=1\n";
   s += "#SBATCH --cpus-per-task=" + std::to_string(slurm.jobs) + "\n";
   if (!slurm.time.empty()) s += "#SBATCH --time=" + slurm.time + "\n";
@@ -998,7 +1062,8 @@ fs::path writeSlurmScript(const SweepSpec& spec, const SlurmOptions& slurm, cons
   s += "#SBATCH --open-mode=append\n";
   s += "#SBATCH --output=" + (folder / "logs" / "%A_%a.log").string() + "\n";
   s += "set -eu\n";
-  s += "exec " + shellQuote(fs::absolute(executable).string()) + " sweep " + shellQuote(copy.string());
+  s += "exec " + shellQuote(fs::absolute(executable).string()) + " sweep " +
+       shellQuote(copy.string());
   for (const auto& a : spec.set_arguments) s += " --set " + shellQuote(a);
   s += " --output " + shellQuote(out.string()) + " --jobs " + std::to_string(slurm.jobs) +
        " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(shards) + "\"\n";

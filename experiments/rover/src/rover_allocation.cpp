@@ -48,8 +48,7 @@ void RoverAllocationEquations::assemble(const VectorCRef& y, const VectorCRef& q
   if (!qdd.allFinite()) requireFinite("RoverAllocationEquations::assemble qdd", qdd);
   if (!d.termsAt(y)) {
     throw Error(std::string("RoverAllocationEquations::assemble: the model terms in d ") +
-                (d.terms_valid ? "were computed at another state than y"
-                               : "were never computed") +
+                (d.terms_valid ? "were computed at another state than y" : "were never computed") +
                 " (call model.computeTerms(y, d) first)");
   }
   const auto& t = d.terms;
@@ -151,7 +150,8 @@ StructuredOca::StructuredOca(const Matrix32& H) : H_(H) {
     throw Error("StructuredOca H: expected a symmetric matrix");
   }
   Eigen::LLT<Matrix32> llt(H);
-  if (llt.info() != Eigen::Success) throw Error("StructuredOca H: expected a positive definite matrix");
+  if (llt.info() != Eigen::Success)
+    throw Error("StructuredOca H: expected a positive definite matrix");
   diagonal_ = (H - Matrix32(H.diagonal().asDiagonal())).cwiseAbs().maxCoeff() == 0.0;
   for (int i = 0; i < 2; ++i) {
     auto& hu = hu_[static_cast<std::size_t>(i)];  // weights of u_i = (M_i, tau_i)
@@ -244,9 +244,12 @@ void LeastSquaresAllocation::solve(const RoverAllocationEquations& eq) {
 
 std::string_view toString(RoverAllocator allocator) {
   switch (allocator) {
-    case RoverAllocator::LeastSquares: return "ls";
-    case RoverAllocator::Oca: return "oca";
-    case RoverAllocator::OcaBox: return "oca_box";
+    case RoverAllocator::LeastSquares:
+      return "ls";
+    case RoverAllocator::Oca:
+      return "oca";
+    case RoverAllocator::OcaBox:
+      return "oca_box";
   }
   return "unknown";
 }
@@ -263,7 +266,8 @@ void RoverAllocationWeights::validate() const {
   check("contact_force", contact_force);
   check("rover_force", rover_force);
   check("rover_moment", rover_moment);
-  for (std::size_t j = 0; j < joint.size(); ++j) check("joint[" + std::to_string(j) + "]", joint[j]);
+  for (std::size_t j = 0; j < joint.size(); ++j)
+    check("joint[" + std::to_string(j) + "]", joint[j]);
 }
 
 Matrix32 RoverAllocationWeights::matrix() const {
@@ -296,7 +300,8 @@ RoverAllocationController::RoverAllocationController(std::string name, const Rov
       equations_(model),
       oca_(settings_.weights.matrix()),
       box_(12, 6, 22, settings_.qp) {
-  resolveRoverLimits(model.parameters(), settings_.joint_torque_limit, settings_.wheel_torque_limit);
+  resolveRoverLimits(model.parameters(), settings_.joint_torque_limit,
+                     settings_.wheel_torque_limit);
   // Minimum-norm wheel torques are linear in the rover wrench (both rovers have the same wheels).
   const auto& map = model.arm(0).drive().torqueMap();
   if (map.rows() != 4) {
@@ -314,7 +319,8 @@ bool RoverAllocationController::withinLimits(const Vector32& S) const {
   constexpr double tol = 1e-9;
   for (int i = 0; i < 2; ++i) {
     for (int j = 0; j < 7; ++j) {
-      if (std::abs(S(kTau + 7 * i + j)) > settings_.joint_torque_limit[static_cast<std::size_t>(j)] + tol) {
+      if (std::abs(S(kTau + 7 * i + j)) >
+          settings_.joint_torque_limit[static_cast<std::size_t>(j)] + tol) {
         return false;
       }
     }
@@ -333,7 +339,8 @@ void RoverAllocationController::clipToLimits(Vector32& S) const {
     // Scale the rover wrench so that its largest wheel torque meets the limit.
     const Eigen::Vector4d w = torque_map_ * S.segment<3>(kM + 3 * i);
     const double peak = w.cwiseAbs().maxCoeff();
-    if (peak > settings_.wheel_torque_limit) S.segment<3>(kM + 3 * i) *= settings_.wheel_torque_limit / peak;
+    if (peak > settings_.wheel_torque_limit)
+      S.segment<3>(kM + 3 * i) *= settings_.wheel_torque_limit / peak;
   }
 }
 

@@ -25,7 +25,8 @@ void checkRecord(const RunRecord& r) {
   requireSize("rover analysis: run record states (rows of x)", r.nx(), kNx);
   requireSize("rover analysis: run record inputs (rows of u)", r.nu(), kNu);
   const int n = r.steps();
-  if (n < 1) throw Error("rover analysis: run record has no steps (u has 0 columns); expected >= 1");
+  if (n < 1)
+    throw Error("rover analysis: run record has no steps (u has 0 columns); expected >= 1");
   requireSize("rover analysis: run record t", r.t.size(), n + 1);
   requireSize("rover analysis: run record samples (columns of x)", r.x.cols(), n + 1);
   requireFinite("rover analysis: run record t", r.t);
@@ -200,11 +201,21 @@ void writeRoverSignalsCsv(const RoverSignals& s, const std::filesystem::path& pa
     out += header[i];
   }
   out += '\n';
-  const std::array<const Matrix*, 15> blocks{
-      &s.Q,           &s.contact_force, &s.contact_moment,    &s.squeeze,
-      &s.squeeze_force, &s.squeeze_moment, &s.wheel_torque,   &s.wheel_angle,
-      &s.rover_force, &s.rover_moment,   &s.joint_torque_norm, &s.load_position,
-      &s.load_rotation, &s.load_position_ref, &s.load_rotation_ref};
+  const std::array<const Matrix*, 15> blocks{&s.Q,
+                                             &s.contact_force,
+                                             &s.contact_moment,
+                                             &s.squeeze,
+                                             &s.squeeze_force,
+                                             &s.squeeze_moment,
+                                             &s.wheel_torque,
+                                             &s.wheel_angle,
+                                             &s.rover_force,
+                                             &s.rover_moment,
+                                             &s.joint_torque_norm,
+                                             &s.load_position,
+                                             &s.load_rotation,
+                                             &s.load_position_ref,
+                                             &s.load_rotation_ref};
   for (int k = 0; k < samples; ++k) {
     appendNumber(out, s.t[k]);
     for (const Matrix* m : blocks) {
@@ -231,8 +242,8 @@ RoverLimits RoverLimits::from(const mb::RoverSystemParameters& parameters) {
 
 void RoverLimits::validate() const {
   for (std::size_t j = 0; j < joint.size(); ++j) {
-    requirePositive("RoverLimits.joint[" + std::to_string(j) + "] (joint " +
-                        std::to_string(j + 1) + " torque limit)",
+    requirePositive("RoverLimits.joint[" + std::to_string(j) + "] (joint " + std::to_string(j + 1) +
+                        " torque limit)",
                     joint[j]);
   }
   requirePositive("RoverLimits.wheel", wheel);
@@ -271,7 +282,7 @@ std::vector<NamedValue> roverMetrics(const RoverSignals& s, const RunRecord& rec
   };
   const auto rmsPeak = [&v](const std::string& key, const std::string& label,
                             const std::string& unit, const VectorCRef& x) {
-    v.push_back({key + "_rms" , "RMS " + label, unit, rms(x)});
+    v.push_back({key + "_rms", "RMS " + label, unit, rms(x)});
     v.push_back({key + "_peak", "peak " + label, unit, peak(x)});
   };
   const auto rmsPeakSuffixed = [&v](const std::string& key, const std::string& suffix,
@@ -286,8 +297,8 @@ std::vector<NamedValue> roverMetrics(const RoverSignals& s, const RunRecord& rec
     for (int i = 0; i < 2; ++i) {
       for (int j = 0; j < 7; ++j) {
         const Vector x = record.u.row(mb::RoverSystem::jointTorque(i, j)).transpose();
-        const std::string name = std::string(kSide[static_cast<std::size_t>(i)]) +
-                                 std::to_string(j + 1);
+        const std::string name =
+            std::string(kSide[static_cast<std::size_t>(i)]) + std::to_string(j + 1);
         const std::string label = "arm " + std::string(kSide[static_cast<std::size_t>(i)]) +
                                   " joint " + std::to_string(j + 1) + " torque";
         const bool is_rms = std::string(kind) == "rms";
@@ -357,7 +368,8 @@ std::vector<NamedValue> roverMetrics(const RoverSignals& s, const RunRecord& rec
     for (int i = 0; i < 2; ++i) {
       const std::string side = kSide[static_cast<std::size_t>(i)];
       for (int j = 0; j < 7; ++j) {
-        consider(joints, record.u(mb::RoverSystem::jointTorque(i, j), k), limits.joint[static_cast<std::size_t>(j)],
+        consider(joints, record.u(mb::RoverSystem::jointTorque(i, j), k),
+                 limits.joint[static_cast<std::size_t>(j)],
                  "arm " + side + " joint " + std::to_string(j + 1) + " torque");
       }
       for (int w = 0; w < 4; ++w) {
@@ -366,15 +378,16 @@ std::vector<NamedValue> roverMetrics(const RoverSignals& s, const RunRecord& rec
       }
     }
   }
-  v.push_back({"limit_violations.joint", "joint-limit violations", "",
-               static_cast<double>(joints.count)});
-  v.push_back({"limit_violations.wheel", "wheel-limit violations", "",
-               static_cast<double>(wheels.count)});
+  v.push_back(
+      {"limit_violations.joint", "joint-limit violations", "", static_cast<double>(joints.count)});
+  v.push_back(
+      {"limit_violations.wheel", "wheel-limit violations", "", static_cast<double>(wheels.count)});
   v.push_back({"limit_worst_excess.joint", "worst joint-limit excess (" + joints.actuator + ")",
                "N m", joints.worst});
   v.push_back({"limit_worst_excess.wheel", "worst wheel-limit excess (" + wheels.actuator + ")",
                "N m", wheels.worst});
-  v.push_back({"closure_residual_peak", "peak loop-closure residual", "", peak(s.closure_residual)});
+  v.push_back(
+      {"closure_residual_peak", "peak loop-closure residual", "", peak(s.closure_residual)});
   return v;
 }
 

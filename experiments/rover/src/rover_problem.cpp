@@ -61,9 +61,8 @@ std::unique_ptr<CostData> RoverContactWrenchCost::doMakeWorkspace() const {
   return std::make_unique<ContactWrenchData>(*model_);
 }
 
-void RoverContactWrenchCost::doResidual(const VectorCRef& x, const VectorCRef& u,
-                                        const VectorCRef&, const VectorCRef&,
-                                        ResidualCostData& d) const {
+void RoverContactWrenchCost::doResidual(const VectorCRef& x, const VectorCRef& u, const VectorCRef&,
+                                        const VectorCRef&, ResidualCostData& d) const {
   auto& w = static_cast<ContactWrenchData&>(d);
   model_->calc(x, u, *w.model_data);
   d.r = w.model_data->terms.Q;
@@ -119,7 +118,8 @@ std::unique_ptr<OptimalControlProblem> makeRoverProblem(const RoverSystem& model
   RoverAllocationEquations::inputFromEffort(h, r_diag);
   const Matrix K = settings.tracking.diagonal().asDiagonal();
   ocp->addStageCost(std::make_unique<QuadraticStateCost>("tracking", K, nu));
-  ocp->addStageCost(std::make_unique<QuadraticInputCost>("effort", nx, Matrix(r_diag.asDiagonal())));
+  ocp->addStageCost(
+      std::make_unique<QuadraticInputCost>("effort", nx, Matrix(r_diag.asDiagonal())));
   const Matrix W = h.head<12>().asDiagonal();
   ocp->addStageCost(std::make_unique<RoverContactWrenchCost>("contact wrenches", model, W));
   ocp->addTerminalCost(std::make_unique<QuadraticStateCost>("terminal tracking", K, nu),
@@ -147,12 +147,13 @@ std::unique_ptr<OptimalControlProblem> makeRoverProblem(const RoverSystem& model
   const Eigen::Matrix<double, 4, 3> map = model.arm(0).drive().torqueMap();
   Matrix D = Matrix::Zero(8, nu);
   for (int arm = 0; arm < 2; ++arm) D.block<4, 3>(4 * arm, RoverSystem::roverWrench(arm, 0)) = map;
-  auto wheels = std::make_unique<LinearConstraint>("wheel torque limits", Matrix::Zero(8, nx), D,
-                                                   Vector::Constant(8, -wheel),
-                                                   Vector::Constant(8, wheel));
+  auto wheels =
+      std::make_unique<LinearConstraint>("wheel torque limits", Matrix::Zero(8, nx), D,
+                                         Vector::Constant(8, -wheel), Vector::Constant(8, wheel));
   std::vector<std::string> names;
   for (const char* side : {"L", "R"}) {
-    for (int j = 1; j <= 4; ++j) names.push_back(std::string("wheel torque ") + side + std::to_string(j));
+    for (int j = 1; j <= 4; ++j)
+      names.push_back(std::string("wheel torque ") + side + std::to_string(j));
   }
   wheels->setRowNames(std::move(names));
   ocp->addStageConstraint(std::move(wheels));

@@ -50,7 +50,8 @@ void RoverStage1::compute(double t, const VectorCRef& y, const RoverSystemData& 
     ImpedanceLaw::poseError(out.desired[si].pose, actual, out.pose_error[si]);
     impedance_.commandedAcceleration(out.desired[si], actual, velocity, out.commanded[si]);
     const Vector6 jdot_qdot = a.Jdot_qdot;
-    ik_[si].accelerations(a.J, jdot_qdot, out.commanded[si], y.segment<10>(RoverSystem::roverVelocity(i, 0)),
+    ik_[si].accelerations(a.J, jdot_qdot, out.commanded[si],
+                          y.segment<10>(RoverSystem::roverVelocity(i, 0)),
                           out.qdd.segment<10>(RoverSystem::roverPose(i, 0)));
     out.damping[si] = ik_[si].damping();
     out.sigma_min[si] = ik_[si].smallestSingularValue();
@@ -108,9 +109,8 @@ RoverReference::RoverReference(const RoverSystem& model, RoverReferenceSettings 
       models::multibody::frameJacobian<double>(arm.tree(), trees[si], ee, J);
       attachedMotion(load, grasp[si], desired);
       Vector6 e;
-      ImpedanceLaw::poseError(desired.pose,
-                              poseOf(models::multibody::framePose<double>(arm.tree(), trees[si], ee)),
-                              e);
+      ImpedanceLaw::poseError(
+          desired.pose, poseOf(models::multibody::framePose<double>(arm.tree(), trees[si], ee)), e);
       error = std::max(error, e.cwiseAbs().maxCoeff());
       const Vector6 xdot = desired.velocity + settings_.clik_gain * e;
       ik[si].velocities(J, xdot, qdot.segment<10>(RoverSystem::roverPose(i, 0)));
@@ -173,8 +173,8 @@ void RoverReference::evaluate(double t, VectorRef x_ref, VectorRef u_ref) const 
                d11 = 3 * s2 - 2 * s;
   x_ref.head<20>() = h00 * q_.col(k) + (h10 * step_) * qdot_.col(k) + h01 * q_.col(k + 1) +
                      (h11 * step_) * qdot_.col(k + 1);
-  x_ref.tail<20>() = (d00 / step_) * q_.col(k) + d10 * qdot_.col(k) + (d01 / step_) * q_.col(k + 1) +
-                     d11 * qdot_.col(k + 1);
+  x_ref.tail<20>() = (d00 / step_) * q_.col(k) + d10 * qdot_.col(k) +
+                     (d01 / step_) * q_.col(k + 1) + d11 * qdot_.col(k + 1);
 }
 
 }  // namespace octane::experiments

@@ -9,10 +9,14 @@ namespace octane::formulations {
 
 std::string_view toString(AllocationStatus status) {
   switch (status) {
-    case AllocationStatus::Success: return "success";
-    case AllocationStatus::RankDeficient: return "rank-deficient";
-    case AllocationStatus::Infeasible: return "infeasible";
-    case AllocationStatus::MaxIterations: return "max-iterations";
+    case AllocationStatus::Success:
+      return "success";
+    case AllocationStatus::RankDeficient:
+      return "rank-deficient";
+    case AllocationStatus::Infeasible:
+      return "infeasible";
+    case AllocationStatus::MaxIterations:
+      return "max-iterations";
   }
   return "unknown";
 }
@@ -75,9 +79,20 @@ void checkDims(std::string_view who, Eigen::Index n, Eigen::Index m) {
 
 WeightedMinimumNormAllocation::WeightedMinimumNormAllocation(Eigen::Index n, Eigen::Index m,
                                                              MinimumNormSettings settings)
-    : n_(n), m_(m), settings_(settings), names_((checkDims("WeightedMinimumNormAllocation", n, m), n), m),
-      llt_(n), Y_(n, m), qr_(n, m), h_(n), c_(m), w_(n), lambda_perm_(m), S_(Vector::Zero(n)),
-      lambda_(Vector::Zero(m)), res_(m) {
+    : n_(n),
+      m_(m),
+      settings_(settings),
+      names_((checkDims("WeightedMinimumNormAllocation", n, m), n), m),
+      llt_(n),
+      Y_(n, m),
+      qr_(n, m),
+      h_(n),
+      c_(m),
+      w_(n),
+      lambda_perm_(m),
+      S_(Vector::Zero(n)),
+      lambda_(Vector::Zero(m)),
+      res_(m) {
   settings_.validate();
   // A defined status from the start: LLT(n) leaves it unset, and copying the object would read
   // that indeterminate value (undefined behaviour).
@@ -107,8 +122,9 @@ AllocationStatus WeightedMinimumNormAllocation::solve(const MatrixCRef& E, const
   // R^T z = P^T (e + Y^T h), and lambda = P R^-1 z.
   llt_.compute(H);
   if (llt_.info() != Eigen::Success || !(llt_.matrixLLT().diagonal().minCoeff() > 0.0)) {
-    throw Error("WeightedMinimumNormAllocation::solve H: expected a symmetric positive definite "
-                "matrix (its Cholesky factorisation failed)");
+    throw Error(
+        "WeightedMinimumNormAllocation::solve H: expected a symmetric positive definite "
+        "matrix (its Cholesky factorisation failed)");
   }
   h_ = g;  // g may alias h_ (the overload without g passes h_ = 0)
   llt_.matrixL().solveInPlace(h_);
@@ -160,22 +176,31 @@ std::string WeightedMinimumNormAllocation::describe() const {
 }
 
 BoxAllocation::BoxAllocation(Eigen::Index n, Eigen::Index m, solvers::DenseQpSettings settings)
-    : n_(n), m_(m), names_((checkDims("BoxAllocation", n, m), n), m), qp_(n, m, settings),
-      zero_g_(Vector::Zero(n)), res_(m) {}
+    : n_(n),
+      m_(m),
+      names_((checkDims("BoxAllocation", n, m), n), m),
+      qp_(n, m, settings),
+      zero_g_(Vector::Zero(n)),
+      res_(m) {}
 
-AllocationStatus BoxAllocation::solve(const MatrixCRef& E, const VectorCRef& e,
-                                      const MatrixCRef& H, const VectorCRef& lb,
-                                      const VectorCRef& ub) {
+AllocationStatus BoxAllocation::solve(const MatrixCRef& E, const VectorCRef& e, const MatrixCRef& H,
+                                      const VectorCRef& lb, const VectorCRef& ub) {
   return solve(E, e, H, zero_g_, lb, ub);
 }
 
-AllocationStatus BoxAllocation::solve(const MatrixCRef& E, const VectorCRef& e,
-                                      const MatrixCRef& H, const VectorCRef& g,
-                                      const VectorCRef& lb, const VectorCRef& ub) {
+AllocationStatus BoxAllocation::solve(const MatrixCRef& E, const VectorCRef& e, const MatrixCRef& H,
+                                      const VectorCRef& g, const VectorCRef& lb,
+                                      const VectorCRef& ub) {
   switch (qp_.solve(H, g, E, e, lb, ub)) {
-    case solvers::DenseQpStatus::Success: status_ = AllocationStatus::Success; break;
-    case solvers::DenseQpStatus::Infeasible: status_ = AllocationStatus::Infeasible; break;
-    case solvers::DenseQpStatus::MaxIterations: status_ = AllocationStatus::MaxIterations; break;
+    case solvers::DenseQpStatus::Success:
+      status_ = AllocationStatus::Success;
+      break;
+    case solvers::DenseQpStatus::Infeasible:
+      status_ = AllocationStatus::Infeasible;
+      break;
+    case solvers::DenseQpStatus::MaxIterations:
+      status_ = AllocationStatus::MaxIterations;
+      break;
   }
   res_.noalias() = E * qp_.solution();
   res_ -= e;

@@ -35,9 +35,10 @@ LqrController::LqrController(const OptimalControlProblem& problem, const VectorC
   // linearisation would silently drop a constant drift.
   const double drift = dyn->f.lpNorm<Eigen::Infinity>();
   if (drift > settings.equilibrium_tolerance) {
-    throw Error("LQR '" + this->name() + "': the operating point (x_op, u_op) is not an "
-                "equilibrium of model '" + model.name() + "' (max |f| = " +
-                formatNumber(drift) + ", tolerance " +
+    throw Error("LQR '" + this->name() +
+                "': the operating point (x_op, u_op) is not an "
+                "equilibrium of model '" +
+                model.name() + "' (max |f| = " + formatNumber(drift) + ", tolerance " +
                 formatNumber(settings.equilibrium_tolerance) + ")");
   }
   Ad_.resize(model.nx(), model.nx());
@@ -51,8 +52,7 @@ LqrController::LqrController(const OptimalControlProblem& problem, const VectorC
     const auto dare = solvers::solveDare(Ad_, Bd_, cost->lxx, cost->luu, cost->lux, settings.dare);
     if (dare.status != SolveStatus::Success) {
       throw Error("LQR '" + this->name() + "': DARE solve failed with status " +
-                  std::string(toString(dare.status)) + " after " +
-                  std::to_string(dare.iterations) +
+                  std::string(toString(dare.status)) + " after " + std::to_string(dare.iterations) +
                   " iterations (is (A, B) stabilisable, and does the stage cost see every "
                   "mode of A on the unit circle?)");
     }

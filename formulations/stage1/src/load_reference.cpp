@@ -9,7 +9,8 @@ namespace octane::formulations {
 
 void LoadReferenceSettings::validate() const {
   const auto finite3 = [](const char* what, const Matrix3& m) {
-    if (!m.allFinite()) throw Error(std::string("LoadReferenceSettings.") + what + ": expected finite entries");
+    if (!m.allFinite())
+      throw Error(std::string("LoadReferenceSettings.") + what + ": expected finite entries");
   };
   finite3("nominal.R", nominal.R);
   if ((nominal.R.transpose() * nominal.R - Matrix3::Identity()).norm() > 1e-9 ||
@@ -22,7 +23,8 @@ void LoadReferenceSettings::validate() const {
   requirePositive("LoadReferenceSettings.move_duration", move_duration);
   if (!(hold_duration >= 0.0) || !std::isfinite(hold_duration)) {
     std::ostringstream os;
-    os << "LoadReferenceSettings.hold_duration: expected a finite value >= 0, got " << hold_duration;
+    os << "LoadReferenceSettings.hold_duration: expected a finite value >= 0, got "
+       << hold_duration;
     throw Error(os.str());
   }
 }

@@ -76,8 +76,7 @@ Vector3 eulerZyxAngularVelocity(const Vector3& ypr, const Vector3& rates) {
   return rates(0) * Vector3::UnitZ() + rates(1) * Rz.col(1) + rates(2) * Rzy.col(0);
 }
 
-Vector3 eulerZyxAngularAcceleration(const Vector3& ypr, const Vector3& rates,
-                                    const Vector3& acc) {
+Vector3 eulerZyxAngularAcceleration(const Vector3& ypr, const Vector3& rates, const Vector3& acc) {
   // Differentiating w: the axis Rz e_y turns at yaw' e_z, the axis Rz Ry e_x at
   // yaw' e_z + pitch' Rz e_y.
   const Matrix3 Rz = rotZ(ypr(0));

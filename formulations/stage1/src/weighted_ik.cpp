@@ -21,7 +21,8 @@ void WeightedIkSettings::validate(Eigen::Index n) const {
   }
   if (!(null_space_gain >= 0.0) || !std::isfinite(null_space_gain)) {
     std::ostringstream os;
-    os << "WeightedIkSettings.null_space_gain: expected a finite value >= 0, got " << null_space_gain;
+    os << "WeightedIkSettings.null_space_gain: expected a finite value >= 0, got "
+       << null_space_gain;
     throw Error(os.str());
   }
   requirePositive("WeightedIkSettings.singular_threshold", singular_threshold);
@@ -30,7 +31,8 @@ void WeightedIkSettings::validate(Eigen::Index n) const {
 
 WeightedPseudoInverseIk::WeightedPseudoInverseIk(Eigen::Index n, WeightedIkSettings settings)
     : n_(n), settings_(std::move(settings)), W_llt_(n), WinvJt_(n, 6) {
-  if (n < 1) throw Error("WeightedPseudoInverseIk: expected n >= 1 coordinates, got " + std::to_string(n));
+  if (n < 1)
+    throw Error("WeightedPseudoInverseIk: expected n >= 1 coordinates, got " + std::to_string(n));
   settings_.validate(n);
   if (settings_.W.size() == 0) settings_.W = Matrix::Identity(n, n);
   W_llt_.compute(settings_.W);
@@ -47,9 +49,9 @@ void WeightedPseudoInverseIk::factor(const JacobianCRef& J) {
     WinvJt_.noalias() = W_inv_diagonal_.asDiagonal() * J.transpose();  // diagonal W: a scaling
   } else {
     WinvJt_ = J.transpose();
-    W_llt_.solveInPlace(WinvJt_);    // W^-1 J^T
+    W_llt_.solveInPlace(WinvJt_);  // W^-1 J^T
   }
-  U_.noalias() = J * WinvJt_;        // J W^-1 J^T (eq 23)
+  U_.noalias() = J * WinvJt_;  // J W^-1 J^T (eq 23)
   const double eps = settings_.singular_threshold;
   // sigma_min >= eps exactly when U - eps^2 I is positive semi-definite: one 6 x 6 Cholesky
   // certifies the common, well-conditioned case without an eigen-decomposition.

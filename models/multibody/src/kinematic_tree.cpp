@@ -34,8 +34,9 @@ void KinematicTree::checkInertia(const std::string& what, const Inertia<double>&
     const Eigen::Vector3d l = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I_com).eigenvalues();
     const double tol = 1e-9 * (1.0 + l.cwiseAbs().maxCoeff());
     if (l(0) < -tol || l(0) + l(1) < l(2) - tol) {
-      throw Error(what + ": principal moments of inertia violate the triangle inequality "
-                         "(no real body has them)");
+      throw Error(what +
+                  ": principal moments of inertia violate the triangle inequality "
+                  "(no real body has them)");
     }
   }
 }
@@ -64,8 +65,8 @@ int KinematicTree::addBody(const Body& body) {
   for (int k = 0; k < 3; ++k) {
     if (added.axis == Eigen::Vector3d::Unit(k)) added.axis_index = k;
   }
-  added.massless = added.inertia.m == 0.0 && added.inertia.h.isZero(0.0) &&
-                   added.inertia.Ibar.isZero(0.0);
+  added.massless =
+      added.inertia.m == 0.0 && added.inertia.h.isZero(0.0) && added.inertia.Ibar.isZero(0.0);
   return nq() - 1;
 }
 
@@ -86,9 +87,9 @@ void KinematicTree::addInertia(int body, const Inertia<double>& inertia) {
     throw Error("kinematic tree addInertia: body index " + std::to_string(body) +
                 " out of range [0, " + std::to_string(nq()) + ")");
   }
-  checkInertia("kinematic tree body '" + bodies_[static_cast<std::size_t>(body)].name +
-                   "' added inertia",
-               inertia);
+  checkInertia(
+      "kinematic tree body '" + bodies_[static_cast<std::size_t>(body)].name + "' added inertia",
+      inertia);
   Body& b = bodies_[static_cast<std::size_t>(body)];
   b.inertia += inertia;
   b.massless = b.inertia.m == 0.0 && b.inertia.h.isZero(0.0) && b.inertia.Ibar.isZero(0.0);

@@ -25,16 +25,15 @@ RoverArm::RoverArm(const RoverSystemParameters& p, const std::string& name)
     : name_(name),
       tree_(Eigen::Vector3d(0.0, 0.0, -p.gravity)),
       drive_(paperWheels(p), p.wheel_radius, p.wheel_spin_inertia) {
-  const Inertia<double> rover = Inertia<double>::fromCom(
-      p.rover_mass, Eigen::Vector3d(0.0, 0.0, p.rover_com_height),
-      boxInertia(p.rover_mass, p.rover_box));
+  const Inertia<double> rover =
+      Inertia<double>::fromCom(p.rover_mass, Eigen::Vector3d(0.0, 0.0, p.rover_com_height),
+                               boxInertia(p.rover_mass, p.rover_box));
   const PlanarBase base = addPlanarBase(tree_, rover, name + " rover ");
   Transform<double> frame0;
   frame0.p = Eigen::Vector3d(0.0, 0.0, p.arm_base_height);
-  const DhChain chain = addDhChain(tree_, base.yaw, frame0,
-                                   std::vector<DhRow>(p.dh.begin(), p.dh.end()),
-                                   std::vector<LinkBox>(p.links.begin(), p.links.end()),
-                                   name + " arm ");
+  const DhChain chain =
+      addDhChain(tree_, base.yaw, frame0, std::vector<DhRow>(p.dh.begin(), p.dh.end()),
+                 std::vector<LinkBox>(p.links.begin(), p.links.end()), name + " arm ");
   ee_frame_ = chain.end_frame;
 }
 
@@ -79,8 +78,7 @@ void computeRoverArmTerms(const RoverArm& arm, RoverArmTerms<S>& t,
   t.ee_twist = frameVelocity<S>(tree, t.tree, ee);
   Mat3<S> M_w;
   Vec3<S> c_w;
-  wheelSpinTerms<S>(arm.drive().spinInertiaMatrix(), q(2), Vec3<S>(v.template head<3>()), M_w,
-                    c_w);
+  wheelSpinTerms<S>(arm.drive().spinInertiaMatrix(), q(2), Vec3<S>(v.template head<3>()), M_w, c_w);
   t.G.template topLeftCorner<3, 3>() += M_w;
   t.c.template head<3>() += c_w;
 }

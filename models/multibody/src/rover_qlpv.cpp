@@ -20,8 +20,8 @@ using Vec3d = Eigen::Vector3d;
 void requireShapeOf(const char* what, Eigen::Index rows, Eigen::Index cols, Eigen::Index er,
                     Eigen::Index ec) {
   if (rows != er || cols != ec) {
-    throw Error(std::string(what) + ": expected shape " + std::to_string(er) + "x" + std::to_string(ec) +
-                ", got " + std::to_string(rows) + "x" + std::to_string(cols));
+    throw Error(std::string(what) + ": expected shape " + std::to_string(er) + "x" +
+                std::to_string(ec) + ", got " + std::to_string(rows) + "x" + std::to_string(cols));
   }
 }
 
@@ -64,8 +64,10 @@ void RoverQlpvSettings::validate() const {
                 std::to_string(series_order));
   }
   if (std::isnan(max_scaled_norm) || !(max_scaled_norm > 0.0)) {
-    throw Error("rover qLPV settings max_scaled_norm: expected a positive number (infinity "
-                "disables scaling), got " + formatNumber(max_scaled_norm));
+    throw Error(
+        "rover qLPV settings max_scaled_norm: expected a positive number (infinity "
+        "disables scaling), got " +
+        formatNumber(max_scaled_norm));
   }
 }
 
@@ -173,7 +175,6 @@ void RoverQlpv::treeTerms(int arm_index, RoverQlpvData& data) const {
       if (j != i) C(j, i) = td.S_world[sj].dot(F);
     }
   }
-
 }
 
 void RoverQlpv::evaluateBlocks(const VectorCRef& rho_state, RoverQlpvData& data) const {
@@ -234,7 +235,8 @@ void RoverQlpv::evaluateBlocks(const VectorCRef& rho_state, RoverQlpvData& data)
   // C_l = 1/2 ([w] I - I [w] - [I w]); w is the angular velocity of end-effector L.
   const Vec3d w = T.load_twist.head<3>();
   const Mat3d Iw = T.Mt.topLeftCorner<3, 3>();
-  const Mat3d Cl = 0.5 * (skew<double>(w) * Iw - Iw * skew<double>(w) - skew<double>(Vec3d(Iw * w)));
+  const Mat3d Cl =
+      0.5 * (skew<double>(w) * Iw - Iw * skew<double>(w) - skew<double>(Vec3d(Iw * w)));
   const Eigen::Matrix<double, 6, 10>& JL = T.arm[0].J;
   // Load twist = JV qdot_L: angular as grasp L's, CoM velocity = v_L - w x d_L.
   const Vec3d dL = T.arm[0].ee.p - T.load_pose.p;
@@ -339,8 +341,8 @@ void RoverQlpv::discretiseBlocks(double dt, RoverQlpvData& data) const {
   // 1/k! for k <= p.
   std::array<double, 34> inv_fact{};
   inv_fact[0] = 1.0;
-  for (int k = 1; k <= p; ++k) inv_fact[static_cast<std::size_t>(k)] =
-      inv_fact[static_cast<std::size_t>(k - 1)] / k;
+  for (int k = 1; k <= p; ++k)
+    inv_fact[static_cast<std::size_t>(k)] = inv_fact[static_cast<std::size_t>(k - 1)] / k;
   // phi2(X) = sum_{j <= p-2} X^j / (j+2)!, then phi1 = I + X phi2 and exp = I + X phi1: each
   // truncated so that exp carries X^p and all three are exact to O(h^(p+1)). phi2 is evaluated by
   // Paterson-Stockmeyer: powers X..X^b, then Horner in X^b over blocks of b terms, which takes
@@ -353,8 +355,9 @@ void RoverQlpv::discretiseBlocks(double dt, RoverQlpvData& data) const {
     while (b * b < m + 1) ++b;
     b = std::min(b, static_cast<int>(data.powers.size()) - 1);
     data.powers[1] = data.X;
-    for (int k = 2; k <= b; ++k) data.powers[static_cast<std::size_t>(k)].noalias() =
-        data.powers[static_cast<std::size_t>(k - 1)] * data.X;
+    for (int k = 2; k <= b; ++k)
+      data.powers[static_cast<std::size_t>(k)].noalias() =
+          data.powers[static_cast<std::size_t>(k - 1)] * data.X;
     const auto coeff = [&](int j) { return inv_fact[static_cast<std::size_t>(j + 2)]; };
     // Block r: sum_{i < b, rb + i <= m} c_{rb+i} X^i.
     const auto block = [&](int r, Mat20& out) {

@@ -69,7 +69,8 @@ RoverSystem::RoverSystem(const RoverSystemParameters& parameters)
     us.push_back("rover " + s + " force x");
     us.push_back("rover " + s + " force y");
     us.push_back("rover " + s + " moment z");
-    for (int k = 1; k <= 7; ++k) us.push_back("arm " + s + " joint " + std::to_string(k) + " torque");
+    for (int k = 1; k <= 7; ++k)
+      us.push_back("arm " + s + " joint " + std::to_string(k) + " torque");
   }
   setNames(xs, us);
   solveNominal();
@@ -77,7 +78,8 @@ RoverSystem::RoverSystem(const RoverSystemParameters& parameters)
 
 RoverSystemData& RoverSystem::cast(DynamicsData& d) {
   auto* rd = dynamic_cast<RoverSystemData*>(&d);
-  if (rd == nullptr) throw Error("rover system: workspace was not made by RoverSystem::makeWorkspace");
+  if (rd == nullptr)
+    throw Error("rover system: workspace was not made by RoverSystem::makeWorkspace");
   return *rd;
 }
 

@@ -30,8 +30,8 @@ constexpr std::array<int, 4> kStateColumn{0, 20, 10, 30};
 
 // Residual row of the loop closure (with the solution held fixed), except for -J_i qdd_i -
 // Jdot_i qdot_i, which the caller subtracts when arm i is the differentiated one.
-void loopResidual(const RoverSystemTerms<AD>& a, std::size_t i, const Vec6<double>& dV,
-                            double wn, Eigen::Matrix<AD, 6, 1>& r) {
+void loopResidual(const RoverSystemTerms<AD>& a, std::size_t i, const Vec6<double>& dV, double wn,
+                  Eigen::Matrix<AD, 6, 1>& r) {
   for (int k = 0; k < 6; ++k) {
     AD s = a.GammaT_dot_twist[i](k) - (2.0 * wn) * a.velocity_error[i](k) -
            (wn * wn) * a.position_error[i](k);
@@ -109,7 +109,8 @@ void RoverSystem::stateDerivatives(const VectorCRef& x, const VectorCRef& u,
     ee_acc[i].tail<3>() = R * acc + tree.gravity().cast<AD>();
 
     const auto Qi = t.Q.segment<6>(6 * ii);
-    const Eigen::Matrix<AD, 10, 1> Bu = rover_detail::applyB<AD>(d.q_ad[i](2), u.segment<10>(10 * ii));
+    const Eigen::Matrix<AD, 10, 1> Bu =
+        rover_detail::applyB<AD>(d.q_ad[i](2), u.segment<10>(10 * ii));
     for (int k = 0; k < 10; ++k) {
       AD r = Bu(k) - at.tree.tau(k);
       for (int c = 0; c < 6; ++c) r -= at.J(c, k) * Qi(c);
@@ -118,8 +119,8 @@ void RoverSystem::stateDerivatives(const VectorCRef& x, const VectorCRef& u,
     // Wheel spin inertia on (x, y, psi).
     Eigen::Vector3d dg_dpsi;
     Eigen::Matrix3d dg_dqd;
-    wheelSpinDerivatives(ra.drive().spinInertiaMatrix(), x(10 * ii + 2),
-                         x.segment<3>(20 + 10 * ii), t.qdd.segment<3>(10 * ii), dg_dpsi, dg_dqd);
+    wheelSpinDerivatives(ra.drive().spinInertiaMatrix(), x(10 * ii + 2), x.segment<3>(20 + 10 * ii),
+                         t.qdd.segment<3>(10 * ii), dg_dpsi, dg_dqd);
     d.dres_q[i].block<3, 1>(0, 2) -= dg_dpsi;
     d.dres_q[i].block<3, 3>(0, 10) -= dg_dqd;
     d.Ginv_dres_q[i] = t.G_llt[i].solve(d.dres_q[i]);

@@ -15,7 +15,8 @@ namespace rover_detail {
 
 // Generalised force of u_i on the tree: rover wrench rotated from rover to world axes, torques.
 template <typename S>
-Eigen::Matrix<S, 10, 1> applyB(const S& psi, const Eigen::Ref<const Eigen::Matrix<double, 10, 1>>& u) {
+Eigen::Matrix<S, 10, 1> applyB(const S& psi,
+                               const Eigen::Ref<const Eigen::Matrix<double, 10, 1>>& u) {
   using std::cos;
   using std::sin;
   const S c = cos(psi);
@@ -36,7 +37,8 @@ Mat3<S> timesConstant(const Mat3<S>& A, const Eigen::Matrix3d& B) {
   } else {
     Mat3<S> out;
     for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) out(r, c) = A(r, 0) * B(0, c) + A(r, 1) * B(1, c) + A(r, 2) * B(2, c);
+      for (int c = 0; c < 3; ++c)
+        out(r, c) = A(r, 0) * B(0, c) + A(r, 1) * B(1, c) + A(r, 2) * B(2, c);
     }
     return out;
   }
@@ -78,8 +80,8 @@ template <typename S>
 void RoverSystem::evaluateTerms(const Eigen::Ref<const Eigen::Matrix<S, 40, 1>>& y,
                                 RoverSystemTerms<S>& t) const {
   for (int i = 0; i < 2; ++i) {
-    computeRoverArmTerms<S>(arm(i), t.arm[static_cast<std::size_t>(i)], y.template segment<10>(10 * i),
-                            y.template segment<10>(20 + 10 * i));
+    computeRoverArmTerms<S>(arm(i), t.arm[static_cast<std::size_t>(i)],
+                            y.template segment<10>(10 * i), y.template segment<10>(20 + 10 * i));
   }
   evaluateLoadTerms<S>(t.arm[0].ee, t.arm[0].ee_twist, t.arm[1].ee, t.arm[1].ee_twist, t);
 }
@@ -139,8 +141,8 @@ void RoverSystem::evaluate(const Eigen::Ref<const Eigen::Matrix<S, 40, 1>>& y,
     }
     t.Ginv_Jt[i] = t.G_llt[i].solve(a.J.transpose());
     const auto ui = u.template segment<10>(10 * static_cast<Eigen::Index>(i));
-    a0[i] = t.G_llt[i].solve(
-        rover_detail::applyB<S>(y(10 * static_cast<Eigen::Index>(i) + 2), ui) - a.c);
+    a0[i] = t.G_llt[i].solve(rover_detail::applyB<S>(y(10 * static_cast<Eigen::Index>(i) + 2), ui) -
+                             a.c);
     // Acceleration-level loop closure with Baumgarte terms: J qdd - GammaT dV = b_c.
     const Vec6<S> b_c = -a.Jdot_qdot + t.GammaT_dot_twist[i] - S(2) * wn * t.velocity_error[i] -
                         wn * wn * t.position_error[i];

@@ -102,8 +102,8 @@ void RoverSystemParameters::set(std::string_view key, double value) {
   }
   std::string valid;
   for (auto& [name, ptr] : f) valid += (valid.empty() ? "" : ", ") + name;
-  throw Error("rover system parameters: unknown key '" + std::string(key) + "' (valid keys: " +
-              valid + ")");
+  throw Error("rover system parameters: unknown key '" + std::string(key) +
+              "' (valid keys: " + valid + ")");
 }
 
 void RoverSystemParameters::validate() const {

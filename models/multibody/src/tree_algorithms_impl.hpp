@@ -322,8 +322,8 @@ void frameJacobian(const KinematicTree& tree, const TreeData<S>& d, int frame,
   for (int j = fr.body; j >= 0; j = tree.bodies()[static_cast<std::size_t>(j)].parent) {
     const Body& b = tree.bodies()[static_cast<std::size_t>(j)];
     const Transform<S>& X = d.oMi[static_cast<std::size_t>(j)];
-    const Vec3<S> axis = b.axis_index >= 0 ? Vec3<S>(X.R.col(b.axis_index))
-                                           : Vec3<S>(X.R * b.axis.cast<S>());
+    const Vec3<S> axis =
+        b.axis_index >= 0 ? Vec3<S>(X.R.col(b.axis_index)) : Vec3<S>(X.R * b.axis.cast<S>());
     if (b.joint == JointType::kRevolute) {
       J.col(j).template head<3>() = axis;
       J.col(j).template tail<3>() = axis.cross(Vec3<S>(pf - X.p));
@@ -439,8 +439,8 @@ void worldInertiasAndAxes(const KinematicTree& tree, TreeData<S>& d) {
       d.Ic[i] = d.inertia[i].toParent(X);
     }
     Vec6<S>& s = d.S_world[i];
-    const Vec3<S> axis = b.axis_index >= 0 ? Vec3<S>(X.R.col(b.axis_index))
-                                           : Vec3<S>(X.R * b.axis.cast<S>());
+    const Vec3<S> axis =
+        b.axis_index >= 0 ? Vec3<S>(X.R.col(b.axis_index)) : Vec3<S>(X.R * b.axis.cast<S>());
     if (b.joint == JointType::kRevolute) {
       s.template head<3>() = axis;
       s.template tail<3>() = X.p.cross(axis);  // velocity of the point at the world origin
@@ -516,23 +516,23 @@ void computeAllTerms(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref
 // its own translation unit (tree_algorithms.cpp, tree_algorithms_autodiff.cpp for the 40-direction
 // AutoDiff, tree_algorithms_autodiff20.cpp for the per-tree TreeAutoDiff) so that the double
 // path's fixed-size operations stay inlined.
-#define OCTANE_INSTANTIATE_TREE(S)                                                              \
-  template struct TreeData<S>;                                                                  \
-  template void forwardKinematics<S>(const KinematicTree&, TreeData<S>&,                        \
-                                     const Eigen::Ref<const VecX<S>>&);                         \
-  template void forwardKinematics<S>(const KinematicTree&, TreeData<S>&,                        \
-                                     const Eigen::Ref<const VecX<S>>&,                          \
-                                     const Eigen::Ref<const VecX<S>>&);                         \
-  template Transform<S> framePose<S>(const KinematicTree&, const TreeData<S>&, int);            \
-  template void frameJacobian<S>(const KinematicTree&, const TreeData<S>&, int,                 \
-                                 Eigen::Ref<Eigen::Matrix<S, 6, Eigen::Dynamic>>);              \
-  template Vec6<S> frameVelocity<S>(const KinematicTree&, const TreeData<S>&, int);             \
-  template Vec6<S> frameJdotQdot<S>(const KinematicTree&, const TreeData<S>&, int);             \
-  template void rnea<S>(const KinematicTree&, TreeData<S>&, const Eigen::Ref<const VecX<S>>&,   \
-                        const Eigen::Ref<const VecX<S>>&, const Eigen::Ref<const VecX<S>>&);    \
-  template void crba<S>(const KinematicTree&, TreeData<S>&, const Eigen::Ref<const VecX<S>>&);  \
-  template void computeAllTerms<S>(const KinematicTree&, TreeData<S>&,                          \
-                                   const Eigen::Ref<const VecX<S>>&,                            \
+#define OCTANE_INSTANTIATE_TREE(S)                                                             \
+  template struct TreeData<S>;                                                                 \
+  template void forwardKinematics<S>(const KinematicTree&, TreeData<S>&,                       \
+                                     const Eigen::Ref<const VecX<S>>&);                        \
+  template void forwardKinematics<S>(const KinematicTree&, TreeData<S>&,                       \
+                                     const Eigen::Ref<const VecX<S>>&,                         \
+                                     const Eigen::Ref<const VecX<S>>&);                        \
+  template Transform<S> framePose<S>(const KinematicTree&, const TreeData<S>&, int);           \
+  template void frameJacobian<S>(const KinematicTree&, const TreeData<S>&, int,                \
+                                 Eigen::Ref<Eigen::Matrix<S, 6, Eigen::Dynamic>>);             \
+  template Vec6<S> frameVelocity<S>(const KinematicTree&, const TreeData<S>&, int);            \
+  template Vec6<S> frameJdotQdot<S>(const KinematicTree&, const TreeData<S>&, int);            \
+  template void rnea<S>(const KinematicTree&, TreeData<S>&, const Eigen::Ref<const VecX<S>>&,  \
+                        const Eigen::Ref<const VecX<S>>&, const Eigen::Ref<const VecX<S>>&);   \
+  template void crba<S>(const KinematicTree&, TreeData<S>&, const Eigen::Ref<const VecX<S>>&); \
+  template void computeAllTerms<S>(const KinematicTree&, TreeData<S>&,                         \
+                                   const Eigen::Ref<const VecX<S>>&,                           \
                                    const Eigen::Ref<const VecX<S>>&);
 
 }  // namespace octane::models::multibody

@@ -85,8 +85,8 @@ void CartPole::checkParameters(const VectorCRef& p) const {
   for (int i : {kCartMass, kPoleMass, kPoleLength}) {
     if (!(p[i] > 0.0)) {
       throw Error("model 'cart-pole' parameters p[" + std::to_string(i) + "] (" +
-                  parameterNames()[static_cast<std::size_t>(i)] +
-                  "): expected > 0, got " + formatNumber(p[i]));
+                  parameterNames()[static_cast<std::size_t>(i)] + "): expected > 0, got " +
+                  formatNumber(p[i]));
     }
   }
 }

@@ -51,7 +51,8 @@ struct UrdfData final : DynamicsData {
 
 int checkedSize(const UrdfRobot& robot) {
   if (robot.tree.nq() == 0 || robot.joints.size() != static_cast<std::size_t>(robot.tree.nq())) {
-    throw Error("URDF model '" + robot.name + "': expected one joint entry per moving joint and at "
+    throw Error("URDF model '" + robot.name +
+                "': expected one joint entry per moving joint and at "
                 "least one moving joint");
   }
   return robot.tree.nq();

@@ -72,13 +72,20 @@ mb::Transform<double> toTransform(const ::urdf::Pose& pose) {
 
 const char* typeName(int type) {
   switch (type) {
-    case ::urdf::Joint::REVOLUTE: return "revolute";
-    case ::urdf::Joint::CONTINUOUS: return "continuous";
-    case ::urdf::Joint::PRISMATIC: return "prismatic";
-    case ::urdf::Joint::FLOATING: return "floating";
-    case ::urdf::Joint::PLANAR: return "planar";
-    case ::urdf::Joint::FIXED: return "fixed";
-    default: return "unknown";
+    case ::urdf::Joint::REVOLUTE:
+      return "revolute";
+    case ::urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case ::urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case ::urdf::Joint::FLOATING:
+      return "floating";
+    case ::urdf::Joint::PLANAR:
+      return "planar";
+    case ::urdf::Joint::FIXED:
+      return "fixed";
+    default:
+      return "unknown";
   }
 }
 
@@ -124,8 +131,8 @@ XmlFacts readXml(const std::string& xml, const std::string& source) {
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error()) {
-    throw Error(source + ":" + std::to_string(doc.ErrorRow()) + ": malformed XML: " +
-                doc.ErrorDesc() + " (expected a URDF robot description)");
+    throw Error(source + ":" + std::to_string(doc.ErrorRow()) +
+                ": malformed XML: " + doc.ErrorDesc() + " (expected a URDF robot description)");
   }
   const TiXmlElement* robot = doc.RootElement();
   if (robot == nullptr || std::string(robot->Value()) != "robot") {
@@ -134,7 +141,8 @@ XmlFacts readXml(const std::string& xml, const std::string& source) {
   }
   XmlFacts facts;
   int order = 0;
-  for (const TiXmlElement* e = robot->FirstChildElement(); e != nullptr; e = e->NextSiblingElement()) {
+  for (const TiXmlElement* e = robot->FirstChildElement(); e != nullptr;
+       e = e->NextSiblingElement()) {
     const std::string tag = e->Value();
     const char* name = e->Attribute("name");
     if (tag == "transmission") facts.transmissions.push_back(name != nullptr ? name : "");
@@ -143,7 +151,8 @@ XmlFacts readXml(const std::string& xml, const std::string& source) {
   return facts;
 }
 
-::urdf::ModelInterfaceSharedPtr parseWithUrdfdom(const std::string& xml, const std::string& source) {
+::urdf::ModelInterfaceSharedPtr parseWithUrdfdom(const std::string& xml,
+                                                 const std::string& source) {
   std::lock_guard<std::mutex> lock(parseMutex());
   CapturingHandler handler;
   console_bridge::useOutputHandler(&handler);
@@ -167,7 +176,9 @@ class TreeBuilder {
   TreeBuilder(const ::urdf::ModelInterface& model, const std::string& source,
               const UrdfOptions& options, const XmlFacts& facts, UrdfRobot& robot)
       : model_(model),
-        source_(source), facts_(facts), robot_(robot),
+        source_(source),
+        facts_(facts),
+        robot_(robot),
         selected_(options.joints.begin(), options.joints.end()) {}
 
   // Link `link` rides on body `body` (-1: the world) at pose X in that body's frame.
@@ -179,9 +190,8 @@ class TreeBuilder {
     }
     if (body >= 0) robot_.tree.addFrame(mb::Frame{link.name, body, X});
     std::vector<::urdf::JointSharedPtr> children = link.child_joints;
-    std::stable_sort(children.begin(), children.end(), [&](const auto& a, const auto& b) {
-      return order(a->name) < order(b->name);
-    });
+    std::stable_sort(children.begin(), children.end(),
+                     [&](const auto& a, const auto& b) { return order(a->name) < order(b->name); });
     for (const auto& joint : children) addJoint(*joint, body, X);
   }
 
@@ -226,7 +236,7 @@ class TreeBuilder {
         b.parent = body;
         b.placement = X_child;
         b.joint = j.type == ::urdf::Joint::PRISMATIC ? mb::JointType::kPrismatic
-                                                      : mb::JointType::kRevolute;
+                                                     : mb::JointType::kRevolute;
         b.axis = axis.normalized();
         const int index = robot_.tree.addBody(b);
         robot_.joints.push_back(jointOf(j, where));
@@ -240,8 +250,8 @@ class TreeBuilder {
   const ::urdf::Link* findChild(const ::urdf::Joint& j) const {
     const ::urdf::LinkConstSharedPtr link = model_.getLink(j.child_link_name);
     if (link) return link.get();
-    throw Error(source_ + ": joint " + named(j.name) + ": child link " +
-                named(j.child_link_name) + " not found");
+    throw Error(source_ + ": joint " + named(j.name) + ": child link " + named(j.child_link_name) +
+                " not found");
   }
 
   UrdfJoint jointOf(const ::urdf::Joint& j, const std::string& where) const {
@@ -310,8 +320,10 @@ UrdfRobot parseUrdf(const std::string& xml, const std::string& source, const Urd
       for (const auto& [n, joint] : model->joints_) {
         if (isMovable(joint->type)) names += (names.empty() ? "" : ", ") + n;
       }
-      throw Error(source + ": no joint " + named(name) + " (expected one of the file's moving "
-                  "joints: " + names + ")");
+      throw Error(source + ": no joint " + named(name) +
+                  " (expected one of the file's moving "
+                  "joints: " +
+                  names + ")");
     }
     if (!isMovable(j->type)) {
       throw Error(source + ": joint " + named(name) + " is " + typeName(j->type) +
@@ -326,7 +338,8 @@ UrdfRobot parseUrdf(const std::string& xml, const std::string& source, const Urd
   builder.visit(*root, -1, mb::Transform<double>::identity());
 
   if (robot.tree.nq() == 0) {
-    throw Error(source + ": no moving joint (expected at least one revolute, continuous or "
+    throw Error(source +
+                ": no moving joint (expected at least one revolute, continuous or "
                 "prismatic joint)");
   }
   // Every joint must move some mass, or M(q) is singular and qddot undefined.
@@ -342,7 +355,8 @@ UrdfRobot parseUrdf(const std::string& xml, const std::string& source, const Urd
     }
   }
   if (Eigen::LLT<Eigen::MatrixXd>(data.M).info() != Eigen::Success) {
-    throw Error(source + ": the joint-space mass matrix at q = 0 is not positive definite "
+    throw Error(source +
+                ": the joint-space mass matrix at q = 0 is not positive definite "
                 "(two joints move the same degree of freedom)");
   }
   return robot;

@@ -7,7 +7,9 @@
 
 namespace octane::models {
 
-void RobotArmParameters::validate() const { requirePositive("robot arm parameters: length", length); }
+void RobotArmParameters::validate() const {
+  requirePositive("robot arm parameters: length", length);
+}
 
 namespace {
 const RobotArmParameters& validated(const RobotArmParameters& p) {

@@ -45,13 +45,14 @@ ValidationProblem goddardRocketProblem(int N) {
   const GoddardRocketParameters& q = model->parameters();
   ValidationProblem p;
   p.ocp = std::make_unique<OptimalControlProblem>(*model, N, 1.0 / N);
-  p.ocp->addStageConstraint(std::make_unique<InputBounds>(
-      "thrust", 3, Vector::Constant(1, 0.0), Vector::Constant(1, q.maxThrust())));
-  p.ocp->addStageConstraint(std::make_unique<StateBounds>(
-      "state bounds", Eigen::Vector3d(q.h0, 0.0, q.finalMass()), Eigen::Vector3d(kInf, kInf, q.m0), 1));
-  p.ocp->addTerminalConstraint(std::make_unique<StateBounds>(
-      "final mass", Eigen::Vector3d(-kInf, -kInf, q.finalMass()),
-      Eigen::Vector3d(kInf, kInf, q.finalMass()), 1));
+  p.ocp->addStageConstraint(std::make_unique<InputBounds>("thrust", 3, Vector::Constant(1, 0.0),
+                                                          Vector::Constant(1, q.maxThrust())));
+  p.ocp->addStageConstraint(std::make_unique<StateBounds>("state bounds",
+                                                          Eigen::Vector3d(q.h0, 0.0, q.finalMass()),
+                                                          Eigen::Vector3d(kInf, kInf, q.m0), 1));
+  p.ocp->addTerminalConstraint(
+      std::make_unique<StateBounds>("final mass", Eigen::Vector3d(-kInf, -kInf, q.finalMass()),
+                                    Eigen::Vector3d(kInf, kInf, q.finalMass()), 1));
   p.ocp->addTerminalCost(
       std::make_unique<LinearStateCost>("final height", Eigen::Vector3d(-1.0, 0.0, 0.0), 1));
   p.x0 = Eigen::Vector3d(q.h0, q.v0, q.m0);
@@ -80,8 +81,8 @@ ValidationProblem robotArmProblem(int N) {
   const double pi = std::numbers::pi, L = model->parameters().length;
   ValidationProblem p;
   p.ocp = std::make_unique<OptimalControlProblem>(*model, N, 1.0 / N);
-  p.ocp->addStageConstraint(
-      std::make_unique<InputBounds>("torque", 6, Vector::Constant(3, -1.0), Vector::Constant(3, 1.0)));
+  p.ocp->addStageConstraint(std::make_unique<InputBounds>("torque", 6, Vector::Constant(3, -1.0),
+                                                          Vector::Constant(3, 1.0)));
   Vector lo(6), hi(6);
   lo << 0.0, -pi, 0.0, -kInf, -kInf, -kInf;
   hi << L, pi, pi, kInf, kInf, kInf;

@@ -27,17 +27,22 @@ void DenseQpSettings::validate() const {
 
 std::string_view toString(DenseQpStatus status) {
   switch (status) {
-    case DenseQpStatus::Success: return "success";
-    case DenseQpStatus::Infeasible: return "infeasible";
-    case DenseQpStatus::MaxIterations: return "max-iterations";
+    case DenseQpStatus::Success:
+      return "success";
+    case DenseQpStatus::Infeasible:
+      return "infeasible";
+    case DenseQpStatus::MaxIterations:
+      return "max-iterations";
   }
   return "unknown";
 }
 
 std::string_view toString(DenseQpInfeasibility reason) {
   switch (reason) {
-    case DenseQpInfeasibility::None: return "none";
-    case DenseQpInfeasibility::InconsistentEqualities: return "inconsistent equalities";
+    case DenseQpInfeasibility::None:
+      return "none";
+    case DenseQpInfeasibility::InconsistentEqualities:
+      return "inconsistent equalities";
     case DenseQpInfeasibility::BoundsAndEqualities:
       return "no point meets the bounds and the equalities";
   }
@@ -58,7 +63,8 @@ DenseQpSolver::DenseQpSolver(Eigen::Index n, Eigen::Index m_eq, Eigen::Index m_i
   c_lo_ = Vector::Constant(m_in, -kInf);
   c_hi_ = Vector::Constant(m_in, kInf);
   w_rows_ = Vector::Zero(m_in);
-  if (n < 1) throw Error("DenseQpSolver: number of variables n must be >= 1, got " + std::to_string(n));
+  if (n < 1)
+    throw Error("DenseQpSolver: number of variables n must be >= 1, got " + std::to_string(n));
   if (m_eq < 0 || m_eq > n) {
     throw Error("DenseQpSolver: number of equalities m_eq must be in [0, n = " + std::to_string(n) +
                 "], got " + std::to_string(m_eq));
@@ -115,8 +121,8 @@ void DenseQpSolver::checkInputs(const MatrixCRef& H, const VectorCRef& g, const 
   }
 }
 
-void DenseQpSolver::factorHessian(const MatrixCRef& H, const VectorCRef& g,
-                                  const MatrixCRef& A_eq, const VectorCRef& b_eq) {
+void DenseQpSolver::factorHessian(const MatrixCRef& H, const VectorCRef& g, const MatrixCRef& A_eq,
+                                  const VectorCRef& b_eq) {
   // The dual method needs a positive definite Hessian. When H is positive definite only on the
   // null space of A_eq, H + rho A^T A is positive definite for rho large enough and, with the
   // linear term shifted by -rho A^T b, equals the original objective plus a constant on the
@@ -256,19 +262,18 @@ void DenseQpSolver::manifoldMinimiser(const VectorCRef& b_active) {
   R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(u_.head(q));
 }
 
-DenseQpStatus DenseQpSolver::solve(const MatrixCRef& H, const VectorCRef& g,
-                                   const MatrixCRef& A_eq, const VectorCRef& b_eq,
-                                   const VectorCRef& lb, const VectorCRef& ub) {
+DenseQpStatus DenseQpSolver::solve(const MatrixCRef& H, const VectorCRef& g, const MatrixCRef& A_eq,
+                                   const VectorCRef& b_eq, const VectorCRef& lb,
+                                   const VectorCRef& ub) {
   c_lo_.setConstant(-kInf);
   c_hi_.setConstant(kInf);
   return solveCore(H, g, A_eq, b_eq, lb, ub);
 }
 
-DenseQpStatus DenseQpSolver::solve(const MatrixCRef& H, const VectorCRef& g,
-                                   const MatrixCRef& A_eq, const VectorCRef& b_eq,
-                                   const VectorCRef& lb, const VectorCRef& ub,
-                                   const MatrixCRef& C, const VectorCRef& c_lo,
-                                   const VectorCRef& c_hi) {
+DenseQpStatus DenseQpSolver::solve(const MatrixCRef& H, const VectorCRef& g, const MatrixCRef& A_eq,
+                                   const VectorCRef& b_eq, const VectorCRef& lb,
+                                   const VectorCRef& ub, const MatrixCRef& C,
+                                   const VectorCRef& c_lo, const VectorCRef& c_hi) {
   requireShape("DenseQpSolver::solve C", C, m_in_, n_);
   requireSize("DenseQpSolver::solve c_lo", c_lo.size(), m_in_);
   requireSize("DenseQpSolver::solve c_hi", c_hi.size(), m_in_);
@@ -397,8 +402,7 @@ DenseQpStatus DenseQpSolver::solveCore(const MatrixCRef& H, const VectorCRef& g,
       normalTimesJ(p, A_eq);
       const Eigen::Index q = q_;
       const double d2_sq = d_.tail(n_ - q).squaredNorm();
-      const bool has_primal_step =
-          std::sqrt(d2_sq) > settings_.dependency_tolerance * d_.norm();
+      const bool has_primal_step = std::sqrt(d2_sq) > settings_.dependency_tolerance * d_.norm();
       r_.head(q) = d_.head(q);
       R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r_.head(q));
       // Largest dual step before an active bound's multiplier reaches zero.
@@ -452,7 +456,8 @@ DenseQpStatus DenseQpSolver::solveCore(const MatrixCRef& H, const VectorCRef& g,
   activeRhs(b_eq, lb, ub);
   manifoldMinimiser(b_active_);
   previous_.clear();
-  for (Eigen::Index j = q_eq; j < q_; ++j) previous_.push_back(active_[static_cast<std::size_t>(j)]);
+  for (Eigen::Index j = q_eq; j < q_; ++j)
+    previous_.push_back(active_[static_cast<std::size_t>(j)]);
   finish(H, g, A_eq, b_eq, lb, ub);
   return status_;
 }

@@ -30,25 +30,44 @@ using MutMap = Eigen::Map<Eigen::VectorXd>;
 
 const char* returnName(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
-    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
-    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
-    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
-    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
-    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
-    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
-    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
-    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
-    case Ipopt::Restoration_Failed: return "Restoration_Failed";
-    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
-    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
-    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
-    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
-    case Ipopt::Invalid_Option: return "Invalid_Option";
-    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
-    case Ipopt::Unrecoverable_Exception: return "Unrecoverable_Exception";
-    case Ipopt::NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
-    case Ipopt::Insufficient_Memory: return "Insufficient_Memory";
-    case Ipopt::Internal_Error: return "Internal_Error";
+    case Ipopt::Solve_Succeeded:
+      return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level:
+      return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected:
+      return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates:
+      return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop:
+      return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found:
+      return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed:
+      return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation:
+      return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom:
+      return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition:
+      return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option:
+      return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected:
+      return "Invalid_Number_Detected";
+    case Ipopt::Unrecoverable_Exception:
+      return "Unrecoverable_Exception";
+    case Ipopt::NonIpopt_Exception_Thrown:
+      return "NonIpopt_Exception_Thrown";
+    case Ipopt::Insufficient_Memory:
+      return "Insufficient_Memory";
+    case Ipopt::Internal_Error:
+      return "Internal_Error";
   }
   return "unknown Ipopt return status";
 }
@@ -79,7 +98,10 @@ SolveStatus mapStatus(Ipopt::ApplicationReturnStatus s) {
 class TnlpAdapter final : public Ipopt::TNLP {
  public:
   TnlpAdapter(NlpProblem& problem, NlpResult& result, bool exact_hessian, bool warm_start)
-      : problem_(problem), result_(result), exact_hessian_(exact_hessian), warm_start_(warm_start) {}
+      : problem_(problem),
+        result_(result),
+        exact_hessian_(exact_hessian),
+        warm_start_(warm_start) {}
 
   std::exception_ptr error() const { return error_; }
   int lastIteration() const { return last_iteration_; }
@@ -222,17 +244,23 @@ Ipopt::SmartPtr<Ipopt::RegisteredOptions> registeredOptions() {
 
 IpoptOptionType typeOf(const Ipopt::RegisteredOption& o) {
   switch (o.Type()) {
-    case Ipopt::OT_Number: return IpoptOptionType::Number;
-    case Ipopt::OT_Integer: return IpoptOptionType::Integer;
-    default: return IpoptOptionType::String;
+    case Ipopt::OT_Number:
+      return IpoptOptionType::Number;
+    case Ipopt::OT_Integer:
+      return IpoptOptionType::Integer;
+    default:
+      return IpoptOptionType::String;
   }
 }
 
 const char* typeName(IpoptOptionType t) {
   switch (t) {
-    case IpoptOptionType::Number: return "a number";
-    case IpoptOptionType::Integer: return "an integer";
-    case IpoptOptionType::String: return "a string";
+    case IpoptOptionType::Number:
+      return "a number";
+    case IpoptOptionType::Integer:
+      return "an integer";
+    case IpoptOptionType::String:
+      return "a string";
   }
   return "?";
 }
@@ -303,7 +331,8 @@ void applyOption(Ipopt::OptionsList& opts, const IpoptOption& option) {
 
 std::vector<std::string> ipoptOptionNames() {
   std::vector<std::string> names;
-  for (const auto& entry : registeredOptions()->RegisteredOptionsList()) names.push_back(entry.first);
+  for (const auto& entry : registeredOptions()->RegisteredOptionsList())
+    names.push_back(entry.first);
   std::sort(names.begin(), names.end());
   return names;
 }
@@ -311,7 +340,8 @@ std::vector<std::string> ipoptOptionNames() {
 IpoptOptionType ipoptOptionType(const std::string& name) {
   Ipopt::SmartPtr<const Ipopt::RegisteredOption> o = registeredOptions()->GetOption(name);
   if (!Ipopt::IsValid(o)) {
-    throw Error("Ipopt option '" + name + "': Ipopt has no option of that name (see "
+    throw Error("Ipopt option '" + name +
+                "': Ipopt has no option of that name (see "
                 "octane::solvers::ipoptOptionNames() or Ipopt's option reference)");
   }
   return typeOf(*o);
@@ -367,8 +397,8 @@ IpoptSolver::IpoptSolver(const IpoptSettings& settings)
   opts->SetIntegerValue("max_iter", settings_.max_iterations);
   opts->SetNumericValue("max_cpu_time", settings_.max_cpu_time);
   opts->SetIntegerValue("limited_memory_max_history", settings_.limited_memory_history);
-  opts->SetStringValue("mu_strategy",
-                       settings_.mu_strategy == IpoptMuStrategy::Adaptive ? "adaptive" : "monotone");
+  opts->SetStringValue(
+      "mu_strategy", settings_.mu_strategy == IpoptMuStrategy::Adaptive ? "adaptive" : "monotone");
   opts->SetNumericValue("mu_init", settings_.mu_init);
   opts->SetStringValue("linear_solver", settings_.linear_solver);
   if (settings_.warm_start) {

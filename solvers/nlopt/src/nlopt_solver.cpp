@@ -16,18 +16,30 @@ namespace {
 
 const char* resultName(nlopt_result r) {
   switch (r) {
-    case NLOPT_FAILURE: return "NLOPT_FAILURE";
-    case NLOPT_INVALID_ARGS: return "NLOPT_INVALID_ARGS";
-    case NLOPT_OUT_OF_MEMORY: return "NLOPT_OUT_OF_MEMORY";
-    case NLOPT_ROUNDOFF_LIMITED: return "NLOPT_ROUNDOFF_LIMITED";
-    case NLOPT_FORCED_STOP: return "NLOPT_FORCED_STOP";
-    case NLOPT_SUCCESS: return "NLOPT_SUCCESS";
-    case NLOPT_STOPVAL_REACHED: return "NLOPT_STOPVAL_REACHED";
-    case NLOPT_FTOL_REACHED: return "NLOPT_FTOL_REACHED";
-    case NLOPT_XTOL_REACHED: return "NLOPT_XTOL_REACHED";
-    case NLOPT_MAXEVAL_REACHED: return "NLOPT_MAXEVAL_REACHED";
-    case NLOPT_MAXTIME_REACHED: return "NLOPT_MAXTIME_REACHED";
-    default: return "unknown NLopt result";
+    case NLOPT_FAILURE:
+      return "NLOPT_FAILURE";
+    case NLOPT_INVALID_ARGS:
+      return "NLOPT_INVALID_ARGS";
+    case NLOPT_OUT_OF_MEMORY:
+      return "NLOPT_OUT_OF_MEMORY";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "NLOPT_ROUNDOFF_LIMITED";
+    case NLOPT_FORCED_STOP:
+      return "NLOPT_FORCED_STOP";
+    case NLOPT_SUCCESS:
+      return "NLOPT_SUCCESS";
+    case NLOPT_STOPVAL_REACHED:
+      return "NLOPT_STOPVAL_REACHED";
+    case NLOPT_FTOL_REACHED:
+      return "NLOPT_FTOL_REACHED";
+    case NLOPT_XTOL_REACHED:
+      return "NLOPT_XTOL_REACHED";
+    case NLOPT_MAXEVAL_REACHED:
+      return "NLOPT_MAXEVAL_REACHED";
+    case NLOPT_MAXTIME_REACHED:
+      return "NLOPT_MAXTIME_REACHED";
+    default:
+      return "unknown NLopt result";
   }
 }
 
@@ -143,7 +155,8 @@ void estimateMultipliers(NlpProblem& problem, const NloptSettings& s, NlpResult&
   for (int k = 0; k < p.nnz(); ++k) J(p.rows[k], p.cols[k]) = jac_values[k];
 
   auto active = [&](double value, double bound) {
-    return std::isfinite(bound) && std::abs(value - bound) <= s.active_tolerance * std::max(1.0, std::abs(bound));
+    return std::isfinite(bound) &&
+           std::abs(value - bound) <= s.active_tolerance * std::max(1.0, std::abs(bound));
   };
   // Columns of A: one per active row (J_i^T), active lower bound (-e_j), active upper bound (e_j).
   std::vector<int> rows;
@@ -156,8 +169,10 @@ void estimateMultipliers(NlpProblem& problem, const NloptSettings& s, NlpResult&
     }
   }
   for (int j = 0; j < n; ++j) {
-    if (active(result.x[j], problem.variableLower()[j])) lower.push_back(j);
-    else if (active(result.x[j], problem.variableUpper()[j])) upper.push_back(j);
+    if (active(result.x[j], problem.variableLower()[j]))
+      lower.push_back(j);
+    else if (active(result.x[j], problem.variableUpper()[j]))
+      upper.push_back(j);
   }
   const int na = static_cast<int>(rows.size() + lower.size() + upper.size());
   result.lambda.setZero();
@@ -218,18 +233,23 @@ void NloptSettings::validate() const {
     os << "NloptSettings." << field << ": expected " << expected << ", got " << got;
     throw Error(os.str());
   };
-  if (!(relative_x_tolerance >= 0.0)) fail("relative_x_tolerance", "a number >= 0", relative_x_tolerance);
-  if (!(relative_f_tolerance >= 0.0)) fail("relative_f_tolerance", "a number >= 0", relative_f_tolerance);
+  if (!(relative_x_tolerance >= 0.0))
+    fail("relative_x_tolerance", "a number >= 0", relative_x_tolerance);
+  if (!(relative_f_tolerance >= 0.0))
+    fail("relative_f_tolerance", "a number >= 0", relative_f_tolerance);
   requirePositive("NloptSettings.constraint_tolerance", constraint_tolerance);
   requirePositive("NloptSettings.feasibility_tolerance", feasibility_tolerance);
   requirePositive("NloptSettings.active_tolerance", active_tolerance);
   if (max_evaluations < 1) fail("max_evaluations", "an integer >= 1", max_evaluations);
-  if (!(max_time >= 0.0) || !std::isfinite(max_time)) fail("max_time", "a finite number >= 0", max_time);
+  if (!(max_time >= 0.0) || !std::isfinite(max_time))
+    fail("max_time", "a finite number >= 0", max_time);
   if (!(initial_step >= 0.0) || !std::isfinite(initial_step)) {
     fail("initial_step", "a finite number >= 0", initial_step);
   }
-  if (!(absolute_x_tolerance >= 0.0)) fail("absolute_x_tolerance", "a number >= 0", absolute_x_tolerance);
-  if (!(absolute_f_tolerance >= 0.0)) fail("absolute_f_tolerance", "a number >= 0", absolute_f_tolerance);
+  if (!(absolute_x_tolerance >= 0.0))
+    fail("absolute_x_tolerance", "a number >= 0", absolute_x_tolerance);
+  if (!(absolute_f_tolerance >= 0.0))
+    fail("absolute_f_tolerance", "a number >= 0", absolute_f_tolerance);
   if (std::isnan(stop_value)) fail("stop_value", "a number (or -inf)", stop_value);
   resolveAlgorithm(*this);  // names an unknown algorithm
 }
@@ -290,13 +310,15 @@ void NloptSolver::doSolve(NlpProblem& problem, NlpResult& result) {
   if (std::isfinite(settings_.stop_value)) {
     check(nlopt_set_stopval(opt.get(), settings_.stop_value), "setting stopval");
   }
-  if (settings_.max_time > 0.0) check(nlopt_set_maxtime(opt.get(), settings_.max_time), "setting maxtime");
+  if (settings_.max_time > 0.0)
+    check(nlopt_set_maxtime(opt.get(), settings_.max_time), "setting maxtime");
   if (settings_.initial_step > 0.0) {
     check(nlopt_set_initial_step1(opt.get(), settings_.initial_step), "setting the initial step");
   }
 
   // NLopt rejects a start outside the bounds; the projection is the natural start inside them.
-  Vector x = problem.initialGuess().cwiseMax(problem.variableLower()).cwiseMin(problem.variableUpper());
+  Vector x =
+      problem.initialGuess().cwiseMax(problem.variableLower()).cwiseMin(problem.variableUpper());
   double f = 0.0;
   const nlopt_result code = nlopt_optimize(opt.get(), x.data(), &f);
   if (c.error) std::rethrow_exception(c.error);

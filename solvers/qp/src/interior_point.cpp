@@ -66,10 +66,12 @@ InteriorPointEngine::InteriorPointEngine(const LtvQpDimensions& dims)
   pi_keep_ = pi_;
   nu_keep_ = nu_;
   const Index m = m_total_;
-  for (Vector* v : {&s_l_, &s_u_, &lam_l_, &lam_u_, &lo_, &hi_, &mask_l_, &mask_u_, &v_, &rsl_,
-                    &rsu_, &dv_, &ds_l_, &ds_u_, &dlam_l_, &dlam_u_, &ds_l_aff_, &ds_u_aff_,
-                    &dlam_l_aff_, &dlam_u_aff_, &beta_, &diag_, &rcl_, &rcu_, &act_l_, &act_u_,
-                    &y_, &s_l_keep_, &s_u_keep_, &lam_l_keep_, &lam_u_keep_}) {
+  for (Vector* v :
+       {&s_l_,      &s_u_,        &lam_l_,     &lam_u_,    &lo_,         &hi_,         &mask_l_,
+        &mask_u_,   &v_,          &rsl_,       &rsu_,      &dv_,         &ds_l_,       &ds_u_,
+        &dlam_l_,   &dlam_u_,     &ds_l_aff_,  &ds_u_aff_, &dlam_l_aff_, &dlam_u_aff_, &beta_,
+        &diag_,     &rcl_,        &rcu_,       &act_l_,    &act_u_,      &y_,          &s_l_keep_,
+        &s_u_keep_, &lam_l_keep_, &lam_u_keep_}) {
     *v = Vector::Zero(m);
   }
   rLx_ = Matrix::Zero(nx, N + 1);
@@ -401,7 +403,8 @@ void InteriorPointEngine::buildGradient(const LtvQp& qp, bool corrector, double 
     }
     rcl_[i] = mask_l_[i] * (tl - s_l_[i] * lam_l_[i]);
     rcu_[i] = mask_u_[i] * (tu - s_u_[i] * lam_u_[i]);
-    beta_[i] = (rcl_[i] - lam_l_[i] * rsl_[i]) / s_l_[i] - (rcu_[i] - lam_u_[i] * rsu_[i]) / s_u_[i];
+    beta_[i] =
+        (rcl_[i] - lam_l_[i] * rsl_[i]) / s_l_[i] - (rcu_[i] - lam_u_[i] * rsu_[i]) / s_u_[i];
   }
   sys_.gx = rLx_;
   sys_.gu = rLu_;
@@ -516,8 +519,7 @@ void InteriorPointEngine::fillResult(const LtvQp& qp, QpResult& r) {
     r.input_multiplier.col(k) = lam_u_.segment(o, nu) - lam_l_.segment(o, nu);
     r.state_multiplier.col(k).head(nxb_) =
         lam_u_.segment(o + nu, nxb_) - lam_l_.segment(o + nu, nxb_);
-    r.row_multiplier.col(k) =
-        lam_u_.segment(o + nu + nxb_, ng) - lam_l_.segment(o + nu + nxb_, ng);
+    r.row_multiplier.col(k) = lam_u_.segment(o + nu + nxb_, ng) - lam_l_.segment(o + nu + nxb_, ng);
   }
   const Index o = static_cast<Index>(N) * m_stage_;
   r.state_multiplier.col(N).head(nxb_) = lam_u_.segment(o, nxb_) - lam_l_.segment(o, nxb_);
@@ -554,9 +556,9 @@ InteriorPointEngine::Measures InteriorPointEngine::measure() const {
   // Stationarity relative to the size of the two parts of the Lagrangian gradient (cost and
   // multiplier terms), which cancel at the solution: an absolute 1e-9 is below rounding when
   // they are large.
-  m.stationarity_scale = std::max(
-      {1.0, maxAbsDiff(rLx_.rightCols(N), dualx_.rightCols(N)), maxAbsDiff(rLu_, dualu_),
-       maxAbs(dualx_.rightCols(N)), maxAbs(dualu_)});
+  m.stationarity_scale =
+      std::max({1.0, maxAbsDiff(rLx_.rightCols(N), dualx_.rightCols(N)), maxAbsDiff(rLu_, dualu_),
+                maxAbs(dualx_.rightCols(N)), maxAbs(dualu_)});
   return m;
 }
 
@@ -888,10 +890,9 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
       const double alpha_aff = maxStep();
       double gap_aff = 0.0;
       for (Index i = 0; i < m_total_; ++i) {
-        gap_aff += mask_l_[i] * (s_l_[i] + alpha_aff * ds_l_[i]) *
-                       (lam_l_[i] + alpha_aff * dlam_l_[i]) +
-                   mask_u_[i] * (s_u_[i] + alpha_aff * ds_u_[i]) *
-                       (lam_u_[i] + alpha_aff * dlam_u_[i]);
+        gap_aff +=
+            mask_l_[i] * (s_l_[i] + alpha_aff * ds_l_[i]) * (lam_l_[i] + alpha_aff * dlam_l_[i]) +
+            mask_u_[i] * (s_u_[i] + alpha_aff * ds_u_[i]) * (lam_u_[i] + alpha_aff * dlam_u_[i]);
       }
       const double sigma = std::pow(std::clamp(gap_aff / gap, 0.0, 1.0), 3);
       ds_l_aff_ = ds_l_;
@@ -917,8 +918,8 @@ void InteriorPointEngine::solve(const LtvQp& qp, const QpSettings& settings,
     lam_u_ += alpha * dlam_u_;
   }
   // Only a usable iterate seeds the next warm start (not one that diverged or failed).
-  have_iterate_ = result.status == SolveStatus::Success ||
-                  result.status == SolveStatus::MaxIterations;
+  have_iterate_ =
+      result.status == SolveStatus::Success || result.status == SolveStatus::MaxIterations;
   try_unconstrained_next_ = !have_iterate_ || !hasActiveRow();
   fillResult(qp, result);
 }

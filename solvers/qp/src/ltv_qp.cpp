@@ -20,8 +20,8 @@ std::string where(int stage, const char* field) {
 
 // Checks run on every solve: only the failure path formats a message (no allocation otherwise).
 template <typename Derived>
-void checkMatrix(const Eigen::MatrixBase<Derived>& m, Eigen::Index rows, Eigen::Index cols, int stage,
-                 const char* field, bool may_be_infinite) {
+void checkMatrix(const Eigen::MatrixBase<Derived>& m, Eigen::Index rows, Eigen::Index cols,
+                 int stage, const char* field, bool may_be_infinite) {
   if (m.rows() != rows || m.cols() != cols) {
     throw Error(where(stage, field) + ": expected " + std::to_string(rows) + "x" +
                 std::to_string(cols) + ", got " + std::to_string(m.rows()) + "x" +
@@ -120,9 +120,7 @@ LtvQpStage& LtvQp::stage(int k) {
   return stages_[static_cast<std::size_t>(k)];
 }
 
-const LtvQpStage& LtvQp::stage(int k) const {
-  return const_cast<LtvQp*>(this)->stage(k);
-}
+const LtvQpStage& LtvQp::stage(int k) const { return const_cast<LtvQp*>(this)->stage(k); }
 
 void LtvQp::setDynamics(const MatrixCRef& A, const MatrixCRef& B, const VectorCRef& c) {
   for (LtvQpStage& s : stages_) {
@@ -199,13 +197,22 @@ std::size_t LtvQp::writeRowName(const QpRowId& row, char* out, std::size_t size)
   const char* kind = "";
   const char* name = nullptr;
   switch (row.kind) {
-    case QpRowId::Kind::InputBound: kind = "input"; name = named(input_names, row.index); break;
-    case QpRowId::Kind::StateBound: kind = "state"; name = named(state_names, row.index); break;
+    case QpRowId::Kind::InputBound:
+      kind = "input";
+      name = named(input_names, row.index);
+      break;
+    case QpRowId::Kind::StateBound:
+      kind = "state";
+      name = named(state_names, row.index);
+      break;
     case QpRowId::Kind::General:
       kind = "row";
       name = named(row.stage >= dims_.N ? terminal_row_names : row_names, row.index);
       break;
-    case QpRowId::Kind::Equality: kind = "equality"; name = named(equality_names, row.index); break;
+    case QpRowId::Kind::Equality:
+      kind = "equality";
+      name = named(equality_names, row.index);
+      break;
     case QpRowId::Kind::Dynamics:
       kind = "dynamics of state";
       name = named(state_names, row.index);
@@ -220,10 +227,10 @@ std::size_t LtvQp::writeRowName(const QpRowId& row, char* out, std::size_t size)
                          row.kind == QpRowId::Kind::General;
   const char* side = !two_sided ? "" : (row.upper ? " upper bound" : " lower bound");
   const char* at = row.stage >= dims_.N ? "terminal stage" : "stage";
-  const int n = name != nullptr
-                    ? std::snprintf(out, size, "%s '%s'%s, %s %d", kind, name, side, at, row.stage)
-                    : std::snprintf(out, size, "%s %d%s, %s %d", kind, row.index, side, at,
-                                    row.stage);
+  const int n =
+      name != nullptr
+          ? std::snprintf(out, size, "%s '%s'%s, %s %d", kind, name, side, at, row.stage)
+          : std::snprintf(out, size, "%s %d%s, %s %d", kind, row.index, side, at, row.stage);
   return n < 0 ? 0 : std::min(static_cast<std::size_t>(n), size - 1);
 }
 

@@ -65,8 +65,7 @@ double dareResidual(const MatrixCRef& A, const MatrixCRef& B, const MatrixCRef& 
                     const MatrixCRef& R, const MatrixCRef& S, const Matrix& P) {
   const Matrix BtPA_S = B.transpose() * P * A + S;
   const Matrix Rbar = R + B.transpose() * P * B;
-  const Matrix res =
-      A.transpose() * P * A - P - BtPA_S.transpose() * Rbar.ldlt().solve(BtPA_S) + Q;
+  const Matrix res = A.transpose() * P * A - P - BtPA_S.transpose() * Rbar.ldlt().solve(BtPA_S) + Q;
   return res.cwiseAbs().maxCoeff() / std::max(1.0, P.cwiseAbs().maxCoeff());
 }
 
@@ -94,8 +93,8 @@ DareResult solveDare(const MatrixCRef& A, const MatrixCRef& B, const MatrixCRef&
     const Matrix Hnext = Hk + Ak.transpose() * Hk * WinvA;
     Gk = Gk + Ak * WinvG * Ak.transpose();
     Ak = Ak * WinvA;
-    const double change = (Hnext - Hk).cwiseAbs().maxCoeff() /
-                          std::max(1.0, Hnext.cwiseAbs().maxCoeff());
+    const double change =
+        (Hnext - Hk).cwiseAbs().maxCoeff() / std::max(1.0, Hnext.cwiseAbs().maxCoeff());
     Hk = 0.5 * (Hnext + Hnext.transpose());
     Gk = 0.5 * (Gk + Gk.transpose());
     result.iterations = it;

@@ -232,9 +232,7 @@ struct CvodeIntegrator::Impl {
   /// Return value for a non-finite output: recoverable (CVODE retries a smaller step) until the
   /// per-call budget is spent. Without the budget a system that is NaN beyond some time T makes
   /// CVODE creep towards T with ever smaller steps until max_steps.
-  int recoverable() const {
-    return nonfinite_count <= settings.max_nonfinite_retries ? 1 : -1;
-  }
+  int recoverable() const { return nonfinite_count <= settings.max_nonfinite_retries ? 1 : -1; }
 
   static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user);
   static int jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user,
@@ -251,7 +249,7 @@ struct CvodeIntegrator::Impl {
   int ns;
   bool sensitivities_ready = false;
   bool use_jacobian;
-  bool warming_up = false;  // callbacks return zeros: see warmUp()
+  bool warming_up = false;        // callbacks return zeros: see warmUp()
   bool sensitivities_on = false;  // whether the current call integrates the sensitivities
 
   // Eigen memory that the serial N_Vectors wrap (declared before them: destroyed after them).
@@ -260,7 +258,7 @@ struct CvodeIntegrator::Impl {
   Vector p_data;
   Matrix J_x;
   Matrix J_p;
-  Vector jac_y;  // point of the cached Jacobians
+  Vector jac_y;      // point of the cached Jacobians
   Matrix s_work;     // the sensitivity vectors gathered (nx x ns), see sensitivityRhs
   Matrix sdot_work;  // their derivatives (nx x ns)
   double jac_t = std::numeric_limits<double>::quiet_NaN();
@@ -288,7 +286,7 @@ struct CvodeIntegrator::Impl {
   std::vector<N_Vector> yS;
   MatrixPtr A;
   LinearSolverPtr linear_solver;
-  NonlinearSolverPtr corrector;            // fixed point only (Newton is CVODE's default)
+  NonlinearSolverPtr corrector;  // fixed point only (Newton is CVODE's default)
   NonlinearSolverPtr sensitivity_corrector;
   CvodePtr cvode;  // declared last: freed first, before everything it refers to
 };
@@ -326,8 +324,7 @@ CvodeIntegrator::Impl::Impl(OdeSystem& sys, const CvodeSettings& s)
   // operation (N_VLinearCombinationVectorArray, ...) instead of one call per vector.
   check(N_VEnableFusedOps_Serial(y.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
 
-  cvode.reset(CVodeCreate(settings.method == CvodeMethod::Bdf ? CV_BDF : CV_ADAMS,
-                          context.get()));
+  cvode.reset(CVodeCreate(settings.method == CvodeMethod::Bdf ? CV_BDF : CV_ADAMS, context.get()));
   if (!cvode) throw Error("CVODE integrator: CVodeCreate failed");
   void* mem = cvode.get();
   // Installed first so that even set-up messages go into exceptions rather than to stderr.
@@ -378,7 +375,8 @@ CvodeIntegrator::Impl::Impl(OdeSystem& sys, const CvodeSettings& s)
       const bool staggered = settings.sensitivity_method == SensitivityMethod::Staggered;
       sensitivity_corrector.reset(
           SUNNonlinSol_FixedPointSens(staggered ? ns : ns + 1, y.get(), 0, context.get()));
-      if (!sensitivity_corrector) throw Error("CVODE integrator: SUNNonlinSol_FixedPointSens failed");
+      if (!sensitivity_corrector)
+        throw Error("CVODE integrator: SUNNonlinSol_FixedPointSens failed");
       check(staggered ? CVodeSetNonlinearSolverSensStg(mem, sensitivity_corrector.get())
                       : CVodeSetNonlinearSolverSensSim(mem, sensitivity_corrector.get()),
             "CVodeSetNonlinearSolverSens");
@@ -491,8 +489,8 @@ int CvodeIntegrator::Impl::rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* u
   }
 }
 
-int CvodeIntegrator::Impl::jacobian(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J,
-                                    void* user, N_Vector, N_Vector, N_Vector) {
+int CvodeIntegrator::Impl::jacobian(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user,
+                                    N_Vector, N_Vector, N_Vector) {
   auto& self = *static_cast<Impl*>(user);
   if (self.warming_up) {
     SUNMatZero(J);
@@ -513,9 +511,8 @@ int CvodeIntegrator::Impl::jacobian(sunrealtype t, N_Vector y, N_Vector, SUNMatr
   }
 }
 
-int CvodeIntegrator::Impl::sensitivityRhs(int ns, sunrealtype t, N_Vector y, N_Vector,
-                                          N_Vector* yS, N_Vector* ySdot, void* user, N_Vector,
-                                          N_Vector) {
+int CvodeIntegrator::Impl::sensitivityRhs(int ns, sunrealtype t, N_Vector y, N_Vector, N_Vector* yS,
+                                          N_Vector* ySdot, void* user, N_Vector, N_Vector) {
   auto& self = *static_cast<Impl*>(user);
   if (self.warming_up) {
     for (int i = 0; i < ns; ++i) N_VConst(0.0, ySdot[i]);
@@ -588,8 +585,8 @@ void CvodeIntegrator::Impl::fail(int flag, double t_reached, double t0, double t
      << " while integrating from t0 = " << t0 << " to t1 = " << t1;
   if (message[0] != '\0') os << " (" << message.data() << ")";
   if (nonfinite) {
-    os << "; first non-finite output of the ODE system: " << nonfinite_what << "[" << nonfinite_index
-       << "] = " << nonfinite_value << " at t = " << nonfinite_t;
+    os << "; first non-finite output of the ODE system: " << nonfinite_what << "["
+       << nonfinite_index << "] = " << nonfinite_value << " at t = " << nonfinite_t;
   }
   throw Error(os.str());
 }
@@ -600,8 +597,7 @@ void CvodeIntegrator::Impl::run(double t0, double t1, VectorRef x, const VectorC
   requireFiniteTime("t1", t1);
   if (t1 < t0) {
     std::ostringstream os;
-    os << "CVODE integrator: t1 = " << t1 << " is before t0 = " << t0
-       << " (expected t1 >= t0)";
+    os << "CVODE integrator: t1 = " << t1 << " is before t0 = " << t0 << " (expected t1 >= t0)";
     throw Error(os.str());
   }
   requireSize("CVODE integrator: state x", x.size(), nx);
@@ -660,9 +656,7 @@ CvodeIntegrator::~CvodeIntegrator() = default;
 int CvodeIntegrator::nx() const noexcept { return impl_->nx; }
 int CvodeIntegrator::np() const noexcept { return impl_->np; }
 const CvodeSettings& CvodeIntegrator::settings() const noexcept { return impl_->settings; }
-bool CvodeIntegrator::supportsSensitivities() const noexcept {
-  return impl_->sensitivities_ready;
-}
+bool CvodeIntegrator::supportsSensitivities() const noexcept { return impl_->sensitivities_ready; }
 
 void CvodeIntegrator::integrate(double t0, double t1, VectorRef x, const VectorCRef& p) {
   impl_->run(t0, t1, x, p, false);

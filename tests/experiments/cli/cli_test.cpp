@@ -35,8 +35,8 @@ TEST(OctaneCli, VersionAndHelp) {
 TEST(OctaneCli, RunsASmallExperimentIntoTheOutputFolder) {
   TempDir dir("cli");
   const auto config = dir.write("small.toml", kSmallConfig);
-  const Result r = runOctane(dir, "run '" + config.string() + "' --output '" +
-                                      (dir.path() / "out").string() + "'");
+  const Result r = runOctane(
+      dir, "run '" + config.string() + "' --output '" + (dir.path() / "out").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto results = dir.path() / "out" / "small";
   for (const char* f : {"LQR_soft/trajectory.csv", "LQR_soft/compute_times.csv",
@@ -48,8 +48,8 @@ TEST(OctaneCli, RunsASmallExperimentIntoTheOutputFolder) {
   EXPECT_NE(r.out.find("Results written to " + results.string()), std::string::npos) << r.out;
   EXPECT_NE(r.out.find((results / "comparison.tex").string()), std::string::npos) << r.out;
 
-  const Result quiet = runOctane(dir, "run '" + config.string() + "' -q -o '" +
-                                          (dir.path() / "quiet").string() + "'");
+  const Result quiet = runOctane(
+      dir, "run '" + config.string() + "' -q -o '" + (dir.path() / "quiet").string() + "'");
   EXPECT_EQ(quiet.exit_code, 0) << quiet.err;
   EXPECT_EQ(quiet.out, readFile(dir.path() / "quiet" / "small" / "comparison.md"));
   EXPECT_EQ(quiet.err, "");
@@ -86,9 +86,9 @@ TEST(OctaneCli, TypesListsEveryRegisteredTypeWithItsKeys) {
   TempDir dir("cli_types");
   const Result r = runOctane(dir, "types");
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  for (const char* type : {"cart_pole", "double_integrator", "rover_system", "constant",
-                           "rover_load", "lqr", "qlpv_nmpc", "dms", "rover_two_stage",
-                           "rover_qlpv_nmpc", "rover_dms"}) {
+  for (const char* type :
+       {"cart_pole", "double_integrator", "rover_system", "constant", "rover_load", "lqr",
+        "qlpv_nmpc", "dms", "rover_two_stage", "rover_qlpv_nmpc", "rover_dms"}) {
     EXPECT_NE(r.out.find("  " + std::string(type) + "\n"), std::string::npos) << type;
   }
   // Keys with their defaults.

@@ -68,7 +68,8 @@ std::vector<fs::path> completePoints(const fs::path& dir) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir / "points", ec)) {
     const std::string name = e.path().filename().string();
-    if (name.size() == 16 && name.find_first_not_of("0123456789abcdef") == std::string::npos) out.push_back(e.path());
+    if (name.size() == 16 && name.find_first_not_of("0123456789abcdef") == std::string::npos)
+      out.push_back(e.path());
   }
   return out;
 }
@@ -93,10 +94,13 @@ columns = "controllers[LQR stiff].weights.r"
 controller = "LQR stiff"
 )"));
   const auto out = dir.path() / "out";
-  const Result r = runOctane(dir, "sweep " + q(config) + " --set 'controllers[LQR stiff].weights.r=[0.1],[1.0]' --jobs 2 -o " +
-                                   q(out) + " --progress-interval 0.001");
+  const Result r =
+      runOctane(dir, "sweep " + q(config) +
+                         " --set 'controllers[LQR stiff].weights.r=[0.1],[1.0]' --jobs 2 -o " +
+                         q(out) + " --progress-interval 0.001");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("sweep: 6 points, 6 complete, 0 failed, 0 pending"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sweep: 6 points, 6 complete, 0 failed, 0 pending"), std::string::npos)
+      << r.out;
   // stderr is not a terminal: one progress line per report, no carriage returns.
   EXPECT_NE(r.err.find("octane: sweep 'small': 6/6 points, 0 failed"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find('\r'), std::string::npos);
@@ -113,19 +117,23 @@ controller = "LQR stiff"
     ids.insert(id);
     EXPECT_EQ(p["folder"], "points/" + id);
     EXPECT_GT(p["seconds"].get<double>(), 0.0);
-    for (const char* f : {"config.toml", "point.json", "small/comparison.csv", "small/LQR_soft/trajectory.csv"}) {
+    for (const char* f :
+         {"config.toml", "point.json", "small/comparison.csv", "small/LQR_soft/trajectory.csv"}) {
       EXPECT_TRUE(fs::exists(out / "points" / id / f)) << id << " " << f;
     }
   }
   EXPECT_EQ(ids.size(), 6u);
   EXPECT_EQ(m["points"][1]["parameters"]["model.mass"], 1.0);
-  EXPECT_EQ(m["points"][1]["parameters"]["controllers[LQR stiff].weights.r"], nlohmann::json({1.0}));
+  EXPECT_EQ(m["points"][1]["parameters"]["controllers[LQR stiff].weights.r"],
+            nlohmann::json({1.0}));
 
   // table.csv: point, the parameters, controller, the comparison table's metric columns.
   const auto table = parseCsv(readFile(out / "table.csv"));
   ASSERT_EQ(table.size(), 13u);
-  const auto comparison = parseCsv(readFile(out / "points" / m["points"][0]["id"].get<std::string>() / "small/comparison.csv"));
-  std::vector<std::string> head = {"point", "model.mass", "controllers[LQR stiff].weights.r", "controller"};
+  const auto comparison = parseCsv(
+      readFile(out / "points" / m["points"][0]["id"].get<std::string>() / "small/comparison.csv"));
+  std::vector<std::string> head = {"point", "model.mass", "controllers[LQR stiff].weights.r",
+                                   "controller"};
   head.insert(head.end(), comparison[0].begin() + 1, comparison[0].end());
   EXPECT_EQ(table[0], head);
   EXPECT_EQ(table[1][0], m["points"][0]["id"]);
@@ -136,9 +144,11 @@ controller = "LQR stiff"
             std::vector<std::string>(comparison[1].begin() + 1, comparison[1].end()))
       << "metric values copied at full precision";
   // The heavier mass tracks worse with the same LQR weights: the table is not a copy of one point.
-  const auto e_col = static_cast<std::size_t>(std::find(head.begin(), head.end(), "e_norm_rms") - head.begin());
+  const auto e_col =
+      static_cast<std::size_t>(std::find(head.begin(), head.end(), "e_norm_rms") - head.begin());
   EXPECT_NE(table[1][e_col], table[9][e_col]);
-  for (const char* f : {"table.md", "table.tex", "pivot_e_norm_rms.md", "pivot_e_norm_rms.csv", "pivot_e_norm_rms.tex"}) {
+  for (const char* f : {"table.md", "table.tex", "pivot_e_norm_rms.md", "pivot_e_norm_rms.csv",
+                        "pivot_e_norm_rms.tex"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   const auto pivot = parseCsv(readFile(out / "pivot_e_norm_rms.csv"));
@@ -150,19 +160,26 @@ controller = "LQR stiff"
   EXPECT_NE(readFile(out / "table.md").find("| point | model.mass |"), std::string::npos);
 
   // The same command again: nothing runs, nothing changes.
-  const std::string point_json = readFile(out / "points" / m["points"][3]["id"].get<std::string>() / "point.json");
+  const std::string point_json =
+      readFile(out / "points" / m["points"][3]["id"].get<std::string>() / "point.json");
   const std::string table_csv = readFile(out / "table.csv");
-  const Result again = runOctane(dir, "sweep " + q(config) + " --set 'controllers[LQR stiff].weights.r=[0.1],[1.0]' -o " + q(out));
+  const Result again =
+      runOctane(dir, "sweep " + q(config) +
+                         " --set 'controllers[LQR stiff].weights.r=[0.1],[1.0]' -o " + q(out));
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  EXPECT_NE(again.err.find("6 points (6 complete, 0 failed), running 0"), std::string::npos) << again.err;
-  EXPECT_EQ(readFile(out / "points" / m["points"][3]["id"].get<std::string>() / "point.json"), point_json);
+  EXPECT_NE(again.err.find("6 points (6 complete, 0 failed), running 0"), std::string::npos)
+      << again.err;
+  EXPECT_EQ(readFile(out / "points" / m["points"][3]["id"].get<std::string>() / "point.json"),
+            point_json);
   EXPECT_EQ(readFile(out / "table.csv"), table_csv);
 
   // merge rebuilds the same table; a different sweep in the same folder is refused.
   const Result merged = runOctane(dir, "sweep merge " + q(out));
   ASSERT_EQ(merged.exit_code, 0) << merged.err;
   EXPECT_EQ(readFile(out / "table.csv"), table_csv);
-  const Result other = runOctane(dir, "sweep " + q(config) + " --set 'controllers[LQR stiff].weights.r=[0.1],[2.0]' -o " + q(out));
+  const Result other =
+      runOctane(dir, "sweep " + q(config) +
+                         " --set 'controllers[LQR stiff].weights.r=[0.1],[2.0]' -o " + q(out));
   EXPECT_EQ(other.exit_code, 1);
   EXPECT_NE(other.err.find("holds a different sweep"), std::string::npos) << other.err;
 }
@@ -185,16 +202,20 @@ values = [0.0, 0.01]
   const auto out = dir.path() / "out";
   const Result r = runOctane(dir, "sweep " + q(config) + " --jobs 2 -o " + q(out));
   EXPECT_EQ(r.exit_code, 3) << r.err;  // some points failed
-  EXPECT_NE(r.out.find("sweep: 4 points, 3 complete, 1 failed, 0 pending"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sweep: 4 points, 3 complete, 1 failed, 0 pending"), std::string::npos)
+      << r.out;
   const nlohmann::json m = readJson(out / "sweep.json");
   for (int i : {0, 1, 2}) EXPECT_EQ(m["points"][i]["status"], "complete") << i;
   ASSERT_EQ(m["points"][3]["status"], "failed");
   const std::string message = m["points"][3]["message"];
   EXPECT_NE(message.find("octane: error:"), std::string::npos) << message;
-  EXPECT_NE(r.err.find("point 3 (" + m["points"][3]["id"].get<std::string>() + ") failed"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("point 3 (" + m["points"][3]["id"].get<std::string>() + ") failed"),
+            std::string::npos)
+      << r.err;
   EXPECT_FALSE(fs::exists(out / "points" / m["points"][3]["id"].get<std::string>()));
   EXPECT_TRUE(fs::exists(out / "failed" / (m["points"][3]["id"].get<std::string>() + ".log")));
-  EXPECT_EQ(parseCsv(readFile(out / "table.csv")).size(), 7u) << "the complete points' two runs each";
+  EXPECT_EQ(parseCsv(readFile(out / "table.csv")).size(), 7u)
+      << "the complete points' two runs each";
 
   // A re-run leaves the failure alone; --retry-failed runs it again.
   const auto failed = out / "failed" / (m["points"][3]["id"].get<std::string>() + ".json");
@@ -210,21 +231,27 @@ values = [0.0, 0.01]
 TEST(OctaneSweep, BadInputIsReportedBeforeAnyPointRuns) {
   TempDir dir("sweep_cli");
   const auto config = dir.write("small.toml", smallSweep());
-  const Result bad_value = runOctane(dir, "sweep " + q(config) + " --set model.mass=1,-1 -o " + q(dir.path() / "a"));
+  const Result bad_value =
+      runOctane(dir, "sweep " + q(config) + " --set model.mass=1,-1 -o " + q(dir.path() / "a"));
   EXPECT_EQ(bad_value.exit_code, 1);
-  EXPECT_NE(bad_value.err.find("octane: error: --set model.mass=1,-1: sweep key model.mass = -1: small.toml"),
+  EXPECT_NE(bad_value.err.find(
+                "octane: error: --set model.mass=1,-1: sweep key model.mass = -1: small.toml"),
             std::string::npos)
       << bad_value.err;
   EXPECT_FALSE(fs::exists(dir.path() / "a"));
   dir.write("file", "x");
-  const Result bad_output = runOctane(dir, "sweep " + q(config) + " -o " + q(dir.path() / "file" / "sub"));
+  const Result bad_output =
+      runOctane(dir, "sweep " + q(config) + " -o " + q(dir.path() / "file" / "sub"));
   EXPECT_EQ(bad_output.exit_code, 1);
-  EXPECT_NE(bad_output.err.find("--output " + (dir.path() / "file" / "sub").string() + ": cannot create"),
-            std::string::npos)
+  EXPECT_NE(
+      bad_output.err.find("--output " + (dir.path() / "file" / "sub").string() + ": cannot create"),
+      std::string::npos)
       << bad_output.err;
-  const Result bad_shard = runOctane(dir, "sweep " + q(config) + " --shard 2/2 -o " + q(dir.path() / "b"));
+  const Result bad_shard =
+      runOctane(dir, "sweep " + q(config) + " --shard 2/2 -o " + q(dir.path() / "b"));
   EXPECT_EQ(bad_shard.exit_code, 1);
-  EXPECT_NE(bad_shard.err.find("--shard: expected I/K with 0 <= I < K, got 2/2"), std::string::npos) << bad_shard.err;
+  EXPECT_NE(bad_shard.err.find("--shard: expected I/K with 0 <= I < K, got 2/2"), std::string::npos)
+      << bad_shard.err;
   const Result no_file = runOctane(dir, "sweep");
   EXPECT_NE(no_file.exit_code, 0);
   EXPECT_LT(no_file.exit_code, 128);
@@ -234,19 +261,25 @@ TEST(OctaneSweep, BadInputIsReportedBeforeAnyPointRuns) {
   // `octane run` on a sweep file, and with a multi-value --set.
   const Result run_sweep = runOctane(dir, "run " + q(config) + " -o " + q(dir.path() / "c"));
   EXPECT_EQ(run_sweep.exit_code, 1);
-  EXPECT_NE(run_sweep.err.find("this file is a sweep; run it with `octane sweep"), std::string::npos) << run_sweep.err;
+  EXPECT_NE(run_sweep.err.find("this file is a sweep; run it with `octane sweep"),
+            std::string::npos)
+      << run_sweep.err;
   const auto plain = dir.write("plain.toml", kSmallConfig);
-  const Result multi = runOctane(dir, "run " + q(plain) + " --set model.mass=1,2 -o " + q(dir.path() / "c"));
+  const Result multi =
+      runOctane(dir, "run " + q(plain) + " --set model.mass=1,2 -o " + q(dir.path() / "c"));
   EXPECT_EQ(multi.exit_code, 1);
   EXPECT_NE(multi.err.find("several values make a sweep"), std::string::npos) << multi.err;
 }
 
 TEST(OctaneSweep, LogsGetAProgressLineWhileALongPointRuns) {
   TempDir dir("sweep_cli");
-  const auto config = dir.write("long.toml", octane::experiments::test::replaced(
-                                                 octane::experiments::test::replaced(kSmallConfig, "duration = 1.0", "duration = 60.0"),
-                                                 "dt = 0.01", "dt = 0.002"));
-  const Result r = runOctane(dir, "sweep " + q(config) + " --progress-interval 0.05 -o " + q(dir.path() / "out"));
+  const auto config = dir.write(
+      "long.toml",
+      octane::experiments::test::replaced(
+          octane::experiments::test::replaced(kSmallConfig, "duration = 1.0", "duration = 60.0"),
+          "dt = 0.01", "dt = 0.002"));
+  const Result r = runOctane(
+      dir, "sweep " + q(config) + " --progress-interval 0.05 -o " + q(dir.path() / "out"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::size_t lines = 0;
   for (std::size_t at = r.err.find("0/1 points, 0 failed, 1 running"); at != std::string::npos;
@@ -258,7 +291,9 @@ TEST(OctaneSweep, LogsGetAProgressLineWhileALongPointRuns) {
 
 TEST(OctaneSweep, ShardsTogetherGiveTheWholeSweepAndTheLastOneMerges) {
   TempDir dir("sweep_cli");
-  const auto config = dir.write("small.toml", smallSweep("[[sweep.grid]]\nkey = \"experiment.x0\"\nvalues = [[1.0, 0.0], [0.0, 1.0]]\n"));
+  const auto config = dir.write(
+      "small.toml",
+      smallSweep("[[sweep.grid]]\nkey = \"experiment.x0\"\nvalues = [[1.0, 0.0], [0.0, 1.0]]\n"));
   const auto whole = dir.path() / "whole";
   const auto sharded = dir.path() / "sharded";
   ASSERT_EQ(runOctane(dir, "sweep " + q(config) + " --jobs 2 -q -o " + q(whole)).exit_code, 0);
@@ -267,7 +302,8 @@ TEST(OctaneSweep, ShardsTogetherGiveTheWholeSweepAndTheLastOneMerges) {
   EXPECT_NE(first.out.find("Other shards have points pending"), std::string::npos) << first.out;
   EXPECT_FALSE(fs::exists(sharded / "table.csv"));
   EXPECT_EQ(completePoints(sharded).size(), 3u);
-  EXPECT_EQ(runOctane(dir, "sweep merge " + q(sharded)).exit_code, 4) << "merge says points are pending";
+  EXPECT_EQ(runOctane(dir, "sweep merge " + q(sharded)).exit_code, 4)
+      << "merge says points are pending";
   fs::remove(sharded / "table.csv");
   fs::remove(sharded / "table.md");
   fs::remove(sharded / "table.tex");
@@ -280,8 +316,9 @@ TEST(OctaneSweep, ShardsTogetherGiveTheWholeSweepAndTheLastOneMerges) {
 
 TEST(OctaneSweep, RepetitionsAggregateTimingToMedianAndP99) {
   TempDir dir("sweep_cli");
-  const std::string text = std::string(kSmallConfig) +
-                           "\n[sweep]\nrepetitions = 3\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = [1.0, 2.0]\n";
+  const std::string text =
+      std::string(kSmallConfig) +
+      "\n[sweep]\nrepetitions = 3\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = [1.0, 2.0]\n";
   const auto file = dir.write("rep.toml", text);
   const auto out = dir.path() / "out";
   const Result r = runOctane(dir, "sweep " + q(file) + " --jobs 2 -q -o " + q(out));
@@ -300,8 +337,10 @@ TEST(OctaneSweep, RepetitionsAggregateTimingToMedianAndP99) {
   EXPECT_EQ(summary[1][2], "3");
   // The deterministic metrics agree over the repetitions: their median is every repetition's value.
   const auto table = parseCsv(readFile(out / "table.csv"));
-  const auto col = static_cast<std::size_t>(std::find(head.begin(), head.end(), "e_norm_rms") - head.begin());
-  const auto tcol = static_cast<std::size_t>(std::find(table[0].begin(), table[0].end(), "e_norm_rms") - table[0].begin());
+  const auto col =
+      static_cast<std::size_t>(std::find(head.begin(), head.end(), "e_norm_rms") - head.begin());
+  const auto tcol = static_cast<std::size_t>(
+      std::find(table[0].begin(), table[0].end(), "e_norm_rms") - table[0].begin());
   EXPECT_DOUBLE_EQ(std::stod(summary[1][col]), std::stod(table[1][tcol]));
 }
 
@@ -309,14 +348,17 @@ TEST(OctaneSweep, WritesASlurmArrayScript) {
   TempDir dir("sweep_cli");
   const auto config = dir.write("small.toml", smallSweep());
   const auto out = dir.path() / "out";
-  const Result r = runOctane(dir, "sweep " + q(config) + " --set experiment.duration=0.5 --slurm --slurm-shards 2 "
-                                   "--slurm-parallel 1 --slurm-time 00:10:00 --slurm-mem 1G --slurm-option=--account=abc -o " +
-                                   q(out));
+  const Result r = runOctane(dir, "sweep " + q(config) +
+                                      " --set experiment.duration=0.5 --slurm --slurm-shards 2 "
+                                      "--slurm-parallel 1 --slurm-time 00:10:00 --slurm-mem 1G "
+                                      "--slurm-option=--account=abc -o " +
+                                      q(out));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string script = readFile(out / "slurm" / "sweep.sbatch");
-  for (const char* line : {"#SBATCH --array=0-1%1\n", "#SBATCH --time=00:10:00\n", "#SBATCH --mem=1G\n",
-                           "#SBATCH --account=abc\n", "#SBATCH --requeue\n", " --set 'experiment.duration=0.5'",
-                           "--shard \"${SLURM_ARRAY_TASK_ID}/2\""}) {
+  for (const char* line :
+       {"#SBATCH --array=0-1%1\n", "#SBATCH --time=00:10:00\n", "#SBATCH --mem=1G\n",
+        "#SBATCH --account=abc\n", "#SBATCH --requeue\n", " --set 'experiment.duration=0.5'",
+        "--shard \"${SLURM_ARRAY_TASK_ID}/2\""}) {
     EXPECT_NE(script.find(line), std::string::npos) << line << "\n" << script;
   }
   EXPECT_EQ(readFile(out / "slurm" / "small.toml"), readFile(config)) << "the job reads a copy";
@@ -326,13 +368,18 @@ TEST(OctaneSweep, WritesASlurmArrayScript) {
 TEST(OctaneRun, SetOverridesAKeyAndLongRunsReportProgressInLogs) {
   TempDir dir("sweep_cli");
   const auto plain = dir.write("plain.toml", kSmallConfig);
-  const Result r = runOctane(dir, "run " + q(plain) + " --set model.mass=3 --set experiment.name=heavy --progress-interval 0.0000001 -o " +
-                                   q(dir.path() / "out"));
+  const Result r = runOctane(
+      dir, "run " + q(plain) +
+               " --set model.mass=3 --set experiment.name=heavy --progress-interval 0.0000001 -o " +
+               q(dir.path() / "out"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto meta = readJson(dir.path() / "out" / "heavy" / "LQR_soft" / "metadata.json");
   EXPECT_EQ(meta["config"]["model"]["mass"], 3);
-  EXPECT_TRUE(std::regex_search(r.err, std::regex("octane: LQR soft: step [0-9]+/100 \\([0-9]+%\\)"))) << r.err;
-  const Result bad = runOctane(dir, "run " + q(plain) + " --set model.masss=3 -o " + q(dir.path() / "out"));
+  EXPECT_TRUE(
+      std::regex_search(r.err, std::regex("octane: LQR soft: step [0-9]+/100 \\([0-9]+%\\)")))
+      << r.err;
+  const Result bad =
+      runOctane(dir, "run " + q(plain) + " --set model.masss=3 -o " + q(dir.path() / "out"));
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("unknown key 'model.masss'"), std::string::npos) << bad.err;
 }
@@ -343,10 +390,12 @@ TEST(OctaneRun, AFolderHoldsOnlyThisRunsFoldersAndSaysWhetherItIsComplete) {
   const auto first = dir.write("a.toml", kSmallConfig);
   ASSERT_EQ(runOctane(dir, "run " + q(first) + " -q -o " + q(out)).exit_code, 0);
   fs::create_directories(out / "small" / "notes");  // not the experiment's: left alone
-  const auto renamed = dir.write("b.toml", octane::experiments::test::replaced(kSmallConfig, "LQR soft", "LQR gentle"));
+  const auto renamed = dir.write(
+      "b.toml", octane::experiments::test::replaced(kSmallConfig, "LQR soft", "LQR gentle"));
   const Result r = runOctane(dir, "run " + q(renamed) + " -q -o " + q(out));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_FALSE(fs::exists(out / "small" / "LQR_soft")) << "the renamed controller's old folder is gone";
+  EXPECT_FALSE(fs::exists(out / "small" / "LQR_soft"))
+      << "the renamed controller's old folder is gone";
   EXPECT_TRUE(fs::exists(out / "small" / "LQR_gentle" / "trajectory.csv"));
   EXPECT_TRUE(fs::exists(out / "small" / "notes"));
   const auto summary = readJson(out / "small" / "experiment.json");
@@ -358,25 +407,30 @@ TEST(OctaneRun, AFolderHoldsOnlyThisRunsFoldersAndSaysWhetherItIsComplete) {
   dir.write("file", "x");
   const Result bad = runOctane(dir, "run " + q(first) + " -o " + q(dir.path() / "file"));
   EXPECT_EQ(bad.exit_code, 1);
-  EXPECT_NE(bad.err.find("results folder '" + (dir.path() / "file" / "small").string() + "': cannot be created"),
+  EXPECT_NE(bad.err.find("results folder '" + (dir.path() / "file" / "small").string() +
+                         "': cannot be created"),
             std::string::npos)
       << bad.err;
 }
 
 TEST(OctaneRun, SigintEndsWithAMessageAndAFolderMarkedIncomplete) {
   TempDir dir("run_sigint");
-  const auto config = dir.write("long.toml", octane::experiments::test::replaced(
-                                                 octane::experiments::test::replaced(kSmallConfig, "duration = 1.0", "duration = 400.0"),
-                                                 "dt = 0.01", "dt = 0.001"));
+  const auto config = dir.write(
+      "long.toml",
+      octane::experiments::test::replaced(
+          octane::experiments::test::replaced(kSmallConfig, "duration = 1.0", "duration = 400.0"),
+          "dt = 0.01", "dt = 0.001"));
   const auto out = dir.path() / "out";
   const auto err = dir.path() / "err.txt";
-  const std::string command = std::string("exec '") + OCTANE_CLI + "' run " + q(config) + " -o " + q(out) +
-                              " >/dev/null 2>" + q(err);
+  const std::string command = std::string("exec '") + OCTANE_CLI + "' run " + q(config) + " -o " +
+                              q(out) + " >/dev/null 2>" + q(err);
   const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
   pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char* const*>(argv), environ), 0);
+  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char* const*>(argv), environ),
+            0);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!fs::exists(out / "small" / "experiment.json") && std::chrono::steady_clock::now() < deadline) {
+  while (!fs::exists(out / "small" / "experiment.json") &&
+         std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -391,20 +445,24 @@ TEST(OctaneRun, SigintEndsWithAMessageAndAFolderMarkedIncomplete) {
   const auto summary = readJson(out / "small" / "experiment.json");
   EXPECT_EQ(summary["status"], "incomplete");
   EXPECT_NE(summary["error"].get<std::string>().find("interrupted"), std::string::npos);
-  EXPECT_FALSE(fs::exists(out / "small" / "comparison.csv")) << "no table of an incomplete experiment";
+  EXPECT_FALSE(fs::exists(out / "small" / "comparison.csv"))
+      << "no table of an incomplete experiment";
 }
 
 TEST(OctaneSweep, SigintStopsTheWorkersAndLeavesTheirPointsPending) {
   TempDir dir("sweep_sigint");
-  const auto config = dir.write("long.toml", octane::experiments::test::replaced(
-                                                 octane::experiments::test::replaced(smallSweep(), "duration = 1.0", "duration = 30.0"),
-                                                 "dt = 0.01", "dt = 0.002"));
+  const auto config = dir.write(
+      "long.toml",
+      octane::experiments::test::replaced(
+          octane::experiments::test::replaced(smallSweep(), "duration = 1.0", "duration = 30.0"),
+          "dt = 0.01", "dt = 0.002"));
   const auto out = dir.path() / "out";
-  const std::string command = std::string("exec '") + OCTANE_CLI + "' sweep " + q(config) + " --jobs 2 -q -o " + q(out) +
-                              " >/dev/null 2>&1";
+  const std::string command = std::string("exec '") + OCTANE_CLI + "' sweep " + q(config) +
+                              " --jobs 2 -q -o " + q(out) + " >/dev/null 2>&1";
   const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
   pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char* const*>(argv), environ), 0);
+  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char* const*>(argv), environ),
+            0);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (completePoints(out).empty() && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -419,7 +477,8 @@ TEST(OctaneSweep, SigintStopsTheWorkersAndLeavesTheirPointsPending) {
   EXPECT_EQ(m["counts"]["failed"], 0) << "interrupted points are not failures";
   EXPECT_GT(m["counts"]["pending"].get<int>(), 0);
   for (const auto& e : fs::directory_iterator(out / "points")) {
-    EXPECT_EQ(e.path().filename().string().rfind(".partial-", 0), std::string::npos) << "left over: " << e.path();
+    EXPECT_EQ(e.path().filename().string().rfind(".partial-", 0), std::string::npos)
+        << "left over: " << e.path();
   }
 }
 
@@ -427,7 +486,8 @@ TEST(OctaneSweep, SigintStopsTheWorkersAndLeavesTheirPointsPending) {
 // killed with SIGKILL midway and run again, gives the same table as one uninterrupted run.
 TEST(OctaneSweep, PaperHorizonsKilledWithSigkillResumesToTheSameTable) {
   TempDir dir("sweep_kill");
-  const std::string config = std::string(OCTANE_SOURCE_DIR) + "/experiments/configs/paper_horizons.toml";
+  const std::string config =
+      std::string(OCTANE_SOURCE_DIR) + "/experiments/configs/paper_horizons.toml";
   const std::string sets = " --set experiment.duration=0.2 --set 'controllers[NMPC].horizon=5,10'";
   const auto whole = dir.path() / "whole";
   const Result r = runOctane(dir, "sweep '" + config + "'" + sets + " --jobs 2 -q -o " + q(whole));
@@ -436,11 +496,12 @@ TEST(OctaneSweep, PaperHorizonsKilledWithSigkillResumesToTheSameTable) {
   ASSERT_EQ(total, 4u);
 
   const auto killed = dir.path() / "killed";
-  const std::string command = std::string("exec '") + OCTANE_CLI + "' sweep '" + config + "'" + sets +
-                              " --jobs 2 -q -o " + q(killed) + " >/dev/null 2>&1";
+  const std::string command = std::string("exec '") + OCTANE_CLI + "' sweep '" + config + "'" +
+                              sets + " --jobs 2 -q -o " + q(killed) + " >/dev/null 2>&1";
   const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
   pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char* const*>(argv), environ), 0);
+  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char* const*>(argv), environ),
+            0);
   // Kill as soon as the first point is complete, while others are running.
   std::size_t at_kill = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
@@ -463,16 +524,20 @@ TEST(OctaneSweep, PaperHorizonsKilledWithSigkillResumesToTheSameTable) {
     EXPECT_TRUE(fs::exists(p / "paper_horizons" / "comparison.csv")) << p;
     EXPECT_TRUE(fs::exists(p / "paper_horizons" / "NMPC" / "signals.csv")) << p;
   }
-  const Result resumed = runOctane(dir, "sweep '" + config + "'" + sets + " --jobs 2 -o " + q(killed));
+  const Result resumed =
+      runOctane(dir, "sweep '" + config + "'" + sets + " --jobs 2 -o " + q(killed));
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
-  EXPECT_NE(resumed.err.find("running " + std::to_string(total - complete)), std::string::npos) << resumed.err;
+  EXPECT_NE(resumed.err.find("running " + std::to_string(total - complete)), std::string::npos)
+      << resumed.err;
   EXPECT_EQ(withoutTimes(killed / "table.csv"), withoutTimes(whole / "table.csv"));
   EXPECT_EQ(withoutTimes(killed / "table.csv").size(), total + 1);
   for (const auto& e : fs::directory_iterator(killed / "points")) {
-    EXPECT_EQ(e.path().filename().string().rfind(".partial-", 0), std::string::npos) << "left over: " << e.path();
+    EXPECT_EQ(e.path().filename().string().rfind(".partial-", 0), std::string::npos)
+        << "left over: " << e.path();
   }
   EXPECT_TRUE(fs::exists(killed / "pivot_load_error_position_rms.md"));
-  EXPECT_EQ(readFile(killed / "pivot_load_error_position_rms.csv"), readFile(whole / "pivot_load_error_position_rms.csv"));
+  EXPECT_EQ(readFile(killed / "pivot_load_error_position_rms.csv"),
+            readFile(whole / "pivot_load_error_position_rms.csv"));
 }
 
 }  // namespace

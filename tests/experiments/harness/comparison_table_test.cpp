@@ -25,8 +25,8 @@ TEST(ComparisonTable, RelativeToABaselineRow) {
   EXPECT_EQ(r.columns()[0].unit, "x LS");
   EXPECT_DOUBLE_EQ(r.value(0, 0), 1.0);
   EXPECT_DOUBLE_EQ(r.value(1, 0), 0.5);
-  EXPECT_DOUBLE_EQ(r.value(1, 1), 1.0);       // 0 / 0: equal
-  EXPECT_TRUE(std::isnan(r.value(1, 2)));     // 3 / 0: undefined
+  EXPECT_DOUBLE_EQ(r.value(1, 1), 1.0);    // 0 / 0: equal
+  EXPECT_TRUE(std::isnan(r.value(1, 2)));  // 3 / 0: undefined
   try {
     relativeTable(t, "NMPC");
     ADD_FAILURE() << "expected an error";
@@ -87,8 +87,9 @@ TEST(ComparisonTable, LatexTypesetsUnitsAsUnits) {
 }
 
 TEST(ComparisonTable, EscapesEveryLatexSpecial) {
-  EXPECT_EQ(escapeLatex("a\\b&c%d$e#f_g{h}i~j^k"),
-            "a\\textbackslash{}b\\&c\\%d\\$e\\#f\\_g\\{h\\}i\\textasciitilde{}j\\textasciicircum{}k");
+  EXPECT_EQ(
+      escapeLatex("a\\b&c%d$e#f_g{h}i~j^k"),
+      "a\\textbackslash{}b\\&c\\%d\\$e\\#f\\_g\\{h\\}i\\textasciitilde{}j\\textasciicircum{}k");
 }
 
 TEST(ComparisonTable, FromRunMetricsSelectsColumnsByKey) {

@@ -151,7 +151,7 @@ TEST(ConfigUtf8, InvalidUtf8IsAnErrorNamingTheLine) {
     EXPECT_NE(std::string(e.what()).find("bad.toml:2: not valid UTF-8"), std::string::npos)
         << e.what();
   }
-  EXPECT_THROW(parseTomlText("x = \"\xc3\"", "cut.toml"), Error);       // a cut sequence
+  EXPECT_THROW(parseTomlText("x = \"\xc3\"", "cut.toml"), Error);        // a cut sequence
   EXPECT_THROW(parseTomlText("x = \"\xed\xa0\x80\"", "s.toml"), Error);  // a surrogate
   EXPECT_NO_THROW(parseTomlText("x = \"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80\"", "ok.toml"));
 }

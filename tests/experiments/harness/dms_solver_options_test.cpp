@@ -45,7 +45,8 @@ ftol_abs = 1e-12
 TEST(DmsSolverOptions, IpoptAndNloptTablesPassThrough) {
   TempDir dir("dms_options");
   for (const char* solver : {"ipopt", "nlopt"}) {
-    const std::string text = replaced(kDms, "solver = \"ipopt\"", std::string("solver = \"") + solver + "\"");
+    const std::string text =
+        replaced(kDms, "solver = \"ipopt\"", std::string("solver = \"") + solver + "\"");
     Experiment e = loadExperiment(dir.write("dms.toml", text));
     const ExperimentOutput out = runExperiment(e, dir.path() / "results");
     ASSERT_EQ(out.records.size(), 1u);
@@ -58,19 +59,22 @@ TEST(DmsSolverOptions, UnknownOptionsAndWrongTypesAreNamed) {
   auto error = [&](const std::string& text) {
     return testing::messageOf([&] { loadExperiment(dir.write("bad.toml", text)); });
   };
-  const std::string unknown = error(replaced(kDms, "max_iter = 50", "max_iter = 50\ntol_typo = 1e-9"));
-  EXPECT_NE(unknown.find("unknown key 'controllers[0].ipopt.tol_typo'"), std::string::npos) << unknown;
+  const std::string unknown =
+      error(replaced(kDms, "max_iter = 50", "max_iter = 50\ntol_typo = 1e-9"));
+  EXPECT_NE(unknown.find("unknown key 'controllers[0].ipopt.tol_typo'"), std::string::npos)
+      << unknown;
   EXPECT_NE(unknown.find("Ipopt has no option of that name"), std::string::npos) << unknown;
   const std::string type = error(replaced(kDms, "max_iter = 50", "max_iter = \"many\""));
   EXPECT_NE(type.find("controllers[0].ipopt.max_iter"), std::string::npos) << type;
   const std::string value = error(replaced(kDms, "\"adaptive\"", "\"fancy\""));
-  EXPECT_NE(value.find("'mu_strategy': Ipopt rejected the value \"fancy\""), std::string::npos) << value;
+  EXPECT_NE(value.find("'mu_strategy': Ipopt rejected the value \"fancy\""), std::string::npos)
+      << value;
   EXPECT_NE(value.find("bad.toml"), std::string::npos) << value;
-  const std::string algorithm =
-      error(replaced(replaced(kDms, "solver = \"ipopt\"", "solver = \"nlopt\""), "LD_SLSQP", "LD_FAST"));
+  const std::string algorithm = error(
+      replaced(replaced(kDms, "solver = \"ipopt\"", "solver = \"nlopt\""), "LD_SLSQP", "LD_FAST"));
   EXPECT_NE(algorithm.find("NLopt has no algorithm 'LD_FAST'"), std::string::npos) << algorithm;
-  const std::string file =
-      error(replaced(kDms, "solver = \"ipopt\"", "solver = \"ipopt\"\nipopt_options_file = \"none.opt\""));
+  const std::string file = error(replaced(kDms, "solver = \"ipopt\"",
+                                          "solver = \"ipopt\"\nipopt_options_file = \"none.opt\""));
   EXPECT_NE(file.find("none.opt"), std::string::npos) << file;
 }
 

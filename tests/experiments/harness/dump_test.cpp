@@ -98,15 +98,32 @@ TEST(QpDump, EveryFieldRoundTripsExactly) {
   for (int k = 0; k < s.qp.dims().N; ++k) {
     const auto& a = d.qp.stage(k);
     const auto& b = s.qp.stage(k);
-    for (auto [x, y] : {std::pair{&a.A, &b.A}, {&a.B, &b.B}, {&a.Q, &b.Q}, {&a.S, &b.S},
-                        {&a.R, &b.R}, {&a.Cz, &b.Cz}, {&a.Dz, &b.Dz}, {&a.W, &b.W},
-                        {&a.G, &b.G}, {&a.H, &b.H}, {&a.E, &b.E}, {&a.F, &b.F}}) {
+    for (auto [x, y] : {std::pair{&a.A, &b.A},
+                        {&a.B, &b.B},
+                        {&a.Q, &b.Q},
+                        {&a.S, &b.S},
+                        {&a.R, &b.R},
+                        {&a.Cz, &b.Cz},
+                        {&a.Dz, &b.Dz},
+                        {&a.W, &b.W},
+                        {&a.G, &b.G},
+                        {&a.H, &b.H},
+                        {&a.E, &b.E},
+                        {&a.F, &b.F}}) {
       EXPECT_TRUE(sameBits(*x, *y)) << "stage " << k;
     }
-    for (auto [x, y] : {std::pair{&a.c, &b.c}, {&a.q, &b.q}, {&a.r, &b.r}, {&a.ez, &b.ez},
-                        {&a.z_ref, &b.z_ref}, {&a.u_lb, &b.u_lb}, {&a.u_ub, &b.u_ub},
-                        {&a.x_lb, &b.x_lb}, {&a.x_ub, &b.x_ub}, {&a.d_lo, &b.d_lo},
-                        {&a.d_hi, &b.d_hi}, {&a.f, &b.f}}) {
+    for (auto [x, y] : {std::pair{&a.c, &b.c},
+                        {&a.q, &b.q},
+                        {&a.r, &b.r},
+                        {&a.ez, &b.ez},
+                        {&a.z_ref, &b.z_ref},
+                        {&a.u_lb, &b.u_lb},
+                        {&a.u_ub, &b.u_ub},
+                        {&a.x_lb, &b.x_lb},
+                        {&a.x_ub, &b.x_ub},
+                        {&a.d_lo, &b.d_lo},
+                        {&a.d_hi, &b.d_hi},
+                        {&a.f, &b.f}}) {
       EXPECT_TRUE(sameBits(*x, *y)) << "stage " << k;
     }
   }
@@ -169,9 +186,9 @@ TEST(QpDump, MalformedDocumentsNameTheKey) {
             std::string::npos);  // a NaN in the problem is caught by LtvQp::validate
   EXPECT_NE(with([](json& d) { d["result"]["status"] = "fine"; }).find("result.status"),
             std::string::npos);
-  EXPECT_NE(with([](json& d) { d["names"]["inputs"] = json::array({"only one"}); })
-                .find("names.inputs"),
-            std::string::npos);
+  EXPECT_NE(
+      with([](json& d) { d["names"]["inputs"] = json::array({"only one"}); }).find("names.inputs"),
+      std::string::npos);
   EXPECT_NE(with([](json& d) { d = json::array(); }).find("JSON object"), std::string::npos);
   try {
     readQpDump(std::string("{\"format\": "), "cut.json");

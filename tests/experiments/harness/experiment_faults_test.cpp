@@ -65,7 +65,8 @@ TEST(ExperimentFaults, StuckActuatorFromTheFileHoldsItsValue) {
 input = "cart force"
 kind = "stuck"
 time = 0.5
-)"), "stuck");
+)"),
+                       "stuck");
   const RunRecord& r = out.records[0];
   for (int k = 50; k < r.steps(); ++k) EXPECT_EQ(r.u_applied(0, k), r.u_applied(0, 49)) << k;
   EXPECT_NE(r.u(0, 80), r.u_applied(0, 80));
@@ -91,8 +92,9 @@ TEST(ExperimentFaults, MismatchedPlantDiffersFromTheNominalAndControllersKeepThe
 TEST(ExperimentFaults, ZeroLatencyAndZeroNoiseEqualTheFaultFreeRunBitForBit) {
   TempDir dir("faults_zero");
   const auto nominal = run(dir, withPlant(""), "nominal");
-  const auto zero = run(dir, withPlant("[plant.faults]\nlatency = 0.0\nnoise_std = [0, 0, 0, 0]\nseed = 3\n"),
-                        "zero");
+  const auto zero =
+      run(dir, withPlant("[plant.faults]\nlatency = 0.0\nnoise_std = [0, 0, 0, 0]\nseed = 3\n"),
+          "zero");
   EXPECT_TRUE(zero.records[0].x == nominal.records[0].x);
   EXPECT_TRUE(zero.records[0].u == nominal.records[0].u);
   const auto late = run(dir, withPlant("[plant.faults]\nlatency = 0.005\n"), "late");
@@ -101,7 +103,8 @@ TEST(ExperimentFaults, ZeroLatencyAndZeroNoiseEqualTheFaultFreeRunBitForBit) {
 
 TEST(ExperimentFaults, SensorNoiseFromTheFileIsReproducible) {
   TempDir dir("faults_noise");
-  const std::string noisy = withPlant("[plant.faults]\nnoise_std = [0.01, 0.01, 0.0, 0.0]\nseed = 5\n");
+  const std::string noisy =
+      withPlant("[plant.faults]\nnoise_std = [0.01, 0.01, 0.0, 0.0]\nseed = 5\n");
   const auto a = run(dir, noisy, "a");
   const auto b = run(dir, noisy, "b");
   EXPECT_TRUE(a.records[0].x == b.records[0].x);
@@ -114,12 +117,14 @@ TEST(ExperimentFaults, BadFaultKeysNameFileKeyAndExpectation) {
   expectLoadError(withPlant("[[plant.faults.actuators]]\ninput = \"force\"\n"),
                   "bad.toml:16: key 'plant.faults.actuators[0].input': unknown input \"force\" "
                   "(expected one of: cart force)");
-  expectLoadError(withPlant("[[plant.faults.actuators]]\ninput = \"cart force\"\nkind = \"broken\"\n"),
-                  "plant.faults.actuators[0].kind");
+  expectLoadError(
+      withPlant("[[plant.faults.actuators]]\ninput = \"cart force\"\nkind = \"broken\"\n"),
+      "plant.faults.actuators[0].kind");
   expectLoadError(withPlant("[[plant.faults.actuators]]\ninput = \"cart force\"\nscale = 0.5\n"),
                   "key 'plant.faults.actuators[0].scale': applies to kind = \"limit\" only");
-  expectLoadError(withPlant("[[plant.faults.actuators]]\ninput = \"cart force\"\nkind = \"limit\"\n"),
-                  "a limit fault needs scale, or lower and upper");
+  expectLoadError(
+      withPlant("[[plant.faults.actuators]]\ninput = \"cart force\"\nkind = \"limit\"\n"),
+      "a limit fault needs scale, or lower and upper");
   expectLoadError(withPlant("[plant.faults]\nlatency = 0.02\n"),
                   "key 'plant.faults.latency': expected a latency between 0 and the sample time "
                   "dt = 0.01 s, got 0.02 s");
@@ -128,7 +133,8 @@ TEST(ExperimentFaults, BadFaultKeysNameFileKeyAndExpectation) {
   expectLoadError(withPlant("[plant.faults]\nnoise_std = [0.1, 0.1]\n"), "plant.faults.noise_std");
   expectLoadError(withPlant("[plant.faults]\nnoise = [0.1, 0.1, 0.1, 0.1]\n"),
                   "unknown key 'plant.faults.noise'");
-  expectLoadError(withPlant("[plant.model]\npole_mas = 0.2\n"), "unknown key 'plant.model.pole_mas'");
+  expectLoadError(withPlant("[plant.model]\npole_mas = 0.2\n"),
+                  "unknown key 'plant.model.pole_mas'");
   expectLoadError(withPlant("[plant.model]\npole_mass = -0.2\n"), "plant.model.pole_mass");
   expectLoadError(withPlant("[plant.model]\ntype = \"double_integrator\"\n"),
                   "key 'plant.model': expected no type");
@@ -136,7 +142,8 @@ TEST(ExperimentFaults, BadFaultKeysNameFileKeyAndExpectation) {
 
 TEST(ExperimentFaults, PlantFailureEndsTheRunNamingControllerAndKey) {
   TempDir dir("faults_cvode");
-  const std::string text = replaced(withPlant(""), "saturate_inputs = true", "saturate_inputs = true\nmax_steps = 1");
+  const std::string text =
+      replaced(withPlant(""), "saturate_inputs = true", "saturate_inputs = true\nmax_steps = 1");
   const auto out = run(dir, text, "cvode");
   const RunRecord& r = out.records[0];
   EXPECT_EQ(r.end, RunEnd::PlantFailed);

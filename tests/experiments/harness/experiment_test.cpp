@@ -97,8 +97,8 @@ TEST(Experiment, CartPoleLqrStabilisesFromAnOffset) {
   const auto out = runExperiment(e, dir.path());
   for (const auto& r : out.records) {
     const auto last = r.x.col(r.x.cols() - 1);
-    EXPECT_LT(std::abs(last[0]), 0.05) << r.controller;   // cart position [m]
-    EXPECT_LT(std::abs(last[1]), 0.01) << r.controller;   // pole angle [rad]
+    EXPECT_LT(std::abs(last[0]), 0.05) << r.controller;                // cart position [m]
+    EXPECT_LT(std::abs(last[1]), 0.01) << r.controller;                // pole angle [rad]
     EXPECT_LT(r.x.row(1).cwiseAbs().maxCoeff(), 0.5) << r.controller;  // never falls
   }
   for (const auto& m : out.metrics) EXPECT_EQ(m.failures, 0);

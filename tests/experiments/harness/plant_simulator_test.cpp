@@ -92,7 +92,8 @@ TEST(PlantSimulator, DoubleIntegratorStepIsExact) {
   Vector expected = x;
   for (int k = 0; k < 20; ++k, t += dt) {
     plant.step(t, dt, x, u);
-    expected << expected[0] + expected[1] * dt + u[0] * dt * dt / 4.0, expected[1] + u[0] * dt / 2.0;
+    expected << expected[0] + expected[1] * dt + u[0] * dt * dt / 4.0,
+        expected[1] + u[0] * dt / 2.0;
   }
   EXPECT_LT((x - expected).lpNorm<Eigen::Infinity>(), 1e-8);
   EXPECT_EQ(plant.stats().calls, 20);

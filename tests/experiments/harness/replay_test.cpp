@@ -62,10 +62,11 @@ TEST(Replay, AnInfeasibleQpReplaysInfeasibleOnEveryBackendAndNamesItsRow) {
   solver.solve(qp, result);
   ASSERT_EQ(result.status, SolveStatus::Infeasible);
   const QpDump dump = dumpOf(qp, settings, result);
-  for (ReplayBackend b : {ReplayBackend::Riccati, ReplayBackend::SparseKkt,
-                          ReplayBackend::Ipopt, ReplayBackend::Nlopt}) {
+  for (ReplayBackend b : {ReplayBackend::Riccati, ReplayBackend::SparseKkt, ReplayBackend::Ipopt,
+                          ReplayBackend::Nlopt}) {
     const ReplayReport report = replayQp(dump, b);
-    EXPECT_EQ(report.status, SolveStatus::Infeasible) << toString(b) << ": " << report.solver_status;
+    EXPECT_EQ(report.status, SolveStatus::Infeasible)
+        << toString(b) << ": " << report.solver_status;
     // The certificate (or the NLP's worst row) names a row by its name, not an index.
     EXPECT_TRUE(report.worst_row.find("'position'") != std::string::npos ||
                 report.worst_row.find("'push'") != std::string::npos)
@@ -250,7 +251,8 @@ TEST(Replay, DumpKeysAreValidated) {
     }
     return std::string("(no error)");
   };
-  EXPECT_NE(messageFor("max_files = 3", "max_files = -1").find("dump.max_files"), std::string::npos);
+  EXPECT_NE(messageFor("max_files = 3", "max_files = -1").find("dump.max_files"),
+            std::string::npos);
   EXPECT_NE(messageFor("max_files = 3", "every = -2").find("dump.every"), std::string::npos);
   EXPECT_NE(messageFor("max_files = 3", "samples = [1.5]").find("dump.samples"), std::string::npos);
   EXPECT_NE(messageFor("max_files = 3", "failures = 1").find("dump.failures"), std::string::npos);

@@ -138,7 +138,8 @@ class GlitchingReference final : public ReferenceTrajectory {
   void evaluate(double t, VectorRef x_ref, VectorRef u_ref) const override {
     x_ref.setZero();
     u_ref.setZero();
-    if (t >= t_bad_ - 1e-9 && t < t_bad_ + 0.1 - 1e-9) x_ref[0] = std::numeric_limits<double>::quiet_NaN();
+    if (t >= t_bad_ - 1e-9 && t < t_bad_ + 0.1 - 1e-9)
+      x_ref[0] = std::numeric_limits<double>::quiet_NaN();
   }
 
  private:

@@ -37,7 +37,8 @@ TEST(SetConfigValue, SetsNestedKeysCreatesTablesAndPicksArrayElements) {
   TomlValue doc = parse(kSmallConfig);
   setConfigValue(doc, "model.mass", TomlValue(3.5));
   setConfigValue(doc, "controllers[1].settings.horizon", TomlValue(50));
-  setConfigValue(doc, "controllers[LQR soft].weights.r", TomlValue(TomlValue::array_type{TomlValue(2.0)}));
+  setConfigValue(doc, "controllers[LQR soft].weights.r",
+                 TomlValue(TomlValue::array_type{TomlValue(2.0)}));
   setConfigValue(doc, "plant.rtol", TomlValue(1e-8));  // [plant] is not in the file: created
   EXPECT_EQ(doc.as_table().at("model").as_table().at("mass").as_floating(), 3.5);
   const auto& c = doc.as_table().at("controllers").as_array();
@@ -48,19 +49,26 @@ TEST(SetConfigValue, SetsNestedKeysCreatesTablesAndPicksArrayElements) {
 
 TEST(SetConfigValue, NamesTheKeyAndWhatDoesNotFit) {
   TomlValue doc = parse(kSmallConfig);
-  EXPECT_NE(messageOf([&] { setConfigValue(doc, "controllers[7].name", TomlValue("x")); })
-                .find("key 'controllers[7].name': index 7 out of range ('controllers' has 2 elements)"),
-            std::string::npos);
-  const std::string by_name = messageOf([&] { setConfigValue(doc, "controllers[MPC].horizon", TomlValue(3)); });
-  EXPECT_NE(by_name.find("no element of 'controllers' is named \"MPC\" (names: LQR soft, LQR stiff)"),
-            std::string::npos)
+  EXPECT_NE(
+      messageOf([&] {
+        setConfigValue(doc, "controllers[7].name", TomlValue("x"));
+      }).find("key 'controllers[7].name': index 7 out of range ('controllers' has 2 elements)"),
+      std::string::npos);
+  const std::string by_name =
+      messageOf([&] { setConfigValue(doc, "controllers[MPC].horizon", TomlValue(3)); });
+  EXPECT_NE(
+      by_name.find("no element of 'controllers' is named \"MPC\" (names: LQR soft, LQR stiff)"),
+      std::string::npos)
       << by_name;
-  EXPECT_NE(messageOf([&] { setConfigValue(doc, "model.mass.x", TomlValue(1)); }).find("'model.mass' is not a table"),
+  EXPECT_NE(messageOf([&] {
+              setConfigValue(doc, "model.mass.x", TomlValue(1));
+            }).find("'model.mass' is not a table"),
             std::string::npos);
   EXPECT_NE(messageOf([&] { setConfigValue(doc, "model..mass", TomlValue(1)); }).find("empty part"),
             std::string::npos);
-  EXPECT_NE(messageOf([&] { setConfigValue(doc, "experiment[0].dt", TomlValue(1)); })
-                .find("'experiment' is not an array of tables"),
+  EXPECT_NE(messageOf([&] {
+              setConfigValue(doc, "experiment[0].dt", TomlValue(1));
+            }).find("'experiment' is not an array of tables"),
             std::string::npos);
 }
 
@@ -120,7 +128,14 @@ TEST(Sweep, ExpandsTheGridLastAxisFastestRepetitionsFastestOfAll) {
     const auto& t = p.config.as_table();
     EXPECT_EQ(t.at("model").as_table().at("mass").as_floating(), mass);
     const double r_stiff = (i / 2) % 2 == 0 ? 0.1 : 1.0;
-    EXPECT_EQ(t.at("controllers").as_array()[1].as_table().at("weights").as_table().at("r").as_array()[0].as_floating(),
+    EXPECT_EQ(t.at("controllers")
+                  .as_array()[1]
+                  .as_table()
+                  .at("weights")
+                  .as_table()
+                  .at("r")
+                  .as_array()[0]
+                  .as_floating(),
               r_stiff);
     // The key order of a point's parameters is the sweep order.
     EXPECT_EQ(p.parameters.begin().key(), "model.mass");
@@ -136,12 +151,14 @@ TEST(Sweep, ExplicitPointsAndCommandLineAxes) {
 [[sweep.grid]]
 points = [{ "model.mass" = 1.0, "experiment.x0" = [1.0, 0.0] }, { "model.mass" = 3.0 }]
 )");
-  const SweepSpec spec = loadSweep(file, {"experiment.duration=0.5", "controllers[0].weights.q=[1.0, 0.1],[5.0, 0.5]"});
+  const SweepSpec spec = loadSweep(
+      file, {"experiment.duration=0.5", "controllers[0].weights.q=[1.0, 0.1],[5.0, 0.5]"});
   EXPECT_EQ(spec.parameters(),
             (std::vector<std::string>{"experiment.x0", "model.mass", "controllers[0].weights.q"}));
   const auto points = expandSweep(spec, "rev");
   ASSERT_EQ(points.size(), 4u);
-  EXPECT_TRUE(points[2].parameters["experiment.x0"].is_null()) << "the second point does not set x0";
+  EXPECT_TRUE(points[2].parameters["experiment.x0"].is_null())
+      << "the second point does not set x0";
   EXPECT_EQ(points[3].parameters["model.mass"].get<double>(), 3.0);
   EXPECT_EQ(points[1].parameters["controllers[0].weights.q"].dump(), "[5.0,0.5]");
   for (const auto& p : points) {
@@ -192,40 +209,57 @@ TEST(Sweep, SyntaxErrorsNameTheFileLineAndKey) {
   };
   const int base_lines = 23;  // kSmallConfig's lines (the [sweep] starts on the next)
   std::string m = error("[sweep]\n[[sweep.grid]]\nkey = \"model.mass\"\nvalus = [1.0]\n");
-  EXPECT_NE(m.find("bad.toml:" + std::to_string(base_lines + 4) + ": unknown key 'sweep.grid[0].valus'"),
-            std::string::npos)
+  EXPECT_NE(
+      m.find("bad.toml:" + std::to_string(base_lines + 4) + ": unknown key 'sweep.grid[0].valus'"),
+      std::string::npos)
       << m;
   m = error("[sweep]\nrepetitions = 0\n");
   EXPECT_NE(m.find("key 'sweep.repetitions': expected a positive integer"), std::string::npos) << m;
-  m = error("[sweep]\n[[sweep.grid]]\nkeys = [\"model.mass\", \"experiment.dt\"]\nvalues = [[1.0]]\n");
-  EXPECT_NE(m.find("'sweep.grid[0].values[0]': expected an array of 2 values, one per key"), std::string::npos) << m;
-  m = error("[sweep]\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = [1.0]\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = [2.0]\n");
+  m = error(
+      "[sweep]\n[[sweep.grid]]\nkeys = [\"model.mass\", \"experiment.dt\"]\nvalues = [[1.0]]\n");
+  EXPECT_NE(m.find("'sweep.grid[0].values[0]': expected an array of 2 values, one per key"),
+            std::string::npos)
+      << m;
+  m = error(
+      "[sweep]\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = [1.0]\n[[sweep.grid]]\nkey = "
+      "\"model.mass\"\nvalues = [2.0]\n");
   EXPECT_NE(m.find("sweep key 'model.mass' is swept twice"), std::string::npos) << m;
   // A bad value is reported with the sweep's line and the loader's message.
   m = error("[sweep]\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = [1.0, -2.0]\n");
-  EXPECT_NE(m.find("bad.toml:" + std::to_string(base_lines + 2) + ": sweep key model.mass = -2.0: bad.toml:" +
-                    std::to_string(base_lines + 4) + ": key 'model.mass': expected a positive number, got -2"),
+  EXPECT_NE(m.find("bad.toml:" + std::to_string(base_lines + 2) +
+                   ": sweep key model.mass = -2.0: bad.toml:" + std::to_string(base_lines + 4) +
+                   ": key 'model.mass': expected a positive number, got -2"),
             std::string::npos)
       << m;
   EXPECT_NE(m.find("mass"), std::string::npos) << m;
   // A misspelt key is the loader's unknown key.
-  m = error("[sweep]\n[[sweep.grid]]\nkey = \"controllers[LQR soft].weights.rr\"\nvalues = [[1.0]]\n");
+  m = error(
+      "[sweep]\n[[sweep.grid]]\nkey = \"controllers[LQR soft].weights.rr\"\nvalues = [[1.0]]\n");
   EXPECT_NE(m.find("unknown key 'controllers[0].weights.rr'"), std::string::npos) << m;
   m = error("[sweep]\n[[sweep.grid]]\nkey = \"controllers[MPC].horizon\"\nvalues = [1, 2]\n");
   EXPECT_NE(m.find("no element of 'controllers' is named \"MPC\""), std::string::npos) << m;
   // Pivots are checked against the parameters, controllers and table columns.
-  const std::string axes = "[sweep]\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = [1.0, 2.0]\n"
-                           "[[sweep.grid]]\nkey = \"experiment.dt\"\nvalues = [0.01, 0.02]\n";
-  m = error(axes + "[[sweep.pivot]]\nmetric = \"e_norm_rms\"\nrows = \"model.mass\"\ncolumns = \"dt\"\n");
-  EXPECT_NE(m.find("'dt' is not a swept parameter (expected one of: model.mass, experiment.dt)"), std::string::npos) << m;
-  m = error(axes + "[[sweep.pivot]]\nmetric = \"e_norm_rms\"\nrows = \"model.mass\"\ncolumns = \"experiment.dt\"\n");
+  const std::string axes =
+      "[sweep]\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = [1.0, 2.0]\n"
+      "[[sweep.grid]]\nkey = \"experiment.dt\"\nvalues = [0.01, 0.02]\n";
+  m = error(axes +
+            "[[sweep.pivot]]\nmetric = \"e_norm_rms\"\nrows = \"model.mass\"\ncolumns = \"dt\"\n");
+  EXPECT_NE(m.find("'dt' is not a swept parameter (expected one of: model.mass, experiment.dt)"),
+            std::string::npos)
+      << m;
+  m = error(axes +
+            "[[sweep.pivot]]\nmetric = \"e_norm_rms\"\nrows = \"model.mass\"\ncolumns = "
+            "\"experiment.dt\"\n");
   EXPECT_NE(m.find("expected controller = one of: LQR soft, LQR stiff"), std::string::npos) << m;
-  m = error(axes + "[[sweep.pivot]]\nmetric = \"e_rms\"\nrows = \"model.mass\"\ncolumns = \"experiment.dt\"\n"
-                   "controller = \"LQR soft\"\n");
+  m = error(
+      axes +
+      "[[sweep.pivot]]\nmetric = \"e_rms\"\nrows = \"model.mass\"\ncolumns = \"experiment.dt\"\n"
+      "controller = \"LQR soft\"\n");
   EXPECT_NE(m.find("metric 'e_rms' is not a table column"), std::string::npos) << m;
   // Command-line arguments.
   m = error("", {"model.mass"});
-  EXPECT_NE(m.find("--set model.mass: expected KEY=VALUE or KEY=V1,V2,..."), std::string::npos) << m;
+  EXPECT_NE(m.find("--set model.mass: expected KEY=VALUE or KEY=V1,V2,..."), std::string::npos)
+      << m;
   m = error("", {"model.mass=1,x"});
   EXPECT_NE(m.find("--set model.mass=1,x: sweep key model.mass = x: "), std::string::npos) << m;
 }
@@ -234,7 +268,9 @@ TEST(Sweep, AnExperimentRunOnASweepFileSaysToUseTheSweepCommand) {
   TempDir dir("sweep");
   const auto file = dir.write("s.toml", sweepConfig());
   const std::string m = messageOf([&] { loadExperiment(file); });
-  EXPECT_NE(m.find("s.toml:25: key 'sweep': this file is a sweep; run it with `octane sweep"), std::string::npos) << m;
+  EXPECT_NE(m.find("s.toml:25: key 'sweep': this file is a sweep; run it with `octane sweep"),
+            std::string::npos)
+      << m;
 }
 
 TEST(Sweep, CsvReaderReadsQuotedFields) {

@@ -11,7 +11,8 @@ namespace octane::experiments::test {
 /// Exact zero-order-hold double integrator: x = (position, velocity), u = (force), mass 1.
 class ExactDoubleIntegrator final : public Plant {
  public:
-  ExactDoubleIntegrator() : Plant("exact double integrator", 2, 1, {"position", "velocity"}, {"force"}) {}
+  ExactDoubleIntegrator()
+      : Plant("exact double integrator", 2, 1, {"position", "velocity"}, {"force"}) {}
   int resets = 0;
 
  protected:
@@ -27,8 +28,12 @@ class ExactDoubleIntegrator final : public Plant {
 class TestFeedback final : public Controller {
  public:
   explicit TestFeedback(double kp = 2.0, double kd = 3.0, int throw_at = -1)
-      : Controller("test feedback", 2, 1), kp_(kp), kd_(kd), throw_at_(throw_at),
-        x_ref_(2), u_ref_(1) {}
+      : Controller("test feedback", 2, 1),
+        kp_(kp),
+        kd_(kd),
+        throw_at_(throw_at),
+        x_ref_(2),
+        u_ref_(1) {}
   int calls = 0;
 
  protected:

@@ -291,9 +291,9 @@ TEST(RoverAnalysis, MetricKeysAreStableAndUnique) {
   EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end());
   EXPECT_EQ(keys.front(), "tau_rms.L1");
   EXPECT_EQ(keys[14], "tau_peak.L1");
-  for (const char* key : {"tau_norm_rms.R", "rover_moment_peak.L", "wheel_torque_rms.R4",
-                          "contact_moment_rms.R", "squeeze_moment_peak.R",
-                          "load_error_angle_peak", "closure_residual_peak"}) {
+  for (const char* key :
+       {"tau_norm_rms.R", "rover_moment_peak.L", "wheel_torque_rms.R4", "contact_moment_rms.R",
+        "squeeze_moment_peak.R", "load_error_angle_peak", "closure_residual_peak"}) {
     EXPECT_NE(std::find(keys.begin(), keys.end(), key), keys.end()) << key;
   }
   EXPECT_EQ(metric(m, "tau_rms.L3").unit, "N m");

@@ -100,14 +100,16 @@ TEST(RoverContactWrenchCost, GradientMatchesCentralDifferencesAtAGenericPoint) {
     Vector yp = y, ym = y;
     yp(i) += h;
     ym(i) -= h;
-    EXPECT_NEAR(d->lx(i), (value(yp, u) - value(ym, u)) / (2 * h), 1e-5 * scale) << "lx(" << i << ")";
+    EXPECT_NEAR(d->lx(i), (value(yp, u) - value(ym, u)) / (2 * h), 1e-5 * scale)
+        << "lx(" << i << ")";
   }
   for (int i = 0; i < 20; ++i) {
     const double h = 1e-6 * std::max(1.0, std::abs(u(i)));
     Vector up = u, um = u;
     up(i) += h;
     um(i) -= h;
-    EXPECT_NEAR(d->lu(i), (value(y, up) - value(y, um)) / (2 * h), 1e-5 * scale) << "lu(" << i << ")";
+    EXPECT_NEAR(d->lu(i), (value(y, up) - value(y, um)) / (2 * h), 1e-5 * scale)
+        << "lu(" << i << ")";
   }
   // luu is exact (Q is affine in u): compare with differences of lu.
   for (int i = 0; i < 20; ++i) {
@@ -195,9 +197,9 @@ TEST(RoverDmsProblem, HasTheQlpvCostTermsAndLimits) {
   ASSERT_EQ(ocp->stageConstraints().size(), 2u);
   const auto& bounds = *ocp->stageConstraints()[0];
   EXPECT_EQ(bounds.kind(), octane::ConstraintKind::InputBounds);
-  EXPECT_DOUBLE_EQ(bounds.upper()(3), 300.0);   // tau_L joint 1: the model's limit
-  EXPECT_DOUBLE_EQ(bounds.lower()(19), -100.0); // tau_R joint 7
-  EXPECT_TRUE(std::isinf(bounds.upper()(0)));   // rover wrenches: bounded through the wheels
+  EXPECT_DOUBLE_EQ(bounds.upper()(3), 300.0);    // tau_L joint 1: the model's limit
+  EXPECT_DOUBLE_EQ(bounds.lower()(19), -100.0);  // tau_R joint 7
+  EXPECT_TRUE(std::isinf(bounds.upper()(0)));    // rover wrenches: bounded through the wheels
   const auto& wheels = *ocp->stageConstraints()[1];
   EXPECT_EQ(wheels.kind(), octane::ConstraintKind::Linear);
   EXPECT_DOUBLE_EQ(wheels.upper()(0), 7.0);
@@ -449,7 +451,8 @@ TEST(RoverDms, BadInputIsReportedByName) {
 // and repeats the recorded solve exactly.
 TEST(RoverDms, DumpedSampleReplaysExactly) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("octane_rover_dms_dump_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("octane_rover_dms_dump_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const char* config = R"(
@@ -474,9 +477,7 @@ horizon = 2
 integrator = "rk4"
 rk4_substeps = 2
 )";
-  {
-    std::ofstream(dir / "dms.toml") << config;
-  }
+  { std::ofstream(dir / "dms.toml") << config; }
   auto registry = ox::ExperimentRegistry::withBuiltins();
   ox::addRoverTypes(registry);
   ox::Experiment e = ox::loadExperiment(dir / "dms.toml", registry);
@@ -503,7 +504,8 @@ namespace {
 // A state of the paper scenario's DMS-10 closed loop at time t (the nearest recorded row of
 // experiments/rover/data/paper_dms_states.csv: t, then the 40 states).
 Vector recordedState(double t) {
-  const std::string path = std::string(OCTANE_SOURCE_DIR) + "/experiments/rover/data/paper_dms_states.csv";
+  const std::string path =
+      std::string(OCTANE_SOURCE_DIR) + "/experiments/rover/data/paper_dms_states.csv";
   std::ifstream in(path);
   if (!in) throw octane::Error("cannot open " + path);
   std::string line;
@@ -584,8 +586,10 @@ TEST(RoverDms, DefaultSensitivitiesMatchATightIntegrationAtTheEndOfTheMove) {
     ref.integrate(0.0, dt, xm, v);
     F.col(j) = (xp - xm) / (2.0 * h);
   }
-  std::printf("S against the tight integration: %.3g; the tight one against its differences: "
-              "%.3g\n", columnError(S, R), columnError(F, R));
+  std::printf(
+      "S against the tight integration: %.3g; the tight one against its differences: "
+      "%.3g\n",
+      columnError(S, R), columnError(F, R));
   EXPECT_LT(columnError(F, R), 1e-7);  // the reference itself (measured 2e-8)
   EXPECT_LT(columnError(S, R), 1e-7);  // the default (measured 4.1e-8; out of the test: 1.8e-5)
   EXPECT_LT((x - xr).cwiseAbs().maxCoeff(), 1e-9);
@@ -642,6 +646,8 @@ TEST(RoverDms, ClosedLoopOverTheEndOfTheMoveSucceedsAndMatchesTheQlpvPlan) {
   EXPECT_EQ(failures, 0);
   EXPECT_LT(worst_input, 0.1);
   EXPECT_LT(worst_position, 3e-6);
-  std::printf("DMS-10 against NMPC-10 over t = 7.9..8.3 s: inputs within %.3g, positions within "
-              "%.3g\n", worst_input, worst_position);
+  std::printf(
+      "DMS-10 against NMPC-10 over t = 7.9..8.3 s: inputs within %.3g, positions within "
+      "%.3g\n",
+      worst_input, worst_position);
 }

@@ -180,7 +180,8 @@ TEST(RoverQlpvMpc, RealTimeIterationStaysCloseToTheConvergedMode) {
     if (i > 0) worst = std::max(worst, (a[i].u - b[i].u).cwiseAbs().maxCoeff());
     size = std::max(size, a[i].u.cwiseAbs().maxCoeff());
   }
-  std::printf("RTI vs converged: largest input difference %.3e (largest input %.1f)\n", worst, size);
+  std::printf("RTI vs converged: largest input difference %.3e (largest input %.1f)\n", worst,
+              size);
   // One iteration per sample on the shifted prediction tracks the converged inputs closely.
   EXPECT_LT(worst, 1e-2 * size);
   EXPECT_GT(worst, 0.0);  // but it is not the same controller
@@ -188,7 +189,7 @@ TEST(RoverQlpvMpc, RealTimeIterationStaysCloseToTheConvergedMode) {
 
 TEST(RoverQlpvMpc, QpFailureFallsBackToOcaBox) {
   RoverQlpvMpcSettings s = shortHorizon(5);
-  s.qp.max_iterations = 1;  // the IPM cannot converge in one iteration: MaxIterations
+  s.qp.max_iterations = 1;         // the IPM cannot converge in one iteration: MaxIterations
   s.qp.try_unconstrained = false;  // (the limits are inactive here: the check would solve it)
   RoverQlpvMpcController c("nmpc", model(), reference(), s);
   RoverAllocationSettings box;
@@ -338,7 +339,8 @@ TEST(RoverQlpvMpc, BadSettingsNameTheField) {
       {"horizon", [](auto& s) { s.horizon = 0; }},
       {"dt", [](auto& s) { s.dt = -0.01; }},
       {"dt", [](auto& s) { s.dt = NAN; }},
-      {"tracking: RoverTrackingWeights.joint_velocity", [](auto& s) { s.tracking.joint_velocity = -1; }},
+      {"tracking: RoverTrackingWeights.joint_velocity",
+       [](auto& s) { s.tracking.joint_velocity = -1; }},
       {"effort: RoverAllocationWeights.joint[3]", [](auto& s) { s.effort.joint[3] = 0.0; }},
       {"terminal_scale", [](auto& s) { s.terminal_scale = INFINITY; }},
       {"joint_torque_limit[2]", [](auto& s) { s.joint_torque_limit[2] = -5.0; }},

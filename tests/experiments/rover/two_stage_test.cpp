@@ -18,9 +18,7 @@ namespace {
 
 using octane::Matrix;
 using octane::Vector;
-using octane::formulations::BoxAllocation;
 using octane::experiments::LeastSquaresAllocation;
-using octane::formulations::LoadReference;
 using octane::experiments::RoverAllocationController;
 using octane::experiments::RoverAllocationEquations;
 using octane::experiments::RoverAllocationSettings;
@@ -30,6 +28,8 @@ using octane::experiments::RoverStage1;
 using octane::experiments::RoverStage1Output;
 using octane::experiments::StructuredOca;
 using octane::experiments::Vector32;
+using octane::formulations::BoxAllocation;
+using octane::formulations::LoadReference;
 using octane::formulations::WeightedMinimumNormAllocation;
 using octane::models::multibody::RoverSystem;
 using octane::models::multibody::RoverSystemParameters;
@@ -131,9 +131,11 @@ TEST(RoverAllocation, OcaSatisfiesTheEquationsAndNeverCostsMoreThanLs) {
     const double scale = 1.0 + eq.e().cwiseAbs().maxCoeff();
     EXPECT_LT((eq.E() * oca.solution() - eq.e()).cwiseAbs().maxCoeff(), 1e-9 * scale);
     EXPECT_LT((eq.E() * ls.solution() - eq.e()).cwiseAbs().maxCoeff(), 1e-9 * scale);
-    EXPECT_LE(weightedCost(oca.solution(), oca.H()), weightedCost(ls.solution(), oca.H()) * (1 + 1e-12));
+    EXPECT_LE(weightedCost(oca.solution(), oca.H()),
+              weightedCost(ls.solution(), oca.H()) * (1 + 1e-12));
     // The structured solve equals the general KKT solve of the 32 x 26 problem.
-    ASSERT_EQ(general.solve(eq.E(), eq.e(), oca.H()), octane::formulations::AllocationStatus::Success);
+    ASSERT_EQ(general.solve(eq.E(), eq.e(), oca.H()),
+              octane::formulations::AllocationStatus::Success);
     EXPECT_LT((general.solution() - oca.solution()).cwiseAbs().maxCoeff(),
               1e-9 * (1.0 + oca.solution().norm()));
   }
@@ -188,8 +190,10 @@ TEST(RoverAllocation, DenseWeightsTakeTheGeneralPathAndAgree) {
   // general 32 x 26 KKT solve; its diagonal path must equal the dense one for a diagonal H.
   std::mt19937 rng(19);
   std::normal_distribution<double> N(0.0, 1.0);
-  octane::experiments::Matrix32 A = octane::experiments::Matrix32::NullaryExpr([&] { return N(rng); });
-  const octane::experiments::Matrix32 H = A * A.transpose() / 32.0 + octane::experiments::Matrix32::Identity();
+  octane::experiments::Matrix32 A =
+      octane::experiments::Matrix32::NullaryExpr([&] { return N(rng); });
+  const octane::experiments::Matrix32 H =
+      A * A.transpose() / 32.0 + octane::experiments::Matrix32::Identity();
   auto d = model().makeData();
   RoverStage1 stage1(model(), reference().load());
   RoverAllocationEquations eq(model());
@@ -357,7 +361,8 @@ TEST(RoverAllocation, ReducedOcaBoxEqualsTheBoxAllocationOverTheExtendedEffort) 
     if (!c.boxQpRan() || stats.status != octane::SolveStatus::Success) return;
     E.topLeftCorner(26, 32) = c.equations().E();
     e.head(26) = c.equations().e();
-    ASSERT_EQ(reference_box.solve(E, e, H, lb, ub), octane::formulations::AllocationStatus::Success);
+    ASSERT_EQ(reference_box.solve(E, e, H, lb, ub),
+              octane::formulations::AllocationStatus::Success);
     const Vector S_ref = reference_box.solution().head(32);
     EXPECT_LT((c.effort() - S_ref).cwiseAbs().maxCoeff(), 1e-7 * (1.0 + S_ref.norm()));
     Vector u_ref(20);
@@ -388,7 +393,8 @@ TEST(RoverAllocation, ComputeInputDoesNotAllocate) {
   RoverAllocationSettings tight;
   tight.allocator = RoverAllocator::OcaBox;
   tight.joint_torque_limit = {300, 300, 130, 12, 100, 100, 100};  // active at these states
-  for (RoverAllocator a : {RoverAllocator::LeastSquares, RoverAllocator::Oca, RoverAllocator::OcaBox}) {
+  for (RoverAllocator a :
+       {RoverAllocator::LeastSquares, RoverAllocator::Oca, RoverAllocator::OcaBox}) {
     RoverAllocationSettings s = a == RoverAllocator::OcaBox ? tight : RoverAllocationSettings{};
     s.allocator = a;
     RoverAllocationController c("c", model(), reference().load(), s);

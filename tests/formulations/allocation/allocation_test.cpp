@@ -58,7 +58,9 @@ Vector kktSolution(const Problem& p, bool with_g, Vector* lambda = nullptr) {
   return sol.head(kN);
 }
 
-std::vector<std::string> paperNames() { return octane::formulations::paperAllocationVariableNames(); }
+std::vector<std::string> paperNames() {
+  return octane::formulations::paperAllocationVariableNames();
+}
 
 TEST(AllocationNames, PaperOrderOfS) {
   const auto names = paperNames();
@@ -80,7 +82,8 @@ TEST(WeightedMinimumNormAllocation, SolvesTheKktSystem) {
     Vector lambda_ref;
     const Vector S_ref = kktSolution(p, false, &lambda_ref);
     EXPECT_LT((oca.solution() - S_ref).cwiseAbs().maxCoeff(), 1e-10 * (1 + S_ref.norm()));
-    EXPECT_LT((oca.multipliers() - lambda_ref).cwiseAbs().maxCoeff(), 1e-9 * (1 + lambda_ref.norm()));
+    EXPECT_LT((oca.multipliers() - lambda_ref).cwiseAbs().maxCoeff(),
+              1e-9 * (1 + lambda_ref.norm()));
     EXPECT_LT((p.E * oca.solution() - p.e).norm(), 1e-9);
     EXPECT_LT(oca.residual(), 1e-9);
     EXPECT_EQ(oca.rank(), kM);
@@ -124,7 +127,8 @@ TEST(WeightedMinimumNormAllocation, ReportsRankDeficientEByName) {
   EXPECT_EQ(oca.rank(), kM - 1);
   EXPECT_TRUE(oca.deficientEquation() == 5 || oca.deficientEquation() == 17);
   const std::string text = oca.describe();
-  EXPECT_NE(text.find("'eq" + std::to_string(oca.deficientEquation()) + "'"), std::string::npos) << text;
+  EXPECT_NE(text.find("'eq" + std::to_string(oca.deficientEquation()) + "'"), std::string::npos)
+      << text;
   // Consistent dependent rows: the independent subset is solved, so E S = e still holds.
   EXPECT_LT(oca.residual(), 1e-9);
   p.e(17) += 1.0;  // now inconsistent: the residual shows it

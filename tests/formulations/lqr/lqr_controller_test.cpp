@@ -105,8 +105,7 @@ TEST(LqrController, GainIsTheDareGainAndStabilises) {
   const CartPole model;
   const auto problem = cartPoleProblem(model);
   const LqrController lqr(*problem, kUpright, kNoForce);
-  const auto dare =
-      octane::solvers::solveDare(lqr.Ad(), lqr.Bd(), stateWeight(), inputWeight());
+  const auto dare = octane::solvers::solveDare(lqr.Ad(), lqr.Bd(), stateWeight(), inputWeight());
   ASSERT_EQ(dare.status, octane::SolveStatus::Success);
   EXPECT_LT((lqr.gain() - dare.K).cwiseAbs().maxCoeff(), 1e-10 * dare.K.cwiseAbs().maxCoeff());
   EXPECT_LT((lqr.costToGo() - dare.P).cwiseAbs().maxCoeff(), 1e-10 * dare.P.cwiseAbs().maxCoeff());

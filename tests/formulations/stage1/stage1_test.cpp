@@ -21,7 +21,9 @@ using octane::Vector;
 
 constexpr double kPi = 3.14159265358979323846;
 
-Vector3 vee(const Matrix3& S) { return Vector3(S(2, 1) - S(1, 2), S(0, 2) - S(2, 0), S(1, 0) - S(0, 1)) / 2.0; }
+Vector3 vee(const Matrix3& S) {
+  return Vector3(S(2, 1) - S(1, 2), S(0, 2) - S(2, 0), S(1, 0) - S(0, 1)) / 2.0;
+}
 
 TEST(Se3, ExpAndLogAreInverseIncludingNearZeroAndPi) {
   std::mt19937 rng(21);
@@ -42,9 +44,10 @@ TEST(Se3, ExpAndLogAreInverseIncludingNearZeroAndPi) {
 
 TEST(Se3, EulerZyxAndItsRates) {
   const Vector3 ypr(0.4, -0.3, 1.1);
-  const Matrix3 R_ref = (Eigen::AngleAxisd(ypr(0), Vector3::UnitZ()) *
-                         Eigen::AngleAxisd(ypr(1), Vector3::UnitY()) *
-                         Eigen::AngleAxisd(ypr(2), Vector3::UnitX())).toRotationMatrix();
+  const Matrix3 R_ref =
+      (Eigen::AngleAxisd(ypr(0), Vector3::UnitZ()) * Eigen::AngleAxisd(ypr(1), Vector3::UnitY()) *
+       Eigen::AngleAxisd(ypr(2), Vector3::UnitX()))
+          .toRotationMatrix();
   EXPECT_LT((eulerZyx(ypr) - R_ref).cwiseAbs().maxCoeff(), 1e-15);
   // Angle path q(t) = ypr + rates t + acc t^2 / 2: angular velocity from dR/dt R^T by central
   // differences, angular acceleration by differences of the analytic velocity.
@@ -56,7 +59,8 @@ TEST(Se3, EulerZyxAndItsRates) {
   const Matrix3 dR = (eulerZyx(q(h)) - eulerZyx(q(-h))) / (2 * h);
   const Vector3 w_fd = vee(dR * eulerZyx(q(0)).transpose());
   EXPECT_LT((eulerZyxAngularVelocity(ypr, rates) - w_fd).norm(), 1e-8);
-  const Vector3 dw_fd = (eulerZyxAngularVelocity(q(h), qd(h)) - eulerZyxAngularVelocity(q(-h), qd(-h))) / (2 * h);
+  const Vector3 dw_fd =
+      (eulerZyxAngularVelocity(q(h), qd(h)) - eulerZyxAngularVelocity(q(-h), qd(-h))) / (2 * h);
   EXPECT_LT((eulerZyxAngularAcceleration(ypr, rates, acc) - dw_fd).norm(), 1e-8);
 }
 
@@ -87,7 +91,8 @@ TEST(LoadReference, PoseTwistAndAccelerationMatchFiniteDifferences) {
   ref.evaluate(9.0, m);  // holding
   EXPECT_LT((m.pose.p - Vector3(1.0, 0.5, 1.4)).norm(), 1e-15);
   const Matrix3 R_end = (Eigen::AngleAxisd(20 * kPi / 180, Vector3::UnitZ()) *
-                         Eigen::AngleAxisd(5 * kPi / 180, Vector3::UnitX())).toRotationMatrix();
+                         Eigen::AngleAxisd(5 * kPi / 180, Vector3::UnitX()))
+                            .toRotationMatrix();
   EXPECT_LT((m.pose.R - R_end).norm(), 1e-15);
   EXPECT_EQ(m.velocity.norm(), 0.0);
   EXPECT_EQ(m.acceleration.norm(), 0.0);

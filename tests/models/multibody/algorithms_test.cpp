@@ -73,7 +73,8 @@ TEST(TreeAlgorithms, AutodiffMatchesDoubleAndAnalyticJacobian) {
   for (int i = 0; i < 10; ++i) {
     worst = std::max(worst, std::abs(ad.tau(i).value() - td.tau(i)) / (1 + std::abs(td.tau(i))));
     for (int j = 0; j < 10; ++j) {
-      worst = std::max(worst, std::abs(ad.M(i, j).value() - td.M(i, j)) / (1 + std::abs(td.M(i, j))));
+      worst =
+          std::max(worst, std::abs(ad.M(i, j).value() - td.M(i, j)) / (1 + std::abs(td.M(i, j))));
     }
   }
   EXPECT_LT(worst, 1e-14);
@@ -99,7 +100,8 @@ TEST(TreeAlgorithms, NoAllocation) {
   Arm a;
   mb::TreeData<double> td(a.tree);
   mb::TreeData<mb::AutoDiff> ad(a.tree);
-  const Eigen::VectorXd q = Eigen::VectorXd::Constant(10, 0.3), v = Eigen::VectorXd::Constant(10, 0.2);
+  const Eigen::VectorXd q = Eigen::VectorXd::Constant(10, 0.3),
+                        v = Eigen::VectorXd::Constant(10, 0.2);
   mb::VecX<mb::AutoDiff> q_ad = q.cast<mb::AutoDiff>(), v_ad = v.cast<mb::AutoDiff>();
   Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 10);
   octane::testing::AllocationCounter count;
@@ -127,12 +129,14 @@ TEST(TreeAlgorithms, BadTreesAreRejected) {
   b.inertia = mb::Inertia<double>::fromCom(1.0, Eigen::Vector3d::Zero(),
                                            Eigen::Vector3d(1.0, 1.0, 5.0).asDiagonal());
   EXPECT_THROW(tree.addBody(b), octane::Error);  // violates the triangle inequality
-  b.inertia = mb::Inertia<double>::fromCom(1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
+  b.inertia =
+      mb::Inertia<double>::fromCom(1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
   EXPECT_EQ(tree.addBody(b), 0);
   EXPECT_THROW(tree.addFrame(mb::Frame{"f", 2, {}}), octane::Error);
   EXPECT_THROW(tree.frameIndex("nope"), octane::Error);
-  EXPECT_THROW(mb::addDhChain(tree, 0, {}, {mb::DhRow{0.1, 0.2, 0.0}}, {mb::LinkBox{1, 1, 1, 1}}, "x"),
-               octane::Error);
+  EXPECT_THROW(
+      mb::addDhChain(tree, 0, {}, {mb::DhRow{0.1, 0.2, 0.0}}, {mb::LinkBox{1, 1, 1, 1}}, "x"),
+      octane::Error);
   EXPECT_THROW(mb::addDhChain(tree, 0, {}, {mb::DhRow{0.1, 0.0, 0.0}}, {}, "x"), octane::Error);
 }
 

@@ -57,8 +57,8 @@ inline std::string inertial(const mb::Inertia<double>& in) {
 
 inline std::string jointXml(const mb::Body& b) {
   return "<joint name=\"" + mjName(b.name) + "\" type=\"" +
-         (b.joint == mb::JointType::kRevolute ? "hinge" : "slide") + "\" axis=\"" +
-         vec3(b.axis) + "\" pos=\"0 0 0\" limited=\"false\"/>\n";
+         (b.joint == mb::JointType::kRevolute ? "hinge" : "slide") + "\" axis=\"" + vec3(b.axis) +
+         "\" pos=\"0 0 0\" limited=\"false\"/>\n";
 }
 
 inline std::string placementAttrs(const mb::Transform<double>& X) {

@@ -63,8 +63,8 @@ TEST_F(MujocoTwin, TreeTermsAgreeAt200RandomStates) {
       for (int k = 0; k < 10; ++k) v[i](k) = rate(rng);
       const mb::RoverArm& arm = i == 0 ? arm_L_ : arm_R_;
       for (int k = 0; k < 10; ++k) {
-        const int j = mj_name2id(m_, mjOBJ_JOINT,
-                                 mjName(arm.tree().bodies()[static_cast<std::size_t>(k)].name).c_str());
+        const int j = mj_name2id(
+            m_, mjOBJ_JOINT, mjName(arm.tree().bodies()[static_cast<std::size_t>(k)].name).c_str());
         ASSERT_GE(j, 0);
         d_->qpos[m_->jnt_qposadr[j]] = q[i](k);
         d_->qvel[m_->jnt_dofadr[j]] = v[i](k);
@@ -83,17 +83,17 @@ TEST_F(MujocoTwin, TreeTermsAgreeAt200RandomStates) {
       worst_M = std::max(worst_M, relErr(td.M, M_mj.block(off, off, 10, 10)));
       const Eigen::Matrix<double, 10, 1> zero = Eigen::Matrix<double, 10, 1>::Zero();
       mb::rnea<double>(arm.tree(), td, q[i], v[i], zero);
-      worst_c = std::max(worst_c,
-                         relErr(td.tau, Eigen::Map<const Eigen::VectorXd>(d_->qfrc_bias + off, 10)));
+      worst_c = std::max(
+          worst_c, relErr(td.tau, Eigen::Map<const Eigen::VectorXd>(d_->qfrc_bias + off, 10)));
       mb::forwardKinematics<double>(arm.tree(), td, q[i], v[i]);
       const int ee = arm.endEffectorFrame();
       const mb::Transform<double> X = mb::framePose<double>(arm.tree(), td, ee);
-      const int site = mj_name2id(m_, mjOBJ_SITE,
-                                  mjName(arm.tree().frames()[static_cast<std::size_t>(ee)].name).c_str());
+      const int site = mj_name2id(
+          m_, mjOBJ_SITE, mjName(arm.tree().frames()[static_cast<std::size_t>(ee)].name).c_str());
       ASSERT_GE(site, 0);
       const Eigen::Map<const Eigen::Vector3d> p_mj(d_->site_xpos + 3 * site);
       const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_mj(d_->site_xmat +
-                                                                              9 * site);
+                                                                                9 * site);
       worst_p = std::max(worst_p, relErr(X.p, p_mj));
       worst_R = std::max(worst_R, relErr(X.R, R_mj));
       Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 10);
@@ -106,9 +106,10 @@ TEST_F(MujocoTwin, TreeTermsAgreeAt200RandomStates) {
     }
   }
   RecordProperty("worst_mass_matrix", std::to_string(worst_M));
-  std::printf("worst relative errors vs MuJoCo: M %.2e, bias %.2e, ee position %.2e, "
-              "ee orientation %.2e, Jacobian %.2e\n",
-              worst_M, worst_c, worst_p, worst_R, worst_J);
+  std::printf(
+      "worst relative errors vs MuJoCo: M %.2e, bias %.2e, ee position %.2e, "
+      "ee orientation %.2e, Jacobian %.2e\n",
+      worst_M, worst_c, worst_p, worst_R, worst_J);
   EXPECT_LT(worst_M, 1e-9);
   EXPECT_LT(worst_c, 1e-9);
   EXPECT_LT(worst_p, 1e-9);
@@ -128,11 +129,14 @@ TEST(MujocoGeneralTree, BranchingTreeWithGeneralAxesAgrees) {
     b.name = "b" + std::to_string(k);
     b.parent = parents[k];
     b.placement.p = Eigen::Vector3d(U(rng), U(rng), U(rng));
-    b.placement.R = Eigen::AngleAxisd(2 * U(rng), Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized())
-                        .toRotationMatrix();
+    b.placement.R =
+        Eigen::AngleAxisd(2 * U(rng), Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized())
+            .toRotationMatrix();
     b.joint = (k % 3 == 1) ? mb::JointType::kPrismatic : mb::JointType::kRevolute;
-    b.axis = k == 0 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized();
-    const Eigen::Matrix3d Rb = Eigen::AngleAxisd(U(rng), Eigen::Vector3d::UnitX()).toRotationMatrix();
+    b.axis =
+        k == 0 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d(U(rng), U(rng), U(rng)).normalized();
+    const Eigen::Matrix3d Rb =
+        Eigen::AngleAxisd(U(rng), Eigen::Vector3d::UnitX()).toRotationMatrix();
     const Eigen::Matrix3d Ic =
         Rb * mb::boxInertia(1.0 + k, Eigen::Vector3d(0.3 + 0.1 * k, 0.2, 0.5)) * Rb.transpose();
     b.inertia = mb::Inertia<double>::fromCom(1.0 + k, Eigen::Vector3d(U(rng), U(rng), U(rng)), Ic);
@@ -172,9 +176,11 @@ TEST(MujocoGeneralTree, BranchingTreeWithGeneralAxesAgrees) {
     worst = std::max(worst, relErr(td.tau, Eigen::Map<const Eigen::VectorXd>(d->qfrc_bias, 8)));
     const int site = mj_name2id(m, mjOBJ_SITE, "tip");
     const mb::Transform<double> X = mb::framePose<double>(tree, td, tip);
-    worst = std::max(worst, relErr(X.p, Eigen::Map<const Eigen::Vector3d>(d->site_xpos + 3 * site)));
-    worst = std::max(worst, relErr(X.R, Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
-                                            d->site_xmat + 9 * site)));
+    worst =
+        std::max(worst, relErr(X.p, Eigen::Map<const Eigen::Vector3d>(d->site_xpos + 3 * site)));
+    worst =
+        std::max(worst, relErr(X.R, Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+                                        d->site_xmat + 9 * site)));
     Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 8);
     mb::frameJacobian<double>(tree, td, tip, J);
     mj_jacSite(m, d, jacp.data(), jacr.data(), site);

@@ -187,8 +187,10 @@ TEST(RoverQlpv, RealisationIsExactAtRandomStates) {
     ASSERT_EQ(o.A.bottomLeftCorner(20, 20).norm(), 0.0);
     ASSERT_EQ(o.C.leftCols(20).norm(), 0.0);
   }
-  std::printf("qLPV exactness over 200 states: max |Ay+Bu+d - f|/|f| = %.2e, "
-              "max |Cy+Du+z0 - Q|/|Q| = %.2e\n", worst_f, worst_z);
+  std::printf(
+      "qLPV exactness over 200 states: max |Ay+Bu+d - f|/|f| = %.2e, "
+      "max |Cy+Du+z0 - Q|/|Q| = %.2e\n",
+      worst_f, worst_z);
   EXPECT_LT(worst_f, 1e-12);
   EXPECT_LT(worst_z, 1e-12);
 }
@@ -284,8 +286,8 @@ TEST(RoverQlpv, DiscretisationHasTheStatedOrder) {
       const double err = (y_lpv - y_ref).norm();
       if (previous > 0.0) {
         const double ratio = previous / err;
-        std::printf("series order %d: local error %.3e at dt = %.3f, ratio %.2f (expected %d)\n",
-                    p, err, dt, ratio, 1 << (p + 1));
+        std::printf("series order %d: local error %.3e at dt = %.3f, ratio %.2f (expected %d)\n", p,
+                    err, dt, ratio, 1 << (p + 1));
         EXPECT_GT(ratio, 0.75 * (1 << (p + 1)));
         EXPECT_LT(ratio, 1.25 * (1 << (p + 1)));
       }
@@ -330,7 +332,7 @@ TEST(RoverQlpv, OtherOrdersAndThresholdsMatchTheExactHold) {
   Sampler s(19);
   const Vector y = s.state();
   for (const auto& [p, theta] : {std::pair{8, 0.5}, std::pair{12, 1.0}, std::pair{16, 4.0},
-                                  std::pair{30, std::numeric_limits<double>::infinity()}}) {
+                                 std::pair{30, std::numeric_limits<double>::infinity()}}) {
     mb::RoverQlpvSettings set;
     set.series_order = p;
     set.max_scaled_norm = theta;
@@ -344,10 +346,11 @@ TEST(RoverQlpv, OtherOrdersAndThresholdsMatchTheExactHold) {
     Matrix Ad(40, 40), Bd(40, 20), Cd(12, 40), Dd(12, 20);
     Vector dd(40), zd(12);
     qlpv.discretise(y, 0.01, *data, Ad, Bd, dd, Cd, Dd, zd);
-    std::printf("order %d, max scaled norm %.1f: %d squarings, |Ad - expm|/|Ad| = %.1e, "
-                "|Bd - expm|/|Bd| = %.1e\n", p, theta, data->squarings,
-                (Ad - Ad_ref).norm() / Ad_ref.norm(),
-                (Bd - Bdaug.leftCols(20)).norm() / Bdaug.leftCols(20).norm());
+    std::printf(
+        "order %d, max scaled norm %.1f: %d squarings, |Ad - expm|/|Ad| = %.1e, "
+        "|Bd - expm|/|Bd| = %.1e\n",
+        p, theta, data->squarings, (Ad - Ad_ref).norm() / Ad_ref.norm(),
+        (Bd - Bdaug.leftCols(20)).norm() / Bdaug.leftCols(20).norm());
     EXPECT_LT((Ad - Ad_ref).norm(), 1e-12 * Ad_ref.norm()) << p;
     EXPECT_LT((Bd - Bdaug.leftCols(20)).norm(), 1e-12 * Bdaug.leftCols(20).norm()) << p;
     EXPECT_LT((dd - Bdaug.col(20)).norm(), 1e-12 * Bdaug.col(20).norm()) << p;
@@ -385,8 +388,10 @@ TEST(RoverQlpv, OneStepPredictionAgainstTheNonlinearModel) {
       previous = err;
     }
   }
-  std::printf("one-step prediction over dt = 0.01 s, 10 random states: max |y+ - y+_nonlinear| = "
-              "%.2e, relative to the step |y+ - y| %.2e\n", worst_abs, worst_rel);
+  std::printf(
+      "one-step prediction over dt = 0.01 s, 10 random states: max |y+ - y+_nonlinear| = "
+      "%.2e, relative to the step |y+ - y| %.2e\n",
+      worst_abs, worst_rel);
   EXPECT_LT(worst_rel, 0.05);
 }
 
@@ -410,9 +415,11 @@ TEST(RoverQlpv, OneStepPredictionFromConsistentStates) {
     worst_abs = std::max(worst_abs, (y_lpv - y_nl).norm());
     worst_rel = std::max(worst_rel, (y_lpv - y_nl).norm() / (y_nl - y).norm());
   }
-  std::printf("one-step prediction over dt = 0.01 s, 10 consistent states (|qdot| ~ 0.5, u near "
-              "holding): max "
-              "|y+ - y+_nonlinear| = %.2e, relative to the step %.2e\n", worst_abs, worst_rel);
+  std::printf(
+      "one-step prediction over dt = 0.01 s, 10 consistent states (|qdot| ~ 0.5, u near "
+      "holding): max "
+      "|y+ - y+_nonlinear| = %.2e, relative to the step %.2e\n",
+      worst_abs, worst_rel);
   EXPECT_LT(worst_rel, 0.05);
 }
 
@@ -457,8 +464,9 @@ TEST(RoverQlpv, SchedulingIterationWithBothSplitsAndMidpointScheduling) {
       const std::vector<Vector> y = predict(qlpv, *d, sched, y0, u, dt, variant != 1);
       double change = 0.0;
       for (int k = 0; k <= N; ++k) {
-        change = std::max(change, (y[static_cast<std::size_t>(k)] - rho[static_cast<std::size_t>(k)])
-                                      .lpNorm<Eigen::Infinity>());
+        change =
+            std::max(change, (y[static_cast<std::size_t>(k)] - rho[static_cast<std::size_t>(k)])
+                                 .lpNorm<Eigen::Infinity>());
       }
       std::printf("  %s, iteration %d: max change %.2e\n", names[variant], it, change);
       rho = y;
@@ -468,15 +476,16 @@ TEST(RoverQlpv, SchedulingIterationWithBothSplitsAndMidpointScheduling) {
       }
     }
     for (int k = 0; k <= N; ++k) {
-      error_nl[variant] = std::max(error_nl[variant],
-                                   (rho[static_cast<std::size_t>(k)] - y_nl[static_cast<std::size_t>(k)])
-                                       .lpNorm<Eigen::Infinity>());
+      error_nl[variant] = std::max(
+          error_nl[variant], (rho[static_cast<std::size_t>(k)] - y_nl[static_cast<std::size_t>(k)])
+                                 .lpNorm<Eigen::Infinity>());
     }
   }
   for (int variant = 0; variant < 3; ++variant) {
-    std::printf("scheduling iteration, N = %d, dt = %.2f, %s: %d iterations to 1e-10, fixed point "
-                "%.2e from the nonlinear model\n", N, dt, names[variant], iterations[variant],
-                error_nl[variant]);
+    std::printf(
+        "scheduling iteration, N = %d, dt = %.2f, %s: %d iterations to 1e-10, fixed point "
+        "%.2e from the nonlinear model\n",
+        N, dt, names[variant], iterations[variant], error_nl[variant]);
     EXPECT_GT(iterations[variant], 0) << names[variant];
   }
   // Scheduling at the stage midpoint makes the fixed point second-order accurate in dt.

@@ -141,7 +141,9 @@ TEST(RoverSystem, NominalConfigurationMatchesSystemMd) {
   own = d->terms.arm[0].c.tail<7>();
   const Vector u = holdingInput(sys, *d, y);
   for (int i = 0; i < 2; ++i) {
-    EXPECT_LT((d->terms.arm[static_cast<std::size_t>(i)].c.tail<7>() - expect_own).cwiseAbs().maxCoeff(), 0.5 + 1e-9);
+    EXPECT_LT(
+        (d->terms.arm[static_cast<std::size_t>(i)].c.tail<7>() - expect_own).cwiseAbs().maxCoeff(),
+        0.5 + 1e-9);
     with_load = u.segment<7>(10 * i + 3);
     EXPECT_LT((with_load - expect_load).cwiseAbs().maxCoeff(), 0.5 + 1e-9) << with_load.transpose();
   }
@@ -198,9 +200,10 @@ TEST(RoverSystem, FreeRunWithoutGravityKeepsConstraintsAndKineticEnergy) {
   const double T0 = sys.kineticEnergy(y, *d);
   const Rk4Run run = integrate(sys, y, Vector::Zero(20), 10.0, 2.5e-4, nullptr);
   const double T1 = sys.kineticEnergy(y, *d);
-  std::printf("10 s free run: residuals pos %.2e vel %.2e acc %.2e; kinetic energy %.6e -> "
-              "relative change %.2e\n",
-              run.max_pos, run.max_vel, run.max_acc, T0, std::abs(T1 - T0) / T0);
+  std::printf(
+      "10 s free run: residuals pos %.2e vel %.2e acc %.2e; kinetic energy %.6e -> "
+      "relative change %.2e\n",
+      run.max_pos, run.max_vel, run.max_acc, T0, std::abs(T1 - T0) / T0);
   EXPECT_GT(T0, 0.1);
   EXPECT_LT(run.max_pos, 1e-8);
   EXPECT_LT(run.max_vel, 1e-8);
@@ -242,12 +245,12 @@ TEST(RoverSystem, DerivativesAgreeWithFiniteDifferencesAndAutodiffWithDouble) {
   sys.calcDiffByAutodiff(y, u, *d);  // fills d->ad, the whole-evaluation autodiff terms
   double worst = 0;
   for (int k = 0; k < 20; ++k) {
-    worst = std::max(worst, std::abs(d->ad.qdd(k).value() - d->terms.qdd(k)) /
-                                (1 + std::abs(d->terms.qdd(k))));
+    worst = std::max(
+        worst, std::abs(d->ad.qdd(k).value() - d->terms.qdd(k)) / (1 + std::abs(d->terms.qdd(k))));
   }
   for (int k = 0; k < 12; ++k) {
-    worst = std::max(worst, std::abs(d->ad.Q(k).value() - d->terms.Q(k)) /
-                                (1 + std::abs(d->terms.Q(k))));
+    worst = std::max(worst,
+                     std::abs(d->ad.Q(k).value() - d->terms.Q(k)) / (1 + std::abs(d->terms.Q(k))));
   }
   std::printf("autodiff vs double value: %.2e\n", worst);
   // Same operations, but the double path is vectorised (different summation order); the KKT
@@ -376,9 +379,9 @@ TEST(RoverSystem, FastDerivativesEqualWholeEvaluationAutodiff) {
       auto rel = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
         return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
       };
-      const double e = std::max({rel(fast->f, ref->f), rel(fast->fx, ref->fx),
-                                 rel(fast->fu, ref->fu), rel(fast->dQ_dy, ref->dQ_dy),
-                                 rel(fast->dQ_du, ref->dQ_du)});
+      const double e =
+          std::max({rel(fast->f, ref->f), rel(fast->fx, ref->fx), rel(fast->fu, ref->fu),
+                    rel(fast->dQ_dy, ref->dQ_dy), rel(fast->dQ_du, ref->dQ_du)});
       EXPECT_LT(e, 1e-10) << "seed " << seed << " gravity " << sys->parameters().gravity;
       // Not trivially equal: the state Jacobian has entries of both arms' states in each block.
       EXPECT_GT((fast->fx.block<20, 20>(20, 0).cwiseAbs().maxCoeff()), 1e-3);
@@ -387,8 +390,9 @@ TEST(RoverSystem, FastDerivativesEqualWholeEvaluationAutodiff) {
       ++cases;
     }
   }
-  std::printf("calcDiff vs whole-evaluation autodiff over %d states: max relative difference %.2e\n",
-              cases, worst);
+  std::printf(
+      "calcDiff vs whole-evaluation autodiff over %d states: max relative difference %.2e\n", cases,
+      worst);
   // The reference path allocates nothing either.
   auto d = paperSystem().makeData();
   const Vector y = paperSystem().nominalState();
@@ -422,8 +426,8 @@ TEST(RoverSystem, TreeAutodiffRneaOnGeneralJoints) {
                 Eigen::Vector3d::UnitX(), mb::Inertia<double>()});
   tree.addBody({"hinge skew", 0, placement(0.7, {1, 1, 0}, {0, 0.2, 0.5}), J::kRevolute, skew_axis,
                 inertia(2.0, 0.3)});
-  tree.addBody({"slide skew", 1, placement(-0.4, {0, 1, 1}, {0.3, 0, 0}), J::kPrismatic,
-                skew_axis2, inertia(1.0, 0.1)});
+  tree.addBody({"slide skew", 1, placement(-0.4, {0, 1, 1}, {0.3, 0, 0}), J::kPrismatic, skew_axis2,
+                inertia(1.0, 0.1)});
   tree.addBody({"hinge y", 1, placement(1.1, {1, 0, 0}, {0, -0.4, 0.1}), J::kRevolute,
                 Eigen::Vector3d::UnitY(), inertia(1.5, -0.2)});
   tree.addBody({"hinge z", 2, placement(0.2, {0, 1, 0}, {0.5, 0.1, 0}), J::kRevolute,
@@ -474,8 +478,8 @@ TEST(RoverSystem, TreeAutodiffRneaOnGeneralJoints) {
     const auto& R = ad.oMi[static_cast<std::size_t>(k)].R;
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) {
-        worst_value = std::max(worst_value,
-                               std::abs(R(r, c).value() - td.oMi[static_cast<std::size_t>(k)].R(r, c)));
+        worst_value = std::max(
+            worst_value, std::abs(R(r, c).value() - td.oMi[static_cast<std::size_t>(k)].R(r, c)));
       }
     }
   }
@@ -493,8 +497,8 @@ TEST(RoverSystem, TreeAutodiffRneaOnGeneralJoints) {
     mb::rnea<double>(tree, tm, qm, vm, a);
     for (int k = 0; k < n; ++k) {
       const double fd = (tp.tau(k) - tm.tau(k)) / (2 * h);
-      worst_derivative =
-          std::max(worst_derivative, std::abs(ad.tau(k).derivatives()(dir) - fd) / (1 + std::abs(fd)));
+      worst_derivative = std::max(worst_derivative,
+                                  std::abs(ad.tau(k).derivatives()(dir) - fd) / (1 + std::abs(fd)));
     }
   }
   EXPECT_LT(worst_value, 1e-12);

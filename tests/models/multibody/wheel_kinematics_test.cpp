@@ -90,8 +90,7 @@ TEST(MecanumWheels, SpinInertiaMatchesClosedFormAndEnergy) {
   // Closed form for this layout: (I_w / s^2) W^T W = (4 I_w / s^2) diag(1, 1, (a + b)^2),
   // isotropic in translation, so constant in world coordinates with no Coriolis term.
   const double k = 4 * w.p.wheel_spin_inertia / (w.s * w.s);
-  const Eigen::Matrix3d closed =
-      Eigen::Vector3d(k, k, k * (w.a + w.b) * (w.a + w.b)).asDiagonal();
+  const Eigen::Matrix3d closed = Eigen::Vector3d(k, k, k * (w.a + w.b) * (w.a + w.b)).asDiagonal();
   EXPECT_LT((w.drive.spinInertiaMatrix() - closed).norm(), 1e-12);
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> U(-2, 2);
@@ -112,7 +111,8 @@ TEST(MecanumWheels, SpinInertiaMatchesClosedFormAndEnergy) {
   }
   // An anisotropic spin inertia does produce the Coriolis term Mdot qd - 1/2 dM/dq(qd, qd):
   // check it against finite differences of M_w(psi).
-  const Eigen::Matrix3d K = (Eigen::Matrix3d() << 2, 0.3, 0.1, 0.3, 1, 0.2, 0.1, 0.2, 0.5).finished();
+  const Eigen::Matrix3d K =
+      (Eigen::Matrix3d() << 2, 0.3, 0.1, 0.3, 1, 0.2, 0.1, 0.2, 0.5).finished();
   const double psi = 0.7, h = 1e-6;
   const Eigen::Vector3d qd(0.4, -0.9, 1.3);
   Eigen::Matrix3d Mp, Mm, M0;

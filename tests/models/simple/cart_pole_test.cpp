@@ -131,8 +131,8 @@ TEST(CartPole, AnalyticJacobiansIncludingParameters) {
   p.gravity = 3.7;  // exercise a non-default parameter vector too
   const CartPole model;
   const Vector pv = p.toVector();
-  for (const Vector& x : {state(0.0, 0.0, 0.0, 0.0), state(0.4, 2.5, -1.0, 3.0),
-                          state(-2.0, -0.7, 0.5, -4.0)}) {
+  for (const Vector& x :
+       {state(0.0, 0.0, 0.0, 0.0), state(0.4, 2.5, -1.0, 3.0), state(-2.0, -0.7, 0.5, -4.0)}) {
     const auto check = octane::checkDerivatives(model, x, force(1.3), pv);
     EXPECT_TRUE(check.passed) << check.worst;
     EXPECT_LT(check.max_error, 1e-7) << check.worst;

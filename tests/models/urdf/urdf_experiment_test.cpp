@@ -18,9 +18,9 @@
 namespace octane::experiments {
 namespace {
 
+using octane::testing::messageOf;
 using test::replaced;
 using test::TempDir;
-using octane::testing::messageOf;
 
 std::string shippedConfig(const std::string& name) {
   std::ifstream in(std::filesystem::path(OCTANE_SOURCE_DIR) / "experiments" / "configs" / name);
@@ -102,10 +102,12 @@ TEST(UrdfExperiment, ModelTableKeysAndErrors) {
     EXPECT_TRUE(static_cast<bool>(e.model.saturate));
   }
   {
-    const std::string text = replaced(replaced(kSmall, "file = \"two_link_arm.urdf\"",
-                                               "file = \"mini_ssrms.urdf\"\njoints = [\"elbow_pitch\"]"),
-                                      "q = [1.0, 1.0, 1.0, 1.0]", "q = [1.0, 1.0]");
-    const Experiment e = loadExperiment(dir.write("subset.toml", replaced(text, "r = [1.0, 1.0]", "r = [1.0]")));
+    const std::string text =
+        replaced(replaced(kSmall, "file = \"two_link_arm.urdf\"",
+                          "file = \"mini_ssrms.urdf\"\njoints = [\"elbow_pitch\"]"),
+                 "q = [1.0, 1.0, 1.0, 1.0]", "q = [1.0, 1.0]");
+    const Experiment e =
+        loadExperiment(dir.write("subset.toml", replaced(text, "r = [1.0, 1.0]", "r = [1.0]")));
     EXPECT_EQ(e.model.model->nx(), 2);
     EXPECT_EQ(e.model.model->inputNames()[0], "elbow_pitch torque");
   }
@@ -114,11 +116,13 @@ TEST(UrdfExperiment, ModelTableKeysAndErrors) {
                                                         "file = \"two_link_arm.urdf\"\n"
                                                         "joints = [\"wrist\"]")));
   });
-  for (const char* w : {"bad_joint.toml", "joints", "'wrist'", "two_link_arm.urdf", "shoulder, elbow"}) {
+  for (const char* w :
+       {"bad_joint.toml", "joints", "'wrist'", "two_link_arm.urdf", "shoulder, elbow"}) {
     EXPECT_NE(unknown.find(w), std::string::npos) << w << " in: " << unknown;
   }
   const std::string missing = messageOf([&] {
-    loadExperiment(dir.write("bad_file.toml", replaced(kSmall, "two_link_arm.urdf", "nothing.urdf")));
+    loadExperiment(
+        dir.write("bad_file.toml", replaced(kSmall, "two_link_arm.urdf", "nothing.urdf")));
   });
   for (const char* w : {"bad_file.toml", "file", "nothing.urdf", "not found"}) {
     EXPECT_NE(missing.find(w), std::string::npos) << w << " in: " << missing;
@@ -134,7 +138,8 @@ TEST(UrdfExperiment, ModelTableKeysAndErrors) {
 TEST(UrdfExperiment, JointPositionAndVelocityLimitsBoundTheNmpcPredictions) {
   TempDir dir("urdf_state_limits");
   // A goal beyond the elbow's position limit (2.6 rad): the NMPC stops at the limit.
-  std::string text = replaced(kSmall, "duration = 0.1", "duration = 3.0\nx0 = [0.0, 0.0, 0.0, 0.0]");
+  std::string text =
+      replaced(kSmall, "duration = 0.1", "duration = 3.0\nx0 = [0.0, 0.0, 0.0, 0.0]");
   text = replaced(text, "type = \"lqr\"\nname = \"LQR\"",
                   "type = \"qlpv_nmpc\"\nname = \"NMPC\"\nhorizon = 10");
   text = replaced(replaced(text, "q = [1.0, 1.0, 1.0, 1.0]", "q = [100.0, 100.0, 1.0, 1.0]"),
@@ -149,8 +154,8 @@ TEST(UrdfExperiment, JointPositionAndVelocityLimitsBoundTheNmpcPredictions) {
   const RunRecord& r = out.records.front();
   // The bounds hold at the nodes of the NMPC's RK4 prediction; the plant (CVODE) differs from
   // it by the integration error, a few 1e-3 here.
-  EXPECT_GT(r.x.row(1).maxCoeff(), 2.5);          // it goes as far as it may
-  EXPECT_LT(r.x.row(1).maxCoeff(), 2.6 + 1e-2);   // and no further
+  EXPECT_GT(r.x.row(1).maxCoeff(), 2.5);             // it goes as far as it may
+  EXPECT_LT(r.x.row(1).maxCoeff(), 2.6 + 1e-2);      // and no further
   EXPECT_GT(r.x.row(3).cwiseAbs().maxCoeff(), 2.9);  // the rate limit (3 rad/s) binds too
   EXPECT_LT(r.x.row(3).cwiseAbs().maxCoeff(), 3.0 + 1e-2);
   // A bound given in the file is intersected with the model's limits.

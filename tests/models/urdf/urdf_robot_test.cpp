@@ -44,7 +44,8 @@ TEST(UrdfRobot, MiniSsrmsIsTheRoverArmWithItsBaseLocked) {
   double worst_M = 0.0, worst_c = 0.0, worst_pose = 0.0;
   for (int trial = 0; trial < 50; ++trial) {
     Eigen::Matrix<double, 10, 1> q, v;
-    q << 3.0 * unit(rng), 3.0 * unit(rng), 3.14 * unit(rng), Eigen::Matrix<double, 7, 1>::Random() * 3.0;
+    q << 3.0 * unit(rng), 3.0 * unit(rng), 3.14 * unit(rng),
+        Eigen::Matrix<double, 7, 1>::Random() * 3.0;
     v << 0.0, 0.0, 0.0, Eigen::Matrix<double, 7, 1>::Random() * 2.0;  // the base is locked
     mb::computeAllTerms<double>(arm.tree(), rover, q, v);
     mb::computeAllTerms<double>(model.tree(), ours, q.tail<7>(), v.tail<7>());
@@ -112,7 +113,8 @@ TEST(UrdfRobot, BranchedTreeKeepsFileOrderAndNormalisesAxes) {
   const urdf::UrdfModel model(testRobot("branched.urdf"));
   ASSERT_EQ(model.nq(), 4);
   const char* names[] = {"tilted", "slider", "spinner", "wrist"};
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(model.robot().joints[static_cast<std::size_t>(i)].name, names[i]);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(model.robot().joints[static_cast<std::size_t>(i)].name, names[i]);
   EXPECT_TRUE(model.robot().joints[1].prismatic);
   EXPECT_EQ(model.inputNames()[1], "slider force");
   EXPECT_EQ(model.stateLower()[2], -INFINITY);  // continuous
@@ -168,8 +170,12 @@ TEST(UrdfRobot, FullInertiaTensorEqualsItsPrincipalAxesForm) {
            "<parent link=\"base\"/><child link=\"l1\"/><axis xyz=\"0.3 -0.4 0.8\"/></joint>"
            "<joint name=\"j2\" type=\"continuous\"><parent link=\"l1\"/><child link=\"l2\"/>"
            "<origin xyz=\"0.2 0 0\"/><axis xyz=\"1 0 0\"/></joint>"
-           "<link name=\"l1\"><inertial><origin xyz=\"0.1 0.05 0.2\" rpy=\"" + rpy + "\"/>"
-           "<mass value=\"2.5\"/>" + inertia + "</inertial></link>"
+           "<link name=\"l1\"><inertial><origin xyz=\"0.1 0.05 0.2\" rpy=\"" +
+           rpy +
+           "\"/>"
+           "<mass value=\"2.5\"/>" +
+           inertia +
+           "</inertial></link>"
            "<link name=\"l2\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" "
            "ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link></robot>";
   };
@@ -222,8 +228,10 @@ TEST(UrdfModel, JacobiansAreExact) {
     const Eigen::VectorXd fp = ws->f;
     arm.calc(xm, um, *ws);
     const Eigen::VectorXd numeric = (fp - ws->f) / (2.0 * h);
-    const Eigen::VectorXd analytic = k < 4 ? Eigen::VectorXd(fx.col(k)) : Eigen::VectorXd(fu.col(k - 4));
-    EXPECT_LT((analytic - numeric).cwiseAbs().maxCoeff(), 1e-7 * std::max(1.0, numeric.cwiseAbs().maxCoeff()))
+    const Eigen::VectorXd analytic =
+        k < 4 ? Eigen::VectorXd(fx.col(k)) : Eigen::VectorXd(fu.col(k - 4));
+    EXPECT_LT((analytic - numeric).cwiseAbs().maxCoeff(),
+              1e-7 * std::max(1.0, numeric.cwiseAbs().maxCoeff()))
         << "column " << k;
   }
 
@@ -234,24 +242,27 @@ TEST(UrdfModel, JacobiansAreExact) {
   EXPECT_EQ(ws7->fx.col(0).cwiseAbs().maxCoeff(), 0.0);
   mb::TreeData<double> td(ssrms.tree());
   mb::crba<double>(ssrms.tree(), td, x7.head(7));
-  EXPECT_LT((td.M * ws7->fu.bottomRows(7) - Eigen::MatrixXd::Identity(7, 7)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((td.M * ws7->fu.bottomRows(7) - Eigen::MatrixXd::Identity(7, 7)).cwiseAbs().maxCoeff(),
+            1e-12);
   EXPECT_EQ(ws7->fu.topRows(7).cwiseAbs().maxCoeff(), 0.0);
 }
 
 // ---- errors ----
 
 // A one-joint robot; pieces replaced per test.
-std::string robot(const std::string& joint_type = "revolute",
-                  const std::string& axis = "0 0 1",
-                  const std::string& inertial = "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" "
-                                                "ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" "
-                                                "izz=\"0.1\"/></inertial>",
+std::string robot(const std::string& joint_type = "revolute", const std::string& axis = "0 0 1",
+                  const std::string& inertial =
+                      "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" "
+                      "ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" "
+                      "izz=\"0.1\"/></inertial>",
                   const std::string& joint_extra = "", const std::string& robot_extra = "") {
   return "<robot name=\"r\"><link name=\"base\"/>"
-         "<joint name=\"j1\" type=\"" + joint_type + "\"><parent link=\"base\"/><child link=\"l1\"/>"
-         "<axis xyz=\"" + axis + "\"/><limit lower=\"-1\" upper=\"1\" effort=\"5\" velocity=\"1\"/>" +
-         joint_extra + "</joint><link name=\"l1\">" + inertial + "</link>" + robot_extra +
-         "</robot>";
+         "<joint name=\"j1\" type=\"" +
+         joint_type +
+         "\"><parent link=\"base\"/><child link=\"l1\"/>"
+         "<axis xyz=\"" +
+         axis + "\"/><limit lower=\"-1\" upper=\"1\" effort=\"5\" velocity=\"1\"/>" + joint_extra +
+         "</joint><link name=\"l1\">" + inertial + "</link>" + robot_extra + "</robot>";
 }
 
 std::string loadError(const std::string& xml, const urdf::UrdfOptions& options = {}) {
@@ -260,7 +271,8 @@ std::string loadError(const std::string& xml, const urdf::UrdfOptions& options =
 
 void expectMentions(const std::string& msg, std::initializer_list<const char*> words) {
   EXPECT_FALSE(msg.empty());
-  for (const char* w : words) EXPECT_NE(msg.find(w), std::string::npos) << "'" << w << "' in: " << msg;
+  for (const char* w : words)
+    EXPECT_NE(msg.find(w), std::string::npos) << "'" << w << "' in: " << msg;
 }
 
 TEST(UrdfRobotErrors, TheGoodOneLoads) {
@@ -308,7 +320,7 @@ TEST(UrdfRobotErrors, BadAndUnsupportedJoints) {
                  {"test.urdf", "joint 'j1'", "<axis xyz>", "non-zero"});
   expectMentions(loadError(robot("floating")), {"joint 'j1'", "floating", "not supported"});
   expectMentions(loadError(robot("planar")), {"joint 'j1'", "planar", "not supported"});
-  expectMentions(loadError(robot("revolute", "0 0 1", 
+  expectMentions(loadError(robot("revolute", "0 0 1",
                                  "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" "
                                  "ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial>",
                                  "<mimic joint=\"j0\" multiplier=\"2\"/>")),
@@ -322,10 +334,11 @@ TEST(UrdfRobotErrors, BadAndUnsupportedJoints) {
 }
 
 TEST(UrdfRobotErrors, TransmissionsAreRefusedUnlessIgnored) {
-  const std::string xml = robot("revolute", "0 0 1",
-                                "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" "
-                                "ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial>",
-                                "", "<transmission name=\"t1\"><joint name=\"j1\"/></transmission>");
+  const std::string xml =
+      robot("revolute", "0 0 1",
+            "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" "
+            "ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial>",
+            "", "<transmission name=\"t1\"><joint name=\"j1\"/></transmission>");
   expectMentions(loadError(xml), {"test.urdf", "transmission 't1'", "ignore_transmissions"});
   urdf::UrdfOptions ignore;
   ignore.ignore_transmissions = true;

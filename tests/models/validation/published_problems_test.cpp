@@ -88,8 +88,7 @@ TEST(PublishedProblems, RunningCostIsScaledByTheIntervalLength) {
 // (it prints them; run with --gtest_also_run_disabled_tests). The order is asserted above.
 TEST(PublishedProblems, DISABLED_ConvergenceTable) {
   for (const Case& c : cases()) {
-    std::printf("\n%s\n%6s %20s %12s %8s %6s\n", c.name, "N", "J_N", "|J_N - J*|", "order",
-                "iter");
+    std::printf("\n%s\n%6s %20s %12s %8s %6s\n", c.name, "N", "J_N", "|J_N - J*|", "order", "iter");
     double previous = 0.0;
     for (int N : {10, 20, 40, 80, 160}) {
       auto p = c.make(N);

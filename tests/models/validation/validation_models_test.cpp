@@ -35,8 +35,8 @@ TEST(GoddardRocket, EquationsAtAKnownPoint) {
 
 TEST(GoddardRocket, DerivativesMatchFiniteDifferences) {
   GoddardRocket model;
-  for (const Eigen::Vector3d& x :
-       {Eigen::Vector3d(1.01, 0.1, 0.8), Eigen::Vector3d(1.0, 0.0, 1.0), Eigen::Vector3d(1.005, 0.12, 0.6)}) {
+  for (const Eigen::Vector3d& x : {Eigen::Vector3d(1.01, 0.1, 0.8), Eigen::Vector3d(1.0, 0.0, 1.0),
+                                   Eigen::Vector3d(1.005, 0.12, 0.6)}) {
     const auto check = octane::checkDerivatives(model, x, Vector::Constant(1, 2.0), Vector());
     EXPECT_TRUE(check.passed) << check.worst;
   }
@@ -51,11 +51,13 @@ TEST(GoddardRocket, RejectsBadParametersAndStates) {
   EXPECT_NE(messageOf([&] { GoddardRocket m(p); }).find("c"), std::string::npos);
   GoddardRocket model;
   auto ws = model.makeWorkspace();
-  EXPECT_NE(messageOf([&] { model.calc(Eigen::Vector3d(0.0, 0.0, 1.0), Vector::Zero(1), *ws); })
-                .find("height"),
+  EXPECT_NE(messageOf([&] {
+              model.calc(Eigen::Vector3d(0.0, 0.0, 1.0), Vector::Zero(1), *ws);
+            }).find("height"),
             std::string::npos);
-  EXPECT_NE(messageOf([&] { model.calc(Eigen::Vector3d(1.0, 0.0, -1.0), Vector::Zero(1), *ws); })
-                .find("mass"),
+  EXPECT_NE(messageOf([&] {
+              model.calc(Eigen::Vector3d(1.0, 0.0, -1.0), Vector::Zero(1), *ws);
+            }).find("mass"),
             std::string::npos);
 }
 

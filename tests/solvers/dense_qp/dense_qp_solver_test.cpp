@@ -121,8 +121,8 @@ DenseQpStatus solve(DenseQpSolver& solver, const Qp& qp) {
 
 void expectKkt(const DenseQpSolver& solver, const Qp& qp, double tol) {
   const Vector& x = solver.solution();
-  const Vector stat = qp.H * x + qp.g - qp.A.transpose() * solver.equalityMultipliers() -
-                      solver.boundMultipliers();
+  const Vector stat =
+      qp.H * x + qp.g - qp.A.transpose() * solver.equalityMultipliers() - solver.boundMultipliers();
   EXPECT_LT(stat.cwiseAbs().maxCoeff(), tol);
   for (Eigen::Index i = 0; i < x.size(); ++i) {
     const double z = solver.boundMultipliers()(i);
@@ -163,7 +163,7 @@ TEST(DenseQpSolver, MatchesBruteForceEnumerationOfActiveSets) {
   int infeasible = 0;
   int with_active = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    const int n = 3 + trial % 4;              // 3..6
+    const int n = 3 + trial % 4;  // 3..6
     const int m = trial % 3 == 0 ? 0 : 1 + trial % 2;
     Qp qp = randomQp(n, m, 0.4, 3.0, rng);
     std::uniform_real_distribution<double> U(-0.5, 0.5);
@@ -181,7 +181,8 @@ TEST(DenseQpSolver, MatchesBruteForceEnumerationOfActiveSets) {
       ++feasible;
       ASSERT_EQ(status, DenseQpStatus::Success) << "trial " << trial;
       EXPECT_LT((solver.solution() - x_ref).cwiseAbs().maxCoeff(), 1e-8) << "trial " << trial;
-      EXPECT_NEAR(solver.objective(), objective(qp, x_ref), 1e-8 * (1 + std::abs(solver.objective())));
+      EXPECT_NEAR(solver.objective(), objective(qp, x_ref),
+                  1e-8 * (1 + std::abs(solver.objective())));
       expectKkt(solver, qp, 1e-8);
       with_active += !solver.activeBounds().empty();
     } else {
@@ -301,9 +302,9 @@ TEST(DenseQpSolver, ReportsBoundsThatNoAllocationMeets) {
   DenseQpSolver solver(n, 1);
   const Matrix A = Matrix::Ones(1, n);
   const Vector b = Vector::Constant(1, 10.0);  // five entries in [0, 1] cannot sum to 10
-  EXPECT_EQ(solver.solve(Matrix::Identity(n, n), Vector::Zero(n), A, b, Vector::Zero(n),
-                         Vector::Ones(n)),
-            DenseQpStatus::Infeasible);
+  EXPECT_EQ(
+      solver.solve(Matrix::Identity(n, n), Vector::Zero(n), A, b, Vector::Zero(n), Vector::Ones(n)),
+      DenseQpStatus::Infeasible);
   EXPECT_EQ(solver.infeasibleReason(), DenseQpInfeasibility::BoundsAndEqualities);
   EXPECT_EQ(solver.infeasibleSide(), BoundSide::Upper);
   EXPECT_GE(solver.infeasibleIndex(), 0);
@@ -488,8 +489,9 @@ TEST(DenseQpSolver, ReportsRowsThatCannotHoldAndDoesNotAllocate) {
   EXPECT_THROW(solver.solve(r.qp.H, r.qp.g, r.qp.A, r.qp.b, r.qp.lb, r.qp.ub, r.C, r.c_lo, r.c_hi),
                octane::Error);
   const Matrix wrong = Matrix::Zero(21, 12);
-  EXPECT_THROW(solver.solve(r.qp.H, r.qp.g, r.qp.A, r.qp.b, r.qp.lb, r.qp.ub, wrong, r.c_lo, r.c_hi),
-               octane::Error);
+  EXPECT_THROW(
+      solver.solve(r.qp.H, r.qp.g, r.qp.A, r.qp.b, r.qp.lb, r.qp.ub, wrong, r.c_lo, r.c_hi),
+      octane::Error);
   EXPECT_THROW(DenseQpSolver(12, 6, -1, DenseQpSettings{}), octane::Error);
 }
 

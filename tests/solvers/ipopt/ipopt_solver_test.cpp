@@ -159,8 +159,9 @@ TEST(IpoptSolver, MpcSolversCarryTheGivenSettings) {
   EXPECT_EQ(warm->settings().max_iterations, 50);
   EXPECT_TRUE(warm->settings().warm_start);
   EXPECT_EQ(warm->settings().mu_init, 1e-5);
-  EXPECT_NE(messageOf([] { (void)octane::solvers::makeIpoptMpcSolvers(1e-6, 200, -1.0); })
-                .find("IpoptSettings.mu_init"),
+  EXPECT_NE(messageOf([] {
+              (void)octane::solvers::makeIpoptMpcSolvers(1e-6, 200, -1.0);
+            }).find("IpoptSettings.mu_init"),
             std::string::npos);
 }
 
@@ -170,8 +171,8 @@ TEST(IpoptSolver, PassesThroughAnyOptionAndNamesAnUnknownOne) {
   octane::testing::Hs071 problem;
   {
     IpoptSettings s;
-    s.options = {{"max_iter", 2L}, {"nlp_scaling_method", std::string("none")},
-                 {"bound_push", 1e-3}};
+    s.options = {
+        {"max_iter", 2L}, {"nlp_scaling_method", std::string("none")}, {"bound_push", 1e-3}};
     const auto r = IpoptSolver(s).solve(problem);
     EXPECT_EQ(r.status, SolveStatus::MaxIterations) << r.solver_status;  // max_iter overrides
     EXPECT_EQ(r.iterations, 2);
@@ -199,7 +200,8 @@ TEST(IpoptSolver, PassesThroughAnyOptionAndNamesAnUnknownOne) {
   const std::string range = message({"tol", -1.0});
   EXPECT_NE(range.find("'tol'"), std::string::npos) << range;
   EXPECT_EQ(octane::solvers::ipoptOptionType("mu_init"), octane::solvers::IpoptOptionType::Number);
-  EXPECT_EQ(octane::solvers::ipoptOptionType("max_iter"), octane::solvers::IpoptOptionType::Integer);
+  EXPECT_EQ(octane::solvers::ipoptOptionType("max_iter"),
+            octane::solvers::IpoptOptionType::Integer);
   const auto names = octane::solvers::ipoptOptionNames();
   EXPECT_GT(names.size(), 100u);
   EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));

@@ -36,8 +36,8 @@ TEST(NloptSolver, SlsqpAndIpoptReachTheSameHs071Optimum) {
   EXPECT_LT(a.constraint_violation, 1e-8) << a.worst_violation;
   // The least-squares multiplier estimate agrees with Ipopt's multipliers.
   ASSERT_TRUE(a.has_multipliers);
-  EXPECT_LT((a.lambda - b.lambda).norm(), 1e-4) << a.lambda.transpose() << " vs "
-                                                << b.lambda.transpose();
+  EXPECT_LT((a.lambda - b.lambda).norm(), 1e-4)
+      << a.lambda.transpose() << " vs " << b.lambda.transpose();
   EXPECT_LT((a.z_lower - b.z_lower).norm(), 1e-4);
   EXPECT_GT(a.iterations, 0);
   EXPECT_GT(a.evaluations.gradient_evaluations, 0);

@@ -17,8 +17,8 @@ namespace octane::solvers {
 namespace {
 
 using testing::kktError;
-using testing::RandomQpOptions;
 using testing::randomQp;
+using testing::RandomQpOptions;
 
 QpSettings checkedSettings() {
   QpSettings s;
@@ -84,7 +84,7 @@ TEST(ActiveSetCheck, AgreesWithTheInteriorPointOnNearbyRandomQps) {
     }
   }
   std::cout << "[ measured ] active-set check: " << hits << " of " << solves << " solves\n";
-  EXPECT_EQ(active, solves);      // rows bind in every QP: this is not the unconstrained case
+  EXPECT_EQ(active, solves);        // rows bind in every QP: this is not the unconstrained case
   EXPECT_GE(hits, solves * 3 / 4);  // and the check answers most of them
 }
 

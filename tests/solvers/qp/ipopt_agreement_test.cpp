@@ -52,8 +52,8 @@ TEST(QpIpoptAgreement, RiccatiSparseKktAndIpoptAgreeOnRandomConstrainedQps) {
           << at;
       // Input-bound multipliers: Ipopt's z_upper - z_lower is the solvers' signed multiplier.
       for (int k = 0; k < o.N; ++k) {
-        const Vector z = c.z_upper.segment(k * (o.nu + o.nx), o.nu) -
-                         c.z_lower.segment(k * (o.nu + o.nx), o.nu);
+        const Vector z =
+            c.z_upper.segment(k * (o.nu + o.nx), o.nu) - c.z_lower.segment(k * (o.nu + o.nx), o.nu);
         EXPECT_LE((a.input_multiplier.col(k) - z).cwiseAbs().maxCoeff(), 1e-6) << at;
         active += static_cast<int>((z.array().abs() > 1e-6).count());
       }
@@ -162,4 +162,3 @@ TEST(LtvQpNlp, ACrossedBoundIsAClearError) {
 
 }  // namespace
 }  // namespace octane::solvers
-

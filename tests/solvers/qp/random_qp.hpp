@@ -37,7 +37,9 @@ inline solvers::LtvQpDimensions randomDims(const RandomQpOptions& o) {
 inline solvers::LtvQp randomQp(const RandomQpOptions& o) {
   std::mt19937 gen(o.seed);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
-  auto rnd = [&](int r, int c) { return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); })); };
+  auto rnd = [&](int r, int c) {
+    return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); }));
+  };
   const int n = o.nx + o.nu;
   solvers::LtvQp qp(randomDims(o));
   for (int k = 0; k < o.N; ++k) {
@@ -129,7 +131,8 @@ inline KktError kktError(const solvers::LtvQp& qp, const solvers::QpResult& r) {
                   s.B.transpose() * r.costate.col(k) + s.F.transpose() * r.eq_multiplier.col(k) +
                   r.input_multiplier.col(k) + s.H.transpose() * r.row_multiplier.col(k);
       e.stationarity = std::max(e.stationarity, gu.cwiseAbs().maxCoeff());
-      e.primal = std::max(e.primal, (s.A * x + s.B * u + s.c - r.x.col(k + 1)).cwiseAbs().maxCoeff());
+      e.primal =
+          std::max(e.primal, (s.A * x + s.B * u + s.c - r.x.col(k + 1)).cwiseAbs().maxCoeff());
       if (d.ne > 0) e.primal = std::max(e.primal, (s.E * x + s.F * u - s.f).cwiseAbs().maxCoeff());
       for (int i = 0; i < d.nu; ++i) bound(u[i], s.u_lb[i], s.u_ub[i], r.input_multiplier(i, k));
       const Vector g = s.G * x + s.H * u;
@@ -163,7 +166,9 @@ inline solvers::NewtonSystem randomNewtonSystem(const solvers::LtvQpDimensions& 
                                                 bool singular_terminal = false) {
   std::mt19937 gen(seed);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
-  auto rnd = [&](int r, int c) { return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); })); };
+  auto rnd = [&](int r, int c) {
+    return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); }));
+  };
   solvers::NewtonSystem sys(d);
   for (int k = 0; k <= d.N; ++k) {
     const auto kk = static_cast<std::size_t>(k);

@@ -15,8 +15,8 @@ namespace octane::solvers {
 namespace {
 
 using testing::kktError;
-using testing::RandomQpOptions;
 using testing::randomQp;
+using testing::RandomQpOptions;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -24,7 +24,9 @@ TEST(RiccatiIpm, UnconstrainedEqualsFiniteHorizonLqr) {
   const int N = 15, nx = 4, nu = 2;
   std::mt19937 gen(7);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
-  auto rnd = [&](int r, int c) { return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); })); };
+  auto rnd = [&](int r, int c) {
+    return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); }));
+  };
   const Matrix A = Matrix::Identity(nx, nx) + 0.2 * rnd(nx, nx);
   const Matrix B = rnd(nx, nu);
   const Matrix L = rnd(nx + nu, nx + nu);
@@ -152,9 +154,9 @@ TEST(RiccatiIpm, DiagonalsAndTheFusedSolveMatchTheSeparateCalls) {
     // (dpi_k is the gradient of the cost-to-go at dx_{k+1}).
     const int k = 1;
     const auto kk = static_cast<std::size_t>(k);
-    const Vector gu = sys.Huu[kk] * fused.du.col(k) +
-                      sys.duu.col(k).cwiseProduct(fused.du.col(k)) + sys.Hux[kk] * fused.dx.col(k) +
-                      sys.gu.col(k) + qp.stage(k).B.transpose() * fused.dpi.col(k);
+    const Vector gu = sys.Huu[kk] * fused.du.col(k) + sys.duu.col(k).cwiseProduct(fused.du.col(k)) +
+                      sys.Hux[kk] * fused.dx.col(k) + sys.gu.col(k) +
+                      qp.stage(k).B.transpose() * fused.dpi.col(k);
     EXPECT_LE(gu.cwiseAbs().maxCoeff(), 1e-9) << c.name;
   }
 }

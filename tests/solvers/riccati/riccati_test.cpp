@@ -32,8 +32,8 @@ double spectralRadius(const Matrix& M) {
 double dareResidual(const Matrix& A, const Matrix& B, const Matrix& Q, const Matrix& R,
                     const Matrix& S, const Matrix& P) {
   const Matrix N = B.transpose() * P * A + S;
-  const Matrix res = A.transpose() * P * A - P -
-                     N.transpose() * (R + B.transpose() * P * B).inverse() * N + Q;
+  const Matrix res =
+      A.transpose() * P * A - P - N.transpose() * (R + B.transpose() * P * B).inverse() * N + Q;
   return maxAbs(res) / std::max(1.0, maxAbs(P));
 }
 
@@ -45,8 +45,8 @@ Matrix riccatiFixedPoint(const Matrix& A, const Matrix& B, const Matrix& Q, cons
   Matrix P = Q;
   for (int it = 0; it < 200000; ++it) {
     const Matrix N = B.transpose() * P * A + S;
-    Matrix next = Q + A.transpose() * P * A -
-                  N.transpose() * (R + B.transpose() * P * B).ldlt().solve(N);
+    Matrix next =
+        Q + A.transpose() * P * A - N.transpose() * (R + B.transpose() * P * B).ldlt().solve(N);
     next = 0.5 * (next + next.transpose());
     const double change = maxAbs(next - P) / std::max(1.0, maxAbs(next));
     P = next;
@@ -60,29 +60,22 @@ Matrix riccatiFixedPoint(const Matrix& A, const Matrix& B, const Matrix& Q, cons
 struct FourState {
   Matrix A{4, 4}, B{4, 2}, Q{4, 4}, R{2, 2}, S{2, 4};
   FourState() {
-    A << 1.02, 0.10, 0.00, 0.00,
-         0.00, 0.98, 0.05, 0.00,
-         0.01, 0.00, 0.90, 0.20,
-         0.00, 0.00, -0.20, 0.95;
-    B << 0.0, 0.0,
-         0.1, 0.0,
-         0.0, 0.0,
-         0.05, 0.2;
+    A << 1.02, 0.10, 0.00, 0.00, 0.00, 0.98, 0.05, 0.00, 0.01, 0.00, 0.90, 0.20, 0.00, 0.00, -0.20,
+        0.95;
+    B << 0.0, 0.0, 0.1, 0.0, 0.0, 0.0, 0.05, 0.2;
     Q = Matrix::Identity(4, 4);
     Q(0, 1) = Q(1, 0) = 0.3;
-    R << 0.5, 0.1,
-         0.1, 0.8;
-    S << 0.05, 0.0, 0.02, 0.0,
-         0.0, -0.03, 0.0, 0.04;
+    R << 0.5, 0.1, 0.1, 0.8;
+    S << 0.05, 0.0, 0.02, 0.0, 0.0, -0.03, 0.0, 0.04;
   }
 };
 
 TEST(SolveDare, ScalarMatchesClosedFormRoot) {
   // x+ = a x + b u, cost q x^2 + r u^2: b^2 p^2 + (r (1 - a^2) - q b^2) p - q r = 0, whose
   // positive root is the stabilising solution, with k = a b p / (r + b^2 p).
-  for (const auto& [a, b, q, r] : {std::array{2.0, 1.0, 1.0, 1.0}, std::array{0.5, 0.3, 2.0, 0.1},
-                                   std::array{-1.5, 2.0, 0.01, 5.0},
-                                   std::array{1.0, 1.0, 1.0, 1.0}}) {
+  for (const auto& [a, b, q, r] :
+       {std::array{2.0, 1.0, 1.0, 1.0}, std::array{0.5, 0.3, 2.0, 0.1},
+        std::array{-1.5, 2.0, 0.01, 5.0}, std::array{1.0, 1.0, 1.0, 1.0}}) {
     const double c = r * (1.0 - a * a) - q * b * b;
     const double p = (-c + std::sqrt(c * c + 4.0 * b * b * q * r)) / (2.0 * b * b);
     const double k = a * b * p / (r + b * b * p);
@@ -120,8 +113,7 @@ TEST(SolveDare, CrossTermMatchesTransformedProblem) {
   const FourState s;
   const Matrix RinvS = s.R.ldlt().solve(s.S);
   const auto with_s = solveDare(s.A, s.B, s.Q, s.R, s.S);
-  const auto transformed =
-      solveDare(s.A - s.B * RinvS, s.B, s.Q - s.S.transpose() * RinvS, s.R);
+  const auto transformed = solveDare(s.A - s.B * RinvS, s.B, s.Q - s.S.transpose() * RinvS, s.R);
   ASSERT_EQ(with_s.status, SolveStatus::Success);
   ASSERT_EQ(transformed.status, SolveStatus::Success);
   EXPECT_LT(maxAbs(with_s.P - transformed.P) / maxAbs(with_s.P), 1e-11);
@@ -314,8 +306,7 @@ TEST(SolveFiniteHorizonLqr, RejectsMalformedInput) {
   PN_nan(1, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(solveFiniteHorizonLqr(s.A, s.B, s.Q, s.R, s.S, PN_nan, 5), octane::Error);
   EXPECT_THROW(solveFiniteHorizonLqr(s.A, s.B, s.Q, -s.R, s.S, PN, 5), octane::Error);
-  EXPECT_THROW(solveFiniteHorizonLqr(s.A, Matrix::Ones(4, 3), s.Q, s.R, s.S, PN, 5),
-               octane::Error);
+  EXPECT_THROW(solveFiniteHorizonLqr(s.A, Matrix::Ones(4, 3), s.Q, s.R, s.S, PN, 5), octane::Error);
   // An indefinite terminal weight would make R + B' P B indefinite further down the recursion.
   EXPECT_THROW(solveFiniteHorizonLqr(s.A, s.B, s.Q, s.R, s.S, -PN, 5), octane::Error);
   Matrix PN_asym = PN;

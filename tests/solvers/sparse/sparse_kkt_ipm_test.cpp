@@ -13,8 +13,8 @@ namespace octane::solvers {
 namespace {
 
 using testing::kktError;
-using testing::RandomQpOptions;
 using testing::randomQp;
+using testing::RandomQpOptions;
 
 double maxDiff(const Matrix& a, const Matrix& b) {
   return a.size() == 0 ? 0.0 : (a - b).cwiseAbs().maxCoeff();
@@ -132,9 +132,8 @@ TEST(SparseKktIpm, SolvesPureStateEqualitiesTheRiccatiBackendCannot) {
   SparseKktIpmSolver sparse(qp.dims());
   QpResult r;
   sparse.solve(qp, r);
-  ASSERT_EQ(r.status, SolveStatus::Success)
-      << r.iterations << " " << r.stationarity_residual << " " << r.primal_residual << " "
-      << r.duality_gap;
+  ASSERT_EQ(r.status, SolveStatus::Success) << r.iterations << " " << r.stationarity_residual << " "
+                                            << r.primal_residual << " " << r.duality_gap;
   const auto e = kktError(qp, r);
   EXPECT_LE(std::max({e.stationarity, e.primal, e.complementarity}), 1e-7);
   RiccatiIpmSolver riccati(qp.dims());
@@ -252,7 +251,9 @@ TEST(SparseKktIpm, PaperSizedQpWithOutputBoundsConverges) {
   LtvQp qp(d);
   std::mt19937 gen(42);
   std::uniform_real_distribution<double> U(-1, 1);
-  auto rnd = [&](int r, int c) { return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); })); };
+  auto rnd = [&](int r, int c) {
+    return Matrix(Matrix::NullaryExpr(r, c, [&] { return U(gen); }));
+  };
   const Matrix M = rnd(40, 40);
   const Matrix A0 = 0.99 * Matrix::Identity(40, 40) + 0.01 * (M - M.transpose());
   const Matrix B0 = 0.1 * rnd(40, 20);

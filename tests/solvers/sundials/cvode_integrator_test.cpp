@@ -175,22 +175,22 @@ TEST_P(AllSensitivityMethods, PendulumAllDirectionsMatchFiniteDifferences) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cvodes, AllSensitivityMethods,
-    ::testing::Values(
-        SensitivityCase{"StaggeredEstimated", SensitivityMethod::Staggered,
-                        SensitivityTolerances::Estimated},
-        SensitivityCase{"SimultaneousEstimated", SensitivityMethod::Simultaneous,
-                        SensitivityTolerances::Estimated},
-        SensitivityCase{"StaggeredScalar", SensitivityMethod::Staggered,
-                        SensitivityTolerances::Scalar},
-        SensitivityCase{"SundialsDenseLu", SensitivityMethod::Staggered,
-                        SensitivityTolerances::Estimated, CvodeMethod::Bdf,
-                        CvodeCorrector::Newton, CvodeLinearSolver::SundialsDense},
-        SensitivityCase{"AdamsFixedPointStaggered", SensitivityMethod::Staggered,
-                        SensitivityTolerances::Estimated, CvodeMethod::Adams,
-                        CvodeCorrector::FixedPoint},
-        SensitivityCase{"AdamsFixedPointSimultaneous", SensitivityMethod::Simultaneous,
-                        SensitivityTolerances::Estimated, CvodeMethod::Adams,
-                        CvodeCorrector::FixedPoint}),
+    ::testing::Values(SensitivityCase{"StaggeredEstimated", SensitivityMethod::Staggered,
+                                      SensitivityTolerances::Estimated},
+                      SensitivityCase{"SimultaneousEstimated", SensitivityMethod::Simultaneous,
+                                      SensitivityTolerances::Estimated},
+                      SensitivityCase{"StaggeredScalar", SensitivityMethod::Staggered,
+                                      SensitivityTolerances::Scalar},
+                      SensitivityCase{"SundialsDenseLu", SensitivityMethod::Staggered,
+                                      SensitivityTolerances::Estimated, CvodeMethod::Bdf,
+                                      CvodeCorrector::Newton, CvodeLinearSolver::SundialsDense},
+                      SensitivityCase{"AdamsFixedPointStaggered", SensitivityMethod::Staggered,
+                                      SensitivityTolerances::Estimated, CvodeMethod::Adams,
+                                      CvodeCorrector::FixedPoint},
+                      SensitivityCase{"AdamsFixedPointSimultaneous",
+                                      SensitivityMethod::Simultaneous,
+                                      SensitivityTolerances::Estimated, CvodeMethod::Adams,
+                                      CvodeCorrector::FixedPoint}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // An independent integrator (fixed-step RK4 differentiated exactly) with 4000 steps has global
@@ -425,8 +425,7 @@ TEST(Cvode, ExceptionInSystemBecomesErrorWithTime) {
   CvodeIntegrator cvode(ode);
   Vector x(1);
   x << 1.0;
-  expectError([&] { cvode.integrate(0.0, 1.0, x, Vector()); },
-              {"model lost its mind", "at t = "});
+  expectError([&] { cvode.integrate(0.0, 1.0, x, Vector()); }, {"model lost its mind", "at t = "});
 }
 
 // Hot-path proof: every call (plain from the first one, sensitivities after the first) runs
@@ -435,36 +434,36 @@ TEST(Cvode, NoAllocationInIntegrate) {
   ASSERT_TRUE(octane::testing::allocationCountingWorks());
   for (auto method : {CvodeMethod::Bdf, CvodeMethod::Adams}) {
     for (auto ism : {SensitivityMethod::Staggered, SensitivityMethod::Simultaneous}) {
-     for (auto corrector : {CvodeCorrector::Newton, CvodeCorrector::FixedPoint}) {
-      SCOPED_TRACE(std::string(method == CvodeMethod::Bdf ? "BDF" : "Adams") +
-                   (ism == SensitivityMethod::Staggered ? " staggered" : " simultaneous") +
-                   (corrector == CvodeCorrector::Newton ? " Newton" : " fixed point"));
-      DampedPendulumOde ode;
-      CvodeSettings settings;
-      settings.method = method;
-      settings.sensitivity_method = ism;
-      settings.corrector = corrector;
-      CvodeIntegrator cvode(ode, settings);
-      Vector x(2), p(3);
-      x << 0.4, 0.1;
-      p << 1.0, 0.2, 0.1;
-      Matrix S_x(2, 2), S_p(2, 3);
-      {
-        AllocationCounter count;
-        cvode.integrate(0.0, 0.01, x, p);
-        cvode.integrate(0.01, 0.02, x, p);
-        EXPECT_EQ(count.allocations(), 0);
-      }
-      cvode.integrateWithSensitivities(0.02, 0.03, x, p, S_x, S_p);
-      {
-        AllocationCounter count;
-        for (int k = 3; k < 20; ++k) {
-          cvode.integrateWithSensitivities(k * 0.01, (k + 1) * 0.01, x, p, S_x, S_p);
-          cvode.integrate(k * 0.01, (k + 1) * 0.01, x, p);
+      for (auto corrector : {CvodeCorrector::Newton, CvodeCorrector::FixedPoint}) {
+        SCOPED_TRACE(std::string(method == CvodeMethod::Bdf ? "BDF" : "Adams") +
+                     (ism == SensitivityMethod::Staggered ? " staggered" : " simultaneous") +
+                     (corrector == CvodeCorrector::Newton ? " Newton" : " fixed point"));
+        DampedPendulumOde ode;
+        CvodeSettings settings;
+        settings.method = method;
+        settings.sensitivity_method = ism;
+        settings.corrector = corrector;
+        CvodeIntegrator cvode(ode, settings);
+        Vector x(2), p(3);
+        x << 0.4, 0.1;
+        p << 1.0, 0.2, 0.1;
+        Matrix S_x(2, 2), S_p(2, 3);
+        {
+          AllocationCounter count;
+          cvode.integrate(0.0, 0.01, x, p);
+          cvode.integrate(0.01, 0.02, x, p);
+          EXPECT_EQ(count.allocations(), 0);
         }
-        EXPECT_EQ(count.allocations(), 0);
+        cvode.integrateWithSensitivities(0.02, 0.03, x, p, S_x, S_p);
+        {
+          AllocationCounter count;
+          for (int k = 3; k < 20; ++k) {
+            cvode.integrateWithSensitivities(k * 0.01, (k + 1) * 0.01, x, p, S_x, S_p);
+            cvode.integrate(k * 0.01, (k + 1) * 0.01, x, p);
+          }
+          EXPECT_EQ(count.allocations(), 0);
+        }
       }
-     }
     }
   }
 }

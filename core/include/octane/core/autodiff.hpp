@@ -109,7 +109,8 @@ class AutoDiffDynamics final : public ContinuousDynamics {
       if (input_names.empty()) input_names = inputNames();
       setNames(std::move(state_names), std::move(input_names));
     }
-    if (p_default.size() > 0 || NP > 0) setDefaultParameters(p_default.size() ? p_default : Vector::Zero(NP));
+    if (p_default.size() > 0 || NP > 0)
+      setDefaultParameters(p_default.size() ? p_default : Vector::Zero(NP));
   }
 
   const F& function() const noexcept { return f_; }
@@ -123,12 +124,15 @@ class AutoDiffDynamics final : public ContinuousDynamics {
     Eigen::Matrix<Scalar, NX, 1> f;
   };
 
-  std::unique_ptr<DynamicsData> doMakeWorkspace() const override { return std::make_unique<Data>(); }
+  std::unique_ptr<DynamicsData> doMakeWorkspace() const override {
+    return std::make_unique<Data>();
+  }
 
   void doCalc(const VectorCRef& x, const VectorCRef& u, const VectorCRef& p,
               DynamicsData& d) const override {
     Eigen::Matrix<double, NX, 1> f;
-    f_(autodiff_detail::fixed<NX>(x), autodiff_detail::fixed<NU>(u), autodiff_detail::fixed<NP>(p), f);
+    f_(autodiff_detail::fixed<NX>(x), autodiff_detail::fixed<NU>(u), autodiff_detail::fixed<NP>(p),
+       f);
     d.f = f;
   }
 
@@ -168,7 +172,9 @@ class AutoDiffCost final : public CostTerm {
   /// depends_on_input = false lets the term serve as a terminal cost (it must then not read u);
   /// NU = 0 terms never depend on the input.
   AutoDiffCost(std::string name, F f, bool depends_on_input = true)
-      : CostTerm(std::move(name), NX, NU), f_(std::move(f)), depends_on_input_(depends_on_input && NU > 0) {}
+      : CostTerm(std::move(name), NX, NU),
+        f_(std::move(f)),
+        depends_on_input_(depends_on_input && NU > 0) {}
 
   bool dependsOnInput() const override { return depends_on_input_; }
   const F& function() const noexcept { return f_; }
@@ -217,9 +223,12 @@ class AutoDiffCost final : public CostTerm {
       const auto& row = r.derivatives()[i].derivatives();
       for (int j = 0; j < kDirections; ++j) {
         const double h = row[j];
-        if (i < NX && j < NX) d.lxx(i, j) = h;
-        else if (i >= NX && j >= NX) d.luu(i - NX, j - NX) = h;
-        else if (i >= NX && j < NX) d.lux(i - NX, j) = h;
+        if (i < NX && j < NX)
+          d.lxx(i, j) = h;
+        else if (i >= NX && j >= NX)
+          d.luu(i - NX, j - NX) = h;
+        else if (i >= NX && j < NX)
+          d.lux(i - NX, j) = h;
       }
     }
   }
@@ -242,7 +251,8 @@ class AutoDiffConstraint final : public ConstraintTerm {
   using Scalar = AutoDiffScalarN<kDirections>;
 
   /// lower and upper: size NG each (lower <= upper, infinite entries allowed).
-  AutoDiffConstraint(std::string name, F f, Vector lower, Vector upper, bool depends_on_input = true)
+  AutoDiffConstraint(std::string name, F f, Vector lower, Vector upper,
+                     bool depends_on_input = true)
       : ConstraintTerm(std::move(name), NX, NU, checkedSize(std::move(lower), "lower"),
                        checkedSize(std::move(upper), "upper")),
         f_(std::move(f)),

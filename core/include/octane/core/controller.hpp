@@ -21,12 +21,12 @@ class NlpSampleReplay;  // octane/core/nlp_observer.hpp
 
 /// Outcome of one solve or control step, shared by controllers and solver backends.
 enum class SolveStatus {
-  Success,           ///< converged to the requested tolerance
-  MaxIterations,     ///< iteration cap reached; result is the last iterate
-  Infeasible,        ///< the problem was detected infeasible
-  NumericalError,    ///< factorisation failure, NaN, or similar
-  InvalidInput,      ///< the problem data was rejected
-  Fallback,          ///< the primary method failed and a documented fallback produced the input
+  Success,         ///< converged to the requested tolerance
+  MaxIterations,   ///< iteration cap reached; result is the last iterate
+  Infeasible,      ///< the problem was detected infeasible
+  NumericalError,  ///< factorisation failure, NaN, or similar
+  InvalidInput,    ///< the problem data was rejected
+  Fallback,        ///< the primary method failed and a documented fallback produced the input
 };
 
 /// Short stable name ("success", "max_iterations", ...) used in logs, tables and files.
@@ -108,7 +108,7 @@ class Controller {
   int nu_;
   Vector last_u_;  // the last finite input returned since reset()
   bool has_last_u_ = false;
-  Vector x_ref_;   // reference at t, checked before the controller sees it
+  Vector x_ref_;  // reference at t, checked before the controller sees it
   Vector u_ref_;
 };
 
@@ -154,7 +154,7 @@ class OwningController final : public Controller {
     owned_.emplace_back(p.release(), [](void* q) { delete static_cast<T*>(q); });
   }
 
-  std::vector<Holder> owned_;          // destroyed after inner_ (members go in reverse order)
+  std::vector<Holder> owned_;  // destroyed after inner_ (members go in reverse order)
   std::unique_ptr<Controller> inner_;
 };
 

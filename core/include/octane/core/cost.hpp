@@ -132,8 +132,8 @@ class CostSum final : public CostTerm {
   const CostTerm& term(std::size_t i) const { return *terms_.at(i).term; }
   double weight(std::size_t i) const { return terms_.at(i).weight; }
   bool dependsOnInput() const override;
-  bool isQuadratic() const override;    ///< every term is
-  bool exactHessian() const override;   ///< every term's is
+  bool isQuadratic() const override;   ///< every term is
+  bool exactHessian() const override;  ///< every term's is
 
  protected:
   std::unique_ptr<CostData> doMakeWorkspace() const override;
@@ -154,10 +154,10 @@ class CostSum final : public CostTerm {
 /// Derived terms extend it with their own scratch memory.
 struct ResidualCostData : CostData {
   ResidualCostData(int nx, int nu, int nr);
-  Vector r;    ///< r(x, u), size nr
-  Matrix r_x;  ///< dr/dx, nr x nx
-  Matrix r_u;  ///< dr/du, nr x nu
-  Vector Wr;   ///< scratch: W r
+  Vector r;           ///< r(x, u), size nr
+  Matrix r_x;         ///< dr/dx, nr x nx
+  Matrix r_u;         ///< dr/du, nr x nu
+  Vector Wr;          ///< scratch: W r
   Matrix W_rx, W_ru;  ///< scratch: W r_x, W r_u
 };
 

@@ -41,6 +41,7 @@ DerivativeCheck checkDerivatives(const CostTerm& cost, const VectorCRef& x, cons
                                  const FiniteDifferenceSettings& settings = {});
 /// Checks gx, gu against central differences of calc().
 DerivativeCheck checkDerivatives(const ConstraintTerm& constraint, const VectorCRef& x,
-                                 const VectorCRef& u, const FiniteDifferenceSettings& settings = {});
+                                 const VectorCRef& u,
+                                 const FiniteDifferenceSettings& settings = {});
 
 }  // namespace octane

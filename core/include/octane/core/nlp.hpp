@@ -48,7 +48,8 @@ namespace octane {
 struct SparsityPattern {
   SparsityPattern() = default;
   /// From (row, col) pairs: setJacobianPattern({{0, 0}, {1, 0}, {1, 1}}).
-  SparsityPattern(std::initializer_list<std::pair<int, int>> entries)  // NOLINT: implicit on purpose
+  SparsityPattern(
+      std::initializer_list<std::pair<int, int>> entries)  // NOLINT: implicit on purpose
       : SparsityPattern(std::vector<std::pair<int, int>>(entries)) {}
   SparsityPattern(const std::vector<std::pair<int, int>>& entries);  // NOLINT: implicit on purpose
   void add(int row, int col) {
@@ -118,8 +119,7 @@ class NlpProblem {
   void jacobianValues(const VectorCRef& x, VectorRef values);
   /// Values of the lower triangle of sigma * hess f + sum_i lambda_i hess g_i, in
   /// hessianPattern() order. Throws octane::Error when the problem has no exact Hessian.
-  void hessianValues(const VectorCRef& x, double sigma, const VectorCRef& lambda,
-                     VectorRef values);
+  void hessianValues(const VectorCRef& x, double sigma, const VectorCRef& lambda, VectorRef values);
 
   /// Throws octane::Error naming the first offender: bounds crossed or NaN, initial guess not
   /// finite, pattern entries out of range, a Hessian entry above the diagonal. Solvers call it
@@ -147,7 +147,8 @@ class NlpProblem {
   /// Lets a problem that integrates ODEs report that part of its evaluation time.
   /// sensitivities: whether the integration also computed sensitivities (a derivative call).
   void addIntegrationTime(double seconds, bool sensitivities) noexcept {
-    (sensitivities ? stats_.sensitivity_integration_time : stats_.value_integration_time) += seconds;
+    (sensitivities ? stats_.sensitivity_integration_time : stats_.value_integration_time) +=
+        seconds;
   }
 
   /// Called before any evaluation at a point different from the previous one, so that a problem
@@ -199,7 +200,7 @@ struct NlpResult {
   SolveStatus status = SolveStatus::InvalidInput;
   /// The solver's own status name ("Solve_Succeeded", "NLOPT_XTOL_REACHED"), plus detail.
   std::string solver_status;
-  Vector x;        ///< final iterate, size n
+  Vector x;  ///< final iterate, size n
   double objective = 0.0;
   Vector g;        ///< g(x), size m
   Vector lambda;   ///< constraint multipliers, size m (sign convention in the file comment)

@@ -33,7 +33,7 @@ struct NlpSolveRecord {
   VectorCRef lambda0;
   VectorCRef z_lower0;
   VectorCRef z_upper0;
-  const NlpResult& result;      ///< what the solver returned
+  const NlpResult& result;  ///< what the solver returned
 };
 
 class NlpObserver : public virtual SolveObserver {

@@ -76,7 +76,8 @@ class ConfigNode {
   Vector bounds(const std::string& key, int size);
   Vector bounds(const std::string& key, int size, const Vector& fallback);
   /// Strings of an array.
-  std::vector<std::string> strings(const std::string& key, const std::vector<std::string>& fallback);
+  std::vector<std::string> strings(const std::string& key,
+                                   const std::vector<std::string>& fallback);
   /// A sub-table (required, or an empty table when optional and absent).
   ConfigNode table(const std::string& key);
   ConfigNode optionalTable(const std::string& key);
@@ -93,7 +94,8 @@ class ConfigNode {
   const TomlValue* find(const std::string& key);
   Vector numbers(const std::string& key, int size, bool allow_infinite);
   const TomlValue& require(const std::string& key, const char* expected);
-  [[noreturn]] void wrongType(const std::string& key, const TomlValue& v, const char* expected) const;
+  [[noreturn]] void wrongType(const std::string& key, const TomlValue& v,
+                              const char* expected) const;
   std::string where(const TomlValue* v) const;
 
   const TomlValue* table_;

@@ -87,10 +87,10 @@ struct NlpDump {
   std::string controller;
   int sample = 0;
   double t = 0.0;
-  std::string solver;   ///< the solver that ran ("ipopt")
-  int n = 0;            ///< variables
-  int m = 0;            ///< constraint rows
-  NlpSampleInput input; ///< state, references, start (the sample as the controller solved it)
+  std::string solver;    ///< the solver that ran ("ipopt")
+  int n = 0;             ///< variables
+  int m = 0;             ///< constraint rows
+  NlpSampleInput input;  ///< state, references, start (the sample as the controller solved it)
   Vector x_lower, x_upper, g_lower, g_upper;  ///< the bounds as solved
   // The recorded outcome.
   SolveStatus status = SolveStatus::InvalidInput;
@@ -101,7 +101,7 @@ struct NlpDump {
   std::string worst_violation;  ///< the constraint the final iterate violates most, by name
   Vector x;                     ///< the recorded final iterate, size n
   nlohmann::json build;
-  nlohmann::json experiment;    ///< name, config_file and toml (the experiment as loaded)
+  nlohmann::json experiment;  ///< name, config_file and toml (the experiment as loaded)
 };
 
 /// The dump document of one NLP solve; `context` goes in as "experiment".

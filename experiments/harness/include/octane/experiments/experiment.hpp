@@ -50,11 +50,11 @@ namespace octane::experiments {
 
 /// [experiment]
 struct ExperimentSettings {
-  std::string name;                 ///< also the results sub-folder; [A-Za-z0-9_.-]+
-  double duration = 10.0;           ///< s
-  double dt = 0.01;                 ///< s
-  std::string output = "results";   ///< results root, relative to the working directory
-  Vector x0;                        ///< initial state (default: the reference at t = 0)
+  std::string name;                ///< also the results sub-folder; [A-Za-z0-9_.-]+
+  double duration = 10.0;          ///< s
+  double dt = 0.01;                ///< s
+  std::string output = "results";  ///< results root, relative to the working directory
+  Vector x0;                       ///< initial state (default: the reference at t = 0)
   /// Throws octane::Error naming the field.
   void validate() const;
 };
@@ -71,8 +71,8 @@ struct Experiment {
   /// [plant.model]: the plant's own model when its parameters differ from the controllers' (its
   /// `model` is null when the plant simulates `model` itself).
   ModelInstance plant_model;
-  PlantFaults faults;            ///< [plant.faults]; empty: none
-  Analysis analysis;             ///< the model type's domain analysis (run may be empty)
+  PlantFaults faults;  ///< [plant.faults]; empty: none
+  Analysis analysis;   ///< the model type's domain analysis (run may be empty)
   ModelInstance model;
   std::unique_ptr<ReferenceTrajectory> reference;
   std::vector<std::unique_ptr<Controller>> controllers;  ///< in file order, unique names
@@ -99,7 +99,7 @@ struct ExperimentOutput {
   std::vector<RunRecord> records;
   std::vector<RunMetrics> metrics;
   ComparisonTable table{{}};
-  std::optional<ComparisonTable> relative;  ///< present when [table] baseline is set
+  std::optional<ComparisonTable> relative;   ///< present when [table] baseline is set
   std::vector<std::filesystem::path> files;  ///< every file written, in order
 };
 

@@ -36,8 +36,8 @@ struct ActuatorFault {
     Limit,  ///< the saturation limits become [lower, upper], or the nominal limits times `scale`
   };
   Kind kind = Kind::Lost;
-  int input = 0;        ///< index of the input, 0..nu-1
-  double time = 0.0;    ///< s, the fault is active from this time on
+  int input = 0;                ///< index of the input, 0..nu-1
+  double time = 0.0;            ///< s, the fault is active from this time on
   std::optional<double> value;  ///< Stuck: the held value (default: the last applied value)
   double scale = 1.0;           ///< Limit: factor on the nominal limits, (0, 1] narrows them
   std::optional<double> lower;  ///< Limit: explicit lower limit (overrides scale's)
@@ -55,9 +55,9 @@ enum class DelayMode {
 
 struct PlantFaults {
   std::vector<ActuatorFault> actuators;
-  Vector noise_std;          ///< size nx or empty: std. deviation of Gaussian noise per state entry
-  Vector bias;               ///< size nx or empty: constant offset per state entry
-  std::uint64_t seed = 0;    ///< of the noise; the same seed gives the same noise every run
+  Vector noise_std;        ///< size nx or empty: std. deviation of Gaussian noise per state entry
+  Vector bias;             ///< size nx or empty: constant offset per state entry
+  std::uint64_t seed = 0;  ///< of the noise; the same seed gives the same noise every run
   DelayMode delay = DelayMode::Fixed;
   /// s, DelayMode::Fixed. A latency (or compute time) >= dt is a whole-sample delay: the previous
   /// input acts over the whole sample and the new one over the next.
@@ -103,9 +103,10 @@ class FaultyPlant final : public Plant {
   Vector upper_;
   Vector stuck_;  // per fault: the held value of a Stuck fault once latched
   std::vector<char> latched_;
-  Vector previous_;  // the input applied over the end of the previous sample (zero before the first)
+  Vector
+      previous_;  // the input applied over the end of the previous sample (zero before the first)
   bool has_previous_ = false;
-  Vector applied_;   // the new input after saturation and faults
+  Vector applied_;  // the new input after saturation and faults
   double compute_time_ = 0.0;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};

@@ -59,24 +59,24 @@ struct MetricOptions {
 };
 
 struct RunMetrics {
-  std::string name;                     ///< the run (controller) name
-  std::vector<SignalMetrics> inputs;    ///< per input u_i over the N steps
-  std::vector<SignalMetrics> tracking;  ///< per state, x_i - x_ref_i over the N+1 samples
-  SignalMetrics tracking_norm;          ///< ||x - x_ref||_2 over the N+1 samples
-  Vector final_error;                   ///< x_N - x_ref(t_N)
-  OrderStatistics compute_time;         ///< seconds, wall clock of computeInput
+  std::string name;                          ///< the run (controller) name
+  std::vector<SignalMetrics> inputs;         ///< per input u_i over the N steps
+  std::vector<SignalMetrics> tracking;       ///< per state, x_i - x_ref_i over the N+1 samples
+  SignalMetrics tracking_norm;               ///< ||x - x_ref||_2 over the N+1 samples
+  Vector final_error;                        ///< x_N - x_ref(t_N)
+  OrderStatistics compute_time;              ///< seconds, wall clock of computeInput
   std::map<SolveStatus, int> status_counts;  ///< only statuses that occurred
-  int failures = 0;                     ///< steps whose status was not Success
+  int failures = 0;                          ///< steps whose status was not Success
   /// Steps where a non-finite measured state, reference or controller output was replaced by the
   /// controller boundary's fallback (Controller::computeInput), each kind and in total.
   int non_finite_state = 0;
   int non_finite_reference = 0;
   int non_finite_output = 0;
-  bool plant_failed = false;            ///< the run ended early (RunRecord::end)
-  double completed_time = 0.0;          ///< s, the time the run reached
+  bool plant_failed = false;    ///< the run ended early (RunRecord::end)
+  double completed_time = 0.0;  ///< s, the time the run reached
   IterationStatistics iterations;
-  std::optional<BoundViolations> bounds;     ///< present when bounds were given
-  std::vector<NamedValue> extra;             ///< domain metrics added by later analyses
+  std::optional<BoundViolations> bounds;  ///< present when bounds were given
+  std::vector<NamedValue> extra;          ///< domain metrics added by later analyses
 
   /// Every metric as a named value, in a stable order. Keys:
   /// u_rms.<input>, u_peak.<input>, e_rms.<state>, e_peak.<state>, e_final.<state>,

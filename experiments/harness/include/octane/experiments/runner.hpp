@@ -43,7 +43,7 @@ const char* toString(RunEnd end) noexcept;
 /// x_ref(t_k); steps k = 0..N-1: input u_k held over [t_k, t_k+1), u_ref(t_k), the controller's
 /// statistics and the wall-clock time of computeInput.
 struct RunRecord {
-  std::string controller;               ///< controller name
+  std::string controller;                ///< controller name
   std::vector<std::string> state_names;  ///< size nx
   std::vector<std::string> input_names;  ///< size nu
   double dt = 0.0;

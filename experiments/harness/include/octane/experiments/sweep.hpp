@@ -50,9 +50,9 @@ std::vector<std::string> splitCommandLineList(const std::string& text);
 
 /// One axis of a sweep: one or more keys that take their values together.
 struct SweepAxis {
-  std::string name;                              ///< column name; "" gives one column per key
-  std::vector<std::string> keys;                 ///< keys the axis sets (a points axis: the union)
-  std::vector<std::string> labels;               ///< per value, when the axis is named
+  std::string name;                 ///< column name; "" gives one column per key
+  std::vector<std::string> keys;    ///< keys the axis sets (a points axis: the union)
+  std::vector<std::string> labels;  ///< per value, when the axis is named
   /// values[v] is the v-th value: one (key, value) per key it sets.
   std::vector<std::vector<std::pair<std::string, TomlValue>>> values;
   std::string where;  ///< "file:line: " of its definition, for messages
@@ -69,10 +69,10 @@ struct SweepPivot {
 
 /// A sweep read from an experiment file and the command line.
 struct SweepSpec {
-  std::filesystem::path source;   ///< the experiment file
-  std::string file;               ///< its name, for messages
-  TomlValue base;                 ///< the file without [sweep], single-value --set applied
-  std::vector<SweepAxis> axes;    ///< the file's, then the command line's
+  std::filesystem::path source;  ///< the experiment file
+  std::string file;              ///< its name, for messages
+  TomlValue base;                ///< the file without [sweep], single-value --set applied
+  std::vector<SweepAxis> axes;   ///< the file's, then the command line's
   int repetitions = 1;
   std::vector<SweepPivot> pivots;
   std::vector<std::string> set_arguments;  ///< the --set arguments as given (for Slurm scripts)
@@ -89,15 +89,16 @@ inline constexpr const char* kRepetitionKey = "repetition";
 /// Reads `path`'s [sweep] (optional) and applies `set_arguments` ("KEY=V" overrides the base
 /// file, "KEY=V1,V2,..." adds an axis). Checks the syntax; throws octane::Error with the file,
 /// line and key. A file with neither [sweep] nor a multi-value --set is a sweep of one point.
-SweepSpec loadSweep(const std::filesystem::path& path, const std::vector<std::string>& set_arguments);
+SweepSpec loadSweep(const std::filesystem::path& path,
+                    const std::vector<std::string>& set_arguments);
 
 /// One point: the parameters (column -> value, in sweep order) and the resolved experiment.
 struct SweepPoint {
   std::size_t index = 0;
-  std::string id;                    ///< content hash, 16 hex digits
+  std::string id;                     ///< content hash, 16 hex digits
   nlohmann::ordered_json parameters;  ///< column -> value (labels for named axes)
   int repetition = 0;
-  TomlValue config;                  ///< the experiment file of this point
+  TomlValue config;  ///< the experiment file of this point
 };
 
 /// Every point, the last axis varying fastest, repetitions fastest of all.

@@ -36,9 +36,9 @@ struct SweepRunOptions {
   int jobs = 1;                      ///< worker processes
   int shard = 0;                     ///< run the points with index % shards == shard
   int shards = 1;
-  bool retry_failed = false;         ///< re-run points recorded as failed
-  bool quiet = false;                ///< no progress output
-  double progress_interval = 60.0;   ///< s between progress lines when stderr is not a terminal
+  bool retry_failed = false;        ///< re-run points recorded as failed
+  bool quiet = false;               ///< no progress output
+  double progress_interval = 60.0;  ///< s between progress lines when stderr is not a terminal
   void validate() const;
 };
 
@@ -47,9 +47,9 @@ struct SweepCounts {
   std::size_t complete = 0;
   std::size_t failed = 0;
   std::size_t pending = 0;
-  std::size_t ran = 0;          ///< points this call ran (complete or failed)
-  bool interrupted = false;     ///< SIGINT/SIGTERM stopped it
-  bool merged = false;          ///< the tables were written (no point pending anywhere)
+  std::size_t ran = 0;       ///< points this call ran (complete or failed)
+  bool interrupted = false;  ///< SIGINT/SIGTERM stopped it
+  bool merged = false;       ///< the tables were written (no point pending anywhere)
 };
 
 /// Runs the points of the shard that are not complete (and, with retry_failed, the failed ones)
@@ -69,12 +69,12 @@ int runSweepPoint(const std::filesystem::path& partial, const std::filesystem::p
 SweepCounts mergeSweep(const std::filesystem::path& dir);
 
 struct SlurmOptions {
-  int shards = 0;           ///< array tasks; 0: min(points, 100)
-  int parallel = 0;         ///< at most this many tasks at once (%); 0: no limit
-  int jobs = 1;             ///< worker processes per task (and --cpus-per-task)
-  std::string time;         ///< --time, e.g. "01:00:00"; "" for the partition's default
-  std::string memory;       ///< --mem, e.g. "4G"
-  std::string partition;    ///< --partition
+  int shards = 0;                  ///< array tasks; 0: min(points, 100)
+  int parallel = 0;                ///< at most this many tasks at once (%); 0: no limit
+  int jobs = 1;                    ///< worker processes per task (and --cpus-per-task)
+  std::string time;                ///< --time, e.g. "01:00:00"; "" for the partition's default
+  std::string memory;              ///< --mem, e.g. "4G"
+  std::string partition;           ///< --partition
   std::vector<std::string> extra;  ///< more #SBATCH lines, e.g. "--account=abc"
 };
 

@@ -110,8 +110,8 @@ class StructuredOca {
 
  private:
   Matrix32 H_;
-  bool diagonal_ = false;             // H diagonal: H T is a row scaling
-  Eigen::Matrix<double, 32, 12> T_;   // S = S0 + T Q
+  bool diagonal_ = false;            // H diagonal: H T is a row scaling
+  Eigen::Matrix<double, 32, 12> T_;  // S = S0 + T Q
   Vector32 S0_;
   Eigen::Matrix<double, 32, 12> HT_;
   Eigen::Matrix<double, 12, 12> Hr_;
@@ -151,10 +151,10 @@ std::string_view toString(RoverAllocator allocator);
 /// Weights of H = diag(...) over S (docs/system.md leaves them open; the defaults give H = I, the
 /// paper's plain minimum norm). Each entry applies to every component of its kind.
 struct RoverAllocationWeights {
-  double contact_moment = 1.0;  ///< N_L, N_R (per (N m)^2)
-  double contact_force = 1.0;   ///< F_L, F_R (per N^2)
-  double rover_force = 1.0;     ///< F_x, F_y of M_L, M_R
-  double rover_moment = 1.0;    ///< M_z of M_L, M_R
+  double contact_moment = 1.0;                       ///< N_L, N_R (per (N m)^2)
+  double contact_force = 1.0;                        ///< F_L, F_R (per N^2)
+  double rover_force = 1.0;                          ///< F_x, F_y of M_L, M_R
+  double rover_moment = 1.0;                         ///< M_z of M_L, M_R
   std::array<double, 7> joint{1, 1, 1, 1, 1, 1, 1};  ///< tau_L, tau_R per joint
   /// Throws octane::Error naming the first non-positive or non-finite weight.
   void validate() const;

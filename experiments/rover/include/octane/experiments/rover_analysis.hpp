@@ -33,30 +33,30 @@ namespace octane::experiments {
 /// (L; R). Wrenches are ordered (moment; force) in world axes, Q_i the wrench end-effector i
 /// applies to the load about its grasp point (RoverSystem::forwardDynamics at (x_k, u_k)).
 struct RoverSignals {
-  std::string controller;     ///< the run's controller name
-  Vector t;                   ///< N+1, s
-  Matrix Q;                   ///< 12 x N+1: (N_L, F_L, N_R, F_R), N m and N
-  Matrix contact_force;       ///< 2 x N+1: |F_i|, N
-  Matrix contact_moment;      ///< 2 x N+1: |N_i|, N m
+  std::string controller;  ///< the run's controller name
+  Vector t;                ///< N+1, s
+  Matrix Q;                ///< 12 x N+1: (N_L, F_L, N_R, F_R), N m and N
+  Matrix contact_force;    ///< 2 x N+1: |F_i|, N
+  Matrix contact_moment;   ///< 2 x N+1: |N_i|, N m
   /// 12 x N+1: internal part (I - G^+ G) Q of Q, G = [GammaT_L^T, GammaT_R^T] the 6 x 12 grasp
   /// map (load wrench at the CoM = G Q) and G^+ its unweighted pseudo-inverse: the part of the
   /// contact wrenches that squeezes the load without moving it.
   Matrix squeeze;
-  Matrix squeeze_force;       ///< 2 x N+1: |force part of squeeze_i|, N
-  Matrix squeeze_moment;      ///< 2 x N+1: |moment part of squeeze_i|, N m
-  Matrix wheel_torque;        ///< 8 x N+1: minimum-norm wheel torques L1..L4, R1..R4, N m
+  Matrix squeeze_force;   ///< 2 x N+1: |force part of squeeze_i|, N
+  Matrix squeeze_moment;  ///< 2 x N+1: |moment part of squeeze_i|, N m
+  Matrix wheel_torque;    ///< 8 x N+1: minimum-norm wheel torques L1..L4, R1..R4, N m
   /// 8 x N+1: wheel angles, rad, the trapezoid-rule integral of RoverSystem::wheelRates(x_k)
   /// from 0 at t_0.
   Matrix wheel_angle;
-  Matrix rover_force;         ///< 2 x N+1: |(F_x, F_y)| of rover i's input, N
-  Matrix rover_moment;        ///< 2 x N+1: |M_z| of rover i's input, N m
-  Matrix joint_torque_norm;   ///< 2 x N+1: |tau_i| (7 joints of arm i), N m
-  Matrix load_position;       ///< 3 x N+1: load CoM in the world (through grasp L), m
-  Matrix load_rotation;       ///< 3 x N+1: load orientation as a rotation vector, rad
-  Matrix load_position_ref;   ///< 3 x N+1: LoadReference position at t_k, m
-  Matrix load_rotation_ref;   ///< 3 x N+1: LoadReference orientation (rotation vector), rad
-  Vector load_error_position; ///< N+1: |p - p_d|, m
-  Vector load_error_angle;    ///< N+1: angle of log(R_d R^T), rad (in [0, pi])
+  Matrix rover_force;          ///< 2 x N+1: |(F_x, F_y)| of rover i's input, N
+  Matrix rover_moment;         ///< 2 x N+1: |M_z| of rover i's input, N m
+  Matrix joint_torque_norm;    ///< 2 x N+1: |tau_i| (7 joints of arm i), N m
+  Matrix load_position;        ///< 3 x N+1: load CoM in the world (through grasp L), m
+  Matrix load_rotation;        ///< 3 x N+1: load orientation as a rotation vector, rad
+  Matrix load_position_ref;    ///< 3 x N+1: LoadReference position at t_k, m
+  Matrix load_rotation_ref;    ///< 3 x N+1: LoadReference orientation (rotation vector), rad
+  Vector load_error_position;  ///< N+1: |p - p_d|, m
+  Vector load_error_angle;     ///< N+1: angle of log(R_d R^T), rad (in [0, pi])
   /// N+1: norm of the position-level loop-closure residual of grasp R (rotation vector, rad, and
   /// position, m, stacked: RoverSystem::constraintResiduals).
   Vector closure_residual;

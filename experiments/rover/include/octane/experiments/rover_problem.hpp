@@ -68,8 +68,8 @@ class RoverContactWrenchCost final : public ResidualCost {
 
 /// The cost, limits and horizon of the rover problem.
 struct RoverProblemSettings {
-  int horizon = 20;    ///< N (>= 1)
-  double dt = 0.01;    ///< s, interval length = control period (> 0)
+  int horizon = 20;               ///< N (>= 1)
+  double dt = 0.01;               ///< s, interval length = control period (> 0)
   RoverTrackingWeights tracking;  ///< K
   RoverAllocationWeights effort;  ///< H over S = (Q_L, Q_R, M_L, M_R, tau_L, tau_R)
   double terminal_scale = 100.0;  ///< terminal weight = terminal_scale * K (>= 0)
@@ -84,7 +84,7 @@ struct RoverProblemSettings {
 
 /// The problem of the file comment for model (borrowed: it must outlive the problem). Throws
 /// octane::Error on bad settings.
-std::unique_ptr<OptimalControlProblem> makeRoverProblem(
-    const models::multibody::RoverSystem& model, const RoverProblemSettings& settings);
+std::unique_ptr<OptimalControlProblem> makeRoverProblem(const models::multibody::RoverSystem& model,
+                                                        const RoverProblemSettings& settings);
 
 }  // namespace octane::experiments

@@ -43,19 +43,20 @@ Pose roverGrasp(const models::multibody::RoverSystem& model, int arm);
 
 /// Settings of RoverStage1 (defaults: docs/system.md section 3).
 struct RoverStage1Settings {
-  ImpedanceSettings impedance;  ///< eq 18 per end-effector (M = I, B = 20 I, K = 100 I, feed-forward)
-  WeightedIkSettings ik;        ///< eqs 21-23 per rover-arm (W = I over 10 rates, k_N = 5)
+  ImpedanceSettings
+      impedance;          ///< eq 18 per end-effector (M = I, B = 20 I, K = 100 I, feed-forward)
+  WeightedIkSettings ik;  ///< eqs 21-23 per rover-arm (W = I over 10 rates, k_N = 5)
   /// Throws octane::Error naming the first bad field.
   void validate() const;
 };
 
 /// What stage 1 computed at one sample.
 struct RoverStage1Output {
-  std::array<RigidMotion, 2> desired;    ///< attachment-point references X_dL, X_dR
-  std::array<Vector6, 2> pose_error;     ///< (log(R_d R^T); p_d - p) per end-effector
-  std::array<Vector6, 2> commanded;      ///< a_cmd per end-effector (eq 18)
+  std::array<RigidMotion, 2> desired;  ///< attachment-point references X_dL, X_dR
+  std::array<Vector6, 2> pose_error;   ///< (log(R_d R^T); p_d - p) per end-effector
+  std::array<Vector6, 2> commanded;    ///< a_cmd per end-effector (eq 18)
   Eigen::Matrix<double, 20, 1> qdd = Eigen::Matrix<double, 20, 1>::Zero();  ///< desired qdd
-  std::array<double, 2> damping{0.0, 0.0};    ///< IK damping lambda per arm (0: undamped)
+  std::array<double, 2> damping{0.0, 0.0};  ///< IK damping lambda per arm (0: undamped)
   /// Smallest singular value of J W^-1/2 per arm (exact when damped, else the threshold: see
   /// WeightedPseudoInverseIk::smallestSingularValue).
   std::array<double, 2> sigma_min{0.0, 0.0};
@@ -91,8 +92,8 @@ struct RoverReferenceSettings {
   LoadReferenceSettings load;  ///< the load's motion (docs/system.md section 3)
   /// IK weight over the 10 rates of a rover-arm (empty: identity), as in RoverStage1Settings.
   Matrix W;
-  double step = 1e-3;        ///< s, RK4 step of the reference integration (> 0)
-  double clik_gain = 20.0;   ///< 1/s, pose-error feedback of the velocity IK (>= 0)
+  double step = 1e-3;       ///< s, RK4 step of the reference integration (> 0)
+  double clik_gain = 20.0;  ///< 1/s, pose-error feedback of the velocity IK (>= 0)
   /// Throws octane::Error naming the first bad field.
   void validate() const;
 };

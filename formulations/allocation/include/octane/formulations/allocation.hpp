@@ -28,7 +28,7 @@ namespace octane::formulations {
 enum class AllocationStatus {
   Success,
   RankDeficient,  ///< E has dependent rows (WeightedMinimumNormAllocation); see deficientEquation()
-  Infeasible,     ///< BoxAllocation: no S meets E S = e within the bounds (or E S = e is inconsistent)
+  Infeasible,  ///< BoxAllocation: no S meets E S = e within the bounds (or E S = e is inconsistent)
   MaxIterations,  ///< BoxAllocation: the QP's iteration cap was reached
 };
 
@@ -43,8 +43,12 @@ class AllocationNames {
   void setVariableNames(std::vector<std::string> names);
   /// Throws octane::Error unless names.size() == m.
   void setEquationNames(std::vector<std::string> names);
-  const std::string& variable(Eigen::Index i) const { return variables_[static_cast<std::size_t>(i)]; }
-  const std::string& equation(Eigen::Index i) const { return equations_[static_cast<std::size_t>(i)]; }
+  const std::string& variable(Eigen::Index i) const {
+    return variables_[static_cast<std::size_t>(i)];
+  }
+  const std::string& equation(Eigen::Index i) const {
+    return equations_[static_cast<std::size_t>(i)];
+  }
 
  private:
   std::vector<std::string> variables_;
@@ -101,9 +105,9 @@ class WeightedMinimumNormAllocation {
   Eigen::LLT<Matrix> llt_;
   Matrix Y_;  // L^-1 E^T
   Eigen::ColPivHouseholderQR<Matrix> qr_;
-  Vector h_;    // L^-1 g
-  Vector c_;    // right-hand side of the projected system
-  Vector w_;    // L^T S
+  Vector h_;  // L^-1 g
+  Vector c_;  // right-hand side of the projected system
+  Vector w_;  // L^T S
   Vector lambda_perm_;
   Vector S_;
   Vector lambda_;

@@ -25,8 +25,8 @@ class LqrController final : public Controller {
  public:
   /// x_op (size nx) and u_op (size nu) must be an equilibrium of the problem's model. Throws
   /// octane::Error when the problem or the operating point is invalid or the Riccati solve fails.
-  LqrController(const OptimalControlProblem& problem, const VectorCRef& x_op, const VectorCRef& u_op,
-                LqrSettings settings = {}, std::string name = "LQR");
+  LqrController(const OptimalControlProblem& problem, const VectorCRef& x_op,
+                const VectorCRef& u_op, LqrSettings settings = {}, std::string name = "LQR");
 
   const Matrix& gain() const noexcept { return K_; }
   const Matrix& costToGo() const noexcept { return P_; }

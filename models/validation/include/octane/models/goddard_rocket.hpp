@@ -20,15 +20,15 @@ namespace octane::models {
 
 /// COPS's constants, scaled so that h0 = m0 = g0 = 1.
 struct GoddardRocketParameters {
-  double h0 = 1.0;    ///< initial height (> 0)
-  double v0 = 0.0;    ///< initial velocity (finite)
-  double m0 = 1.0;    ///< initial mass (> 0)
-  double g0 = 1.0;    ///< gravity at h0 (> 0)
-  double T_c = 3.5;   ///< maximal thrust in units of the initial weight (> 0)
-  double h_c = 500.0; ///< drag decay with height (> 0)
-  double v_c = 620.0; ///< drag scale (> 0)
-  double m_c = 0.6;   ///< final mass as a fraction of m0 (in (0, 1])
-  double c = 0.5;     ///< exhaust velocity, 0.5 sqrt(g0 h0) (> 0)
+  double h0 = 1.0;     ///< initial height (> 0)
+  double v0 = 0.0;     ///< initial velocity (finite)
+  double m0 = 1.0;     ///< initial mass (> 0)
+  double g0 = 1.0;     ///< gravity at h0 (> 0)
+  double T_c = 3.5;    ///< maximal thrust in units of the initial weight (> 0)
+  double h_c = 500.0;  ///< drag decay with height (> 0)
+  double v_c = 620.0;  ///< drag scale (> 0)
+  double m_c = 0.6;    ///< final mass as a fraction of m0 (in (0, 1])
+  double c = 0.5;      ///< exhaust velocity, 0.5 sqrt(g0 h0) (> 0)
 
   /// Throws octane::Error naming the offending field.
   void validate() const;

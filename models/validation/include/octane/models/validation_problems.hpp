@@ -40,14 +40,14 @@ class LinearStateCost final : public CostTerm {
 struct ValidationProblem {
   std::unique_ptr<ContinuousDynamics> model;
   std::unique_ptr<OptimalControlProblem> ocp;  ///< borrows *model
-  Vector x0;                ///< fixed initial state
-  Matrix X_guess;           ///< nx x (N + 1), COPS's initial estimate
-  Matrix U_guess;           ///< nu x N
-  double T_guess = 1.0;     ///< initial final time
+  Vector x0;                                   ///< fixed initial state
+  Matrix X_guess;                              ///< nx x (N + 1), COPS's initial estimate
+  Matrix U_guess;                              ///< nu x N
+  double T_guess = 1.0;                        ///< initial final time
   double min_final_time = 0.0;
   double max_final_time = 0.0;
   double final_time_weight = 0.0;  ///< objective weight of T (1 for minimum time)
-  std::string quantity;     ///< what is compared: "h_f" or "t_f"
+  std::string quantity;            ///< what is compared: "h_f" or "t_f"
   double published_value = 0.0;
   int published_intervals = 0;  ///< COPS's nh for published_value
   bool value_is_final_time = false;

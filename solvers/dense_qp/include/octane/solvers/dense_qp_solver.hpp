@@ -140,8 +140,8 @@ class DenseQpSolver {
   void normalTimesJ(Eigen::Index id, const MatrixCRef& A_eq);  // d_ = J^T n_id
   double constraintValue(Eigen::Index id, const MatrixCRef& A_eq, const VectorCRef& b_eq,
                          const VectorCRef& lb, const VectorCRef& ub) const;  // n^T x - b
-  bool addConstraint(Eigen::Index id);  // uses d_; false when dependent
-  void dropConstraint(Eigen::Index k);  // position k in the active list
+  bool addConstraint(Eigen::Index id);                 // uses d_; false when dependent
+  void dropConstraint(Eigen::Index k);                 // position k in the active list
   void manifoldMinimiser(const VectorCRef& b_active);  // x_, u_ from J_, R_
   void activeRhs(const VectorCRef& b_eq, const VectorCRef& lb, const VectorCRef& ub);
   void finish(const MatrixCRef& H, const VectorCRef& g, const MatrixCRef& A_eq,
@@ -151,7 +151,7 @@ class DenseQpSolver {
   Eigen::Index m_;
   Eigen::Index m_in_ = 0;
   DenseQpSettings settings_;
-  Matrix C_;      // general rows of the current solve (copied: m_in x n)
+  Matrix C_;  // general rows of the current solve (copied: m_in x n)
   Vector c_lo_;
   Vector c_hi_;
   Vector w_rows_;
@@ -161,15 +161,15 @@ class DenseQpSolver {
                           const VectorCRef& b_eq, const VectorCRef& lb, const VectorCRef& ub);
   double rowSlack(Eigen::Index id) const;  // general-row id: n^T x - b
 
-  Matrix G_;    // H + rho A^T A
-  Vector a_;    // g - rho A^T b
+  Matrix G_;  // H + rho A^T A
+  Vector a_;  // g - rho A^T b
   Eigen::LLT<Matrix> llt_;
-  Matrix J_;    // L^-T Q
-  Matrix R_;    // upper triangular, first q_ columns used
+  Matrix J_;  // L^-T Q
+  Matrix R_;  // upper triangular, first q_ columns used
   Vector d_;
   Vector z_;
   Vector r_;
-  Vector u_;    // multipliers of the active constraints (positions 0..q_-1)
+  Vector u_;  // multipliers of the active constraints (positions 0..q_-1)
   Vector u_trial_;
   Vector x_;
   Vector Jta_;
@@ -178,9 +178,9 @@ class DenseQpSolver {
   Vector y_eq_;
   Vector z_bound_;
   Matrix AtA_;
-  std::vector<Eigen::Index> active_;      // constraint ids, positions 0..q_-1
+  std::vector<Eigen::Index> active_;        // constraint ids, positions 0..q_-1
   std::vector<Eigen::Index> dependent_eq_;  // equality rows skipped as dependent
-  std::vector<Eigen::Index> previous_;    // warm-start bound ids
+  std::vector<Eigen::Index> previous_;      // warm-start bound ids
   std::vector<ActiveBound> active_bounds_;
   Eigen::Index q_ = 0;
 

@@ -12,15 +12,15 @@
 namespace octane::solvers {
 
 struct DareSettings {
-  int max_iterations = 100;   ///< doubling steps (each doubles the horizon covered)
-  double tolerance = 1e-13;   ///< relative change of P between steps
+  int max_iterations = 100;  ///< doubling steps (each doubles the horizon covered)
+  double tolerance = 1e-13;  ///< relative change of P between steps
   void validate() const;
 };
 
 struct DareResult {
   SolveStatus status = SolveStatus::Success;
-  Matrix P;           ///< stabilising solution
-  Matrix K;           ///< optimal gain, u = -K x
+  Matrix P;  ///< stabilising solution
+  Matrix K;  ///< optimal gain, u = -K x
   int iterations = 0;
   double residual = 0.0;  ///< max-norm of the DARE residual, relative to max(1, |P|)
   /// Largest |eigenvalue| of A - B K (< 1 on success); NaN when P did not stay finite.

@@ -21,12 +21,15 @@ class DenseQpNlp final : public NlpProblem {
   DenseQpNlp(Matrix H, Vector g, Matrix A, const Vector& lo, const Vector& hi, const Vector& lb,
              const Vector& ub)
       : NlpProblem("dense qp", static_cast<int>(H.rows()), static_cast<int>(A.rows())),
-        H_(std::move(H)), g_(std::move(g)), E_(std::move(A)) {
+        H_(std::move(H)),
+        g_(std::move(g)),
+        E_(std::move(A)) {
     setVariableBounds(lb, ub);
     setConstraintBounds(lo, hi);
     SparsityPattern jac;
     for (Eigen::Index i = 0; i < E_.rows(); ++i)
-      for (Eigen::Index j = 0; j < E_.cols(); ++j) jac.add(static_cast<int>(i), static_cast<int>(j));
+      for (Eigen::Index j = 0; j < E_.cols(); ++j)
+        jac.add(static_cast<int>(i), static_cast<int>(j));
     setJacobianPattern(jac);
     SparsityPattern hess;
     for (Eigen::Index i = 0; i < H_.rows(); ++i)

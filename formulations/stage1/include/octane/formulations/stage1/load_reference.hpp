@@ -17,8 +17,8 @@ struct LoadReferenceSettings {
   Pose nominal{Matrix3::Identity(), Vector3(0.0, 0.0, 1.2)};
   Vector3 translation = Vector3(1.0, 0.5, 0.2);
   /// (yaw, pitch, roll) in radians: yaw 20 deg, roll 5 deg.
-  Vector3 euler_zyx = Vector3(20.0 * 3.14159265358979323846 / 180.0, 0.0,
-                              5.0 * 3.14159265358979323846 / 180.0);
+  Vector3 euler_zyx =
+      Vector3(20.0 * 3.14159265358979323846 / 180.0, 0.0, 5.0 * 3.14159265358979323846 / 180.0);
   double move_duration = 8.0;  ///< T_move, s (> 0)
   double hold_duration = 2.0;  ///< hold after the move, s (>= 0)
   /// Throws octane::Error naming the first bad field.

@@ -26,8 +26,8 @@ namespace octane::formulations {
 struct WeightedIkSettings {
   /// n x n symmetric positive definite weight; empty means the identity (docs/system.md's default).
   Matrix W;
-  double null_space_gain = 5.0;    ///< k_N, 1/s (>= 0)
-  bool null_space_damping = true;  ///< false: the paper's literal eq 22
+  double null_space_gain = 5.0;      ///< k_N, 1/s (>= 0)
+  bool null_space_damping = true;    ///< false: the paper's literal eq 22
   double singular_threshold = 0.05;  ///< eps (> 0): damping starts below this sigma
   double max_damping = 0.05;         ///< lambda at sigma = 0 (> 0)
   /// Throws octane::Error naming the first bad field (W must be n x n and SPD).

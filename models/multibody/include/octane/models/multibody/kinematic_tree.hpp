@@ -29,12 +29,12 @@ enum class JointType { kRevolute, kPrismatic };
 /// One body and the joint that connects it to its parent.
 struct Body {
   std::string name;
-  int parent = -1;                            ///< index of the parent body, -1 for the world
-  Transform<double> placement;                ///< joint frame in the parent body's frame at q = 0
+  int parent = -1;              ///< index of the parent body, -1 for the world
+  Transform<double> placement;  ///< joint frame in the parent body's frame at q = 0
   JointType joint = JointType::kRevolute;
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit joint axis in the body frame
-  Inertia<double> inertia;                    ///< in the body frame
-  int axis_index = -1;  ///< 0, 1, 2 when axis is exactly X, Y or Z (set by addBody), else -1
+  Inertia<double> inertia;                          ///< in the body frame
+  int axis_index = -1;    ///< 0, 1, 2 when axis is exactly X, Y or Z (set by addBody), else -1
   bool massless = false;  ///< zero inertia (set by addBody / addInertia)
 };
 
@@ -93,8 +93,8 @@ struct TreeData {
   std::vector<Vec6<S>> S_world;         ///< joint axes as spatial motions at the world origin
   std::vector<Vec6<S>> v_world;         ///< body twists at the world origin
   std::vector<Vec6<S>> a_bias_world;    ///< a_bias at the world origin
-  MatX<S> M;                       ///< joint-space mass matrix (crba)
-  VecX<S> tau;                     ///< joint forces (rnea)
+  MatX<S> M;                            ///< joint-space mass matrix (crba)
+  VecX<S> tau;                          ///< joint forces (rnea)
 };
 
 /// Poses of every body (oMi, liMi).

@@ -98,12 +98,12 @@ template <typename S>
 struct RoverArmTerms {
   explicit RoverArmTerms(const RoverArm& arm) : tree(arm.tree()) {}
   TreeData<S> tree;
-  Eigen::Matrix<S, 10, 10> G;         ///< mass matrix including wheel spin inertia
-  Eigen::Matrix<S, 10, 1> c;          ///< Coriolis, centrifugal and gravity terms
-  Eigen::Matrix<S, 6, 10> J;          ///< end-effector Jacobian (angular; linear), world axes
-  Vec6<S> Jdot_qdot;                  ///< its time derivative times qdot
-  Transform<S> ee;                    ///< end-effector pose in the world
-  Vec6<S> ee_twist;                   ///< end-effector (angular; linear) velocity
+  Eigen::Matrix<S, 10, 10> G;  ///< mass matrix including wheel spin inertia
+  Eigen::Matrix<S, 10, 1> c;   ///< Coriolis, centrifugal and gravity terms
+  Eigen::Matrix<S, 6, 10> J;   ///< end-effector Jacobian (angular; linear), world axes
+  Vec6<S> Jdot_qdot;           ///< its time derivative times qdot
+  Transform<S> ee;             ///< end-effector pose in the world
+  Vec6<S> ee_twist;            ///< end-effector (angular; linear) velocity
   Eigen::Matrix<S, 10, 1> zero = Eigen::Matrix<S, 10, 1>::Zero();
 };
 
@@ -128,10 +128,10 @@ struct RoverSystemTerms {
   std::array<RoverArmTerms<S>, 2> arm;  ///< L, R
   // Load (its pose is defined by arm L's grasp; arm R's grasp is the loop closure).
   Transform<S> load_pose;
-  Vec6<S> load_twist;      ///< (Omega; CoM velocity), world axes
-  Mat6<S> Mt;              ///< load mass matrix at the CoM, world axes
-  Vec6<S> bt;              ///< Omega x I Omega and -m g
-  std::array<Mat6<S>, 2> GammaT;  ///< grasp point velocity = GammaT_i * load_twist
+  Vec6<S> load_twist;                       ///< (Omega; CoM velocity), world axes
+  Mat6<S> Mt;                               ///< load mass matrix at the CoM, world axes
+  Vec6<S> bt;                               ///< Omega x I Omega and -m g
+  std::array<Mat6<S>, 2> GammaT;            ///< grasp point velocity = GammaT_i * load_twist
   std::array<Vec6<S>, 2> GammaT_dot_twist;  ///< d/dt(GammaT_i) * load_twist
   std::array<Vec6<S>, 2> position_error;    ///< grasp pose error (rotation vector; position)
   std::array<Vec6<S>, 2> velocity_error;
@@ -151,14 +151,16 @@ class RoverSystem;
 /// Workspace of RoverSystem (what makeWorkspace() returns).
 struct RoverSystemData : DynamicsData {
   explicit RoverSystemData(const RoverSystem& system);
-  RoverSystemTerms<double> terms;     ///< double evaluation: terms, qdd, Q
+  RoverSystemTerms<double> terms;  ///< double evaluation: terms, qdd, Q
   /// The state `terms` were evaluated at (computeTerms, forwardDynamics, calc), and whether
   /// they were at all: users of `terms` check it instead of trusting an earlier call.
   Eigen::Matrix<double, 40, 1> terms_state = Eigen::Matrix<double, 40, 1>::Zero();
   bool terms_valid = false;
   /// True when `terms` hold the evaluation at y.
-  bool termsAt(const VectorCRef& y) const { return terms_valid && y.size() == 40 && terms_state == y; }
-  RoverSystemTerms<AutoDiff> ad;      ///< whole-evaluation autodiff (calcDiffByAutodiff only)
+  bool termsAt(const VectorCRef& y) const {
+    return terms_valid && y.size() == 40 && terms_state == y;
+  }
+  RoverSystemTerms<AutoDiff> ad;  ///< whole-evaluation autodiff (calcDiffByAutodiff only)
   Eigen::Matrix<AutoDiff, 40, 1> y_ad;
   Eigen::Matrix<double, 20, 1> u_buf;
   Eigen::Matrix<double, 12, 20> dQ_du;  ///< Jacobian of the contact wrenches w.r.t. u
@@ -170,9 +172,9 @@ struct RoverSystemData : DynamicsData {
   std::array<Eigen::Matrix<TreeAutoDiff, 10, 1>, 2> q_ad, v_ad, qdd_ad;
   std::array<Eigen::Matrix<double, 10, 20>, 2> dres_q;  ///< d(robot equation residual)
   std::array<Eigen::Matrix<double, 10, 20>, 2> Ginv_dres_q;
-  Eigen::Matrix<double, 6, 20> dres_load;   ///< d(load Newton-Euler residual), arm L's states
-  Eigen::Matrix<double, 12, 40> dres_loop;  ///< d(acceleration-level loop-closure residual)
-  Eigen::Matrix<double, 12, 40> dQ_local;   ///< dQ/dy in the column order above
+  Eigen::Matrix<double, 6, 20> dres_load;    ///< d(load Newton-Euler residual), arm L's states
+  Eigen::Matrix<double, 12, 40> dres_loop;   ///< d(acceleration-level loop-closure residual)
+  Eigen::Matrix<double, 12, 40> dQ_local;    ///< dQ/dy in the column order above
   Eigen::Matrix<double, 20, 40> dqdd_local;  ///< dqdd/dy in the column order above
 };
 
@@ -257,9 +259,8 @@ class RoverSystem final : public ContinuousDynamics {
   /// The load terms (pose, twist, Mt, bt, GammaT, residuals) of t from the end-effector poses
   /// and twists of arm L and arm R (evaluateTerms passes t.arm[i]'s).
   template <typename S>
-  void evaluateLoadTerms(const Transform<S>& ee_L, const Vec6<S>& twist_L,
-                         const Transform<S>& ee_R, const Vec6<S>& twist_R,
-                         RoverSystemTerms<S>& t) const;
+  void evaluateLoadTerms(const Transform<S>& ee_L, const Vec6<S>& twist_L, const Transform<S>& ee_R,
+                         const Vec6<S>& twist_R, RoverSystemTerms<S>& t) const;
   /// fx and dQ_dy at the solution in d.terms (after doCalc): per-tree derivatives pushed through
   /// the KKT factorisation (rover_system_derivatives.cpp).
   void stateDerivatives(const VectorCRef& x, const VectorCRef& u, RoverSystemData& d) const;

@@ -40,12 +40,12 @@ struct UrdfOptions {
 /// One moving joint of a loaded robot.
 struct UrdfJoint {
   std::string name;
-  bool prismatic = false;   ///< along its axis (m, N) rather than about it (rad, N m)
-  double lower = 0.0;       ///< position limits; -inf/+inf for a continuous joint
+  bool prismatic = false;  ///< along its axis (m, N) rather than about it (rad, N m)
+  double lower = 0.0;      ///< position limits; -inf/+inf for a continuous joint
   double upper = 0.0;
-  double velocity = 0.0;    ///< |qdot| limit; +inf when the file gives none (absent or 0)
-  double effort = 0.0;      ///< |u| limit; +inf when the file gives none (absent or 0)
-  double damping = 0.0;     ///< viscous: the joint force -damping * qdot
+  double velocity = 0.0;  ///< |qdot| limit; +inf when the file gives none (absent or 0)
+  double effort = 0.0;    ///< |u| limit; +inf when the file gives none (absent or 0)
+  double damping = 0.0;   ///< viscous: the joint force -damping * qdot
 };
 
 /// A robot as octane's tree: body i moves with joints[i]; every link that moves is a frame of the

@@ -56,14 +56,14 @@ IpoptOptionType ipoptOptionType(const std::string& name);
 /// Typed Ipopt options; each maps onto the Ipopt option named in its comment. Anything else
 /// goes through `options`, and an options file through `options_file`.
 struct IpoptSettings {
-  double tolerance = 1e-8;              ///< "tol": relative KKT tolerance
-  double constraint_tolerance = 1e-8;   ///< "constr_viol_tol": absolute constraint violation
-  double acceptable_tolerance = 1e-6;   ///< "acceptable_tol"
-  int max_iterations = 3000;            ///< "max_iter" (>= 0)
-  double max_cpu_time = 1e6;            ///< "max_cpu_time", seconds
+  double tolerance = 1e-8;             ///< "tol": relative KKT tolerance
+  double constraint_tolerance = 1e-8;  ///< "constr_viol_tol": absolute constraint violation
+  double acceptable_tolerance = 1e-6;  ///< "acceptable_tol"
+  int max_iterations = 3000;           ///< "max_iter" (>= 0)
+  double max_cpu_time = 1e6;           ///< "max_cpu_time", seconds
   IpoptHessian hessian = IpoptHessian::Automatic;  ///< "hessian_approximation"
-  int limited_memory_history = 6;       ///< "limited_memory_max_history"
-  int print_level = 0;                  ///< "print_level" in [0, 12]; 0 = silent
+  int limited_memory_history = 6;                  ///< "limited_memory_max_history"
+  int print_level = 0;                             ///< "print_level" in [0, 12]; 0 = silent
   IpoptMuStrategy mu_strategy = IpoptMuStrategy::Monotone;  ///< "mu_strategy"
   /// "warm_start_init_point": start from the problem's initial guess and the multipliers of the
   /// NlpResult passed to solve() (when it holds multipliers of a problem of the same size).

@@ -47,20 +47,20 @@ struct NloptSettings {
   /// unknown name, naming it; an algorithm that cannot take the problem's constraints fails at
   /// solve() with NLopt's own refusal named in the octane::Error.
   std::string algorithm_name;
-  double relative_x_tolerance = 1e-10;    ///< nlopt_set_xtol_rel (0 disables)
-  double relative_f_tolerance = 1e-12;    ///< nlopt_set_ftol_rel (0 disables)
-  double absolute_x_tolerance = 0.0;      ///< nlopt_set_xtol_abs1 (0 disables)
-  double absolute_f_tolerance = 0.0;      ///< nlopt_set_ftol_abs (0 disables)
+  double relative_x_tolerance = 1e-10;  ///< nlopt_set_xtol_rel (0 disables)
+  double relative_f_tolerance = 1e-12;  ///< nlopt_set_ftol_rel (0 disables)
+  double absolute_x_tolerance = 0.0;    ///< nlopt_set_xtol_abs1 (0 disables)
+  double absolute_f_tolerance = 0.0;    ///< nlopt_set_ftol_abs (0 disables)
   /// nlopt_set_stopval: stop once the objective is <= this value (-inf disables).
   double stop_value = -std::numeric_limits<double>::infinity();
-  double constraint_tolerance = 1e-10;    ///< tolerance NLopt applies to each constraint row
-  double feasibility_tolerance = 1e-6;    ///< above this final violation: Infeasible
-  int max_evaluations = 2000;             ///< nlopt_set_maxeval (objective evaluations, >= 1)
-  double max_time = 0.0;                  ///< nlopt_set_maxtime in seconds; 0 = no limit
+  double constraint_tolerance = 1e-10;  ///< tolerance NLopt applies to each constraint row
+  double feasibility_tolerance = 1e-6;  ///< above this final violation: Infeasible
+  int max_evaluations = 2000;           ///< nlopt_set_maxeval (objective evaluations, >= 1)
+  double max_time = 0.0;                ///< nlopt_set_maxtime in seconds; 0 = no limit
   /// First step of derivative-free algorithms (nlopt_set_initial_step1); 0 = NLopt's choice.
   double initial_step = 0.0;
   bool estimate_multipliers = true;
-  double active_tolerance = 1e-6;         ///< a row or bound this close counts as active
+  double active_tolerance = 1e-6;  ///< a row or bound this close counts as active
 
   /// Throws octane::Error naming the field and what was expected.
   void validate() const;

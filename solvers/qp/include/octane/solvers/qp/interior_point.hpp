@@ -27,10 +27,10 @@ struct NewtonSystem {
   /// system's Hessian blocks are Hxx[k] + diag(dxx.col(k)) and Huu[k] + diag(duu.col(k)).
   Matrix dxx;  ///< nx x N+1
   Matrix duu;  ///< nu x N
-  Matrix gx;  ///< nx x N+1
-  Matrix gu;  ///< nu x N
-  Matrix c;   ///< nx x N
-  Matrix f;   ///< ne x N
+  Matrix gx;   ///< nx x N+1
+  Matrix gu;   ///< nu x N
+  Matrix c;    ///< nx x N
+  Matrix f;    ///< ne x N
 };
 
 /// Solution of a NewtonSystem: steps and the multipliers of its equality constraints.

@@ -45,13 +45,13 @@ struct LtvQpDimensions {
 
 /// Data of one stage k < N. All fields are sized by LtvQp's constructor; fill the values.
 struct LtvQpStage {
-  Matrix A, B;   ///< dynamics x_{k+1} = A x + B u + c  (nx x nx, nx x nu)
-  Vector c;      ///< (nx)
-  Matrix Q, S, R;  ///< cost Hessian blocks (nx x nx, nu x nx, nu x nu); zero by default
-  Vector q, r;     ///< cost gradients (nx, nu)
-  Matrix Cz, Dz;   ///< outputs z = Cz x + Dz u + ez  (nz x nx, nz x nu)
-  Vector ez, z_ref;  ///< (nz)
-  Matrix W;        ///< output weight (nz x nz), symmetric positive semidefinite
+  Matrix A, B;        ///< dynamics x_{k+1} = A x + B u + c  (nx x nx, nx x nu)
+  Vector c;           ///< (nx)
+  Matrix Q, S, R;     ///< cost Hessian blocks (nx x nx, nu x nx, nu x nu); zero by default
+  Vector q, r;        ///< cost gradients (nx, nu)
+  Matrix Cz, Dz;      ///< outputs z = Cz x + Dz u + ez  (nz x nx, nz x nu)
+  Vector ez, z_ref;   ///< (nz)
+  Matrix W;           ///< output weight (nz x nz), symmetric positive semidefinite
   Vector u_lb, u_ub;  ///< input bounds (nu); -inf / +inf by default
   Vector x_lb, x_ub;  ///< state bounds on x_k (nx, only if state_bounds; ignored for k = 0)
   Matrix G, H;        ///< general rows (ng x nx, ng x nu)
@@ -62,11 +62,11 @@ struct LtvQpStage {
 
 /// Data of the terminal stage N.
 struct LtvQpTerminal {
-  Matrix Q;            ///< nx x nx
-  Vector q;            ///< nx
-  Vector x_lb, x_ub;   ///< bounds on x_N (nx, only if state_bounds)
-  Matrix G;            ///< ng_terminal x nx
-  Vector d_lo, d_hi;   ///< ng_terminal
+  Matrix Q;           ///< nx x nx
+  Vector q;           ///< nx
+  Vector x_lb, x_ub;  ///< bounds on x_N (nx, only if state_bounds)
+  Matrix G;           ///< ng_terminal x nx
+  Vector d_lo, d_hi;  ///< ng_terminal
 };
 
 /// Identifies one constraint row for diagnostics (see LtvQp::rowName).
@@ -80,8 +80,8 @@ struct QpRowId {
 
 /// The row a primal point violates most (see worstViolation).
 struct QpViolation {
-  QpRowId row;           ///< Kind::None when nothing is violated
-  double amount = 0.0;   ///< by how much, in the row's units (>= 0)
+  QpRowId row;          ///< Kind::None when nothing is violated
+  double amount = 0.0;  ///< by how much, in the row's units (>= 0)
 };
 
 /// The LTV-MPC QP. Dimensions are fixed at construction; values change per solve.
@@ -105,8 +105,7 @@ class LtvQp {
   void setInputBounds(const VectorCRef& u_lb, const VectorCRef& u_ub);
 
   /// Optional names used by rowName (sizes nx, nu, ng, ng_terminal, ne; empty = numbers only).
-  std::vector<std::string> state_names, input_names, row_names, terminal_row_names,
-      equality_names;
+  std::vector<std::string> state_names, input_names, row_names, terminal_row_names, equality_names;
 
   /// Human-readable name of a row, e.g. "input 'cart force' upper bound, stage 14" (numbered,
   /// "input 3 ...", without a name).

@@ -22,11 +22,11 @@ struct QpSolveRecord {
   /// Whether the solve started from the solver's stored iterate. A replay always starts cold
   /// (the stored iterate is the solver's internal state, not part of the problem).
   bool warm_started = false;
-  std::string_view backend;     ///< LtvQpSolver::name()
+  std::string_view backend;  ///< LtvQpSolver::name()
   const LtvQp* qp = nullptr;
   const QpSettings* settings = nullptr;
   const QpResult* result = nullptr;
-  std::string_view detail;      ///< the failure detail by row name ("" on success)
+  std::string_view detail;  ///< the failure detail by row name ("" on success)
 };
 
 class QpObserver : public virtual SolveObserver {

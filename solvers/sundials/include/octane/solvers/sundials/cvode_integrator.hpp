@@ -69,11 +69,11 @@ struct CvodeSettings {
   /// for the state and once per sensitivity direction, so with many directions this is most of
   /// the linear algebra of a step.
   CvodeLinearSolver linear_solver = CvodeLinearSolver::SundialsDense;
-  double rtol = 1e-10;           ///< relative tolerance (> 0)
-  double atol = 1e-12;           ///< absolute tolerance (> 0), the same for every state
-  long max_steps = 100000;       ///< internal steps allowed per call (>= 1); bounds the work
-  double max_step_size = 0.0;    ///< largest internal step (0 = no limit)
-  int max_order = 0;             ///< 0 = the method's maximum (5 BDF, 12 Adams)
+  double rtol = 1e-10;         ///< relative tolerance (> 0)
+  double atol = 1e-12;         ///< absolute tolerance (> 0), the same for every state
+  long max_steps = 100000;     ///< internal steps allowed per call (>= 1); bounds the work
+  double max_step_size = 0.0;  ///< largest internal step (0 = no limit)
+  int max_order = 0;           ///< 0 = the method's maximum (5 BDF, 12 Adams)
   /// Non-finite outputs of the system (NaN/Inf in x', J_x, J_p) per call that CVODE may answer by
   /// retrying a smaller step (>= 0); one more and the call fails with CV_RHSFUNC_FAIL.
   int max_nonfinite_retries = 20;
@@ -106,18 +106,18 @@ struct CvodeSettings {
 /// Counters of the integrator. CvodeIntegrator::stats() accumulates them over all calls since
 /// construction (or resetStats()); lastCallStats() holds those of the most recent call.
 struct IntegratorStats {
-  long calls = 0;                            ///< integrate*/integrateWithSensitivities calls
-  long steps = 0;                            ///< internal steps taken
-  long rhs_evaluations = 0;                  ///< calls of OdeSystem::rhs (incl. difference quotients)
-  long jacobian_evaluations = 0;             ///< calls of OdeSystem::jacobians
-  long sensitivity_rhs_evaluations = 0;      ///< calls of the (all-directions) sensitivity rhs
-  long sensitivity_nonlinear_iterations = 0; ///< corrector iterations of the sensitivities
-  long linear_solver_setups = 0;             ///< Newton matrix factorizations
-  long error_test_failures = 0;              ///< rejected steps (local error too large)
-  long nonlinear_iterations = 0;             ///< Newton iterations
-  long nonlinear_convergence_failures = 0;   ///< Newton failures (step retried smaller)
-  double last_step_size = 0.0;               ///< size of the last internal step
-  int last_order = 0;                        ///< method order of the last internal step
+  long calls = 0;                        ///< integrate*/integrateWithSensitivities calls
+  long steps = 0;                        ///< internal steps taken
+  long rhs_evaluations = 0;              ///< calls of OdeSystem::rhs (incl. difference quotients)
+  long jacobian_evaluations = 0;         ///< calls of OdeSystem::jacobians
+  long sensitivity_rhs_evaluations = 0;  ///< calls of the (all-directions) sensitivity rhs
+  long sensitivity_nonlinear_iterations = 0;  ///< corrector iterations of the sensitivities
+  long linear_solver_setups = 0;              ///< Newton matrix factorizations
+  long error_test_failures = 0;               ///< rejected steps (local error too large)
+  long nonlinear_iterations = 0;              ///< Newton iterations
+  long nonlinear_convergence_failures = 0;    ///< Newton failures (step retried smaller)
+  double last_step_size = 0.0;                ///< size of the last internal step
+  int last_order = 0;                         ///< method order of the last internal step
 
   /// Adds the counters of other (last_step_size and last_order are taken from other).
   void accumulate(const IntegratorStats& other);
