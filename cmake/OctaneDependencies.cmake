@@ -8,7 +8,25 @@ find_package(toml11 REQUIRED)                      # experiments: TOML experimen
 find_package(nlohmann_json 3 REQUIRED)             # experiments: run metadata (JSON)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)   # experiments: content hashes of sweep points
 find_package(CLI11 REQUIRED)                       # experiments/cli: the `octane` program
-find_package(NLopt REQUIRED)                       # solvers/nlopt
+# solvers/nlopt is optional: without NLopt octane::nlopt builds as a stub that says so.
+option(OCTANE_WITH_NLOPT "Build the NLopt adapter (when NLopt is found)" ON)
+set(OCTANE_HAVE_NLOPT OFF)
+if(OCTANE_WITH_NLOPT)
+  find_package(NLopt QUIET)
+  if(NLopt_FOUND)
+    set(OCTANE_HAVE_NLOPT ON)
+  endif()
+endif()
+if(OCTANE_HAVE_NLOPT)
+  message(STATUS "octane::nlopt: NLopt ${NLopt_VERSION}")
+else()
+  message(STATUS "octane::nlopt: NLopt not used (OCTANE_WITH_NLOPT=${OCTANE_WITH_NLOPT}, "
+                 "libnlopt-cxx-dev found: ${NLopt_FOUND}); the adapter is a stub")
+  if(OCTANE_BUILD_TESTS)
+    message(FATAL_ERROR "The test suite needs every adapter: install libnlopt-cxx-dev, or "
+                        "configure with -DOCTANE_BUILD_TESTS=OFF to build octane without NLopt")
+  endif()
+endif()
 find_package(urdfdom REQUIRED)                     # models/urdf: URDF robot descriptions
 find_package(OpenMP REQUIRED COMPONENTS CXX)       # formulations: intervals integrated in parallel (GCC's libgomp)
 find_package(PkgConfig REQUIRED)

@@ -37,8 +37,15 @@ enum class NloptAlgorithm {
 };
 
 /// Every algorithm name NLopt knows ("LD_SLSQP", "LD_MMA", "LN_COBYLA", "GN_ISRES", ...), in
-/// NLopt's order.
+/// NLopt's order; empty in a build without NLopt.
 std::vector<std::string> nloptAlgorithmNames();
+
+/// Whether this build has NLopt. Without it (Debian's libnlopt-cxx-dev missing at configure
+/// time, or -DOCTANE_WITH_NLOPT=OFF) octane::nlopt is a stub with the same interface: settings
+/// validate as usual, and constructing an NloptSolver throws octane::Error("NloptSolver: NLopt is
+/// not available in this build of octane ..."), so an experiment file asking for solver =
+/// "nlopt" fails at load with that message.
+bool nloptAvailable() noexcept;
 
 struct NloptSettings {
   NloptAlgorithm algorithm = NloptAlgorithm::Slsqp;
