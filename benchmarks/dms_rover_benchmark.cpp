@@ -35,7 +35,7 @@
 
 #include <algorithm>
 #include <chrono>
-#include <fstream>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -47,6 +47,7 @@
 #include "octane/core/rk4.hpp"
 #include "octane/experiments/rover_dms.hpp"
 #include "octane/experiments/rover_stage1.hpp"
+#include "octane/experiments/trajectory_file.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace f = octane::experiments;
@@ -62,30 +63,11 @@ constexpr double kStart = 1.0;  // s: the move has started (BM_RoverInterval)
 constexpr double kPhases[] = {1.0, 4.0, 7.9, 8.4, 9.5};  // s: recorded states, see the header
 constexpr int kTimedSamples = 10;
 
-// The recorded state at t (nearest row of experiments/rover/data/paper_dms_states.csv).
+// The recorded state at t (experiments/rover/data/paper_dms_states.csv).
 Vector recordedState(double t) {
-  const std::string path =
-      std::string(OCTANE_SOURCE_DIR) + "/experiments/rover/data/paper_dms_states.csv";
-  std::ifstream in(path);
-  if (!in) throw octane::Error("cannot open " + path);
-  std::string line;
-  double best = std::numeric_limits<double>::infinity();
-  Vector x(40);
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
-    std::stringstream row(line);
-    std::string cell;
-    std::getline(row, cell, ',');
-    const double time = std::stod(cell);
-    if (std::abs(time - t) >= best) continue;
-    best = std::abs(time - t);
-    for (int i = 0; i < 40; ++i) {
-      std::getline(row, cell, ',');
-      x(i) = std::stod(cell);
-    }
-  }
-  if (best > 1e-6) throw octane::Error(path + ": no row at t = " + std::to_string(t));
-  return x;
+  return f::recordedStateAt(
+      std::filesystem::path(OCTANE_SOURCE_DIR) / "experiments/rover/data/paper_dms_states.csv", t,
+      40);
 }
 
 const mb::RoverSystem& model() {

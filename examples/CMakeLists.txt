@@ -32,5 +32,5 @@ if(OCTANE_BUILD_TESTS)
            COMMAND example_rover_dms --intervals 1 --integrator rk4 --start-time 1
                    --start-state no_such_run/trajectory.csv)
   set_tests_properties(example_rover_dms_bad_start_state PROPERTIES TIMEOUT 60 LABELS example
-                       PASS_REGULAR_EXPRESSION "--start-state: cannot open 'no_such_run/trajectory.csv'")
+                       PASS_REGULAR_EXPRESSION "--start-state: 'no_such_run/trajectory.csv': cannot open the trajectory file")
 endif()

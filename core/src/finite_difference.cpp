@@ -236,4 +236,45 @@ DerivativeCheck checkDerivatives(const ConstraintTerm& c, const VectorCRef& x, c
   return result;
 }
 
+Matrix flowDifferences(Integrator& integrator, double t0, double t1, const VectorCRef& x,
+                       const VectorCRef& p, double relative_step) {
+  const int nx = integrator.nx();
+  const int np = integrator.np();
+  if (x.size() != nx || p.size() != np) {
+    throw Error("flowDifferences: x and p of sizes (" + std::to_string(x.size()) + ", " +
+                std::to_string(p.size()) + "), expected (" + std::to_string(nx) + ", " +
+                std::to_string(np) + ")");
+  }
+  if (!(relative_step > 0.0) || !std::isfinite(relative_step)) {
+    throw Error("flowDifferences: relative_step must be a finite number > 0");
+  }
+  Matrix D(nx, nx + np);
+  Vector z(nx + np), plus(nx), minus(nx);
+  z << x, p;
+  for (int j = 0; j < nx + np; ++j) {
+    const double h = relative_step * std::max(1.0, std::abs(z(j)));
+    Vector zp = z, zm = z;
+    zp(j) += h;
+    zm(j) -= h;
+    plus = zp.head(nx);
+    integrator.integrate(t0, t1, plus, zp.tail(np));
+    minus = zm.head(nx);
+    integrator.integrate(t0, t1, minus, zm.tail(np));
+    D.col(j) = (plus - minus) / (2.0 * h);
+  }
+  return D;
+}
+
+double columnRelativeDifference(const MatrixCRef& A, const MatrixCRef& B) {
+  if (A.rows() != B.rows() || A.cols() != B.cols()) {
+    throw Error("columnRelativeDifference: matrices of different sizes");
+  }
+  double worst = 0.0;
+  for (Eigen::Index j = 0; j < B.cols(); ++j) {
+    const double scale = std::max(1.0, B.col(j).cwiseAbs().maxCoeff());
+    worst = std::max(worst, (A.col(j) - B.col(j)).cwiseAbs().maxCoeff() / scale);
+  }
+  return worst;
+}
+
 }  // namespace octane

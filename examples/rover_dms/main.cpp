@@ -28,10 +28,12 @@
 #include <CLI/CLI.hpp>
 
 #include "octane/core/error.hpp"
+#include "octane/core/finite_difference.hpp"
 #include "octane/core/ode.hpp"
 #include "octane/core/rk4.hpp"
 #include "octane/experiments/runner.hpp"
 #include "octane/experiments/simulated_plant.hpp"
+#include "octane/experiments/trajectory_file.hpp"
 #include "octane/experiments/rover_qlpv_mpc.hpp"
 #include "octane/experiments/rover_dms.hpp"
 #include "octane/experiments/rover_allocation.hpp"
@@ -51,40 +53,11 @@ using octane::models::multibody::RoverSystem;
 // The 40 states that a run's trajectory.csv (columns t, then the states) records at the row whose
 // t is nearest to `time`.
 Vector stateFromTrajectory(const std::string& path, double time) {
-  std::ifstream in(path);
-  if (!in) throw octane::Error("--start-state: cannot open '" + path + "'");
-  std::string line;
-  std::getline(in, line);  // header
-  Vector best(40);
-  double best_gap = -1.0;
-  int row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    std::stringstream ss(line);
-    std::string cell;
-    std::vector<double> v;
-    while (v.size() < 41 && std::getline(ss, cell, ',')) {
-      try {
-        v.push_back(std::stod(cell));
-      } catch (const std::exception&) {
-        throw octane::Error("--start-state: '" + path + "' line " + std::to_string(row) +
-                            ": expected numbers in the time and state columns, got '" + cell + "'");
-      }
-    }
-    if (v.size() < 41) {
-      throw octane::Error("--start-state: '" + path + "' line " + std::to_string(row) +
-                          ": expected t and 40 states");
-    }
-    const double gap = std::abs(v[0] - time);
-    if (best_gap < 0.0 || gap < best_gap) {
-      best_gap = gap;
-      for (int i = 0; i < 40; ++i) best[i] = v[static_cast<std::size_t>(i) + 1];
-    }
+  try {
+    return ox::recordedStateAt(path, time, 40);
+  } catch (const octane::Error& e) {
+    throw octane::Error(std::string("--start-state: ") + e.what());
   }
-  if (best_gap < 0.0 || best_gap > 1e-6) {
-    throw octane::Error("--start-state: '" + path + "' has no row at t = " + std::to_string(time));
-  }
-  return best;
 }
 
 // The OCA-box allocation run over the horizon from x0 at t0 on the plant: its inputs (20 x N).
@@ -187,14 +160,6 @@ void checkSensitivities(const RoverSystem& model, const octane::IntegratorFactor
   tight.atol = 1e-14;
   octane::solvers::CvodeIntegrator ref(ode, tight);
   const int nx = 40, nu = 20;
-  auto columnError = [](const Matrix& S, const Matrix& R) {
-    double worst = 0.0;
-    for (int j = 0; j < R.cols(); ++j) {
-      const double scale = std::max(1.0, R.col(j).cwiseAbs().maxCoeff());
-      worst = std::max(worst, (S.col(j) - R.col(j)).cwiseAbs().maxCoeff() / scale);
-    }
-    return worst;
-  };
   std::printf(
       "  sensitivities at the solution's nodes (relative column error):\n"
       "  %-9s %-14s %-14s %-14s %-14s %-14s\n",
@@ -209,25 +174,12 @@ void checkSensitivities(const RoverSystem& model, const octane::IntegratorFactor
     if (auto* cv = dynamic_cast<octane::solvers::CvodeIntegrator*>(test.get())) {
       steps = cv->lastCallStats().steps;
     }
-    Matrix F(nx, nx + nu);
-    for (int j = 0; j < nx + nu; ++j) {
-      Vector y = Y.col(k);
-      Vector u = U.col(k);
-      double& v = j < nx ? y(j) : u(j - nx);
-      const double h = 1e-4 * std::max(1.0, std::abs(v));
-      const double v0 = v;
-      v = v0 + h;
-      Vector xp = y;
-      ref.integrate(0.0, dt, xp, u);
-      v = v0 - h;
-      Vector xm = y;
-      ref.integrate(0.0, dt, xm, u);
-      F.col(j) = (xp - xm) / (2.0 * h);
-    }
+    const Matrix F = octane::flowDifferences(ref, 0.0, dt, Y.col(k), U.col(k), 1e-4);
     Matrix R(nx, nx + nu);
     R << Rx, Ru;
-    std::printf("  %-9d %-14.2e %-14.2e %-14.2e %-14.2e %-14ld\n", k, columnError(Sx, Rx),
-                columnError(Su, Ru), columnError(F, R), (x - xr).cwiseAbs().maxCoeff(), steps);
+    std::printf("  %-9d %-14.2e %-14.2e %-14.2e %-14.2e %-14ld\n", k,
+                octane::columnRelativeDifference(Sx, Rx), octane::columnRelativeDifference(Su, Ru),
+                octane::columnRelativeDifference(F, R), (x - xr).cwiseAbs().maxCoeff(), steps);
   }
   std::fflush(stdout);
 }

@@ -9,6 +9,7 @@ octane_add_sources(octane_experiments SOURCES
   src/run_metrics.cpp
   src/comparison_table.cpp
   src/recorder.cpp
+  src/trajectory_file.cpp
   src/build_info.cpp
   src/config.cpp
   src/registry.cpp

@@ -10,6 +10,7 @@
 #include <Eigen/LU>
 
 #include "octane/core/error.hpp"
+#include "octane/core/finite_difference.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
 namespace octane {
@@ -128,21 +129,7 @@ TEST(Rk4, SensitivitiesMatchFiniteDifferencesAllDirections) {
   rk4.integrate(0.2, 2.2, x_plain, p);
   EXPECT_LT((x - x_plain).norm(), 1e-14);
 
-  Matrix fd(2, 5);
-  for (int j = 0; j < 5; ++j) {
-    Vector xp = x0, xm = x0, pp = p, pm = p;
-    const double h = 1e-5 * std::max(1.0, j < 2 ? std::abs(x0[j]) : std::abs(p[j - 2]));
-    if (j < 2) {
-      xp[j] += h;
-      xm[j] -= h;
-    } else {
-      pp[j - 2] += h;
-      pm[j - 2] -= h;
-    }
-    rk4.integrate(0.2, 2.2, xp, pp);
-    rk4.integrate(0.2, 2.2, xm, pm);
-    fd.col(j) = (xp - xm) / (2.0 * h);
-  }
+  const Matrix fd = flowDifferences(rk4, 0.2, 2.2, x0, p, 1e-5);  // core/finite_difference.hpp
   EXPECT_LT(mixedError(S_x, fd.leftCols(2)), 1e-6) << S_x << "\n" << fd.leftCols(2);
   EXPECT_LT(mixedError(S_p, fd.rightCols(3)), 1e-6) << S_p << "\n" << fd.rightCols(3);
 }

@@ -9,6 +9,7 @@ octane_add_test(test_experiments_harness
     config_test.cpp
     experiment_test.cpp
     recorder_test.cpp
+    trajectory_file_test.cpp
     generic_types_test.cpp
     sweep_test.cpp
     dump_test.cpp

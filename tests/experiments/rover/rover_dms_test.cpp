@@ -26,6 +26,7 @@
 #include "octane/experiments/rover_registry.hpp"
 #include "octane/experiments/rover_allocation.hpp"
 #include "octane/experiments/rover_stage1.hpp"
+#include "octane/experiments/trajectory_file.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
@@ -501,41 +502,11 @@ rk4_substeps = 2
 
 namespace {
 
-// A state of the paper scenario's DMS-10 closed loop at time t (the nearest recorded row of
-// experiments/rover/data/paper_dms_states.csv: t, then the 40 states).
+// A state of the paper scenario's DMS-10 closed loop at time t (experiments/rover/data/).
 Vector recordedState(double t) {
-  const std::string path =
-      std::string(OCTANE_SOURCE_DIR) + "/experiments/rover/data/paper_dms_states.csv";
-  std::ifstream in(path);
-  if (!in) throw octane::Error("cannot open " + path);
-  std::string line;
-  double best = std::numeric_limits<double>::infinity();
-  Vector x(40);
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
-    std::stringstream ss(line);
-    std::string cell;
-    std::getline(ss, cell, ',');
-    const double time = std::stod(cell);
-    if (std::abs(time - t) >= best) continue;
-    best = std::abs(time - t);
-    for (int i = 0; i < 40; ++i) {
-      if (!std::getline(ss, cell, ',')) throw octane::Error(path + ": short row");
-      x(i) = std::stod(cell);
-    }
-  }
-  if (best > 1e-6) throw octane::Error(path + ": no row at t = " + std::to_string(t));
-  return x;
-}
-
-// Largest column-relative difference max_j max_i |S_ij - R_ij| / max(1, max_i |R_ij|).
-double columnError(const Matrix& S, const Matrix& R) {
-  double worst = 0.0;
-  for (int j = 0; j < R.cols(); ++j) {
-    const double scale = std::max(1.0, R.col(j).cwiseAbs().maxCoeff());
-    worst = std::max(worst, (S.col(j) - R.col(j)).cwiseAbs().maxCoeff() / scale);
-  }
-  return worst;
+  return ox::recordedStateAt(
+      std::filesystem::path(OCTANE_SOURCE_DIR) / "experiments/rover/data/paper_dms_states.csv", t,
+      40);
 }
 
 }  // namespace
@@ -570,28 +541,17 @@ TEST(RoverDms, DefaultSensitivitiesMatchATightIntegrationAtTheEndOfTheMove) {
   Matrix Sx(40, 40), Su(40, 20), Rx(40, 40), Ru(40, 20);
   test->integrateWithSensitivities(0.0, dt, x, u, Sx, Su);
   ref.integrateWithSensitivities(0.0, dt, xr, u, Rx, Ru);
-  Matrix S(40, 60), R(40, 60), F(40, 60);
+  Matrix S(40, 60), R(40, 60);
   S << Sx, Su;
   R << Rx, Ru;
-  for (int j = 0; j < 60; ++j) {  // central differences of the tight values
-    Vector y = x0, v = u;
-    double& e = j < 40 ? y(j) : v(j - 40);
-    const double h = 1e-4 * std::max(1.0, std::abs(e));
-    const double e0 = e;
-    e = e0 + h;
-    Vector xp = y;
-    ref.integrate(0.0, dt, xp, v);
-    e = e0 - h;
-    Vector xm = y;
-    ref.integrate(0.0, dt, xm, v);
-    F.col(j) = (xp - xm) / (2.0 * h);
-  }
+  const Matrix F = octane::flowDifferences(ref, 0.0, dt, x0, u, 1e-4);  // of the tight values
   std::printf(
       "S against the tight integration: %.3g; the tight one against its differences: "
       "%.3g\n",
-      columnError(S, R), columnError(F, R));
-  EXPECT_LT(columnError(F, R), 1e-7);  // the reference itself (measured 2e-8)
-  EXPECT_LT(columnError(S, R), 1e-7);  // the default (measured 4.1e-8; out of the test: 1.8e-5)
+      octane::columnRelativeDifference(S, R), octane::columnRelativeDifference(F, R));
+  EXPECT_LT(octane::columnRelativeDifference(F, R), 1e-7);  // the reference itself (measured 2e-8)
+  EXPECT_LT(octane::columnRelativeDifference(S, R),
+            1e-7);  // the default (measured 4.1e-8; out of the test: 1.8e-5)
   EXPECT_LT((x - xr).cwiseAbs().maxCoeff(), 1e-9);
 }
 

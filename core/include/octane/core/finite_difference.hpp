@@ -9,6 +9,7 @@
 #include "octane/core/constraint.hpp"
 #include "octane/core/cost.hpp"
 #include "octane/core/dynamics.hpp"
+#include "octane/core/integrator.hpp"
 
 namespace octane {
 
@@ -43,5 +44,18 @@ DerivativeCheck checkDerivatives(const CostTerm& cost, const VectorCRef& x, cons
 DerivativeCheck checkDerivatives(const ConstraintTerm& constraint, const VectorCRef& x,
                                  const VectorCRef& u,
                                  const FiniteDifferenceSettings& settings = {});
+
+/// Central differences of an integrator's flow Phi(x, p) = x(t1) from x(t0) = x with parameters
+/// p: column j is (Phi(z + h_j e_j) - Phi(z - h_j e_j)) / (2 h_j) over z = (x, p), with
+/// h_j = relative_step * max(1, |z_j|); nx x (nx + np), to compare with (S_x, S_p) of
+/// Integrator::integrateWithSensitivities. For an adaptive integrator choose the step so that its
+/// tolerance over the step (rounding) and the step squared (truncation) are both small: with
+/// rtol 1e-12, 1e-4. Allocates; throws octane::Error on sizes or a non-positive step.
+Matrix flowDifferences(Integrator& integrator, double t0, double t1, const VectorCRef& x,
+                       const VectorCRef& p, double relative_step);
+
+/// Largest column-relative difference of two matrices of one size:
+/// max_j max_i |A_ij - B_ij| / max(1, max_i |B_ij|) (B the reference).
+double columnRelativeDifference(const MatrixCRef& A, const MatrixCRef& B);
 
 }  // namespace octane
