@@ -162,9 +162,8 @@ QlpvMpcController::QlpvMpcController(std::string name, const OptimalControlProbl
       dt_(problem.dt()),
       N_(problem.horizon()),
       qp_(dimensions(problem, realisation)),
-      solver_(settings_.qp_solver
-                  ? settings_.qp_solver(qp_.dims(), settings_.qp)
-                  : std::make_unique<solvers::RiccatiIpmSolver>(qp_.dims(), settings_.qp)) {
+      solver_((settings_.qp_solver ? settings_.qp_solver : solvers::riccatiIpmSolverFactory())(
+          qp_.dims(), settings_.qp)) {
   if (!solver_) {
     throw Error(controllerPrefix(this->name()) + "QlpvMpcSettings.qp_solver made no solver");
   }
