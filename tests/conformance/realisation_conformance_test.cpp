@@ -167,6 +167,8 @@ TEST_P(RealisationConformance, ReproducesTheModelAtTheSchedulingPoint) {
 }
 
 TEST_P(RealisationConformance, JacobiansMatchDifferencesOfTheFlow) {
+  // Skipped for a realisation whose A(rho), B(rho) are an exact split of the flow rather than
+  // its linearisation (the rover's RoverQlpv): its A, B need not be the flow's derivatives.
   if (!c().jacobians) GTEST_SKIP() << c().name << " is not a linearisation (A, B are its split)";
   const auto& q = *c().realisation;
   auto data = q.makeData();
