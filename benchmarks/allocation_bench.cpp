@@ -11,7 +11,7 @@
 
 #include <Eigen/LU>
 
-#include "octane/formulations/allocation.hpp"
+#include "octane/formulations/allocation/allocation.hpp"
 #include "octane/formulations/stage1/impedance.hpp"
 #include "octane/formulations/stage1/load_reference.hpp"
 #include "octane/formulations/stage1/weighted_ik.hpp"

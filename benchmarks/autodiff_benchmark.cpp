@@ -10,8 +10,8 @@
 #include "octane/core/autodiff.hpp"
 #include "octane/core/cost.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
-#include "octane/models/autodiff_cart_pole.hpp"
-#include "octane/models/cart_pole.hpp"
+#include "octane/models/validation/autodiff_cart_pole.hpp"
+#include "octane/models/simple/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 
 namespace {

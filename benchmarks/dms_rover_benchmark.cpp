@@ -47,7 +47,7 @@
 #include "octane/core/rk4.hpp"
 #include "octane/experiments/rover_dms.hpp"
 #include "octane/experiments/rover_stage1.hpp"
-#include "octane/experiments/trajectory_file.hpp"
+#include "octane/experiments/harness/trajectory_file.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace f = octane::experiments;

@@ -6,11 +6,11 @@
 
 #include "octane/core/cost.hpp"
 #include "octane/core/problem.hpp"
-#include "octane/experiments/plant_faults.hpp"
-#include "octane/experiments/runner.hpp"
-#include "octane/experiments/simulated_plant.hpp"
-#include "octane/formulations/lqr_controller.hpp"
-#include "octane/models/cart_pole.hpp"
+#include "octane/experiments/harness/plant_faults.hpp"
+#include "octane/experiments/harness/runner.hpp"
+#include "octane/experiments/harness/simulated_plant.hpp"
+#include "octane/formulations/lqr/lqr_controller.hpp"
+#include "octane/models/simple/cart_pole.hpp"
 
 namespace {
 

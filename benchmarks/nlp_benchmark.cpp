@@ -12,7 +12,7 @@
 
 #include "octane/core/rk4.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
-#include "octane/models/cart_pole.hpp"
+#include "octane/models/simple/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 

@@ -13,12 +13,12 @@
 #include <CLI/CLI.hpp>
 
 #include "octane/core/reference.hpp"
-#include "octane/experiments/runner.hpp"
-#include "octane/experiments/simulated_plant.hpp"
+#include "octane/experiments/harness/runner.hpp"
+#include "octane/experiments/harness/simulated_plant.hpp"
 #include "octane/core/rk4.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
-#include "octane/models/cart_pole.hpp"
+#include "octane/models/simple/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 

@@ -15,7 +15,7 @@
 #include "octane/core/error.hpp"
 #include "octane/core/rk4.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
-#include "octane/models/validation_problems.hpp"
+#include "octane/models/validation/validation_problems.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 

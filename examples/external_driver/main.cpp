@@ -6,8 +6,8 @@
 
 #include <octane/core/linear_system.hpp>
 #include <octane/core/problem.hpp>
-#include <octane/formulations/lqr_controller.hpp>
-#include <octane/models/double_integrator.hpp>
+#include <octane/formulations/lqr/lqr_controller.hpp>
+#include <octane/models/simple/double_integrator.hpp>
 
 int main() {
   octane::models::DoubleIntegrator model(2.0);

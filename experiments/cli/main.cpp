@@ -4,182 +4,41 @@
 // files may use; `octane replay FILE` re-solves a dumped solver problem; see docs/experiments.md
 // and docs/reliability.md.
 
-#include <unistd.h>
-
-#include <chrono>
-#include <csignal>
-#include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <iostream>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "octane/core/error.hpp"
-#include "octane/experiments/build_info.hpp"
-#include "octane/experiments/experiment.hpp"
-#include "octane/experiments/replay.hpp"
+#include "octane/experiments/batch/slurm.hpp"
+#include "octane/experiments/batch/sweep.hpp"
+#include "octane/experiments/batch/sweep_merge.hpp"
+#include "octane/experiments/batch/sweep_runner.hpp"
+#include "octane/experiments/builtin/builtin_types.hpp"
+#include "octane/experiments/harness/build_info.hpp"
+#include "octane/experiments/harness/experiment.hpp"
+#include "octane/experiments/harness/progress.hpp"
+#include "octane/experiments/records/replay.hpp"
 #include "octane/experiments/rover_registry.hpp"
-#include "octane/experiments/sweep.hpp"
-#include "octane/experiments/sweep_runner.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-/// Set by SIGINT/SIGTERM during `octane run`; the next control step stops the run.
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void onRunInterrupt(int) { g_interrupted = 1; }
-
-/// Progress of long runs on stderr: a bar when stderr is a terminal (at most ten times a second,
-/// once a run has taken longer than half a second), otherwise one line every `interval` seconds
-/// (a Slurm or CI log). Nothing here allocates in onStep(), which runs inside the control loop.
-class ProgressBar final : public octane::experiments::RunObserver {
- public:
-  ProgressBar(bool enabled, double interval)
-      : enabled_(enabled), tty_(::isatty(STDERR_FILENO) == 1), interval_(interval) {}
-
-  void onStart(const std::string& controller, int steps) override {
-    name_ = controller;
-    steps_ = steps;
-    start_ = Clock::now();
-    last_draw_ = start_;
-    drawn_ = false;
-  }
-
-  void onStep(int k, int steps) override {
-    if (g_interrupted) {
-      if (drawn_) std::fputc('\n', stderr);
-      throw octane::Error("interrupted at step " + std::to_string(k) + " of " +
-                          std::to_string(steps) + " of '" + name_ + "'");
-    }
-    if (!enabled_) return;
-    const auto now = Clock::now();
-    if (!tty_) {
-      if (now - last_draw_ < std::chrono::duration<double>(interval_)) return;
-      last_draw_ = now;
-      const double elapsed = std::chrono::duration<double>(now - start_).count();
-      const double eta = k > 0 ? elapsed / k * (steps - k) : 0.0;
-      std::fprintf(stderr, "octane: %s: step %d/%d (%d%%), %.0f s elapsed, about %.0f s to go\n",
-                   name_.c_str(), k, steps, steps > 0 ? 100 * k / steps : 100, elapsed, eta);
-      std::fflush(stderr);
-      return;
-    }
-    if (now - last_draw_ < std::chrono::milliseconds(100)) return;
-    if (!drawn_ && now - start_ < std::chrono::milliseconds(500)) return;
-    last_draw_ = now;
-    drawn_ = true;
-    draw(k, steps);
-  }
-
-  void onFinish(const octane::experiments::RunRecord& record) override {
-    if (drawn_) {
-      draw(record.steps(), steps_);
-      std::fputc('\n', stderr);
-    }
-    // A run cut short by its plant is recorded as such; say so even with --quiet.
-    if (record.end != octane::experiments::RunEnd::Completed) {
-      std::fprintf(stderr, "octane: warning: %s\n", record.end_message.c_str());
-    }
-  }
-
- private:
-  void draw(int k, int steps) const {
-    constexpr int kWidth = 30;
-    const int filled = steps > 0 ? static_cast<int>(static_cast<long>(kWidth) * k / steps) : kWidth;
-    char bar[kWidth + 1];
-    for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
-    bar[kWidth] = '\0';
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
-    std::fprintf(stderr, "\r%s [%s] %3d%% %.1f s", name_.c_str(), bar,
-                 steps > 0 ? 100 * k / steps : 100, elapsed);
-    std::fflush(stderr);
-  }
-
-  bool enabled_;
-  bool tty_;
-  double interval_;
-  std::string name_;
-  int steps_ = 0;
-  Clock::time_point start_;
-  Clock::time_point last_draw_;
-  bool drawn_ = false;
-};
+namespace ex = octane::experiments;
 
 std::string versionText() {
-  const auto& b = octane::experiments::buildInfo();
+  const auto& b = ex::buildInfo();
   return "octane " + b.octane_version + " (git " + b.git_revision + ", " + b.build_type + ", " +
          b.compiler + ")";
 }
 
 /// The types this program knows: the generic ones and the paper's rover application.
-octane::experiments::ExperimentRegistry programRegistry() {
-  auto registry = octane::experiments::ExperimentRegistry::withBuiltins();
-  octane::experiments::addRoverTypes(registry);
+ex::ExperimentRegistry programRegistry() {
+  ex::ExperimentRegistry registry = ex::builtinRegistry();
+  ex::addRoverTypes(registry);
   return registry;
-}
-
-void printTypes(const char* kind, const std::vector<std::string>& types,
-                std::string (octane::experiments::ExperimentRegistry::*help)(const std::string&)
-                    const,
-                const octane::experiments::ExperimentRegistry& registry) {
-  std::cout << kind << " types:\n";
-  for (const auto& type : types) {
-    std::cout << "  " << type << "\n";
-    std::string text = (registry.*help)(type);
-    std::size_t start = 0;
-    while (start < text.size()) {
-      const std::size_t end = text.find('\n', start);
-      const std::string line =
-          text.substr(start, end == std::string::npos ? std::string::npos : end - start);
-      std::cout << "      " << line << "\n";
-      if (end == std::string::npos) break;
-      start = end + 1;
-    }
-  }
-  std::cout << "\n";
-}
-
-int typesCommand() {
-  const auto registry = programRegistry();
-  printTypes("model ([model] type)", registry.modelTypes(),
-             &octane::experiments::ExperimentRegistry::modelHelp, registry);
-  printTypes("reference ([reference] type)", registry.referenceTypes(),
-             &octane::experiments::ExperimentRegistry::referenceHelp, registry);
-  printTypes("controller ([[controllers]] type)", registry.controllerTypes(),
-             &octane::experiments::ExperimentRegistry::controllerHelp, registry);
-  return 0;
-}
-
-/// The experiment file with single-value --set overrides applied.
-octane::experiments::Experiment loadWithOverrides(
-    const std::string& config, const std::vector<std::string>& sets,
-    const octane::experiments::ExperimentRegistry& registry) {
-  namespace ex = octane::experiments;
-  if (sets.empty()) return ex::loadExperiment(config, registry);
-  ex::TomlValue root = ex::parseTomlFile(config);
-  if (root.is_table() && root.as_table().count("sweep") > 0)
-    return ex::loadExperiment(config, registry);
-  for (const auto& argument : sets) {
-    const auto eq = argument.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      throw octane::Error("--set " + argument + ": expected KEY=VALUE");
-    }
-    const auto items = ex::splitCommandLineList(argument.substr(eq + 1));
-    if (items.size() != 1) {
-      throw octane::Error("--set " + argument +
-                          ": several values make a sweep; run it with `octane sweep`");
-    }
-    try {
-      ex::setConfigValue(root, argument.substr(0, eq), ex::parseCommandLineValue(items[0]));
-    } catch (const octane::Error& e) {
-      throw octane::Error("--set " + argument + ": " + e.what());
-    }
-  }
-  return ex::loadExperiment(root, config, registry);
 }
 
 struct RunOptions {
@@ -190,65 +49,22 @@ struct RunOptions {
   double progress_interval = 60.0;
 };
 
-/// Per run with samples that did not succeed: how many, and the first one's detail (by
-/// constraint name when the controller gives one).
-void printFailures(const octane::experiments::ExperimentOutput& out) {
-  for (const auto& record : out.records) {
-    int failed = 0;
-    int first = -1;
-    for (std::size_t k = 0; k < record.stats.size(); ++k) {
-      if (record.stats[k].status == octane::SolveStatus::Success) continue;
-      if (failed++ == 0) first = static_cast<int>(k);
-    }
-    if (failed == 0) continue;
-    const auto& s = record.stats[static_cast<std::size_t>(first)];
-    std::cout << "\n"
-              << record.controller << ": " << failed << " of " << record.stats.size()
-              << " samples did not succeed; the first at t = " << record.t[first]
-              << " s: " << octane::toString(s.status);
-    if (!s.detailText().empty()) std::cout << " (" << s.detailText() << ")";
-    std::cout << "\n";
-  }
-}
-
-int replayCommand(const std::string& file, const std::string& solver) {
-  namespace ex = octane::experiments;
-  // An empty --solver: riccati for a QP, the controller's own solver for an NLP.
-  std::optional<ex::ReplayBackend> backend;
-  if (!solver.empty()) backend = ex::parseReplayBackend(solver);
-  std::string format;
-  const nlohmann::json doc = ex::readDumpDocument(file, format);
-  if (format == ex::kNlpDumpFormat) {
-    const ex::NlpDump dump = ex::readNlpDump(doc, file);
-    const ex::NlpReplayReport report =
-        ex::replayNlp(dump, programRegistry(), backend ? &*backend : nullptr);
-    std::cout << report.text(dump);
-    return 0;
-  }
-  const ex::QpDump dump = ex::readQpDump(doc, file);
-  const ex::ReplayReport report = ex::replayQp(dump, backend.value_or(ex::ReplayBackend::Riccati));
-  std::cout << report.text(dump);
-  return 0;
-}
-
 int runCommand(const RunOptions& o) {
-  namespace ex = octane::experiments;
   const ex::ExperimentRegistry registry = programRegistry();
-  ex::Experiment experiment = loadWithOverrides(o.config, o.sets, registry);
+  ex::Experiment experiment = ex::loadExperiment(o.config, o.sets, registry);
   const std::filesystem::path root = o.output.empty() ? experiment.settings.output : o.output;
   if (!o.quiet) {
     std::cerr << "octane: running '" << experiment.settings.name << "' ("
               << experiment.controllers.size() << " controllers, " << experiment.settings.duration
               << " s at dt = " << experiment.settings.dt << " s)\n";
   }
-  ProgressBar progress(!o.quiet, o.progress_interval);
-  std::signal(SIGINT, onRunInterrupt);
-  std::signal(SIGTERM, onRunInterrupt);
+  ex::ProgressReporter progress(!o.quiet, o.progress_interval);
+  ex::installInterruptHandler();
   ex::ExperimentOutput out;
   try {
     out = ex::runExperiment(experiment, root, &progress);
   } catch (const octane::Error& e) {
-    if (!g_interrupted) throw;
+    if (!ex::interruptRequested()) throw;
     std::cerr << "octane: " << e.what() << "; "
               << (root / experiment.settings.name / "experiment.json").string()
               << " says \"status\": \"incomplete\" (the runs before it are complete)\n";
@@ -258,7 +74,7 @@ int runCommand(const RunOptions& o) {
   if (out.relative)
     std::cout << "\nRelative to " << experiment.table_baseline << ":\n"
               << out.relative->markdown(3);
-  printFailures(out);
+  std::cout << ex::failureSummary(out);
   if (!o.quiet) {
     std::cout << "\nResults written to " << out.directory.string() << "/:\n";
     for (const auto& f : out.files) std::cout << "  " << f.string() << "\n";
@@ -277,7 +93,7 @@ struct SweepOptions {
   double progress_interval = 60.0;
   bool slurm = false;
   bool submit = false;
-  octane::experiments::SlurmOptions slurm_options;
+  ex::SlurmOptions slurm_options;
 };
 
 std::filesystem::path selfExecutable() {
@@ -287,48 +103,33 @@ std::filesystem::path selfExecutable() {
   return exe;
 }
 
-void printCounts(const octane::experiments::SweepCounts& c, const std::filesystem::path& dir) {
+void printCounts(const ex::SweepCounts& c, const std::filesystem::path& dir) {
   std::cout << "sweep: " << c.total << " points, " << c.complete << " complete, " << c.failed
             << " failed, " << c.pending << " pending (" << dir.string() << "/sweep.json)\n";
 }
 
+int slurmCommand(const SweepOptions& o, const ex::SweepSpec& spec, std::size_t points,
+                 const std::filesystem::path& output) {
+  ex::SlurmOptions slurm = o.slurm_options;
+  slurm.jobs = o.jobs;
+  const auto script = ex::writeSlurmScript(spec, slurm, output, selfExecutable());
+  std::cout << "Slurm job-array script: " << script.string() << " (" << points << " points)\n";
+  if (!o.submit) {
+    std::cout << "Submit it with:  sbatch " << script.string() << "\n";
+    return 0;
+  }
+  std::cout << "Submitted job " << ex::submitSlurmScript(script) << "\n";
+  return 0;
+}
+
 int sweepCommand(const SweepOptions& o) {
-  namespace ex = octane::experiments;
   const ex::ExperimentRegistry registry = programRegistry();
   const ex::SweepSpec spec = ex::loadSweep(o.config, o.sets);
   ex::validateSweep(spec, registry);
   const std::vector<ex::SweepPoint> points = ex::expandSweep(spec, ex::buildInfo().git_revision);
-  std::filesystem::path output = o.output;
-  if (output.empty()) {
-    // [experiment] output / name, as `octane run` would write.
-    const nlohmann::json j = ex::tomlToJson(spec.base);
-    const auto& e = j.at("experiment");
-    output = std::filesystem::path(e.value("output", "results")) / e.value("name", "sweep");
-  }
-  if (o.slurm) {
-    ex::SlurmOptions slurm = o.slurm_options;
-    slurm.jobs = o.jobs;
-    const auto script = ex::writeSlurmScript(spec, slurm, output, selfExecutable());
-    std::cout << "Slurm job-array script: " << script.string() << " (" << points.size()
-              << " points)\n";
-    if (!o.submit) {
-      std::cout << "Submit it with:  sbatch " << script.string() << "\n";
-      return 0;
-    }
-    const std::string command = "sbatch --parsable '" + script.string() + "'";
-    std::FILE* pipe = ::popen(command.c_str(), "r");
-    if (pipe == nullptr) throw octane::Error("cannot run sbatch");
-    char buffer[256] = {};
-    std::string job;
-    while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) job += buffer;
-    const int status = ::pclose(pipe);
-    if (status != 0)
-      throw octane::Error("sbatch failed (exit status " + std::to_string(status) + ") for " +
-                          script.string());
-    while (!job.empty() && (job.back() == '\n' || job.back() == ' ')) job.pop_back();
-    std::cout << "Submitted job " << job << "\n";
-    return 0;
-  }
+  const std::filesystem::path output =
+      o.output.empty() ? ex::defaultSweepOutput(spec) : std::filesystem::path(o.output);
+  if (o.slurm) return slurmCommand(o, spec, points.size(), output);
   ex::SweepRunOptions run;
   run.output = output;
   run.executable = selfExecutable();
@@ -337,17 +138,9 @@ int sweepCommand(const SweepOptions& o) {
   run.quiet = o.quiet;
   run.progress_interval = o.progress_interval;
   if (!o.shard.empty()) {
-    const auto slash = o.shard.find('/');
-    try {
-      if (slash == std::string::npos) throw std::invalid_argument("no /");
-      std::size_t used = 0;
-      run.shard = std::stoi(o.shard.substr(0, slash), &used);
-      if (used != slash) throw std::invalid_argument("trailing");
-      run.shards = std::stoi(o.shard.substr(slash + 1), &used);
-      if (used != o.shard.size() - slash - 1) throw std::invalid_argument("trailing");
-    } catch (const std::exception&) {
-      throw octane::Error("--shard " + o.shard + ": expected I/K (integers, 0 <= I < K)");
-    }
+    const ex::Shard shard = ex::parseShard(o.shard);
+    run.shard = shard.index;
+    run.shards = shard.count;
   }
   const ex::SweepCounts c = ex::runSweep(spec, points, run);
   printCounts(c, output);
@@ -366,7 +159,7 @@ int sweepCommand(const SweepOptions& o) {
 }
 
 int mergeCommand(const std::string& dir) {
-  const auto c = octane::experiments::mergeSweep(dir);
+  const auto c = ex::mergeSweep(dir);
   printCounts(c, dir);
   std::cout << "Tables: " << (std::filesystem::path(dir) / "table.md").string() << ", .csv, .tex\n";
   return c.pending > 0 ? 4 : 0;
@@ -457,10 +250,15 @@ int main(int argc, char** argv) {
     if (run->parsed()) return runCommand(r);
     if (merge->parsed()) return mergeCommand(merge_dir);
     if (sweep->parsed()) return sweepCommand(w);
-    if (point->parsed())
-      return octane::experiments::runSweepPoint(partial, final, programRegistry());
-    if (types->parsed()) return typesCommand();
-    if (replay->parsed()) return replayCommand(replay_file, replay_solver);
+    if (point->parsed()) return ex::runSweepPoint(partial, final, programRegistry());
+    if (types->parsed()) {
+      std::cout << programRegistry().describe();
+      return 0;
+    }
+    if (replay->parsed()) {
+      std::cout << ex::replayDumpFile(replay_file, replay_solver, programRegistry());
+      return 0;
+    }
   } catch (const octane::Error& e) {
     std::cerr << "octane: error: " << e.what() << "\n";
     return 1;

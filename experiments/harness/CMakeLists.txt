@@ -1,6 +1,7 @@
-# The closed-loop harness: plant interface, runner, metrics, recorder, comparison tables and the
-# TOML experiment files.
-octane_add_sources(octane_experiments SOURCES
+# The closed loop (plant interface and simulator, faults, runner, metrics, recorder, comparison
+# tables) and the experiment files that describe it (TOML, the type registry, --set overrides,
+# run attachments, progress). Knows no batch, records or built-in type.
+octane_add_library(harness SOURCES
   src/metrics.cpp
   src/plant.cpp
   src/plant_faults.cpp
@@ -15,14 +16,12 @@ octane_add_sources(octane_experiments SOURCES
   src/registry.cpp
   src/experiment.cpp
   src/simulated_plant.cpp
-  src/sweep.cpp
-  src/sweep_runner.cpp
-  src/dump.cpp
-  src/replay.cpp
+  src/files.cpp
+  src/overrides.cpp
+  src/progress.cpp
 )
-target_link_libraries(octane_experiments PUBLIC nlohmann_json::nlohmann_json toml11::toml11)
-# Content hashes of sweep points (SHA-256).
-target_link_libraries(octane_experiments PRIVATE OpenSSL::Crypto)
+target_link_libraries(octane_harness PUBLIC octane_core octane_sundials nlohmann_json::nlohmann_json
+                      toml11::toml11)
 
 # Build metadata recorded in every run: the git revision is taken at configure time ("unknown"
 # outside a checkout; re-run CMake to refresh it).
@@ -49,5 +48,5 @@ else()
 endif()
 configure_file(src/build_info_config.hpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/generated/octane/experiments/build_info_config.hpp @ONLY)
-target_include_directories(octane_experiments PRIVATE
+target_include_directories(octane_harness PRIVATE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)

@@ -22,14 +22,14 @@
 
 #include "octane/core/autodiff.hpp"
 #include "octane/experiments/rover_problem.hpp"
-#include "octane/models/autodiff_cart_pole.hpp"
-#include "octane/models/cart_pole.hpp"
-#include "octane/models/double_integrator.hpp"
-#include "octane/models/goddard_rocket.hpp"
+#include "octane/models/validation/autodiff_cart_pole.hpp"
+#include "octane/models/simple/cart_pole.hpp"
+#include "octane/models/simple/double_integrator.hpp"
+#include "octane/models/validation/goddard_rocket.hpp"
 #include "octane/models/multibody/rover_system.hpp"
-#include "octane/models/robot_arm.hpp"
+#include "octane/models/validation/robot_arm.hpp"
 #include "octane/models/urdf/urdf_model.hpp"
-#include "octane/models/validation_problems.hpp"
+#include "octane/models/validation/validation_problems.hpp"
 
 namespace octane::conformance {
 

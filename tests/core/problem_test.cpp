@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "octane/core/error.hpp"
-#include "octane/models/double_integrator.hpp"
+#include "octane/models/simple/double_integrator.hpp"
 #include "octane/testing/error_message.hpp"
 
 namespace {

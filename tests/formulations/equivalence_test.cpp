@@ -12,12 +12,12 @@
 
 #include "octane/core/qlpv.hpp"
 #include "octane/core/reference.hpp"
-#include "octane/formulations/lqr_controller.hpp"
+#include "octane/formulations/lqr/lqr_controller.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 #include "octane/formulations/qlpv_mpc/qlpv_mpc.hpp"
-#include "octane/models/cart_pole.hpp"
-#include "octane/models/double_integrator.hpp"
+#include "octane/models/simple/cart_pole.hpp"
+#include "octane/models/simple/double_integrator.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/nlopt/nlopt_solver.hpp"
 

@@ -7,15 +7,16 @@
 #include <string>
 
 #include "octane/core/error.hpp"
-#include "octane/experiments/config.hpp"
-#include "octane/experiments/experiment.hpp"
+#include "octane/experiments/harness/config.hpp"
+#include "octane/experiments/builtin/builtin_types.hpp"
+#include "octane/experiments/harness/experiment.hpp"
 #include "octane/experiments/rover_registry.hpp"
 
 namespace {
 
 const octane::experiments::ExperimentRegistry& registry() {
   static const octane::experiments::ExperimentRegistry r = [] {
-    auto reg = octane::experiments::ExperimentRegistry::withBuiltins();
+    auto reg = octane::experiments::builtinRegistry();
     octane::experiments::addRoverTypes(reg);
     return reg;
   }();

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "octane/core/error.hpp"
-#include "octane/experiments/dump.hpp"
+#include "octane/experiments/records/dump.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "octane/experiments/build_info.hpp"
+#include "octane/experiments/harness/build_info.hpp"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "octane/experiments/comparison_table.hpp"
+#include "octane/experiments/harness/comparison_table.hpp"
 
 #include <limits>
 
@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "octane/core/error.hpp"
-#include "octane/experiments/recorder.hpp"
+#include "octane/experiments/harness/recorder.hpp"
 
 namespace octane::experiments {
 

@@ -1,4 +1,4 @@
-#include "octane/experiments/config.hpp"
+#include "octane/experiments/harness/config.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "octane/experiments/experiment.hpp"
+#include "octane/experiments/harness/experiment.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -9,10 +9,11 @@
 #include <sstream>
 #include <utility>
 
-#include "octane/experiments/build_info.hpp"
-#include "octane/experiments/recorder.hpp"
-#include "octane/experiments/simulated_plant.hpp"
-#include "octane/experiments/sweep_runner.hpp"
+#include "octane/experiments/harness/build_info.hpp"
+#include "octane/experiments/harness/recorder.hpp"
+#include "octane/experiments/harness/simulated_plant.hpp"
+#include "octane/experiments/harness/files.hpp"
+#include "octane/experiments/harness/overrides.hpp"
 
 namespace octane::experiments {
 
@@ -197,6 +198,16 @@ Experiment loadExperiment(const std::filesystem::path& path, const ExperimentReg
   return loadExperiment(root_value, path, registry);
 }
 
+Experiment loadExperiment(const std::filesystem::path& path,
+                          const std::vector<std::string>& overrides,
+                          const ExperimentRegistry& registry) {
+  if (overrides.empty()) return loadExperiment(path, registry);
+  TomlValue root = parseTomlFile(path);
+  if (root.is_table() && root.as_table().count("sweep") > 0) return loadExperiment(path, registry);
+  applyOverrides(root, overrides);
+  return loadExperiment(root, path, registry);
+}
+
 Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::path& path,
                           const ExperimentRegistry& registry) {
   const std::string file = path.filename().string();
@@ -314,28 +325,13 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
   e.table_baseline = table.string("baseline", "");
   table.finish();
 
-  ConfigNode dump = root.optionalTable("dump");
-  e.dump.failures = dump.boolean("failures", e.dump.failures);
-  const long every = dump.integer("every", 0);
-  if (every < 0 || every > std::numeric_limits<int>::max()) {
-    throw dump.error(
-        "every", "expected an integer >= 0 (0: no periodic dumps), got " + std::to_string(every));
+  const AttachmentContext attachment_context{s.name, path, e.config_toml};
+  for (const auto& [table_name, make_attachment] : registry.attachments()) {
+    ConfigNode table = root.optionalTable(table_name);
+    e.attachments.push_back(
+        withContext(file, table_name, [&] { return make_attachment(table, attachment_context); }));
+    table.finish();
   }
-  e.dump.every = static_cast<int>(every);
-  for (double v : dump.vector("samples", -1, Vector())) {
-    if (!(v >= 0.0) || v != std::floor(v) || v > std::numeric_limits<int>::max()) {
-      std::ostringstream got;
-      got << v;
-      throw dump.error("samples", "expected sample numbers (integers >= 0), got " + got.str());
-    }
-    e.dump.samples.push_back(static_cast<int>(v));
-  }
-  const long max_files = dump.integer("max_files", e.dump.max_files);
-  if (max_files < 0 || max_files > std::numeric_limits<int>::max()) {
-    throw dump.error("max_files", "expected an integer >= 0, got " + std::to_string(max_files));
-  }
-  e.dump.max_files = static_cast<int>(max_files);
-  dump.finish();
 
   Vector x_ref0(nx);
   Vector u_ref0(nu);
@@ -435,11 +431,6 @@ nlohmann::json modelJson(const ModelInstance& model) {
           {"input_upper", upper}};
 }
 
-std::string readTextFile(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 /// Fails before any computation when the results folder cannot be written.
 void checkWritable(const std::filesystem::path& dir) {
   std::error_code ec;
@@ -454,6 +445,143 @@ void checkWritable(const std::filesystem::path& dir) {
     if (!f || !(f << "x")) throw Error("results folder '" + dir.string() + "': not writable");
   }
   std::filesystem::remove(probe, ec);
+}
+
+/// One controller's run on a fresh plant: the runner, the attachments, the metrics and the run
+/// folder (written aside and renamed). Appends its record, metrics and files to `out` and returns
+/// its metadata.json.
+nlohmann::json runController(Experiment& e, Controller& controller, const RunSettings& run,
+                             const nlohmann::json& environment, RunObserver* observer,
+                             ExperimentOutput& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  // A fresh plant per run: every controller starts from the same simulator state.
+  const ModelInstance& actual = e.plant_model.model ? e.plant_model : e.model;
+  SimulatedPlant simulated(*actual.model, e.plant);
+  if (e.saturate_inputs) simulated.setInputSaturation(actual.saturate);
+  std::optional<FaultyPlant> faulty;
+  if (e.faults.any()) faulty.emplace(simulated, e.faults, actual.input_lower, actual.input_upper);
+  Plant& plant = faulty ? static_cast<Plant&>(*faulty) : simulated;
+  ClosedLoopRunner runner(plant, controller, *e.reference, run);
+
+  // The run folder is written aside and renamed over the old one when it is complete; the
+  // attachments (problem dumps) write there as the run goes.
+  const std::string folder = fileSafeName(controller.name());
+  const fs::path dir = out.directory / folder;
+  const fs::path partial = out.directory / (".partial-" + folder);
+  fs::remove_all(partial, ec);
+  fs::create_directories(partial);
+  // Attachments watch the controller's solves (one observer at a time: the first that wants
+  // them) and write into the run folder as the run goes.
+  SolveObserver* solve_observer = nullptr;
+  for (auto& attachment : e.attachments) {
+    SolveObserver* o = attachment->beginRun(controller.name(), partial);
+    if (solve_observer == nullptr) solve_observer = o;
+  }
+  struct Detach {
+    Controller* c;
+    ~Detach() { c->setSolveObserver(nullptr); }
+  } detach{&controller};
+  if (solve_observer != nullptr) controller.setSolveObserver(solve_observer);
+  const RunRecord& record = runner.run(observer);
+  controller.setSolveObserver(nullptr);
+  RunMetrics metrics = computeMetrics(record, e.metrics);
+  const auto trajectory = partial / "trajectory.csv";
+  const auto times = partial / "compute_times.csv";
+  const auto meta = partial / "metadata.json";
+  writeTrajectoryCsv(record, trajectory);
+  writeComputeTimesCsv(record, times);
+  std::vector<fs::path> analysis_files;
+  if (e.analysis.run) {
+    AnalysisResult analysis = e.analysis.run(record, partial);
+    metrics.extra.insert(metrics.extra.end(), analysis.metrics.begin(), analysis.metrics.end());
+    for (const auto& f : analysis.files) analysis_files.push_back(dir / fs::relative(f, partial));
+  }
+  nlohmann::json m = environment;
+  m["experiment"] = e.settings.name;
+  m["config_file"] = e.source.string();
+  m["config"] = e.config;
+  m["run"] = {{"controller", controller.name()},
+              {"folder", folder},
+              {"duration", e.settings.duration},
+              {"dt", e.settings.dt},
+              {"steps", record.steps()},
+              {"files",
+               {{"trajectory", trajectory.filename().string()},
+                {"compute_times", times.filename().string()}}}};
+  std::vector<fs::path> attached_files;
+  for (auto& attachment : e.attachments) {
+    for (const auto& f : attachment->endRun(m["run"])) attached_files.push_back(dir / f);
+  }
+  nlohmann::json metric_values = nlohmann::json::object();
+  for (const auto& v : metrics.named()) {
+    metric_values[v.key] = {{"value", v.value}, {"unit", v.unit}};
+  }
+  m["metrics"] = metric_values;
+  m["run"]["end"] = toString(record.end);
+  m["run"]["non_finite_steps"] =
+      metrics.non_finite_state + metrics.non_finite_reference + metrics.non_finite_output;
+  if (record.end != RunEnd::Completed) m["run"]["end_message"] = record.end_message;
+  const solvers::IntegratorStats& integrator = simulated.simulator().stats();
+  m["plant"] = {{"integrator", "CVODE"},
+                {"steps", integrator.steps},
+                {"rhs_evaluations", integrator.rhs_evaluations},
+                {"jacobian_evaluations", integrator.jacobian_evaluations}};
+  writeJsonFile(meta, m);
+  fs::remove_all(dir, ec);
+  fs::rename(partial, dir, ec);
+  if (ec)
+    throw Error("cannot rename '" + partial.string() + "' to '" + dir.string() +
+                "': " + ec.message());
+  out.files.insert(out.files.end(),
+                   {dir / trajectory.filename(), dir / times.filename(), dir / meta.filename()});
+  out.files.insert(out.files.end(), analysis_files.begin(), analysis_files.end());
+  out.files.insert(out.files.end(), attached_files.begin(), attached_files.end());
+  out.records.push_back(record);
+  out.metrics.push_back(std::move(metrics));
+  return m;
+}
+
+/// Removes the run folders an earlier run of the experiment owned and this one does not (a
+/// renamed controller), so that no stale run is ever read as one of this run's.
+void removeStaleRuns(const std::filesystem::path& directory,
+                     const std::vector<std::string>& folders) {
+  namespace fs = std::filesystem;
+  const auto summary_path = directory / "experiment.json";
+  std::error_code ec;
+  if (!fs::exists(summary_path)) return;
+  try {
+    const nlohmann::json old = nlohmann::json::parse(readTextFile(summary_path));
+    for (const auto& f : old.value("folders", std::vector<std::string>{})) {
+      if (f.empty() || f.find('/') != std::string::npos || f == "." || f == "..") continue;
+      if (std::find(folders.begin(), folders.end(), f) == folders.end())
+        fs::remove_all(directory / f, ec);
+    }
+  } catch (const std::exception&) {
+    // Not an experiment.json of ours: leave the folder alone.
+  }
+}
+
+/// comparison.{md,csv,tex} and, with a baseline, comparison_relative.*.
+void writeComparisonTables(const Experiment& e, ExperimentOutput& out) {
+  out.table = makeComparisonTable(out.metrics, e.table_columns);
+  const auto md = out.directory / "comparison.md";
+  const auto csv = out.directory / "comparison.csv";
+  const auto tex = out.directory / "comparison.tex";
+  writeFileAtomically(md, out.table.markdown());
+  writeFileAtomically(csv, out.table.csv());
+  writeFileAtomically(tex, out.table.latex());
+  out.files.insert(out.files.end(), {md, csv, tex});
+  if (!e.table_baseline.empty()) {
+    out.relative = relativeTable(out.table, e.table_baseline);
+    const auto rmd = out.directory / "comparison_relative.md";
+    const auto rcsv = out.directory / "comparison_relative.csv";
+    const auto rtex = out.directory / "comparison_relative.tex";
+    writeFileAtomically(rmd, out.relative->markdown(3));
+    writeFileAtomically(rcsv, out.relative->csv());
+    writeFileAtomically(rtex, out.relative->latex(3));
+    out.files.insert(out.files.end(), {rmd, rcsv, rtex});
+  }
 }
 
 }  // namespace
@@ -472,19 +600,8 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
   std::vector<std::string> folders;
   for (const auto& c : e.controllers) folders.push_back(fileSafeName(c->name()));
   const auto summary_path = out.directory / "experiment.json";
+  removeStaleRuns(out.directory, folders);
   std::error_code ec;
-  if (fs::exists(summary_path)) {
-    try {
-      const nlohmann::json old = nlohmann::json::parse(readTextFile(summary_path));
-      for (const auto& f : old.value("folders", std::vector<std::string>{})) {
-        if (f.empty() || f.find('/') != std::string::npos || f == "." || f == "..") continue;
-        if (std::find(folders.begin(), folders.end(), f) == folders.end())
-          fs::remove_all(out.directory / f, ec);
-      }
-    } catch (const std::exception&) {
-      // Not an experiment.json of ours: leave the folder alone.
-    }
-  }
   nlohmann::json summary = environment;
   summary["experiment"] = e.settings.name;
   summary["config_file"] = e.source.string();
@@ -504,113 +621,13 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
   nlohmann::json runs = nlohmann::json::array();
   try {
     for (auto& controller : e.controllers) {
-      // A fresh plant per run: every controller starts from the same simulator state.
-      const ModelInstance& actual = e.plant_model.model ? e.plant_model : e.model;
-      SimulatedPlant simulated(*actual.model, e.plant);
-      if (e.saturate_inputs) simulated.setInputSaturation(actual.saturate);
-      std::optional<FaultyPlant> faulty;
-      if (e.faults.any())
-        faulty.emplace(simulated, e.faults, actual.input_lower, actual.input_upper);
-      Plant& plant = faulty ? static_cast<Plant&>(*faulty) : simulated;
-      ClosedLoopRunner runner(plant, *controller, *e.reference, run);
-
-      // The run folder is written aside and renamed over the old one when it is complete; the
-      // problem dumps of the run go there as they happen.
-      const std::string folder = fileSafeName(controller->name());
-      const fs::path dir = out.directory / folder;
-      const fs::path partial = out.directory / (".partial-" + folder);
-      fs::remove_all(partial, ec);
-      DumpWriter dumps(
-          partial / "dumps", e.dump,
-          {{"name", e.settings.name}, {"config_file", e.source.string()}, {"toml", e.config_toml}});
-      const bool dumping = e.dump.failures || e.dump.every > 0 || !e.dump.samples.empty();
-      struct Detach {
-        Controller* c;
-        ~Detach() { c->setSolveObserver(nullptr); }
-      } detach{controller.get()};
-      if (dumping) controller->setSolveObserver(&dumps);
-      const RunRecord& record = runner.run(observer);
-      controller->setSolveObserver(nullptr);
-      RunMetrics metrics = computeMetrics(record, e.metrics);
-      const auto trajectory = partial / "trajectory.csv";
-      const auto times = partial / "compute_times.csv";
-      const auto meta = partial / "metadata.json";
-      writeTrajectoryCsv(record, trajectory);
-      writeComputeTimesCsv(record, times);
-      std::vector<fs::path> analysis_files;
-      if (e.analysis.run) {
-        AnalysisResult analysis = e.analysis.run(record, partial);
-        metrics.extra.insert(metrics.extra.end(), analysis.metrics.begin(), analysis.metrics.end());
-        for (const auto& f : analysis.files)
-          analysis_files.push_back(dir / fs::relative(f, partial));
-      }
-      nlohmann::json m = environment;
-      m["experiment"] = e.settings.name;
-      m["config_file"] = e.source.string();
-      m["config"] = e.config;
-      m["run"] = {{"controller", controller->name()},
-                  {"folder", folder},
-                  {"duration", e.settings.duration},
-                  {"dt", e.settings.dt},
-                  {"steps", record.steps()},
-                  {"files",
-                   {{"trajectory", trajectory.filename().string()},
-                    {"compute_times", times.filename().string()}}}};
-      if (!dumps.files().empty() || dumps.skipped() > 0) {
-        nlohmann::json written = nlohmann::json::array();
-        for (const auto& f : dumps.files()) written.push_back("dumps/" + f.filename().string());
-        m["run"]["dumps"] = {{"files", written}, {"not_written", dumps.skipped()}};
-        if (!dumps.error().empty()) m["run"]["dumps"]["error"] = dumps.error();
-      }
-      nlohmann::json metric_values = nlohmann::json::object();
-      for (const auto& v : metrics.named()) {
-        metric_values[v.key] = {{"value", v.value}, {"unit", v.unit}};
-      }
-      m["metrics"] = metric_values;
-      m["run"]["end"] = toString(record.end);
-      m["run"]["non_finite_steps"] =
-          metrics.non_finite_state + metrics.non_finite_reference + metrics.non_finite_output;
-      if (record.end != RunEnd::Completed) m["run"]["end_message"] = record.end_message;
-      const solvers::IntegratorStats& integrator = simulated.simulator().stats();
-      m["plant"] = {{"integrator", "CVODE"},
-                    {"steps", integrator.steps},
-                    {"rhs_evaluations", integrator.rhs_evaluations},
-                    {"jacobian_evaluations", integrator.jacobian_evaluations}};
-      writeJsonFile(meta, m);
-      fs::remove_all(dir, ec);
-      fs::rename(partial, dir, ec);
-      if (ec)
-        throw Error("cannot rename '" + partial.string() + "' to '" + dir.string() +
-                    "': " + ec.message());
+      const nlohmann::json m = runController(e, *controller, run, environment, observer, out);
       runs.push_back(m["run"]);
       summary["runs"] = runs;
       writeFileAtomically(summary_path, summary.dump(2) + "\n");
-      out.files.insert(out.files.end(), {dir / trajectory.filename(), dir / times.filename(),
-                                         dir / meta.filename()});
-      out.files.insert(out.files.end(), analysis_files.begin(), analysis_files.end());
-      for (const auto& f : dumps.files()) out.files.push_back(dir / "dumps" / f.filename());
-      out.records.push_back(record);
-      out.metrics.push_back(std::move(metrics));
     }
 
-    out.table = makeComparisonTable(out.metrics, e.table_columns);
-    const auto md = out.directory / "comparison.md";
-    const auto csv = out.directory / "comparison.csv";
-    const auto tex = out.directory / "comparison.tex";
-    writeFileAtomically(md, out.table.markdown());
-    writeFileAtomically(csv, out.table.csv());
-    writeFileAtomically(tex, out.table.latex());
-    out.files.insert(out.files.end(), {md, csv, tex});
-    if (!e.table_baseline.empty()) {
-      out.relative = relativeTable(out.table, e.table_baseline);
-      const auto rmd = out.directory / "comparison_relative.md";
-      const auto rcsv = out.directory / "comparison_relative.csv";
-      const auto rtex = out.directory / "comparison_relative.tex";
-      writeFileAtomically(rmd, out.relative->markdown(3));
-      writeFileAtomically(rcsv, out.relative->csv());
-      writeFileAtomically(rtex, out.relative->latex(3));
-      out.files.insert(out.files.end(), {rmd, rcsv, rtex});
-    }
+    writeComparisonTables(e, out);
   } catch (const std::exception& failure) {
     summary["error"] = failure.what();
     writeFileAtomically(summary_path, summary.dump(2) + "\n");
@@ -620,6 +637,27 @@ ExperimentOutput runExperiment(Experiment& e, const std::filesystem::path& outpu
   writeFileAtomically(summary_path, summary.dump(2) + "\n");
   out.files.push_back(summary_path);
   return out;
+}
+
+std::string failureSummary(const ExperimentOutput& output) {
+  std::ostringstream text;
+  for (const auto& record : output.records) {
+    int failed = 0;
+    int first = -1;
+    for (std::size_t k = 0; k < record.stats.size(); ++k) {
+      if (record.stats[k].status == SolveStatus::Success) continue;
+      if (failed++ == 0) first = static_cast<int>(k);
+    }
+    if (failed == 0) continue;
+    const auto& s = record.stats[static_cast<std::size_t>(first)];
+    text << "\n"
+         << record.controller << ": " << failed << " of " << record.stats.size()
+         << " samples did not succeed; the first at t = " << record.t[first]
+         << " s: " << toString(s.status);
+    if (!s.detailText().empty()) text << " (" << s.detailText() << ")";
+    text << "\n";
+  }
+  return text.str();
 }
 
 }  // namespace octane::experiments

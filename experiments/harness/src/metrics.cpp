@@ -1,4 +1,4 @@
-#include "octane/experiments/metrics.hpp"
+#include "octane/experiments/harness/metrics.hpp"
 
 #include <algorithm>
 #include <cmath>

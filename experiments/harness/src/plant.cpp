@@ -1,4 +1,4 @@
-#include "octane/experiments/plant.hpp"
+#include "octane/experiments/harness/plant.hpp"
 
 #include <sstream>
 #include <utility>

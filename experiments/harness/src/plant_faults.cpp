@@ -1,4 +1,4 @@
-#include "octane/experiments/plant_faults.hpp"
+#include "octane/experiments/harness/plant_faults.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "octane/experiments/plant_simulator.hpp"
+#include "octane/experiments/harness/plant_simulator.hpp"
 
 #include <cmath>
 #include <sstream>

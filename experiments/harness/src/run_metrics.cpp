@@ -1,4 +1,4 @@
-#include "octane/experiments/run_metrics.hpp"
+#include "octane/experiments/harness/run_metrics.hpp"
 
 #include <algorithm>
 #include <cmath>

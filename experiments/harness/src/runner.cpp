@@ -1,4 +1,4 @@
-#include "octane/experiments/runner.hpp"
+#include "octane/experiments/harness/runner.hpp"
 
 #include <chrono>
 #include <cmath>

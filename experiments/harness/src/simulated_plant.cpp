@@ -1,4 +1,4 @@
-#include "octane/experiments/simulated_plant.hpp"
+#include "octane/experiments/harness/simulated_plant.hpp"
 
 namespace octane::experiments {
 

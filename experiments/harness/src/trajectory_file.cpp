@@ -1,4 +1,4 @@
-#include "octane/experiments/trajectory_file.hpp"
+#include "octane/experiments/harness/trajectory_file.hpp"
 
 #include <cmath>
 #include <fstream>

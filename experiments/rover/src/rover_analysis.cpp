@@ -8,8 +8,8 @@
 #include <Eigen/Cholesky>
 
 #include "octane/core/error.hpp"
-#include "octane/experiments/metrics.hpp"
-#include "octane/experiments/recorder.hpp"
+#include "octane/experiments/harness/metrics.hpp"
+#include "octane/experiments/harness/recorder.hpp"
 #include "octane/formulations/stage1/se3.hpp"
 
 namespace octane::experiments {

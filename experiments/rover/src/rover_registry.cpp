@@ -7,6 +7,7 @@
 
 #include "octane/core/error.hpp"
 #include "octane/core/rk4.hpp"
+#include "octane/experiments/builtin/builtin_types.hpp"
 #include "octane/experiments/rover_analysis.hpp"
 #include "octane/experiments/rover_qlpv_mpc.hpp"
 #include "octane/experiments/rover_dms.hpp"

@@ -1,4 +1,4 @@
-#include "octane/formulations/allocation.hpp"
+#include "octane/formulations/allocation/allocation.hpp"
 
 #include <cmath>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "octane/formulations/lqr_controller.hpp"
+#include "octane/formulations/lqr/lqr_controller.hpp"
 
 #include <string>
 #include <utility>

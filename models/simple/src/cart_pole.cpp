@@ -1,4 +1,4 @@
-#include "octane/models/cart_pole.hpp"
+#include "octane/models/simple/cart_pole.hpp"
 
 #include <cmath>
 #include <string>

@@ -1,4 +1,4 @@
-#include "octane/models/goddard_rocket.hpp"
+#include "octane/models/validation/goddard_rocket.hpp"
 
 #include <cmath>
 #include <string>

@@ -1,4 +1,4 @@
-#include "octane/models/robot_arm.hpp"
+#include "octane/models/validation/robot_arm.hpp"
 
 #include <cmath>
 #include <string>

@@ -1,12 +1,12 @@
-#include "octane/models/validation_problems.hpp"
+#include "octane/models/validation/validation_problems.hpp"
 
 #include <limits>
 #include <numbers>
 
 #include "octane/core/constraint.hpp"
 #include "octane/core/error.hpp"
-#include "octane/models/goddard_rocket.hpp"
-#include "octane/models/robot_arm.hpp"
+#include "octane/models/validation/goddard_rocket.hpp"
+#include "octane/models/validation/robot_arm.hpp"
 
 namespace octane::models {
 

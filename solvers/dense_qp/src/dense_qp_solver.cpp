@@ -1,4 +1,4 @@
-#include "octane/solvers/dense_qp_solver.hpp"
+#include "octane/solvers/dense_qp/dense_qp_solver.hpp"
 
 #include <algorithm>
 #include <cmath>

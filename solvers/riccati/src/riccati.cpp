@@ -1,4 +1,4 @@
-#include "octane/solvers/riccati.hpp"
+#include "octane/solvers/riccati/riccati.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>

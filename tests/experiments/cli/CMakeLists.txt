@@ -2,7 +2,7 @@
 octane_add_test(test_experiments_cli SOURCES cli_test.cpp sweep_cli_test.cpp replay_cli_test.cpp LIBS octane_experiments)
 add_dependencies(test_experiments_cli octane_cli)
 target_compile_definitions(test_experiments_cli PRIVATE OCTANE_CLI="$<TARGET_FILE:octane_cli>")
-target_include_directories(test_experiments_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/experiments/harness)
+target_include_directories(test_experiments_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/experiments)
 target_compile_definitions(test_experiments_cli PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # A sweep on a real single-node Slurm cluster (slurm-wlm and munge; needs root). The fixture

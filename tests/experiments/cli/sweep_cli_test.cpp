@@ -20,7 +20,9 @@
 
 #include "config_files.hpp"
 #include "run_octane.hpp"
-#include "octane/experiments/sweep_runner.hpp"
+#include "octane/experiments/batch/sweep_merge.hpp"
+#include "octane/experiments/batch/sweep_runner.hpp"
+#include "octane/experiments/harness/files.hpp"
 
 extern char** environ;
 

@@ -1,4 +1,5 @@
-# Tests of the closed-loop harness (runner, metrics, tables, recorder, experiment files).
+# Tests of the closed loop and experiment files (runner, metrics, tables, recorder, faults,
+# experiment files, the plant simulator).
 octane_add_test(test_experiments_harness
   SOURCES
     runner_test.cpp
@@ -10,15 +11,10 @@ octane_add_test(test_experiments_harness
     experiment_test.cpp
     recorder_test.cpp
     trajectory_file_test.cpp
-    generic_types_test.cpp
-    sweep_test.cpp
-    dump_test.cpp
-    replay_test.cpp
   LIBS octane_experiments)
 target_compile_definitions(test_experiments_harness PRIVATE
   OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_include_directories(test_experiments_harness PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(test_experiments_harness PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                           ${CMAKE_CURRENT_SOURCE_DIR}/..)
 octane_add_test(test_plant_simulator SOURCES plant_simulator_test.cpp
   LIBS octane_experiments octane_models)
-octane_add_test(test_dms_solver_options SOURCES dms_solver_options_test.cpp LIBS octane_experiments)
-target_include_directories(test_dms_solver_options PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

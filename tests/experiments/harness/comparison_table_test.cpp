@@ -1,4 +1,4 @@
-#include "octane/experiments/comparison_table.hpp"
+#include "octane/experiments/harness/comparison_table.hpp"
 
 #include <gtest/gtest.h>
 

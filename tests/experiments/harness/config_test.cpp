@@ -1,4 +1,4 @@
-#include "octane/experiments/config.hpp"
+#include "octane/experiments/harness/config.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,8 @@
 
 #include "config_files.hpp"
 #include "octane/core/error.hpp"
-#include "octane/experiments/experiment.hpp"
+#include "octane/experiments/builtin/builtin_types.hpp"
+#include "octane/experiments/harness/experiment.hpp"
 
 namespace octane::experiments {
 namespace {
@@ -20,7 +21,7 @@ std::string loadError(const std::string& text, const std::string& file = "bad.to
   TempDir dir("config");
   const auto path = dir.write(file, text);
   try {
-    loadExperiment(path);
+    loadExperiment(path, builtinRegistry());
   } catch (const Error& e) {
     return e.what();
   }
@@ -30,7 +31,7 @@ std::string loadError(const std::string& text, const std::string& file = "bad.to
 
 TEST(ExperimentConfig, LoadsTheTypedSettings) {
   TempDir dir("config");
-  const Experiment e = loadExperiment(dir.write("small.toml", kSmallConfig));
+  const Experiment e = loadExperiment(dir.write("small.toml", kSmallConfig), builtinRegistry());
   EXPECT_EQ(e.settings.name, "small");
   EXPECT_DOUBLE_EQ(e.settings.duration, 1.0);
   EXPECT_DOUBLE_EQ(e.settings.dt, 0.01);
@@ -125,7 +126,7 @@ TEST(ExperimentConfig, NegativeDtAndOtherBadValues) {
 
 TEST(ExperimentConfig, MissingFileAndSyntaxError) {
   try {
-    loadExperiment("/nonexistent/folder/missing.toml");
+    loadExperiment("/nonexistent/folder/missing.toml", builtinRegistry());
     FAIL();
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()),

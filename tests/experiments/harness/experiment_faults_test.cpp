@@ -6,7 +6,8 @@
 #include <string>
 
 #include "config_files.hpp"
-#include "octane/experiments/experiment.hpp"
+#include "octane/experiments/builtin/builtin_types.hpp"
+#include "octane/experiments/harness/experiment.hpp"
 
 namespace octane::experiments {
 namespace {
@@ -45,14 +46,14 @@ r = [0.1]
 std::string withPlant(const std::string& plant) { return replaced(kCartPole, "#PLANT", plant); }
 
 ExperimentOutput run(const TempDir& dir, const std::string& text, const std::string& name) {
-  Experiment e = loadExperiment(dir.write(name + ".toml", text));
+  Experiment e = loadExperiment(dir.write(name + ".toml", text), builtinRegistry());
   return runExperiment(e, dir.path() / name);
 }
 
 void expectLoadError(const std::string& text, const std::string& needle) {
   TempDir dir("faults_error");
   try {
-    loadExperiment(dir.write("bad.toml", text));
+    loadExperiment(dir.write("bad.toml", text), builtinRegistry());
     ADD_FAILURE() << "expected an error containing: " << needle;
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
@@ -76,7 +77,7 @@ TEST(ExperimentFaults, MismatchedPlantDiffersFromTheNominalAndControllersKeepThe
   TempDir dir("faults_mismatch");
   const auto nominal = run(dir, withPlant(""), "nominal");
   const std::string heavy = withPlant("[plant.model]\npole_mass = 0.3\n");
-  Experiment e = loadExperiment(dir.write("heavy.toml", heavy));
+  Experiment e = loadExperiment(dir.write("heavy.toml", heavy), builtinRegistry());
   ASSERT_TRUE(e.plant_model.model);
   EXPECT_EQ(e.plant_model.input_lower[0], -20.0);  // [model]'s keys carry over
   const auto mismatched = runExperiment(e, dir.path() / "heavy");

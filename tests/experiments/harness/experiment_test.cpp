@@ -1,15 +1,22 @@
-#include "octane/experiments/experiment.hpp"
+#include "octane/experiments/builtin/builtin_types.hpp"
+#include "octane/experiments/harness/experiment.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "config_files.hpp"
-#include "octane/experiments/build_info.hpp"
-#include "octane/experiments/recorder.hpp"
-#include "octane/experiments/simulated_plant.hpp"
-#include "octane/models/cart_pole.hpp"
+#include "octane/experiments/harness/build_info.hpp"
+#include "octane/experiments/harness/recorder.hpp"
+#include "octane/experiments/harness/simulated_plant.hpp"
+#include "octane/models/simple/cart_pole.hpp"
 #include "octane/testing/allocation_counter.hpp"
+#include "octane/testing/error_message.hpp"
 
 namespace octane::experiments {
 namespace {
@@ -20,7 +27,7 @@ using test::TempDir;
 
 TEST(Experiment, WritesEveryFileAndATableRowPerController) {
   TempDir dir("experiment");
-  Experiment e = loadExperiment(dir.write("small.toml", kSmallConfig));
+  Experiment e = loadExperiment(dir.write("small.toml", kSmallConfig), builtinRegistry());
   const ExperimentOutput out = runExperiment(e, dir.path() / "results");
   EXPECT_EQ(out.directory, dir.path() / "results" / "small");
   ASSERT_EQ(out.files.size(), 2u * 3u + 4u);
@@ -53,8 +60,8 @@ TEST(Experiment, WritesEveryFileAndATableRowPerController) {
 TEST(Experiment, TrajectoryFilesAreByteIdenticalAcrossRuns) {
   TempDir dir("determinism");
   const auto config = dir.write("small.toml", kSmallConfig);
-  Experiment first = loadExperiment(config);
-  Experiment second = loadExperiment(config);
+  Experiment first = loadExperiment(config, builtinRegistry());
+  Experiment second = loadExperiment(config, builtinRegistry());
   const auto a = runExperiment(first, dir.path() / "a");
   const auto b = runExperiment(second, dir.path() / "b");
   for (const char* run : {"LQR_soft", "LQR_stiff"}) {
@@ -79,7 +86,7 @@ class LoopAllocations final : public RunObserver {
 
 TEST(Experiment, ProductionLoopWithCvodePlantAndLqrDoesNotAllocate) {
   TempDir dir("alloc");
-  Experiment e = loadExperiment(dir.write("small.toml", kSmallConfig));
+  Experiment e = loadExperiment(dir.write("small.toml", kSmallConfig), builtinRegistry());
   SimulatedPlant plant(*e.model.model, e.plant);
   ClosedLoopRunner runner(plant, *e.controllers[0], *e.reference,
                           {e.settings.duration, e.settings.dt, e.settings.x0});
@@ -89,8 +96,9 @@ TEST(Experiment, ProductionLoopWithCvodePlantAndLqrDoesNotAllocate) {
 }
 
 TEST(Experiment, CartPoleLqrStabilisesFromAnOffset) {
-  Experiment e = loadExperiment(std::filesystem::path(OCTANE_SOURCE_DIR) / "experiments" /
-                                "configs" / "cartpole_lqr.toml");
+  Experiment e = loadExperiment(
+      std::filesystem::path(OCTANE_SOURCE_DIR) / "experiments" / "configs" / "cartpole_lqr.toml",
+      builtinRegistry());
   EXPECT_EQ(e.model.model->name(), models::CartPole().name());
   ASSERT_EQ(e.controllers.size(), 2u);
   TempDir dir("cartpole");
@@ -102,6 +110,73 @@ TEST(Experiment, CartPoleLqrStabilisesFromAnOffset) {
     EXPECT_LT(r.x.row(1).cwiseAbs().maxCoeff(), 0.5) << r.controller;  // never falls
   }
   for (const auto& m : out.metrics) EXPECT_EQ(m.failures, 0);
+}
+
+// What a layer above the harness adds to every run comes in through a registered attachment:
+// it reads its own table, sees each run begin and end in the run's folder, and its metadata and
+// files join the run's. Without it the table is an unknown key (the harness knows no [dump]).
+class CountingAttachment final : public RunAttachment {
+ public:
+  CountingAttachment(std::string label, std::vector<std::string>* log)
+      : label_(std::move(label)), log_(log) {}
+  SolveObserver* beginRun(const std::string& controller,
+                          const std::filesystem::path& run_dir) override {
+    log_->push_back("begin " + controller + " " + run_dir.filename().string());
+    std::ofstream(run_dir / "note.txt") << label_;
+    return nullptr;
+  }
+  std::vector<std::filesystem::path> endRun(nlohmann::json& run) override {
+    log_->push_back("end");
+    run["note"] = label_;
+    return {"note.txt"};
+  }
+
+ private:
+  std::string label_;
+  std::vector<std::string>* log_;
+};
+
+TEST(Experiment, AttachmentsReadTheirTableAndJoinEveryRun) {
+  TempDir dir("attachment");
+  const std::string text = std::string(kSmallConfig) + "\n[note]\nlabel = \"hello\"\n";
+  std::vector<std::string> log;
+  ExperimentRegistry registry = builtinRegistry();
+  registry.addAttachment("note", [&](ConfigNode& table, const AttachmentContext& context) {
+    EXPECT_EQ(context.experiment, "small");
+    EXPECT_NE(context.toml.find("label"), std::string::npos);
+    return std::make_unique<CountingAttachment>(table.string("label", "none"), &log);
+  });
+  Experiment e = loadExperiment(dir.write("small.toml", text), registry);
+  ASSERT_EQ(e.attachments.size(), 2u);  // [dump] (builtinRegistry) and [note]
+  const ExperimentOutput out = runExperiment(e, dir.path() / "results");
+  EXPECT_EQ(log, (std::vector<std::string>{"begin LQR soft .partial-LQR_soft", "end",
+                                           "begin LQR stiff .partial-LQR_stiff", "end"}));
+  EXPECT_EQ(readFile(out.directory / "LQR_soft" / "note.txt"), "hello");
+  const auto meta = nlohmann::json::parse(readFile(out.directory / "LQR_stiff" / "metadata.json"));
+  EXPECT_EQ(meta["run"]["note"], "hello");
+  EXPECT_NE(std::find(out.files.begin(), out.files.end(), out.directory / "LQR_soft" / "note.txt"),
+            out.files.end());
+
+  // A bad key of the attachment's table is reported with the file and key.
+  const std::string bad = std::string(kSmallConfig) + "\n[note]\nlabel = 3\n";
+  const std::string message = octane::testing::messageOf(
+      [&] { (void)loadExperiment(dir.write("bad.toml", bad), registry); });
+  EXPECT_NE(message.find("bad.toml"), std::string::npos) << message;
+  EXPECT_NE(message.find("note.label"), std::string::npos) << message;
+
+  // Without the records layer's attachment, [dump] is an unknown key.
+  ExperimentRegistry plain;
+  plain.addModel("double_integrator", *builtinRegistry().model("double_integrator"));
+  plain.addReference("constant", *builtinRegistry().reference("constant"));
+  plain.addController("lqr", *builtinRegistry().controller("lqr"));
+  const std::string dumped = std::string(kSmallConfig) + "\n[dump]\nevery = 1\n";
+  const std::string unknown = octane::testing::messageOf(
+      [&] { (void)loadExperiment(dir.write("dump.toml", dumped), plain); });
+  EXPECT_NE(unknown.find("dump"), std::string::npos) << unknown;
+  Experiment without = loadExperiment(dir.write("plain.toml", kSmallConfig), plain);
+  EXPECT_TRUE(without.attachments.empty());
+  const ExperimentOutput plain_out = runExperiment(without, dir.path() / "plain");
+  EXPECT_EQ(plain_out.table.rows(), 2u);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // Faults between controller and plant (FaultyPlant), on the exact double integrator of
 // test_plants.hpp: every check compares against the hand-computed plant.
-#include "octane/experiments/plant_faults.hpp"
+#include "octane/experiments/harness/plant_faults.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <string>
 
 #include "octane/core/error.hpp"
-#include "octane/experiments/runner.hpp"
+#include "octane/experiments/harness/runner.hpp"
 #include "octane/testing/allocation_counter.hpp"
 #include "test_plants.hpp"
 

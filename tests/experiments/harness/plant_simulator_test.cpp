@@ -1,4 +1,4 @@
-#include "octane/experiments/plant_simulator.hpp"
+#include "octane/experiments/harness/plant_simulator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 
 #include "octane/core/error.hpp"
 #include "octane/core/finite_difference.hpp"
-#include "octane/models/double_integrator.hpp"
+#include "octane/models/simple/double_integrator.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
 namespace octane::experiments {

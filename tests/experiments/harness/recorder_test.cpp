@@ -1,4 +1,4 @@
-#include "octane/experiments/recorder.hpp"
+#include "octane/experiments/harness/recorder.hpp"
 
 #include <gtest/gtest.h>
 

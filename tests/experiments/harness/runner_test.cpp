@@ -1,4 +1,4 @@
-#include "octane/experiments/runner.hpp"
+#include "octane/experiments/harness/runner.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "octane/core/error.hpp"
-#include "octane/experiments/run_metrics.hpp"
+#include "octane/experiments/harness/run_metrics.hpp"
 #include "octane/testing/allocation_counter.hpp"
 #include "test_plants.hpp"
 

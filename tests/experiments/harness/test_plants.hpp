@@ -4,7 +4,7 @@
 #include <stdexcept>
 
 #include "octane/core/controller.hpp"
-#include "octane/experiments/plant.hpp"
+#include "octane/experiments/harness/plant.hpp"
 
 namespace octane::experiments::test {
 

@@ -1,13 +1,14 @@
 // recordedStateAt (octane/experiments/trajectory_file.hpp): the state a trajectory.csv records at
 // a time, from a file octane run wrote and from hand-made ones, and every malformed file named.
-#include "octane/experiments/trajectory_file.hpp"
+#include "octane/experiments/harness/trajectory_file.hpp"
 
 #include <gtest/gtest.h>
 
 #include <string>
 
 #include "config_files.hpp"
-#include "octane/experiments/experiment.hpp"
+#include "octane/experiments/builtin/builtin_types.hpp"
+#include "octane/experiments/harness/experiment.hpp"
 #include "octane/testing/error_message.hpp"
 
 namespace octane::experiments {
@@ -73,7 +74,8 @@ name = "LQR"
 [controllers.weights]
 q = [1.0, 1.0]
 r = [1.0]
-)"));
+)"),
+                                builtinRegistry());
   const ExperimentOutput out = runExperiment(e, dir.path() / "results");
   const RunRecord& r = out.records.front();
   const Vector x = recordedStateAt(out.directory / "LQR" / "trajectory.csv", 0.1, 2);

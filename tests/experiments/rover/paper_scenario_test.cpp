@@ -13,7 +13,8 @@
 #include <string>
 
 #include "octane/core/error.hpp"
-#include "octane/experiments/experiment.hpp"
+#include "octane/experiments/builtin/builtin_types.hpp"
+#include "octane/experiments/harness/experiment.hpp"
 #include "octane/experiments/rover_registry.hpp"
 #include "octane/testing/error_message.hpp"
 
@@ -25,7 +26,7 @@ using octane::experiments::ExperimentOutput;
 // The registry of the `octane` program: the generic types and the paper's rover types.
 const octane::experiments::ExperimentRegistry& registry() {
   static const octane::experiments::ExperimentRegistry r = [] {
-    auto reg = octane::experiments::ExperimentRegistry::withBuiltins();
+    auto reg = octane::experiments::builtinRegistry();
     octane::experiments::addRoverTypes(reg);
     return reg;
   }();

@@ -1,4 +1,4 @@
-#include "octane/formulations/lqr_controller.hpp"
+#include "octane/formulations/lqr/lqr_controller.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 #include "octane/core/linear_system.hpp"
 #include "octane/core/problem.hpp"
 #include "octane/core/reference.hpp"
-#include "octane/models/cart_pole.hpp"
+#include "octane/models/simple/cart_pole.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
 namespace {

@@ -7,10 +7,10 @@
 #include <utility>
 
 #include "octane/core/rk4.hpp"
-#include "octane/experiments/runner.hpp"
+#include "octane/experiments/harness/runner.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
-#include "octane/models/cart_pole.hpp"
+#include "octane/models/simple/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 
 namespace {

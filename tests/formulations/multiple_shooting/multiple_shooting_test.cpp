@@ -14,14 +14,14 @@
 #include "octane/core/error.hpp"
 #include "octane/core/finite_difference.hpp"
 #include "octane/core/reference.hpp"
-#include "octane/models/cart_pole.hpp"
-#include "octane/models/double_integrator.hpp"
+#include "octane/models/simple/cart_pole.hpp"
+#include "octane/models/simple/double_integrator.hpp"
 #include "octane/core/rk4.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/nlopt/nlopt_solver.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 #include "octane/testing/allocation_counter.hpp"
-#include "octane/models/validation_problems.hpp"
+#include "octane/models/validation/validation_problems.hpp"
 #include "octane/testing/error_message.hpp"
 
 namespace {

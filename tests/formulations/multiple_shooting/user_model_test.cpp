@@ -16,8 +16,8 @@
 #include "octane/core/rk4.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
 #include "octane/formulations/qlpv_mpc/qlpv_mpc.hpp"
-#include "octane/models/autodiff_cart_pole.hpp"
-#include "octane/models/cart_pole.hpp"
+#include "octane/models/validation/autodiff_cart_pole.hpp"
+#include "octane/models/simple/cart_pole.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/nlopt/nlopt_solver.hpp"
 

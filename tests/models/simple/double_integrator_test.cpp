@@ -1,4 +1,4 @@
-#include "octane/models/double_integrator.hpp"
+#include "octane/models/simple/double_integrator.hpp"
 
 #include <gtest/gtest.h>
 

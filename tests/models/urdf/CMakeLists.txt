@@ -7,4 +7,4 @@ foreach(t urdf_robot_test urdf_mujoco_test urdf_experiment_test)
   target_compile_definitions(${t} PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 target_include_directories(urdf_experiment_test PRIVATE
-  ${PROJECT_SOURCE_DIR}/tests/experiments/harness)
+  ${PROJECT_SOURCE_DIR}/tests/experiments)

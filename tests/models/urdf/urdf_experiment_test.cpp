@@ -11,7 +11,8 @@
 #include <string>
 
 #include "config_files.hpp"
-#include "octane/experiments/experiment.hpp"
+#include "octane/experiments/builtin/builtin_types.hpp"
+#include "octane/experiments/harness/experiment.hpp"
 #include "octane/models/urdf/urdf_model.hpp"
 #include "octane/testing/error_message.hpp"
 
@@ -41,7 +42,7 @@ TEST(UrdfExperiment, ArmPointToPointReachesTheGoalWithTheEffortLimitsBinding) {
   std::string text = shippedConfig("arm_point_to_point.toml");
   text = replaced(text, "horizon = 25 ", "horizon = 12 ");
   text = replaced(text, "horizon = 25 ", "horizon = 12 ");
-  Experiment e = loadExperiment(dir.write("arm_point_to_point.toml", text));
+  Experiment e = loadExperiment(dir.write("arm_point_to_point.toml", text), builtinRegistry());
   ASSERT_EQ(e.model.model->nx(), 14);
   // The reference input is the goal's holding torque, so LQR about the goal has no offset.
   const auto& model = dynamic_cast<const models::urdf::UrdfModel&>(*e.model.model);
@@ -96,7 +97,7 @@ r = [1.0, 1.0]
 TEST(UrdfExperiment, ModelTableKeysAndErrors) {
   TempDir dir("urdf_type");
   {
-    const Experiment e = loadExperiment(dir.write("ok.toml", kSmall));
+    const Experiment e = loadExperiment(dir.write("ok.toml", kSmall), builtinRegistry());
     EXPECT_EQ(e.model.model->nx(), 4);
     EXPECT_EQ(e.model.input_upper, Eigen::Vector2d(60.0, 30.0));
     EXPECT_TRUE(static_cast<bool>(e.model.saturate));
@@ -106,15 +107,16 @@ TEST(UrdfExperiment, ModelTableKeysAndErrors) {
         replaced(replaced(kSmall, "file = \"two_link_arm.urdf\"",
                           "file = \"mini_ssrms.urdf\"\njoints = [\"elbow_pitch\"]"),
                  "q = [1.0, 1.0, 1.0, 1.0]", "q = [1.0, 1.0]");
-    const Experiment e =
-        loadExperiment(dir.write("subset.toml", replaced(text, "r = [1.0, 1.0]", "r = [1.0]")));
+    const Experiment e = loadExperiment(
+        dir.write("subset.toml", replaced(text, "r = [1.0, 1.0]", "r = [1.0]")), builtinRegistry());
     EXPECT_EQ(e.model.model->nx(), 2);
     EXPECT_EQ(e.model.model->inputNames()[0], "elbow_pitch torque");
   }
   const std::string unknown = messageOf([&] {
     loadExperiment(dir.write("bad_joint.toml", replaced(kSmall, "file = \"two_link_arm.urdf\"",
                                                         "file = \"two_link_arm.urdf\"\n"
-                                                        "joints = [\"wrist\"]")));
+                                                        "joints = [\"wrist\"]")),
+                   builtinRegistry());
   });
   for (const char* w :
        {"bad_joint.toml", "joints", "'wrist'", "two_link_arm.urdf", "shoulder, elbow"}) {
@@ -122,7 +124,8 @@ TEST(UrdfExperiment, ModelTableKeysAndErrors) {
   }
   const std::string missing = messageOf([&] {
     loadExperiment(
-        dir.write("bad_file.toml", replaced(kSmall, "two_link_arm.urdf", "nothing.urdf")));
+        dir.write("bad_file.toml", replaced(kSmall, "two_link_arm.urdf", "nothing.urdf")),
+        builtinRegistry());
   });
   for (const char* w : {"bad_file.toml", "file", "nothing.urdf", "not found"}) {
     EXPECT_NE(missing.find(w), std::string::npos) << w << " in: " << missing;
@@ -130,7 +133,8 @@ TEST(UrdfExperiment, ModelTableKeysAndErrors) {
   const std::string limits = messageOf([&] {
     loadExperiment(dir.write("limits.toml", replaced(kSmall, "file = \"two_link_arm.urdf\"",
                                                      "file = \"two_link_arm.urdf\"\n"
-                                                     "input_upper = [1.0, 1.0]")));
+                                                     "input_upper = [1.0, 1.0]")),
+                   builtinRegistry());
   });
   EXPECT_NE(limits.find("declares its own actuator limits"), std::string::npos) << limits;
 }
@@ -145,11 +149,11 @@ TEST(UrdfExperiment, JointPositionAndVelocityLimitsBoundTheNmpcPredictions) {
   text = replaced(replaced(text, "q = [1.0, 1.0, 1.0, 1.0]", "q = [100.0, 100.0, 1.0, 1.0]"),
                   "r = [1.0, 1.0]", "r = [0.01, 0.01]");
   text += "[reference]\ntype = \"constant\"\nx = [0.0, 3.0, 0.0, 0.0]\n";
-  const Experiment loaded = loadExperiment(dir.write("limited.toml", text));
+  const Experiment loaded = loadExperiment(dir.write("limited.toml", text), builtinRegistry());
   ASSERT_EQ(loaded.model.state_upper.size(), 4);
   EXPECT_DOUBLE_EQ(loaded.model.state_upper[1], 2.6);   // elbow position
   EXPECT_DOUBLE_EQ(loaded.model.state_lower[3], -3.0);  // elbow rate
-  Experiment e = loadExperiment(dir.write("limited.toml", text));
+  Experiment e = loadExperiment(dir.write("limited.toml", text), builtinRegistry());
   const ExperimentOutput out = runExperiment(e, dir.path() / "results");
   const RunRecord& r = out.records.front();
   // The bounds hold at the nodes of the NMPC's RK4 prediction; the plant (CVODE) differs from
@@ -162,7 +166,7 @@ TEST(UrdfExperiment, JointPositionAndVelocityLimitsBoundTheNmpcPredictions) {
   const std::string tighter = replaced(text, "r = [0.01, 0.01]\n",
                                        "r = [0.01, 0.01]\n[controllers.bounds]\n"
                                        "state_upper = [inf, 2.0, inf, inf]\n");
-  Experiment t = loadExperiment(dir.write("tighter.toml", tighter));
+  Experiment t = loadExperiment(dir.write("tighter.toml", tighter), builtinRegistry());
   const ExperimentOutput tight = runExperiment(t, dir.path() / "results_tight");
   EXPECT_LT(tight.records.front().x.row(1).maxCoeff(), 2.0 + 1e-2);
   EXPECT_GT(tight.records.front().x.row(1).maxCoeff(), 1.9);

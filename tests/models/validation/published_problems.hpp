@@ -20,7 +20,7 @@
 #include "octane/core/cost.hpp"
 #include "octane/core/problem.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
-#include "octane/models/double_integrator.hpp"
+#include "octane/models/simple/double_integrator.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 
 namespace published {

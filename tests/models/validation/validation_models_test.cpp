@@ -7,8 +7,8 @@
 
 #include "octane/core/error.hpp"
 #include "octane/core/finite_difference.hpp"
-#include "octane/models/goddard_rocket.hpp"
-#include "octane/models/robot_arm.hpp"
+#include "octane/models/validation/goddard_rocket.hpp"
+#include "octane/models/validation/robot_arm.hpp"
 #include "octane/testing/error_message.hpp"
 
 namespace {

@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "octane/core/error.hpp"
-#include "octane/solvers/riccati.hpp"
+#include "octane/solvers/riccati/riccati.hpp"
 #include "octane/testing/allocation_counter.hpp"
 #include "random_qp.hpp"
 

@@ -25,10 +25,10 @@
 
 #include "octane/core/controller.hpp"
 #include "octane/experiments/rover_limits.hpp"
-#include "octane/formulations/allocation.hpp"
+#include "octane/formulations/allocation/allocation.hpp"
 #include "octane/experiments/rover_stage1.hpp"
 #include "octane/models/multibody/rover_system.hpp"
-#include "octane/solvers/dense_qp_solver.hpp"
+#include "octane/solvers/dense_qp/dense_qp_solver.hpp"
 
 namespace octane::experiments {
 

@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "octane/core/types.hpp"
-#include "octane/experiments/run_metrics.hpp"
-#include "octane/experiments/runner.hpp"
+#include "octane/experiments/harness/run_metrics.hpp"
+#include "octane/experiments/harness/runner.hpp"
 #include "octane/formulations/stage1/load_reference.hpp"
 #include "octane/models/multibody/rover_system.hpp"
 

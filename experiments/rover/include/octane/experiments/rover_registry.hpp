@@ -35,7 +35,7 @@
 /// to its limit and scales each rover wrench so that its largest minimum-norm wheel torque meets
 /// the wheel limit.
 
-#include "octane/experiments/registry.hpp"
+#include "octane/experiments/harness/registry.hpp"
 
 namespace octane::experiments {
 

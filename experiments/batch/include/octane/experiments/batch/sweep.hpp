@@ -1,0 +1,113 @@
+#pragma once
+/// @file
+/// Sweeps: one experiment file run at many points of a parameter space. A `[sweep]` table in the
+/// file (or `--set KEY=V1,V2,...` on the command line) names the keys to vary; every point is the
+/// file with those keys set, a fully resolved experiment of its own, named by a content hash.
+///
+/// @code
+///   [sweep]
+///   repetitions = 3                       # each point 3 times (timing statistics)
+///   [[sweep.grid]]                        # axes multiply; the first varies slowest
+///   key = "controllers[NMPC].horizon"     # any key of the file, dotted; [i] or [name] picks
+///   values = [5, 10, 20, 40]              # an element of an array of tables
+///   [[sweep.grid]]                        # several keys moving together (zip), one label each
+///   name = "weighting"
+///   keys = ["controllers[NMPC].weights.contact_moment", "controllers[NMPC].weights.contact_force"]
+///   values = [[1.0, 1.0], [100.0, 10.0]]
+///   labels = ["plain", "contact"]
+///   [[sweep.grid]]                        # an explicit list of points (each a table of keys)
+///   points = [{ "model.mass" = 1.0, "experiment.dt" = 0.01 }, { "model.mass" = 2.0 }]
+///   [[sweep.pivot]]                       # a metric by one parameter against another
+///   metric = "e_norm_rms"
+///   rows = "controllers[NMPC].horizon"
+///   columns = "weighting"
+/// @endcode
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "octane/experiments/harness/config.hpp"
+#include "octane/experiments/harness/overrides.hpp"
+#include "octane/experiments/harness/registry.hpp"
+
+namespace octane::experiments {
+
+/// One axis of a sweep: one or more keys that take their values together.
+struct SweepAxis {
+  std::string name;                 ///< column name; "" gives one column per key
+  std::vector<std::string> keys;    ///< keys the axis sets (a points axis: the union)
+  std::vector<std::string> labels;  ///< per value, when the axis is named
+  /// values[v] is the v-th value: one (key, value) per key it sets.
+  std::vector<std::vector<std::pair<std::string, TomlValue>>> values;
+  std::string where;  ///< "file:line: " of its definition, for messages
+  /// The table columns of the axis: its name, or its keys.
+  std::vector<std::string> columns() const;
+};
+
+struct SweepPivot {
+  std::string metric;      ///< a metric key of the tables
+  std::string rows;        ///< a parameter (column) name
+  std::string columns;     ///< another parameter
+  std::string controller;  ///< the run; may be empty when the experiment has one controller
+};
+
+/// A sweep read from an experiment file and the command line.
+struct SweepSpec {
+  std::filesystem::path source;  ///< the experiment file
+  std::string file;              ///< its name, for messages
+  TomlValue base;                ///< the file without [sweep], single-value --set applied
+  std::vector<SweepAxis> axes;   ///< the file's, then the command line's
+  int repetitions = 1;
+  std::vector<SweepPivot> pivots;
+  std::vector<std::string> set_arguments;  ///< the --set arguments as given (for Slurm scripts)
+
+  /// The parameter columns in sweep order; "repetition" last when repetitions > 1.
+  std::vector<std::string> parameters() const;
+  /// The number of points (product of the axis lengths times the repetitions).
+  std::size_t size() const;
+};
+
+/// The name of the repetition parameter.
+inline constexpr const char* kRepetitionKey = "repetition";
+
+/// Reads `path`'s [sweep] (optional) and applies `set_arguments` ("KEY=V" overrides the base
+/// file, "KEY=V1,V2,..." adds an axis). Checks the syntax; throws octane::Error with the file,
+/// line and key. A file with neither [sweep] nor a multi-value --set is a sweep of one point.
+SweepSpec loadSweep(const std::filesystem::path& path,
+                    const std::vector<std::string>& set_arguments);
+
+/// One point: the parameters (column -> value, in sweep order) and the resolved experiment.
+struct SweepPoint {
+  std::size_t index = 0;
+  std::string id;                     ///< content hash, 16 hex digits
+  nlohmann::ordered_json parameters;  ///< column -> value (labels for named axes)
+  int repetition = 0;
+  TomlValue config;  ///< the experiment file of this point
+};
+
+/// Every point, the last axis varying fastest, repetitions fastest of all.
+/// `revision` (the build's git revision) enters every point's id.
+std::vector<SweepPoint> expandSweep(const SweepSpec& spec, const std::string& revision);
+
+/// Loads the experiment with each value of each axis (the others at their first value), before
+/// anything runs, so a bad key or value is reported at once: "<file>:<line>: sweep key '<key>' =
+/// <value>: <the loader's message>". Also checks the pivots against the parameters and the
+/// experiment's controllers and table columns.
+void validateSweep(const SweepSpec& spec, const ExperimentRegistry& registry);
+
+/// The content hash of a point: SHA-256 (OpenSSL) over the build revision, the repetition and
+/// the resolved config as canonical JSON (sorted keys; `experiment.output` left out, since the
+/// folder is chosen on the command line), first 16 hex digits.
+std::string pointId(const TomlValue& config, int repetition, const std::string& revision);
+
+/// The experiment as TOML text (a point's config.toml); numbers round-trip exactly.
+std::string formatToml(const TomlValue& config);
+
+/// Where `octane sweep` writes when no --output is given: [experiment] output / name of the base
+/// file, as `octane run` would.
+std::filesystem::path defaultSweepOutput(const SweepSpec& spec);
+
+}  // namespace octane::experiments

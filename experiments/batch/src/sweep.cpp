@@ -1,0 +1,457 @@
+#include "octane/experiments/batch/sweep.hpp"
+
+#include <openssl/evp.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "octane/experiments/harness/experiment.hpp"
+#include "octane/experiments/harness/overrides.hpp"
+
+namespace octane::experiments {
+
+namespace {
+
+/// "file:line: " of a value read from the file, "file: " otherwise.
+std::string where(const std::string& file, const TomlValue& v) {
+  const auto line = v.location().line();
+  if (line == 0 || v.location().file_name() == "unknown file") return file + ": ";
+  return file + ":" + std::to_string(line) + ": ";
+}
+
+/// A short text for a value, for messages and Markdown cells: TOML syntax, one line.
+std::string valueText(const TomlValue& v) {
+  if (v.is_string()) return v.as_string().str;
+  std::string s = toml::format(v, 0);
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> SweepAxis::columns() const {
+  if (!name.empty()) return {name};
+  return keys;
+}
+
+std::vector<std::string> SweepSpec::parameters() const {
+  std::vector<std::string> out;
+  for (const auto& a : axes) {
+    for (const auto& c : a.columns()) out.push_back(c);
+  }
+  if (repetitions > 1) out.emplace_back(kRepetitionKey);
+  return out;
+}
+
+std::size_t SweepSpec::size() const {
+  std::size_t n = static_cast<std::size_t>(repetitions);
+  for (const auto& a : axes) n *= a.values.size();
+  return n;
+}
+
+namespace {
+
+void checkKnown(const std::string& file, const TomlValue& table, const std::string& path,
+                const std::vector<std::string>& known) {
+  for (const auto& [k, v] : table.as_table()) {
+    if (std::find(known.begin(), known.end(), k) == known.end()) {
+      throw Error(where(file, v) + "unknown key '" + path + "." + k +
+                  "' (expected one of: " + joined(known) + ")");
+    }
+  }
+}
+
+const TomlValue* member(const TomlValue& table, const std::string& key) {
+  const auto& t = table.as_table();
+  const auto it = t.find(key);
+  return it == t.end() ? nullptr : &it->second;
+}
+
+std::string stringOf(const std::string& file, const TomlValue& v, const std::string& key) {
+  if (!v.is_string() || v.as_string().str.empty()) {
+    throw Error(where(file, v) + "key '" + key + "': expected a non-empty string");
+  }
+  return v.as_string().str;
+}
+
+const TomlValue::array_type& arrayOf(const std::string& file, const TomlValue& v,
+                                     const std::string& key, const char* expected) {
+  if (!v.is_array() || v.as_array().empty()) {
+    throw Error(where(file, v) + "key '" + key + "': expected " + expected);
+  }
+  return v.as_array();
+}
+
+SweepAxis readAxis(const std::string& file, const TomlValue& entry, const std::string& path) {
+  if (!entry.is_table()) throw Error(where(file, entry) + "key '" + path + "': expected a table");
+  checkKnown(file, entry, path, {"key", "keys", "values", "labels", "name", "points"});
+  SweepAxis axis;
+  axis.where = where(file, entry);
+  const TomlValue* key = member(entry, "key");
+  const TomlValue* keys = member(entry, "keys");
+  const TomlValue* values = member(entry, "values");
+  const TomlValue* points = member(entry, "points");
+  const int kinds = (key != nullptr) + (keys != nullptr) + (points != nullptr);
+  if (kinds != 1) {
+    throw Error(axis.where + "key '" + path +
+                "': expected exactly one of 'key' (with values), 'keys' (with values) or 'points'");
+  }
+  if (points != nullptr) {
+    if (values != nullptr) {
+      throw Error(where(file, *values) + "key '" + path + ".values': not used with 'points'");
+    }
+    const auto& list = arrayOf(file, *points, path + ".points", "a non-empty array of tables");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string p = path + ".points[" + std::to_string(i) + "]";
+      if (!list[i].is_table() || list[i].as_table().empty()) {
+        throw Error(where(file, list[i]) + "key '" + p +
+                    "': expected a table of key = value (e.g. { \"model.mass\" = 2.0 })");
+      }
+      std::vector<std::pair<std::string, TomlValue>> value;
+      for (const auto& [k, v] : list[i].as_table()) {
+        value.emplace_back(k, v);
+        if (std::find(axis.keys.begin(), axis.keys.end(), k) == axis.keys.end())
+          axis.keys.push_back(k);
+      }
+      axis.values.push_back(std::move(value));
+    }
+  } else {
+    if (key != nullptr) {
+      axis.keys.push_back(stringOf(file, *key, path + ".key"));
+    } else {
+      const auto& list = arrayOf(file, *keys, path + ".keys", "a non-empty array of keys");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        axis.keys.push_back(stringOf(file, list[i], path + ".keys[" + std::to_string(i) + "]"));
+      }
+    }
+    if (values == nullptr)
+      throw Error(axis.where + "missing key '" + path + ".values' (expected an array)");
+    const auto& list = arrayOf(file, *values, path + ".values", "a non-empty array of values");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      std::vector<std::pair<std::string, TomlValue>> value;
+      if (key != nullptr) {
+        value.emplace_back(axis.keys[0], list[i]);
+      } else {
+        if (!list[i].is_array() || list[i].as_array().size() != axis.keys.size()) {
+          throw Error(where(file, list[i]) + "key '" + path + ".values[" + std::to_string(i) +
+                      "]': expected an array of " + std::to_string(axis.keys.size()) +
+                      " values, one per key");
+        }
+        for (std::size_t k = 0; k < axis.keys.size(); ++k) {
+          value.emplace_back(axis.keys[k], list[i].as_array()[k]);
+        }
+      }
+      axis.values.push_back(std::move(value));
+    }
+  }
+  for (const auto& k : axis.keys) {
+    try {
+      checkConfigKey(k);
+    } catch (const Error& e) {
+      throw Error(axis.where + "sweep " + e.what());
+    }
+  }
+  if (const TomlValue* name = member(entry, "name"))
+    axis.name = stringOf(file, *name, path + ".name");
+  if (const TomlValue* labels = member(entry, "labels")) {
+    const auto& list = arrayOf(file, *labels, path + ".labels", "a non-empty array of strings");
+    if (axis.name.empty()) {
+      throw Error(where(file, *labels) + "key '" + path +
+                  ".labels': labels need a 'name' (the column)");
+    }
+    if (list.size() != axis.values.size()) {
+      throw Error(where(file, *labels) + "key '" + path + ".labels': expected " +
+                  std::to_string(axis.values.size()) + " labels, one per value, got " +
+                  std::to_string(list.size()));
+    }
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      axis.labels.push_back(stringOf(file, list[i], path + ".labels[" + std::to_string(i) + "]"));
+    }
+    const std::set<std::string> unique(axis.labels.begin(), axis.labels.end());
+    if (unique.size() != axis.labels.size()) {
+      throw Error(where(file, *labels) + "key '" + path + ".labels': expected distinct labels");
+    }
+  } else if (!axis.name.empty() && (axis.keys.size() > 1 || points != nullptr)) {
+    // A named axis of several keys: labels "1", "2", ... unless given.
+    for (std::size_t i = 0; i < axis.values.size(); ++i)
+      axis.labels.push_back(std::to_string(i + 1));
+  }
+  return axis;
+}
+
+}  // namespace
+
+SweepSpec loadSweep(const std::filesystem::path& path,
+                    const std::vector<std::string>& set_arguments) {
+  SweepSpec spec;
+  spec.source = path;
+  spec.file = path.filename().string();
+  spec.set_arguments = set_arguments;
+  spec.base = parseTomlFile(path);
+  if (!spec.base.is_table()) throw Error(spec.file + ": expected a TOML table");
+  auto& root = spec.base.as_table();
+  const auto sweep_it = root.find("sweep");
+  if (sweep_it != root.end()) {
+    const TomlValue sweep = sweep_it->second;
+    root.erase(sweep_it);
+    if (!sweep.is_table()) throw Error(where(spec.file, sweep) + "key 'sweep': expected a table");
+    checkKnown(spec.file, sweep, "sweep", {"repetitions", "grid", "pivot"});
+    if (const TomlValue* r = member(sweep, "repetitions")) {
+      if (!r->is_integer() || r->as_integer() < 1) {
+        throw Error(where(spec.file, *r) + "key 'sweep.repetitions': expected a positive integer");
+      }
+      spec.repetitions = static_cast<int>(r->as_integer());
+    }
+    if (const TomlValue* grid = member(sweep, "grid")) {
+      const auto& list =
+          arrayOf(spec.file, *grid, "sweep.grid", "an array of tables ([[sweep.grid]])");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        spec.axes.push_back(readAxis(spec.file, list[i], "sweep.grid[" + std::to_string(i) + "]"));
+      }
+    }
+    if (const TomlValue* pivots = member(sweep, "pivot")) {
+      const auto& list =
+          arrayOf(spec.file, *pivots, "sweep.pivot", "an array of tables ([[sweep.pivot]])");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string p = "sweep.pivot[" + std::to_string(i) + "]";
+        if (!list[i].is_table())
+          throw Error(where(spec.file, list[i]) + "key '" + p + "': expected a table");
+        checkKnown(spec.file, list[i], p, {"metric", "rows", "columns", "controller"});
+        SweepPivot pivot;
+        auto required = [&](const char* k) {
+          const TomlValue* v = member(list[i], k);
+          if (v == nullptr) {
+            throw Error(where(spec.file, list[i]) + "missing key '" + p + "." + k +
+                        "' (expected a string)");
+          }
+          return stringOf(spec.file, *v, p + "." + k);
+        };
+        pivot.metric = required("metric");
+        pivot.rows = required("rows");
+        pivot.columns = required("columns");
+        if (const TomlValue* c = member(list[i], "controller")) {
+          pivot.controller = stringOf(spec.file, *c, p + ".controller");
+        }
+        spec.pivots.push_back(pivot);
+      }
+    }
+  }
+  for (const std::string& argument : set_arguments) {
+    const Override parsed = parseOverride(argument);
+    const std::string& key = parsed.key;
+    const std::vector<std::string>& items = parsed.values;
+    // The command line wins over the file: a key the file sweeps on an axis of its own takes the
+    // command line's value(s) instead.
+    const auto swept = std::find_if(spec.axes.begin(), spec.axes.end(), [&](const SweepAxis& a) {
+      return std::find(a.keys.begin(), a.keys.end(), key) != a.keys.end();
+    });
+    if (swept != spec.axes.end()) {
+      if (swept->keys.size() != 1 || !swept->labels.empty()) {
+        throw Error("--set " + argument + ": '" + key + "' is swept together with other keys (" +
+                    swept->where + "); set the whole axis in the file instead");
+      }
+      if (items.size() == 1) {
+        spec.axes.erase(swept);
+      } else {
+        swept->values.clear();
+        for (const auto& item : items)
+          swept->values.push_back({{key, parseCommandLineValue(item)}});
+        swept->where = "--set " + argument + ": ";
+        continue;
+      }
+    }
+    try {
+      if (items.size() == 1) {
+        setConfigValue(spec.base, key, parseCommandLineValue(items[0]));
+        continue;
+      }
+      checkConfigKey(key);
+    } catch (const Error& e) {
+      throw Error("--set " + argument + ": " + e.what());
+    }
+    SweepAxis axis;
+    axis.where = "--set " + argument + ": ";
+    axis.keys.push_back(key);
+    for (const auto& item : items) axis.values.push_back({{key, parseCommandLineValue(item)}});
+    spec.axes.push_back(std::move(axis));
+  }
+  // Every key and column once.
+  std::set<std::string> keys;
+  std::set<std::string> columns;
+  for (const auto& axis : spec.axes) {
+    for (const auto& k : axis.keys) {
+      if (!keys.insert(k).second) throw Error(axis.where + "sweep key '" + k + "' is swept twice");
+    }
+    for (const auto& c : axis.columns()) {
+      if (!columns.insert(c).second || c == kRepetitionKey || c == "point" || c == "controller") {
+        throw Error(axis.where + "sweep column '" + c +
+                    "' is used twice (or is one of point, controller, repetition)");
+      }
+    }
+  }
+  return spec;
+}
+
+std::string formatToml(const TomlValue& config) { return toml::format(config, 100); }
+
+std::string pointId(const TomlValue& config, int repetition, const std::string& revision) {
+  nlohmann::json canonical = tomlToJson(config);  // std::map objects: sorted keys
+  if (canonical.contains("experiment") && canonical["experiment"].is_object()) {
+    canonical["experiment"].erase("output");
+  }
+  const std::string text = "octane sweep point\nrevision " + revision + "\nrepetition " +
+                           std::to_string(repetition) + "\n" + canonical.dump();
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  if (EVP_Digest(text.data(), text.size(), digest, &length, EVP_sha256(), nullptr) != 1) {
+    throw Error("pointId: OpenSSL's SHA-256 failed");
+  }
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (unsigned int i = 0; i < 8 && i < length; ++i) {
+    out += hex[digest[i] >> 4];
+    out += hex[digest[i] & 15];
+  }
+  return out;
+}
+
+namespace {
+
+nlohmann::ordered_json parameterJson(const TomlValue& v) {
+  const nlohmann::json j = tomlToJson(v);
+  return nlohmann::ordered_json::parse(j.dump());
+}
+
+}  // namespace
+
+std::vector<SweepPoint> expandSweep(const SweepSpec& spec, const std::string& revision) {
+  std::vector<SweepPoint> out;
+  const std::size_t total = spec.size();
+  out.reserve(total);
+  std::vector<std::size_t> choice(spec.axes.size(), 0);
+  for (std::size_t n = 0; n < total; ++n) {
+    // Mixed radix, repetitions fastest, the last axis next.
+    std::size_t rest = n;
+    const int repetition = static_cast<int>(rest % static_cast<std::size_t>(spec.repetitions));
+    rest /= static_cast<std::size_t>(spec.repetitions);
+    for (std::size_t a = spec.axes.size(); a-- > 0;) {
+      choice[a] = rest % spec.axes[a].values.size();
+      rest /= spec.axes[a].values.size();
+    }
+    SweepPoint p;
+    p.index = n;
+    p.repetition = repetition;
+    p.config = spec.base;
+    p.parameters = nlohmann::ordered_json::object();
+    for (std::size_t a = 0; a < spec.axes.size(); ++a) {
+      const SweepAxis& axis = spec.axes[a];
+      for (const auto& [key, value] : axis.values[choice[a]]) {
+        try {
+          setConfigValue(p.config, key, value);
+        } catch (const Error& e) {
+          throw Error(axis.where + "sweep " + e.what());
+        }
+      }
+      if (!axis.name.empty()) {
+        p.parameters[axis.name] = axis.labels.empty()
+                                      ? parameterJson(axis.values[choice[a]][0].second)
+                                      : nlohmann::ordered_json(axis.labels[choice[a]]);
+      } else {
+        for (const auto& key : axis.keys) {
+          const auto& vals = axis.values[choice[a]];
+          const auto it = std::find_if(vals.begin(), vals.end(),
+                                       [&](const auto& kv) { return kv.first == key; });
+          p.parameters[key] =
+              it == vals.end() ? nlohmann::ordered_json(nullptr) : parameterJson(it->second);
+        }
+      }
+    }
+    if (spec.repetitions > 1) p.parameters[kRepetitionKey] = repetition;
+    p.id = pointId(p.config, repetition, revision);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+void validateSweep(const SweepSpec& spec, const ExperimentRegistry& registry) {
+  auto load = [&](const TomlValue& config) {
+    return loadExperiment(config, spec.source, registry);
+  };
+  // The base point (every axis at its first value) first, then each value of each axis.
+  TomlValue first = spec.base;
+  for (const auto& axis : spec.axes) {
+    for (const auto& [key, value] : axis.values[0]) {
+      try {
+        setConfigValue(first, key, value);
+      } catch (const Error& e) {
+        throw Error(axis.where + "sweep " + e.what());
+      }
+    }
+  }
+  Experiment base = [&] {
+    try {
+      return load(first);
+    } catch (const Error& e) {
+      if (spec.axes.empty()) throw;
+      throw Error(std::string(e.what()) + " (at the sweep's first point)");
+    }
+  }();
+  for (std::size_t a = 0; a < spec.axes.size(); ++a) {
+    const SweepAxis& axis = spec.axes[a];
+    for (std::size_t v = 1; v < axis.values.size(); ++v) {
+      TomlValue config = first;
+      std::string what;
+      for (const auto& [key, value] : axis.values[v]) {
+        setConfigValue(config, key, value);
+        what += (what.empty() ? "" : ", ") + key + " = " + valueText(value);
+      }
+      try {
+        load(config);
+      } catch (const Error& e) {
+        throw Error(axis.where + "sweep key " + what + ": " + e.what());
+      }
+    }
+  }
+  const std::vector<std::string> parameters = spec.parameters();
+  std::vector<std::string> controllers;
+  for (const auto& c : base.controllers) controllers.push_back(c->name());
+  for (const auto& p : spec.pivots) {
+    const std::string at = spec.file + ": [[sweep.pivot]] " + p.metric + ": ";
+    for (const std::string* key : {&p.rows, &p.columns}) {
+      if (std::find(parameters.begin(), parameters.end(), *key) == parameters.end()) {
+        throw Error(at + "'" + *key +
+                    "' is not a swept parameter (expected one of: " + joined(parameters) + ")");
+      }
+    }
+    if (p.rows == p.columns) throw Error(at + "rows and columns are the same parameter");
+    for (const auto& q : parameters) {
+      if (q != p.rows && q != p.columns && q != kRepetitionKey) {
+        throw Error(at + "parameter '" + q +
+                    "' would vary inside a cell (expected rows and columns "
+                    "to cover every swept parameter except the repetition)");
+      }
+    }
+    if (std::find(base.table_columns.begin(), base.table_columns.end(), p.metric) ==
+        base.table_columns.end()) {
+      throw Error(at + "metric '" + p.metric +
+                  "' is not a table column (expected one of [table] columns: " +
+                  joined(base.table_columns) + ")");
+    }
+    if (p.controller.empty() ? controllers.size() != 1
+                             : std::find(controllers.begin(), controllers.end(), p.controller) ==
+                                   controllers.end()) {
+      throw Error(at + "expected controller = one of: " + joined(controllers));
+    }
+  }
+}
+
+std::filesystem::path defaultSweepOutput(const SweepSpec& spec) {
+  const nlohmann::json j = tomlToJson(spec.base);
+  const auto& e = j.at("experiment");
+  return std::filesystem::path(e.value("output", "results")) / e.value("name", "sweep");
+}
+
+}  // namespace octane::experiments

@@ -1,0 +1,417 @@
+#include "octane/experiments/batch/sweep_merge.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "octane/core/error.hpp"
+#include "octane/experiments/harness/comparison_table.hpp"
+#include "octane/experiments/harness/experiment.hpp"
+#include "octane/experiments/harness/files.hpp"
+#include "octane/experiments/harness/recorder.hpp"
+#include "sweep_folder.hpp"
+
+namespace octane::experiments {
+
+namespace fs = std::filesystem;
+using sweep_folder::Json;
+using sweep_folder::manifest;
+using sweep_folder::PointState;
+using sweep_folder::readJson;
+using sweep_folder::scanPoint;
+using sweep_folder::writeJsonAtomically;
+
+namespace {
+
+std::string cellText(const Json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_null()) return "";
+  return v.dump();
+}
+
+double parseNumber(const std::string& s) {
+  if (s.empty() || s == "n/a") return NAN;
+  char* end = nullptr;
+  const double x = std::strtod(s.c_str(), &end);
+  return end == s.c_str() ? NAN : x;
+}
+
+std::string shortNumber(double x, int digits = 4) {
+  if (std::isnan(x)) return "n/a";
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, x);
+  return buffer;
+}
+
+struct Row {
+  std::size_t point;  // index into the manifest's points
+  std::string controller;
+  std::vector<std::string> cells;  // metric values as written (full precision)
+};
+
+struct Tables {
+  std::vector<std::string> metrics;
+  std::map<std::string, std::string> units;
+  std::vector<Row> rows;
+};
+
+std::string columnHeader(const std::string& key, const std::map<std::string, std::string>& units) {
+  const auto it = units.find(key);
+  return it == units.end() || it->second.empty() ? key : key + " [" + it->second + "]";
+}
+
+std::string markdownTable(const std::vector<std::string>& head,
+                          const std::vector<std::vector<std::string>>& body) {
+  auto escape = [](std::string s) {
+    std::string out;
+    for (char c : s) {
+      if (c == '|') out += '\\';
+      out += c;
+    }
+    return out;
+  };
+  std::string out = "|";
+  for (const auto& h : head) {
+    out += ' ';
+    out += escape(h);
+    out += " |";
+  }
+  out += "\n|";
+  for (std::size_t i = 0; i < head.size(); ++i) out += "---|";
+  out += "\n";
+  for (const auto& r : body) {
+    out += "|";
+    for (const auto& c : r) {
+      out += ' ';
+      out += escape(c);
+      out += " |";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+/// "key [unit]" in LaTeX: the key escaped, the unit typeset as a unit (us as a microsecond).
+std::string latexHeader(const std::string& text) {
+  const auto open = text.rfind(" [");
+  if (open == std::string::npos || text.empty() || text.back() != ']') return escapeLatex(text);
+  return escapeLatex(text.substr(0, open)) + " [" +
+         latexUnit(text.substr(open + 2, text.size() - open - 3)) + "]";
+}
+
+std::string latexTable(const std::vector<std::string>& head,
+                       const std::vector<std::vector<std::string>>& body,
+                       std::size_t text_columns) {
+  std::string out = "\\begin{tabular}{" + std::string(text_columns, 'l') +
+                    std::string(head.size() - text_columns, 'r') + "}\n\\toprule\n";
+  for (std::size_t i = 0; i < head.size(); ++i) {
+    if (i > 0) out += " & ";
+    out += latexHeader(head[i]);
+  }
+  out += " \\\\\n\\midrule\n";
+  for (const auto& r : body) {
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      if (i > 0) out += " & ";
+      out += r[i];
+    }
+    out += " \\\\\n";
+  }
+  out += "\\bottomrule\n\\end{tabular}\n";
+  return out;
+}
+
+std::string csvLine(const std::vector<std::string>& fields) {
+  std::string out;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (i > 0) out += ',';
+    out += csvField(fields[i]);
+  }
+  out += '\n';
+  return out;
+}
+
+bool isTiming(const std::string& key) { return key.rfind("compute_", 0) == 0; }
+
+}  // namespace
+
+namespace {
+
+double median(const std::vector<double>& v) { return v.empty() ? NAN : quantile(v, 0.5); }
+
+/// The rows of every complete point's comparison.csv, with the metrics' units.
+Tables readTables(const fs::path& dir, const Json& points, const std::vector<PointState>& states) {
+  Tables t;
+  bool have_units = false;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (states[i].status != "complete") continue;
+    const std::string id = points[i]["id"].get<std::string>();
+    const std::string results = states[i].record.value("results", "");
+    const fs::path folder = dir / "points" / id / results;
+    const auto csv = parseCsv(readTextFile(folder / "comparison.csv"));
+    if (csv.empty()) throw Error((folder / "comparison.csv").string() + ": missing or empty");
+    const std::vector<std::string>& head = csv[0];
+    std::vector<std::size_t> where(t.metrics.size(), std::string::npos);
+    for (std::size_t c = 1; c < head.size(); ++c) {
+      auto it = std::find(t.metrics.begin(), t.metrics.end(), head[c]);
+      if (it == t.metrics.end()) {
+        t.metrics.push_back(head[c]);
+        where.push_back(c);
+      } else {
+        where[static_cast<std::size_t>(it - t.metrics.begin())] = c;
+      }
+    }
+    for (std::size_t r = 1; r < csv.size(); ++r) {
+      Row row{i, csv[r].empty() ? "" : csv[r][0], {}};
+      for (std::size_t k = 0; k < t.metrics.size(); ++k) {
+        row.cells.push_back(where[k] < csv[r].size() ? csv[r][where[k]] : "");
+      }
+      t.rows.push_back(std::move(row));
+      if (!have_units) {
+        // Units from the first run's metadata.
+        const fs::path meta = folder / fileSafeName(t.rows.back().controller) / "metadata.json";
+        if (fs::exists(meta)) {
+          const Json j = readJson(meta);
+          if (j.contains("metrics") && j["metrics"].is_object()) {
+            for (const auto& [k, v] : j["metrics"].items()) t.units[k] = v.value("unit", "");
+          }
+          have_units = true;
+        }
+      }
+    }
+  }
+  for (auto& row : t.rows) row.cells.resize(t.metrics.size());
+
+  return t;
+}
+
+/// table.*: one row per (point, controller).
+void writePointTable(const fs::path& dir, const Json& points,
+                     const std::vector<std::string>& parameters, const Tables& t) {
+  std::vector<std::string> head = {"point"};
+  head.insert(head.end(), parameters.begin(), parameters.end());
+  head.emplace_back("controller");
+  std::string csv = csvLine([&] {
+    std::vector<std::string> h = head;
+    h.insert(h.end(), t.metrics.begin(), t.metrics.end());
+    return h;
+  }());
+  std::vector<std::vector<std::string>> md;
+  std::vector<std::vector<std::string>> tex;
+  for (const auto& row : t.rows) {
+    const Json& p = points[row.point];
+    std::vector<std::string> fields = {p["id"].get<std::string>()};
+    for (const auto& k : parameters)
+      fields.push_back(p["parameters"].contains(k) ? cellText(p["parameters"][k]) : "");
+    fields.push_back(row.controller);
+    std::vector<std::string> m = fields;
+    std::vector<std::string> l;
+    for (const auto& f : fields) l.push_back(escapeLatex(f));
+    for (const auto& c : row.cells) {
+      fields.push_back(c);
+      m.push_back(shortNumber(parseNumber(c)));
+      l.push_back(latexNumber(parseNumber(c)));
+    }
+    csv += csvLine(fields);
+    md.push_back(m);
+    tex.push_back(l);
+  }
+  std::vector<std::string> pretty = head;
+  for (const auto& k : t.metrics) pretty.push_back(columnHeader(k, t.units));
+  writeFileAtomically(dir / "table.csv", csv);
+  writeFileAtomically(dir / "table.md", markdownTable(pretty, md));
+  writeFileAtomically(dir / "table.tex", latexTable(pretty, tex, head.size()));
+}
+
+/// summary.*: the repetitions of each (parameters, controller) aggregated.
+void writeSummary(const fs::path& dir, const Json& header, const Json& points,
+                  const std::vector<std::string>& parameters, const Tables& t) {
+  const bool repeated = header.contains("repetition") && header["repetition"].is_string();
+  std::vector<std::string> grouping;
+  for (const auto& k : parameters) {
+    if (!repeated || k != header["repetition"].get<std::string>()) grouping.push_back(k);
+  }
+  struct Group {
+    std::vector<std::string> key;
+    std::string controller;
+    std::vector<std::vector<double>> values;  // per metric
+  };
+  std::vector<Group> groups;
+  for (const auto& row : t.rows) {
+    const Json& p = points[row.point];
+    std::vector<std::string> key;
+    for (const auto& k : grouping)
+      key.push_back(p["parameters"].contains(k) ? cellText(p["parameters"][k]) : "");
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const Group& g) {
+      return g.key == key && g.controller == row.controller;
+    });
+    if (it == groups.end()) {
+      groups.push_back({key, row.controller, std::vector<std::vector<double>>(t.metrics.size())});
+      it = groups.end() - 1;
+    }
+    for (std::size_t k = 0; k < t.metrics.size(); ++k) {
+      const double x = parseNumber(row.cells[k]);
+      if (!std::isnan(x)) it->values[k].push_back(x);
+    }
+  }
+  if (!repeated) return;
+  {
+    std::vector<std::string> head = grouping;
+    head.emplace_back("controller");
+    head.emplace_back("repetitions");
+    std::vector<std::string> keys;
+    for (const auto& k : t.metrics) {
+      keys.push_back(k);
+      if (isTiming(k)) {
+        keys.push_back(k + ".p99");
+        keys.push_back(k + ".spread");
+      }
+    }
+    std::vector<std::string> csv_head = head;
+    csv_head.insert(csv_head.end(), keys.begin(), keys.end());
+    std::string csv = csvLine(csv_head);
+    std::vector<std::vector<std::string>> md;
+    std::vector<std::vector<std::string>> tex;
+    for (const auto& g : groups) {
+      std::vector<std::string> fields = g.key;
+      fields.push_back(g.controller);
+      std::size_t n = 0;
+      for (const auto& v : g.values) n = std::max(n, v.size());
+      fields.push_back(std::to_string(n));
+      std::vector<std::string> m = fields;
+      std::vector<std::string> l;
+      for (const auto& f : fields) l.push_back(escapeLatex(f));
+      for (std::size_t k = 0; k < t.metrics.size(); ++k) {
+        std::vector<double> values = {median(g.values[k])};
+        if (isTiming(t.metrics[k])) {
+          const auto& v = g.values[k];
+          values.push_back(v.empty() ? NAN : quantile(v, 0.99));
+          values.push_back(v.empty() ? NAN
+                                     : *std::max_element(v.begin(), v.end()) -
+                                           *std::min_element(v.begin(), v.end()));
+        }
+        for (double x : values) {
+          char buffer[40];
+          std::snprintf(buffer, sizeof buffer, "%.17g", x);
+          fields.push_back(std::isnan(x) ? "" : buffer);
+          m.push_back(shortNumber(x));
+          l.push_back(latexNumber(x));
+        }
+      }
+      csv += csvLine(fields);
+      md.push_back(m);
+      tex.push_back(l);
+    }
+    std::vector<std::string> pretty = head;
+    for (const auto& k : keys) {
+      const auto dot = k.rfind('.');
+      const bool derived = isTiming(k) && dot != std::string::npos &&
+                           (k.substr(dot) == ".p99" || k.substr(dot) == ".spread");
+      // Appended, not a chain of operator+: g++ 12 warns falsely (-Wrestrict) on that here.
+      std::string label = columnHeader(derived ? k.substr(0, dot) : k, t.units);
+      if (derived) label.append(" ").append(k.substr(dot + 1));
+      pretty.push_back(std::move(label));
+    }
+    writeFileAtomically(dir / "summary.csv", csv);
+    writeFileAtomically(dir / "summary.md", markdownTable(pretty, md));
+    writeFileAtomically(dir / "summary.tex", latexTable(pretty, tex, head.size()));
+  }
+}
+
+/// pivot_<metric>.*: each [[sweep.pivot]].
+void writePivots(const fs::path& dir, const Json& header, const Json& points, const Tables& t) {
+  std::set<std::string> used;
+  for (const auto& pivot : header.value("pivots", Json::array())) {
+    const std::string metric = pivot.value("metric", "");
+    const std::string rows = pivot.value("rows", "");
+    const std::string cols = pivot.value("columns", "");
+    std::string controller = pivot.value("controller", "");
+    const auto mk = std::find(t.metrics.begin(), t.metrics.end(), metric);
+    if (mk == t.metrics.end()) continue;  // no complete point yet
+    const std::size_t m = static_cast<std::size_t>(mk - t.metrics.begin());
+    std::vector<std::string> row_values;
+    std::vector<std::string> col_values;
+    for (const auto& p : points) {
+      const std::string r = cellText(p["parameters"].value(rows, Json(nullptr)));
+      const std::string c = cellText(p["parameters"].value(cols, Json(nullptr)));
+      if (std::find(row_values.begin(), row_values.end(), r) == row_values.end())
+        row_values.push_back(r);
+      if (std::find(col_values.begin(), col_values.end(), c) == col_values.end())
+        col_values.push_back(c);
+    }
+    std::map<std::pair<std::string, std::string>, std::vector<double>> cells;
+    for (const auto& row : t.rows) {
+      if (!controller.empty() && row.controller != controller) continue;
+      const Json& p = points[row.point]["parameters"];
+      const double x = parseNumber(row.cells[m]);
+      if (!std::isnan(x))
+        cells[{cellText(p.value(rows, Json(nullptr))), cellText(p.value(cols, Json(nullptr)))}]
+            .push_back(x);
+    }
+    std::vector<TableColumn> columns;
+    const std::string unit = t.units.count(metric) ? t.units.at(metric) : "";
+    for (const auto& c : col_values) columns.push_back({c, cols + " = " + c, unit});
+    ComparisonTable table(columns, rows);
+    for (const auto& r : row_values) {
+      std::vector<double> values;
+      for (const auto& c : col_values) {
+        const auto it = cells.find({r, c});
+        values.push_back(it == cells.end() ? NAN : median(it->second));
+      }
+      table.addRow(r, values);
+    }
+    std::string base = "pivot_" + fileSafeName(metric);
+    for (int k = 2; used.count(base) > 0; ++k)
+      base = "pivot_" + fileSafeName(metric) + "_" + std::to_string(k);
+    used.insert(base);
+    const std::string title = metric + (controller.empty() ? "" : " (" + controller + ")") +
+                              " by " + rows + " (rows) and " + cols + " (columns)";
+    writeFileAtomically(dir / (base + ".md"), "**" + title + "**\n\n" + table.markdown());
+    writeFileAtomically(dir / (base + ".csv"), table.csv());
+    writeFileAtomically(dir / (base + ".tex"), "% " + title + "\n" + table.latex());
+  }
+}
+
+}  // namespace
+
+SweepCounts mergeSweep(const fs::path& dir) {
+  const fs::path manifest_path = dir / "sweep.json";
+  if (!fs::exists(manifest_path)) {
+    throw Error(dir.string() + ": no sweep.json (expected the output folder of `octane sweep`)");
+  }
+  const Json old = readJson(manifest_path);
+  if (old.value("format", "") != "octane-sweep-1" || !old.contains("points") ||
+      !old["points"].is_array()) {
+    throw Error(manifest_path.string() +
+                ": expected an octane sweep manifest (format octane-sweep-1)");
+  }
+  Json header = old;
+  header.erase("points");
+  header.erase("counts");
+  const Json& points = old["points"];
+  std::vector<PointState> states;
+  states.reserve(points.size());
+  for (const auto& p : points) states.push_back(scanPoint(dir, p["id"].get<std::string>()));
+  const Json m = manifest(header, points, states);
+  writeJsonAtomically(manifest_path, m);
+
+  SweepCounts counts;
+  counts.total = points.size();
+  counts.complete = m["counts"]["complete"].get<std::size_t>();
+  counts.failed = m["counts"]["failed"].get<std::size_t>();
+  counts.pending = m["counts"]["pending"].get<std::size_t>();
+  counts.merged = true;
+
+  const std::vector<std::string> parameters = header["parameters"].get<std::vector<std::string>>();
+  const Tables t = readTables(dir, points, states);
+  writePointTable(dir, points, parameters, t);
+  writeSummary(dir, header, points, parameters, t);
+  writePivots(dir, header, points, t);
+  return counts;
+}
+
+}  // namespace octane::experiments

@@ -1,0 +1,508 @@
+#include "octane/experiments/batch/sweep_runner.hpp"
+#include "octane/experiments/batch/sweep_merge.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "octane/experiments/harness/build_info.hpp"
+#include "octane/experiments/harness/comparison_table.hpp"
+#include "octane/experiments/harness/experiment.hpp"
+#include "octane/experiments/harness/metrics.hpp"
+#include "octane/experiments/harness/files.hpp"
+#include "octane/experiments/harness/recorder.hpp"
+#include "sweep_folder.hpp"
+
+namespace octane::experiments {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using sweep_folder::checkWritableFolder;
+using sweep_folder::Json;
+using sweep_folder::manifest;
+using sweep_folder::PointState;
+using sweep_folder::readJson;
+using sweep_folder::scanPoint;
+using sweep_folder::writeJsonAtomically;
+
+namespace {
+
+std::string duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  char buffer[32];
+  if (s >= 3600) {
+    std::snprintf(buffer, sizeof buffer, "%ldh%02ldm", s / 3600, (s / 60) % 60);
+  } else if (s >= 60) {
+    std::snprintf(buffer, sizeof buffer, "%ldm%02lds", s / 60, s % 60);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%lds", s);
+  }
+  return buffer;
+}
+
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void onSweepInterrupt(int) { g_interrupted = 1; }
+
+/// Header and point list of a sweep, as sweep.json stores them.
+Json sweepHeader(const SweepSpec& spec, const std::vector<SweepPoint>& points) {
+  Json h = Json::object();
+  h["format"] = "octane-sweep-1";
+  h["experiment"] = points.empty() ? ""
+                                   : tomlToJson(points[0].config)
+                                         .value("experiment", nlohmann::json::object())
+                                         .value("name", "");
+  h["config_file"] = spec.source.string();
+  h["set"] = spec.set_arguments;
+  h["revision"] = buildInfo().git_revision;
+  h["parameters"] = spec.parameters();
+  h["repetition"] = spec.repetitions > 1 ? Json(kRepetitionKey) : Json(nullptr);
+  h["repetitions"] = spec.repetitions;
+  Json pivots = Json::array();
+  for (const auto& p : spec.pivots) {
+    pivots.push_back({{"metric", p.metric},
+                      {"rows", p.rows},
+                      {"columns", p.columns},
+                      {"controller", p.controller}});
+  }
+  h["pivots"] = pivots;
+  return h;
+}
+
+Json pointList(const std::vector<SweepPoint>& points) {
+  Json list = Json::array();
+  for (const auto& p : points)
+    list.push_back({{"index", p.index}, {"id", p.id}, {"parameters", p.parameters}});
+  return list;
+}
+
+/// Draws a bar on a terminal, or writes one line every `interval` seconds otherwise.
+class SweepProgress {
+ public:
+  SweepProgress(std::string name, std::size_t total, std::size_t done_before, bool quiet,
+                double interval)
+      : name_(std::move(name)),
+        total_(total),
+        done_(done_before),
+        enabled_(!quiet),
+        tty_(::isatty(STDERR_FILENO) == 1),
+        interval_(interval),
+        start_(Clock::now()),
+        last_(start_) {}
+
+  void update(std::size_t complete, std::size_t failed, std::size_t running, std::size_t ran,
+              std::size_t remaining, bool force = false) {
+    if (!enabled_) return;
+    const auto now = Clock::now();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    if (!force && since < (tty_ ? 0.2 : interval_)) return;
+    last_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double eta =
+        ran > 0 ? elapsed / static_cast<double>(ran) * static_cast<double>(remaining) : NAN;
+    char text[256];
+    std::snprintf(text, sizeof text, "%zu/%zu points, %zu failed, %zu running, %s elapsed, ETA %s",
+                  complete + failed, total_, failed, running, duration(elapsed).c_str(),
+                  remaining == 0 ? "0s" : duration(eta).c_str());
+    if (tty_) {
+      constexpr int kWidth = 24;
+      const int filled =
+          total_ > 0 ? static_cast<int>(kWidth * (complete + failed) / total_) : kWidth;
+      std::string bar(static_cast<std::size_t>(kWidth), '.');
+      for (int i = 0; i < filled; ++i) bar[static_cast<std::size_t>(i)] = '#';
+      std::fprintf(stderr, "\r%s [%s] %s   ", name_.c_str(), bar.c_str(), text);
+      drawn_ = true;
+    } else {
+      // One line per interval, as documented, even when it reads like the last one (a long point:
+      // the elapsed time is printed in whole seconds); only the final report is dropped when it
+      // repeats the last line.
+      if (force && text == last_text_) return;
+      last_text_ = text;
+      std::fprintf(stderr, "octane: sweep '%s': %s\n", name_.c_str(), text);
+    }
+    std::fflush(stderr);
+  }
+  void finish() {
+    if (drawn_) std::fputc('\n', stderr);
+    drawn_ = false;
+  }
+
+ private:
+  std::string name_;
+  std::size_t total_;
+  std::size_t done_;
+  bool enabled_;
+  bool tty_;
+  double interval_;
+  Clock::time_point start_;
+  Clock::time_point last_;
+  bool drawn_ = false;
+  std::string last_text_;
+};
+
+/// The last lines of a worker's output: the error message it printed.
+std::string failureMessage(const std::string& log) {
+  std::vector<std::string> lines;
+  std::istringstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty()) lines.push_back(line);
+  }
+  std::string out;
+  const std::size_t from = lines.size() > 5 ? lines.size() - 5 : 0;
+  for (std::size_t i = from; i < lines.size(); ++i) out += (out.empty() ? "" : "\n") + lines[i];
+  return out;
+}
+
+/// A different sweep in the same folder would mix tables: refuse it.
+void refuseOtherSweep(const fs::path& dir, const std::vector<SweepPoint>& points) {
+  if (fs::exists(dir / "sweep.json")) {
+    const Json old = readJson(dir / "sweep.json");
+    const Json& old_points = old.contains("points") ? old["points"] : Json::array();
+    bool same = old_points.size() == points.size();
+    for (std::size_t i = 0; same && i < points.size(); ++i) {
+      same = old_points[i].value("id", "") == points[i].id;
+    }
+    if (!same) {
+      throw Error(
+          "--output " + dir.string() +
+          ": holds a different sweep (its sweep.json lists other "
+          "points: another file, other --set values or another build); choose another folder");
+    }
+  }
+}
+
+/// The points of this shard still to run (failed ones too with retry_failed), in order.
+std::vector<std::size_t> pointsToRun(const std::vector<PointState>& states,
+                                     const SweepRunOptions& options) {
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    if (static_cast<int>(i % static_cast<std::size_t>(options.shards)) != options.shard) continue;
+    if (states[i].status == "complete") continue;
+    if (states[i].status == "failed" && !options.retry_failed) continue;
+    todo.push_back(i);
+  }
+  return todo;
+}
+
+/// Left-overs of a killed earlier attempt at this shard's points.
+void removeLeftovers(const fs::path& dir, const std::vector<SweepPoint>& points,
+                     const std::vector<std::size_t>& todo) {
+  std::set<std::string> mine;
+  for (std::size_t i : todo) mine.insert(points[i].id);
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir / "points", ec)) {
+    const std::string f = entry.path().filename().string();
+    if (f.rfind(".partial-", 0) == 0 && f.size() >= 9 + 16 && mine.count(f.substr(9, 16)) > 0) {
+      fs::remove_all(entry.path(), ec);
+    }
+  }
+}
+
+/// Forks a worker running `octane point PARTIAL FINAL` with its output in PARTIAL/log.txt.
+pid_t startWorker(const std::string& exe, const fs::path& partial, const fs::path& final_dir,
+                  pid_t self) {
+  const std::string log = (partial / "log.txt").string();
+  const std::string partial_s = partial.string();
+  const std::string final_s = final_dir.string();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw Error("cannot start a worker process: " + std::string(std::strerror(errno)));
+  if (pid == 0) {
+    // The worker dies with the sweep (SIGKILL included), so nothing runs unobserved.
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != self) ::_exit(1);
+    ::signal(SIGINT, SIG_DFL);
+    ::signal(SIGTERM, SIG_DFL);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+      ::close(fd);
+    }
+    const int null = ::open("/dev/null", O_RDONLY);
+    if (null >= 0) ::dup2(null, STDIN_FILENO);
+    const char* argv[] = {exe.c_str(), "point", partial_s.c_str(), final_s.c_str(), nullptr};
+    ::execv(exe.c_str(), const_cast<char* const*>(argv));
+    std::fprintf(stderr, "octane: error: cannot run %s: %s\n", exe.c_str(), std::strerror(errno));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+/// Records a point whose worker failed in failed/<id>.{json,log}; returns its message.
+std::string recordFailure(const fs::path& dir, const SweepPoint& p, int status, double seconds,
+                          const fs::path& partial) {
+  const std::string log = readTextFile(partial / "log.txt");
+  std::string exit;
+  if (WIFSIGNALED(status)) {
+    exit = "killed by signal " + std::to_string(WTERMSIG(status)) + " (" +
+           strsignal(WTERMSIG(status)) + ")";
+  } else {
+    exit = "exit code " + std::to_string(WEXITSTATUS(status));
+  }
+  std::string message = failureMessage(log);
+  if (message.empty()) message = exit;
+  Json f = {{"index", p.index},
+            {"id", p.id},
+            {"parameters", p.parameters},
+            {"status", "failed"},
+            {"exit", exit},
+            {"message", message},
+            {"seconds", seconds},
+            {"finished", utcTimestamp()},
+            {"log", "failed/" + p.id + ".log"}};
+  writeFileAtomically(dir / "failed" / (p.id + ".log"), log);
+  writeJsonAtomically(dir / "failed" / (p.id + ".json"), f);
+  return message;
+}
+
+}  // namespace
+
+void SweepRunOptions::validate() const {
+  if (jobs < 1)
+    throw Error("--jobs: expected a positive number of worker processes, got " +
+                std::to_string(jobs));
+  if (shards < 1 || shard < 0 || shard >= shards) {
+    throw Error("--shard: expected I/K with 0 <= I < K, got " + std::to_string(shard) + "/" +
+                std::to_string(shards));
+  }
+  if (output.empty()) throw Error("--output: expected a folder");
+  if (!(progress_interval > 0))
+    throw Error("--progress-interval: expected a positive number of seconds");
+}
+
+// ---------------------------------------------------------------------------------------------
+
+SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& points,
+                     const SweepRunOptions& options) {
+  options.validate();
+  const fs::path dir = options.output;
+  checkWritableFolder(dir);
+  fs::create_directories(dir / "points");
+  fs::create_directories(dir / "failed");
+  const Json header = sweepHeader(spec, points);
+  const Json list = pointList(points);
+  const std::string name = header["experiment"].get<std::string>();
+
+  refuseOtherSweep(dir, points);
+
+  std::vector<PointState> states;
+  states.reserve(points.size());
+  for (const auto& p : points) states.push_back(scanPoint(dir, p.id));
+
+  const std::vector<std::size_t> todo = pointsToRun(states, options);
+  removeLeftovers(dir, points, todo);
+  writeJsonAtomically(dir / "sweep.json", manifest(header, list, states));
+
+  SweepCounts counts;
+  counts.total = points.size();
+  auto recount = [&] {
+    counts.complete = counts.failed = 0;
+    for (const auto& s : states) {
+      counts.complete += s.status == "complete";
+      counts.failed += s.status == "failed";
+    }
+    counts.pending = counts.total - counts.complete - counts.failed;
+  };
+  recount();
+
+  struct Running {
+    std::size_t point;
+    fs::path partial;
+    Clock::time_point start;
+  };
+  std::map<pid_t, Running> running;
+  SweepProgress progress(name, points.size(), counts.complete + counts.failed, options.quiet,
+                         options.progress_interval);
+  if (!options.quiet) {
+    std::fprintf(
+        stderr,
+        "octane: sweep '%s': %zu points (%zu complete, %zu failed), running %zu on %d worker%s%s\n",
+        name.c_str(), points.size(), counts.complete, counts.failed, todo.size(), options.jobs,
+        options.jobs == 1 ? "" : "s",
+        options.shards > 1 ? (" (shard " + std::to_string(options.shard) + "/" +
+                              std::to_string(options.shards) + ")")
+                                 .c_str()
+                           : "");
+  }
+
+  g_interrupted = 0;
+  struct sigaction action {};
+  action.sa_handler = onSweepInterrupt;
+  sigemptyset(&action.sa_mask);
+  struct sigaction old_int {};
+  struct sigaction old_term {};
+  sigaction(SIGINT, &action, &old_int);
+  sigaction(SIGTERM, &action, &old_term);
+
+  const std::string host = fileSafeHostName();
+  const pid_t self = ::getpid();
+  std::size_t next = 0;
+  auto last_manifest = Clock::now();
+  const std::string exe = options.executable.string();
+
+  auto launch = [&](std::size_t i) {
+    const SweepPoint& p = points[i];
+    const fs::path partial =
+        dir / "points" / (".partial-" + p.id + "-" + host + "-" + std::to_string(self));
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+    fs::create_directories(partial);
+    writeTextFile(partial / "config.toml", formatToml(p.config));
+    Json draft = {{"index", p.index},
+                  {"id", p.id},
+                  {"parameters", p.parameters},
+                  {"repetition", p.repetition},
+                  {"revision", header["revision"]}};
+    writeTextFile(partial / "point.json", draft.dump(2) + "\n");
+    const fs::path final_dir = dir / "points" / p.id;
+    const pid_t pid = startWorker(exe, partial, final_dir, self);
+    running[pid] = Running{i, partial, Clock::now()};
+  };
+
+  auto finished = [&](pid_t pid, int status) {
+    const Running r = running.at(pid);
+    running.erase(pid);
+    const SweepPoint& p = points[r.point];
+    const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
+    std::error_code ec;
+    PointState s = scanPoint(dir, p.id);
+    // A worker stopped by SIGINT/SIGTERM/SIGHUP (Ctrl-C, scancel, a preempted Slurm task
+    // signals every process of the job), or killed while the sweep itself is being stopped, was
+    // interrupted: its point stays pending, for the next run.
+    const bool stopped =
+        WIFSIGNALED(status) && (WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM ||
+                                WTERMSIG(status) == SIGHUP || g_interrupted != 0);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && s.status == "complete") {
+      fs::remove(dir / "failed" / (p.id + ".json"), ec);
+      fs::remove(dir / "failed" / (p.id + ".log"), ec);
+    } else if (s.status != "complete" && (stopped || g_interrupted != 0)) {
+      fs::remove_all(r.partial, ec);
+      if (!options.quiet) {
+        progress.finish();
+        std::fprintf(stderr, "octane: sweep '%s': point %zu (%s) interrupted; it stays pending\n",
+                     name.c_str(), p.index, p.id.c_str());
+      }
+      g_interrupted = 1;  // a worker stopped from outside stops the sweep too
+      states[r.point] = scanPoint(dir, p.id);
+      return;
+    } else {
+      const std::string message = recordFailure(dir, p, status, seconds, r.partial);
+      fs::remove_all(r.partial, ec);
+      s = scanPoint(dir, p.id);
+      if (!options.quiet) {
+        progress.finish();
+        std::fprintf(stderr, "octane: sweep '%s': point %zu (%s) failed: %s\n", name.c_str(),
+                     p.index, p.id.c_str(), message.c_str());
+      }
+    }
+    states[r.point] = s;
+    ++counts.ran;
+  };
+
+  bool stopping = false;
+  while ((next < todo.size() && !g_interrupted) || !running.empty()) {
+    while (!g_interrupted && running.size() < static_cast<std::size_t>(options.jobs) &&
+           next < todo.size()) {
+      launch(todo[next++]);
+    }
+    if (g_interrupted && !stopping) {
+      // Stop the running workers; their points stay pending.
+      for (const auto& [child, r] : running) ::kill(child, SIGTERM);
+      stopping = true;
+    }
+    if (running.empty()) break;
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    if (pid == 0) {
+      // Nothing finished: report progress on its own timer (long points, a Slurm log).
+      progress.update(counts.complete, counts.failed, running.size(), counts.ran,
+                      todo.size() - counts.ran);
+      ::usleep(20000);
+      continue;
+    }
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    if (running.count(pid) == 0) continue;
+    finished(pid, status);
+    recount();
+    progress.update(counts.complete, counts.failed, running.size(), counts.ran,
+                    todo.size() - counts.ran, false);
+    if (Clock::now() - last_manifest > std::chrono::seconds(2)) {
+      writeJsonAtomically(dir / "sweep.json", manifest(header, list, states));
+      last_manifest = Clock::now();
+    }
+  }
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  counts.interrupted = g_interrupted != 0;
+  recount();
+  progress.update(counts.complete, counts.failed, 0, counts.ran, todo.size() - counts.ran, true);
+  progress.finish();
+  writeJsonAtomically(dir / "sweep.json", manifest(header, list, states));
+  if (counts.interrupted) return counts;
+
+  // Other shards may have finished meanwhile: look again before deciding to merge.
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (states[i].status == "pending") states[i] = scanPoint(dir, points[i].id);
+  }
+  recount();
+  if (counts.pending == 0) {
+    const SweepCounts merged = mergeSweep(dir);
+    counts.complete = merged.complete;
+    counts.failed = merged.failed;
+    counts.pending = merged.pending;
+    counts.merged = true;
+  }
+  return counts;
+}
+
+int runSweepPoint(const fs::path& partial, const fs::path& final,
+                  const ExperimentRegistry& registry) {
+  Json point = readJson(partial / "point.json");
+  const auto start = Clock::now();
+  const std::string started = utcTimestamp();
+  Experiment e = loadExperiment(partial / "config.toml", registry);
+  e.source = final / "config.toml";  // where the metadata will find it
+  ExperimentOutput out = runExperiment(e, partial);
+  point["status"] = "complete";
+  point["started"] = started;
+  point["finished"] = utcTimestamp();
+  point["seconds"] = std::chrono::duration<double>(Clock::now() - start).count();
+  point["host"] = fileSafeHostName();
+  point["results"] = e.settings.name;
+  Json controllers = Json::array();
+  for (const auto& c : e.controllers) controllers.push_back(c->name());
+  point["controllers"] = controllers;
+  writeJsonAtomically(partial / "point.json", point);
+  std::error_code ec;
+  fs::remove(partial / "log.txt", ec);
+  fs::rename(partial, final, ec);
+  if (ec) {
+    // Someone else completed the same point first (two shards, a requeued task): keep theirs.
+    if (fs::exists(final / "point.json")) {
+      fs::remove_all(partial, ec);
+      return 0;
+    }
+    throw Error("cannot rename '" + partial.string() + "' to '" + final.string() +
+                "': " + ec.message());
+  }
+  return 0;
+}
+
+}  // namespace octane::experiments
