@@ -148,13 +148,13 @@ void closedLoopSteps(benchmark::State& st, octane::Controller& c, bool nmpc, int
 // calling thread's alone: compare wall times (p50_ms).
 void BM_NmpcStep(benchmark::State& st) {
   f::RoverQlpvMpcSettings s;
-  s.horizon = static_cast<int>(st.range(0));
-  s.mode = st.range(1) == 1 ? f::RoverSchedulingMode::RealTimeIteration
-                            : f::RoverSchedulingMode::Converged;
-  s.qp.try_unconstrained = st.range(1) != 2;
-  s.qp.try_active_set = st.range(1) != 2 && st.range(1) != 3;
+  s.problem.horizon = static_cast<int>(st.range(0));
+  s.mpc.mode = st.range(1) == 1 ? f::RoverSchedulingMode::RealTimeIteration
+                                : f::RoverSchedulingMode::Converged;
+  s.mpc.qp.try_unconstrained = st.range(1) != 2;
+  s.mpc.qp.try_active_set = st.range(1) != 2 && st.range(1) != 3;
   const int scenario = static_cast<int>(st.range(2));
-  s.threads = static_cast<int>(st.range(3));
+  s.mpc.threads = static_cast<int>(st.range(3));
   f::RoverQlpvMpcController c("nmpc", model(scenario), reference(scenario), s);
   closedLoopSteps(st, c, true, scenario);
 }

@@ -31,9 +31,9 @@
 #include "octane/core/finite_difference.hpp"
 #include "octane/core/ode.hpp"
 #include "octane/core/rk4.hpp"
-#include "octane/experiments/runner.hpp"
-#include "octane/experiments/simulated_plant.hpp"
-#include "octane/experiments/trajectory_file.hpp"
+#include "octane/experiments/harness/runner.hpp"
+#include "octane/experiments/harness/simulated_plant.hpp"
+#include "octane/experiments/harness/trajectory_file.hpp"
 #include "octane/experiments/rover_qlpv_mpc.hpp"
 #include "octane/experiments/rover_dms.hpp"
 #include "octane/experiments/rover_allocation.hpp"
@@ -274,8 +274,8 @@ int main(int argc, char** argv) {
     for (const int N : open_loop ? intervals : std::vector<int>{}) {
       if (N < 1) throw octane::Error("--intervals: expected horizons >= 1");
       ox::RoverQlpvMpcSettings qlpv_settings;  // the qLPV-NMPC's defaults at this horizon
-      qlpv_settings.horizon = N;
-      const auto cost = qlpv_settings.problem();
+      qlpv_settings.problem.horizon = N;
+      const auto cost = qlpv_settings.problem;
       auto ocp = ox::makeRoverProblem(model, cost);
       Matrix Y(40, N + 1);
       for (int k = 0; k <= N; ++k) reference.evaluate(start_time + k * cost.dt, Y.col(k), u_ref);

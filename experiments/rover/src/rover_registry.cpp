@@ -193,30 +193,38 @@ std::unique_ptr<Controller> makeRoverTwoStage(ConfigNode& table, const Controlle
   return std::make_unique<RoverAllocationController>(c.name, rover, reference.load(), s);
 }
 
+/// The rover problem's keys, shared by rover_qlpv_nmpc and rover_dms: horizon, dt,
+/// terminal_scale, [weights_K], the effort weights and the limits.
+void readRoverProblem(ConfigNode& table, const ControllerContext& c, const RoverSystem& rover,
+                      RoverProblemSettings& p) {
+  p.horizon = static_cast<int>(table.positiveInteger("horizon", p.horizon));
+  p.dt = table.positiveNumber("dt", c.dt);
+  p.terminal_scale = table.nonNegativeNumber("terminal_scale", p.terminal_scale);
+  ConfigNode k = table.optionalTable("weights_K");
+  p.tracking.rover_position = k.nonNegativeNumber("rover_position", p.tracking.rover_position);
+  p.tracking.joint_position = k.nonNegativeNumber("joint_position", p.tracking.joint_position);
+  p.tracking.rover_velocity = k.nonNegativeNumber("rover_velocity", p.tracking.rover_velocity);
+  p.tracking.joint_velocity = k.nonNegativeNumber("joint_velocity", p.tracking.joint_velocity);
+  k.finish();
+  p.effort = readEffortWeights(table);
+  readLimits(table, rover, p.joint_torque_limit, p.wheel_torque_limit);
+}
+
 std::unique_ptr<Controller> makeRoverQlpvNmpc(ConfigNode& table, const ControllerContext& c) {
   const RoverSystem& rover = roverModel(c.model, "controller type \"rover_qlpv_nmpc\"");
   const auto& reference = roverReference(c.reference, "controller type \"rover_qlpv_nmpc\"");
   RoverQlpvMpcSettings s;
-  s.horizon = static_cast<int>(table.positiveInteger("horizon", s.horizon));
-  s.dt = table.positiveNumber("dt", c.dt);
+  formulations::QlpvMpcSettings& m = s.mpc;
   const std::string mode = table.choice("mode", {"converged", "rti"}, "converged");
-  s.mode = mode == "rti" ? RoverSchedulingMode::RealTimeIteration : RoverSchedulingMode::Converged;
-  s.tolerance = table.positiveNumber("tolerance", s.tolerance);
-  s.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", s.max_iterations));
+  m.mode = mode == "rti" ? RoverSchedulingMode::RealTimeIteration : RoverSchedulingMode::Converged;
+  m.tolerance = table.positiveNumber("tolerance", m.tolerance);
+  m.max_iterations = static_cast<int>(table.positiveInteger("max_iterations", m.max_iterations));
   const std::string point = table.choice("scheduling", {"midpoint", "start"}, "midpoint");
-  s.scheduling_point =
+  m.scheduling_point =
       point == "start" ? RoverSchedulingPoint::Start : RoverSchedulingPoint::Midpoint;
-  s.terminal_scale = table.nonNegativeNumber("terminal_scale", s.terminal_scale);
-  s.threads = static_cast<int>(table.positiveInteger("threads", s.threads));
-  ConfigNode k = table.optionalTable("weights_K");
-  s.tracking.rover_position = k.nonNegativeNumber("rover_position", s.tracking.rover_position);
-  s.tracking.joint_position = k.nonNegativeNumber("joint_position", s.tracking.joint_position);
-  s.tracking.rover_velocity = k.nonNegativeNumber("rover_velocity", s.tracking.rover_velocity);
-  s.tracking.joint_velocity = k.nonNegativeNumber("joint_velocity", s.tracking.joint_velocity);
-  k.finish();
-  s.effort = readEffortWeights(table);
-  readLimits(table, rover, s.joint_torque_limit, s.wheel_torque_limit);
-  readQpSettings(table, s.qp, s.qp_solver);
+  m.threads = static_cast<int>(table.positiveInteger("threads", m.threads));
+  readRoverProblem(table, c, rover, s.problem);
+  readQpSettings(table, m.qp, m.qp_solver);
   s.fallback_stage1 = readStage1(table);
   return std::make_unique<RoverQlpvMpcController>(c.name, rover, reference, s);
 }
@@ -227,21 +235,7 @@ std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerCont
   const RoverSystem& rover = roverModel(c.model, "controller type \"rover_dms\"");
   (void)roverReference(c.reference, "controller type \"rover_dms\"");
   RoverDmsSettings s;
-  s.cost.horizon = static_cast<int>(table.positiveInteger("horizon", s.cost.horizon));
-  s.cost.dt = table.positiveNumber("dt", c.dt);
-  s.cost.terminal_scale = table.nonNegativeNumber("terminal_scale", s.cost.terminal_scale);
-  ConfigNode k = table.optionalTable("weights_K");
-  s.cost.tracking.rover_position =
-      k.nonNegativeNumber("rover_position", s.cost.tracking.rover_position);
-  s.cost.tracking.joint_position =
-      k.nonNegativeNumber("joint_position", s.cost.tracking.joint_position);
-  s.cost.tracking.rover_velocity =
-      k.nonNegativeNumber("rover_velocity", s.cost.tracking.rover_velocity);
-  s.cost.tracking.joint_velocity =
-      k.nonNegativeNumber("joint_velocity", s.cost.tracking.joint_velocity);
-  k.finish();
-  s.cost.effort = readEffortWeights(table);
-  readLimits(table, rover, s.cost.joint_torque_limit, s.cost.wheel_torque_limit);
+  readRoverProblem(table, c, rover, s.cost);
   auto& shooting = s.mpc.shooting;
   const std::string integrator = table.choice("integrator", {"cvodes", "rk4"}, "cvodes");
   Rk4Settings rk4;
@@ -332,7 +326,7 @@ void addRoverTypes(ExperimentRegistry& registry) {
           "mode = \"converged\" | \"rti\", tolerance = 1e-6, max_iterations = 10,\n"
           "scheduling = \"midpoint\" | \"start\",\n"
           "threads = 1 (stages discretised in parallel)\n" +
-          weights + limits + qpSettingsHelp(RoverQlpvMpcSettings{}.qp) + stage1 +
+          weights + limits + qpSettingsHelp(RoverQlpvMpcSettings{}.mpc.qp) + stage1 +
           "(impedance and ik: stage 1 of the OCA-box fallback)\n");
   registry.addController(
       "rover_dms", makeRoverDms,

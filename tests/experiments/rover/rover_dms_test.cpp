@@ -18,15 +18,16 @@
 #include "octane/core/finite_difference.hpp"
 #include "octane/core/ode.hpp"
 #include "octane/core/rk4.hpp"
-#include "octane/experiments/simulated_plant.hpp"
+#include "octane/experiments/builtin/builtin_types.hpp"
+#include "octane/experiments/harness/simulated_plant.hpp"
 #include "octane/experiments/rover_dms.hpp"
 #include "octane/experiments/rover_qlpv_mpc.hpp"
-#include "octane/experiments/experiment.hpp"
-#include "octane/experiments/replay.hpp"
+#include "octane/experiments/harness/experiment.hpp"
+#include "octane/experiments/records/replay.hpp"
 #include "octane/experiments/rover_registry.hpp"
 #include "octane/experiments/rover_allocation.hpp"
 #include "octane/experiments/rover_stage1.hpp"
-#include "octane/experiments/trajectory_file.hpp"
+#include "octane/experiments/harness/trajectory_file.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
@@ -173,19 +174,19 @@ TEST(RoverContactWrenchCost, RejectsABadWeight) {
 
 TEST(RoverDmsProblem, HasTheQlpvCostTermsAndLimits) {
   ox::RoverQlpvMpcSettings q;
-  q.horizon = 4;
-  q.terminal_scale = 3.0;
-  q.effort.rover_force = 2.0;
-  q.effort.joint[2] = 5.0;
-  q.wheel_torque_limit = 7.0;
-  const auto s = q.problem();
+  q.problem.horizon = 4;
+  q.problem.terminal_scale = 3.0;
+  q.problem.effort.rover_force = 2.0;
+  q.problem.effort.joint[2] = 5.0;
+  q.problem.wheel_torque_limit = 7.0;
+  const auto s = q.problem;
   EXPECT_EQ(s.horizon, 4);
   auto ocp = ox::makeRoverProblem(model(), s);
   EXPECT_EQ(ocp->horizon(), 4);
   EXPECT_DOUBLE_EQ(ocp->dt(), 0.01);
   ASSERT_EQ(ocp->stageCost().size(), 3u);
   const auto& tracking = dynamic_cast<const octane::QuadraticStateCost&>(ocp->stageCost().term(0));
-  EXPECT_TRUE(tracking.weight().diagonal().isApprox(q.tracking.diagonal()));
+  EXPECT_TRUE(tracking.weight().diagonal().isApprox(q.problem.tracking.diagonal()));
   const auto& effort = dynamic_cast<const octane::QuadraticInputCost&>(ocp->stageCost().term(1));
   EXPECT_DOUBLE_EQ(effort.weight()(0, 0), 2.0);    // F_x of M_L
   EXPECT_DOUBLE_EQ(effort.weight()(2, 2), 1.0);    // M_z of M_L
@@ -219,8 +220,8 @@ TEST(RoverDmsProblem, HasTheQlpvCostTermsAndLimits) {
 // file's types agree too.
 TEST(RoverDmsProblem, DefaultsAreTheQlpvNmpcsAtTheSameHorizon) {
   ox::RoverQlpvMpcSettings q;
-  q.horizon = 10;
-  const ox::RoverProblemSettings a = q.problem();
+  q.problem.horizon = 10;
+  const ox::RoverProblemSettings a = q.problem;
   const ox::RoverProblemSettings b = ox::RoverDmsSettings{}.cost;
   EXPECT_EQ(b.horizon, a.horizon);
   EXPECT_EQ(b.dt, a.dt);
@@ -479,7 +480,7 @@ integrator = "rk4"
 rk4_substeps = 2
 )";
   { std::ofstream(dir / "dms.toml") << config; }
-  auto registry = ox::ExperimentRegistry::withBuiltins();
+  auto registry = ox::builtinRegistry();
   ox::addRoverTypes(registry);
   ox::Experiment e = ox::loadExperiment(dir / "dms.toml", registry);
   const ox::ExperimentOutput out = ox::runExperiment(e, dir / "results");
@@ -521,7 +522,7 @@ Vector recordedState(double t) {
 TEST(RoverDms, DefaultSensitivitiesMatchATightIntegrationAtTheEndOfTheMove) {
   const Vector x0 = recordedState(7.9);
   ox::RoverQlpvMpcSettings q;
-  q.horizon = 10;
+  q.problem.horizon = 10;
   ox::RoverQlpvMpcController qlpv("NMPC-10", model(), reference(), q);
   qlpv.reset(7.9, x0);
   Vector u(20);
@@ -572,7 +573,7 @@ TEST(RoverDms, ClosedLoopOverTheEndOfTheMoveSucceedsAndMatchesTheQlpvPlan) {
   s.mpc.shooting.threads = 2;
   ox::RoverDmsController dms("DMS-10", model(), s);
   ox::RoverQlpvMpcSettings q;
-  q.horizon = 10;
+  q.problem.horizon = 10;
   ox::RoverQlpvMpcController qlpv("NMPC-10", model(), reference(), q);
   octane::solvers::CvodeSettings plant_settings;
   plant_settings.rtol = 1e-10;

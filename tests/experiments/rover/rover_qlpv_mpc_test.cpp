@@ -71,7 +71,7 @@ void plantStep(const Vector& u, Vector& x) {
 
 RoverQlpvMpcSettings shortHorizon(int N) {
   RoverQlpvMpcSettings s;
-  s.horizon = N;
+  s.problem.horizon = N;
   return s;
 }
 
@@ -101,10 +101,10 @@ std::vector<Sample> closedLoop(RoverQlpvMpcController& c, int samples,
 
 TEST(RoverQlpvMpc, FixedPointPredictionIsTheQlpvRolloutOfItsInputs) {
   RoverQlpvMpcSettings s = shortHorizon(6);
-  s.tolerance = 1e-10;
-  s.max_iterations = 40;
+  s.mpc.tolerance = 1e-10;
+  s.mpc.max_iterations = 40;
   // The QP solved far below the default 1e-6, so that its prediction meets its dynamics to 1e-10.
-  s.qp.tol_primal = s.qp.tol_stationarity = s.qp.tol_complementarity = 1e-9;
+  s.mpc.qp.tol_primal = s.mpc.qp.tol_stationarity = s.mpc.qp.tol_complementarity = 1e-9;
   RoverQlpvMpcController c("nmpc", model(), reference(), s);
   const Vector x = referenceState(kStart);
   c.reset(kStart, x);
@@ -113,7 +113,7 @@ TEST(RoverQlpvMpc, FixedPointPredictionIsTheQlpvRolloutOfItsInputs) {
   c.computeInput(kStart, x, reference(), u, stats);
   ASSERT_EQ(stats.status, SolveStatus::Success) << "QP: " << toString(c.qpStatus());
   EXPECT_GT(stats.iterations, 1);
-  EXPECT_LT(stats.residual, s.tolerance);
+  EXPECT_LT(stats.residual, s.mpc.tolerance);
   EXPECT_EQ(stats.iterations, c.schedulingIterations());
   EXPECT_EQ(u, c.predictedInputs().col(0));
 
@@ -127,10 +127,10 @@ TEST(RoverQlpvMpc, FixedPointPredictionIsTheQlpvRolloutOfItsInputs) {
   Vector dd(40), zd(12);
   Vector y = x;
   double worst = 0.0, scale = 0.0;
-  for (int k = 0; k < s.horizon; ++k) {
+  for (int k = 0; k < s.problem.horizon; ++k) {
     const Vector rho = 0.5 * (Y.col(k) + Y.col(k + 1));
     EXPECT_LT((rho - c.schedulingStates().col(k)).cwiseAbs().maxCoeff(), 1e-10) << k;
-    qlpv.discretise(rho, s.dt, *data, Ad, Bd, dd, Cd, Dd, zd);
+    qlpv.discretise(rho, s.problem.dt, *data, Ad, Bd, dd, Cd, Dd, zd);
     y = (Ad * y + Bd * U.col(k) + dd).eval();
     worst = std::max(worst, (y - Y.col(k + 1)).cwiseAbs().maxCoeff());
     scale = std::max(scale, (Y.col(k + 1) - Y.col(k)).cwiseAbs().maxCoeff());
@@ -149,8 +149,8 @@ TEST(RoverQlpvMpc, SchedulingIterationConvergesOnThePaperScenario) {
     const auto& st = run[i].stats;
     EXPECT_EQ(st.status, SolveStatus::Success) << i;
     EXPECT_GE(st.iterations, 1) << i;
-    EXPECT_LE(st.iterations, s.max_iterations) << i;
-    EXPECT_LT(st.residual, s.tolerance) << i;
+    EXPECT_LE(st.iterations, s.mpc.max_iterations) << i;
+    EXPECT_LT(st.residual, s.mpc.tolerance) << i;
     EXPECT_GT(run[i].qp_iterations, 0) << i;
     total += st.iterations;
     std::printf("sample %zu: %d scheduling iterations, final change %.2e, %d QP iterations\n", i,
@@ -167,7 +167,7 @@ TEST(RoverQlpvMpc, SchedulingIterationConvergesOnThePaperScenario) {
 TEST(RoverQlpvMpc, RealTimeIterationStaysCloseToTheConvergedMode) {
   RoverQlpvMpcSettings conv = shortHorizon(10);
   RoverQlpvMpcSettings rti = conv;
-  rti.mode = RoverSchedulingMode::RealTimeIteration;
+  rti.mpc.mode = RoverSchedulingMode::RealTimeIteration;
   RoverQlpvMpcController c_conv("nmpc", model(), reference(), conv);
   RoverQlpvMpcController c_rti("nmpc-rti", model(), reference(), rti);
   const auto a = closedLoop(c_conv, 8);
@@ -189,8 +189,8 @@ TEST(RoverQlpvMpc, RealTimeIterationStaysCloseToTheConvergedMode) {
 
 TEST(RoverQlpvMpc, QpFailureFallsBackToOcaBox) {
   RoverQlpvMpcSettings s = shortHorizon(5);
-  s.qp.max_iterations = 1;         // the IPM cannot converge in one iteration: MaxIterations
-  s.qp.try_unconstrained = false;  // (the limits are inactive here: the check would solve it)
+  s.mpc.qp.max_iterations = 1;         // the IPM cannot converge in one iteration: MaxIterations
+  s.mpc.qp.try_unconstrained = false;  // (the limits are inactive here: the check would solve it)
   RoverQlpvMpcController c("nmpc", model(), reference(), s);
   RoverAllocationSettings box;
   box.allocator = RoverAllocator::OcaBox;
@@ -237,20 +237,20 @@ TEST(RoverQlpvMpc, ActuatorLimitsAreRespectedByThePrediction) {
   std::array<double, 7> joint{};
   double wheel = 0.0;
   peaks(free_c, joint, wheel);
-  for (std::size_t j = 0; j < 7; ++j) s.joint_torque_limit[j] = 0.5 * joint[j];
-  s.wheel_torque_limit = 0.5 * wheel;
+  for (std::size_t j = 0; j < 7; ++j) s.problem.joint_torque_limit[j] = 0.5 * joint[j];
+  s.problem.wheel_torque_limit = 0.5 * wheel;
   RoverQlpvMpcController c("nmpc", model(), reference(), s);
   const auto run = closedLoop(c, 2);
   for (const auto& r : run) EXPECT_EQ(r.stats.status, SolveStatus::Success);
   peaks(c, joint, wheel);
   int active = 0;
   for (std::size_t j = 0; j < 7; ++j) {
-    EXPECT_LE(joint[j], s.joint_torque_limit[j] * (1 + 1e-6)) << j;
-    if (joint[j] > s.joint_torque_limit[j] * (1 - 1e-6)) ++active;
+    EXPECT_LE(joint[j], s.problem.joint_torque_limit[j] * (1 + 1e-6)) << j;
+    if (joint[j] > s.problem.joint_torque_limit[j] * (1 - 1e-6)) ++active;
   }
   EXPECT_GE(active, 3);  // most joints run into their halved limit
-  EXPECT_LE(wheel, s.wheel_torque_limit * (1 + 1e-6));
-  EXPECT_GT(wheel, s.wheel_torque_limit * (1 - 1e-6));
+  EXPECT_LE(wheel, s.problem.wheel_torque_limit * (1 + 1e-6));
+  EXPECT_GT(wheel, s.problem.wheel_torque_limit * (1 - 1e-6));
 }
 
 // Allocations of `samples` samples at the reference state of kStart, after one sample outside
@@ -273,8 +273,8 @@ TEST(RoverQlpvMpc, ComputeInputDoesNotAllocate) {
   for (const auto mode : {RoverSchedulingMode::Converged, RoverSchedulingMode::RealTimeIteration}) {
     for (const bool check : {true, false}) {  // QPs by the unconstrained check, or by the IPM
       RoverQlpvMpcSettings s = shortHorizon(4);
-      s.mode = mode;
-      s.qp.try_unconstrained = check;
+      s.mpc.mode = mode;
+      s.mpc.qp.try_unconstrained = check;
       RoverQlpvMpcController c("nmpc", model(), reference(), s);
       Vector x = referenceState(kStart);
       Vector u(20);
@@ -295,8 +295,8 @@ TEST(RoverQlpvMpc, ComputeInputDoesNotAllocate) {
   }
   // The fallback path too.
   RoverQlpvMpcSettings s = shortHorizon(4);
-  s.qp.max_iterations = 1;
-  s.qp.try_unconstrained = false;
+  s.mpc.qp.max_iterations = 1;
+  s.mpc.qp.try_unconstrained = false;
   SolveStatus status = SolveStatus::Success;
   EXPECT_EQ(allocationsAfterFirstSample(s, 1, status), 0);
   EXPECT_EQ(status, SolveStatus::Fallback);
@@ -309,7 +309,7 @@ TEST(RoverQlpvMpc, ThreadsChangeNoBit) {
   std::vector<Sample> runs[2];
   for (const int threads : {1, 2}) {
     RoverQlpvMpcSettings s = shortHorizon(10);
-    s.threads = threads;
+    s.mpc.threads = threads;
     RoverQlpvMpcController c("nmpc", model(), reference(), s);
     auto& plans = predictions[threads - 1];
     runs[threads - 1] = closedLoop(c, 5, [&](int) { plans.push_back(c.predictedStates()); });
@@ -321,7 +321,7 @@ TEST(RoverQlpvMpc, ThreadsChangeNoBit) {
     EXPECT_EQ(runs[0][i].stats.iterations, runs[1][i].stats.iterations) << i;
   }
   RoverQlpvMpcSettings s = shortHorizon(10);
-  s.threads = 2;
+  s.mpc.threads = 2;
   SolveStatus status = SolveStatus::Fallback;
   EXPECT_EQ(allocationsAfterFirstSample(s, 2, status), 0);  // the first starts OpenMP's threads
   EXPECT_EQ(status, SolveStatus::Success);
@@ -336,19 +336,20 @@ std::string settingsError(const std::function<void(RoverQlpvMpcSettings&)>& edit
 
 TEST(RoverQlpvMpc, BadSettingsNameTheField) {
   const std::vector<std::pair<std::string, std::function<void(RoverQlpvMpcSettings&)>>> cases = {
-      {"horizon", [](auto& s) { s.horizon = 0; }},
-      {"dt", [](auto& s) { s.dt = -0.01; }},
-      {"dt", [](auto& s) { s.dt = NAN; }},
-      {"tracking: RoverTrackingWeights.joint_velocity",
-       [](auto& s) { s.tracking.joint_velocity = -1; }},
-      {"effort: RoverAllocationWeights.joint[3]", [](auto& s) { s.effort.joint[3] = 0.0; }},
-      {"terminal_scale", [](auto& s) { s.terminal_scale = INFINITY; }},
-      {"joint_torque_limit[2]", [](auto& s) { s.joint_torque_limit[2] = -5.0; }},
-      {"wheel_torque_limit", [](auto& s) { s.wheel_torque_limit = 0.0; }},
-      {"tolerance", [](auto& s) { s.tolerance = 0.0; }},
-      {"max_iterations", [](auto& s) { s.max_iterations = 0; }},
-      {"threads", [](auto& s) { s.threads = 0; }},
-      {"qp: ", [](auto& s) { s.qp.max_iterations = 0; }},
+      {"problem.horizon", [](auto& s) { s.problem.horizon = 0; }},
+      {"problem.dt", [](auto& s) { s.problem.dt = -0.01; }},
+      {"problem.dt", [](auto& s) { s.problem.dt = NAN; }},
+      {"problem.tracking: RoverTrackingWeights.joint_velocity",
+       [](auto& s) { s.problem.tracking.joint_velocity = -1; }},
+      {"problem.effort: RoverAllocationWeights.joint[3]",
+       [](auto& s) { s.problem.effort.joint[3] = 0.0; }},
+      {"problem.terminal_scale", [](auto& s) { s.problem.terminal_scale = INFINITY; }},
+      {"problem.joint_torque_limit[2]", [](auto& s) { s.problem.joint_torque_limit[2] = -5.0; }},
+      {"problem.wheel_torque_limit", [](auto& s) { s.problem.wheel_torque_limit = 0.0; }},
+      {"mpc: QlpvMpcSettings.tolerance", [](auto& s) { s.mpc.tolerance = 0.0; }},
+      {"mpc: QlpvMpcSettings.max_iterations", [](auto& s) { s.mpc.max_iterations = 0; }},
+      {"mpc: QlpvMpcSettings.threads", [](auto& s) { s.mpc.threads = 0; }},
+      {"mpc: QlpvMpcSettings.qp: ", [](auto& s) { s.mpc.qp.max_iterations = 0; }},
       {"qlpv: ", [](auto& s) { s.qlpv.series_order = 0; }},
   };
   for (const auto& [field, edit] : cases) {
@@ -360,7 +361,7 @@ TEST(RoverQlpvMpc, BadSettingsNameTheField) {
 
 TEST(RoverQlpvMpc, ScheduleAtTheStartOptionally) {
   RoverQlpvMpcSettings s = shortHorizon(4);
-  s.scheduling_point = RoverSchedulingPoint::Start;
+  s.mpc.scheduling_point = RoverSchedulingPoint::Start;
   RoverQlpvMpcController c("nmpc", model(), reference(), s);
   const Vector x = referenceState(kStart);
   c.reset(kStart, x);
@@ -370,8 +371,8 @@ TEST(RoverQlpvMpc, ScheduleAtTheStartOptionally) {
   ASSERT_EQ(stats.status, SolveStatus::Success);
   const Matrix& Y = c.predictedStates();
   // rho_k is the previous iterate's y_k, which equals the final one to the tolerance.
-  for (int k = 0; k < s.horizon; ++k) {
-    EXPECT_LT((c.schedulingStates().col(k) - Y.col(k)).cwiseAbs().maxCoeff(), s.tolerance) << k;
+  for (int k = 0; k < s.problem.horizon; ++k) {
+    EXPECT_LT((c.schedulingStates().col(k) - Y.col(k)).cwiseAbs().maxCoeff(), s.mpc.tolerance) << k;
   }
   EXPECT_EQ(c.schedulingStates().col(0), x);
 }

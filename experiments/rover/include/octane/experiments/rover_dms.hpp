@@ -26,7 +26,7 @@ namespace octane::experiments {
 /// limited-memory Hessian the N = 10 problem did not converge in 1000 iterations.
 struct RoverDmsSettings {
   /// The rover problem: RoverProblemSettings' defaults, which are the qLPV-NMPC's
-  /// (RoverQlpvMpcSettings::problem(): the same K, H, terminal weight 100 K and limits), at the
+  /// (RoverQlpvMpcSettings::problem: the same K, H, terminal weight 100 K and limits), at the
   /// paper comparison's horizon N = 10.
   RoverProblemSettings cost = [] {
     RoverProblemSettings c;

@@ -35,43 +35,31 @@ namespace octane::experiments {
 
 using RoverSchedulingMode = formulations::SchedulingMode;
 using RoverSchedulingPoint = formulations::SchedulingPoint;
+using models::multibody::RoverQlpvSettings;
 
-/// Settings of RoverQlpvMpcController (docs/qlpv_mpc.md lists the defaults and why).
+/// The rover's defaults of the generic controller's settings: midpoint scheduling (the paper's
+/// eq 35 frozen at the interval's midpoint) and the first QP built along the rollout, since the
+/// exact realisation's rollout is a trajectory of the model (docs/qlpv_mpc.md, "The scheduling
+/// iteration"). Everything else is formulations::QlpvMpcSettings' default.
+formulations::QlpvMpcSettings roverQlpvMpcDefaults();
+
+/// Settings of RoverQlpvMpcController (docs/qlpv_mpc.md lists the defaults and why), composed of
+/// the settings of the parts it builds: the rover problem (shared with DMS), the generic
+/// controller, the realisation and the fallback's stage 1.
 struct RoverQlpvMpcSettings {
-  int horizon = 20;  ///< N, stages with an input (>= 1)
-  double dt = 0.01;  ///< s, the sample time of the prediction and of the controller (> 0)
-  RoverTrackingWeights tracking;  ///< K
-  RoverAllocationWeights effort;  ///< H over S = (Q_L, Q_R, M_L, M_R, tau_L, tau_R)
-  /// Terminal weight = terminal_scale * K (>= 0). 100 damps the end of the horizon: with 1 the
-  /// last stages' inputs change by 5e-2 rad/s in velocity from one sample to the next and the
-  /// scheduling iteration needs 3 QPs per sample instead of 2 (docs/qlpv_mpc.md).
-  double terminal_scale = 100.0;
-  /// Joint torque limits (input bounds) and the wheel torque limit (8 general rows on the
-  /// minimum-norm wheel torques of M_L, M_R); rover_limits.hpp's rule (NaN: the model's).
-  std::array<double, 7> joint_torque_limit{NAN, NAN, NAN, NAN, NAN, NAN, NAN};
-  double wheel_torque_limit = NAN;
-  RoverSchedulingMode mode = RoverSchedulingMode::Converged;
-  /// Converged mode: stop when max_k ||y_k^new - y_k^old||_inf < tolerance (> 0).
-  double tolerance = 1e-6;
-  int max_iterations = 10;  ///< converged mode's cap on QPs per sample (>= 1)
-  RoverSchedulingPoint scheduling_point = RoverSchedulingPoint::Midpoint;
-  /// Threads for the stages' discretisation (formulations::QlpvMpcSettings::threads, >= 1;
-  /// results identical for any value).
-  int threads = 1;
-  /// The structured QP's settings (formulations::QlpvMpcSettings' defaults).
-  solvers::QpSettings qp = formulations::QlpvMpcSettings{}.qp;
-  /// The QP backend (formulations::QlpvMpcSettings::qp_solver; empty: the Riccati interior point).
-  solvers::LtvQpSolverFactory qp_solver;
-  models::multibody::RoverQlpvSettings qlpv;  ///< the hold's series order and scaling
+  /// Horizon, dt, the weights K and H, the terminal scale and the limits (rover_problem.hpp;
+  /// NaN limits: the model's, rover_limits.hpp). The OCA-box fallback takes the same H and limits.
+  RoverProblemSettings problem;
+  /// Mode, tolerance, iterations, scheduling point, threads, the structured QP's settings and
+  /// its backend (empty qp_solver: the Riccati interior point).
+  formulations::QlpvMpcSettings mpc = roverQlpvMpcDefaults();
+  RoverQlpvSettings qlpv;  ///< the hold's series order and scaling
   /// Stage 1 of the OCA-box fallback (and of the first sample's input guess).
   RoverStage1Settings fallback_stage1;
 
-  /// Throws octane::Error naming the first invalid field ("RoverQlpvMpcSettings.horizon: ...").
+  /// Throws octane::Error naming the first invalid field ("RoverQlpvMpcSettings.problem.horizon:
+  /// ...").
   void validate() const;
-  /// The problem part (horizon, dt, weights, limits).
-  RoverProblemSettings problem() const;
-  /// The controller part (mode, tolerance, iterations, scheduling point, threads, QP).
-  formulations::QlpvMpcSettings mpc() const;
 };
 
 /// The rover's qLPV-NMPC: owns the rover problem, the realisation and the generic controller
