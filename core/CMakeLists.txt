@@ -14,6 +14,7 @@ octane_add_library(core SOURCES
   src/qlpv.cpp
   src/reference.cpp
   src/rk4.cpp
+  src/unavailable.cpp
 )
 target_link_libraries(octane_core PUBLIC Eigen3::Eigen)
 if(OCTANE_NATIVE_ARCH)

@@ -5,15 +5,13 @@
 #include <vector>
 
 #include "nlopt_algorithms.hpp"
-#include "octane/core/error.hpp"
+#include "octane/core/unavailable.hpp"
 #include "octane/solvers/nlopt/nlopt_solver.hpp"
 
 namespace octane::solvers {
 namespace {
 
-constexpr const char* kUnavailable =
-    "NLopt is not available in this build of octane (install libnlopt-cxx-dev and configure "
-    "again, with -DOCTANE_WITH_NLOPT=ON)";
+constexpr OptionalLibrary kNlopt{"NLopt", "libnlopt-cxx-dev", "OCTANE_WITH_NLOPT"};
 
 }  // namespace
 
@@ -27,11 +25,9 @@ void checkAlgorithmName(const NloptSettings&) {}
 
 NloptSolver::NloptSolver(const NloptSettings& settings) : NlpSolver("nlopt"), settings_(settings) {
   settings_.validate();
-  throw Error(std::string("NloptSolver: ") + kUnavailable);
+  throwUnavailable("NloptSolver", kNlopt);
 }
 
-void NloptSolver::doSolve(NlpProblem&, NlpResult&) {
-  throw Error(std::string("NloptSolver: ") + kUnavailable);
-}
+void NloptSolver::doSolve(NlpProblem&, NlpResult&) { throwUnavailable("NloptSolver", kNlopt); }
 
 }  // namespace octane::solvers
