@@ -454,8 +454,12 @@ solvers::CvodeSettings readCvodesSettings(ConfigNode& table, solvers::CvodeSetti
 void readQpSettings(ConfigNode& table, solvers::QpSettings& qp,
                     solvers::LtvQpSolverFactory& qp_solver) {
   const std::string backend = table.choice("qp_solver", {"riccati", "sparse_kkt"}, "riccati");
-  qp_solver = backend == "sparse_kkt" ? solvers::sparseKktIpmSolverFactory()
-                                      : solvers::riccatiIpmSolverFactory();
+  try {
+    qp_solver = backend == "sparse_kkt" ? solvers::sparseKktIpmSolverFactory()
+                                        : solvers::riccatiIpmSolverFactory();
+  } catch (const Error& e) {
+    throw table.error("qp_solver", e.what());  // a build without SuiteSparse
+  }
   ConfigNode node = table.optionalTable("qp");
   qp.max_iterations = static_cast<int>(node.positiveInteger("max_iterations", qp.max_iterations));
   qp.tol_stationarity = node.positiveNumber("tol_stationarity", qp.tol_stationarity);

@@ -247,6 +247,8 @@ void SparseKktIpmSolver::doSolve(const LtvQp& qp, QpResult& result) {
   engine_.solve(qp, s, kkt_, result);
 }
 
+bool suiteSparseAvailable() noexcept { return true; }
+
 LtvQpSolverFactory sparseKktIpmSolverFactory() {
   return
       [](const LtvQpDimensions& dims, const QpSettings& settings) -> std::unique_ptr<LtvQpSolver> {

@@ -19,6 +19,14 @@
 
 namespace octane::solvers {
 
+/// Whether this build has SuiteSparse. Without it (Debian's libsuitesparse-dev missing at
+/// configure time, or -DOCTANE_WITH_SUITESPARSE=OFF) octane::sparse is a stub with the same
+/// interface: sparseKktIpmSolverFactory() and constructing a SparseKktIpmSolver or a
+/// SparseKktNewtonSolver throw octane::Error("sparse-KKT QP solver (sparse_kkt_ipm): SuiteSparse
+/// is not available in this build of octane ..."), so an experiment file asking for qp_solver =
+/// "sparse_kkt" fails at load with that message, and `octane replay --solver sparse-kkt` with it.
+bool suiteSparseAvailable() noexcept;
+
 /// Newton steps by a sparse LDL^T of the full KKT matrix (CHOLMOD).
 class SparseKktNewtonSolver final : public NewtonStepSolver {
  public:
