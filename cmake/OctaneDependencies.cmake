@@ -3,7 +3,6 @@
 # Keep this list, scripts/debian-packages.txt and cmake/octaneConfig.cmake.in in step.
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)        # everywhere: linear algebra
-find_package(SUNDIALS 6 REQUIRED)                  # solvers/sundials: CVODE(S)
 find_package(toml11 REQUIRED)                      # experiments: TOML experiment files
 find_package(nlohmann_json 3 REQUIRED)             # experiments: run metadata (JSON)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)   # experiments: content hashes of sweep points
@@ -55,6 +54,18 @@ if(OCTANE_WITH_NLOPT)
   endif()
 endif()
 octane_optional_adapter(NLOPT nlopt NLopt libnlopt-cxx-dev "${NLopt_FOUND}" ${NLopt_VERSION})
+
+# solvers/sundials: SUNDIALS CVODE(S), the plant simulator's and DMS's integrator.
+option(OCTANE_WITH_SUNDIALS "Build the SUNDIALS adapter (when SUNDIALS is found)" ON)
+set(OCTANE_HAVE_SUNDIALS OFF)
+if(OCTANE_WITH_SUNDIALS)
+  find_package(SUNDIALS 6 QUIET)
+  if(SUNDIALS_FOUND)
+    set(OCTANE_HAVE_SUNDIALS ON)
+  endif()
+endif()
+octane_optional_adapter(SUNDIALS sundials SUNDIALS libsundials-dev "${SUNDIALS_FOUND}"
+                        ${SUNDIALS_VERSION})
 
 # solvers/sparse: SuiteSparse's CHOLMOD (the sparse-KKT QP backend). SuiteSparse 5 (Debian 12)
 # ships no CMake package: the headers and libraries are found one by one.

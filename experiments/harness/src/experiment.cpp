@@ -268,7 +268,9 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
     e.faults = readFaults(faults, *actual.model, actual.input_lower, actual.input_upper, s.dt);
   }
   plant.finish();
-  withContext(file, "plant", [&] { e.plant.validate(); });
+  // cvodesIntegrator() validates the settings and, in a build without SUNDIALS, says at load that
+  // the plant simulator (CVODES) is not available.
+  withContext(file, "plant", [&] { (void)solvers::cvodesIntegrator(e.plant); });
 
   ConfigNode reference = root.optionalTable("reference");
   const std::string reference_type = reference.string("type", "constant");

@@ -330,8 +330,13 @@ std::unique_ptr<Controller> makeDms(ConfigNode& table, const ControllerContext& 
   rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", rk4.substeps));
   const solvers::CvodeSettings cvodes = readCvodesSettings(table, dmsCvodesDefaults());
   mpc.shooting.threads = static_cast<int>(table.positiveInteger("threads", mpc.shooting.threads));
-  IntegratorFactory make_integrator =
-      integrator == "cvodes" ? solvers::cvodesIntegrator(cvodes) : rk4Integrator(rk4);
+  IntegratorFactory make_integrator;
+  try {
+    make_integrator =
+        integrator == "cvodes" ? solvers::cvodesIntegrator(cvodes) : rk4Integrator(rk4);
+  } catch (const Error& e) {
+    throw table.error("integrator", e.what());  // a build without SUNDIALS
+  }
 
   const std::string solver = table.choice("solver", {"ipopt", "nlopt"}, "ipopt");
   const double tolerance = table.positiveNumber("tolerance", 1e-8);

@@ -247,7 +247,11 @@ std::unique_ptr<Controller> makeRoverDms(ConfigNode& table, const ControllerCont
   rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", rk4.substeps));
   const solvers::CvodeSettings cvodes =
       readCvodesSettings(table, RoverDmsSettings::defaultCvodes());
-  s.integrator = integrator == "rk4" ? rk4Integrator(rk4) : solvers::cvodesIntegrator(cvodes);
+  try {
+    s.integrator = integrator == "rk4" ? rk4Integrator(rk4) : solvers::cvodesIntegrator(cvodes);
+  } catch (const Error& e) {
+    throw table.error("integrator", e.what());  // a build without SUNDIALS
+  }
   shooting.threads = static_cast<int>(table.positiveInteger("threads", shooting.threads));
   const std::string hessian =
       table.choice("hessian", {"finite_difference", "gauss_newton", "limited_memory"},

@@ -28,6 +28,14 @@
 
 namespace octane::solvers {
 
+/// Whether this build has SUNDIALS. Without it (Debian's libsundials-dev missing at configure
+/// time, or -DOCTANE_WITH_SUNDIALS=OFF) octane::sundials is a stub with the same interface:
+/// settings validate as usual, and cvodesIntegrator() and constructing a CvodeIntegrator throw
+/// octane::Error("CVODES integrator (cvodes): SUNDIALS is not available in this build of octane
+/// ..."), so an experiment file asking for integrator = "cvodes" fails at load with that message,
+/// and so does every experiment file (its plant is integrated by CVODES; PlantSimulator).
+bool sundialsAvailable() noexcept;
+
 /// Linear multistep family used by CVODE.
 enum class CvodeMethod {
   Bdf,    ///< backward differentiation formulas, orders 1..5: stiff systems (default)
