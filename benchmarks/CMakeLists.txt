@@ -9,8 +9,11 @@ octane_add_benchmark(qp_benchmark SOURCES qp_benchmark.cpp LIBS octane_solvers o
 # Model-independent parts of an OCA step: stage 1, OCA and OCA-box (formulations/allocation, stage1).
 octane_add_benchmark(allocation_benchmark SOURCES allocation_bench.cpp LIBS octane_formulations
   SMOKE_FILTER "BM_Oca$")
-octane_add_benchmark(multibody_benchmark SOURCES multibody_benchmark.cpp
-  LIBS octane_models mujoco::mujoco SMOKE_FILTER BM_OctaneAllTerms)
+# Against MuJoCo (only where it was found: cmake/OctaneDependencies.cmake).
+if(OCTANE_HAVE_MUJOCO)
+  octane_add_benchmark(multibody_benchmark SOURCES multibody_benchmark.cpp
+    LIBS octane_models mujoco::mujoco SMOKE_FILTER BM_OctaneAllTerms)
+endif()
 
 # NLP by multiple shooting + Ipopt: time split of a solve, warm-started MPC vs cold (nlp_benchmark.cpp).
 octane_add_benchmark(nlp_benchmark SOURCES nlp_benchmark.cpp
@@ -48,9 +51,11 @@ octane_add_benchmark(qlpv_mpc_benchmark SOURCES qlpv_mpc_benchmark.cpp
 
 # A robot from its URDF (the mini-SSRMS): forward dynamics and full derivatives against MuJoCo's
 # mj_forward and mjd_transitionFD on the same file (models/urdf, docs/models.md).
-octane_add_benchmark(urdf_benchmark SOURCES urdf_benchmark.cpp
-  LIBS octane_urdf mujoco::mujoco SMOKE_FILTER "BM_UrdfForwardDynamics$")
-target_compile_definitions(urdf_benchmark PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(OCTANE_HAVE_MUJOCO)
+  octane_add_benchmark(urdf_benchmark SOURCES urdf_benchmark.cpp
+    LIBS octane_urdf mujoco::mujoco SMOKE_FILTER "BM_UrdfForwardDynamics$")
+  target_compile_definitions(urdf_benchmark PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 
 # Automatic derivatives vs hand-written ones: the cart-pole written once on a templated scalar
 # against models/simple's CartPole (calc, calcDiff, a DMS-Ipopt solve) and an autodiff cost.

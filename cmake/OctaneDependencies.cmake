@@ -85,7 +85,21 @@ endif()
 octane_optional_adapter(SUITESPARSE sparse SuiteSparse libsuitesparse-dev
                         ${_octane_suitesparse_found} "(CHOLMOD: ${CHOLMOD_LIBRARY})")
 
-# MuJoCo is an independent engine used only by tests and benchmarks (validation of the models).
+# MuJoCo is an independent engine used only by tests and benchmarks (validation of the models);
+# a library-only build and the installed package never ask for it. Debian's CMake package of
+# MuJoCo (libmujoco-dev) needs qhull's (libqhull-dev). The test suite needs it; the benchmarks
+# leave out their two comparisons with MuJoCo without it.
+set(OCTANE_HAVE_MUJOCO OFF)
 if(OCTANE_BUILD_TESTS OR OCTANE_BUILD_BENCHMARKS)
-  find_package(mujoco REQUIRED)
+  find_package(mujoco QUIET)
+  if(mujoco_FOUND)
+    set(OCTANE_HAVE_MUJOCO ON)
+  elseif(OCTANE_BUILD_TESTS)
+    message(FATAL_ERROR "The test suite compares the models with MuJoCo: install libmujoco-dev "
+                        "and libqhull-dev (its CMake package needs qhull's), or configure with "
+                        "-DOCTANE_BUILD_TESTS=OFF")
+  else()
+    message(STATUS "MuJoCo not found (libmujoco-dev, libqhull-dev): the benchmarks against "
+                   "MuJoCo are left out")
+  endif()
 endif()
