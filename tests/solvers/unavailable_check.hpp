@@ -18,29 +18,16 @@ class UnavailableCheck {
     ++(ok ? passed_ : failed_);
   }
 
-  /// f() must throw octane::Error saying "not available in this build" (and naming library).
+  /// f() must throw octane::Error saying "<library> is not available in this build".
   template <class F>
   void refuses(const char* what, const char* library, F&& f) {
-    try {
-      f();
-      check(false, what);
-    } catch (const Error& e) {
-      std::printf("  %s\n", e.what());
-      const std::string m = e.what();
-      check(m.find(std::string(library) + " is not available in this build") != std::string::npos,
-            what);
-    }
+    throwsContaining(what, std::string(library) + " is not available in this build", f);
   }
 
-  /// f() must throw octane::Error whose message contains field (settings still validated).
+  /// f() must throw octane::Error whose message names field (settings still validated).
   template <class F>
   void rejects(const char* what, const char* field, F&& f) {
-    try {
-      f();
-      check(false, what);
-    } catch (const Error& e) {
-      check(std::string(e.what()).find(field) != std::string::npos, what);
-    }
+    throwsContaining(what, field, f);
   }
 
   /// Prints the summary; the program's exit code.
@@ -50,6 +37,17 @@ class UnavailableCheck {
   }
 
  private:
+  template <class F>
+  void throwsContaining(const char* what, const std::string& text, F& f) {
+    try {
+      f();
+      check(false, what);
+    } catch (const Error& e) {
+      std::printf("  %s\n", e.what());
+      check(std::string(e.what()).find(text) != std::string::npos, what);
+    }
+  }
+
   int passed_ = 0;
   int failed_ = 0;
 };
