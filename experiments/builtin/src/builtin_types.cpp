@@ -309,8 +309,13 @@ std::unique_ptr<Controller> makeDms(ConfigNode& table, const ControllerContext& 
   rk4.substeps = static_cast<int>(table.positiveInteger("rk4_substeps", rk4.substeps));
   const solvers::CvodeSettings cvodes = readCvodesSettings(table, dmsCvodesDefaults());
   mpc.shooting.threads = static_cast<int>(table.positiveInteger("threads", mpc.shooting.threads));
-  IntegratorFactory make_integrator =
-      integrator == "cvodes" ? solvers::cvodesIntegrator(cvodes) : rk4Integrator(rk4);
+  IntegratorFactory make_integrator;
+  try {
+    make_integrator =
+        integrator == "cvodes" ? solvers::cvodesIntegrator(cvodes) : rk4Integrator(rk4);
+  } catch (const Error& e) {
+    throw table.error("integrator", e.what());  // a build without SUNDIALS
+  }
 
   const std::string solver = table.choice("solver", {"ipopt", "nlopt"}, "ipopt");
   const double tolerance = table.positiveNumber("tolerance", 1e-8);
@@ -433,8 +438,12 @@ solvers::CvodeSettings readCvodesSettings(ConfigNode& table, solvers::CvodeSetti
 void readQpSettings(ConfigNode& table, solvers::QpSettings& qp,
                     solvers::LtvQpSolverFactory& qp_solver) {
   const std::string backend = table.choice("qp_solver", {"riccati", "sparse_kkt"}, "riccati");
-  qp_solver = backend == "sparse_kkt" ? solvers::sparseKktIpmSolverFactory()
-                                      : solvers::riccatiIpmSolverFactory();
+  try {
+    qp_solver = backend == "sparse_kkt" ? solvers::sparseKktIpmSolverFactory()
+                                        : solvers::riccatiIpmSolverFactory();
+  } catch (const Error& e) {
+    throw table.error("qp_solver", e.what());  // a build without SuiteSparse
+  }
   ConfigNode node = table.optionalTable("qp");
   qp.max_iterations = static_cast<int>(node.positiveInteger("max_iterations", qp.max_iterations));
   qp.tol_stationarity = node.positiveNumber("tol_stationarity", qp.tol_stationarity);
