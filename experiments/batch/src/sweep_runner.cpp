@@ -269,6 +269,228 @@ std::string recordFailure(const fs::path& dir, const SweepPoint& p, int status, 
   return message;
 }
 
+/// One call of runSweep: the sweep folder's state, the worker processes of this shard's points
+/// and the progress, in named steps.
+class SweepRun {
+ public:
+  SweepRun(const SweepSpec& spec, const std::vector<SweepPoint>& points,
+           const SweepRunOptions& options)
+      : points_(points),
+        options_(options),
+        dir_(options.output),
+        header_(sweepHeader(spec, points)),
+        list_(pointList(points)),
+        name_(header_["experiment"].get<std::string>()),
+        host_(fileSafeHostName()),
+        self_(::getpid()),
+        exe_(options.executable.string()) {}
+
+  SweepCounts run() {
+    prepare();
+    SweepProgress progress(name_, points_.size(), counts_.complete + counts_.failed, options_.quiet,
+                           options_.progress_interval);
+    progress_ = &progress;
+    announce();
+    g_interrupted = 0;
+    struct sigaction action {};
+    action.sa_handler = onSweepInterrupt;
+    sigemptyset(&action.sa_mask);
+    struct sigaction old_int {};
+    struct sigaction old_term {};
+    sigaction(SIGINT, &action, &old_int);
+    sigaction(SIGTERM, &action, &old_term);
+    superviseWorkers();
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+    counts_.interrupted = g_interrupted != 0;
+    recount();
+    progress.update(counts_.complete, counts_.failed, 0, counts_.ran, todo_.size() - counts_.ran,
+                    true);
+    progress.finish();
+    progress_ = nullptr;
+    writeManifest();
+    if (!counts_.interrupted) mergeWhenNothingIsPending();
+    return counts_;
+  }
+
+ private:
+  struct Running {
+    std::size_t point;
+    fs::path partial;
+    Clock::time_point start;
+  };
+
+  /// The folder checked and scanned, this shard's points chosen, left-overs removed.
+  void prepare() {
+    checkWritableFolder(dir_);
+    fs::create_directories(dir_ / "points");
+    fs::create_directories(dir_ / "failed");
+    refuseOtherSweep(dir_, points_);
+    states_.reserve(points_.size());
+    for (const auto& p : points_) states_.push_back(scanPoint(dir_, p.id));
+    todo_ = pointsToRun(states_, options_);
+    removeLeftovers(dir_, points_, todo_);
+    writeManifest();
+    counts_.total = points_.size();
+    recount();
+  }
+
+  void announce() const {
+    if (options_.quiet) return;
+    const std::string shard = options_.shards > 1 ? " (shard " + std::to_string(options_.shard) +
+                                                        "/" + std::to_string(options_.shards) + ")"
+                                                  : "";
+    std::fprintf(
+        stderr,
+        "octane: sweep '%s': %zu points (%zu complete, %zu failed), running %zu on %d worker%s%s\n",
+        name_.c_str(), points_.size(), counts_.complete, counts_.failed, todo_.size(),
+        options_.jobs, options_.jobs == 1 ? "" : "s", shard.c_str());
+  }
+
+  void recount() {
+    counts_.complete = counts_.failed = 0;
+    for (const auto& s : states_) {
+      counts_.complete += s.status == "complete";
+      counts_.failed += s.status == "failed";
+    }
+    counts_.pending = counts_.total - counts_.complete - counts_.failed;
+  }
+
+  void writeManifest() {
+    writeJsonAtomically(dir_ / "sweep.json", manifest(header_, list_, states_));
+  }
+
+  /// Prepares point i's folder aside (config.toml, a draft point.json) and starts its worker.
+  void launch(std::size_t i) {
+    const SweepPoint& p = points_[i];
+    const fs::path partial =
+        dir_ / "points" / (".partial-" + p.id + "-" + host_ + "-" + std::to_string(self_));
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+    fs::create_directories(partial);
+    writeTextFile(partial / "config.toml", formatToml(p.config));
+    Json draft = {{"index", p.index},
+                  {"id", p.id},
+                  {"parameters", p.parameters},
+                  {"repetition", p.repetition},
+                  {"revision", header_["revision"]}};
+    writeTextFile(partial / "point.json", draft.dump(2) + "\n");
+    const pid_t pid = startWorker(exe_, partial, dir_ / "points" / p.id, self_);
+    running_[pid] = Running{i, partial, Clock::now()};
+  }
+
+  /// A worker ended: its point is complete, interrupted (it stays pending) or failed (recorded).
+  void finished(pid_t pid, int status) {
+    const Running r = running_.at(pid);
+    running_.erase(pid);
+    const SweepPoint& p = points_[r.point];
+    const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
+    std::error_code ec;
+    PointState s = scanPoint(dir_, p.id);
+    // A worker stopped by SIGINT/SIGTERM/SIGHUP (Ctrl-C, scancel, a preempted Slurm task
+    // signals every process of the job), or killed while the sweep itself is being stopped, was
+    // interrupted: its point stays pending, for the next run.
+    const bool stopped =
+        WIFSIGNALED(status) && (WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM ||
+                                WTERMSIG(status) == SIGHUP || g_interrupted != 0);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && s.status == "complete") {
+      fs::remove(dir_ / "failed" / (p.id + ".json"), ec);
+      fs::remove(dir_ / "failed" / (p.id + ".log"), ec);
+    } else if (s.status != "complete" && (stopped || g_interrupted != 0)) {
+      fs::remove_all(r.partial, ec);
+      if (!options_.quiet) {
+        progress_->finish();
+        std::fprintf(stderr, "octane: sweep '%s': point %zu (%s) interrupted; it stays pending\n",
+                     name_.c_str(), p.index, p.id.c_str());
+      }
+      g_interrupted = 1;  // a worker stopped from outside stops the sweep too
+      states_[r.point] = scanPoint(dir_, p.id);
+      return;
+    } else {
+      const std::string message = recordFailure(dir_, p, status, seconds, r.partial);
+      fs::remove_all(r.partial, ec);
+      s = scanPoint(dir_, p.id);
+      if (!options_.quiet) {
+        progress_->finish();
+        std::fprintf(stderr, "octane: sweep '%s': point %zu (%s) failed: %s\n", name_.c_str(),
+                     p.index, p.id.c_str(), message.c_str());
+      }
+    }
+    states_[r.point] = s;
+    ++counts_.ran;
+  }
+
+  /// Keeps `jobs` workers busy until this shard's points are done or an interrupt stops them.
+  void superviseWorkers() {
+    std::size_t next = 0;
+    bool stopping = false;
+    auto last_manifest = Clock::now();
+    while ((next < todo_.size() && !g_interrupted) || !running_.empty()) {
+      while (!g_interrupted && running_.size() < static_cast<std::size_t>(options_.jobs) &&
+             next < todo_.size()) {
+        launch(todo_[next++]);
+      }
+      if (g_interrupted && !stopping) {
+        // Stop the running workers; their points stay pending.
+        for (const auto& [child, r] : running_) ::kill(child, SIGTERM);
+        stopping = true;
+      }
+      if (running_.empty()) break;
+      int status = 0;
+      const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+      if (pid == 0) {
+        // Nothing finished: report progress on its own timer (long points, a Slurm log).
+        progress_->update(counts_.complete, counts_.failed, running_.size(), counts_.ran,
+                          todo_.size() - counts_.ran);
+        ::usleep(20000);
+        continue;
+      }
+      if (pid < 0) {
+        if (errno == EINTR) continue;
+        break;
+      }
+      if (running_.count(pid) == 0) continue;
+      finished(pid, status);
+      recount();
+      progress_->update(counts_.complete, counts_.failed, running_.size(), counts_.ran,
+                        todo_.size() - counts_.ran, false);
+      if (Clock::now() - last_manifest > std::chrono::seconds(2)) {
+        writeManifest();
+        last_manifest = Clock::now();
+      }
+    }
+  }
+
+  /// Other shards may have finished meanwhile: look again, and merge when nothing is pending.
+  void mergeWhenNothingIsPending() {
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      if (states_[i].status == "pending") states_[i] = scanPoint(dir_, points_[i].id);
+    }
+    recount();
+    if (counts_.pending != 0) return;
+    const SweepCounts merged = mergeSweep(dir_);
+    counts_.complete = merged.complete;
+    counts_.failed = merged.failed;
+    counts_.pending = merged.pending;
+    counts_.merged = true;
+  }
+
+  const std::vector<SweepPoint>& points_;
+  const SweepRunOptions& options_;
+  const fs::path dir_;
+  const Json header_;
+  const Json list_;
+  const std::string name_;
+  const std::string host_;
+  const pid_t self_;
+  const std::string exe_;
+  std::vector<PointState> states_;
+  std::vector<std::size_t> todo_;
+  SweepCounts counts_;
+  std::map<pid_t, Running> running_;
+  SweepProgress* progress_ = nullptr;
+};
+
 }  // namespace
 
 void SweepRunOptions::validate() const {
@@ -289,187 +511,7 @@ void SweepRunOptions::validate() const {
 SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& points,
                      const SweepRunOptions& options) {
   options.validate();
-  const fs::path dir = options.output;
-  checkWritableFolder(dir);
-  fs::create_directories(dir / "points");
-  fs::create_directories(dir / "failed");
-  const Json header = sweepHeader(spec, points);
-  const Json list = pointList(points);
-  const std::string name = header["experiment"].get<std::string>();
-
-  refuseOtherSweep(dir, points);
-
-  std::vector<PointState> states;
-  states.reserve(points.size());
-  for (const auto& p : points) states.push_back(scanPoint(dir, p.id));
-
-  const std::vector<std::size_t> todo = pointsToRun(states, options);
-  removeLeftovers(dir, points, todo);
-  writeJsonAtomically(dir / "sweep.json", manifest(header, list, states));
-
-  SweepCounts counts;
-  counts.total = points.size();
-  auto recount = [&] {
-    counts.complete = counts.failed = 0;
-    for (const auto& s : states) {
-      counts.complete += s.status == "complete";
-      counts.failed += s.status == "failed";
-    }
-    counts.pending = counts.total - counts.complete - counts.failed;
-  };
-  recount();
-
-  struct Running {
-    std::size_t point;
-    fs::path partial;
-    Clock::time_point start;
-  };
-  std::map<pid_t, Running> running;
-  SweepProgress progress(name, points.size(), counts.complete + counts.failed, options.quiet,
-                         options.progress_interval);
-  if (!options.quiet) {
-    std::fprintf(
-        stderr,
-        "octane: sweep '%s': %zu points (%zu complete, %zu failed), running %zu on %d worker%s%s\n",
-        name.c_str(), points.size(), counts.complete, counts.failed, todo.size(), options.jobs,
-        options.jobs == 1 ? "" : "s",
-        options.shards > 1 ? (" (shard " + std::to_string(options.shard) + "/" +
-                              std::to_string(options.shards) + ")")
-                                 .c_str()
-                           : "");
-  }
-
-  g_interrupted = 0;
-  struct sigaction action {};
-  action.sa_handler = onSweepInterrupt;
-  sigemptyset(&action.sa_mask);
-  struct sigaction old_int {};
-  struct sigaction old_term {};
-  sigaction(SIGINT, &action, &old_int);
-  sigaction(SIGTERM, &action, &old_term);
-
-  const std::string host = fileSafeHostName();
-  const pid_t self = ::getpid();
-  std::size_t next = 0;
-  auto last_manifest = Clock::now();
-  const std::string exe = options.executable.string();
-
-  auto launch = [&](std::size_t i) {
-    const SweepPoint& p = points[i];
-    const fs::path partial =
-        dir / "points" / (".partial-" + p.id + "-" + host + "-" + std::to_string(self));
-    std::error_code ec;
-    fs::remove_all(partial, ec);
-    fs::create_directories(partial);
-    writeTextFile(partial / "config.toml", formatToml(p.config));
-    Json draft = {{"index", p.index},
-                  {"id", p.id},
-                  {"parameters", p.parameters},
-                  {"repetition", p.repetition},
-                  {"revision", header["revision"]}};
-    writeTextFile(partial / "point.json", draft.dump(2) + "\n");
-    const fs::path final_dir = dir / "points" / p.id;
-    const pid_t pid = startWorker(exe, partial, final_dir, self);
-    running[pid] = Running{i, partial, Clock::now()};
-  };
-
-  auto finished = [&](pid_t pid, int status) {
-    const Running r = running.at(pid);
-    running.erase(pid);
-    const SweepPoint& p = points[r.point];
-    const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
-    std::error_code ec;
-    PointState s = scanPoint(dir, p.id);
-    // A worker stopped by SIGINT/SIGTERM/SIGHUP (Ctrl-C, scancel, a preempted Slurm task
-    // signals every process of the job), or killed while the sweep itself is being stopped, was
-    // interrupted: its point stays pending, for the next run.
-    const bool stopped =
-        WIFSIGNALED(status) && (WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM ||
-                                WTERMSIG(status) == SIGHUP || g_interrupted != 0);
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && s.status == "complete") {
-      fs::remove(dir / "failed" / (p.id + ".json"), ec);
-      fs::remove(dir / "failed" / (p.id + ".log"), ec);
-    } else if (s.status != "complete" && (stopped || g_interrupted != 0)) {
-      fs::remove_all(r.partial, ec);
-      if (!options.quiet) {
-        progress.finish();
-        std::fprintf(stderr, "octane: sweep '%s': point %zu (%s) interrupted; it stays pending\n",
-                     name.c_str(), p.index, p.id.c_str());
-      }
-      g_interrupted = 1;  // a worker stopped from outside stops the sweep too
-      states[r.point] = scanPoint(dir, p.id);
-      return;
-    } else {
-      const std::string message = recordFailure(dir, p, status, seconds, r.partial);
-      fs::remove_all(r.partial, ec);
-      s = scanPoint(dir, p.id);
-      if (!options.quiet) {
-        progress.finish();
-        std::fprintf(stderr, "octane: sweep '%s': point %zu (%s) failed: %s\n", name.c_str(),
-                     p.index, p.id.c_str(), message.c_str());
-      }
-    }
-    states[r.point] = s;
-    ++counts.ran;
-  };
-
-  bool stopping = false;
-  while ((next < todo.size() && !g_interrupted) || !running.empty()) {
-    while (!g_interrupted && running.size() < static_cast<std::size_t>(options.jobs) &&
-           next < todo.size()) {
-      launch(todo[next++]);
-    }
-    if (g_interrupted && !stopping) {
-      // Stop the running workers; their points stay pending.
-      for (const auto& [child, r] : running) ::kill(child, SIGTERM);
-      stopping = true;
-    }
-    if (running.empty()) break;
-    int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
-    if (pid == 0) {
-      // Nothing finished: report progress on its own timer (long points, a Slurm log).
-      progress.update(counts.complete, counts.failed, running.size(), counts.ran,
-                      todo.size() - counts.ran);
-      ::usleep(20000);
-      continue;
-    }
-    if (pid < 0) {
-      if (errno == EINTR) continue;
-      break;
-    }
-    if (running.count(pid) == 0) continue;
-    finished(pid, status);
-    recount();
-    progress.update(counts.complete, counts.failed, running.size(), counts.ran,
-                    todo.size() - counts.ran, false);
-    if (Clock::now() - last_manifest > std::chrono::seconds(2)) {
-      writeJsonAtomically(dir / "sweep.json", manifest(header, list, states));
-      last_manifest = Clock::now();
-    }
-  }
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
-  counts.interrupted = g_interrupted != 0;
-  recount();
-  progress.update(counts.complete, counts.failed, 0, counts.ran, todo.size() - counts.ran, true);
-  progress.finish();
-  writeJsonAtomically(dir / "sweep.json", manifest(header, list, states));
-  if (counts.interrupted) return counts;
-
-  // Other shards may have finished meanwhile: look again before deciding to merge.
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (states[i].status == "pending") states[i] = scanPoint(dir, points[i].id);
-  }
-  recount();
-  if (counts.pending == 0) {
-    const SweepCounts merged = mergeSweep(dir);
-    counts.complete = merged.complete;
-    counts.failed = merged.failed;
-    counts.pending = merged.pending;
-    counts.merged = true;
-  }
-  return counts;
+  return SweepRun(spec, points, options).run();
 }
 
 int runSweepPoint(const fs::path& partial, const fs::path& final,

@@ -208,40 +208,15 @@ Experiment loadExperiment(const std::filesystem::path& path,
   return loadExperiment(root, path, registry);
 }
 
-Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::path& path,
-                          const ExperimentRegistry& registry) {
-  const std::string file = path.filename().string();
-  Experiment e;
-  e.source = path;
-  e.config = tomlToJson(root_value);
-  e.config_toml = tomlText(root_value);
-  ConfigNode root(root_value, file, "");
+namespace {
 
-  // [model] first: the sizes of x0, the reference and the weights depend on it.
-  ConfigNode model = root.table("model");
-  const std::string model_type = model.string("type");
-  const ModelFactory* make_model = registry.model(model_type);
-  if (make_model == nullptr) {
-    throw model.error("type", "unknown model type \"" + model_type +
-                                  "\" (expected one of: " + joined(registry.modelTypes()) + ")");
-  }
-  e.model = buildModel(model, *make_model, file, model_type);
+/// [plant]: the simulator's settings, saturation, the plant's own model and faults.
+void readPlant(ConfigNode& root, const TomlValue& root_value, Experiment& e,
+               const ModelFactory& make_model, const std::string& file,
+               const std::string& model_type) {
   const ContinuousDynamics& dynamics = *e.model.model;
   const int nx = dynamics.nx();
   const int nu = dynamics.nu();
-
-  ConfigNode experiment = root.table("experiment");
-  ExperimentSettings& s = e.settings;
-  s.name = experiment.string("name");
-  s.duration = experiment.positiveNumber("duration", s.duration);
-  s.dt = experiment.positiveNumber("dt", s.dt);
-  s.output = experiment.string("output", s.output);
-  // x0 defaults to the reference state at t = 0 (read after the reference below).
-  const bool x0_given = experiment.has("x0");
-  s.x0 = experiment.vector("x0", nx, Vector::Zero(nx));
-  experiment.finish();
-  withContext(file, "experiment", [&] { s.validate(); });
-
   ConfigNode plant = root.optionalTable("plant");
   e.plant.method = plant.choice("method", {"bdf", "adams"}, "bdf") == "bdf"
                        ? solvers::CvodeMethod::Bdf
@@ -267,7 +242,7 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
     TomlValue merged = root_value.at("model");
     mergeTables(merged, overrides);
     ConfigNode plant_model(merged, file, "plant.model");
-    e.plant_model = buildModel(plant_model, *make_model, file, model_type);
+    e.plant_model = buildModel(plant_model, make_model, file, model_type);
     plant.optionalTable("model");
     if (e.plant_model.model->nx() != nx || e.plant_model.model->nu() != nu) {
       throw plant.error("model", "the plant's model has other sizes than [model]'s");
@@ -276,13 +251,21 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
   if (plant.has("faults")) {
     ConfigNode faults = plant.optionalTable("faults");
     const ModelInstance& actual = e.plant_model.model ? e.plant_model : e.model;
-    e.faults = readFaults(faults, *actual.model, actual.input_lower, actual.input_upper, s.dt);
+    e.faults =
+        readFaults(faults, *actual.model, actual.input_lower, actual.input_upper, e.settings.dt);
   }
   plant.finish();
   // cvodesIntegrator() validates the settings and, in a build without SUNDIALS, says at load that
   // the plant simulator (CVODES) is not available.
   withContext(file, "plant", [&] { (void)solvers::cvodesIntegrator(e.plant); });
+}
 
+/// [reference], of the model's sizes.
+void readReference(ConfigNode& root, Experiment& e, const ExperimentRegistry& registry,
+                   const std::string& file) {
+  const ContinuousDynamics& dynamics = *e.model.model;
+  const int nx = dynamics.nx();
+  const int nu = dynamics.nu();
   ConfigNode reference = root.optionalTable("reference");
   const std::string reference_type = reference.string("type", "constant");
   const ReferenceFactory* make_reference = registry.reference(reference_type);
@@ -299,7 +282,12 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
                 std::to_string(nu) + " (the model's), got nx=" + std::to_string(e.reference->nx()) +
                 ", nu=" + std::to_string(e.reference->nu()));
   }
+}
 
+/// [metrics] (input bounds, by default the model's actuator limits) and [table].
+void readMetricsAndTable(ConfigNode& root, Experiment& e) {
+  const ContinuousDynamics& dynamics = *e.model.model;
+  const int nu = dynamics.nu();
   ConfigNode metrics = root.optionalTable("metrics");
   if (metrics.has("input_lower") || metrics.has("input_upper")) {
     e.metrics.input_lower = metrics.vector("input_lower", nu);
@@ -326,19 +314,17 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
   if (e.table_columns.empty()) throw table.error("columns", "expected at least one metric key");
   e.table_baseline = table.string("baseline", "");
   table.finish();
+}
 
-  const AttachmentContext attachment_context{s.name, path, e.config_toml};
-  for (const auto& [table_name, make_attachment] : registry.attachments()) {
-    ConfigNode table = root.optionalTable(table_name);
-    e.attachments.push_back(
-        withContext(file, table_name, [&] { return make_attachment(table, attachment_context); }));
-    table.finish();
-  }
-
-  Vector x_ref0(nx);
-  Vector u_ref0(nu);
-  e.reference->evaluate(0.0, x_ref0, u_ref0);
-  if (!x0_given) s.x0 = x_ref0;
+/// [[controllers]], in file order; returns their names.
+std::vector<std::string> readControllers(ConfigNode& root, Experiment& e,
+                                         const ExperimentRegistry& registry,
+                                         const std::string& file, const Vector& x_ref0,
+                                         const Vector& u_ref0) {
+  const ContinuousDynamics& dynamics = *e.model.model;
+  const int nx = dynamics.nx();
+  const int nu = dynamics.nu();
+  const ExperimentSettings& s = e.settings;
   std::vector<std::string> names;
   std::vector<std::string> dirs;
   for (ConfigNode& c : root.tables("controllers")) {
@@ -378,18 +364,14 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
     dirs.push_back(fileSafeName(name));
     e.controllers.push_back(std::move(controller));
   }
-  root.finish();
-  if (!e.table_baseline.empty() &&
-      std::find(names.begin(), names.end(), e.table_baseline) == names.end()) {
-    throw Error(file + ": key 'table.baseline': expected the name of a controller, got \"" +
-                e.table_baseline + "\" (controllers: " + joined(names) + ")");
-  }
-  if (const AnalysisFactory* make_analysis = registry.analysis(model_type)) {
-    e.analysis =
-        withContext(file, "model", [&] { return (*make_analysis)(dynamics, *e.reference); });
-  }
+  return names;
+}
 
-  // Fail now, before any run, if a table column does not exist.
+/// Fails now, before any run, if a table column does not exist.
+void checkTableColumns(const Experiment& e, const std::string& file) {
+  const ContinuousDynamics& dynamics = *e.model.model;
+  const int nx = dynamics.nx();
+  const int nu = dynamics.nu();
   RunRecord probe;
   probe.controller = "probe";
   probe.state_names = dynamics.stateNames();
@@ -406,6 +388,73 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
     probe_metrics.extra = e.analysis.metrics;
     makeComparisonTable({probe_metrics}, e.table_columns);
   });
+}
+
+}  // namespace
+
+Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::path& path,
+                          const ExperimentRegistry& registry) {
+  const std::string file = path.filename().string();
+  Experiment e;
+  e.source = path;
+  e.config = tomlToJson(root_value);
+  e.config_toml = tomlText(root_value);
+  ConfigNode root(root_value, file, "");
+
+  // [model] first: the sizes of x0, the reference and the weights depend on it.
+  ConfigNode model = root.table("model");
+  const std::string model_type = model.string("type");
+  const ModelFactory* make_model = registry.model(model_type);
+  if (make_model == nullptr) {
+    throw model.error("type", "unknown model type \"" + model_type +
+                                  "\" (expected one of: " + joined(registry.modelTypes()) + ")");
+  }
+  e.model = buildModel(model, *make_model, file, model_type);
+  const ContinuousDynamics& dynamics = *e.model.model;
+  const int nx = dynamics.nx();
+  const int nu = dynamics.nu();
+
+  ConfigNode experiment = root.table("experiment");
+  ExperimentSettings& s = e.settings;
+  s.name = experiment.string("name");
+  s.duration = experiment.positiveNumber("duration", s.duration);
+  s.dt = experiment.positiveNumber("dt", s.dt);
+  s.output = experiment.string("output", s.output);
+  // x0 defaults to the reference state at t = 0 (read after the reference below).
+  const bool x0_given = experiment.has("x0");
+  s.x0 = experiment.vector("x0", nx, Vector::Zero(nx));
+  experiment.finish();
+  withContext(file, "experiment", [&] { s.validate(); });
+
+  readPlant(root, root_value, e, *make_model, file, model_type);
+  readReference(root, e, registry, file);
+  readMetricsAndTable(root, e);
+
+  const AttachmentContext attachment_context{s.name, path, e.config_toml};
+  for (const auto& [table_name, make_attachment] : registry.attachments()) {
+    ConfigNode table = root.optionalTable(table_name);
+    e.attachments.push_back(
+        withContext(file, table_name, [&] { return make_attachment(table, attachment_context); }));
+    table.finish();
+  }
+
+  Vector x_ref0(nx);
+  Vector u_ref0(nu);
+  e.reference->evaluate(0.0, x_ref0, u_ref0);
+  if (!x0_given) s.x0 = x_ref0;
+  const std::vector<std::string> names = readControllers(root, e, registry, file, x_ref0, u_ref0);
+  root.finish();
+  if (!e.table_baseline.empty() &&
+      std::find(names.begin(), names.end(), e.table_baseline) == names.end()) {
+    throw Error(file + ": key 'table.baseline': expected the name of a controller, got \"" +
+                e.table_baseline + "\" (controllers: " + joined(names) + ")");
+  }
+  if (const AnalysisFactory* make_analysis = registry.analysis(model_type)) {
+    e.analysis =
+        withContext(file, "model", [&] { return (*make_analysis)(dynamics, *e.reference); });
+  }
+
+  checkTableColumns(e, file);
   return e;
 }
 
