@@ -34,7 +34,7 @@ add_library(octane INTERFACE)
 add_library(octane::octane ALIAS octane)
 target_link_libraries(octane INTERFACE
   octane_core octane_models octane_urdf octane_solvers octane_sundials octane_ipopt octane_nlopt octane_sparse
-  octane_formulations octane_experiments)
+  octane_formulations octane_experiments octane_rover)
 set_target_properties(octane PROPERTIES EXPORT_NAME octane)
 
 if(OCTANE_BUILD_TESTS)

@@ -7,10 +7,10 @@ octane_add_benchmark(qp_benchmark SOURCES qp_benchmark.cpp LIBS octane_solvers o
   SMOKE_FILTER "BM_RiccatiIpmSolve/5$")
 
 # Model-independent parts of an OCA step: stage 1, OCA and OCA-box (formulations/allocation, stage1).
-octane_add_benchmark(allocation_benchmark SOURCES allocation_bench.cpp LIBS octane_formulations
+octane_add_benchmark(allocation_benchmark SOURCES allocation_bench.cpp LIBS octane_formulations octane_rover
   SMOKE_FILTER "BM_Oca$")
 octane_add_benchmark(multibody_benchmark SOURCES multibody_benchmark.cpp
-  LIBS octane_models mujoco::mujoco SMOKE_FILTER BM_OctaneAllTerms)
+  LIBS octane_models octane_rover mujoco::mujoco SMOKE_FILTER BM_OctaneAllTerms)
 
 # NLP by multiple shooting + Ipopt: time split of a solve, warm-started MPC vs cold (nlp_benchmark.cpp).
 octane_add_benchmark(nlp_benchmark SOURCES nlp_benchmark.cpp
@@ -20,7 +20,7 @@ octane_add_benchmark(nlp_benchmark SOURCES nlp_benchmark.cpp
 # its end and the hold (recorded states), change by change, vs RK4 in the same run; and one
 # interval's integration with sensitivities.
 octane_add_benchmark(dms_rover_benchmark SOURCES dms_rover_benchmark.cpp
-  LIBS octane_experiments SMOKE_FILTER "BM_RoverInterval/6$")
+  LIBS octane_rover SMOKE_FILTER "BM_RoverInterval/6$")
 target_compile_definitions(dms_rover_benchmark PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # One plant step, CVODE vs RK4, with and without sensitivities (solvers/sundials, core/rk4).
@@ -32,19 +32,19 @@ octane_add_benchmark(harness_benchmark SOURCES harness_benchmark.cpp
   LIBS octane_experiments SMOKE_FILTER "BM_RunnerOverhead$")
 
 # Exact quasi-LPV realisation of the rover system: evaluate and discretise vs forwardDynamics
-# (models/multibody/rover_qlpv, docs/qlpv.md).
+# (experiments/rover/qlpv, docs/qlpv.md).
 octane_add_benchmark(rover_qlpv_benchmark SOURCES rover_qlpv_benchmark.cpp
-  LIBS octane_models SMOKE_FILTER "BM_QlpvDiscretise/16/200$")
+  LIBS octane_rover SMOKE_FILTER "BM_QlpvDiscretise/16/200$")
 
 # One two-stage control step on the rover system (stage 1 + LS/OCA/OCA-box, model terms
 # included) vs the model terms alone (experiments/rover, docs/two_stage.md).
 octane_add_benchmark(two_stage_benchmark SOURCES two_stage_benchmark.cpp
-  LIBS octane_experiments SMOKE_FILTER "BM_OcaStep$")
+  LIBS octane_rover SMOKE_FILTER "BM_OcaStep$")
 
 # One qLPV-NMPC control step on the rover system at N = 20, converged and RTI, in closed loop on
 # the paper scenario, vs the OCA-box step (formulations/qlpv_mpc through experiments/rover, docs/qlpv_mpc.md).
 octane_add_benchmark(qlpv_mpc_benchmark SOURCES qlpv_mpc_benchmark.cpp
-  LIBS octane_experiments SMOKE_FILTER "BM_NmpcStep/5/1/")
+  LIBS octane_rover SMOKE_FILTER "BM_NmpcStep/5/1/")
 
 # A robot from its URDF (the mini-SSRMS): forward dynamics and full derivatives against MuJoCo's
 # mj_forward and mjd_transitionFD on the same file (models/urdf, docs/models.md).

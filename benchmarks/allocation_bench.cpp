@@ -13,7 +13,7 @@
 
 #include "octane/formulations/allocation.hpp"
 #include "octane/formulations/stage1/impedance.hpp"
-#include "octane/formulations/stage1/load_reference.hpp"
+#include "octane/experiments/rover/load_reference.hpp"
 #include "octane/formulations/stage1/weighted_ik.hpp"
 
 namespace {
@@ -21,6 +21,7 @@ namespace {
 using octane::Matrix;
 using octane::Vector;
 namespace of = octane::formulations;
+namespace ox = octane::experiments;
 
 constexpr int kN = 32;
 constexpr int kM = 26;
@@ -112,10 +113,10 @@ void BM_OcaBox(benchmark::State& state) {
 BENCHMARK(BM_OcaBox)->Args({1000, 1})->Args({50, 1})->Args({50, 0})->Args({48, 1})->Args({48, 0});
 
 void BM_Stage1TwoArms(benchmark::State& state) {
-  const of::LoadReference ref;
+  const ox::LoadReference ref;
   const of::ImpedanceLaw law;
   of::WeightedPseudoInverseIk ik(10);
-  const of::Pose grasps[2] = {of::paperGrasp(of::Arm::Left), of::paperGrasp(of::Arm::Right)};
+  const of::Pose grasps[2] = {ox::paperGrasp(ox::Arm::Left), ox::paperGrasp(ox::Arm::Right)};
   std::mt19937 rng(9);
   std::normal_distribution<double> N(0.0, 1.0);
   const Eigen::Matrix<double, 6, Eigen::Dynamic> J =

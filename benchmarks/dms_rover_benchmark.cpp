@@ -45,8 +45,8 @@
 #include "octane/core/error.hpp"
 #include "octane/core/ode.hpp"
 #include "octane/core/rk4.hpp"
-#include "octane/experiments/rover_dms.hpp"
-#include "octane/experiments/rover_stage1.hpp"
+#include "octane/experiments/rover/dms.hpp"
+#include "octane/experiments/rover/stage1.hpp"
 #include "octane/experiments/trajectory_file.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 
@@ -70,8 +70,8 @@ Vector recordedState(double t) {
       40);
 }
 
-const mb::RoverSystem& model() {
-  static const mb::RoverSystem m;
+const f::RoverSystem& model() {
+  static const f::RoverSystem m;
   return m;
 }
 

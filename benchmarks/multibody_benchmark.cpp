@@ -8,14 +8,15 @@
 #include <string>
 
 #include "../tests/models/multibody/mjcf_writer.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 
 namespace mb = octane::models::multibody;
+namespace ox = octane::experiments;
 
 namespace {
 
-const mb::RoverSystem& system() {
-  static const mb::RoverSystem s;
+const ox::RoverSystem& system() {
+  static const ox::RoverSystem s;
   return s;
 }
 

@@ -17,7 +17,7 @@
 #include <memory>
 #include <vector>
 
-#include "octane/experiments/rover_qlpv_mpc.hpp"
+#include "octane/experiments/rover/qlpv_mpc.hpp"
 
 namespace f = octane::experiments;
 namespace mb = octane::models::multibody;
@@ -28,12 +28,12 @@ namespace {
 
 // Scenario 0: the paper's (10 kg load); 1: heavy_load.toml's 25 kg load, where the joint limits
 // are active and the QPs need the interior point.
-const mb::RoverSystem& model(int scenario = 0) {
-  static const mb::RoverSystem paper;
-  static const mb::RoverSystem heavy = [] {
-    mb::RoverSystemParameters p;
+const f::RoverSystem& model(int scenario = 0) {
+  static const f::RoverSystem paper;
+  static const f::RoverSystem heavy = [] {
+    f::RoverSystemParameters p;
     p.set("load.mass", 25.0);
-    return mb::RoverSystem(p);
+    return f::RoverSystem(p);
   }();
   return scenario == 0 ? paper : heavy;
 }
@@ -51,7 +51,7 @@ constexpr double kEnd = 8.0;    // s, wrap around before the hold
 // The nonlinear plant: RK4 with 1 ms steps over one sample.
 class Plant {
  public:
-  explicit Plant(const mb::RoverSystem& m)
+  explicit Plant(const f::RoverSystem& m)
       : m_(&m), d_(m.makeData()), k1_(40), k2_(40), k3_(40), k4_(40), y_(40) {}
   void step(const Vector& u, Vector& x) {
     constexpr int kSubsteps = 10;
@@ -73,14 +73,14 @@ class Plant {
     m_->calc(x, u, *d_);
     out = d_->f;
   }
-  const mb::RoverSystem* m_;
-  std::unique_ptr<mb::RoverSystemData> d_;
+  const f::RoverSystem* m_;
+  std::unique_ptr<f::RoverSystemData> d_;
   Vector k1_, k2_, k3_, k4_, y_;
 };
 
 void closedLoopSteps(benchmark::State& st, octane::Controller& c, bool nmpc, int scenario = 0) {
   const f::RoverReference& ref = reference(scenario);
-  const mb::RoverSystem& m = model(scenario);
+  const f::RoverSystem& m = model(scenario);
   Plant plant(m);
   Vector x(40), u(20), u_ref(20);
   double t = kStart;

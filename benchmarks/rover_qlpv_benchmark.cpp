@@ -6,16 +6,17 @@
 #include <benchmark/benchmark.h>
 
 #include "octane/core/linear_system.hpp"
-#include "octane/models/multibody/rover_qlpv.hpp"
+#include "octane/experiments/rover/qlpv.hpp"
 
 namespace mb = octane::models::multibody;
+namespace ox = octane::experiments;
 using octane::Matrix;
 using octane::Vector;
 
 namespace {
 
-const mb::RoverSystem& system() {
-  static const mb::RoverSystem s;
+const ox::RoverSystem& system() {
+  static const ox::RoverSystem s;
   return s;
 }
 
@@ -38,7 +39,7 @@ void BM_ForwardDynamics(benchmark::State& st) {
 BENCHMARK(BM_ForwardDynamics);
 
 void BM_QlpvEvaluate(benchmark::State& st) {
-  const mb::RoverQlpv qlpv(system());
+  const ox::RoverQlpv qlpv(system());
   auto d = qlpv.makeData();
   const Vector y = state();
   Matrix A(40, 40), B(40, 20), C(12, 40), D(12, 20);
@@ -51,10 +52,10 @@ void BM_QlpvEvaluate(benchmark::State& st) {
 BENCHMARK(BM_QlpvEvaluate);
 
 void BM_QlpvDiscretise(benchmark::State& st) {
-  mb::RoverQlpvSettings set;
+  ox::RoverQlpvSettings set;
   set.series_order = static_cast<int>(st.range(0));
   set.max_scaled_norm = 0.01 * static_cast<double>(st.range(1));
-  const mb::RoverQlpv qlpv(system(), set);
+  const ox::RoverQlpv qlpv(system(), set);
   auto d = qlpv.makeData();
   const Vector y = state();
   Matrix Ad(40, 40), Bd(40, 20), Cd(12, 40), Dd(12, 20);
@@ -69,7 +70,7 @@ void BM_QlpvDiscretise(benchmark::State& st) {
 BENCHMARK(BM_QlpvDiscretise)->Args({16, 200})->Args({12, 100})->Args({8, 50})->Args({4, 50});
 
 void BM_AugmentedExponentialHold(benchmark::State& st) {
-  const mb::RoverQlpv qlpv(system());
+  const ox::RoverQlpv qlpv(system());
   auto d = qlpv.makeData();
   const Vector y = state();
   Matrix A(40, 40), B(40, 20), C(12, 40), D(12, 20), Bext(40, 21), Ad(40, 40), Bd(40, 21);

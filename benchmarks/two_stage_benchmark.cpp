@@ -9,14 +9,14 @@
 #include <random>
 #include <vector>
 
-#include "octane/experiments/rover_allocation.hpp"
-#include "octane/experiments/rover_stage1.hpp"
+#include "octane/experiments/rover/allocation.hpp"
+#include "octane/experiments/rover/stage1.hpp"
 
 namespace {
 
 using octane::Vector;
 namespace of = octane::experiments;
-using octane::models::multibody::RoverSystem;
+using of::RoverSystem;
 
 const RoverSystem& model() {
   static const RoverSystem m;

@@ -13,7 +13,7 @@ endforeach()
 add_executable(example_rover_dms rover_dms/main.cpp)
 set_target_properties(example_rover_dms PROPERTIES OUTPUT_NAME rover_dms)
 target_link_libraries(example_rover_dms PRIVATE octane_formulations octane_models
-  octane_experiments CLI11::CLI11)
+  octane_rover CLI11::CLI11)
 octane_set_warnings(example_rover_dms)
 
 if(OCTANE_BUILD_TESTS)

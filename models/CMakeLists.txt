@@ -1,6 +1,6 @@
 # octane::models — dynamics models. One sub-folder per family:
 #   simple/      small textbook models (double integrator, cart-pole)
-#   multibody/   spatial algebra, rigid-body algorithms, builders, the two-rover dual-arm system
+#   multibody/   spatial algebra, rigid-body algorithms, builders, mecanum wheels
 #   validation/  problems with published optima (COPS 3.0 Goddard rocket and robot arm)
 #   urdf/        robots from their URDF (its own target octane::urdf, the urdfdom adapter)
 octane_add_library(models)

@@ -23,11 +23,13 @@ out=$build/fuzz
 mkdir -p "$out"
 
 lib_flags=$build/experiments/CMakeFiles/octane_experiments.dir/flags.make
+# The rover target's include roots too (the loader's corpus driver registers the rover types).
+rover_flags=$build/experiments/rover/CMakeFiles/octane_rover.dir/flags.make
 link_line=$build/tests/fuzz/CMakeFiles/fuzz_experiment_loader_corpus.dir/link.txt
-for f in "$lib_flags" "$link_line"; do
+for f in "$lib_flags" "$rover_flags" "$link_line"; do
   [ -f "$f" ] || { echo "fuzz.sh: $f is missing (build $build first: make build)" >&2; exit 1; }
 done
-includes=$(sed -n 's/^CXX_INCLUDES = //p' "$lib_flags")
+includes="$(sed -n 's/^CXX_INCLUDES = //p' "$lib_flags") $(sed -n 's/^CXX_INCLUDES = //p' "$rover_flags")"
 # The libraries of the normal build, as its own corpus driver links them (paths relative to
 # BUILD_DIR/tests/fuzz).
 libs=$(sed -e 's/.* -o fuzz_experiment_loader_corpus //' "$link_line")

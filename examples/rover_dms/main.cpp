@@ -34,11 +34,11 @@
 #include "octane/experiments/runner.hpp"
 #include "octane/experiments/simulated_plant.hpp"
 #include "octane/experiments/trajectory_file.hpp"
-#include "octane/experiments/rover_qlpv_mpc.hpp"
-#include "octane/experiments/rover_dms.hpp"
-#include "octane/experiments/rover_allocation.hpp"
-#include "octane/experiments/rover_stage1.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/qlpv_mpc.hpp"
+#include "octane/experiments/rover/dms.hpp"
+#include "octane/experiments/rover/allocation.hpp"
+#include "octane/experiments/rover/stage1.hpp"
+#include "octane/experiments/rover/system.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 
@@ -48,7 +48,7 @@ using octane::Matrix;
 using octane::Vector;
 namespace of = octane::formulations;
 namespace ox = octane::experiments;
-using octane::models::multibody::RoverSystem;
+using ox::RoverSystem;
 
 // The 40 states that a run's trajectory.csv (columns t, then the states) records at the row whose
 // t is nearest to `time`.

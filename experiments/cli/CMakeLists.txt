@@ -2,6 +2,6 @@
 # umbrella library). `make paper` runs build/experiments/cli/octane.
 add_executable(octane_cli main.cpp)
 set_target_properties(octane_cli PROPERTIES OUTPUT_NAME octane CXX_EXTENSIONS OFF)
-target_link_libraries(octane_cli PRIVATE octane_experiments CLI11::CLI11)
+target_link_libraries(octane_cli PRIVATE octane_rover CLI11::CLI11)
 octane_set_warnings(octane_cli)
 install(TARGETS octane_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -22,7 +22,7 @@
 #include "octane/experiments/build_info.hpp"
 #include "octane/experiments/experiment.hpp"
 #include "octane/experiments/replay.hpp"
-#include "octane/experiments/rover_registry.hpp"
+#include "octane/experiments/rover/registry.hpp"
 #include "octane/experiments/sweep.hpp"
 #include "octane/experiments/sweep_runner.hpp"
 

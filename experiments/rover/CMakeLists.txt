@@ -1,13 +1,23 @@
-# The paper's application on the rover system (docs/paper.md): the two-stage controllers (LS, OCA,
-# OCA-box), the rover problem that the qLPV-NMPC and DMS share, their rover instances, the
-# registry types and the domain analysis of rover runs (signals, metrics).
-octane_add_sources(octane_experiments SOURCES
-  src/rover_limits.cpp
-  src/rover_stage1.cpp
-  src/rover_allocation.cpp
-  src/rover_problem.cpp
-  src/rover_qlpv_mpc.cpp
-  src/rover_dms.cpp
-  src/rover_analysis.cpp
-  src/rover_registry.cpp
+# octane::rover — the paper's application (docs/paper.md), one folder and one target: the
+# two-rover dual-arm system and its quasi-LPV realisation (docs/multibody.md, docs/qlpv.md), the
+# paper's constants and load reference, the two-stage controllers (LS, OCA, OCA-box), the rover
+# problem that the qLPV-NMPC and DMS share, their rover instances, the registry types and the
+# domain analysis of rover runs (signals, metrics). Built on the generic layers and the harness.
+octane_add_library(rover SOURCES
+  src/system_parameters.cpp
+  src/arm.cpp
+  src/system.cpp
+  src/system_autodiff.cpp
+  src/system_derivatives.cpp
+  src/qlpv.cpp
+  src/load_reference.cpp
+  src/limits.cpp
+  src/stage1.cpp
+  src/allocation.cpp
+  src/problem.cpp
+  src/qlpv_mpc.cpp
+  src/dms.cpp
+  src/analysis.cpp
+  src/registry.cpp
 )
+target_link_libraries(octane_rover PUBLIC octane_experiments)

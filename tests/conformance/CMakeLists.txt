@@ -6,6 +6,6 @@ octane_add_test(test_conformance
     checks.cpp
     conformance_test.cpp
     realisation_conformance_test.cpp
-  LIBS octane_core octane_models octane_urdf octane_experiments)
+  LIBS octane_core octane_models octane_urdf octane_rover)
 target_include_directories(test_conformance PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_conformance PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

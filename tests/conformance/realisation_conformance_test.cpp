@@ -22,8 +22,8 @@
 #include "octane/core/rk4.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
-#include "octane/models/multibody/rover_qlpv.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/qlpv.hpp"
+#include "octane/experiments/rover/system.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
 namespace octane::conformance {
@@ -71,7 +71,7 @@ std::vector<Point> randomPoints(int nx, int nu, int count, double scale, const V
 const std::vector<RealisationCase>& realisationCases() {
   static const models::DoubleIntegrator double_integrator(2.0);
   static const models::CartPole cart_pole;
-  static const models::multibody::RoverSystem rover;
+  static const experiments::RoverSystem rover;
   static const std::vector<RealisationCase> cases = [] {
     std::vector<RealisationCase> c;
     // RK4 is exact on the double integrator's polynomial flow.
@@ -106,7 +106,7 @@ const std::vector<RealisationCase>& realisationCases() {
     // scheduling point's derivative: x' = f(x, u) exactly, via a short sample.
     RealisationCase r{"RoverQlpv",
                       &rover,
-                      std::make_shared<models::multibody::RoverQlpv>(rover),
+                      std::make_shared<experiments::RoverQlpv>(rover),
                       1e-5,
                       1e-9,
                       false,

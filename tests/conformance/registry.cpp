@@ -21,12 +21,12 @@
 #include <utility>
 
 #include "octane/core/autodiff.hpp"
-#include "octane/experiments/rover_problem.hpp"
+#include "octane/experiments/rover/problem.hpp"
 #include "octane/models/autodiff_cart_pole.hpp"
 #include "octane/models/cart_pole.hpp"
 #include "octane/models/double_integrator.hpp"
 #include "octane/models/goddard_rocket.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 #include "octane/models/robot_arm.hpp"
 #include "octane/models/urdf/urdf_model.hpp"
 #include "octane/models/validation_problems.hpp"
@@ -153,7 +153,7 @@ class TestResidual final : public ResidualCost {
 // load (|Q| ~ 1e2 N), so the value is ~1e3 W: central differences lose eps |value| / h to
 // rounding, which W = 1e-2 (and inputs +-10) keep below the smooth tolerance.
 Instance roverContactWrenchCost() {
-  static const models::multibody::RoverSystem model;
+  static const experiments::RoverSystem model;
   const Vector y0 = model.nominalState();
   Matrix W = 1e-2 * Matrix::Identity(12, 12);
   W.diagonal().head<6>().setConstant(2e-2);
@@ -179,7 +179,7 @@ Instance cartPole() {
 // Random states far from the closed chain's manifold can be singular grasps: sample around the
 // nominal consistent state instead (positions and rates +-0.05, inputs +-5).
 Instance roverSystem() {
-  auto model = std::make_unique<models::multibody::RoverSystem>();
+  auto model = std::make_unique<experiments::RoverSystem>();
   const Vector y0 = model->nominalState();
   Instance instance = withRandomSamples(std::move(model), 3, 0.05);
   for (auto& s : instance.samples) {

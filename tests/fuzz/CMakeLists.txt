@@ -6,7 +6,7 @@
 set(OCTANE_FUZZ_TARGETS experiment_loader replay_reader)
 foreach(target IN LISTS OCTANE_FUZZ_TARGETS)
   add_executable(fuzz_${target}_corpus fuzz_${target}.cpp corpus_driver.cpp)
-  target_link_libraries(fuzz_${target}_corpus PRIVATE octane_experiments)
+  target_link_libraries(fuzz_${target}_corpus PRIVATE octane_rover)
   octane_set_warnings(fuzz_${target}_corpus)
   add_test(NAME fuzz_${target}_corpus
     COMMAND fuzz_${target}_corpus --mutations=16 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})

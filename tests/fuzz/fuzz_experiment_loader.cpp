@@ -9,7 +9,7 @@
 #include "octane/core/error.hpp"
 #include "octane/experiments/config.hpp"
 #include "octane/experiments/experiment.hpp"
-#include "octane/experiments/rover_registry.hpp"
+#include "octane/experiments/rover/registry.hpp"
 
 namespace {
 

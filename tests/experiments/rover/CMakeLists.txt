@@ -1,11 +1,11 @@
 # Tests of the rover analysis (signals, metrics, CSV) on hand-made records of the paper's system.
-octane_add_test(test_experiments_rover SOURCES rover_analysis_test.cpp LIBS octane_experiments)
+octane_add_test(test_experiments_rover SOURCES rover_analysis_test.cpp LIBS octane_rover)
 # The paper's two-stage controllers (LS, OCA, OCA-box) on the rover system.
-octane_add_test(test_rover_two_stage SOURCES two_stage_test.cpp LIBS octane_experiments)
+octane_add_test(test_rover_two_stage SOURCES two_stage_test.cpp LIBS octane_rover)
 # The qLPV-NMPC on the rover system: fixed point, convergence, RTI, fallback, limits, allocation.
-octane_add_test(test_rover_qlpv_mpc SOURCES rover_qlpv_mpc_test.cpp LIBS octane_experiments)
+octane_add_test(test_rover_qlpv_mpc SOURCES rover_qlpv_mpc_test.cpp LIBS octane_rover)
 # DMS-Ipopt on the rover system: contact-wrench cost derivatives, builder, a small CVODES solve.
-octane_add_test(test_rover_dms SOURCES rover_dms_test.cpp LIBS octane_experiments)
+octane_add_test(test_rover_dms SOURCES rover_dms_test.cpp LIBS octane_rover)
 target_compile_definitions(test_rover_dms PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # scripts/plot_paper.py on a small generated experiment folder (Debian's python3-matplotlib;
@@ -18,5 +18,12 @@ if(EXISTS /usr/bin/python3)
 endif()
 
 # The paper's scenario and its heavy-load variant from the experiment files make paper runs.
-octane_add_test(test_paper_scenario SOURCES paper_scenario_test.cpp LIBS octane_experiments)
+octane_add_test(test_paper_scenario SOURCES paper_scenario_test.cpp LIBS octane_rover)
 target_compile_definitions(test_paper_scenario PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The rover system (docs/multibody.md): closed-chain dynamics and derivatives, the mecanum wheels
+# of docs/system.md, its exact quasi-LPV realisation (docs/qlpv.md) and the load reference.
+octane_add_test(multibody_rover_system_test SOURCES rover_system_test.cpp LIBS octane_rover)
+octane_add_test(multibody_wheel_test SOURCES wheel_kinematics_test.cpp LIBS octane_rover)
+octane_add_test(multibody_rover_qlpv_test SOURCES rover_qlpv_test.cpp LIBS octane_rover)
+octane_add_test(test_rover_load_reference SOURCES load_reference_test.cpp LIBS octane_rover)

@@ -14,7 +14,7 @@
 
 #include "octane/core/error.hpp"
 #include "octane/experiments/experiment.hpp"
-#include "octane/experiments/rover_registry.hpp"
+#include "octane/experiments/rover/registry.hpp"
 #include "octane/testing/error_message.hpp"
 
 namespace {

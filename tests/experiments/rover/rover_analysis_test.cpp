@@ -1,4 +1,4 @@
-#include "octane/experiments/rover_analysis.hpp"
+#include "octane/experiments/rover/analysis.hpp"
 
 #include <gtest/gtest.h>
 
@@ -18,14 +18,14 @@ namespace {
 namespace mb = models::multibody;
 
 /// One system for every test: building it solves the grasp IK.
-const mb::RoverSystem& rover() {
-  static const mb::RoverSystem system;
+const RoverSystem& rover() {
+  static const RoverSystem system;
   return system;
 }
 
 /// A hand-made record of `steps` steps of dt at the nominal state, inputs all `u`.
 RunRecord nominalRecord(int steps, double dt, const Vector& u) {
-  const mb::RoverSystem& system = rover();
+  const RoverSystem& system = rover();
   RunRecord r;
   r.controller = "hand made";
   r.state_names = system.stateNames();
@@ -75,7 +75,7 @@ const NamedValue& metric(const std::vector<NamedValue>& values, const std::strin
 }
 
 TEST(RoverAnalysis, ContactWrenchesAreForwardDynamicsAfterTheInput) {
-  const mb::RoverSystem& system = rover();
+  const RoverSystem& system = rover();
   // Different inputs per step, so a shift by one step would be seen.
   RunRecord r = nominalRecord(3, 0.01, Vector::Zero(20));
   Vector y = system.nominalState();
@@ -83,10 +83,10 @@ TEST(RoverAnalysis, ContactWrenchesAreForwardDynamicsAfterTheInput) {
   for (int k = 0; k <= 3; ++k) r.x.col(k) = y;
   for (int k = 0; k < 3; ++k) {
     r.u.col(k) = inputsFor(y, Vector::Zero(12));
-    r.u(10 * (k % 2) + 4, k) += 10.0 * (k + 1);  // arm joint 2 torque
-    r.u(10 * (k % 2), k) += 5.0 * (k + 1);       // rover force x
+    r.u(RoverSystem::jointTorque(k % 2, 1), k) += 10.0 * (k + 1);  // arm joint 2 torque
+    r.u(RoverSystem::roverWrench(k % 2, 0), k) += 5.0 * (k + 1);   // rover force x
   }
-  formulations::LoadReference reference;
+  LoadReference reference;
   const RoverSignals s = computeRoverSignals(system, reference, r);
   auto d = system.makeData();
   for (int k = 0; k <= 3; ++k) {
@@ -96,9 +96,11 @@ TEST(RoverAnalysis, ContactWrenchesAreForwardDynamicsAfterTheInput) {
     for (int i = 0; i < 2; ++i) {
       EXPECT_DOUBLE_EQ(s.contact_moment(i, k), d->terms.Q.segment<3>(6 * i).norm());
       EXPECT_DOUBLE_EQ(s.contact_force(i, k), d->terms.Q.segment<3>(6 * i + 3).norm());
-      EXPECT_DOUBLE_EQ(s.rover_force(i, k), r.u.col(ku).segment<2>(10 * i).norm());
-      EXPECT_DOUBLE_EQ(s.rover_moment(i, k), std::abs(r.u(10 * i + 2, ku)));
-      EXPECT_DOUBLE_EQ(s.joint_torque_norm(i, k), r.u.col(ku).segment<7>(10 * i + 3).norm());
+      EXPECT_DOUBLE_EQ(s.rover_force(i, k),
+                       r.u.col(ku).segment<2>(RoverSystem::roverWrench(i, 0)).norm());
+      EXPECT_DOUBLE_EQ(s.rover_moment(i, k), std::abs(r.u(RoverSystem::roverWrench(i, 2), ku)));
+      EXPECT_DOUBLE_EQ(s.joint_torque_norm(i, k),
+                       r.u.col(ku).segment<7>(RoverSystem::jointTorque(i, 0)).norm());
     }
     Vector tw(8);
     system.wheelTorques(r.u.col(ku), tw);
@@ -107,7 +109,7 @@ TEST(RoverAnalysis, ContactWrenchesAreForwardDynamicsAfterTheInput) {
 }
 
 TEST(RoverAnalysis, MinimumNormSplitHasNoSqueezeAndAnInternalWrenchIsExactlyTheSqueeze) {
-  const mb::RoverSystem& system = rover();
+  const RoverSystem& system = rover();
   const Vector y = system.nominalState();
   const Eigen::Matrix<double, 6, 12> G = graspMap(y);
   const Eigen::Matrix<double, 6, 6> GGt = G * G.transpose();
@@ -125,7 +127,7 @@ TEST(RoverAnalysis, MinimumNormSplitHasNoSqueezeAndAnInternalWrenchIsExactlyTheS
   RunRecord r = nominalRecord(2, 0.01, Vector::Zero(20));
   r.u.col(0) = inputsFor(y, Q_min);
   r.u.col(1) = inputsFor(y, Q_min + internal);
-  const RoverSignals s = computeRoverSignals(system, formulations::LoadReference(), r);
+  const RoverSignals s = computeRoverSignals(system, LoadReference(), r);
 
   // The inputs realise the intended wrenches (the model's forward dynamics inverts them).
   EXPECT_LT((s.Q.col(0) - Q_min).norm(), 1e-8 * (1.0 + Q_min.norm()));
@@ -149,7 +151,7 @@ TEST(RoverAnalysis, MinimumNormSplitHasNoSqueezeAndAnInternalWrenchIsExactlyTheS
 }
 
 TEST(RoverAnalysis, WheelAnglesAreExactForConstantRates) {
-  const mb::RoverSystem& system = rover();
+  const RoverSystem& system = rover();
   Vector y = system.nominalState();
   // Rover L drives and turns, rover R slides sideways: constant wheel rates at a constant
   // state (the record is hand made; it does not have to be a solution of the dynamics).
@@ -161,7 +163,7 @@ TEST(RoverAnalysis, WheelAnglesAreExactForConstantRates) {
   const double dt = 0.05;
   RunRecord r = nominalRecord(steps, dt, Vector::Zero(20));
   for (int k = 0; k <= steps; ++k) r.x.col(k) = y;
-  const RoverSignals s = computeRoverSignals(system, formulations::LoadReference(), r);
+  const RoverSignals s = computeRoverSignals(system, LoadReference(), r);
   Vector rates(8);
   system.wheelRates(y, rates);
   ASSERT_GT(rates.cwiseAbs().minCoeff(), 0.1);
@@ -172,10 +174,10 @@ TEST(RoverAnalysis, WheelAnglesAreExactForConstantRates) {
 }
 
 TEST(RoverAnalysis, LoadErrorIsZeroAtTheNominalStateAndTheStartOfTheReference) {
-  const mb::RoverSystem& system = rover();
+  const RoverSystem& system = rover();
   RunRecord r = nominalRecord(1, 0.01, inputsFor(system.nominalState(), Vector::Zero(12)));
   r.t << 0.0, 0.0;  // both samples at t = 0, where the reference is the nominal pose
-  const RoverSignals s = computeRoverSignals(system, formulations::LoadReference(), r);
+  const RoverSignals s = computeRoverSignals(system, LoadReference(), r);
   for (int k = 0; k < 2; ++k) {
     EXPECT_LT(s.load_error_position[k], 1e-11);
     EXPECT_LT(s.load_error_angle[k], 1e-11);
@@ -184,7 +186,7 @@ TEST(RoverAnalysis, LoadErrorIsZeroAtTheNominalStateAndTheStartOfTheReference) {
   }
   // Later along the reference the nominal state lags by exactly the reference's displacement.
   RunRecord later = nominalRecord(1, 8.0, Vector(r.u.col(0)));
-  const RoverSignals s8 = computeRoverSignals(system, formulations::LoadReference(), later);
+  const RoverSignals s8 = computeRoverSignals(system, LoadReference(), later);
   EXPECT_NEAR(s8.load_error_position[1], Eigen::Vector3d(1.0, 0.5, 0.2).norm(), 1e-10);
   EXPECT_GT(s8.load_error_angle[1], 0.3);
   EXPECT_LT(s8.load_error_angle[1], 0.4);  // about sqrt(20^2 + 5^2) deg = 0.36 rad
@@ -197,7 +199,7 @@ TEST(RoverAnalysis, LoadErrorIsZeroAtTheNominalStateAndTheStartOfTheReference) {
 }
 
 TEST(RoverAnalysis, LimitViolationsAreCountedWithTheWorstExcessAndItsActuator) {
-  const mb::RoverSystem& system = rover();
+  const RoverSystem& system = rover();
   RunRecord r = nominalRecord(3, 0.01, Vector::Zero(20));
   // Step 0: joint 5 of arm L 5 N m over its 100 N m limit; joint 3 of arm R exactly at its
   // limit (no violation) and just within the tolerance.
@@ -208,7 +210,7 @@ TEST(RoverAnalysis, LimitViolationsAreCountedWithTheWorstExcessAndItsActuator) {
   r.u(3 + 6, 1) = 101.0;
   // Step 2: a rover force that needs wheel torques beyond 10 N m on rover R only.
   r.u(10 + 0, 2) = 500.0;  // F_x: each wheel about s F_x / 4 = 12.5 N m
-  const RoverSignals s = computeRoverSignals(system, formulations::LoadReference(), r);
+  const RoverSignals s = computeRoverSignals(system, LoadReference(), r);
   const std::vector<NamedValue> m = roverMetrics(s, r);
   EXPECT_EQ(metric(m, "limit_violations.joint").value, 3.0);
   EXPECT_DOUBLE_EQ(metric(m, "limit_worst_excess.joint").value, 20.0);
@@ -252,7 +254,7 @@ TEST(RoverAnalysis, LimitViolationsAreCountedWithTheWorstExcessAndItsActuator) {
 }
 
 TEST(RoverAnalysis, LimitsDefaultToTheModelParametersAndAreValidated) {
-  mb::RoverSystemParameters p;
+  RoverSystemParameters p;
   EXPECT_EQ(RoverLimits().joint, p.joint_torque_limit);
   EXPECT_EQ(RoverLimits().wheel, p.wheel_torque_limit);
   p.wheel_torque_limit = 7.0;
@@ -275,7 +277,7 @@ TEST(RoverAnalysis, LimitsDefaultToTheModelParametersAndAreValidated) {
 
 TEST(RoverAnalysis, MetricKeysAreStableAndUnique) {
   const RunRecord r = nominalRecord(2, 0.01, inputsFor(rover().nominalState(), Vector::Zero(12)));
-  const RoverSignals s = computeRoverSignals(rover(), formulations::LoadReference(), r);
+  const RoverSignals s = computeRoverSignals(rover(), LoadReference(), r);
   const std::vector<NamedValue> m = roverMetrics(s, r);
   std::vector<std::string> keys;
   for (const auto& v : m) {
@@ -303,7 +305,7 @@ TEST(RoverAnalysis, MetricKeysAreStableAndUnique) {
 
 TEST(RoverAnalysis, CsvHasTheDocumentedHeaderAndOneRowPerSample) {
   const RunRecord r = nominalRecord(4, 0.01, inputsFor(rover().nominalState(), Vector::Zero(12)));
-  const RoverSignals s = computeRoverSignals(rover(), formulations::LoadReference(), r);
+  const RoverSignals s = computeRoverSignals(rover(), LoadReference(), r);
   const std::filesystem::path path =
       std::filesystem::temp_directory_path() / "octane_rover_analysis_test" / "signals.csv";
   std::filesystem::remove_all(path.parent_path());
@@ -334,8 +336,8 @@ TEST(RoverAnalysis, CsvHasTheDocumentedHeaderAndOneRowPerSample) {
 }
 
 TEST(RoverAnalysis, BadRecordsAreErrorsNamingWhatIsWrong) {
-  const mb::RoverSystem& system = rover();
-  const formulations::LoadReference reference;
+  const RoverSystem& system = rover();
+  const LoadReference reference;
   const RunRecord good = nominalRecord(2, 0.01, Vector::Zero(20));
   const auto expectError = [&](const RunRecord& r, const std::string& fragment) {
     try {

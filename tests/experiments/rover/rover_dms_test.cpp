@@ -1,4 +1,4 @@
-// DMS-Ipopt on the rover system (octane/experiments/rover_dms.hpp): the contact-wrench cost's
+// DMS-Ipopt on the rover system (octane/experiments/rover/dms.hpp): the contact-wrench cost's
 // derivatives, the problem builder, a small open-loop solve against the OCA-box allocation's
 // trajectory, the MPC controller, bad input, and a dumped sample's replay.
 #include <gtest/gtest.h>
@@ -19,13 +19,13 @@
 #include "octane/core/ode.hpp"
 #include "octane/core/rk4.hpp"
 #include "octane/experiments/simulated_plant.hpp"
-#include "octane/experiments/rover_dms.hpp"
-#include "octane/experiments/rover_qlpv_mpc.hpp"
+#include "octane/experiments/rover/dms.hpp"
+#include "octane/experiments/rover/qlpv_mpc.hpp"
 #include "octane/experiments/experiment.hpp"
 #include "octane/experiments/replay.hpp"
-#include "octane/experiments/rover_registry.hpp"
-#include "octane/experiments/rover_allocation.hpp"
-#include "octane/experiments/rover_stage1.hpp"
+#include "octane/experiments/rover/registry.hpp"
+#include "octane/experiments/rover/allocation.hpp"
+#include "octane/experiments/rover/stage1.hpp"
 #include "octane/experiments/trajectory_file.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/testing/allocation_counter.hpp"
@@ -36,7 +36,7 @@ using octane::Matrix;
 using octane::Vector;
 namespace of = octane::formulations;
 namespace ox = octane::experiments;
-using octane::models::multibody::RoverSystem;
+using ox::RoverSystem;
 
 const RoverSystem& model() {
   static const RoverSystem m;
@@ -56,7 +56,7 @@ void genericPoint(Vector& y, Vector& u) {
   u = Vector::Zero(20);
   const double hold[7] = {0, 17, -225, -89, -18, 11, 0};
   for (int i = 0; i < 2; ++i) {
-    for (int j = 0; j < 7; ++j) u(10 * i + 3 + j) = hold[j] + 3.0 * (j - 3);
+    for (int j = 0; j < 7; ++j) u(ox::RoverSystem::jointTorque(i, j)) = hold[j] + 3.0 * (j - 3);
   }
   u.segment<3>(0) << 5.0, -3.0, 1.0;
   u.segment<3>(10) << -2.0, 4.0, -1.5;

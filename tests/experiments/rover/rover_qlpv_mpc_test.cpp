@@ -1,7 +1,7 @@
 // The qLPV-NMPC on the rover system: the scheduling fixed point, convergence on a piece of the
 // paper scenario, RTI against the converged mode, the OCA-box fallback, no allocation, settings.
 // Short horizons and a few samples keep the run time low; the full scenario runs in make paper.
-#include "octane/experiments/rover_qlpv_mpc.hpp"
+#include "octane/experiments/rover/qlpv_mpc.hpp"
 
 #include <gtest/gtest.h>
 
@@ -23,13 +23,13 @@ using octane::Vector;
 using octane::experiments::RoverAllocationController;
 using octane::experiments::RoverAllocationSettings;
 using octane::experiments::RoverAllocator;
+using octane::experiments::RoverQlpv;
 using octane::experiments::RoverQlpvMpcController;
 using octane::experiments::RoverQlpvMpcSettings;
 using octane::experiments::RoverReference;
 using octane::experiments::RoverSchedulingMode;
 using octane::experiments::RoverSchedulingPoint;
-using octane::models::multibody::RoverQlpv;
-using octane::models::multibody::RoverSystem;
+using octane::experiments::RoverSystem;
 
 const RoverSystem& model() {
   static const RoverSystem m;
@@ -221,9 +221,11 @@ void peaks(const RoverQlpvMpcController& c, std::array<double, 7>& joint, double
   for (int k = 0; k < U.cols(); ++k) {
     for (int i = 0; i < 2; ++i) {
       for (std::size_t j = 0; j < 7; ++j) {
-        joint[j] = std::max(joint[j], std::abs(U(10 * i + 3 + static_cast<int>(j), k)));
+        joint[j] =
+            std::max(joint[j], std::abs(U(RoverSystem::jointTorque(i, static_cast<int>(j)), k)));
       }
-      const Eigen::Vector4d w = c.wheelTorqueMap() * U.block<3, 1>(10 * i, k);
+      const Eigen::Vector4d w =
+          c.wheelTorqueMap() * U.block<3, 1>(RoverSystem::roverWrench(i, 0), k);
       wheel = std::max(wheel, w.cwiseAbs().maxCoeff());
     }
   }

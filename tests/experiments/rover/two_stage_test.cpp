@@ -1,5 +1,5 @@
-#include "octane/experiments/rover_allocation.hpp"
-#include "octane/experiments/rover_stage1.hpp"
+#include "octane/experiments/rover/allocation.hpp"
+#include "octane/experiments/rover/stage1.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,6 +19,7 @@ namespace {
 using octane::Matrix;
 using octane::Vector;
 using octane::experiments::LeastSquaresAllocation;
+using octane::experiments::LoadReference;
 using octane::experiments::RoverAllocationController;
 using octane::experiments::RoverAllocationEquations;
 using octane::experiments::RoverAllocationSettings;
@@ -26,13 +27,12 @@ using octane::experiments::RoverAllocator;
 using octane::experiments::RoverReference;
 using octane::experiments::RoverStage1;
 using octane::experiments::RoverStage1Output;
+using octane::experiments::RoverSystem;
+using octane::experiments::RoverSystemParameters;
 using octane::experiments::StructuredOca;
 using octane::experiments::Vector32;
 using octane::formulations::BoxAllocation;
-using octane::formulations::LoadReference;
 using octane::formulations::WeightedMinimumNormAllocation;
-using octane::models::multibody::RoverSystem;
-using octane::models::multibody::RoverSystemParameters;
 
 const RoverSystem& model() {
   static const RoverSystem m;
@@ -301,7 +301,7 @@ TEST(RoverAllocation, OcaBoxEqualsOcaWhenNoBoundIsActiveAndRespectsEveryBound) {
   atReferenceSamples(oca, [&](const Vector& u, const octane::ControllerStats&) {
     for (int i = 0; i < 2; ++i)
       for (std::size_t j = 0; j < 7; ++j)
-        peak[j] = std::max(peak[j], std::abs(u(10 * i + 3 + static_cast<int>(j))));
+        peak[j] = std::max(peak[j], std::abs(u(RoverSystem::jointTorque(i, static_cast<int>(j)))));
   });
   RoverAllocationSettings tight = box_s;
   tight.joint_torque_limit[2] = 0.95 * peak[2];
@@ -312,7 +312,7 @@ TEST(RoverAllocation, OcaBoxEqualsOcaWhenNoBoundIsActiveAndRespectsEveryBound) {
     ASSERT_EQ(stats.status, octane::SolveStatus::Success);
     for (int i = 0; i < 2; ++i) {
       for (int j = 0; j < 7; ++j) {
-        EXPECT_LE(std::abs(u(10 * i + 3 + j)),
+        EXPECT_LE(std::abs(u(RoverSystem::jointTorque(i, j))),
                   limited.settings().joint_torque_limit[static_cast<std::size_t>(j)] + 1e-7);
       }
     }

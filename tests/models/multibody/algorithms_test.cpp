@@ -7,16 +7,17 @@
 #include <random>
 
 #include "octane/core/error.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
 namespace mb = octane::models::multibody;
+namespace ox = octane::experiments;
 
 namespace {
 
 struct Arm {
-  mb::RoverSystemParameters p;
-  mb::RoverArm arm{p, "L"};
+  ox::RoverSystemParameters p;
+  ox::RoverArm arm{p, "L"};
   const mb::KinematicTree& tree = arm.tree();
   int ee = arm.endEffectorFrame();
 };

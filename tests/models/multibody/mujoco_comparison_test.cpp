@@ -10,9 +10,10 @@
 #include <string>
 
 #include "mjcf_writer.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 
 namespace mb = octane::models::multibody;
+namespace ox = octane::experiments;
 using octane::testing::mjName;
 
 namespace {
@@ -39,9 +40,9 @@ class MujocoTwin : public ::testing::Test {
     mj_deleteModel(m_);
   }
 
-  mb::RoverSystemParameters params_;
-  mb::RoverArm arm_L_{params_, "L"};
-  mb::RoverArm arm_R_{params_, "R"};
+  ox::RoverSystemParameters params_;
+  ox::RoverArm arm_L_{params_, "L"};
+  ox::RoverArm arm_R_{params_, "R"};
   mjModel* m_ = nullptr;
   mjData* d_ = nullptr;
 };
@@ -61,7 +62,7 @@ TEST_F(MujocoTwin, TreeTermsAgreeAt200RandomStates) {
       q[i] << pos(rng), pos(rng), ang(rng), ang(rng), ang(rng), ang(rng), ang(rng), ang(rng),
           ang(rng), ang(rng);
       for (int k = 0; k < 10; ++k) v[i](k) = rate(rng);
-      const mb::RoverArm& arm = i == 0 ? arm_L_ : arm_R_;
+      const ox::RoverArm& arm = i == 0 ? arm_L_ : arm_R_;
       for (int k = 0; k < 10; ++k) {
         const int j = mj_name2id(
             m_, mjOBJ_JOINT, mjName(arm.tree().bodies()[static_cast<std::size_t>(k)].name).c_str());
@@ -73,8 +74,8 @@ TEST_F(MujocoTwin, TreeTermsAgreeAt200RandomStates) {
     mj_forward(m_, d_);
     mj_fullM(m_, M_mj.data(), d_->qM);  // symmetric, so row/column-major does not matter
     for (int i = 0; i < 2; ++i) {
-      const mb::RoverArm& arm = i == 0 ? arm_L_ : arm_R_;
-      const int off = 10 * i;
+      const ox::RoverArm& arm = i == 0 ? arm_L_ : arm_R_;
+      const int off = ox::RoverSystem::armCoordinates(i);
       // The trees are listed in the MJCF in the order of their joints, so dofs are contiguous.
       const int j0 = mj_name2id(m_, mjOBJ_JOINT, mjName(arm.tree().bodies()[0].name).c_str());
       ASSERT_EQ(m_->jnt_dofadr[j0], off);

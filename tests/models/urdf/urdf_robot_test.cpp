@@ -10,11 +10,12 @@
 #include <random>
 #include <string>
 
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 #include "octane/models/urdf/urdf_model.hpp"
 #include "octane/testing/error_message.hpp"
 
 namespace mb = octane::models::multibody;
+namespace ox = octane::experiments;
 namespace urdf = octane::models::urdf;
 using octane::testing::messageOf;
 
@@ -34,8 +35,8 @@ double relErr(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 TEST(UrdfRobot, MiniSsrmsIsTheRoverArmWithItsBaseLocked) {
   const urdf::UrdfModel model(shipped("mini_ssrms.urdf"));
   ASSERT_EQ(model.nq(), 7);
-  const mb::RoverSystemParameters params;
-  const mb::RoverArm arm(params, "L");
+  const ox::RoverSystemParameters params;
+  const ox::RoverArm arm(params, "L");
   mb::TreeData<double> rover(arm.tree());
   mb::TreeData<double> ours(model.tree());
   const int ee = model.tree().frameIndex("end_effector");

@@ -1,4 +1,4 @@
-#include "octane/models/multibody/rover_qlpv.hpp"
+#include "octane/experiments/rover/qlpv.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +8,7 @@
 
 #include "octane/core/error.hpp"
 
-namespace octane::models::multibody {
+namespace octane::experiments {
 namespace {
 
 using Mat6d = Eigen::Matrix<double, 6, 6>;
@@ -27,10 +27,10 @@ void requireShapeOf(const char* what, Eigen::Index rows, Eigen::Index cols, Eige
 
 // Spatial force cross product as a matrix: crf(v) f = v x* f.
 Mat6d crossForceMatrix(const Vec6d& v) {
-  const Mat3d w = skew<double>(Vec3d(v.head<3>()));
+  const Mat3d w = mb::skew<double>(Vec3d(v.head<3>()));
   Mat6d X;
   X.topLeftCorner<3, 3>() = w;
-  X.topRightCorner<3, 3>() = skew<double>(Vec3d(v.tail<3>()));
+  X.topRightCorner<3, 3>() = mb::skew<double>(Vec3d(v.tail<3>()));
   X.bottomLeftCorner<3, 3>().setZero();
   X.bottomRightCorner<3, 3>() = w;
   return X;
@@ -39,8 +39,8 @@ Mat6d crossForceMatrix(const Vec6d& v) {
 // The matrix of x -> x x* f (the force cross product with its arguments swapped).
 Mat6d swappedCrossForceMatrix(const Vec6d& f) {
   Mat6d X;
-  X.topLeftCorner<3, 3>() = -skew<double>(Vec3d(f.head<3>()));
-  X.topRightCorner<3, 3>() = -skew<double>(Vec3d(f.tail<3>()));
+  X.topLeftCorner<3, 3>() = -mb::skew<double>(Vec3d(f.head<3>()));
+  X.topRightCorner<3, 3>() = -mb::skew<double>(Vec3d(f.tail<3>()));
   X.bottomLeftCorner<3, 3>() = X.topRightCorner<3, 3>();
   X.bottomRightCorner<3, 3>().setZero();
   return X;
@@ -129,17 +129,17 @@ void RoverQlpv::treeTerms(int arm_index, RoverQlpvData& data) const {
   constexpr int n = RoverArm::kNq;
   const auto ai = static_cast<std::size_t>(arm_index);
   const RoverArm& arm = system_.arm(arm_index);
-  const KinematicTree& tree = arm.tree();
-  const std::vector<Body>& bodies = tree.bodies();
+  const mb::KinematicTree& tree = arm.tree();
+  const std::vector<mb::Body>& bodies = tree.bodies();
   const RoverArmTerms<double>& t = data.system->terms.arm[ai];
-  const TreeData<double>& td = t.tree;
+  const mb::TreeData<double>& td = t.tree;
 
   std::array<Mat6d, n> Ic;
   std::array<Mat6d, n> Bc;
   std::array<Vec6d, n> Sd;
   for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k) {
     const Vec6d& v = td.v_world[k];
-    Sd[k] = crossMotion<double>(v, td.S_world[k]);
+    Sd[k] = mb::crossMotion<double>(v, td.S_world[k]);
     if (bodies[k].massless) {
       Ic[k].setZero();
       Bc[k].setZero();
@@ -191,8 +191,8 @@ void RoverQlpv::evaluateBlocks(const VectorCRef& rho_state, RoverQlpvData& data)
     // Wheel spin: M_w(psi) = T^T K T (body twist = T(psi) qdot_base) depends on psi = q_2 only,
     // so its Christoffel symbols give
     // C_w(r, c) = 1/2 (dM(r, c) qdot_2 + [c = 2] (dM qdot)_r - [r = 2] (dM qdot)_c).
-    const double psi = rho_state(10 * i + 2);
-    const Vec3d vb = rho_state.segment<3>(20 + 10 * i);
+    const double psi = rho_state(RoverSystem::roverPose(i, 2));
+    const Vec3d vb = rho_state.segment<3>(RoverSystem::armRates(i));
     const double c = std::cos(psi), s = std::sin(psi);
     Mat3d Tm = Mat3d::Zero();
     Tm << c, s, 0, -s, c, 0, 0, 0, 1;
@@ -213,8 +213,8 @@ void RoverQlpv::evaluateBlocks(const VectorCRef& rho_state, RoverQlpvData& data)
     // Time derivative of the grasp Jacobian J = P(p) J_o (J_o: world-origin spatial columns,
     // P(p) moves the linear part to the end-effector point p): Jdot = P(p) Jdot_o + Pdot J_o.
     const RoverArm& arm = system_.arm(i);
-    const KinematicTree& tree = arm.tree();
-    const TreeData<double>& td = T.arm[si].tree;
+    const mb::KinematicTree& tree = arm.tree();
+    const mb::TreeData<double>& td = T.arm[si].tree;
     const int ee_body = tree.frames()[static_cast<std::size_t>(arm.endEffectorFrame())].body;
     const Vec3d p = T.arm[si].ee.p;
     const Vec3d vp = T.arm[si].ee_twist.tail<3>();
@@ -222,7 +222,7 @@ void RoverQlpv::evaluateBlocks(const VectorCRef& rho_state, RoverQlpvData& data)
     Jd.setZero();
     for (int j = ee_body; j >= 0; j = tree.bodies()[static_cast<std::size_t>(j)].parent) {
       const auto sj = static_cast<std::size_t>(j);
-      const Vec6d sd = crossMotion<double>(td.v_world[sj], td.S_world[sj]);
+      const Vec6d sd = mb::crossMotion<double>(td.v_world[sj], td.S_world[sj]);
       const Vec3d w_axis = td.S_world[sj].head<3>();
       const Vec3d wd = sd.head<3>();
       Jd.col(j).head<3>() = wd;
@@ -236,13 +236,13 @@ void RoverQlpv::evaluateBlocks(const VectorCRef& rho_state, RoverQlpvData& data)
   const Vec3d w = T.load_twist.head<3>();
   const Mat3d Iw = T.Mt.topLeftCorner<3, 3>();
   const Mat3d Cl =
-      0.5 * (skew<double>(w) * Iw - Iw * skew<double>(w) - skew<double>(Vec3d(Iw * w)));
+      0.5 * (mb::skew<double>(w) * Iw - Iw * mb::skew<double>(w) - mb::skew<double>(Vec3d(Iw * w)));
   const Eigen::Matrix<double, 6, 10>& JL = T.arm[0].J;
   // Load twist = JV qdot_L: angular as grasp L's, CoM velocity = v_L - w x d_L.
   const Vec3d dL = T.arm[0].ee.p - T.load_pose.p;
   Eigen::Matrix<double, 6, 10> JV;
   JV.topRows<3>() = JL.topRows<3>();
-  JV.bottomRows<3>() = JL.bottomRows<3>() + skew<double>(dL) * JL.topRows<3>();
+  JV.bottomRows<3>() = JL.bottomRows<3>() + mb::skew<double>(dL) * JL.topRows<3>();
   data.load_rhs.setZero();
   data.load_rhs.topLeftCorner<3, 10>() = -Cl * JL.topRows<3>();
   data.load_rhs(5, 10) = -par.load_mass * par.gravity;
@@ -252,7 +252,7 @@ void RoverQlpv::evaluateBlocks(const VectorCRef& rho_state, RoverQlpvData& data)
   // (before the contact wrenches).
   for (int i = 0; i < 2; ++i) {
     const auto si = static_cast<std::size_t>(i);
-    data.arm_rhs[si].leftCols<10>() = roverInputMap(rho_state(10 * i + 2));
+    data.arm_rhs[si].leftCols<10>() = roverInputMap(rho_state(RoverSystem::roverPose(i, 2)));
     data.arm_rhs[si].middleCols<10>(10) = -data.coriolis[si];
     data.arm_rhs[si].col(20) = -data.gravity[si];
     data.arm_sol[si] = T.G_llt[si].solve(data.arm_rhs[si]);
@@ -266,18 +266,19 @@ void RoverQlpv::evaluateBlocks(const VectorCRef& rho_state, RoverQlpvData& data)
     const auto si = static_cast<std::size_t>(i);
     const Eigen::Matrix<double, 6, 10>& J = T.arm[si].J;
     const Mat6d& G = T.GammaT[si];
-    const Transform<double>& grasp = i == 0 ? par.grasp_L : par.grasp_R;
+    const mb::Transform<double>& grasp = i == 0 ? par.grasp_L : par.grasp_R;
     const Vec3d d = T.load_pose.R * grasp.p;  // from the CoM to grasp i
     const Vec3d d_rate = w.cross(d);
     auto rows = data.kkt_rhs.middleRows<6>(6 * i);
-    rows.middleCols<10>(10 * i).noalias() = J * data.arm_sol[si].leftCols<10>();
-    auto vi = rows.middleCols<10>(20 + 10 * i);
+    rows.middleCols<10>(RoverSystem::armCoordinates(i)).noalias() =
+        J * data.arm_sol[si].leftCols<10>();
+    auto vi = rows.middleCols<10>(RoverSystem::armRates(i));
     vi.noalias() = J * data.arm_sol[si].middleCols<10>(10);
     vi += data.J_dot[si] + (2.0 * wn) * J;
     auto vL = rows.middleCols<10>(20);
     vL.noalias() -= G * data.load_sol.leftCols<10>();
     vL.noalias() -= (2.0 * wn) * (G * JV);
-    vL.bottomRows<3>().noalias() += skew<double>(d_rate) * JL.topRows<3>();
+    vL.bottomRows<3>().noalias() += mb::skew<double>(d_rate) * JL.topRows<3>();
     rows.col(40).noalias() = J * data.arm_sol[si].col(20);
     rows.col(40).noalias() -= G * data.load_sol.col(10);
     rows.col(40) += (wn * wn) * T.position_error[si];
@@ -289,14 +290,14 @@ void RoverQlpv::evaluateBlocks(const VectorCRef& rho_state, RoverQlpvData& data)
   for (int i = 0; i < 2; ++i) {
     const auto si = static_cast<std::size_t>(i);
     const auto Qi = data.kkt_Q.middleRows<6>(6 * i);
-    auto Bi = data.B_v.middleRows<10>(10 * i);
-    Bi.middleCols<10>(10 * i) = data.arm_sol[si].leftCols<10>();
+    auto Bi = data.B_v.middleRows<10>(RoverSystem::armCoordinates(i));
+    Bi.middleCols<10>(RoverSystem::armInputs(i)) = data.arm_sol[si].leftCols<10>();
     Bi.noalias() -= T.Ginv_Jt[si] * Qi.leftCols<20>();
-    auto Ai = data.A_v.middleRows<10>(10 * i);
-    Ai.middleCols<10>(10 * i) = data.arm_sol[si].middleCols<10>(10);
+    auto Ai = data.A_v.middleRows<10>(RoverSystem::armCoordinates(i));
+    Ai.middleCols<10>(RoverSystem::armCoordinates(i)) = data.arm_sol[si].middleCols<10>(10);
     Ai.noalias() -= T.Ginv_Jt[si] * Qi.middleCols<20>(20);
-    data.d_v.segment<10>(10 * i) = data.arm_sol[si].col(20);
-    data.d_v.segment<10>(10 * i).noalias() -= T.Ginv_Jt[si] * Qi.col(40);
+    data.d_v.segment<10>(RoverSystem::armCoordinates(i)) = data.arm_sol[si].col(20);
+    data.d_v.segment<10>(RoverSystem::armCoordinates(i)).noalias() -= T.Ginv_Jt[si] * Qi.col(40);
   }
   data.D = data.kkt_Q.leftCols<20>();
   data.C_v = data.kkt_Q.middleCols<20>(20);
@@ -421,4 +422,4 @@ void RoverQlpv::discretise(const VectorCRef& rho_state, double dt, RoverQlpvData
   zd = data.z0;
 }
 
-}  // namespace octane::models::multibody
+}  // namespace octane::experiments

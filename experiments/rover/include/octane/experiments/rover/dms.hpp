@@ -11,10 +11,10 @@
 #include "octane/core/controller.hpp"
 #include "octane/core/integrator.hpp"
 #include "octane/core/problem.hpp"
-#include "octane/experiments/rover_problem.hpp"
+#include "octane/experiments/rover/problem.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_controller.hpp"
 #include "octane/formulations/multiple_shooting/multiple_shooting_nlp.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace octane::experiments {
@@ -72,8 +72,7 @@ struct RoverDmsSettings {
 class RoverDmsController final : public Controller {
  public:
   /// Borrows model (it must outlive the controller). Throws octane::Error on bad settings.
-  RoverDmsController(std::string name, const models::multibody::RoverSystem& model,
-                     RoverDmsSettings settings = {});
+  RoverDmsController(std::string name, const RoverSystem& model, RoverDmsSettings settings = {});
   ~RoverDmsController() override;
 
   const RoverDmsSettings& settings() const noexcept { return settings_; }

@@ -1,15 +1,12 @@
-#include "octane/experiments/rover_problem.hpp"
+#include "octane/experiments/rover/problem.hpp"
 
 #include <limits>
 #include <sstream>
 
 #include "octane/core/error.hpp"
-#include "octane/experiments/rover_limits.hpp"
+#include "octane/experiments/rover/limits.hpp"
 
 namespace octane::experiments {
-
-using models::multibody::RoverSystem;
-using models::multibody::RoverSystemData;
 
 namespace {
 

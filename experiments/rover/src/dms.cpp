@@ -1,4 +1,4 @@
-#include "octane/experiments/rover_dms.hpp"
+#include "octane/experiments/rover/dms.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -8,8 +8,6 @@
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace octane::experiments {
-
-using models::multibody::RoverSystem;
 
 void RoverDmsSettings::validate() const {
   cost.validate("RoverDmsSettings.cost");

@@ -1,6 +1,6 @@
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 
-#include "rover_system_impl.hpp"
+#include "system_impl.hpp"
 
 #include <Eigen/SVD>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include "octane/core/error.hpp"
 
-namespace octane::models::multibody {
+namespace octane::experiments {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -29,7 +29,7 @@ RoverSystemData::RoverSystemData(const RoverSystem& system)
     : DynamicsData(RoverSystem::kNx, RoverSystem::kNu, 0),
       terms({&system.arm(0), &system.arm(1)}),
       ad({&system.arm(0), &system.arm(1)}),
-      y_ad(Eigen::Matrix<AutoDiff, 40, 1>::Zero()),
+      y_ad(Eigen::Matrix<RoverAutoDiff, 40, 1>::Zero()),
       u_buf(Eigen::Matrix<double, 20, 1>::Zero()),
       dQ_du(Eigen::Matrix<double, 12, 20>::Zero()),
       dQ_dy(Eigen::Matrix<double, 12, 40>::Zero()),
@@ -52,8 +52,9 @@ RoverSystem::RoverSystem(const RoverSystemParameters& parameters)
       params_((parameters.validate(), parameters)),
       arm_L_(params_, "L"),
       arm_R_(params_, "R") {
-  load_I_com_ = boxInertia(params_.load_mass, params_.load_box);
-  load_inertia_ = Inertia<double>::fromCom(params_.load_mass, Eigen::Vector3d::Zero(), load_I_com_);
+  load_I_com_ = mb::boxInertia(params_.load_mass, params_.load_box);
+  load_inertia_ =
+      mb::Inertia<double>::fromCom(params_.load_mass, Eigen::Vector3d::Zero(), load_I_com_);
   std::vector<std::string> xs, us;
   for (const char* side : {"L", "R"}) {
     const std::string s(side);
@@ -91,27 +92,27 @@ std::unique_ptr<DynamicsData> RoverSystem::doMakeWorkspace() const { return make
 
 void RoverSystem::solveNominal() {
   nominal_ = Vector::Zero(kNx);
-  Transform<double> load;
+  mb::Transform<double> load;
   load.p = params_.load_position;
   for (int i = 0; i < 2; ++i) {
     const RoverArm& a = arm(i);
     const Eigen::Vector3d& pose = i == 0 ? params_.rover_L_pose : params_.rover_R_pose;
-    const Transform<double> target = load * (i == 0 ? params_.grasp_L : params_.grasp_R);
+    const mb::Transform<double> target = load * (i == 0 ? params_.grasp_L : params_.grasp_R);
     Eigen::Matrix<double, 10, 1> q;
     q << pose.x(), pose.y(), pose.z() * kDeg, 0, 0, 0, 0, 0, 0, 0;
     for (int k = 0; k < 7; ++k) q(3 + k) = params_.theta0_deg[static_cast<std::size_t>(k)] * kDeg;
-    TreeData<double> td(a.tree());
+    mb::TreeData<double> td(a.tree());
     Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 10);
     double err = 1.0;
     for (int it = 0; it < 100 && err > 1e-12; ++it) {
-      forwardKinematics<double>(a.tree(), td, q);
-      const Transform<double> X = framePose<double>(a.tree(), td, a.endEffectorFrame());
-      Vec6<double> e;
-      e.head<3>() = rotationLog<double>(Mat3<double>(target.R * X.R.transpose()));
+      mb::forwardKinematics<double>(a.tree(), td, q);
+      const mb::Transform<double> X = mb::framePose<double>(a.tree(), td, a.endEffectorFrame());
+      mb::Vec6<double> e;
+      e.head<3>() = mb::rotationLog<double>(mb::Mat3<double>(target.R * X.R.transpose()));
       e.tail<3>() = target.p - X.p;
       err = e.norm();
       if (err <= 1e-12) break;
-      frameJacobian<double>(a.tree(), td, a.endEffectorFrame(), J);
+      mb::frameJacobian<double>(a.tree(), td, a.endEffectorFrame(), J);
       const Eigen::Matrix<double, 6, 7> Ja = J.rightCols<7>();
       q.tail<7>() += Ja.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(e);
     }
@@ -120,7 +121,7 @@ void RoverSystem::solveNominal() {
                   "pose error " + formatNumber(err) +
                   "): the grasp is unreachable or singular for these parameters");
     }
-    nominal_.segment<10>(10 * i) = q;
+    nominal_.segment<10>(armCoordinates(i)) = q;
   }
 }
 
@@ -174,7 +175,7 @@ void RoverSystem::calcDiffByAutodiff(const VectorCRef& x, const VectorCRef& u,
     d.y_ad(k).derivatives().setZero();
     d.y_ad(k).derivatives()(k) = 1.0;
   }
-  evaluate<AutoDiff>(d.y_ad, u, d.ad);
+  evaluate<RoverAutoDiff>(d.y_ad, u, d.ad);
   d.fx.setZero();
   d.fx.topRightCorner<kNq, kNq>().setIdentity();
   for (int k = 0; k < kNq; ++k) d.fx.row(kNq + k) = d.ad.qdd(k).derivatives().transpose();
@@ -188,14 +189,14 @@ void RoverSystem::inputDerivatives(const VectorCRef& x, RoverSystemData& d) cons
   d.fu.setZero();
   for (int i = 0; i < 2; ++i) {
     const auto si = static_cast<std::size_t>(i);
-    const Eigen::Matrix<double, 10, 10> Y = t.G_llt[si].solve(matrixB(x(10 * i + 2)));
+    const Eigen::Matrix<double, 10, 10> Y = t.G_llt[si].solve(matrixB(x(roverPose(i, 2))));
     Eigen::Matrix<double, 12, 10> rhs = Eigen::Matrix<double, 12, 10>::Zero();
     rhs.middleRows<6>(6 * i) = t.arm[si].J * Y;
     const Eigen::Matrix<double, 12, 10> dQ = t.schur_llt.solve(rhs);
-    d.dQ_du.middleCols<10>(10 * i) = dQ;
+    d.dQ_du.middleCols<10>(armInputs(i)) = dQ;
     for (int j = 0; j < 2; ++j) {
       const auto sj = static_cast<std::size_t>(j);
-      auto block = d.fu.block<10, 10>(kNq + 10 * j, 10 * i);
+      auto block = d.fu.block<10, 10>(armRates(j), armInputs(i));
       block.noalias() = -t.Ginv_Jt[sj] * dQ.middleRows<6>(6 * j);
       if (i == j) block += Y;
     }
@@ -212,11 +213,11 @@ void RoverSystem::inverseDynamics(const VectorCRef& y, const VectorCRef& qdd, co
   computeTerms(y, d);
   for (int i = 0; i < 2; ++i) {
     const RoverArmTerms<double>& a = d.terms.arm[static_cast<std::size_t>(i)];
-    Eigen::Matrix<double, 10, 1> gen = a.G * qdd.segment<10>(10 * i) + a.c;
+    Eigen::Matrix<double, 10, 1> gen = a.G * qdd.segment<10>(armCoordinates(i)) + a.c;
     gen.noalias() += a.J.transpose() * Q.segment<6>(6 * i);
-    const double psi = y(10 * i + 2);
+    const double psi = y(roverPose(i, 2));
     const double c = std::cos(psi), s = std::sin(psi);
-    auto ui = u.segment<10>(10 * i);
+    auto ui = u.segment<10>(armInputs(i));
     ui(0) = c * gen(0) + s * gen(1);
     ui(1) = -s * gen(0) + c * gen(1);
     ui.tail<8>() = gen.tail<8>();
@@ -230,7 +231,7 @@ void RoverSystem::loadWrench(const VectorCRef& y, const VectorCRef& qdd, RoverSy
   requireFinite("rover system loadWrench qdd", qdd);
   computeTerms(y, d);
   const Eigen::Matrix<double, 10, 1> qdd_L = qdd.head<10>();
-  const Vec6<double> acc = rover_detail::loadAccelerationFromGrasp<double>(d.terms, qdd_L);
+  const mb::Vec6<double> acc = rover_detail::loadAccelerationFromGrasp<double>(d.terms, qdd_L);
   wrench = d.terms.Mt * acc + d.terms.bt;
 }
 
@@ -246,7 +247,7 @@ void RoverSystem::constraintResiduals(const VectorCRef& y, const VectorCRef& qdd
   position = t.position_error[1];
   velocity = t.velocity_error[1];
   const Eigen::Matrix<double, 10, 1> qdd_L = qdd.head<10>();
-  const Vec6<double> dV = rover_detail::loadAccelerationFromGrasp<double>(t, qdd_L);
+  const mb::Vec6<double> dV = rover_detail::loadAccelerationFromGrasp<double>(t, qdd_L);
   acceleration = t.arm[1].J * qdd.segment<10>(10) + t.arm[1].Jdot_qdot - t.GammaT[1] * dV -
                  t.GammaT_dot_twist[1];
 }
@@ -255,7 +256,7 @@ double RoverSystem::kineticEnergy(const VectorCRef& y, RoverSystemData& d) const
   computeTerms(y, d);
   double T = 0.5 * d.terms.load_twist.dot(d.terms.Mt * d.terms.load_twist);
   for (int i = 0; i < 2; ++i) {
-    const auto v = y.segment<10>(20 + 10 * i);
+    const auto v = y.segment<10>(armRates(i));
     T += 0.5 * v.dot(d.terms.arm[static_cast<std::size_t>(i)].G * v);
   }
   return T;
@@ -266,9 +267,9 @@ double RoverSystem::potentialEnergy(const VectorCRef& y, RoverSystemData& d) con
   double mz = params_.load_mass * d.terms.load_pose.p.z();
   for (int i = 0; i < 2; ++i) {
     const RoverArm& a = arm(i);
-    const TreeData<double>& td = d.terms.arm[static_cast<std::size_t>(i)].tree;
+    const mb::TreeData<double>& td = d.terms.arm[static_cast<std::size_t>(i)].tree;
     for (std::size_t b = 0; b < a.tree().bodies().size(); ++b) {
-      const Inertia<double>& in = a.tree().bodies()[b].inertia;
+      const mb::Inertia<double>& in = a.tree().bodies()[b].inertia;
       mz += (td.oMi[b].R * in.h).z() + in.m * td.oMi[b].p.z();
     }
   }
@@ -279,10 +280,10 @@ void RoverSystem::wheelRates(const VectorCRef& y, VectorRef rates) const {
   requireSize("rover system state y", y.size(), kNx);
   requireSize("rover system wheel rates output", rates.size(), 8);
   for (int i = 0; i < 2; ++i) {
-    const double psi = y(10 * i + 2);
+    const double psi = y(roverPose(i, 2));
     const double c = std::cos(psi), s = std::sin(psi);
-    const double xd = y(20 + 10 * i), yd = y(21 + 10 * i);
-    const Eigen::Vector3d nu(c * xd + s * yd, -s * xd + c * yd, y(22 + 10 * i));
+    const double xd = y(roverVelocity(i, 0)), yd = y(roverVelocity(i, 1));
+    const Eigen::Vector3d nu(c * xd + s * yd, -s * xd + c * yd, y(roverVelocity(i, 2)));
     arm(i).drive().wheelRates(nu, rates.segment<4>(4 * i));
   }
 }
@@ -291,7 +292,7 @@ void RoverSystem::wheelTorques(const VectorCRef& u, VectorRef torques) const {
   requireSize("rover system input u", u.size(), kNu);
   requireSize("rover system wheel torques output", torques.size(), 8);
   for (int i = 0; i < 2; ++i) {
-    arm(i).drive().wheelTorques(u.segment<3>(10 * i), torques.segment<4>(4 * i));
+    arm(i).drive().wheelTorques(u.segment<3>(armInputs(i)), torques.segment<4>(4 * i));
   }
 }
 
@@ -301,4 +302,4 @@ template void RoverSystem::evaluate<double>(const Eigen::Ref<const Eigen::Matrix
                                             const Eigen::Ref<const Eigen::Matrix<double, 20, 1>>&,
                                             RoverSystemTerms<double>&) const;
 
-}  // namespace octane::models::multibody
+}  // namespace octane::experiments

@@ -9,7 +9,12 @@
 
 #include "octane/formulations/stage1/se3.hpp"
 
-namespace octane::formulations {
+namespace octane::experiments {
+
+using formulations::Matrix3;
+using formulations::Pose;
+using formulations::RigidMotion;
+using formulations::Vector3;
 
 /// Settings of LoadReference; defaults are docs/system.md's.
 struct LoadReferenceSettings {
@@ -50,4 +55,4 @@ enum class Arm { Left, Right };
 /// is the same default for model-free use and tests.
 Pose paperGrasp(Arm arm);
 
-}  // namespace octane::formulations
+}  // namespace octane::experiments

@@ -17,18 +17,16 @@
 #include "octane/core/reference.hpp"
 #include "octane/core/types.hpp"
 #include "octane/formulations/stage1/impedance.hpp"
-#include "octane/formulations/stage1/load_reference.hpp"
+#include "octane/experiments/rover/load_reference.hpp"
 #include "octane/formulations/stage1/se3.hpp"
 #include "octane/formulations/stage1/weighted_ik.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 
 namespace octane::experiments {
 
 // The generic stage-1 vocabulary (octane/formulations/stage1) this application is written in.
 using formulations::ImpedanceLaw;
 using formulations::ImpedanceSettings;
-using formulations::LoadReference;
-using formulations::LoadReferenceSettings;
 using formulations::Matrix3;
 using formulations::Matrix6;
 using formulations::Pose;
@@ -39,7 +37,7 @@ using formulations::WeightedIkSettings;
 using formulations::WeightedPseudoInverseIk;
 
 /// The grasp frame of arm i (0 = L, 1 = R) of a rover system, as a stage-1 pose.
-Pose roverGrasp(const models::multibody::RoverSystem& model, int arm);
+Pose roverGrasp(const RoverSystem& model, int arm);
 
 /// Settings of RoverStage1 (defaults: docs/system.md section 3).
 struct RoverStage1Settings {
@@ -66,19 +64,18 @@ class RoverStage1 {
  public:
   /// Borrows model and reference (they must outlive this object). Throws octane::Error on bad
   /// settings.
-  RoverStage1(const models::multibody::RoverSystem& model, const LoadReference& reference,
+  RoverStage1(const RoverSystem& model, const LoadReference& reference,
               RoverStage1Settings settings = {});
 
   /// Desired accelerations at time t and state y. `d.terms` must hold model.computeTerms(y, d).
   /// Does not allocate.
-  void compute(double t, const VectorCRef& y, const models::multibody::RoverSystemData& d,
-               RoverStage1Output& out);
+  void compute(double t, const VectorCRef& y, const RoverSystemData& d, RoverStage1Output& out);
 
   const RoverStage1Settings& settings() const noexcept { return settings_; }
   const LoadReference& reference() const noexcept { return *reference_; }
 
  private:
-  const models::multibody::RoverSystem* model_;
+  const RoverSystem* model_;
   const LoadReference* reference_;
   RoverStage1Settings settings_;
   std::array<Pose, 2> grasp_;
@@ -104,7 +101,7 @@ class RoverReference final : public ReferenceTrajectory {
  public:
   /// Integrates the reference over [0, load duration] (a few hundred ms at the defaults). Throws
   /// octane::Error on bad settings, or if the IK meets a singularity on the way.
-  RoverReference(const models::multibody::RoverSystem& model, RoverReferenceSettings settings = {});
+  RoverReference(const RoverSystem& model, RoverReferenceSettings settings = {});
 
   int nx() const override { return 40; }
   int nu() const override { return 20; }

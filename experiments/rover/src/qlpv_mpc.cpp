@@ -1,14 +1,12 @@
-#include "octane/experiments/rover_qlpv_mpc.hpp"
+#include "octane/experiments/rover/qlpv_mpc.hpp"
 
 #include <sstream>
 #include <utility>
 
 #include "octane/core/error.hpp"
-#include "octane/experiments/rover_limits.hpp"
+#include "octane/experiments/rover/limits.hpp"
 
 namespace octane::experiments {
-
-using models::multibody::RoverSystem;
 
 namespace {
 

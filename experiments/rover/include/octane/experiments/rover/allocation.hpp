@@ -24,10 +24,10 @@
 #include <Eigen/Cholesky>
 
 #include "octane/core/controller.hpp"
-#include "octane/experiments/rover_limits.hpp"
+#include "octane/experiments/rover/limits.hpp"
 #include "octane/formulations/allocation.hpp"
-#include "octane/experiments/rover_stage1.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/stage1.hpp"
+#include "octane/experiments/rover/system.hpp"
 #include "octane/solvers/dense_qp_solver.hpp"
 
 namespace octane::experiments {
@@ -52,13 +52,12 @@ class RoverAllocationEquations {
   static constexpr int kNs = 32;
   static constexpr int kNe = 26;
 
-  explicit RoverAllocationEquations(const models::multibody::RoverSystem& model);
+  explicit RoverAllocationEquations(const RoverSystem& model);
 
   /// Fills E, e and the grasp terms for state y and desired accelerations qdd (size 20).
   /// `d.terms` must hold model.computeTerms(y, d) (or a calc at y): otherwise octane::Error
   /// saying which (never computed, or at another state). Does not allocate.
-  void assemble(const VectorCRef& y, const VectorCRef& qdd,
-                const models::multibody::RoverSystemData& d);
+  void assemble(const VectorCRef& y, const VectorCRef& qdd, const RoverSystemData& d);
 
   const Eigen::Matrix<double, kNe, kNs>& E() const noexcept { return E_; }
   const Eigen::Matrix<double, kNe, 1>& e() const noexcept { return e_; }
@@ -84,7 +83,7 @@ class RoverAllocationEquations {
   static void effortFromInput(const VectorCRef& u, const VectorCRef& Q, VectorRef S);
 
  private:
-  const models::multibody::RoverSystem* model_;
+  const RoverSystem* model_;
   Eigen::Matrix<double, kNe, kNs> E_;
   Eigen::Matrix<double, kNe, 1> e_;
   Eigen::Matrix<double, 6, 12> grasp_;
@@ -184,7 +183,7 @@ struct RoverAllocationSettings {
 class RoverAllocationController final : public Controller {
  public:
   /// Borrows model and reference (they must outlive the controller).
-  RoverAllocationController(std::string name, const models::multibody::RoverSystem& model,
+  RoverAllocationController(std::string name, const RoverSystem& model,
                             const LoadReference& reference, RoverAllocationSettings settings = {});
 
   const RoverAllocationSettings& settings() const noexcept { return settings_; }
@@ -214,9 +213,9 @@ class RoverAllocationController final : public Controller {
   void solveBox();
   void clipToLimits(Vector32& S) const;
 
-  const models::multibody::RoverSystem* model_;
+  const RoverSystem* model_;
   RoverAllocationSettings settings_;
-  std::unique_ptr<models::multibody::RoverSystemData> data_;
+  std::unique_ptr<RoverSystemData> data_;
   RoverStage1 stage1_;
   RoverStage1Output stage1_out_;
   RoverAllocationEquations equations_;

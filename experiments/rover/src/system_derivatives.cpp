@@ -17,21 +17,21 @@
 #include <cstddef>
 
 #include "octane/models/multibody/kinematic_tree.hpp"
-#include "octane/models/multibody/rover_system.hpp"
-#include "rover_system_impl.hpp"
+#include "octane/experiments/rover/system.hpp"
+#include "system_impl.hpp"
 
-namespace octane::models::multibody {
+namespace octane::experiments {
 namespace {
 
-using AD = TreeAutoDiff;
+using AD = ArmAutoDiff;
 
 // Columns of the per-arm derivatives (q_i, qdot_i) in y: where local block b of 10 columns goes.
 constexpr std::array<int, 4> kStateColumn{0, 20, 10, 30};
 
 // Residual row of the loop closure (with the solution held fixed), except for -J_i qdd_i -
 // Jdot_i qdot_i, which the caller subtracts when arm i is the differentiated one.
-void loopResidual(const RoverSystemTerms<AD>& a, std::size_t i, const Vec6<double>& dV, double wn,
-                  Eigen::Matrix<AD, 6, 1>& r) {
+void loopResidual(const RoverSystemTerms<AD>& a, std::size_t i, const mb::Vec6<double>& dV,
+                  double wn, Eigen::Matrix<AD, 6, 1>& r) {
   for (int k = 0; k < 6; ++k) {
     AD s = a.GammaT_dot_twist[i](k) - (2.0 * wn) * a.velocity_error[i](k) -
            (wn * wn) * a.position_error[i](k);
@@ -74,34 +74,34 @@ void RoverSystem::stateDerivatives(const VectorCRef& x, const VectorCRef& u,
   const RoverSystemTerms<double>& t = d.terms;
   RoverSystemTerms<AD>& a = d.tree_ad;
   const double wn = params_.stabilisation_frequency;
-  const Vec6<double>& dV = t.load_acc;
-  std::array<Vec6<AD>, 2> ee_acc;  // J_i qdd_i + Jdot_i qdot_i, world axes
+  const mb::Vec6<double>& dV = t.load_acc;
+  std::array<mb::Vec6<AD>, 2> ee_acc;  // J_i qdd_i + Jdot_i qdot_i, world axes
 
   // Robot rows: d(B_i u_i - G_i qdd_i - c_i - J_i^T Q_i) over (q_i, qdot_i).
   for (std::size_t i = 0; i < 2; ++i) {
     const auto ii = static_cast<Eigen::Index>(i);
     const RoverArm& ra = arm(static_cast<int>(i));
-    const KinematicTree& tree = ra.tree();
+    const mb::KinematicTree& tree = ra.tree();
     RoverArmTerms<AD>& at = a.arm[i];
     for (int k = 0; k < 10; ++k) {
-      d.q_ad[i](k) = AD(x(10 * ii + k), TreeAutoDiffDerivative::Unit(k));
-      d.v_ad[i](k) = AD(x(20 + 10 * ii + k), TreeAutoDiffDerivative::Unit(10 + k));
-      d.qdd_ad[i](k) = AD(t.qdd(10 * ii + k));
+      d.q_ad[i](k) = AD(x(armCoordinates(ii) + k), ArmAutoDiff::DerType::Unit(k));
+      d.v_ad[i](k) = AD(x(armRates(ii) + k), ArmAutoDiff::DerType::Unit(10 + k));
+      d.qdd_ad[i](k) = AD(t.qdd(armCoordinates(ii) + k));
     }
-    rnea<AD>(tree, at.tree, d.q_ad[i], d.v_ad[i], d.qdd_ad[i]);
+    mb::rnea<AD>(tree, at.tree, d.q_ad[i], d.v_ad[i], d.qdd_ad[i]);
     const int ee = ra.endEffectorFrame();
-    frameJacobian<AD>(tree, at.tree, ee, at.J);
-    at.ee = framePose<AD>(tree, at.tree, ee);
+    mb::frameJacobian<AD>(tree, at.tree, ee, at.J);
+    at.ee = mb::framePose<AD>(tree, at.tree, ee);
     // End-effector twist and acceleration from RNEA's body-frame recursion (frameVelocity and
     // frameJdotQdot read world-frame quantities that only forwardKinematics/computeAllTerms fill).
-    const Frame& fr = tree.frames()[static_cast<std::size_t>(ee)];
+    const mb::Frame& fr = tree.frames()[static_cast<std::size_t>(ee)];
     const auto bi = static_cast<std::size_t>(fr.body);
-    const Mat3<AD>& R = at.tree.oMi[bi].R;
-    const Vec3<AD> pf = fr.placement.p.cast<AD>();
-    const Vec3<AD> w = at.tree.v[bi].head<3>();
-    const Vec3<AD> vp = Vec3<AD>(at.tree.v[bi].tail<3>()) + w.cross(pf);
-    const Vec3<AD> alpha = at.tree.a[bi].head<3>();
-    const Vec3<AD> acc = Vec3<AD>(at.tree.a[bi].tail<3>()) + alpha.cross(pf) + w.cross(vp);
+    const mb::Mat3<AD>& R = at.tree.oMi[bi].R;
+    const mb::Vec3<AD> pf = fr.placement.p.cast<AD>();
+    const mb::Vec3<AD> w = at.tree.v[bi].head<3>();
+    const mb::Vec3<AD> vp = mb::Vec3<AD>(at.tree.v[bi].tail<3>()) + w.cross(pf);
+    const mb::Vec3<AD> alpha = at.tree.a[bi].head<3>();
+    const mb::Vec3<AD> acc = mb::Vec3<AD>(at.tree.a[bi].tail<3>()) + alpha.cross(pf) + w.cross(vp);
     at.ee_twist.head<3>() = R * w;
     at.ee_twist.tail<3>() = R * vp;
     ee_acc[i].head<3>() = R * alpha;
@@ -110,7 +110,7 @@ void RoverSystem::stateDerivatives(const VectorCRef& x, const VectorCRef& u,
 
     const auto Qi = t.Q.segment<6>(6 * ii);
     const Eigen::Matrix<AD, 10, 1> Bu =
-        rover_detail::applyB<AD>(d.q_ad[i](2), u.segment<10>(10 * ii));
+        rover_detail::applyB<AD>(d.q_ad[i](2), u.segment<10>(armInputs(ii)));
     for (int k = 0; k < 10; ++k) {
       AD r = Bu(k) - at.tree.tau(k);
       for (int c = 0; c < 6; ++c) r -= at.J(c, k) * Qi(c);
@@ -119,16 +119,17 @@ void RoverSystem::stateDerivatives(const VectorCRef& x, const VectorCRef& u,
     // Wheel spin inertia on (x, y, psi).
     Eigen::Vector3d dg_dpsi;
     Eigen::Matrix3d dg_dqd;
-    wheelSpinDerivatives(ra.drive().spinInertiaMatrix(), x(10 * ii + 2), x.segment<3>(20 + 10 * ii),
-                         t.qdd.segment<3>(10 * ii), dg_dpsi, dg_dqd);
+    wheelSpinDerivatives(ra.drive().spinInertiaMatrix(), x(roverPose(ii, 2)),
+                         x.segment<3>(armRates(ii)), t.qdd.segment<3>(armCoordinates(ii)), dg_dpsi,
+                         dg_dqd);
     d.dres_q[i].block<3, 1>(0, 2) -= dg_dpsi;
     d.dres_q[i].block<3, 3>(0, 10) -= dg_dqd;
     d.Ginv_dres_q[i] = t.G_llt[i].solve(d.dres_q[i]);
   }
 
   // Load and loop-closure rows over arm L's states (arm R's end-effector held fixed).
-  const Transform<AD> ee_R = t.arm[1].ee.cast<AD>();
-  const Vec6<AD> twist_R = t.arm[1].ee_twist.cast<AD>();
+  const mb::Transform<AD> ee_R = t.arm[1].ee.cast<AD>();
+  const mb::Vec6<AD> twist_R = t.arm[1].ee_twist.cast<AD>();
   evaluateLoadTerms<AD>(a.arm[0].ee, a.arm[0].ee_twist, ee_R, twist_R, a);
   for (int k = 0; k < 6; ++k) {
     AD r = -a.bt(k);
@@ -151,17 +152,17 @@ void RoverSystem::stateDerivatives(const VectorCRef& x, const VectorCRef& u,
   }
   // Loop closure R over arm R's states. The load, hence the desired grasp pose, GammaT_R and its
   // rate, is held fixed: only arm R's end-effector pose, twist and acceleration vary.
-  const Transform<double> desired = t.load_pose * params_.grasp_R;
+  const mb::Transform<double> desired = t.load_pose * params_.grasp_R;
   const Eigen::Matrix3d Rd_t = desired.R.transpose();
-  const Transform<AD>& ee_R_ad = a.arm[1].ee;
-  Mat3<AD> Rerr;
+  const mb::Transform<AD>& ee_R_ad = a.arm[1].ee;
+  mb::Mat3<AD> Rerr;
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {
       Rerr(r, c) = ee_R_ad.R(r, 0) * Rd_t(0, c) + ee_R_ad.R(r, 1) * Rd_t(1, c) +
                    ee_R_ad.R(r, 2) * Rd_t(2, c);
     }
   }
-  const Vec3<AD> rot_err = rotationLog<AD>(Rerr);
+  const mb::Vec3<AD> rot_err = mb::rotationLog<AD>(Rerr);
   for (int k = 0; k < 6; ++k) {
     const AD& pos_err = k < 3 ? rot_err(k) : ee_R_ad.p(k - 3);  // constants drop out
     const AD r = -ee_acc[1](k) - (2.0 * wn) * a.arm[1].ee_twist(k) - (wn * wn) * pos_err;
@@ -182,7 +183,7 @@ void RoverSystem::stateDerivatives(const VectorCRef& x, const VectorCRef& u,
   t.schur_llt.solveInPlace(d.dQ_local);
   for (std::size_t i = 0; i < 2; ++i) {
     const auto ii = static_cast<Eigen::Index>(i);
-    auto rows = d.dqdd_local.middleRows<10>(10 * ii);
+    auto rows = d.dqdd_local.middleRows<10>(armCoordinates(ii));
     rows.noalias() = -t.Ginv_Jt[i] * d.dQ_local.middleRows<6>(6 * ii);
     rows.middleCols<20>(20 * ii) += d.Ginv_dres_q[i];
   }
@@ -197,4 +198,4 @@ void RoverSystem::stateDerivatives(const VectorCRef& x, const VectorCRef& u,
   }
 }
 
-}  // namespace octane::models::multibody
+}  // namespace octane::experiments

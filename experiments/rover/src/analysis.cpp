@@ -1,4 +1,4 @@
-#include "octane/experiments/rover_analysis.hpp"
+#include "octane/experiments/rover/analysis.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,8 +17,8 @@ namespace {
 
 namespace mb = models::multibody;
 
-constexpr int kNx = mb::RoverSystem::kNx;
-constexpr int kNu = mb::RoverSystem::kNu;
+constexpr int kNx = RoverSystem::kNx;
+constexpr int kNu = RoverSystem::kNu;
 constexpr std::array<const char*, 2> kSide{"L", "R"};
 
 void checkRecord(const RunRecord& r) {
@@ -42,8 +42,7 @@ void appendNumber(std::string& out, double v) {
 
 }  // namespace
 
-RoverSignals computeRoverSignals(const mb::RoverSystem& system,
-                                 const formulations::LoadReference& reference,
+RoverSignals computeRoverSignals(const RoverSystem& system, const LoadReference& reference,
                                  const RunRecord& record) {
   checkRecord(record);
   const int n = record.steps();
@@ -85,7 +84,7 @@ RoverSignals computeRoverSignals(const mb::RoverSystem& system,
     const auto u = record.u.col(std::min(k, n - 1));
 
     system.forwardDynamics(y, u, *data);
-    const mb::RoverSystemTerms<double>& terms = data->terms;
+    const RoverSystemTerms<double>& terms = data->terms;
     Q = terms.Q;
     s.Q.col(k) = Q;
     G.leftCols<6>() = terms.GammaT[0].transpose();
@@ -100,9 +99,9 @@ RoverSignals computeRoverSignals(const mb::RoverSystem& system,
       s.contact_force(i, k) = Q.segment<3>(6 * i + 3).norm();
       s.squeeze_moment(i, k) = internal.segment<3>(6 * i).norm();
       s.squeeze_force(i, k) = internal.segment<3>(6 * i + 3).norm();
-      s.rover_force(i, k) = u.segment<2>(mb::RoverSystem::roverWrench(i, 0)).norm();
-      s.rover_moment(i, k) = std::abs(u(10 * i + 2));
-      s.joint_torque_norm(i, k) = u.segment<7>(mb::RoverSystem::jointTorque(i, 0)).norm();
+      s.rover_force(i, k) = u.segment<2>(RoverSystem::roverWrench(i, 0)).norm();
+      s.rover_moment(i, k) = std::abs(u(RoverSystem::roverWrench(i, 2)));
+      s.joint_torque_norm(i, k) = u.segment<7>(RoverSystem::jointTorque(i, 0)).norm();
     }
     system.wheelTorques(u, s.wheel_torque.col(k));
 
@@ -233,7 +232,7 @@ void writeRoverSignalsCsv(const RoverSignals& s, const std::filesystem::path& pa
   writeTextFile(path, out);
 }
 
-RoverLimits RoverLimits::from(const mb::RoverSystemParameters& parameters) {
+RoverLimits RoverLimits::from(const RoverSystemParameters& parameters) {
   RoverLimits l;
   l.joint = parameters.joint_torque_limit;
   l.wheel = parameters.wheel_torque_limit;
@@ -296,7 +295,7 @@ std::vector<NamedValue> roverMetrics(const RoverSignals& s, const RunRecord& rec
   for (const char* kind : {"rms", "peak"}) {
     for (int i = 0; i < 2; ++i) {
       for (int j = 0; j < 7; ++j) {
-        const Vector x = record.u.row(mb::RoverSystem::jointTorque(i, j)).transpose();
+        const Vector x = record.u.row(RoverSystem::jointTorque(i, j)).transpose();
         const std::string name =
             std::string(kSide[static_cast<std::size_t>(i)]) + std::to_string(j + 1);
         const std::string label = "arm " + std::string(kSide[static_cast<std::size_t>(i)]) +
@@ -368,7 +367,7 @@ std::vector<NamedValue> roverMetrics(const RoverSignals& s, const RunRecord& rec
     for (int i = 0; i < 2; ++i) {
       const std::string side = kSide[static_cast<std::size_t>(i)];
       for (int j = 0; j < 7; ++j) {
-        consider(joints, record.u(mb::RoverSystem::jointTorque(i, j), k),
+        consider(joints, record.u(RoverSystem::jointTorque(i, j), k),
                  limits.joint[static_cast<std::size_t>(j)],
                  "arm " + side + " joint " + std::to_string(j + 1) + " torque");
       }

@@ -1,4 +1,4 @@
-#include "octane/experiments/rover_limits.hpp"
+#include "octane/experiments/rover/limits.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -24,7 +24,7 @@ void validateRoverLimits(const std::string& owner, const std::array<double, 7>& 
   check(owner + ".wheel_torque_limit", wheel_torque_limit);
 }
 
-void resolveRoverLimits(const models::multibody::RoverSystemParameters& parameters,
+void resolveRoverLimits(const RoverSystemParameters& parameters,
                         std::array<double, 7>& joint_torque_limit, double& wheel_torque_limit) {
   for (std::size_t j = 0; j < joint_torque_limit.size(); ++j) {
     if (std::isnan(joint_torque_limit[j])) joint_torque_limit[j] = parameters.joint_torque_limit[j];

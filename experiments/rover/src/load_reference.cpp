@@ -1,11 +1,16 @@
-#include "octane/formulations/stage1/load_reference.hpp"
+#include "octane/experiments/rover/load_reference.hpp"
 
 #include <cmath>
 #include <sstream>
 
 #include "octane/core/error.hpp"
 
-namespace octane::formulations {
+namespace octane::experiments {
+
+using formulations::eulerZyx;
+using formulations::eulerZyxAngularAcceleration;
+using formulations::eulerZyxAngularVelocity;
+using formulations::rotationExp;
 
 void LoadReferenceSettings::validate() const {
   const auto finite3 = [](const char* what, const Matrix3& m) {
@@ -72,4 +77,4 @@ Pose paperGrasp(Arm arm) {
   return half_turn * left;
 }
 
-}  // namespace octane::formulations
+}  // namespace octane::experiments

@@ -22,8 +22,8 @@
 
 #include "octane/core/cost.hpp"
 #include "octane/core/problem.hpp"
-#include "octane/experiments/rover_allocation.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/allocation.hpp"
+#include "octane/experiments/rover/system.hpp"
 
 namespace octane::experiments {
 
@@ -51,8 +51,7 @@ class RoverContactWrenchCost final : public ResidualCost {
  public:
   /// Borrows model (it must outlive the term). W is 12 x 12, symmetric positive semi-definite
   /// and finite; otherwise octane::Error naming W.
-  RoverContactWrenchCost(std::string name, const models::multibody::RoverSystem& model,
-                         const MatrixCRef& W);
+  RoverContactWrenchCost(std::string name, const RoverSystem& model, const MatrixCRef& W);
   bool dependsOnInput() const override { return true; }
 
  protected:
@@ -63,7 +62,7 @@ class RoverContactWrenchCost final : public ResidualCost {
                       const VectorCRef& u_ref, ResidualCostData& d) const override;
 
  private:
-  const models::multibody::RoverSystem* model_;
+  const RoverSystem* model_;
 };
 
 /// The cost, limits and horizon of the rover problem.
@@ -84,7 +83,7 @@ struct RoverProblemSettings {
 
 /// The problem of the file comment for model (borrowed: it must outlive the problem). Throws
 /// octane::Error on bad settings.
-std::unique_ptr<OptimalControlProblem> makeRoverProblem(const models::multibody::RoverSystem& model,
+std::unique_ptr<OptimalControlProblem> makeRoverProblem(const RoverSystem& model,
                                                         const RoverProblemSettings& settings);
 
 }  // namespace octane::experiments

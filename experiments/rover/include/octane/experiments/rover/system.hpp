@@ -16,13 +16,20 @@
 
 #include <Eigen/Cholesky>
 
+#include "octane/core/autodiff.hpp"
 #include "octane/core/dynamics.hpp"
-#include "octane/models/multibody/autodiff.hpp"
 #include "octane/models/multibody/builders.hpp"
 #include "octane/models/multibody/kinematic_tree.hpp"
 #include "octane/models/multibody/mecanum.hpp"
 
-namespace octane::models::multibody {
+namespace octane::experiments {
+
+namespace mb = octane::models::multibody;
+
+/// The rover system's forward-mode autodiff scalars: all 40 states at once (calcDiffByAutodiff),
+/// or the 20 states (q_i, qdot_i) of one rover-arm (calcDiff's per-tree pass).
+using RoverAutoDiff = AutoDiffScalarN<40>;
+using ArmAutoDiff = AutoDiffScalarN<20>;
 
 /// Every number of the system in one place (defaults: docs/system.md). Angles in degrees where the
 /// name says _deg. Override from a config file with set(key, value), then call validate().
@@ -42,13 +49,13 @@ struct RoverSystemParameters {
   double roller_angle_deg = 45.0;
   double wheel_spin_inertia = 0.005;
   // Arm (eq 10) and its link boxes.
-  std::array<DhRow, 7> dh;
-  std::array<LinkBox, 7> links;
+  std::array<mb::DhRow, 7> dh;
+  std::array<mb::LinkBox, 7> links;
   // Load and grasps (grasp poses in the load frame; G_R = Rot_z(180 deg) G_L by default).
   double load_mass = 10.0;
   Eigen::Vector3d load_box{0.4, 1.0, 0.4};
-  Transform<double> grasp_L;
-  Transform<double> grasp_R;
+  mb::Transform<double> grasp_L;
+  mb::Transform<double> grasp_R;
   // Nominal configuration: load CoM position (axes aligned with the world), rover poses
   // (x, y, psi_deg) and the grasp-IK seed (deg).
   Eigen::Vector3d load_position{0.0, 0.0, 1.2};
@@ -81,15 +88,15 @@ class RoverArm {
   static constexpr int kNq = 10;
   RoverArm(const RoverSystemParameters& p, const std::string& name);
 
-  const KinematicTree& tree() const noexcept { return tree_; }
-  const MecanumDrive& drive() const noexcept { return drive_; }
+  const mb::KinematicTree& tree() const noexcept { return tree_; }
+  const mb::MecanumDrive& drive() const noexcept { return drive_; }
   const std::string& name() const noexcept { return name_; }
   int endEffectorFrame() const noexcept { return ee_frame_; }
 
  private:
   std::string name_;
-  KinematicTree tree_;
-  MecanumDrive drive_;
+  mb::KinematicTree tree_;
+  mb::MecanumDrive drive_;
   int ee_frame_ = -1;
 };
 
@@ -97,13 +104,13 @@ class RoverArm {
 template <typename S>
 struct RoverArmTerms {
   explicit RoverArmTerms(const RoverArm& arm) : tree(arm.tree()) {}
-  TreeData<S> tree;
+  mb::TreeData<S> tree;
   Eigen::Matrix<S, 10, 10> G;  ///< mass matrix including wheel spin inertia
   Eigen::Matrix<S, 10, 1> c;   ///< Coriolis, centrifugal and gravity terms
   Eigen::Matrix<S, 6, 10> J;   ///< end-effector Jacobian (angular; linear), world axes
-  Vec6<S> Jdot_qdot;           ///< its time derivative times qdot
-  Transform<S> ee;             ///< end-effector pose in the world
-  Vec6<S> ee_twist;            ///< end-effector (angular; linear) velocity
+  mb::Vec6<S> Jdot_qdot;       ///< its time derivative times qdot
+  mb::Transform<S> ee;         ///< end-effector pose in the world
+  mb::Vec6<S> ee_twist;        ///< end-effector (angular; linear) velocity
   Eigen::Matrix<S, 10, 1> zero = Eigen::Matrix<S, 10, 1>::Zero();
 };
 
@@ -117,8 +124,8 @@ void computeRoverArmTerms(const RoverArm& arm, RoverArmTerms<S>& t,
 /// c_w = Mdot_w qdot - 1/2 d/dq(qdot^T M_w qdot), T = blkdiag(R(psi)^T, 1), K the body-frame
 /// spin inertia.
 template <typename S>
-void wheelSpinTerms(const Eigen::Matrix3d& K, const S& psi, const Vec3<S>& base_rate,
-                    Eigen::Matrix<S, 3, 3>& M_w, Vec3<S>& c_w);
+void wheelSpinTerms(const Eigen::Matrix3d& K, const S& psi, const mb::Vec3<S>& base_rate,
+                    Eigen::Matrix<S, 3, 3>& M_w, mb::Vec3<S>& c_w);
 
 /// Everything the closed-chain system computes at one state, for scalar S.
 template <typename S>
@@ -127,23 +134,23 @@ struct RoverSystemTerms {
       : arm{RoverArmTerms<S>(*arms[0]), RoverArmTerms<S>(*arms[1])} {}
   std::array<RoverArmTerms<S>, 2> arm;  ///< L, R
   // Load (its pose is defined by arm L's grasp; arm R's grasp is the loop closure).
-  Transform<S> load_pose;
-  Vec6<S> load_twist;                       ///< (Omega; CoM velocity), world axes
-  Mat6<S> Mt;                               ///< load mass matrix at the CoM, world axes
-  Vec6<S> bt;                               ///< Omega x I Omega and -m g
-  std::array<Mat6<S>, 2> GammaT;            ///< grasp point velocity = GammaT_i * load_twist
-  std::array<Vec6<S>, 2> GammaT_dot_twist;  ///< d/dt(GammaT_i) * load_twist
-  std::array<Vec6<S>, 2> position_error;    ///< grasp pose error (rotation vector; position)
-  std::array<Vec6<S>, 2> velocity_error;
+  mb::Transform<S> load_pose;
+  mb::Vec6<S> load_twist;                       ///< (Omega; CoM velocity), world axes
+  mb::Mat6<S> Mt;                               ///< load mass matrix at the CoM, world axes
+  mb::Vec6<S> bt;                               ///< Omega x I Omega and -m g
+  std::array<mb::Mat6<S>, 2> GammaT;            ///< grasp point velocity = GammaT_i * load_twist
+  std::array<mb::Vec6<S>, 2> GammaT_dot_twist;  ///< d/dt(GammaT_i) * load_twist
+  std::array<mb::Vec6<S>, 2> position_error;    ///< grasp pose error (rotation vector; position)
+  std::array<mb::Vec6<S>, 2> velocity_error;
   // Constrained forward dynamics.
   std::array<Eigen::LLT<Eigen::Matrix<S, 10, 10>>, 2> G_llt;
   std::array<Eigen::Matrix<S, 10, 6>, 2> Ginv_Jt;
-  Mat6<S> Mt_inv;
+  mb::Mat6<S> Mt_inv;
   Eigen::Matrix<S, 12, 12> schur;
   Eigen::LLT<Eigen::Matrix<S, 12, 12>> schur_llt;
   Eigen::Matrix<S, 20, 1> qdd;
   Eigen::Matrix<S, 12, 1> Q;
-  Vec6<S> load_acc;  ///< (dOmega; CoM acceleration)
+  mb::Vec6<S> load_acc;  ///< (dOmega; CoM acceleration)
 };
 
 class RoverSystem;
@@ -160,16 +167,16 @@ struct RoverSystemData : DynamicsData {
   bool termsAt(const VectorCRef& y) const {
     return terms_valid && y.size() == 40 && terms_state == y;
   }
-  RoverSystemTerms<AutoDiff> ad;  ///< whole-evaluation autodiff (calcDiffByAutodiff only)
-  Eigen::Matrix<AutoDiff, 40, 1> y_ad;
+  RoverSystemTerms<RoverAutoDiff> ad;  ///< whole-evaluation autodiff (calcDiffByAutodiff only)
+  Eigen::Matrix<RoverAutoDiff, 40, 1> y_ad;
   Eigen::Matrix<double, 20, 1> u_buf;
   Eigen::Matrix<double, 12, 20> dQ_du;  ///< Jacobian of the contact wrenches w.r.t. u
   Eigen::Matrix<double, 12, 40> dQ_dy;  ///< and w.r.t. y (filled by calcDiff)
 
   // calcDiff's workspace. Each tree's terms run in TreeAutoDiff seeded with its own 20 states;
   // the derivative columns below are ordered (q_L, qdot_L, q_R, qdot_R), not as in y.
-  RoverSystemTerms<TreeAutoDiff> tree_ad;  ///< per-tree and load terms with 20 directions
-  std::array<Eigen::Matrix<TreeAutoDiff, 10, 1>, 2> q_ad, v_ad, qdd_ad;
+  RoverSystemTerms<ArmAutoDiff> tree_ad;  ///< per-tree and load terms with 20 directions
+  std::array<Eigen::Matrix<ArmAutoDiff, 10, 1>, 2> q_ad, v_ad, qdd_ad;
   std::array<Eigen::Matrix<double, 10, 20>, 2> dres_q;  ///< d(robot equation residual)
   std::array<Eigen::Matrix<double, 10, 20>, 2> Ginv_dres_q;
   Eigen::Matrix<double, 6, 20> dres_load;    ///< d(load Newton-Euler residual), arm L's states
@@ -188,12 +195,18 @@ class RoverSystem final : public ContinuousDynamics {
   // The layout of y = (q, qdot) and u, by name. arm: 0 = L, 1 = R; c: 0 = x (F_x), 1 = y (F_y),
   // 2 = psi (M_z); j: joint 0..6. Each rover-arm owns ten coordinates (its pose, then its joints)
   // and ten inputs (its planar wrench M_i, then its joint torques tau_i).
-  static constexpr int roverPose(int arm, int c) { return 10 * arm + c; }
-  static constexpr int jointAngle(int arm, int j) { return 10 * arm + 3 + j; }
+  // The blocks of one rover-arm: its ten coordinates in q (and in y), its ten rates in y, its
+  // ten inputs in u.
+  static constexpr int armCoordinates(int arm) { return RoverArm::kNq * arm; }
+  static constexpr int armRates(int arm) { return kNq + armCoordinates(arm); }
+  static constexpr int armInputs(int arm) { return RoverArm::kNq * arm; }
+  // Single entries of those blocks.
+  static constexpr int roverPose(int arm, int c) { return armCoordinates(arm) + c; }
+  static constexpr int jointAngle(int arm, int j) { return armCoordinates(arm) + 3 + j; }
   static constexpr int roverVelocity(int arm, int c) { return kNq + roverPose(arm, c); }
   static constexpr int jointRate(int arm, int j) { return kNq + jointAngle(arm, j); }
-  static constexpr int roverWrench(int arm, int c) { return 10 * arm + c; }
-  static constexpr int jointTorque(int arm, int j) { return 10 * arm + 3 + j; }
+  static constexpr int roverWrench(int arm, int c) { return armInputs(arm) + c; }
+  static constexpr int jointTorque(int arm, int j) { return armInputs(arm) + 3 + j; }
 
   /// Validates the parameters, builds both rover-arms and solves the nominal grasp IK (throws
   /// octane::Error if it does not converge to 1e-12: unreachable or singular grasp).
@@ -201,7 +214,7 @@ class RoverSystem final : public ContinuousDynamics {
 
   const RoverSystemParameters& parameters() const noexcept { return params_; }
   const RoverArm& arm(int i) const { return i == 0 ? arm_L_ : arm_R_; }
-  const Inertia<double>& loadInertia() const noexcept { return load_inertia_; }
+  const mb::Inertia<double>& loadInertia() const noexcept { return load_inertia_; }
   /// The nominal consistent state (grasp IK from the seed, zero velocity), size 40.
   const Vector& nominalState() const noexcept { return nominal_; }
   std::unique_ptr<RoverSystemData> makeData() const;
@@ -259,8 +272,9 @@ class RoverSystem final : public ContinuousDynamics {
   /// The load terms (pose, twist, Mt, bt, GammaT, residuals) of t from the end-effector poses
   /// and twists of arm L and arm R (evaluateTerms passes t.arm[i]'s).
   template <typename S>
-  void evaluateLoadTerms(const Transform<S>& ee_L, const Vec6<S>& twist_L, const Transform<S>& ee_R,
-                         const Vec6<S>& twist_R, RoverSystemTerms<S>& t) const;
+  void evaluateLoadTerms(const mb::Transform<S>& ee_L, const mb::Vec6<S>& twist_L,
+                         const mb::Transform<S>& ee_R, const mb::Vec6<S>& twist_R,
+                         RoverSystemTerms<S>& t) const;
   /// fx and dQ_dy at the solution in d.terms (after doCalc): per-tree derivatives pushed through
   /// the KKT factorisation (rover_system_derivatives.cpp).
   void stateDerivatives(const VectorCRef& x, const VectorCRef& u, RoverSystemData& d) const;
@@ -270,9 +284,9 @@ class RoverSystem final : public ContinuousDynamics {
   RoverSystemParameters params_;
   RoverArm arm_L_;
   RoverArm arm_R_;
-  Inertia<double> load_inertia_;  ///< in the load frame (at the CoM)
+  mb::Inertia<double> load_inertia_;  ///< in the load frame (at the CoM)
   Eigen::Matrix3d load_I_com_;
   Vector nominal_;
 };
 
-}  // namespace octane::models::multibody
+}  // namespace octane::experiments

@@ -1,4 +1,4 @@
-#include "octane/experiments/rover_allocation.hpp"
+#include "octane/experiments/rover/allocation.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -10,9 +10,6 @@
 namespace octane::experiments {
 
 using namespace octane::formulations;  // stage-1 and allocation helpers (se3.hpp, ...)
-
-using models::multibody::RoverSystem;
-using models::multibody::RoverSystemData;
 
 namespace {
 
@@ -37,7 +34,7 @@ RoverAllocationEquations::RoverAllocationEquations(const RoverSystem& model) : m
   for (auto& b : BinvJt_) b.setZero();
   for (int i = 0; i < 2; ++i) {
     E_.block<7, 7>(RoverSystem::jointTorque(i, 0), kTau + 7 * i).setIdentity();
-    E_(10 * i + 2, kM + 3 * i + 2) = 1.0;
+    E_(RoverSystem::roverPose(i, 2), kM + 3 * i + 2) = 1.0;
   }
 }
 
@@ -55,25 +52,27 @@ void RoverAllocationEquations::assemble(const VectorCRef& y, const VectorCRef& q
   for (int i = 0; i < 2; ++i) {
     const auto si = static_cast<std::size_t>(i);
     const auto& a = t.arm[si];
-    effort_.segment<10>(10 * i).noalias() = a.G * qdd.segment<10>(10 * i);
-    effort_.segment<10>(10 * i) += a.c;
-    const double psi = y(10 * i + 2);
+    effort_.segment<10>(RoverSystem::armCoordinates(i)).noalias() =
+        a.G * qdd.segment<10>(RoverSystem::armCoordinates(i));
+    effort_.segment<10>(RoverSystem::armCoordinates(i)) += a.c;
+    const double psi = y(RoverSystem::roverPose(i, 2));
     const double c = std::cos(psi), s = std::sin(psi);
     // Robot rows: B_i u_i - J_i^T Q_i = G_i qdd_i + c_i, B_i = blkdiag(R(psi), 1, I_7).
-    E_.block<10, 6>(10 * i, kQ + 6 * i) = -a.J.transpose();
-    E_(10 * i + 0, kM + 3 * i + 0) = c;
-    E_(10 * i + 0, kM + 3 * i + 1) = -s;
-    E_(10 * i + 1, kM + 3 * i + 0) = s;
-    E_(10 * i + 1, kM + 3 * i + 1) = c;
-    e_.segment<10>(10 * i) = effort_.segment<10>(10 * i);
+    E_.block<10, 6>(RoverSystem::armCoordinates(i), kQ + 6 * i) = -a.J.transpose();
+    E_(RoverSystem::roverPose(i, 0), kM + 3 * i + 0) = c;
+    E_(RoverSystem::roverPose(i, 0), kM + 3 * i + 1) = -s;
+    E_(RoverSystem::roverPose(i, 1), kM + 3 * i + 0) = s;
+    E_(RoverSystem::roverPose(i, 1), kM + 3 * i + 1) = c;
+    e_.segment<10>(RoverSystem::armCoordinates(i)) =
+        effort_.segment<10>(RoverSystem::armCoordinates(i));
     // u_i = B_i^-1 (effort_i + J_i^T Q_i), B_i^-1 = blkdiag(R(psi)^T, 1, I_7).
     Eigen::Matrix<double, 10, 6>& BJ = BinvJt_[si];
     BJ = a.J.transpose();
     const Eigen::Matrix<double, 1, 6> r0 = BJ.row(0), r1 = BJ.row(1);
     BJ.row(0) = c * r0 + s * r1;
     BJ.row(1) = -s * r0 + c * r1;
-    auto u0 = u0_.segment<10>(10 * i);
-    u0 = effort_.segment<10>(10 * i);
+    auto u0 = u0_.segment<10>(RoverSystem::armInputs(i));
+    u0 = effort_.segment<10>(RoverSystem::armCoordinates(i));
     const double g0 = u0(0), g1 = u0(1);
     u0(0) = c * g0 + s * g1;
     u0(1) = -s * g0 + c * g1;
@@ -100,7 +99,8 @@ void RoverAllocationEquations::effortFromWrenches(const Eigen::Matrix<double, 12
   S.head<12>() = Q;
   for (int i = 0; i < 2; ++i) {
     const Eigen::Matrix<double, 10, 1> ui =
-        u0_.segment<10>(10 * i) + BinvJt_[static_cast<std::size_t>(i)] * Q.segment<6>(6 * i);
+        u0_.segment<10>(RoverSystem::armInputs(i)) +
+        BinvJt_[static_cast<std::size_t>(i)] * Q.segment<6>(6 * i);
     S.segment<3>(kM + 3 * i) = ui.head<3>();
     S.segment<7>(kTau + 7 * i) = ui.tail<7>();
   }
@@ -212,7 +212,7 @@ void StructuredOca::solveDiagonal(const RoverAllocationEquations& eq) {
     block_llt_[si].compute(Hi);
     Hr_.block<6, 6>(6 * i, 6 * i) = Hi;
     Eigen::Matrix<double, 6, 1> gi;
-    gi.noalias() = HBJ.transpose() * u0.segment<10>(10 * i);
+    gi.noalias() = HBJ.transpose() * u0.segment<10>(RoverSystem::armInputs(i));
     g_.segment<6>(6 * i) = gi;
     block_llt_[si].solveInPlace(gi);  // H_i^-1 g_i
     hinv_g_[si] = gi;

@@ -7,15 +7,16 @@
 #include <random>
 
 #include "octane/core/error.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 
 namespace mb = octane::models::multibody;
+namespace ox = octane::experiments;
 
 namespace {
 
 struct Wheels {
-  mb::RoverSystemParameters p;
-  mb::RoverArm arm{p, "L"};
+  ox::RoverSystemParameters p;
+  ox::RoverArm arm{p, "L"};
   const mb::MecanumDrive& drive = arm.drive();
   double s = p.wheel_radius, a = p.wheel_a, b = p.wheel_b;
 };
@@ -100,7 +101,7 @@ TEST(MecanumWheels, SpinInertiaMatchesClosedFormAndEnergy) {
     const Eigen::Vector3d qd(U(rng), U(rng), U(rng));
     Eigen::Matrix3d M_w;
     Eigen::Vector3d c_w;
-    mb::wheelSpinTerms<double>(w.drive.spinInertiaMatrix(), psi, qd, M_w, c_w);
+    ox::wheelSpinTerms<double>(w.drive.spinInertiaMatrix(), psi, qd, M_w, c_w);
     EXPECT_LT((M_w - closed).norm(), 1e-12);
     EXPECT_LT(c_w.norm(), 1e-12);
     // Energy of the spinning wheels, 1/2 I_w sum(w_j^2), equals 1/2 qd^T M_w qd.
@@ -117,9 +118,9 @@ TEST(MecanumWheels, SpinInertiaMatchesClosedFormAndEnergy) {
   const Eigen::Vector3d qd(0.4, -0.9, 1.3);
   Eigen::Matrix3d Mp, Mm, M0;
   Eigen::Vector3d c, dummy;
-  mb::wheelSpinTerms<double>(K, psi + h, qd, Mp, dummy);
-  mb::wheelSpinTerms<double>(K, psi - h, qd, Mm, dummy);
-  mb::wheelSpinTerms<double>(K, psi, qd, M0, c);
+  ox::wheelSpinTerms<double>(K, psi + h, qd, Mp, dummy);
+  ox::wheelSpinTerms<double>(K, psi - h, qd, Mm, dummy);
+  ox::wheelSpinTerms<double>(K, psi, qd, M0, c);
   const Eigen::Matrix3d dM = (Mp - Mm) / (2 * h);
   Eigen::Vector3d expected = qd(2) * dM * qd;
   expected(2) -= 0.5 * qd.dot(dM * qd);

@@ -30,9 +30,9 @@
 
 #include "octane/core/qlpv.hpp"
 #include "octane/core/types.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 
-namespace octane::models::multibody {
+namespace octane::experiments {
 
 /// How discretise() integrates the frozen affine system over one sample.
 struct RoverQlpvSettings {
@@ -143,4 +143,4 @@ class RoverQlpv final : public QlpvRealisation {
   RoverQlpvSettings settings_;
 };
 
-}  // namespace octane::models::multibody
+}  // namespace octane::experiments

@@ -24,12 +24,12 @@
 
 #include "octane/core/controller.hpp"
 #include "octane/core/problem.hpp"
-#include "octane/experiments/rover_allocation.hpp"
-#include "octane/experiments/rover_problem.hpp"
-#include "octane/experiments/rover_stage1.hpp"
+#include "octane/experiments/rover/allocation.hpp"
+#include "octane/experiments/rover/problem.hpp"
+#include "octane/experiments/rover/stage1.hpp"
 #include "octane/formulations/qlpv_mpc/qlpv_mpc.hpp"
-#include "octane/models/multibody/rover_qlpv.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/qlpv.hpp"
+#include "octane/experiments/rover/system.hpp"
 
 namespace octane::experiments {
 
@@ -62,7 +62,7 @@ struct RoverQlpvMpcSettings {
   solvers::QpSettings qp = formulations::QlpvMpcSettings{}.qp;
   /// The QP backend (formulations::QlpvMpcSettings::qp_solver; empty: the Riccati interior point).
   solvers::LtvQpSolverFactory qp_solver;
-  models::multibody::RoverQlpvSettings qlpv;  ///< the hold's series order and scaling
+  RoverQlpvSettings qlpv;  ///< the hold's series order and scaling
   /// Stage 1 of the OCA-box fallback (and of the first sample's input guess).
   RoverStage1Settings fallback_stage1;
 
@@ -82,7 +82,7 @@ class RoverQlpvMpcController final : public Controller {
   /// Borrows model and reference (they must outlive the controller). The reference is what the
   /// OCA-box fallback tracks (its load reference); the NMPC tracks the reference passed to
   /// computeInput (in experiments the same RoverReference). Throws octane::Error on bad settings.
-  RoverQlpvMpcController(std::string name, const models::multibody::RoverSystem& model,
+  RoverQlpvMpcController(std::string name, const RoverSystem& model,
                          const RoverReference& reference, RoverQlpvMpcSettings settings = {});
   ~RoverQlpvMpcController() override;
 
@@ -109,7 +109,7 @@ class RoverQlpvMpcController final : public Controller {
   const Matrix& references() const noexcept { return mpc_->references(); }
   const solvers::LtvQp& qp() const noexcept { return mpc_->qp(); }
   const solvers::QpResult& qpResult() const noexcept { return mpc_->qpResult(); }
-  const models::multibody::RoverQlpv& qlpv() const noexcept { return qlpv_; }
+  const RoverQlpv& qlpv() const noexcept { return qlpv_; }
   const RoverAllocationController& fallback() const noexcept { return *fallback_; }
   /// Minimum-norm wheel torques of a rover wrench: torques = wheelTorqueMap() * M_i.
   const Eigen::Matrix<double, 4, 3>& wheelTorqueMap() const noexcept { return torque_map_; }
@@ -123,7 +123,7 @@ class RoverQlpvMpcController final : public Controller {
  private:
   RoverQlpvMpcSettings settings_;
   std::unique_ptr<OptimalControlProblem> problem_;
-  models::multibody::RoverQlpv qlpv_;
+  RoverQlpv qlpv_;
   const RoverAllocationController* fallback_;  // owned by mpc_
   std::unique_ptr<formulations::QlpvMpcController> mpc_;
   Eigen::Matrix<double, 4, 3> torque_map_;

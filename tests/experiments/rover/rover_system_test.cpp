@@ -12,22 +12,23 @@
 
 #include "octane/core/error.hpp"
 #include "octane/core/finite_difference.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
 namespace mb = octane::models::multibody;
+namespace ox = octane::experiments;
 using octane::Vector;
 
 namespace {
 
-const mb::RoverSystem& paperSystem() {
-  static const mb::RoverSystem system;
+const ox::RoverSystem& paperSystem() {
+  static const ox::RoverSystem system;
   return system;
 }
 
 // Velocity of the loop-closure residual is linear in qdot: its matrix, column by column.
-Eigen::Matrix<double, 6, 20> velocityConstraintMatrix(const mb::RoverSystem& sys, const Vector& y,
-                                                      mb::RoverSystemData& d) {
+Eigen::Matrix<double, 6, 20> velocityConstraintMatrix(const ox::RoverSystem& sys, const Vector& y,
+                                                      ox::RoverSystemData& d) {
   Eigen::Matrix<double, 6, 20> C;
   Vector e(6), pos(6), acc(6);
   const Vector qdd = Vector::Zero(20);
@@ -43,7 +44,7 @@ Eigen::Matrix<double, 6, 20> velocityConstraintMatrix(const mb::RoverSystem& sys
 
 // A state on the constraint manifold: nominal pose, random velocity projected onto the
 // constraint's null space.
-Vector consistentState(const mb::RoverSystem& sys, mb::RoverSystemData& d, double speed,
+Vector consistentState(const ox::RoverSystem& sys, ox::RoverSystemData& d, double speed,
                        unsigned seed) {
   Vector y = sys.nominalState();
   std::mt19937 rng(seed);
@@ -62,7 +63,7 @@ struct Rk4Run {
   double max_pos = 0, max_vel = 0, max_acc = 0;
 };
 
-Rk4Run integrate(const mb::RoverSystem& sys, Vector& y, const Vector& u, double T, double h,
+Rk4Run integrate(const ox::RoverSystem& sys, Vector& y, const Vector& u, double T, double h,
                  double* work) {
   auto ws = sys.makeData();
   auto& d = *ws;
@@ -73,10 +74,15 @@ Rk4Run integrate(const mb::RoverSystem& sys, Vector& y, const Vector& u, double 
     f = d.f;
     Eigen::Matrix<double, 20, 1> gen;
     for (int i = 0; i < 2; ++i) {
-      const double psi = yy(10 * i + 2);
-      gen(10 * i) = std::cos(psi) * u(10 * i) - std::sin(psi) * u(10 * i + 1);
-      gen(10 * i + 1) = std::sin(psi) * u(10 * i) + std::cos(psi) * u(10 * i + 1);
-      gen.segment<8>(10 * i + 2) = u.segment<8>(10 * i + 2);
+      const double psi = yy(ox::RoverSystem::roverPose(i, 2));
+      gen(ox::RoverSystem::roverPose(i, 0)) =
+          std::cos(psi) * u(ox::RoverSystem::roverWrench(i, 0)) -
+          std::sin(psi) * u(ox::RoverSystem::roverWrench(i, 1));
+      gen(ox::RoverSystem::roverPose(i, 1)) =
+          std::sin(psi) * u(ox::RoverSystem::roverWrench(i, 0)) +
+          std::cos(psi) * u(ox::RoverSystem::roverWrench(i, 1));
+      gen.segment<8>(ox::RoverSystem::roverPose(i, 2)) =
+          u.segment<8>(ox::RoverSystem::roverWrench(i, 2));
     }
     power = gen.dot(yy.tail(20));
   };
@@ -102,7 +108,7 @@ Rk4Run integrate(const mb::RoverSystem& sys, Vector& y, const Vector& u, double 
 }
 
 // Inputs that hold the nominal pose: half the load's weight on each grasp, no internal wrench.
-Vector holdingInput(const mb::RoverSystem& sys, mb::RoverSystemData& d, const Vector& y) {
+Vector holdingInput(const ox::RoverSystem& sys, ox::RoverSystemData& d, const Vector& y) {
   sys.computeTerms(y, d);
   const double w = sys.parameters().load_mass * sys.parameters().gravity;
   Vector Q(12);
@@ -144,7 +150,7 @@ TEST(RoverSystem, NominalConfigurationMatchesSystemMd) {
     EXPECT_LT(
         (d->terms.arm[static_cast<std::size_t>(i)].c.tail<7>() - expect_own).cwiseAbs().maxCoeff(),
         0.5 + 1e-9);
-    with_load = u.segment<7>(10 * i + 3);
+    with_load = u.segment<7>(ox::RoverSystem::jointTorque(i, 0));
     EXPECT_LT((with_load - expect_load).cwiseAbs().maxCoeff(), 0.5 + 1e-9) << with_load.transpose();
   }
   // Held that way, the system stays at rest: the KKT solve returns zero accelerations and the
@@ -192,9 +198,9 @@ TEST(RoverSystem, KktSolutionSatisfiesLoadAndRobotEquations) {
 }
 
 TEST(RoverSystem, FreeRunWithoutGravityKeepsConstraintsAndKineticEnergy) {
-  mb::RoverSystemParameters p;
+  ox::RoverSystemParameters p;
   p.gravity = 0.0;
-  const mb::RoverSystem sys(p);
+  const ox::RoverSystem sys(p);
   auto d = sys.makeData();
   Vector y = consistentState(sys, *d, 0.3, 11);
   const double T0 = sys.kineticEnergy(y, *d);
@@ -288,7 +294,7 @@ TEST(RoverSystem, BadInputGivesClearErrors) {
   ubad(3) = INFINITY;
   EXPECT_THROW(sys.calcDiff(y, ubad, *d), octane::Error);
   // Config overrides: unknown key, negative mass.
-  mb::RoverSystemParameters p;
+  ox::RoverSystemParameters p;
   try {
     p.set("load.mas", 3.0);
     ADD_FAILURE() << "unknown key accepted";
@@ -302,29 +308,29 @@ TEST(RoverSystem, BadInputGivesClearErrors) {
   } catch (const octane::Error& e) {
     EXPECT_NE(std::string(e.what()).find("load.mass"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(mb::RoverSystem{p}, octane::Error);
+  EXPECT_THROW(ox::RoverSystem{p}, octane::Error);
   // An override that is valid changes the model.
-  mb::RoverSystemParameters heavy;
+  ox::RoverSystemParameters heavy;
   heavy.set("load.mass", 20.0);
-  const mb::RoverSystem sys20(heavy);
+  const ox::RoverSystem sys20(heavy);
   EXPECT_DOUBLE_EQ(sys20.loadInertia().m, 20.0);
   // An unreachable grasp (load far out of reach) is reported, not silently mis-solved.
-  mb::RoverSystemParameters far;
+  ox::RoverSystemParameters far;
   far.set("load.z", 6.0);
-  EXPECT_THROW(mb::RoverSystem{far}, octane::Error);
+  EXPECT_THROW(ox::RoverSystem{far}, octane::Error);
 }
 
 // Two identical rover-arms on the same spot grasping the same point, both at the configuration
 // of greatest end-effector height: there neither arm can move its grasp vertically, so a vertical
 // force pair on the two grasps is invisible to both trees and the KKT system is singular.
 TEST(RoverSystem, SingularGraspConfigurationIsReported) {
-  mb::RoverSystemParameters p;
+  ox::RoverSystemParameters p;
   p.grasp_R = p.grasp_L;
   p.rover_R_pose = p.rover_L_pose;
-  const mb::RoverSystem sys(p);
+  const ox::RoverSystem sys(p);
   auto d = sys.makeData();
   Vector y = sys.nominalState();
-  const mb::RoverArm& arm = sys.arm(0);
+  const ox::RoverArm& arm = sys.arm(0);
   mb::TreeData<double> td(arm.tree());
   Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 10);
   Eigen::Matrix<double, 10, 1> q = y.head<10>();
@@ -356,13 +362,13 @@ TEST(RoverSystem, SingularGraspConfigurationIsReported) {
 // whole-evaluation 40-direction autodiff, on states on and off the constraint manifold, with and
 // without gravity and Baumgarte terms.
 TEST(RoverSystem, FastDerivativesEqualWholeEvaluationAutodiff) {
-  mb::RoverSystemParameters no_gravity;
+  ox::RoverSystemParameters no_gravity;
   no_gravity.gravity = 0.0;
   no_gravity.stabilisation_frequency = 0.0;
-  const mb::RoverSystem other(no_gravity);
+  const ox::RoverSystem other(no_gravity);
   double worst = 0;
   int cases = 0;
-  for (const mb::RoverSystem* sys : {&paperSystem(), &other}) {
+  for (const ox::RoverSystem* sys : {&paperSystem(), &other}) {
     auto fast = sys->makeData();
     auto ref = sys->makeData();
     std::mt19937 rng(11);

@@ -16,17 +16,18 @@
 
 #include "octane/core/error.hpp"
 #include "octane/core/linear_system.hpp"
-#include "octane/models/multibody/rover_qlpv.hpp"
+#include "octane/experiments/rover/qlpv.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
 namespace mb = octane::models::multibody;
+namespace ox = octane::experiments;
 using octane::Matrix;
 using octane::Vector;
 
 namespace {
 
-const mb::RoverSystem& paperSystem() {
-  static const mb::RoverSystem system;
+const ox::RoverSystem& paperSystem() {
+  static const ox::RoverSystem system;
   return system;
 }
 
@@ -72,7 +73,7 @@ Vector rk4(const F& f, Vector y, double T, int n) {
 }
 
 // The frozen affine system y' = A y + B u + d from the structured blocks.
-Vector frozenFlow(const mb::RoverQlpvData& d, const Vector& y0, const Vector& u, double dt, int n) {
+Vector frozenFlow(const ox::RoverQlpvData& d, const Vector& y0, const Vector& u, double dt, int n) {
   auto f = [&](const Vector& y) {
     Vector out(40);
     out.head(20) = y.tail(20);
@@ -82,7 +83,7 @@ Vector frozenFlow(const mb::RoverQlpvData& d, const Vector& y0, const Vector& u,
   return rk4(f, y0, dt, n);
 }
 
-Vector qlpvStep(const mb::RoverQlpv& qlpv, mb::RoverQlpvData& data, const Vector& rho,
+Vector qlpvStep(const ox::RoverQlpv& qlpv, ox::RoverQlpvData& data, const Vector& rho,
                 const Vector& y, const Vector& u, double dt) {
   Matrix Ad(40, 40), Bd(40, 20), Cd(12, 40), Dd(12, 20);
   Vector dd(40), zd(12);
@@ -94,7 +95,7 @@ Vector qlpvStep(const mb::RoverQlpv& qlpv, mb::RoverQlpvData& data, const Vector
 // the null space of the velocity constraint (C_v of the realisation maps qdot to nothing there,
 // so use the residual's linear map directly).
 Vector consistentState(unsigned seed, double speed) {
-  const mb::RoverSystem& sys = paperSystem();
+  const ox::RoverSystem& sys = paperSystem();
   auto d = sys.makeData();
   Vector y = sys.nominalState();
   Eigen::Matrix<double, 6, 20> Cm;
@@ -120,7 +121,7 @@ Vector consistentState(unsigned seed, double speed) {
 // Prediction over a horizon from y0 with the inputs held per stage and the scheduling frozen per
 // stage at rho[k]; velocity_in_A = false moves the velocity-quadratic terms into the affine term
 // (A_v(q_s, 0) keeps only the linear Baumgarte damping; d gets (A_v(q_s, v_s) - A_v(q_s, 0)) v_s).
-std::vector<Vector> predict(const mb::RoverQlpv& qlpv, mb::RoverQlpvData& d,
+std::vector<Vector> predict(const ox::RoverQlpv& qlpv, ox::RoverQlpvData& d,
                             const std::vector<Vector>& rho, const Vector& y0,
                             const std::vector<Vector>& u, double dt, bool velocity_in_A) {
   std::vector<Vector> y{y0};
@@ -150,7 +151,7 @@ std::vector<Vector> predict(const mb::RoverQlpv& qlpv, mb::RoverQlpvData& d,
 
 // Inputs holding the nominal configuration: half the load's weight on each end-effector.
 Vector holdingInput() {
-  const mb::RoverSystem& sys = paperSystem();
+  const ox::RoverSystem& sys = paperSystem();
   auto d = sys.makeData();
   Vector Q = Vector::Zero(12);
   Q(5) = Q(11) = 0.5 * sys.parameters().load_mass * sys.parameters().gravity;
@@ -162,8 +163,8 @@ Vector holdingInput() {
 }  // namespace
 
 TEST(RoverQlpv, RealisationIsExactAtRandomStates) {
-  const mb::RoverSystem& sys = paperSystem();
-  const mb::RoverQlpv qlpv(sys);
+  const ox::RoverSystem& sys = paperSystem();
+  const ox::RoverQlpv qlpv(sys);
   auto data = qlpv.makeData();
   auto sd = sys.makeData();
   Sampler s(7);
@@ -198,8 +199,8 @@ TEST(RoverQlpv, RealisationIsExactAtRandomStates) {
 TEST(RoverQlpv, AffineTermIsTheRestStateDriftAndInputMapsAreExact) {
   // d and z0 are qddot and Q at qdot = 0, u = 0; B and D are d(qddot, Q)/du (the model is affine
   // in u, so a unit difference is exact to round-off).
-  const mb::RoverSystem& sys = paperSystem();
-  const mb::RoverQlpv qlpv(sys);
+  const ox::RoverSystem& sys = paperSystem();
+  const ox::RoverQlpv qlpv(sys);
   auto data = qlpv.makeData();
   auto sd = sys.makeData();
   Sampler s(11);
@@ -228,8 +229,8 @@ TEST(RoverQlpv, AffineTermIsTheRestStateDriftAndInputMapsAreExact) {
 TEST(RoverQlpv, CoriolisMatricesAreChristoffelConsistent) {
   // C_i qdot_i = c_i(q, qdot) - c_i(q, 0), gravity = c_i(q, 0), dG_i/dt = C_i + C_i^T (the
   // Christoffel property) and J_dot = dJ/dt, the last two against central differences along qdot.
-  const mb::RoverSystem& sys = paperSystem();
-  const mb::RoverQlpv qlpv(sys);
+  const ox::RoverSystem& sys = paperSystem();
+  const ox::RoverQlpv qlpv(sys);
   auto data = qlpv.makeData();
   auto sd = sys.makeData();
   Sampler s(3);
@@ -239,19 +240,19 @@ TEST(RoverQlpv, CoriolisMatricesAreChristoffelConsistent) {
     Vector y0 = y;
     y0.tail(20).setZero();
     sys.computeTerms(y0, *sd);
-    const mb::RoverSystemTerms<double> t0 = sd->terms;
+    const ox::RoverSystemTerms<double> t0 = sd->terms;
     sys.computeTerms(y, *sd);
-    const mb::RoverSystemTerms<double> t = sd->terms;
+    const ox::RoverSystemTerms<double> t = sd->terms;
     const double eps = 1e-6;
     Vector yp = y, ym = y;
     yp.head(20) += eps * y.tail(20);
     ym.head(20) -= eps * y.tail(20);
     sys.computeTerms(yp, *sd);
-    const mb::RoverSystemTerms<double> tp = sd->terms;
+    const ox::RoverSystemTerms<double> tp = sd->terms;
     sys.computeTerms(ym, *sd);
-    const mb::RoverSystemTerms<double> tm = sd->terms;
+    const ox::RoverSystemTerms<double> tm = sd->terms;
     for (std::size_t i = 0; i < 2; ++i) {
-      const Eigen::Matrix<double, 10, 1> v = y.segment<10>(20 + 10 * static_cast<long>(i));
+      const Eigen::Matrix<double, 10, 1> v = y.segment<10>(ox::RoverSystem::armRates(i));
       const Eigen::Matrix<double, 10, 1> h = t.arm[i].c - t0.arm[i].c;
       EXPECT_LT((data->coriolis[i] * v - h).norm(), 1e-12 * (1.0 + h.norm())) << "arm " << i;
       EXPECT_LT((data->gravity[i] - t0.arm[i].c).norm(), 1e-12 * t0.arm[i].c.norm());
@@ -269,15 +270,15 @@ TEST(RoverQlpv, CoriolisMatricesAreChristoffelConsistent) {
 TEST(RoverQlpv, DiscretisationHasTheStatedOrder) {
   // Local error of a series of order p against the exact flow of the frozen affine system (a
   // very fine RK4): O(dt^(p+1)), so halving dt divides it by about 2^(p+1).
-  const mb::RoverSystem& sys = paperSystem();
+  const ox::RoverSystem& sys = paperSystem();
   Sampler s(5);
   const Vector y = s.state();
   const Vector u = s.input();
   for (int p : {2, 3, 4}) {
-    mb::RoverQlpvSettings set;
+    ox::RoverQlpvSettings set;
     set.series_order = p;
     set.max_scaled_norm = std::numeric_limits<double>::infinity();
-    const mb::RoverQlpv qlpv(sys, set);
+    const ox::RoverQlpv qlpv(sys, set);
     auto data = qlpv.makeData();
     double previous = 0.0;
     for (double dt : {0.04, 0.02, 0.01}) {
@@ -299,8 +300,8 @@ TEST(RoverQlpv, DiscretisationHasTheStatedOrder) {
 TEST(RoverQlpv, DefaultDiscretisationMatchesTheExactZeroOrderHold) {
   // The default (order 16, scaling and squaring beyond norm 2) against the exact hold of the full 40-state
   // affine system by the augmented matrix exponential, at dt = 0.01 and a long 0.2 s sample.
-  const mb::RoverSystem& sys = paperSystem();
-  const mb::RoverQlpv qlpv(sys);
+  const ox::RoverSystem& sys = paperSystem();
+  const ox::RoverQlpv qlpv(sys);
   auto data = qlpv.makeData();
   Sampler s(9);
   for (double dt : {0.01, 0.2}) {
@@ -328,15 +329,15 @@ TEST(RoverQlpv, DefaultDiscretisationMatchesTheExactZeroOrderHold) {
 TEST(RoverQlpv, OtherOrdersAndThresholdsMatchTheExactHold) {
   // Other orders and thresholds, up to the longest series (Paterson-Stockmeyer blocks of 6
   // powers) without scaling.
-  const mb::RoverSystem& sys = paperSystem();
+  const ox::RoverSystem& sys = paperSystem();
   Sampler s(19);
   const Vector y = s.state();
   for (const auto& [p, theta] : {std::pair{8, 0.5}, std::pair{12, 1.0}, std::pair{16, 4.0},
                                  std::pair{30, std::numeric_limits<double>::infinity()}}) {
-    mb::RoverQlpvSettings set;
+    ox::RoverQlpvSettings set;
     set.series_order = p;
     set.max_scaled_norm = theta;
-    const mb::RoverQlpv qlpv(sys, set);
+    const ox::RoverQlpv qlpv(sys, set);
     auto data = qlpv.makeData();
     Outputs o;
     qlpv.evaluate(y, *data, o.A, o.B, o.d, o.C, o.D, o.z0);
@@ -360,8 +361,8 @@ TEST(RoverQlpv, OtherOrdersAndThresholdsMatchTheExactHold) {
 TEST(RoverQlpv, OneStepPredictionAgainstTheNonlinearModel) {
   // Scheduling frozen at the initial state over one sample: the prediction error against a fine
   // RK4 of RoverSystem is second order in dt (rho drifts by O(dt) within the sample).
-  const mb::RoverSystem& sys = paperSystem();
-  const mb::RoverQlpv qlpv(sys);
+  const ox::RoverSystem& sys = paperSystem();
+  const ox::RoverQlpv qlpv(sys);
   auto data = qlpv.makeData();
   auto sd = sys.makeData();
   Sampler s(13);
@@ -397,8 +398,8 @@ TEST(RoverQlpv, OneStepPredictionAgainstTheNonlinearModel) {
 
 TEST(RoverQlpv, OneStepPredictionFromConsistentStates) {
   // On the constraint manifold (no Baumgarte correction at work), near the holding inputs.
-  const mb::RoverSystem& sys = paperSystem();
-  const mb::RoverQlpv qlpv(sys);
+  const ox::RoverSystem& sys = paperSystem();
+  const ox::RoverQlpv qlpv(sys);
   auto data = qlpv.makeData();
   auto sd = sys.makeData();
   Sampler s(17);
@@ -427,8 +428,8 @@ TEST(RoverQlpv, SchedulingIterationWithBothSplitsAndMidpointScheduling) {
   // The qLPV-NMPC's fixed-point iteration without the QP: freeze rho along the previous
   // prediction (rho_k = y_k at the start of each stage), predict again, repeat. Reported: the
   // iterations to converge and how far each fixed point is from the nonlinear model.
-  const mb::RoverSystem& sys = paperSystem();
-  const mb::RoverQlpv qlpv(sys);
+  const ox::RoverSystem& sys = paperSystem();
+  const ox::RoverQlpv qlpv(sys);
   auto d = qlpv.makeData();
   auto sd = sys.makeData();
   const int N = 20;
@@ -494,7 +495,7 @@ TEST(RoverQlpv, SchedulingIterationWithBothSplitsAndMidpointScheduling) {
 
 TEST(RoverQlpv, EvaluateAndDiscretiseDoNotAllocate) {
   ASSERT_TRUE(octane::testing::allocationCountingWorks());
-  const mb::RoverQlpv qlpv(paperSystem());
+  const ox::RoverQlpv qlpv(paperSystem());
   auto data = qlpv.makeData();
   Sampler s(1);
   const Vector y = s.state();
@@ -510,7 +511,7 @@ TEST(RoverQlpv, EvaluateAndDiscretiseDoNotAllocate) {
 }
 
 TEST(RoverQlpv, BadInputGivesErrors) {
-  const mb::RoverQlpv qlpv(paperSystem());
+  const ox::RoverQlpv qlpv(paperSystem());
   auto data = qlpv.makeData();
   Outputs o;
   const Vector y = paperSystem().nominalState();
@@ -535,13 +536,13 @@ TEST(RoverQlpv, BadInputGivesErrors) {
     EXPECT_THROW(qlpv.discretise(y, dt, *data, Ad, Bd, dd, Cd, Dd, zd), octane::Error) << dt;
   }
   EXPECT_THROW(qlpv.discretise(bad, 0.01, *data, Ad, Bd, dd, Cd, Dd, zd), octane::Error);
-  mb::RoverQlpvSettings set;
+  ox::RoverQlpvSettings set;
   set.series_order = 0;
   EXPECT_THROW(set.validate(), octane::Error);
-  EXPECT_THROW(mb::RoverQlpv(paperSystem(), set), octane::Error);
+  EXPECT_THROW(ox::RoverQlpv(paperSystem(), set), octane::Error);
   set.series_order = 31;
   EXPECT_THROW(set.validate(), octane::Error);
-  set = mb::RoverQlpvSettings();
+  set = ox::RoverQlpvSettings();
   for (double v : {0.0, -1.0, std::nan("")}) {
     set.max_scaled_norm = v;
     EXPECT_THROW(set.validate(), octane::Error) << v;

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// The paper's domain signals and metrics of one closed-loop run of the rover system
-/// (models::multibody::RoverSystem, docs/experiments.md "Rover analysis"): contact wrenches and
+/// (RoverSystem, docs/experiments.md "Rover analysis"): contact wrenches and
 /// their internal (squeeze) part, wheel torques and angles, rover wrench and joint-torque norms,
 /// load pose tracking error and loop-closure drift, and the metrics of docs/system.md section 5.
 /// Post-processing: these functions allocate and are not meant for the control loop.
@@ -20,8 +20,8 @@
 #include "octane/core/types.hpp"
 #include "octane/experiments/run_metrics.hpp"
 #include "octane/experiments/runner.hpp"
-#include "octane/formulations/stage1/load_reference.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/load_reference.hpp"
+#include "octane/experiments/rover/system.hpp"
 
 namespace octane::experiments {
 
@@ -67,8 +67,7 @@ struct RoverSignals {
 /// Computes every signal of a rover run. The record must be the rover system's: nx = 40,
 /// nu = 20, at least one step, t of size N+1, x with N+1 columns, all finite. Throws
 /// octane::Error naming what does not fit (or from the model, e.g. at a singular grasp).
-RoverSignals computeRoverSignals(const models::multibody::RoverSystem& system,
-                                 const formulations::LoadReference& reference,
+RoverSignals computeRoverSignals(const RoverSystem& system, const LoadReference& reference,
                                  const RunRecord& record);
 
 /// One CSV row per sample ("%.17g"), header:
@@ -88,14 +87,14 @@ std::vector<std::string> roverSignalsCsvHeader();
 /// Actuator limits the violation metrics compare against (symmetric: |value| <= limit).
 struct RoverLimits {
   /// Joint torque limits of joints 1..7 (both arms), N m.
-  std::array<double, 7> joint = models::multibody::RoverSystemParameters().joint_torque_limit;
-  double wheel = models::multibody::RoverSystemParameters().wheel_torque_limit;  ///< N m
+  std::array<double, 7> joint = RoverSystemParameters().joint_torque_limit;
+  double wheel = RoverSystemParameters().wheel_torque_limit;  ///< N m
   /// Excess (N m) a value may have before it counts as a violation: bound-constrained solvers
   /// meet a limit only to their tolerance.
   double tolerance = 1e-6;
 
   /// The limits of a parameter set (joint_torque_limit, wheel_torque_limit).
-  static RoverLimits from(const models::multibody::RoverSystemParameters& parameters);
+  static RoverLimits from(const RoverSystemParameters& parameters);
   /// Throws octane::Error naming the first limit that is not positive and finite, or a
   /// tolerance that is negative or not finite.
   void validate() const;

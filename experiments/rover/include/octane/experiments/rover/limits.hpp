@@ -8,7 +8,7 @@
 #include <array>
 #include <string>
 
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 
 namespace octane::experiments {
 
@@ -17,7 +17,7 @@ namespace octane::experiments {
 void validateRoverLimits(const std::string& owner, const std::array<double, 7>& joint_torque_limit,
                          double wheel_torque_limit);
 /// Replaces NaN entries by the model's limits.
-void resolveRoverLimits(const models::multibody::RoverSystemParameters& parameters,
+void resolveRoverLimits(const RoverSystemParameters& parameters,
                         std::array<double, 7>& joint_torque_limit, double& wheel_torque_limit);
 
 }  // namespace octane::experiments

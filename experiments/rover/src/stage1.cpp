@@ -1,4 +1,4 @@
-#include "octane/experiments/rover_stage1.hpp"
+#include "octane/experiments/rover/stage1.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -8,9 +8,6 @@
 namespace octane::experiments {
 
 using namespace octane::formulations;  // stage-1 and allocation helpers (se3.hpp, ...)
-
-using models::multibody::RoverSystem;
-using models::multibody::RoverSystemData;
 
 Pose roverGrasp(const RoverSystem& model, int arm) {
   const auto& g = arm == 0 ? model.parameters().grasp_L : model.parameters().grasp_R;
@@ -102,7 +99,7 @@ RoverReference::RoverReference(const RoverSystem& model, RoverReferenceSettings 
     error = 0.0;
     for (int i = 0; i < 2; ++i) {
       const auto si = static_cast<std::size_t>(i);
-      const models::multibody::RoverArm& arm = model.arm(i);
+      const RoverArm& arm = model.arm(i);
       const int ee = arm.endEffectorFrame();
       models::multibody::forwardKinematics<double>(arm.tree(), trees[si],
                                                    q.segment<10>(RoverSystem::roverPose(i, 0)));

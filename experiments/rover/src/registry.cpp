@@ -1,4 +1,4 @@
-#include "octane/experiments/rover_registry.hpp"
+#include "octane/experiments/rover/registry.hpp"
 
 #include <algorithm>
 #include <array>
@@ -7,19 +7,17 @@
 
 #include "octane/core/error.hpp"
 #include "octane/core/rk4.hpp"
-#include "octane/experiments/rover_analysis.hpp"
-#include "octane/experiments/rover_qlpv_mpc.hpp"
-#include "octane/experiments/rover_dms.hpp"
-#include "octane/experiments/rover_allocation.hpp"
-#include "octane/experiments/rover_stage1.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/analysis.hpp"
+#include "octane/experiments/rover/qlpv_mpc.hpp"
+#include "octane/experiments/rover/dms.hpp"
+#include "octane/experiments/rover/allocation.hpp"
+#include "octane/experiments/rover/stage1.hpp"
+#include "octane/experiments/rover/system.hpp"
 #include "octane/solvers/sundials/cvode_integrator.hpp"
 
 namespace octane::experiments {
 
 using formulations::Vector3;
-using models::multibody::RoverSystem;
-using models::multibody::RoverSystemParameters;
 
 namespace {
 

@@ -3,9 +3,9 @@
 #include <string>
 
 #include "octane/core/error.hpp"
-#include "octane/models/multibody/rover_system.hpp"
+#include "octane/experiments/rover/system.hpp"
 
-namespace octane::models::multibody {
+namespace octane::experiments {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -20,12 +20,14 @@ void requireRotation(const std::string& what, const Eigen::Matrix3d& R) {
 }  // namespace
 
 RoverSystemParameters::RoverSystemParameters() {
-  dh = {DhRow{0.1, 0.0, 90.0 * kDeg}, DhRow{0.1, 0.0, 90.0 * kDeg}, DhRow{0.0, 1.0, 0.0},
-        DhRow{0.0, 1.0, 0.0},         DhRow{0.1, 0.0, 90.0 * kDeg}, DhRow{0.1, 0.0, 90.0 * kDeg},
-        DhRow{1.0, 0.0, 0.0}};
-  links = {LinkBox{1.0, 0.1, 0.1, 0.1}, LinkBox{1.0, 0.1, 0.1, 0.1}, LinkBox{3.0, 1.0, 0.1, 0.1},
-           LinkBox{5.0, 1.0, 0.1, 0.1}, LinkBox{3.0, 0.1, 0.1, 0.1}, LinkBox{1.0, 0.1, 0.1, 0.1},
-           LinkBox{3.0, 1.0, 0.1, 0.1}};
+  dh = {mb::DhRow{0.1, 0.0, 90.0 * kDeg}, mb::DhRow{0.1, 0.0, 90.0 * kDeg},
+        mb::DhRow{0.0, 1.0, 0.0},         mb::DhRow{0.0, 1.0, 0.0},
+        mb::DhRow{0.1, 0.0, 90.0 * kDeg}, mb::DhRow{0.1, 0.0, 90.0 * kDeg},
+        mb::DhRow{1.0, 0.0, 0.0}};
+  links = {mb::LinkBox{1.0, 0.1, 0.1, 0.1}, mb::LinkBox{1.0, 0.1, 0.1, 0.1},
+           mb::LinkBox{3.0, 1.0, 0.1, 0.1}, mb::LinkBox{5.0, 1.0, 0.1, 0.1},
+           mb::LinkBox{3.0, 0.1, 0.1, 0.1}, mb::LinkBox{1.0, 0.1, 0.1, 0.1},
+           mb::LinkBox{3.0, 1.0, 0.1, 0.1}};
   // G_L at (0, -0.5, 0) in the load frame. docs/system.md's printed rotation [x: +z_load, y: -x_load,
   // z: +y_load] has determinant -1 (not a rotation), and no right-handed reading of it has a
   // grasp-IK solution near the seed theta0. The seed reaches the grasp point exactly, and every
@@ -36,7 +38,7 @@ RoverSystemParameters::RoverSystemParameters() {
   grasp_L.R = Eigen::AngleAxisd(grasp_rotation_vector.norm(), grasp_rotation_vector.normalized())
                   .toRotationMatrix();
   grasp_L.p = Eigen::Vector3d(0.0, -0.5, 0.0);
-  Transform<double> half_turn;
+  mb::Transform<double> half_turn;
   half_turn.R = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   grasp_R = half_turn * grasp_L;
 }
@@ -160,4 +162,4 @@ void RoverSystemParameters::validate() const {
   requireFinite("rover system parameter 'grasp_R' position", grasp_R.p);
 }
 
-}  // namespace octane::models::multibody
+}  // namespace octane::experiments
