@@ -8,6 +8,7 @@ octane_add_library(rover SOURCES
   src/arm.cpp
   src/system.cpp
   src/system_autodiff.cpp
+  src/tree_algorithms_autodiff40.cpp
   src/system_derivatives.cpp
   src/qlpv.cpp
   src/load_reference.cpp

@@ -4,7 +4,6 @@ octane_add_sources(octane_models SOURCES
   src/kinematic_tree.cpp
   src/tree_algorithms.cpp
   src/tree_algorithms_autodiff.cpp
-  src/tree_algorithms_autodiff20.cpp
   src/builders.cpp
   src/mecanum.cpp
 )

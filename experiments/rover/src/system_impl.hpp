@@ -160,10 +160,10 @@ void RoverSystem::evaluate(const Eigen::Ref<const Eigen::Matrix<S, 40, 1>>& y,
   }
   t.schur_llt.compute(t.schur);
   const auto Ld = t.schur_llt.matrixLLT().diagonal();
-  double dmin = mb::valueOf(Ld(0)), dmax = dmin;
+  double dmin = valueOf(Ld(0)), dmax = dmin;
   for (int k = 1; k < 12; ++k) {
-    dmin = std::min(dmin, mb::valueOf(Ld(k)));
-    dmax = std::max(dmax, mb::valueOf(Ld(k)));
+    dmin = std::min(dmin, valueOf(Ld(k)));
+    dmax = std::max(dmax, valueOf(Ld(k)));
   }
   if (t.schur_llt.info() != Eigen::Success || !(dmin * dmin > 1e-12 * dmax * dmax)) {
     throw Error(

@@ -1,7 +1,4 @@
-#include "tree_algorithms_impl.hpp"
-
-namespace octane::models::multibody {
+// The tree algorithms in double.
+#include "octane/models/multibody/tree_algorithms_impl.hpp"
 
 OCTANE_INSTANTIATE_TREE(double)
-
-}  // namespace octane::models::multibody

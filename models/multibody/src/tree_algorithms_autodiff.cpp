@@ -1,7 +1,5 @@
-#include "tree_algorithms_impl.hpp"
+// The tree algorithms in the library's autodiff scalar, AutoDiffScalarN<kTreeAutoDiffChunk>.
+#include "octane/core/autodiff.hpp"
+#include "octane/models/multibody/tree_algorithms_impl.hpp"
 
-namespace octane::models::multibody {
-
-OCTANE_INSTANTIATE_TREE(AutoDiff)
-
-}  // namespace octane::models::multibody
+OCTANE_INSTANTIATE_TREE(octane::AutoDiffScalarN<octane::models::multibody::kTreeAutoDiffChunk>)

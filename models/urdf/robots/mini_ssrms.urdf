@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The mini-SSRMS arm of octane's rover system (docs/system.md) on a fixed base: standard DH
+<!-- The mini-SSRMS arm of the paper's system (docs/system.md) on a fixed base: standard DH
      A_f = Rot_z(theta_f) Trans_z(d_f) Trans_x(a_f) Rot_x(alpha_f). Link f is fixed in DH frame f-1
      rotated by theta_f (the URDF link of joint f); its joint origin is the fixed part
      Trans_z(d) Trans_x(a) Rot_x(alpha) of row f-1. Each link is a uniform box on the segment its

@@ -5,14 +5,15 @@
 #include <utility>
 
 #include "octane/core/error.hpp"
-#include "octane/models/multibody/autodiff.hpp"
+#include "octane/core/autodiff.hpp"
+#include "octane/models/multibody/kinematic_tree.hpp"
 
 namespace octane::models::urdf {
 namespace {
 
 namespace mb = octane::models::multibody;
-using Ad = mb::TreeAutoDiff;
-constexpr int kChunk = mb::kTreeAutoDiffDirections;
+constexpr int kChunk = mb::kTreeAutoDiffChunk;
+using Ad = AutoDiffScalarN<kChunk>;
 
 std::vector<std::string> jointStateNames(const UrdfRobot& r) {
   std::vector<std::string> names;

@@ -409,7 +409,7 @@ TEST(RoverSystem, FastDerivativesEqualWholeEvaluationAutodiff) {
   EXPECT_EQ(count.allocations(), 0);
 }
 
-// calcDiff's per-tree pass runs RNEA in TreeAutoDiff, which takes shortcuts for joints on a
+// calcDiff's per-tree pass runs RNEA in ArmAutoDiff, which takes shortcuts for joints on a
 // coordinate axis and for constant placements. On a branched tree that also has joints off the
 // axes: poses against their definition, RNEA against CRBA + bias forces, and the autodiff pass
 // against the double one (values) and central differences (derivatives).
@@ -468,12 +468,12 @@ TEST(RoverSystem, TreeAutodiffRneaOnGeneralJoints) {
     EXPECT_LT((X.R - expected.R).norm() + (X.p - expected.p).norm(), 1e-12) << "body " << k;
   }
   // Autodiff: directions 0..n-1 are q, n..2n-1 are v.
-  using AD = mb::TreeAutoDiff;
+  using AD = ox::ArmAutoDiff;
   mb::TreeData<AD> ad(tree);
   mb::VecX<AD> q_ad(n), v_ad(n), a_ad(n);
   for (int k = 0; k < n; ++k) {
-    q_ad(k) = AD(q(k), mb::TreeAutoDiffDerivative::Unit(k));
-    v_ad(k) = AD(v(k), mb::TreeAutoDiffDerivative::Unit(n + k));
+    q_ad(k) = AD(q(k), AD::DerType::Unit(k));
+    v_ad(k) = AD(v(k), AD::DerType::Unit(n + k));
     a_ad(k) = AD(a(k));
   }
   mb::rnea<AD>(tree, ad, q_ad, v_ad, a_ad);

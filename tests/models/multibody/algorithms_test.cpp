@@ -7,10 +7,13 @@
 #include <random>
 
 #include "octane/core/error.hpp"
+#include "octane/core/autodiff.hpp"
 #include "octane/experiments/rover/system.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
 namespace mb = octane::models::multibody;
+// The library's autodiff scalar: q and v of one rover-arm are its 20 directions.
+using Ad = octane::AutoDiffScalarN<mb::kTreeAutoDiffChunk>;
 namespace ox = octane::experiments;
 
 namespace {
@@ -60,16 +63,16 @@ TEST(TreeAlgorithms, RneaCrbaJacobianConsistency) {
 TEST(TreeAlgorithms, AutodiffMatchesDoubleAndAnalyticJacobian) {
   Arm a;
   mb::TreeData<double> td(a.tree);
-  mb::TreeData<mb::AutoDiff> ad(a.tree);
+  mb::TreeData<Ad> ad(a.tree);
   std::mt19937 rng(6);
   const Eigen::VectorXd q = randomVector(rng, 3), v = randomVector(rng, 2);
-  mb::VecX<mb::AutoDiff> q_ad(10), v_ad(10);
+  mb::VecX<Ad> q_ad(10), v_ad(10);
   for (int k = 0; k < 10; ++k) {
-    q_ad(k) = mb::AutoDiff(q(k), mb::kAutoDiffDirections, k);
-    v_ad(k) = mb::AutoDiff(v(k), mb::kAutoDiffDirections, 10 + k);
+    q_ad(k) = Ad(q(k), mb::kTreeAutoDiffChunk, k);
+    v_ad(k) = Ad(v(k), mb::kTreeAutoDiffChunk, 10 + k);
   }
   mb::computeAllTerms<double>(a.tree, td, q, v);
-  mb::computeAllTerms<mb::AutoDiff>(a.tree, ad, q_ad, v_ad);
+  mb::computeAllTerms<Ad>(a.tree, ad, q_ad, v_ad);
   double worst = 0;
   for (int i = 0; i < 10; ++i) {
     worst = std::max(worst, std::abs(ad.tau(i).value() - td.tau(i)) / (1 + std::abs(td.tau(i))));
@@ -80,7 +83,7 @@ TEST(TreeAlgorithms, AutodiffMatchesDoubleAndAnalyticJacobian) {
   }
   EXPECT_LT(worst, 1e-14);
   // d(position of the end effector)/dq from autodiff equals the linear rows of the Jacobian.
-  const mb::Transform<mb::AutoDiff> X = mb::framePose<mb::AutoDiff>(a.tree, ad, a.ee);
+  const mb::Transform<Ad> X = mb::framePose<Ad>(a.tree, ad, a.ee);
   Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 10);
   mb::frameJacobian<double>(a.tree, td, a.ee, J);
   for (int r = 0; r < 3; ++r) {
@@ -100,10 +103,10 @@ TEST(TreeAlgorithms, AutodiffMatchesDoubleAndAnalyticJacobian) {
 TEST(TreeAlgorithms, NoAllocation) {
   Arm a;
   mb::TreeData<double> td(a.tree);
-  mb::TreeData<mb::AutoDiff> ad(a.tree);
+  mb::TreeData<Ad> ad(a.tree);
   const Eigen::VectorXd q = Eigen::VectorXd::Constant(10, 0.3),
                         v = Eigen::VectorXd::Constant(10, 0.2);
-  mb::VecX<mb::AutoDiff> q_ad = q.cast<mb::AutoDiff>(), v_ad = v.cast<mb::AutoDiff>();
+  mb::VecX<Ad> q_ad = q.cast<Ad>(), v_ad = v.cast<Ad>();
   Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 10);
   octane::testing::AllocationCounter count;
   mb::computeAllTerms<double>(a.tree, td, q, v);
@@ -111,7 +114,7 @@ TEST(TreeAlgorithms, NoAllocation) {
   mb::crba<double>(a.tree, td, q);
   mb::forwardKinematics<double>(a.tree, td, q, v);
   mb::frameJacobian<double>(a.tree, td, a.ee, J);
-  mb::computeAllTerms<mb::AutoDiff>(a.tree, ad, q_ad, v_ad);
+  mb::computeAllTerms<Ad>(a.tree, ad, q_ad, v_ad);
   EXPECT_EQ(count.allocations(), 0);
 }
 

@@ -59,6 +59,14 @@ using AutoDiffScalarN = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
 template <int N>
 using AutoDiffScalar2N = Eigen::AutoDiffScalar<Eigen::Matrix<AutoDiffScalarN<N>, N, 1>>;
 
+/// Value part of a scalar: the number itself for double, the value of an autodiff scalar (of the
+/// innermost one for forward-over-forward), so that scalar-generic code can branch on numbers.
+inline double valueOf(double x) { return x; }
+template <class Derivative>
+double valueOf(const Eigen::AutoDiffScalar<Derivative>& x) {
+  return valueOf(x.value());
+}
+
 namespace autodiff_detail {
 
 template <int N>

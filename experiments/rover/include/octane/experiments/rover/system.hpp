@@ -173,7 +173,7 @@ struct RoverSystemData : DynamicsData {
   Eigen::Matrix<double, 12, 20> dQ_du;  ///< Jacobian of the contact wrenches w.r.t. u
   Eigen::Matrix<double, 12, 40> dQ_dy;  ///< and w.r.t. y (filled by calcDiff)
 
-  // calcDiff's workspace. Each tree's terms run in TreeAutoDiff seeded with its own 20 states;
+  // calcDiff's workspace. Each tree's terms run in ArmAutoDiff seeded with its own 20 states;
   // the derivative columns below are ordered (q_L, qdot_L, q_R, qdot_R), not as in y.
   RoverSystemTerms<ArmAutoDiff> tree_ad;  ///< per-tree and load terms with 20 directions
   std::array<Eigen::Matrix<ArmAutoDiff, 10, 1>, 2> q_ad, v_ad, qdd_ad;
@@ -250,7 +250,7 @@ class RoverSystem final : public ContinuousDynamics {
   /// input, like calcDiff.
   void calcDiffByAutodiff(const VectorCRef& x, const VectorCRef& u, RoverSystemData& d) const;
 
-  /// The evaluation behind calc(), generic over the scalar (double or AutoDiff).
+  /// The evaluation behind calc(), generic over the scalar (double or RoverAutoDiff).
   template <typename S>
   void evaluate(const Eigen::Ref<const Eigen::Matrix<S, 40, 1>>& y,
                 const Eigen::Ref<const Eigen::Matrix<double, 20, 1>>& u,

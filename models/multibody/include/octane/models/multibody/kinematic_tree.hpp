@@ -7,8 +7,9 @@
 /// As in Pinocchio, a KinematicTree is an immutable model and TreeData<S> the workspace of one
 /// evaluation, created once with every size fixed; the algorithms are free functions that write
 /// into it and never allocate. Every algorithm is generic over the scalar S and explicitly
-/// instantiated for double and for the autodiff scalars octane::models::multibody::AutoDiff (40
-/// directions) and TreeAutoDiff (20 directions, one rover-arm's states; see autodiff.hpp).
+/// instantiated in the library for double and for octane::AutoDiffScalarN<kTreeAutoDiffChunk>
+/// (core/autodiff.hpp: forward mode, 20 directions); a model that needs another scalar
+/// instantiates them for it with tree_algorithms_impl.hpp.
 ///
 /// Body i moves with joint i (nq = nv = number of bodies): its frame is
 /// pose(parent) * placement_i * joint_i(q_i), where a revolute joint rotates by q_i about its axis
@@ -19,10 +20,13 @@
 #include <vector>
 
 #include "octane/core/types.hpp"
-#include "octane/models/multibody/autodiff.hpp"
 #include "octane/models/multibody/spatial.hpp"
 
 namespace octane::models::multibody {
+
+/// Directions of the autodiff scalar the library instantiates the algorithms for: derivatives
+/// with respect to more inputs are taken in chunks of this many (models/urdf does).
+inline constexpr int kTreeAutoDiffChunk = 20;
 
 enum class JointType { kRevolute, kPrismatic };
 

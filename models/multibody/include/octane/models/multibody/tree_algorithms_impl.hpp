@@ -1,14 +1,24 @@
 #pragma once
-// Definitions of the tree algorithms, included by one .cpp per scalar type: separate translation
-// units keep GCC's inliner within its growth limits (the autodiff instantiations are large), so
-// the double path's small fixed-size operations stay inlined.
+/// @file
+/// Definitions of the tree algorithms of kinematic_tree.hpp, for instantiating them in a scalar of
+/// your own. The library instantiates double and AutoDiffScalarN<kTreeAutoDiffChunk>; a model that
+/// needs another scalar (e.g. an autodiff scalar with as many directions as its state) includes
+/// this header in one .cpp file of its own, at global scope:
+/// @code
+///   #include "octane/core/autodiff.hpp"
+///   #include "octane/models/multibody/tree_algorithms_impl.hpp"
+///   OCTANE_INSTANTIATE_TREE(octane::AutoDiffScalarN<40>)
+/// @endcode
+/// One translation unit per scalar keeps GCC's inliner within its growth limits (the autodiff
+/// instantiations are large), so that the double path's small fixed-size operations stay inlined.
+/// Include it nowhere else: every includer compiles the whole of the algorithms.
 
 #include <type_traits>
 
 #include "octane/models/multibody/kinematic_tree.hpp"
 
 namespace octane::models::multibody {
-namespace {
+namespace tree_detail {
 
 template <typename S>
 Vec6<S> motionSubspace(const Body& b) {
@@ -241,7 +251,9 @@ S projectOnJoint(const Body& b, const Vec6<S>& f) {
   return b.axis(0) * f(off) + b.axis(1) * f(off + 1) + b.axis(2) * f(off + 2);
 }
 
-}  // namespace
+}  // namespace tree_detail
+
+using namespace tree_detail;  // the helpers, for the definitions below
 
 template <typename S>
 TreeData<S>::TreeData(const KinematicTree& tree)
@@ -512,11 +524,12 @@ void computeAllTerms(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref
   compositeMassMatrix(tree, d);
 }
 
-// Explicit instantiation of every tree algorithm for one scalar. Each scalar is instantiated in
-// its own translation unit (tree_algorithms.cpp, tree_algorithms_autodiff.cpp for the 40-direction
-// AutoDiff, tree_algorithms_autodiff20.cpp for the per-tree TreeAutoDiff) so that the double
-// path's fixed-size operations stay inlined.
+}  // namespace octane::models::multibody
+
+// Explicit instantiation of every tree algorithm for one scalar S. Use it at global scope: it opens
+// octane::models::multibody itself, so S must be a name valid there (fully qualified).
 #define OCTANE_INSTANTIATE_TREE(S)                                                             \
+  namespace octane::models::multibody {                                                        \
   template struct TreeData<S>;                                                                 \
   template void forwardKinematics<S>(const KinematicTree&, TreeData<S>&,                       \
                                      const Eigen::Ref<const VecX<S>>&);                        \
@@ -533,6 +546,5 @@ void computeAllTerms(const KinematicTree& tree, TreeData<S>& d, const Eigen::Ref
   template void crba<S>(const KinematicTree&, TreeData<S>&, const Eigen::Ref<const VecX<S>>&); \
   template void computeAllTerms<S>(const KinematicTree&, TreeData<S>&,                         \
                                    const Eigen::Ref<const VecX<S>>&,                           \
-                                   const Eigen::Ref<const VecX<S>>&);
-
-}  // namespace octane::models::multibody
+                                   const Eigen::Ref<const VecX<S>>&);                          \
+  }  // namespace octane::models::multibody
