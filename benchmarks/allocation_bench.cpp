@@ -116,7 +116,8 @@ void BM_Stage1TwoArms(benchmark::State& state) {
   const ox::LoadReference ref;
   const of::ImpedanceLaw law;
   of::WeightedPseudoInverseIk ik(10);
-  const of::Pose grasps[2] = {ox::paperGrasp(ox::Arm::Left), ox::paperGrasp(ox::Arm::Right)};
+  const octane::models::multibody::Transform<double> grasps[2] = {ox::paperGrasp(ox::Arm::Left),
+                                                                  ox::paperGrasp(ox::Arm::Right)};
   std::mt19937 rng(9);
   std::normal_distribution<double> N(0.0, 1.0);
   const Eigen::Matrix<double, 6, Eigen::Dynamic> J =
@@ -124,14 +125,14 @@ void BM_Stage1TwoArms(benchmark::State& state) {
   const of::Vector6 Jdqd = of::Vector6::Constant(0.1);
   const Vector qdot = Vector::Constant(10, 0.1);
   Vector qdd(10);
-  of::RigidMotion load, desired;
+  octane::models::multibody::RigidMotion load, desired;
   of::Vector6 a;
-  of::Pose actual;
+  octane::models::multibody::Transform<double> actual;
   double t = 0.0;
   for (auto _ : state) {
     ref.evaluate(t, load);
     for (const auto& g : grasps) {
-      of::attachedMotion(load, g, desired);
+      octane::models::multibody::attachedMotion(load, g, desired);
       law.commandedAcceleration(desired, actual, Jdqd, a);
       ik.accelerations(J, Jdqd, a, qdot, qdd);
       benchmark::DoNotOptimize(qdd.data());

@@ -9,7 +9,7 @@
 
 namespace octane::experiments {
 
-using namespace octane::formulations;  // stage-1 and allocation helpers (se3.hpp, ...)
+using namespace octane::formulations;  // stage-1 and allocation helpers
 
 namespace {
 

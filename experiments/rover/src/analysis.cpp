@@ -10,7 +10,7 @@
 #include "octane/core/error.hpp"
 #include "octane/experiments/metrics.hpp"
 #include "octane/experiments/recorder.hpp"
-#include "octane/formulations/stage1/se3.hpp"
+#include "octane/models/multibody/spatial.hpp"
 
 namespace octane::experiments {
 namespace {
@@ -76,7 +76,7 @@ RoverSignals computeRoverSignals(const RoverSystem& system, const LoadReference&
   Eigen::Matrix<double, 20, 1> qdd;
   Eigen::Matrix<double, 8, 1> rates, previous_rates;
   Eigen::Matrix<double, 6, 1> closure_position, closure_velocity, closure_acceleration;
-  formulations::RigidMotion desired;
+  mb::RigidMotion desired;
 
   for (int k = 0; k < samples; ++k) {
     const auto y = record.x.col(k);
@@ -108,13 +108,12 @@ RoverSignals computeRoverSignals(const RoverSystem& system, const LoadReference&
     const Eigen::Matrix3d R = terms.load_pose.R;
     const Eigen::Vector3d p = terms.load_pose.p;
     s.load_position.col(k) = p;
-    s.load_rotation.col(k) = formulations::rotationLog(R);
+    s.load_rotation.col(k) = mb::rotationLog<double>(R);
     reference.evaluate(record.t[k], desired);
     s.load_position_ref.col(k) = desired.pose.p;
-    s.load_rotation_ref.col(k) = formulations::rotationLog(desired.pose.R);
+    s.load_rotation_ref.col(k) = mb::rotationLog<double>(desired.pose.R);
     s.load_error_position[k] = (p - desired.pose.p).norm();
-    s.load_error_angle[k] =
-        formulations::rotationLog(Eigen::Matrix3d(desired.pose.R * R.transpose())).norm();
+    s.load_error_angle[k] = mb::rotationLog<double>(desired.pose.R * R.transpose()).norm();
 
     // Overwrites data->terms (computeTerms), so it comes after every use of them above.
     qdd = terms.qdd;

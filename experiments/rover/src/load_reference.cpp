@@ -7,10 +7,9 @@
 
 namespace octane::experiments {
 
-using formulations::eulerZyx;
-using formulations::eulerZyxAngularAcceleration;
-using formulations::eulerZyxAngularVelocity;
-using formulations::rotationExp;
+using mb::eulerZyx;
+using mb::eulerZyxAngularAcceleration;
+using mb::eulerZyxAngularVelocity;
 
 void LoadReferenceSettings::validate() const {
   const auto finite3 = [](const char* what, const Matrix3& m) {
@@ -62,19 +61,6 @@ void LoadReference::evaluate(double t, RigidMotion& out) const {
   out.velocity.tail<3>() = ds * settings_.translation;
   out.acceleration.head<3>() = eulerZyxAngularAcceleration(angles, rates, accs);
   out.acceleration.tail<3>() = dds * settings_.translation;
-}
-
-Pose paperGrasp(Arm arm) {
-  // docs/system.md's printed G_L rotation [x: +z_load, y: -x_load, z: +y_load] has determinant -1; like
-  // the multibody model (docs/multibody.md, decisions) we use the seed theta0's end-effector
-  // orientation in the load frame, which reproduces every nominal number of docs/system.md.
-  Pose left;
-  left.R = rotationExp(Vector3(-0.261916, 0.013176, 1.400693));
-  left.p = Vector3(0.0, -0.5, 0.0);
-  if (arm == Arm::Left) return left;
-  Pose half_turn;
-  half_turn.R << -1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0;
-  return half_turn * left;
 }
 
 }  // namespace octane::experiments

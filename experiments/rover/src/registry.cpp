@@ -17,8 +17,6 @@
 
 namespace octane::experiments {
 
-using formulations::Vector3;
-
 namespace {
 
 const RoverSystem& roverModel(const ContinuousDynamics& model, const std::string& what) {

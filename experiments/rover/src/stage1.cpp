@@ -7,18 +7,14 @@
 
 namespace octane::experiments {
 
-using namespace octane::formulations;  // stage-1 and allocation helpers (se3.hpp, ...)
+using namespace octane::formulations;  // stage-1 and allocation helpers
 
-Pose roverGrasp(const RoverSystem& model, int arm) {
+mb::Transform<double> roverGrasp(const RoverSystem& model, int arm) {
   const auto& g = arm == 0 ? model.parameters().grasp_L : model.parameters().grasp_R;
-  return Pose{g.R, g.p};
+  return g;
 }
 
-namespace {
-
-Pose poseOf(const models::multibody::Transform<double>& X) { return Pose{X.R, X.p}; }
-
-}  // namespace
+namespace {}  // namespace
 
 void RoverStage1Settings::validate() const {
   impedance.validate();
@@ -42,7 +38,7 @@ void RoverStage1::compute(double t, const VectorCRef& y, const RoverSystemData& 
     const auto si = static_cast<std::size_t>(i);
     const auto& a = d.terms.arm[si];
     attachedMotion(load_, grasp_[si], out.desired[si]);
-    const Pose actual = poseOf(a.ee);
+    const mb::Transform<double>& actual = a.ee;
     const Vector6 velocity = a.ee_twist;
     ImpedanceLaw::poseError(out.desired[si].pose, actual, out.pose_error[si]);
     impedance_.commandedAcceleration(out.desired[si], actual, velocity, out.commanded[si]);
@@ -84,7 +80,7 @@ RoverReference::RoverReference(const RoverSystem& model, RoverReferenceSettings 
   ik_settings.W = settings_.W;
   std::array<WeightedPseudoInverseIk, 2> ik{WeightedPseudoInverseIk(10, ik_settings),
                                             WeightedPseudoInverseIk(10, ik_settings)};
-  const std::array<Pose, 2> grasp{roverGrasp(model, 0), roverGrasp(model, 1)};
+  const std::array<mb::Transform<double>, 2> grasp{roverGrasp(model, 0), roverGrasp(model, 1)};
   // The IK needs each arm's end-effector pose and Jacobian only: forward kinematics of the two
   // trees, not the system's dynamics terms (the same poses and Jacobians, a fraction of the work).
   using models::multibody::TreeData;
@@ -106,8 +102,7 @@ RoverReference::RoverReference(const RoverSystem& model, RoverReferenceSettings 
       models::multibody::frameJacobian<double>(arm.tree(), trees[si], ee, J);
       attachedMotion(load, grasp[si], desired);
       Vector6 e;
-      ImpedanceLaw::poseError(
-          desired.pose, poseOf(models::multibody::framePose<double>(arm.tree(), trees[si], ee)), e);
+      ImpedanceLaw::poseError(desired.pose, mb::framePose<double>(arm.tree(), trees[si], ee), e);
       error = std::max(error, e.cwiseAbs().maxCoeff());
       const Vector6 xdot = desired.velocity + settings_.clik_gain * e;
       ik[si].velocities(J, xdot, qdot.segment<10>(RoverSystem::roverPose(i, 0)));

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "octane/core/error.hpp"
+#include "octane/experiments/rover/paper_constants.hpp"
 #include "octane/experiments/rover/system.hpp"
 
 namespace octane::experiments {
@@ -19,6 +20,24 @@ void requireRotation(const std::string& what, const Eigen::Matrix3d& R) {
 
 }  // namespace
 
+mb::Transform<double> paperGrasp(Arm arm) {
+  // G_L at (0, -0.5, 0) in the load frame. docs/system.md's printed rotation [x: +z_load, y: -x_load,
+  // z: +y_load] has determinant -1 (not a rotation), and no right-handed reading of it has a
+  // grasp-IK solution near the seed theta0. The seed reaches the grasp point exactly, and every
+  // nominal number docs/system.md prints (smallest singular value 0.45, condition 6.3, holding
+  // torques) is that of the seed; so the grasp orientation is the seed's end-effector orientation,
+  // given here as a rotation vector (docs/multibody.md, decisions).
+  const Eigen::Vector3d grasp_rotation_vector(-0.261916, 0.013176, 1.400693);
+  mb::Transform<double> left;
+  left.R = Eigen::AngleAxisd(grasp_rotation_vector.norm(), grasp_rotation_vector.normalized())
+               .toRotationMatrix();
+  left.p = Eigen::Vector3d(0.0, -0.5, 0.0);
+  if (arm == Arm::Left) return left;
+  mb::Transform<double> half_turn;
+  half_turn.R = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return half_turn * left;
+}
+
 RoverSystemParameters::RoverSystemParameters() {
   dh = {mb::DhRow{0.1, 0.0, 90.0 * kDeg}, mb::DhRow{0.1, 0.0, 90.0 * kDeg},
         mb::DhRow{0.0, 1.0, 0.0},         mb::DhRow{0.0, 1.0, 0.0},
@@ -28,19 +47,8 @@ RoverSystemParameters::RoverSystemParameters() {
            mb::LinkBox{3.0, 1.0, 0.1, 0.1}, mb::LinkBox{5.0, 1.0, 0.1, 0.1},
            mb::LinkBox{3.0, 0.1, 0.1, 0.1}, mb::LinkBox{1.0, 0.1, 0.1, 0.1},
            mb::LinkBox{3.0, 1.0, 0.1, 0.1}};
-  // G_L at (0, -0.5, 0) in the load frame. docs/system.md's printed rotation [x: +z_load, y: -x_load,
-  // z: +y_load] has determinant -1 (not a rotation), and no right-handed reading of it has a
-  // grasp-IK solution near the seed theta0. The seed reaches the grasp point exactly, and every
-  // nominal number docs/system.md prints (smallest singular value 0.45, condition 6.3, holding
-  // torques) is that of the seed; so the grasp orientation is the seed's end-effector orientation,
-  // given here as a rotation vector (docs/multibody.md, decisions).
-  const Eigen::Vector3d grasp_rotation_vector(-0.261916, 0.013176, 1.400693);
-  grasp_L.R = Eigen::AngleAxisd(grasp_rotation_vector.norm(), grasp_rotation_vector.normalized())
-                  .toRotationMatrix();
-  grasp_L.p = Eigen::Vector3d(0.0, -0.5, 0.0);
-  mb::Transform<double> half_turn;
-  half_turn.R = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  grasp_R = half_turn * grasp_L;
+  grasp_L = paperGrasp(Arm::Left);
+  grasp_R = paperGrasp(Arm::Right);
 }
 
 std::vector<std::pair<std::string, double*>> RoverSystemParameters::fields() {

@@ -24,12 +24,14 @@ ImpedanceLaw::ImpedanceLaw(ImpedanceSettings settings) : settings_(std::move(set
   M_llt_.compute(settings_.M);
 }
 
-void ImpedanceLaw::poseError(const Pose& desired, const Pose& actual, Vector6& error) {
-  error.head<3>() = rotationLog(desired.R * actual.R.transpose());
+void ImpedanceLaw::poseError(const Transform<double>& desired, const Transform<double>& actual,
+                             Vector6& error) {
+  error.head<3>() = models::multibody::rotationLog<double>(desired.R * actual.R.transpose());
   error.tail<3>() = desired.p - actual.p;
 }
 
-void ImpedanceLaw::commandedAcceleration(const RigidMotion& desired, const Pose& actual,
+void ImpedanceLaw::commandedAcceleration(const RigidMotion& desired,
+                                         const Transform<double>& actual,
                                          const Vector6& actual_velocity, Vector6& a_cmd) const {
   Vector6 e;
   poseError(desired.pose, actual, e);

@@ -10,16 +10,22 @@
 #include "octane/core/error.hpp"
 #include "octane/experiments/rover/load_reference.hpp"
 #include "octane/formulations/stage1/impedance.hpp"
-#include "octane/formulations/stage1/se3.hpp"
+#include "octane/models/multibody/spatial.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
 namespace {
 
 using namespace octane::formulations;
+using Matrix3 = Eigen::Matrix3d;
+using Vector3 = Eigen::Vector3d;
 using octane::experiments::Arm;
 using octane::experiments::LoadReference;
 using octane::experiments::LoadReferenceSettings;
 using octane::experiments::paperGrasp;
+using octane::models::multibody::attachedMotion;
+using octane::models::multibody::rotationExp;
+using octane::models::multibody::rotationLog;
+using octane::models::multibody::Transform;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -72,7 +78,7 @@ TEST(LoadReference, PoseTwistAndAccelerationMatchFiniteDifferences) {
 TEST(LoadReference, AttachmentPointsMatchFiniteDifferences) {
   const LoadReference ref;
   for (Arm arm : {Arm::Left, Arm::Right}) {
-    const Pose grasp = paperGrasp(arm);
+    const Transform<double> grasp = paperGrasp(arm);
     const auto eval = [&](double t, RigidMotion& m) {
       RigidMotion load;
       ref.evaluate(t, load);
@@ -81,8 +87,8 @@ TEST(LoadReference, AttachmentPointsMatchFiniteDifferences) {
     for (double t : {0.5, 2.5, 6.0}) expectMotionMatchesDifferences(eval, t, 1e-8);
   }
   // Grasp geometry: G_L at (0, -0.5, 0), a proper rotation; G_R its half turn about z.
-  const Pose gl = paperGrasp(Arm::Left);
-  const Pose gr = paperGrasp(Arm::Right);
+  const Transform<double> gl = paperGrasp(Arm::Left);
+  const Transform<double> gr = paperGrasp(Arm::Right);
   EXPECT_LT((gl.p - Vector3(0, -0.5, 0)).norm(), 1e-15);
   EXPECT_LT((gr.p - Vector3(0, 0.5, 0)).norm(), 1e-15);
   EXPECT_NEAR(gl.R.determinant(), 1.0, 1e-14);
@@ -98,11 +104,11 @@ double trackingError(bool feedforward) {
   s.feedforward = feedforward;
   const ImpedanceLaw law(s);
   const LoadReference ref;
-  const Pose grasp = paperGrasp(Arm::Left);
+  const Transform<double> grasp = paperGrasp(Arm::Left);
   RigidMotion load, desired;
   ref.evaluate(0.0, load);
   attachedMotion(load, grasp, desired);
-  Pose pose = desired.pose;
+  Transform<double> pose = desired.pose;
   Vector6 vel = desired.velocity;
   const double dt = 1e-3;
   double worst = 0.0;
@@ -117,7 +123,7 @@ double trackingError(bool feedforward) {
     worst = std::max(worst, err.norm());
     // Semi-implicit Euler on SE(3): velocity first, then the pose with the new velocity.
     vel += dt * a;
-    pose.R = rotationExp(dt * vel.head<3>()) * pose.R;
+    pose.R = rotationExp<double>(dt * vel.head<3>()) * pose.R;
     pose.p += dt * vel.tail<3>();
   }
   return worst;
@@ -133,7 +139,7 @@ TEST(Impedance, FeedForwardTracksTheLoadReferenceAndTheLiteralLawLags) {
 // The reference and the attachment points are evaluated in every control step: no allocation.
 TEST(LoadReference, EvaluateAndAttachedMotionDoNotAllocate) {
   const LoadReference ref;
-  const Pose grasp = paperGrasp(Arm::Right);
+  const Transform<double> grasp = paperGrasp(Arm::Right);
   RigidMotion load, desired;
   ASSERT_TRUE(octane::testing::allocationCountingWorks());
   octane::testing::AllocationCounter count;

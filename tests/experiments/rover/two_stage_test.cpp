@@ -91,7 +91,7 @@ TEST(RoverReference, FollowsTheAttachmentPointsAndStaysOnTheClosedChain) {
   // Load pose at the end equals the reference's final pose.
   ref.evaluate(10.0, y, u);
   model().computeTerms(y, *d);
-  octane::formulations::RigidMotion load;
+  octane::models::multibody::RigidMotion load;
   ref.load().evaluate(10.0, load);
   EXPECT_LT((d->terms.load_pose.p - load.pose.p).norm(), 1e-8);
   EXPECT_EQ(y.tail(20).cwiseAbs().maxCoeff(), 0.0);

@@ -8,60 +8,21 @@
 
 #include "octane/core/error.hpp"
 #include "octane/formulations/stage1/impedance.hpp"
-#include "octane/formulations/stage1/se3.hpp"
+#include "octane/models/multibody/spatial.hpp"
 #include "octane/formulations/stage1/weighted_ik.hpp"
 #include "octane/testing/allocation_counter.hpp"
 
 namespace {
 
 using namespace octane::formulations;
+using Matrix3 = Eigen::Matrix3d;
+using Vector3 = Eigen::Vector3d;
 using octane::Matrix;
 using octane::Vector;
-
-constexpr double kPi = 3.14159265358979323846;
-
-Vector3 vee(const Matrix3& S) {
-  return Vector3(S(2, 1) - S(1, 2), S(0, 2) - S(2, 0), S(1, 0) - S(0, 1)) / 2.0;
-}
-
-TEST(Se3, ExpAndLogAreInverseIncludingNearZeroAndPi) {
-  std::mt19937 rng(21);
-  std::normal_distribution<double> N(0.0, 1.0);
-  for (int i = 0; i < 200; ++i) {
-    Vector3 axis(N(rng), N(rng), N(rng));
-    axis.normalize();
-    const double angles[] = {1e-9, 1e-5, 0.3, 2.0, kPi - 1e-2, kPi - 1e-5, kPi - 1e-9};
-    const double angle = angles[i % 7];
-    const Vector3 phi = angle * axis;
-    const Matrix3 R = rotationExp(phi);
-    const Matrix3 R_ref = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
-    EXPECT_LT((R - R_ref).cwiseAbs().maxCoeff(), 1e-14);
-    EXPECT_LT((rotationLog(R) - phi).norm(), angle > 3.0 ? 1e-7 : 1e-13) << "angle " << angle;
-  }
-  EXPECT_LT(rotationLog(Matrix3::Identity()).norm(), 1e-300);
-}
-
-TEST(Se3, EulerZyxAndItsRates) {
-  const Vector3 ypr(0.4, -0.3, 1.1);
-  const Matrix3 R_ref =
-      (Eigen::AngleAxisd(ypr(0), Vector3::UnitZ()) * Eigen::AngleAxisd(ypr(1), Vector3::UnitY()) *
-       Eigen::AngleAxisd(ypr(2), Vector3::UnitX()))
-          .toRotationMatrix();
-  EXPECT_LT((eulerZyx(ypr) - R_ref).cwiseAbs().maxCoeff(), 1e-15);
-  // Angle path q(t) = ypr + rates t + acc t^2 / 2: angular velocity from dR/dt R^T by central
-  // differences, angular acceleration by differences of the analytic velocity.
-  const Vector3 rates(0.7, -0.2, 0.5);
-  const Vector3 acc(-0.3, 0.9, 0.4);
-  const auto q = [&](double t) -> Vector3 { return ypr + rates * t + 0.5 * acc * t * t; };
-  const auto qd = [&](double t) -> Vector3 { return rates + acc * t; };
-  const double h = 1e-6;
-  const Matrix3 dR = (eulerZyx(q(h)) - eulerZyx(q(-h))) / (2 * h);
-  const Vector3 w_fd = vee(dR * eulerZyx(q(0)).transpose());
-  EXPECT_LT((eulerZyxAngularVelocity(ypr, rates) - w_fd).norm(), 1e-8);
-  const Vector3 dw_fd =
-      (eulerZyxAngularVelocity(q(h), qd(h)) - eulerZyxAngularVelocity(q(-h), qd(-h))) / (2 * h);
-  EXPECT_LT((eulerZyxAngularAcceleration(ypr, rates, acc) - dw_fd).norm(), 1e-8);
-}
+using octane::models::multibody::attachedMotion;
+using octane::models::multibody::rotationExp;
+using octane::models::multibody::rotationLog;
+using octane::models::multibody::Transform;
 
 TEST(Impedance, LawMatchesEq18WithAndWithoutFeedForward) {
   ImpedanceSettings s;
@@ -74,12 +35,12 @@ TEST(Impedance, LawMatchesEq18WithAndWithoutFeedForward) {
   desired.pose.p = Vector3(1, 2, 3);
   desired.velocity = Vector6::NullaryExpr([&] { return N(rng); });
   desired.acceleration = Vector6::NullaryExpr([&] { return N(rng); });
-  Pose actual;
+  Transform<double> actual;
   actual.R = rotationExp(Vector3(0.12, -0.18, 0.33));
   actual.p = Vector3(1.01, 1.98, 3.02);
   const Vector6 v = Vector6::NullaryExpr([&] { return N(rng); });
   Vector6 e;
-  e.head<3>() = rotationLog(desired.pose.R * actual.R.transpose());
+  e.head<3>() = rotationLog<double>(desired.pose.R * actual.R.transpose());
   e.tail<3>() = desired.pose.p - actual.p;
   const Vector6 literal = s.M.inverse() * (s.B * (desired.velocity - v) + s.K * e);
   Vector6 a;
@@ -192,11 +153,11 @@ TEST(WeightedIk, RejectsBadInputAndDoesNotAllocate) {
   load.pose.p = Vector3(0.0, 0.0, 1.2);
   load.velocity << 0.1, -0.2, 0.3, 0.4, 0.5, -0.6;
   load.acceleration << 0.2, 0.1, -0.3, -0.1, 0.2, 0.3;
-  Pose grasp;
+  Transform<double> grasp;
   grasp.R = rotationExp(Vector3(-0.3, 0.2, 1.4));
   grasp.p = Vector3(0.0, 0.5, 0.0);
   Vector6 a;
-  Pose actual;
+  Transform<double> actual;
   ASSERT_TRUE(octane::testing::allocationCountingWorks());
   octane::testing::AllocationCounter count;
   for (int k = 0; k < 5; ++k) {

@@ -1,25 +1,27 @@
 #pragma once
 /// @file
-/// The load reference of docs/system.md section 3 and the grasp frames of section 1.
+/// The load reference of docs/system.md section 3 (the grasp frames of section 1:
+/// paper_constants.hpp).
 ///
 /// From the nominal pose the load translates by `translation` and rotates by the ZYX Euler angles
 /// `euler_zyx` (applied in the world frame on top of the nominal orientation), both scaled by the
 /// quintic s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, tau = t / move_duration; then it holds. Pose,
 /// twist and acceleration are analytic and continuous (s', s'' vanish at both ends).
 
-#include "octane/formulations/stage1/se3.hpp"
+#include "octane/experiments/rover/paper_constants.hpp"
+#include "octane/models/multibody/spatial.hpp"
 
 namespace octane::experiments {
 
-using formulations::Matrix3;
-using formulations::Pose;
-using formulations::RigidMotion;
-using formulations::Vector3;
+namespace mb = octane::models::multibody;
+using Matrix3 = Eigen::Matrix3d;
+using Vector3 = Eigen::Vector3d;
+using mb::RigidMotion;
 
 /// Settings of LoadReference; defaults are docs/system.md's.
 struct LoadReferenceSettings {
-  /// Nominal load pose: CoM at (0, 0, 1.2), axes aligned with the world.
-  Pose nominal{Matrix3::Identity(), Vector3(0.0, 0.0, 1.2)};
+  /// Nominal load pose: CoM at paperLoadPosition(), axes aligned with the world.
+  mb::Transform<double> nominal{Matrix3::Identity(), paperLoadPosition()};
   Vector3 translation = Vector3(1.0, 0.5, 0.2);
   /// (yaw, pitch, roll) in radians: yaw 20 deg, roll 5 deg.
   Vector3 euler_zyx =
@@ -44,15 +46,5 @@ class LoadReference {
  private:
   LoadReferenceSettings settings_;
 };
-
-/// Which end-effector.
-enum class Arm { Left, Right };
-
-/// Grasp frame of arm L or R in the load frame of the paper's two-arm scenario (docs/system.md
-/// section 1): G_L at (0, -0.5, 0) with rotation vector (-0.261916, 0.013176, 1.400693)
-/// (docs/system.md's printed rotation is not right-handed; see docs/multibody.md),
-/// G_R = Rot_z(180 deg) G_L. A controller should take the grasps from its model's parameters; this
-/// is the same default for model-free use and tests.
-Pose paperGrasp(Arm arm);
 
 }  // namespace octane::experiments

@@ -18,7 +18,6 @@
 #include "octane/core/types.hpp"
 #include "octane/formulations/stage1/impedance.hpp"
 #include "octane/experiments/rover/load_reference.hpp"
-#include "octane/formulations/stage1/se3.hpp"
 #include "octane/formulations/stage1/weighted_ik.hpp"
 #include "octane/experiments/rover/system.hpp"
 
@@ -27,17 +26,13 @@ namespace octane::experiments {
 // The generic stage-1 vocabulary (octane/formulations/stage1) this application is written in.
 using formulations::ImpedanceLaw;
 using formulations::ImpedanceSettings;
-using formulations::Matrix3;
 using formulations::Matrix6;
-using formulations::Pose;
-using formulations::RigidMotion;
-using formulations::Vector3;
 using formulations::Vector6;
 using formulations::WeightedIkSettings;
 using formulations::WeightedPseudoInverseIk;
 
-/// The grasp frame of arm i (0 = L, 1 = R) of a rover system, as a stage-1 pose.
-Pose roverGrasp(const RoverSystem& model, int arm);
+/// The grasp frame of arm i (0 = L, 1 = R) of a rover system, in the load frame.
+mb::Transform<double> roverGrasp(const RoverSystem& model, int arm);
 
 /// Settings of RoverStage1 (defaults: docs/system.md section 3).
 struct RoverStage1Settings {
@@ -78,7 +73,7 @@ class RoverStage1 {
   const RoverSystem* model_;
   const LoadReference* reference_;
   RoverStage1Settings settings_;
-  std::array<Pose, 2> grasp_;
+  std::array<mb::Transform<double>, 2> grasp_;
   ImpedanceLaw impedance_;
   std::array<WeightedPseudoInverseIk, 2> ik_;
   RigidMotion load_;

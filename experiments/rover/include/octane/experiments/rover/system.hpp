@@ -20,6 +20,7 @@
 #include "octane/core/dynamics.hpp"
 #include "octane/models/multibody/builders.hpp"
 #include "octane/models/multibody/kinematic_tree.hpp"
+#include "octane/experiments/rover/paper_constants.hpp"
 #include "octane/models/multibody/mecanum.hpp"
 
 namespace octane::experiments {
@@ -51,14 +52,15 @@ struct RoverSystemParameters {
   // Arm (eq 10) and its link boxes.
   std::array<mb::DhRow, 7> dh;
   std::array<mb::LinkBox, 7> links;
-  // Load and grasps (grasp poses in the load frame; G_R = Rot_z(180 deg) G_L by default).
+  // Load and grasps (grasp poses in the load frame; by default paperGrasp(): G_R = Rot_z(180 deg)
+  // G_L).
   double load_mass = 10.0;
   Eigen::Vector3d load_box{0.4, 1.0, 0.4};
   mb::Transform<double> grasp_L;
   mb::Transform<double> grasp_R;
   // Nominal configuration: load CoM position (axes aligned with the world), rover poses
   // (x, y, psi_deg) and the grasp-IK seed (deg).
-  Eigen::Vector3d load_position{0.0, 0.0, 1.2};
+  Eigen::Vector3d load_position = paperLoadPosition();
   Eigen::Vector3d rover_L_pose{0.0, -2.2, 90.0};
   Eigen::Vector3d rover_R_pose{0.0, 2.2, -90.0};
   std::array<double, 7> theta0_deg{84.05, 70.89, 52.13, 95.90, 42.10, -80.63, 89.13};

@@ -10,9 +10,14 @@
 
 #include <Eigen/Cholesky>
 
-#include "octane/formulations/stage1/se3.hpp"
+#include "octane/models/multibody/spatial.hpp"
 
 namespace octane::formulations {
+
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+using models::multibody::RigidMotion;
+using models::multibody::Transform;
 
 /// Settings of ImpedanceLaw; defaults are docs/system.md's (M = I, B = 20 I, K = 100 I).
 struct ImpedanceSettings {
@@ -30,10 +35,11 @@ class ImpedanceLaw {
  public:
   explicit ImpedanceLaw(ImpedanceSettings settings = {});
   /// a_cmd as above; does not allocate.
-  void commandedAcceleration(const RigidMotion& desired, const Pose& actual,
+  void commandedAcceleration(const RigidMotion& desired, const Transform<double>& actual,
                              const Vector6& actual_velocity, Vector6& a_cmd) const;
   /// e = (log(R_d R^T); p_d - p): rotation vector (world frame) and position error.
-  static void poseError(const Pose& desired, const Pose& actual, Vector6& error);
+  static void poseError(const Transform<double>& desired, const Transform<double>& actual,
+                        Vector6& error);
   const ImpedanceSettings& settings() const { return settings_; }
 
  private:

@@ -18,9 +18,11 @@
 #include <Eigen/Eigenvalues>
 
 #include "octane/core/types.hpp"
-#include "octane/formulations/stage1/se3.hpp"
 
 namespace octane::formulations {
+
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
 
 /// Settings of WeightedPseudoInverseIk.
 struct WeightedIkSettings {

@@ -1,6 +1,10 @@
 #pragma once
 /// @file
-/// Spatial algebra for rigid bodies, generic over the scalar type (double or an autodiff scalar).
+/// Spatial algebra for rigid bodies, generic over the scalar type (double or an autodiff scalar):
+/// poses, rotations (exp, log accurate near 0 and pi, ZYX Euler angles and their rates), motions
+/// and forces, inertias, and the rigid motion of a frame attached to a moving body. The one SE(3)
+/// vocabulary of octane: the multibody algorithms, stage 1 of the two-stage controllers and the
+/// applications all use it.
 ///
 /// Conventions used throughout octane::models::multibody:
 /// - A spatial motion (twist, acceleration) is a 6-vector (angular; linear); the linear part is the
@@ -10,8 +14,12 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <unsupported/Eigen/AutoDiff>
+
+#include "octane/core/autodiff.hpp"
 
 namespace octane::models::multibody {
 
@@ -208,18 +216,176 @@ Eigen::AutoDiffScalar<Der> atan2Scalar(const Eigen::AutoDiffScalar<Der>& y,
       Plain((x.value() / r2) * y.derivatives() - (y.value() / r2) * x.derivatives()));
 }
 
-/// The rotation vector (axis times angle) of a rotation matrix: log(R), valid for angles < pi.
+/// Rotation matrix of the rotation vector phi (Rodrigues): exp([phi]x). Below an angle of 1e-4 the
+/// coefficients sin(t)/t and (1 - cos(t))/t^2 are their series, so it is exact near phi = 0.
 template <typename S>
-Vec3<S> rotationLog(const Mat3<S>& R) {
+Mat3<S> rotationExp(const Vec3<S>& phi) {
+  using std::cos;
   using std::sin;
   using std::sqrt;
-  const Vec3<S> w(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
-  const S sin2 = w.squaredNorm();  // (2 sin(angle))^2
-  // Below this the series angle/(2 sin angle) = 1/2 + O(angle^2) is exact in double; it also keeps
-  // autodiff derivatives finite at the identity.
-  if (sin2 < S(1e-20)) return S(0.5) * w;
-  const S angle = atan2Scalar(S(S(0.5) * sqrt(sin2)), S((R.trace() - S(1)) / S(2)));
-  return (angle / (S(2) * sin(angle))) * w;
+  const S theta2 = phi.squaredNorm();
+  const S theta = sqrt(theta2);
+  S a;
+  S b;
+  if (theta < S(1e-4)) {
+    a = S(1) - theta2 / S(6);
+    b = S(0.5) - theta2 / S(24);
+  } else {
+    a = sin(theta) / theta;
+    b = (S(1) - cos(theta)) / theta2;
+  }
+  const Mat3<S> K = skew<S>(phi);
+  return Mat3<S>::Identity() + a * K + b * K * K;
+}
+
+namespace spatial_detail {
+
+/// Rotation vector of R when its angle is large (above kLogLargeAngle, up to pi); w = 2 sin(angle) n
+/// is R's skew part and c = cos(angle) from the trace. Towards pi sin(angle) carries no precision
+/// for the axis, so the axis comes from the symmetric part (R + R^T)/2 - c I = (1 - c) n n^T (its
+/// largest diagonal entry's column) and its sign from w; and acos(c) none for the angle (its
+/// error grows as eps / sin(angle)), so the angle is atan2(|w| / 2, c).
+template <typename S>
+Vec3<S> rotationLogNearPi(const Mat3<S>& R, const Vec3<S>& w, const S& c) {
+  using std::sqrt;
+  const Mat3<S> nn = (S(0.5) * (R + R.transpose()) - c * Mat3<S>::Identity()) / (S(1) - c);
+  int k = 0;
+  for (int i = 1; i < 3; ++i) {
+    if (valueOf(nn(i, i)) > valueOf(nn(k, k))) k = i;
+  }
+  Vec3<S> n = nn.col(k) / sqrt(valueOf(nn(k, k)) > 1e-300 ? nn(k, k) : S(1e-300));
+  n.normalize();
+  if (valueOf(n.dot(w)) < 0.0) n = -n;
+  const S angle = atan2Scalar(S(S(0.5) * sqrt(w.squaredNorm())), c);
+  return angle * n;
+}
+
+}  // namespace spatial_detail
+
+/// The rotation vector (axis times angle, angle in [0, pi]) of a rotation matrix: log(R), R a
+/// rotation. Accurate near 0 and near pi (to about 1e-15 at pi - 1e-8 and at pi). With w the skew
+/// part of R (2 sin(angle) n):
+///  - double: angle = acos((tr R - 1) / 2) clamped to [-1, 1]; below 1e-4 the result is the series
+///    (1 + angle^2 / 6) w / 2, below kLogLargeAngle it is angle / (2 sin(angle)) w;
+///  - an autodiff scalar: angle = atan2(|w| / 2, (tr R - 1) / 2), whose derivatives stay finite
+///    (acos' derivative is infinite at the identity); w / 2 at the identity itself (finite
+///    derivatives), angle / (2 sin(angle)) w below kLogLargeAngle;
+///  - both, above kLogLargeAngle: the axis from the symmetric part of R, the angle from atan2 (see
+///    rotationLogNearPi). At pi exactly either sign of the axis is a logarithm.
+template <typename S>
+Vec3<S> rotationLog(const Mat3<S>& R) {
+  using std::acos;
+  using std::sin;
+  using std::sqrt;
+  // Above this angle (rad) the axis is taken from R's symmetric part: angle / (2 sin(angle)) and
+  // acos lose precision as 1 / sin(angle) towards pi.
+  constexpr double kLogLargeAngle = 2.0;
+  const Vec3<S> w(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));  // 2 sin(angle) n
+  if constexpr (std::is_same_v<S, double>) {
+    const double c = std::clamp(0.5 * (R.trace() - 1.0), -1.0, 1.0);
+    const double theta = acos(c);
+    if (theta < 1e-4) return 0.5 * (1.0 + theta * theta / 6.0) * w;
+    if (theta < kLogLargeAngle) return theta / (2.0 * sin(theta)) * w;
+    return spatial_detail::rotationLogNearPi<double>(R, w, c);
+  } else {
+    const S sin2 = w.squaredNorm();  // (2 sin(angle))^2
+    // Below this the series angle/(2 sin angle) = 1/2 + O(angle^2) is exact in double; it also
+    // keeps autodiff derivatives finite at the identity.
+    if (sin2 < S(1e-20)) return S(0.5) * w;
+    const S c = (R.trace() - S(1)) / S(2);
+    const S angle = atan2Scalar(S(S(0.5) * sqrt(sin2)), c);
+    if (valueOf(angle) < kLogLargeAngle) return (angle / (S(2) * sin(angle))) * w;
+    return spatial_detail::rotationLogNearPi<S>(R, w, c);
+  }
+}
+
+namespace spatial_detail {
+
+// Rotation by a about coordinate axis k (0 = x, 1 = y, 2 = z), entry by entry: the identity with
+// the plane of the other two axes (i, j) = (k + 1, k + 2) mod 3 turned, R(i, j) = -sin(a).
+template <typename S>
+Mat3<S> coordinateRotation(int k, const S& a) {
+  using std::cos;
+  using std::sin;
+  const int i = (k + 1) % 3;
+  const int j = (k + 2) % 3;
+  Mat3<S> R = Mat3<S>::Identity();
+  R(i, i) = cos(a);
+  R(i, j) = -sin(a);
+  R(j, i) = sin(a);
+  R(j, j) = cos(a);
+  return R;
+}
+template <typename S>
+Mat3<S> rotZ(const S& a) {
+  return coordinateRotation<S>(2, a);
+}
+template <typename S>
+Mat3<S> rotY(const S& a) {
+  return coordinateRotation<S>(1, a);
+}
+template <typename S>
+Mat3<S> rotX(const S& a) {
+  return coordinateRotation<S>(0, a);
+}
+
+}  // namespace spatial_detail
+
+/// R = Rz(yaw) Ry(pitch) Rx(roll) (intrinsic Z-Y-X, "yaw then pitch then roll").
+template <typename S>
+Mat3<S> eulerZyx(const Vec3<S>& yaw_pitch_roll) {
+  using spatial_detail::rotX;
+  using spatial_detail::rotY;
+  using spatial_detail::rotZ;
+  return rotZ<S>(yaw_pitch_roll(0)) * rotY<S>(yaw_pitch_roll(1)) * rotX<S>(yaw_pitch_roll(2));
+}
+
+/// World-frame angular velocity of eulerZyx(angles) when the angles change at `rates`.
+template <typename S>
+Vec3<S> eulerZyxAngularVelocity(const Vec3<S>& angles, const Vec3<S>& rates) {
+  // w = yaw' e_z + pitch' Rz e_y + roll' Rz Ry e_x.
+  const Mat3<S> Rz = spatial_detail::rotZ<S>(angles(0));
+  const Mat3<S> Rzy = Rz * spatial_detail::rotY<S>(angles(1));
+  return rates(0) * Vec3<S>::UnitZ() + rates(1) * Rz.col(1) + rates(2) * Rzy.col(0);
+}
+
+/// World-frame angular acceleration of eulerZyx(angles) for angle rates and accelerations.
+template <typename S>
+Vec3<S> eulerZyxAngularAcceleration(const Vec3<S>& angles, const Vec3<S>& rates,
+                                    const Vec3<S>& accelerations) {
+  // Differentiating w: the axis Rz e_y turns at yaw' e_z, the axis Rz Ry e_x at
+  // yaw' e_z + pitch' Rz e_y.
+  const Mat3<S> Rz = spatial_detail::rotZ<S>(angles(0));
+  const Mat3<S> Rzy = Rz * spatial_detail::rotY<S>(angles(1));
+  const Vec3<S> w_z = rates(0) * Vec3<S>::UnitZ();
+  const Vec3<S> w_zy = w_z + rates(1) * Rz.col(1);
+  const Vec3<S>& acc = accelerations;
+  return acc(0) * Vec3<S>::UnitZ() + acc(1) * Rz.col(1) + rates(1) * w_z.cross(Rz.col(1)) +
+         acc(2) * Rzy.col(0) + rates(2) * w_zy.cross(Rzy.col(0));
+}
+
+/// Pose, twist and acceleration of a frame, all in world coordinates, (angular; linear); the
+/// linear parts are the velocity and acceleration of the frame's origin.
+struct RigidMotion {
+  Transform<double> pose;
+  Vec6<double> velocity = Vec6<double>::Zero();
+  Vec6<double> acceleration = Vec6<double>::Zero();
+};
+
+/// Motion of a frame rigidly attached to a moving body: `attached` is its pose in the body frame
+/// (e.g. a grasp frame on a load). Point kinematics: v_i = v + w x r,
+/// a_i = a + dw x r + w x (w x r), r = R p_attached; the angular part is the body's.
+inline void attachedMotion(const RigidMotion& body, const Transform<double>& attached,
+                           RigidMotion& out) {
+  const Eigen::Vector3d r = body.pose.R * attached.p;
+  const Eigen::Vector3d w = body.velocity.head<3>();
+  const Eigen::Vector3d dw = body.acceleration.head<3>();
+  out.pose.R = body.pose.R * attached.R;
+  out.pose.p = body.pose.p + r;
+  out.velocity.head<3>() = w;
+  out.velocity.tail<3>() = body.velocity.tail<3>() + w.cross(r);
+  out.acceleration.head<3>() = dw;
+  out.acceleration.tail<3>() = body.acceleration.tail<3>() + dw.cross(r) + w.cross(w.cross(r));
 }
 
 }  // namespace octane::models::multibody
