@@ -6,8 +6,10 @@
 #   records/    octane::records   problem dumps ([dump]) and their replay           (harness)
 #   builtin/    octane::builtin   the generic model, reference and controller types (harness, records)
 #   batch/      octane::batch     sweeps, shards, Slurm job arrays, merged tables    (harness)
-#   rover/      octane::rover     the paper's application: the rover model, its problem,
-#                                 controllers, registry types and analysis  (harness, builtin)
+#   rover/      octane::rover     the paper's application: the rover system and its quasi-LPV
+#                                 realisation, the paper's constants and load reference, its
+#                                 problem, controllers, registry types and analysis
+#                                 (harness, builtin)
 #   cli/        the `octane` program: parses arguments, calls the libraries above
 #   configs/    experiment files run by `make paper` and the examples
 # octane::experiments links them all (and the layers below).

@@ -22,7 +22,7 @@
 #include "octane/experiments/harness/experiment.hpp"
 #include "octane/experiments/harness/progress.hpp"
 #include "octane/experiments/records/replay.hpp"
-#include "octane/experiments/rover_registry.hpp"
+#include "octane/experiments/rover/registry.hpp"
 
 namespace {
 

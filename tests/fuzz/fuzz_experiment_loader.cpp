@@ -10,7 +10,7 @@
 #include "octane/experiments/harness/config.hpp"
 #include "octane/experiments/builtin/builtin_types.hpp"
 #include "octane/experiments/harness/experiment.hpp"
-#include "octane/experiments/rover_registry.hpp"
+#include "octane/experiments/rover/registry.hpp"
 
 namespace {
 

@@ -15,7 +15,7 @@
 #include "octane/core/error.hpp"
 #include "octane/experiments/builtin/builtin_types.hpp"
 #include "octane/experiments/harness/experiment.hpp"
-#include "octane/experiments/rover_registry.hpp"
+#include "octane/experiments/rover/registry.hpp"
 #include "octane/testing/error_message.hpp"
 
 namespace {
