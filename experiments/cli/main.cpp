@@ -79,7 +79,7 @@ int runCommand(const RunOptions& o) {
     std::cout << "\nResults written to " << out.directory.string() << "/:\n";
     for (const auto& f : out.files) std::cout << "  " << f.string() << "\n";
   }
-  return 0;
+  return ex::anyRunEndedEarly(out) ? 3 : 0;
 }
 
 struct SweepOptions {

@@ -2,6 +2,7 @@
 
 #include <limits>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <utility>
@@ -139,6 +140,11 @@ void ComparisonTable::addRow(std::string name, std::vector<double> values) {
   values_.push_back(std::move(values));
 }
 
+void ComparisonTable::addNote(std::string text) {
+  std::replace(text.begin(), text.end(), '\n', ' ');  // one line (a LaTeX comment)
+  notes_.push_back(std::move(text));
+}
+
 std::string ComparisonTable::markdown(int significant_digits) const {
   // Built by appending: GCC 12 reports a false -Wrestrict on `"literal" + std::string&&`.
   std::string out = "| ";
@@ -161,6 +167,11 @@ std::string ComparisonTable::markdown(int significant_digits) const {
       out += formatNumber(v, "%.*g", significant_digits);
       out += " |";
     }
+    out += '\n';
+  }
+  for (const auto& note : notes_) {
+    out += "\nNote: ";
+    out += note;
     out += '\n';
   }
   return out;
@@ -208,6 +219,11 @@ std::string ComparisonTable::latex(int significant_digits) const {
     out += " \\\\\n";
   }
   out += "\\bottomrule\n\\end{tabular}\n";
+  for (const auto& note : notes_) {
+    out += "% Note: ";
+    out += note;
+    out += '\n';
+  }
   return out;
 }
 
@@ -284,6 +300,7 @@ ComparisonTable relativeTable(const ComparisonTable& table, const std::string& b
     }
     out.addRow(table.rowName(i), std::move(values));
   }
+  for (const auto& note : table.notes()) out.addNote(note);
   return out;
 }
 

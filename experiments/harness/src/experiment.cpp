@@ -616,6 +616,10 @@ void removeStaleRuns(const std::filesystem::path& directory,
 /// comparison.{md,csv,tex} and, with a baseline, comparison_relative.*.
 void writeComparisonTables(const Experiment& e, ExperimentOutput& out) {
   out.table = makeComparisonTable(out.metrics, e.table_columns);
+  // A run that ended early has its row computed over the samples it reached: say so.
+  for (const auto& record : out.records) {
+    if (record.end != RunEnd::Completed) out.table.addNote(record.end_message);
+  }
   const auto md = out.directory / "comparison.md";
   const auto csv = out.directory / "comparison.csv";
   const auto tex = out.directory / "comparison.tex";
@@ -709,6 +713,11 @@ std::string failureSummary(const ExperimentOutput& output) {
     text << "\n";
   }
   return text.str();
+}
+
+bool anyRunEndedEarly(const ExperimentOutput& output) {
+  return std::any_of(output.records.begin(), output.records.end(),
+                     [](const RunRecord& r) { return r.end != RunEnd::Completed; });
 }
 
 }  // namespace octane::experiments

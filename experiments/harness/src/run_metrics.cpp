@@ -78,7 +78,8 @@ RunMetrics computeMetrics(const RunRecord& record, const MetricOptions& options)
     total_iterations += s.iterations;
     m.iterations.max = std::max(m.iterations.max, s.iterations);
   }
-  m.plant_failed = record.end != RunEnd::Completed;
+  m.plant_failed = record.end == RunEnd::PlantFailed;
+  m.controller_failed = record.end == RunEnd::ControllerFailed;
   m.completed_time = record.t.size() > 0 ? record.t[record.t.size() - 1] : 0.0;
   m.iterations.total = total_iterations;
   m.iterations.mean = n > 0 ? static_cast<double>(total_iterations) / n : 0.0;
@@ -134,6 +135,7 @@ std::vector<NamedValue> RunMetrics::named() const {
   v.push_back(
       {"non_finite.output", "non-finite output", "", static_cast<double>(non_finite_output)});
   v.push_back({"plant_failed", "plant failed", "", plant_failed ? 1.0 : 0.0});
+  v.push_back({"controller_failed", "controller failed", "", controller_failed ? 1.0 : 0.0});
   v.push_back({"completed_time", "time reached", "s", completed_time});
   for (const auto& [status, count] : status_counts) {
     const std::string s(toString(status));

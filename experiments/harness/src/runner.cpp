@@ -16,6 +16,8 @@ const char* toString(RunEnd end) noexcept {
       return "completed";
     case RunEnd::PlantFailed:
       return "plant_failed";
+    case RunEnd::ControllerFailed:
+      return "controller_failed";
   }
   return "unknown";
 }
@@ -87,14 +89,18 @@ void ClosedLoopRunner::size() {
 }
 
 // Off the success path: allocation is fine here. Samples 0..k stay (x_k was the last good state),
-// steps 0..k-1 stay (step k's input did not reach a valid next state).
-void ClosedLoopRunner::endEarly(int k, const std::exception& failure) {
+// steps 0..k-1 stay (step k's input did not reach a valid next state, or was never computed).
+void ClosedLoopRunner::endEarly(int k, RunEnd end, const std::exception& failure) {
   RunRecord& r = record_;
   std::ostringstream os;
-  os << "closed loop of controller '" << r.controller
-     << "': the plant failed in the step from t=" << r.t[k] << " s (step " << k + 1 << " of "
-     << r.steps() << "): " << failure.what();
-  r.end = RunEnd::PlantFailed;
+  os << "closed loop of controller '" << r.controller << "': ";
+  if (end == RunEnd::PlantFailed) {
+    os << "the plant failed in the step from t=" << r.t[k] << " s";
+  } else {
+    os << "the controller failed at t=" << r.t[k] << " s";
+  }
+  os << " (step " << k + 1 << " of " << r.steps() << "): " << failure.what();
+  r.end = end;
   r.end_message = os.str();
   const auto samples = static_cast<Eigen::Index>(k + 1);
   r.t.conservativeResize(samples);
@@ -132,8 +138,14 @@ const RunRecord& ClosedLoopRunner::run(RunObserver* observer) {
     reference_->evaluate(t, r.x_ref.col(k), r.u_ref.col(k));
     plant_->measure(t, r.x.col(k), r.x_measured.col(k));
     const auto start = Clock::now();
-    controller_->computeInput(t, r.x_measured.col(k), *reference_, r.u.col(k),
-                              r.stats[static_cast<std::size_t>(k)]);
+    try {
+      controller_->computeInput(t, r.x_measured.col(k), *reference_, r.u.col(k),
+                                r.stats[static_cast<std::size_t>(k)]);
+    } catch (const std::exception& failure) {
+      endEarly(k, RunEnd::ControllerFailed, failure);
+      if (observer != nullptr) observer->onFinish(r);
+      return r;
+    }
     const auto stop = Clock::now();
     r.compute_time[k] = std::chrono::duration<double>(stop - start).count();
     r.x.col(k + 1) = r.x.col(k);
@@ -142,7 +154,7 @@ const RunRecord& ClosedLoopRunner::run(RunObserver* observer) {
     try {
       plant_->step(t, dt, r.x.col(k + 1), r.u.col(k));
     } catch (const Error& failure) {
-      endEarly(k, failure);
+      endEarly(k, RunEnd::PlantFailed, failure);
       if (observer != nullptr) observer->onFinish(r);
       return r;
     }

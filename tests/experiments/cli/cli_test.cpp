@@ -55,6 +55,20 @@ TEST(OctaneCli, RunsASmallExperimentIntoTheOutputFolder) {
   EXPECT_EQ(quiet.err, "");
 }
 
+// A run that ends early (here its plant: CVODES may take one step per sample) is written and
+// tabled with a note, and the exit code says so: 3, not 0 (docs/experiments.md, exit codes).
+TEST(OctaneCli, ARunThatEndsEarlyExitsWithThree) {
+  TempDir dir("cli_early");
+  const std::string text = std::string(kSmallConfig) + "\n[plant]\nmax_steps = 1\nrtol = 1e-12\n";
+  const auto config = dir.write("early.toml", text);
+  const Result r =
+      runOctane(dir, "run '" + config.string() + "' -q -o '" + (dir.path() / "out").string() + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("Note: closed loop of controller 'LQR soft'"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "small" / "comparison.md"));
+}
+
 TEST(OctaneCli, BadInputGivesAMessageAndANonZeroExitCode) {
   TempDir dir("cli");
   std::string text = kSmallConfig;

@@ -23,6 +23,7 @@ namespace {
 
 using test::kSmallConfig;
 using test::readFile;
+using test::replaced;
 using test::TempDir;
 
 TEST(Experiment, WritesEveryFileAndATableRowPerController) {
@@ -177,6 +178,73 @@ TEST(Experiment, AttachmentsReadTheirTableAndJoinEveryRun) {
   EXPECT_TRUE(without.attachments.empty());
   const ExperimentOutput plain_out = runExperiment(without, dir.path() / "plain");
   EXPECT_EQ(plain_out.table.rows(), 2u);
+}
+
+/// A PD law on the double integrator that throws at its `throw_at`-th sample.
+class ThrowingController final : public Controller {
+ public:
+  ThrowingController(std::string name, int throw_at)
+      : Controller(std::move(name), 2, 1), throw_at_(throw_at) {}
+
+ protected:
+  void doReset(double, const VectorCRef&) override { calls_ = 0; }
+  void doComputeInput(double, const VectorCRef& x, const ReferenceTrajectory&, VectorRef u,
+                      ControllerStats&) override {
+    if (calls_++ == throw_at_) throw Error("test controller failure");
+    u[0] = -2.0 * x[0] - 3.0 * x[1];
+  }
+
+ private:
+  int throw_at_;
+  int calls_ = 0;
+};
+
+// One controller that throws never takes the others down: its run ends at that sample, named in
+// the run's metadata, experiment.json and a note under every table, and the next controller runs.
+TEST(Experiment, AControllerThatThrowsEndsOnlyItsOwnRun) {
+  TempDir dir("isolation");
+  ExperimentRegistry registry = builtinRegistry();
+  registry.addController("throwing", [](ConfigNode& table, const ControllerContext& c) {
+    const int at = static_cast<int>(table.positiveInteger("throw_at", 3));
+    return std::make_unique<ThrowingController>(c.name, at);
+  });
+  const std::string text =
+      replaced(kSmallConfig, "[[controllers]]\ntype = \"lqr\"\nname = \"LQR stiff\"",
+               "[[controllers]]\ntype = \"throwing\"\nname = \"Broken\"\nthrow_at = 30\n\n"
+               "[[controllers]]\ntype = \"lqr\"\nname = \"LQR stiff\"") +
+      "\n[table]\nbaseline = \"LQR soft\"\n";
+  Experiment e = loadExperiment(dir.write("isolation.toml", text), registry);
+  const ExperimentOutput out = runExperiment(e, dir.path() / "results");
+  ASSERT_EQ(out.records.size(), 3u);
+  EXPECT_EQ(out.records[0].end, RunEnd::Completed);
+  EXPECT_EQ(out.records[1].end, RunEnd::ControllerFailed);
+  EXPECT_EQ(out.records[2].end, RunEnd::Completed);  // the next controller ran, whole
+  EXPECT_EQ(out.records[2].steps(), 100);
+  EXPECT_EQ(out.records[1].steps(), 30);
+  EXPECT_TRUE(anyRunEndedEarly(out));
+  ASSERT_EQ(out.table.rows(), 3u);
+  ASSERT_EQ(out.table.notes().size(), 1u);
+  const std::string& note = out.table.notes()[0];
+  for (const char* needle : {"'Broken'", "t=0.3 s", "test controller failure"}) {
+    EXPECT_NE(note.find(needle), std::string::npos) << needle << " in " << note;
+  }
+  EXPECT_NE(out.table.markdown().find("Note: " + note), std::string::npos);
+  EXPECT_NE(out.table.latex().find("% Note: " + note), std::string::npos);
+  ASSERT_TRUE(out.relative.has_value());
+  EXPECT_EQ(out.relative->notes(), out.table.notes());
+  EXPECT_NE(readFile(out.directory / "comparison.md").find("Note: "), std::string::npos);
+  const auto meta = nlohmann::json::parse(readFile(out.directory / "Broken" / "metadata.json"));
+  EXPECT_EQ(meta["run"]["end"], "controller_failed");
+  EXPECT_EQ(meta["run"]["end_message"], note);
+  EXPECT_EQ(meta["metrics"]["controller_failed"]["value"], 1.0);
+  const auto summary = nlohmann::json::parse(readFile(out.directory / "experiment.json"));
+  EXPECT_EQ(summary["status"], "complete");
+  EXPECT_EQ(summary["runs"][1]["end"], "controller_failed");
+  // Without a failure no note and nothing ended early.
+  Experiment fine = loadExperiment(dir.write("fine.toml", kSmallConfig), builtinRegistry());
+  const ExperimentOutput fine_out = runExperiment(fine, dir.path() / "fine");
+  EXPECT_TRUE(fine_out.table.notes().empty());
+  EXPECT_FALSE(anyRunEndedEarly(fine_out));
 }
 
 }  // namespace

@@ -95,13 +95,35 @@ TEST(ClosedLoopRunner, FailureStatusesAreRecordedAndTheRunContinues) {
   EXPECT_TRUE(r.x.allFinite());
 }
 
-TEST(ClosedLoopRunner, ControllerExceptionsPropagate) {
+// A controller that throws ends its own run at that sample, with the controller, the time and the
+// message; the record keeps what was reached, and the runner can run again.
+TEST(ClosedLoopRunner, AControllerThatThrowsEndsItsRunNamingControllerAndTime) {
   ExactDoubleIntegrator plant;
   TestFeedback controller(2.0, 3.0, 4);
   ConstantReference reference(Vector::Zero(2), Vector::Zero(1));
   ClosedLoopRunner runner(plant, controller, reference, settings());
-  EXPECT_THROW(runner.run(), std::runtime_error);
-  EXPECT_DOUBLE_EQ(runner.record().x(0, 0), 1.0);  // samples up to the failure are kept
+  const RunRecord& r = runner.run();
+  EXPECT_EQ(r.end, RunEnd::ControllerFailed);
+  EXPECT_STREQ(toString(r.end), "controller_failed");
+  EXPECT_EQ(r.steps(), 4);   // steps 0..3 were applied
+  EXPECT_EQ(r.t.size(), 5);  // samples 0..4: sample 4 is the one the controller failed at
+  EXPECT_DOUBLE_EQ(r.x(0, 0), 1.0);
+  for (const char* needle :
+       {"controller 'test feedback'", "t=0.4 s", "step 5 of 10", "test controller failure"}) {
+    EXPECT_NE(r.end_message.find(needle), std::string::npos) << needle << " in " << r.end_message;
+  }
+  const RunMetrics m = computeMetrics(r);
+  EXPECT_TRUE(m.controller_failed);
+  EXPECT_FALSE(m.plant_failed);
+  // An observer's exception (an interrupt) is not the controller's: it propagates.
+  struct Interrupt final : RunObserver {
+    void onStep(int k, int) override {
+      if (k == 2) throw Error("interrupted");
+    }
+  } interrupt;
+  TestFeedback fine;
+  ClosedLoopRunner again(plant, fine, reference, settings());
+  EXPECT_THROW(again.run(&interrupt), Error);
 }
 
 /// The exact double integrator with injected failures: its measurement is NaN at step

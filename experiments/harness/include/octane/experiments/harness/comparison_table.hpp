@@ -23,6 +23,11 @@ class ComparisonTable {
 
   /// Adds a row; values.size() must equal the number of columns. NaN prints as "n/a".
   void addRow(std::string name, std::vector<double> values);
+  /// A line printed under the table (Markdown: "Note: ..."; LaTeX: a comment after the tabular;
+  /// not in the CSV), e.g. that a run ended early and why, so that its row is not read as a
+  /// whole run.
+  void addNote(std::string text);
+  const std::vector<std::string>& notes() const noexcept { return notes_; }
 
   const std::vector<TableColumn>& columns() const noexcept { return columns_; }
   std::size_t rows() const noexcept { return names_.size(); }
@@ -41,6 +46,7 @@ class ComparisonTable {
   std::string row_header_;
   std::vector<std::string> names_;
   std::vector<std::vector<double>> values_;
+  std::vector<std::string> notes_;
 };
 
 /// A table of the given metric keys over several runs. The label and unit of a column come from
@@ -49,7 +55,7 @@ class ComparisonTable {
 ComparisonTable makeComparisonTable(const std::vector<RunMetrics>& runs,
                                     const std::vector<std::string>& keys);
 
-/// The same table with every value divided by the baseline row's (unit "x <baseline>"), so that
+/// The same table (and notes) with every value divided by the baseline row's (unit "x <baseline>"), so that
 /// a reader sees at a glance where a run is above (> 1) or below (< 1) the baseline. A zero
 /// baseline value gives NaN ("n/a") unless the value is zero too (ratio 1). Throws octane::Error
 /// if no row is called `baseline` (the message lists the rows).

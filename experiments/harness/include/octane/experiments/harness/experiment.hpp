@@ -112,15 +112,21 @@ struct ExperimentOutput {
 /// Runs every controller of the experiment and writes, under <output_root>/<name>/:
 /// <run>/trajectory.csv, <run>/compute_times.csv, <run>/metadata.json per controller (<run> is
 /// the controller name made file-safe) and comparison.md, comparison.csv, comparison.tex,
-/// experiment.json. Controller exceptions propagate. A run whose plant fails (RunRecord::end) is
-/// written as far as it got, marked in its metadata.json and experiment.json ("end",
-/// "end_message") and by the metric plant_failed, and the next controller runs.
+/// experiment.json. A run whose plant fails or whose controller throws (RunRecord::end) is written
+/// as far as it got, marked in its metadata.json and experiment.json ("end", "end_message"), by
+/// the metric plant_failed or controller_failed and by a note under the comparison tables
+/// naming the controller, the time and the message; the next controller runs. Exceptions from
+/// `observer` (an interrupt) and failures to write propagate.
 ExperimentOutput runExperiment(Experiment& experiment, const std::filesystem::path& output_root,
                                RunObserver* observer = nullptr);
 
 /// Per run with samples that did not succeed: how many, and the first one's time, status and
 /// detail (by constraint name when the controller gives one). "" when every sample succeeded.
 std::string failureSummary(const ExperimentOutput& output);
+
+/// Whether some run ended early (its plant failed or its controller threw): `octane run` then
+/// exits with 3.
+bool anyRunEndedEarly(const ExperimentOutput& output);
 
 /// A file-safe version of a name: letters, digits, '-', '.' kept; everything else '_'.
 std::string fileSafeName(const std::string& name);

@@ -35,8 +35,11 @@ struct RunSettings {
 enum class RunEnd {
   Completed,    ///< every sample was simulated
   PlantFailed,  ///< the plant failed (CVODE error, non-finite state): the record stops before it
+  /// The controller threw (an octane::Error or any std::exception from computeInput): the record
+  /// stops at the sample it was asked about, and the other runs of an experiment go on.
+  ControllerFailed,
 };
-/// "completed", "plant_failed".
+/// "completed", "plant_failed", "controller_failed".
 const char* toString(RunEnd end) noexcept;
 
 /// Everything recorded during one run. Samples k = 0..N: t_k = k dt, state x_k and reference
@@ -88,8 +91,11 @@ class ClosedLoopRunner {
   /// controller gets the measured state (Plant::measure), the plant its compute time
   /// (Plant::noteComputeTime) and the input. A controller reporting a failure status keeps
   /// running, and the status is recorded; a non-finite state, reference or controller output is
-  /// replaced by Controller::computeInput's fallback (status Fallback). Exceptions from the
-  /// controller propagate (the record then holds the samples up to the failure). When the plant
+  /// replaced by Controller::computeInput's fallback (status Fallback). When the controller
+  /// throws, the run ends there: the record keeps the samples up to and including the one the
+  /// controller was asked about and the steps before it, end = RunEnd::ControllerFailed and
+  /// end_message names the controller, the time and the exception's message. An exception from
+  /// the observer (an interrupt) propagates. When the plant
   /// fails (octane::Error from its step, e.g. CVODE's, or a non-finite state) the run ends there:
   /// the record is cut to the samples before the failing step, end = RunEnd::PlantFailed and
   /// end_message names the controller, the time and the error.
@@ -108,7 +114,7 @@ class ClosedLoopRunner {
   RunRecord record_;
   Vector u_ref_final_;
   void size();
-  void endEarly(int k, const std::exception& failure);
+  void endEarly(int k, RunEnd end, const std::exception& failure);
 };
 
 /// One closed-loop run; the record is returned by value (convenient outside hot code).
