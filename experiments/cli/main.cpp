@@ -105,7 +105,11 @@ std::filesystem::path selfExecutable() {
 
 void printCounts(const ex::SweepCounts& c, const std::filesystem::path& dir) {
   std::cout << "sweep: " << c.total << " points, " << c.complete << " complete, " << c.failed
-            << " failed, " << c.pending << " pending (" << dir.string() << "/sweep.json)\n";
+            << " failed, " << c.pending << " pending";
+  if (c.damaged > 0) std::cout << ", " << c.damaged << " damaged";
+  if (c.ran > 0) std::cout << "; " << c.ran << " ran here";
+  std::cout << " (" << dir.string() << "/sweep.json)\n";
+  for (const auto& problem : c.problems) std::cout << "  damaged: " << problem << "\n";
 }
 
 int slurmCommand(const SweepOptions& o, const ex::SweepSpec& spec, std::size_t points,
@@ -162,7 +166,14 @@ int mergeCommand(const std::string& dir) {
   const auto c = ex::mergeSweep(dir);
   printCounts(c, dir);
   std::cout << "Tables: " << (std::filesystem::path(dir) / "table.md").string() << ", .csv, .tex\n";
-  return c.pending > 0 ? 4 : 0;
+  return c.pending + c.damaged > 0 ? 4 : 0;
+}
+
+int verifyCommand(const std::string& dir) {
+  const auto c = ex::verifySweep(dir);
+  printCounts(c, dir);
+  if (c.damaged == 0) std::cout << "Every complete point matches its file list.\n";
+  return c.damaged > 0 ? 5 : 0;
 }
 
 }  // namespace
@@ -217,6 +228,10 @@ int main(int argc, char** argv) {
   std::string merge_dir;
   CLI::App* merge = sweep->add_subcommand("merge", "Rebuild a sweep folder's manifest and tables");
   merge->add_option("DIR", merge_dir, "The sweep's output folder")->required();
+  std::string verify_dir;
+  CLI::App* verify = sweep->add_subcommand(
+      "verify", "Check every point of a sweep folder against its file list; run nothing");
+  verify->add_option("DIR", verify_dir, "The sweep's output folder")->required();
 
   std::string partial;
   std::string final;
@@ -240,8 +255,8 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
-    if (sweep->parsed() && !merge->parsed() && w.config.empty()) {
-      throw CLI::RequiredError("CONFIG (or: octane sweep merge DIR)");
+    if (sweep->parsed() && !merge->parsed() && !verify->parsed() && w.config.empty()) {
+      throw CLI::RequiredError("CONFIG (or: octane sweep merge DIR, octane sweep verify DIR)");
     }
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
@@ -249,6 +264,7 @@ int main(int argc, char** argv) {
   try {
     if (run->parsed()) return runCommand(r);
     if (merge->parsed()) return mergeCommand(merge_dir);
+    if (verify->parsed()) return verifyCommand(verify_dir);
     if (sweep->parsed()) return sweepCommand(w);
     if (point->parsed()) return ex::runSweepPoint(partial, final, programRegistry());
     if (types->parsed()) {

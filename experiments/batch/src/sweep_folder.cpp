@@ -1,8 +1,17 @@
 #include "sweep_folder.hpp"
 
+#include <fcntl.h>
+#include <openssl/evp.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <memory>
 #include <system_error>
 
 #include "octane/core/error.hpp"
@@ -21,6 +30,7 @@ Json pointEntry(const Json& point, const PointState& s) {
   e["parameters"] = point["parameters"];
   e["status"] = s.status;
   e["folder"] = "points/" + point["id"].get<std::string>();
+  if (s.status == "damaged") e["problem"] = s.problem;
   if (s.status == "complete") {
     for (const char* k : {"started", "finished", "seconds", "results", "host"}) {
       if (s.record.contains(k)) e[k] = s.record[k];
@@ -62,17 +72,26 @@ void checkWritableFolder(const fs::path& dir) {
   fs::remove(probe, ec);
 }
 
-PointState scanPoint(const fs::path& dir, const std::string& id) {
+PointState scanPoint(const fs::path& dir, const std::string& id, Check check) {
   PointState s;
   std::error_code ec;
-  const fs::path complete = dir / "points" / id / "point.json";
+  const fs::path folder = dir / "points" / id;
+  const fs::path complete = folder / "point.json";
   if (fs::exists(complete, ec)) {
-    s.status = "complete";
     try {
       s.record = readJson(complete);
-    } catch (const Error&) {
+      s.problem = checkPointFiles(folder, s.record, check);
+    } catch (const Error& e) {
       s.record = Json::object();
+      s.problem = e.what();
     }
+    s.status = s.problem.empty() ? "complete" : "damaged";
+    return s;
+  }
+  if (fs::exists(folder, ec)) {
+    // A point folder appears by a rename only after point.json is in it.
+    s.status = "damaged";
+    s.problem = folder.string() + ": no point.json";
     return s;
   }
   const fs::path failed = dir / "failed" / (id + ".json");
@@ -91,18 +110,159 @@ Json manifest(const Json& header, const Json& points, const std::vector<PointSta
   Json m = header;
   std::size_t complete = 0;
   std::size_t failed = 0;
+  std::size_t damaged = 0;
   Json entries = Json::array();
   for (std::size_t i = 0; i < states.size(); ++i) {
     complete += states[i].status == "complete";
     failed += states[i].status == "failed";
+    damaged += states[i].status == "damaged";
     entries.push_back(pointEntry(points[i], states[i]));
   }
   m["counts"] = {{"total", states.size()},
                  {"complete", complete},
                  {"failed", failed},
-                 {"pending", states.size() - complete - failed}};
+                 {"damaged", damaged},
+                 {"pending", states.size() - complete - failed - damaged}};
   m["points"] = std::move(entries);
   return m;
+}
+
+namespace {
+
+/// SHA-256 of a file's bytes, hex; octane::Error naming the file when it cannot be read.
+std::string fileSha256(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string() + ": cannot be read");
+  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
+  if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1) {
+    throw Error("OpenSSL's SHA-256 failed");
+  }
+  char buffer[1 << 16];
+  while (in) {
+    in.read(buffer, sizeof buffer);
+    if (in.gcount() > 0 && EVP_DigestUpdate(ctx.get(), buffer, in.gcount()) != 1) {
+      throw Error("OpenSSL's SHA-256 failed");
+    }
+  }
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  if (EVP_DigestFinal_ex(ctx.get(), digest, &length) != 1) throw Error("OpenSSL's SHA-256 failed");
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (unsigned int k = 0; k < length; ++k) {
+    out += hex[digest[k] >> 4];
+    out += hex[digest[k] & 15];
+  }
+  return out;
+}
+
+fs::path claimPath(const fs::path& dir, const std::string& id) {
+  return dir / "claims" / (id + ".claim");
+}
+
+/// Whether the claim file is stale: its heartbeat too old, or its owner gone from this host.
+bool staleClaim(const fs::path& claim, const std::string& host) {
+  std::error_code ec;
+  const auto written = fs::last_write_time(claim, ec);
+  if (ec) return false;  // gone meanwhile: the caller retries
+  const double age =
+      std::chrono::duration<double>(fs::file_time_type::clock::now() - written).count();
+  if (age > kClaimStaleSeconds) return true;
+  try {
+    const Json owner = readJson(claim);
+    if (owner.value("host", "") == host) {
+      const long pid = owner.value("pid", 0L);
+      return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+    }
+  } catch (const Error&) {
+    // Being written (a claim is written right after its exclusive create): not stale.
+  }
+  return false;
+}
+
+bool createClaim(const fs::path& claim, const std::string& host, long pid) {
+  const int fd = ::open(claim.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) {
+    if (errno == EEXIST) return false;
+    throw Error(claim.string() + ": cannot be created (" + std::strerror(errno) + ")");
+  }
+  const std::string text = Json{{"host", host}, {"pid", pid}}.dump() + "\n";
+  const ssize_t written = ::write(fd, text.data(), text.size());
+  ::close(fd);
+  if (written != static_cast<ssize_t>(text.size())) {
+    throw Error(claim.string() + ": cannot be written");
+  }
+  return true;
+}
+
+}  // namespace
+
+Json fileList(const fs::path& folder) {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::recursive_directory_iterator(folder)) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path relative = fs::relative(entry.path(), folder);
+    if (relative == "point.json") continue;
+    files.push_back(relative);
+  }
+  std::sort(files.begin(), files.end());
+  Json list = Json::array();
+  for (const auto& f : files) {
+    list.push_back({{"path", f.generic_string()},
+                    {"size", fs::file_size(folder / f)},
+                    {"sha256", fileSha256(folder / f)}});
+  }
+  return list;
+}
+
+std::string checkPointFiles(const fs::path& folder, const Json& record, Check check) {
+  const fs::path listed_in = folder / "point.json";
+  if (!record.contains("files") || !record["files"].is_array()) {
+    return listed_in.string() + ": no file list (written by an older octane, or cut short)";
+  }
+  for (const auto& f : record["files"]) {
+    const std::string relative = f.value("path", "");
+    if (relative.empty() || relative.find("..") != std::string::npos || relative[0] == '/') {
+      return listed_in.string() + ": a file entry without a valid path";
+    }
+    const fs::path path = folder / relative;
+    std::error_code ec;
+    const auto size = fs::file_size(path, ec);
+    if (ec) return path.string() + ": missing (listed in point.json)";
+    const auto expected = f.value("size", static_cast<std::uintmax_t>(0));
+    if (size != expected) {
+      return path.string() + ": " + std::to_string(size) + " bytes, point.json lists " +
+             std::to_string(expected);
+    }
+    if (check == Check::Contents && fileSha256(path) != f.value("sha256", "")) {
+      return path.string() + ": its SHA-256 differs from point.json's (the file was changed)";
+    }
+  }
+  return "";
+}
+
+bool claimPoint(const fs::path& dir, const std::string& id, const std::string& host, long pid) {
+  std::error_code ec;
+  fs::create_directories(dir / "claims", ec);
+  const fs::path claim = claimPath(dir, id);
+  if (createClaim(claim, host, pid)) return true;
+  if (!staleClaim(claim, host)) return false;
+  // Take a stale claim over: whoever renames it away first creates the new one.
+  const fs::path aside = dir / "claims" / (".stale-" + id + "-" + host + "-" + std::to_string(pid));
+  fs::rename(claim, aside, ec);
+  if (ec) return false;
+  fs::remove(aside, ec);
+  return createClaim(claim, host, pid);
+}
+
+void heartbeat(const fs::path& dir, const std::string& id) {
+  std::error_code ec;
+  fs::last_write_time(claimPath(dir, id), fs::file_time_type::clock::now(), ec);
+}
+
+void releasePoint(const fs::path& dir, const std::string& id) {
+  std::error_code ec;
+  fs::remove(claimPath(dir, id), ec);
 }
 
 }  // namespace octane::experiments::sweep_folder

@@ -21,12 +21,42 @@ void checkWritableFolder(const std::filesystem::path& dir);
 
 /// What is on disk for one point.
 struct PointState {
-  std::string status = "pending";  // "complete" | "failed" | "pending"
+  std::string status = "pending";  // "complete" | "failed" | "pending" | "damaged"
   Json record;                     // point.json or failed/<id>.json
+  std::string problem;             // damaged: the file and what is wrong with it
 };
 
-/// The state of point `id` in the sweep folder `dir`.
-PointState scanPoint(const std::filesystem::path& dir, const std::string& id);
+/// How much scanPoint checks of a complete point against the file list of its point.json: that
+/// every listed file is there with its size (Sizes, a stat per file), or also its SHA-256
+/// (Contents, a read of every file).
+enum class Check { Sizes, Contents };
+
+/// The file list of a point folder as point.json records it: every regular file below `folder`
+/// but point.json, with its path relative to the folder, its size and its SHA-256 (hex).
+Json fileList(const std::filesystem::path& folder);
+
+/// "" when `folder` holds every file of `record`'s list as listed; else the first difference,
+/// naming the file ("points/<id>/small/comparison.csv: 120 bytes, point.json lists 530").
+std::string checkPointFiles(const std::filesystem::path& folder, const Json& record, Check check);
+
+/// The state of point `id` in the sweep folder `dir`: complete only when its point.json reads and
+/// its files check (else damaged, with the problem), failed when failed/<id>.json exists.
+PointState scanPoint(const std::filesystem::path& dir, const std::string& id,
+                     Check check = Check::Contents);
+
+/// A claim on a point: claims/<id>.claim, created exclusively (O_CREAT | O_EXCL) with its owner's
+/// host and pid. Its modification time is the owner's heartbeat (touched every couple of
+/// seconds while the point runs); a claim is stale when its heartbeat is older than
+/// kClaimStaleSeconds or its owner is a process of this host that no longer exists, and a stale
+/// claim is taken over (renamed away, then created anew: one process wins). Returns whether this
+/// process now holds the claim.
+inline constexpr double kClaimStaleSeconds = 60.0;
+bool claimPoint(const std::filesystem::path& dir, const std::string& id, const std::string& host,
+                long pid);
+/// Touches the claim's heartbeat.
+void heartbeat(const std::filesystem::path& dir, const std::string& id);
+/// Removes the claim (after the point completed, failed or was interrupted).
+void releasePoint(const std::filesystem::path& dir, const std::string& id);
 
 /// The manifest from its header (everything but the points), the points and their states.
 Json manifest(const Json& header, const Json& points, const std::vector<PointState>& states);

@@ -378,7 +378,18 @@ void writePivots(const fs::path& dir, const Json& header, const Json& points, co
 
 }  // namespace
 
-SweepCounts mergeSweep(const fs::path& dir) {
+namespace {
+
+/// A sweep folder as its points say it is: the manifest's header and point list (sweep.json), each
+/// point's state scanned with its files checked, and the counts.
+struct ScannedSweep {
+  Json header;
+  Json points;
+  std::vector<PointState> states;
+  SweepCounts counts;
+};
+
+ScannedSweep scanSweep(const fs::path& dir) {
   const fs::path manifest_path = dir / "sweep.json";
   if (!fs::exists(manifest_path)) {
     throw Error(dir.string() + ": no sweep.json (expected the output folder of `octane sweep`)");
@@ -389,29 +400,44 @@ SweepCounts mergeSweep(const fs::path& dir) {
     throw Error(manifest_path.string() +
                 ": expected an octane sweep manifest (format octane-sweep-1)");
   }
-  Json header = old;
-  header.erase("points");
-  header.erase("counts");
-  const Json& points = old["points"];
-  std::vector<PointState> states;
-  states.reserve(points.size());
-  for (const auto& p : points) states.push_back(scanPoint(dir, p["id"].get<std::string>()));
-  const Json m = manifest(header, points, states);
-  writeJsonAtomically(manifest_path, m);
-
-  SweepCounts counts;
-  counts.total = points.size();
-  counts.complete = m["counts"]["complete"].get<std::size_t>();
-  counts.failed = m["counts"]["failed"].get<std::size_t>();
-  counts.pending = m["counts"]["pending"].get<std::size_t>();
-  counts.merged = true;
-
-  const std::vector<std::string> parameters = header["parameters"].get<std::vector<std::string>>();
-  const Tables t = readTables(dir, points, states);
-  writePointTable(dir, points, parameters, t);
-  writeSummary(dir, header, points, parameters, t);
-  writePivots(dir, header, points, t);
-  return counts;
+  ScannedSweep scan;
+  scan.header = old;
+  scan.header.erase("points");
+  scan.header.erase("counts");
+  scan.points = old["points"];
+  scan.states.reserve(scan.points.size());
+  SweepCounts& c = scan.counts;
+  c.total = scan.points.size();
+  for (const auto& p : scan.points) {
+    const std::string id = p.value("id", "");
+    scan.states.push_back(scanPoint(dir, id));
+    const PointState& s = scan.states.back();
+    c.complete += s.status == "complete";
+    c.failed += s.status == "failed";
+    if (s.status == "damaged") {
+      ++c.damaged;
+      c.problems.push_back("point " + id + ": " + s.problem);
+    }
+  }
+  c.pending = c.total - c.complete - c.failed - c.damaged;
+  return scan;
 }
+
+}  // namespace
+
+SweepCounts mergeSweep(const fs::path& dir) {
+  ScannedSweep scan = scanSweep(dir);
+  writeJsonAtomically(dir / "sweep.json", manifest(scan.header, scan.points, scan.states));
+  scan.counts.merged = true;
+  const std::vector<std::string> parameters =
+      scan.header["parameters"].get<std::vector<std::string>>();
+  const Tables t = readTables(dir, scan.points, scan.states);
+  writePointTable(dir, scan.points, parameters, t);
+  writeSummary(dir, scan.header, scan.points, parameters, t);
+  writePivots(dir, scan.header, scan.points, t);
+  return scan.counts;
+}
+
+SweepCounts verifySweep(const fs::path& dir) { return scanSweep(dir).counts; }
 
 }  // namespace octane::experiments

@@ -31,6 +31,7 @@ namespace octane::experiments {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using sweep_folder::Check;
 using sweep_folder::checkWritableFolder;
 using sweep_folder::Json;
 using sweep_folder::manifest;
@@ -185,7 +186,8 @@ void refuseOtherSweep(const fs::path& dir, const std::vector<SweepPoint>& points
   }
 }
 
-/// The points of this shard still to run (failed ones too with retry_failed), in order.
+/// The points of this shard still to run (pending and damaged ones; failed ones too with
+/// retry_failed), in order.
 std::vector<std::size_t> pointsToRun(const std::vector<PointState>& states,
                                      const SweepRunOptions& options) {
   std::vector<std::size_t> todo;
@@ -198,17 +200,20 @@ std::vector<std::size_t> pointsToRun(const std::vector<PointState>& states,
   return todo;
 }
 
-/// Left-overs of a killed earlier attempt at this shard's points.
-void removeLeftovers(const fs::path& dir, const std::vector<SweepPoint>& points,
-                     const std::vector<std::size_t>& todo) {
-  std::set<std::string> mine;
-  for (std::size_t i : todo) mine.insert(points[i].id);
+/// Removes what an earlier owner of a claimed point left: its partial folders (any host, any
+/// process: the claim says the point is this process's now) and, for a damaged point, the damaged
+/// folder, renamed away first so that no reader sees it half-removed.
+void clearForRun(const fs::path& dir, const std::string& id, const std::string& tag) {
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir / "points", ec)) {
     const std::string f = entry.path().filename().string();
-    if (f.rfind(".partial-", 0) == 0 && f.size() >= 9 + 16 && mine.count(f.substr(9, 16)) > 0) {
-      fs::remove_all(entry.path(), ec);
-    }
+    if (f.rfind(".partial-" + id + "-", 0) == 0) fs::remove_all(entry.path(), ec);
+  }
+  const fs::path folder = dir / "points" / id;
+  if (fs::exists(folder, ec)) {
+    const fs::path aside = dir / "points" / (".damaged-" + id + "-" + tag);
+    fs::rename(folder, aside, ec);
+    fs::remove_all(aside, ec);
   }
 }
 
@@ -314,6 +319,8 @@ class SweepRun {
   }
 
  private:
+  static constexpr auto kLookAgain = std::chrono::milliseconds(500);
+
   struct Running {
     std::size_t point;
     fs::path partial;
@@ -329,7 +336,6 @@ class SweepRun {
     states_.reserve(points_.size());
     for (const auto& p : points_) states_.push_back(scanPoint(dir_, p.id));
     todo_ = pointsToRun(states_, options_);
-    removeLeftovers(dir_, points_, todo_);
     writeManifest();
     counts_.total = points_.size();
     recount();
@@ -348,21 +354,32 @@ class SweepRun {
   }
 
   void recount() {
-    counts_.complete = counts_.failed = 0;
+    counts_.complete = counts_.failed = counts_.damaged = 0;
     for (const auto& s : states_) {
       counts_.complete += s.status == "complete";
       counts_.failed += s.status == "failed";
+      counts_.damaged += s.status == "damaged";
     }
-    counts_.pending = counts_.total - counts_.complete - counts_.failed;
+    counts_.pending = counts_.total - counts_.complete - counts_.failed - counts_.damaged;
   }
 
   void writeManifest() {
     writeJsonAtomically(dir_ / "sweep.json", manifest(header_, list_, states_));
   }
 
-  /// Prepares point i's folder aside (config.toml, a draft point.json) and starts its worker.
-  void launch(std::size_t i) {
+  /// Point i's folder is prepared aside (config.toml, a draft point.json) for its worker.
+  /// Claims point i and starts it; false when another process holds it or has completed it.
+  bool launch(std::size_t i) {
     const SweepPoint& p = points_[i];
+    if (!sweep_folder::claimPoint(dir_, p.id, host_, self_)) return false;
+    // Under the claim: complete meanwhile (another process), or ours to (re-)run.
+    states_[i] = scanPoint(dir_, p.id, Check::Contents);
+    if (states_[i].status == "complete" ||
+        (states_[i].status == "failed" && !options_.retry_failed)) {
+      sweep_folder::releasePoint(dir_, p.id);
+      return false;
+    }
+    clearForRun(dir_, p.id, host_ + "-" + std::to_string(self_));
     const fs::path partial =
         dir_ / "points" / (".partial-" + p.id + "-" + host_ + "-" + std::to_string(self_));
     std::error_code ec;
@@ -377,6 +394,7 @@ class SweepRun {
     writeTextFile(partial / "point.json", draft.dump(2) + "\n");
     const pid_t pid = startWorker(exe_, partial, dir_ / "points" / p.id, self_);
     running_[pid] = Running{i, partial, Clock::now()};
+    return true;
   }
 
   /// A worker ended: its point is complete, interrupted (it stays pending) or failed (recorded).
@@ -384,6 +402,11 @@ class SweepRun {
     const Running r = running_.at(pid);
     running_.erase(pid);
     const SweepPoint& p = points_[r.point];
+    struct Release {
+      const fs::path& dir;
+      const std::string& id;
+      ~Release() { sweep_folder::releasePoint(dir, id); }
+    } release{dir_, p.id};
     const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
     std::error_code ec;
     PointState s = scanPoint(dir_, p.id);
@@ -421,23 +444,42 @@ class SweepRun {
   }
 
   /// Keeps `jobs` workers busy until this shard's points are done or an interrupt stops them.
+  /// A point another process holds is looked at again every half second: it is done when that
+  /// process completes it, and this process's when the other's claim goes stale.
   void superviseWorkers() {
-    std::size_t next = 0;
+    std::vector<std::size_t> queue(todo_.rbegin(), todo_.rend());  // next point at the back
+    std::vector<std::size_t> elsewhere;
     bool stopping = false;
     auto last_manifest = Clock::now();
-    while ((next < todo_.size() && !g_interrupted) || !running_.empty()) {
+    auto last_look = Clock::now();
+    while (((!queue.empty() || !elsewhere.empty()) && !g_interrupted) || !running_.empty()) {
       while (!g_interrupted && running_.size() < static_cast<std::size_t>(options_.jobs) &&
-             next < todo_.size()) {
-        launch(todo_[next++]);
+             !queue.empty()) {
+        const std::size_t i = queue.back();
+        queue.pop_back();
+        if (!launch(i) && states_[i].status != "complete" && states_[i].status != "failed") {
+          elsewhere.push_back(i);
+        }
+      }
+      if (queue.empty() && !elsewhere.empty() && Clock::now() - last_look > kLookAgain) {
+        last_look = Clock::now();
+        for (std::size_t i : elsewhere) queue.push_back(i);  // claimed again, or done
+        elsewhere.clear();
+        recount();
       }
       if (g_interrupted && !stopping) {
         // Stop the running workers; their points stay pending.
         for (const auto& [child, r] : running_) ::kill(child, SIGTERM);
         stopping = true;
       }
-      if (running_.empty()) break;
+      if (running_.empty() && (g_interrupted || (queue.empty() && elsewhere.empty()))) break;
       int status = 0;
-      const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+      const pid_t pid = running_.empty() ? 0 : ::waitpid(-1, &status, WNOHANG);
+      if (Clock::now() - last_manifest > std::chrono::seconds(2)) {
+        for (const auto& [child, r] : running_) sweep_folder::heartbeat(dir_, points_[r.point].id);
+        writeManifest();
+        last_manifest = Clock::now();
+      }
       if (pid == 0) {
         // Nothing finished: report progress on its own timer (long points, a Slurm log).
         progress_->update(counts_.complete, counts_.failed, running_.size(), counts_.ran,
@@ -454,20 +496,18 @@ class SweepRun {
       recount();
       progress_->update(counts_.complete, counts_.failed, running_.size(), counts_.ran,
                         todo_.size() - counts_.ran, false);
-      if (Clock::now() - last_manifest > std::chrono::seconds(2)) {
-        writeManifest();
-        last_manifest = Clock::now();
-      }
     }
   }
 
   /// Other shards may have finished meanwhile: look again, and merge when nothing is pending.
   void mergeWhenNothingIsPending() {
     for (std::size_t i = 0; i < points_.size(); ++i) {
-      if (states_[i].status == "pending") states_[i] = scanPoint(dir_, points_[i].id);
+      if (states_[i].status != "complete" && states_[i].status != "failed") {
+        states_[i] = scanPoint(dir_, points_[i].id, Check::Sizes);
+      }
     }
     recount();
-    if (counts_.pending != 0) return;
+    if (counts_.pending + counts_.damaged != 0) return;
     const SweepCounts merged = mergeSweep(dir_);
     counts_.complete = merged.complete;
     counts_.failed = merged.failed;
@@ -531,9 +571,12 @@ int runSweepPoint(const fs::path& partial, const fs::path& final,
   Json controllers = Json::array();
   for (const auto& c : e.controllers) controllers.push_back(c->name());
   point["controllers"] = controllers;
-  writeJsonAtomically(partial / "point.json", point);
   std::error_code ec;
   fs::remove(partial / "log.txt", ec);
+  // point.json, written last, lists every file of the point with its size and SHA-256: resume,
+  // merge and `octane sweep verify` check them, so damage is never published.
+  point["files"] = sweep_folder::fileList(partial);
+  writeJsonAtomically(partial / "point.json", point);
   fs::rename(partial, final, ec);
   if (ec) {
     // Someone else completed the same point first (two shards, a requeued task): keep theirs.

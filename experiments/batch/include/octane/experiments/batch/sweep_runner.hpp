@@ -8,7 +8,8 @@
 ///   sweep.json                 manifest: parameters, every point (id, parameters, status, folder,
 ///                              timing, message), counts
 ///   points/<id>/config.toml    a complete point: its resolved experiment file,
-///   points/<id>/point.json     its parameters and timing,
+///   points/<id>/point.json     its parameters, timing and files (size, SHA-256; written last),
+///   claims/<id>.claim          the process running the point (host, pid; heartbeat = mtime),
 ///   points/<id>/<name>/...     and the experiment's output (comparison.csv, one folder per run)
 ///   failed/<id>.json, .log     a failed point: message, exit status, the worker's output
 ///   table.csv, .md, .tex       one row per (point, controller): point, parameters, controller,
@@ -47,14 +48,20 @@ struct SweepCounts {
   std::size_t complete = 0;
   std::size_t failed = 0;
   std::size_t pending = 0;
-  std::size_t ran = 0;       ///< points this call ran (complete or failed)
-  bool interrupted = false;  ///< SIGINT/SIGTERM stopped it
-  bool merged = false;       ///< the tables were written (no point pending anywhere)
+  /// Points whose folder does not match its point.json's file list (a file missing, cut short or
+  /// changed): re-run by a sweep, never merged into the tables.
+  std::size_t damaged = 0;
+  std::vector<std::string> problems;  ///< per damaged point: "point <id>: <file>: <what>"
+  std::size_t ran = 0;                ///< points this call ran (complete or failed)
+  bool interrupted = false;           ///< SIGINT/SIGTERM stopped it
+  bool merged = false;                ///< the tables were written (no point pending anywhere)
 };
 
 /// Runs the points of the shard that are not complete (and, with retry_failed, the failed ones)
 /// on `jobs` worker processes, one point per process, so a crashing point is recorded as failed
-/// and the sweep goes on. Writes sweep.json as it goes; when no point is pending (in any shard),
+/// and the sweep goes on. A point is run only under its claim (sweep_folder: claims/<id>.claim,
+/// created exclusively), so any number of processes (local, Slurm tasks) may run one sweep
+/// folder at once and no point runs twice; a damaged point is re-run. Writes sweep.json as it goes; when no point is pending (in any shard),
 /// merges the tables. Throws octane::Error for an unusable output folder (before any point runs).
 SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& points,
                      const SweepRunOptions& options);
