@@ -27,7 +27,13 @@ using octane::experiments::test::Result;
 using octane::experiments::test::runOctane;
 using octane::experiments::test::TempDir;
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+/// The path in single quotes, for the shell (appended: g++ 12 warns falsely on "'" + string).
+std::string q(const fs::path& p) {
+  std::string out = "'";
+  out += p.string();
+  out += '\'';
+  return out;
+}
 
 /// kSmallConfig swept over the mass: `n` points.
 std::string massSweep(int n, double duration = 1.0) {
@@ -57,7 +63,8 @@ std::vector<std::vector<std::string>> withoutTimes(const fs::path& csv) {
 
 std::vector<std::string> pointIds(const fs::path& dir) {
   std::vector<std::string> ids;
-  for (const auto& p : nlohmann::json::parse(readFile(dir / "sweep.json"))["points"]) {
+  const nlohmann::json manifest = nlohmann::json::parse(readFile(dir / "sweep.json"));
+  for (const auto& p : manifest["points"]) {
     ids.push_back(p["id"]);
   }
   return ids;
@@ -97,9 +104,9 @@ TEST(SweepIntegrity, DamageIsNamedByVerifyReRunAndNeverPublished) {
   const Result damaged = runOctane(dir, "sweep verify " + q(out));
   EXPECT_EQ(damaged.exit_code, 5) << damaged.out;
   EXPECT_NE(damaged.out.find("4 damaged"), std::string::npos) << damaged.out;
-  for (const std::string needle :
-       {"point " + ids[0] + ": ", "comparison.csv: 40 bytes, point.json lists",
-        "trajectory.csv: ", "point.json: not valid JSON", "SHA-256 differs"}) {
+  for (const std::string& needle : std::vector<std::string>{
+           "point " + ids[0] + ": ", "comparison.csv: 40 bytes, point.json lists",
+           "trajectory.csv: ", "point.json: not valid JSON", "SHA-256 differs"}) {
     EXPECT_NE(damaged.out.find(needle), std::string::npos) << needle << " in\n" << damaged.out;
   }
   // merge publishes none of them: only the header is left, and it says why (exit 4).
