@@ -4,7 +4,11 @@
 #include <sys/wait.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <string>
+#include <vector>
+
+#include "octane/experiments/harness/files.hpp"
 
 #include "config_files.hpp"
 
@@ -28,6 +32,31 @@ inline Result runOctane(const TempDir& dir, const std::string& arguments) {
   r.out = readFile(out);
   r.err = readFile(err);
   return r;
+}
+
+/// The path in single quotes, for the shell.
+inline std::string q(const std::filesystem::path& p) {
+  std::string out = "'";
+  out += p.string();
+  out += '\'';
+  return out;
+}
+
+/// The table without the columns that hold wall-clock times (not reproducible).
+inline std::vector<std::vector<std::string>> withoutTimes(const std::filesystem::path& csv) {
+  const auto rows = parseCsv(readFile(csv));
+  std::vector<std::vector<std::string>> out;
+  if (rows.empty()) return out;
+  std::vector<std::size_t> keep;
+  for (std::size_t c = 0; c < rows[0].size(); ++c) {
+    if (rows[0][c].rfind("compute_", 0) != 0) keep.push_back(c);
+  }
+  for (const auto& r : rows) {
+    std::vector<std::string> row;
+    for (std::size_t c : keep) row.push_back(c < r.size() ? r[c] : "");
+    out.push_back(row);
+  }
+  return out;
 }
 
 }  // namespace octane::experiments::test

@@ -34,35 +34,12 @@ using octane::experiments::test::kSmallConfig;
 using octane::experiments::test::readFile;
 using octane::experiments::test::TempDir;
 
+using octane::experiments::test::q;
 using octane::experiments::test::Result;
 using octane::experiments::test::runOctane;
-
-/// The path in single quotes, for the shell.
-std::string q(const fs::path& p) {
-  std::string out = "'";
-  out += p.string();
-  out += '\'';
-  return out;
-}
+using octane::experiments::test::withoutTimes;
 
 nlohmann::json readJson(const fs::path& p) { return nlohmann::json::parse(readFile(p)); }
-
-/// The table without the columns that hold wall-clock times (not reproducible).
-std::vector<std::vector<std::string>> withoutTimes(const fs::path& csv) {
-  const auto rows = parseCsv(readFile(csv));
-  std::vector<std::vector<std::string>> out;
-  if (rows.empty()) return out;
-  std::vector<std::size_t> keep;
-  for (std::size_t c = 0; c < rows[0].size(); ++c) {
-    if (rows[0][c].rfind("compute_", 0) != 0) keep.push_back(c);
-  }
-  for (const auto& r : rows) {
-    std::vector<std::string> row;
-    for (std::size_t c : keep) row.push_back(c < r.size() ? r[c] : "");
-    out.push_back(row);
-  }
-  return out;
-}
 
 /// Complete point folders (points/<16 hex digits>).
 std::vector<fs::path> completePoints(const fs::path& dir) {

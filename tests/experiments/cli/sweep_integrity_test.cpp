@@ -22,18 +22,12 @@ namespace {
 namespace fs = std::filesystem;
 using octane::experiments::parseCsv;
 using octane::experiments::test::kSmallConfig;
+using octane::experiments::test::q;
 using octane::experiments::test::readFile;
 using octane::experiments::test::Result;
 using octane::experiments::test::runOctane;
 using octane::experiments::test::TempDir;
-
-/// The path in single quotes, for the shell (appended: g++ 12 warns falsely on "'" + string).
-std::string q(const fs::path& p) {
-  std::string out = "'";
-  out += p.string();
-  out += '\'';
-  return out;
-}
+using octane::experiments::test::withoutTimes;
 
 /// kSmallConfig swept over the mass: `n` points.
 std::string massSweep(int n, double duration = 1.0) {
@@ -42,23 +36,6 @@ std::string massSweep(int n, double duration = 1.0) {
   std::string text = octane::experiments::test::replaced(kSmallConfig, "duration = 1.0",
                                                          "duration = " + std::to_string(duration));
   return text + "\n[sweep]\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = [" + values + "]\n";
-}
-
-/// The table without its wall-clock columns.
-std::vector<std::vector<std::string>> withoutTimes(const fs::path& csv) {
-  const auto rows = parseCsv(readFile(csv));
-  std::vector<std::vector<std::string>> out;
-  if (rows.empty()) return out;
-  std::vector<std::size_t> keep;
-  for (std::size_t c = 0; c < rows[0].size(); ++c) {
-    if (rows[0][c].rfind("compute_", 0) != 0) keep.push_back(c);
-  }
-  for (const auto& r : rows) {
-    std::vector<std::string> row;
-    for (std::size_t c : keep) row.push_back(c < r.size() ? r[c] : "");
-    out.push_back(row);
-  }
-  return out;
 }
 
 std::vector<std::string> pointIds(const fs::path& dir) {
