@@ -333,7 +333,8 @@ std::unique_ptr<Controller> makeDms(ConfigNode& table, const ControllerContext& 
         ipopt_options.push_back({name, ipopt_table.number(name)});
         break;
       case solvers::IpoptOptionType::Integer:
-        ipopt_options.push_back({name, ipopt_table.integer(name, 0)});
+        ipopt_options.push_back({name, ipopt_table.integer(name, 0, std::numeric_limits<int>::min(),
+                                                           std::numeric_limits<int>::max())});
         break;
       case solvers::IpoptOptionType::String:
         ipopt_options.push_back({name, ipopt_table.string(name)});

@@ -72,6 +72,11 @@ TomlValue parseTomlFile(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, ec)) {
     throw Error(path.string() + ": is a folder (expected a TOML experiment file)");
   }
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxTomlFileSize) {
+    throw Error(path.string() + ": " + std::to_string(size) + " bytes, more than the " +
+                std::to_string(kMaxTomlFileSize) + " bytes an experiment file may have");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string() + ": cannot be opened for reading");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -123,10 +128,102 @@ void requireUtf8(const std::string& text, const std::string& name) {
   }
 }
 
+// toml11 (3.7) parses recursively and spends time proportional to the length of a value's line
+// on every value (it formats the line for messages it may not need), so deep nesting overflows
+// the stack and long lines take quadratic time. One linear pass refuses both before it parses.
+void requireParsable(const std::string& text, const std::string& name) {
+  const auto fail = [&](int line, const std::string& what) {
+    throw Error(name + ":" + std::to_string(line) + ": " + what);
+  };
+  int line = 1;
+  std::size_t line_start = 0;
+  std::size_t values = 0;
+  std::vector<char> open;  // '[' or '{' of the values around the position
+  bool key = true;         // reading a key (line start, after '{' or ',' in an inline table)
+  std::size_t dots = 0;    // dots of the key being read
+  const auto too_long = [&] {
+    fail(line, "line longer than " + std::to_string(kMaxTomlLineLength) +
+                   " bytes (the limit of experiment files)");
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (i - line_start > kMaxTomlLineLength) too_long();
+    if (c == '\n') {
+      ++line;
+      line_start = i + 1;
+      if (open.empty()) {
+        key = true;
+        dots = 0;
+      }
+      continue;
+    }
+    if (c == '#') {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      const bool multi = text.compare(i, 3, std::string(3, c)) == 0;
+      i += multi ? 3 : 1;
+      for (; i < text.size(); ++i) {
+        if (c == '"' && text[i] == '\\') {
+          ++i;
+        } else if (text[i] == c && (!multi || text.compare(i, 3, std::string(3, c)) == 0)) {
+          if (multi) i += 2;
+          break;
+        } else if (text[i] == '\n') {
+          if (!multi) {  // toml11 reports the unterminated string; the line ends here
+            --i;
+            break;
+          }
+          ++line;
+          line_start = i + 1;
+        }
+      }
+      continue;
+    }
+    std::size_t depth = open.size();
+    if (c == '.' && key) {
+      ++dots;
+    } else if (c == '=') {
+      key = false;
+      ++values;
+    } else if (c == '[' || c == '{') {
+      ++values;
+      open.push_back(c);
+      ++depth;
+      key = key || c == '{';  // a table header [a.b] or [[a.b]] has a dotted key
+      dots = 0;
+    } else if (c == ']' || c == '}') {
+      if (!open.empty()) open.pop_back();
+      key = false;
+    } else if (c == ',') {
+      ++values;
+      key = !open.empty() && open.back() == '{';
+      dots = 0;
+    }
+    if (depth + dots > kMaxTomlDepth) {
+      fail(line, "nested more than " + std::to_string(kMaxTomlDepth) +
+                     " levels deep (arrays, inline tables and dotted keys; the limit of "
+                     "experiment files)");
+    }
+    if (values > kMaxTomlValues) {
+      fail(line, "more than " + std::to_string(kMaxTomlValues) +
+                     " values (array entries, tables and key = value pairs; the limit of "
+                     "experiment files)");
+    }
+  }
+  if (text.size() - line_start > kMaxTomlLineLength) too_long();
+}
+
 }  // namespace
 
 TomlValue parseTomlText(const std::string& text, const std::string& name) {
+  if (text.size() > kMaxTomlFileSize) {
+    throw Error(name + ": " + std::to_string(text.size()) + " bytes, more than the " +
+                std::to_string(kMaxTomlFileSize) + " bytes an experiment file may have");
+  }
   requireUtf8(text, name);
+  requireParsable(text, name);
   std::istringstream in(text);
   try {
     return toml::parse<toml::discard_comments, std::map, std::vector>(in, name);
@@ -260,10 +357,24 @@ long ConfigNode::integer(const std::string& key, long fallback) {
   return static_cast<long>(v->as_integer());
 }
 
-long ConfigNode::positiveInteger(const std::string& key, long fallback) {
+long ConfigNode::integer(const std::string& key, long fallback, long min, long max) {
+  const long n = integer(key, fallback);
+  if ((n < min || n > max) && find(key) != nullptr) {
+    throw error(key, "expected an integer from " + std::to_string(min) + " to " +
+                         std::to_string(max) + ", got " + std::to_string(n));
+  }
+  return n;
+}
+
+int ConfigNode::positiveInteger(const std::string& key, int fallback) {
   const long n = integer(key, fallback);
   if (n < 1) wrongType(key, *find(key), "a positive integer");
-  return n;
+  if (n > std::numeric_limits<int>::max()) {
+    throw error(key, "expected a positive integer of at most " +
+                         std::to_string(std::numeric_limits<int>::max()) + ", got " +
+                         std::to_string(n));
+  }
+  return static_cast<int>(n);
 }
 
 bool ConfigNode::boolean(const std::string& key, bool fallback) {

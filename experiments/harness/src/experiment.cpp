@@ -1,6 +1,7 @@
 #include "octane/experiments/harness/experiment.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -153,8 +154,22 @@ PlantFaults readFaults(ConfigNode& node, const ContinuousDynamics& model, const 
 
 }  // namespace
 
+std::string pathComponentProblem(const std::string& name) {
+  if (name.empty()) return "expected a non-empty name";
+  if (name == "." || name == "..") {
+    return "\"" + name + "\" is not a folder name of its own (it names a folder of results)";
+  }
+  if (name.find_first_of(std::string("/\\\0", 3)) != std::string::npos) {
+    return "expected a name without '/', '\\' or NUL (it names a folder of results), got \"" +
+           name + "\"";
+  }
+  return "";
+}
+
 void ExperimentSettings::validate() const {
-  if (name.empty()) throw Error("experiment.name: expected a non-empty name");
+  if (const std::string problem = pathComponentProblem(name); !problem.empty()) {
+    throw Error("experiment.name: " + problem);
+  }
   for (char ch : name) {
     if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.')) {
       throw Error("experiment.name: expected letters, digits, '_', '-' or '.', got \"" + name +
@@ -164,6 +179,13 @@ void ExperimentSettings::validate() const {
   if (output.empty()) throw Error("experiment.output: expected a non-empty folder name");
   RunSettings run{duration, dt, x0};
   run.validate();
+  // Checked before any record is allocated: a run keeps every sample in memory.
+  if (duration / dt > static_cast<double>(kMaxRunSteps)) {
+    char steps[32];
+    std::snprintf(steps, sizeof steps, "%.4g", duration / dt);
+    throw Error("experiment.duration / experiment.dt: " + std::string(steps) +
+                " steps, more than the " + std::to_string(kMaxRunSteps) + " a run may have");
+  }
 }
 
 std::vector<std::string> defaultTableColumns(const std::vector<std::string>& input_names) {
@@ -330,6 +352,9 @@ std::vector<std::string> readControllers(ConfigNode& root, Experiment& e,
   for (ConfigNode& c : root.tables("controllers")) {
     const std::string type = c.string("type");
     const std::string name = c.string("name");
+    if (const std::string problem = pathComponentProblem(name); !problem.empty()) {
+      throw c.error("name", problem);
+    }
     if (std::find(names.begin(), names.end(), name) != names.end()) {
       throw c.error("name", "expected a unique controller name, \"" + name + "\" is used twice");
     }

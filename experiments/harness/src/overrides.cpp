@@ -1,8 +1,8 @@
 #include "octane/experiments/harness/overrides.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <map>
-#include <sstream>
 #include <utility>
 
 #include "octane/core/error.hpp"
@@ -38,7 +38,11 @@ std::vector<Segment> parseKey(const std::string& key) {
       if (inside.empty()) throw bad("empty []");
       s.indexed = true;
       if (std::all_of(inside.begin(), inside.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-        s.index = std::stoul(inside);
+        const auto [end, ec] =
+            std::from_chars(inside.data(), inside.data() + inside.size(), s.index);
+        if (ec != std::errc() || end != inside.data() + inside.size()) {
+          throw bad("index " + inside + " is too large");
+        }
       } else {
         s.by_name = true;
         s.element = inside;
@@ -168,9 +172,9 @@ TomlValue withoutLocation(const TomlValue& v) {
 }  // namespace
 
 TomlValue parseCommandLineValue(const std::string& text) {
-  std::istringstream in("v = " + text + "\n");
   try {
-    TomlValue doc = toml::parse<toml::discard_comments, std::map, std::vector>(in, "--set");
+    // Through parseTomlText, so that the limits of files (nesting, length) hold here too.
+    const TomlValue doc = parseTomlText("v = " + text + "\n", "--set");
     return withoutLocation(doc.as_table().at("v"));
   } catch (const std::exception&) {
     return TomlValue(text);

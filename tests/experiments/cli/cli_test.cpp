@@ -78,6 +78,34 @@ TEST(OctaneCli, BadInputGivesAMessageAndANonZeroExitCode) {
   EXPECT_LT(unknown.exit_code, 128);
 }
 
+TEST(OctaneCli, HostileFilesAreRefusedWithAMessageNeverACrashOrAWriteOutsideTheOutput) {
+  TempDir dir("cli");
+  auto run = [&](const std::string& name, const std::string& text) {
+    const auto file = dir.write(name, text);
+    const auto out = dir.path() / "root" / "out";
+    std::filesystem::create_directories(out / "small" / "LQR_soft");
+    const Result r = runOctane(dir, "run '" + file.string() + "' -q -o '" + out.string() + "'");
+    EXPECT_EQ(r.exit_code, 1) << name << ": " << r.err;
+    EXPECT_TRUE(std::filesystem::exists(out / "small" / "LQR_soft")) << name;
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / "root" / "comparison.csv")) << name;
+    EXPECT_FALSE(std::filesystem::exists(out / "comparison.csv")) << name;
+    return r.err;
+  };
+  // 100,000 nested '[' (toml11 recursed until the stack overflowed: SIGSEGV, exit 139).
+  const std::string deep = run("deep.toml", "x = " + std::string(100000, '['));
+  EXPECT_NE(deep.find("deep.toml:1: nested more than 64 levels deep"), std::string::npos) << deep;
+  // "." and ".." named the output folder and its parent.
+  for (const char* name : {"..", "."}) {
+    const std::string err = run(
+        "dots.toml", octane::experiments::test::replaced(kSmallConfig, "name = \"small\"",
+                                                         "name = \"" + std::string(name) + "\""));
+    EXPECT_NE(err.find("dots.toml: experiment: experiment.name: \"" + std::string(name) +
+                       "\" is not a folder name of its own"),
+              std::string::npos)
+        << err;
+  }
+}
+
 }  // namespace
 
 namespace {

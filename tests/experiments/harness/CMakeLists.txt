@@ -8,6 +8,7 @@ octane_add_test(test_experiments_harness
     metrics_test.cpp
     comparison_table_test.cpp
     config_test.cpp
+    input_limits_test.cpp
     experiment_test.cpp
     recorder_test.cpp
     trajectory_file_test.cpp

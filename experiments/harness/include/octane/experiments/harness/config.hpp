@@ -28,6 +28,15 @@ namespace octane::experiments {
 /// toml11 value with ordered tables, so that messages and metadata are deterministic.
 using TomlValue = toml::basic_value<toml::discard_comments, std::map, std::vector>;
 
+/// Limits of an experiment file (docs/reliability.md), checked by one linear pass over the text
+/// before toml11 parses it (toml11 recurses on nesting and spends time proportional to a line's
+/// length on each of its values): larger files are refused with a message naming the file, the
+/// line and the limit.
+inline constexpr std::size_t kMaxTomlFileSize = 4u << 20;  ///< bytes
+inline constexpr std::size_t kMaxTomlLineLength = 16384;   ///< bytes
+inline constexpr std::size_t kMaxTomlDepth = 64;  ///< nested arrays, inline tables, dotted keys
+inline constexpr std::size_t kMaxTomlValues = 100000;  ///< array entries, tables, key = value pairs
+
 /// Parses a TOML file. Throws octane::Error for a missing or unreadable file or a syntax error
 /// (the message starts with the file name).
 TomlValue parseTomlFile(const std::filesystem::path& path);
@@ -61,7 +70,10 @@ class ConfigNode {
   double positiveNumber(const std::string& key, double fallback);
   double nonNegativeNumber(const std::string& key, double fallback);
   long integer(const std::string& key, long fallback);
-  long positiveInteger(const std::string& key, long fallback);
+  /// An integer from `min` to `max` (a message naming the range otherwise).
+  long integer(const std::string& key, long fallback, long min, long max);
+  /// From 1 to INT_MAX: a larger file value is refused, never truncated into an int.
+  int positiveInteger(const std::string& key, int fallback);
   bool boolean(const std::string& key, bool fallback);
   std::string string(const std::string& key);  ///< required, non-empty
   std::string string(const std::string& key, const std::string& fallback);

@@ -49,6 +49,13 @@
 namespace octane::experiments {
 
 /// [experiment]
+/// The most steps (duration / dt) a run may have: its record keeps every sample in memory.
+inline constexpr long kMaxRunSteps = 10'000'000;
+
+/// Why `name` cannot name a folder of results by itself ("" when it can): it must be one path
+/// component (not empty, ".", "..", and without '/', '\\' or NUL).
+std::string pathComponentProblem(const std::string& name);
+
 struct ExperimentSettings {
   std::string name;                ///< also the results sub-folder; [A-Za-z0-9_.-]+
   double duration = 10.0;          ///< s
