@@ -1,12 +1,13 @@
 // The `octane` command-line program: `octane run CONFIG [--output DIR] [--quiet]` runs one
 // experiment file and writes its results; `octane sweep CONFIG --jobs N --output DIR` runs it at
-// every point of a sweep (`octane sweep merge DIR` builds the tables); `octane types` lists what
+// every point of a sweep (`octane sweep merge DIR...` builds the tables); `octane types` lists what
 // files may use; `octane replay FILE` re-solves a dumped solver problem; see docs/experiments.md
 // and docs/reliability.md.
 
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -87,6 +88,7 @@ struct SweepOptions {
   std::string output;
   std::vector<std::string> sets;
   int jobs = 1;
+  std::size_t max_points = ex::kMaxSweepPoints;
   std::string shard;
   bool retry_failed = false;
   bool quiet = false;
@@ -124,7 +126,7 @@ int slurmCommand(const SweepOptions& o, const ex::SweepSpec& spec, std::size_t p
 
 int sweepCommand(const SweepOptions& o) {
   const ex::ExperimentRegistry registry = programRegistry();
-  const ex::SweepSpec spec = ex::loadSweep(o.config, o.sets);
+  const ex::SweepSpec spec = ex::loadSweep(o.config, o.sets, o.max_points);
   ex::validateSweep(spec, registry);
   const std::vector<ex::SweepPoint> points = ex::expandSweep(spec, ex::buildInfo().git_revision);
   const std::filesystem::path output =
@@ -158,10 +160,17 @@ int sweepCommand(const SweepOptions& o) {
   return c.failed > 0 ? 3 : 0;
 }
 
-int mergeCommand(const std::string& dir) {
-  const auto c = ex::mergeSweep(dir);
+int mergeCommand(const std::vector<std::string>& dirs, const std::string& output) {
+  if (output.empty() && dirs.size() > 1) {
+    throw octane::Error("sweep merge: several folders need --output DIR (the merged folder)");
+  }
+  const std::filesystem::path dir = output.empty() ? dirs[0] : output;
+  const auto c =
+      output.empty()
+          ? ex::mergeSweep(dir)
+          : ex::mergeSweeps(std::vector<std::filesystem::path>(dirs.begin(), dirs.end()), dir);
   printCounts(c, dir);
-  std::cout << "Tables: " << (std::filesystem::path(dir) / "table.md").string() << ", .csv, .tex\n";
+  std::cout << "Tables: " << (dir / "table.md").string() << ", .csv, .tex\n";
   return c.pending > 0 ? 4 : 0;
 }
 
@@ -194,7 +203,11 @@ int main(int argc, char** argv) {
                     "KEY=V (override) or KEY=V1,V2,... (a sweep axis); repeatable");
   sweep->add_option("-j,--jobs", w.jobs, "Worker processes (one point per process)")
       ->capture_default_str();
-  sweep->add_option("--shard", w.shard, "I/K: run only the points with index % K == I");
+  sweep->add_option("--shard", w.shard,
+                    "I/K: run only the points with index % K == I (shards count from 0, as "
+                    "SLURM_ARRAY_TASK_ID in the array script: 0/K to K-1/K)");
+  sweep->add_option("--max-points", w.max_points, "Allow sweeps of more points than this")
+      ->capture_default_str();
   sweep->add_flag("--retry-failed", w.retry_failed, "Run the points recorded as failed again");
   sweep->add_flag("-q,--quiet", w.quiet, "No progress output");
   sweep
@@ -214,9 +227,13 @@ int main(int argc, char** argv) {
                     "Partition (sbatch --partition)");
   sweep->add_option("--slurm-option", w.slurm_options.extra,
                     "Another #SBATCH line, e.g. --account=abc");
-  std::string merge_dir;
-  CLI::App* merge = sweep->add_subcommand("merge", "Rebuild a sweep folder's manifest and tables");
-  merge->add_option("DIR", merge_dir, "The sweep's output folder")->required();
+  std::vector<std::string> merge_dirs;
+  std::string merge_output;
+  CLI::App* merge = sweep->add_subcommand(
+      "merge", "Rebuild a sweep folder's manifest and tables (several: merge shards into one)");
+  merge->add_option("DIR", merge_dirs, "The sweep's output folder(s)")->required();
+  merge->add_option("-o,--output", merge_output,
+                    "Merge the folders of separate shards of one sweep into this folder");
 
   std::string partial;
   std::string final;
@@ -248,7 +265,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (run->parsed()) return runCommand(r);
-    if (merge->parsed()) return mergeCommand(merge_dir);
+    if (merge->parsed()) return mergeCommand(merge_dirs, merge_output);
     if (sweep->parsed()) return sweepCommand(w);
     if (point->parsed()) return ex::runSweepPoint(partial, final, programRegistry());
     if (types->parsed()) {
@@ -261,6 +278,10 @@ int main(int argc, char** argv) {
     }
   } catch (const octane::Error& e) {
     std::cerr << "octane: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "octane: error: out of memory (the file asks for more than this machine has; "
+                 "see the limits in docs/reliability.md)\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "octane: unexpected error: " << e.what() << "\n";

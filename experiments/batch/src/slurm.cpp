@@ -1,5 +1,6 @@
 #include "octane/experiments/batch/slurm.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -102,6 +103,14 @@ Shard parseShard(const std::string& text) {
     if (used != text.size() - slash - 1) throw std::invalid_argument("trailing");
   } catch (const std::exception&) {
     throw Error("--shard " + text + ": expected I/K (integers, 0 <= I < K)");
+  }
+  if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count) {
+    throw Error("--shard " + text + ": expected I/K with 0 <= I < K; shards count from 0, as " +
+                "SLURM_ARRAY_TASK_ID does in the array script (the shards of " +
+                std::to_string(std::max(shard.count, 1)) + " are 0/" +
+                std::to_string(std::max(shard.count, 1)) + " to " +
+                std::to_string(std::max(shard.count, 1) - 1) + "/" +
+                std::to_string(std::max(shard.count, 1)) + ")");
   }
   return shard;
 }

@@ -3,7 +3,9 @@
 #include <openssl/evp.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -47,9 +49,27 @@ std::vector<std::string> SweepSpec::parameters() const {
 }
 
 std::size_t SweepSpec::size() const {
+  // Saturating, so that a grid too large to count is still too large.
+  constexpr std::size_t kMax = std::numeric_limits<std::size_t>::max();
   std::size_t n = static_cast<std::size_t>(repetitions);
-  for (const auto& a : axes) n *= a.values.size();
+  for (const auto& a : axes) {
+    if (!a.values.empty() && n > kMax / a.values.size()) return kMax;
+    n *= a.values.size();
+  }
   return n;
+}
+
+void SweepSpec::checkSize() const {
+  const std::size_t n = size();
+  if (n <= max_points) return;
+  std::string sizes;
+  for (const auto& a : axes) sizes += std::to_string(a.values.size()) + " x ";
+  sizes += std::to_string(repetitions) + " repetition" + (repetitions == 1 ? "" : "s");
+  throw Error(
+      file + ": the sweep has " +
+      (n == std::numeric_limits<std::size_t>::max() ? std::string("too many") : std::to_string(n)) +
+      " points (" + sizes + "), more than the limit of " + std::to_string(max_points) +
+      " (--max-points N allows more)");
 }
 
 namespace {
@@ -185,12 +205,18 @@ SweepAxis readAxis(const std::string& file, const TomlValue& entry, const std::s
 }  // namespace
 
 SweepSpec loadSweep(const std::filesystem::path& path,
-                    const std::vector<std::string>& set_arguments) {
+                    const std::vector<std::string>& set_arguments, std::size_t max_points) {
+  return loadSweep(parseTomlFile(path), path, set_arguments, max_points);
+}
+
+SweepSpec loadSweep(TomlValue root_value, const std::filesystem::path& path,
+                    const std::vector<std::string>& set_arguments, std::size_t max_points) {
   SweepSpec spec;
+  spec.max_points = max_points;
   spec.source = path;
   spec.file = path.filename().string();
   spec.set_arguments = set_arguments;
-  spec.base = parseTomlFile(path);
+  spec.base = std::move(root_value);
   if (!spec.base.is_table()) throw Error(spec.file + ": expected a TOML table");
   auto& root = spec.base.as_table();
   const auto sweep_it = root.find("sweep");
@@ -202,6 +228,11 @@ SweepSpec loadSweep(const std::filesystem::path& path,
     if (const TomlValue* r = member(sweep, "repetitions")) {
       if (!r->is_integer() || r->as_integer() < 1) {
         throw Error(where(spec.file, *r) + "key 'sweep.repetitions': expected a positive integer");
+      }
+      if (static_cast<std::uint64_t>(r->as_integer()) > max_points) {
+        throw Error(where(spec.file, *r) + "key 'sweep.repetitions': " +
+                    std::to_string(r->as_integer()) + " is more than the limit of " +
+                    std::to_string(max_points) + " points (--max-points N allows more)");
       }
       spec.repetitions = static_cast<int>(r->as_integer());
     }
@@ -278,6 +309,7 @@ SweepSpec loadSweep(const std::filesystem::path& path,
     for (const auto& item : items) axis.values.push_back({{key, parseCommandLineValue(item)}});
     spec.axes.push_back(std::move(axis));
   }
+  spec.checkSize();
   // Every key and column once.
   std::set<std::string> keys;
   std::set<std::string> columns;
@@ -328,6 +360,7 @@ nlohmann::ordered_json parameterJson(const TomlValue& v) {
 }  // namespace
 
 std::vector<SweepPoint> expandSweep(const SweepSpec& spec, const std::string& revision) {
+  spec.checkSize();  // before anything is allocated
   std::vector<SweepPoint> out;
   const std::size_t total = spec.size();
   out.reserve(total);

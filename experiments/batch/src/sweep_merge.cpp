@@ -1,5 +1,7 @@
 #include "octane/experiments/batch/sweep_merge.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -376,19 +378,95 @@ void writePivots(const fs::path& dir, const Json& header, const Json& points, co
   }
 }
 
-}  // namespace
-
-SweepCounts mergeSweep(const fs::path& dir) {
+/// DIR/sweep.json, checked to be a sweep manifest.
+Json readManifest(const fs::path& dir) {
   const fs::path manifest_path = dir / "sweep.json";
   if (!fs::exists(manifest_path)) {
     throw Error(dir.string() + ": no sweep.json (expected the output folder of `octane sweep`)");
   }
-  const Json old = readJson(manifest_path);
+  Json old = readJson(manifest_path);
   if (old.value("format", "") != "octane-sweep-1" || !old.contains("points") ||
       !old["points"].is_array()) {
     throw Error(manifest_path.string() +
                 ": expected an octane sweep manifest (format octane-sweep-1)");
   }
+  for (const auto& p : old["points"]) {
+    if (!p.is_object() || !p.contains("id") || !p["id"].is_string() ||
+        !pathComponentProblem(p["id"].get<std::string>()).empty()) {
+      throw Error(manifest_path.string() + ": expected every point to have an id");
+    }
+  }
+  return old;
+}
+
+/// The point ids of a manifest, in order: what makes two folders the same sweep (an id hashes
+/// the point's resolved experiment and the build's revision).
+std::vector<std::string> pointIds(const Json& m) {
+  std::vector<std::string> ids;
+  for (const auto& p : m["points"]) ids.push_back(p["id"].get<std::string>());
+  return ids;
+}
+
+/// Copies `from` to `to` beside it first and renames it, so that `to` appears complete or not
+/// at all.
+void copyAside(const fs::path& from, const fs::path& to) {
+  const fs::path partial = to.parent_path() / (".partial-merge-" + to.filename().string() + "-" +
+                                               std::to_string(static_cast<long>(::getpid())));
+  fs::remove_all(partial);
+  fs::create_directories(to.parent_path());
+  fs::copy(from, partial, fs::copy_options::recursive);
+  std::error_code ec;
+  fs::rename(partial, to, ec);
+  if (ec) {
+    fs::remove_all(partial, ec);
+    if (!fs::exists(to))
+      throw Error("cannot copy '" + from.string() + "' to '" + to.string() + "'");
+  }
+}
+
+}  // namespace
+
+SweepCounts mergeSweeps(const std::vector<fs::path>& dirs, const fs::path& output) {
+  if (dirs.empty()) throw Error("sweep merge: expected at least one sweep folder");
+  sweep_folder::checkWritableFolder(output);
+  std::vector<fs::path> sources = dirs;
+  if (fs::exists(output / "sweep.json")) sources.push_back(output);
+  const Json first = readManifest(sources[0]);
+  const std::vector<std::string> ids = pointIds(first);
+  for (std::size_t s = 1; s < sources.size(); ++s) {
+    if (pointIds(readManifest(sources[s])) != ids) {
+      throw Error(sources[s].string() + " and " + sources[0].string() +
+                  " are folders of different sweeps (their points differ: another file, "
+                  "--set or build); merge only the shards of one sweep");
+    }
+  }
+  std::error_code ec;
+  for (const auto& dir : dirs) {
+    if (fs::equivalent(dir, output, ec)) continue;
+    for (const auto& id : ids) {
+      const PointState have = scanPoint(output, id);
+      if (have.status == "complete") continue;
+      const PointState theirs = scanPoint(dir, id);
+      if (theirs.status == "complete") {
+        copyAside(dir / "points" / id, output / "points" / id);
+        fs::remove(output / "failed" / (id + ".json"), ec);
+        fs::remove(output / "failed" / (id + ".log"), ec);
+      } else if (theirs.status == "failed" && have.status == "pending") {
+        fs::create_directories(output / "failed");
+        for (const char* ext : {".json", ".log"}) {
+          const fs::path f = dir / "failed" / (id + ext);
+          if (fs::exists(f)) writeFileAtomically(output / "failed" / (id + ext), readTextFile(f));
+        }
+      }
+    }
+  }
+  if (!fs::exists(output / "sweep.json")) writeJsonAtomically(output / "sweep.json", first);
+  return mergeSweep(output);
+}
+
+SweepCounts mergeSweep(const fs::path& dir) {
+  const fs::path manifest_path = dir / "sweep.json";
+  const Json old = readManifest(dir);
   Json header = old;
   header.erase("points");
   header.erase("counts");

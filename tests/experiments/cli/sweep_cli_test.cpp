@@ -252,7 +252,10 @@ TEST(OctaneSweep, BadInputIsReportedBeforeAnyPointRuns) {
   const Result bad_shard =
       runOctane(dir, "sweep " + q(config) + " --shard 2/2 -o " + q(dir.path() / "b"));
   EXPECT_EQ(bad_shard.exit_code, 1);
-  EXPECT_NE(bad_shard.err.find("--shard: expected I/K with 0 <= I < K, got 2/2"), std::string::npos)
+  EXPECT_NE(bad_shard.err.find("--shard 2/2: expected I/K with 0 <= I < K; shards count from 0, "
+                               "as SLURM_ARRAY_TASK_ID does in the array script (the shards of 2 "
+                               "are 0/2 to 1/2)"),
+            std::string::npos)
       << bad_shard.err;
   const Result no_file = runOctane(dir, "sweep");
   EXPECT_NE(no_file.exit_code, 0);
@@ -314,6 +317,83 @@ TEST(OctaneSweep, ShardsTogetherGiveTheWholeSweepAndTheLastOneMerges) {
   EXPECT_NE(second.out.find("Tables: "), std::string::npos) << second.out;
   EXPECT_EQ(withoutTimes(sharded / "table.csv"), withoutTimes(whole / "table.csv"));
   EXPECT_EQ(withoutTimes(sharded / "table.csv").size(), 13u);
+}
+
+TEST(OctaneSweep, ShardsRunInSeparateFoldersMergeIntoOneWithTheWholeSweepsTable) {
+  TempDir dir("sweep_cli");
+  const auto config = dir.write(
+      "small.toml",
+      smallSweep("[[sweep.grid]]\nkey = \"experiment.x0\"\nvalues = [[1.0, 0.0], [0.0, 1.0]]\n"));
+  const auto whole = dir.path() / "whole";
+  ASSERT_EQ(runOctane(dir, "sweep " + q(config) + " --jobs 2 -q -o " + q(whole)).exit_code, 0);
+  // The shards of the array script's tasks 0 and 1, each on a machine of its own.
+  std::string shards;
+  for (int task = 0; task < 2; ++task) {
+    const auto folder = dir.path() / ("machine" + std::to_string(task));
+    const Result r = runOctane(
+        dir, "sweep " + q(config) + " --shard " + std::to_string(task) + "/2 -q -o " + q(folder));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(completePoints(folder).size(), 3u);
+    shards += " " + q(folder);
+  }
+  const auto merged = dir.path() / "merged";
+  const Result m = runOctane(dir, "sweep merge" + shards + " --output " + q(merged));
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_NE(m.out.find("6 points, 6 complete, 0 failed, 0 pending"), std::string::npos) << m.out;
+  EXPECT_EQ(completePoints(merged).size(), 6u);
+  EXPECT_EQ(withoutTimes(merged / "table.csv"), withoutTimes(whole / "table.csv"));
+  // Merging again (the output among the inputs) changes nothing; one folder still merges alone.
+  ASSERT_EQ(runOctane(dir, "sweep merge" + shards + " " + q(merged) + " -o " + q(merged)).exit_code,
+            0);
+  EXPECT_EQ(withoutTimes(merged / "table.csv"), withoutTimes(whole / "table.csv"));
+  EXPECT_EQ(runOctane(dir, "sweep merge " + q(merged)).exit_code, 0);
+  // Folders of another sweep are refused, naming both; several folders need --output.
+  const auto other = dir.path() / "other";
+  ASSERT_EQ(
+      runOctane(dir, "sweep " + q(config) + " --set experiment.duration=0.5 -q -o " + q(other))
+          .exit_code,
+      0);
+  const Result mixed =
+      runOctane(dir, "sweep merge " + q(whole) + " " + q(other) + " -o " + q(dir.path() / "mixed"));
+  EXPECT_EQ(mixed.exit_code, 1);
+  EXPECT_NE(mixed.err.find(other.string() + " and " + whole.string() +
+                           " are folders of different sweeps"),
+            std::string::npos)
+      << mixed.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "mixed" / "sweep.json"));
+  const Result no_output = runOctane(dir, "sweep merge" + shards);
+  EXPECT_EQ(no_output.exit_code, 1);
+  EXPECT_NE(no_output.err.find("several folders need --output DIR"), std::string::npos)
+      << no_output.err;
+}
+
+TEST(OctaneSweep, TooManyPointsAreRefusedBeforeAnyRunsUnlessMaxPointsAllowsThem) {
+  TempDir dir("sweep_cli");
+  std::string values = "[1.0";
+  for (int i = 2; i <= 1000; ++i) values += ", " + std::to_string(i) + ".0";
+  values += "]";
+  const auto config =
+      dir.write("grid.toml",
+                std::string(kSmallConfig) +
+                    "\n[sweep]\n[[sweep.grid]]\nkey = \"model.mass\"\nvalues = " + values +
+                    "\n[[sweep.grid]]\nkey = \"experiment.duration\"\nvalues = " + values + "\n");
+  const Result big = runOctane(dir, "sweep " + q(config) + " -q -o " + q(dir.path() / "big"));
+  EXPECT_EQ(big.exit_code, 1) << big.err;
+  EXPECT_NE(big.err.find("grid.toml: the sweep has 1000000 points (1000 x 1000 x 1 repetition), "
+                         "more than the limit of 100000 (--max-points N allows more)"),
+            std::string::npos)
+      << big.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "big"));
+  const auto small = dir.write("small.toml", smallSweep());
+  const Result refused =
+      runOctane(dir, "sweep " + q(small) + " --max-points 2 -q -o " + q(dir.path() / "s"));
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.err.find("3 points (3 x 1 repetition), more than the limit of 2"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_EQ(runOctane(dir, "sweep " + q(small) + " --max-points 3 -q -o " + q(dir.path() / "s"))
+                .exit_code,
+            0);
 }
 
 TEST(OctaneSweep, RepetitionsAggregateTimingToMedianAndP99) {

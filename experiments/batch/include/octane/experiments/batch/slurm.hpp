@@ -32,8 +32,9 @@ std::filesystem::path writeSlurmScript(const SweepSpec& spec, const SlurmOptions
 /// Throws octane::Error with sbatch's exit status when it fails.
 std::string submitSlurmScript(const std::filesystem::path& script);
 
-/// "I/K" (`--shard`): two integers. Throws octane::Error "--shard <text>: ..." for anything else;
-/// the range 0 <= I < K is SweepRunOptions::validate()'s.
+/// "I/K" (`--shard`): two integers with 0 <= I < K. Shards count from 0, as SLURM_ARRAY_TASK_ID
+/// does in the array script (`--array=0-<K-1>`), so task I runs `--shard I/K`. Throws
+/// octane::Error "--shard <text>: ..." for anything else.
 struct Shard {
   int index = 0;
   int count = 1;

@@ -54,6 +54,10 @@ struct SweepPivot {
   std::string controller;  ///< the run; may be empty when the experiment has one controller
 };
 
+/// The most points a sweep may have unless `octane sweep --max-points N` allows more: each point
+/// is a process, a folder and a row of sweep.json, which is rewritten as points finish.
+inline constexpr std::size_t kMaxSweepPoints = 100000;
+
 /// A sweep read from an experiment file and the command line.
 struct SweepSpec {
   std::filesystem::path source;  ///< the experiment file
@@ -62,12 +66,17 @@ struct SweepSpec {
   std::vector<SweepAxis> axes;   ///< the file's, then the command line's
   int repetitions = 1;
   std::vector<SweepPivot> pivots;
-  std::vector<std::string> set_arguments;  ///< the --set arguments as given (for Slurm scripts)
+  std::vector<std::string> set_arguments;    ///< the --set arguments as given (for Slurm scripts)
+  std::size_t max_points = kMaxSweepPoints;  ///< the most points it may have (--max-points)
 
   /// The parameter columns in sweep order; "repetition" last when repetitions > 1.
   std::vector<std::string> parameters() const;
-  /// The number of points (product of the axis lengths times the repetitions).
+  /// The number of points (product of the axis lengths times the repetitions; SIZE_MAX when
+  /// that does not fit).
   std::size_t size() const;
+  /// Throws octane::Error naming the file, the axis lengths and the limit when size() >
+  /// max_points.
+  void checkSize() const;
 };
 
 /// The name of the repetition parameter.
@@ -76,8 +85,14 @@ inline constexpr const char* kRepetitionKey = "repetition";
 /// Reads `path`'s [sweep] (optional) and applies `set_arguments` ("KEY=V" overrides the base
 /// file, "KEY=V1,V2,..." adds an axis). Checks the syntax; throws octane::Error with the file,
 /// line and key. A file with neither [sweep] nor a multi-value --set is a sweep of one point.
+/// More than `max_points` points (repetitions included) are refused before any is made.
 SweepSpec loadSweep(const std::filesystem::path& path,
-                    const std::vector<std::string>& set_arguments);
+                    const std::vector<std::string>& set_arguments,
+                    std::size_t max_points = kMaxSweepPoints);
+/// The same for a file already parsed (`path` names it in messages).
+SweepSpec loadSweep(TomlValue root, const std::filesystem::path& path,
+                    const std::vector<std::string>& set_arguments,
+                    std::size_t max_points = kMaxSweepPoints);
 
 /// One point: the parameters (column -> value, in sweep order) and the resolved experiment.
 struct SweepPoint {

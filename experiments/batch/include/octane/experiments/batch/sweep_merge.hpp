@@ -4,6 +4,7 @@
 /// table.*, summary.* with repetitions, and each [[sweep.pivot]].
 
 #include <filesystem>
+#include <vector>
 
 #include "octane/experiments/batch/sweep_runner.hpp"
 
@@ -12,5 +13,12 @@ namespace octane::experiments {
 /// Rebuilds sweep.json from the point folders and writes table.*, summary.* and pivot_*.
 /// Throws octane::Error when `dir` holds no sweep.json.
 SweepCounts mergeSweep(const std::filesystem::path& dir);
+
+/// Merges the folders of separate shards (or machines) of one sweep into `output` (which may be
+/// one of them, and is created when absent): every point complete in some folder is copied in
+/// (a failed one when no folder has it complete), then the tables are built as mergeSweep does.
+/// Throws octane::Error naming the folders when they hold different sweeps (different points).
+SweepCounts mergeSweeps(const std::vector<std::filesystem::path>& dirs,
+                        const std::filesystem::path& output);
 
 }  // namespace octane::experiments
