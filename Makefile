@@ -94,7 +94,7 @@ install: build
 # linked from $(BUILD_DIR); each target runs FUZZ_RUNS executions from its seed corpus, in
 # FUZZ_JOBS parallel processes.
 FUZZ_RUNS    ?= 1000000
-FUZZ_TARGETS ?= experiment_loader replay_reader
+FUZZ_TARGETS ?= experiment_loader replay_reader sweep_expansion
 FUZZ_JOBS    ?= 1
 fuzz: build
 	bash scripts/install-deps.sh scripts/debian-packages-fuzz.txt

@@ -3,7 +3,7 @@
 # corpus and fixed mutations of it: a short deterministic pass that runs with the suite. The
 # libFuzzer binaries are built and run by `make fuzz` (scripts/fuzz.sh: clang, libFuzzer and
 # the sanitizers over the same target files).
-set(OCTANE_FUZZ_TARGETS experiment_loader replay_reader)
+set(OCTANE_FUZZ_TARGETS experiment_loader replay_reader sweep_expansion)
 foreach(target IN LISTS OCTANE_FUZZ_TARGETS)
   add_executable(fuzz_${target}_corpus fuzz_${target}.cpp corpus_driver.cpp)
   target_link_libraries(fuzz_${target}_corpus PRIVATE octane_experiments)
