@@ -294,14 +294,23 @@ TEST(OctaneSweep, LogsGetAProgressLineWhileALongPointRuns) {
   EXPECT_GE(lines, 2u) << r.err;
 }
 
-TEST(OctaneSweep, ShardsTogetherGiveTheWholeSweepAndTheLastOneMerges) {
-  TempDir dir("sweep_cli");
+/// smallSweep() times two initial states (6 points), written to DIR/small.toml and run whole
+/// into DIR/whole; returns the file.
+fs::path sixPointSweepRunWhole(const TempDir& dir) {
   const auto config = dir.write(
       "small.toml",
       smallSweep("[[sweep.grid]]\nkey = \"experiment.x0\"\nvalues = [[1.0, 0.0], [0.0, 1.0]]\n"));
+  EXPECT_EQ(
+      runOctane(dir, "sweep " + q(config) + " --jobs 2 -q -o " + q(dir.path() / "whole")).exit_code,
+      0);
+  return config;
+}
+
+TEST(OctaneSweep, ShardsTogetherGiveTheWholeSweepAndTheLastOneMerges) {
+  TempDir dir("sweep_cli");
+  const auto config = sixPointSweepRunWhole(dir);
   const auto whole = dir.path() / "whole";
   const auto sharded = dir.path() / "sharded";
-  ASSERT_EQ(runOctane(dir, "sweep " + q(config) + " --jobs 2 -q -o " + q(whole)).exit_code, 0);
   const Result first = runOctane(dir, "sweep " + q(config) + " --shard 0/2 -q -o " + q(sharded));
   ASSERT_EQ(first.exit_code, 0) << first.err;
   EXPECT_NE(first.out.find("Other shards have points pending"), std::string::npos) << first.out;
@@ -321,11 +330,8 @@ TEST(OctaneSweep, ShardsTogetherGiveTheWholeSweepAndTheLastOneMerges) {
 
 TEST(OctaneSweep, ShardsRunInSeparateFoldersMergeIntoOneWithTheWholeSweepsTable) {
   TempDir dir("sweep_cli");
-  const auto config = dir.write(
-      "small.toml",
-      smallSweep("[[sweep.grid]]\nkey = \"experiment.x0\"\nvalues = [[1.0, 0.0], [0.0, 1.0]]\n"));
+  const auto config = sixPointSweepRunWhole(dir);
   const auto whole = dir.path() / "whole";
-  ASSERT_EQ(runOctane(dir, "sweep " + q(config) + " --jobs 2 -q -o " + q(whole)).exit_code, 0);
   // The shards of the array script's tasks 0 and 1, each on a machine of its own.
   std::string shards;
   for (int task = 0; task < 2; ++task) {
@@ -370,7 +376,7 @@ TEST(OctaneSweep, ShardsRunInSeparateFoldersMergeIntoOneWithTheWholeSweepsTable)
 TEST(OctaneSweep, TooManyPointsAreRefusedBeforeAnyRunsUnlessMaxPointsAllowsThem) {
   TempDir dir("sweep_cli");
   std::string values = "[1.0";
-  for (int i = 2; i <= 1000; ++i) values += ", " + std::to_string(i) + ".0";
+  for (int i = 2; i <= 1000; ++i) values += ",\n" + std::to_string(i) + ".0";
   values += "]";
   const auto config =
       dir.write("grid.toml",

@@ -70,7 +70,7 @@ TEST(InputLimits, LongArraysAreRefusedOrParsedInLinearTime) {
   for (int i = 0; i < 200000; ++i) line += std::to_string(i) + ", ";
   std::string message;
   EXPECT_LT(seconds([&] { message = loadError(line + "]\n"); }), 1.0);
-  EXPECT_NE(message.find("hostile.toml:2: line longer than 16384 bytes"), std::string::npos)
+  EXPECT_NE(message.find("hostile.toml:2: line longer than 4096 bytes"), std::string::npos)
       << message;
   // 2 million numbers one per line (6 MB): refused by the file size; 200,000 (600 KB, 2.65 s to
   // parse) by the number of values, at once.

@@ -33,7 +33,7 @@ using TomlValue = toml::basic_value<toml::discard_comments, std::map, std::vecto
 /// length on each of its values): larger files are refused with a message naming the file, the
 /// line and the limit.
 inline constexpr std::size_t kMaxTomlFileSize = 4u << 20;  ///< bytes
-inline constexpr std::size_t kMaxTomlLineLength = 16384;   ///< bytes
+inline constexpr std::size_t kMaxTomlLineLength = 4096;    ///< bytes
 inline constexpr std::size_t kMaxTomlDepth = 64;  ///< nested arrays, inline tables, dotted keys
 inline constexpr std::size_t kMaxTomlValues = 100000;  ///< array entries, tables, key = value pairs
 
