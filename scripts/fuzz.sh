@@ -4,9 +4,10 @@
 #   scripts/fuzz.sh BUILD_DIR RUNS TARGET...
 #
 # Builds tests/fuzz/fuzz_<target>.cpp with clang and libFuzzer, AddressSanitizer (with leak
-# detection) and UndefinedBehaviorSanitizer. The code under test, the harness's parsers and
-# loaders (experiments/harness/src), is compiled into the fuzz binary with the same
-# instrumentation (coverage-guided); the rest of the library (models, solvers, formulations) is
+# detection) and UndefinedBehaviorSanitizer. The code under test, the parsers and loaders of the
+# experiments layer (experiments/{harness,records,builtin,batch}/src: experiment files, dumps,
+# sweeps, --set), is compiled into the fuzz binary with the same instrumentation
+# (coverage-guided); the rest of the library (models, solvers, formulations, the rover) is
 # linked from BUILD_DIR's normal build, as `make build` made it. Then runs each target for RUNS
 # executions (FUZZ_JOBS processes in parallel, RUNS / FUZZ_JOBS each) from its seed corpus
 # tests/fuzz/corpus/<target> (new inputs are kept in
@@ -22,14 +23,14 @@ flags=${FUZZ_FLAGS:-"-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=u
 out=$build/fuzz
 mkdir -p "$out"
 
-lib_flags=$build/experiments/CMakeFiles/octane_experiments.dir/flags.make
-# The rover target's include roots too (the loader's corpus driver registers the rover types).
-rover_flags=$build/experiments/rover/CMakeFiles/octane_rover.dir/flags.make
+# The include roots of the corpus driver's build (every library it links) and the harness's
+# generated build_info_config.hpp.
+lib_flags=$build/tests/fuzz/CMakeFiles/fuzz_experiment_loader_corpus.dir/flags.make
 link_line=$build/tests/fuzz/CMakeFiles/fuzz_experiment_loader_corpus.dir/link.txt
-for f in "$lib_flags" "$rover_flags" "$link_line"; do
+for f in "$lib_flags" "$link_line"; do
   [ -f "$f" ] || { echo "fuzz.sh: $f is missing (build $build first: make build)" >&2; exit 1; }
 done
-includes="$(sed -n 's/^CXX_INCLUDES = //p' "$lib_flags") $(sed -n 's/^CXX_INCLUDES = //p' "$rover_flags")"
+includes="$(sed -n 's/^CXX_INCLUDES = //p' "$lib_flags") -I$build/experiments/harness/generated"
 # The libraries of the normal build, as its own corpus driver links them (paths relative to
 # BUILD_DIR/tests/fuzz).
 libs=$(sed -e 's/.* -o fuzz_experiment_loader_corpus //' "$link_line")
@@ -39,7 +40,8 @@ for target in "$@"; do
   (cd "$build/tests/fuzz" &&
     # shellcheck disable=SC2086
     $cxx -std=c++20 $flags $includes -o "$out/fuzz_$target" \
-      "$root/tests/fuzz/fuzz_$target.cpp" "$root"/experiments/harness/src/*.cpp $libs)
+      "$root/tests/fuzz/fuzz_$target.cpp" "$root"/experiments/{harness,records,builtin,batch}/src/*.cpp \
+      $libs)
   mkdir -p "$out/corpus/$target"
   # Inputs up to 8 KiB for the loader (its seeds are at most 3.3 KiB; TOML parsing is linear in
   # the size), 64 KiB for the dump reader (a dump of a long horizon is larger).
