@@ -1,7 +1,5 @@
 #include "octane/experiments/batch/sweep.hpp"
 
-#include <openssl/evp.h>
-
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -12,6 +10,7 @@
 
 #include "octane/experiments/harness/experiment.hpp"
 #include "octane/experiments/harness/overrides.hpp"
+#include "sweep_folder.hpp"
 
 namespace octane::experiments {
 
@@ -336,18 +335,7 @@ std::string pointId(const TomlValue& config, int repetition, const std::string& 
   }
   const std::string text = "octane sweep point\nrevision " + revision + "\nrepetition " +
                            std::to_string(repetition) + "\n" + canonical.dump();
-  unsigned char digest[EVP_MAX_MD_SIZE];
-  unsigned int length = 0;
-  if (EVP_Digest(text.data(), text.size(), digest, &length, EVP_sha256(), nullptr) != 1) {
-    throw Error("pointId: OpenSSL's SHA-256 failed");
-  }
-  static const char* hex = "0123456789abcdef";
-  std::string out;
-  for (unsigned int i = 0; i < 8 && i < length; ++i) {
-    out += hex[digest[i] >> 4];
-    out += hex[digest[i] & 15];
-  }
-  return out;
+  return sweep_folder::sha256Hex(text).substr(0, 16);
 }
 
 namespace {

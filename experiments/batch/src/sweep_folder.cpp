@@ -129,31 +129,45 @@ Json manifest(const Json& header, const Json& points, const std::vector<PointSta
 
 namespace {
 
+/// An OpenSSL SHA-256 in progress.
+class Sha256 {
+ public:
+  Sha256() : ctx_(EVP_MD_CTX_new(), EVP_MD_CTX_free) {
+    if (!ctx_ || EVP_DigestInit_ex(ctx_.get(), EVP_sha256(), nullptr) != 1) fail();
+  }
+  void update(const char* data, std::size_t size) {
+    if (size > 0 && EVP_DigestUpdate(ctx_.get(), data, size) != 1) fail();
+  }
+  /// The digest in lower-case hex (64 digits).
+  std::string hex() {
+    unsigned char digest[EVP_MAX_MD_SIZE];
+    unsigned int length = 0;
+    if (EVP_DigestFinal_ex(ctx_.get(), digest, &length) != 1) fail();
+    static const char* digits = "0123456789abcdef";
+    std::string out;
+    for (unsigned int k = 0; k < length; ++k) {
+      out += digits[digest[k] >> 4];
+      out += digits[digest[k] & 15];
+    }
+    return out;
+  }
+
+ private:
+  [[noreturn]] static void fail() { throw Error("OpenSSL's SHA-256 failed"); }
+  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx_;
+};
+
 /// SHA-256 of a file's bytes, hex; octane::Error naming the file when it cannot be read.
 std::string fileSha256(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string() + ": cannot be read");
-  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
-  if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1) {
-    throw Error("OpenSSL's SHA-256 failed");
-  }
+  Sha256 sha;
   char buffer[1 << 16];
   while (in) {
     in.read(buffer, sizeof buffer);
-    if (in.gcount() > 0 && EVP_DigestUpdate(ctx.get(), buffer, in.gcount()) != 1) {
-      throw Error("OpenSSL's SHA-256 failed");
-    }
+    sha.update(buffer, static_cast<std::size_t>(in.gcount()));
   }
-  unsigned char digest[EVP_MAX_MD_SIZE];
-  unsigned int length = 0;
-  if (EVP_DigestFinal_ex(ctx.get(), digest, &length) != 1) throw Error("OpenSSL's SHA-256 failed");
-  static const char* hex = "0123456789abcdef";
-  std::string out;
-  for (unsigned int k = 0; k < length; ++k) {
-    out += hex[digest[k] >> 4];
-    out += hex[digest[k] & 15];
-  }
-  return out;
+  return sha.hex();
 }
 
 fs::path claimPath(const fs::path& dir, const std::string& id) {
@@ -263,6 +277,12 @@ void heartbeat(const fs::path& dir, const std::string& id) {
 void releasePoint(const fs::path& dir, const std::string& id) {
   std::error_code ec;
   fs::remove(claimPath(dir, id), ec);
+}
+
+std::string sha256Hex(const std::string& bytes) {
+  Sha256 sha;
+  sha.update(bytes.data(), bytes.size());
+  return sha.hex();
 }
 
 }  // namespace octane::experiments::sweep_folder

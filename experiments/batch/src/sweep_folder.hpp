@@ -16,6 +16,9 @@ using Json = nlohmann::ordered_json;
 Json readJson(const std::filesystem::path& p);
 /// Written aside and renamed (files.hpp).
 void writeJsonAtomically(const std::filesystem::path& p, const Json& j);
+/// SHA-256 of `bytes` (OpenSSL), 64 lower-case hex digits: point ids and file lists.
+std::string sha256Hex(const std::string& bytes);
+
 /// Creates `dir` and checks that it can be written: octane::Error "--output DIR: ..." otherwise.
 void checkWritableFolder(const std::filesystem::path& dir);
 
