@@ -80,7 +80,12 @@ int runCommand(const RunOptions& o) {
     std::cout << "\nResults written to " << out.directory.string() << "/:\n";
     for (const auto& f : out.files) std::cout << "  " << f.string() << "\n";
   }
-  return ex::anyRunEndedEarly(out) ? 3 : 0;
+  if (!ex::anyRunFailed(out)) return 0;
+  for (const auto& name : ex::runsFailingEverySample(out)) {
+    std::cerr << "octane: no sample of '" << name << "' succeeded\n";
+  }
+  if (ex::anyRunEndedEarly(out)) std::cerr << "octane: a run ended early (see the table's notes)\n";
+  return 3;
 }
 
 struct SweepOptions {
@@ -276,7 +281,8 @@ int main(int argc, char** argv) {
       throw CLI::RequiredError("CONFIG (or: octane sweep merge DIR, octane sweep verify DIR)");
     }
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; a bad argument is a bad input (exit code 1) like a bad file.
+    return app.exit(e) == 0 ? 0 : 1;
   }
   try {
     if (run->parsed()) return runCommand(r);

@@ -207,29 +207,6 @@ std::unique_ptr<OptimalControlProblem> trackingProblem(ConfigNode& table,
   return problem;
 }
 
-/// Clips an inner controller's input to box limits (the "clipped LQR" of a saturated actuator).
-class ClippedController final : public Controller {
- public:
-  ClippedController(std::unique_ptr<Controller> inner, Vector lower, Vector upper)
-      : Controller(inner->name(), inner->nx(), inner->nu()),
-        inner_(std::move(inner)),
-        lower_(std::move(lower)),
-        upper_(std::move(upper)) {}
-
- protected:
-  void doReset(double t0, const VectorCRef& x0) override { inner_->reset(t0, x0); }
-  void doComputeInput(double t, const VectorCRef& x, const ReferenceTrajectory& reference,
-                      VectorRef u, ControllerStats& stats) override {
-    inner_->computeInput(t, x, reference, u, stats);
-    u = u.cwiseMax(lower_).cwiseMin(upper_);
-  }
-
- private:
-  std::unique_ptr<Controller> inner_;
-  Vector lower_;
-  Vector upper_;
-};
-
 /// LQR about the reference at t = 0 with diagonal weights: [controllers.weights] q, r
 /// (terminal q_terminal for the finite-horizon variant) and [controllers.settings].
 std::unique_ptr<Controller> makeLqr(ConfigNode& table, const ControllerContext& c) {
@@ -254,11 +231,15 @@ std::unique_ptr<Controller> makeLqr(ConfigNode& table, const ControllerContext& 
 
   OptimalControlProblem problem(c.model, static_cast<int>(horizon), c.dt);
   addTrackingCosts(problem, w);
-  // The controller keeps only its gain, so the problem may end here.
-  auto controller =
-      std::make_unique<formulations::LqrController>(problem, c.x_ref0, c.u_ref0, lqr, c.name);
-  if (!clip) return controller;
-  return std::make_unique<ClippedController>(std::move(controller), c.input_lower, c.input_upper);
+  // The actuator limits are the problem's input bounds; LqrController clips to them, as it does
+  // for any problem built in C++ (LqrSettings::saturate).
+  if (c.input_lower.size() == nu) {
+    problem.addStageConstraint(
+        std::make_unique<InputBounds>("actuator limits", nx, c.input_lower, c.input_upper));
+  }
+  lqr.saturate = clip;
+  // The controller keeps only its gain and its box, so the problem may end here.
+  return std::make_unique<formulations::LqrController>(problem, c.x_ref0, c.u_ref0, lqr, c.name);
 }
 
 /// The quasi-LPV NMPC on any model, with the linearised realisation (RK4 map over dt).
@@ -511,7 +492,8 @@ void addBuiltinTypes(ExperimentRegistry& r) {
       "lqr", makeLqr,
       std::string("LQR about the reference at t = 0 (exact zero-order hold over dt)\n") +
           kWeightsHelp +
-          "clip_to_limits = true when the model has actuator limits\n"
+          "clip_to_limits = true when the model has actuator limits (LqrSettings::saturate: the\n"
+          "                 law is clipped to them)\n"
           "[controllers.settings] infinite_horizon = true, horizon = 100,\n"
           "                       dare_max_iterations = 100, dare_tolerance = 1e-13\n");
   r.addController(

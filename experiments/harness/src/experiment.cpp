@@ -529,6 +529,13 @@ void checkWritable(const std::filesystem::path& dir) {
 /// One controller's run on a fresh plant: the runner, the attachments, the metrics and the run
 /// folder (written aside and renamed). Appends its record, metrics and files to `out` and returns
 /// its metadata.json.
+/// No step of the run succeeded (and it has at least one).
+bool failedEverySample(const RunRecord& record) {
+  return !record.stats.empty() &&
+         std::none_of(record.stats.begin(), record.stats.end(),
+                      [](const ControllerStats& s) { return s.status == SolveStatus::Success; });
+}
+
 nlohmann::json runController(Experiment& e, Controller& controller, const RunSettings& run,
                              const nlohmann::json& environment, RunObserver* observer,
                              ExperimentOutput& out) {
@@ -598,6 +605,7 @@ nlohmann::json runController(Experiment& e, Controller& controller, const RunSet
   }
   m["metrics"] = metric_values;
   m["run"]["end"] = toString(record.end);
+  m["run"]["failed_every_sample"] = failedEverySample(record);
   m["run"]["non_finite_steps"] =
       metrics.non_finite_state + metrics.non_finite_reference + metrics.non_finite_output;
   if (record.end != RunEnd::Completed) m["run"]["end_message"] = record.end_message;
@@ -647,6 +655,13 @@ void writeComparisonTables(const Experiment& e, ExperimentOutput& out) {
   // A run that ended early has its row computed over the samples it reached: say so.
   for (const auto& record : out.records) {
     if (record.end != RunEnd::Completed) out.table.addNote(record.end_message);
+    if (failedEverySample(record)) {
+      std::string note = record.controller;
+      note += ": no sample succeeded (first status: ";
+      note += toString(record.stats.front().status);
+      note += ")";
+      out.table.addNote(note);
+    }
   }
   const auto md = out.directory / "comparison.md";
   const auto csv = out.directory / "comparison.csv";
@@ -746,6 +761,18 @@ std::string failureSummary(const ExperimentOutput& output) {
 bool anyRunEndedEarly(const ExperimentOutput& output) {
   return std::any_of(output.records.begin(), output.records.end(),
                      [](const RunRecord& r) { return r.end != RunEnd::Completed; });
+}
+
+std::vector<std::string> runsFailingEverySample(const ExperimentOutput& output) {
+  std::vector<std::string> names;
+  for (const auto& record : output.records) {
+    if (failedEverySample(record)) names.push_back(record.controller);
+  }
+  return names;
+}
+
+bool anyRunFailed(const ExperimentOutput& output) {
+  return anyRunEndedEarly(output) || !runsFailingEverySample(output).empty();
 }
 
 }  // namespace octane::experiments

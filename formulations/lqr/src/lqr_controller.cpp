@@ -1,5 +1,6 @@
 #include "octane/formulations/lqr/lqr_controller.hpp"
 
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -18,9 +19,26 @@ LqrController::LqrController(const OptimalControlProblem& problem, const VectorC
     : Controller(std::move(name), problem.nx(), problem.nu()),
       x_ref_(Vector::Zero(problem.nx())),
       u_ref_(Vector::Zero(problem.nu())),
-      dx_(Vector::Zero(problem.nx())) {
+      dx_(Vector::Zero(problem.nx())),
+      u_lower_(Vector::Constant(problem.nu(), -std::numeric_limits<double>::infinity())),
+      u_upper_(Vector::Constant(problem.nu(), std::numeric_limits<double>::infinity())) {
   settings.validate();
   problem.validate();
+  if (settings.saturate) {
+    for (const auto& term : problem.stageConstraints()) {
+      if (term->kind() != ConstraintKind::InputBounds) continue;
+      u_lower_ = u_lower_.cwiseMax(term->lower());
+      u_upper_ = u_upper_.cwiseMin(term->upper());
+    }
+    for (Eigen::Index i = 0; i < u_lower_.size(); ++i) {
+      if (u_lower_[i] > u_upper_[i]) {
+        throw Error("LQR '" + this->name() + "': the problem's input bounds are empty for input '" +
+                    problem.dynamics().inputNames()[static_cast<std::size_t>(i)] + "'");
+      }
+    }
+    clip_ = (u_lower_.array() > -std::numeric_limits<double>::infinity()).any() ||
+            (u_upper_.array() < std::numeric_limits<double>::infinity()).any();
+  }
   const auto& model = problem.dynamics();
   requireSize("LQR '" + this->name() + "': operating point x_op", x_op.size(), problem.nx());
   requireSize("LQR '" + this->name() + "': operating point u_op", u_op.size(), problem.nu());
@@ -81,6 +99,7 @@ void LqrController::doComputeInput(double t, const VectorCRef& x,
   dx_.noalias() = x - x_ref_;
   u = u_ref_;
   u.noalias() -= K_ * dx_;
+  if (clip_) u = u.cwiseMax(u_lower_).cwiseMin(u_upper_);
   stats.status = SolveStatus::Success;
   stats.iterations = 0;
 }

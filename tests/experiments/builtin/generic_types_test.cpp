@@ -12,8 +12,12 @@
 #include <string>
 
 #include "config_files.hpp"
+#include "octane/core/constraint.hpp"
+#include "octane/core/cost.hpp"
+#include "octane/core/problem.hpp"
 #include "octane/experiments/builtin/builtin_types.hpp"
 #include "octane/experiments/harness/experiment.hpp"
+#include "octane/formulations/lqr/lqr_controller.hpp"
 #include "octane/testing/error_message.hpp"
 
 namespace octane::experiments {
@@ -121,6 +125,38 @@ TEST(GenericTypes, ModelLimitsReachPlantControllersAndMetrics) {
     EXPECT_NEAR(record.u(0, 0), -0.5, 1e-6) << record.controller;
     EXPECT_GE(record.u.minCoeff(), -0.5 - 1e-6) << record.controller;
   }
+  for (const auto& r : out.metrics) {
+    for (const auto& v : r.named()) {
+      if (v.key == "bound_violations") {
+        EXPECT_EQ(v.value, 0.0) << r.name;
+      }
+    }
+  }
+}
+
+// One LQR, one meaning: built in C++ on a problem with the actuator limits as input bounds, it
+// clips like the file's `lqr` type (LqrSettings::saturate), run for run, with the plant not
+// saturating (so a violation would be counted).
+TEST(GenericTypes, AnLqrBuiltInCppSaturatesLikeTheFilesLqr) {
+  TempDir dir("generic_lqr_cpp");
+  std::string text = replaced(kLimited, "saturate_inputs = true", "saturate_inputs = false");
+  text = replaced(text, "duration = 0.2", "duration = 1.0");
+  Experiment e = loadExperiment(dir.write("limited.toml", text), builtinRegistry());
+  e.controllers.resize(1);  // the file's LQR only
+  OptimalControlProblem problem(*e.model.model, 100, e.settings.dt);
+  problem.addStageCost(std::make_unique<QuadraticStateCost>(
+      "state", Matrix(Eigen::Vector2d(10.0, 1.0).asDiagonal()), 1));
+  problem.addStageCost(
+      std::make_unique<QuadraticInputCost>("input", 2, Matrix::Constant(1, 1, 0.01)));
+  problem.addStageConstraint(
+      std::make_unique<InputBounds>("force", 2, e.model.input_lower, e.model.input_upper));
+  e.controllers.push_back(std::make_unique<formulations::LqrController>(
+      problem, Vector::Zero(2), Vector::Zero(1), formulations::LqrSettings{}, "LQR-C++"));
+  const ExperimentOutput out = runExperiment(e, dir.path() / "results");
+  ASSERT_EQ(out.records.size(), 2u);
+  EXPECT_GT(out.records[0].u.rows() * out.records[0].u.cols(), 0);
+  EXPECT_EQ(out.records[0].u, out.records[1].u);
+  EXPECT_NEAR(out.records[1].u.minCoeff(), -0.5, 1e-12);  // the limit binds
   for (const auto& r : out.metrics) {
     for (const auto& v : r.named()) {
       if (v.key == "bound_violations") {

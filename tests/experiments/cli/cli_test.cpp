@@ -69,6 +69,57 @@ TEST(OctaneCli, ARunThatEndsEarlyExitsWithThree) {
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "small" / "comparison.md"));
 }
 
+// A run in which no sample succeeded (here a qLPV-NMPC whose state bound no predicted state can
+// meet with its input limit: every QP is infeasible, every input a fallback) completes, but it failed: exit code 3,
+// named on stderr, in the metadata and in a note under the table. The same file without it
+// exits 0.
+TEST(OctaneCli, ARunInWhichEverySampleFailedExitsWithThree) {
+  TempDir dir("cli_every_sample");
+  std::string text = kSmallConfig;
+  text.replace(text.find("duration = 1.0"), 14, "duration = 0.05");
+  text += R"(
+[[controllers]]
+type = "qlpv_nmpc"
+name = "NMPC bound"
+horizon = 5
+[controllers.weights]
+q = [1.0, 0.1]
+r = [1.0]
+[controllers.bounds]
+state_upper = [0.5, inf]
+input_lower = [-1.0]
+input_upper = [1.0]
+)";
+  const auto config = dir.write("capped.toml", text);
+  const Result r =
+      runOctane(dir, "run '" + config.string() + "' -q -o '" + (dir.path() / "out").string() + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.err.find("no sample of 'NMPC bound' succeeded"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("no sample of 'LQR soft'"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("Note: NMPC bound: no sample succeeded (first status: fallback)"),
+            std::string::npos)
+      << r.out;
+  const std::string meta = readFile(dir.path() / "out" / "small" / "NMPC_bound" / "metadata.json");
+  EXPECT_NE(meta.find("\"failed_every_sample\": true"), std::string::npos) << meta;
+  const std::string soft = readFile(dir.path() / "out" / "small" / "LQR_soft" / "metadata.json");
+  EXPECT_NE(soft.find("\"failed_every_sample\": false"), std::string::npos) << soft;
+
+  const auto ok = dir.write("ok.toml", std::string(kSmallConfig));
+  const Result fine =
+      runOctane(dir, "run '" + ok.string() + "' -q -o '" + (dir.path() / "ok").string() + "'");
+  EXPECT_EQ(fine.exit_code, 0) << fine.err;
+}
+
+// A bad command-line argument is bad input like a bad file: exit code 1, with CLI11's message.
+TEST(OctaneCli, ABadArgumentExitsWithOne) {
+  TempDir dir("cli_bad_argument");
+  const Result r = runOctane(dir, "run --no-such-option x.toml");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE((r.out + r.err).find("--no-such-option"), std::string::npos) << r.out << r.err;
+  const Result none = runOctane(dir, "");
+  EXPECT_EQ(none.exit_code, 1) << none.out << none.err;
+}
+
 TEST(OctaneCli, BadInputGivesAMessageAndANonZeroExitCode) {
   TempDir dir("cli");
   std::string text = kSmallConfig;

@@ -20,7 +20,9 @@ TEST(OctaneReplay, ReSolvesADumpedClosedLoopFailureOnEveryBackend) {
   const auto config = dir.write("infeasible.toml", kInfeasibleCartPoleConfig);
   const Result run =
       runOctane(dir, "run '" + config.string() + "' -q -o '" + (dir.path() / "out").string() + "'");
-  ASSERT_EQ(run.exit_code, 0) << run.err;
+  // No sample of the NMPC succeeded: a failed run, exit code 3 (docs/experiments.md).
+  ASSERT_EQ(run.exit_code, 3) << run.err;
+  EXPECT_NE(run.err.find("no sample of 'NMPC bound' succeeded"), std::string::npos) << run.err;
   // The console names the constraint at fault.
   EXPECT_NE(run.out.find("NMPC bound: 5 of 5 samples did not succeed"), std::string::npos)
       << run.out;

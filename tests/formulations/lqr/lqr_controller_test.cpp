@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
+#include "octane/core/constraint.hpp"
 #include "octane/core/cost.hpp"
 #include "octane/core/error.hpp"
 #include "octane/core/linear_system.hpp"
@@ -191,6 +193,54 @@ TEST(LqrController, ComputeInputDoesNotAllocate) {
   for (int k = 0; k < 10; ++k) lqr.computeInput(k * kDt, x, upright, u, stats);
   EXPECT_EQ(count.allocations(), 0);
   EXPECT_NEAR(u[0], -(lqr.gain() * x)(0), 1e-14);
+}
+
+// A problem with input bounds: the law is clipped to them (as the experiment files' `lqr`), and
+// saturate = false gives the unclipped law.
+TEST(LqrController, ClipsToTheProblemsInputBoundsUnlessSaturateIsOff) {
+  const CartPole model;
+  auto problem = cartPoleProblem(model);
+  problem->addStageConstraint(std::make_unique<octane::InputBounds>(
+      "force", 4, Vector::Constant(1, -2.0), Vector::Constant(1, 3.0)));
+  // A second, tighter upper bound: the box is the intersection.
+  problem->addStageConstraint(std::make_unique<octane::InputBounds>(
+      "force limit", 4, Vector::Constant(1, -5.0), Vector::Constant(1, 2.5)));
+  LqrController clipped(*problem, kUpright, kNoForce);
+  EXPECT_DOUBLE_EQ(clipped.inputLower()[0], -2.0);
+  EXPECT_DOUBLE_EQ(clipped.inputUpper()[0], 2.5);
+  LqrSettings off;
+  off.saturate = false;
+  LqrController free(*problem, kUpright, kNoForce, off);
+  EXPECT_TRUE(std::isinf(free.inputUpper()[0]));
+  const ConstantReference upright(Vector::Zero(4), Vector::Zero(1));
+  Vector u(1);
+  Vector v(1);
+  ControllerStats stats;
+  for (const double angle : {-0.4, -0.01, 0.01, 0.4}) {
+    Vector x = Vector::Zero(4);
+    x[1] = angle;
+    clipped.reset(0.0, x);
+    free.reset(0.0, x);
+    clipped.computeInput(0.0, x, upright, u, stats);
+    free.computeInput(0.0, x, upright, v, stats);
+    EXPECT_NEAR(v[0], -(free.gain() * x)(0), 1e-12);
+    EXPECT_DOUBLE_EQ(u[0], std::clamp(v[0], -2.0, 2.5)) << "angle " << angle;
+  }
+  // Large angles saturate: the test exercises both sides of the box.
+  Vector x = Vector::Zero(4);
+  x[1] = 0.4;
+  free.computeInput(0.0, x, upright, v, stats);
+  EXPECT_GT(std::abs(v[0]), 3.0);
+}
+
+TEST(LqrController, RefusesEmptyInputBounds) {
+  const CartPole model;
+  auto problem = cartPoleProblem(model);
+  problem->addStageConstraint(std::make_unique<octane::InputBounds>(
+      "a", 4, Vector::Constant(1, 1.0), Vector::Constant(1, 2.0)));
+  problem->addStageConstraint(std::make_unique<octane::InputBounds>(
+      "b", 4, Vector::Constant(1, 3.0), Vector::Constant(1, 4.0)));
+  EXPECT_THROW(LqrController(*problem, kUpright, kNoForce), octane::Error);
 }
 
 // x' = (x0, u): the first state grows and the input cannot reach it.

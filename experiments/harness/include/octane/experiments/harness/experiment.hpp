@@ -131,9 +131,17 @@ ExperimentOutput runExperiment(Experiment& experiment, const std::filesystem::pa
 /// detail (by constraint name when the controller gives one). "" when every sample succeeded.
 std::string failureSummary(const ExperimentOutput& output);
 
-/// Whether some run ended early (its plant failed or its controller threw): `octane run` then
-/// exits with 3.
+/// Whether some run ended early (its plant failed or its controller threw).
 bool anyRunEndedEarly(const ExperimentOutput& output);
+
+/// The runs in which no sample succeeded (every step's status other than success: the
+/// controller never produced its own input; at least one step). Each run's metadata.json and
+/// experiment.json record it as "failed_every_sample".
+std::vector<std::string> runsFailingEverySample(const ExperimentOutput& output);
+
+/// Whether some run failed: it ended early, or no sample of it succeeded. `octane run` then
+/// exits with 3 (docs/experiments.md, "Exit codes").
+bool anyRunFailed(const ExperimentOutput& output);
 
 /// A file-safe version of a name: letters, digits, '-', '.' kept; everything else '_'.
 std::string fileSafeName(const std::string& name);

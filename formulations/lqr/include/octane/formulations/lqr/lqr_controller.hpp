@@ -3,7 +3,9 @@
 /// Linear-quadratic regulator around an operating point: the dynamics are linearised at
 /// (x_op, u_op), discretised exactly by zero-order hold over the problem's dt, and the
 /// stage cost's Hessian there (with the references at the operating point) gives (Q, R, S). The
-/// control law is u = u_ref(t) - K (x - x_ref(t)).
+/// control law is u = u_ref(t) - K (x - x_ref(t)), clipped to the problem's input bounds (its
+/// InputBounds stage constraints) unless LqrSettings::saturate is off: an actuator cannot deliver
+/// more than its limit, and the experiment files' `lqr` type (clip_to_limits) does the same.
 
 #include "octane/core/controller.hpp"
 #include "octane/core/problem.hpp"
@@ -18,6 +20,9 @@ struct LqrSettings {
   solvers::DareSettings dare;
   /// Largest |f(x_ref(0), u_ref(0))| accepted as an equilibrium.
   double equilibrium_tolerance = 1e-9;
+  /// Clip u to the box of the problem's InputBounds stage constraints (their intersection when
+  /// there are several). No effect on a problem without input bounds.
+  bool saturate = true;
   void validate() const;
 };
 
@@ -33,6 +38,10 @@ class LqrController final : public Controller {
   /// The discrete-time model the gain was computed for.
   const Matrix& Ad() const noexcept { return Ad_; }
   const Matrix& Bd() const noexcept { return Bd_; }
+  /// The box u is clipped to (size nu, +-inf where unbounded; all infinite when saturate is off
+  /// or the problem has no input bounds).
+  const Vector& inputLower() const noexcept { return u_lower_; }
+  const Vector& inputUpper() const noexcept { return u_upper_; }
 
  protected:
   void doReset(double t0, const VectorCRef& x0) override;
@@ -47,6 +56,9 @@ class LqrController final : public Controller {
   Vector x_ref_;
   Vector u_ref_;
   Vector dx_;
+  Vector u_lower_;
+  Vector u_upper_;
+  bool clip_ = false;
 };
 
 }  // namespace octane::formulations
