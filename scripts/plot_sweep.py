@@ -58,7 +58,7 @@ class Sweep:
                 raise op.PlotError(f"{WHAT}: {path}: column '{column}' missing")
         self.text = {k[:-5]: v for k, v in table.items() if k.endswith(":text")}
         header = [k for k in table if not k.endswith(":text")]
-        skip = {"point", "controller", *params}
+        skip = {"point", "controller", "shared_from", *params}  # shared_from: a point id
         self.metrics = [k for k in header if k not in skip]
         self.values = {k: table[k] for k in self.metrics}
         self.rows = len(self.text["point"])

@@ -67,6 +67,13 @@ fs::path writeSlurmScript(const SweepSpec& spec, const SlurmOptions& slurm, cons
   s += "exec " + shellQuote(fs::absolute(executable).string()) + " sweep " +
        shellQuote(copy.string());
   for (const auto& a : spec.set_arguments) s += " --set " + shellQuote(a);
+  for (const auto& a : spec.zip_arguments) s += " --zip " + shellQuote(a);
+  for (const auto& a : spec.pivot_arguments) s += " --pivot " + shellQuote(a);
+  if (!spec.only.empty()) {
+    std::string names;
+    for (const auto& n : spec.only) names += (names.empty() ? "" : ",") + n;
+    s += " --only " + shellQuote(names);
+  }
   s += " --output " + shellQuote(out.string()) + " --jobs " + std::to_string(slurm.jobs) +
        " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(shards) + "\"\n";
   const fs::path script = folder / "sweep.sbatch";

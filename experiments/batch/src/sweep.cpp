@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -26,6 +27,7 @@ std::string where(const std::string& file, const TomlValue& v) {
 /// A short text for a value, for messages and Markdown cells: TOML syntax, one line.
 std::string valueText(const TomlValue& v) {
   if (v.is_string()) return v.as_string().str;
+  if (v.is_array() || v.is_table()) return tomlToJson(v).dump();  // one line
   std::string s = toml::format(v, 0);
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
   return s;
@@ -72,6 +74,8 @@ void SweepSpec::checkSize() const {
 }
 
 namespace {
+
+void checkAxes(const SweepSpec& spec);
 
 void checkKnown(const std::string& file, const TomlValue& table, const std::string& path,
                 const std::vector<std::string>& known) {
@@ -309,6 +313,148 @@ SweepSpec loadSweep(TomlValue root_value, const std::filesystem::path& path,
     spec.axes.push_back(std::move(axis));
   }
   spec.checkSize();
+  checkAxes(spec);
+  return spec;
+}
+
+namespace {
+
+/// Splits `text` at every `separator` outside brackets, braces and quotes.
+std::vector<std::string> splitOutside(const std::string& text, char separator) {
+  std::vector<std::string> out;
+  std::string current;
+  int depth = 0;
+  char quote = 0;
+  for (char c : text) {
+    if (quote != 0) {
+      if (c == quote) quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '[' || c == '{') {
+      ++depth;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    } else if (c == separator && depth == 0) {
+      out.push_back(current);
+      current.clear();
+      continue;
+    }
+    current += c;
+  }
+  out.push_back(current);
+  return out;
+}
+
+}  // namespace
+
+void addZipAxis(SweepSpec& spec, const std::string& argument) {
+  const std::string at = "--zip " + argument + ": ";
+  const auto eq = argument.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == argument.size()) {
+    throw Error(at +
+                "expected KEY1,KEY2,...=V1a:V2a:...,V1b:V2b:... (one value per key, "
+                "separated by ':', for each point)");
+  }
+  SweepAxis axis;
+  axis.where = at;
+  for (const auto& key : splitOutside(argument.substr(0, eq), ',')) {
+    if (key.empty()) throw Error(at + "an empty key");
+    try {
+      checkConfigKey(key);
+    } catch (const Error& e) {
+      throw Error(at + e.what());
+    }
+    axis.keys.push_back(key);
+  }
+  if (axis.keys.size() < 2) {
+    throw Error(at + "expected two or more keys (one key: --set " + axis.keys[0] + "=V1,V2,...)");
+  }
+  for (const auto& item : splitCommandLineList(argument.substr(eq + 1))) {
+    const auto parts = splitOutside(item, ':');
+    if (parts.size() != axis.keys.size()) {
+      throw Error(at + "value '" + item + "': expected " + std::to_string(axis.keys.size()) +
+                  " values separated by ':', one per key, got " + std::to_string(parts.size()));
+    }
+    std::vector<std::pair<std::string, TomlValue>> value;
+    for (std::size_t k = 0; k < parts.size(); ++k) {
+      if (parts[k].empty()) throw Error(at + "value '" + item + "': an empty value");
+      value.emplace_back(axis.keys[k], parseCommandLineValue(parts[k]));
+    }
+    axis.values.push_back(std::move(value));
+  }
+  spec.axes.push_back(std::move(axis));
+  spec.zip_arguments.push_back(argument);
+  spec.checkSize();
+  checkAxes(spec);
+}
+
+SweepPivot parsePivot(const std::string& argument) {
+  const std::string at = "--pivot " + argument + ": ";
+  std::string text = argument;
+  SweepPivot pivot;
+  const auto by = splitOutside(text, '@');
+  if (by.size() > 2) throw Error(at + "expected one '@CONTROLLER' at most");
+  if (by.size() == 2) {
+    if (by[1].empty()) throw Error(at + "expected a controller name after '@'");
+    pivot.controller = by[1];
+    text = by[0];
+  }
+  const auto fields = splitOutside(text, ':');
+  if (fields.size() != 3 || fields[0].empty() || fields[1].empty() || fields[2].empty()) {
+    throw Error(at +
+                "expected METRIC:ROWS:COLUMNS or METRIC:ROWS:COLUMNS@CONTROLLER (a metric "
+                "key and two swept parameters)");
+  }
+  pivot.metric = fields[0];
+  pivot.rows = fields[1];
+  pivot.columns = fields[2];
+  return pivot;
+}
+
+void addPivotArgument(SweepSpec& spec, const std::string& argument) {
+  spec.pivots.push_back(parsePivot(argument));
+  spec.pivot_arguments.push_back(argument);
+}
+
+void selectControllers(TomlValue& config, const std::vector<std::string>& only) {
+  if (only.empty() || !config.is_table()) return;
+  auto& root = config.as_table();
+  const auto it = root.find("controllers");
+  std::vector<std::string> names;
+  TomlValue::array_type kept;
+  if (it != root.end() && it->second.is_array()) {
+    for (const auto& c : it->second.as_array()) {
+      std::string name;
+      if (c.is_table()) {
+        const auto n = c.as_table().find("name");
+        if (n != c.as_table().end() && n->second.is_string()) name = n->second.as_string().str;
+      }
+      names.push_back(name);
+      if (std::find(only.begin(), only.end(), name) != only.end()) kept.push_back(c);
+    }
+  }
+  for (const auto& name : only) {
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      throw Error("--only " + name + ": no controller of that name (controllers: " + joined(names) +
+                  ")");
+    }
+  }
+  it->second = TomlValue(std::move(kept));
+  // A baseline among the controllers left out goes with them (its relative table needs it).
+  const auto table = root.find("table");
+  if (table != root.end() && table->second.is_table()) {
+    auto& t = table->second.as_table();
+    const auto baseline = t.find("baseline");
+    if (baseline != t.end() && baseline->second.is_string() &&
+        std::find(only.begin(), only.end(), baseline->second.as_string().str) == only.end()) {
+      t.erase(baseline);
+    }
+  }
+}
+
+namespace {
+
+void checkAxes(const SweepSpec& spec) {
   // Every key and column once.
   std::set<std::string> keys;
   std::set<std::string> columns;
@@ -317,14 +463,16 @@ SweepSpec loadSweep(TomlValue root_value, const std::filesystem::path& path,
       if (!keys.insert(k).second) throw Error(axis.where + "sweep key '" + k + "' is swept twice");
     }
     for (const auto& c : axis.columns()) {
-      if (!columns.insert(c).second || c == kRepetitionKey || c == "point" || c == "controller") {
+      if (!columns.insert(c).second || c == kRepetitionKey || c == "point" || c == "controller" ||
+          c == "shared_from") {
         throw Error(axis.where + "sweep column '" + c +
-                    "' is used twice (or is one of point, controller, repetition)");
+                    "' is used twice (or is one of point, controller, shared_from, repetition)");
       }
     }
   }
-  return spec;
 }
+
+}  // namespace
 
 std::string formatToml(const TomlValue& config) { return toml::format(config, 100); }
 
@@ -336,6 +484,40 @@ std::string pointId(const TomlValue& config, int repetition, const std::string& 
   const std::string text = "octane sweep point\nrevision " + revision + "\nrepetition " +
                            std::to_string(repetition) + "\n" + canonical.dump();
   return sweep_folder::sha256Hex(text).substr(0, 16);
+}
+
+namespace {
+
+/// The run identities of every controller of `config` (runId), the experiment converted once.
+std::vector<std::string> runIds(const TomlValue& config, int repetition,
+                                const std::string& revision) {
+  nlohmann::json canonical = tomlToJson(config);  // std::map objects: sorted keys
+  if (!canonical.is_object()) return {};
+  const auto found = canonical.find("controllers");
+  if (found == canonical.end() || !found->is_array()) return {};
+  const nlohmann::json controllers = *found;
+  // Without the tables that do not change a run; each controller's own table is added below.
+  canonical.erase("controllers");
+  canonical.erase("table");
+  if (canonical.contains("experiment") && canonical["experiment"].is_object()) {
+    canonical["experiment"].erase("output");
+  }
+  std::string common = "octane sweep run\nrevision ";
+  common.append(revision).append("\nrepetition ").append(std::to_string(repetition));
+  common.append("\n").append(canonical.dump()).append("\ncontroller ");
+  std::vector<std::string> ids;
+  for (const auto& c : controllers) {
+    ids.push_back(sweep_folder::sha256Hex(common + c.dump()).substr(0, 16));
+  }
+  return ids;
+}
+
+}  // namespace
+
+std::string runId(const TomlValue& config, std::size_t controller, int repetition,
+                  const std::string& revision) {
+  const std::vector<std::string> ids = runIds(config, repetition, revision);
+  return controller < ids.size() ? ids[controller] : "";
 }
 
 namespace {
@@ -353,6 +535,7 @@ std::vector<SweepPoint> expandSweep(const SweepSpec& spec, const std::string& re
   const std::size_t total = spec.size();
   out.reserve(total);
   std::vector<std::size_t> choice(spec.axes.size(), 0);
+  std::map<std::string, std::size_t> owners;  // run id -> the first point with it
   for (std::size_t n = 0; n < total; ++n) {
     // Mixed radix, repetitions fastest, the last axis next.
     std::size_t rest = n;
@@ -391,14 +574,71 @@ std::vector<SweepPoint> expandSweep(const SweepSpec& spec, const std::string& re
       }
     }
     if (spec.repetitions > 1) p.parameters[kRepetitionKey] = repetition;
-    p.id = pointId(p.config, repetition, revision);
+    p.sweep_id = pointId(p.config, repetition, revision);
+    selectControllers(p.config, spec.only);
+    if (spec.only.empty()) {
+      p.id = p.sweep_id;
+    } else {
+      // The point of the whole sweep with fewer controllers: points that differ only in the
+      // controllers left out stay distinct.
+      std::string text = "octane sweep point --only\n";
+      text += p.sweep_id;
+      for (const auto& name : spec.only) text.append("\n").append(name);
+      p.id = sweep_folder::sha256Hex(text).substr(0, 16);
+    }
+    // The runs: each owned by the first point that has it.
+    const auto& root = p.config.as_table();
+    const auto controllers = root.find("controllers");
+    const std::vector<std::string> ids = runIds(p.config, repetition, revision);
+    for (std::size_t c = 0; c < ids.size(); ++c) {
+      const TomlValue& table = controllers->second.as_array()[c];
+      SweepPointRun run;
+      if (table.is_table()) {
+        const auto name = table.as_table().find("name");
+        if (name != table.as_table().end() && name->second.is_string())
+          run.controller = name->second.as_string().str;
+      }
+      run.id = ids[c];
+      run.owner = owners.emplace(run.id, n).first->second;
+      p.runs.push_back(std::move(run));
+    }
     out.push_back(std::move(p));
   }
   return out;
 }
 
+void checkPivot(const SweepPivot& p, const std::vector<std::string>& parameters,
+                const std::vector<std::string>& controllers,
+                const std::vector<std::string>& metrics, const std::string& at) {
+  for (const std::string* key : {&p.rows, &p.columns}) {
+    if (std::find(parameters.begin(), parameters.end(), *key) == parameters.end()) {
+      throw Error(at + "'" + *key +
+                  "' is not a swept parameter (expected one of: " + joined(parameters) + ")");
+    }
+  }
+  if (p.rows == p.columns) throw Error(at + "rows and columns are the same parameter");
+  for (const auto& q : parameters) {
+    if (q != p.rows && q != p.columns && q != kRepetitionKey) {
+      throw Error(at + "parameter '" + q +
+                  "' would vary inside a cell (expected rows and columns "
+                  "to cover every swept parameter except the repetition)");
+    }
+  }
+  if (std::find(metrics.begin(), metrics.end(), p.metric) == metrics.end()) {
+    throw Error(at + "metric '" + p.metric +
+                "' is not a table column (expected one of [table] columns: " + joined(metrics) +
+                ")");
+  }
+  if (p.controller.empty()
+          ? controllers.size() != 1
+          : std::find(controllers.begin(), controllers.end(), p.controller) == controllers.end()) {
+    throw Error(at + "expected controller = one of: " + joined(controllers));
+  }
+}
+
 void validateSweep(const SweepSpec& spec, const ExperimentRegistry& registry) {
-  auto load = [&](const TomlValue& config) {
+  auto load = [&](TomlValue config) {
+    selectControllers(config, spec.only);
     return loadExperiment(config, spec.source, registry);
   };
   // The base point (every axis at its first value) first, then each value of each axis.
@@ -411,6 +651,10 @@ void validateSweep(const SweepSpec& spec, const ExperimentRegistry& registry) {
         throw Error(axis.where + "sweep " + e.what());
       }
     }
+  }
+  {
+    TomlValue selected = first;
+    selectControllers(selected, spec.only);  // an unknown --only name first, with the names
   }
   Experiment base = [&] {
     try {
@@ -439,33 +683,13 @@ void validateSweep(const SweepSpec& spec, const ExperimentRegistry& registry) {
   const std::vector<std::string> parameters = spec.parameters();
   std::vector<std::string> controllers;
   for (const auto& c : base.controllers) controllers.push_back(c->name());
-  for (const auto& p : spec.pivots) {
-    const std::string at = spec.file + ": [[sweep.pivot]] " + p.metric + ": ";
-    for (const std::string* key : {&p.rows, &p.columns}) {
-      if (std::find(parameters.begin(), parameters.end(), *key) == parameters.end()) {
-        throw Error(at + "'" + *key +
-                    "' is not a swept parameter (expected one of: " + joined(parameters) + ")");
-      }
-    }
-    if (p.rows == p.columns) throw Error(at + "rows and columns are the same parameter");
-    for (const auto& q : parameters) {
-      if (q != p.rows && q != p.columns && q != kRepetitionKey) {
-        throw Error(at + "parameter '" + q +
-                    "' would vary inside a cell (expected rows and columns "
-                    "to cover every swept parameter except the repetition)");
-      }
-    }
-    if (std::find(base.table_columns.begin(), base.table_columns.end(), p.metric) ==
-        base.table_columns.end()) {
-      throw Error(at + "metric '" + p.metric +
-                  "' is not a table column (expected one of [table] columns: " +
-                  joined(base.table_columns) + ")");
-    }
-    if (p.controller.empty() ? controllers.size() != 1
-                             : std::find(controllers.begin(), controllers.end(), p.controller) ==
-                                   controllers.end()) {
-      throw Error(at + "expected controller = one of: " + joined(controllers));
-    }
+  for (std::size_t i = 0; i < spec.pivots.size(); ++i) {
+    const SweepPivot& p = spec.pivots[i];
+    // The file's pivots come first, then the command line's.
+    const std::size_t from_file = spec.pivots.size() - spec.pivot_arguments.size();
+    const std::string at = i < from_file ? spec.file + ": [[sweep.pivot]] " + p.metric + ": "
+                                         : "--pivot " + spec.pivot_arguments[i - from_file] + ": ";
+    checkPivot(p, parameters, controllers, base.table_columns, at);
   }
 }
 

@@ -11,10 +11,12 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <system_error>
 
 #include "octane/core/error.hpp"
+#include "octane/experiments/harness/experiment.hpp"
 #include "octane/experiments/harness/files.hpp"
 
 namespace octane::experiments::sweep_folder {
@@ -27,10 +29,17 @@ Json pointEntry(const Json& point, const PointState& s) {
   Json e = Json::object();
   e["index"] = point["index"];
   e["id"] = point["id"];
+  if (point.contains("sweep_id")) e["sweep_id"] = point["sweep_id"];
   e["parameters"] = point["parameters"];
   e["status"] = s.status;
   e["folder"] = "points/" + point["id"].get<std::string>();
-  if (s.status == "damaged") e["problem"] = s.problem;
+  if (!s.problem.empty()) e["problem"] = s.problem;
+  // Where each controller's row comes from: the point's own run or the point it is shared from.
+  if (s.own == "complete" && s.record.contains("runs")) {
+    e["runs"] = s.record["runs"];
+  } else if (point.contains("runs")) {
+    e["runs"] = point["runs"];
+  }
   if (s.status == "complete") {
     for (const char* k : {"started", "finished", "seconds", "results", "host"}) {
       if (s.record.contains(k)) e[k] = s.record[k];
@@ -72,7 +81,9 @@ void checkWritableFolder(const fs::path& dir) {
   fs::remove(probe, ec);
 }
 
-PointState scanPoint(const fs::path& dir, const std::string& id, Check check) {
+namespace {
+
+PointState scanOwn(const fs::path& dir, const std::string& id, Check check) {
   PointState s;
   std::error_code ec;
   const fs::path folder = dir / "points" / id;
@@ -81,6 +92,9 @@ PointState scanPoint(const fs::path& dir, const std::string& id, Check check) {
     try {
       s.record = readJson(complete);
       s.problem = checkPointFiles(folder, s.record, check);
+      if (s.problem.empty() && !(s.record.contains("runs") && s.record["runs"].is_array())) {
+        s.problem = complete.string() + ": no run list (written by an older octane)";
+      }
     } catch (const Error& e) {
       s.record = Json::object();
       s.problem = e.what();
@@ -106,8 +120,85 @@ PointState scanPoint(const fs::path& dir, const std::string& id, Check check) {
   return s;
 }
 
+}  // namespace
+
+PointState scanPoint(const fs::path& dir, const std::string& id, Check check) {
+  PointState s = scanOwn(dir, id, check);
+  s.own = s.status;
+  return s;
+}
+
+RunSource findRun(const std::string& id, const Json& record, const Json& run,
+                  const StateOf& state_of) {
+  RunSource source;
+  source.point = id;
+  source.record = &record;
+  const std::string run_id = run.value("run", "");
+  Json entry = run;
+  for (int depth = 0; depth < 16; ++depth) {
+    const std::string from = entry.value("from", "");
+    if (from == source.point) return source;
+    if (from.empty() || !pathComponentProblem(from).empty()) {
+      source.status = "damaged";
+      source.problem = "point " + source.point + ": point.json: a run without a valid source";
+      return source;
+    }
+    const PointState& s = state_of(from);
+    source.point = from;
+    if (s.own != "complete") {
+      source.status = s.own == "failed" || s.own == "damaged" ? s.own : "pending";
+      source.problem = s.problem;
+      return source;
+    }
+    source.record = &s.record;
+    const Json& runs = s.record["runs"];
+    const auto it = std::find_if(runs.begin(), runs.end(),
+                                 [&](const Json& r) { return r.value("run", "") == run_id; });
+    if (it == runs.end()) {
+      source.status = "damaged";
+      source.problem = "point " + from + " does not have the run " + run_id;
+      return source;
+    }
+    entry = *it;
+  }
+  source.status = "damaged";
+  source.problem = "run " + run_id + ": shared through more than 16 points";
+  return source;
+}
+
+void resolveShared(const std::vector<std::string>& ids, std::vector<PointState>& states,
+                   const StateOf& outside) {
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < ids.size(); ++i) index.emplace(ids[i], i);
+  // Sources are looked up by their own state (and record), which this loop does not change.
+  const StateOf state_of = [&](const std::string& id) -> const PointState& {
+    const auto it = index.find(id);
+    return it == index.end() ? outside(id) : states[it->second];
+  };
+  std::vector<std::size_t> rerun;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    PointState& s = states[i];
+    if (s.own != "complete") continue;
+    for (const auto& run : s.record["runs"]) {
+      if (run.value("from", "") == ids[i]) continue;
+      const RunSource source = findRun(ids[i], s.record, run, state_of);
+      if (source.status == "complete") continue;
+      s.status = source.status;
+      s.problem = "the run of '" + run.value("controller", "") + "' is shared from point " +
+                  source.point + ", which is " + source.status;
+      if (!source.problem.empty()) s.problem.append(" (").append(source.problem).append(")");
+      // Another sweep's point: nothing of this sweep re-runs it, so this point runs again.
+      if (index.count(source.point) == 0) rerun.push_back(i);
+      break;
+    }
+  }
+  for (std::size_t i : rerun) states[i].own = states[i].status = "damaged";
+}
+
 Json manifest(const Json& header, const Json& points, const std::vector<PointState>& states) {
   Json m = header;
+  std::size_t runs = 0;    // controller runs the complete points hold
+  std::size_t shared = 0;  // rows shared from another point's run
   std::size_t complete = 0;
   std::size_t failed = 0;
   std::size_t damaged = 0;
@@ -116,13 +207,24 @@ Json manifest(const Json& header, const Json& points, const std::vector<PointSta
     complete += states[i].status == "complete";
     failed += states[i].status == "failed";
     damaged += states[i].status == "damaged";
+    if (states[i].status == "complete") {
+      for (const auto& r : states[i].record["runs"]) {
+        if (r.value("from", "") == points[i].value("id", "")) {
+          ++runs;
+        } else {
+          ++shared;
+        }
+      }
+    }
     entries.push_back(pointEntry(points[i], states[i]));
   }
   m["counts"] = {{"total", states.size()},
                  {"complete", complete},
                  {"failed", failed},
                  {"damaged", damaged},
-                 {"pending", states.size() - complete - failed - damaged}};
+                 {"pending", states.size() - complete - failed - damaged},
+                 {"runs", runs},
+                 {"shared", shared}};
   m["points"] = std::move(entries);
   return m;
 }

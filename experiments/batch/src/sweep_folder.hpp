@@ -3,6 +3,7 @@
 // layout): each point's state on disk, the manifest built from the states, JSON written aside.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,10 @@ struct PointState {
   std::string status = "pending";  // "complete" | "failed" | "pending" | "damaged"
   Json record;                     // point.json or failed/<id>.json
   std::string problem;             // damaged: the file and what is wrong with it
+  /// The state of the point's own folder (its own runs), before the runs it shares from other
+  /// points are looked at (resolveShared): what decides whether the point is (re-)run. Equal to
+  /// `status` unless a shared run's source is not complete.
+  std::string own = "pending";
 };
 
 /// How much scanPoint checks of a complete point against the file list of its point.json: that
@@ -46,6 +51,33 @@ std::string checkPointFiles(const std::filesystem::path& folder, const Json& rec
 /// its files check (else damaged, with the problem), failed when failed/<id>.json exists.
 PointState scanPoint(const std::filesystem::path& dir, const std::string& id,
                      Check check = Check::Contents);
+
+/// The file a point keeps its own runs' metrics in (every metric key, full precision): the
+/// tables read every row, shared or not, from the runs.csv of the point that ran it.
+inline constexpr const char* kRunsFile = "runs.csv";
+
+/// The own state of any point of the folder by id (a point of the sweep, or one outside it that a
+/// run is shared from).
+using StateOf = std::function<const PointState&(const std::string& id)>;
+
+/// Where a run of a point is: the point whose folder holds it (following "shared from" through
+/// at most 16 points), or why it cannot be read (`status` that point's state).
+struct RunSource {
+  std::string point;
+  const Json* record = nullptr;  // the holder's point.json
+  std::string status = "complete";
+  std::string problem;
+};
+RunSource findRun(const std::string& id, const Json& record, const Json& run,
+                  const StateOf& state_of);
+
+/// Gives every point whose own folder is complete the state of the runs it shares: a source that
+/// is damaged, failed or pending makes it damaged, failed or pending too, with a problem naming
+/// the source (never published). A source outside `ids` (another sweep's point) that is not
+/// complete makes the point's own state damaged: it is re-run. `states[i]` is the own state of
+/// the point ids[i] on entry.
+void resolveShared(const std::vector<std::string>& ids, std::vector<PointState>& states,
+                   const StateOf& outside);
 
 /// A claim on a point: claims/<id>.claim, created exclusively (O_CREAT | O_EXCL) with its owner's
 /// host and pid. Its modification time is the owner's heartbeat (touched every couple of

@@ -53,13 +53,16 @@ std::string shortNumber(double x, int digits = 4) {
 struct Row {
   std::size_t point;  // index into the manifest's points
   std::string controller;
-  std::vector<std::string> cells;  // metric values as written (full precision)
+  std::string shared_from;                 // the point whose run it is; "" for the point's own
+  std::map<std::string, std::string> row;  // the point's columns: metric values as written
+  std::vector<std::string> cells;          // per Tables::metrics (full precision)
 };
 
 struct Tables {
   std::vector<std::string> metrics;
   std::map<std::string, std::string> units;
   std::vector<Row> rows;
+  std::map<std::size_t, std::string> baselines;  // per point with a [table] baseline
 };
 
 std::string columnHeader(const std::string& key, const std::map<std::string, std::string>& units) {
@@ -145,37 +148,69 @@ namespace {
 
 double median(const std::vector<double>& v) { return v.empty() ? NAN : quantile(v, 0.5); }
 
-/// The rows of every complete point's comparison.csv, with the metrics' units.
-Tables readTables(const fs::path& dir, const Json& points, const std::vector<PointState>& states) {
+/// A point's runs.csv: controller -> metric key -> value as written (full precision).
+using RunValues = std::map<std::string, std::map<std::string, std::string>>;
+
+RunValues readRunValues(const fs::path& folder) {
+  const fs::path file = folder / sweep_folder::kRunsFile;
+  const auto csv = parseCsv(readTextFile(file));
+  if (csv.empty()) throw Error(file.string() + ": missing or empty");
+  RunValues out;
+  for (std::size_t r = 1; r < csv.size(); ++r) {
+    if (csv[r].empty()) continue;
+    auto& values = out[csv[r][0]];
+    for (std::size_t c = 1; c < csv[0].size() && c < csv[r].size(); ++c)
+      values[csv[0][c]] = csv[r][c];
+  }
+  return out;
+}
+
+/// One row per controller of every complete point, each from the runs.csv of the point that
+/// holds its run (the point itself, or the one it is shared from), with the metrics' units.
+Tables readTables(const fs::path& dir, const Json& points, const std::vector<PointState>& states,
+                  const sweep_folder::StateOf& state_of) {
   Tables t;
   bool have_units = false;
+  std::map<std::string, RunValues> values;  // per holding point
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (states[i].status != "complete") continue;
     const std::string id = points[i]["id"].get<std::string>();
-    const std::string results = states[i].record.value("results", "");
-    const fs::path folder = dir / "points" / id / results;
-    const auto csv = parseCsv(readTextFile(folder / "comparison.csv"));
-    if (csv.empty()) throw Error((folder / "comparison.csv").string() + ": missing or empty");
-    const std::vector<std::string>& head = csv[0];
-    std::vector<std::size_t> where(t.metrics.size(), std::string::npos);
-    for (std::size_t c = 1; c < head.size(); ++c) {
-      auto it = std::find(t.metrics.begin(), t.metrics.end(), head[c]);
-      if (it == t.metrics.end()) {
-        t.metrics.push_back(head[c]);
-        where.push_back(c);
-      } else {
-        where[static_cast<std::size_t>(it - t.metrics.begin())] = c;
-      }
+    const Json& record = states[i].record;
+    const auto columns = record.value("columns", std::vector<std::string>{});
+    // Every row of the point or none (a source that is not complete).
+    std::vector<sweep_folder::RunSource> sources;
+    for (const auto& run : record["runs"]) {
+      sources.push_back(sweep_folder::findRun(id, record, run, state_of));
+      if (sources.back().status != "complete") break;
     }
-    for (std::size_t r = 1; r < csv.size(); ++r) {
-      Row row{i, csv[r].empty() ? "" : csv[r][0], {}};
-      for (std::size_t k = 0; k < t.metrics.size(); ++k) {
-        row.cells.push_back(where[k] < csv[r].size() ? csv[r][where[k]] : "");
+    if (!sources.empty() && sources.back().status != "complete") continue;
+    if (!record.value("baseline", "").empty()) t.baselines[i] = record.value("baseline", "");
+    for (const auto& c : columns) {
+      if (std::find(t.metrics.begin(), t.metrics.end(), c) == t.metrics.end())
+        t.metrics.push_back(c);
+    }
+    for (std::size_t r = 0; r < sources.size(); ++r) {
+      const Json& run = record["runs"][r];
+      const sweep_folder::RunSource& source = sources[r];
+      const std::string controller = run.value("controller", "");
+      const fs::path holder = dir / "points" / source.point;
+      auto it = values.find(source.point);
+      if (it == values.end()) it = values.emplace(source.point, readRunValues(holder)).first;
+      const auto found = it->second.find(controller);
+      if (found == it->second.end()) {
+        throw Error((holder / sweep_folder::kRunsFile).string() + ": no row for '" + controller +
+                    "'");
+      }
+      Row row{i, controller, source.point == id ? "" : source.point, {}, {}};
+      for (const auto& c : columns) {
+        const auto v = found->second.find(c);
+        row.row[c] = v == found->second.end() ? "n/a" : v->second;
       }
       t.rows.push_back(std::move(row));
       if (!have_units) {
         // Units from the first run's metadata.
-        const fs::path meta = folder / fileSafeName(t.rows.back().controller) / "metadata.json";
+        const fs::path meta = holder / source.record->value("results", "") /
+                              fileSafeName(controller) / "metadata.json";
         if (fs::exists(meta)) {
           const Json j = readJson(meta);
           if (j.contains("metrics") && j["metrics"].is_object()) {
@@ -186,17 +221,51 @@ Tables readTables(const fs::path& dir, const Json& points, const std::vector<Poi
       }
     }
   }
-  for (auto& row : t.rows) row.cells.resize(t.metrics.size());
-
+  for (auto& row : t.rows) {
+    for (const auto& k : t.metrics) {
+      const auto v = row.row.find(k);
+      row.cells.push_back(v == row.row.end() ? "" : v->second);
+    }
+  }
   return t;
 }
 
+/// The rows of the points with a [table] baseline divided by their point's baseline row (which
+/// may be shared from another point), as comparison_relative.csv divides them; the others empty.
+Tables relativeTables(const Tables& t) {
+  Tables r = t;
+  r.units.clear();
+  for (auto& row : r.rows) {
+    const auto baseline = t.baselines.find(row.point);
+    const Row* base = nullptr;
+    if (baseline != t.baselines.end()) {
+      for (const auto& b : t.rows) {
+        if (b.point == row.point && b.controller == baseline->second) base = &b;
+      }
+    }
+    for (std::size_t k = 0; k < row.cells.size(); ++k) {
+      if (base == nullptr || row.cells[k].empty()) {
+        row.cells[k] = "";
+        continue;
+      }
+      const double v = parseNumber(row.cells[k]);
+      const double b = parseNumber(base->cells[k]);
+      const double ratio = b != 0.0 ? v / b : (v == 0.0 ? 1.0 : NAN);
+      char buffer[40];
+      std::snprintf(buffer, sizeof buffer, "%.17g", ratio);
+      row.cells[k] = std::isnan(ratio) ? "n/a" : buffer;
+    }
+  }
+  return r;
+}
+
 /// table.*: one row per (point, controller).
-void writePointTable(const fs::path& dir, const Json& points,
+void writePointTable(const fs::path& dir, const std::string& name, const Json& points,
                      const std::vector<std::string>& parameters, const Tables& t) {
   std::vector<std::string> head = {"point"};
   head.insert(head.end(), parameters.begin(), parameters.end());
   head.emplace_back("controller");
+  head.emplace_back("shared_from");
   std::string csv = csvLine([&] {
     std::vector<std::string> h = head;
     h.insert(h.end(), t.metrics.begin(), t.metrics.end());
@@ -210,6 +279,7 @@ void writePointTable(const fs::path& dir, const Json& points,
     for (const auto& k : parameters)
       fields.push_back(p["parameters"].contains(k) ? cellText(p["parameters"][k]) : "");
     fields.push_back(row.controller);
+    fields.push_back(row.shared_from);
     std::vector<std::string> m = fields;
     std::vector<std::string> l;
     for (const auto& f : fields) l.push_back(escapeLatex(f));
@@ -224,9 +294,9 @@ void writePointTable(const fs::path& dir, const Json& points,
   }
   std::vector<std::string> pretty = head;
   for (const auto& k : t.metrics) pretty.push_back(columnHeader(k, t.units));
-  writeFileAtomically(dir / "table.csv", csv);
-  writeFileAtomically(dir / "table.md", markdownTable(pretty, md));
-  writeFileAtomically(dir / "table.tex", latexTable(pretty, tex, head.size()));
+  writeFileAtomically(dir / (name + ".csv"), csv);
+  writeFileAtomically(dir / (name + ".md"), markdownTable(pretty, md));
+  writeFileAtomically(dir / (name + ".tex"), latexTable(pretty, tex, head.size()));
 }
 
 /// summary.*: the repetitions of each (parameters, controller) aggregated.
@@ -425,42 +495,97 @@ void copyAside(const fs::path& from, const fs::path& to) {
 }
 
 /// A sweep folder as its points say it is: the manifest's header and point list (sweep.json), each
-/// point's state scanned with its files checked, and the counts.
+/// point's state scanned with its files checked and its shared runs resolved, and the counts.
 struct ScannedSweep {
+  fs::path dir;
   Json header;
   Json points;
   std::vector<PointState> states;
+  std::map<std::string, PointState> outside;  // points outside the sweep runs are shared from
+  std::map<std::string, std::size_t> index;   // id -> its point
   SweepCounts counts;
+
+  const PointState& outsideState(const std::string& id) {
+    auto it = outside.find(id);
+    if (it == outside.end()) it = outside.emplace(id, scanPoint(dir, id)).first;
+    return it->second;
+  }
+  sweep_folder::StateOf stateOf() {
+    return [this](const std::string& id) -> const PointState& {
+      const auto it = index.find(id);
+      return it == index.end() ? outsideState(id) : states[it->second];
+    };
+  }
 };
 
 ScannedSweep scanSweep(const fs::path& dir) {
   const Json old = readManifest(dir);
   ScannedSweep scan;
+  scan.dir = dir;
   scan.header = old;
   scan.header.erase("points");
   scan.header.erase("counts");
   scan.points = old["points"];
   scan.states.reserve(scan.points.size());
+  std::vector<std::string> ids;
+  for (const auto& p : scan.points) {
+    ids.push_back(p.value("id", ""));
+    scan.index.emplace(ids.back(), ids.size() - 1);
+    scan.states.push_back(scanPoint(dir, ids.back()));
+  }
+  sweep_folder::resolveShared(
+      ids, scan.states,
+      [&scan](const std::string& id) -> const PointState& { return scan.outsideState(id); });
   SweepCounts& c = scan.counts;
   c.total = scan.points.size();
-  for (const auto& p : scan.points) {
-    const std::string id = p.value("id", "");
-    scan.states.push_back(scanPoint(dir, id));
-    const PointState& s = scan.states.back();
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const PointState& s = scan.states[i];
     c.complete += s.status == "complete";
     c.failed += s.status == "failed";
     if (s.status == "damaged") {
       ++c.damaged;
-      c.problems.push_back("point " + id + ": " + s.problem);
+      c.problems.push_back("point " + ids[i] + ": " + s.problem);
     }
   }
   c.pending = c.total - c.complete - c.failed - c.damaged;
+  const Json m = manifest(scan.header, scan.points, scan.states);
+  c.runs = m["counts"]["runs"].get<std::size_t>();
+  c.shared = m["counts"]["shared"].get<std::size_t>();
   return scan;
+}
+
+/// The points whose runs the complete points of `dir` (among `ids`) share.
+std::set<std::string> sharedSources(const fs::path& dir, const std::set<std::string>& ids) {
+  std::set<std::string> out;
+  for (const auto& id : ids) {
+    const PointState s = scanPoint(dir, id, sweep_folder::Check::Sizes);
+    if (s.own != "complete") continue;
+    for (const auto& r : s.record["runs"]) {
+      const std::string from = r.value("from", "");
+      if (from != id && pathComponentProblem(from).empty()) out.insert(from);
+    }
+  }
+  return out;
+}
+
+/// Copies point `id` from `from` (complete there) over a missing or damaged one in `output`.
+void copyPoint(const fs::path& from, const fs::path& output, const std::string& id) {
+  std::error_code ec;
+  if (fs::exists(output / "points" / id)) {
+    // Replaced by the complete copy: renamed away first, never half there.
+    const fs::path aside = output / "points" / (".damaged-merge-" + id);
+    fs::rename(output / "points" / id, aside, ec);
+    fs::remove_all(aside, ec);
+  }
+  copyAside(from / "points" / id, output / "points" / id);
+  fs::remove(output / "failed" / (id + ".json"), ec);
+  fs::remove(output / "failed" / (id + ".log"), ec);
 }
 
 }  // namespace
 
-SweepCounts mergeSweeps(const std::vector<fs::path>& dirs, const fs::path& output) {
+SweepCounts mergeSweeps(const std::vector<fs::path>& dirs, const fs::path& output,
+                        const std::vector<SweepPivot>& pivots) {
   if (dirs.empty()) throw Error("sweep merge: expected at least one sweep folder");
   sweep_folder::checkWritableFolder(output);
   std::vector<fs::path> sources = dirs;
@@ -482,15 +607,7 @@ SweepCounts mergeSweeps(const std::vector<fs::path>& dirs, const fs::path& outpu
       if (have.status == "complete") continue;
       const PointState theirs = scanPoint(dir, id);
       if (theirs.status == "complete") {
-        if (have.status == "damaged") {
-          // Replaced by the complete copy: renamed away first, never half there.
-          const fs::path aside = output / "points" / (".damaged-merge-" + id);
-          fs::rename(output / "points" / id, aside, ec);
-          fs::remove_all(aside, ec);
-        }
-        copyAside(dir / "points" / id, output / "points" / id);
-        fs::remove(output / "failed" / (id + ".json"), ec);
-        fs::remove(output / "failed" / (id + ".log"), ec);
+        copyPoint(dir, output, id);
       } else if (theirs.status == "failed" && have.status == "pending") {
         fs::create_directories(output / "failed");
         for (const char* ext : {".json", ".log"}) {
@@ -500,18 +617,63 @@ SweepCounts mergeSweeps(const std::vector<fs::path>& dirs, const fs::path& outpu
       }
     }
   }
+  // The points outside the sweep that runs are shared from (an earlier sweep of the same file
+  // with --only), as far as the shares go.
+  std::set<std::string> wanted(ids.begin(), ids.end());
+  for (int round = 0; round < 16; ++round) {
+    bool copied = false;
+    for (const auto& id : sharedSources(output, wanted)) {
+      wanted.insert(id);
+      if (scanPoint(output, id).own == "complete") continue;
+      for (const auto& dir : dirs) {
+        if (fs::equivalent(dir, output, ec) || scanPoint(dir, id).own != "complete") continue;
+        copyPoint(dir, output, id);
+        copied = true;
+        break;
+      }
+    }
+    if (!copied) break;
+  }
   if (!fs::exists(output / "sweep.json")) writeJsonAtomically(output / "sweep.json", first);
-  return mergeSweep(output);
+  return mergeSweep(output, pivots);
 }
 
-SweepCounts mergeSweep(const fs::path& dir) {
+SweepCounts mergeSweep(const fs::path& dir, const std::vector<SweepPivot>& pivots) {
   ScannedSweep scan = scanSweep(dir);
-  writeJsonAtomically(dir / "sweep.json", manifest(scan.header, scan.points, scan.states));
-  scan.counts.merged = true;
   const std::vector<std::string> parameters =
       scan.header["parameters"].get<std::vector<std::string>>();
-  const Tables t = readTables(dir, scan.points, scan.states);
-  writePointTable(dir, scan.points, parameters, t);
+  const Tables t = readTables(dir, scan.points, scan.states, scan.stateOf());
+  if (!pivots.empty()) {
+    // Checked against the finished sweep as the file's are against the experiment, then kept in
+    // the manifest.
+    std::vector<std::string> controllers;
+    for (const auto& row : t.rows) {
+      if (std::find(controllers.begin(), controllers.end(), row.controller) == controllers.end())
+        controllers.push_back(row.controller);
+    }
+    Json& list = scan.header["pivots"];
+    if (!list.is_array()) list = Json::array();
+    for (const auto& p : pivots) {
+      const std::string at = "--pivot " + p.metric + ":" + p.rows + ":" + p.columns +
+                             (p.controller.empty() ? "" : "@" + p.controller) + ": ";
+      checkPivot(p, parameters, controllers, t.metrics, at);
+      const Json entry = {{"metric", p.metric},
+                          {"rows", p.rows},
+                          {"columns", p.columns},
+                          {"controller", p.controller}};
+      if (std::find(list.begin(), list.end(), entry) == list.end()) list.push_back(entry);
+    }
+  }
+  writeJsonAtomically(dir / "sweep.json", manifest(scan.header, scan.points, scan.states));
+  scan.counts.merged = true;
+  writePointTable(dir, "table", scan.points, parameters, t);
+  std::error_code ec;
+  if (t.baselines.empty()) {
+    for (const char* f : {"table_relative.csv", "table_relative.md", "table_relative.tex"})
+      fs::remove(dir / f, ec);
+  } else {
+    writePointTable(dir, "table_relative", scan.points, parameters, relativeTables(t));
+  }
   writeSummary(dir, scan.header, scan.points, parameters, t);
   writePivots(dir, scan.header, scan.points, t);
   return scan.counts;

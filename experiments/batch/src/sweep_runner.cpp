@@ -69,6 +69,8 @@ Json sweepHeader(const SweepSpec& spec, const std::vector<SweepPoint>& points) {
                                          .value("name", "");
   h["config_file"] = spec.source.string();
   h["set"] = spec.set_arguments;
+  h["zip"] = spec.zip_arguments;
+  h["only"] = spec.only;
   h["revision"] = buildInfo().git_revision;
   h["parameters"] = spec.parameters();
   h["repetition"] = spec.repetitions > 1 ? Json(kRepetitionKey) : Json(nullptr);
@@ -84,10 +86,21 @@ Json sweepHeader(const SweepSpec& spec, const std::vector<SweepPoint>& points) {
   return h;
 }
 
+/// The points as sweep.json lists them; `runs` says which point owns each controller's run (the
+/// first in sweep order with it), `sweep_id` the id without --only (what makes it the same sweep).
 Json pointList(const std::vector<SweepPoint>& points) {
   Json list = Json::array();
-  for (const auto& p : points)
-    list.push_back({{"index", p.index}, {"id", p.id}, {"parameters", p.parameters}});
+  for (const auto& p : points) {
+    Json runs = Json::array();
+    for (const auto& r : p.runs) {
+      runs.push_back({{"controller", r.controller}, {"run", r.id}, {"from", points[r.owner].id}});
+    }
+    list.push_back({{"index", p.index},
+                    {"id", p.id},
+                    {"sweep_id", p.sweep_id},
+                    {"parameters", p.parameters},
+                    {"runs", runs}});
+  }
   return list;
 }
 
@@ -173,9 +186,11 @@ void refuseOtherSweep(const fs::path& dir, const std::vector<SweepPoint>& points
   if (fs::exists(dir / "sweep.json")) {
     const Json old = readJson(dir / "sweep.json");
     const Json& old_points = old.contains("points") ? old["points"] : Json::array();
+    // The same sweep with another --only is the same sweep: its runs are shared.
     bool same = old_points.size() == points.size();
     for (std::size_t i = 0; same && i < points.size(); ++i) {
-      same = old_points[i].value("id", "") == points[i].id;
+      const std::string old_id = old_points[i].value("id", "");
+      same = old_points[i].value("sweep_id", old_id) == points[i].sweep_id;
     }
     if (!same) {
       throw Error(
@@ -313,7 +328,7 @@ class SweepRun {
                     true);
     progress.finish();
     progress_ = nullptr;
-    writeManifest();
+    writeManifest(true);
     if (!counts_.interrupted) mergeWhenNothingIsPending();
     return counts_;
   }
@@ -334,11 +349,19 @@ class SweepRun {
     fs::create_directories(dir_ / "failed");
     refuseOtherSweep(dir_, points_);
     states_.reserve(points_.size());
-    for (const auto& p : points_) states_.push_back(scanPoint(dir_, p.id));
+    for (const auto& p : points_) {
+      states_.push_back(scanPoint(dir_, p.id));
+      ids_.push_back(p.id);
+    }
+    indexRuns();
+    // A point sharing a run from a point outside this sweep that is no longer complete runs again.
+    const std::vector<PointState> resolved = effective();
+    for (std::size_t i = 0; i < states_.size(); ++i) {
+      if (resolved[i].own != states_[i].own) states_[i] = resolved[i];
+    }
     todo_ = pointsToRun(states_, options_);
-    writeManifest();
     counts_.total = points_.size();
-    recount();
+    writeManifest(true);
   }
 
   void announce() const {
@@ -353,9 +376,51 @@ class SweepRun {
         options_.jobs, options_.jobs == 1 ? "" : "s", shard.c_str());
   }
 
-  void recount() {
+  /// The points' states with their shared runs looked at (states_ holds their own folders').
+  std::vector<PointState> effective() {
+    std::vector<PointState> s = states_;
+    sweep_folder::resolveShared(
+        ids_, s, [this](const std::string& id) -> const PointState& { return outsideState(id); });
+    return s;
+  }
+
+  /// A point outside this sweep (an earlier sweep of the file with other --only) that runs are
+  /// shared from; scanned once.
+  const PointState& outsideState(const std::string& id) {
+    auto it = outside_.find(id);
+    if (it == outside_.end()) it = outside_.emplace(id, scanPoint(dir_, id, Check::Contents)).first;
+    return it->second;
+  }
+
+  /// Which point holds each run already: this sweep's complete points, then the complete points
+  /// of the folder outside it, so that a run is never done twice in one folder.
+  void indexRuns() {
+    std::set<std::string> ours(ids_.begin(), ids_.end());
+    auto add = [&](const std::string& id, const PointState& s) {
+      if (s.own != "complete") return;
+      for (const auto& r : s.record["runs"]) {
+        if (r.value("from", "") == id) holders_.emplace(r.value("run", ""), id);
+      }
+    };
+    for (std::size_t i = 0; i < ids_.size(); ++i) add(ids_[i], states_[i]);
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir_ / "points", ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name.size() != 16 || name.find_first_not_of("0123456789abcdef") != std::string::npos ||
+          ours.count(name) > 0) {
+        continue;
+      }
+      add(name, outsideState(name));
+    }
+  }
+
+  /// The counts while points run: of the points' own folders (cheap; shared runs are resolved
+  /// by writeManifest).
+  void recount() { count(states_); }
+
+  void count(const std::vector<PointState>& states) {
     counts_.complete = counts_.failed = counts_.damaged = 0;
-    for (const auto& s : states_) {
+    for (const auto& s : states) {
       counts_.complete += s.status == "complete";
       counts_.failed += s.status == "failed";
       counts_.damaged += s.status == "damaged";
@@ -363,8 +428,15 @@ class SweepRun {
     counts_.pending = counts_.total - counts_.complete - counts_.failed - counts_.damaged;
   }
 
-  void writeManifest() {
-    writeJsonAtomically(dir_ / "sweep.json", manifest(header_, list_, states_));
+  /// sweep.json with the shared runs resolved; `final`: the counts too.
+  void writeManifest(bool final = false) {
+    const std::vector<PointState> states = effective();
+    const Json m = manifest(header_, list_, states);
+    writeJsonAtomically(dir_ / "sweep.json", m);
+    if (!final) return;
+    count(states);
+    counts_.runs = m["counts"]["runs"].get<std::size_t>();
+    counts_.shared = m["counts"]["shared"].get<std::size_t>();
   }
 
   /// Point i's folder is prepared aside (config.toml, a draft point.json) for its worker.
@@ -390,11 +462,31 @@ class SweepRun {
                   {"id", p.id},
                   {"parameters", p.parameters},
                   {"repetition", p.repetition},
-                  {"revision", header_["revision"]}};
+                  {"revision", header_["revision"]},
+                  {"runs", runsOf(i)}};
     writeTextFile(partial / "point.json", draft.dump(2) + "\n");
     const pid_t pid = startWorker(exe_, partial, dir_ / "points" / p.id, self_);
     running_[pid] = Running{i, partial, Clock::now()};
     return true;
+  }
+
+  /// Where point i's controllers' runs are to come from: the point that holds the run already,
+  /// else the first point of the sweep with it (the point itself: it runs it), unless that point
+  /// failed.
+  Json runsOf(std::size_t i) const {
+    const SweepPoint& p = points_[i];
+    Json runs = Json::array();
+    for (const auto& r : p.runs) {
+      std::string from = points_[r.owner].id;
+      const auto held = holders_.find(r.id);
+      if (held != holders_.end()) {
+        from = held->second;
+      } else if (r.owner != i && states_[r.owner].own == "failed" && !options_.retry_failed) {
+        from = p.id;
+      }
+      runs.push_back({{"controller", r.controller}, {"run", r.id}, {"from", from}});
+    }
+    return runs;
   }
 
   /// A worker ended: its point is complete, interrupted (it stays pending) or failed (recorded).
@@ -419,6 +511,11 @@ class SweepRun {
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && s.status == "complete") {
       fs::remove(dir_ / "failed" / (p.id + ".json"), ec);
       fs::remove(dir_ / "failed" / (p.id + ".log"), ec);
+      for (const auto& run : s.record["runs"]) {
+        if (run.value("from", "") != p.id) continue;
+        ++counts_.runs_here;
+        holders_.emplace(run.value("run", ""), p.id);
+      }
     } else if (s.status != "complete" && (stopped || g_interrupted != 0)) {
       fs::remove_all(r.partial, ec);
       if (!options_.quiet) {
@@ -506,12 +603,14 @@ class SweepRun {
         states_[i] = scanPoint(dir_, points_[i].id, Check::Sizes);
       }
     }
-    recount();
+    writeManifest(true);
     if (counts_.pending + counts_.damaged != 0) return;
     const SweepCounts merged = mergeSweep(dir_);
     counts_.complete = merged.complete;
     counts_.failed = merged.failed;
     counts_.pending = merged.pending;
+    counts_.runs = merged.runs;
+    counts_.shared = merged.shared;
     counts_.merged = true;
   }
 
@@ -524,7 +623,10 @@ class SweepRun {
   const std::string host_;
   const pid_t self_;
   const std::string exe_;
-  std::vector<PointState> states_;
+  std::vector<PointState> states_;  // each point's own folder
+  std::vector<std::string> ids_;
+  std::map<std::string, PointState> outside_;   // points outside the sweep runs are shared from
+  std::map<std::string, std::string> holders_;  // run id -> the point holding it
   std::vector<std::size_t> todo_;
   SweepCounts counts_;
   std::map<pid_t, Running> running_;
@@ -561,15 +663,42 @@ int runSweepPoint(const fs::path& partial, const fs::path& final,
   const std::string started = utcTimestamp();
   Experiment e = loadExperiment(partial / "config.toml", registry);
   e.source = final / "config.toml";  // where the metadata will find it
-  ExperimentOutput out = runExperiment(e, partial);
+  Json controllers = Json::array();
+  for (const auto& c : e.controllers) controllers.push_back(c->name());
+  // The runs another point holds are not run here (point.json: runs[].from).
+  const std::string id = point.value("id", "");
+  std::set<std::string> shared;
+  if (!point.contains("runs") || !point["runs"].is_array()) {
+    throw Error((partial / "point.json").string() + ": no run list");
+  }
+  for (const auto& r : point["runs"]) {
+    if (r.value("from", "") != id) shared.insert(r.value("controller", ""));
+  }
+  e.controllers.erase(std::remove_if(e.controllers.begin(), e.controllers.end(),
+                                     [&](const auto& c) { return shared.count(c->name()) > 0; }),
+                      e.controllers.end());
+  point["columns"] = e.table_columns;
+  point["baseline"] = e.table_baseline;
+  // The point's own comparison tables list its own runs; a relative table needs its baseline
+  // among them (the sweep's table_relative.* has every row).
+  if (shared.count(e.table_baseline) > 0) e.table_baseline.clear();
+  if (!e.controllers.empty()) {
+    ExperimentOutput out = runExperiment(e, partial);
+    std::vector<std::string> keys;
+    for (const auto& m : out.metrics) {
+      for (const auto& v : m.named()) {
+        if (std::find(keys.begin(), keys.end(), v.key) == keys.end()) keys.push_back(v.key);
+      }
+    }
+    writeFileAtomically(partial / sweep_folder::kRunsFile,
+                        makeComparisonTable(out.metrics, keys).csv());
+  }
   point["status"] = "complete";
   point["started"] = started;
   point["finished"] = utcTimestamp();
   point["seconds"] = std::chrono::duration<double>(Clock::now() - start).count();
   point["host"] = fileSafeHostName();
   point["results"] = e.settings.name;
-  Json controllers = Json::array();
-  for (const auto& c : e.controllers) controllers.push_back(c->name());
   point["controllers"] = controllers;
   std::error_code ec;
   fs::remove(partial / "log.txt", ec);

@@ -96,8 +96,8 @@ controller = "LQR stiff"
     ids.insert(id);
     EXPECT_EQ(p["folder"], "points/" + id);
     EXPECT_GT(p["seconds"].get<double>(), 0.0);
-    for (const char* f :
-         {"config.toml", "point.json", "small/comparison.csv", "small/LQR_soft/trajectory.csv"}) {
+    for (const char* f : {"config.toml", "point.json", "runs.csv", "small/comparison.csv",
+                          "small/LQR_stiff/trajectory.csv"}) {
       EXPECT_TRUE(fs::exists(out / "points" / id / f)) << id << " " << f;
     }
   }
@@ -106,20 +106,27 @@ controller = "LQR stiff"
   EXPECT_EQ(m["points"][1]["parameters"]["controllers[LQR stiff].weights.r"],
             nlohmann::json({1.0}));
 
-  // table.csv: point, the parameters, controller, the comparison table's metric columns.
+  // LQR soft does not depend on LQR stiff's weights: run once per mass, shared by the other point.
+  EXPECT_EQ(m["counts"]["runs"], 9);
+  EXPECT_EQ(m["counts"]["shared"], 3);
+
+  // table.csv: point, the parameters, controller, shared_from (the point whose run a shared row
+  // is), the comparison table's metric columns.
   const auto table = parseCsv(readFile(out / "table.csv"));
   ASSERT_EQ(table.size(), 13u);
   const auto comparison = parseCsv(
       readFile(out / "points" / m["points"][0]["id"].get<std::string>() / "small/comparison.csv"));
   std::vector<std::string> head = {"point", "model.mass", "controllers[LQR stiff].weights.r",
-                                   "controller"};
+                                   "controller", "shared_from"};
   head.insert(head.end(), comparison[0].begin() + 1, comparison[0].end());
   EXPECT_EQ(table[0], head);
   EXPECT_EQ(table[1][0], m["points"][0]["id"]);
   EXPECT_EQ(table[1][1], "1.0");
   EXPECT_EQ(table[1][2], "[0.1]");
   EXPECT_EQ(table[1][3], "LQR soft");
-  EXPECT_EQ(std::vector<std::string>(table[1].begin() + 4, table[1].end()),
+  EXPECT_EQ(table[1][4], "");
+  EXPECT_EQ(table[3][4], m["points"][0]["id"]) << "point 1's LQR soft is point 0's run";
+  EXPECT_EQ(std::vector<std::string>(table[1].begin() + 5, table[1].end()),
             std::vector<std::string>(comparison[1].begin() + 1, comparison[1].end()))
       << "metric values copied at full precision";
   // The heavier mass tracks worse with the same LQR weights: the table is not a copy of one point.
@@ -414,7 +421,9 @@ TEST(OctaneSweep, WritesASlurmArrayScript) {
   const auto config = dir.write("small.toml", smallSweep());
   const auto out = dir.path() / "out";
   const Result r = runOctane(dir, "sweep " + q(config) +
-                                      " --set experiment.duration=0.5 --slurm --slurm-shards 2 "
+                                      " --set experiment.duration=0.5 --only 'LQR soft' "
+                                      "--zip 'plant.rtol,plant.atol=1e-8:1e-10,1e-9:1e-11' "
+                                      "--slurm --slurm-shards 2 "
                                       "--slurm-parallel 1 --slurm-time 00:10:00 --slurm-mem 1G "
                                       "--slurm-option=--account=abc -o " +
                                       q(out));
@@ -423,6 +432,7 @@ TEST(OctaneSweep, WritesASlurmArrayScript) {
   for (const char* line :
        {"#SBATCH --array=0-1%1\n", "#SBATCH --time=00:10:00\n", "#SBATCH --mem=1G\n",
         "#SBATCH --account=abc\n", "#SBATCH --requeue\n", " --set 'experiment.duration=0.5'",
+        " --only 'LQR soft'", " --zip 'plant.rtol,plant.atol=1e-8:1e-10,1e-9:1e-11'",
         "--shard \"${SLURM_ARRAY_TASK_ID}/2\""}) {
     EXPECT_NE(script.find(line), std::string::npos) << line << "\n" << script;
   }

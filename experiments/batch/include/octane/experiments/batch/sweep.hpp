@@ -54,6 +54,17 @@ struct SweepPivot {
   std::string controller;  ///< the run; may be empty when the experiment has one controller
 };
 
+/// A pivot from the command line: "METRIC:ROWS:COLUMNS" or "METRIC:ROWS:COLUMNS@CONTROLLER"
+/// (the ':' and '@' inside [...] of a key belong to the key). Throws octane::Error "--pivot
+/// <argument>: ..." when a field is missing or empty.
+SweepPivot parsePivot(const std::string& argument);
+
+/// Checks a pivot against a sweep's parameters, its controllers and its table's metric keys;
+/// throws octane::Error starting with `at` and naming what is wrong and what was expected.
+void checkPivot(const SweepPivot& pivot, const std::vector<std::string>& parameters,
+                const std::vector<std::string>& controllers,
+                const std::vector<std::string>& metrics, const std::string& at);
+
 /// The most points a sweep may have unless `octane sweep --max-points N` allows more: each point
 /// is a process, a folder and a row of sweep.json, which is rewritten as points finish.
 inline constexpr std::size_t kMaxSweepPoints = 100000;
@@ -67,6 +78,10 @@ struct SweepSpec {
   int repetitions = 1;
   std::vector<SweepPivot> pivots;
   std::vector<std::string> set_arguments;    ///< the --set arguments as given (for Slurm scripts)
+  std::vector<std::string> zip_arguments;    ///< the --zip arguments as given (addZipAxis)
+  std::vector<std::string> pivot_arguments;  ///< the --pivot arguments as given
+  /// --only: the controllers every point keeps (by name, in the file's order); empty: all.
+  std::vector<std::string> only;
   std::size_t max_points = kMaxSweepPoints;  ///< the most points it may have (--max-points)
 
   /// The parameter columns in sweep order; "repetition" last when repetitions > 1.
@@ -94,18 +109,52 @@ SweepSpec loadSweep(TomlValue root, const std::filesystem::path& path,
                     const std::vector<std::string>& set_arguments,
                     std::size_t max_points = kMaxSweepPoints);
 
+/// Adds `--zip KEY1,KEY2,...=V1a:V2a:...,V1b:V2b:...` as an axis of several keys that move
+/// together (as [[sweep.grid]] keys = [...]): its values are separated by the commas outside
+/// brackets, braces and quotes, and each value holds one value per key separated by the ':' outside
+/// them, each read as a --set value. Throws octane::Error "--zip <argument>: ...".
+void addZipAxis(SweepSpec& spec, const std::string& argument);
+
+/// Adds a --pivot argument (parsePivot) to the sweep's pivots.
+void addPivotArgument(SweepSpec& spec, const std::string& argument);
+
+/// Keeps only the controllers named in `only` (in the file's order) in `config` and drops a
+/// [table] baseline that is not among them. Throws octane::Error "--only NAME: no controller of
+/// that name (controllers: ...)" for a name the file does not have.
+void selectControllers(TomlValue& config, const std::vector<std::string>& only);
+
+/// One controller run of a point. A run's identity is what determines its result: the point's
+/// resolved experiment without [table], experiment.output and the other [[controllers]] (every
+/// other table enters: experiment, model, plant, reference, metrics, dump, ... and the
+/// controller's own table), its repetition and the build revision. A point runs only the
+/// controllers whose run no earlier point (in sweep order) has; the others are shared.
+struct SweepPointRun {
+  std::string controller;  ///< its name
+  std::string id;          ///< runId(), 16 hex digits
+  std::size_t owner = 0;   ///< the first point (index) in sweep order with this run
+};
+
 /// One point: the parameters (column -> value, in sweep order) and the resolved experiment.
 struct SweepPoint {
   std::size_t index = 0;
   std::string id;                     ///< content hash, 16 hex digits
+  std::string sweep_id;               ///< the id the point has without --only (== id without it)
   nlohmann::ordered_json parameters;  ///< column -> value (labels for named axes)
   int repetition = 0;
-  TomlValue config;  ///< the experiment file of this point
+  TomlValue config;                 ///< the experiment file of this point
+  std::vector<SweepPointRun> runs;  ///< one per controller, in the file's order
 };
 
 /// Every point, the last axis varying fastest, repetitions fastest of all.
-/// `revision` (the build's git revision) enters every point's id.
+/// `revision` (the build's provenance: git revision) enters every point's and run's id.
 std::vector<SweepPoint> expandSweep(const SweepSpec& spec, const std::string& revision);
+
+/// The identity of the run of `config`'s controller number `controller` (SweepPointRun): SHA-256
+/// of the canonical JSON of the experiment without [table], experiment.output and the other
+/// controllers, the repetition and `revision`; first 16 hex digits. "" when the config has no
+/// such controller table.
+std::string runId(const TomlValue& config, std::size_t controller, int repetition,
+                  const std::string& revision);
 
 /// Loads the experiment with each value of each axis (the others at their first value), before
 /// anything runs, so a bad key or value is reported at once: "<file>:<line>: sweep key '<key>' =

@@ -8,7 +8,10 @@
 ///   sweep.json                 manifest: parameters, every point (id, parameters, status, folder,
 ///                              timing, message), counts
 ///   points/<id>/config.toml    a complete point: its resolved experiment file,
-///   points/<id>/point.json     its parameters, timing and files (size, SHA-256; written last),
+///   points/<id>/point.json     its parameters, timing, runs (per controller: its run id and the
+///                              point that holds it, itself or the one it is shared from) and
+///                              files (size, SHA-256; written last),
+///   points/<id>/runs.csv       the metrics of the runs it holds (every key, full precision),
 ///   claims/<id>.claim          the process running the point (host, pid; heartbeat = mtime),
 ///   points/<id>/<name>/...     and the experiment's output (comparison.csv, one folder per run)
 ///   failed/<id>.json, .log     a failed point: message, exit status, the worker's output
@@ -53,6 +56,9 @@ struct SweepCounts {
   std::size_t damaged = 0;
   std::vector<std::string> problems;  ///< per damaged point: "point <id>: <file>: <what>"
   std::size_t ran = 0;                ///< points this call ran (complete or failed)
+  std::size_t runs = 0;               ///< controller runs the complete points hold (their own runs)
+  std::size_t shared = 0;             ///< rows of complete points whose run another point holds
+  std::size_t runs_here = 0;          ///< controller runs this call did
   bool interrupted = false;           ///< SIGINT/SIGTERM stopped it
   bool merged = false;                ///< the tables were written (no point pending anywhere)
 };
@@ -67,7 +73,8 @@ SweepCounts runSweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
                      const SweepRunOptions& options);
 
 /// The worker: runs the point prepared in `partial` (config.toml, point.json) and renames the
-/// folder to `final`. Returns the exit code.
+/// folder to `final`. Runs only the controllers whose run point.json's `runs` says is the point's
+/// own (`from` its id); the others are shared from the points named there. Returns the exit code.
 int runSweepPoint(const std::filesystem::path& partial, const std::filesystem::path& final,
                   const ExperimentRegistry& registry);
 
