@@ -4,6 +4,7 @@
 // files may use; `octane replay FILE` re-solves a dumped solver problem; see docs/experiments.md
 // and docs/reliability.md.
 
+#include <algorithm>
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -46,13 +47,38 @@ struct RunOptions {
   std::string config;
   std::string output;
   std::vector<std::string> sets;
+  std::vector<std::string> only;
   bool quiet = false;
   double progress_interval = 60.0;
 };
 
+/// `--only NAME,...`: keeps those controllers (in the file's order); an unknown name is an error
+/// listing the controllers.
+void keepOnly(ex::Experiment& e, const std::vector<std::string>& only) {
+  if (only.empty()) return;
+  std::vector<std::string> names;
+  for (const auto& c : e.controllers) names.push_back(c->name());
+  for (const auto& name : only) {
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      std::string list;
+      for (const auto& n : names) {
+        if (!list.empty()) list += ", ";
+        list += n;
+      }
+      throw octane::Error("--only " + name + ": no controller of that name (controllers: " + list +
+                          ")");
+    }
+  }
+  std::erase_if(e.controllers, [&](const auto& c) {
+    return std::find(only.begin(), only.end(), c->name()) == only.end();
+  });
+  if (std::find(only.begin(), only.end(), e.table_baseline) == only.end()) e.table_baseline.clear();
+}
+
 int runCommand(const RunOptions& o) {
   const ex::ExperimentRegistry registry = programRegistry();
   ex::Experiment experiment = ex::loadExperiment(o.config, o.sets, registry);
+  keepOnly(experiment, o.only);
   const std::filesystem::path root = o.output.empty() ? experiment.settings.output : o.output;
   if (!o.quiet) {
     std::cerr << "octane: running '" << experiment.settings.name << "' ("
@@ -87,6 +113,9 @@ struct SweepOptions {
   std::string config;
   std::string output;
   std::vector<std::string> sets;
+  std::vector<std::string> zips;
+  std::vector<std::string> pivots;
+  std::vector<std::string> only;
   int jobs = 1;
   std::size_t max_points = ex::kMaxSweepPoints;
   std::string shard;
@@ -112,6 +141,10 @@ void printCounts(const ex::SweepCounts& c, const std::filesystem::path& dir) {
   if (c.ran > 0) std::cout << "; " << c.ran << " ran here";
   std::cout << " (" << dir.string() << "/sweep.json)\n";
   for (const auto& problem : c.problems) std::cout << "  damaged: " << problem << "\n";
+  std::cout << "runs: " << c.runs << " controller runs in the complete points, " << c.shared
+            << " rows shared from another point's run";
+  if (c.ran > 0) std::cout << "; " << c.runs_here << " runs here";
+  std::cout << "\n";
 }
 
 int slurmCommand(const SweepOptions& o, const ex::SweepSpec& spec, std::size_t points,
@@ -130,7 +163,10 @@ int slurmCommand(const SweepOptions& o, const ex::SweepSpec& spec, std::size_t p
 
 int sweepCommand(const SweepOptions& o) {
   const ex::ExperimentRegistry registry = programRegistry();
-  const ex::SweepSpec spec = ex::loadSweep(o.config, o.sets, o.max_points);
+  ex::SweepSpec spec = ex::loadSweep(o.config, o.sets, o.max_points);
+  for (const auto& z : o.zips) ex::addZipAxis(spec, z);
+  for (const auto& p : o.pivots) ex::addPivotArgument(spec, p);
+  spec.only = o.only;
   ex::validateSweep(spec, registry);
   const std::vector<ex::SweepPoint> points = ex::expandSweep(spec, ex::buildInfo().git_revision);
   const std::filesystem::path output =
@@ -164,15 +200,18 @@ int sweepCommand(const SweepOptions& o) {
   return c.failed > 0 ? 3 : 0;
 }
 
-int mergeCommand(const std::vector<std::string>& dirs, const std::string& output) {
+int mergeCommand(const std::vector<std::string>& dirs, const std::string& output,
+                 const std::vector<std::string>& pivot_arguments) {
+  std::vector<ex::SweepPivot> pivots;
+  for (const auto& p : pivot_arguments) pivots.push_back(ex::parsePivot(p));
   if (output.empty() && dirs.size() > 1) {
     throw octane::Error("sweep merge: several folders need --output DIR (the merged folder)");
   }
   const std::filesystem::path dir = output.empty() ? dirs[0] : output;
-  const auto c =
-      output.empty()
-          ? ex::mergeSweep(dir)
-          : ex::mergeSweeps(std::vector<std::filesystem::path>(dirs.begin(), dirs.end()), dir);
+  const auto c = output.empty()
+                     ? ex::mergeSweep(dir, pivots)
+                     : ex::mergeSweeps(std::vector<std::filesystem::path>(dirs.begin(), dirs.end()),
+                                       dir, pivots);
   printCounts(c, dir);
   std::cout << "Tables: " << (dir / "table.md").string() << ", .csv, .tex\n";
   return c.pending + c.damaged > 0 ? 4 : 0;
@@ -199,6 +238,7 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", r.output,
                   "Results root (default: [experiment] output); results go to DIR/<name>/");
   run->add_option("--set", r.sets, "KEY=VALUE: override a key of the file (e.g. model.mass=2)");
+  run->add_option("--only", r.only, "NAME,...: run only these controllers")->delimiter(',');
   run->add_flag("-q,--quiet", r.quiet, "Print only the comparison table; no progress bar");
   run->add_option("--progress-interval", r.progress_interval,
                   "Seconds between progress lines when stderr is not a terminal")
@@ -212,6 +252,17 @@ int main(int argc, char** argv) {
   sweep->add_option("-o,--output", w.output, "Sweep folder (default: [experiment] output/<name>)");
   sweep->add_option("--set", w.sets,
                     "KEY=V (override) or KEY=V1,V2,... (a sweep axis); repeatable");
+  sweep->add_option("--zip", w.zips,
+                    "KEY1,KEY2,...=V1a:V2a:...,V1b:V2b:...: an axis of keys that move together, "
+                    "one value per key separated by ':' for each point; repeatable");
+  sweep->add_option("--pivot", w.pivots,
+                    "METRIC:ROWS:COLUMNS[@CONTROLLER]: a pivot table of a metric by two swept "
+                    "parameters, as [[sweep.pivot]]; repeatable");
+  sweep
+      ->add_option("--only", w.only,
+                   "NAME,...: run only these controllers at every point (their runs are shared "
+                   "with the same sweep without --only)")
+      ->delimiter(',');
   sweep->add_option("-j,--jobs", w.jobs, "Worker processes (one point per process)")
       ->capture_default_str();
   sweep->add_option("--shard", w.shard,
@@ -245,6 +296,9 @@ int main(int argc, char** argv) {
   merge->add_option("DIR", merge_dirs, "The sweep's output folder(s)")->required();
   merge->add_option("-o,--output", merge_output,
                     "Merge the folders of separate shards of one sweep into this folder");
+  std::vector<std::string> merge_pivots;
+  merge->add_option("--pivot", merge_pivots,
+                    "METRIC:ROWS:COLUMNS[@CONTROLLER]: add a pivot table (kept in sweep.json)");
   std::string verify_dir;
   CLI::App* verify = sweep->add_subcommand(
       "verify", "Check every point of a sweep folder against its file list; run nothing");
@@ -280,7 +334,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (run->parsed()) return runCommand(r);
-    if (merge->parsed()) return mergeCommand(merge_dirs, merge_output);
+    if (merge->parsed()) return mergeCommand(merge_dirs, merge_output, merge_pivots);
     if (verify->parsed()) return verifyCommand(verify_dir);
     if (sweep->parsed()) return sweepCommand(w);
     if (point->parsed()) return ex::runSweepPoint(partial, final, programRegistry());
