@@ -201,6 +201,146 @@ TEST(Sweep, PointIdsAreContentHashes) {
   EXPECT_EQ(pointId(parse(formatToml(b)), 0, "abc"), pointId(b, 0, "abc"));
 }
 
+TEST(SweepSharing, ARunIsTheExperimentWithoutTheOtherControllersAndTheTable) {
+  const TomlValue a = parse(kSmallConfig);
+  const std::string soft = runId(a, 0, 0, "abc");
+  const std::string stiff = runId(a, 1, 0, "abc");
+  EXPECT_EQ(soft.size(), 16u);
+  EXPECT_NE(soft, stiff);
+  EXPECT_EQ(runId(a, 2, 0, "abc"), "") << "no third controller";
+  // The other controller, [table] and the output folder do not change a run...
+  TomlValue b = a;
+  setConfigValue(b, "controllers[LQR stiff].settings.horizon", TomlValue(50));
+  setConfigValue(b, "table.columns", TomlValue(TomlValue::array_type{TomlValue("e_norm_rms")}));
+  setConfigValue(b, "experiment.output", TomlValue("elsewhere"));
+  EXPECT_EQ(runId(b, 0, 0, "abc"), soft);
+  EXPECT_NE(runId(b, 1, 0, "abc"), stiff);
+  // ...everything else does: the model, the plant, [dump], the repetition, the build.
+  for (const char* key : {"model.mass", "plant.rtol", "experiment.duration", "dump.every"}) {
+    TomlValue c = a;
+    setConfigValue(c, key, TomlValue(3));
+    EXPECT_NE(runId(c, 0, 0, "abc"), soft) << key;
+  }
+  EXPECT_NE(runId(a, 0, 1, "abc"), soft);
+  EXPECT_NE(runId(a, 0, 0, "abd"), soft);
+  // Its place among the controllers does not count: --only keeps the run.
+  TomlValue only = a;
+  selectControllers(only, {"LQR stiff"});
+  EXPECT_EQ(runId(only, 0, 0, "abc"), stiff);
+  EXPECT_EQ(messageOf([&] { selectControllers(only, {"LQR soft"}); }),
+            "--only LQR soft: no controller of that name (controllers: LQR stiff)");
+}
+
+TEST(SweepSharing, EachRunIsOwnedByTheFirstPointThatHasIt) {
+  TempDir dir("sweep");
+  const auto file = dir.write("s.toml", std::string(kSmallConfig) + R"(
+[sweep]
+[[sweep.grid]]
+key = "controllers[LQR stiff].settings.horizon"
+values = [50, 100, 200]
+[[sweep.grid]]
+key = "controllers[LQR soft].weights.r"
+values = [[1.0], [0.5]]
+)");
+  const auto points = expandSweep(loadSweep(file, {}), "rev");
+  ASSERT_EQ(points.size(), 6u);
+  std::set<std::string> runs;
+  for (const auto& p : points) {
+    ASSERT_EQ(p.runs.size(), 2u);
+    EXPECT_EQ(p.runs[0].controller, "LQR soft");
+    EXPECT_EQ(p.runs[1].controller, "LQR stiff");
+    for (const auto& r : p.runs) runs.insert(r.id);
+    EXPECT_EQ(p.sweep_id, p.id) << "no --only";
+  }
+  EXPECT_EQ(runs.size(), 5u) << "3 horizons of LQR stiff, 2 weights of LQR soft";
+  // Points (h, r): 0 (50, 1), 1 (50, 0.5), 2 (100, 1), ...: LQR soft's runs are those of points
+  // 0 and 1, LQR stiff's those of points 0, 2 and 4.
+  const std::vector<std::size_t> soft = {0, 1, 0, 1, 0, 1};
+  const std::vector<std::size_t> stiff = {0, 0, 2, 2, 4, 4};
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    EXPECT_EQ(points[i].runs[0].owner, soft[i]) << i;
+    EXPECT_EQ(points[i].runs[1].owner, stiff[i]) << i;
+  }
+  // --only: fewer controllers, other point ids, the same runs.
+  SweepSpec only = loadSweep(file, {});
+  only.only = {"LQR soft"};
+  const auto fewer = expandSweep(only, "rev");
+  ASSERT_EQ(fewer.size(), 6u);
+  ASSERT_EQ(fewer[3].runs.size(), 1u);
+  EXPECT_EQ(fewer[3].runs[0].id, points[3].runs[0].id);
+  EXPECT_NE(fewer[3].id, points[3].id);
+  EXPECT_EQ(fewer[3].sweep_id, points[3].id);
+  EXPECT_NO_THROW(validateSweep(only, builtinRegistry()));
+  only.only = {"LQR firm"};
+  EXPECT_EQ(messageOf([&] { validateSweep(only, builtinRegistry()); }),
+            "--only LQR firm: no controller of that name (controllers: LQR soft, LQR stiff)");
+}
+
+TEST(SweepSharing, ZipAxesFromTheCommandLine) {
+  TempDir dir("sweep");
+  const auto file = dir.write("z.toml", kSmallConfig);
+  SweepSpec spec = loadSweep(file, {"experiment.duration=0.5"});
+  addZipAxis(spec, "model.mass,experiment.x0=1.5:[1.0, 0.0],3:[0.0, 1.0]");
+  EXPECT_EQ(spec.parameters(), (std::vector<std::string>{"model.mass", "experiment.x0"}));
+  const auto points = expandSweep(spec, "rev");
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_EQ(points[0].parameters["model.mass"].get<double>(), 1.5);
+  EXPECT_EQ(points[1].parameters["model.mass"].get<int>(), 3);
+  EXPECT_EQ(points[1].parameters["experiment.x0"].dump(), "[0.0,1.0]");
+  EXPECT_EQ(spec.zip_arguments.size(), 1u);
+  EXPECT_NO_THROW(validateSweep(spec, builtinRegistry()));
+  // Strings, with ':' inside quotes.
+  SweepSpec words = loadSweep(file, {});
+  addZipAxis(words, "experiment.name,controllers[0].name=a:\"x:y\",b:z");
+  EXPECT_EQ(expandSweep(words, "rev")[0].parameters["controllers[0].name"], "x:y");
+  EXPECT_EQ(messageOf([&] { addZipAxis(spec, "model.mass,plant.rtol=1:2,3"); }),
+            "--zip model.mass,plant.rtol=1:2,3: value '3': expected 2 values separated by ':', "
+            "one per key, got 1");
+  EXPECT_EQ(
+      messageOf([&] { addZipAxis(spec, "model.mass=1,2"); }),
+      "--zip model.mass=1,2: expected two or more keys (one key: --set model.mass=V1,V2,...)");
+  EXPECT_EQ(messageOf([&] { addZipAxis(spec, "model.mass"); })
+                .rfind("--zip model.mass: expected "
+                       "KEY1,KEY2,...=",
+                       0),
+            0u);
+  SweepSpec twice = loadSweep(file, {"model.mass=1,2"});
+  EXPECT_NE(messageOf([&] {
+              addZipAxis(twice, "model.mass,plant.rtol=1:2");
+            }).find("sweep key 'model.mass' is swept twice"),
+            std::string::npos);
+}
+
+TEST(SweepSharing, PivotsFromTheCommandLine) {
+  const SweepPivot p = parsePivot("e_norm_rms:controllers[a:b].horizon:model.mass@LQR stiff");
+  EXPECT_EQ(p.metric, "e_norm_rms");
+  EXPECT_EQ(p.rows, "controllers[a:b].horizon");
+  EXPECT_EQ(p.columns, "model.mass");
+  EXPECT_EQ(p.controller, "LQR stiff");
+  EXPECT_EQ(parsePivot("m:r:c").controller, "");
+  EXPECT_EQ(messageOf([] { parsePivot("m:r"); }),
+            "--pivot m:r: expected METRIC:ROWS:COLUMNS or METRIC:ROWS:COLUMNS@CONTROLLER (a metric "
+            "key and two swept parameters)");
+  EXPECT_EQ(messageOf([] { parsePivot("m:r:c@"); }),
+            "--pivot m:r:c@: expected a controller name after '@'");
+  TempDir dir("sweep");
+  const auto file = dir.write("p.toml", kSmallConfig);
+  SweepSpec spec = loadSweep(file, {"model.mass=1,2", "experiment.x0=[1.0, 0.0],[0.0, 1.0]"});
+  addPivotArgument(spec, "e_norm_rms:model.mass:experiment.x0@LQR soft");
+  EXPECT_NO_THROW(validateSweep(spec, builtinRegistry()));
+  addPivotArgument(spec, "e_norm:model.mass:experiment.x0@LQR soft");
+  EXPECT_NE(messageOf([&] { validateSweep(spec, builtinRegistry()); })
+                .find("--pivot e_norm:model.mass:experiment.x0@LQR soft: metric 'e_norm' is not a "
+                      "table column (expected one of [table] columns: "),
+            std::string::npos);
+  spec.pivots.pop_back();
+  spec.pivot_arguments.pop_back();
+  addPivotArgument(spec, "e_norm_rms:model.mas:experiment.x0");
+  EXPECT_EQ(messageOf([&] { validateSweep(spec, builtinRegistry()); }),
+            "--pivot e_norm_rms:model.mas:experiment.x0: 'model.mas' is not a swept parameter "
+            "(expected one of: model.mass, experiment.x0)");
+}
+
 TEST(Sweep, SyntaxErrorsNameTheFileLineAndKey) {
   TempDir dir("sweep");
   auto error = [&](const std::string& sweep, const std::vector<std::string>& sets = {}) {
