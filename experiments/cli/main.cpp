@@ -252,6 +252,10 @@ int main(int argc, char** argv) {
   sweep->add_option("-o,--output", w.output, "Sweep folder (default: [experiment] output/<name>)");
   sweep->add_option("--set", w.sets,
                     "KEY=V (override) or KEY=V1,V2,... (a sweep axis); repeatable");
+  sweep->footer(
+      "A point runs only the controllers its parameters change: a controller run the same at "
+      "several points is run once, by the first, and shared (table.csv column shared_from). See "
+      "docs/experiments.md, \"Shared runs\".");
   sweep->add_option("--zip", w.zips,
                     "KEY1,KEY2,...=V1a:V2a:...,V1b:V2b:...: an axis of keys that move together, "
                     "one value per key separated by ':' for each point; repeatable");
