@@ -202,7 +202,8 @@ int sweepCommand(const SweepOptions& o) {
     std::cout << "Other shards have points pending; `octane sweep merge " << output.string()
               << "` builds the tables when they are done\n";
   }
-  return c.failed > 0 ? 3 : 0;
+  for (const auto& run : c.failed_runs) std::cout << "  failed run: " << run << "\n";
+  return c.failed > 0 || !c.failed_runs.empty() ? 3 : 0;
 }
 
 int mergeCommand(const std::vector<std::string>& dirs, const std::string& output,

@@ -63,6 +63,7 @@ struct Tables {
   std::map<std::string, std::string> units;
   std::vector<Row> rows;
   std::map<std::size_t, std::string> baselines;  // per point with a [table] baseline
+  std::vector<std::string> failed_runs;          // "point <id>: <controller>: <how>"
 };
 
 std::string columnHeader(const std::string& key, const std::map<std::string, std::string>& units) {
@@ -200,6 +201,19 @@ Tables readTables(const fs::path& dir, const Json& points, const std::vector<Poi
       if (found == it->second.end()) {
         throw Error((holder / sweep_folder::kRunsFile).string() + ": no row for '" + controller +
                     "'");
+      }
+      // A failed run (ended early, or no sample succeeded) is a result, but the sweep says so.
+      for (const char* how : {"plant_failed", "controller_failed", "failed_every_sample"}) {
+        const auto v = found->second.find(how);
+        if (v != found->second.end() && v->second == "1") {
+          std::string what = "point ";
+          what += id;
+          what += ": ";
+          what += controller;
+          what += ": ";
+          what += how;
+          t.failed_runs.push_back(std::move(what));
+        }
       }
       Row row{i, controller, source.point == id ? "" : source.point, {}, {}};
       for (const auto& c : columns) {
@@ -666,6 +680,7 @@ SweepCounts mergeSweep(const fs::path& dir, const std::vector<SweepPivot>& pivot
   }
   writeJsonAtomically(dir / "sweep.json", manifest(scan.header, scan.points, scan.states));
   scan.counts.merged = true;
+  scan.counts.failed_runs = t.failed_runs;
   writePointTable(dir, "table", scan.points, parameters, t);
   std::error_code ec;
   if (t.baselines.empty()) {

@@ -611,6 +611,7 @@ class SweepRun {
     counts_.pending = merged.pending;
     counts_.runs = merged.runs;
     counts_.shared = merged.shared;
+    counts_.failed_runs = merged.failed_runs;
     counts_.merged = true;
   }
 

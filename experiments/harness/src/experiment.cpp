@@ -529,13 +529,6 @@ void checkWritable(const std::filesystem::path& dir) {
 /// One controller's run on a fresh plant: the runner, the attachments, the metrics and the run
 /// folder (written aside and renamed). Appends its record, metrics and files to `out` and returns
 /// its metadata.json.
-/// No step of the run succeeded (and it has at least one).
-bool failedEverySample(const RunRecord& record) {
-  return !record.stats.empty() &&
-         std::none_of(record.stats.begin(), record.stats.end(),
-                      [](const ControllerStats& s) { return s.status == SolveStatus::Success; });
-}
-
 nlohmann::json runController(Experiment& e, Controller& controller, const RunSettings& run,
                              const nlohmann::json& environment, RunObserver* observer,
                              ExperimentOutput& out) {
@@ -605,7 +598,7 @@ nlohmann::json runController(Experiment& e, Controller& controller, const RunSet
   }
   m["metrics"] = metric_values;
   m["run"]["end"] = toString(record.end);
-  m["run"]["failed_every_sample"] = failedEverySample(record);
+  m["run"]["failed_every_sample"] = metrics.failed_every_sample;
   m["run"]["non_finite_steps"] =
       metrics.non_finite_state + metrics.non_finite_reference + metrics.non_finite_output;
   if (record.end != RunEnd::Completed) m["run"]["end_message"] = record.end_message;
@@ -653,9 +646,10 @@ void removeStaleRuns(const std::filesystem::path& directory,
 void writeComparisonTables(const Experiment& e, ExperimentOutput& out) {
   out.table = makeComparisonTable(out.metrics, e.table_columns);
   // A run that ended early has its row computed over the samples it reached: say so.
-  for (const auto& record : out.records) {
+  for (std::size_t r = 0; r < out.records.size(); ++r) {
+    const RunRecord& record = out.records[r];
     if (record.end != RunEnd::Completed) out.table.addNote(record.end_message);
-    if (failedEverySample(record)) {
+    if (out.metrics[r].failed_every_sample) {
       std::string note = record.controller;
       note += ": no sample succeeded (first status: ";
       note += toString(record.stats.front().status);
@@ -765,8 +759,8 @@ bool anyRunEndedEarly(const ExperimentOutput& output) {
 
 std::vector<std::string> runsFailingEverySample(const ExperimentOutput& output) {
   std::vector<std::string> names;
-  for (const auto& record : output.records) {
-    if (failedEverySample(record)) names.push_back(record.controller);
+  for (const auto& m : output.metrics) {
+    if (m.failed_every_sample) names.push_back(m.name);
   }
   return names;
 }

@@ -80,6 +80,8 @@ RunMetrics computeMetrics(const RunRecord& record, const MetricOptions& options)
   }
   m.plant_failed = record.end == RunEnd::PlantFailed;
   m.controller_failed = record.end == RunEnd::ControllerFailed;
+  m.failed_every_sample =
+      !record.stats.empty() && m.failures == static_cast<int>(record.stats.size());
   m.completed_time = record.t.size() > 0 ? record.t[record.t.size() - 1] : 0.0;
   m.iterations.total = total_iterations;
   m.iterations.mean = n > 0 ? static_cast<double>(total_iterations) / n : 0.0;
@@ -136,6 +138,7 @@ std::vector<NamedValue> RunMetrics::named() const {
       {"non_finite.output", "non-finite output", "", static_cast<double>(non_finite_output)});
   v.push_back({"plant_failed", "plant failed", "", plant_failed ? 1.0 : 0.0});
   v.push_back({"controller_failed", "controller failed", "", controller_failed ? 1.0 : 0.0});
+  v.push_back({"failed_every_sample", "no sample succeeded", "", failed_every_sample ? 1.0 : 0.0});
   v.push_back({"completed_time", "time reached", "s", completed_time});
   for (const auto& [status, count] : status_counts) {
     const std::string s(toString(status));

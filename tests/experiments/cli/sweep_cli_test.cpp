@@ -32,6 +32,7 @@ namespace fs = std::filesystem;
 using octane::experiments::parseCsv;
 using octane::experiments::test::kSmallConfig;
 using octane::experiments::test::readFile;
+using octane::experiments::test::replaced;
 using octane::experiments::test::TempDir;
 
 using octane::experiments::test::q;
@@ -212,6 +213,41 @@ values = [0.0, 0.01]
   const Result retry = runOctane(dir, "sweep " + q(config) + " --retry-failed -o " + q(out));
   EXPECT_NE(retry.err.find("running 1"), std::string::npos) << retry.err;
   EXPECT_NE(readFile(failed), before);
+}
+
+// A point whose run failed (here: no sample of a qLPV-NMPC succeeded at the tight state bound)
+// is complete and tabled, but the sweep's exit code says a run failed: 3, with the point and
+// the controller named. The bound that the NMPC can meet gives exit code 0.
+TEST(OctaneSweep, APointWithAFailedRunExitsWithThree) {
+  TempDir dir("sweep_failed_run");
+  std::string text = kSmallConfig;
+  text.replace(text.find("duration = 1.0"), 14, "duration = 0.05");
+  text += R"(
+[[controllers]]
+type = "qlpv_nmpc"
+name = "NMPC bound"
+horizon = 5
+[controllers.weights]
+q = [1.0, 0.1]
+r = [1.0]
+[controllers.bounds]
+state_upper = [0.5, inf]
+input_lower = [-1.0]
+input_upper = [1.0]
+)";
+  const auto config = dir.write("bound.toml", text);
+  const auto out = dir.path() / "out";
+  const Result r =
+      runOctane(dir, "sweep " + q(config) + " --set model.mass=2.0,4.0 -q -o " + q(out));
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("2 complete, 0 failed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(": NMPC bound: failed_every_sample"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find(": LQR soft: "), std::string::npos) << r.out;
+
+  const auto ok = dir.write("ok.toml", replaced(text, "state_upper = [0.5, inf]", ""));
+  const Result fine =
+      runOctane(dir, "sweep " + q(ok) + " --set model.mass=2.0,4.0 -q -o " + q(dir.path() / "ok"));
+  EXPECT_EQ(fine.exit_code, 0) << fine.out << fine.err;
 }
 
 TEST(OctaneSweep, BadInputIsReportedBeforeAnyPointRuns) {

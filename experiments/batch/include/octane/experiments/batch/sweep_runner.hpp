@@ -61,6 +61,10 @@ struct SweepCounts {
   std::size_t runs_here = 0;          ///< controller runs this call did
   bool interrupted = false;           ///< SIGINT/SIGTERM stopped it
   bool merged = false;                ///< the tables were written (no point pending anywhere)
+  /// With merged: the rows of complete points whose run failed (its plant failed, its controller
+  /// threw, or none of its samples succeeded), "point <id>: <controller>: <how>"; `octane sweep`
+  /// then exits with 3.
+  std::vector<std::string> failed_runs;
 };
 
 /// Runs the points of the shard that are not complete (and, with retry_failed, the failed ones)

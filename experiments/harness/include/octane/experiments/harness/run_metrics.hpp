@@ -74,7 +74,9 @@ struct RunMetrics {
   int non_finite_output = 0;
   bool plant_failed = false;       ///< the plant failed: the run ended early (RunRecord::end)
   bool controller_failed = false;  ///< the controller threw: the run ended early
-  double completed_time = 0.0;     ///< s, the time the run reached
+  /// No step's status was Success (and the run has at least one step): a failed run.
+  bool failed_every_sample = false;
+  double completed_time = 0.0;  ///< s, the time the run reached
   IterationStatistics iterations;
   std::optional<BoundViolations> bounds;  ///< present when bounds were given
   std::vector<NamedValue> extra;          ///< domain metrics added by later analyses
@@ -83,7 +85,7 @@ struct RunMetrics {
   /// u_rms.<input>, u_peak.<input>, e_rms.<state>, e_peak.<state>, e_final.<state>,
   /// e_norm_rms, e_norm_peak, e_norm_final, compute_median, compute_p99, compute_max (microseconds, "us"),
   /// failures, non_finite_steps, non_finite.state, non_finite.reference, non_finite.output,
-  /// plant_failed, controller_failed (0 or 1), completed_time (s), status.<status>, iterations_mean, iterations_max, bound_violations,
+  /// plant_failed, controller_failed, failed_every_sample (0 or 1), completed_time (s), status.<status>, iterations_mean, iterations_max, bound_violations,
   /// bound_worst_excess (when bounds were given), then the extra values.
   std::vector<NamedValue> named() const;
 };
