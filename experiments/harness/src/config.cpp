@@ -434,6 +434,43 @@ Vector ConfigNode::numbers(const std::string& key, int size, bool allow_infinite
   return out;
 }
 
+Matrix ConfigNode::columns(const std::string& key, int size) {
+  const std::string expected =
+      "an array of arrays of " + std::to_string(size) + " numbers (one array per entry)";
+  const TomlValue& v = require(key, expected.c_str());
+  if (!v.is_array()) wrongType(key, v, expected.c_str());
+  const auto& a = v.as_array();
+  if (a.empty()) throw error(key, "expected " + expected + ", got an empty array");
+  Matrix out(size, static_cast<Eigen::Index>(a.size()));
+  for (std::size_t j = 0; j < a.size(); ++j) {
+    const std::string entry = "entry " + std::to_string(j);
+    if (!a[j].is_array())
+      throw error(key, "expected " + expected + ", but " + entry + " is " + describe(a[j]));
+    const auto& row = a[j].as_array();
+    if (static_cast<int>(row.size()) != size) {
+      throw error(key, entry + ": expected " + std::to_string(size) + " numbers, got " +
+                           std::to_string(row.size()));
+    }
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      const auto& e = row[i];
+      double x = 0.0;
+      if (e.is_integer()) {
+        x = static_cast<double>(e.as_integer());
+      } else if (e.is_floating()) {
+        x = e.as_floating();
+      } else {
+        throw error(key, entry + ": expected numbers, but number " + std::to_string(i) + " is " +
+                             describe(e));
+      }
+      if (!std::isfinite(x)) {
+        throw error(key, entry + ": number " + std::to_string(i) + " is not finite");
+      }
+      out(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = x;
+    }
+  }
+  return out;
+}
+
 Vector ConfigNode::vector(const std::string& key, int size) { return numbers(key, size, false); }
 
 Vector ConfigNode::bounds(const std::string& key, int size) { return numbers(key, size, true); }

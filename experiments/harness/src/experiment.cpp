@@ -284,20 +284,29 @@ void readPlant(ConfigNode& root, const TomlValue& root_value, Experiment& e,
 
 /// [reference], of the model's sizes.
 void readReference(ConfigNode& root, Experiment& e, const ExperimentRegistry& registry,
-                   const std::string& file) {
+                   const std::string& file, const std::filesystem::path& path, bool x0_given) {
   const ContinuousDynamics& dynamics = *e.model.model;
   const int nx = dynamics.nx();
   const int nu = dynamics.nu();
   ConfigNode reference = root.optionalTable("reference");
   const std::string reference_type = reference.string("type", "constant");
-  const ReferenceFactory* make_reference = registry.reference(reference_type);
+  const ReferenceContextFactory* make_reference = registry.reference(reference_type);
   if (make_reference == nullptr) {
     throw reference.error("type", "unknown reference type \"" + reference_type +
                                       "\" (expected one of: " + joined(registry.referenceTypes()) +
                                       ")");
   }
+  const ReferenceContext context{dynamics,
+                                 e.settings.dt,
+                                 e.settings.duration,
+                                 x0_given ? e.settings.x0 : Vector(),
+                                 e.model.input_lower,
+                                 e.model.input_upper,
+                                 e.model.state_lower,
+                                 e.model.state_upper,
+                                 path.parent_path()};
   e.reference =
-      withContext(file, "reference", [&] { return (*make_reference)(reference, dynamics); });
+      withContext(file, "reference", [&] { return (*make_reference)(reference, context); });
   reference.finish();
   if (e.reference->nx() != nx || e.reference->nu() != nu) {
     throw Error(file + ": reference: expected nx=" + std::to_string(nx) + ", nu=" +
@@ -452,7 +461,7 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
   withContext(file, "experiment", [&] { s.validate(); });
 
   readPlant(root, root_value, e, *make_model, file, model_type);
-  readReference(root, e, registry, file);
+  readReference(root, e, registry, file, path, x0_given);
   readMetricsAndTable(root, e);
 
   const AttachmentContext attachment_context{s.name, path, e.config_toml};

@@ -39,6 +39,16 @@ void ExperimentRegistry::addModel(const std::string& type, ModelFactory factory,
 }
 void ExperimentRegistry::addReference(const std::string& type, ReferenceFactory factory,
                                       std::string help) {
+  if (!factory) throw Error("experiment registry: empty factory for reference '" + type + "'");
+  addReference(type,
+               ReferenceContextFactory(
+                   [f = std::move(factory)](ConfigNode& table, const ReferenceContext& context) {
+                     return f(table, context.model);
+                   }),
+               std::move(help));
+}
+void ExperimentRegistry::addReference(const std::string& type, ReferenceContextFactory factory,
+                                      std::string help) {
   addUnique(references_, "reference", type, std::move(factory));
   reference_help_[type] = std::move(help);
 }
@@ -79,7 +89,7 @@ std::string ExperimentRegistry::controllerHelp(const std::string& type) const {
 const ModelFactory* ExperimentRegistry::model(const std::string& type) const {
   return lookup(models_, type);
 }
-const ReferenceFactory* ExperimentRegistry::reference(const std::string& type) const {
+const ReferenceContextFactory* ExperimentRegistry::reference(const std::string& type) const {
   return lookup(references_, type);
 }
 const ControllerFactory* ExperimentRegistry::controller(const std::string& type) const {

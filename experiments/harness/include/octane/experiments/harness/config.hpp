@@ -87,6 +87,10 @@ class ConfigNode {
   /// infinite entry means "no bound".
   Vector bounds(const std::string& key, int size);
   Vector bounds(const std::string& key, int size, const Vector& fallback);
+  /// An array of arrays of finite numbers ([[1.0, 2.0], [3.0, 4.0]]), one matrix column per
+  /// inner array; every inner array must have `size` entries (size >= 0) and there must be at
+  /// least one.
+  Matrix columns(const std::string& key, int size);
   /// Strings of an array.
   std::vector<std::string> strings(const std::string& key,
                                    const std::vector<std::string>& fallback);

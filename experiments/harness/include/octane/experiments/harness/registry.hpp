@@ -88,9 +88,30 @@ struct ControllerContext {
   Vector state_upper = Vector();
 };
 
+/// What a reference factory may use besides its own table: the model, the experiment's timing and
+/// initial state, the model's limits and where the experiment file is (for files it names).
+struct ReferenceContext {
+  const ContinuousDynamics& model;
+  double dt;        ///< the experiment's sample time
+  double duration;  ///< the experiment's duration
+  Vector x0;        ///< [experiment] x0 when the file gives it, else empty
+  /// The model's actuator and state limits (ModelInstance's; empty when none).
+  Vector input_lower = Vector();
+  Vector input_upper = Vector();
+  Vector state_lower = Vector();
+  Vector state_upper = Vector();
+  /// The folder of the experiment file (relative file names in [reference] are resolved against
+  /// it); empty when the experiment did not come from a file.
+  std::filesystem::path directory = {};
+};
+
 using ModelFactory = std::function<ModelInstance(ConfigNode& table)>;
+/// A reference factory that needs only the model (the original form; still accepted).
 using ReferenceFactory = std::function<std::unique_ptr<ReferenceTrajectory>(
     ConfigNode& table, const ContinuousDynamics& model)>;
+/// A reference factory with the whole ReferenceContext.
+using ReferenceContextFactory = std::function<std::unique_ptr<ReferenceTrajectory>(
+    ConfigNode& table, const ReferenceContext& context)>;
 using ControllerFactory =
     std::function<std::unique_ptr<Controller>(ConfigNode& table, const ControllerContext& context)>;
 /// Builds the analysis of runs on a model type, once model and reference exist.
@@ -109,6 +130,8 @@ class ExperimentRegistry {
   /// prints it.
   void addModel(const std::string& type, ModelFactory factory, std::string help = "");
   void addReference(const std::string& type, ReferenceFactory factory, std::string help = "");
+  void addReference(const std::string& type, ReferenceContextFactory factory,
+                    std::string help = "");
   void addController(const std::string& type, ControllerFactory factory, std::string help = "");
   /// The analysis run after every run on models of `model_type` (at most one per model type).
   void addAnalysis(const std::string& model_type, AnalysisFactory factory);
@@ -122,7 +145,8 @@ class ExperimentRegistry {
 
   /// nullptr when the type is unknown.
   const ModelFactory* model(const std::string& type) const;
-  const ReferenceFactory* reference(const std::string& type) const;
+  /// Every reference factory, whichever form it was registered with.
+  const ReferenceContextFactory* reference(const std::string& type) const;
   const ControllerFactory* controller(const std::string& type) const;
   const AnalysisFactory* analysis(const std::string& model_type) const;
 
@@ -136,7 +160,7 @@ class ExperimentRegistry {
 
  private:
   std::map<std::string, ModelFactory> models_;
-  std::map<std::string, ReferenceFactory> references_;
+  std::map<std::string, ReferenceContextFactory> references_;
   std::map<std::string, ControllerFactory> controllers_;
   std::map<std::string, AnalysisFactory> analyses_;
   std::map<std::string, AttachmentFactory> attachments_;
