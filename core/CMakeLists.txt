@@ -13,6 +13,7 @@ octane_add_library(core SOURCES
   src/problem.cpp
   src/qlpv.cpp
   src/reference.cpp
+  src/trajectory_reference.cpp
   src/rk4.cpp
   src/unavailable.cpp
 )

@@ -11,3 +11,5 @@ octane_add_test(test_core
   LIBS octane_core octane_models)
 octane_add_test(test_core_nlp SOURCES nlp_test.cpp LIBS octane_core octane_ipopt)
 octane_add_test(test_rk4 SOURCES rk4_test.cpp LIBS octane_core)
+octane_add_test(test_core_references SOURCES trajectory_reference_test.cpp
+  LIBS octane_core octane_models)
