@@ -180,6 +180,57 @@ TEST(Experiment, AttachmentsReadTheirTableAndJoinEveryRun) {
   EXPECT_EQ(plain_out.table.rows(), 2u);
 }
 
+TEST(Experiment, ReferenceFactoriesOfBothFormsGetWhatTheyNeed) {
+  TempDir dir("experiment_reference_context");
+  ExperimentRegistry r;
+  r.addModel("double_integrator", *builtinRegistry().model("double_integrator"));
+  r.addController("lqr", *builtinRegistry().controller("lqr"));
+  // The original form: the model only.
+  r.addReference("model_only", [](ConfigNode& table, const ContinuousDynamics& model) {
+    return std::make_unique<ConstantReference>(
+        table.vector("x", model.nx(), Vector::Zero(model.nx())), Vector::Zero(model.nu()));
+  });
+  // The context form: timing, x0, limits and the experiment file's folder.
+  std::string directory;
+  double dt = 0.0, duration = 0.0;
+  Vector x0, lower;
+  r.addReference("with_context", [&](ConfigNode&, const ReferenceContext& c) {
+    dt = c.dt;
+    duration = c.duration;
+    x0 = c.x0;
+    lower = c.input_lower;
+    directory = c.directory.string();
+    return std::make_unique<ConstantReference>(Vector::Zero(c.model.nx()),
+                                               Vector::Zero(c.model.nu()));
+  });
+  const std::string with_limits = replaced(kSmallConfig, "mass = 2.0", "input_lower = [-3.0]");
+  Experiment a = loadExperiment(
+      dir.write("a.toml", replaced(with_limits, "[[controllers]]",
+                                   "[reference]\ntype = \"with_context\"\n\n[[controllers]]")),
+      r);
+  EXPECT_EQ(dt, 0.01);
+  EXPECT_EQ(duration, 1.0);
+  ASSERT_EQ(x0.size(), 2);
+  EXPECT_EQ(x0[0], 1.0);
+  ASSERT_EQ(lower.size(), 1);
+  EXPECT_EQ(lower[0], -3.0);
+  EXPECT_EQ(directory, dir.path().string());
+  // Without [experiment] x0 the context's x0 is empty (x0 is then the reference at t = 0).
+  (void)loadExperiment(dir.write("b.toml", replaced(replaced(kSmallConfig, "x0 = [1.0, 0.0]\n", ""),
+                                                    "[[controllers]]",
+                                                    "[reference]\ntype = \"with_context\"\n\n"
+                                                    "[[controllers]]")),
+                       r);
+  EXPECT_EQ(x0.size(), 0);
+  Experiment c = loadExperiment(
+      dir.write("c.toml",
+                replaced(replaced(kSmallConfig, "x0 = [1.0, 0.0]\n", ""), "[[controllers]]",
+                         "[reference]\ntype = \"model_only\"\nx = [0.5, 0.0]\n\n"
+                         "[[controllers]]")),
+      r);
+  EXPECT_EQ(c.settings.x0[0], 0.5);
+}
+
 /// A PD law on the double integrator that throws at its `throw_at`-th sample.
 class ThrowingController final : public Controller {
  public:
