@@ -22,6 +22,7 @@
 #include "octane/models/simple/cart_pole.hpp"
 #include "octane/models/simple/double_integrator.hpp"
 #include "octane/models/urdf/urdf_model.hpp"
+#include "octane/experiments/builtin/references.hpp"
 #include "octane/experiments/records/dump_attachment.hpp"
 
 namespace octane::experiments {
@@ -507,6 +508,7 @@ void addBuiltinTypes(ExperimentRegistry& r) {
              "gravity = [0, 0, -9.81], ignore_transmissions = false\n");
   r.addReference("constant", makeConstantReference,
                  "x = [nx numbers] (zeros), u = [nu numbers] (zeros)\n");
+  addReferenceTypes(r);  // waypoints, csv, step, sinusoid, optimal (references.hpp)
   r.addController(
       "lqr", makeLqr,
       std::string("LQR about the reference at t = 0 (exact zero-order hold over dt)\n") +

@@ -6,3 +6,7 @@ target_compile_definitions(test_experiments_builtin PRIVATE
 target_include_directories(test_experiments_builtin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 octane_add_test(test_dms_solver_options SOURCES dms_solver_options_test.cpp LIBS octane_experiments)
 target_include_directories(test_dms_solver_options PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+octane_add_test(test_experiments_references SOURCES references_test.cpp LIBS octane_experiments)
+target_compile_definitions(test_experiments_references PRIVATE
+  OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(test_experiments_references PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)

@@ -128,14 +128,15 @@ TEST(OctaneCli, TypesListsEveryRegisteredTypeWithItsKeys) {
   TempDir dir("cli_types");
   const Result r = runOctane(dir, "types");
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  for (const char* type :
-       {"cart_pole", "double_integrator", "rover_system", "constant", "rover_load", "lqr",
-        "qlpv_nmpc", "dms", "rover_two_stage", "rover_qlpv_nmpc", "rover_dms"}) {
+  for (const char* type : {"cart_pole", "double_integrator", "rover_system", "constant",
+                           "waypoints", "csv", "step", "sinusoid", "optimal", "rover_load", "lqr",
+                           "qlpv_nmpc", "dms", "rover_two_stage", "rover_qlpv_nmpc", "rover_dms"}) {
     EXPECT_NE(r.out.find("  " + std::string(type) + "\n"), std::string::npos) << type;
   }
   // Keys with their defaults.
   for (const char* key : {"input_lower, input_upper", "horizon = 20", "solver = \"ipopt\"",
-                          "clip_to_limits", "[controllers.bounds]"}) {
+                          "clip_to_limits", "[controllers.bounds]", "interpolation = \"linear\"",
+                          "inputs = \"zero\" | \"inverse_dynamics\""}) {
     EXPECT_NE(r.out.find(key), std::string::npos) << key << "\n" << r.out;
   }
 }
