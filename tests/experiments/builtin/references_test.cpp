@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <numbers>
@@ -167,6 +168,15 @@ TEST(CsvReference, ReadsColumnsByNameAndInterpolates) {
       load(dir, csvExperiment("data/other.csv", "interpolation = \"cubic_hermite\"\n"));
   EXPECT_NEAR(eval(f, 0.5).x[0], 0.5, 1e-15);  // ends at rest: the smoothstep's midpoint
   EXPECT_EQ(eval(f, 0.5).u[0], 0.0);           // no input column: zero
+  // The double integrator (mass 2), its force by inverse dynamics: 2 (dv/dt) = 2 on [0, 1].
+  dir.write("di.csv", "t,position,velocity\n0,0,0\n1,0.5,1\n2,1.5,1\n");
+  const Experiment d = load(dir, experiment(kDi,
+                                            "type = \"csv\"\nfile = \"di.csv\"\n"
+                                            "inputs = \"inverse_dynamics\"\n") +
+                                     diWeights());
+  EXPECT_NEAR(eval(d, 0.5).x[0], 0.25, 1e-15);
+  EXPECT_NEAR(eval(d, 0.5).u[0], 2.0, 1e-9);
+  EXPECT_NEAR(eval(d, 1.5).u[0], 0.0, 1e-9);
 }
 
 TEST(CsvReference, ErrorsNameTheFileRowAndColumn) {
@@ -455,6 +465,8 @@ std::map<std::string, double> errorRms(const TempDir& dir, const std::string& te
       if (v.key == key) m[r.name] = v.value;
     }
   }
+  for (const auto& [name, value] : m)
+    std::cout << "  " << name << ": " << key << " " << value << "\n";
   return m;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 /// @file
 /// The generic types of experiment files, which work on every registered model (docs/
-/// experiments.md): models "double_integrator", "cart_pole", "urdf"; reference "constant";
+/// experiments.md): models "double_integrator", "cart_pole", "urdf"; references "constant" and
+/// those of references.hpp ("waypoints", "csv", "step", "sinusoid", "optimal");
 /// controllers "lqr", "qlpv_nmpc" (the quasi-LPV NMPC with the linearised realisation) and "dms"
 /// (direct multiple shooting with Ipopt or NLopt, RK4 or CVODES), their costs and bounds given
 /// in the file; and the [dump] table of the records layer. An application adds its own types to
