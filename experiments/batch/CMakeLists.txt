@@ -7,6 +7,5 @@ octane_add_library(batch SOURCES
   src/sweep_merge.cpp
   src/slurm.cpp
 )
-target_link_libraries(octane_batch PUBLIC octane_harness
-                      # Content hashes of sweep points (SHA-256).
-                      PRIVATE OpenSSL::Crypto)
+# Content hashes of sweep points: the harness's SHA-256 (files.hpp).
+target_link_libraries(octane_batch PUBLIC octane_harness)

@@ -1,7 +1,6 @@
 #include "sweep_folder.hpp"
 
 #include <fcntl.h>
-#include <openssl/evp.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -129,47 +128,6 @@ Json manifest(const Json& header, const Json& points, const std::vector<PointSta
 
 namespace {
 
-/// An OpenSSL SHA-256 in progress.
-class Sha256 {
- public:
-  Sha256() : ctx_(EVP_MD_CTX_new(), EVP_MD_CTX_free) {
-    if (!ctx_ || EVP_DigestInit_ex(ctx_.get(), EVP_sha256(), nullptr) != 1) fail();
-  }
-  void update(const char* data, std::size_t size) {
-    if (size > 0 && EVP_DigestUpdate(ctx_.get(), data, size) != 1) fail();
-  }
-  /// The digest in lower-case hex (64 digits).
-  std::string hex() {
-    unsigned char digest[EVP_MAX_MD_SIZE];
-    unsigned int length = 0;
-    if (EVP_DigestFinal_ex(ctx_.get(), digest, &length) != 1) fail();
-    static const char* digits = "0123456789abcdef";
-    std::string out;
-    for (unsigned int k = 0; k < length; ++k) {
-      out += digits[digest[k] >> 4];
-      out += digits[digest[k] & 15];
-    }
-    return out;
-  }
-
- private:
-  [[noreturn]] static void fail() { throw Error("OpenSSL's SHA-256 failed"); }
-  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx_;
-};
-
-/// SHA-256 of a file's bytes, hex; octane::Error naming the file when it cannot be read.
-std::string fileSha256(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot be read");
-  Sha256 sha;
-  char buffer[1 << 16];
-  while (in) {
-    in.read(buffer, sizeof buffer);
-    sha.update(buffer, static_cast<std::size_t>(in.gcount()));
-  }
-  return sha.hex();
-}
-
 fs::path claimPath(const fs::path& dir, const std::string& id) {
   return dir / "claims" / (id + ".claim");
 }
@@ -224,7 +182,7 @@ Json fileList(const fs::path& folder) {
   for (const auto& f : files) {
     list.push_back({{"path", f.generic_string()},
                     {"size", fs::file_size(folder / f)},
-                    {"sha256", fileSha256(folder / f)}});
+                    {"sha256", sha256File(folder / f)}});
   }
   return list;
 }
@@ -248,7 +206,7 @@ std::string checkPointFiles(const fs::path& folder, const Json& record, Check ch
       return path.string() + ": " + std::to_string(size) + " bytes, point.json lists " +
              std::to_string(expected);
     }
-    if (check == Check::Contents && fileSha256(path) != f.value("sha256", "")) {
+    if (check == Check::Contents && sha256File(path) != f.value("sha256", "")) {
       return path.string() + ": its SHA-256 differs from point.json's (the file was changed)";
     }
   }
@@ -279,10 +237,6 @@ void releasePoint(const fs::path& dir, const std::string& id) {
   fs::remove(claimPath(dir, id), ec);
 }
 
-std::string sha256Hex(const std::string& bytes) {
-  Sha256 sha;
-  sha.update(bytes.data(), bytes.size());
-  return sha.hex();
-}
+std::string sha256Hex(const std::string& bytes) { return experiments::sha256Hex(bytes); }
 
 }  // namespace octane::experiments::sweep_folder

@@ -1,10 +1,12 @@
 #include "octane/experiments/harness/files.hpp"
 
+#include <openssl/evp.h>
 #include <unistd.h>
 
 #include <cctype>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <system_error>
 
 #include "octane/core/error.hpp"
@@ -13,6 +15,57 @@
 namespace octane::experiments {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+/// An OpenSSL SHA-256 in progress.
+class Sha256 {
+ public:
+  Sha256() : ctx_(EVP_MD_CTX_new(), EVP_MD_CTX_free) {
+    if (!ctx_ || EVP_DigestInit_ex(ctx_.get(), EVP_sha256(), nullptr) != 1) fail();
+  }
+  void update(const char* data, std::size_t size) {
+    if (size > 0 && EVP_DigestUpdate(ctx_.get(), data, size) != 1) fail();
+  }
+  /// The digest in lower-case hex (64 digits).
+  std::string hex() {
+    unsigned char digest[EVP_MAX_MD_SIZE];
+    unsigned int length = 0;
+    if (EVP_DigestFinal_ex(ctx_.get(), digest, &length) != 1) fail();
+    static const char* digits = "0123456789abcdef";
+    std::string out;
+    for (unsigned int k = 0; k < length; ++k) {
+      out += digits[digest[k] >> 4];
+      out += digits[digest[k] & 15];
+    }
+    return out;
+  }
+
+ private:
+  [[noreturn]] static void fail() { throw Error("OpenSSL's SHA-256 failed"); }
+  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx_;
+};
+
+}  // namespace
+
+std::string sha256Hex(const std::string& bytes) {
+  Sha256 sha;
+  sha.update(bytes.data(), bytes.size());
+  return sha.hex();
+}
+
+std::string sha256File(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string() + ": cannot be read");
+  Sha256 sha;
+  std::vector<char> buffer(1 << 16);
+  while (in) {
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    sha.update(buffer.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) throw Error(path.string() + ": cannot be read");
+  return sha.hex();
+}
 
 std::string fileSafeHostName() {
   char buffer[256] = {};

@@ -20,6 +20,12 @@ std::string readTextFile(const std::filesystem::path& path);
 /// sharing one folder never write the same temporary file.
 std::string fileSafeHostName();
 
+/// SHA-256 (OpenSSL) of `bytes`, 64 lower-case hex digits.
+std::string sha256Hex(const std::string& bytes);
+/// SHA-256 of a file's bytes, read in blocks (a program or a plug-in of any size), 64 lower-case
+/// hex digits. Throws octane::Error naming the file when it cannot be read.
+std::string sha256File(const std::filesystem::path& path);
+
 /// Parses RFC 4180 CSV text into rows of fields.
 std::vector<std::vector<std::string>> parseCsv(const std::string& text);
 
