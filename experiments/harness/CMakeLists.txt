@@ -14,6 +14,7 @@ octane_add_library(harness SOURCES
   src/build_info.cpp
   src/config.cpp
   src/registry.cpp
+  src/plugin_loader.cpp
   src/experiment.cpp
   src/simulated_plant.cpp
   src/files.cpp
@@ -21,7 +22,10 @@ octane_add_library(harness SOURCES
   src/progress.cpp
 )
 target_link_libraries(octane_harness PUBLIC octane_core octane_sundials nlohmann_json::nlohmann_json
-                      toml11::toml11)
+                      toml11::toml11
+                      # SHA-256 of files (files.hpp): point ids, file lists, plug-ins, programs.
+                      # dlopen: plug-ins (plugin_loader.hpp).
+                      PRIVATE OpenSSL::Crypto ${CMAKE_DL_LIBS})
 
 # Build metadata recorded in every run: the git revision is taken at configure time ("unknown"
 # outside a checkout; re-run CMake to refresh it).
@@ -46,6 +50,13 @@ if(CMAKE_BUILD_TYPE)
 else()
   set(OCTANE_BUILD_TYPE_NAME "multi-config")
 endif()
+# The octane version for plug-ins' ABI stamps (plugin.hpp): a public header, installed with the
+# others.
+set(_octane_version_include ${CMAKE_CURRENT_BINARY_DIR}/generated_include)
+configure_file(src/version.hpp.in
+  ${_octane_version_include}/octane/experiments/harness/version.hpp @ONLY)
+target_include_directories(octane_harness PUBLIC $<BUILD_INTERFACE:${_octane_version_include}>)
+set_property(GLOBAL APPEND PROPERTY OCTANE_INCLUDE_DIRS ${_octane_version_include})
 configure_file(src/build_info_config.hpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/generated/octane/experiments/build_info_config.hpp @ONLY)
 target_include_directories(octane_harness PRIVATE

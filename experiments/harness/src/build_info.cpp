@@ -6,9 +6,12 @@
 #include <chrono>
 #include <ctime>
 #include <fstream>
+#include <filesystem>
+#include <system_error>
 #include <thread>
 
 #include "octane/experiments/build_info_config.hpp"
+#include "octane/experiments/harness/plugin_loader.hpp"
 
 namespace octane::experiments {
 
@@ -78,6 +81,11 @@ nlohmann::json environmentJson() {
   j["build"] = {{"type", b.build_type}, {"compiler", b.compiler}};
   j["libraries"] = nlohmann::json::object();
   for (const auto& [name, version] : b.libraries) j["libraries"][name] = version;
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  j["program"] = {{"path", ec ? std::string("unknown") : exe.string()},
+                  {"sha256", programSha256()}};
+  j["plugins"] = pluginsJson();
   j["machine"] = {{"hostname", m.hostname}, {"cpu_model", m.cpu_model}, {"cores", m.cores}};
   j["time"] = utcTimestamp();
   return j;

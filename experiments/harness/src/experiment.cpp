@@ -15,6 +15,7 @@
 #include "octane/experiments/harness/simulated_plant.hpp"
 #include "octane/experiments/harness/files.hpp"
 #include "octane/experiments/harness/overrides.hpp"
+#include "octane/experiments/harness/plugin_loader.hpp"
 
 namespace octane::experiments {
 
@@ -422,9 +423,32 @@ Experiment loadExperiment(const TomlValue& root_value, const std::filesystem::pa
   const std::string file = path.filename().string();
   Experiment e;
   e.source = path;
-  e.config = tomlToJson(root_value);
-  e.config_toml = tomlText(root_value);
   ConfigNode root(root_value, file, "");
+  // `plugins`: loaded into the registry by the program before (plugin_loader.hpp); recorded
+  // with absolute paths, so that the metadata and a dump's embedded file name the same files
+  // from anywhere.
+  const std::vector<std::filesystem::path> plugins = pluginPaths(root_value, path);
+  root.strings("plugins", {});
+  for (const auto& plugin : plugins) {
+    std::error_code ec;
+    const std::filesystem::path canonical = std::filesystem::weakly_canonical(plugin, ec);
+    const auto& loaded = registry.plugins();
+    if (std::find(loaded.begin(), loaded.end(), ec ? plugin : canonical) == loaded.end()) {
+      throw root.error("plugins", "plug-in '" + plugin.string() +
+                                      "' is not loaded (`octane` loads a file's plug-ins; a "
+                                      "program of one's own calls loadPlugins(pluginPaths(file), "
+                                      "registry) before loadExperiment, plugin_loader.hpp)");
+    }
+  }
+  if (plugins.empty()) {
+    e.config = tomlToJson(root_value);
+    e.config_toml = tomlText(root_value);
+  } else {
+    TomlValue absolute = root_value;
+    setPluginPaths(absolute, plugins);
+    e.config = tomlToJson(absolute);
+    e.config_toml = tomlText(absolute);
+  }
 
   // [model] first: the sizes of x0, the reference and the weights depend on it.
   ConfigNode model = root.table("model");

@@ -16,13 +16,26 @@ std::vector<std::string> keysOf(const Map& map) {
   return keys;
 }
 
+/// "the program" or "plug-in <file>".
+std::string sourceName(const std::string& source) {
+  return source.empty() ? std::string("the program (a built-in type)") : source;
+}
+
 template <class Map, class Factory>
-void addUnique(Map& map, const std::string& kind, const std::string& type, Factory factory) {
+void addUnique(Map& map, const std::string& kind, const std::string& type, Factory factory,
+               std::map<std::string, std::string>& sources, const std::string& source) {
   if (type.empty()) throw Error("experiment registry: empty " + kind + " type name");
   if (!factory) throw Error("experiment registry: empty factory for " + kind + " '" + type + "'");
+  std::string key = kind;
+  key.append(" ").append(type);
   if (!map.emplace(type, std::move(factory)).second) {
-    throw Error("experiment registry: " + kind + " type '" + type + "' is already registered");
+    const auto it = sources.find(key);
+    std::string message = "experiment registry: ";
+    message.append(kind).append(" type '").append(type).append("' is already registered by ");
+    message.append(sourceName(it == sources.end() ? std::string() : it->second));
+    throw Error(message);
   }
+  sources[key] = source;
 }
 
 template <class Map>
@@ -34,19 +47,19 @@ const typename Map::mapped_type* lookup(const Map& map, const std::string& type)
 }  // namespace
 
 void ExperimentRegistry::addModel(const std::string& type, ModelFactory factory, std::string help) {
-  addUnique(models_, "model", type, std::move(factory));
+  addUnique(models_, "model", type, std::move(factory), sources_, source_);
   model_help_[type] = std::move(help);
 }
 void ExperimentRegistry::addReference(const std::string& type, ReferenceFactory factory,
                                       std::string help) {
-  addUnique(references_, "reference", type, std::move(factory));
+  addUnique(references_, "reference", type, std::move(factory), sources_, source_);
   reference_help_[type] = std::move(help);
 }
 void ExperimentRegistry::addAttachment(const std::string& table, AttachmentFactory factory) {
-  addUnique(attachments_, "table", table, std::move(factory));
+  addUnique(attachments_, "table", table, std::move(factory), sources_, source_);
 }
 void ExperimentRegistry::addAnalysis(const std::string& model_type, AnalysisFactory factory) {
-  addUnique(analyses_, "analysis", model_type, std::move(factory));
+  addUnique(analyses_, "analysis", model_type, std::move(factory), sources_, source_);
 }
 
 const AnalysisFactory* ExperimentRegistry::analysis(const std::string& model_type) const {
@@ -55,7 +68,7 @@ const AnalysisFactory* ExperimentRegistry::analysis(const std::string& model_typ
 
 void ExperimentRegistry::addController(const std::string& type, ControllerFactory factory,
                                        std::string help) {
-  addUnique(controllers_, "controller", type, std::move(factory));
+  addUnique(controllers_, "controller", type, std::move(factory), sources_, source_);
   controller_help_[type] = std::move(help);
 }
 
@@ -65,6 +78,12 @@ std::string helpOf(const std::map<std::string, std::string>& map, const std::str
   return it == map.end() ? std::string() : it->second;
 }
 }  // namespace
+
+std::string ExperimentRegistry::source(const std::string& kind, const std::string& type) const {
+  std::string key = kind;
+  key.append(" ").append(type);
+  return helpOf(sources_, key);
+}
 
 std::string ExperimentRegistry::modelHelp(const std::string& type) const {
   return helpOf(model_help_, type);
@@ -94,11 +113,15 @@ std::vector<std::string> ExperimentRegistry::controllerTypes() const {
 
 namespace {
 
-void describeKind(std::ostringstream& out, const char* kind, const std::vector<std::string>& types,
+void describeKind(std::ostringstream& out, const char* title, const ExperimentRegistry& registry,
+                  const char* kind, const std::vector<std::string>& types,
                   const std::map<std::string, std::string>& help) {
-  out << kind << " types:\n";
+  out << title << " types:\n";
   for (const auto& type : types) {
-    out << "  " << type << "\n";
+    const std::string source = registry.source(kind, type);
+    out << "  " << type;
+    if (!source.empty()) out << "   (from " << source << ")";
+    out << "\n";
     std::istringstream lines(helpOf(help, type));
     for (std::string line; std::getline(lines, line);) out << "      " << line << "\n";
   }
@@ -109,9 +132,16 @@ void describeKind(std::ostringstream& out, const char* kind, const std::vector<s
 
 std::string ExperimentRegistry::describe() const {
   std::ostringstream out;
-  describeKind(out, "model ([model] type)", modelTypes(), model_help_);
-  describeKind(out, "reference ([reference] type)", referenceTypes(), reference_help_);
-  describeKind(out, "controller ([[controllers]] type)", controllerTypes(), controller_help_);
+  describeKind(out, "model ([model] type)", *this, "model", modelTypes(), model_help_);
+  describeKind(out, "reference ([reference] type)", *this, "reference", referenceTypes(),
+               reference_help_);
+  describeKind(out, "controller ([[controllers]] type)", *this, "controller", controllerTypes(),
+               controller_help_);
+  if (!plugins_.empty()) {
+    out << "plug-ins:\n";
+    for (const auto& plugin : plugins_) out << "  " << plugin.string() << "\n";
+    out << "\n";
+  }
   return out.str();
 }
 

@@ -37,7 +37,9 @@ MachineInfo machineInfo();
 /// The current time in UTC, ISO 8601 ("2026-01-31T12:00:00Z").
 std::string utcTimestamp();
 
-/// {"octane": {...}, "build": {...}, "libraries": {...}, "machine": {...}, "time": "..."}.
+/// {"octane": {...}, "build": {...}, "libraries": {...}, "program": {"path", "sha256"},
+/// "plugins": [{"name", "path", "sha256"}, ...] (plugin_loader.hpp), "machine": {...},
+/// "time": "..."}.
 nlohmann::json environmentJson();
 
 }  // namespace octane::experiments

@@ -6,6 +6,8 @@
 ///
 /// Schema (every key except those marked required has a default; unknown keys are errors):
 /// @code
+///   plugins = ["build/libquadrotor.so"]   (top level, before any table: plug-ins whose types
+///                  the file uses, relative to the file's folder; plugin_loader.hpp)
 ///   [experiment]   name (required), duration = 10.0, dt = 0.01, output = "results",
 ///                  x0 (nx numbers; default: the reference state at t = 0)
 ///   [model]        type (required: a registered model) + the model's parameters

@@ -104,7 +104,7 @@ class ExperimentRegistry {
 
   /// Every model, reference and controller type with its help text, as `octane types` prints it.
   std::string describe() const;
-  /// Throws octane::Error if the type is already registered. `help` lists the type's keys with
+  /// Throws octane::Error if the type is already registered (naming who registered it). `help` lists the type's keys with
   /// their defaults, one per line ("horizon = 20   stages of the prediction"); `octane types`
   /// prints it.
   void addModel(const std::string& type, ModelFactory factory, std::string help = "");
@@ -115,6 +115,18 @@ class ExperimentRegistry {
   /// A top-level table of experiment files read by `factory`, whose attachment joins every run
   /// (e.g. [dump], records/dump.hpp). Without it the table is an unknown key.
   void addAttachment(const std::string& table, AttachmentFactory factory);
+  /// Where the types added from now on come from, for `octane types` and the message of a clash:
+  /// "" (the default) is the program itself, a plug-in's loader (plugin_loader.hpp) sets its
+  /// file ("plug-in /abs/libquadrotor.so") while the plug-in registers.
+  void setSource(std::string source) { source_ = std::move(source); }
+  const std::string& currentSource() const noexcept { return source_; }
+  /// Where a type came from ("" when it is the program's own or unknown); kind is "model",
+  /// "reference" or "controller".
+  std::string source(const std::string& kind, const std::string& type) const;
+  /// The plug-ins loaded into this registry (absolute, canonical paths), in load order.
+  const std::vector<std::filesystem::path>& plugins() const noexcept { return plugins_; }
+  void addPlugin(const std::filesystem::path& path) { plugins_.push_back(path); }
+
   /// The registered attachments by table name.
   const std::map<std::string, AttachmentFactory>& attachments() const noexcept {
     return attachments_;
@@ -141,6 +153,9 @@ class ExperimentRegistry {
   std::map<std::string, AnalysisFactory> analyses_;
   std::map<std::string, AttachmentFactory> attachments_;
   std::map<std::string, std::string> model_help_, reference_help_, controller_help_;
+  std::map<std::string, std::string> sources_;  ///< "<kind> <type>" -> source
+  std::string source_;
+  std::vector<std::filesystem::path> plugins_;
 };
 
 }  // namespace octane::experiments
