@@ -5,4 +5,6 @@ set_target_properties(octane_cli PROPERTIES OUTPUT_NAME octane CXX_EXTENSIONS OF
 target_link_libraries(octane_cli PRIVATE octane_harness octane_records octane_builtin octane_batch
                       octane_rover CLI11::CLI11)
 octane_set_warnings(octane_cli)
+# Loads plug-ins (docs/extending.md): every octane library whole-archive, symbols exported.
+octane_enable_plugins(octane_cli)
 install(TARGETS octane_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -2,7 +2,8 @@
 // experiment file and writes its results; `octane sweep CONFIG --jobs N --output DIR` runs it at
 // every point of a sweep (`octane sweep merge DIR...` builds the tables); `octane types` lists what
 // files may use; `octane replay FILE` re-solves a dumped solver problem; see docs/experiments.md
-// and docs/reliability.md.
+// and docs/reliability.md. Every command but merge/verify loads the plug-ins the file names
+// (`plugins = [...]`) and those given with --plugin PATH (docs/extending.md).
 
 #include <exception>
 #include <filesystem>
@@ -21,6 +22,7 @@
 #include "octane/experiments/builtin/builtin_types.hpp"
 #include "octane/experiments/harness/build_info.hpp"
 #include "octane/experiments/harness/experiment.hpp"
+#include "octane/experiments/harness/plugin_loader.hpp"
 #include "octane/experiments/harness/progress.hpp"
 #include "octane/experiments/records/replay.hpp"
 #include "octane/experiments/rover/registry.hpp"
@@ -35,23 +37,35 @@ std::string versionText() {
          b.compiler + ")";
 }
 
-/// The types this program knows: the generic ones and the paper's rover application.
-ex::ExperimentRegistry programRegistry() {
+/// The types this program knows: the generic ones, the paper's rover application and those of
+/// the plug-ins in `a` then `b` (a file's and the command line's).
+ex::ExperimentRegistry programRegistry(const std::vector<std::filesystem::path>& a = {},
+                                       const std::vector<std::string>& b = {}) {
   ex::ExperimentRegistry registry = ex::builtinRegistry();
   ex::addRoverTypes(registry);
+  ex::loadPlugins(a, registry);
+  for (const auto& p : b) ex::loadPlugin(p, registry);
   return registry;
+}
+
+/// The plug-in option of run, sweep, types and replay.
+void addPluginOption(CLI::App* command, std::vector<std::string>& plugins) {
+  command->add_option("--plugin", plugins,
+                      "PATH: load a plug-in (a shared library of types, docs/extending.md) "
+                      "besides the file's `plugins`; repeatable");
 }
 
 struct RunOptions {
   std::string config;
   std::string output;
   std::vector<std::string> sets;
+  std::vector<std::string> plugins;
   bool quiet = false;
   double progress_interval = 60.0;
 };
 
 int runCommand(const RunOptions& o) {
-  const ex::ExperimentRegistry registry = programRegistry();
+  const ex::ExperimentRegistry registry = programRegistry(ex::pluginPaths(o.config), o.plugins);
   ex::Experiment experiment = ex::loadExperiment(o.config, o.sets, registry);
   const std::filesystem::path root = o.output.empty() ? experiment.settings.output : o.output;
   if (!o.quiet) {
@@ -87,6 +101,7 @@ struct SweepOptions {
   std::string config;
   std::string output;
   std::vector<std::string> sets;
+  std::vector<std::string> plugins;
   int jobs = 1;
   std::size_t max_points = ex::kMaxSweepPoints;
   std::string shard;
@@ -129,10 +144,16 @@ int slurmCommand(const SweepOptions& o, const ex::SweepSpec& spec, std::size_t p
 }
 
 int sweepCommand(const SweepOptions& o) {
-  const ex::ExperimentRegistry registry = programRegistry();
-  const ex::SweepSpec spec = ex::loadSweep(o.config, o.sets, o.max_points);
+  ex::SweepSpec spec = ex::loadSweep(o.config, o.sets, o.max_points);
+  // Every point's config.toml names the file's and the command line's plug-ins, absolute, so
+  // that the workers (and Slurm's tasks) load the same ones; their SHA-256 enter the point ids.
+  std::vector<std::filesystem::path> plugins = ex::pluginPaths(spec.base, spec.source);
+  for (const auto& p : o.plugins) plugins.push_back(std::filesystem::absolute(p));
+  ex::setPluginPaths(spec.base, plugins);
+  const ex::ExperimentRegistry registry = programRegistry(plugins);
   ex::validateSweep(spec, registry);
-  const std::vector<ex::SweepPoint> points = ex::expandSweep(spec, ex::buildInfo().git_revision);
+  const std::vector<ex::SweepPoint> points =
+      ex::expandSweep(spec, ex::provenance(ex::buildInfo().git_revision));
   const std::filesystem::path output =
       o.output.empty() ? ex::defaultSweepOutput(spec) : std::filesystem::path(o.output);
   if (o.slurm) return slurmCommand(o, spec, points.size(), output);
@@ -200,6 +221,7 @@ int main(int argc, char** argv) {
                   "Results root (default: [experiment] output); results go to DIR/<name>/");
   run->add_option("--set", r.sets, "KEY=VALUE: override a key of the file (e.g. model.mass=2)");
   run->add_flag("-q,--quiet", r.quiet, "Print only the comparison table; no progress bar");
+  addPluginOption(run, r.plugins);
   run->add_option("--progress-interval", r.progress_interval,
                   "Seconds between progress lines when stderr is not a terminal")
       ->capture_default_str();
@@ -220,6 +242,7 @@ int main(int argc, char** argv) {
   sweep->add_option("--max-points", w.max_points, "Allow sweeps of more points than this")
       ->capture_default_str();
   sweep->add_flag("--retry-failed", w.retry_failed, "Run the points recorded as failed again");
+  addPluginOption(sweep, w.plugins);
   sweep->add_flag("-q,--quiet", w.quiet, "No progress output");
   sweep
       ->add_option("--progress-interval", w.progress_interval,
@@ -254,12 +277,16 @@ int main(int argc, char** argv) {
   std::string final;
   CLI::App* point =
       app.add_subcommand("point", "Run one prepared sweep point (used by `octane sweep`)");
-  point->group("");  // hidden: the worker of `octane sweep`
+  // Hidden: the worker of `octane sweep`, run by it (docs/extending.md, "Sweep workers"); it
+  // loads the plug-ins its point's config.toml names.
+  point->group("");
   point->add_option("PARTIAL", partial)->required();
   point->add_option("FINAL", final)->required();
 
   CLI::App* types =
       app.add_subcommand("types", "List every model, reference and controller type with its keys");
+  std::vector<std::string> types_plugins;
+  addPluginOption(types, types_plugins);
 
   std::string replay_file;
   std::string replay_solver;
@@ -269,6 +296,8 @@ int main(int argc, char** argv) {
   replay->add_option("--solver", replay_solver,
                      "riccati, sparse-kkt, ipopt or nlopt (default: riccati for a QP dump, the "
                      "controller's own solver for an NLP dump)");
+  std::vector<std::string> replay_plugins;
+  addPluginOption(replay, replay_plugins);
 
   try {
     app.parse(argc, argv);
@@ -283,13 +312,17 @@ int main(int argc, char** argv) {
     if (merge->parsed()) return mergeCommand(merge_dirs, merge_output);
     if (verify->parsed()) return verifyCommand(verify_dir);
     if (sweep->parsed()) return sweepCommand(w);
-    if (point->parsed()) return ex::runSweepPoint(partial, final, programRegistry());
+    if (point->parsed()) {
+      const auto plugins = ex::pluginPaths(std::filesystem::path(partial) / "config.toml");
+      return ex::runSweepPoint(partial, final, programRegistry(plugins));
+    }
     if (types->parsed()) {
-      std::cout << programRegistry().describe();
+      std::cout << programRegistry({}, types_plugins).describe();
       return 0;
     }
     if (replay->parsed()) {
-      std::cout << ex::replayDumpFile(replay_file, replay_solver, programRegistry());
+      const auto registry = programRegistry(ex::dumpPluginPaths(replay_file), replay_plugins);
+      std::cout << ex::replayDumpFile(replay_file, replay_solver, registry);
       return 0;
     }
   } catch (const octane::Error& e) {

@@ -6,6 +6,7 @@
 
 #include "octane/core/error.hpp"
 #include "octane/experiments/harness/files.hpp"
+#include "octane/experiments/harness/plugin_loader.hpp"
 #include "sweep_folder.hpp"
 
 namespace octane::experiments {
@@ -42,7 +43,16 @@ fs::path writeSlurmScript(const SweepSpec& spec, const SlurmOptions& slurm, cons
   fs::create_directories(folder / "logs");
   // The job reads a copy of the file, so that editing the original cannot change a running sweep.
   const fs::path copy = folder / spec.file;
-  writeFileAtomically(copy, readTextFile(spec.source));
+  const std::vector<fs::path> plugins = pluginPaths(spec.base, spec.source);
+  if (plugins.empty()) {
+    writeFileAtomically(copy, readTextFile(spec.source));
+  } else {
+    // The copy names the plug-ins (the file's and --plugin's) by absolute paths, which resolve
+    // from the copy's folder too.
+    TomlValue file = parseTomlFile(spec.source);
+    setPluginPaths(file, plugins);
+    writeFileAtomically(copy, formatToml(file));
+  }
   const nlohmann::json name_json =
       tomlToJson(spec.base).value("experiment", nlohmann::json::object()).value("name", "sweep");
   std::string s = "#!/bin/bash\n";

@@ -333,6 +333,9 @@ std::string pointId(const TomlValue& config, int repetition, const std::string& 
   if (canonical.contains("experiment") && canonical["experiment"].is_object()) {
     canonical["experiment"].erase("output");
   }
+  // Plug-ins enter by their SHA-256 (in `revision`: plugin_loader.hpp's provenance), not their
+  // paths: a plug-in moved or built in another folder is the same code.
+  canonical.erase("plugins");
   const std::string text = "octane sweep point\nrevision " + revision + "\nrepetition " +
                            std::to_string(repetition) + "\n" + canonical.dump();
   return sweep_folder::sha256Hex(text).substr(0, 16);

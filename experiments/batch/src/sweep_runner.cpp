@@ -23,6 +23,7 @@
 #include "octane/experiments/harness/comparison_table.hpp"
 #include "octane/experiments/harness/experiment.hpp"
 #include "octane/experiments/harness/metrics.hpp"
+#include "octane/experiments/harness/plugin_loader.hpp"
 #include "octane/experiments/harness/files.hpp"
 #include "octane/experiments/harness/recorder.hpp"
 #include "sweep_folder.hpp"
@@ -70,6 +71,7 @@ Json sweepHeader(const SweepSpec& spec, const std::vector<SweepPoint>& points) {
   h["config_file"] = spec.source.string();
   h["set"] = spec.set_arguments;
   h["revision"] = buildInfo().git_revision;
+  h["plugins"] = pluginsJson();  // name, path and SHA-256 of the plug-ins behind the points
   h["parameters"] = spec.parameters();
   h["repetition"] = spec.repetitions > 1 ? Json(kRepetitionKey) : Json(nullptr);
   h["repetitions"] = spec.repetitions;
@@ -390,7 +392,8 @@ class SweepRun {
                   {"id", p.id},
                   {"parameters", p.parameters},
                   {"repetition", p.repetition},
-                  {"revision", header_["revision"]}};
+                  {"revision", header_["revision"]},
+                  {"plugins", header_["plugins"]}};
     writeTextFile(partial / "point.json", draft.dump(2) + "\n");
     const pid_t pid = startWorker(exe_, partial, dir_ / "points" / p.id, self_);
     running_[pid] = Running{i, partial, Clock::now()};

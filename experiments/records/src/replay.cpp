@@ -11,6 +11,7 @@
 #include "octane/core/nlp_observer.hpp"
 #include "octane/experiments/harness/config.hpp"
 #include "octane/experiments/harness/experiment.hpp"
+#include "octane/experiments/harness/plugin_loader.hpp"
 #include "octane/solvers/ipopt/ipopt_solver.hpp"
 #include "octane/solvers/nlopt/nlopt_solver.hpp"
 #include "octane/solvers/qp/ltv_qp_nlp.hpp"
@@ -280,6 +281,19 @@ std::string replayDumpFile(const std::filesystem::path& file, const std::string&
   }
   const QpDump dump = readQpDump(doc, file.string());
   return replayQp(dump, backend.value_or(ReplayBackend::Riccati)).text(dump);
+}
+
+std::vector<std::filesystem::path> dumpPluginPaths(const std::filesystem::path& file) {
+  std::string format;
+  const nlohmann::json doc = readDumpDocument(file, format);
+  if (format != kNlpDumpFormat) return {};
+  const NlpDump dump = readNlpDump(doc, file.string());
+  const auto toml_text = dump.experiment.find("toml");
+  if (toml_text == dump.experiment.end() || !toml_text->is_string()) return {};
+  std::string config_file = "dump/experiment.toml";
+  const auto name = dump.experiment.find("config_file");
+  if (name != dump.experiment.end() && name->is_string()) config_file = name->get<std::string>();
+  return pluginPaths(parseTomlText(toml_text->get<std::string>(), config_file), config_file);
 }
 
 }  // namespace octane::experiments

@@ -104,7 +104,8 @@ struct SweepPoint {
 };
 
 /// Every point, the last axis varying fastest, repetitions fastest of all.
-/// `revision` (the build's git revision) enters every point's id.
+/// `revision` (the build's git revision, or provenance(): with the plug-ins' SHA-256,
+/// harness/plugin_loader.hpp) enters every point's id.
 std::vector<SweepPoint> expandSweep(const SweepSpec& spec, const std::string& revision);
 
 /// Loads the experiment with each value of each axis (the others at their first value), before
@@ -115,7 +116,8 @@ void validateSweep(const SweepSpec& spec, const ExperimentRegistry& registry);
 
 /// The content hash of a point: SHA-256 (OpenSSL) over the build revision, the repetition and
 /// the resolved config as canonical JSON (sorted keys; `experiment.output` left out, since the
-/// folder is chosen on the command line), first 16 hex digits.
+/// folder is chosen on the command line, and `plugins`, which enter through `revision`), first 16
+/// hex digits.
 std::string pointId(const TomlValue& config, int repetition, const std::string& revision);
 
 /// The experiment as TOML text (a point's config.toml); numbers round-trip exactly.

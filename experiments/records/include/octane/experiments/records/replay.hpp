@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "octane/experiments/records/dump.hpp"
 #include "octane/experiments/harness/registry.hpp"
@@ -87,5 +88,10 @@ NlpReplayReport replayNlp(const NlpDump& dump, const ExperimentRegistry& registr
 /// own solver for an NLP) and returns the report's text. Errors as the readers and replays.
 std::string replayDumpFile(const std::filesystem::path& file, const std::string& solver,
                            const ExperimentRegistry& registry);
+
+/// The plug-ins the experiment embedded in a dump names (its `plugins`, absolute paths; empty
+/// for a QP dump or an experiment without plug-ins): `octane replay` loads them before it
+/// rebuilds the controller. Errors as the readers.
+std::vector<std::filesystem::path> dumpPluginPaths(const std::filesystem::path& file);
 
 }  // namespace octane::experiments
