@@ -180,10 +180,10 @@ void refuseOtherSweep(const fs::path& dir, const std::vector<SweepPoint>& points
       same = old_points[i].value("id", "") == points[i].id;
     }
     if (!same) {
-      throw Error(
-          "--output " + dir.string() +
-          ": holds a different sweep (its sweep.json lists other "
-          "points: another file, other --set values or another build); choose another folder");
+      throw Error("--output " + dir.string() +
+                  ": holds a different sweep (its sweep.json lists other "
+                  "points: another file, other --set values, another build of octane or of a "
+                  "plug-in); choose another folder");
     }
   }
 }

@@ -110,6 +110,7 @@ Loaded& loaded() {
 }
 
 std::string describeField(const std::string& key) {
+  if (key == "octane-plugin-abi") return "stamp format";
   if (key == "octane") return "octane version";
   if (key == "gxx_abi") return "C++ ABI (__GXX_ABI_VERSION)";
   if (key == "cxx11_abi") return "libstdc++ string ABI (_GLIBCXX_USE_CXX11_ABI)";

@@ -1,7 +1,14 @@
 # End-to-end tests of the `octane` program (run as a child process).
 octane_add_test(test_experiments_cli SOURCES cli_test.cpp sweep_cli_test.cpp sweep_integrity_test.cpp
-  replay_cli_test.cpp LIBS octane_experiments)
+  replay_cli_test.cpp plugin_cli_test.cpp LIBS octane_experiments)
 add_dependencies(test_experiments_cli octane_cli)
+# The test plug-ins of tests/experiments/harness/plugins, loaded into the `octane` program.
+foreach(plugin test_plugin test_plugin_variant test_plugin_builtin_clash test_plugin_wrong_abi
+        test_plugin_no_entry)
+  string(TOUPPER ${plugin} macro)
+  target_compile_definitions(test_experiments_cli PRIVATE ${macro}="$<TARGET_FILE:${plugin}>")
+  add_dependencies(test_experiments_cli ${plugin})
+endforeach()
 target_compile_definitions(test_experiments_cli PRIVATE OCTANE_CLI="$<TARGET_FILE:octane_cli>")
 target_include_directories(test_experiments_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/experiments)
 target_compile_definitions(test_experiments_cli PRIVATE OCTANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
