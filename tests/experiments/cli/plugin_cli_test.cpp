@@ -215,4 +215,30 @@ TEST(OctanePlugins, ARebuiltPluginGivesNewSweepPointsAnUnchangedOneResumes) {
   }
 }
 
+TEST(OctanePlugins, ReplayLoadsThePluginsOfTheDumpedExperimentFromAnywhere) {
+  TempDir dir("plugin_cli");
+  std::string text = kOscillator;
+  text += R"(
+[dump]
+samples = [1]
+
+[[controllers]]
+type = "dms"
+name = "DMS"
+horizon = 5
+[controllers.weights]
+q = [1.0, 1.0]
+r = [1.0]
+)";
+  const auto config = setUp(dir, text);
+  Result r = runOctane(dir, "run " + q(config) + " --quiet -o " + q(dir.path() / "out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto dump = dir.path() / "out/osc/DMS/dumps/sample_1.json";
+  ASSERT_TRUE(fs::exists(dump)) << r.out;
+  // The dump embeds the file with the plug-in's absolute path; replay from another folder.
+  r = runOctane(dir, "replay " + q(dump));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("NLP of controller 'DMS', sample 1"), std::string::npos) << r.out;
+}
+
 }  // namespace
