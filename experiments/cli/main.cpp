@@ -321,6 +321,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (replay->parsed()) {
+      if (!replay_solver.empty()) ex::parseReplayBackend(replay_solver);  // before the file
       const auto registry = programRegistry(ex::dumpPluginPaths(replay_file), replay_plugins);
       std::cout << ex::replayDumpFile(replay_file, replay_solver, registry);
       return 0;
