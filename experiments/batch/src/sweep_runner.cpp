@@ -23,6 +23,7 @@
 #include "octane/experiments/harness/comparison_table.hpp"
 #include "octane/experiments/harness/experiment.hpp"
 #include "octane/experiments/harness/metrics.hpp"
+#include "octane/experiments/harness/plugin_loader.hpp"
 #include "octane/experiments/harness/files.hpp"
 #include "octane/experiments/harness/recorder.hpp"
 #include "sweep_folder.hpp"
@@ -72,6 +73,7 @@ Json sweepHeader(const SweepSpec& spec, const std::vector<SweepPoint>& points) {
   h["zip"] = spec.zip_arguments;
   h["only"] = spec.only;
   h["revision"] = buildInfo().git_revision;
+  h["plugins"] = pluginsJson();  // name, path and SHA-256 of the plug-ins behind the points
   h["parameters"] = spec.parameters();
   h["repetition"] = spec.repetitions > 1 ? Json(kRepetitionKey) : Json(nullptr);
   h["repetitions"] = spec.repetitions;
@@ -193,10 +195,10 @@ void refuseOtherSweep(const fs::path& dir, const std::vector<SweepPoint>& points
       same = old_points[i].value("sweep_id", old_id) == points[i].sweep_id;
     }
     if (!same) {
-      throw Error(
-          "--output " + dir.string() +
-          ": holds a different sweep (its sweep.json lists other "
-          "points: another file, other --set values or another build); choose another folder");
+      throw Error("--output " + dir.string() +
+                  ": holds a different sweep (its sweep.json lists other "
+                  "points: another file, other --set values, another build of octane or of a "
+                  "plug-in); choose another folder");
     }
   }
 }
@@ -463,7 +465,8 @@ class SweepRun {
                   {"parameters", p.parameters},
                   {"repetition", p.repetition},
                   {"revision", header_["revision"]},
-                  {"runs", runsOf(i)}};
+                  {"runs", runsOf(i)},
+                  {"plugins", header_["plugins"]}};
     writeTextFile(partial / "point.json", draft.dump(2) + "\n");
     const pid_t pid = startWorker(exe_, partial, dir_ / "points" / p.id, self_);
     running_[pid] = Running{i, partial, Clock::now()};
