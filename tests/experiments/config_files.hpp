@@ -82,6 +82,27 @@ weights = { q = [100.0, 1.0], r = [0.1] }
 settings = { infinite_horizon = false, horizon = 200 }
 )";
 
+// kSmallConfig over 0.05 s with a third controller, "NMPC bound", that fails every sample: its
+// state bound (position <= 0.5 from x0 = 1) is out of reach with its input limit, so every QP is
+// infeasible and every input a fallback (a failed run: exit code 3).
+inline std::string noSampleSucceedsConfig() {
+  std::string text = replaced(kSmallConfig, "duration = 1.0", "duration = 0.05");
+  text += R"(
+[[controllers]]
+type = "qlpv_nmpc"
+name = "NMPC bound"
+horizon = 5
+[controllers.weights]
+q = [1.0, 0.1]
+r = [1.0]
+[controllers.bounds]
+state_upper = [0.5, inf]
+input_lower = [-1.0]
+input_upper = [1.0]
+)";
+  return text;
+}
+
 // A cart-pole 0.5 m off centre whose qLPV-NMPC must keep the cart within 0.1 m from the first
 // predicted state on: every QP is infeasible, the controller falls back, and each failure is
 // dumped (the first three, max_files = 3).

@@ -317,36 +317,6 @@ SweepSpec loadSweep(TomlValue root_value, const std::filesystem::path& path,
   return spec;
 }
 
-namespace {
-
-/// Splits `text` at every `separator` outside brackets, braces and quotes.
-std::vector<std::string> splitOutside(const std::string& text, char separator) {
-  std::vector<std::string> out;
-  std::string current;
-  int depth = 0;
-  char quote = 0;
-  for (char c : text) {
-    if (quote != 0) {
-      if (c == quote) quote = 0;
-    } else if (c == '"' || c == '\'') {
-      quote = c;
-    } else if (c == '[' || c == '{') {
-      ++depth;
-    } else if (c == ']' || c == '}') {
-      --depth;
-    } else if (c == separator && depth == 0) {
-      out.push_back(current);
-      current.clear();
-      continue;
-    }
-    current += c;
-  }
-  out.push_back(current);
-  return out;
-}
-
-}  // namespace
-
 void addZipAxis(SweepSpec& spec, const std::string& argument) {
   const std::string at = "--zip " + argument + ": ";
   const auto eq = argument.find('=');
@@ -357,7 +327,7 @@ void addZipAxis(SweepSpec& spec, const std::string& argument) {
   }
   SweepAxis axis;
   axis.where = at;
-  for (const auto& key : splitOutside(argument.substr(0, eq), ',')) {
+  for (const auto& key : splitCommandLineList(argument.substr(0, eq), ',')) {
     if (key.empty()) throw Error(at + "an empty key");
     try {
       checkConfigKey(key);
@@ -370,7 +340,7 @@ void addZipAxis(SweepSpec& spec, const std::string& argument) {
     throw Error(at + "expected two or more keys (one key: --set " + axis.keys[0] + "=V1,V2,...)");
   }
   for (const auto& item : splitCommandLineList(argument.substr(eq + 1))) {
-    const auto parts = splitOutside(item, ':');
+    const auto parts = splitCommandLineList(item, ':');
     if (parts.size() != axis.keys.size()) {
       throw Error(at + "value '" + item + "': expected " + std::to_string(axis.keys.size()) +
                   " values separated by ':', one per key, got " + std::to_string(parts.size()));
@@ -392,14 +362,14 @@ SweepPivot parsePivot(const std::string& argument) {
   const std::string at = "--pivot " + argument + ": ";
   std::string text = argument;
   SweepPivot pivot;
-  const auto by = splitOutside(text, '@');
+  const auto by = splitCommandLineList(text, '@');
   if (by.size() > 2) throw Error(at + "expected one '@CONTROLLER' at most");
   if (by.size() == 2) {
     if (by[1].empty()) throw Error(at + "expected a controller name after '@'");
     pivot.controller = by[1];
     text = by[0];
   }
-  const auto fields = splitOutside(text, ':');
+  const auto fields = splitCommandLineList(text, ':');
   if (fields.size() != 3 || fields[0].empty() || fields[1].empty() || fields[2].empty()) {
     throw Error(at +
                 "expected METRIC:ROWS:COLUMNS or METRIC:ROWS:COLUMNS@CONTROLLER (a metric "

@@ -240,7 +240,18 @@ std::unique_ptr<Controller> makeLqr(ConfigNode& table, const ControllerContext& 
   }
   lqr.saturate = clip;
   // The controller keeps only its gain and its box, so the problem may end here.
-  return std::make_unique<formulations::LqrController>(problem, c.x_ref0, c.u_ref0, lqr, c.name);
+  try {
+    return std::make_unique<formulations::LqrController>(problem, c.x_ref0, c.u_ref0, lqr, c.name);
+  } catch (const Error& e) {
+    std::string message = e.what();
+    if (message.find("not an equilibrium") == std::string::npos) throw;
+    // The operating point is the reference at t = 0: say how to give one that is at rest.
+    message +=
+        "; the LQR is linearised about the reference at t = 0, which must be an "
+        "equilibrium: start the reference at rest with the inputs that hold it there (e.g. "
+        "[reference] inputs = \"inverse_dynamics\")";
+    throw Error(message);
+  }
 }
 
 /// The quasi-LPV NMPC on any model, with the linearised realisation (RK4 map over dt).

@@ -115,7 +115,7 @@ void setConfigValue(TomlValue& root, const std::string& key, const TomlValue& va
   }
 }
 
-std::vector<std::string> splitCommandLineList(const std::string& text) {
+std::vector<std::string> splitCommandLineList(const std::string& text, char separator) {
   std::vector<std::string> out;
   std::string current;
   int depth = 0;
@@ -129,7 +129,7 @@ std::vector<std::string> splitCommandLineList(const std::string& text) {
       ++depth;
     } else if (c == ']' || c == '}') {
       --depth;
-    } else if (c == ',' && depth == 0) {
+    } else if (c == separator && depth == 0) {
       out.push_back(current);
       current.clear();
       continue;

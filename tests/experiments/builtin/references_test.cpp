@@ -400,6 +400,7 @@ TEST(LqrOnAMovingReference, WorksFromAnEquilibriumAndSaysWhenTheStartIsNone) {
                    "an equilibrium of model 'double integrator'"),
             std::string::npos)
       << m;
+  EXPECT_NE(m.find("the LQR is linearised about the reference at t = 0"), std::string::npos) << m;
 }
 
 // ---------------------------------------------------------------------------------------------

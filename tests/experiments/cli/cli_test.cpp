@@ -13,6 +13,7 @@
 namespace {
 
 using octane::experiments::test::kSmallConfig;
+using octane::experiments::test::noSampleSucceedsConfig;
 using octane::experiments::test::readFile;
 using octane::experiments::test::TempDir;
 
@@ -69,27 +70,12 @@ TEST(OctaneCli, ARunThatEndsEarlyExitsWithThree) {
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "small" / "comparison.md"));
 }
 
-// A run in which no sample succeeded (here a qLPV-NMPC whose state bound no predicted state can
-// meet with its input limit: every QP is infeasible, every input a fallback) completes, but it failed: exit code 3,
-// named on stderr, in the metadata and in a note under the table. The same file without it
-// exits 0.
+// A run in which no sample succeeded (noSampleSucceedsConfig's "NMPC bound") completes, but it
+// failed: exit code 3, named on stderr, in the metadata and in a note under the table. The same
+// file without it exits 0.
 TEST(OctaneCli, ARunInWhichEverySampleFailedExitsWithThree) {
   TempDir dir("cli_every_sample");
-  std::string text = kSmallConfig;
-  text.replace(text.find("duration = 1.0"), 14, "duration = 0.05");
-  text += R"(
-[[controllers]]
-type = "qlpv_nmpc"
-name = "NMPC bound"
-horizon = 5
-[controllers.weights]
-q = [1.0, 0.1]
-r = [1.0]
-[controllers.bounds]
-state_upper = [0.5, inf]
-input_lower = [-1.0]
-input_upper = [1.0]
-)";
+  const std::string text = noSampleSucceedsConfig();
   const auto config = dir.write("capped.toml", text);
   const Result r =
       runOctane(dir, "run '" + config.string() + "' -q -o '" + (dir.path() / "out").string() + "'");

@@ -31,6 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 using octane::experiments::parseCsv;
 using octane::experiments::test::kSmallConfig;
+using octane::experiments::test::noSampleSucceedsConfig;
 using octane::experiments::test::readFile;
 using octane::experiments::test::replaced;
 using octane::experiments::test::TempDir;
@@ -215,26 +216,12 @@ values = [0.0, 0.01]
   EXPECT_NE(readFile(failed), before);
 }
 
-// A point whose run failed (here: no sample of a qLPV-NMPC succeeded at the tight state bound)
-// is complete and tabled, but the sweep's exit code says a run failed: 3, with the point and
+// A point whose run failed (noSampleSucceedsConfig's "NMPC bound": no sample succeeded) is
+// complete and tabled, but the sweep's exit code says a run failed: 3, with the point and
 // the controller named. The bound that the NMPC can meet gives exit code 0.
 TEST(OctaneSweep, APointWithAFailedRunExitsWithThree) {
   TempDir dir("sweep_failed_run");
-  std::string text = kSmallConfig;
-  text.replace(text.find("duration = 1.0"), 14, "duration = 0.05");
-  text += R"(
-[[controllers]]
-type = "qlpv_nmpc"
-name = "NMPC bound"
-horizon = 5
-[controllers.weights]
-q = [1.0, 0.1]
-r = [1.0]
-[controllers.bounds]
-state_upper = [0.5, inf]
-input_lower = [-1.0]
-input_upper = [1.0]
-)";
+  const std::string text = noSampleSucceedsConfig();
   const auto config = dir.write("bound.toml", text);
   const auto out = dir.path() / "out";
   const Result r =

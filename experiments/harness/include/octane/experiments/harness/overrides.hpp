@@ -24,8 +24,9 @@ void checkConfigKey(const std::string& key);
 /// TOML value; text that is not one is taken as a string.
 TomlValue parseCommandLineValue(const std::string& text);
 
-/// Splits "V1,V2,[3, 4]" at the commas outside brackets, braces and quotes.
-std::vector<std::string> splitCommandLineList(const std::string& text);
+/// Splits "V1,V2,[3, 4]" at the commas (or another `separator`) outside brackets, braces and
+/// quotes.
+std::vector<std::string> splitCommandLineList(const std::string& text, char separator = ',');
 
 /// A --set argument split into its key and its values ("KEY=V" or "KEY=V1,V2,..."). Throws
 /// octane::Error "--set <argument>: expected KEY=VALUE" when there is no key or no '='.
