@@ -217,6 +217,15 @@ void requireParsable(const std::string& text, const std::string& name) {
 
 }  // namespace
 
+bool isValidUtf8(const std::string& text) {
+  try {
+    requireUtf8(text, "");
+  } catch (const Error&) {
+    return false;
+  }
+  return true;
+}
+
 TomlValue parseTomlText(const std::string& text, const std::string& name) {
   if (text.size() > kMaxTomlFileSize) {
     throw Error(name + ": " + std::to_string(text.size()) + " bytes, more than the " +

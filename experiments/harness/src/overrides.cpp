@@ -20,6 +20,7 @@ struct Segment {
 };
 
 std::vector<Segment> parseKey(const std::string& key) {
+  if (!isValidUtf8(key)) throw Error("key is not valid UTF-8 (keys of experiment files are UTF-8)");
   auto bad = [&](const std::string& why) {
     return Error("key '" + key + "': " + why +
                  " (expected a dotted key such as model.mass, controllers[0].horizon or "
@@ -172,6 +173,11 @@ TomlValue withoutLocation(const TomlValue& v) {
 }  // namespace
 
 TomlValue parseCommandLineValue(const std::string& text) {
+  // A bare word is taken as a string, but never bytes that are no text: every string of an
+  // experiment is UTF-8 (its JSON records and point ids depend on it).
+  if (!isValidUtf8(text)) {
+    throw Error("value is not valid UTF-8 (strings of experiment files are UTF-8)");
+  }
   try {
     // Through parseTomlText, so that the limits of files (nesting, length) hold here too.
     const TomlValue doc = parseTomlText("v = " + text + "\n", "--set");
@@ -187,6 +193,9 @@ Override parseOverride(const std::string& argument) {
   const auto eq = argument.find('=');
   if (eq == std::string::npos || eq == 0) {
     throw Error("--set " + argument + ": expected KEY=VALUE or KEY=V1,V2,...");
+  }
+  if (!isValidUtf8(argument)) {
+    throw Error("--set argument: not valid UTF-8 (keys and values of experiment files are UTF-8)");
   }
   return {argument.substr(0, eq), splitCommandLineList(argument.substr(eq + 1))};
 }

@@ -88,6 +88,23 @@ TEST(CommandLineValues, SplitAtTopLevelCommasAndParseAsToml) {
   EXPECT_EQ(parseCommandLineValue("\"x y\"").as_string().str, "x y");
 }
 
+// Bytes that are no UTF-8 never enter an experiment from the command line: a bare word was
+// taken as a string and a point's id (canonical JSON) then failed with an uncaught JSON error
+// (found by fuzz_sweep_expansion; tests/fuzz/corpus/sweep_expansion/set_not_utf8).
+TEST(CommandLineValues, BytesThatAreNoUtf8AreRefused) {
+  EXPECT_NE(messageOf([] { parseCommandLineValue("a\xff\xfe"); }).find("not valid UTF-8"),
+            std::string::npos);
+  EXPECT_NE(messageOf([] { parseOverride("name \xff=1"); }).find("--set argument: not valid UTF-8"),
+            std::string::npos);
+  EXPECT_NE(messageOf([] { checkConfigKey("model.m\xc3"); }).find("key is not valid UTF-8"),
+            std::string::npos);
+  EXPECT_EQ(parseCommandLineValue("caf\xc3\xa9").as_string().str, "caf\xc3\xa9");  // UTF-8
+  TempDir dir("sweep_not_utf8");
+  const auto file = dir.write("small.toml", std::string(kSmallConfig));
+  EXPECT_NE(messageOf([&] { loadSweep(file, {"experiment.name=x\xff"}); }).find("not valid UTF-8"),
+            std::string::npos);
+}
+
 /// kSmallConfig with a [sweep]: a grid axis, a named zip axis, repetitions.
 std::string sweepConfig() {
   return std::string(kSmallConfig) + R"(

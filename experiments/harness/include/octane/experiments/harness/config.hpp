@@ -43,6 +43,10 @@ TomlValue parseTomlFile(const std::filesystem::path& path);
 /// The same from text; `name` stands for the file in messages.
 TomlValue parseTomlText(const std::string& text, const std::string& name);
 
+/// Whether `text` is valid UTF-8 (what TOML requires of a file, a key and a string): command-line
+/// keys and values (--set, --zip) are checked with it before they enter an experiment.
+bool isValidUtf8(const std::string& text);
+
 /// The file as JSON (tables become objects, dates become strings), for run metadata.
 nlohmann::json tomlToJson(const TomlValue& value);
 /// The document written back as TOML text that parses to the same values (doubles to their
